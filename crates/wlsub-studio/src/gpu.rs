@@ -10,7 +10,7 @@ use wlsub_render::{
     SurfaceScene, View2d,
 };
 
-use crate::refine::ChangeLog;
+use crate::buffers::ChangeLog;
 
 /// How many 2D views get a renderer at start-up (more are made when first needed).
 const INITIAL_VIEWS: u64 = 2;

@@ -5,30 +5,29 @@
 //! their error on noisy data.
 //!
 //! The architecture, in one direction: the [`Document`] (the only thing saved and undone) is
-//! changed only through [`Command`]s applied by the [`Editor`]; a [`refine::RefineCache`] (curves)
-//! and a [`surface_cache::SurfaceCache`] (control nets) turn it into refined point buffers with
+//! changed only through [`Command`]s applied by the [`Editor`]; a [`curves::cache::RefineCache`] (curves)
+//! and a [`surfaces::cache::SurfaceCache`] (control nets) turn it into refined point buffers with
 //! wlsub-core, only when it changed — when a drag moved one point, through wlsub-core's local
 //! path, recomputing only what that point reaches and logging the changed range in a
-//! [`refine::ChangeLog`]; the views draw those buffers with wlsub-render inside egui paint
+//! [`buffers::ChangeLog`]; the views draw those buffers with wlsub-render inside egui paint
 //! callbacks ([`gpu`], which turns the logs into partial uploads per renderer), or with egui's
 //! painter when there is no wgpu.
 //!
 //! The `wlsub` binary calls [`run`]; [`preset_names`] and [`load_preset`] list and load the
 //! built-in examples.
 
-pub mod analysis_panel;
+pub mod action;
 pub mod app;
+pub mod buffers;
+pub mod curves;
 pub mod document;
 pub mod editor;
 pub mod files;
 pub mod gpu;
-pub mod panels;
+pub mod menu;
 pub mod presets;
-pub mod refine;
-pub mod surface_cache;
 pub mod surfaces;
-pub mod view2d;
-pub mod view3d;
+pub mod widgets;
 
 use std::path::PathBuf;
 

@@ -5,14 +5,11 @@
 //! With `sample_curve`, that curve's points are generated from the document's noise settings (a
 //! fixed seed gives the same data everywhere), so the file holds the recipe rather than the
 //! numbers; `net` does the same for the control net of the surface workspace (a
-//! [`NetRecipe`]).
+//! [`crate::document::NetRecipe`]). A surface preset may leave out the curves and schemes.
 
-use serde::Deserialize;
 use thiserror::Error;
 
-use crate::document::{Command, Document, DocumentError};
-use crate::panels::generate_samples;
-use crate::surfaces::NetRecipe;
+use crate::files::{PresetFile, Project};
 
 const PRESETS: &[(&str, &str)] = &[
     (
@@ -58,16 +55,6 @@ const PRESETS: &[(&str, &str)] = &[
     ),
 ];
 
-#[derive(Deserialize)]
-struct PresetFile {
-    description: String,
-    document: Document,
-    #[serde(default)]
-    sample_curve: Option<usize>,
-    #[serde(default)]
-    net: Option<NetRecipe>,
-}
-
 /// Why a preset could not be loaded.
 #[derive(Debug, Error, PartialEq)]
 pub enum PresetError {
@@ -103,9 +90,9 @@ fn parse(name: &str) -> Result<PresetFile, PresetError> {
             name: name.to_owned(),
             known: preset_names().join(", "),
         })?;
-    serde_json::from_str(text).map_err(|e| PresetError::Broken {
+    PresetFile::from_json(text).map_err(|message| PresetError::Broken {
         name: name.to_owned(),
-        message: e.to_string(),
+        message,
     })
 }
 
@@ -114,35 +101,14 @@ pub fn preset_description(name: &str) -> Option<String> {
     parse(name).ok().map(|p| p.description)
 }
 
-/// The document of preset `name`.
-pub fn load_preset(name: &str) -> Result<Document, PresetError> {
-    let file = parse(name)?;
-    let broken = |message: String| PresetError::Broken {
-        name: name.to_owned(),
-        message,
-    };
-    let mut doc = file.document;
-    if let Some(ci) = file.sample_curve {
-        let curve = doc
-            .curves
-            .get(ci)
-            .ok_or_else(|| broken(format!("it has no curve {ci}")))?;
-        let (closed, truth) = (curve.closed, curve.truth.clone());
-        let points = generate_samples(&doc.noise);
-        doc.apply(Command::SetCurvePoints {
-            curve: ci,
-            points,
-            closed,
-            truth,
+/// The project of preset `name`: its document and the workspace it opens in.
+pub fn load_preset(name: &str) -> Result<Project, PresetError> {
+    parse(name)?
+        .into_project()
+        .map_err(|message| PresetError::Broken {
+            name: name.to_owned(),
+            message,
         })
-        .map_err(|e| broken(e.to_string()))?;
-    }
-    if let Some(recipe) = &file.net {
-        doc.surfaces.net = recipe.net().map_err(&broken)?;
-    }
-    doc.validate()
-        .map_err(|e: DocumentError| broken(e.to_string()))?;
-    Ok(doc)
 }
 
 #[cfg(test)]
@@ -152,15 +118,15 @@ mod tests {
     #[test]
     fn every_preset_loads_and_refines() {
         for name in preset_names() {
-            let doc = load_preset(name).unwrap_or_else(|e| panic!("{e}"));
+            let doc = load_preset(name).unwrap_or_else(|e| panic!("{e}")).document;
             assert!(preset_description(name).is_some());
-            let mut cache = crate::refine::RefineCache::new();
+            let mut cache = crate::curves::cache::RefineCache::new();
             cache.update(&doc, false);
             for si in 0..doc.schemes.len() {
                 let r = cache.refined(0, si).expect("refined");
                 assert!(r.error.is_none(), "{name} scheme {si}: {:?}", r.error);
             }
-            let mut surfaces = crate::surface_cache::SurfaceCache::default();
+            let mut surfaces = crate::surfaces::cache::SurfaceCache::default();
             surfaces.update(&doc);
             for si in 0..doc.surfaces.schemes.len() {
                 let r = surfaces.result(si).expect("surface");
@@ -175,15 +141,15 @@ mod tests {
             "height-field",
             "noisy-height-field",
         ] {
-            let doc = load_preset(name).unwrap_or_else(|e| panic!("{e}"));
+            let project = load_preset(name).unwrap_or_else(|e| panic!("{e}"));
             assert_eq!(
-                doc.workspace,
-                crate::surfaces::Workspace::Surfaces,
+                project.view.workspace,
+                crate::document::Workspace::Surfaces,
                 "{name}"
             );
         }
-        let noisy = load_preset("noisy-height-field").expect("noisy");
-        let clean = crate::surfaces::height_field(13, 13, 0.05, 5);
+        let noisy = load_preset("noisy-height-field").expect("noisy").document;
+        let clean = crate::document::height_field(13, 13, 0.05, 5);
         let outliers = noisy
             .surfaces
             .net
@@ -193,7 +159,10 @@ mod tests {
             .filter(|(a, b)| (a[2] - b[2]).abs() > 0.5)
             .count();
         assert_eq!(outliers, 4);
-        assert_eq!(load_preset("default").ok(), Some(Document::example()));
+        assert_eq!(
+            load_preset("default").ok().map(|p| p.document),
+            Some(crate::document::Document::example())
+        );
         assert!(matches!(
             load_preset("nope"),
             Err(PresetError::Unknown { .. })
@@ -202,8 +171,8 @@ mod tests {
 
     #[test]
     fn the_trig_basis_stays_on_the_circle_and_the_cosine_scheme_shrinks() {
-        let doc = load_preset("conics").expect("conics");
-        let mut cache = crate::refine::RefineCache::new();
+        let doc = load_preset("conics").expect("conics").document;
+        let mut cache = crate::curves::cache::RefineCache::new();
         cache.update(&doc, false);
         let shrink = cache.error_of(0, 0).expect("error").max;
         let trig = cache.error_of(0, 1).expect("error").max;

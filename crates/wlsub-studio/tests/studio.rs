@@ -1,8 +1,6 @@
 //! The editor driven as a person uses it: pointer drags in the view, widgets found by their
 //! labels, keyboard shortcuts; files in a temporary folder.
 
-use std::path::PathBuf;
-
 use egui::accesskit::Role;
 use egui::{Event, Key, Modifiers, PointerButton, Pos2, Vec2};
 use egui_kittest::kittest::Queryable;
@@ -11,66 +9,9 @@ use wlsub_core::{Scheme, SurfaceFit, WindowKind};
 use wlsub_studio::files::CurveFormat;
 use wlsub_studio::{AppConfig, Document, StudioApp, StudioOptions};
 
-fn config() -> AppConfig {
-    AppConfig {
-        autosave_path: None,
-        offer_recovery: false,
-    }
-}
+mod common;
 
-fn harness_with(options: StudioOptions) -> Harness<'static, StudioApp> {
-    let mut h = Harness::builder()
-        .with_size(Vec2::new(1280.0, 800.0))
-        .with_max_steps(40)
-        .build_eframe(move |cc| StudioApp::with_config(cc, options, config()).expect("app"));
-    h.run();
-    h
-}
-
-/// Runs frames until the background analysis is done (snapshots must not catch it half-way).
-fn settle(h: &mut Harness<'_, StudioApp>) {
-    let start = std::time::Instant::now();
-    while h.state().analysis_pending() && start.elapsed().as_secs() < 20 {
-        std::thread::sleep(std::time::Duration::from_millis(20));
-        h.run();
-    }
-    h.run();
-}
-
-fn harness() -> Harness<'static, StudioApp> {
-    harness_with(StudioOptions::default())
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("wlsub-studio-it-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
-}
-
-fn press(h: &Harness<'_, StudioApp>, pos: Pos2, pressed: bool) {
-    h.event(Event::PointerButton {
-        pos,
-        button: PointerButton::Primary,
-        pressed,
-        modifiers: Modifiers::NONE,
-    });
-}
-
-/// Drags from `from` to `to` in a few pointer moves, as a hand would.
-fn drag(h: &mut Harness<'_, StudioApp>, from: Pos2, to: Pos2) {
-    h.event(Event::PointerMoved(from));
-    h.step();
-    press(h, from, true);
-    h.step();
-    for k in 1..=6 {
-        let t = k as f32 / 6.0;
-        h.event(Event::PointerMoved(from + (to - from) * t));
-        h.step();
-    }
-    press(h, to, false);
-    h.step();
-    h.run();
-}
+use common::{config, drag, harness, harness_with, press, settle, temp_dir};
 
 fn finest_len(h: &Harness<'_, StudioApp>, scheme: usize) -> usize {
     h.state()
@@ -439,7 +380,7 @@ fn side_by_side_snapshot_of_the_nonstationary_preset() {
 #[test]
 #[ignore = "a measurement, not a check"]
 fn refine_time_of_500_points_6_levels_2_schemes() {
-    use wlsub_studio::refine::RefineCache;
+    use wlsub_studio::curves::cache::RefineCache;
     let mut doc = Document::example();
     doc.curves[0].points = (0..500)
         .map(|i| {
@@ -561,8 +502,8 @@ fn surface_presets_load_with_the_vertex_counts_of_their_schemes() {
         });
         let doc = h.state().document();
         assert_eq!(
-            doc.workspace,
-            wlsub_studio::surfaces::Workspace::Surfaces,
+            h.state().workspace(),
+            wlsub_studio::document::Workspace::Surfaces,
             "{name}"
         );
         assert_eq!(doc.surfaces.schemes.len(), 2, "{name}: LS against WLS");
@@ -639,8 +580,11 @@ fn dragging_a_net_vertex_in_3d_follows_live_and_matches_a_full_refinement() {
     h.get_by_label("Surfaces").click();
     h.run();
     h.run();
+    assert_eq!(
+        h.state().workspace(),
+        wlsub_studio::document::Workspace::Surfaces
+    );
     let doc = h.state().document();
-    assert_eq!(doc.workspace, wlsub_studio::surfaces::Workspace::Surfaces);
     let index = 3 * doc.surfaces.net.cols + 3;
     let before = doc.surfaces.net.points[index];
     let refined_before = h
@@ -687,9 +631,9 @@ fn dragging_a_net_vertex_in_3d_follows_live_and_matches_a_full_refinement() {
     h.run();
     assert_eq!(h.state().document().surfaces.net.points[index], before);
     assert_eq!(
-        h.state().document().workspace,
-        wlsub_studio::surfaces::Workspace::Surfaces,
-        "one undo step took back the whole drag, not the switch to surfaces"
+        h.state().workspace(),
+        wlsub_studio::document::Workspace::Surfaces,
+        "undo takes back the drag; the tab is not an edit"
     );
 
     // With Shift the vertex moves along the net's normal, following the pointer along the
@@ -874,10 +818,11 @@ fn surface_export_obj_reads_back_with_unit_normals_and_no_degenerate_faces() {
 #[test]
 fn autosave_is_written_and_offered_for_recovery() {
     let dir = temp_dir("autosave");
-    let path = dir.join("state").join("autosave.json");
+    let autosaves = dir.join("state");
     let cfg = AppConfig {
-        autosave_path: Some(path.clone()),
+        autosave_dir: Some(autosaves.clone()),
         offer_recovery: true,
+        ..config()
     };
     let cfg2 = cfg.clone();
     let mut h = Harness::builder()
@@ -890,11 +835,15 @@ fn autosave_is_written_and_offered_for_recovery() {
     h.get_by_role_and_label(Role::SpinButton, "ν")
         .set_value_accesskit(2.0);
     h.run();
+    let path = h.state().autosave_path().expect("autosaves").to_path_buf();
     assert!(!path.exists());
     // 30 s later (each step advances the clock by a quarter second) the work is autosaved.
     h.run_steps(130);
     let saved = wlsub_studio::files::read_autosave(&path).expect("autosave written");
-    assert_eq!(saved.document.schemes[0].params.nu, 2);
+    assert_eq!(saved.document.document.schemes[0].params.nu, 2);
+    // As if the editor had been killed: the file stays and belongs to no running editor.
+    let orphan = autosaves.join("untitled-0.json");
+    std::fs::rename(&path, &orphan).expect("rename");
     drop(h);
 
     // The next start offers it; "Recover" brings it back as unsaved work.
@@ -1103,13 +1052,13 @@ fn differing_pixels(a: &image::RgbaImage, b: &image::RgbaImage, rects: &[egui::R
 #[test]
 #[ignore = "a measurement, not a check"]
 fn surface_update_time_of_a_32x32_net_4_levels_2_schemes() {
-    use wlsub_studio::surface_cache::SurfaceCache;
+    use wlsub_studio::surfaces::cache::SurfaceCache;
     for (label, preset) in [
         ("LS/WLS 3x3 total degree 1", "height-field"),
         ("LS/WLS 16-point (4x4) total degree 1", "fig5-surface"),
     ] {
-        let mut doc = wlsub_studio::load_preset(preset).expect("preset");
-        doc.surfaces.net = wlsub_studio::surfaces::height_field(32, 32, 0.0, 1);
+        let mut doc = wlsub_studio::load_preset(preset).expect("preset").document;
+        doc.surfaces.net = wlsub_studio::document::height_field(32, 32, 0.0, 1);
         for s in &mut doc.surfaces.schemes {
             s.levels = 4;
         }

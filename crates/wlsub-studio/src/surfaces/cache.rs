@@ -15,9 +15,10 @@ use wlsub_core::local::{GridSpan, SurfaceRefinement};
 use wlsub_core::surface::{SurfaceMesh, grid_normals, surface_rules};
 use wlsub_core::{RefineOptions, Scheme, SurfaceFit, SurfaceParams, SurfaceScheme};
 
-use crate::document::Document;
-use crate::refine::{AnalysisSlot, ChangeLog, format_offset, next_revision, single_difference};
-use crate::surfaces::{ComparedSurfaceScheme, ControlNet};
+use crate::buffers::{
+    AnalysisSlot, ChangeLog, format_offset, next_revision, single_difference, spawn_analysis,
+};
+use crate::document::{ComparedSurfaceScheme, ControlNet, Document};
 
 /// The most points a surface refinement may make in the editor.
 pub const MAX_SURFACE_POINTS: u64 = 2_000_000;
@@ -334,7 +335,7 @@ pub fn surface_report(params: &SurfaceParams, level: u32) -> SurfaceReport {
     let analysis = (params.fit == SurfaceFit::Tensor)
         .then(|| Scheme::new(params.curve.clone()).and_then(|s| s.rules(rules.level)))
         .and_then(Result::ok)
-        .map(|curve| crate::refine::spawn_analysis(curve.mask.clone()));
+        .map(|curve| spawn_analysis(curve.mask.clone()));
     SurfaceReport {
         level: rules.level,
         rules: texts,
@@ -539,7 +540,7 @@ impl SurfaceCache {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::surfaces::{SurfaceDocument, Workspace, height_field, torus};
+    use crate::document::{SurfaceDocument, height_field, torus};
     use wlsub_core::{SchemeParams, Weight, WindowKind};
 
     fn bits(v: &[[f64; 3]]) -> Vec<[u64; 3]> {
@@ -549,7 +550,6 @@ mod tests {
     #[test]
     fn a_drag_through_the_local_path_equals_a_full_refinement_bit_for_bit() {
         let mut doc = Document {
-            workspace: Workspace::Surfaces,
             ..Document::example()
         };
         let tensor = ComparedSurfaceScheme {
@@ -607,7 +607,6 @@ mod tests {
     #[test]
     fn the_change_log_covers_every_move_since_a_revision() {
         let doc = Document {
-            workspace: Workspace::Surfaces,
             ..Document::example()
         };
         let mut doc = doc;

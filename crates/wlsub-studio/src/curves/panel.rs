@@ -7,19 +7,18 @@ use std::collections::HashMap;
 use egui::{Color32, RichText, Ui};
 use wlsub_core::samples::TestCurve;
 use wlsub_core::window::{MAX_ARITY, MAX_NU};
-use wlsub_core::{Basis, Robust, Scheme, SchemeParams, Weight, WindowKind};
+use wlsub_core::{Basis, Robust, Scheme, SchemeParams, WindowKind};
 
+use crate::action::Action;
+use crate::curves::cache::RefineCache;
+use crate::curves::view::Selection;
 use crate::document::{
     Command, ComparedScheme, Curve, Document, Layout, MAX_LEVELS, MAX_SCHEMES, MAX_START_LEVEL,
-    NoiseSettings, SCHEME_PALETTE, TrueCurve,
+    NoiseSettings, SCHEME_PALETTE, TrueCurve, generate_samples,
 };
-use crate::refine::RefineCache;
-use crate::view2d::{Action, Selection};
-
-/// Colour of error messages.
-pub const ERROR_COLOR: Color32 = Color32::from_rgb(220, 50, 50);
-/// Colour of warnings.
-pub const WARNING_COLOR: Color32 = Color32::from_rgb(210, 140, 0);
+use crate::widgets::{
+    ERROR_COLOR, WARNING_COLOR, display_text, labelled, track_gesture, weight_ui,
+};
 
 /// A scheme setting being edited that does not (yet) make a valid scheme.
 #[derive(Clone, Debug, PartialEq)]
@@ -44,46 +43,6 @@ impl PanelState {
     pub fn draft_error(&self, scheme: usize) -> Option<&str> {
         self.drafts.get(&scheme).map(|d| d.error.as_str())
     }
-}
-
-/// Text from the core (messages, formulas) with the few symbols egui's default font lacks
-/// replaced by ASCII, so nothing shows as a missing glyph.
-pub fn display_text(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '→' => out.push_str("->"),
-            '⇒' => out.push_str("=>"),
-            '∈' => out.push_str(" in "),
-            '⁻' => out.push_str("^-"),
-            '⁺' => out.push_str("^+"),
-            'ᵀ' => out.push_str("^T"),
-            '⊗' => out.push_str("(x)"),
-            '‖' => out.push_str("||"),
-            '⋯' => out.push_str("..."),
-            '⌈' => out.push_str("ceil("),
-            '⌉' => out.push(')'),
-            '≲' => out.push_str("<~"),
-            '⊂' => out.push_str(" subset of "),
-            '⚠' => out.push('!'),
-            '\u{304}' | '\u{332}' => {}
-            c => out.push(c),
-        }
-    }
-    out
-}
-
-/// A labelled row: the label and, labelled by it, the widget.
-pub(crate) fn labelled(
-    ui: &mut Ui,
-    label: &str,
-    add: impl FnOnce(&mut Ui) -> egui::Response,
-) -> egui::Response {
-    ui.horizontal(|ui| {
-        let l = ui.label(label);
-        add(ui).labelled_by(l.id)
-    })
-    .inner
 }
 
 /// Shows the whole side panel.
@@ -169,7 +128,6 @@ fn curves_ui(ui: &mut Ui, doc: &Document, selection: &mut Selection, actions: &m
             "Click: add point · click edge: insert · drag: move · shift: multi-select · \
              drag empty: box select · Del: delete · right-drag/middle-drag: pan · wheel: zoom · F: fit",
         )
-        .small()
         .weak(),
     );
 }
@@ -247,16 +205,6 @@ fn scheme_list_ui(
     });
 }
 
-fn weight_param_label(kind: &str) -> &'static str {
-    match kind {
-        "inverse" => "power",
-        "exponential" => "scale",
-        "gaussian" => "σ (gaussian)",
-        "tricube" => "half width h",
-        _ => "parameter",
-    }
-}
-
 fn basis_kind(b: &Basis) -> &'static str {
     match b {
         Basis::Polynomial { .. } => "polynomial",
@@ -264,58 +212,6 @@ fn basis_kind(b: &Basis) -> &'static str {
         Basis::Hyperbolic { .. } => "hyperbolic",
         Basis::TrigAuto => "trig:auto",
     }
-}
-
-/// Tracks gestures of drag-values: one undo step per drag.
-pub(crate) fn track_gesture(r: &egui::Response, actions: &mut Vec<Action>) {
-    if r.drag_started() {
-        actions.push(Action::BeginGesture);
-    }
-    if r.drag_stopped() {
-        actions.push(Action::EndGesture);
-    }
-}
-
-/// The editor of one scheme's parameters; returns whether the draft changed.
-/// The weight function and its parameter; true if either changed. An out-of-range parameter
-/// is kept (in the caller's draft) and refused with the reason.
-pub(crate) fn weight_ui(
-    ui: &mut Ui,
-    id_salt: &str,
-    weight: &mut Weight,
-    actions: &mut Vec<Action>,
-) -> bool {
-    let mut changed = false;
-    ui.horizontal(|ui| {
-        let l = ui.label("weight");
-        let current = weight.kind_name();
-        egui::ComboBox::from_id_salt(id_salt)
-            .selected_text(current)
-            .show_ui(ui, |ui| {
-                for &kind in Weight::kinds() {
-                    if ui.selectable_label(kind == current, kind).clicked()
-                        && kind != current
-                        && let Ok(w) = Weight::from_kind(kind, None)
-                    {
-                        *weight = w;
-                        changed = true;
-                    }
-                }
-            })
-            .response
-            .labelled_by(l.id);
-    });
-    if let Some(mut v) = weight.parameter() {
-        let r = labelled(ui, weight_param_label(weight.kind_name()), |ui| {
-            ui.add(egui::DragValue::new(&mut v).speed(0.01).max_decimals(6))
-        });
-        track_gesture(&r, actions);
-        if r.changed() {
-            *weight = weight.with_parameter(v);
-            changed = true;
-        }
-    }
-    changed
 }
 
 fn params_ui(ui: &mut Ui, p: &mut SchemeParams, actions: &mut Vec<Action>) -> bool {
@@ -494,9 +390,9 @@ fn scheme_editor_ui(
                 start_level: k0,
             }));
         }
-        ui.label(RichText::new(s.params.describe()).weak().small());
+        ui.label(RichText::new(s.params.describe()).weak());
         if s.params.is_non_stationary() {
-            ui.label(RichText::new("non-stationary: the rules change with the level").small());
+            ui.label(RichText::new("non-stationary: the rules change with the level"));
         }
         if let Some(msg) = &state.refused {
             ui.colored_label(ERROR_COLOR, msg);
@@ -538,16 +434,13 @@ fn rules_ui(ui: &mut Ui, doc: &Document, cache: &RefineCache, state: &PanelState
     if let Some(mask) = &report.mask {
         let support = mask.coeffs.len();
         let sum: f64 = mask.coeffs.iter().sum();
-        ui.label(
-            RichText::new(format!(
-                "mask: {support} coefficients a_{}…a_{}, Σa = {:.6} (b = {})",
-                mask.start,
-                mask.end(),
-                sum,
-                mask.arity
-            ))
-            .small(),
-        );
+        ui.label(RichText::new(format!(
+            "mask: {support} coefficients a_{}…a_{}, Σa = {:.6} (b = {})",
+            mask.start,
+            mask.end(),
+            sum,
+            mask.arity
+        )));
     }
     for w in &report.warnings {
         ui.colored_label(WARNING_COLOR, format!("Warning: {}", display_text(w)));
@@ -679,30 +572,10 @@ fn noise_ui(
         }
     });
     if truth.curve.is_graph() {
-        ui.label(
-            RichText::new("measured as |y − g(x)| for x in [0.1, 0.9]")
-                .small()
-                .weak(),
-        );
+        ui.label(RichText::new("measured as |y − g(x)| for x in [0.1, 0.9]").weak());
     } else {
-        ui.label(
-            RichText::new("measured as the distance to the true curve")
-                .small()
-                .weak(),
-        );
+        ui.label(RichText::new("measured as the distance to the true curve").weak());
     }
-}
-
-/// Noisy samples as the generator's settings describe them.
-pub fn generate_samples(n: &NoiseSettings) -> Vec<[f64; 2]> {
-    let clean = n.curve.sample(n.count);
-    let noise = wlsub_core::samples::Noise {
-        sigma: n.sigma,
-        outlier_fraction: n.outlier_fraction,
-        outlier_size: n.outlier_size,
-        seed: n.seed,
-    };
-    wlsub_core::samples::add_noise(&clean, &noise, n.curve.is_graph())
 }
 
 fn view_options_ui(ui: &mut Ui, doc: &Document, actions: &mut Vec<Action>) {

@@ -4,108 +4,19 @@
 //! computed from and refines only the pairs that changed. A refinement that fails keeps the last
 //! good result visible and records the reason, which the panel shows.
 
-use std::ops::Range;
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use wlsub_core::analysis::{Analysis, AnalysisOptions, analyze};
 use wlsub_core::local::{ChangedSpan, CurveRefinement};
 use wlsub_core::samples::{CurveError, TestCurve, error_against};
 use wlsub_core::{RefineOptions, Scheme, SchemeParams};
 
+use crate::buffers::{AnalysisSlot, GpuPoints, format_offset, single_difference, spawn_analysis};
+use crate::curves::limit::basic_limit_function;
 use crate::document::{ComparedScheme, Curve, Document};
 
 /// The most points one refinement may make in the editor (more would stall the UI).
 pub const MAX_REFINED_POINTS: u64 = 4_000_000;
-
-static REVISION: AtomicU64 = AtomicU64::new(1);
-
-/// A number never handed out before: the renderer re-uploads a layer when it changes.
-pub fn next_revision() -> u64 {
-    REVISION.fetch_add(1, Ordering::Relaxed)
-}
-
-/// How many changes a [`ChangeLog`] remembers; a renderer further behind uploads everything.
-pub const CHANGE_LOG_LEN: usize = 32;
-
-/// The ranges a buffer changed on its way to its current revision, oldest first: entry
-/// `(r, range)` says that going from revision `r` to the next one changed only `range`.
-///
-/// A renderer that last uploaded revision `r` needs [`ChangeLog::dirty_since`]`(r)`: the hull of
-/// every range since (several edits may happen between two frames), or `None` (upload it all)
-/// when `r` is not in the log.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct ChangeLog(Arc<Vec<(u64, Range<usize>)>>);
-
-impl ChangeLog {
-    /// Records that the buffer at revision `from` changed only in `range`.
-    pub fn push(&mut self, from: u64, range: Range<usize>) {
-        let log = Arc::make_mut(&mut self.0);
-        if log.len() >= CHANGE_LOG_LEN {
-            log.remove(0);
-        }
-        log.push((from, range));
-    }
-
-    /// Forgets every change (the buffer was replaced as a whole).
-    pub fn clear(&mut self) {
-        if !self.0.is_empty() {
-            self.0 = Arc::default();
-        }
-    }
-
-    /// The one range holding every change since revision `revision`, or `None` when the log
-    /// does not reach back that far.
-    pub fn dirty_since(&self, revision: u64) -> Option<Range<usize>> {
-        let first = self.0.iter().position(|(r, _)| *r == revision)?;
-        self.0[first..]
-            .iter()
-            .map(|(_, range)| range.clone())
-            .reduce(|a, b| a.start.min(b.start)..a.end.max(b.end))
-    }
-}
-
-/// Points in `f32` for the GPU, with the revision that identifies them.
-#[derive(Clone, Debug, PartialEq)]
-pub struct GpuPoints {
-    /// The points.
-    pub points: Arc<Vec<[f32; 2]>>,
-    /// A unique id of this content.
-    pub revision: u64,
-    /// What changed between recent revisions, for partial uploads.
-    pub changes: ChangeLog,
-}
-
-impl GpuPoints {
-    /// Converts `points` and gives them a fresh revision.
-    pub fn new(points: &[[f64; 2]]) -> Self {
-        GpuPoints {
-            points: Arc::new(points.iter().map(|p| [p[0] as f32, p[1] as f32]).collect()),
-            revision: next_revision(),
-            changes: ChangeLog::default(),
-        }
-    }
-
-    /// Converts the points of `span` again from `points` (the same length as before) and
-    /// records the change under a fresh revision.
-    pub fn update_span(&mut self, points: &[[f64; 2]], span: &ChangedSpan) {
-        if span.is_empty() || points.len() != self.points.len() {
-            if points.len() != self.points.len() {
-                *self = GpuPoints::new(points);
-            }
-            return;
-        }
-        let out = Arc::make_mut(&mut self.points);
-        for i in span.indices() {
-            if let (Some(o), Some(p)) = (out.get_mut(i), points.get(i)) {
-                *o = [p[0] as f32, p[1] as f32];
-            }
-        }
-        self.changes.push(self.revision, span.hull());
-        self.revision = next_revision();
-    }
-}
 
 /// What one (curve, scheme) refinement depends on.
 #[derive(Clone, Debug, PartialEq)]
@@ -140,24 +51,6 @@ impl Key {
         }
         single_difference(&self.points, &curve.points)
     }
-}
-
-/// The only index at which `a` and `b` differ, if they have the same length and differ at
-/// exactly one index.
-pub fn single_difference<T: PartialEq>(a: &[T], b: &[T]) -> Option<usize> {
-    if a.len() != b.len() {
-        return None;
-    }
-    let mut found = None;
-    for (i, (x, y)) in a.iter().zip(b).enumerate() {
-        if x != y {
-            if found.is_some() {
-                return None;
-            }
-            found = Some(i);
-        }
-    }
-    found
 }
 
 /// Where the levels of a refinement are kept.
@@ -244,9 +137,6 @@ pub struct LevelRules {
     pub rules: Vec<String>,
 }
 
-/// The analysis of a mask, computed on a background thread (it may take a few hundred ms).
-pub type AnalysisSlot = Arc<Mutex<Option<Result<Analysis, String>>>>;
-
 /// What the panel shows about one scheme.
 #[derive(Clone, Debug, Default)]
 pub struct SchemeReport {
@@ -269,31 +159,6 @@ impl SchemeReport {
     pub fn analysis_pending(&self) -> bool {
         self.mask.is_some() && self.analysis.lock().map(|a| a.is_none()).unwrap_or(false)
     }
-}
-
-/// Starts the analysis of `mask` on a background thread.
-pub(crate) fn spawn_analysis(mask: wlsub_core::Mask) -> AnalysisSlot {
-    let slot: AnalysisSlot = Arc::new(Mutex::new(None));
-    let out = slot.clone();
-    let work = move || {
-        let options = AnalysisOptions {
-            time_budget: Duration::from_millis(300),
-            ..AnalysisOptions::default()
-        };
-        let result = analyze(&mask, &options).map_err(|e| e.to_string());
-        if let Ok(mut s) = out.lock() {
-            *s = Some(result);
-        }
-    };
-    if std::thread::Builder::new()
-        .name("wlsub analysis".to_owned())
-        .spawn(work)
-        .is_err()
-        && let Ok(mut s) = slot.lock()
-    {
-        *s = Some(Err("could not start the analysis thread".to_owned()));
-    }
-    slot
 }
 
 struct SchemeEntry {
@@ -554,10 +419,7 @@ impl RefineCache {
             vec![0]
         };
         let mut report = SchemeReport {
-            basic_limit: Some(crate::analysis_panel::basic_limit_function(
-                scheme.params(),
-                s.start_level,
-            )),
+            basic_limit: Some(basic_limit_function(scheme.params(), s.start_level)),
             ..SchemeReport::default()
         };
         for level in levels {
@@ -666,25 +528,10 @@ impl RefineCache {
     }
 }
 
-/// An offset like `-0.25` as `-1/4` when it is a simple fraction.
-pub(crate) fn format_offset(x: f64) -> String {
-    for den in [1i64, 2, 3, 4, 5, 6, 8, 10, 12, 16, 24, 32] {
-        let num = x * den as f64;
-        if (num - num.round()).abs() < 1e-9 {
-            let num = num.round() as i64;
-            return if den == 1 {
-                format!("{num}")
-            } else {
-                format!("{num}/{den}")
-            };
-        }
-    }
-    format!("{x:.4}")
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::buffers::CHANGE_LOG_LEN;
 
     #[test]
     fn closed_counts_and_caching() {

@@ -5,191 +5,29 @@
 //! directly: it sends [`Command`]s to [`Document::apply`] (through [`crate::Editor`], which keeps
 //! the undo history). Camera, hover and selection are UI state, not part of the document.
 
-use serde::{Deserialize, Serialize};
+mod curves;
+mod limits;
+mod nets;
+mod surfaces;
+mod view_state;
+
 use thiserror::Error;
-use wlsub_core::samples::TestCurve;
+use wlsub_core::{Scheme, SchemeParams};
 
-use crate::surfaces::{
-    ComparedSurfaceScheme, ControlNet, SurfaceDocument, SurfaceViewOptions, Workspace,
-    check_surface_scheme,
+pub use curves::{
+    ComparedScheme, Curve, Layout, NoiseSettings, TrueCurve, ViewOptions, auto_name,
+    default_schemes, generate_samples,
 };
-use wlsub_core::{Scheme, SchemeParams, Weight};
+pub use limits::*;
+pub use nets::*;
+pub use surfaces::*;
+pub use view_state::*;
 
-/// The format version written into project files.
-pub const FORMAT_VERSION: u32 = 1;
+use curves::{check_finite, check_noise, check_points, check_scheme};
 
-/// The most refinement levels the editor allows for one scheme.
-pub const MAX_LEVELS: u32 = 12;
-
-/// The highest start level `k0` the editor allows.
-pub const MAX_START_LEVEL: u32 = 12;
-
-/// The most control points one curve may have.
-pub const MAX_CONTROL_POINTS: usize = 100_000;
-
-/// The most schemes compared at once.
-pub const MAX_SCHEMES: usize = 6;
-
-/// An sRGB colour with alpha, as egui's `Color32` stores it (unmultiplied).
-pub type Rgba = [u8; 4];
-
-/// The colours given to new schemes, in order.
-pub const SCHEME_PALETTE: [Rgba; 6] = [
-    [31, 119, 180, 255],
-    [214, 39, 40, 255],
-    [44, 160, 44, 255],
-    [148, 103, 189, 255],
-    [255, 127, 14, 255],
-    [23, 190, 207, 255],
-];
-
-/// One control polygon.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct Curve {
-    /// A name shown in the panel and used for exported objects.
-    pub name: String,
-    /// The control points, in order.
-    pub points: Vec<[f64; 2]>,
-    /// Whether the polygon closes back on itself.
-    pub closed: bool,
-    /// The function the points were sampled from, if they were generated (for error measures).
-    pub truth: Option<TrueCurve>,
-}
-
-impl Default for Curve {
-    fn default() -> Self {
-        Curve {
-            name: "curve".to_owned(),
-            points: Vec::new(),
-            closed: false,
-            truth: None,
-        }
-    }
-}
-
-/// Where and how a curve was sampled, so the error of a refined curve can be measured.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct TrueCurve {
-    /// The function.
-    pub curve: TestCurve,
-}
-
-/// One scheme in the comparison.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct ComparedScheme {
-    /// The name in the legend ("LS", "WLS", …).
-    pub name: String,
-    /// The scheme's parameters (always valid in a document: checked by [`Document::apply`]).
-    pub params: SchemeParams,
-    /// How many refinement steps to apply.
-    pub levels: u32,
-    /// The level `k0` of the first step (matters for non-stationary schemes).
-    pub start_level: u32,
-    /// Its colour in the views and the legend.
-    pub color: Rgba,
-    /// Whether it is drawn.
-    pub visible: bool,
-}
-
-impl Default for ComparedScheme {
-    fn default() -> Self {
-        ComparedScheme {
-            name: "LS".to_owned(),
-            params: SchemeParams::default(),
-            levels: 5,
-            start_level: 0,
-            color: SCHEME_PALETTE[0],
-            visible: true,
-        }
-    }
-}
-
-/// Settings of the noisy-data generator.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct NoiseSettings {
-    /// The function to sample.
-    pub curve: TestCurve,
-    /// How many samples.
-    pub count: usize,
-    /// The standard deviation of the Gaussian noise.
-    pub sigma: f64,
-    /// The fraction of samples that become outliers (0 to 1).
-    pub outlier_fraction: f64,
-    /// How far an outlier is moved.
-    pub outlier_size: f64,
-    /// The seed of the random generator (the same seed gives the same data).
-    pub seed: u64,
-}
-
-impl Default for NoiseSettings {
-    fn default() -> Self {
-        NoiseSettings {
-            curve: TestCurve::SineMix,
-            count: 41,
-            sigma: 0.05,
-            outlier_fraction: 0.0,
-            outlier_size: 1.0,
-            seed: 1,
-        }
-    }
-}
-
-/// How the compared schemes are laid out.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Layout {
-    /// All schemes in one view.
-    Overlay,
-    /// One view per visible scheme, side by side.
-    SideBySide,
-}
-
-/// What the views show.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct ViewOptions {
-    /// The control polygon's edges.
-    pub control_polygon: bool,
-    /// The control points.
-    pub control_points: bool,
-    /// The refined curve as a line.
-    pub refined_curve: bool,
-    /// The points of the finest level as markers.
-    pub refined_points: bool,
-    /// The points of every intermediate level, fainter the coarser.
-    pub level_points: bool,
-    /// The true curve the data were sampled from, where known.
-    pub true_curve: bool,
-    /// Overlay or side by side.
-    pub layout: Layout,
-    /// In side-by-side layout, whether the views share one camera.
-    pub link_cameras: bool,
-}
-
-impl Default for ViewOptions {
-    fn default() -> Self {
-        ViewOptions {
-            control_polygon: true,
-            control_points: true,
-            refined_curve: true,
-            refined_points: false,
-            level_points: false,
-            true_curve: true,
-            layout: Layout::Overlay,
-            link_cameras: true,
-        }
-    }
-}
-
-/// Everything saved in a project.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+/// Everything the user made: saved in a project and undone by Ctrl+Z.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Document {
-    /// The file format version.
-    pub version: u32,
     /// The control polygons (at least one).
     pub curves: Vec<Curve>,
     /// The compared schemes (at least one).
@@ -198,8 +36,6 @@ pub struct Document {
     pub noise: NoiseSettings,
     /// What the views show.
     pub view: ViewOptions,
-    /// Curves or surfaces.
-    pub workspace: Workspace,
     /// The control net and the surface schemes.
     pub surfaces: SurfaceDocument,
 }
@@ -208,24 +44,6 @@ impl Default for Document {
     fn default() -> Self {
         Document::example()
     }
-}
-
-/// The two schemes a new document compares: LS (uniform weights) and WLS (inverse distance).
-pub fn default_schemes() -> Vec<ComparedScheme> {
-    vec![
-        ComparedScheme {
-            name: "LS (uniform)".to_owned(),
-            params: SchemeParams::default(),
-            color: SCHEME_PALETTE[0],
-            ..ComparedScheme::default()
-        },
-        ComparedScheme {
-            name: "WLS (inverse distance)".to_owned(),
-            params: SchemeParams::default().with_weight(Weight::Inverse { power: 1.0 }),
-            color: SCHEME_PALETTE[1],
-            ..ComparedScheme::default()
-        },
-    ]
 }
 
 impl Document {
@@ -242,7 +60,6 @@ impl Document {
             [-0.7, 1.2],
         ];
         Document {
-            version: FORMAT_VERSION,
             curves: vec![Curve {
                 name: "polygon".to_owned(),
                 points,
@@ -252,7 +69,6 @@ impl Document {
             schemes: default_schemes(),
             noise: NoiseSettings::default(),
             view: ViewOptions::default(),
-            workspace: Workspace::Curves,
             surfaces: SurfaceDocument::default(),
         }
     }
@@ -265,28 +81,8 @@ impl Document {
         }
     }
 
-    /// Reads a project from JSON and checks it; the message says what is wrong.
-    pub fn from_json(text: &str) -> Result<Self, DocumentError> {
-        let doc: Document =
-            serde_json::from_str(text).map_err(|e| DocumentError::Parse(e.to_string()))?;
-        doc.validate()?;
-        Ok(doc)
-    }
-
-    /// The project as pretty-printed JSON.
-    pub fn to_json(&self) -> String {
-        // Serialising plain data with string keys cannot fail.
-        serde_json::to_string_pretty(self).unwrap_or_default()
-    }
-
     /// Checks what serde cannot: finite coordinates, valid schemes, sane sizes.
     pub fn validate(&self) -> Result<(), DocumentError> {
-        if self.version > FORMAT_VERSION {
-            return Err(DocumentError::Invalid(format!(
-                "the file has format version {}, newer than this program's {FORMAT_VERSION}",
-                self.version
-            )));
-        }
         if self.curves.is_empty() {
             return Err(DocumentError::Invalid(
                 "the project has no curve".to_owned(),
@@ -296,6 +92,12 @@ impl Document {
             return Err(DocumentError::Invalid(
                 "the project has no scheme".to_owned(),
             ));
+        }
+        if self.curves.len() > MAX_CURVES {
+            return Err(DocumentError::Invalid(format!(
+                "the project has {} curves; at most {MAX_CURVES} are supported",
+                self.curves.len()
+            )));
         }
         if self.schemes.len() > MAX_SCHEMES {
             return Err(DocumentError::Invalid(format!(
@@ -315,13 +117,50 @@ impl Document {
         }
         check_noise(&self.noise).map_err(DocumentError::Invalid)?;
         self.surfaces.validate().map_err(DocumentError::Invalid)?;
+        let total = self.refined_points();
+        if total > MAX_DOCUMENT_POINTS {
+            return Err(DocumentError::Invalid(too_many_points(total)));
+        }
         Ok(())
+    }
+
+    /// How many points all refinements of the curves make together (every curve by every
+    /// scheme, every level kept), saturating.
+    pub fn refined_points(&self) -> u128 {
+        let mut total: u128 = 0;
+        for s in &self.schemes {
+            let Ok(window) = s.params.window() else {
+                continue;
+            };
+            for c in &self.curves {
+                let mut n = c.points.len() as u128;
+                // Every level is kept for the views, so count each.
+                for level in 0..=s.levels {
+                    total = total.saturating_add(n);
+                    if level < s.levels {
+                        let from = usize::try_from(n).unwrap_or(usize::MAX);
+                        n = wlsub_core::curve::refined_len(
+                            window,
+                            s.params.arity,
+                            from,
+                            c.closed,
+                            1,
+                        );
+                    }
+                }
+            }
+        }
+        total
     }
 
     /// Applies one edit. On error the document is unchanged and the message says why.
     pub fn apply(&mut self, command: Command) -> Result<(), CommandError> {
         let mut next = self.clone();
         next.apply_in_place(command)?;
+        let total = next.refined_points();
+        if total > MAX_DOCUMENT_POINTS && total > self.refined_points() {
+            return Err(CommandError::Refused(too_many_points(total)));
+        }
         *self = next;
         Ok(())
     }
@@ -347,7 +186,7 @@ impl Document {
                 index,
                 position,
             } => {
-                check_finite(position)?;
+                check_finite(position).map_err(CommandError::Refused)?;
                 let c = self.curve_mut(curve)?;
                 if c.points.len() >= MAX_CONTROL_POINTS {
                     return Err(CommandError::Refused(format!(
@@ -358,7 +197,7 @@ impl Document {
                 c.points.insert(index, position);
             }
             Command::MovePoints { points, delta } => {
-                check_finite(delta)?;
+                check_finite(delta).map_err(CommandError::Refused)?;
                 for &(curve, index) in &points {
                     let c = self.curve_mut(curve)?;
                     let n = c.points.len();
@@ -368,7 +207,7 @@ impl Document {
                         count: n,
                     })?;
                     let moved = [p[0] + delta[0], p[1] + delta[1]];
-                    check_finite(moved)?;
+                    check_finite(moved).map_err(CommandError::Refused)?;
                     *p = moved;
                 }
             }
@@ -377,7 +216,7 @@ impl Document {
                 index,
                 position,
             } => {
-                check_finite(position)?;
+                check_finite(position).map_err(CommandError::Refused)?;
                 let c = self.curve_mut(curve)?;
                 let n = c.points.len();
                 let p = c.points.get_mut(index).ok_or(CommandError::NoSuchPoint {
@@ -419,6 +258,11 @@ impl Document {
                 c.truth = truth;
             }
             Command::AddCurve(c) => {
+                if self.curves.len() >= MAX_CURVES {
+                    return Err(CommandError::Refused(format!(
+                        "at most {MAX_CURVES} curves"
+                    )));
+                }
                 check_points(&c.points).map_err(CommandError::Refused)?;
                 self.curves.push(c);
             }
@@ -437,7 +281,11 @@ impl Document {
             Command::SetSchemeParams { scheme, params } => {
                 Scheme::new(params.clone())
                     .map_err(|e| CommandError::InvalidScheme(e.to_string()))?;
-                self.scheme_mut(scheme)?.params = params;
+                let s = self.scheme_mut(scheme)?;
+                if !s.renamed {
+                    s.name = auto_name(&params);
+                }
+                s.params = params;
             }
             Command::SetLevels { scheme, levels } => {
                 if levels > MAX_LEVELS {
@@ -465,7 +313,9 @@ impl Document {
                 self.scheme_mut(scheme)?.visible = visible;
             }
             Command::RenameScheme { scheme, name } => {
-                self.scheme_mut(scheme)?.name = name;
+                let s = self.scheme_mut(scheme)?;
+                s.renamed = name != auto_name(&s.params);
+                s.name = name;
             }
             Command::AddScheme(s) => {
                 if self.schemes.len() >= MAX_SCHEMES {
@@ -492,12 +342,9 @@ impl Document {
             Command::SetView(view) => {
                 self.view = view;
             }
-            Command::SetWorkspace(w) => self.workspace = w,
             Command::MoveNetPoints { indices, delta } => {
-                if !delta.iter().all(|c| c.is_finite()) {
-                    return Err(CommandError::Refused(
-                        "coordinates must be finite numbers".to_owned(),
-                    ));
+                if !delta.iter().all(|&c| coordinate_ok(c)) {
+                    return Err(CommandError::Refused(coordinate_message()));
                 }
                 let n = self.surfaces.net.points.len();
                 for &i in &indices {
@@ -510,10 +357,8 @@ impl Document {
                             "the net has no vertex {i} (it has {n})"
                         )))?;
                     *p = [p[0] + delta[0], p[1] + delta[1], p[2] + delta[2]];
-                    if !p.iter().all(|c| c.is_finite()) {
-                        return Err(CommandError::Refused(
-                            "coordinates must be finite numbers".to_owned(),
-                        ));
+                    if !p.iter().all(|&c| coordinate_ok(c)) {
+                        return Err(CommandError::Refused(coordinate_message()));
                     }
                 }
             }
@@ -542,69 +387,11 @@ impl Document {
     }
 }
 
-fn check_finite(p: [f64; 2]) -> Result<(), CommandError> {
-    if p.iter().all(|c| c.is_finite()) {
-        Ok(())
-    } else {
-        Err(CommandError::Refused(
-            "coordinates must be finite numbers".to_owned(),
-        ))
-    }
-}
-
-fn check_points(points: &[[f64; 2]]) -> Result<(), String> {
-    if points.len() > MAX_CONTROL_POINTS {
-        return Err(format!(
-            "{} control points, more than the limit of {MAX_CONTROL_POINTS}",
-            points.len()
-        ));
-    }
-    if let Some(i) = points.iter().position(|p| !p.iter().all(|c| c.is_finite())) {
-        return Err(format!("point {} is not finite", i + 1));
-    }
-    Ok(())
-}
-
-fn check_scheme(s: &ComparedScheme) -> Result<(), String> {
-    if matches!(s.params.weight, Weight::Custom(_)) {
-        return Err("custom weight functions cannot be stored in a project".to_owned());
-    }
-    Scheme::new(s.params.clone()).map_err(|e| e.to_string())?;
-    if s.levels > MAX_LEVELS {
-        return Err(format!("at most {MAX_LEVELS} levels, got {}", s.levels));
-    }
-    if s.start_level > MAX_START_LEVEL {
-        return Err(format!(
-            "the start level k0 must be at most {MAX_START_LEVEL}, got {}",
-            s.start_level
-        ));
-    }
-    Ok(())
-}
-
-fn check_noise(n: &NoiseSettings) -> Result<(), String> {
-    if !(n.sigma.is_finite() && n.sigma >= 0.0) {
-        return Err(format!("the noise σ must be ≥ 0, got {}", n.sigma));
-    }
-    if !(n.outlier_fraction.is_finite() && (0.0..=1.0).contains(&n.outlier_fraction)) {
-        return Err(format!(
-            "the outlier fraction must be between 0 and 1, got {}",
-            n.outlier_fraction
-        ));
-    }
-    if !(n.outlier_size.is_finite() && n.outlier_size >= 0.0) {
-        return Err(format!(
-            "the outlier size must be ≥ 0, got {}",
-            n.outlier_size
-        ));
-    }
-    if !(3..=MAX_CONTROL_POINTS).contains(&n.count) {
-        return Err(format!(
-            "the sample count must be between 3 and {MAX_CONTROL_POINTS}, got {}",
-            n.count
-        ));
-    }
-    Ok(())
+fn too_many_points(total: u128) -> String {
+    format!(
+        "the refinements would make {total} points in all, more than the editor's limit of \
+         {MAX_DOCUMENT_POINTS}: use fewer levels, schemes or curves"
+    )
 }
 
 /// An edit of the document. Every change the UI makes is one of these.
@@ -725,8 +512,6 @@ pub enum Command {
     SetNoise(NoiseSettings),
     /// Sets the view options.
     SetView(ViewOptions),
-    /// Shows the curves or the surfaces.
-    SetWorkspace(Workspace),
     /// Moves control-net vertices by the same offset.
     MoveNetPoints {
         /// The vertices (row-major indices).
@@ -806,8 +591,9 @@ mod tests {
     fn example_is_valid_and_round_trips() {
         let d = Document::example();
         d.validate().expect("valid");
-        let back = Document::from_json(&d.to_json()).expect("parse");
-        assert_eq!(back, d);
+        let project = crate::files::Project::new(d.clone(), Workspace::Curves);
+        let back = crate::files::Project::from_json(&project.to_json()).expect("parse");
+        assert_eq!(back.document, d);
     }
 
     #[test]
@@ -824,14 +610,15 @@ mod tests {
 
     #[test]
     fn malformed_json_is_a_message() {
+        use crate::files::Project;
         assert!(matches!(
-            Document::from_json("{\"curves\": 3}"),
+            Project::from_json("{\"version\": 2, \"curves\": 3}"),
             Err(DocumentError::Parse(_))
         ));
         let mut d = Document::example();
         d.schemes[0].params.nu = 0;
         assert!(matches!(
-            Document::from_json(&d.to_json()),
+            Project::from_json(&Project::new(d, Workspace::Curves).to_json()),
             Err(DocumentError::Invalid(_))
         ));
     }

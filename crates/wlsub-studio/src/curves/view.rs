@@ -7,35 +7,20 @@
 //! for a context menu, middle- or right-drag to pan, scroll to zoom.
 
 use std::collections::BTreeSet;
-use std::sync::Arc;
 
 use eframe::egui_wgpu;
 use egui::{Align2, Color32, FontId, PointerButton, Pos2, Rect, Sense, Shape, Stroke, Vec2};
 use wlsub_render::{CurveLayer, CurveLayerKind, CurveScene, View2d};
 
+use crate::action::Action;
+use crate::buffers::{ChangeLog, GpuPoints};
+use crate::curves::cache::RefineCache;
 use crate::document::{Command, Document, Layout, Rgba};
 use crate::gpu::CurveCallback;
-use crate::refine::{ChangeLog, GpuPoints, RefineCache};
+use crate::widgets::PICK_RADIUS;
 
-/// Pixel radius within which a pointer picks a control point.
-pub const PICK_RADIUS: f32 = 9.0;
 /// Pixel distance within which a pointer picks a polygon edge.
 pub const EDGE_PICK_DISTANCE: f32 = 6.0;
-
-/// What the UI asks the app to do; applied after the frame's UI, in order.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Action {
-    /// Apply a command to the document.
-    Apply(Command),
-    /// Start a gesture (one undo step until [`Action::EndGesture`]).
-    BeginGesture,
-    /// End the gesture.
-    EndGesture,
-    /// Undo the gesture's changes and end it.
-    CancelGesture,
-    /// Fit every view to the data.
-    FitViews,
-}
 
 /// A camera of a 2D view.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -195,6 +180,8 @@ pub struct ViewState {
     hover: Option<Hit>,
     drag: Option<Drag>,
     context: Option<Hit>,
+    /// The press of the current click closed a menu or a popup: the click does nothing else.
+    press_closed_popup: bool,
     /// Where the view was on screen in the last frame.
     pub rect: Option<Rect>,
 }
@@ -220,6 +207,9 @@ pub struct ViewInput<'a> {
     pub view_id: u64,
     /// A caption drawn in the view's corner.
     pub caption: Option<String>,
+    /// Draw the picture only, without the selection, hover marks or a selection box (for
+    /// PNG exports).
+    pub picture: bool,
 }
 
 fn color32(c: Rgba) -> Color32 {
@@ -467,13 +457,14 @@ fn paint_grid(painter: &egui::Painter, rect: Rect, camera: &Camera2d, pal: &Pale
     }
     let min = camera.to_world(rect, rect.left_bottom());
     let max = camera.to_world(rect, rect.right_top());
-    let lines_x = ((max[0] - min[0]) / step).abs();
-    let lines_y = ((max[1] - min[1]) / step).abs();
-    if lines_x > 400.0 || lines_y > 400.0 {
+    // Lines by integer index, so the loops end even where `x + step == x` in floating point.
+    let (kx0, kx1) = ((min[0] / step).floor(), (max[0] / step).ceil());
+    let (ky0, ky1) = ((min[1] / step).floor(), (max[1] / step).ceil());
+    if !(kx1 - kx0 <= 400.0 && ky1 - ky0 <= 400.0) {
         return;
     }
-    let mut x = (min[0] / step).floor() * step;
-    while x <= max[0] {
+    for i in 0..=(kx1 - kx0) as usize {
+        let x = (kx0 + i as f64) * step;
         let sx = camera.to_screen(rect, [x, 0.0]).x;
         let color = if x.abs() < step * 1e-6 {
             pal.axis
@@ -481,10 +472,9 @@ fn paint_grid(painter: &egui::Painter, rect: Rect, camera: &Camera2d, pal: &Pale
             pal.grid
         };
         painter.vline(sx, rect.y_range(), Stroke::new(1.0, color));
-        x += step;
     }
-    let mut y = (min[1] / step).floor() * step;
-    while y <= max[1] {
+    for i in 0..=(ky1 - ky0) as usize {
+        let y = (ky0 + i as f64) * step;
         let sy = camera.to_screen(rect, [0.0, y]).y;
         let color = if y.abs() < step * 1e-6 {
             pal.axis
@@ -492,13 +482,12 @@ fn paint_grid(painter: &egui::Painter, rect: Rect, camera: &Camera2d, pal: &Pale
             pal.grid
         };
         painter.hline(rect.x_range(), sy, Stroke::new(1.0, color));
-        y += step;
     }
     painter.text(
         rect.left_bottom() + Vec2::new(6.0, -4.0),
         Align2::LEFT_BOTTOM,
         format!("grid {}", trim_number(step)),
-        FontId::proportional(11.0),
+        FontId::proportional(12.5),
         pal.axis,
     );
 }
@@ -583,10 +572,22 @@ fn append_index(doc: &Document, curve: usize, at: [f64; 2]) -> usize {
         return 0;
     };
     let n = c.points.len();
+    let d = |p: [f64; 2]| (p[0] - at[0]).hypot(p[1] - at[1]);
+    if c.closed && n >= 3 {
+        // Into the edge whose detour through the new point is shortest, so a closed polygon
+        // grows without a crossing edge back to its start.
+        let detour = |i: usize| {
+            let (a, b) = (c.points[i], c.points[(i + 1) % n]);
+            d(a) + d(b) - (a[0] - b[0]).hypot(a[1] - b[1])
+        };
+        let best = (0..n)
+            .min_by(|&i, &j| detour(i).total_cmp(&detour(j)))
+            .unwrap_or(n - 1);
+        return best + 1;
+    }
     if c.closed || n < 2 {
         return n;
     }
-    let d = |p: [f64; 2]| (p[0] - at[0]).hypot(p[1] - at[1]);
     if d(c.points[0]) < d(c.points[n - 1]) {
         0
     } else {
@@ -636,6 +637,9 @@ pub fn curve_view_ui(
     let doc = input.doc;
     let ppp = ui.ctx().pixels_per_point();
     let modifiers = ui.input(|i| i.modifiers);
+    if ui.input(|i| i.pointer.primary_pressed()) {
+        state.press_closed_popup = egui::Popup::is_any_open(ui.ctx());
+    }
 
     // Zoom and pan.
     if let Some(pos) = response.hover_pos() {
@@ -730,6 +734,7 @@ pub fn curve_view_ui(
 
     // Clicks: select, insert on an edge, add a point.
     if response.clicked_by(PointerButton::Primary)
+        && !std::mem::take(&mut state.press_closed_popup)
         && let Some(pos) = response.interact_pointer_pos()
     {
         match hit_test(doc, camera, rect, pos) {
@@ -753,6 +758,10 @@ pub fn curve_view_ui(
                 selection.points.clear();
                 selection.points.insert((curve, index + 1));
                 selection.active_curve = curve;
+            }
+            Hit::Empty { .. } if !selection.points.is_empty() && !modifiers.shift => {
+                // A click beside the selection deselects; the next one adds a point.
+                selection.points.clear();
             }
             Hit::Empty { at } => {
                 let curve = selection
@@ -813,12 +822,19 @@ fn paint_overlays(
 ) {
     let doc = input.doc;
     let accent = Color32::from_rgb(255, 170, 0);
+    let selection = if input.picture {
+        &Selection::default()
+    } else {
+        selection
+    };
+    let hover = if input.picture { None } else { state.hover };
+    let drag = if input.picture { None } else { state.drag };
     for &(c, i) in &selection.points {
         if let Some(p) = doc.curves.get(c).and_then(|curve| curve.points.get(i)) {
             painter.circle_stroke(camera.to_screen(rect, *p), 7.5, Stroke::new(2.5, accent));
         }
     }
-    match state.hover {
+    match hover {
         Some(Hit::Point { curve, index }) => {
             if let Some(p) = doc.curves.get(curve).and_then(|c| c.points.get(index)) {
                 let s = camera.to_screen(rect, *p);
@@ -827,20 +843,18 @@ fn paint_overlays(
                     s + Vec2::new(10.0, -10.0),
                     Align2::LEFT_BOTTOM,
                     format!("P{} ({:.3}, {:.3})", index, p[0], p[1]),
-                    FontId::proportional(12.0),
+                    FontId::proportional(12.5),
                     pal.text,
                 );
             }
         }
-        Some(Hit::Edge { at, .. }) if state.drag.is_none() => {
+        Some(Hit::Edge { at, .. }) if drag.is_none() => {
             let s = camera.to_screen(rect, at);
             painter.circle_stroke(s, 4.0, Stroke::new(1.5, accent));
         }
         _ => {}
     }
-    if let (Some(Drag::Box { start, .. }), Some(end)) =
-        (state.drag, painter.ctx().pointer_hover_pos())
-    {
+    if let (Some(Drag::Box { start, .. }), Some(end)) = (drag, painter.ctx().pointer_hover_pos()) {
         let area = Rect::from_two_pos(start, end);
         painter.rect_filled(area, 0.0, accent.gamma_multiply(0.12));
         painter.rect_stroke(
@@ -983,6 +997,3 @@ pub fn view_layout(doc: &Document) -> Vec<(Vec<usize>, Option<String>)> {
         _ => vec![(visible, None)],
     }
 }
-
-/// Shares the Arc-backed scene type for other modules' tests.
-pub type SharedPoints = Arc<Vec<[f32; 2]>>;

@@ -1,235 +1,11 @@
-//! The surface part of the document: a control net, the compared surface schemes and the 3D
-//! view options, with generators for the example nets.
+//! Generators of the example control nets (height fields, a torus, the paper's sketches) and
+//! the recipes presets store instead of the numbers.
 
 use serde::{Deserialize, Serialize};
 use wlsub_core::samples::SplitMix64;
-use wlsub_core::{Combine, SchemeParams, SurfaceFit, SurfaceParams, SurfaceScheme, Weight};
 
-use crate::document::{MAX_START_LEVEL, Rgba, SCHEME_PALETTE};
-
-/// The most refinement levels of a surface scheme.
-pub const MAX_SURFACE_LEVELS: u32 = 6;
-/// The most rows or columns of a control net.
-pub const MAX_NET_SIDE: usize = 1024;
-
-/// Which part of the editor is shown.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Workspace {
-    /// Curves in the plane.
-    #[default]
-    Curves,
-    /// Surfaces from control nets.
-    Surfaces,
-}
-
-/// A control net: `rows × cols` points, row-major, each direction open or closed.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct ControlNet {
-    /// A name for exported objects.
-    pub name: String,
-    /// Rows.
-    pub rows: usize,
-    /// Columns.
-    pub cols: usize,
-    /// The points, row-major.
-    pub points: Vec<[f64; 3]>,
-    /// Whether the rows direction closes (the first row follows the last).
-    pub wrap_u: bool,
-    /// Whether the columns direction closes.
-    pub wrap_v: bool,
-}
-
-impl Default for ControlNet {
-    fn default() -> Self {
-        height_field(7, 7, 0.0, 1)
-    }
-}
-
-impl ControlNet {
-    /// Checks the shape and the numbers.
-    pub fn validate(&self) -> Result<(), String> {
-        if self.rows == 0 || self.cols == 0 {
-            return Err("the net has no points".to_owned());
-        }
-        if self.rows > MAX_NET_SIDE || self.cols > MAX_NET_SIDE {
-            return Err(format!(
-                "a {}×{} net is larger than the limit of {MAX_NET_SIDE} per side",
-                self.rows, self.cols
-            ));
-        }
-        if self.rows * self.cols != self.points.len() {
-            return Err(format!(
-                "a {}×{} net needs {} points, it has {}",
-                self.rows,
-                self.cols,
-                self.rows * self.cols,
-                self.points.len()
-            ));
-        }
-        if let Some(i) = self
-            .points
-            .iter()
-            .position(|p| !p.iter().all(|c| c.is_finite()))
-        {
-            return Err(format!("point {} of the net is not finite", i + 1));
-        }
-        Ok(())
-    }
-
-    /// The core's net.
-    pub fn to_core(&self) -> Result<wlsub_core::surface::Net, String> {
-        wlsub_core::surface::Net::new(
-            self.rows,
-            self.cols,
-            self.points.clone(),
-            self.wrap_u,
-            self.wrap_v,
-        )
-        .map_err(|e| e.to_string())
-    }
-}
-
-/// One surface scheme in the comparison.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct ComparedSurfaceScheme {
-    /// The name in the view's caption.
-    pub name: String,
-    /// The parameters (always valid in a document).
-    pub params: SurfaceParams,
-    /// Refinement steps.
-    pub levels: u32,
-    /// The level `k0` of the first step (matters for non-stationary weights).
-    pub start_level: u32,
-    /// The surface colour.
-    pub color: Rgba,
-    /// Whether it is shown.
-    pub visible: bool,
-}
-
-impl Default for ComparedSurfaceScheme {
-    fn default() -> Self {
-        ComparedSurfaceScheme {
-            name: "LS surface".to_owned(),
-            params: SurfaceParams::default(),
-            levels: 3,
-            start_level: 0,
-            color: SCHEME_PALETTE[0],
-            visible: true,
-        }
-    }
-}
-
-/// What the 3D views show.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct SurfaceViewOptions {
-    /// The shaded refined surface.
-    pub shaded: bool,
-    /// The refined surface's grid lines.
-    pub wireframe: bool,
-    /// The control net and its vertices.
-    pub control_net: bool,
-    /// Whether the views share one camera.
-    pub link_cameras: bool,
-}
-
-impl Default for SurfaceViewOptions {
-    fn default() -> Self {
-        SurfaceViewOptions {
-            shaded: true,
-            wireframe: true,
-            control_net: true,
-            link_cameras: true,
-        }
-    }
-}
-
-/// The surface part of a project.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct SurfaceDocument {
-    /// The control net.
-    pub net: ControlNet,
-    /// The compared schemes.
-    pub schemes: Vec<ComparedSurfaceScheme>,
-    /// The view options.
-    pub view: SurfaceViewOptions,
-}
-
-impl Default for SurfaceDocument {
-    fn default() -> Self {
-        SurfaceDocument {
-            net: ControlNet::default(),
-            schemes: default_surface_schemes(),
-            view: SurfaceViewOptions::default(),
-        }
-    }
-}
-
-impl SurfaceDocument {
-    /// Checks the net and the schemes.
-    pub fn validate(&self) -> Result<(), String> {
-        self.net.validate()?;
-        if self.schemes.is_empty() {
-            return Err("no surface scheme".to_owned());
-        }
-        for (i, s) in self.schemes.iter().enumerate() {
-            check_surface_scheme(s)
-                .map_err(|e| format!("surface scheme {} ('{}'): {e}", i + 1, s.name))?;
-        }
-        Ok(())
-    }
-}
-
-/// Checks a surface scheme's parameters and levels.
-pub fn check_surface_scheme(s: &ComparedSurfaceScheme) -> Result<(), String> {
-    if matches!(s.params.curve.weight, Weight::Custom(_)) {
-        return Err("custom weight functions cannot be stored in a project".to_owned());
-    }
-    SurfaceScheme::new(s.params.clone()).map_err(|e| e.to_string())?;
-    if s.levels > MAX_SURFACE_LEVELS {
-        return Err(format!(
-            "at most {MAX_SURFACE_LEVELS} surface levels, got {}",
-            s.levels
-        ));
-    }
-    if s.start_level > MAX_START_LEVEL {
-        return Err(format!(
-            "the start level k0 must be at most {MAX_START_LEVEL}, got {}",
-            s.start_level
-        ));
-    }
-    Ok(())
-}
-
-/// LS against WLS (inverse distance), total-degree fits of degree 1 over 3×3 windows.
-pub fn default_surface_schemes() -> Vec<ComparedSurfaceScheme> {
-    vec![
-        ComparedSurfaceScheme {
-            name: "LS surface (uniform, total degree 1)".to_owned(),
-            params: SurfaceParams {
-                curve: SchemeParams::default(),
-                fit: SurfaceFit::Total,
-                combine: Combine::Product,
-            },
-            color: SCHEME_PALETTE[0],
-            ..ComparedSurfaceScheme::default()
-        },
-        ComparedSurfaceScheme {
-            name: "WLS surface (inverse distance, total degree 1)".to_owned(),
-            params: SurfaceParams {
-                curve: SchemeParams::default().with_weight(Weight::Inverse { power: 1.0 }),
-                fit: SurfaceFit::Total,
-                combine: Combine::Product,
-            },
-            color: SCHEME_PALETTE[1],
-            ..ComparedSurfaceScheme::default()
-        },
-    ]
-}
+use super::limits::MAX_NET_SIDE;
+use super::surfaces::ControlNet;
 
 /// The example nets.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -543,6 +319,8 @@ pub fn net_from_obj(text: &str) -> Result<ControlNet, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::document::SurfaceDocument;
+    use wlsub_core::{SurfaceParams, SurfaceScheme};
 
     #[test]
     fn example_nets_are_valid_and_refine() {
@@ -573,5 +351,11 @@ mod tests {
         assert_eq!((back.rows, back.cols), (4, 5));
         assert_eq!(back.points, net.points);
         assert!(net_from_obj("v 0 0 0\n").is_err());
+    }
+}
+
+impl Default for ControlNet {
+    fn default() -> Self {
+        height_field(7, 7, 0.0, 1)
     }
 }

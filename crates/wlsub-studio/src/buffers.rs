@@ -1,0 +1,163 @@
+//! Plain buffers shared by the caches and the GPU bridge: revision numbers, change logs for
+//! partial uploads, `f32` point buffers, and background analyses.
+
+use std::ops::Range;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use wlsub_core::analysis::{Analysis, AnalysisOptions, analyze};
+use wlsub_core::local::ChangedSpan;
+
+static REVISION: AtomicU64 = AtomicU64::new(1);
+
+/// A number never handed out before: the renderer re-uploads a layer when it changes.
+pub fn next_revision() -> u64 {
+    REVISION.fetch_add(1, Ordering::Relaxed)
+}
+
+/// How many changes a [`ChangeLog`] remembers; a renderer further behind uploads everything.
+pub const CHANGE_LOG_LEN: usize = 32;
+
+/// The ranges a buffer changed on its way to its current revision, oldest first: entry
+/// `(r, range)` says that going from revision `r` to the next one changed only `range`.
+///
+/// A renderer that last uploaded revision `r` needs [`ChangeLog::dirty_since`]`(r)`: the hull of
+/// every range since (several edits may happen between two frames), or `None` (upload it all)
+/// when `r` is not in the log.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ChangeLog(Arc<Vec<(u64, Range<usize>)>>);
+
+impl ChangeLog {
+    /// Records that the buffer at revision `from` changed only in `range`.
+    pub fn push(&mut self, from: u64, range: Range<usize>) {
+        let log = Arc::make_mut(&mut self.0);
+        if log.len() >= CHANGE_LOG_LEN {
+            log.remove(0);
+        }
+        log.push((from, range));
+    }
+
+    /// Forgets every change (the buffer was replaced as a whole).
+    pub fn clear(&mut self) {
+        if !self.0.is_empty() {
+            self.0 = Arc::default();
+        }
+    }
+
+    /// The one range holding every change since revision `revision`, or `None` when the log
+    /// does not reach back that far.
+    pub fn dirty_since(&self, revision: u64) -> Option<Range<usize>> {
+        let first = self.0.iter().position(|(r, _)| *r == revision)?;
+        self.0[first..]
+            .iter()
+            .map(|(_, range)| range.clone())
+            .reduce(|a, b| a.start.min(b.start)..a.end.max(b.end))
+    }
+}
+
+/// Points in `f32` for the GPU, with the revision that identifies them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GpuPoints {
+    /// The points.
+    pub points: Arc<Vec<[f32; 2]>>,
+    /// A unique id of this content.
+    pub revision: u64,
+    /// What changed between recent revisions, for partial uploads.
+    pub changes: ChangeLog,
+}
+
+impl GpuPoints {
+    /// Converts `points` and gives them a fresh revision.
+    pub fn new(points: &[[f64; 2]]) -> Self {
+        GpuPoints {
+            points: Arc::new(points.iter().map(|p| [p[0] as f32, p[1] as f32]).collect()),
+            revision: next_revision(),
+            changes: ChangeLog::default(),
+        }
+    }
+
+    /// Converts the points of `span` again from `points` (the same length as before) and
+    /// records the change under a fresh revision.
+    pub fn update_span(&mut self, points: &[[f64; 2]], span: &ChangedSpan) {
+        if span.is_empty() || points.len() != self.points.len() {
+            if points.len() != self.points.len() {
+                *self = GpuPoints::new(points);
+            }
+            return;
+        }
+        let out = Arc::make_mut(&mut self.points);
+        for i in span.indices() {
+            if let (Some(o), Some(p)) = (out.get_mut(i), points.get(i)) {
+                *o = [p[0] as f32, p[1] as f32];
+            }
+        }
+        self.changes.push(self.revision, span.hull());
+        self.revision = next_revision();
+    }
+}
+
+/// The only index at which `a` and `b` differ, if they have the same length and differ at
+/// exactly one index.
+pub fn single_difference<T: PartialEq>(a: &[T], b: &[T]) -> Option<usize> {
+    if a.len() != b.len() {
+        return None;
+    }
+    let mut found = None;
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        if x != y {
+            if found.is_some() {
+                return None;
+            }
+            found = Some(i);
+        }
+    }
+    found
+}
+
+/// The analysis of a mask, computed on a background thread (it may take a few hundred ms).
+pub type AnalysisSlot = Arc<Mutex<Option<Result<Analysis, String>>>>;
+
+/// Starts the analysis of `mask` on a background thread.
+pub fn spawn_analysis(mask: wlsub_core::Mask) -> AnalysisSlot {
+    let slot: AnalysisSlot = Arc::new(Mutex::new(None));
+    let out = slot.clone();
+    let work = move || {
+        let options = AnalysisOptions {
+            time_budget: Duration::from_millis(300),
+            ..AnalysisOptions::default()
+        };
+        let result = analyze(&mask, &options).map_err(|e| e.to_string());
+        if let Ok(mut s) = out.lock() {
+            *s = Some(result);
+        }
+    };
+    if std::thread::Builder::new()
+        .name("wlsub analysis".to_owned())
+        .spawn(work)
+        .is_err()
+        && let Ok(mut s) = slot.lock()
+    {
+        *s = Some(Err("could not start the analysis thread".to_owned()));
+    }
+    slot
+}
+
+/// An offset like `-0.25` as `-1/4` when it is a simple fraction.
+pub fn format_offset(x: f64) -> String {
+    for den in [1i64, 2, 3, 4, 5, 6, 8, 10, 12, 16, 24, 32] {
+        let num = x * den as f64;
+        if (num - num.round()).abs() < 1e-9 {
+            let num = num.round() as i64;
+            return if den == 1 {
+                format!("{num}")
+            } else {
+                format!("{num}/{den}")
+            };
+        }
+    }
+    format!("{x:.4}")
+}
+
+/// Shares the Arc-backed scene type for other modules' tests.
+pub type SharedPoints = Arc<Vec<[f32; 2]>>;

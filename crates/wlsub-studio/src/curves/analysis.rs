@@ -1,0 +1,125 @@
+//! The analysis section of the panel: the basic limit function of the selected scheme (an
+//! egui_plot) and what is known of its smoothness.
+
+use egui::{RichText, Ui};
+use egui_plot::{Line, Plot, PlotPoints};
+use wlsub_core::Robust;
+use wlsub_core::analysis::Analysis;
+
+use crate::curves::cache::RefineCache;
+use crate::document::Document;
+use crate::widgets::{WARNING_COLOR, display_text};
+
+fn trim(v: f64) -> String {
+    let s = format!("{v:.3}");
+    s.trim_end_matches('0').trim_end_matches('.').to_owned()
+}
+
+/// The analysis as lines for the panel.
+pub fn analysis_lines(a: &Analysis) -> Vec<String> {
+    let mut lines = Vec::new();
+    lines.push(match a.continuity {
+        Some(k) => format!(
+            "smoothness: C^{k}, Hölder exponent in [{}, {}]{}",
+            trim(a.holder[0]),
+            trim(a.holder[1]),
+            if a.jsr_exact { " (exact)" } else { "" }
+        ),
+        None => format!(
+            "convergence not proven (Hölder bound {} ≤ 0)",
+            trim(a.holder[0])
+        ),
+    });
+    lines.push(format!(
+        "sum rules: {}; generates degree {}; reproduces degree {}",
+        a.sum_rules,
+        a.generation_degree
+            .map_or("none".to_owned(), |d| d.to_string()),
+        a.reproduction_degree
+            .map_or("none".to_owned(), |d| d.to_string()),
+    ));
+    lines.push(format!(
+        "support of φ: [{}, {}]",
+        trim(a.support[0]),
+        trim(a.support[1])
+    ));
+    lines.push(format!(
+        "noise variance factors per rule: {}",
+        a.variance_factors
+            .iter()
+            .map(|v| trim(*v))
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
+    if a.budget_exhausted {
+        lines.push("(time budget reached: the bounds are valid but loose)".to_owned());
+    }
+    lines
+}
+
+/// Shows the analysis of scheme `scheme`.
+pub fn analysis_ui(ui: &mut Ui, doc: &Document, cache: &RefineCache, scheme: usize) {
+    let Some(s) = doc.schemes.get(scheme) else {
+        return;
+    };
+    egui::CollapsingHeader::new("Analysis")
+        .default_open(true)
+        .show(ui, |ui| {
+            ui.label(RichText::new(format!("Basic limit function of {}", s.name)).strong());
+            let Some(report) = cache.report_of(scheme) else {
+                return;
+            };
+            match &report.basic_limit {
+                Some(Ok(points)) => {
+                    let color = egui::Color32::from_rgb(s.color[0], s.color[1], s.color[2]);
+                    Plot::new(("basic limit function", scheme))
+                        .height(160.0)
+                        .allow_scroll(false)
+                        .allow_drag(false)
+                        .allow_zoom(false)
+                        .show(ui, |plot| {
+                            plot.line(
+                                Line::new("φ", PlotPoints::from_iter(points.iter().copied()))
+                                    .color(color),
+                            );
+                        });
+                    if s.params.is_non_stationary() {
+                        ui.label(RichText::new(format!(
+                            "non-stationary: φ of the scheme started at level k0 = {}",
+                            s.start_level
+                        )));
+                    }
+                    if s.params.robust != Robust::None {
+                        ui.label(RichText::new(
+                            "robust refitting is nonlinear; φ is that of the plain scheme",
+                        ));
+                    }
+                }
+                Some(Err(e)) => {
+                    ui.colored_label(WARNING_COLOR, display_text(e));
+                }
+                None => {}
+            }
+            let analysis = report.analysis.lock().ok().and_then(|a| a.clone());
+            match analysis {
+                Some(Ok(a)) => {
+                    if s.params.is_non_stationary() {
+                        ui.label(RichText::new(format!(
+                            "mask of level k0 = {}:",
+                            s.start_level
+                        )));
+                    }
+                    for line in analysis_lines(&a) {
+                        ui.label(line);
+                    }
+                }
+                Some(Err(e)) => {
+                    ui.colored_label(WARNING_COLOR, display_text(&e));
+                }
+                None if report.mask.is_some() => {
+                    ui.label(RichText::new("analysing the mask…").weak());
+                }
+                None => {}
+            }
+        });
+}

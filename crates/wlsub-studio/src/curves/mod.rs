@@ -1,0 +1,297 @@
+//! The curve workspace: its refinement cache, 2D views, side panel and analysis.
+
+pub mod analysis;
+pub mod cache;
+pub mod limit;
+pub mod panel;
+pub mod view;
+
+use std::path::Path;
+
+use egui::{Color32, Rect, Vec2};
+
+use crate::action::Action;
+use crate::document::{Command, Document, SavedCamera2d};
+use crate::editor::Editor;
+use crate::files::{self, CurveExport, CurveFormat};
+use cache::RefineCache;
+use panel::PanelState;
+use view::{Camera2d, Selection, ViewInput, ViewState};
+
+/// The state of the curve workspace that is not part of the document: the cache of refined
+/// curves, the selection, the panel, the cameras and the views.
+pub struct CurvesWorkspace {
+    /// The refined curves of the document.
+    pub cache: RefineCache,
+    /// The selected control points.
+    pub selection: Selection,
+    /// The side panel's state.
+    pub panel: PanelState,
+    cameras: Vec<Camera2d>,
+    views: Vec<ViewState>,
+    /// Fit the views to the data at the next frame.
+    pub fit_pending: bool,
+    /// The rectangle the views took in the last frame.
+    pub rect: Option<Rect>,
+    /// Draw the picture only (no selection or hover marks), for a PNG export.
+    pub picture: bool,
+}
+
+impl CurvesWorkspace {
+    /// The workspace of `document`, refined.
+    pub fn new(document: &Document) -> Self {
+        let mut cache = RefineCache::new();
+        cache.update(document, false);
+        CurvesWorkspace {
+            cache,
+            selection: Selection::default(),
+            panel: PanelState::default(),
+            cameras: vec![Camera2d::default()],
+            views: Vec::new(),
+            fit_pending: true,
+            rect: None,
+            picture: false,
+        }
+    }
+
+    /// Forgets the selection and the panel's drafts after the document was replaced, and
+    /// places the camera as saved (or fits it).
+    pub fn reset(&mut self, document: &Document, camera: Option<SavedCamera2d>) {
+        self.selection = Selection::default();
+        self.panel = PanelState::default();
+        self.cache.update(document, false);
+        match camera {
+            Some(c) => {
+                self.cameras = vec![Camera2d {
+                    center: c.center,
+                    points_per_unit: c.points_per_unit,
+                }];
+                self.fit_pending = false;
+            }
+            None => self.fit_pending = true,
+        }
+    }
+
+    /// The first view's camera, as saved with a project.
+    pub fn saved_camera(&self) -> Option<SavedCamera2d> {
+        self.cameras.first().map(|c| SavedCamera2d {
+            center: c.center,
+            points_per_unit: c.points_per_unit,
+        })
+    }
+
+    /// Whether a view is moving points (a drag in progress).
+    pub fn is_moving_points(&self) -> bool {
+        self.views.iter().any(ViewState::is_moving_points)
+    }
+
+    /// The screen position of world point `p` in view `view`, as last drawn.
+    pub fn world_to_screen(
+        &self,
+        document: &Document,
+        view: usize,
+        p: [f64; 2],
+    ) -> Option<egui::Pos2> {
+        let rect = self.views.get(view)?.rect?;
+        Some(self.camera_of(document, view)?.to_screen(rect, p))
+    }
+
+    /// The screen rectangle of view `view`, as last drawn.
+    pub fn view_rect(&self, view: usize) -> Option<Rect> {
+        self.views.get(view)?.rect
+    }
+
+    fn camera_of(&self, document: &Document, view: usize) -> Option<&Camera2d> {
+        let linked = document.view.link_cameras || self.views.len() <= 1;
+        self.cameras.get(if linked { 0 } else { view })
+    }
+
+    /// Selects every control point of every curve.
+    pub fn select_all(&mut self, document: &Document) {
+        self.selection.points = document
+            .curves
+            .iter()
+            .enumerate()
+            .flat_map(|(ci, c)| (0..c.points.len()).map(move |i| (ci, i)))
+            .collect();
+    }
+
+    /// The side panel: curves, schemes, rules, noisy data, view options and analysis.
+    pub fn panel_ui(&mut self, ui: &mut egui::Ui, document: &Document, actions: &mut Vec<Action>) {
+        panel::side_panel_ui(
+            ui,
+            document,
+            &self.cache,
+            &mut self.panel,
+            &mut self.selection,
+            actions,
+        );
+        analysis::analysis_ui(ui, document, &self.cache, self.panel.selected_scheme);
+    }
+
+    /// The views: one, or one per visible scheme side by side.
+    pub fn views_ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        document: &Document,
+        gpu: bool,
+        actions: &mut Vec<Action>,
+    ) {
+        let rect = ui.available_rect_before_wrap();
+        ui.allocate_rect(rect, egui::Sense::hover());
+        self.rect = Some(rect);
+        let layout = view::view_layout(document);
+        let n = layout.len().max(1);
+        let gap = 4.0;
+        let width = ((rect.width() - gap * (n as f32 - 1.0)) / n as f32).max(1.0);
+        let rects: Vec<Rect> = (0..n)
+            .map(|i| {
+                Rect::from_min_size(
+                    rect.min + Vec2::new(i as f32 * (width + gap), 0.0),
+                    Vec2::new(width, rect.height()),
+                )
+            })
+            .collect();
+        if !self.views.is_empty() && self.views.len() != n {
+            // A new layout: fit every pane to what it shows.
+            self.fit_pending = true;
+        }
+        self.views.resize_with(n, ViewState::default);
+        while self.cameras.len() < n {
+            let c = self.cameras[0];
+            self.cameras.push(c);
+        }
+        let linked = document.view.link_cameras || n == 1;
+        if self.fit_pending {
+            self.fit_pending = false;
+            for (i, (schemes, _)) in layout.iter().enumerate() {
+                let shown: Vec<usize> = if linked {
+                    layout.iter().flat_map(|(s, _)| s.iter().copied()).collect()
+                } else {
+                    schemes.clone()
+                };
+                let (min, max) = view::data_bounds(document, &self.cache, &shown);
+                self.cameras[i].fit(rects[i].size(), min, max);
+                if linked {
+                    let c = self.cameras[0];
+                    self.cameras.iter_mut().for_each(|x| *x = c);
+                    break;
+                }
+            }
+        }
+        for (i, (schemes, caption)) in layout.into_iter().enumerate() {
+            let caption = caption.or_else(|| {
+                (n > 1).then(|| {
+                    schemes
+                        .first()
+                        .and_then(|&s| document.schemes.get(s))
+                        .map(|s| s.params.describe())
+                        .unwrap_or_default()
+                })
+            });
+            let input = ViewInput {
+                doc: document,
+                cache: &self.cache,
+                schemes,
+                gpu,
+                view_id: i as u64,
+                caption,
+                picture: self.picture,
+            };
+            let cam = if linked { 0 } else { i };
+            view::curve_view_ui(
+                ui,
+                rects[i],
+                &input,
+                &mut self.cameras[cam],
+                &mut self.views[i],
+                &mut self.selection,
+                actions,
+            );
+        }
+        if linked {
+            let c = self.cameras[0];
+            self.cameras.iter_mut().for_each(|x| *x = c);
+        }
+        if document.curves.iter().all(|c| c.points.is_empty()) {
+            ui.painter().text(
+                rect.center(),
+                egui::Align2::CENTER_CENTER,
+                "Click to add control points",
+                egui::FontId::proportional(18.0),
+                Color32::GRAY,
+            );
+        }
+    }
+
+    /// Replaces the active curve's points by those of a CSV file (one undo step); the message
+    /// says what happened.
+    pub fn import_csv(&mut self, editor: &mut Editor, path: &Path) -> Result<String, String> {
+        let (points, note) =
+            files::import_csv(path).map_err(|e| format!("Could not import: {e}"))?;
+        let curve = self.selection.active_curve;
+        let closed = editor
+            .document()
+            .curves
+            .get(curve)
+            .is_some_and(|c| c.closed);
+        let n = points.len();
+        editor
+            .apply(Command::SetCurvePoints {
+                curve,
+                points,
+                closed,
+                truth: None,
+            })
+            .map_err(|e| e.to_string())?;
+        self.selection.points.clear();
+        self.fit_pending = true;
+        let mut text = format!("Imported {n} points from {}", path.display());
+        if let Some(note) = note {
+            text.push_str(&format!(" ({note})"));
+        }
+        Ok(text)
+    }
+
+    /// Exports the refined active curve of scheme `scheme`; the message says what was written.
+    pub fn export_curve(
+        &mut self,
+        document: &Document,
+        path: &Path,
+        scheme: usize,
+        format: CurveFormat,
+    ) -> Result<String, String> {
+        self.cache.update(document, false);
+        let curve = self.selection.active_curve;
+        let (Some(s), Some(c), Some(r)) = (
+            document.schemes.get(scheme),
+            document.curves.get(curve),
+            self.cache.refined(curve, scheme),
+        ) else {
+            return Err("Nothing to export".to_owned());
+        };
+        if let Some(e) = &r.error {
+            return Err(format!("Could not export {}: {e}", s.name));
+        }
+        let points = r.finest().unwrap_or(&[]);
+        let name = format!("{} {}", c.name, s.name);
+        files::export_curve(
+            path,
+            format,
+            &CurveExport {
+                name: &name,
+                points,
+                closed: r.closed,
+                color: s.color,
+                control: &c.points,
+            },
+        )
+        .map_err(|e| format!("Could not export: {e}"))?;
+        Ok(format!(
+            "Exported {} points of {} to {}",
+            points.len(),
+            s.name,
+            path.display()
+        ))
+    }
+}

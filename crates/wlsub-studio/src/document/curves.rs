@@ -1,0 +1,267 @@
+//! The curve part of the document: control polygons, the compared schemes, the noisy-data
+//! generator and the 2D view options.
+
+use serde::{Deserialize, Serialize};
+use wlsub_core::samples::TestCurve;
+use wlsub_core::{Scheme, SchemeParams, Weight};
+
+use super::limits::{
+    MAX_CONTROL_POINTS, MAX_LEVELS, MAX_START_LEVEL, Rgba, SCHEME_PALETTE, coordinate_message,
+    coordinate_ok,
+};
+
+/// One control polygon.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Curve {
+    /// A name shown in the panel and used for exported objects.
+    pub name: String,
+    /// The control points, in order.
+    pub points: Vec<[f64; 2]>,
+    /// Whether the polygon closes back on itself.
+    pub closed: bool,
+    /// The function the points were sampled from, if they were generated (for error measures).
+    pub truth: Option<TrueCurve>,
+}
+
+impl Default for Curve {
+    fn default() -> Self {
+        Curve {
+            name: "curve".to_owned(),
+            points: Vec::new(),
+            closed: false,
+            truth: None,
+        }
+    }
+}
+
+/// Where and how a curve was sampled, so the error of a refined curve can be measured.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrueCurve {
+    /// The function.
+    pub curve: TestCurve,
+}
+
+/// One scheme in the comparison.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ComparedScheme {
+    /// The name in the legend ("LS", "WLS", …).
+    pub name: String,
+    /// The scheme's parameters (always valid in a document: checked by [`Document::apply`]).
+    pub params: SchemeParams,
+    /// How many refinement steps to apply.
+    pub levels: u32,
+    /// The level `k0` of the first step (matters for non-stationary schemes).
+    pub start_level: u32,
+    /// Its colour in the views and the legend.
+    pub color: Rgba,
+    /// Whether it is drawn.
+    pub visible: bool,
+    /// Whether the user named it; until then its name follows its weight ([`auto_name`]).
+    pub renamed: bool,
+}
+
+impl Default for ComparedScheme {
+    fn default() -> Self {
+        ComparedScheme {
+            name: "LS".to_owned(),
+            params: SchemeParams::default(),
+            levels: 5,
+            start_level: 0,
+            color: SCHEME_PALETTE[0],
+            visible: true,
+            renamed: false,
+        }
+    }
+}
+
+/// Settings of the noisy-data generator.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NoiseSettings {
+    /// The function to sample.
+    pub curve: TestCurve,
+    /// How many samples.
+    pub count: usize,
+    /// The standard deviation of the Gaussian noise.
+    pub sigma: f64,
+    /// The fraction of samples that become outliers (0 to 1).
+    pub outlier_fraction: f64,
+    /// How far an outlier is moved.
+    pub outlier_size: f64,
+    /// The seed of the random generator (the same seed gives the same data).
+    pub seed: u64,
+}
+
+impl Default for NoiseSettings {
+    fn default() -> Self {
+        NoiseSettings {
+            curve: TestCurve::SineMix,
+            count: 41,
+            sigma: 0.05,
+            outlier_fraction: 0.0,
+            outlier_size: 1.0,
+            seed: 1,
+        }
+    }
+}
+
+/// How the compared schemes are laid out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Layout {
+    /// All schemes in one view.
+    Overlay,
+    /// One view per visible scheme, side by side.
+    SideBySide,
+}
+
+/// What the views show.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ViewOptions {
+    /// The control polygon's edges.
+    pub control_polygon: bool,
+    /// The control points.
+    pub control_points: bool,
+    /// The refined curve as a line.
+    pub refined_curve: bool,
+    /// The points of the finest level as markers.
+    pub refined_points: bool,
+    /// The points of every intermediate level, fainter the coarser.
+    pub level_points: bool,
+    /// The true curve the data were sampled from, where known.
+    pub true_curve: bool,
+    /// Overlay or side by side.
+    pub layout: Layout,
+    /// In side-by-side layout, whether the views share one camera.
+    pub link_cameras: bool,
+}
+
+impl Default for ViewOptions {
+    fn default() -> Self {
+        ViewOptions {
+            control_polygon: true,
+            control_points: true,
+            refined_curve: true,
+            refined_points: false,
+            level_points: false,
+            true_curve: true,
+            layout: Layout::Overlay,
+            link_cameras: true,
+        }
+    }
+}
+
+/// The two schemes a new document compares: LS (uniform weights) and WLS (inverse distance).
+pub fn default_schemes() -> Vec<ComparedScheme> {
+    vec![
+        ComparedScheme {
+            name: "LS (uniform)".to_owned(),
+            params: SchemeParams::default(),
+            color: SCHEME_PALETTE[0],
+            ..ComparedScheme::default()
+        },
+        ComparedScheme {
+            name: "WLS (inverse distance)".to_owned(),
+            params: SchemeParams::default().with_weight(Weight::Inverse { power: 1.0 }),
+            color: SCHEME_PALETTE[1],
+            ..ComparedScheme::default()
+        },
+    ]
+}
+
+pub(super) fn check_finite(p: [f64; 2]) -> Result<(), String> {
+    if p.iter().all(|&c| coordinate_ok(c)) {
+        Ok(())
+    } else {
+        Err(coordinate_message())
+    }
+}
+
+pub(super) fn check_points(points: &[[f64; 2]]) -> Result<(), String> {
+    if points.len() > MAX_CONTROL_POINTS {
+        return Err(format!(
+            "{} control points, more than the limit of {MAX_CONTROL_POINTS}",
+            points.len()
+        ));
+    }
+    if let Some(i) = points
+        .iter()
+        .position(|p| !p.iter().all(|&c| coordinate_ok(c)))
+    {
+        return Err(format!("point {}: {}", i + 1, coordinate_message()));
+    }
+    Ok(())
+}
+
+pub(super) fn check_scheme(s: &ComparedScheme) -> Result<(), String> {
+    if matches!(s.params.weight, Weight::Custom(_)) {
+        return Err("custom weight functions cannot be stored in a project".to_owned());
+    }
+    Scheme::new(s.params.clone()).map_err(|e| e.to_string())?;
+    if s.levels > MAX_LEVELS {
+        return Err(format!("at most {MAX_LEVELS} levels, got {}", s.levels));
+    }
+    if s.start_level > MAX_START_LEVEL {
+        return Err(format!(
+            "the start level k0 must be at most {MAX_START_LEVEL}, got {}",
+            s.start_level
+        ));
+    }
+    Ok(())
+}
+
+pub(super) fn check_noise(n: &NoiseSettings) -> Result<(), String> {
+    if !(n.sigma.is_finite() && n.sigma >= 0.0) {
+        return Err(format!("the noise σ must be ≥ 0, got {}", n.sigma));
+    }
+    if !(n.outlier_fraction.is_finite() && (0.0..=1.0).contains(&n.outlier_fraction)) {
+        return Err(format!(
+            "the outlier fraction must be between 0 and 1, got {}",
+            n.outlier_fraction
+        ));
+    }
+    if !(n.outlier_size.is_finite() && n.outlier_size >= 0.0) {
+        return Err(format!(
+            "the outlier size must be ≥ 0, got {}",
+            n.outlier_size
+        ));
+    }
+    if !(3..=MAX_CONTROL_POINTS).contains(&n.count) {
+        return Err(format!(
+            "the sample count must be between 3 and {MAX_CONTROL_POINTS}, got {}",
+            n.count
+        ));
+    }
+    Ok(())
+}
+
+/// Noisy samples as the generator's settings describe them.
+pub fn generate_samples(n: &NoiseSettings) -> Vec<[f64; 2]> {
+    let clean = n.curve.sample(n.count);
+    let noise = wlsub_core::samples::Noise {
+        sigma: n.sigma,
+        outlier_fraction: n.outlier_fraction,
+        outlier_size: n.outlier_size,
+        seed: n.seed,
+    };
+    wlsub_core::samples::add_noise(&clean, &noise, n.curve.is_graph())
+}
+
+/// The name a scheme has until the user renames it: "LS (uniform)" for uniform weights (the
+/// least squares schemes), "WLS (…)" with the weight for the others.
+pub fn auto_name(params: &SchemeParams) -> String {
+    let weight = match params.weight {
+        Weight::Uniform => return "LS (uniform)".to_owned(),
+        Weight::Inverse { .. } => "inverse distance",
+        Weight::Exponential { .. } => "exponential",
+        Weight::Gaussian { .. } => "gaussian",
+        Weight::Tricube { .. } => "tricube",
+        Weight::Cosine => "cosine, non-stationary",
+        Weight::Custom(_) => "custom",
+    };
+    format!("WLS ({weight})")
+}

@@ -1,0 +1,265 @@
+//! Autosave: unsaved work written to a recovery file, offered again after a crash.
+//!
+//! Every running editor writes its own file in the autosave folder, named after the process and
+//! the project (`untitled-<pid>.json`, `<stem>-<hash>-<pid>.json`), so two windows never
+//! overwrite each other's recovery. At start, the files of processes that are no longer
+//! running are offered for recovery, newest first. A file that cannot be read (truncated, or
+//! written by a newer version) is never deleted: it is renamed aside and the user is told.
+
+use std::path::{Path, PathBuf};
+use std::time::{SystemTime, UNIX_EPOCH};
+
+use serde::{Deserialize, Serialize};
+use wlsub_core::io::write_atomic;
+
+use crate::files::project::{FileError, Project, io_err};
+
+/// What an autosave file holds.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Autosave {
+    /// When it was written (seconds since 1970).
+    pub saved_at: u64,
+    /// The process that wrote it.
+    #[serde(default)]
+    pub pid: u32,
+    /// The project file the work belongs to, if it had one.
+    pub project: Option<PathBuf>,
+    /// The unsaved project.
+    pub document: Project,
+}
+
+/// The folder of autosave files: `$XDG_STATE_HOME/wlsub/autosave`, else
+/// `~/.local/state/wlsub/autosave` (on Windows `%LOCALAPPDATA%\wlsub\autosave`).
+pub fn default_autosave_dir() -> Option<PathBuf> {
+    let non_empty = |k: &str| {
+        std::env::var_os(k)
+            .filter(|v| !v.is_empty())
+            .map(PathBuf::from)
+    };
+    let dir = non_empty("XDG_STATE_HOME")
+        .or_else(|| non_empty("HOME").map(|h| h.join(".local").join("state")))
+        .or_else(|| non_empty("LOCALAPPDATA"))?;
+    Some(dir.join("wlsub").join("autosave"))
+}
+
+/// The autosave file of this process for `project` (None: an untitled project) in `dir`.
+pub fn autosave_path(dir: &Path, project: Option<&Path>) -> PathBuf {
+    let pid = std::process::id();
+    match project {
+        None => dir.join(format!("untitled-{pid}.json")),
+        Some(p) => {
+            let stem: String = p
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default()
+                .chars()
+                .filter(|c| c.is_alphanumeric() || *c == '-' || *c == '_')
+                .take(40)
+                .collect();
+            let full = std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+            let hash = fnv1a(full.to_string_lossy().as_bytes());
+            dir.join(format!("{stem}-{hash:016x}-{pid}.json"))
+        }
+    }
+}
+
+/// 64-bit FNV-1a: a stable hash of a path for file names.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+fn now_secs() -> u64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map(|d| d.as_secs())
+        .unwrap_or(0)
+}
+
+/// Writes an autosave file (creating its folder).
+pub fn write_autosave(
+    path: &Path,
+    project: &Project,
+    project_path: Option<&Path>,
+) -> Result<(), FileError> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+    }
+    let data = Autosave {
+        saved_at: now_secs(),
+        pid: std::process::id(),
+        project: project_path.map(Path::to_path_buf),
+        document: project.clone(),
+    };
+    let json = serde_json::to_string(&data)
+        .map_err(|e| FileError::Other(format!("cannot encode the autosave: {e}")))?;
+    write_atomic(path, |w| w.write_all(json.as_bytes())).map_err(io_err(path))
+}
+
+/// Reads an autosave file; the message says why it cannot be used.
+pub fn read_autosave(path: &Path) -> Result<Autosave, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
+    serde_json::from_str(&text).map_err(|e| {
+        let m = e.to_string();
+        if m.contains("newer wlsub") {
+            m
+        } else if e.is_eof() {
+            "the file is truncated".to_owned()
+        } else {
+            format!("it is damaged ({m})")
+        }
+    })
+}
+
+/// An autosave found at start.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Found {
+    /// Usable: offer it.
+    Usable {
+        /// The file.
+        path: PathBuf,
+        /// What it holds.
+        autosave: Autosave,
+    },
+    /// Unreadable: renamed aside.
+    KeptAside {
+        /// Where it is now.
+        kept: PathBuf,
+        /// Why it could not be used.
+        reason: String,
+    },
+}
+
+/// Whether process `pid` is running (on systems with `/proc`; elsewhere every other process is
+/// taken as gone, so its autosave is offered).
+fn process_running(pid: u32) -> bool {
+    pid == std::process::id() || Path::new("/proc").join(pid.to_string()).exists()
+}
+
+/// The pid in an autosave file name (`…-<pid>.json`).
+fn pid_of(path: &Path) -> Option<u32> {
+    path.file_stem()?.to_str()?.rsplit('-').next()?.parse().ok()
+}
+
+/// The autosave files in `dir` left by editors that are no longer running, newest first; the
+/// unreadable ones are renamed aside (`….unreadable`) and reported.
+pub fn find_orphans(dir: &Path) -> Vec<Found> {
+    let Ok(read) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut usable = Vec::new();
+    let mut aside = Vec::new();
+    for entry in read.flatten() {
+        let path = entry.path();
+        if path.extension().and_then(|e| e.to_str()) != Some("json") {
+            continue;
+        }
+        if pid_of(&path).is_some_and(process_running) {
+            continue;
+        }
+        match read_autosave(&path) {
+            Ok(autosave) => usable.push(Found::Usable { path, autosave }),
+            Err(reason) => {
+                let mut kept = path.clone().into_os_string();
+                kept.push(".unreadable");
+                let kept = PathBuf::from(kept);
+                let reason = match std::fs::rename(&path, &kept) {
+                    Ok(()) => reason,
+                    Err(e) => format!("{reason}; it could not be renamed ({e})"),
+                };
+                aside.push(Found::KeptAside { kept, reason });
+            }
+        }
+    }
+    usable.sort_by_key(|f| match f {
+        Found::Usable { autosave, .. } => std::cmp::Reverse(autosave.saved_at),
+        Found::KeptAside { .. } => std::cmp::Reverse(0),
+    });
+    aside.extend(usable);
+    aside
+}
+
+/// Removes an autosave file (after a save, or when the user discards it).
+pub fn remove_autosave(path: &Path) {
+    let _ = std::fs::remove_file(path);
+}
+
+/// How long ago `saved_at` was, in words: "less than a minute ago", "1 minute ago",
+/// "5 minutes ago", "2 hours ago", "3 days ago".
+pub fn format_age(saved_at: u64, now: u64) -> String {
+    let age = now.saturating_sub(saved_at);
+    let (n, unit) = match age {
+        0..=59 => return "less than a minute ago".to_owned(),
+        60..=3599 => (age / 60, "minute"),
+        3600..=86_399 => (age / 3600, "hour"),
+        _ => (age / 86_400, "day"),
+    };
+    format!("{n} {unit}{} ago", if n == 1 { "" } else { "s" })
+}
+
+/// [`format_age`] against the clock.
+pub fn age_of(saved_at: u64) -> String {
+    format_age(saved_at, now_secs())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::document::{Document, Workspace};
+
+    fn temp_dir(name: &str) -> PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("wlsub-autosave-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        dir
+    }
+
+    #[test]
+    fn ages_read_as_people_say_them() {
+        assert_eq!(format_age(1000, 1030), "less than a minute ago");
+        assert_eq!(format_age(1000, 1060), "1 minute ago");
+        assert_eq!(format_age(1000, 1119), "1 minute ago");
+        assert_eq!(format_age(1000, 1000 + 300), "5 minutes ago");
+        assert_eq!(format_age(0, 3600), "1 hour ago");
+        assert_eq!(format_age(0, 3 * 86_400), "3 days ago");
+    }
+
+    #[test]
+    fn each_process_and_project_has_its_own_file() {
+        let dir = Path::new("/tmp/x");
+        let a = autosave_path(dir, Some(Path::new("/home/u/a.json")));
+        let b = autosave_path(dir, Some(Path::new("/home/v/a.json")));
+        let u = autosave_path(dir, None);
+        assert_ne!(a, b);
+        assert_ne!(a, u);
+        assert_eq!(pid_of(&a), Some(std::process::id()));
+        assert_eq!(pid_of(&u), Some(std::process::id()));
+    }
+
+    #[test]
+    fn orphans_are_offered_and_unreadable_files_kept_aside() {
+        let dir = temp_dir("orphans");
+        let project = Project::new(Document::example(), Workspace::Curves);
+        // A file of a process that is not running (pid 0 never names a user process).
+        let gone = dir.join("untitled-0.json");
+        write_autosave(&gone, &project, None).expect("write");
+        // One of this process: not an orphan.
+        let mine = autosave_path(&dir, None);
+        write_autosave(&mine, &project, None).expect("write");
+        // A truncated one.
+        let broken = dir.join("b-0000000000000001-0.json");
+        std::fs::write(&broken, r#"{"saved_at": 5, "pid": 0, "proj"#).expect("write");
+        let found = find_orphans(&dir);
+        assert_eq!(found.len(), 2, "{found:?}");
+        assert!(
+            matches!(&found[0], Found::KeptAside { reason, .. } if reason.contains("truncated"))
+        );
+        assert!(matches!(&found[1], Found::Usable { path, .. } if *path == gone));
+        assert!(!broken.exists());
+        assert!(dir.join("b-0000000000000001-0.json.unreadable").exists());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

@@ -1,0 +1,234 @@
+//! Exports: refined curves (OBJ, CSV, SVG), refined surfaces (OBJ with normals and the control
+//! net) and PNG pictures of the views, each written atomically.
+
+use std::io::{self, Write};
+use std::path::Path;
+
+use wlsub_core::io::{self as core_io, write_atomic};
+use wlsub_core::surface::SurfaceMesh;
+
+use crate::document::{ControlNet, Rgba};
+use crate::files::project::{FileError, io_err};
+
+/// Writes the refined surface of `mesh` with normals and the control net as a second object.
+pub fn export_surface_obj(
+    path: &std::path::Path,
+    name: &str,
+    mesh: &SurfaceMesh,
+    net: &ControlNet,
+) -> std::io::Result<()> {
+    wlsub_core::io::write_atomic(path, |w| {
+        writeln!(
+            w,
+            "# wlsub refined surface {}×{} and its {}×{} control net",
+            mesh.rows, mesh.cols, net.rows, net.cols
+        )?;
+        wlsub_core::io::write_surface_obj(&mut *w, name, mesh, 1)?;
+        let core_net = net.to_core().map_err(std::io::Error::other)?;
+        wlsub_core::io::write_net_obj(&mut *w, "control_net", &core_net, mesh.positions.len() + 1)
+    })
+}
+
+/// The formats a refined curve can be exported to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CurveFormat {
+    /// Wavefront OBJ: vertices and one polyline.
+    Obj,
+    /// One `x,y` line per point.
+    Csv,
+    /// An SVG drawing of the curve (and its control polygon).
+    Svg,
+}
+
+impl CurveFormat {
+    /// The file extension.
+    pub fn extension(self) -> &'static str {
+        match self {
+            CurveFormat::Obj => "obj",
+            CurveFormat::Csv => "csv",
+            CurveFormat::Svg => "svg",
+        }
+    }
+
+    /// The format of a path's extension.
+    pub fn from_path(path: &Path) -> Option<Self> {
+        match path
+            .extension()?
+            .to_string_lossy()
+            .to_ascii_lowercase()
+            .as_str()
+        {
+            "obj" => Some(CurveFormat::Obj),
+            "csv" | "txt" => Some(CurveFormat::Csv),
+            "svg" => Some(CurveFormat::Svg),
+            _ => None,
+        }
+    }
+}
+
+/// A refined curve to export.
+pub struct CurveExport<'a> {
+    /// The object name (scheme and curve).
+    pub name: &'a str,
+    /// The refined points.
+    pub points: &'a [[f64; 2]],
+    /// Closed or open.
+    pub closed: bool,
+    /// Its colour (SVG).
+    pub color: Rgba,
+    /// The control polygon, drawn under the curve in SVG.
+    pub control: &'a [[f64; 2]],
+}
+
+/// Exports a refined curve.
+pub fn export_curve(
+    path: &Path,
+    format: CurveFormat,
+    c: &CurveExport<'_>,
+) -> Result<(), FileError> {
+    if c.points.is_empty() {
+        return Err(FileError::Other(
+            "there is no refined curve to export".to_owned(),
+        ));
+    }
+    let points3: Vec<[f64; 3]> = c.points.iter().map(|p| [p[0], p[1], 0.0]).collect();
+    write_atomic(path, |w| match format {
+        CurveFormat::Obj => core_io::write_curve_obj(w, &obj_name(c.name), &points3, c.closed),
+        CurveFormat::Csv => core_io::write_points_csv(w, &points3, 2),
+        CurveFormat::Svg => write_svg(w, c),
+    })
+    .map_err(io_err(path))
+}
+
+/// An OBJ object name: no spaces.
+fn obj_name(name: &str) -> String {
+    let cleaned: String = name
+        .chars()
+        .map(|c| {
+            if c.is_alphanumeric() || c == '-' || c == '.' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if cleaned.is_empty() {
+        "curve".to_owned()
+    } else {
+        cleaned
+    }
+}
+
+fn xml_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+fn write_svg(w: &mut dyn Write, c: &CurveExport<'_>) -> io::Result<()> {
+    let mut min = [f64::INFINITY; 2];
+    let mut max = [f64::NEG_INFINITY; 2];
+    for p in c.points.iter().chain(c.control) {
+        for d in 0..2 {
+            min[d] = min[d].min(p[d]);
+            max[d] = max[d].max(p[d]);
+        }
+    }
+    let span = (max[0] - min[0]).max(max[1] - min[1]).max(1e-9);
+    let margin = 0.05 * span;
+    let scale = 800.0 / (span + 2.0 * margin);
+    let width = ((max[0] - min[0] + 2.0 * margin) * scale).max(1.0);
+    let height = ((max[1] - min[1] + 2.0 * margin) * scale).max(1.0);
+    let map = |p: &[f64; 2]| {
+        (
+            (p[0] - min[0] + margin) * scale,
+            (max[1] - p[1] + margin) * scale,
+        )
+    };
+    let path = |pts: &[[f64; 2]], closed: bool| {
+        let mut d = String::new();
+        for (i, p) in pts.iter().enumerate() {
+            let (x, y) = map(p);
+            d.push_str(&format!("{}{x:.3},{y:.3} ", if i == 0 { "M" } else { "L" }));
+        }
+        if closed {
+            d.push('Z');
+        }
+        d
+    };
+    writeln!(
+        w,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.3} {height:.3}">"#
+    )?;
+    writeln!(w, "  <title>{}</title>", xml_escape(c.name))?;
+    if !c.control.is_empty() {
+        writeln!(
+            w,
+            r##"  <path id="control-polygon" d="{}" fill="none" stroke="#888888" stroke-width="1"/>"##,
+            path(c.control, c.closed)
+        )?;
+        for p in c.control {
+            let (x, y) = map(p);
+            writeln!(
+                w,
+                r##"  <circle cx="{x:.3}" cy="{y:.3}" r="3" fill="#ffffff" stroke="#333333"/>"##
+            )?;
+        }
+    }
+    writeln!(
+        w,
+        r##"  <path id="refined-curve" d="{}" fill="none" stroke="#{:02x}{:02x}{:02x}" stroke-width="2" stroke-linejoin="round"/>"##,
+        path(c.points, c.closed),
+        c.color[0],
+        c.color[1],
+        c.color[2]
+    )?;
+    writeln!(w, "</svg>")
+}
+
+/// Writes an RGBA image as PNG.
+pub fn save_png(path: &Path, image: &egui::ColorImage) -> Result<(), FileError> {
+    let [w, h] = image.size;
+    let (Ok(w32), Ok(h32)) = (u32::try_from(w), u32::try_from(h)) else {
+        return Err(FileError::Other("the image is too large".to_owned()));
+    };
+    let bytes: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();
+    let Some(buffer) = image::RgbaImage::from_raw(w32, h32, bytes) else {
+        return Err(FileError::Other(
+            "the screenshot has the wrong size".to_owned(),
+        ));
+    };
+    let mut encoded = Vec::new();
+    buffer
+        .write_to(&mut io::Cursor::new(&mut encoded), image::ImageFormat::Png)
+        .map_err(|e| FileError::Other(format!("{}: cannot encode PNG: {e}", path.display())))?;
+    write_atomic(path, |w| w.write_all(&encoded)).map_err(io_err(path))
+}
+
+/// A file name for an export: the project's name, the scheme's and the extension, with
+/// anything that is not a letter or a digit made a dash (`torus-WLS-inverse-distance.obj`).
+pub fn default_export_name(project: &str, scheme: Option<&str>, extension: &str) -> String {
+    let mut words = Vec::new();
+    for part in std::iter::once(project).chain(scheme) {
+        words.extend(
+            part.split(|c: char| !c.is_alphanumeric())
+                .filter(|w| !w.is_empty())
+                .map(str::to_owned),
+        );
+    }
+    let mut stem = String::new();
+    for w in words {
+        if stem.chars().count() + w.chars().count() > 60 {
+            break;
+        }
+        if !stem.is_empty() {
+            stem.push('-');
+        }
+        stem.push_str(&w);
+    }
+    if stem.is_empty() {
+        stem.push_str("export");
+    }
+    format!("{stem}.{extension}")
+}

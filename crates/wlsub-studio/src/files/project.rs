@@ -1,0 +1,461 @@
+//! Project files: reading (strictly, with a clear message for anything that is not a wlsub
+//! project) and writing (atomically), and CSV import of control points.
+
+use std::io;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+use wlsub_core::io::{self as core_io, write_atomic};
+
+use crate::document::{
+    ComparedScheme, Curve, Document, DocumentError, FORMAT_VERSION, MAX_CONTROL_POINTS, NetRecipe,
+    NoiseSettings, SavedCamera2d, SavedOrbit, SurfaceDocument, ViewOptions, ViewState, Workspace,
+    auto_name, generate_samples,
+};
+
+/// Project files larger than this are refused (a project is a few kilobytes to megabytes).
+pub const MAX_PROJECT_BYTES: u64 = 64 * 1024 * 1024;
+
+/// What every project file says it is.
+pub const PROJECT_FORMAT: &str = "wlsub project";
+
+/// Why a file operation failed; the message names the file.
+#[derive(Debug, Error)]
+pub enum FileError {
+    /// Reading or writing failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What the system said.
+        source: io::Error,
+    },
+    /// The file is not a usable project.
+    #[error("{path}: {source}")]
+    Document {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        source: DocumentError,
+    },
+    /// The CSV cannot be read.
+    #[error("{path}: {message}")]
+    Csv {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// Anything else, with its reason.
+    #[error("{0}")]
+    Other(String),
+}
+
+pub(crate) fn io_err(path: &Path) -> impl FnOnce(io::Error) -> FileError + '_ {
+    move |source| FileError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// A project: the document (edited, undone, marked unsaved) and the view state (saved with it,
+/// never undone).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(into = "ProjectFile", try_from = "ProjectFile")]
+pub struct Project {
+    /// What the user made.
+    pub document: Document,
+    /// Which workspace is shown and the cameras.
+    pub view: ViewState,
+}
+
+impl Project {
+    /// A project of `document` shown as `workspace`, with the cameras fitted on opening.
+    pub fn new(document: Document, workspace: Workspace) -> Self {
+        Project {
+            document,
+            view: ViewState {
+                workspace,
+                ..ViewState::default()
+            },
+        }
+    }
+
+    /// Reads a project from JSON and checks it; the message says what is wrong and where.
+    pub fn from_json(text: &str) -> Result<Self, DocumentError> {
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        let file: ProjectFile = serde_json::from_str(text).map_err(|e| explain(text, &e))?;
+        Project::try_from(file).map_err(DocumentError::Invalid)
+    }
+
+    /// The project as pretty-printed JSON.
+    pub fn to_json(&self) -> String {
+        // Plain data with string keys always serialises.
+        serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+}
+
+/// The file format of a project: the document's parts, the view state, the format name and
+/// its version. Unknown keys are refused, so a misspelt key is an error, not a silent default.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProjectFile {
+    /// Always [`PROJECT_FORMAT`] (optional in version 1 files, which did not write it).
+    #[serde(default)]
+    format: Option<String>,
+    /// The format version.
+    version: u32,
+    #[serde(default)]
+    curves: Vec<Curve>,
+    #[serde(default)]
+    schemes: Vec<ComparedScheme>,
+    #[serde(default)]
+    noise: NoiseSettings,
+    #[serde(default)]
+    view: ViewOptions,
+    #[serde(default)]
+    surfaces: SurfaceDocument,
+    #[serde(default)]
+    workspace: Workspace,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    camera_2d: Option<SavedCamera2d>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    camera_3d: Option<SavedOrbit>,
+}
+
+impl From<Project> for ProjectFile {
+    fn from(p: Project) -> Self {
+        let d = p.document;
+        ProjectFile {
+            format: Some(PROJECT_FORMAT.to_owned()),
+            version: FORMAT_VERSION,
+            curves: d.curves,
+            schemes: d.schemes,
+            noise: d.noise,
+            view: d.view,
+            surfaces: d.surfaces,
+            workspace: p.view.workspace,
+            camera_2d: p.view.camera_2d,
+            camera_3d: p.view.camera_3d,
+        }
+    }
+}
+
+impl TryFrom<ProjectFile> for Project {
+    type Error = String;
+
+    fn try_from(f: ProjectFile) -> Result<Self, String> {
+        match f.format.as_deref() {
+            Some(PROJECT_FORMAT) => {}
+            Some(other) => {
+                return Err(format!(
+                    "the file says it is a {}, not a {PROJECT_FORMAT}",
+                    quote(other)
+                ));
+            }
+            None if f.version >= 2 => {
+                return Err(format!(
+                    "the key `format` (\"{PROJECT_FORMAT}\") is missing"
+                ));
+            }
+            None => {}
+        }
+        if f.version == 0 {
+            return Err("format version 0 does not exist".to_owned());
+        }
+        if f.version > FORMAT_VERSION {
+            return Err(format!(
+                "it was written by a newer wlsub (format version {}; this one reads up to {FORMAT_VERSION})",
+                f.version
+            ));
+        }
+        let mut schemes = f.schemes;
+        if f.version == 1 {
+            // Version 1 did not record renames: a name other than the automatic one was one.
+            for s in &mut schemes {
+                s.renamed = s.name != auto_name(&s.params);
+            }
+        }
+        let document = Document {
+            curves: f.curves,
+            schemes,
+            noise: f.noise,
+            view: f.view,
+            surfaces: f.surfaces,
+        };
+        document.validate().map_err(|e| match e {
+            DocumentError::Invalid(m) | DocumentError::Parse(m) => m,
+        })?;
+        Ok(Project {
+            document,
+            view: ViewState {
+                workspace: f.workspace,
+                camera_2d: f.camera_2d.filter(SavedCamera2d::is_usable),
+                camera_3d: f.camera_3d.filter(SavedOrbit::is_usable),
+            },
+        })
+    }
+}
+
+/// A string from a file, quoted and cut short, with control characters escaped.
+pub(crate) fn quote(s: &str) -> String {
+    let mut out: String = s.chars().take(60).flat_map(char::escape_debug).collect();
+    if s.chars().count() > 60 {
+        out.push('…');
+    }
+    format!("\"{out}\"")
+}
+
+/// A serde error as one sentence a user can act on: what the file is if it is not a project,
+/// else which key is wrong and on which line.
+fn explain(text: &str, e: &serde_json::Error) -> DocumentError {
+    if e.is_syntax() || e.is_eof() || e.is_io() {
+        return DocumentError::Parse(format!("not valid JSON ({e})"));
+    }
+    let line = e.line();
+    let message = e.to_string();
+    // What kind of JSON is it, if it is not a project?
+    if let Ok(value) = serde_json::from_str::<serde_json::Value>(text) {
+        match &value {
+            serde_json::Value::Object(map) => {
+                if map.contains_key("document") && map.contains_key("description") {
+                    return DocumentError::Parse(
+                        "this is a preset file; open it as a preset (File › Open reads it as one)"
+                            .to_owned(),
+                    );
+                }
+                if map.contains_key("points") || map.contains_key("positions") {
+                    return DocumentError::Parse(
+                        "this looks like refined points (a `wlsub refine` output), not a project; import points from CSV instead".to_owned(),
+                    );
+                }
+                if !map.contains_key("version") {
+                    return DocumentError::Parse(
+                        "the key `version` is missing (a wlsub project says its format and version)".to_owned(),
+                    );
+                }
+            }
+            other => {
+                let kind = match other {
+                    serde_json::Value::Array(_) => "an array",
+                    serde_json::Value::String(_) => "a string",
+                    serde_json::Value::Number(_) => "a number",
+                    serde_json::Value::Bool(_) => "a boolean",
+                    _ => "null",
+                };
+                return DocumentError::Parse(format!(
+                    "the file holds {kind}, not a JSON object with the keys of a project"
+                ));
+            }
+        }
+    }
+    let first = message.split(" at line ").next().unwrap_or(&message);
+    let short = if let Some(rest) = first.strip_prefix("unknown field ") {
+        let key = rest.split(',').next().unwrap_or(rest);
+        format!("unknown key {key}")
+    } else if let Some(rest) = first.strip_prefix("missing field ") {
+        format!("missing key {rest}")
+    } else if let Some(rest) = first.strip_prefix("unknown variant ") {
+        let value = rest.split(',').next().unwrap_or(rest);
+        format!("unknown value {value}")
+    } else {
+        first.to_owned()
+    };
+    let short: String = short.chars().take(200).collect();
+    if line > 0 {
+        DocumentError::Parse(format!("{short} at line {line}"))
+    } else {
+        DocumentError::Invalid(short)
+    }
+}
+
+/// A preset file: a description, the project, and recipes for generated data. A preset of the
+/// surface workspace may leave out the curves and the schemes: it gets the built-in example's.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PresetFile {
+    /// One line for menus.
+    pub description: String,
+    /// The project (without the generated data).
+    pub document: ProjectFile,
+    /// Generate this curve's points from the noise settings.
+    #[serde(default)]
+    pub sample_curve: Option<usize>,
+    /// Generate the control net.
+    #[serde(default)]
+    pub net: Option<NetRecipe>,
+}
+
+impl PresetFile {
+    /// Parses a preset file.
+    pub fn from_json(text: &str) -> Result<Self, String> {
+        serde_json::from_str(text).map_err(|e| e.to_string())
+    }
+
+    /// The project it describes, with its data generated and checked.
+    pub fn into_project(self) -> Result<Project, String> {
+        let mut file = self.document;
+        if file.curves.is_empty() && file.schemes.is_empty() {
+            let example = Document::example();
+            file.curves = example.curves;
+            file.schemes = example.schemes;
+        }
+        if let Some(ci) = self.sample_curve {
+            let curves = file.curves.len();
+            let curve = file
+                .curves
+                .get_mut(ci)
+                .ok_or_else(|| format!("it has no curve {ci} (it has {curves})"))?;
+            curve.points = generate_samples(&file.noise);
+        }
+        if let Some(recipe) = &self.net {
+            file.surfaces.net = recipe.net()?;
+        }
+        Project::try_from(file)
+    }
+}
+
+/// Reads a project file, or a preset file as the preset it describes.
+pub fn open_project(path: &Path) -> Result<Project, FileError> {
+    let meta = std::fs::metadata(path).map_err(io_err(path))?;
+    if meta.is_dir() {
+        return Err(FileError::Other(format!("{} is a folder", path.display())));
+    }
+    if meta.len() > MAX_PROJECT_BYTES {
+        return Err(FileError::Other(format!(
+            "{}: {} bytes is too large for a project file (the limit is {MAX_PROJECT_BYTES})",
+            path.display(),
+            meta.len()
+        )));
+    }
+    let bytes = std::fs::read(path).map_err(io_err(path))?;
+    let document_error = |source| FileError::Document {
+        path: path.to_path_buf(),
+        source,
+    };
+    let text = String::from_utf8(bytes).map_err(|_| {
+        document_error(DocumentError::Parse(
+            "the file is not UTF-8 text".to_owned(),
+        ))
+    })?;
+    let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
+    if let Ok(preset) = PresetFile::from_json(text) {
+        return preset
+            .into_project()
+            .map_err(|m| document_error(DocumentError::Invalid(m)));
+    }
+    Project::from_json(text).map_err(document_error)
+}
+
+/// Writes a project file atomically.
+pub fn save_project(path: &Path, project: &Project) -> Result<(), FileError> {
+    let json = project.to_json();
+    write_atomic(path, |w| w.write_all(json.as_bytes())).map_err(io_err(path))
+}
+
+/// Reads control points from CSV (2 or 3 numbers a line; `z` is dropped). Returns the points
+/// and a note when something was dropped.
+pub fn import_csv(path: &Path) -> Result<(Vec<[f64; 2]>, Option<String>), FileError> {
+    let file = std::fs::File::open(path).map_err(io_err(path))?;
+    let table = core_io::read_points_csv(file).map_err(|e| FileError::Csv {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    if table.points.len() > MAX_CONTROL_POINTS {
+        return Err(FileError::Csv {
+            path: path.to_path_buf(),
+            message: format!(
+                "{} points, more than the limit of {}",
+                table.points.len(),
+                MAX_CONTROL_POINTS
+            ),
+        });
+    }
+    let note = (table.dimension == 3).then(|| "the z coordinates were dropped".to_owned());
+    Ok((table.points_2d(), note))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn temp_dir(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("wlsub-studio-{name}-{}", std::process::id()));
+        let _ = std::fs::create_dir_all(&dir);
+        dir
+    }
+
+    fn open_text(text: &str) -> String {
+        match Project::from_json(text) {
+            Ok(_) => "opened".to_owned(),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn project_round_trip_and_malformed_file() {
+        let dir = temp_dir("files");
+        let path = dir.join("p.json");
+        let project = Project::new(Document::example(), Workspace::Surfaces);
+        save_project(&path, &project).expect("save");
+        assert_eq!(open_project(&path).expect("open"), project);
+        std::fs::write(&path, "{ not json").expect("write");
+        let e = open_project(&path)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(e.contains("not a wlsub project"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn what_is_not_a_project_says_so() {
+        assert!(open_text("[]").contains("an array"), "{}", open_text("[]"));
+        assert!(open_text("{}").contains("`version`"), "{}", open_text("{}"));
+        let refined = r#"{"kind": "curve", "points": [[0, 0]]}"#;
+        assert!(
+            open_text(refined).contains("wlsub refine"),
+            "{}",
+            open_text(refined)
+        );
+        let mut json = Project::new(Document::example(), Workspace::Curves).to_json();
+        json = json.replacen("\"schemes\"", "\"scheme\"", 1);
+        let e = open_text(&json);
+        assert!(e.contains("unknown key `scheme` at line"), "{e}");
+        let newer = Project::new(Document::example(), Workspace::Curves)
+            .to_json()
+            .replacen(
+                &format!("\"version\": {FORMAT_VERSION}"),
+                "\"version\": 99",
+                1,
+            );
+        assert!(
+            open_text(&newer).contains("newer wlsub"),
+            "{}",
+            open_text(&newer)
+        );
+        let typo = Project::new(Document::example(), Workspace::Curves)
+            .to_json()
+            .replacen("\"control_polygon\"", "\"control_polgon\"", 1);
+        assert!(
+            open_text(&typo).contains("unknown key `control_polgon`"),
+            "{}",
+            open_text(&typo)
+        );
+    }
+
+    #[test]
+    fn a_version_1_file_without_format_still_opens() {
+        let json = Project::new(Document::example(), Workspace::Curves)
+            .to_json()
+            .replacen(&format!("  \"format\": \"{PROJECT_FORMAT}\",\n"), "", 1)
+            .replacen(
+                &format!("\"version\": {FORMAT_VERSION}"),
+                "\"version\": 1",
+                1,
+            );
+        assert!(!json.contains("\"format\""), "{json}");
+        assert_eq!(open_text(&json), "opened");
+    }
+}

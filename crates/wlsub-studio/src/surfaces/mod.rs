@@ -1,0 +1,322 @@
+//! The surface workspace: its refinement cache, 3D views and side panel.
+
+pub mod cache;
+pub mod panel;
+pub mod view;
+
+use std::path::Path;
+
+use egui::{Rect, Vec2};
+use glam::Vec3;
+use wlsub_render::OrbitCamera;
+
+use crate::action::Action;
+use crate::document::{Command, ControlNet, Document, SavedOrbit};
+use crate::editor::Editor;
+use crate::widgets::ERROR_COLOR;
+use cache::SurfaceCache;
+use panel::SurfacePanelState;
+use view::View3dState;
+
+/// The state of the surface workspace that is not part of the document: the refined surfaces,
+/// the panel, the cameras and the views.
+pub struct SurfacesWorkspace {
+    /// The refined surfaces of the document.
+    pub cache: SurfaceCache,
+    /// The side panel's state.
+    pub panel: SurfacePanelState,
+    cameras: Vec<OrbitCamera>,
+    views: Vec<View3dState>,
+    /// Fit the views to the net at the next frame.
+    pub fit_pending: bool,
+    /// The rectangle the views took in the last frame.
+    pub rect: Option<Rect>,
+    /// A CSV net waiting for its number of rows.
+    pending_net_csv: Option<(Vec<[f64; 3]>, usize)>,
+}
+
+impl Default for SurfacesWorkspace {
+    fn default() -> Self {
+        SurfacesWorkspace {
+            cache: SurfaceCache::default(),
+            panel: SurfacePanelState::default(),
+            cameras: vec![OrbitCamera::default()],
+            views: Vec::new(),
+            fit_pending: true,
+            rect: None,
+            pending_net_csv: None,
+        }
+    }
+}
+
+impl SurfacesWorkspace {
+    /// Forgets the panel's drafts after the document was replaced, and places the camera as
+    /// saved (or fits it).
+    pub fn reset(&mut self, camera: Option<SavedOrbit>) {
+        self.panel = SurfacePanelState::default();
+        self.pending_net_csv = None;
+        match camera {
+            Some(c) => {
+                let mut cam = OrbitCamera::default();
+                cam.target = Vec3::from_array(c.target);
+                cam.distance = c.distance;
+                cam.yaw = c.yaw;
+                cam.pitch = c.pitch;
+                self.cameras = vec![cam];
+                self.fit_pending = false;
+            }
+            None => self.fit_pending = true,
+        }
+    }
+
+    /// The first view's camera, as saved with a project.
+    pub fn saved_camera(&self) -> Option<SavedOrbit> {
+        self.cameras.first().map(|c| SavedOrbit {
+            target: c.target.to_array(),
+            distance: c.distance,
+            yaw: c.yaw,
+            pitch: c.pitch,
+        })
+    }
+
+    /// Whether a control vertex is being dragged.
+    pub fn is_moving_points(&self) -> bool {
+        self.views.iter().any(View3dState::is_moving_points)
+    }
+
+    /// The screen position of world point `p` in 3D view `view`, as last drawn.
+    pub fn world3_to_screen(
+        &self,
+        document: &Document,
+        view: usize,
+        p: [f64; 3],
+    ) -> Option<egui::Pos2> {
+        let rect = self.views.get(view)?.rect?;
+        let linked = document.surfaces.view.link_cameras;
+        let cam = self.cameras.get(if linked { 0 } else { view })?;
+        let s = cam.project(
+            Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32),
+            [rect.width(), rect.height()],
+        )?;
+        Some(egui::Pos2::new(rect.min.x + s.x, rect.min.y + s.y))
+    }
+
+    /// The screen rectangle of 3D view `view`, as last drawn.
+    pub fn view_rect(&self, view: usize) -> Option<Rect> {
+        self.views.get(view)?.rect
+    }
+
+    /// The side panel of the workspace.
+    pub fn panel_ui(&mut self, ui: &mut egui::Ui, document: &Document, actions: &mut Vec<Action>) {
+        panel::surface_panel_ui(ui, document, &self.cache, &mut self.panel, actions);
+    }
+
+    /// The 3D views, one per visible scheme.
+    pub fn views_ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        document: &Document,
+        gpu: bool,
+        actions: &mut Vec<Action>,
+    ) {
+        let rect = ui.available_rect_before_wrap();
+        ui.allocate_rect(rect, egui::Sense::hover());
+        self.rect = Some(rect);
+        let mut shown: Vec<Option<usize>> = document
+            .surfaces
+            .schemes
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.visible)
+            .map(|(i, _)| Some(i))
+            .collect();
+        if shown.is_empty() {
+            shown.push(None);
+        }
+        let n = shown.len();
+        let gap = 4.0;
+        let width = ((rect.width() - gap * (n as f32 - 1.0)) / n as f32).max(1.0);
+        self.views.resize_with(n, View3dState::default);
+        while self.cameras.len() < n {
+            let c = self.cameras[0];
+            self.cameras.push(c);
+        }
+        let linked = document.surfaces.view.link_cameras;
+        if self.fit_pending {
+            self.fit_pending = false;
+            let (min, max) = view::net_bounds(&document.surfaces.net);
+            let aspect = width / rect.height().max(1.0);
+            for c in &mut self.cameras {
+                c.fit_with_aspect(min, max, aspect);
+            }
+        }
+        for (i, scheme) in shown.into_iter().enumerate() {
+            let r = Rect::from_min_size(
+                rect.min + Vec2::new(i as f32 * (width + gap), 0.0),
+                Vec2::new(width, rect.height()),
+            );
+            let cam = if linked { 0 } else { i };
+            view::surface_view_ui(
+                ui,
+                r,
+                document,
+                &self.cache,
+                scheme,
+                gpu,
+                100 + i as u64,
+                &mut self.cameras[cam],
+                &mut self.views[i],
+                actions,
+            );
+        }
+        if linked {
+            let c = self.cameras[0];
+            self.cameras.iter_mut().for_each(|x| *x = c);
+        }
+    }
+
+    /// Exports the refined surface of scheme `scheme` and the control net as OBJ.
+    pub fn export_surface(
+        &mut self,
+        document: &Document,
+        path: &Path,
+        scheme: usize,
+    ) -> Result<String, String> {
+        self.cache.update(document);
+        let Some(r) = self.cache.result(scheme) else {
+            return Err("Nothing to export".to_owned());
+        };
+        let (Some(mesh), None) = (r.mesh(), &r.error) else {
+            return Err(format!(
+                "Could not export: {}",
+                r.error.clone().unwrap_or_default()
+            ));
+        };
+        let name = document
+            .surfaces
+            .schemes
+            .get(scheme)
+            .map(|s| {
+                s.name
+                    .chars()
+                    .map(|c| if c.is_alphanumeric() { c } else { '_' })
+                    .collect::<String>()
+            })
+            .unwrap_or_else(|| "surface".to_owned());
+        crate::files::export_surface_obj(path, &name, &mesh, &document.surfaces.net)
+            .map_err(|e| format!("Could not export {}: {e}", path.display()))?;
+        Ok(format!(
+            "Exported {} vertices to {}",
+            mesh.positions.len(),
+            path.display()
+        ))
+    }
+
+    /// Replaces the control net by an OBJ quad grid.
+    pub fn import_net_obj(&mut self, editor: &mut Editor, path: &Path) -> Result<String, String> {
+        let net = std::fs::read_to_string(path)
+            .map_err(|e| e.to_string())
+            .and_then(|t| crate::document::net_from_obj(&t))
+            .map_err(|e| format!("Could not import {}: {e}", path.display()))?;
+        let (r, c) = (net.rows, net.cols);
+        editor
+            .apply(Command::SetNet(net))
+            .map_err(|e| e.to_string())?;
+        self.fit_pending = true;
+        Ok(format!("Imported a {r}×{c} net from {}", path.display()))
+    }
+
+    /// Replaces the control net by CSV points (row-major) read as `rows` rows; without `rows`
+    /// a square net is taken as one, and any other count asks for the rows. `Ok(None)`: asked.
+    pub fn import_net_csv(
+        &mut self,
+        editor: &mut Editor,
+        path: &Path,
+        rows: Option<usize>,
+    ) -> Result<Option<String>, String> {
+        let table = std::fs::File::open(path)
+            .map_err(|e| e.to_string())
+            .and_then(|f| wlsub_core::io::read_points_csv(f).map_err(|e| e.to_string()))
+            .map_err(|e| format!("Could not import {}: {e}", path.display()))?;
+        let n = table.points.len();
+        let guess = (n as f64).sqrt().round() as usize;
+        match rows.or((guess * guess == n).then_some(guess)) {
+            Some(rows) => self.apply_net_points(editor, table.points, rows).map(Some),
+            None => {
+                self.pending_net_csv = Some((table.points, guess.max(1)));
+                Ok(None)
+            }
+        }
+    }
+
+    fn apply_net_points(
+        &mut self,
+        editor: &mut Editor,
+        points: Vec<[f64; 3]>,
+        rows: usize,
+    ) -> Result<String, String> {
+        let n = points.len();
+        if rows == 0 || !n.is_multiple_of(rows) {
+            return Err(format!("{n} points do not make {rows} equal rows"));
+        }
+        let net = ControlNet {
+            name: "imported net".to_owned(),
+            rows,
+            cols: n / rows,
+            points,
+            wrap_u: false,
+            wrap_v: false,
+        };
+        editor
+            .apply(Command::SetNet(net))
+            .map_err(|e| e.to_string())?;
+        self.fit_pending = true;
+        Ok(format!("Imported a {rows}×{} net", n / rows))
+    }
+
+    /// The dialog that asks for the rows of a CSV net; the message of the import, if it ran.
+    pub fn net_csv_dialog_ui(
+        &mut self,
+        ctx: &egui::Context,
+        editor: &mut Editor,
+    ) -> Option<Result<String, String>> {
+        let (points, rows) = self.pending_net_csv.as_mut()?;
+        let n = points.len();
+        let mut choice = None;
+        egui::Modal::new(egui::Id::unique("net csv shape")).show(ctx, |ui| {
+            ui.heading("Shape of the control net");
+            ui.label(format!("The file has {n} points, read row by row."));
+            ui.horizontal(|ui| {
+                let l = ui.label("rows");
+                ui.add(egui::DragValue::new(rows).range(1..=n.max(1)))
+                    .labelled_by(l.id);
+                if n % (*rows).max(1) == 0 {
+                    ui.label(format!("× {} columns", n / (*rows).max(1)));
+                } else {
+                    ui.colored_label(ERROR_COLOR, format!("{n} is not a multiple of {rows}"));
+                }
+            });
+            ui.horizontal(|ui| {
+                if ui
+                    .add_enabled(n % (*rows).max(1) == 0, egui::Button::new("Import"))
+                    .clicked()
+                {
+                    choice = Some(true);
+                }
+                if ui.button("Cancel").clicked() {
+                    choice = Some(false);
+                }
+            });
+        });
+        match choice? {
+            true => {
+                let (points, rows) = self.pending_net_csv.take()?;
+                Some(self.apply_net_points(editor, points, rows))
+            }
+            false => {
+                self.pending_net_csv = None;
+                None
+            }
+        }
+    }
+}

@@ -1,0 +1,349 @@
+//! The side panel of the surface workspace: the control net, the compared surface schemes and
+//! their parameters, rules and analysis.
+
+use egui::{Color32, RichText, Ui};
+use wlsub_core::window::{MAX_ARITY, MAX_NU};
+use wlsub_core::{Combine, SurfaceFit, WindowKind};
+
+use crate::action::Action;
+use crate::curves::analysis::analysis_lines;
+use crate::document::{
+    Command, ComparedSurfaceScheme, Document, MAX_START_LEVEL, MAX_SURFACE_LEVELS, NetKind,
+    check_surface_scheme,
+};
+use crate::surfaces::cache::{SurfaceCache, wire_stride};
+use crate::widgets::{
+    ERROR_COLOR, WARNING_COLOR, display_text, labelled, track_gesture, weight_ui,
+};
+
+/// Panel state of the surface editor.
+#[derive(Clone, Debug, Default)]
+pub struct SurfacePanelState {
+    /// The scheme shown in the editor.
+    pub selected: usize,
+    /// A setting being edited that is refused: (scheme, the scheme it was based on, the draft,
+    /// why it is refused).
+    draft: Option<(usize, ComparedSurfaceScheme, ComparedSurfaceScheme, String)>,
+}
+
+/// The side panel of the surface workspace.
+pub fn surface_panel_ui(
+    ui: &mut Ui,
+    doc: &Document,
+    cache: &SurfaceCache,
+    state: &mut SurfacePanelState,
+    actions: &mut Vec<Action>,
+) {
+    let sd = &doc.surfaces;
+    if state.selected >= sd.schemes.len() {
+        state.selected = 0;
+    }
+    egui::CollapsingHeader::new("Control net")
+        .default_open(true)
+        .show(ui, |ui| {
+            let net = &sd.net;
+            ui.label(format!("{} — {}×{} vertices", net.name, net.rows, net.cols));
+            let mut n = net.clone();
+            let mut changed = ui.checkbox(&mut n.wrap_u, "closed in u (rows)").changed();
+            changed |= ui
+                .checkbox(&mut n.wrap_v, "closed in v (columns)")
+                .changed();
+            if changed {
+                actions.push(Action::Apply(Command::SetNet(n)));
+            }
+            ui.horizontal_wrapped(|ui| {
+                ui.label("example:");
+                for kind in NetKind::ALL {
+                    if ui.button(kind.label()).clicked() {
+                        actions.push(Action::Apply(Command::SetNet(kind.net())));
+                        actions.push(Action::FitViews);
+                    }
+                }
+            });
+        });
+    egui::CollapsingHeader::new("Surface schemes")
+        .default_open(true)
+        .show(ui, |ui| {
+            scheme_list_ui(ui, doc, cache, state, actions);
+            ui.separator();
+            scheme_editor_ui(ui, doc, cache, state, actions);
+        });
+    egui::CollapsingHeader::new("Surface rules")
+        .default_open(true)
+        .show(ui, |ui| surface_rules_ui(ui, doc, cache, state.selected));
+    egui::CollapsingHeader::new("3D view")
+        .default_open(true)
+        .show(ui, |ui| {
+            let mut v = sd.view.clone();
+            ui.checkbox(&mut v.shaded, "shaded surface");
+            let stride = cache
+                .result(state.selected)
+                .and_then(|r| r.grid())
+                .map_or(1, |(r, c)| wire_stride(r, c));
+            let wire = if stride > 1 {
+                format!("wireframe (every {stride}th grid line)")
+            } else {
+                "wireframe".to_owned()
+            };
+            ui.checkbox(&mut v.wireframe, wire);
+            ui.checkbox(&mut v.control_net, "control net");
+            ui.checkbox(&mut v.link_cameras, "link cameras");
+            if v != sd.view {
+                actions.push(Action::Apply(Command::SetSurfaceView(v)));
+            }
+        });
+}
+
+fn scheme_list_ui(
+    ui: &mut Ui,
+    doc: &Document,
+    cache: &SurfaceCache,
+    state: &mut SurfacePanelState,
+    actions: &mut Vec<Action>,
+) {
+    for (i, s) in doc.surfaces.schemes.iter().enumerate() {
+        ui.horizontal(|ui| {
+            let mut v = s.clone();
+            if ui
+                .checkbox(&mut v.visible, "")
+                .on_hover_text("Show")
+                .changed()
+            {
+                actions.push(Action::Apply(Command::SetSurfaceScheme {
+                    scheme: i,
+                    value: v.clone(),
+                }));
+            }
+            let mut c =
+                Color32::from_rgba_unmultiplied(s.color[0], s.color[1], s.color[2], s.color[3]);
+            if egui::color_picker::color_edit_button_srgba(
+                ui,
+                &mut c,
+                egui::color_picker::Alpha::Opaque,
+            )
+            .changed()
+            {
+                v.color = c.to_srgba_unmultiplied();
+                actions.push(Action::Apply(Command::SetSurfaceScheme {
+                    scheme: i,
+                    value: v,
+                }));
+            }
+            let failed = cache.result(i).is_some_and(|r| r.error.is_some());
+            let mut t = RichText::new(&s.name);
+            if failed {
+                t = t.color(ERROR_COLOR);
+            }
+            if ui
+                .selectable_label(state.selected == i, t)
+                .on_hover_text(s.params.describe())
+                .clicked()
+            {
+                state.selected = i;
+            }
+        });
+    }
+}
+
+fn scheme_editor_ui(
+    ui: &mut Ui,
+    doc: &Document,
+    cache: &SurfaceCache,
+    state: &mut SurfacePanelState,
+    actions: &mut Vec<Action>,
+) {
+    let i = state.selected;
+    let Some(s) = doc.surfaces.schemes.get(i) else {
+        return;
+    };
+    // A draft of another scheme, or of a scheme that changed since (undo), is dropped.
+    if state
+        .draft
+        .as_ref()
+        .is_some_and(|(d, based_on, _, _)| *d != i || based_on != s)
+    {
+        state.draft = None;
+    }
+    let mut v = match &state.draft {
+        Some((_, _, draft, _)) => draft.clone(),
+        None => s.clone(),
+    };
+    let before = v.clone();
+    ui.push_id(("surface editor", i), |ui| {
+        surface_params_ui(ui, &mut v, actions);
+    });
+    if v != before {
+        if v == *s {
+            state.draft = None;
+        } else {
+            match check_surface_scheme(&v) {
+                Ok(()) => {
+                    state.draft = None;
+                    actions.push(Action::Apply(Command::SetSurfaceScheme {
+                        scheme: i,
+                        value: v,
+                    }));
+                }
+                Err(e) => state.draft = Some((i, s.clone(), v, e)),
+            }
+        }
+    }
+    if let Some((_, _, _, e)) = &state.draft {
+        ui.colored_label(ERROR_COLOR, format!("Not applied: {}", display_text(e)));
+        if ui.button("Revert to the last valid setting").clicked() {
+            state.draft = None;
+        }
+    }
+    ui.label(RichText::new(s.params.describe()).weak());
+    if let Some(r) = cache.result(i) {
+        if let Some(e) = &r.error {
+            ui.colored_label(ERROR_COLOR, format!("Cannot refine: {}", display_text(e)));
+        }
+        if let Some((rows, cols)) = r.grid() {
+            ui.label(format!(
+                "refined grid: {rows}×{cols} = {} vertices",
+                rows * cols
+            ));
+        }
+    }
+    ui.label(
+        RichText::new(format!(
+            "refine {:.2} ms",
+            cache.last_update_time().as_secs_f64() * 1e3
+        ))
+        .weak(),
+    );
+}
+
+/// The rules of the selected surface scheme: `b²` matrices of `m × m` weights, exact where
+/// they are rational, and the warnings.
+fn surface_rules_ui(ui: &mut Ui, doc: &Document, cache: &SurfaceCache, scheme: usize) {
+    let (Some(s), Some(report)) = (doc.surfaces.schemes.get(scheme), cache.report(scheme)) else {
+        return;
+    };
+    ui.label(RichText::new(format!("Rules of {}", s.name)).strong());
+    if let Some(e) = &report.error {
+        ui.colored_label(WARNING_COLOR, display_text(e));
+        return;
+    }
+    let m = report.nodes.len();
+    let nodes: Vec<String> = report.nodes.iter().map(i64::to_string).collect();
+    ui.label(RichText::new(format!(
+        "{} rules of {m}×{m} weights, row λ and column δ over the nodes {}{}",
+        report.rules.len(),
+        nodes.join(", "),
+        if s.params.curve.is_non_stationary() {
+            format!(", level k = {}", report.level)
+        } else {
+            String::new()
+        }
+    )));
+    for rule in &report.rules {
+        let factor = if rule.factor.is_empty() {
+            String::new()
+        } else {
+            format!("  {} ×", rule.factor)
+        };
+        let text = format!("{}:{factor}\n{}", rule.offset, rule.grid_lines().join("\n"));
+        ui.label(RichText::new(text).monospace());
+    }
+    for w in &report.warnings {
+        ui.colored_label(WARNING_COLOR, format!("Warning: {}", display_text(w)));
+    }
+    match &report.analysis {
+        Some(slot) => {
+            let result = slot.lock().ok().and_then(|a| a.clone());
+            ui.label(RichText::new("The curve rule of each direction:").strong());
+            match result {
+                None => {
+                    ui.label(RichText::new("analysing…").weak());
+                }
+                Some(Ok(a)) => {
+                    for line in analysis_lines(&a) {
+                        ui.label(RichText::new(display_text(&line)));
+                    }
+                }
+                Some(Err(e)) => {
+                    ui.colored_label(WARNING_COLOR, display_text(&e));
+                }
+            }
+        }
+        None => {
+            ui.label(
+                RichText::new(
+                    "The smoothness analysis covers tensor products (the curve rule of each direction).",
+                )
+                .weak(),
+            );
+        }
+    }
+}
+
+fn surface_params_ui(ui: &mut Ui, s: &mut ComparedSurfaceScheme, actions: &mut Vec<Action>) {
+    let p = &mut s.params;
+    ui.horizontal(|ui| {
+        ui.label("fit");
+        ui.radio_value(&mut p.fit, SurfaceFit::Total, "total degree");
+        ui.radio_value(&mut p.fit, SurfaceFit::Tensor, "tensor product");
+    });
+    ui.add_enabled_ui(p.fit == SurfaceFit::Total, |ui| {
+        ui.horizontal(|ui| {
+            ui.label("weights");
+            ui.radio_value(&mut p.combine, Combine::Product, "product w(dx)w(dy)");
+            ui.radio_value(&mut p.combine, Combine::Radial, "radial w(|d|)");
+        });
+    });
+    let c = &mut p.curve;
+    weight_ui(ui, "surface weight", &mut c.weight, actions);
+    let r = labelled(ui, "surface ν", |ui| {
+        ui.add(
+            egui::DragValue::new(&mut c.nu)
+                .range(1..=MAX_NU)
+                .speed(0.05),
+        )
+    })
+    .on_hover_text("Half width of the window along each axis: 2ν+1 (odd) or 2ν (even) nodes");
+    track_gesture(&r, actions);
+    ui.horizontal(|ui| {
+        ui.label("window");
+        ui.radio_value(&mut c.window, WindowKind::Odd, "odd");
+        ui.radio_value(&mut c.window, WindowKind::Even, "even");
+    });
+    let r = labelled(ui, "surface arity b", |ui| {
+        ui.add(
+            egui::DragValue::new(&mut c.arity)
+                .range(2..=MAX_ARITY)
+                .speed(0.05),
+        )
+    });
+    track_gesture(&r, actions);
+    let mut degree = c.basis.degree().unwrap_or(1);
+    let r = labelled(ui, "surface degree p", |ui| {
+        ui.add(
+            egui::DragValue::new(&mut degree)
+                .range(0..=wlsub_core::basis::MAX_DEGREE)
+                .speed(0.05),
+        )
+    });
+    track_gesture(&r, actions);
+    if r.changed() {
+        c.basis = wlsub_core::Basis::Polynomial { degree };
+    }
+    let r = labelled(ui, "surface levels", |ui| {
+        ui.add(
+            egui::DragValue::new(&mut s.levels)
+                .range(0..=MAX_SURFACE_LEVELS)
+                .speed(0.05),
+        )
+    });
+    track_gesture(&r, actions);
+    let r = labelled(ui, "surface start level k0", |ui| {
+        ui.add(
+            egui::DragValue::new(&mut s.start_level)
+                .range(0..=MAX_START_LEVEL)
+                .speed(0.05),
+        )
+    })
+    .on_hover_text("The level of the first step; matters for non-stationary weights (cosine)");
+    track_gesture(&r, actions);
+}

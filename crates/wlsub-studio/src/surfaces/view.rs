@@ -1,0 +1,338 @@
+//! The 3D views of the surface workspace: orbit, pan, zoom, and drag control vertices in the
+//! view plane, or along the net's normal with Shift.
+
+use eframe::egui_wgpu;
+use egui::{Color32, PointerButton, Pos2, Rect, Sense, Stroke, Ui};
+use glam::{Vec2, Vec3};
+use wlsub_render::{LineLayer3d, MeshLayer, OrbitCamera, PointLayer3d, SurfaceScene};
+
+use crate::action::Action;
+use crate::document::{Command, ControlNet, Document};
+use crate::gpu::SurfaceCallback;
+use crate::surfaces::cache::SurfaceCache;
+use crate::widgets::{ERROR_COLOR, PICK_RADIUS, display_text};
+
+/// Pointer state of one 3D view.
+#[derive(Clone, Debug, Default)]
+pub struct View3dState {
+    hover: Option<usize>,
+    dragging: Option<(usize, bool)>,
+    /// Where the view was on screen in the last frame.
+    pub rect: Option<Rect>,
+}
+
+impl View3dState {
+    /// Whether a control vertex is being dragged.
+    pub fn is_moving_points(&self) -> bool {
+        self.dragging.is_some()
+    }
+}
+
+fn vec3(p: [f64; 3]) -> Vec3 {
+    Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32)
+}
+
+/// The bounding box of the net.
+pub fn net_bounds(net: &ControlNet) -> (Vec3, Vec3) {
+    let mut min = Vec3::splat(f32::INFINITY);
+    let mut max = Vec3::splat(f32::NEG_INFINITY);
+    for p in &net.points {
+        min = min.min(vec3(*p));
+        max = max.max(vec3(*p));
+    }
+    (min, max)
+}
+
+/// Shows one 3D view of scheme `scheme` (None: the control net only).
+#[allow(clippy::too_many_arguments)]
+pub fn surface_view_ui(
+    ui: &mut Ui,
+    rect: Rect,
+    doc: &Document,
+    cache: &SurfaceCache,
+    scheme: Option<usize>,
+    gpu: bool,
+    view_id: u64,
+    camera: &mut OrbitCamera,
+    state: &mut View3dState,
+    actions: &mut Vec<Action>,
+) {
+    let id = ui.make_persistent_id(("surface view", view_id));
+    let response = ui.interact(rect, id, Sense::click_and_drag());
+    state.rect = Some(rect);
+    let size = [rect.width(), rect.height()];
+    let local = |p: Pos2| Vec2::new(p.x - rect.min.x, p.y - rect.min.y);
+    let net = &doc.surfaces.net;
+    let opts = &doc.surfaces.view;
+    let pick = |camera: &OrbitCamera, pos: Pos2| -> Option<usize> {
+        if !opts.control_net {
+            return None;
+        }
+        let target = local(pos);
+        let mut best: Option<(f32, usize)> = None;
+        for (i, p) in net.points.iter().enumerate() {
+            if let Some(s) = camera.project(vec3(*p), size) {
+                let d = s.distance(target);
+                if d <= PICK_RADIUS && best.is_none_or(|(bd, _)| d < bd) {
+                    best = Some((d, i));
+                }
+            }
+        }
+        best.map(|(_, i)| i)
+    };
+    state.hover = response.hover_pos().and_then(|p| pick(camera, p));
+    if response.hovered() {
+        let (scroll, zoom) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
+        let factor = zoom * (scroll * 0.003).exp();
+        if (factor - 1.0).abs() > 1e-6 {
+            camera.zoom(factor);
+        }
+    }
+    if response.drag_started_by(PointerButton::Primary) {
+        let origin = ui
+            .input(|i| i.pointer.press_origin())
+            .unwrap_or(rect.center());
+        if let Some(i) = pick(camera, origin) {
+            state.dragging = Some((i, ui.input(|i| i.modifiers.shift)));
+            actions.push(Action::BeginGesture);
+        }
+    }
+    let delta = response.drag_delta();
+    if response.dragged_by(PointerButton::Primary) {
+        match (state.dragging, response.interact_pointer_pos()) {
+            (Some((i, along_normal)), Some(pos)) => {
+                if let Some(p) = net.points.get(i) {
+                    let from = local(pos - delta);
+                    let to = local(pos);
+                    let moved = if along_normal {
+                        let n = cache.net_normal(i).unwrap_or([0.0, 0.0, 1.0]);
+                        let amount =
+                            f64::from(normal_drag_amount(camera, vec3(*p), vec3(n), delta, size));
+                        [
+                            p[0] + n[0] * amount,
+                            p[1] + n[1] * amount,
+                            p[2] + n[2] * amount,
+                        ]
+                    } else {
+                        let q = camera.drag_in_view_plane(vec3(*p), from, to, size);
+                        [
+                            p[0] + f64::from(q.x - p[0] as f32),
+                            p[1] + f64::from(q.y - p[1] as f32),
+                            p[2] + f64::from(q.z - p[2] as f32),
+                        ]
+                    };
+                    let d = [moved[0] - p[0], moved[1] - p[1], moved[2] - p[2]];
+                    if d != [0.0; 3] {
+                        actions.push(Action::Apply(Command::MoveNetPoints {
+                            indices: vec![i],
+                            delta: d,
+                        }));
+                    }
+                }
+            }
+            _ => camera.orbit(delta.x, delta.y),
+        }
+    }
+    if response.dragged_by(PointerButton::Secondary) || response.dragged_by(PointerButton::Middle) {
+        camera.pan(delta.x, delta.y, size);
+    }
+    if response.drag_stopped() && state.dragging.take().is_some() {
+        actions.push(Action::EndGesture);
+    }
+
+    let painter = ui.painter_at(rect);
+    let dark = ui.visuals().dark_mode;
+    let background = if dark {
+        [24, 24, 28, 255]
+    } else {
+        [246, 246, 244, 255]
+    };
+    painter.rect_filled(
+        rect,
+        0.0,
+        Color32::from_rgba_unmultiplied(background[0], background[1], background[2], 255),
+    );
+    let result = scheme.and_then(|s| cache.result(s));
+    let color = scheme
+        .and_then(|s| doc.surfaces.schemes.get(s))
+        .map_or([180, 180, 180, 255], |s| s.color);
+    let mut scene = SurfaceScene {
+        background,
+        ..SurfaceScene::default()
+    };
+    let mut mesh_changes = Vec::new();
+    if let Some(r) = result
+        && r.has_mesh()
+    {
+        mesh_changes.push(r.changes.clone());
+        scene.meshes.push(MeshLayer {
+            positions: r.positions.clone(),
+            normals: r.normals.clone(),
+            triangles: r.triangles.clone(),
+            color,
+            revision: r.revision,
+            dirty: None,
+            visible: opts.shaded,
+        });
+        scene.lines.push(LineLayer3d {
+            positions: r.positions.clone(),
+            segments: r.wire.clone(),
+            color: if dark {
+                [230, 230, 230, 60]
+            } else {
+                [30, 30, 30, 80]
+            },
+            width_px: 1.0,
+            revision: r.revision,
+            visible: opts.wireframe,
+        });
+    }
+    if let Some(net) = &cache.net {
+        scene.lines.push(LineLayer3d {
+            positions: net.positions.clone(),
+            segments: net.segments.clone(),
+            color: [240, 160, 20, 255],
+            width_px: 1.5,
+            revision: net.revision,
+            visible: opts.control_net,
+        });
+        scene.points.push(PointLayer3d {
+            positions: net.positions.clone(),
+            color: [255, 255, 255, 255],
+            radius_px: 4.0,
+            revision: net.revision,
+            visible: opts.control_net,
+            highlighted: state.dragging.map(|d| d.0).or(state.hover),
+        });
+    }
+    let ppp = ui.ctx().pixels_per_point();
+    if gpu {
+        let size_px = [
+            (rect.width() * ppp).round().max(1.0) as u32,
+            (rect.height() * ppp).round().max(1.0) as u32,
+        ];
+        painter.add(egui_wgpu::Callback::new_paint_callback(
+            rect,
+            SurfaceCallback {
+                view_id,
+                scene,
+                mesh_changes,
+                camera: *camera,
+                size_px,
+            },
+        ));
+    } else {
+        paint_lines_with_egui(&painter, rect, camera, &scene);
+    }
+    let text = if dark {
+        Color32::from_gray(220)
+    } else {
+        Color32::from_gray(40)
+    };
+    let caption = match scheme.and_then(|s| doc.surfaces.schemes.get(s)) {
+        Some(s) => s.name.clone(),
+        None => "control net".to_owned(),
+    };
+    painter.text(
+        rect.left_top() + egui::vec2(10.0, 8.0),
+        egui::Align2::LEFT_TOP,
+        caption,
+        egui::FontId::proportional(14.0),
+        text,
+    );
+    // Wrapped to the view's width, so nothing is cut off at the right edge.
+    let wrap = (rect.width() - 18.0).max(40.0);
+    if let Some(e) = result.and_then(|r| r.error.as_ref()) {
+        let galley = painter.layout(
+            format!("Cannot refine: {}", display_text(e)),
+            egui::FontId::proportional(13.0),
+            ERROR_COLOR,
+            wrap,
+        );
+        painter.galley(
+            rect.left_top() + egui::vec2(10.0, 28.0),
+            galley,
+            ERROR_COLOR,
+        );
+    }
+    let hint = text.gamma_multiply(0.6);
+    let galley = painter.layout(
+        "drag: orbit · drag a vertex: move it (Shift: along the normal) · right-drag: pan · wheel: zoom · F: fit"
+            .to_owned(),
+        egui::FontId::proportional(12.5),
+        hint,
+        wrap,
+    );
+    let at = rect.left_bottom() + egui::vec2(8.0, -6.0 - galley.size().y);
+    painter.galley(at, galley, hint);
+}
+
+/// How far to move a vertex at `p` along its unit normal `n` for a pointer motion of `delta`
+/// pixels: so that its image follows the pointer along the normal's image on screen, or, when
+/// the normal points (nearly) at the eye, by the pointer's upward motion at the vertex's depth.
+fn normal_drag_amount(
+    camera: &OrbitCamera,
+    p: Vec3,
+    n: Vec3,
+    delta: egui::Vec2,
+    size: [f32; 2],
+) -> f32 {
+    let world_per_px = 2.0 * camera.distance * (0.5 * camera.fov_y).tan() / size[1].max(1.0);
+    let step = 20.0 * world_per_px;
+    let along = match (camera.project(p, size), camera.project(p + n * step, size)) {
+        (Some(a), Some(b)) => (b - a) / step,
+        _ => Vec2::ZERO,
+    };
+    // Pixels per world unit along the normal; below a fifth of a pixel per pixel-sized step the
+    // normal is too foreshortened to follow.
+    if along.length() * world_per_px > 0.2 {
+        Vec2::new(delta.x, delta.y).dot(along) / along.length_squared()
+    } else {
+        -delta.y * world_per_px
+    }
+}
+
+/// Draws the line layers with egui's painter (no shading) when there is no GPU.
+fn paint_lines_with_egui(
+    painter: &egui::Painter,
+    rect: Rect,
+    camera: &OrbitCamera,
+    scene: &SurfaceScene,
+) {
+    let size = [rect.width(), rect.height()];
+    let to_screen = |p: [f32; 3]| {
+        camera
+            .project(Vec3::from(p), size)
+            .map(|s| Pos2::new(rect.min.x + s.x, rect.min.y + s.y))
+    };
+    for l in scene.lines.iter().filter(|l| l.visible) {
+        let color = Color32::from_rgba_unmultiplied(
+            l.color[0],
+            l.color[1],
+            l.color[2],
+            l.color[3].max(120),
+        );
+        for s in l.segments.iter() {
+            let (Some(a), Some(b)) = (
+                l.positions.get(s[0] as usize).and_then(|p| to_screen(*p)),
+                l.positions.get(s[1] as usize).and_then(|p| to_screen(*p)),
+            ) else {
+                continue;
+            };
+            painter.line_segment([a, b], Stroke::new(l.width_px, color));
+        }
+    }
+    for l in scene.points.iter().filter(|l| l.visible) {
+        for (i, p) in l.positions.iter().enumerate() {
+            if let Some(s) = to_screen(*p) {
+                let r = if l.highlighted == Some(i) { 6.0 } else { 4.0 };
+                painter.circle(
+                    s,
+                    r,
+                    Color32::WHITE,
+                    Stroke::new(1.0, Color32::from_gray(20)),
+                );
+            }
+        }
+    }
+}

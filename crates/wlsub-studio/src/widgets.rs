@@ -1,0 +1,117 @@
+//! Widgets and colours shared by the panels of both workspaces.
+
+use egui::{Color32, Ui};
+use wlsub_core::Weight;
+
+use crate::action::Action;
+
+/// Pixel radius within which a pointer picks a control point.
+pub const PICK_RADIUS: f32 = 9.0;
+
+/// Colour of error messages.
+pub const ERROR_COLOR: Color32 = Color32::from_rgb(220, 50, 50);
+
+/// Colour of warnings.
+pub const WARNING_COLOR: Color32 = Color32::from_rgb(210, 140, 0);
+
+/// Text from the core (messages, formulas) with the few symbols egui's default font lacks
+/// replaced by ASCII, so nothing shows as a missing glyph.
+pub fn display_text(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '→' => out.push_str("->"),
+            '⇒' => out.push_str("=>"),
+            '∈' => out.push_str(" in "),
+            '⁻' => out.push_str("^-"),
+            '⁺' => out.push_str("^+"),
+            'ᵀ' => out.push_str("^T"),
+            '⊗' => out.push_str("(x)"),
+            '‖' => out.push_str("||"),
+            '⋯' => out.push_str("..."),
+            '⌈' => out.push_str("ceil("),
+            '⌉' => out.push(')'),
+            '≲' => out.push_str("<~"),
+            '⊂' => out.push_str(" subset of "),
+            '⚠' => out.push('!'),
+            '\u{304}' | '\u{332}' => {}
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// A labelled row: the label and, labelled by it, the widget.
+pub fn labelled(
+    ui: &mut Ui,
+    label: &str,
+    add: impl FnOnce(&mut Ui) -> egui::Response,
+) -> egui::Response {
+    ui.horizontal(|ui| {
+        let l = ui.label(label);
+        add(ui).labelled_by(l.id)
+    })
+    .inner
+}
+
+/// Tracks gestures of drag-values: one undo step per drag.
+pub fn track_gesture(r: &egui::Response, actions: &mut Vec<Action>) {
+    if r.drag_started() {
+        actions.push(Action::BeginGesture);
+    }
+    if r.drag_stopped() {
+        actions.push(Action::EndGesture);
+    }
+}
+
+fn weight_param_label(kind: &str) -> &'static str {
+    match kind {
+        "inverse" => "power",
+        "exponential" => "scale",
+        "gaussian" => "σ (gaussian)",
+        "tricube" => "half width h",
+        _ => "parameter",
+    }
+}
+
+/// The editor of one scheme's parameters; returns whether the draft changed.
+/// The weight function and its parameter; true if either changed. An out-of-range parameter
+/// is kept (in the caller's draft) and refused with the reason.
+pub fn weight_ui(
+    ui: &mut Ui,
+    id_salt: &str,
+    weight: &mut Weight,
+    actions: &mut Vec<Action>,
+) -> bool {
+    let mut changed = false;
+    ui.horizontal(|ui| {
+        let l = ui.label("weight");
+        let current = weight.kind_name();
+        egui::ComboBox::from_id_salt(id_salt)
+            .selected_text(current)
+            .show_ui(ui, |ui| {
+                for &kind in Weight::kinds() {
+                    if ui.selectable_label(kind == current, kind).clicked()
+                        && kind != current
+                        && let Ok(w) = Weight::from_kind(kind, None)
+                    {
+                        *weight = w;
+                        changed = true;
+                    }
+                }
+            })
+            .response
+            .labelled_by(l.id);
+    });
+    if let Some(mut v) = weight.parameter() {
+        let r = labelled(ui, weight_param_label(weight.kind_name()), |ui| {
+            ui.add(egui::DragValue::new(&mut v).speed(0.01).max_decimals(6))
+        });
+        track_gesture(&r, actions);
+        if r.changed() {
+            *weight = weight.with_parameter(v);
+            changed = true;
+        }
+    }
+    changed
+}

@@ -1,0 +1,73 @@
+//! What the editor's tests share: a harness as the binary would start it (without autosave,
+//! with the in-app file dialog), pointer helpers, and a temporary folder.
+
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+use egui::{Event, Modifiers, PointerButton, Pos2, Vec2};
+use egui_kittest::Harness;
+use wlsub_studio::{AppConfig, StudioApp, StudioOptions};
+
+pub fn config() -> AppConfig {
+    AppConfig {
+        autosave_dir: None,
+        offer_recovery: false,
+        prefer_builtin_dialog: true,
+        ..AppConfig::default()
+    }
+}
+
+pub fn harness_with(options: StudioOptions) -> Harness<'static, StudioApp> {
+    let mut h = Harness::builder()
+        .with_size(Vec2::new(1280.0, 800.0))
+        .with_max_steps(40)
+        .build_eframe(move |cc| StudioApp::with_config(cc, options, config()).expect("app"));
+    h.run();
+    h
+}
+
+/// Runs frames until the background analysis is done (snapshots must not catch it half-way).
+pub fn settle(h: &mut Harness<'_, StudioApp>) {
+    let start = std::time::Instant::now();
+    while h.state().analysis_pending() && start.elapsed().as_secs() < 20 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        h.run();
+    }
+    h.run();
+}
+
+pub fn harness() -> Harness<'static, StudioApp> {
+    harness_with(StudioOptions::default())
+}
+
+pub fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("wlsub-studio-it-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+pub fn press(h: &Harness<'_, StudioApp>, pos: Pos2, pressed: bool) {
+    h.event(Event::PointerButton {
+        pos,
+        button: PointerButton::Primary,
+        pressed,
+        modifiers: Modifiers::NONE,
+    });
+}
+
+/// Drags from `from` to `to` in a few pointer moves, as a hand would.
+pub fn drag(h: &mut Harness<'_, StudioApp>, from: Pos2, to: Pos2) {
+    h.event(Event::PointerMoved(from));
+    h.step();
+    press(h, from, true);
+    h.step();
+    for k in 1..=6 {
+        let t = k as f32 / 6.0;
+        h.event(Event::PointerMoved(from + (to - from) * t));
+        h.step();
+    }
+    press(h, to, false);
+    h.step();
+    h.run();
+}

@@ -1,0 +1,431 @@
+//! A working session as a user has it: files through the in-app dialog and the shortcuts,
+//! unsaved work that is never dropped without asking, autosave and recovery, strict project
+//! loading, view state that is not an edit, and messages that go away.
+
+mod common;
+
+use egui::accesskit::Role;
+use egui::{Event, Key, Modifiers, Vec2};
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use wlsub_studio::document::Workspace;
+use wlsub_studio::{AppConfig, Document, StudioApp, StudioOptions};
+
+use common::{config, harness, harness_with, press, temp_dir};
+
+/// Types `text` into the in-app dialog's file name field (replacing what it holds).
+fn type_file_name(h: &mut Harness<'_, StudioApp>, text: &str) {
+    let field = h.get_by_role_and_label(Role::TextInput, "File name");
+    field.focus();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.get_by_role_and_label(Role::TextInput, "File name")
+        .type_text(text);
+    h.run();
+}
+
+fn click_button(h: &mut Harness<'_, StudioApp>, label: &str) {
+    h.get_by_role_and_label(Role::Button, label).click();
+    h.run();
+    h.run();
+}
+
+fn edit_nu(h: &mut Harness<'_, StudioApp>, nu: f64) {
+    h.get_by_role_and_label(Role::SpinButton, "ν")
+        .set_value_accesskit(nu);
+    h.run();
+}
+
+#[test]
+fn save_reopen_and_export_through_the_in_app_dialog() {
+    let dir = temp_dir("dialog");
+    let mut h = harness();
+    edit_nu(&mut h, 2.0);
+    let saved = h.state().document().clone();
+
+    // Ctrl+S on an untitled project is Save as: the dialog opens.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::S);
+    h.run();
+    assert!(h.state().file_dialog_open(), "Ctrl+S opened no dialog");
+    let project = dir.join("my-curve.json");
+    type_file_name(&mut h, &dir.join("my-curve").display().to_string());
+    click_button(&mut h, "Save");
+    assert!(!h.state().file_dialog_open());
+    assert!(project.is_file(), "the extension .json was added");
+    assert_eq!(h.state().project_path(), Some(project.as_path()));
+    assert!(!h.state().editor().is_modified());
+
+    // Start anew (nothing unsaved, so no question), then open it again with Ctrl+O.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::N);
+    h.run();
+    assert_ne!(h.state().document(), &saved);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::O);
+    h.run();
+    assert!(h.state().file_dialog_open());
+    // The dialog starts in the folder used last and lists the project.
+    assert!(h.query_by_label_contains("my-curve.json").is_some());
+    type_file_name(&mut h, "my-curve.json");
+    click_button(&mut h, "Open");
+    assert_eq!(h.state().document(), &saved);
+
+    // Ctrl+E exports the selected scheme as OBJ under a name made of project and scheme.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::E);
+    h.run();
+    assert!(h.state().file_dialog_open());
+    let field = h.get_by_role_and_label(Role::TextInput, "File name");
+    let proposed = field.value().unwrap_or_default();
+    assert_eq!(proposed, "my-curve-LS-uniform.obj");
+    click_button(&mut h, "Save");
+    let obj = dir.join("my-curve-LS-uniform.obj");
+    let (models, _) = tobj::load_obj(&obj, &tobj::LoadOptions::default()).expect("obj reads");
+    assert!(!models.is_empty());
+
+    // Exporting again to the same name asks before replacing the file.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::E);
+    h.run();
+    click_button(&mut h, "Save");
+    assert!(h.query_by_label_contains("already exists").is_some());
+    std::fs::write(&obj, "kept").expect("write");
+    click_button(&mut h, "Keep it");
+    click_button(&mut h, "Cancel");
+    assert_eq!(std::fs::read_to_string(&obj).expect("read"), "kept");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn new_open_and_presets_ask_before_discarding_unsaved_work() {
+    let mut h = harness();
+    edit_nu(&mut h, 2.0);
+    let edited = h.state().document().clone();
+
+    // Ctrl+N asks; Cancel keeps everything, undo history included.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::N);
+    h.run();
+    assert!(h.state().asking_to_save());
+    assert!(h.query_by_label_contains("Save changes to").is_some());
+    click_button(&mut h, "Cancel");
+    assert_eq!(h.state().document(), &edited);
+    assert!(h.state().editor().can_undo());
+
+    // A preset from the menu asks too; Discard loads it.
+    h.get_by_label("File").click();
+    h.run();
+    h.get_by_label("Presets").click();
+    h.run();
+    h.get_by_label("fig1-noise-free").click();
+    h.run();
+    assert!(h.state().asking_to_save());
+    click_button(&mut h, "Discard");
+    assert_ne!(h.state().document(), &edited);
+    assert!(!h.state().editor().is_modified());
+
+    // Save on an untitled project asks for a name, saves, then goes on with Ctrl+O's dialog.
+    let dir = temp_dir("ask");
+    edit_nu(&mut h, 3.0);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::O);
+    h.run();
+    click_button(&mut h, "Save");
+    assert!(h.state().file_dialog_open(), "Save asks for a file name");
+    type_file_name(&mut h, &dir.join("kept.json").display().to_string());
+    click_button(&mut h, "Save");
+    assert!(dir.join("kept.json").is_file());
+    assert!(h.state().file_dialog_open(), "then the Open dialog follows");
+    click_button(&mut h, "Cancel");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_tab_and_the_camera_are_view_state_not_edits() {
+    let mut h = harness();
+    assert!(!h.state().editor().is_modified());
+    h.get_by_label("Surfaces").click();
+    h.run();
+    assert_eq!(h.state().workspace(), Workspace::Surfaces);
+    assert!(
+        !h.state().editor().is_modified(),
+        "the tab marked the project unsaved"
+    );
+    assert!(!h.state().editor().can_undo(), "the tab is an undo step");
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(h.state().workspace(), Workspace::Surfaces);
+    assert_eq!(h.state().status().map(|s| s.0), Some("Nothing to undo"));
+
+    // Saved with the project, the tab comes back on opening.
+    let dir = temp_dir("tab");
+    let path = dir.join("p.json");
+    assert!(h.state_mut().save_to(&path));
+    let mut h2 = harness_with(StudioOptions {
+        project: Some(path.clone()),
+        ..StudioOptions::default()
+    });
+    h2.run();
+    assert_eq!(h2.state().workspace(), Workspace::Surfaces);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn status_messages_expire() {
+    let mut h = harness();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(h.state().status().map(|s| s.0), Some("Nothing to undo"));
+    // Each step is a quarter second: 40 steps are 10 s, past the message's life.
+    for _ in 0..40 {
+        h.step();
+    }
+    h.run();
+    assert_eq!(h.state().status(), None, "the message stayed");
+}
+
+#[test]
+fn a_scheme_name_follows_its_weight_until_renamed() {
+    let mut h = harness();
+    h.state_mut().select_scheme(1);
+    h.run();
+    assert_eq!(
+        h.state().document().schemes[1].name,
+        "WLS (inverse distance)"
+    );
+    let doc = h.state().document().clone();
+    let params = doc.schemes[1]
+        .params
+        .clone()
+        .with_weight(wlsub_core::Weight::Gaussian { sigma: 1.0 });
+    assert!(h.state_mut().apply(wlsub_studio::Command::SetSchemeParams {
+        scheme: 1,
+        params: params.clone(),
+    }));
+    assert_eq!(h.state().document().schemes[1].name, "WLS (gaussian)");
+    assert!(h.state_mut().apply(wlsub_studio::Command::RenameScheme {
+        scheme: 1,
+        name: "mine".to_owned(),
+    }));
+    assert!(h.state_mut().apply(wlsub_studio::Command::SetSchemeParams {
+        scheme: 1,
+        params: params.with_weight(wlsub_core::Weight::Uniform),
+    }));
+    assert_eq!(h.state().document().schemes[1].name, "mine");
+}
+
+#[test]
+fn the_click_that_closes_a_menu_adds_no_point_and_a_click_beside_the_selection_deselects() {
+    let mut h = harness();
+    let n = h.state().document().curves[0].points.len();
+    let rect = h.state().view_rect(0).expect("view");
+    let spot = rect.right_top() + Vec2::new(-40.0, 40.0);
+    h.get_by_label("File").click();
+    h.run();
+    h.event(Event::PointerMoved(spot));
+    press(&h, spot, true);
+    press(&h, spot, false);
+    h.run();
+    assert_eq!(
+        h.state().document().curves[0].points.len(),
+        n,
+        "the click added a point"
+    );
+    // The next click adds one and selects it; a click beside it only deselects.
+    press(&h, spot, true);
+    press(&h, spot, false);
+    h.run();
+    assert_eq!(h.state().document().curves[0].points.len(), n + 1);
+    assert_eq!(h.state().selection().points.len(), 1);
+    let other = spot + Vec2::new(-60.0, 50.0);
+    h.event(Event::PointerMoved(other));
+    press(&h, other, true);
+    press(&h, other, false);
+    h.run();
+    assert_eq!(h.state().document().curves[0].points.len(), n + 1);
+    assert!(h.state().selection().points.is_empty());
+}
+
+#[test]
+fn projects_that_are_not_projects_are_refused_with_a_reason() {
+    let dir = temp_dir("strict");
+    let mut h = harness();
+    let before = h.state().document().clone();
+    let refined = dir.join("refined.json");
+    std::fs::write(&refined, r#"{"kind": "curve", "points": [[0, 0], [1, 1]]}"#).expect("write");
+    let cases = [
+        ("array.json", "[]".to_owned(), "an array"),
+        (
+            "refined.json",
+            std::fs::read_to_string(&refined).expect("read"),
+            "wlsub refine",
+        ),
+        (
+            "typo.json",
+            h.state()
+                .project()
+                .to_json()
+                .replacen("\"schemes\"", "\"scheme\"", 1),
+            "unknown key `scheme` at line",
+        ),
+        ("empty.json", "{}".to_owned(), "`version`"),
+    ];
+    for (name, text, expected) in cases {
+        let path = dir.join(name);
+        std::fs::write(&path, text).expect("write");
+        assert!(!h.state_mut().open_path(&path), "{name} opened");
+        h.run();
+        let (msg, error) = h.state().status().expect("status");
+        assert!(error && msg.contains(expected), "{name}: {msg}");
+        assert_eq!(h.state().document(), &before, "{name} changed the document");
+    }
+    // A preset file opens as the preset it is.
+    let preset = dir.join("preset.json");
+    std::fs::copy(
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../assets/presets/torus.json"
+        ),
+        &preset,
+    )
+    .expect("copy");
+    assert!(h.state_mut().open_path(&preset));
+    h.run();
+    assert_eq!(h.state().workspace(), Workspace::Surfaces);
+    assert!(h.state().document().surfaces.net.wrap_u);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_project_past_the_load_limits_is_refused_not_an_abort() {
+    let dir = temp_dir("limits");
+    let mut doc = Document::example();
+    let tiny = doc.curves[0].clone();
+    doc.curves = vec![tiny; 200];
+    for s in &mut doc.schemes {
+        s.levels = 12;
+    }
+    let mut json =
+        wlsub_studio::files::Project::new(Document::example(), Workspace::Curves).to_json();
+    // Write the big document by hand: it cannot be built through the checked commands.
+    let curves = serde_json::to_string(&doc.curves).expect("json");
+    let schemes = serde_json::to_string(&doc.schemes).expect("json");
+    let value: serde_json::Value = serde_json::from_str(&json).expect("json");
+    let mut map = value.as_object().cloned().expect("object");
+    map.insert(
+        "curves".to_owned(),
+        serde_json::from_str(&curves).expect("json"),
+    );
+    map.insert(
+        "schemes".to_owned(),
+        serde_json::from_str(&schemes).expect("json"),
+    );
+    json = serde_json::to_string(&map).expect("json");
+    let path = dir.join("big.json");
+    std::fs::write(&path, json).expect("write");
+    let mut h = harness();
+    assert!(!h.state_mut().open_path(&path));
+    h.run();
+    let (msg, _) = h.state().status().expect("status");
+    assert!(msg.contains("limit"), "{msg}");
+
+    // Huge but finite coordinates are refused with the range; the views stay responsive.
+    let mut far = Document::example();
+    far.curves[0].points[0] = [1e300, 0.0];
+    let value = serde_json::to_value(&far.curves).expect("json");
+    let mut map: serde_json::Map<String, serde_json::Value> =
+        serde_json::from_str(&h.state().project().to_json()).expect("json");
+    map.insert("curves".to_owned(), value);
+    std::fs::write(&path, serde_json::to_string(&map).expect("json")).expect("write");
+    assert!(!h.state_mut().open_path(&path));
+    let (msg, _) = h.state().status().expect("status");
+    assert!(msg.contains("within"), "{msg}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn coordinates_far_from_the_origin_draw_in_bounded_time() {
+    // The grid of a view around 1e14 with a spread of 1: the grid step is far below the
+    // spacing of floating-point numbers there.
+    let mut doc = Document::example();
+    for p in &mut doc.curves[0].points {
+        p[0] += 1e14;
+        p[1] -= 1e14;
+    }
+    let dir = temp_dir("far");
+    let path = dir.join("far.json");
+    let project = wlsub_studio::files::Project::new(doc, Workspace::Curves);
+    wlsub_studio::files::save_project(&path, &project).expect("save");
+    let mut h = harness_with(StudioOptions {
+        project: Some(path),
+        ..StudioOptions::default()
+    });
+    for _ in 0..5 {
+        h.step();
+    }
+    // Zoom in hard: the view stays bounded.
+    let rect = h.state().view_rect(0).expect("view");
+    h.event(Event::PointerMoved(rect.center()));
+    for _ in 0..10 {
+        h.event(Event::Zoom(8.0));
+        h.step();
+    }
+    h.run();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn autosave_waits_for_the_interval_writes_only_changes_and_keeps_unreadable_files() {
+    let dir = temp_dir("autosave-session");
+    let autosaves = dir.join("autosave");
+    let cfg = AppConfig {
+        autosave_dir: Some(autosaves.clone()),
+        offer_recovery: true,
+        ..config()
+    };
+    // An unreadable autosave of an editor that is gone (pid 0 names no user process).
+    std::fs::create_dir_all(&autosaves).expect("dir");
+    let broken = autosaves.join("untitled-0.json");
+    std::fs::write(&broken, r#"{"saved_at": 1, "pid": 0, "proj"#).expect("write");
+    let c = cfg.clone();
+    let mut h = Harness::builder()
+        .with_size(Vec2::new(1280.0, 800.0))
+        .with_max_steps(40)
+        .build_eframe(move |cc| {
+            StudioApp::with_config(cc, StudioOptions::default(), c).expect("app")
+        });
+    h.run();
+    h.run();
+    let (msg, error) = h.state().status().expect("status");
+    assert!(error && msg.contains("kept as"), "{msg}");
+    assert!(!broken.exists());
+    assert!(
+        autosaves.join("untitled-0.json.unreadable").is_file(),
+        "the file was deleted"
+    );
+
+    let path = h.state().autosave_path().expect("autosave").to_path_buf();
+    edit_nu(&mut h, 2.0);
+    // Idle: nothing is written before the interval has passed...
+    for _ in 0..40 {
+        h.step();
+    }
+    assert!(!path.exists(), "written before 30 s");
+    // ... and the frame that writes it is scheduled, not left to chance.
+    for _ in 0..100 {
+        h.step();
+    }
+    let saved = wlsub_studio::files::read_autosave(&path).expect("autosave");
+    assert_eq!(saved.document.document.schemes[0].params.nu, 2);
+    let written = std::fs::metadata(&path)
+        .and_then(|m| m.modified())
+        .expect("mtime");
+    // Nothing changed since: it is not written again.
+    std::thread::sleep(std::time::Duration::from_millis(20));
+    for _ in 0..150 {
+        h.step();
+    }
+    let again = std::fs::metadata(&path)
+        .and_then(|m| m.modified())
+        .expect("mtime");
+    assert_eq!(written, again, "rewritten without a change");
+    // Saving removes it.
+    let project = dir.join("saved.json");
+    assert!(h.state_mut().save_to(&project));
+    assert!(!path.exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
