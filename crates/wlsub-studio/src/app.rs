@@ -708,6 +708,11 @@ impl StudioApp {
             MenuAction::Redo => self.redo(),
             MenuAction::DeleteSelection => self.delete_selection(),
             MenuAction::SelectAll => self.curves.select_all(self.editor.document()),
+            MenuAction::ClearSelection => {
+                if !self.curves.is_moving_points() {
+                    self.curves.selection.points.clear();
+                }
+            }
             MenuAction::Quit => {
                 self.allow_close = true;
                 ctx.send_viewport_cmd(ViewportCommand::Close);
@@ -999,7 +1004,7 @@ impl StudioApp {
                 egui::Modal::new(egui::Id::unique("recover autosave")).show(ctx, |ui| {
                     ui.heading("Recover unsaved work?");
                     ui.label(format!(
-                        "An editor ended without saving its work; the autosave is from {when}{}.",
+                        "An editor ended without saving its work (autosaved {when}{}).",
                         autosave
                             .project
                             .as_ref()
@@ -1018,6 +1023,7 @@ impl StudioApp {
                 match choice {
                     Some(true) => {
                         self.recovery.remove(0);
+                        let autosave = *autosave;
                         self.replace_project(autosave.document, autosave.project);
                         self.editor.mark_modified();
                         files::remove_autosave(&path);
@@ -1199,11 +1205,11 @@ impl eframe::App for StudioApp {
             recomputed |= self.surfaces.cache.update(self.editor.document());
         }
         self.curves.selection.sanitize(self.editor.document());
-        if recomputed
-            || before != self.editor.revision()
-            || self.curves.fit_pending
-            || self.surfaces.fit_pending
-        {
+        let fit_pending = match self.workspace {
+            Workspace::Curves => self.curves.fit_pending,
+            Workspace::Surfaces => self.surfaces.fit_pending,
+        };
+        if recomputed || before != self.editor.revision() || fit_pending {
             ctx.request_repaint();
         }
 

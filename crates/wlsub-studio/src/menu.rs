@@ -47,6 +47,8 @@ pub enum MenuAction {
     DeleteSelection,
     /// Select every control point.
     SelectAll,
+    /// Clear the selection (Escape, when no drag is under way).
+    ClearSelection,
     /// Quit (asking first when there is unsaved work).
     Quit,
     /// Show a workspace.
@@ -68,6 +70,7 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ("Redo", "Ctrl+Shift+Z / Ctrl+Y"),
     ("Select all points", "Ctrl+A"),
     ("Delete selected points", "Del"),
+    ("Clear the selection", "Esc"),
     ("Fit to view", "F"),
 ];
 
@@ -297,6 +300,9 @@ pub fn shortcuts(ctx: &egui::Context) -> Vec<MenuAction> {
         }
         if plain && i.key_pressed(Key::F) {
             out.push(MenuAction::FitViews);
+        }
+        if i.key_pressed(Key::Escape) {
+            out.push(MenuAction::ClearSelection);
         }
     });
     out

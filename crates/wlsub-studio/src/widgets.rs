@@ -2,6 +2,7 @@
 
 use egui::{Color32, Ui};
 use wlsub_core::Weight;
+use wlsub_core::analysis::Analysis;
 
 use crate::action::Action;
 
@@ -114,4 +115,51 @@ pub fn weight_ui(
         }
     }
     changed
+}
+
+fn trim(v: f64) -> String {
+    let s = format!("{v:.3}");
+    s.trim_end_matches('0').trim_end_matches('.').to_owned()
+}
+
+/// The analysis as lines for the panel.
+pub fn analysis_lines(a: &Analysis) -> Vec<String> {
+    let mut lines = Vec::new();
+    lines.push(match a.continuity {
+        Some(k) => format!(
+            "smoothness: C^{k}, Hölder exponent in [{}, {}]{}",
+            trim(a.holder[0]),
+            trim(a.holder[1]),
+            if a.jsr_exact { " (exact)" } else { "" }
+        ),
+        None => format!(
+            "convergence not proven (Hölder bound {} ≤ 0)",
+            trim(a.holder[0])
+        ),
+    });
+    lines.push(format!(
+        "sum rules: {}; generates degree {}; reproduces degree {}",
+        a.sum_rules,
+        a.generation_degree
+            .map_or("none".to_owned(), |d| d.to_string()),
+        a.reproduction_degree
+            .map_or("none".to_owned(), |d| d.to_string()),
+    ));
+    lines.push(format!(
+        "support of φ: [{}, {}]",
+        trim(a.support[0]),
+        trim(a.support[1])
+    ));
+    lines.push(format!(
+        "noise variance factors per rule: {}",
+        a.variance_factors
+            .iter()
+            .map(|v| trim(*v))
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
+    if a.budget_exhausted {
+        lines.push("(time budget reached: the bounds are valid but loose)".to_owned());
+    }
+    lines
 }

@@ -429,3 +429,24 @@ fn autosave_waits_for_the_interval_writes_only_changes_and_keeps_unreadable_file
     assert!(!path.exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_panel_says_when_a_setting_makes_the_view_heavy() {
+    let mut h = harness();
+    let params = h.state().document().schemes[0].params.clone().with_arity(3);
+    assert!(
+        h.state_mut()
+            .apply(wlsub_studio::Command::SetSchemeParams { scheme: 0, params })
+    );
+    assert!(h.state_mut().apply(wlsub_studio::Command::SetLevels {
+        scheme: 0,
+        levels: 10
+    }));
+    h.run();
+    // The closed example polygon has 8 points; each ternary level triples them: 8·3^10.
+    assert!(
+        h.query_by_label_contains("L = 10, b = 3: 472,392 points")
+            .is_some(),
+        "no note about the heavy view"
+    );
+}

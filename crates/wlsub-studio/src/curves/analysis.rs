@@ -4,58 +4,10 @@
 use egui::{RichText, Ui};
 use egui_plot::{Line, Plot, PlotPoints};
 use wlsub_core::Robust;
-use wlsub_core::analysis::Analysis;
 
 use crate::curves::cache::RefineCache;
 use crate::document::Document;
-use crate::widgets::{WARNING_COLOR, display_text};
-
-fn trim(v: f64) -> String {
-    let s = format!("{v:.3}");
-    s.trim_end_matches('0').trim_end_matches('.').to_owned()
-}
-
-/// The analysis as lines for the panel.
-pub fn analysis_lines(a: &Analysis) -> Vec<String> {
-    let mut lines = Vec::new();
-    lines.push(match a.continuity {
-        Some(k) => format!(
-            "smoothness: C^{k}, Hölder exponent in [{}, {}]{}",
-            trim(a.holder[0]),
-            trim(a.holder[1]),
-            if a.jsr_exact { " (exact)" } else { "" }
-        ),
-        None => format!(
-            "convergence not proven (Hölder bound {} ≤ 0)",
-            trim(a.holder[0])
-        ),
-    });
-    lines.push(format!(
-        "sum rules: {}; generates degree {}; reproduces degree {}",
-        a.sum_rules,
-        a.generation_degree
-            .map_or("none".to_owned(), |d| d.to_string()),
-        a.reproduction_degree
-            .map_or("none".to_owned(), |d| d.to_string()),
-    ));
-    lines.push(format!(
-        "support of φ: [{}, {}]",
-        trim(a.support[0]),
-        trim(a.support[1])
-    ));
-    lines.push(format!(
-        "noise variance factors per rule: {}",
-        a.variance_factors
-            .iter()
-            .map(|v| trim(*v))
-            .collect::<Vec<_>>()
-            .join(", ")
-    ));
-    if a.budget_exhausted {
-        lines.push("(time budget reached: the bounds are valid but loose)".to_owned());
-    }
-    lines
-}
+use crate::widgets::{WARNING_COLOR, analysis_lines, display_text};
 
 /// Shows the analysis of scheme `scheme`.
 pub fn analysis_ui(ui: &mut Ui, doc: &Document, cache: &RefineCache, scheme: usize) {

@@ -378,6 +378,9 @@ fn scheme_editor_ui(
         if r.changed() {
             actions.push(Action::Apply(Command::SetLevels { scheme: si, levels }));
         }
+        if let Some(text) = heavy_view_note(doc, s) {
+            ui.colored_label(WARNING_COLOR, text);
+        }
         let mut k0 = s.start_level;
         let r = labelled(ui, "start level k0", |ui| {
             ui.add(egui::DragValue::new(&mut k0).range(0..=MAX_START_LEVEL).speed(0.05))
@@ -597,4 +600,46 @@ fn view_options_ui(ui: &mut Ui, doc: &Document, actions: &mut Vec<Action>) {
     if v != doc.view {
         actions.push(Action::Apply(Command::SetView(v)));
     }
+}
+
+/// The points a scheme makes from every curve at its finest level, when that many make the
+/// view heavy to draw and drag ("L = 9, b = 3: 413,343 points").
+pub const HEAVY_POINTS: u128 = 200_000;
+
+fn heavy_view_note(doc: &Document, s: &ComparedScheme) -> Option<String> {
+    let window = s.params.window().ok()?;
+    let total: u128 = doc
+        .curves
+        .iter()
+        .map(|c| {
+            wlsub_core::curve::refined_len(
+                window,
+                s.params.arity,
+                c.points.len(),
+                c.closed,
+                s.levels,
+            )
+        })
+        .fold(0, u128::saturating_add);
+    (total >= HEAVY_POINTS).then(|| {
+        format!(
+            "L = {}, b = {}: {} points to draw: dragging may lag",
+            s.levels,
+            s.params.arity,
+            group_thousands(total)
+        )
+    })
+}
+
+/// `413343` as `413,343`.
+fn group_thousands(n: u128) -> String {
+    let digits = n.to_string();
+    let mut out = String::new();
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
 }

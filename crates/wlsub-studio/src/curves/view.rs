@@ -638,7 +638,7 @@ pub fn curve_view_ui(
     let ppp = ui.ctx().pixels_per_point();
     let modifiers = ui.input(|i| i.modifiers);
     if ui.input(|i| i.pointer.primary_pressed()) {
-        state.press_closed_popup = egui::Popup::is_any_open(ui.ctx());
+        state.press_closed_popup = ui.ctx().any_popup_open() || egui::Popup::is_any_open(ui.ctx());
     }
 
     // Zoom and pan.

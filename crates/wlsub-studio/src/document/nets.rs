@@ -316,6 +316,12 @@ pub fn net_from_obj(text: &str) -> Result<ControlNet, String> {
     Ok(net)
 }
 
+impl Default for ControlNet {
+    fn default() -> Self {
+        height_field(7, 7, 0.0, 1)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -351,11 +357,5 @@ mod tests {
         assert_eq!((back.rows, back.cols), (4, 5));
         assert_eq!(back.points, net.points);
         assert!(net_from_obj("v 0 0 0\n").is_err());
-    }
-}
-
-impl Default for ControlNet {
-    fn default() -> Self {
-        height_field(7, 7, 0.0, 1)
     }
 }

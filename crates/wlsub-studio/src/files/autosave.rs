@@ -121,7 +121,7 @@ pub enum Found {
         /// The file.
         path: PathBuf,
         /// What it holds.
-        autosave: Autosave,
+        autosave: Box<Autosave>,
     },
     /// Unreadable: renamed aside.
     KeptAside {
@@ -160,7 +160,10 @@ pub fn find_orphans(dir: &Path) -> Vec<Found> {
             continue;
         }
         match read_autosave(&path) {
-            Ok(autosave) => usable.push(Found::Usable { path, autosave }),
+            Ok(autosave) => usable.push(Found::Usable {
+                path,
+                autosave: Box::new(autosave),
+            }),
             Err(reason) => {
                 let mut kept = path.clone().into_os_string();
                 kept.push(".unreadable");

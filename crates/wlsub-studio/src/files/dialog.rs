@@ -309,7 +309,7 @@ impl FileDialog {
 
     fn folder_row_ui(&mut self, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
-            if ui.button("⬆").on_hover_text("Parent folder").clicked()
+            if ui.button("Up").on_hover_text("The parent folder").clicked()
                 && let Some(parent) = self.dir.parent()
             {
                 let parent = parent.to_path_buf();
@@ -354,9 +354,9 @@ impl FileDialog {
                             }
                             shown += 1;
                             let label = if entry.is_dir {
-                                format!("📁 {}/", entry.name)
+                                format!("{}/", entry.name)
                             } else {
-                                format!("    {}", entry.name)
+                                entry.name.clone()
                             };
                             let selected = !entry.is_dir && self.file_name == entry.name;
                             let r = ui.selectable_label(selected, label);

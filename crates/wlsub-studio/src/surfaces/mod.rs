@@ -57,12 +57,13 @@ impl SurfacesWorkspace {
         self.pending_net_csv = None;
         match camera {
             Some(c) => {
-                let mut cam = OrbitCamera::default();
-                cam.target = Vec3::from_array(c.target);
-                cam.distance = c.distance;
-                cam.yaw = c.yaw;
-                cam.pitch = c.pitch;
-                self.cameras = vec![cam];
+                self.cameras = vec![OrbitCamera {
+                    target: Vec3::from_array(c.target),
+                    distance: c.distance,
+                    yaw: c.yaw,
+                    pitch: c.pitch,
+                    ..OrbitCamera::default()
+                }];
                 self.fit_pending = false;
             }
             None => self.fit_pending = true,

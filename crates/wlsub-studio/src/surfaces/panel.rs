@@ -6,12 +6,12 @@ use wlsub_core::window::{MAX_ARITY, MAX_NU};
 use wlsub_core::{Combine, SurfaceFit, WindowKind};
 
 use crate::action::Action;
-use crate::curves::analysis::analysis_lines;
 use crate::document::{
     Command, ComparedSurfaceScheme, Document, MAX_START_LEVEL, MAX_SURFACE_LEVELS, NetKind,
     check_surface_scheme,
 };
 use crate::surfaces::cache::{SurfaceCache, wire_stride};
+use crate::widgets::analysis_lines;
 use crate::widgets::{
     ERROR_COLOR, WARNING_COLOR, display_text, labelled, track_gesture, weight_ui,
 };
