@@ -14,9 +14,10 @@
 use crate::DEFAULT_MAX_POINTS;
 use crate::basis::Basis;
 use crate::error::SchemeError;
+use crate::layout::open_layout_points;
 use crate::robust::Robust;
 use crate::scheme::{Scheme, SchemeParams};
-use crate::sweep::{CurvePlan, Split, run_chain};
+use crate::sweep::{CHAIN_CHUNK, CurvePlan, Split, run_chain};
 use crate::window::{Window, WindowKind};
 
 /// How to refine.
@@ -112,50 +113,6 @@ pub fn check_polygon<const D: usize>(
         });
     }
     Ok(())
-}
-
-/// The coarse indices `i` whose new points an open polygon of `n` points has: `0..=n-1` (odd
-/// windows) or `-1..=n-1` (even windows; see [`open_layout_keeps`] for which `α`).
-pub(crate) fn open_layout_range(window: Window, n: usize) -> (i64, i64) {
-    let n = n as i64;
-    match window.kind {
-        WindowKind::Odd => (0, n - 1),
-        WindowKind::Even => (-1, n - 1),
-    }
-}
-
-/// Whether an open polygon of `n` points has new point `(i, α)`: even windows keep only the
-/// new points of parameter `≥ -1/2` at `i = -1` and `≤ n - 1/2` at `i = n - 1`.
-#[inline]
-pub(crate) fn open_layout_keeps(
-    window: Window,
-    arity: usize,
-    n: usize,
-    i: i64,
-    alpha: usize,
-) -> bool {
-    match window.kind {
-        WindowKind::Odd => true,
-        WindowKind::Even => {
-            let first_alpha = arity.saturating_sub(1).div_ceil(2);
-            let last_alpha = (arity - 1) / 2;
-            (i != -1 || alpha >= first_alpha) && (i != n as i64 - 1 || alpha <= last_alpha)
-        }
-    }
-}
-
-/// The (coarse index, rule) pairs of the new points of an open polygon of `n` points, in order.
-pub(crate) fn open_layout_points(window: Window, arity: usize, n: usize) -> Vec<(i64, usize)> {
-    let (lo, hi) = open_layout_range(window, n);
-    let mut layout = Vec::new();
-    for i in lo..=hi {
-        for alpha in 0..arity {
-            if open_layout_keeps(window, arity, n, i, alpha) {
-                layout.push((i, alpha));
-            }
-        }
-    }
-    layout
 }
 
 /// One refinement step at level `level`, writing the new polygon into `out` (cleared first).
@@ -325,6 +282,36 @@ pub fn open_parameters(window: Window, arity: usize, n: usize, levels: u32) -> V
         spacing /= arity as f64;
     }
     params
+}
+
+/// The points a (linear) curve refinement ([`crate::curve::refine_curve`]) holds at once: the
+/// final polygon, plus the buffers of each of `threads` threads computing it (one run of final
+/// points and the coarser points it needs at every level; see [`CHAIN_CHUNK`]). Robust levels,
+/// which are computed one at a time, are not included.
+pub fn curve_buffer_points(
+    window: Window,
+    arity: usize,
+    n: usize,
+    closed: bool,
+    levels: u32,
+    threads: usize,
+) -> u128 {
+    let last = refined_len(window, arity, n, closed, levels);
+    let m = window.len() as u128;
+    let mut per_thread = 0u128;
+    if levels > 0 {
+        // The run of final points, and at level L - j about CHAIN_CHUNK / b^j + 2 m points.
+        per_thread = CHAIN_CHUNK as u128;
+        let mut span = CHAIN_CHUNK as u128;
+        for _ in 1..levels {
+            span = span / arity as u128 + 2 * m;
+            per_thread += span;
+        }
+        if closed {
+            per_thread += span / arity as u128 + 2 * m;
+        }
+    }
+    last.saturating_add(per_thread.saturating_mul(threads as u128))
 }
 
 #[cfg(test)]

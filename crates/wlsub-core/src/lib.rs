@@ -15,6 +15,7 @@ pub mod error;
 pub mod exact;
 pub mod fit;
 pub mod io;
+mod layout;
 pub mod local;
 pub mod mask;
 pub mod noise_study;

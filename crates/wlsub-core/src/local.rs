@@ -37,9 +37,10 @@ use std::ops::Range;
 
 use crate::curve::{self, RefineOptions};
 use crate::error::SchemeError;
+use crate::layout::Span;
 use crate::scheme::Scheme;
 use crate::surface::{self, Net, SurfaceMesh, SurfaceScheme};
-use crate::sweep::{CurvePlan, NetPlan, NormalSweep, Span, Split};
+use crate::sweep::{CurvePlan, NetPlan, NormalSweep, Split};
 
 /// The indices of one level that changed: `range`, then `wrapped` (from index 0) when the span
 /// of a closed curve or direction runs past its last index; `wrapped` is empty otherwise.
@@ -383,7 +384,7 @@ impl SurfaceRefinement {
         levels.push(net.clone());
         for step in 0..opts.levels {
             let src = &levels[step as usize];
-            let plan = NetPlan::new(
+            let plan = surface::net_plan(
                 scheme,
                 opts.start_level + step,
                 src.rows,
@@ -707,7 +708,16 @@ mod tests {
                                 want = reference::net_step(&scheme, k as u32 - 1, &want)
                                     .expect("reference");
                                 assert_eq!((got.rows, got.cols), (want.rows, want.cols));
-                                assert_eq!(bits(&got.points), bits(&want.points));
+                                if refinement.plans[k - 1].is_factored() {
+                                    // Separable total-degree rules agree to rounding; the
+                                    // full refinement below checks the bits.
+                                    for (a, b) in got.points.iter().zip(&want.points) {
+                                        assert!((0..3).all(|d| (a[d] - b[d]).abs() < 1e-11));
+                                    }
+                                    want.points.clone_from(&got.points);
+                                } else {
+                                    assert_eq!(bits(&got.points), bits(&want.points));
+                                }
                             }
                             let full =
                                 surface::refine_surface(&scheme, &net, &opts).expect("refine");

@@ -26,9 +26,10 @@ use crate::curve::{self, RefineOptions};
 use crate::error::SchemeError;
 use crate::exact::{self, Rational};
 use crate::fit;
+use crate::layout::Axis;
 use crate::robust::Robust;
 use crate::scheme::{self, Scheme, SchemeParams, Warning, lock};
-use crate::sweep::{NetPlan, NormalSweep, Split};
+use crate::sweep::{CurvePlan, NetPlan, NormalSweep, Split, TensorPlan, TotalPlan};
 use crate::weight::WeightValue;
 use crate::window::Window;
 
@@ -502,106 +503,6 @@ impl SurfaceMesh {
     }
 }
 
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn normalized(v: [f64; 3]) -> Option<[f64; 3]> {
-    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    (l > 1e-300 && l.is_finite()).then(|| [v[0] / l, v[1] / l, v[2] / l])
-}
-
-/// The neighbours of `i` among `n` along a direction: cyclic, or one-sided at open ends.
-#[inline]
-fn neighbours(i: usize, n: usize, wrap: bool) -> (usize, usize) {
-    if n < 2 {
-        (i, i)
-    } else if wrap {
-        (
-            if i == 0 { n - 1 } else { i - 1 },
-            if i + 1 == n { 0 } else { i + 1 },
-        )
-    } else {
-        (i.saturating_sub(1), (i + 1).min(n - 1))
-    }
-}
-
-/// The unit normal of grid point `(r, c)` (see [`grid_normals`]).
-#[inline]
-pub(crate) fn normal_at(
-    rows: usize,
-    cols: usize,
-    p: &[[f64; 3]],
-    wrap_u: bool,
-    wrap_v: bool,
-    r: usize,
-    c: usize,
-) -> [f64; 3] {
-    let at = |r: usize, c: usize| p[r * cols + c];
-    let (r0, r1) = neighbours(r, rows, wrap_u);
-    let (c0, c1) = neighbours(c, cols, wrap_v);
-    let du = sub(at(r1, c), at(r0, c));
-    let dv = sub(at(r, c1), at(r, c0));
-    normalized(cross(du, dv))
-        .or_else(|| normalized(cross(sub(at(r1, c1), at(r, c)), sub(at(r, c1), at(r1, c)))))
-        .unwrap_or([0.0, 0.0, 1.0])
-}
-
-/// The normals of grid row `r`, columns `c0, c0 + 1, …`, into `out`: as [`normal_at`], with the
-/// common case (central differences along `v`, a regular quad) in a straight loop and the rest
-/// (the ends of open rows, degenerate points) point by point.
-pub(crate) fn normals_row(
-    rows: usize,
-    cols: usize,
-    p: &[[f64; 3]],
-    wrap: (bool, bool),
-    r: usize,
-    c0: usize,
-    out: &mut [[f64; 3]],
-) {
-    let at = |c: usize| normal_at(rows, cols, p, wrap.0, wrap.1, r, c);
-    let c1 = c0 + out.len();
-    // Columns with both neighbours `c ± 1` inside the row.
-    let (lo, hi) = (c0.max(1), c1.min(cols.saturating_sub(1)));
-    if cols < 3 || lo >= hi {
-        for (i, o) in out.iter_mut().enumerate() {
-            *o = at(c0 + i);
-        }
-        return;
-    }
-    let (r0, r1) = neighbours(r, rows, wrap.0);
-    let row = |i: usize| &p[i * cols..(i + 1) * cols];
-    let (below, here, above) = (row(r0), row(r), row(r1));
-    for ((o, w), (a, b)) in out[lo - c0..hi - c0]
-        .iter_mut()
-        .zip(here[lo - 1..hi + 1].array_windows::<3>())
-        .zip(below[lo..hi].iter().zip(&above[lo..hi]))
-    {
-        let v = cross(sub(*b, *a), sub(w[2], w[0]));
-        let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-        // As `normalized`; a NaN marks the points left to `normal_at`.
-        *o = if l > 1e-300 && l.is_finite() {
-            [v[0] / l, v[1] / l, v[2] / l]
-        } else {
-            [f64::NAN; 3]
-        };
-    }
-    for (i, o) in out.iter_mut().enumerate() {
-        let c = c0 + i;
-        if c < lo || c >= hi || o[0].is_nan() {
-            *o = at(c);
-        }
-    }
-}
-
 /// Unit normals `∂u × ∂v` of a grid by central differences (one-sided at open ends); where the
 /// grid is degenerate the normal of a neighbouring quad, or `+z`. Large grids use all threads.
 pub fn grid_normals(
@@ -741,7 +642,7 @@ pub(crate) fn axis_layout(window: Window, arity: usize, n: usize, closed: bool) 
     }
     let anchor_lo = -first;
     let anchor_hi = n as i64 - 1 - (first + window.len() as i64 - 1);
-    curve::open_layout_points(window, arity, n)
+    crate::layout::open_layout_points(window, arity, n)
         .into_iter()
         .map(|(i, alpha)| {
             let anchor = i.clamp(anchor_lo, anchor_hi);
@@ -796,6 +697,40 @@ pub(crate) fn check_net(
         });
     }
     Ok((rows as usize, cols as usize))
+}
+
+/// The plan of one net step at level `level` for a `rows × cols` net (both `≥ m`, checked by
+/// the caller): the curve plans of a tensor product, or the total-degree rules of every pair of
+/// rule classes.
+pub(crate) fn net_plan(
+    scheme: &SurfaceScheme,
+    level: u32,
+    rows: usize,
+    cols: usize,
+    wrap_u: bool,
+    wrap_v: bool,
+) -> Result<NetPlan, SchemeError> {
+    match scheme.params().fit {
+        SurfaceFit::Tensor => {
+            let curve = scheme.curve_scheme();
+            Ok(NetPlan::Tensor(TensorPlan::new(
+                CurvePlan::new(curve, level, rows, wrap_u, Robust::None)?,
+                CurvePlan::new(curve, level, cols, wrap_v, Robust::None)?,
+            )))
+        }
+        SurfaceFit::Total => {
+            let (window, b) = (scheme.window(), scheme.params().curve.arity);
+            let u = Axis::new(window, b, rows, wrap_u);
+            let v = Axis::new(window, b, cols, wrap_v);
+            let plan = TotalPlan::new(u, v, |alpha, sx, beta, sy| {
+                Ok(scheme
+                    .total_rule(level, alpha, sx, beta, sy)?
+                    .weights
+                    .clone())
+            })?;
+            Ok(NetPlan::Total(plan))
+        }
+    }
 }
 
 /// Refines a control net `opts.levels` times (`opts.closed` is ignored: the net says which
@@ -854,7 +789,7 @@ pub(crate) fn refine_net_with(
     });
     let (mut rows, mut cols) = (net.rows, net.cols);
     for step in 0..last {
-        let plan = NetPlan::new(
+        let plan = net_plan(
             scheme,
             opts.start_level + step,
             rows,
@@ -890,7 +825,7 @@ pub fn refine_net_step(scheme: &SurfaceScheme, level: u32, net: &Net) -> Result<
         .with_levels(1)
         .with_max_points(u64::MAX);
     check_net(scheme, net, &one_step)?;
-    let plan = NetPlan::new(scheme, level, net.rows, net.cols, net.wrap_u, net.wrap_v)?;
+    let plan = net_plan(scheme, level, net.rows, net.cols, net.wrap_u, net.wrap_v)?;
     let mut points = Vec::new();
     plan.run(&net.points, &mut points, Split::DEFAULT);
     let (rows, cols) = plan.out_dims();
@@ -903,9 +838,37 @@ pub fn refine_net_step(scheme: &SurfaceScheme, level: u32, net: &Net) -> Result<
     })
 }
 
+/// The points of the buffers a net refinement ([`crate::surface::refine_net`]) holds at once:
+/// the final grid's and the one before it (`levels ≥ 2`), plus the normals of
+/// [`crate::surface::refine_surface`] when `normals` (which are made after the level before
+/// has been freed, so only the larger of the two counts).
+pub fn net_buffer_points(
+    window: Window,
+    arity: usize,
+    rows: usize,
+    cols: usize,
+    wrap: (bool, bool),
+    levels: u32,
+    normals: bool,
+) -> u128 {
+    let grid = |l: u32| {
+        curve::refined_len(window, arity, rows, wrap.0, l)
+            .saturating_mul(curve::refined_len(window, arity, cols, wrap.1, l))
+    };
+    let last = grid(levels);
+    let before = if levels >= 2 { grid(levels - 1) } else { 0 };
+    let sweep = last.saturating_add(before);
+    if normals {
+        sweep.max(last.saturating_mul(2))
+    } else {
+        sweep
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sweep::normalized;
     use crate::weight::Weight;
 
     fn plane_net(rows: usize, cols: usize) -> Net {

@@ -1,0 +1,177 @@
+//! Unit normals of a grid: central differences `∂u × ∂v` (one-sided at open ends), as a sweep
+//! over the grid or over a rectangle of it (local updates).
+
+use std::ops::Range;
+
+use super::{CHUNK, PointSink, Split, Sweep, for_rows, run};
+use crate::layout::Span;
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+pub(crate) fn normalized(v: [f64; 3]) -> Option<[f64; 3]> {
+    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    (l > 1e-300 && l.is_finite()).then(|| [v[0] / l, v[1] / l, v[2] / l])
+}
+
+/// The neighbours of `i` among `n` along a direction: cyclic, or one-sided at open ends.
+#[inline]
+fn neighbours(i: usize, n: usize, wrap: bool) -> (usize, usize) {
+    if n < 2 {
+        (i, i)
+    } else if wrap {
+        (
+            if i == 0 { n - 1 } else { i - 1 },
+            if i + 1 == n { 0 } else { i + 1 },
+        )
+    } else {
+        (i.saturating_sub(1), (i + 1).min(n - 1))
+    }
+}
+
+/// The unit normal of grid point `(r, c)` (see [`crate::surface::grid_normals`]).
+#[inline]
+fn normal_at(
+    rows: usize,
+    cols: usize,
+    p: &[[f64; 3]],
+    wrap_u: bool,
+    wrap_v: bool,
+    r: usize,
+    c: usize,
+) -> [f64; 3] {
+    let at = |r: usize, c: usize| p[r * cols + c];
+    let (r0, r1) = neighbours(r, rows, wrap_u);
+    let (c0, c1) = neighbours(c, cols, wrap_v);
+    let du = sub(at(r1, c), at(r0, c));
+    let dv = sub(at(r, c1), at(r, c0));
+    normalized(cross(du, dv))
+        .or_else(|| normalized(cross(sub(at(r1, c1), at(r, c)), sub(at(r, c1), at(r1, c)))))
+        .unwrap_or([0.0, 0.0, 1.0])
+}
+
+/// The normals of grid row `r`, columns `c0, c0 + 1, …`, into `out`: as [`normal_at`], with the
+/// common case (central differences along `v`, a regular quad) in a straight loop and the rest
+/// (the ends of open rows, degenerate points) point by point.
+fn normals_row(
+    rows: usize,
+    cols: usize,
+    p: &[[f64; 3]],
+    wrap: (bool, bool),
+    r: usize,
+    c0: usize,
+    out: &mut [[f64; 3]],
+) {
+    let at = |c: usize| normal_at(rows, cols, p, wrap.0, wrap.1, r, c);
+    let c1 = c0 + out.len();
+    // Columns with both neighbours `c ± 1` inside the row.
+    let (lo, hi) = (c0.max(1), c1.min(cols.saturating_sub(1)));
+    if cols < 3 || lo >= hi {
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = at(c0 + i);
+        }
+        return;
+    }
+    let (r0, r1) = neighbours(r, rows, wrap.0);
+    let row = |i: usize| &p[i * cols..(i + 1) * cols];
+    let (below, here, above) = (row(r0), row(r), row(r1));
+    for ((o, w), (a, b)) in out[lo - c0..hi - c0]
+        .iter_mut()
+        .zip(here[lo - 1..hi + 1].array_windows::<3>())
+        .zip(below[lo..hi].iter().zip(&above[lo..hi]))
+    {
+        let v = cross(sub(*b, *a), sub(w[2], w[0]));
+        let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        // As `normalized`; a NaN marks the points left to `normal_at`.
+        *o = if l > 1e-300 && l.is_finite() {
+            [v[0] / l, v[1] / l, v[2] / l]
+        } else {
+            [f64::NAN; 3]
+        };
+    }
+    for (i, o) in out.iter_mut().enumerate() {
+        let c = c0 + i;
+        if c < lo || c >= hi || o[0].is_nan() {
+            *o = at(c);
+        }
+    }
+}
+
+/// The unit normals of a grid, as a sweep (see [`crate::surface::grid_normals`]).
+pub(crate) struct NormalSweep<'a> {
+    pub rows: usize,
+    pub cols: usize,
+    pub points: &'a [[f64; 3]],
+    pub wrap_u: bool,
+    pub wrap_v: bool,
+}
+
+impl NormalSweep<'_> {
+    /// Normals of the whole grid.
+    pub fn run(&self, out: &mut Vec<[f64; 3]>, split: Split) {
+        run(self, out, split);
+    }
+
+    /// Normals `rows × cols` into `normals`.
+    pub fn fill_rect(&self, normals: &mut [[f64; 3]], rows: Span, cols: Span, split: Split) {
+        let (ca, cb) = cols.pieces();
+        let row = |r: usize, out: &mut [[f64; 3]], _: &mut Vec<[f64; 3]>| {
+            for piece in [ca.clone(), cb.clone()] {
+                if !piece.is_empty() {
+                    self.row(r, piece.start, &mut out[piece]);
+                }
+            }
+        };
+        for_rows(
+            normals,
+            self.cols,
+            rows,
+            cols.len,
+            split,
+            &mut Vec::new(),
+            row,
+        );
+    }
+
+    /// Normals of row `r` from column `c0` into `out`.
+    fn row(&self, r: usize, c0: usize, out: &mut [[f64; 3]]) {
+        normals_row(
+            self.rows,
+            self.cols,
+            self.points,
+            (self.wrap_u, self.wrap_v),
+            r,
+            c0,
+            out,
+        );
+    }
+}
+
+impl Sweep<3> for NormalSweep<'_> {
+    fn len(&self) -> usize {
+        self.rows * self.cols
+    }
+
+    fn emit<S: PointSink<3>>(&self, range: Range<usize>, mut sink: S) -> S {
+        let mut buf = [[0.0; 3]; CHUNK];
+        let mut k = range.start;
+        while k < range.end {
+            // Up to the end of the row, a chunk at most.
+            let (r, c) = (k / self.cols, k % self.cols);
+            let n = (range.end - k).min(CHUNK).min(self.cols - c);
+            self.row(r, c, &mut buf[..n]);
+            sink = sink.take(&buf[..n]);
+            k += n;
+        }
+        sink
+    }
+}
