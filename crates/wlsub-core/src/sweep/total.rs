@@ -17,9 +17,7 @@ use std::ops::Range;
 
 use nalgebra::DMatrix;
 
-use super::CHUNK;
-use super::curve::{fill_groups, wrapped_dot};
-use super::tensor::{u_pass, with_window_rows};
+use super::tensor::with_window_rows;
 use crate::error::SchemeError;
 use crate::layout::Axis;
 
@@ -46,15 +44,19 @@ enum Rules {
     Separable(Factors),
 }
 
+/// The factors, `k` fastest so that the `r` terms of a node sit side by side.
 #[derive(Clone, Debug)]
 struct Factors {
     rank: usize,
-    /// `s_{cu,k}` is `rows[(cu rank + k) m..][..m]`.
+    /// `s_{cu,k}[i]` is `rows[(cu m + i) r + k]`.
     rows: Vec<f64>,
-    /// `t_{cu,cv,k}` is `cols[((cu rank + k) nv + cv) m..][..m]`: for fixed `(cu, k)` the
-    /// classes in order, so the `b` plain ones are one block of rules.
+    /// `t_{cu,cv,k}[j]` is `cols[((cu nv + cv) m + j) r + k]`: the `b` plain classes of a row
+    /// class are one block.
     cols: Vec<f64>,
 }
+
+/// The largest rank applied as separable passes.
+const MAX_RANK: usize = 4;
 
 impl TotalPlan {
     /// The step of the layouts `u` (rows) and `v` (columns), with `rule(α, sx, β, sy)` the
@@ -84,7 +86,7 @@ impl TotalPlan {
         matches!(self.rules, Rules::Separable(_))
     }
 
-    /// Scratch points a row needs: `rank` temporary rows of the coarse net's width.
+    /// Scratch points a row needs: `rank` passes along `u` of the coarse net's width.
     pub(super) fn temp_len(&self) -> usize {
         match &self.rules {
             Rules::Direct(_) => 0,
@@ -95,6 +97,9 @@ impl TotalPlan {
     /// The passes along `u` of new row `r` over the coarse columns `sources` into `temp`
     /// ([`TotalPlan::temp_len`] points), for [`TotalPlan::fill_row`] of the new points that read
     /// them (nothing to do for rules applied directly).
+    ///
+    /// Column `c` of the passes is `temp[c r..(c + 1) r]` as flat `f64`, coordinate `d` of pass
+    /// `k` at `d r + k`: `T_k[c]_d = Σ_i s_k[i] p_{s+i, c, d}` (from `0.0`, `i` ascending).
     pub(super) fn prepare_row(
         &self,
         src: &[[f64; 3]],
@@ -105,14 +110,21 @@ impl TotalPlan {
         let Rules::Separable(f) = &self.rules else {
             return;
         };
-        let m = self.u.width;
+        let (m, n) = (self.u.width, self.v.n);
         let (su, cu) = self.u.point(r);
-        for (k, t) in temp.chunks_exact_mut(self.v.n).take(f.rank).enumerate() {
-            let s = &f.rows[(cu * f.rank + k) * m..][..m];
-            for cols in sources.clone() {
-                u_pass(src, self.v.n, su, s, cols, t);
+        let s = &f.rows[cu * m * f.rank..(cu + 1) * m * f.rank];
+        let flat = temp.as_flattened_mut();
+        with_window_rows(src, n, su, m, 0..n, |rows| {
+            for cols in sources {
+                let out = &mut flat[cols.start * 3 * f.rank..cols.end * 3 * f.rank];
+                match f.rank {
+                    1 => u_passes::<1, 3>(s, rows, cols.start, out),
+                    2 => u_passes::<2, 6>(s, rows, cols.start, out),
+                    3 => u_passes::<3, 9>(s, rows, cols.start, out),
+                    _ => u_passes::<4, 12>(s, rows, cols.start, out),
+                }
             }
-        }
+        });
     }
 
     /// New points `c0, c0 + 1, …` of new row `r` into `out`, with `temp` as
@@ -136,60 +148,38 @@ impl TotalPlan {
                     self.direct_row(weights, rows, src_cols, cu, c0, out);
                 });
             }
-            Rules::Separable(f) => self.separable_row(f, temp, cu, c0, out),
+            Rules::Separable(f) => self.separable_row(f, temp.as_flattened(), cu, c0, out),
         }
     }
 
-    /// New points `c0, …` of a row of rule class `cu` along `u` from its passes along `u`
-    /// (`temp`: `rank` rows of the coarse width): `Σ_k (Σ_j t_{βk}[j] T_k[s + j])`, each sum
-    /// from `0.0`, in ascending order.
+    /// New points `c0, …` of a row of rule class `cu` along `u` from its passes along `u`:
+    /// `Σ_k (Σ_j t_{βk}[j] T_k[s + j])`, each sum from `0.0` in ascending order.
     fn separable_row(
         &self,
         f: &Factors,
-        temp: &[[f64; 3]],
+        passes: &[f64],
         cu: usize,
         c0: usize,
         out: &mut [[f64; 3]],
     ) {
-        let src_cols = self.v.n;
-        let m = self.v.width;
-        let b = self.v.arity;
+        let (m, b, r) = (self.v.width, self.v.arity, f.rank);
         let nv = self.v.classes.len();
         let (fs, fe) = (self.v.fast_start, self.v.fast_end());
-        let pass = |k: usize| &temp[k * src_cols..(k + 1) * src_cols];
-        let t = |k: usize, cv: usize| &f.cols[((cu * f.rank + k) * nv + cv) * m..][..m];
-        let plain = |k: usize| &f.cols[(cu * f.rank + k) * nv * m..][..b * m];
+        let rules = |cv: usize| &f.cols[(cu * nv + cv) * m * r..][..m * r];
+        let plain = &f.cols[cu * nv * m * r..][..b * m * r];
         let c1 = c0 + out.len();
         let mut k = c0;
-        let mut buf = [[0.0; 3]; CHUNK];
-        let chunk_groups = (CHUNK / b).max(1);
         while k < c1 {
             if k >= fs && k < fe && (k - fs).is_multiple_of(b) && k + b <= c1 {
                 let g = (k - fs) / b;
-                let groups = ((c1.min(fe) - k) / b).min(chunk_groups);
+                let groups = (c1.min(fe) - k) / b;
                 let at = k - c0;
-                let o = &mut out[at..at + groups * b];
-                fill_groups(plain(0), b, m, &pass(0)[g..g + groups + m - 1], o);
-                for kk in 1..f.rank {
-                    let x = &mut buf[..groups * b];
-                    fill_groups(plain(kk), b, m, &pass(kk)[g..g + groups + m - 1], x);
-                    for (o, x) in o.iter_mut().zip(x.iter()) {
-                        o[0] += x[0];
-                        o[1] += x[1];
-                        o[2] += x[2];
-                    }
-                }
+                let win = &passes[g * 3 * r..(g + groups + m - 1) * 3 * r];
+                separable_groups(plain, b, m, r, win, &mut out[at..at + groups * b]);
                 k += groups * b;
             } else {
                 let (sv, cv) = self.v.point(k);
-                let mut acc = wrapped_dot(pass(0), sv, t(0, cv));
-                for kk in 1..f.rank {
-                    let x = wrapped_dot(pass(kk), sv, t(kk, cv));
-                    acc[0] += x[0];
-                    acc[1] += x[1];
-                    acc[2] += x[2];
-                }
-                out[k - c0] = acc;
+                out[k - c0] = separable_point(rules(cv), m, r, passes, sv);
                 k += 1;
             }
         }
@@ -256,8 +246,9 @@ fn factor(weights: &[f64], nu: usize, nv: usize, m: usize) -> Option<Factors> {
         let a = DMatrix::from_fn(m, nv * m, |i, q| {
             weights[(cu * nv + q / m) * m2 + i * m + q % m]
         });
-        let svd = a.svd(true, false);
-        let u = svd.u?;
+        // As the right factor of the tall transpose: row `q` of `Vᵀ` is column `q` of `U`.
+        let svd = a.transpose().svd(false, true);
+        let u = svd.v_t?.transpose();
         let top = svd.singular_values.max();
         let r = svd
             .singular_values
@@ -270,22 +261,21 @@ fn factor(weights: &[f64], nu: usize, nv: usize, m: usize) -> Option<Factors> {
         order.sort_by(|&x, &y| svd.singular_values[y].total_cmp(&svd.singular_values[x]));
         bases.push((u, order));
     }
-    if rank == 0 || rank >= m {
+    if rank == 0 || rank >= m || rank > MAX_RANK {
         return None;
     }
-    let mut rows = Vec::with_capacity(nu * rank * m);
-    let mut cols = vec![0.0; nu * rank * nv * m];
+    let mut rows = vec![0.0; nu * m * rank];
+    let mut cols = vec![0.0; nu * nv * m * rank];
     for (cu, (u, order)) in bases.iter().enumerate() {
-        for &q in &order[..rank] {
-            rows.extend((0..m).map(|i| u[(i, q)]));
-        }
-        for k in 0..rank {
-            let s = &rows[(cu * rank + k) * m..][..m];
+        for (k, &q) in order[..rank].iter().enumerate() {
+            for i in 0..m {
+                rows[(cu * m + i) * rank + k] = u[(i, q)];
+            }
             for cv in 0..nv {
                 let w = &weights[(cu * nv + cv) * m2..][..m2];
-                let t = &mut cols[((cu * rank + k) * nv + cv) * m..][..m];
-                for (j, tj) in t.iter_mut().enumerate() {
-                    *tj = (0..m).map(|i| s[i] * w[i * m + j]).sum();
+                for j in 0..m {
+                    cols[((cu * nv + cv) * m + j) * rank + k] =
+                        (0..m).map(|i| u[(i, q)] * w[i * m + j]).sum();
                 }
             }
         }
@@ -298,8 +288,8 @@ fn factor(weights: &[f64], nu: usize, nv: usize, m: usize) -> Option<Factors> {
                 for j in 0..m {
                     let x: f64 = (0..rank)
                         .map(|k| {
-                            rows[(cu * rank + k) * m + i]
-                                * cols[((cu * rank + k) * nv + cv) * m + j]
+                            rows[(cu * m + i) * rank + k]
+                                * cols[((cu * nv + cv) * m + j) * rank + k]
                         })
                         .sum();
                     if (x - w[i * m + j]).abs() > FACTOR_TOLERANCE * scale {
@@ -310,6 +300,112 @@ fn factor(weights: &[f64], nu: usize, nv: usize, m: usize) -> Option<Factors> {
         }
     }
     Some(Factors { rank, rows, cols })
+}
+
+/// Passes along `u` of the columns from `c0` (`out`: `3 R` values per column, coordinate `d`
+/// of pass `k` at `d R + k`; `W = 3 R`) from the window rows `rows` and the factors `s`
+/// (`s[i R + k]`).
+fn u_passes<const R: usize, const W: usize>(
+    s: &[f64],
+    rows: &[&[[f64; 3]]],
+    c0: usize,
+    out: &mut [f64],
+) {
+    let (out, _) = out.as_chunks_mut::<W>();
+    let (s, _) = s.as_chunks::<R>();
+    for (q, o) in out.iter_mut().enumerate() {
+        let mut acc = [0.0; W];
+        for (si, row) in s.iter().zip(rows) {
+            let p = row[c0 + q];
+            for d in 0..3 {
+                for k in 0..R {
+                    acc[d * R + k] += si[k] * p[d];
+                }
+            }
+        }
+        *o = acc;
+    }
+}
+
+/// `Σ_k acc[d r + k]` for each coordinate, from `k = 0` in order.
+#[inline(always)]
+fn sum_terms(acc: &[f64], r: usize) -> [f64; 3] {
+    std::array::from_fn(|d| {
+        let mut x = acc[d * r];
+        for v in &acc[d * r + 1..(d + 1) * r] {
+            x += v;
+        }
+        x
+    })
+}
+
+/// One new point from the passes (`3 r` per column, cyclic) of the window from column `s` and
+/// the rule `t` (`t[j r + k]`).
+fn separable_point(t: &[f64], m: usize, r: usize, passes: &[f64], s: i64) -> [f64; 3] {
+    let n = (passes.len() / (3 * r)) as i64;
+    let mut acc = [0.0; 3 * MAX_RANK];
+    for j in 0..m {
+        let c = (s + j as i64).rem_euclid(n) as usize;
+        let x = &passes[c * 3 * r..(c + 1) * 3 * r];
+        for d in 0..3 {
+            for k in 0..r {
+                acc[d * r + k] += t[j * r + k] * x[d * r + k];
+            }
+        }
+    }
+    sum_terms(&acc, r)
+}
+
+fn separable_groups_fixed<const R: usize, const W: usize, const M: usize>(
+    rules: &[f64],
+    b: usize,
+    win: &[f64],
+    out: &mut [[f64; 3]],
+) {
+    let (cols, _) = win.as_chunks::<W>();
+    let (rules, _) = rules.as_chunks::<R>();
+    for (chunk, w) in out.chunks_exact_mut(b).zip(cols.array_windows::<M>()) {
+        for (o, t) in chunk.iter_mut().zip(rules.chunks_exact(M)) {
+            let mut acc = [0.0; W];
+            for j in 0..M {
+                for d in 0..3 {
+                    for k in 0..R {
+                        acc[d * R + k] += t[j][k] * w[j][d * R + k];
+                    }
+                }
+            }
+            *o = sum_terms(&acc, R);
+        }
+    }
+}
+
+/// Window columns `g = 0, 1, …` of the passes `win` (`3 r` per column), `b` new points each by
+/// the plain rules `rules` (`b` of `m r`).
+fn separable_groups(
+    rules: &[f64],
+    b: usize,
+    m: usize,
+    r: usize,
+    win: &[f64],
+    out: &mut [[f64; 3]],
+) {
+    macro_rules! fixed {
+        ($(($r:literal, $w:literal, $m:literal))*) => {
+            match (r, m) {
+                $(($r, $m) => return separable_groups_fixed::<$r, $w, $m>(rules, b, win, out),)*
+                _ => {}
+            }
+        };
+    }
+    fixed!((1, 3, 2)(1, 3, 3)(2, 6, 3)(2, 6, 4)(2, 6, 5)(3, 9, 4)(
+        3, 9, 5
+    )(3, 9, 6)(3, 9, 7)(4, 12, 5)(4, 12, 6)(4, 12, 7));
+    for (g, chunk) in out.chunks_exact_mut(b).enumerate() {
+        for (beta, o) in chunk.iter_mut().enumerate() {
+            let t = &rules[beta * m * r..(beta + 1) * m * r];
+            *o = separable_point(t, m, r, win, g as i64);
+        }
+    }
 }
 
 fn total_groups_fixed<const M: usize>(
