@@ -252,7 +252,8 @@ fn surface_schemes() -> Vec<SurfaceScheme> {
     let mut out = Vec::new();
     for fit in [SurfaceFit::Tensor, SurfaceFit::Total] {
         for kind in [WindowKind::Odd, WindowKind::Even] {
-            for (nu, degree) in [(1, 1), (2, 2)] {
+            // (2, 1) and (3, 2): windows wide enough for separable total-degree passes.
+            for (nu, degree) in [(1, 1), (2, 2), (2, 1), (3, 2)] {
                 for arity in [2, 3] {
                     let params = SurfaceParams {
                         curve: SchemeParams {

@@ -73,7 +73,8 @@ impl TotalPlan {
                 weights.extend_from_slice(&rule(alpha, sx, beta, sy)?);
             }
         }
-        let rules = match factor(&weights, u.classes.len(), v.classes.len(), u.width) {
+        let (nu, nv, m, b) = (u.classes.len(), v.classes.len(), u.width, v.arity);
+        let rules = match factor(&weights, nu, nv, m).filter(|f| pays(f.rank, m, b)) {
             Some(f) => Rules::Separable(f),
             None => Rules::Direct(weights),
         };
@@ -229,6 +230,13 @@ impl TotalPlan {
             }
         }
     }
+}
+
+/// Whether rank-`r` passes cost less than the `m × m` rules: per new point and coordinate
+/// `r m (1 + 1/b)` multiply-adds against `m²`, the passes' loops costing about 1.2 times as
+/// many instructions per multiply-add (counted with callgrind for `m = 3`, `r = b = 2`).
+fn pays(r: usize, m: usize, b: usize) -> bool {
+    6 * r * m * (b + 1) < 5 * m * m * b
 }
 
 /// The factors of the rules `weights` (`nu × nv` rules of `m × m`) when they are separable
