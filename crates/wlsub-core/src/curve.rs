@@ -366,4 +366,72 @@ mod tests {
         let e = refine_curve(&s, &[[f64::NAN, 0.0]; 10], &RefineOptions::default()).err();
         assert!(matches!(e, Some(SchemeError::InvalidInput(_))));
     }
+
+    fn tricube(h: f64) -> Scheme {
+        Scheme::new(
+            SchemeParams::default()
+                .with_weight(Weight::Tricube { h })
+                .with_nu(2)
+                .with_degree(2),
+        )
+        .expect("scheme")
+    }
+
+    #[test]
+    fn an_open_end_out_of_the_weights_reach_says_why() {
+        // The first new point sits 1/4 spacing before point 0; within the tricube half width 2
+        // lie only points 0 and 1 (at 0.25 and 1.25), and a quadratic needs 3 (point 2 is at
+        // 2.25): no window of the data can fit it.
+        let pts: Vec<[f64; 2]> = (0..8).map(|i| [i as f64, (i * i) as f64]).collect();
+        let opts = RefineOptions::default().with_levels(2);
+        let e = refine_curve(&tricube(2.0), &pts, &opts)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        for part in [
+            "first new point of the open polygon at level 0",
+            "parameter -0.25, 0.25 before the first point",
+            "only 2 points have nonzero weight there and the fit needs 3",
+            "a tricube half width above 2.25",
+        ] {
+            assert!(e.contains(part), "{e}");
+        }
+        assert!(!e.contains('\n'));
+        // The live-editing path refuses it alike.
+        let local = crate::local::CurveRefinement::new(&tricube(2.0), &pts, &opts).err();
+        assert_eq!(local.map(|e| e.to_string()), Some(e));
+        // Closed, every window is centred on its point and reaches 4 points.
+        assert!(refine_curve(&tricube(2.0), &pts, &opts.with_closed(true)).is_ok());
+    }
+
+    #[test]
+    fn a_weight_reaching_the_third_point_fits_the_open_end() {
+        // Half width 2.3 > 2.25: three points in reach; a degree-2 fit reproduces a parabola,
+        // also extrapolated by the shifted end windows.
+        let scheme = tricube(2.3);
+        let f = |t: f64| 0.5 * t * t - 2.0 * t + 1.0;
+        let pts: Vec<[f64; 2]> = (0..8).map(|i| [i as f64, f(i as f64)]).collect();
+        let opts = RefineOptions::default().with_levels(2);
+        let out = refine_curve(&scheme, &pts, &opts).expect("refine");
+        let params = open_parameters(scheme.window(), 2, 8, 2);
+        assert_eq!(out.len(), params.len());
+        for (p, t) in out.iter().zip(&params) {
+            assert!(
+                (p[0] - t).abs() < 1e-11 && (p[1] - f(*t)).abs() < 1e-10,
+                "{p:?} {t}"
+            );
+        }
+        // Moves of the end points give the full refinement's bits.
+        let mut r = crate::local::CurveRefinement::new(&scheme, &pts, &opts).expect("local");
+        let mut moved = pts.clone();
+        for (i, p) in [(0, [0.5, 3.0]), (7, [7.5, -1.0])] {
+            r.move_point(i, p).expect("move");
+            moved[i] = p;
+        }
+        let full = refine_curve_levels(&scheme, &moved, &opts).expect("refine");
+        for (a, b) in r.levels().iter().zip(&full) {
+            let bits = |v: &[[f64; 2]]| v.iter().map(|p| p.map(f64::to_bits)).collect::<Vec<_>>();
+            assert_eq!(bits(a), bits(b));
+        }
+    }
 }
