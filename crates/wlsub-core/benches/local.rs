@@ -1,5 +1,6 @@
 //! Local updates: one moved control point of a 100 000-point curve at 4 levels, and one moved
-//! vertex of a 64 × 64 net, against building the refinement.
+//! vertex of a 64 × 64 and a 128 × 128 net (tensor product and total degree), against building
+//! the refinement.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -49,29 +50,31 @@ fn curve_updates(c: &mut Criterion) {
 
 fn surface_updates(c: &mut Criterion) {
     let opts = RefineOptions::default().with_levels(4);
-    let points: Vec<[f64; 3]> = (0..64 * 64)
-        .map(|k| {
-            let (x, y) = ((k / 64) as f64 / 64.0, (k % 64) as f64 / 64.0);
-            [x, y, (6.0 * x).sin() * (5.0 * y).cos()]
-        })
-        .collect();
-    let net = ok(Net::new(64, 64, points, false, false));
     let mut group = c.benchmark_group("surface_local");
-    for fit in [SurfaceFit::Tensor, SurfaceFit::Total] {
-        let scheme = ok(SurfaceScheme::new(SurfaceParams {
-            curve: SchemeParams::default(),
-            fit,
-            combine: Combine::Product,
-        }));
-        let mut r = ok(SurfaceRefinement::new(&scheme, &net, &opts));
-        let mut v = 0;
-        group.bench_function(format!("move_vertex_{fit}_64x64_4_levels"), |b| {
-            b.iter(|| {
-                v = (v + 977) % (64 * 64);
-                let p = net.points[v];
-                r.move_vertex(v / 64, v % 64, [p[0], p[1], p[2] + 1e-3])
+    for size in [64, 128] {
+        let points: Vec<[f64; 3]> = (0..size * size)
+            .map(|k| {
+                let (x, y) = ((k / size) as f64 / size as f64, (k % size) as f64 / size as f64);
+                [x, y, (6.0 * x).sin() * (5.0 * y).cos()]
             })
-        });
+            .collect();
+        let net = ok(Net::new(size, size, points, false, false));
+        for fit in [SurfaceFit::Tensor, SurfaceFit::Total] {
+            let scheme = ok(SurfaceScheme::new(SurfaceParams {
+                curve: SchemeParams::default(),
+                fit,
+                combine: Combine::Product,
+            }));
+            let mut r = ok(SurfaceRefinement::new(&scheme, &net, &opts));
+            let mut v = 0;
+            group.bench_function(format!("move_vertex_{fit}_{size}x{size}_4_levels"), |b| {
+                b.iter(|| {
+                    v = (v + 977) % (size * size);
+                    let p = net.points[v];
+                    r.move_vertex(v / size, v % size, [p[0], p[1], p[2] + 1e-3])
+                })
+            });
+        }
     }
     group.finish();
 }

@@ -136,6 +136,15 @@ fn surfaces(c: &mut Criterion) {
             b.iter(|| refine_surface(&scheme, black_box(&grid), &opts))
         });
     }
+    // ν = 2, degree 1: total-degree rules applied as separable passes.
+    let wide = ok(SurfaceScheme::new(SurfaceParams {
+        curve: SchemeParams::default().with_nu(2),
+        fit: SurfaceFit::Total,
+        combine: Combine::Product,
+    }));
+    group.bench_function("total_nu2_64x64_4_levels", |b| {
+        b.iter(|| refine_net(&wide, black_box(&grid), &opts))
+    });
     group.finish();
 }
 

@@ -209,8 +209,8 @@ fn local_update(runs: usize) -> anyhow::Result<Value> {
         Ok(start.elapsed())
     })? / moves as f64;
 
-    let (small, small_changed) = surface_local_update(64, &opts, runs)?;
-    let (large, large_changed) = surface_local_update(128, &opts, runs)?;
+    let (small, small_changed) = surface_local_update(SurfaceFit::Tensor, 64, &opts, runs)?;
+    let (large, large_changed) = surface_local_update(SurfaceFit::Tensor, 128, &opts, runs)?;
     Ok(json!({
         "full_seconds": full,
         "local_seconds": local,
@@ -225,14 +225,15 @@ fn local_update(runs: usize) -> anyhow::Result<Value> {
     }))
 }
 
-/// One moved vertex of a `size × size` tensor-product net at 4 levels (positions and normals)
-/// against [`refine_surface`] of it.
+/// One moved vertex of a `size × size` net at 4 levels (positions and normals), refined by
+/// `fit`, against [`refine_surface`] of it.
 fn surface_local_update(
+    fit: SurfaceFit,
     size: usize,
     opts: &RefineOptions,
     runs: usize,
 ) -> anyhow::Result<(Value, usize)> {
-    let scheme = surface_scheme(SurfaceFit::Tensor)?;
+    let scheme = surface_scheme(fit)?;
     let net = test_net(size, size)?;
     let full_runs = if size > 64 { runs.min(7) } else { runs };
     let full = median_seconds(full_runs, || Ok(refine_surface(&scheme, &net, opts)?))?;
@@ -254,8 +255,37 @@ fn surface_local_update(
         "local_seconds": local,
         "speedup": full / local,
         "points_out": refinement.finest().points.len(),
+        "changed_points": changed,
     });
     Ok((figures, changed))
+}
+
+/// One moved vertex of the 64 × 64 and 128 × 128 nets refined by the total-degree fit, as
+/// [`surface_local_update`] (the tensor-product figures are in `local_update`).
+fn total_local_update(runs: usize) -> anyhow::Result<Value> {
+    let opts = RefineOptions::default().with_levels(4);
+    let (small, _) = surface_local_update(SurfaceFit::Total, 64, &opts, runs)?;
+    let (large, _) = surface_local_update(SurfaceFit::Total, 128, &opts, runs)?;
+    Ok(json!({ "surface_64": small, "surface_128": large }))
+}
+
+/// The figures a reader compares first: each surface sweep's time over the copy of its output,
+/// and each local update's speed-up over refining it all.
+fn print_summary(report: &Value) {
+    println!(
+        "surface sweeps over the copy of their output: tensor {:.2}×, total degree {:.2}×",
+        number(&report["surface_tensor"], "ratio"),
+        number(&report["surface_total"], "ratio"),
+    );
+    let tensor = &report["local_update"];
+    let total = &report["total_local_update"];
+    println!(
+        "surface local update speed-ups: tensor 64² {:.0}×, 128² {:.0}×; total degree 64² {:.0}×, 128² {:.0}×",
+        number(&tensor["surface_64"], "speedup"),
+        number(&tensor["surface_128"], "speedup"),
+        number(&total["surface_64"], "speedup"),
+        number(&total["surface_128"], "speedup"),
+    );
 }
 
 fn number(v: &Value, key: &str) -> f64 {
@@ -326,12 +356,14 @@ pub fn run(json: bool, runs: usize) -> anyhow::Result<()> {
         "surface_tensor": surface_refine(SurfaceFit::Tensor, runs).context("tensor-product surface")?,
         "surface_total": surface_refine(SurfaceFit::Total, runs).context("total-degree surface")?,
         "local_update": local_update(runs).context("local update")?,
+        "total_local_update": total_local_update(runs).context("total-degree local update")?,
         "threads": rayon::current_num_threads(),
     });
     if json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         print_table(&report);
+        print_summary(&report);
     }
     Ok(())
 }
