@@ -54,7 +54,10 @@ fn surface_updates(c: &mut Criterion) {
     for size in [64, 128] {
         let points: Vec<[f64; 3]> = (0..size * size)
             .map(|k| {
-                let (x, y) = ((k / size) as f64 / size as f64, (k % size) as f64 / size as f64);
+                let (x, y) = (
+                    (k / size) as f64 / size as f64,
+                    (k % size) as f64 / size as f64,
+                );
                 [x, y, (6.0 * x).sin() * (5.0 * y).cos()]
             })
             .collect();

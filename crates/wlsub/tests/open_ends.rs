@@ -56,7 +56,11 @@ fn an_end_out_of_reach_is_refused_in_one_line_that_says_what_to_change() {
     assert!(err.contains("tricube half width above 2.25"), "{err}");
     assert!(!dir.join("out.csv").exists());
     // Closed, the same weight works.
-    assert!(refine(&dir, &["--weight", "tricube:2", "--closed"]).status.success());
+    assert!(
+        refine(&dir, &["--weight", "tricube:2", "--closed"])
+            .status
+            .success()
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
