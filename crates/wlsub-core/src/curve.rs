@@ -14,9 +14,10 @@
 use crate::DEFAULT_MAX_POINTS;
 use crate::basis::Basis;
 use crate::error::SchemeError;
+use crate::layout::open_layout_points;
 use crate::robust::Robust;
 use crate::scheme::{Scheme, SchemeParams};
-use crate::sweep::{CurvePlan, Split, run_chain};
+use crate::sweep::{CHAIN_CHUNK, CurvePlan, Split, run_chain};
 use crate::window::{Window, WindowKind};
 
 /// How to refine.
@@ -112,50 +113,6 @@ pub fn check_polygon<const D: usize>(
         });
     }
     Ok(())
-}
-
-/// The coarse indices `i` whose new points an open polygon of `n` points has: `0..=n-1` (odd
-/// windows) or `-1..=n-1` (even windows; see [`open_layout_keeps`] for which `α`).
-pub(crate) fn open_layout_range(window: Window, n: usize) -> (i64, i64) {
-    let n = n as i64;
-    match window.kind {
-        WindowKind::Odd => (0, n - 1),
-        WindowKind::Even => (-1, n - 1),
-    }
-}
-
-/// Whether an open polygon of `n` points has new point `(i, α)`: even windows keep only the
-/// new points of parameter `≥ -1/2` at `i = -1` and `≤ n - 1/2` at `i = n - 1`.
-#[inline]
-pub(crate) fn open_layout_keeps(
-    window: Window,
-    arity: usize,
-    n: usize,
-    i: i64,
-    alpha: usize,
-) -> bool {
-    match window.kind {
-        WindowKind::Odd => true,
-        WindowKind::Even => {
-            let first_alpha = arity.saturating_sub(1).div_ceil(2);
-            let last_alpha = (arity - 1) / 2;
-            (i != -1 || alpha >= first_alpha) && (i != n as i64 - 1 || alpha <= last_alpha)
-        }
-    }
-}
-
-/// The (coarse index, rule) pairs of the new points of an open polygon of `n` points, in order.
-pub(crate) fn open_layout_points(window: Window, arity: usize, n: usize) -> Vec<(i64, usize)> {
-    let (lo, hi) = open_layout_range(window, n);
-    let mut layout = Vec::new();
-    for i in lo..=hi {
-        for alpha in 0..arity {
-            if open_layout_keeps(window, arity, n, i, alpha) {
-                layout.push((i, alpha));
-            }
-        }
-    }
-    layout
 }
 
 /// One refinement step at level `level`, writing the new polygon into `out` (cleared first).
@@ -327,6 +284,36 @@ pub fn open_parameters(window: Window, arity: usize, n: usize, levels: u32) -> V
     params
 }
 
+/// The points a (linear) curve refinement ([`crate::curve::refine_curve`]) holds at once: the
+/// final polygon, plus the buffers of each of `threads` threads computing it (one run of final
+/// points and the coarser points it needs at every level; see [`CHAIN_CHUNK`]). Robust levels,
+/// which are computed one at a time, are not included.
+pub fn curve_buffer_points(
+    window: Window,
+    arity: usize,
+    n: usize,
+    closed: bool,
+    levels: u32,
+    threads: usize,
+) -> u128 {
+    let last = refined_len(window, arity, n, closed, levels);
+    let m = window.len() as u128;
+    let mut per_thread = 0u128;
+    if levels > 0 {
+        // The run of final points, and at level L - j about CHAIN_CHUNK / b^j + 2 m points.
+        per_thread = CHAIN_CHUNK as u128;
+        let mut span = CHAIN_CHUNK as u128;
+        for _ in 1..levels {
+            span = span / arity as u128 + 2 * m;
+            per_thread += span;
+        }
+        if closed {
+            per_thread += span / arity as u128 + 2 * m;
+        }
+    }
+    last.saturating_add(per_thread.saturating_mul(threads as u128))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -378,5 +365,73 @@ mod tests {
         assert!(matches!(e, Some(SchemeError::OutputTooLarge { .. })));
         let e = refine_curve(&s, &[[f64::NAN, 0.0]; 10], &RefineOptions::default()).err();
         assert!(matches!(e, Some(SchemeError::InvalidInput(_))));
+    }
+
+    fn tricube(h: f64) -> Scheme {
+        Scheme::new(
+            SchemeParams::default()
+                .with_weight(Weight::Tricube { h })
+                .with_nu(2)
+                .with_degree(2),
+        )
+        .expect("scheme")
+    }
+
+    #[test]
+    fn an_open_end_out_of_the_weights_reach_says_why() {
+        // The first new point sits 1/4 spacing before point 0; within the tricube half width 2
+        // lie only points 0 and 1 (at 0.25 and 1.25), and a quadratic needs 3 (point 2 is at
+        // 2.25): no window of the data can fit it.
+        let pts: Vec<[f64; 2]> = (0..8).map(|i| [i as f64, (i * i) as f64]).collect();
+        let opts = RefineOptions::default().with_levels(2);
+        let e = refine_curve(&tricube(2.0), &pts, &opts)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        for part in [
+            "first new point of the open polygon at level 0",
+            "parameter -0.25, 0.25 before the first point",
+            "only 2 points have nonzero weight there and the fit needs 3",
+            "a tricube half width above 2.25",
+        ] {
+            assert!(e.contains(part), "{e}");
+        }
+        assert!(!e.contains('\n'));
+        // The live-editing path refuses it alike.
+        let local = crate::local::CurveRefinement::new(&tricube(2.0), &pts, &opts).err();
+        assert_eq!(local.map(|e| e.to_string()), Some(e));
+        // Closed, every window is centred on its point and reaches 4 points.
+        assert!(refine_curve(&tricube(2.0), &pts, &opts.with_closed(true)).is_ok());
+    }
+
+    #[test]
+    fn a_weight_reaching_the_third_point_fits_the_open_end() {
+        // Half width 2.3 > 2.25: three points in reach; a degree-2 fit reproduces a parabola,
+        // also extrapolated by the shifted end windows.
+        let scheme = tricube(2.3);
+        let f = |t: f64| 0.5 * t * t - 2.0 * t + 1.0;
+        let pts: Vec<[f64; 2]> = (0..8).map(|i| [i as f64, f(i as f64)]).collect();
+        let opts = RefineOptions::default().with_levels(2);
+        let out = refine_curve(&scheme, &pts, &opts).expect("refine");
+        let params = open_parameters(scheme.window(), 2, 8, 2);
+        assert_eq!(out.len(), params.len());
+        for (p, t) in out.iter().zip(&params) {
+            assert!(
+                (p[0] - t).abs() < 1e-11 && (p[1] - f(*t)).abs() < 1e-10,
+                "{p:?} {t}"
+            );
+        }
+        // Moves of the end points give the full refinement's bits.
+        let mut r = crate::local::CurveRefinement::new(&scheme, &pts, &opts).expect("local");
+        let mut moved = pts.clone();
+        for (i, p) in [(0, [0.5, 3.0]), (7, [7.5, -1.0])] {
+            r.move_point(i, p).expect("move");
+            moved[i] = p;
+        }
+        let full = refine_curve_levels(&scheme, &moved, &opts).expect("refine");
+        for (a, b) in r.levels().iter().zip(&full) {
+            let bits = |v: &[[f64; 2]]| v.iter().map(|p| p.map(f64::to_bits)).collect::<Vec<_>>();
+            assert_eq!(bits(a), bits(b));
+        }
     }
 }

@@ -1,0 +1,482 @@
+//! Total-degree net steps: new point `(α, β)` of a window is its `m × m` rule `W` applied to
+//! the window's `m × m` points.
+//!
+//! **Separable rules.** With product weights, rule `(α, β)` is
+//! `W_ij = w_i(α) w_j(β) Σ_{a+c ≤ p} C_ac u_i^a v_j^c`: for a fixed row class `α` every rule
+//! `W_{α,·}` lies in the span of the `p + 1` row vectors `w_i(α) u_i^a`. So the rules of a row
+//! class factor as `W_{αβ} = Σ_k s_k ⊗ t_{βk}` with `r ≤ p + 1` row vectors `s_k` shared by
+//! all `β` (from the SVD of the `m × (classes · m)` matrix of the row class's rules). A new row
+//! is then `r` passes along `u` (`T_k[c] = Σ_i s_k[i] p_{s+i, c}`, contiguous over the row) and
+//! per new point `Σ_k Σ_j t_{βk}[j] T_k[g + j]`: `r m (1 + 1/b)` multiply-adds per coordinate
+//! instead of `m²`, in the loops of the tensor product and the curve sweep. The factors
+//! reproduce the rules to rounding (checked when the plan is made; rules that do not factor,
+//! e.g. radial weights, are applied directly). Every path computes each point by the same
+//! operations, so sweeps, splits and local updates agree bit for bit.
+
+use std::ops::Range;
+
+use nalgebra::DMatrix;
+
+use super::tensor::with_window_rows;
+use crate::error::SchemeError;
+use crate::layout::Axis;
+
+/// Singular values below this fraction of the largest are dropped from a factorisation.
+const RANK_TOLERANCE: f64 = 1e-14;
+
+/// A factorisation is used only if it reproduces every rule weight to within this fraction of
+/// the largest.
+const FACTOR_TOLERANCE: f64 = 1e-14;
+
+/// Total-degree step: the per-direction layouts and the rules of every class pair.
+#[derive(Clone, Debug)]
+pub(crate) struct TotalPlan {
+    pub u: Axis,
+    pub v: Axis,
+    rules: Rules,
+}
+
+#[derive(Clone, Debug)]
+enum Rules {
+    /// The rule of classes `(cu, cv)` is `weights[(cu nv + cv) m²..][..m²]`, `nv` the v classes.
+    Direct(Vec<f64>),
+    /// `W_{cu,cv} = Σ_k s_{cu,k} ⊗ t_{cu,cv,k}`, `k < rank`.
+    Separable(Factors),
+}
+
+/// The factors, `k` fastest so that the `r` terms of a node sit side by side.
+#[derive(Clone, Debug)]
+struct Factors {
+    rank: usize,
+    /// `s_{cu,k}[i]` is `rows[(cu m + i) r + k]`.
+    rows: Vec<f64>,
+    /// `t_{cu,cv,k}[j]` is `cols[((cu nv + cv) m + j) r + k]`: the `b` plain classes of a row
+    /// class are one block.
+    cols: Vec<f64>,
+}
+
+/// The largest rank applied as separable passes.
+const MAX_RANK: usize = 4;
+
+impl TotalPlan {
+    /// The step of the layouts `u` (rows) and `v` (columns), with `rule(α, sx, β, sy)` the
+    /// `m²` weights of new point `(α, β)` with the window shifted `(sx, sy)` nodes.
+    pub fn new(
+        u: Axis,
+        v: Axis,
+        mut rule: impl FnMut(usize, i64, usize, i64) -> Result<Vec<f64>, SchemeError>,
+    ) -> Result<Self, SchemeError> {
+        let m2 = u.width * v.width;
+        let mut weights = Vec::with_capacity(u.classes.len() * v.classes.len() * m2);
+        for &(alpha, sx) in &u.classes {
+            for &(beta, sy) in &v.classes {
+                weights.extend_from_slice(&rule(alpha, sx, beta, sy)?);
+            }
+        }
+        let (nu, nv, m, b) = (u.classes.len(), v.classes.len(), u.width, v.arity);
+        let rules = match factor(&weights, nu, nv, m).filter(|f| pays(f.rank, m, b)) {
+            Some(f) => Rules::Separable(f),
+            None => Rules::Direct(weights),
+        };
+        Ok(TotalPlan { u, v, rules })
+    }
+
+    /// The rules are applied as sums of separable passes.
+    #[cfg(test)]
+    pub(super) fn is_factored(&self) -> bool {
+        matches!(self.rules, Rules::Separable(_))
+    }
+
+    /// Scratch points a row needs: `rank` passes along `u` of the coarse net's width.
+    pub(super) fn temp_len(&self) -> usize {
+        match &self.rules {
+            Rules::Direct(_) => 0,
+            Rules::Separable(f) => f.rank * self.v.n,
+        }
+    }
+
+    /// The passes along `u` of new row `r` over the coarse columns `sources` into `temp`
+    /// ([`TotalPlan::temp_len`] points), for [`TotalPlan::fill_row`] of the new points that read
+    /// them (nothing to do for rules applied directly).
+    ///
+    /// Column `c` of the passes is `temp[c r..(c + 1) r]` as flat `f64`, coordinate `d` of pass
+    /// `k` at `d r + k`: `T_k[c]_d = Σ_i s_k[i] p_{s+i, c, d}` (from `0.0`, `i` ascending).
+    pub(super) fn prepare_row(
+        &self,
+        src: &[[f64; 3]],
+        r: usize,
+        sources: [Range<usize>; 2],
+        temp: &mut [[f64; 3]],
+    ) {
+        let Rules::Separable(f) = &self.rules else {
+            return;
+        };
+        let (m, n) = (self.u.width, self.v.n);
+        let (su, cu) = self.u.point(r);
+        let s = &f.rows[cu * m * f.rank..(cu + 1) * m * f.rank];
+        let flat = temp.as_flattened_mut();
+        with_window_rows(src, n, su, m, 0..n, |rows| {
+            for cols in sources {
+                let out = &mut flat[cols.start * 3 * f.rank..cols.end * 3 * f.rank];
+                match f.rank {
+                    1 => u_passes::<1, 3>(s, rows, cols.start, out),
+                    2 => u_passes::<2, 6>(s, rows, cols.start, out),
+                    3 => u_passes::<3, 9>(s, rows, cols.start, out),
+                    _ => u_passes::<4, 12>(s, rows, cols.start, out),
+                }
+            }
+        });
+    }
+
+    /// New points `c0, c0 + 1, …` of new row `r` into `out`, with `temp` as
+    /// [`TotalPlan::prepare_row`] left it.
+    pub(super) fn fill_row(
+        &self,
+        src: &[[f64; 3]],
+        r: usize,
+        c0: usize,
+        out: &mut [[f64; 3]],
+        temp: &[[f64; 3]],
+    ) {
+        if out.is_empty() {
+            return;
+        }
+        let src_cols = self.v.n;
+        let (su, cu) = self.u.point(r);
+        match &self.rules {
+            Rules::Direct(weights) => {
+                with_window_rows(src, src_cols, su, self.u.width, 0..src_cols, |rows| {
+                    self.direct_row(weights, rows, src_cols, cu, c0, out);
+                });
+            }
+            Rules::Separable(f) => self.separable_row(f, temp.as_flattened(), cu, c0, out),
+        }
+    }
+
+    /// New points `c0, …` of a row of rule class `cu` along `u` from its passes along `u`:
+    /// `Σ_k (Σ_j t_{βk}[j] T_k[s + j])`, each sum from `0.0` in ascending order.
+    fn separable_row(
+        &self,
+        f: &Factors,
+        passes: &[f64],
+        cu: usize,
+        c0: usize,
+        out: &mut [[f64; 3]],
+    ) {
+        let (m, b, r) = (self.v.width, self.v.arity, f.rank);
+        let nv = self.v.classes.len();
+        let (fs, fe) = (self.v.fast_start, self.v.fast_end());
+        let rules = |cv: usize| &f.cols[(cu * nv + cv) * m * r..][..m * r];
+        let plain = &f.cols[cu * nv * m * r..][..b * m * r];
+        let c1 = c0 + out.len();
+        let mut k = c0;
+        while k < c1 {
+            if k >= fs && k < fe && (k - fs).is_multiple_of(b) && k + b <= c1 {
+                let g = (k - fs) / b;
+                let groups = (c1.min(fe) - k) / b;
+                let at = k - c0;
+                let win = &passes[g * 3 * r..(g + groups + m - 1) * 3 * r];
+                separable_groups(plain, b, m, r, win, &mut out[at..at + groups * b]);
+                k += groups * b;
+            } else {
+                let (sv, cv) = self.v.point(k);
+                out[k - c0] = separable_point(rules(cv), m, r, passes, sv);
+                k += 1;
+            }
+        }
+    }
+
+    /// New points `c0, …` of a row of rule class `cu` along `u` from its window rows `rows`,
+    /// by the `m × m` rules.
+    fn direct_row(
+        &self,
+        weights: &[f64],
+        rows: &[&[[f64; 3]]],
+        src_cols: usize,
+        cu: usize,
+        c0: usize,
+        out: &mut [[f64; 3]],
+    ) {
+        let m = self.u.width;
+        let m2 = m * m;
+        let b = self.v.arity;
+        let nv = self.v.classes.len();
+        let (fs, fe) = (self.v.fast_start, self.v.fast_end());
+        let inner = &weights[cu * nv * m2..(cu * nv + b) * m2];
+        let c1 = c0 + out.len();
+        let mut k = c0;
+        while k < c1 {
+            if k >= fs && k < fe && (k - fs).is_multiple_of(b) && k + b <= c1 {
+                let g = (k - fs) / b;
+                let groups = (c1.min(fe) - k) / b;
+                total_groups(inner, b, m, rows, g, &mut out[k - c0..k - c0 + groups * b]);
+                k += groups * b;
+            } else {
+                let (sv, cv) = self.v.point(k);
+                let w = &weights[(cu * nv + cv) * m2..][..m2];
+                let n = src_cols as i64;
+                let mut acc = [0.0; 3];
+                for (i, row) in rows.iter().enumerate() {
+                    for j in 0..m {
+                        let p = row[(sv + j as i64).rem_euclid(n) as usize];
+                        let wij = w[i * m + j];
+                        acc[0] += wij * p[0];
+                        acc[1] += wij * p[1];
+                        acc[2] += wij * p[2];
+                    }
+                }
+                out[k - c0] = acc;
+                k += 1;
+            }
+        }
+    }
+}
+
+/// Whether rank-`r` passes cost less than the `m × m` rules: per new point and coordinate
+/// `r m (1 + 1/b)` multiply-adds against `m²`, the passes' loops costing about 1.2 times as
+/// many instructions per multiply-add (counted with callgrind for `m = 3`, `r = b = 2`).
+fn pays(r: usize, m: usize, b: usize) -> bool {
+    6 * r * m * (b + 1) < 5 * m * m * b
+}
+
+/// The factors of the rules `weights` (`nu × nv` rules of `m × m`) when they are separable
+/// with fewer terms than `m` per row class, to within [`FACTOR_TOLERANCE`].
+fn factor(weights: &[f64], nu: usize, nv: usize, m: usize) -> Option<Factors> {
+    let m2 = m * m;
+    let scale = weights.iter().fold(0.0f64, |a, w| a.max(w.abs()));
+    if !scale.is_finite() || scale == 0.0 {
+        return None;
+    }
+    // The row basis of each row class: the left singular vectors of [W_{cu,0} … W_{cu,nv-1}].
+    let mut bases = Vec::with_capacity(nu);
+    let mut rank = 0;
+    for cu in 0..nu {
+        let a = DMatrix::from_fn(m, nv * m, |i, q| {
+            weights[(cu * nv + q / m) * m2 + i * m + q % m]
+        });
+        // As the right factor of the tall transpose: row `q` of `Vᵀ` is column `q` of `U`.
+        let svd = a.transpose().svd(false, true);
+        let u = svd.v_t?.transpose();
+        let top = svd.singular_values.max();
+        let r = svd
+            .singular_values
+            .iter()
+            .filter(|&&s| s > RANK_TOLERANCE * top)
+            .count();
+        rank = rank.max(r);
+        // Columns in order of decreasing singular value.
+        let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
+        order.sort_by(|&x, &y| svd.singular_values[y].total_cmp(&svd.singular_values[x]));
+        bases.push((u, order));
+    }
+    if rank == 0 || rank >= m || rank > MAX_RANK {
+        return None;
+    }
+    let mut rows = vec![0.0; nu * m * rank];
+    let mut cols = vec![0.0; nu * nv * m * rank];
+    for (cu, (u, order)) in bases.iter().enumerate() {
+        for (k, &q) in order[..rank].iter().enumerate() {
+            for i in 0..m {
+                rows[(cu * m + i) * rank + k] = u[(i, q)];
+            }
+            for cv in 0..nv {
+                let w = &weights[(cu * nv + cv) * m2..][..m2];
+                for j in 0..m {
+                    cols[((cu * nv + cv) * m + j) * rank + k] =
+                        (0..m).map(|i| u[(i, q)] * w[i * m + j]).sum();
+                }
+            }
+        }
+    }
+    // The factors must give back every weight.
+    for cu in 0..nu {
+        for cv in 0..nv {
+            let w = &weights[(cu * nv + cv) * m2..][..m2];
+            for i in 0..m {
+                for j in 0..m {
+                    let x: f64 = (0..rank)
+                        .map(|k| {
+                            rows[(cu * m + i) * rank + k]
+                                * cols[((cu * nv + cv) * m + j) * rank + k]
+                        })
+                        .sum();
+                    if (x - w[i * m + j]).abs() > FACTOR_TOLERANCE * scale {
+                        return None;
+                    }
+                }
+            }
+        }
+    }
+    Some(Factors { rank, rows, cols })
+}
+
+/// Passes along `u` of the columns from `c0` (`out`: `3 R` values per column, coordinate `d`
+/// of pass `k` at `d R + k`; `W = 3 R`) from the window rows `rows` and the factors `s`
+/// (`s[i R + k]`).
+fn u_passes<const R: usize, const W: usize>(
+    s: &[f64],
+    rows: &[&[[f64; 3]]],
+    c0: usize,
+    out: &mut [f64],
+) {
+    let (out, _) = out.as_chunks_mut::<W>();
+    let (s, _) = s.as_chunks::<R>();
+    for (q, o) in out.iter_mut().enumerate() {
+        let mut acc = [0.0; W];
+        for (si, row) in s.iter().zip(rows) {
+            let p = row[c0 + q];
+            for d in 0..3 {
+                for k in 0..R {
+                    acc[d * R + k] += si[k] * p[d];
+                }
+            }
+        }
+        *o = acc;
+    }
+}
+
+/// `Σ_k acc[d r + k]` for each coordinate, from `k = 0` in order.
+#[inline(always)]
+fn sum_terms(acc: &[f64], r: usize) -> [f64; 3] {
+    std::array::from_fn(|d| {
+        let mut x = acc[d * r];
+        for v in &acc[d * r + 1..(d + 1) * r] {
+            x += v;
+        }
+        x
+    })
+}
+
+/// One new point from the passes (`3 r` per column, cyclic) of the window from column `s` and
+/// the rule `t` (`t[j r + k]`).
+fn separable_point(t: &[f64], m: usize, r: usize, passes: &[f64], s: i64) -> [f64; 3] {
+    let n = (passes.len() / (3 * r)) as i64;
+    let mut acc = [0.0; 3 * MAX_RANK];
+    for j in 0..m {
+        let c = (s + j as i64).rem_euclid(n) as usize;
+        let x = &passes[c * 3 * r..(c + 1) * 3 * r];
+        for d in 0..3 {
+            for k in 0..r {
+                acc[d * r + k] += t[j * r + k] * x[d * r + k];
+            }
+        }
+    }
+    sum_terms(&acc, r)
+}
+
+fn separable_groups_fixed<const R: usize, const W: usize, const M: usize>(
+    rules: &[f64],
+    b: usize,
+    win: &[f64],
+    out: &mut [[f64; 3]],
+) {
+    let (cols, _) = win.as_chunks::<W>();
+    let (rules, _) = rules.as_chunks::<R>();
+    for (chunk, w) in out.chunks_exact_mut(b).zip(cols.array_windows::<M>()) {
+        for (o, t) in chunk.iter_mut().zip(rules.chunks_exact(M)) {
+            let mut acc = [0.0; W];
+            for j in 0..M {
+                for d in 0..3 {
+                    for k in 0..R {
+                        acc[d * R + k] += t[j][k] * w[j][d * R + k];
+                    }
+                }
+            }
+            *o = sum_terms(&acc, R);
+        }
+    }
+}
+
+/// Window columns `g = 0, 1, …` of the passes `win` (`3 r` per column), `b` new points each by
+/// the plain rules `rules` (`b` of `m r`).
+fn separable_groups(
+    rules: &[f64],
+    b: usize,
+    m: usize,
+    r: usize,
+    win: &[f64],
+    out: &mut [[f64; 3]],
+) {
+    macro_rules! fixed {
+        ($(($r:literal, $w:literal, $m:literal))*) => {
+            match (r, m) {
+                $(($r, $m) => return separable_groups_fixed::<$r, $w, $m>(rules, b, win, out),)*
+                _ => {}
+            }
+        };
+    }
+    fixed!((1, 3, 2)(1, 3, 3)(2, 6, 3)(2, 6, 4)(2, 6, 5)(3, 9, 4)(
+        3, 9, 5
+    )(3, 9, 6)(3, 9, 7)(4, 12, 5)(4, 12, 6)(4, 12, 7));
+    for (g, chunk) in out.chunks_exact_mut(b).enumerate() {
+        for (beta, o) in chunk.iter_mut().enumerate() {
+            let t = &rules[beta * m * r..(beta + 1) * m * r];
+            *o = separable_point(t, m, r, win, g as i64);
+        }
+    }
+}
+
+fn total_groups_fixed<const M: usize>(
+    rules: &[f64],
+    b: usize,
+    rows: &[&[[f64; 3]]],
+    g0: usize,
+    out: &mut [[f64; 3]],
+) {
+    let groups = out.len() / b;
+    let rows: [&[[f64; 3]]; M] = std::array::from_fn(|i| &rows[i][g0..g0 + groups + M - 1]);
+    let (w, _) = rules.as_chunks::<M>();
+    for (q, chunk) in out.chunks_exact_mut(b).enumerate() {
+        for (beta, o) in chunk.iter_mut().enumerate() {
+            let w = &w[beta * M..(beta + 1) * M];
+            let mut acc = [0.0; 3];
+            for i in 0..M {
+                let row = &rows[i][q..q + M];
+                for j in 0..M {
+                    acc[0] += w[i][j] * row[j][0];
+                    acc[1] += w[i][j] * row[j][1];
+                    acc[2] += w[i][j] * row[j][2];
+                }
+            }
+            *o = acc;
+        }
+    }
+}
+
+/// Window columns `g0, g0 + 1, …` of the window rows `rows`, `b` new points each.
+fn total_groups(
+    rules: &[f64],
+    b: usize,
+    m: usize,
+    rows: &[&[[f64; 3]]],
+    g0: usize,
+    out: &mut [[f64; 3]],
+) {
+    macro_rules! widths {
+        ($($m:literal)*) => {
+            match m {
+                $($m => return total_groups_fixed::<$m>(rules, b, rows, g0, out),)*
+                _ => {}
+            }
+        };
+    }
+    widths!(2 3 4 5 6 7 8 9 10 11);
+    let m2 = m * m;
+    for (q, chunk) in out.chunks_exact_mut(b).enumerate() {
+        let g = g0 + q;
+        for (beta, o) in chunk.iter_mut().enumerate() {
+            let w = &rules[beta * m2..(beta + 1) * m2];
+            let mut acc = [0.0; 3];
+            for (i, row) in rows.iter().enumerate() {
+                for j in 0..m {
+                    let p = row[g + j];
+                    let wij = w[i * m + j];
+                    acc[0] += wij * p[0];
+                    acc[1] += wij * p[1];
+                    acc[2] += wij * p[2];
+                }
+            }
+            *o = acc;
+        }
+    }
+}
