@@ -210,17 +210,11 @@ pub fn refine_curve_levels<const D: usize>(
     let window = scheme.window();
     check_polygon(points, window, "the polygon")?;
     check_size(window, scheme.arity(), points.len(), opts)?;
+    let plans = curve_plans(scheme, points.len(), opts)?;
+    let lens: Vec<usize> = plans.iter().map(CurvePlan::out_len).collect();
     let mut levels = vec![points.to_vec()];
-    for step in 0..opts.levels {
-        let src = &levels[step as usize];
-        let plan = CurvePlan::new(
-            scheme,
-            opts.start_level + step,
-            src.len(),
-            opts.closed,
-            robust_mode(scheme.params(), step),
-        )?;
-        let mut out = Vec::with_capacity(plan.out_len());
+    for (plan, mut out) in plans.iter().zip(level_buffers(&lens)?) {
+        let src = &levels[levels.len() - 1];
         plan.run(src, &mut out, Split::DEFAULT)?;
         levels.push(out);
     }
@@ -243,14 +237,63 @@ pub fn check_size(
     opts: &RefineOptions,
 ) -> Result<(), SchemeError> {
     let total = refined_len(window, arity, n, opts.closed, opts.levels);
-    if total > opts.max_points as u128 {
+    check_points(total, opts)
+}
+
+/// The most points any refinement can make: their bytes (3D points, 24 bytes each) must fit
+/// in `isize::MAX`, the largest allocation there is.
+pub const ADDRESSABLE_POINTS: u64 = (isize::MAX as u64) / 24;
+
+/// Checks a point count against the cap and against [`ADDRESSABLE_POINTS`].
+pub(crate) fn check_points(total: u128, opts: &RefineOptions) -> Result<(), SchemeError> {
+    let limit = opts.max_points.min(ADDRESSABLE_POINTS);
+    if total > limit as u128 {
         return Err(SchemeError::OutputTooLarge {
             levels: opts.levels,
             points: total,
-            limit: opts.max_points,
+            limit,
         });
     }
     Ok(())
+}
+
+/// The plans of the `opts.levels` steps from `n` points.
+pub(crate) fn curve_plans(
+    scheme: &Scheme,
+    n: usize,
+    opts: &RefineOptions,
+) -> Result<Vec<CurvePlan>, SchemeError> {
+    let mut plans = Vec::with_capacity(opts.levels as usize);
+    let mut n = n;
+    for step in 0..opts.levels {
+        let robust = robust_mode(scheme.params(), step);
+        let plan = CurvePlan::new(scheme, opts.start_level + step, n, opts.closed, robust)?;
+        n = plan.out_len();
+        plans.push(plan);
+    }
+    Ok(plans)
+}
+
+/// Empty buffers with room for `lens[k]` values each, all reserved before any is filled (the
+/// largest first), so that a refinement that cannot fit fails before it starts.
+pub(crate) fn level_buffers<T>(lens: &[usize]) -> Result<Vec<Vec<T>>, SchemeError> {
+    let mut bufs = Vec::with_capacity(lens.len());
+    for &len in lens.iter().rev() {
+        bufs.push(buffer(len)?);
+    }
+    bufs.reverse();
+    Ok(bufs)
+}
+
+/// An empty buffer with room for `len` values, or [`SchemeError::OutOfMemory`] where the
+/// allocator cannot give it (instead of an abort).
+pub(crate) fn buffer<T>(len: usize) -> Result<Vec<T>, SchemeError> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(len)
+        .map_err(|_| SchemeError::OutOfMemory {
+            bytes: (len as u128).saturating_mul(std::mem::size_of::<T>() as u128),
+        })?;
+    Ok(v)
 }
 
 /// Refines `points` `opts.levels` times and returns the finest polygon.
@@ -279,19 +322,13 @@ pub(crate) fn refine_curve_with<const D: usize>(
     let b = scheme.arity();
     check_polygon(points, window, "the polygon")?;
     check_size(window, b, points.len(), opts)?;
-    let mut plans = Vec::with_capacity(opts.levels as usize);
-    let mut n = points.len();
-    for step in 0..opts.levels {
-        let robust = robust_mode(scheme.params(), step);
-        let plan = CurvePlan::new(scheme, opts.start_level + step, n, opts.closed, robust)?;
-        n = plan.out_len();
-        plans.push(plan);
-    }
+    let plans = curve_plans(scheme, points.len(), opts)?;
+    let n = plans.last().map_or(points.len(), CurvePlan::out_len);
     let robust_steps = plans.iter().take_while(|p| p.is_robust()).count();
     let mut current: Option<Vec<[f64; D]>> = None;
     for plan in &plans[..robust_steps] {
         let src = current.as_deref().unwrap_or(points);
-        let mut next = Vec::with_capacity(plan.out_len());
+        let mut next = buffer(plan.out_len())?;
         plan.run(src, &mut next, split)?;
         current = Some(next);
     }
@@ -299,7 +336,7 @@ pub(crate) fn refine_curve_with<const D: usize>(
     if linear.is_empty() {
         return Ok(current.unwrap_or_else(|| points.to_vec()));
     }
-    let mut out = Vec::with_capacity(n);
+    let mut out = buffer(n)?;
     run_chain(
         linear,
         current.as_deref().unwrap_or(points),

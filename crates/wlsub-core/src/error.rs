@@ -62,6 +62,14 @@ pub enum SchemeError {
         /// The cap.
         limit: u64,
     },
+    /// The memory for the result cannot be had.
+    #[error(
+        "the refined points need {bytes} bytes of memory, more than can be allocated; use fewer levels"
+    )]
+    OutOfMemory {
+        /// Bytes asked for (saturating).
+        bytes: u128,
+    },
     /// Input data is not usable (non-finite numbers, mixed dimensions, …).
     #[error("{0}")]
     InvalidInput(String),

@@ -1,16 +1,17 @@
 //! File formats: point CSV in, CSV / OBJ / JSON out. Readers take any `Read`, writers any
-//! `Write`; [`write_atomic`] puts a file in place only when it is complete.
+//! `Write` (the writers live in [`crate::output`] and are re-exported here); [`write_atomic`]
+//! puts a file in place only when it is complete.
 //!
 //! CSV: one point per line, 2 or 3 comma-separated numbers; `#` starts a comment; one header
 //! line (a first data line that is not numeric) is allowed. A surface is its grid, row-major.
 
-use std::fs;
-use std::io::{self, BufRead, BufReader, Read, Write};
-use std::path::Path;
+use std::io::{self, BufRead, BufReader, Read};
 
 use thiserror::Error;
 
-use crate::surface::{Net, SurfaceMesh};
+pub use crate::output::{
+    write_atomic, write_curve_obj, write_net_obj, write_points_csv, write_surface_obj,
+};
 
 /// Why a file could not be read.
 #[derive(Debug, Error)]
@@ -124,131 +125,6 @@ pub fn read_points_csv<R: Read>(reader: R) -> Result<PointTable, ReadError> {
     }
 }
 
-/// Writes points as CSV with full `f64` precision (shortest round-trip form).
-pub fn write_points_csv<W: Write>(
-    mut w: W,
-    points: &[[f64; 3]],
-    dimension: usize,
-) -> io::Result<()> {
-    for p in points {
-        if dimension == 2 {
-            writeln!(w, "{},{}", p[0], p[1])?;
-        } else {
-            writeln!(w, "{},{},{}", p[0], p[1], p[2])?;
-        }
-    }
-    Ok(())
-}
-
-/// Writes a curve as OBJ: its vertices and one polyline `l` (closing back to the first vertex
-/// for a closed curve).
-pub fn write_curve_obj<W: Write>(
-    mut w: W,
-    name: &str,
-    points: &[[f64; 3]],
-    closed: bool,
-) -> io::Result<()> {
-    writeln!(w, "# wlsub refined curve, {} points", points.len())?;
-    writeln!(w, "o {name}")?;
-    for p in points {
-        writeln!(w, "v {} {} {}", p[0], p[1], p[2])?;
-    }
-    if !points.is_empty() {
-        write!(w, "l")?;
-        for i in 1..=points.len() {
-            write!(w, " {i}")?;
-        }
-        if closed && points.len() > 2 {
-            write!(w, " 1")?;
-        }
-        writeln!(w)?;
-    }
-    Ok(())
-}
-
-/// Writes a surface as OBJ: vertices row-major over the refined grid, unit normals, quad faces
-/// `f v//vn`. `first_vertex` is the 1-based index of the first vertex (for several objects in
-/// one file).
-pub fn write_surface_obj<W: Write>(
-    mut w: W,
-    name: &str,
-    mesh: &SurfaceMesh,
-    first_vertex: usize,
-) -> io::Result<()> {
-    writeln!(w, "o {name}")?;
-    for p in &mesh.positions {
-        writeln!(w, "v {} {} {}", p[0], p[1], p[2])?;
-    }
-    for n in &mesh.normals {
-        writeln!(w, "vn {} {} {}", n[0], n[1], n[2])?;
-    }
-    for q in mesh.quads() {
-        let [a, b, c, d] = q.map(|i| i as usize + first_vertex);
-        writeln!(w, "f {a}//{a} {b}//{b} {c}//{c} {d}//{d}")?;
-    }
-    Ok(())
-}
-
-/// Writes a control net as OBJ lines (its rows and columns, closed where the net wraps), for
-/// export beside the surface. `first_vertex` is the 1-based index of its first vertex.
-pub fn write_net_obj<W: Write>(
-    mut w: W,
-    name: &str,
-    net: &Net,
-    first_vertex: usize,
-) -> io::Result<()> {
-    writeln!(w, "o {name}")?;
-    for p in &net.points {
-        writeln!(w, "v {} {} {}", p[0], p[1], p[2])?;
-    }
-    let index = |r: usize, c: usize| r * net.cols + c + first_vertex;
-    let line = |w: &mut W, ids: &mut dyn Iterator<Item = usize>| -> io::Result<()> {
-        write!(w, "l")?;
-        for i in ids {
-            write!(w, " {i}")?;
-        }
-        writeln!(w)
-    };
-    for r in 0..net.rows {
-        let close = net.wrap_v.then_some(index(r, 0));
-        line(&mut w, &mut (0..net.cols).map(|c| index(r, c)).chain(close))?;
-    }
-    for c in 0..net.cols {
-        let close = net.wrap_u.then_some(index(0, c));
-        line(&mut w, &mut (0..net.rows).map(|r| index(r, c)).chain(close))?;
-    }
-    Ok(())
-}
-
-/// Writes a file atomically: the content goes to a temporary file beside `path`, which is
-/// flushed to disk and then renamed over `path`. On failure `path` is untouched.
-pub fn write_atomic<F>(path: &Path, write: F) -> io::Result<()>
-where
-    F: FnOnce(&mut dyn Write) -> io::Result<()>,
-{
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
-    };
-    let file_name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "output".to_owned());
-    let tmp = dir.join(format!(".{file_name}.{}.tmp", std::process::id()));
-    let result = (|| {
-        let file = fs::File::create(&tmp)?;
-        let mut buffered = io::BufWriter::new(file);
-        write(&mut buffered)?;
-        let file = buffered.into_inner().map_err(|e| e.into_error())?;
-        file.sync_all()?;
-        fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -288,43 +164,4 @@ mod tests {
         assert!(read_points_csv("a,b\nc,d\n".as_bytes()).is_err());
     }
 
-    #[test]
-    fn csv_round_trips_full_precision() {
-        let pts = [[0.1 + 0.2, 1.0 / 3.0, 0.0]];
-        let mut buf = Vec::new();
-        write_points_csv(&mut buf, &pts, 2).expect("write");
-        let t = read_points_csv(buf.as_slice()).expect("read");
-        assert_eq!(t.points, pts.to_vec());
-    }
-
-    #[test]
-    fn net_lines_close_where_the_net_wraps() {
-        let pts = vec![[0.0; 3]; 6];
-        let net = Net::new(2, 3, pts, false, true).expect("net");
-        let mut buf = Vec::new();
-        write_net_obj(&mut buf, "net", &net, 1).expect("write");
-        let text = String::from_utf8(buf).expect("utf-8");
-        let lines: Vec<&str> = text.lines().filter(|l| l.starts_with('l')).collect();
-        assert_eq!(
-            lines,
-            vec!["l 1 2 3 1", "l 4 5 6 4", "l 1 4", "l 2 5", "l 3 6"]
-        );
-    }
-
-    #[test]
-    fn atomic_write_leaves_old_file_on_failure() {
-        let dir = std::env::temp_dir().join(format!("wlsub-atomic-{}", std::process::id()));
-        fs::create_dir_all(&dir).expect("dir");
-        let path = dir.join("keep.txt");
-        fs::write(&path, "old").expect("seed");
-        let r = write_atomic(&path, |w| {
-            w.write_all(b"partial")?;
-            Err(io::Error::other("disk full"))
-        });
-        assert!(r.is_err());
-        assert_eq!(fs::read_to_string(&path).expect("read"), "old");
-        write_atomic(&path, |w| w.write_all(b"new")).expect("write");
-        assert_eq!(fs::read_to_string(&path).expect("read"), "new");
-        let _ = fs::remove_dir_all(&dir);
-    }
 }

@@ -150,21 +150,13 @@ impl<const D: usize> CurveRefinement<D> {
         let window = scheme.window();
         curve::check_polygon(points, window, "the polygon")?;
         curve::check_size(window, scheme.arity(), points.len(), opts)?;
-        let mut plans = Vec::with_capacity(opts.levels as usize);
+        let plans = curve::curve_plans(scheme, points.len(), opts)?;
+        let lens: Vec<usize> = plans.iter().map(CurvePlan::out_len).collect();
         let mut levels = Vec::with_capacity(opts.levels as usize + 1);
         levels.push(points.to_vec());
-        for step in 0..opts.levels {
-            let src = &levels[step as usize];
-            let plan = CurvePlan::new(
-                scheme,
-                opts.start_level + step,
-                src.len(),
-                opts.closed,
-                curve::robust_mode(scheme.params(), step),
-            )?;
-            let mut out = Vec::with_capacity(plan.out_len());
+        for (plan, mut out) in plans.iter().zip(curve::level_buffers(&lens)?) {
+            let src = &levels[levels.len() - 1];
             plan.run(src, &mut out, split)?;
-            plans.push(plan);
             levels.push(out);
         }
         Ok(CurveRefinement {
@@ -379,22 +371,33 @@ impl SurfaceRefinement {
     ) -> Result<Self, SchemeError> {
         surface::check_net(scheme, net, opts)?;
         let mut plans = Vec::with_capacity(opts.levels as usize);
-        let mut levels = Vec::with_capacity(opts.levels as usize + 1);
-        levels.push(net.clone());
+        let (mut rows, mut cols) = (net.rows, net.cols);
         for step in 0..opts.levels {
-            let src = &levels[step as usize];
             let plan = NetPlan::new(
                 scheme,
                 opts.start_level + step,
-                src.rows,
-                src.cols,
+                rows,
+                cols,
                 net.wrap_u,
                 net.wrap_v,
             )?;
-            let (rows, cols) = plan.out_dims();
-            let mut points = Vec::with_capacity(rows * cols);
-            plan.run(&src.points, &mut points, split);
+            (rows, cols) = plan.out_dims();
             plans.push(plan);
+        }
+        // Every level and the normals are reserved before any is computed.
+        let mut lens: Vec<usize> = plans
+            .iter()
+            .map(|p| p.out_dims().0 * p.out_dims().1)
+            .collect();
+        lens.push(rows * cols);
+        let mut bufs = curve::level_buffers(&lens)?;
+        let mut normals = bufs.pop().unwrap_or_default();
+        let mut levels = Vec::with_capacity(opts.levels as usize + 1);
+        levels.push(net.clone());
+        for (plan, mut points) in plans.iter().zip(bufs) {
+            let src = &levels[levels.len() - 1];
+            plan.run(&src.points, &mut points, split);
+            let (rows, cols) = plan.out_dims();
             levels.push(Net {
                 rows,
                 cols,
@@ -403,7 +406,6 @@ impl SurfaceRefinement {
                 wrap_v: net.wrap_v,
             });
         }
-        let mut normals = Vec::new();
         if let Some(f) = levels.last() {
             normal_sweep(f).run(&mut normals, split);
         }

@@ -787,14 +787,7 @@ pub(crate) fn check_net(
     let b = scheme.params().curve.arity;
     let rows = curve::refined_len(window, b, net.rows, net.wrap_u, opts.levels);
     let cols = curve::refined_len(window, b, net.cols, net.wrap_v, opts.levels);
-    let total = rows.saturating_mul(cols);
-    if total > opts.max_points as u128 {
-        return Err(SchemeError::OutputTooLarge {
-            levels: opts.levels,
-            points: total,
-            limit: opts.max_points,
-        });
-    }
+    curve::check_points(rows.saturating_mul(cols), opts)?;
     Ok((rows as usize, cols as usize))
 }
 
@@ -805,14 +798,26 @@ pub fn refine_surface(
     net: &Net,
     opts: &RefineOptions,
 ) -> Result<SurfaceMesh, SchemeError> {
+    let (rows, cols) = check_net(scheme, net, opts)?;
+    // Reserved first, so that a surface whose normals do not fit fails before it is refined.
+    let mut normals = curve::buffer(rows * cols)?;
     let grid = refine_net(scheme, net, opts)?;
-    Ok(SurfaceMesh::from_grid(
-        grid.rows,
-        grid.cols,
-        grid.points,
-        net.wrap_u,
-        net.wrap_v,
-    ))
+    NormalSweep {
+        rows: grid.rows,
+        cols: grid.cols,
+        points: &grid.points,
+        wrap_u: net.wrap_u,
+        wrap_v: net.wrap_v,
+    }
+    .run(&mut normals, Split::DEFAULT);
+    Ok(SurfaceMesh {
+        rows: grid.rows,
+        cols: grid.cols,
+        wrap_u: net.wrap_u,
+        wrap_v: net.wrap_v,
+        positions: grid.points,
+        normals,
+    })
 }
 
 /// Refines a control net `opts.levels` times and returns the finest net, without normals (the
@@ -846,12 +851,12 @@ pub(crate) fn refine_net_with(
             * curve::refined_len(window, b, net.cols, net.wrap_v, levels)
     };
     let last = opts.levels;
-    let mut a = Vec::with_capacity(grid_len(last) as usize);
-    let mut other = Vec::with_capacity(if last >= 2 {
+    let mut a = curve::buffer(grid_len(last) as usize)?;
+    let mut other = curve::buffer(if last >= 2 {
         grid_len(last - 1) as usize
     } else {
         0
-    });
+    })?;
     let (mut rows, mut cols) = (net.rows, net.cols);
     for step in 0..last {
         let plan = NetPlan::new(

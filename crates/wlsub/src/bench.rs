@@ -6,12 +6,18 @@
 //! timed in a loop of its own (its steady state), the copy right before the refinement. A local
 //! update is set against the full refinement it replaces. The whole run takes a few seconds;
 //! on a machine shared with other work, run it twice.
+//!
+//! Memory is measured on real `wlsub refine` child processes (this executable), one per output
+//! format, each reporting its own peak resident memory when it is done.
 
 use std::hint::black_box;
+use std::path::Path;
+use std::process::Command;
 use std::time::Instant;
 
 use anyhow::Context;
 use serde_json::{Value, json};
+use wlsub_core::curve::refined_len;
 use wlsub_core::local::{CurveRefinement, SurfaceRefinement};
 use wlsub_core::surface::{Net, refine_net, refine_surface};
 use wlsub_core::sweep::{curve_buffer_points, net_buffer_points};
@@ -258,6 +264,110 @@ fn surface_local_update(
     Ok((figures, changed))
 }
 
+/// Runs `wlsub refine ARGS` (this executable) and returns its peak resident memory in bytes,
+/// which the child reads from its own `VmHWM` (`/proc/self/status`) when it is done and prints
+/// on stderr ([`crate::commands::REPORT_PEAK_VAR`]): the high-water mark of the whole run,
+/// whatever the timing, with no polling that could miss a short peak.
+fn refine_peak(args: &[&str]) -> anyhow::Result<u64> {
+    let exe = std::env::current_exe().context("the path of this executable")?;
+    let out = Command::new(exe)
+        .arg("refine")
+        .args(args)
+        .env(crate::commands::REPORT_PEAK_VAR, "1")
+        .output()
+        .context("running wlsub refine")?;
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    anyhow::ensure!(
+        out.status.success(),
+        "wlsub refine {} failed: {}",
+        args.join(" "),
+        stderr.trim()
+    );
+    stderr
+        .lines()
+        .find_map(|l| {
+            l.strip_prefix("peak resident memory: ")?
+                .strip_suffix(" bytes")?
+                .parse()
+                .ok()
+        })
+        .with_context(|| format!("wlsub refine reported no peak memory (stderr: {stderr:?})"))
+}
+
+/// One output format's figures: the peak against the arrays the run must hold.
+fn memory_figures(points_out: u128, peak: u64, minimum: u128) -> Value {
+    json!({
+        "points_out": points_out,
+        "peak_bytes": peak,
+        "minimum_bytes": minimum,
+        "ratio": peak as f64 / minimum as f64,
+    })
+}
+
+/// Input points of the curve runs of [`cli_memory`] (refined 3 levels: 2M points out).
+const MEMORY_CURVE_POINTS: usize = 250_000;
+/// Side of the net of [`cli_memory`] (refined 4 levels: 1024² points out).
+const MEMORY_NET_SIDE: usize = 64;
+
+/// Peak resident memory of real `wlsub refine` runs, for each output format, against the
+/// minimum arrays (input points at 24 bytes, output points at 8 bytes per coordinate, normals
+/// where written): a 2D curve of 250 000 points refined 3 levels, and a 64 × 64 net 4 levels.
+/// Returns `(curve, net, baseline)`, the baseline being the peak of refining 8 points.
+fn cli_memory() -> anyhow::Result<(Value, Value, u64)> {
+    let dir = tempfile::tempdir().context("a temporary directory")?;
+    let path = |name: &str| dir.path().join(name).to_string_lossy().into_owned();
+    let write_csv = |name: &str, points: &[[f64; 3]], dimension: usize| -> anyhow::Result<()> {
+        wlsub_core::io::write_atomic(Path::new(&path(name)), |w| {
+            wlsub_core::io::write_points_csv(w, points, dimension)
+        })
+        .context("writing a bench input")
+    };
+    let curve: Vec<[f64; 3]> = test_curve(MEMORY_CURVE_POINTS)
+        .into_iter()
+        .map(|p| [p[0], p[1], 0.0])
+        .collect();
+    write_csv("curve.csv", &curve, 2)?;
+    write_csv("small.csv", &curve[..8], 2)?;
+    let net = test_net(MEMORY_NET_SIDE, MEMORY_NET_SIDE)?;
+    write_csv("net.csv", &net.points, 3)?;
+    let (small, small_out) = (path("small.csv"), path("small-out.csv"));
+    let baseline = refine_peak(&[small.as_str(), "-o", &small_out, "--levels", "1"])?;
+    let (curve_in, net_in) = (path("curve.csv"), path("net.csv"));
+
+    let window = Scheme::new(SchemeParams::default())?.window();
+    let curve_out = refined_len(window, 2, MEMORY_CURVE_POINTS, false, 3);
+    let side_out = refined_len(window, 2, MEMORY_NET_SIDE, false, 4);
+    let net_out = side_out * side_out;
+    let grid = format!("{MEMORY_NET_SIDE}x{MEMORY_NET_SIDE}");
+    let mut curves = serde_json::Map::new();
+    let mut nets = serde_json::Map::new();
+    for format in ["csv", "obj", "json"] {
+        let out = path(&format!("curve-out.{format}"));
+        let peak = refine_peak(&[curve_in.as_str(), "-o", &out, "--levels", "3"])?;
+        let minimum = MEMORY_CURVE_POINTS as u128 * 24 + curve_out * 16;
+        curves.insert(format.into(), memory_figures(curve_out, peak, minimum));
+        std::fs::remove_file(&out).context("removing a bench output")?;
+
+        let out = path(&format!("net-out.{format}"));
+        let peak = refine_peak(&[
+            net_in.as_str(),
+            "-o",
+            &out,
+            "--levels",
+            "4",
+            "--grid",
+            &grid,
+            "--fit",
+            "tensor",
+        ])?;
+        let normals = if format == "csv" { 0 } else { net_out * 24 };
+        let minimum = net.points.len() as u128 * 24 + net_out * 24 + normals;
+        nets.insert(format.into(), memory_figures(net_out, peak, minimum));
+        std::fs::remove_file(&out).context("removing a bench output")?;
+    }
+    Ok((Value::Object(curves), Value::Object(nets), baseline))
+}
+
 fn number(v: &Value, key: &str) -> f64 {
     v.get(key).and_then(Value::as_f64).unwrap_or(f64::NAN)
 }
@@ -314,6 +424,22 @@ fn print_table(report: &Value) {
             number(s, "speedup"),
         );
     }
+    for (key, what) in [("cli_memory", "curve"), ("cli_memory_net", "net")] {
+        for format in ["csv", "obj", "json"] {
+            let m = &report[key][format];
+            println!(
+                "wlsub refine, {what} → {format}: {} points, peak {:.1} MB, minimum {:.1} MB, {:.2}×",
+                number(m, "points_out"),
+                number(m, "peak_bytes") / 1e6,
+                number(m, "minimum_bytes") / 1e6,
+                number(m, "ratio"),
+            );
+        }
+    }
+    println!(
+        "wlsub refine of 8 points: peak {:.1} MB",
+        number(report, "cli_memory_baseline_bytes") / 1e6
+    );
     println!("threads: {}", report["threads"]);
 }
 
@@ -321,7 +447,11 @@ fn print_table(report: &Value) {
 /// `json`, else as a table; each measurement is the median of `runs` runs.
 pub fn run(json: bool, runs: usize) -> anyhow::Result<()> {
     anyhow::ensure!(runs >= 1, "--runs must be at least 1");
+    let (cli_curve, cli_net, baseline) = cli_memory().context("command-line memory")?;
     let report = json!({
+        "cli_memory": cli_curve,
+        "cli_memory_net": cli_net,
+        "cli_memory_baseline_bytes": baseline,
         "curve_refine": curve_refine(runs).context("curve refinement")?,
         "surface_tensor": surface_refine(SurfaceFit::Tensor, runs).context("tensor-product surface")?,
         "surface_total": surface_refine(SurfaceFit::Total, runs).context("total-degree surface")?,

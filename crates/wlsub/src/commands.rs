@@ -10,12 +10,14 @@ use num_traits::{One, Zero};
 use serde_json::{Value, json};
 use wlsub_core::exact::{self, Rational};
 use wlsub_core::io as wio;
-use wlsub_core::surface::{Net, SurfaceRules, surface_rules};
+use wlsub_core::output;
+use wlsub_core::surface::{Net, SurfaceRules, refine_net, surface_rules};
 use wlsub_core::{
     Combine, CurveRules, RefineOptions, Scheme, SchemeParams, SurfaceFit, SurfaceParams,
     SurfaceScheme, curve_rules, refine_curve, refine_surface,
 };
 
+use crate::memory;
 use crate::options::SchemeArgs;
 
 fn surface_params(scheme: &SchemeArgs, fit: &str, combine: &str) -> Result<SurfaceParams> {
@@ -321,7 +323,10 @@ pub struct RefineArgs {
     pub wrap: String,
     pub fit: String,
     pub combine: String,
-    pub max_points: u64,
+    /// A cap on the refined points (none when `None`: the memory budget decides).
+    pub max_points: Option<u64>,
+    /// `--max-memory` as given (`None`: a share of the machine's memory).
+    pub max_memory: Option<String>,
     pub scheme: SchemeArgs,
 }
 
@@ -371,9 +376,12 @@ fn parse_wrap(s: &str) -> Result<(bool, bool)> {
     }
 }
 
-/// `wlsub refine`.
+/// `wlsub refine`: reads the input, checks the memory the refinement will hold against the
+/// budget before refining, refines, and streams the result from the refined buffer into the
+/// output file (atomically; nothing is written on error).
 pub fn refine(args: &RefineArgs) -> Result<()> {
     let format = output_format(&args.output)?;
+    let budget = memory::budget(args.max_memory.as_deref())?;
     let file =
         File::open(&args.input).with_context(|| format!("cannot open {}", args.input.display()))?;
     let table = wio::read_points_csv(file).with_context(|| args.input.display().to_string())?;
@@ -381,79 +389,135 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
         .with_levels(args.levels)
         .with_start_level(args.start_level)
         .with_closed(args.closed)
-        .with_max_points(args.max_points);
-    let content: Vec<u8> = if let Some(grid) = &args.grid {
+        .with_max_points(args.max_points.unwrap_or(u64::MAX));
+    if let Some(grid) = &args.grid {
         let (rows, cols) = parse_grid(grid)?;
         let (wrap_u, wrap_v) = parse_wrap(&args.wrap)?;
-        let net = Net::new(rows, cols, table.points.clone(), wrap_u, wrap_v)?;
+        let table_bytes = table.points.capacity() * size_of::<[f64; 3]>();
+        let net = Net::new(rows, cols, table.points, wrap_u, wrap_v)?;
         let scheme = SurfaceScheme::new(surface_params(&args.scheme, &args.fit, &args.combine)?)?;
-        let mesh = refine_surface(&scheme, &net, &opts)?;
-        let mut buf = Vec::new();
-        match format {
-            OutputFormat::Csv => wio::write_points_csv(&mut buf, &mesh.positions, 3)?,
-            OutputFormat::Obj => {
-                writeln!(
-                    buf,
-                    "# wlsub refined surface, {}x{} grid",
-                    mesh.rows, mesh.cols
-                )?;
-                wio::write_surface_obj(&mut buf, "surface", &mesh, 1)?;
-            }
-            OutputFormat::Json => serde_json::to_writer(
-                &mut buf,
-                &json!({
-                    "kind": "surface",
-                    "rows": mesh.rows,
-                    "cols": mesh.cols,
-                    "wrap_u": mesh.wrap_u,
-                    "wrap_v": mesh.wrap_v,
-                    "positions": mesh.positions,
-                    "normals": mesh.normals,
-                    "quads": mesh.quads(),
-                }),
-            )?,
+        let need = memory::net_need(
+            scheme.window(),
+            scheme.params().curve.arity,
+            (rows, cols),
+            (wrap_u, wrap_v),
+            table_bytes,
+            args.levels,
+            format != OutputFormat::Csv,
+        );
+        need.check(&budget)?;
+        if format == OutputFormat::Csv {
+            let grid = refine_net(&scheme, &net, &opts)?;
+            check_finite(&grid.points, &net.points)?;
+            write_output(&args.output, |w| wio::write_points_csv(w, &grid.points, 3))?;
+        } else {
+            let mesh = refine_surface(&scheme, &net, &opts)?;
+            check_finite(&mesh.positions, &net.points)?;
+            write_output(&args.output, |w| match format {
+                OutputFormat::Obj => {
+                    writeln!(
+                        w,
+                        "# wlsub refined surface, {}x{} grid",
+                        mesh.rows, mesh.cols
+                    )?;
+                    wio::write_surface_obj(w, "surface", &mesh, 1)
+                }
+                _ => output::write_surface_json(w, &mesh),
+            })?;
         }
-        buf
     } else {
         if args.wrap != "none" {
             bail!("--wrap applies to control nets (--grid)");
         }
         let scheme = Scheme::new(args.scheme.params()?)?;
-        let points: Vec<[f64; 3]> = if table.dimension == 2 {
-            refine_curve(&scheme, &table.points_2d(), &opts)?
-                .into_iter()
-                .map(|p| [p[0], p[1], 0.0])
-                .collect()
-        } else {
-            refine_curve(&scheme, &table.points, &opts)?
+        let robust = scheme.params().robust != wlsub_core::Robust::None;
+        let shape = memory::CurveShape {
+            window: scheme.window(),
+            arity: scheme.arity(),
+            points: table.points.len(),
+            table_bytes: table.points.capacity() * size_of::<[f64; 3]>(),
+            dimension: table.dimension,
+            closed: args.closed,
+            levels: args.levels,
+            robust_steps: if robust {
+                scheme.params().robust_levels
+            } else {
+                0
+            },
         };
-        let mut buf = Vec::new();
-        match format {
-            OutputFormat::Csv => wio::write_points_csv(&mut buf, &points, table.dimension)?,
-            OutputFormat::Obj => wio::write_curve_obj(&mut buf, "curve", &points, args.closed)?,
-            OutputFormat::Json => {
-                let pts: Vec<Vec<f64>> = points
-                    .iter()
-                    .map(|p| p[..table.dimension].to_vec())
-                    .collect();
-                serde_json::to_writer(
-                    &mut buf,
-                    &json!({
-                        "kind": "curve",
-                        "dimension": table.dimension,
-                        "closed": args.closed,
-                        "levels": args.levels,
-                        "scheme": scheme.params().describe(),
-                        "points": pts,
-                    }),
-                )?
-            }
+        memory::curve_need(&shape).check(&budget)?;
+        if table.dimension == 2 {
+            // The 2D points replace the table (which holds z = 0 for them).
+            let points: Vec<[f64; 2]> = table.points.iter().map(|p| [p[0], p[1]]).collect();
+            drop(table);
+            refine_curve_output(args, &scheme, &points, &opts, format)?;
+        } else {
+            refine_curve_output(args, &scheme, &table.points, &opts, format)?;
         }
-        buf
-    };
-    wio::write_atomic(&args.output, |w| w.write_all(&content))
-        .with_context(|| format!("cannot write {}", args.output.display()))?;
+    }
+    if std::env::var_os(REPORT_PEAK_VAR).is_some()
+        && let Some(peak) = memory::peak_resident_bytes()
+    {
+        eprintln!("peak resident memory: {peak} bytes");
+    }
     Ok(())
+}
+
+/// Set in the environment, `wlsub refine` prints its peak resident memory (`VmHWM`) on stderr
+/// when it is done (for `wlsub bench`).
+pub const REPORT_PEAK_VAR: &str = "WLSUB_REPORT_PEAK";
+
+/// Refines a curve of `D`-dimensional points and streams it to the output file.
+fn refine_curve_output<const D: usize>(
+    args: &RefineArgs,
+    scheme: &Scheme,
+    points: &[[f64; D]],
+    opts: &RefineOptions,
+    format: OutputFormat,
+) -> Result<()> {
+    let refined = refine_curve(scheme, points, opts)?;
+    check_finite(&refined, points)?;
+    let description = scheme.params().describe();
+    write_output(&args.output, |w| match format {
+        OutputFormat::Csv => output::write_csv(w, &refined),
+        OutputFormat::Obj => output::write_curve_obj_points(w, "curve", &refined, args.closed),
+        OutputFormat::Json => output::write_curve_json(
+            w,
+            output::CurveJson {
+                closed: args.closed,
+                levels: args.levels,
+                scheme: &description,
+            },
+            &refined,
+        ),
+    })
+}
+
+/// Refuses a refined buffer with a non-finite coordinate: the arithmetic overflowed at the
+/// data's scale.
+fn check_finite<const D: usize, const E: usize>(
+    refined: &[[f64; D]],
+    input: &[[f64; E]],
+) -> Result<()> {
+    if let Some(i) = output::first_non_finite(refined) {
+        let largest = input
+            .iter()
+            .flatten()
+            .fold(0.0f64, |m, c| m.max(c.abs()));
+        bail!(
+            "the refinement overflows: refined point {} is not finite, because the data's scale (coordinates up to {largest:e}) is too large for f64 arithmetic; scale the data down",
+            i + 1
+        );
+    }
+    Ok(())
+}
+
+/// Writes the output file atomically with `write`.
+fn write_output(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<()> {
+    wio::write_atomic(path, write).with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// The level whose rules stand for the stationary limit of a non-stationary scheme: `cos(d/2^k)`

@@ -2,6 +2,7 @@
 
 mod bench;
 mod commands;
+mod memory;
 mod options;
 
 use std::path::PathBuf;
@@ -77,9 +78,13 @@ enum Command {
         /// Surface weights: product or radial.
         #[arg(long, default_value = "product")]
         combine: String,
-        /// Refuse to make more points than this.
-        #[arg(long, default_value_t = wlsub_core::DEFAULT_MAX_POINTS)]
-        max_points: u64,
+        /// Refuse to make more points than this (by default only the memory budget limits).
+        #[arg(long)]
+        max_points: Option<u64>,
+        /// Refuse a refinement that would hold more memory than this: bytes, or with a K, M,
+        /// G or T suffix (e.g. 4G) [default: 3/4 of the available memory].
+        #[arg(long, value_name = "BYTES")]
+        max_memory: Option<String>,
         #[command(flatten)]
         scheme: SchemeArgs,
     },
@@ -159,6 +164,7 @@ fn main() -> ExitCode {
             fit,
             combine,
             max_points,
+            max_memory,
             scheme,
         }) => commands::refine(&commands::RefineArgs {
             input,
@@ -171,6 +177,7 @@ fn main() -> ExitCode {
             fit,
             combine,
             max_points,
+            max_memory,
             scheme,
         }),
         Some(Command::Presets) => commands::presets(),

@@ -322,7 +322,21 @@ fn bad_input_gets_one_clear_line_and_no_output() {
         &out,
     );
     fails(
-        &["refine", s(&ok), "-o", o, "--levels", "30"],
+        &["refine", s(&ok), "-o", o, "--levels", "40"],
+        "more than the budget of",
+        &out,
+    );
+    fails(
+        &[
+            "refine",
+            s(&ok),
+            "-o",
+            o,
+            "--levels",
+            "24",
+            "--max-points",
+            "50000000",
+        ],
         "more than the limit of 50000000 points",
         &out,
     );

@@ -1,0 +1,534 @@
+//! Writers of refined points: CSV, OBJ and JSON, streamed straight from the refined buffers
+//! (nothing is collected or copied on the way), and [`write_atomic`], which puts a file in place
+//! only when it is complete.
+//!
+//! Every writer refuses a non-finite number ([`io::ErrorKind::InvalidData`]) rather than write
+//! `NaN`, `inf` or `null`; under [`write_atomic`] that leaves the old file untouched.
+
+use std::fs::{self, File};
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use serde::Serialize;
+use serde::ser::{SerializeStruct, Serializer};
+
+use crate::surface::{Net, SurfaceMesh};
+
+/// The start of the name of every temporary file [`write_atomic`] makes.
+pub const TEMP_PREFIX: &str = ".wlsub-tmp-";
+/// The end of the name of every temporary file [`write_atomic`] makes.
+pub const TEMP_SUFFIX: &str = ".tmp";
+/// A temporary file of ours not written to for this long is left over from a killed run, and
+/// the next [`write_atomic`] into its directory removes it.
+pub const STALE_AFTER: Duration = Duration::from_secs(10 * 60);
+/// At most this many bytes of the target's name go into the temporary name (for recognition;
+/// the name stays far below `NAME_MAX` = 255 whatever the target's length).
+const NAME_HINT_BYTES: usize = 32;
+/// Random characters in the temporary name.
+const RANDOM_CHARS: usize = 12;
+/// The write buffer of [`write_atomic`].
+const BUFFER_BYTES: usize = 1 << 16;
+
+fn non_finite(index: usize) -> io::Error {
+    io::Error::new(
+        io::ErrorKind::InvalidData,
+        format!("point {} is not finite; nothing is written", index + 1),
+    )
+}
+
+fn check_finite<const D: usize>(index: usize, p: &[f64; D]) -> io::Result<()> {
+    if p.iter().all(|c| c.is_finite()) {
+        Ok(())
+    } else {
+        Err(non_finite(index))
+    }
+}
+
+/// The index of the first point with a non-finite coordinate, if any.
+pub fn first_non_finite<const D: usize>(points: &[[f64; D]]) -> Option<usize> {
+    points
+        .iter()
+        .position(|p| p.iter().any(|c| !c.is_finite()))
+}
+
+/// Writes `D`-dimensional points as CSV, one point per line, with full `f64` precision (the
+/// shortest form that reads back to the same number).
+pub fn write_csv<W: Write + ?Sized, const D: usize>(
+    w: &mut W,
+    points: &[[f64; D]],
+) -> io::Result<()> {
+    for (i, p) in points.iter().enumerate() {
+        check_finite(i, p)?;
+        let mut sep = "";
+        for c in p {
+            write!(w, "{sep}{c}")?;
+            sep = ",";
+        }
+        writeln!(w)?;
+    }
+    Ok(())
+}
+
+/// Writes points as CSV with full `f64` precision: `x,y` when `dimension` is 2, else `x,y,z`.
+pub fn write_points_csv<W: Write>(
+    mut w: W,
+    points: &[[f64; 3]],
+    dimension: usize,
+) -> io::Result<()> {
+    if dimension == 2 {
+        for (i, p) in points.iter().enumerate() {
+            check_finite(i, p)?;
+            writeln!(w, "{},{}", p[0], p[1])?;
+        }
+        Ok(())
+    } else {
+        write_csv(&mut w, points)
+    }
+}
+
+/// `x y z` of a point of dimension `D` (2 or 3; `z = 0` in the plane).
+fn write_xyz<W: Write + ?Sized, const D: usize>(w: &mut W, p: &[f64; D]) -> io::Result<()> {
+    let c = |k: usize| p.get(k).copied().unwrap_or(0.0);
+    write!(w, "{} {} {}", c(0), c(1), c(2))
+}
+
+/// Writes a curve of `D`-dimensional points as OBJ: its vertices (`z = 0` in the plane) and one
+/// polyline `l` (closing back to the first vertex for a closed curve).
+pub fn write_curve_obj_points<W: Write + ?Sized, const D: usize>(
+    w: &mut W,
+    name: &str,
+    points: &[[f64; D]],
+    closed: bool,
+) -> io::Result<()> {
+    writeln!(w, "# wlsub refined curve, {} points", points.len())?;
+    writeln!(w, "o {name}")?;
+    for (i, p) in points.iter().enumerate() {
+        check_finite(i, p)?;
+        write!(w, "v ")?;
+        write_xyz(w, p)?;
+        writeln!(w)?;
+    }
+    if !points.is_empty() {
+        write!(w, "l")?;
+        for i in 1..=points.len() {
+            write!(w, " {i}")?;
+        }
+        if closed && points.len() > 2 {
+            write!(w, " 1")?;
+        }
+        writeln!(w)?;
+    }
+    Ok(())
+}
+
+/// Writes a curve as OBJ: its vertices and one polyline `l` (closing back to the first vertex
+/// for a closed curve).
+pub fn write_curve_obj<W: Write>(
+    mut w: W,
+    name: &str,
+    points: &[[f64; 3]],
+    closed: bool,
+) -> io::Result<()> {
+    write_curve_obj_points(&mut w, name, points, closed)
+}
+
+/// The quads `[p(r,c), p(r+1,c), p(r+1,c+1), p(r,c+1)]` of a `rows × cols` grid, row-major
+/// indices from 0, counter-clockwise about the normal (as [`SurfaceMesh::quads`], one at a time).
+pub fn grid_quads(
+    rows: usize,
+    cols: usize,
+    wrap_u: bool,
+    wrap_v: bool,
+) -> impl ExactSizeIterator<Item = [usize; 4]> + Clone {
+    let cells = |n: usize, wrap: bool| if wrap { n } else { n.saturating_sub(1) };
+    let (r_cells, c_cells) = (cells(rows, wrap_u), cells(cols, wrap_v));
+    let count = if rows == 0 || cols == 0 {
+        0
+    } else {
+        r_cells.saturating_mul(c_cells)
+    };
+    (0..count).map(move |k| {
+        let (r, c) = (k / c_cells, k % c_cells);
+        let (r1, c1) = ((r + 1) % rows, (c + 1) % cols);
+        [
+            r * cols + c,
+            r1 * cols + c,
+            r1 * cols + c1,
+            r * cols + c1,
+        ]
+    })
+}
+
+/// Writes a surface as OBJ: vertices row-major over the refined grid, unit normals, quad faces
+/// `f v//vn`. `first_vertex` is the 1-based index of the first vertex (for several objects in
+/// one file).
+pub fn write_surface_obj<W: Write>(
+    mut w: W,
+    name: &str,
+    mesh: &SurfaceMesh,
+    first_vertex: usize,
+) -> io::Result<()> {
+    writeln!(w, "o {name}")?;
+    for (i, p) in mesh.positions.iter().enumerate() {
+        check_finite(i, p)?;
+        writeln!(w, "v {} {} {}", p[0], p[1], p[2])?;
+    }
+    for (i, n) in mesh.normals.iter().enumerate() {
+        check_finite(i, n)?;
+        writeln!(w, "vn {} {} {}", n[0], n[1], n[2])?;
+    }
+    for q in grid_quads(mesh.rows, mesh.cols, mesh.wrap_u, mesh.wrap_v) {
+        let [a, b, c, d] = q.map(|i| i + first_vertex);
+        writeln!(w, "f {a}//{a} {b}//{b} {c}//{c} {d}//{d}")?;
+    }
+    Ok(())
+}
+
+/// Writes a control net as OBJ lines (its rows and columns, closed where the net wraps), for
+/// export beside the surface. `first_vertex` is the 1-based index of its first vertex.
+pub fn write_net_obj<W: Write>(
+    mut w: W,
+    name: &str,
+    net: &Net,
+    first_vertex: usize,
+) -> io::Result<()> {
+    writeln!(w, "o {name}")?;
+    for (i, p) in net.points.iter().enumerate() {
+        check_finite(i, p)?;
+        writeln!(w, "v {} {} {}", p[0], p[1], p[2])?;
+    }
+    let index = |r: usize, c: usize| r * net.cols + c + first_vertex;
+    let line = |w: &mut W, ids: &mut dyn Iterator<Item = usize>| -> io::Result<()> {
+        write!(w, "l")?;
+        for i in ids {
+            write!(w, " {i}")?;
+        }
+        writeln!(w)
+    };
+    for r in 0..net.rows {
+        let close = net.wrap_v.then_some(index(r, 0));
+        line(&mut w, &mut (0..net.cols).map(|c| index(r, c)).chain(close))?;
+    }
+    for c in 0..net.cols {
+        let close = net.wrap_u.then_some(index(0, c));
+        line(&mut w, &mut (0..net.rows).map(|r| index(r, c)).chain(close))?;
+    }
+    Ok(())
+}
+
+/// A point as a JSON array, refusing non-finite coordinates.
+struct JsonPoint<'a, const D: usize>(&'a [f64; D]);
+
+impl<const D: usize> Serialize for JsonPoint<'_, D> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        if self.0.iter().any(|c| !c.is_finite()) {
+            return Err(serde::ser::Error::custom("a point is not finite"));
+        }
+        s.collect_seq(self.0.iter())
+    }
+}
+
+/// Points as a JSON array of arrays, serialized one by one.
+struct JsonPoints<'a, const D: usize>(&'a [[f64; D]]);
+
+impl<const D: usize> Serialize for JsonPoints<'_, D> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.0.iter().map(JsonPoint))
+    }
+}
+
+/// A grid's quads as a JSON array, generated one by one.
+struct JsonQuads<'a>(&'a SurfaceMesh);
+
+impl Serialize for JsonQuads<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let m = self.0;
+        s.collect_seq(grid_quads(m.rows, m.cols, m.wrap_u, m.wrap_v))
+    }
+}
+
+/// How a refined curve is described in its JSON file.
+#[derive(Clone, Copy, Debug)]
+pub struct CurveJson<'a> {
+    /// Closed (cyclic) or open.
+    pub closed: bool,
+    /// Refinement steps made.
+    pub levels: u32,
+    /// The scheme, as [`crate::SchemeParams::describe`] says it.
+    pub scheme: &'a str,
+}
+
+struct CurveDocument<'a, const D: usize> {
+    about: CurveJson<'a>,
+    points: &'a [[f64; D]],
+}
+
+impl<const D: usize> Serialize for CurveDocument<'_, D> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        // Keys in sorted order, as a `serde_json::Value` object prints them.
+        let mut st = s.serialize_struct("curve", 6)?;
+        st.serialize_field("closed", &self.about.closed)?;
+        st.serialize_field("dimension", &D)?;
+        st.serialize_field("kind", "curve")?;
+        st.serialize_field("levels", &self.about.levels)?;
+        st.serialize_field("points", &JsonPoints(self.points))?;
+        st.serialize_field("scheme", self.about.scheme)?;
+        st.end()
+    }
+}
+
+struct SurfaceDocument<'a>(&'a SurfaceMesh);
+
+impl Serialize for SurfaceDocument<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let m = self.0;
+        let mut st = s.serialize_struct("surface", 8)?;
+        st.serialize_field("cols", &m.cols)?;
+        st.serialize_field("kind", "surface")?;
+        st.serialize_field("normals", &JsonPoints(&m.normals))?;
+        st.serialize_field("positions", &JsonPoints(&m.positions))?;
+        st.serialize_field("quads", &JsonQuads(m))?;
+        st.serialize_field("rows", &m.rows)?;
+        st.serialize_field("wrap_u", &m.wrap_u)?;
+        st.serialize_field("wrap_v", &m.wrap_v)?;
+        st.end()
+    }
+}
+
+fn json_error(e: serde_json::Error) -> io::Error {
+    if e.is_io() {
+        io::Error::from(e)
+    } else {
+        io::Error::new(io::ErrorKind::InvalidData, e)
+    }
+}
+
+/// Writes a refined curve as one line of JSON: `{"closed", "dimension", "kind": "curve",
+/// "levels", "points": [[x, y], …], "scheme"}`, streamed point by point.
+pub fn write_curve_json<W: Write + ?Sized, const D: usize>(
+    w: &mut W,
+    about: CurveJson<'_>,
+    points: &[[f64; D]],
+) -> io::Result<()> {
+    serde_json::to_writer(w, &CurveDocument { about, points }).map_err(json_error)
+}
+
+/// Writes a refined surface as one line of JSON: `{"cols", "kind": "surface", "normals",
+/// "positions", "quads", "rows", "wrap_u", "wrap_v"}`, streamed point by point.
+pub fn write_surface_json<W: Write + ?Sized>(w: &mut W, mesh: &SurfaceMesh) -> io::Result<()> {
+    serde_json::to_writer(w, &SurfaceDocument(mesh)).map_err(json_error)
+}
+
+/// Writes a file atomically: the content goes to a new temporary file beside `path`, which is
+/// flushed to disk and renamed over `path`, and then the directory is flushed. On failure
+/// `path` is untouched.
+///
+/// The temporary file is created exclusively under a random name ([`TEMP_PREFIX`], at most
+/// 32 bytes of the target's name, random characters, [`TEMP_SUFFIX`]), so a file or symlink
+/// planted at any name is never opened. A replaced regular file keeps its permissions; a new
+/// one gets the usual `0666` less the umask. A symlink at `path` is replaced by the file (its
+/// target is not touched). Temporary files of ours left by killed runs in the same directory
+/// (unchanged for [`STALE_AFTER`]) are removed.
+pub fn write_atomic<F>(path: &Path, write: F) -> io::Result<()>
+where
+    F: FnOnce(&mut dyn Write) -> io::Result<()>,
+{
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let prefix = format!("{TEMP_PREFIX}{}.", name_hint(path));
+    let mut builder = tempfile::Builder::new();
+    builder
+        .prefix(&prefix)
+        .suffix(TEMP_SUFFIX)
+        .rand_bytes(RANDOM_CHARS);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(fs::Permissions::from_mode(0o666));
+    }
+    let mut tmp = builder.tempfile_in(&dir)?;
+    if let Ok(old) = fs::symlink_metadata(path)
+        && old.is_file()
+    {
+        tmp.as_file().set_permissions(old.permissions())?;
+    }
+    remove_stale_temps(&dir, tmp.path());
+    {
+        let mut buffered = BufWriter::with_capacity(BUFFER_BYTES, tmp.as_file_mut());
+        write(&mut buffered)?;
+        buffered.flush()?;
+    }
+    tmp.as_file().sync_all()?;
+    tmp.persist(path).map_err(|e| e.error)?;
+    sync_dir(&dir)
+}
+
+/// Up to [`NAME_HINT_BYTES`] bytes of the file name of `path`, letters, digits, `.`, `-`, `_`
+/// (anything else becomes `_`).
+fn name_hint(path: &Path) -> String {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '_') {
+                c
+            } else {
+                '_'
+            }
+        })
+        .take(NAME_HINT_BYTES)
+        .collect()
+}
+
+/// Whether `name` is one of [`write_atomic`]'s temporary names.
+pub fn is_temp_name(name: &str) -> bool {
+    name.len() > TEMP_PREFIX.len() + TEMP_SUFFIX.len() + RANDOM_CHARS
+        && name.starts_with(TEMP_PREFIX)
+        && name.ends_with(TEMP_SUFFIX)
+}
+
+/// Removes our temporary files in `dir` (regular files with our name pattern and the owner of
+/// `ours`) that have not been written to for [`STALE_AFTER`]; a file another run is still
+/// writing is newer than that. Failures are ignored: this is housekeeping.
+fn remove_stale_temps(dir: &Path, ours: &Path) {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    let owner = fs::symlink_metadata(ours).ok().map(|m| owner_of(&m));
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        if !name.to_str().is_some_and(is_temp_name) || entry.path() == ours {
+            continue;
+        }
+        let Ok(meta) = fs::symlink_metadata(entry.path()) else {
+            continue;
+        };
+        let stale = meta
+            .modified()
+            .ok()
+            .and_then(|t| t.elapsed().ok())
+            .is_some_and(|age| age > STALE_AFTER);
+        if meta.is_file() && stale && Some(owner_of(&meta)) == owner {
+            let _ = fs::remove_file(entry.path());
+        }
+    }
+}
+
+#[cfg(unix)]
+fn owner_of(meta: &fs::Metadata) -> u32 {
+    use std::os::unix::fs::MetadataExt;
+    meta.uid()
+}
+
+#[cfg(not(unix))]
+fn owner_of(_: &fs::Metadata) -> u32 {
+    0
+}
+
+/// Flushes the directory entry of a rename to disk (Unix; elsewhere the rename is enough).
+fn sync_dir(dir: &Path) -> io::Result<()> {
+    #[cfg(unix)]
+    {
+        match File::open(dir).and_then(|d| d.sync_all()) {
+            // Some file systems cannot sync a directory; the rename itself has happened.
+            Err(e) if matches!(e.kind(), io::ErrorKind::InvalidInput | io::ErrorKind::Unsupported) => {
+                Ok(())
+            }
+            r => r,
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = dir;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::io::read_points_csv;
+
+    #[test]
+    fn csv_round_trips_full_precision() {
+        let pts = [[0.1 + 0.2, 1.0 / 3.0, 0.0]];
+        let mut buf = Vec::new();
+        write_points_csv(&mut buf, &pts, 2).expect("write");
+        let t = read_points_csv(buf.as_slice()).expect("read");
+        assert_eq!(t.points, pts.to_vec());
+        let mut two = Vec::new();
+        write_csv(&mut two, &[[0.1 + 0.2, 1.0 / 3.0]]).expect("write");
+        assert_eq!(two, buf);
+    }
+
+    #[test]
+    fn writers_refuse_non_finite_points() {
+        let pts = [[1.0, 2.0], [f64::INFINITY, 0.0]];
+        let mut buf = Vec::new();
+        let e = write_csv(&mut buf, &pts).err().map(|e| e.to_string());
+        assert_eq!(
+            e.as_deref(),
+            Some("point 2 is not finite; nothing is written")
+        );
+        let mut buf = Vec::new();
+        assert!(write_curve_obj_points(&mut buf, "c", &pts, false).is_err());
+        let mut buf = Vec::new();
+        let about = CurveJson {
+            closed: false,
+            levels: 1,
+            scheme: "s",
+        };
+        assert!(write_curve_json(&mut buf, about, &pts).is_err());
+        assert_eq!(first_non_finite(&pts), Some(1));
+        assert_eq!(first_non_finite(&pts[..1]), None);
+    }
+
+    #[test]
+    fn quads_match_the_mesh() {
+        for (rows, cols, wu, wv) in [(3, 4, false, false), (3, 4, true, false), (2, 5, true, true)]
+        {
+            let mesh = SurfaceMesh::from_grid(rows, cols, vec![[0.0; 3]; rows * cols], wu, wv);
+            let streamed: Vec<[u32; 4]> = grid_quads(rows, cols, wu, wv)
+                .map(|q| q.map(|i| i as u32))
+                .collect();
+            assert_eq!(streamed, mesh.quads());
+        }
+        // A closed 2×2 grid: 4 quads, the first p(0,0) p(1,0) p(1,1) p(0,1).
+        let q: Vec<[usize; 4]> = grid_quads(2, 2, true, true).collect();
+        assert_eq!(q.len(), 4);
+        assert_eq!(q[0], [0, 2, 3, 1]);
+        assert_eq!(q[3], [3, 1, 0, 2]);
+        assert_eq!(grid_quads(0, 5, true, true).len(), 0);
+    }
+
+    #[test]
+    fn net_lines_close_where_the_net_wraps() {
+        let pts = vec![[0.0; 3]; 6];
+        let net = Net::new(2, 3, pts, false, true).expect("net");
+        let mut buf = Vec::new();
+        write_net_obj(&mut buf, "net", &net, 1).expect("write");
+        let text = String::from_utf8(buf).expect("utf-8");
+        let lines: Vec<&str> = text.lines().filter(|l| l.starts_with('l')).collect();
+        assert_eq!(
+            lines,
+            vec!["l 1 2 3 1", "l 4 5 6 4", "l 1 4", "l 2 5", "l 3 6"]
+        );
+    }
+
+    #[test]
+    fn temp_names_are_recognised_and_short() {
+        let long = "x".repeat(250);
+        let hint = name_hint(Path::new(&long));
+        assert_eq!(hint.len(), NAME_HINT_BYTES);
+        let name = format!("{TEMP_PREFIX}{hint}.{}{TEMP_SUFFIX}", "a".repeat(RANDOM_CHARS));
+        assert!(name.len() <= 255 && is_temp_name(&name));
+        assert!(!is_temp_name(".wlsub-tmp-.tmp"));
+        assert!(!is_temp_name("out.csv"));
+        assert_eq!(name_hint(Path::new("d/a b é\r.csv")), "a_b___.csv");
+    }
+}

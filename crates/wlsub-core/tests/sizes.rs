@@ -1,0 +1,81 @@
+//! Output sizes are computed with checked arithmetic and refused before allocation, whatever the
+//! point cap says: the library returns an error where it used to panic or abort.
+
+use wlsub_core::local::{CurveRefinement, SurfaceRefinement};
+use wlsub_core::surface::{Net, refine_net};
+use wlsub_core::{
+    RefineOptions, Scheme, SchemeError, SchemeParams, SurfaceParams, SurfaceScheme, refine_curve,
+    refine_surface,
+};
+
+fn uncapped(levels: u32) -> RefineOptions {
+    RefineOptions::default()
+        .with_levels(levels)
+        .with_max_points(u64::MAX)
+}
+
+fn refused(e: Option<SchemeError>) -> bool {
+    matches!(
+        e,
+        Some(SchemeError::OutputTooLarge { .. } | SchemeError::OutOfMemory { .. })
+    )
+}
+
+#[test]
+fn curves_past_any_memory_are_refused() {
+    let s = Scheme::new(SchemeParams::default()).expect("scheme");
+    let points: Vec<[f64; 2]> = (0..8).map(|i| [i as f64, (i * i % 5) as f64]).collect();
+    // 8 · 2^41 points (256 TiB) up to sizes whose bytes overflow 64 bits.
+    for levels in [41, 45, 50, 56, 57, 60, 64, 200, u32::MAX] {
+        let e = refine_curve(&s, &points, &uncapped(levels)).err();
+        assert!(refused(e.clone()), "levels {levels}: {e:?}");
+        let e = CurveRefinement::new(&s, &points, &uncapped(levels)).err();
+        assert!(refused(e.clone()), "levels {levels}: {e:?}");
+    }
+    // 8 · 2^57 = 2^60 points cannot be addressed at all: refused before any work.
+    let e = refine_curve(&s, &points, &uncapped(57)).err();
+    assert!(
+        matches!(e, Some(SchemeError::OutputTooLarge { points, .. }) if points == 1u128 << 60),
+        "{e:?}"
+    );
+    let three: Vec<[f64; 3]> = points.iter().map(|p| [p[0], p[1], 1.0]).collect();
+    assert!(refused(refine_curve(&s, &three, &uncapped(45)).err()));
+}
+
+#[test]
+fn nets_past_any_memory_are_refused() {
+    let scheme = SurfaceScheme::new(SurfaceParams::default()).expect("scheme");
+    let points = (0..16).map(|i| [(i / 4) as f64, (i % 4) as f64, 0.0]).collect();
+    let net = Net::new(4, 4, points, false, false).expect("net");
+    for levels in [22, 25, 28, 29, 30, 40, u32::MAX] {
+        let e = refine_surface(&scheme, &net, &uncapped(levels)).err();
+        assert!(refused(e.clone()), "levels {levels}: {e:?}");
+        let e = refine_net(&scheme, &net, &uncapped(levels)).err();
+        assert!(refused(e.clone()), "levels {levels}: {e:?}");
+        let e = SurfaceRefinement::new(&scheme, &net, &uncapped(levels)).err();
+        assert!(refused(e.clone()), "levels {levels}: {e:?}");
+    }
+}
+
+#[test]
+fn the_point_cap_still_applies() {
+    let s = Scheme::new(SchemeParams::default()).expect("scheme");
+    let points = [[0.0, 0.0], [1.0, 1.0], [2.0, 0.0], [3.0, 1.0]];
+    let opts = RefineOptions::default()
+        .with_levels(10)
+        .with_max_points(4095);
+    let e = refine_curve(&s, &points, &opts).err();
+    assert!(
+        matches!(
+            e,
+            Some(SchemeError::OutputTooLarge {
+                points: 4096,
+                limit: 4095,
+                ..
+            })
+        ),
+        "{e:?}"
+    );
+    let ok = refine_curve(&s, &points, &opts.with_max_points(4096)).expect("refine");
+    assert_eq!(ok.len(), 4 << 10);
+}

@@ -1,0 +1,356 @@
+//! The memory budget of `wlsub refine`: what a refinement will hold at its peak, checked
+//! before anything is allocated, against `--max-memory` or a share of the machine's memory.
+//!
+//! The peak of a run is the input table, the refined buffer and what coexists with it: for a
+//! 2D curve the 2D copy of the input (the 3D table is freed before refining), the levels of
+//! robust steps; for a net the level before the last (two ping-pong buffers) or the normals.
+//! Writers stream from the refined buffer and add only their 64 KiB buffer.
+
+use anyhow::{Result, bail};
+use wlsub_core::SchemeError;
+use wlsub_core::Window;
+use wlsub_core::curve::refined_len;
+
+/// The budget when the machine's memory cannot be read: 4 GiB.
+pub const FALLBACK_BUDGET: u64 = 4 << 30;
+
+/// The budget of a run and where it came from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Budget {
+    /// Bytes.
+    pub bytes: u64,
+    /// How it was chosen, for the refusal message.
+    pub source: String,
+}
+
+/// Parses a byte count: an integer or decimal number with an optional binary suffix `K`, `M`,
+/// `G`, `T` (powers of 1024; `KB`, `KiB` and lower case are the same), e.g. `4G`, `512M`,
+/// `1.5G`, `1000000`.
+pub fn parse_bytes(text: &str) -> Result<u64> {
+    let bad = || {
+        let shown: String = text.chars().take(40).collect();
+        let more = if text.chars().count() > 40 { "…" } else { "" };
+        anyhow::anyhow!(
+            "--max-memory takes a number of bytes with an optional K, M, G or T suffix (e.g. 4G or 512M), got {shown:?}{more}"
+        )
+    };
+    let t = text.trim();
+    let split = t
+        .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .unwrap_or(t.len());
+    let (number, suffix) = t.split_at(split);
+    let shift = match suffix.trim().to_ascii_lowercase().as_str() {
+        "" | "b" => 0,
+        "k" | "kb" | "kib" => 10,
+        "m" | "mb" | "mib" => 20,
+        "g" | "gb" | "gib" => 30,
+        "t" | "tb" | "tib" => 40,
+        _ => return Err(bad()),
+    };
+    if number.is_empty() || number.starts_with('.') || number.ends_with('.') {
+        return Err(bad());
+    }
+    let bytes = match number.split_once('.') {
+        None => number
+            .parse::<u64>()
+            .ok()
+            .and_then(|n| n.checked_mul(1u64 << shift)),
+        Some((whole, frac)) => {
+            if frac.contains('.') || frac.len() > 9 {
+                return Err(bad());
+            }
+            let scale = 10u128.pow(frac.len() as u32);
+            let whole = whole.parse::<u128>().ok();
+            let frac = frac.parse::<u128>().ok();
+            whole.zip(frac).and_then(|(w, f)| {
+                let total = (w.checked_mul(scale)?.checked_add(f)?).checked_mul(1u128 << shift)?;
+                u64::try_from(total / scale).ok()
+            })
+        }
+    };
+    match bytes {
+        Some(0) => bail!("--max-memory must be more than 0 bytes"),
+        Some(b) => Ok(b),
+        None => bail!(
+            "--max-memory {:?} is more than {} bytes",
+            text.chars().take(40).collect::<String>(),
+            u64::MAX
+        ),
+    }
+}
+
+/// A number of bytes with a readable size beside it: `2147483648 bytes (2.00 GiB)`.
+pub fn describe_bytes(bytes: u128) -> String {
+    const UNITS: [&str; 6] = ["KiB", "MiB", "GiB", "TiB", "PiB", "EiB"];
+    if bytes < 1024 {
+        return format!("{bytes} bytes");
+    }
+    let mut value = bytes as f64 / 1024.0;
+    let mut unit = 0;
+    while value >= 1024.0 && unit + 1 < UNITS.len() {
+        value /= 1024.0;
+        unit += 1;
+    }
+    format!("{bytes} bytes ({value:.2} {})", UNITS[unit])
+}
+
+/// The `kB` value of `key` in `/proc/meminfo`-style text, in bytes.
+fn meminfo_bytes(text: &str, key: &str) -> Option<u64> {
+    text.lines().find_map(|line| {
+        let rest = line.strip_prefix(key)?.strip_prefix(':')?;
+        let kb = rest.trim().strip_suffix("kB")?.trim().parse::<u64>().ok()?;
+        kb.checked_mul(1024)
+    })
+}
+
+/// The default budget from `/proc/meminfo`-style text: 3/4 of `MemAvailable`, else half of
+/// `MemTotal`, else [`FALLBACK_BUDGET`].
+pub fn budget_from_meminfo(text: Option<&str>) -> Budget {
+    let text = text.unwrap_or("");
+    if let Some(available) = meminfo_bytes(text, "MemAvailable") {
+        Budget {
+            bytes: available / 4 * 3,
+            source: "3/4 of the available memory".to_owned(),
+        }
+    } else if let Some(total) = meminfo_bytes(text, "MemTotal") {
+        Budget {
+            bytes: total / 2,
+            source: "half of the machine's memory".to_owned(),
+        }
+    } else {
+        Budget {
+            bytes: FALLBACK_BUDGET,
+            source: "the default budget".to_owned(),
+        }
+    }
+}
+
+/// The budget of this run: `--max-memory`, else a share of the machine's memory.
+pub fn budget(max_memory: Option<&str>) -> Result<Budget> {
+    match max_memory {
+        Some(text) => Ok(Budget {
+            bytes: parse_bytes(text)?,
+            source: "--max-memory".to_owned(),
+        }),
+        None => {
+            let meminfo = std::fs::read_to_string("/proc/meminfo").ok();
+            Ok(budget_from_meminfo(meminfo.as_deref()))
+        }
+    }
+}
+
+/// What a refinement holds at its peak, in bytes (saturating).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Need {
+    /// The input as read.
+    pub input: u128,
+    /// The refined points (and normals, where written).
+    pub output: u128,
+    /// What coexists with them: copies, robust levels, the level before the last.
+    pub working: u128,
+}
+
+impl Need {
+    /// The total.
+    pub fn total(&self) -> u128 {
+        self.input
+            .saturating_add(self.output)
+            .saturating_add(self.working)
+    }
+
+    /// Refuses a need over the budget, with the bytes of each part.
+    pub fn check(&self, budget: &Budget) -> Result<()> {
+        if self.total() > budget.bytes as u128 {
+            bail!(
+                "this refinement needs {} of memory (input {}, output {}, working {}), more than the budget of {} ({}); use fewer levels or raise --max-memory",
+                describe_bytes(self.total()),
+                describe_bytes(self.input),
+                describe_bytes(self.output),
+                describe_bytes(self.working),
+                describe_bytes(budget.bytes as u128),
+                budget.source
+            );
+        }
+        Ok(())
+    }
+}
+
+/// The refined curve's shape: what [`curve_need`] needs to know.
+#[derive(Clone, Copy, Debug)]
+pub struct CurveShape {
+    /// The scheme's window.
+    pub window: Window,
+    /// New points per coarse point.
+    pub arity: usize,
+    /// Input points.
+    pub points: usize,
+    /// Bytes held by the input table.
+    pub table_bytes: usize,
+    /// 2 or 3.
+    pub dimension: usize,
+    /// Closed or open.
+    pub closed: bool,
+    /// Refinement steps.
+    pub levels: u32,
+    /// Steps refitted robustly (one level at a time, the first ones).
+    pub robust_steps: u32,
+}
+
+/// The bytes one robust level of `len` points holds beside its output: its per-point results,
+/// collected before they are checked.
+fn robust_bytes(len: u128, dimension: usize) -> u128 {
+    let point = 8 * dimension as u128;
+    let result = size_of::<std::result::Result<[f64; 3], SchemeError>>() as u128;
+    len.saturating_mul(point + result)
+}
+
+/// What refining a curve holds: the input table, its 2D copy (2D curves), the levels of robust
+/// steps, the output.
+pub fn curve_need(s: &CurveShape) -> Need {
+    let point = 8 * s.dimension as u128;
+    let len = |levels| refined_len(s.window, s.arity, s.points, s.closed, levels);
+    let output = len(s.levels).saturating_mul(point);
+    let mut working = 0u128;
+    for k in 1..=s.robust_steps.min(s.levels) {
+        working = working.saturating_add(robust_bytes(len(k), s.dimension));
+    }
+    if s.dimension == 2 {
+        // The 2D copy of the input (the table is freed before the output is made, so this
+        // overstates the peak by the smaller of the two).
+        working = working.saturating_add(len(0).saturating_mul(point));
+    }
+    Need {
+        input: s.table_bytes as u128,
+        output,
+        working,
+    }
+}
+
+/// The peak of refining a `rows × cols` net `levels` times: the table, the refined grid, and
+/// the level before it or the normals (when written), whichever is larger.
+pub fn net_need(
+    window: Window,
+    arity: usize,
+    (rows, cols): (usize, usize),
+    (wrap_u, wrap_v): (bool, bool),
+    table_bytes: usize,
+    levels: u32,
+    normals: bool,
+) -> Need {
+    let grid = |levels| {
+        refined_len(window, arity, rows, wrap_u, levels)
+            .saturating_mul(refined_len(window, arity, cols, wrap_v, levels))
+            .saturating_mul(24)
+    };
+    let out = grid(levels);
+    let before = if levels >= 2 { grid(levels - 1) } else { 0 };
+    // Normals are part of the output and come after the level before is freed.
+    let (output, working) = if normals {
+        (out.saturating_mul(2), before.saturating_sub(out))
+    } else {
+        (out, before)
+    };
+    Need {
+        input: table_bytes as u128,
+        output,
+        working,
+    }
+}
+
+/// The peak resident memory of this process so far (`VmHWM` of `/proc/self/status`), in bytes.
+pub fn peak_resident_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    meminfo_bytes(&status, "VmHWM")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+    use wlsub_core::WindowKind;
+
+    #[test]
+    fn sizes_parse_with_binary_suffixes() {
+        let ok = |s: &str| parse_bytes(s).expect(s);
+        assert_eq!(ok("1000000"), 1_000_000);
+        assert_eq!(ok("4G"), 4 * 1024 * 1024 * 1024);
+        assert_eq!(ok("512M"), 512 * 1024 * 1024);
+        assert_eq!(ok("512mib"), 512 * 1024 * 1024);
+        assert_eq!(ok("2k"), 2048);
+        assert_eq!(ok("1.5G"), 3 * 512 * 1024 * 1024);
+        assert_eq!(ok("1T"), 1 << 40);
+        assert_eq!(ok("16777215T"), 16_777_215 << 40);
+        assert!(parse_bytes("16777216T").is_err());
+        for bad in ["", "G", "4X", "-1", "1.2.3", ".5G", "5.G", "0", "16777216.5T", "99999999999999999999"]
+        {
+            assert!(parse_bytes(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn the_default_budget_is_a_share_of_the_machine() {
+        let text = "MemTotal:       16000000 kB\nMemFree: 1 kB\nMemAvailable:    8000000 kB\n";
+        assert_eq!(budget_from_meminfo(Some(text)).bytes, 8_000_000 * 1024 / 4 * 3);
+        assert_eq!(
+            budget_from_meminfo(Some("MemTotal: 16000000 kB\n")).bytes,
+            8_000_000 * 1024
+        );
+        assert_eq!(budget_from_meminfo(None).bytes, FALLBACK_BUDGET);
+        assert_eq!(budget_from_meminfo(Some("garbage")).bytes, FALLBACK_BUDGET);
+    }
+
+    #[test]
+    fn needs_count_input_output_and_what_coexists() {
+        let odd = Window::new(WindowKind::Odd, 1).expect("window");
+        // 2M 2D points, 3 levels: 16M points out; table 48 MB, copy 32 MB, output 256 MB.
+        let shape = CurveShape {
+            window: odd,
+            arity: 2,
+            points: 2_000_000,
+            table_bytes: 48_000_000,
+            dimension: 2,
+            closed: false,
+            levels: 3,
+            robust_steps: 0,
+        };
+        let need = curve_need(&shape);
+        assert_eq!(need.output, 256_000_000);
+        assert_eq!(need.total(), 48_000_000 + 32_000_000 + 256_000_000);
+        let three = curve_need(&CurveShape {
+            dimension: 3,
+            table_bytes: 48_000_000,
+            ..shape
+        });
+        assert_eq!(three.total(), 48_000_000 + 384_000_000);
+        // A 64×64 net, 4 levels: 1024² points, the level before 512².
+        let csv = net_need(odd, 2, (64, 64), (false, false), 98_304, 4, false);
+        assert_eq!(csv.output, 1024 * 1024 * 24);
+        assert_eq!(csv.working, 512 * 512 * 24);
+        let obj = net_need(odd, 2, (64, 64), (false, false), 98_304, 4, true);
+        assert_eq!(obj.output, 2 * 1024 * 1024 * 24);
+        assert_eq!(obj.working, 0);
+        assert!(
+            net_need(odd, 2, (8, 8), (false, false), 0, 200, true)
+                .check(&Budget {
+                    bytes: u64::MAX,
+                    source: String::new()
+                })
+                .is_err()
+        );
+    }
+
+    proptest! {
+        #[test]
+        fn any_size_text_parses_or_gives_one_line(text in ".{0,60}") {
+            if let Err(e) = parse_bytes(&text) {
+                let m = e.to_string();
+                prop_assert!(!m.contains('\n') && m.len() < 300, "{m}");
+            }
+        }
+
+        #[test]
+        fn sizes_round_trip(n in 1u64..u64::MAX) {
+            prop_assert_eq!(parse_bytes(&n.to_string()).ok(), Some(n));
+        }
+    }
+}

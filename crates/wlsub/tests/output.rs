@@ -1,0 +1,299 @@
+//! `wlsub refine`'s output: streamed files byte-identical to the files the collecting writers
+//! made (golden files written by the binary before streaming), the memory budget, sizes refused
+//! before allocation, non-finite results refused, and atomic writes under a killed run.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant, SystemTime};
+
+fn wlsub(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_wlsub"))
+        .args(args)
+        .output()
+        .expect("run wlsub")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn golden(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/golden")
+        .join(name)
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("utf-8 path")
+}
+
+/// The golden cases: input, arguments, name of the expected outputs (`NAME.csv` …).
+const CASES: &[(&str, &[&str], &str)] = &[
+    (
+        "curve2.csv",
+        &["--levels", "3", "--nu", "2", "--weight", "inverse"],
+        "curve2-out",
+    ),
+    (
+        "curve2.csv",
+        &["--levels", "2", "--window", "even", "--arity", "3", "--degree", "2", "--nu", "2"],
+        "curve2-even-out",
+    ),
+    (
+        "curve3.csv",
+        &["--levels", "2", "--closed", "--degree", "2", "--nu", "2"],
+        "curve3-closed-out",
+    ),
+    (
+        "net.csv",
+        &["--grid", "4x5", "--wrap", "u", "--levels", "2", "--fit", "tensor"],
+        "net-out",
+    ),
+    (
+        "net.csv",
+        &["--grid", "4x5", "--levels", "1", "--fit", "total", "--weight", "inverse"],
+        "net-total-out",
+    ),
+];
+
+#[test]
+fn streamed_outputs_are_byte_identical_to_the_collected_ones() {
+    let dir = tempfile::tempdir().expect("dir");
+    for (input, args, name) in CASES {
+        for format in ["csv", "obj", "json"] {
+            let file = format!("{name}.{format}");
+            let out = dir.path().join(&file);
+            let mut all = vec!["refine", s(&golden(input)).to_owned().leak(), "-o", s(&out)];
+            all.extend_from_slice(args);
+            let o = wlsub(&all);
+            assert!(o.status.success(), "{all:?}: {}", stderr(&o));
+            let got = std::fs::read(&out).expect("output");
+            let want = std::fs::read(golden(&file)).expect("golden file");
+            assert!(got == want, "{file} differs from the golden file");
+        }
+    }
+}
+
+/// Runs a failing refine: non-zero exit, one line on stderr containing each of `needles`, and
+/// no output file.
+fn refuses(args: &[&str], needles: &[&str], output: &Path) {
+    let o = wlsub(args);
+    let err = stderr(&o);
+    assert!(!o.status.success(), "expected failure for {args:?}");
+    assert_eq!(err.trim_end().lines().count(), 1, "not one line: {err}");
+    for needle in needles {
+        assert!(err.contains(needle), "'{needle}' not in: {err}");
+    }
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(!output.exists(), "output written on failure");
+}
+
+fn eight_points(dir: &Path) -> PathBuf {
+    let p = dir.join("p8.csv");
+    let text: String = (0..8).map(|i| format!("{i},{}\n", i * i % 5)).collect();
+    std::fs::write(&p, text).expect("input");
+    p
+}
+
+#[test]
+fn sizes_are_refused_before_allocation_whatever_the_point_cap() {
+    let dir = tempfile::tempdir().expect("dir");
+    let input = eight_points(dir.path());
+    let out = dir.path().join("o.csv");
+    let max = u64::MAX.to_string();
+    // 8 · 2^57 points: the byte count overflows 64 bits.
+    refuses(
+        &["refine", s(&input), "-o", s(&out), "--levels", "57", "--max-points", &max],
+        &["needs", "bytes", "more than the budget of"],
+        &out,
+    );
+    // The budget lifted as far as it goes: the sizes still cannot be addressed or allocated.
+    for levels in ["41", "48", "56", "57", "64", "4000000000"] {
+        let o = wlsub(&[
+            "refine", s(&input), "-o", s(&out), "--levels", levels, "--max-points", &max,
+            "--max-memory", "16777215T",
+        ]);
+        let err = stderr(&o);
+        assert!(!o.status.success(), "levels {levels}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(
+            ["more than can be allocated", "more than the limit of", "more than the budget of"]
+                .iter()
+                .any(|m| err.contains(m)),
+            "levels {levels}: {err}"
+        );
+        assert!(!out.exists());
+    }
+    // Nets too: a 4×4 net at 30 levels.
+    let net = dir.path().join("net.csv");
+    let text: String = (0..16).map(|i| format!("{},{},0\n", i / 4, i % 4)).collect();
+    std::fs::write(&net, text).expect("net");
+    refuses(
+        &["refine", s(&net), "--grid", "4x4", "-o", s(&out), "--levels", "30"],
+        &["needs", "more than the budget of"],
+        &out,
+    );
+    refuses(
+        &[
+            "refine", s(&net), "--grid", "4x4", "-o", s(&out), "--levels", "40", "--max-points",
+            &max, "--max-memory", "16777215T",
+        ],
+        &["more than"],
+        &out,
+    );
+}
+
+#[test]
+fn the_budget_refusal_names_the_bytes_needed_and_the_budget() {
+    let dir = tempfile::tempdir().expect("dir");
+    let input = eight_points(dir.path());
+    let out = dir.path().join("o.json");
+    // 8 · 2^16 = 524 288 2D points out: 8 388 608 bytes, with the 8 input points (a table of
+    // 8 · 24 bytes and its 2D copy of 8 · 16 bytes).
+    refuses(
+        &["refine", s(&input), "-o", s(&out), "--levels", "16", "--max-memory", "8M"],
+        &[
+            "needs 8388928 bytes (8.00 MiB)",
+            "output 8388608 bytes (8.00 MiB)",
+            "more than the budget of 8388608 bytes (8.00 MiB) (--max-memory)",
+        ],
+        &out,
+    );
+    let o = wlsub(&["refine", s(&input), "-o", s(&out), "--levels", "16", "--max-memory", "9M"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // A net written with normals needs twice its positions.
+    let net = dir.path().join("net.csv");
+    let text: String = (0..16).map(|i| format!("{},{},0\n", i / 4, i % 4)).collect();
+    std::fs::write(&net, text).expect("net");
+    let obj = dir.path().join("s.obj");
+    // 4·2^6 = 256 per side: 65 536 points, 1 572 864 bytes of positions, as many of normals.
+    refuses(
+        &["refine", s(&net), "--grid", "4x4", "-o", s(&obj), "--levels", "6", "--max-memory", "3M"],
+        &["output 3145728 bytes", "budget of 3145728 bytes"],
+        &obj,
+    );
+    let csv = dir.path().join("s.csv");
+    let o = wlsub(&[
+        "refine", s(&net), "--grid", "4x4", "-o", s(&csv), "--levels", "6", "--max-memory", "3M",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    refuses(
+        &["refine", s(&input), "-o", s(&out), "--max-memory", "lots"],
+        &["--max-memory takes a number of bytes"],
+        &out,
+    );
+}
+
+#[test]
+fn a_result_that_overflows_is_an_error_not_an_output() {
+    let dir = tempfile::tempdir().expect("dir");
+    let input = dir.path().join("huge.csv");
+    let text: String = (0..9)
+        .map(|i| {
+            let sign = if i % 2 == 0 { "" } else { "-" };
+            format!("{i},{sign}1.7e308\n")
+        })
+        .collect();
+    std::fs::write(&input, text).expect("input");
+    for format in ["csv", "obj", "json"] {
+        let out = dir.path().join(format!("o.{format}"));
+        refuses(
+            &["refine", s(&input), "-o", s(&out), "--degree", "2", "--nu", "2"],
+            &["not finite", "scale", "1.7e308"],
+            &out,
+        );
+    }
+    let net = dir.path().join("net.csv");
+    let text: String = (0..25)
+        .map(|i| format!("{},{},{}1.7e308\n", i / 5, i % 5, if i % 2 == 0 { "" } else { "-" }))
+        .collect();
+    std::fs::write(&net, text).expect("net");
+    for format in ["csv", "obj", "json"] {
+        let out = dir.path().join(format!("s.{format}"));
+        refuses(
+            &[
+                "refine", s(&net), "--grid", "5x5", "-o", s(&out), "--degree", "2", "--nu", "2",
+                "--levels", "2",
+            ],
+            &["not finite", "scale"],
+            &out,
+        );
+    }
+}
+
+#[test]
+fn a_250_character_output_name_works() {
+    let dir = tempfile::tempdir().expect("dir");
+    let input = eight_points(dir.path());
+    let out = dir.path().join(format!("{}.obj", "o".repeat(246)));
+    let o = wlsub(&["refine", s(&input), "-o", s(&out), "--levels", "2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&out).expect("output");
+    assert!(text.starts_with("# wlsub refined curve, 32 points\n"));
+}
+
+fn temps(dir: &Path) -> Vec<PathBuf> {
+    std::fs::read_dir(dir)
+        .expect("dir")
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with(".wlsub-tmp-"))
+        .map(|e| e.path())
+        .collect()
+}
+
+#[cfg(unix)]
+#[test]
+fn a_run_killed_mid_write_leaves_the_old_file_and_the_next_run_cleans_up() {
+    let dir = tempfile::tempdir().expect("dir");
+    let input = dir.path().join("big.csv");
+    let text: String = (0..20_000)
+        .map(|i| format!("{},{}\n", i, (i as f64 * 0.37).sin()))
+        .collect();
+    std::fs::write(&input, text).expect("input");
+    let out = dir.path().join("out.csv");
+    std::fs::write(&out, "old content\n").expect("old");
+    // 20 000 · 2^8 = 5.1M points: seconds of writing.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_wlsub"))
+        .args(["refine", s(&input), "-o", s(&out), "--levels", "8"])
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("spawn");
+    let start = Instant::now();
+    let mut seen = None;
+    while start.elapsed() < Duration::from_secs(120) {
+        if let Some(t) = temps(dir.path()).into_iter().next()
+            && std::fs::metadata(&t).is_ok_and(|m| m.len() > 1 << 20)
+        {
+            seen = Some(t);
+            break;
+        }
+        if child.try_wait().expect("wait").is_some() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    child.kill().expect("SIGKILL");
+    let status = child.wait().expect("wait");
+    let temp = seen.expect("the run was killed while writing its temporary file");
+    assert!(!status.success());
+    assert_eq!(
+        std::fs::read_to_string(&out).expect("old file"),
+        "old content\n"
+    );
+    assert!(temp.exists(), "the killed run leaves its temporary file");
+    // Aged past the stale limit, the next write into the directory removes it.
+    std::fs::File::options()
+        .write(true)
+        .open(&temp)
+        .and_then(|f| f.set_modified(SystemTime::now() - Duration::from_secs(3600)))
+        .expect("age");
+    let small = eight_points(dir.path());
+    let o = wlsub(&["refine", s(&small), "-o", s(&dir.path().join("next.csv")), "--levels", "1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!temp.exists(), "the stale temporary file is removed");
+    assert!(temps(dir.path()).is_empty());
+    assert_eq!(
+        std::fs::read_to_string(&out).expect("old file"),
+        "old content\n"
+    );
+}
