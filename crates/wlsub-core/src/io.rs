@@ -163,5 +163,4 @@ mod tests {
         ));
         assert!(read_points_csv("a,b\nc,d\n".as_bytes()).is_err());
     }
-
 }

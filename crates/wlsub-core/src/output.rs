@@ -47,9 +47,7 @@ fn check_finite<const D: usize>(index: usize, p: &[f64; D]) -> io::Result<()> {
 
 /// The index of the first point with a non-finite coordinate, if any.
 pub fn first_non_finite<const D: usize>(points: &[[f64; D]]) -> Option<usize> {
-    points
-        .iter()
-        .position(|p| p.iter().any(|c| !c.is_finite()))
+    points.iter().position(|p| p.iter().any(|c| !c.is_finite()))
 }
 
 /// Writes `D`-dimensional points as CSV, one point per line, with full `f64` precision (the
@@ -151,12 +149,7 @@ pub fn grid_quads(
     (0..count).map(move |k| {
         let (r, c) = (k / c_cells, k % c_cells);
         let (r1, c1) = ((r + 1) % rows, (c + 1) % cols);
-        [
-            r * cols + c,
-            r1 * cols + c,
-            r1 * cols + c1,
-            r * cols + c1,
-        ]
+        [r * cols + c, r1 * cols + c, r1 * cols + c1, r * cols + c1]
     })
 }
 
@@ -436,7 +429,12 @@ fn sync_dir(dir: &Path) -> io::Result<()> {
     {
         match File::open(dir).and_then(|d| d.sync_all()) {
             // Some file systems cannot sync a directory; the rename itself has happened.
-            Err(e) if matches!(e.kind(), io::ErrorKind::InvalidInput | io::ErrorKind::Unsupported) => {
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    io::ErrorKind::InvalidInput | io::ErrorKind::Unsupported
+                ) =>
+            {
                 Ok(())
             }
             r => r,
@@ -490,8 +488,11 @@ mod tests {
 
     #[test]
     fn quads_match_the_mesh() {
-        for (rows, cols, wu, wv) in [(3, 4, false, false), (3, 4, true, false), (2, 5, true, true)]
-        {
+        for (rows, cols, wu, wv) in [
+            (3, 4, false, false),
+            (3, 4, true, false),
+            (2, 5, true, true),
+        ] {
             let mesh = SurfaceMesh::from_grid(rows, cols, vec![[0.0; 3]; rows * cols], wu, wv);
             let streamed: Vec<[u32; 4]> = grid_quads(rows, cols, wu, wv)
                 .map(|q| q.map(|i| i as u32))
@@ -525,7 +526,10 @@ mod tests {
         let long = "x".repeat(250);
         let hint = name_hint(Path::new(&long));
         assert_eq!(hint.len(), NAME_HINT_BYTES);
-        let name = format!("{TEMP_PREFIX}{hint}.{}{TEMP_SUFFIX}", "a".repeat(RANDOM_CHARS));
+        let name = format!(
+            "{TEMP_PREFIX}{hint}.{}{TEMP_SUFFIX}",
+            "a".repeat(RANDOM_CHARS)
+        );
         assert!(name.len() <= 255 && is_temp_name(&name));
         assert!(!is_temp_name(".wlsub-tmp-.tmp"));
         assert!(!is_temp_name("out.csv"));

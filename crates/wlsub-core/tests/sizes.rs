@@ -45,7 +45,9 @@ fn curves_past_any_memory_are_refused() {
 #[test]
 fn nets_past_any_memory_are_refused() {
     let scheme = SurfaceScheme::new(SurfaceParams::default()).expect("scheme");
-    let points = (0..16).map(|i| [(i / 4) as f64, (i % 4) as f64, 0.0]).collect();
+    let points = (0..16)
+        .map(|i| [(i / 4) as f64, (i % 4) as f64, 0.0])
+        .collect();
     let net = Net::new(4, 4, points, false, false).expect("net");
     for levels in [22, 25, 28, 29, 30, 40, u32::MAX] {
         let e = refine_surface(&scheme, &net, &uncapped(levels)).err();

@@ -500,10 +500,7 @@ fn check_finite<const D: usize, const E: usize>(
     input: &[[f64; E]],
 ) -> Result<()> {
     if let Some(i) = output::first_non_finite(refined) {
-        let largest = input
-            .iter()
-            .flatten()
-            .fold(0.0f64, |m, c| m.max(c.abs()));
+        let largest = input.iter().flatten().fold(0.0f64, |m, c| m.max(c.abs()));
         bail!(
             "the refinement overflows: refined point {} is not finite, because the data's scale (coordinates up to {largest:e}) is too large for f64 arithmetic; scale the data down",
             i + 1

@@ -281,8 +281,18 @@ mod tests {
         assert_eq!(ok("1T"), 1 << 40);
         assert_eq!(ok("16777215T"), 16_777_215 << 40);
         assert!(parse_bytes("16777216T").is_err());
-        for bad in ["", "G", "4X", "-1", "1.2.3", ".5G", "5.G", "0", "16777216.5T", "99999999999999999999"]
-        {
+        for bad in [
+            "",
+            "G",
+            "4X",
+            "-1",
+            "1.2.3",
+            ".5G",
+            "5.G",
+            "0",
+            "16777216.5T",
+            "99999999999999999999",
+        ] {
             assert!(parse_bytes(bad).is_err(), "{bad}");
         }
     }
@@ -290,7 +300,10 @@ mod tests {
     #[test]
     fn the_default_budget_is_a_share_of_the_machine() {
         let text = "MemTotal:       16000000 kB\nMemFree: 1 kB\nMemAvailable:    8000000 kB\n";
-        assert_eq!(budget_from_meminfo(Some(text)).bytes, 8_000_000 * 1024 / 4 * 3);
+        assert_eq!(
+            budget_from_meminfo(Some(text)).bytes,
+            8_000_000 * 1024 / 4 * 3
+        );
         assert_eq!(
             budget_from_meminfo(Some("MemTotal: 16000000 kB\n")).bytes,
             8_000_000 * 1024

@@ -36,7 +36,9 @@ const CASES: &[(&str, &[&str], &str)] = &[
     ),
     (
         "curve2.csv",
-        &["--levels", "2", "--window", "even", "--arity", "3", "--degree", "2", "--nu", "2"],
+        &[
+            "--levels", "2", "--window", "even", "--arity", "3", "--degree", "2", "--nu", "2",
+        ],
         "curve2-even-out",
     ),
     (
@@ -46,12 +48,16 @@ const CASES: &[(&str, &[&str], &str)] = &[
     ),
     (
         "net.csv",
-        &["--grid", "4x5", "--wrap", "u", "--levels", "2", "--fit", "tensor"],
+        &[
+            "--grid", "4x5", "--wrap", "u", "--levels", "2", "--fit", "tensor",
+        ],
         "net-out",
     ),
     (
         "net.csv",
-        &["--grid", "4x5", "--levels", "1", "--fit", "total", "--weight", "inverse"],
+        &[
+            "--grid", "4x5", "--levels", "1", "--fit", "total", "--weight", "inverse",
+        ],
         "net-total-out",
     ),
 ];
@@ -103,40 +109,82 @@ fn sizes_are_refused_before_allocation_whatever_the_point_cap() {
     let max = u64::MAX.to_string();
     // 8 · 2^57 points: the byte count overflows 64 bits.
     refuses(
-        &["refine", s(&input), "-o", s(&out), "--levels", "57", "--max-points", &max],
+        &[
+            "refine",
+            s(&input),
+            "-o",
+            s(&out),
+            "--levels",
+            "57",
+            "--max-points",
+            &max,
+        ],
         &["needs", "bytes", "more than the budget of"],
         &out,
     );
     // The budget lifted as far as it goes: the sizes still cannot be addressed or allocated.
     for levels in ["41", "48", "56", "57", "64", "4000000000"] {
         let o = wlsub(&[
-            "refine", s(&input), "-o", s(&out), "--levels", levels, "--max-points", &max,
-            "--max-memory", "16777215T",
+            "refine",
+            s(&input),
+            "-o",
+            s(&out),
+            "--levels",
+            levels,
+            "--max-points",
+            &max,
+            "--max-memory",
+            "16777215T",
         ]);
         let err = stderr(&o);
         assert!(!o.status.success(), "levels {levels}");
         assert_eq!(err.trim_end().lines().count(), 1, "{err}");
         assert!(
-            ["more than can be allocated", "more than the limit of", "more than the budget of"]
-                .iter()
-                .any(|m| err.contains(m)),
+            [
+                "more than can be allocated",
+                "more than the limit of",
+                "more than the budget of"
+            ]
+            .iter()
+            .any(|m| err.contains(m)),
             "levels {levels}: {err}"
         );
         assert!(!out.exists());
     }
     // Nets too: a 4×4 net at 30 levels.
     let net = dir.path().join("net.csv");
-    let text: String = (0..16).map(|i| format!("{},{},0\n", i / 4, i % 4)).collect();
+    let text: String = (0..16)
+        .map(|i| format!("{},{},0\n", i / 4, i % 4))
+        .collect();
     std::fs::write(&net, text).expect("net");
     refuses(
-        &["refine", s(&net), "--grid", "4x4", "-o", s(&out), "--levels", "30"],
+        &[
+            "refine",
+            s(&net),
+            "--grid",
+            "4x4",
+            "-o",
+            s(&out),
+            "--levels",
+            "30",
+        ],
         &["needs", "more than the budget of"],
         &out,
     );
     refuses(
         &[
-            "refine", s(&net), "--grid", "4x4", "-o", s(&out), "--levels", "40", "--max-points",
-            &max, "--max-memory", "16777215T",
+            "refine",
+            s(&net),
+            "--grid",
+            "4x4",
+            "-o",
+            s(&out),
+            "--levels",
+            "40",
+            "--max-points",
+            &max,
+            "--max-memory",
+            "16777215T",
         ],
         &["more than"],
         &out,
@@ -151,7 +199,16 @@ fn the_budget_refusal_names_the_bytes_needed_and_the_budget() {
     // 8 · 2^16 = 524 288 2D points out: 8 388 608 bytes, with the 8 input points (a table of
     // 8 · 24 bytes and its 2D copy of 8 · 16 bytes).
     refuses(
-        &["refine", s(&input), "-o", s(&out), "--levels", "16", "--max-memory", "8M"],
+        &[
+            "refine",
+            s(&input),
+            "-o",
+            s(&out),
+            "--levels",
+            "16",
+            "--max-memory",
+            "8M",
+        ],
         &[
             "needs 8388928 bytes (8.00 MiB)",
             "output 8388608 bytes (8.00 MiB)",
@@ -159,28 +216,60 @@ fn the_budget_refusal_names_the_bytes_needed_and_the_budget() {
         ],
         &out,
     );
-    let o = wlsub(&["refine", s(&input), "-o", s(&out), "--levels", "16", "--max-memory", "9M"]);
+    let o = wlsub(&[
+        "refine",
+        s(&input),
+        "-o",
+        s(&out),
+        "--levels",
+        "16",
+        "--max-memory",
+        "9M",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     // A net written with normals needs twice its positions.
     let net = dir.path().join("net.csv");
-    let text: String = (0..16).map(|i| format!("{},{},0\n", i / 4, i % 4)).collect();
+    let text: String = (0..16)
+        .map(|i| format!("{},{},0\n", i / 4, i % 4))
+        .collect();
     std::fs::write(&net, text).expect("net");
     let obj = dir.path().join("s.obj");
     // 4·2^6 = 256 per side: 65 536 points, 1 572 864 bytes of positions, as many of normals.
     refuses(
-        &["refine", s(&net), "--grid", "4x4", "-o", s(&obj), "--levels", "6", "--max-memory", "3M"],
+        &[
+            "refine",
+            s(&net),
+            "--grid",
+            "4x4",
+            "-o",
+            s(&obj),
+            "--levels",
+            "6",
+            "--max-memory",
+            "3M",
+        ],
         &["output 3145728 bytes", "budget of 3145728 bytes"],
         &obj,
     );
     let csv = dir.path().join("s.csv");
     let o = wlsub(&[
-        "refine", s(&net), "--grid", "4x4", "-o", s(&csv), "--levels", "6", "--max-memory", "3M",
+        "refine",
+        s(&net),
+        "--grid",
+        "4x4",
+        "-o",
+        s(&csv),
+        "--levels",
+        "6",
+        "--max-memory",
+        "3M",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
+    let other = dir.path().join("other.json");
     refuses(
-        &["refine", s(&input), "-o", s(&out), "--max-memory", "lots"],
+        &["refine", s(&input), "-o", s(&other), "--max-memory", "lots"],
         &["--max-memory takes a number of bytes"],
-        &out,
+        &other,
     );
 }
 
@@ -198,22 +287,44 @@ fn a_result_that_overflows_is_an_error_not_an_output() {
     for format in ["csv", "obj", "json"] {
         let out = dir.path().join(format!("o.{format}"));
         refuses(
-            &["refine", s(&input), "-o", s(&out), "--degree", "2", "--nu", "2"],
+            &[
+                "refine",
+                s(&input),
+                "-o",
+                s(&out),
+                "--degree",
+                "2",
+                "--nu",
+                "2",
+            ],
             &["not finite", "scale", "1.7e308"],
             &out,
         );
     }
     let net = dir.path().join("net.csv");
     let text: String = (0..25)
-        .map(|i| format!("{},{},{}1.7e308\n", i / 5, i % 5, if i % 2 == 0 { "" } else { "-" }))
+        .map(|i| {
+            let sign = |k: usize| if k % 2 == 0 { "" } else { "-" };
+            format!("{}1.7e308,{}1.7e308,1\n", sign(i / 5), sign(i % 5))
+        })
         .collect();
     std::fs::write(&net, text).expect("net");
     for format in ["csv", "obj", "json"] {
         let out = dir.path().join(format!("s.{format}"));
         refuses(
             &[
-                "refine", s(&net), "--grid", "5x5", "-o", s(&out), "--degree", "2", "--nu", "2",
-                "--levels", "2",
+                "refine",
+                s(&net),
+                "--grid",
+                "5x5",
+                "-o",
+                s(&out),
+                "--degree",
+                "2",
+                "--nu",
+                "2",
+                "--levels",
+                "2",
             ],
             &["not finite", "scale"],
             &out,
@@ -288,7 +399,14 @@ fn a_run_killed_mid_write_leaves_the_old_file_and_the_next_run_cleans_up() {
         .and_then(|f| f.set_modified(SystemTime::now() - Duration::from_secs(3600)))
         .expect("age");
     let small = eight_points(dir.path());
-    let o = wlsub(&["refine", s(&small), "-o", s(&dir.path().join("next.csv")), "--levels", "1"]);
+    let o = wlsub(&[
+        "refine",
+        s(&small),
+        "-o",
+        s(&dir.path().join("next.csv")),
+        "--levels",
+        "1",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(!temp.exists(), "the stale temporary file is removed");
     assert!(temps(dir.path()).is_empty());
