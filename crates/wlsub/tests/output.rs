@@ -304,7 +304,7 @@ fn a_result_that_overflows_is_an_error_not_an_output() {
     let net = dir.path().join("net.csv");
     let text: String = (0..25)
         .map(|i| {
-            let sign = |k: usize| if k % 2 == 0 { "" } else { "-" };
+            let sign = |k: usize| if k.is_multiple_of(2) { "" } else { "-" };
             format!("{}1.7e308,{}1.7e308,1\n", sign(i / 5), sign(i % 5))
         })
         .collect();
