@@ -468,4 +468,19 @@ fn bench_json_has_the_documented_shape() {
         );
     }
     assert!(v["threads"].as_u64().is_some_and(|t| t >= 1));
+    // Real `refine` runs: each holds at least its output (8 bytes per coordinate).
+    for (key, points, point_bytes) in [
+        ("cli_memory", 2_000_000u64, 16u64),
+        ("cli_memory_net", 1_048_576, 24),
+    ] {
+        for format in ["csv", "obj", "json"] {
+            let m = &v[key][format];
+            assert_eq!(m["points_out"], points, "{key}.{format}");
+            let peak = m["peak_bytes"].as_u64().expect("peak_bytes");
+            let minimum = m["minimum_bytes"].as_u64().expect("minimum_bytes");
+            assert!(peak >= points * point_bytes, "{key}.{format}: peak {peak}");
+            let ratio = m["ratio"].as_f64().expect("ratio");
+            assert!((ratio - peak as f64 / minimum as f64).abs() < 1e-9);
+        }
+    }
 }
