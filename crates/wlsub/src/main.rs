@@ -83,7 +83,7 @@ enum Command {
         max_points: Option<u64>,
         /// Refuse a refinement that would hold more memory than this: bytes, or with a K, M,
         /// G or T suffix (e.g. 4G) [default: 3/4 of the available memory].
-        #[arg(long, value_name = "BYTES")]
+        #[arg(long, value_name = "BYTES", allow_hyphen_values = true)]
         max_memory: Option<String>,
         #[command(flatten)]
         scheme: SchemeArgs,
