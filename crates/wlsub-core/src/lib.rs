@@ -19,6 +19,7 @@ mod layout;
 pub mod local;
 pub mod mask;
 pub mod noise_study;
+pub mod output;
 pub mod robust;
 pub mod samples;
 pub mod scheme;
