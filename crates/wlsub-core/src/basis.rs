@@ -12,10 +12,18 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::SchemeError;
+use crate::error::{SchemeError, number, quote};
 
 /// The largest polynomial degree accepted.
 pub const MAX_DEGREE: usize = 16;
+
+/// Below this `ω_k h` the exponential bases equal their polynomial limit to double precision.
+const LIMIT_FREQUENCY: f64 = 1e-30;
+
+/// `b^k` for any level (`+∞` past the range of `f64`, never a wrapped exponent).
+pub fn level_factor(arity: usize, level: u32) -> f64 {
+    (arity as f64).powi(i32::try_from(level).unwrap_or(i32::MAX))
+}
 
 /// The fitting space of a curve rule.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -81,6 +89,20 @@ impl Basis {
         }
     }
 
+    /// The frequency of `trig:auto` for a closed polygon of `n` points refined from level
+    /// `start_level`: `ω = 2π b^{k0} / N`, so that the spacing at level `k0` is one `N`-th of the
+    /// circle. It must be below π, so `b^{k0} < N/2`; the error says so.
+    pub fn auto_omega(n: usize, arity: usize, start_level: u32) -> Result<f64, SchemeError> {
+        let omega = std::f64::consts::TAU * level_factor(arity, start_level) / n.max(1) as f64;
+        if omega.is_finite() && omega > 0.0 && omega < std::f64::consts::PI {
+            return Ok(omega);
+        }
+        Err(SchemeError::InvalidParameter(format!(
+            "trig:auto takes ω = 2π·{arity}^{start_level}/{n} = {} from the {n} points and the start level {start_level}, but ω must be below π (fewer than two points per half turn): use more points, a lower --start-level, or trig:OMEGA",
+            number(omega)
+        )))
+    }
+
     /// Checks the parameters.
     pub fn validate(&self) -> Result<(), SchemeError> {
         match self {
@@ -93,7 +115,8 @@ impl Basis {
                 if !(omega.is_finite() && *omega > 0.0 && *omega < std::f64::consts::PI) =>
             {
                 Err(SchemeError::InvalidParameter(format!(
-                    "ω must be in (0, π) (radians per control-point spacing), got {omega}"
+                    "ω must be in (0, π) (radians per control-point spacing), got {}",
+                    number(*omega)
                 )))
             }
             _ => Ok(()),
@@ -104,8 +127,8 @@ impl Basis {
     pub fn describe(&self) -> String {
         match self {
             Basis::Polynomial { degree } => format!("degree {degree}"),
-            Basis::Trig { omega } => format!("the trigonometric basis (ω = {omega})"),
-            Basis::Hyperbolic { omega } => format!("the hyperbolic basis (ω = {omega})"),
+            Basis::Trig { omega } => format!("the trigonometric basis (ω = {})", number(*omega)),
+            Basis::Hyperbolic { omega } => format!("the hyperbolic basis (ω = {})", number(*omega)),
             Basis::TrigAuto => "the trigonometric basis (ω = 2π/N)".to_owned(),
         }
     }
@@ -124,8 +147,14 @@ impl Basis {
                 }
             }
             Basis::Trig { omega } | Basis::Hyperbolic { omega } => {
-                let w = omega / (arity as f64).powi(level as i32);
+                let w = omega / level_factor(arity, level);
                 let wh = w * h;
+                if wh < LIMIT_FREQUENCY {
+                    // ω_k h is so small (or has underflowed) that the basis is its ω → 0
+                    // limit {1, u, u²/2} to double precision (the error is O((ω_k h)²)).
+                    out.extend_from_slice(&[1.0, u, 0.5 * u * u]);
+                    return;
+                }
                 let half = 0.5 * w * t;
                 let (odd, even) = if matches!(self, Basis::Trig { .. }) {
                     ((w * t).sin(), 2.0 * half.sin().powi(2))
@@ -153,21 +182,24 @@ impl FromStr for Basis {
             Some((k, p)) => (k.trim().to_ascii_lowercase(), Some(p.trim())),
             None => (s.trim().to_ascii_lowercase(), None),
         };
-        let number = |p: &str| -> Result<f64, SchemeError> {
+        let frequency = |p: &str| -> Result<f64, SchemeError> {
             p.parse::<f64>().map_err(|_| {
-                SchemeError::InvalidParameter(format!("basis parameter '{p}' is not a number"))
+                SchemeError::InvalidParameter(format!("basis parameter {} is not a number", quote(p)))
             })
         };
         let basis = match (kind.as_str(), param) {
             ("poly" | "polynomial", None) => Basis::Polynomial { degree: 1 },
             ("poly" | "polynomial", Some(p)) => Basis::Polynomial {
                 degree: p.parse().map_err(|_| {
-                    SchemeError::InvalidParameter(format!("degree '{p}' is not a whole number"))
+                    SchemeError::InvalidParameter(format!(
+                        "degree {} is not a whole number",
+                        quote(p)
+                    ))
                 })?,
             },
             ("trig", Some("auto")) => Basis::TrigAuto,
-            ("trig", Some(p)) => Basis::Trig { omega: number(p)? },
-            ("hyperbolic" | "hyp", Some(p)) => Basis::Hyperbolic { omega: number(p)? },
+            ("trig", Some(p)) => Basis::Trig { omega: frequency(p)? },
+            ("hyperbolic" | "hyp", Some(p)) => Basis::Hyperbolic { omega: frequency(p)? },
             ("trig" | "hyperbolic" | "hyp", None) => {
                 return Err(SchemeError::InvalidParameter(format!(
                     "basis '{kind}' needs a frequency, e.g. {kind}:0.785"
@@ -175,7 +207,8 @@ impl FromStr for Basis {
             }
             (other, _) => {
                 return Err(SchemeError::InvalidParameter(format!(
-                    "unknown basis '{other}' (expected poly, trig:OMEGA, trig:auto or hyperbolic:OMEGA)"
+                    "unknown basis {} (expected poly, trig:OMEGA, trig:auto or hyperbolic:OMEGA)",
+                    quote(other)
                 )));
             }
         };
@@ -188,8 +221,8 @@ impl fmt::Display for Basis {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Basis::Polynomial { degree } => write!(f, "poly:{degree}"),
-            Basis::Trig { omega } => write!(f, "trig:{omega}"),
-            Basis::Hyperbolic { omega } => write!(f, "hyperbolic:{omega}"),
+            Basis::Trig { omega } => write!(f, "trig:{}", number(*omega)),
+            Basis::Hyperbolic { omega } => write!(f, "hyperbolic:{}", number(*omega)),
             Basis::TrigAuto => write!(f, "trig:auto"),
         }
     }

@@ -190,13 +190,10 @@ pub(crate) fn resolved_scheme(
             "trig:auto needs a closed curve (ω = 2π/N); give trig:OMEGA for an open one".to_owned(),
         ));
     }
-    let omega =
-        std::f64::consts::TAU * (scheme.arity() as f64).powi(opts.start_level as i32) / n as f64;
-    let params = SchemeParams {
-        basis: Basis::Trig { omega },
-        ..scheme.params().clone()
-    };
-    Scheme::new(params).map(Some)
+    let omega = Basis::auto_omega(n, scheme.arity(), opts.start_level)?;
+    scheme
+        .with_resolved_basis(Basis::Trig { omega })
+        .map(Some)
 }
 
 /// Refines `points` and returns every level, the input first.

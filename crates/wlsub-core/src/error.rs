@@ -66,3 +66,75 @@ pub enum SchemeError {
     #[error("{0}")]
     InvalidInput(String),
 }
+
+/// The most characters of a user's token echoed in a message.
+pub const MAX_ECHO_CHARS: usize = 40;
+
+/// A user's token for a message: quoted, control characters escaped (`\r`, `\u{1d}`), and cut
+/// after [`MAX_ECHO_CHARS`] characters with `…` and the full length.
+pub fn quote(token: &str) -> String {
+    quote_limited(token, MAX_ECHO_CHARS)
+}
+
+/// [`quote`] with a limit of `max_chars` characters (paths get more than tokens).
+pub fn quote_limited(token: &str, max_chars: usize) -> String {
+    let (text, cut) = escape(token, max_chars, true);
+    match cut {
+        Some(total) => format!("'{text}…' ({total} characters)"),
+        None => format!("'{text}'"),
+    }
+}
+
+/// Text for a one-line message: control characters escaped, cut after `max_chars` characters.
+pub fn sanitize(text: &str, max_chars: usize) -> String {
+    match escape(text, max_chars, false) {
+        (t, Some(total)) => format!("{t}… ({total} characters)"),
+        (t, None) => t,
+    }
+}
+
+/// The escaped text and, if it was cut, the full length in characters.
+fn escape(token: &str, max_chars: usize, quotes: bool) -> (String, Option<usize>) {
+    let mut out = String::new();
+    for (count, c) in token.chars().enumerate() {
+        if count == max_chars {
+            return (out, Some(token.chars().count()));
+        }
+        if c.is_control() || (quotes && (c == '\'' || c == '\\')) {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    (out, None)
+}
+
+/// A number for a message: as `{}` prints it when that is short, else in `{:e}` form
+/// (`1e-300`, not three hundred digits).
+pub fn number(v: f64) -> String {
+    let plain = v.to_string();
+    if plain.len() <= 24 { plain } else { format!("{v:e}") }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quote_escapes_and_truncates() {
+        assert_eq!(quote("x"), "'x'");
+        assert_eq!(quote("a\rb\u{1d}"), "'a\\rb\\u{1d}'");
+        let long = "y".repeat(10_000_000);
+        let q = quote(&long);
+        assert!(q.len() < 80, "{q}");
+        assert!(q.ends_with("(10000000 characters)"), "{q}");
+    }
+
+    #[test]
+    fn number_is_short() {
+        assert_eq!(number(1e-300), "1e-300");
+        assert_eq!(number(0.25), "0.25");
+        assert_eq!(number(4.1887902047863905), "4.1887902047863905");
+        assert_eq!(number(1.7e308), "1.7e308");
+    }
+}

@@ -4,6 +4,11 @@
 //!
 //! In exact arithmetic the normal equations (2.3) are as good as any other route, so this module
 //! solves them by fraction-exact Gaussian elimination.
+//!
+//! Fractions of wide windows and high degrees grow to thousands of digits, and their arithmetic
+//! with them: the work is bounded. A system with more than [`MAX_WORK`] multiply-adds is not
+//! started, and one whose numbers grow past [`MAX_BITS`] bits, or whose arithmetic passes
+//! [`MAX_COST`], is abandoned ([`ExactSkip::TooLarge`]); the caller keeps the float rule.
 
 use num_bigint::BigInt;
 use num_integer::Integer;
@@ -12,6 +17,45 @@ use num_traits::{One, Signed, Zero};
 
 /// An exact fraction.
 pub type Rational = BigRational;
+
+/// The most multiply-adds (normal matrix plus elimination) of a system solved exactly.
+pub const MAX_WORK: usize = 200_000;
+
+/// The most bits (numerator plus denominator) of any number in an exact solve.
+pub const MAX_BITS: u64 = 2048;
+
+/// The most arithmetic of one exact solve, in 64-bit word products (`Σ (bits/64 + 1)²`).
+pub const MAX_COST: u64 = 20_000_000;
+
+/// Why an exact rule was not made.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExactSkip {
+    /// The fit is singular, or a weight is infinite away from the evaluation point.
+    NotRational,
+    /// The fractions would be too large to compute in reasonable time (see the module docs).
+    TooLarge,
+}
+
+/// The running size and cost of an exact solve.
+struct Budget {
+    cost: u64,
+}
+
+impl Budget {
+    /// Charges one operation on `r`; fails when `r` or the total passes the bounds.
+    fn charge(&mut self, r: &Rational) -> Result<(), ExactSkip> {
+        let bits = r.numer().bits() + r.denom().bits();
+        if bits > MAX_BITS {
+            return Err(ExactSkip::TooLarge);
+        }
+        let words = bits / 64 + 1;
+        self.cost = self.cost.saturating_add(words * words);
+        if self.cost > MAX_COST {
+            return Err(ExactSkip::TooLarge);
+        }
+        Ok(())
+    }
+}
 
 /// A fraction `num/den`.
 pub fn ratio(num: i64, den: i64) -> Rational {
@@ -34,10 +78,16 @@ fn inverse_weight(d: &Rational, power: u32) -> Option<Rational> {
 }
 
 /// Solves `G y = rhs` exactly (G square, non-singular) by Gaussian elimination.
-fn solve(mut g: Vec<Vec<Rational>>, mut rhs: Vec<Rational>) -> Option<Vec<Rational>> {
+fn solve(
+    mut g: Vec<Vec<Rational>>,
+    mut rhs: Vec<Rational>,
+    budget: &mut Budget,
+) -> Result<Vec<Rational>, ExactSkip> {
     let n = rhs.len();
     for col in 0..n {
-        let pivot = (col..n).find(|&r| !g[r][col].is_zero())?;
+        let pivot = (col..n)
+            .find(|&r| !g[r][col].is_zero())
+            .ok_or(ExactSkip::NotRational)?;
         g.swap(col, pivot);
         rhs.swap(col, pivot);
         for r in col + 1..n {
@@ -48,9 +98,11 @@ fn solve(mut g: Vec<Vec<Rational>>, mut rhs: Vec<Rational>) -> Option<Vec<Ration
             let (upper, lower) = g.split_at_mut(r);
             for (target, source) in lower[0][col..].iter_mut().zip(&upper[col][col..]) {
                 *target -= &factor * source;
+                budget.charge(target)?;
             }
             let delta = &factor * &rhs[col];
             rhs[r] -= delta;
+            budget.charge(&rhs[r])?;
         }
     }
     let mut y = vec![Rational::zero(); n];
@@ -58,23 +110,25 @@ fn solve(mut g: Vec<Vec<Rational>>, mut rhs: Vec<Rational>) -> Option<Vec<Ration
         let mut acc = rhs[r].clone();
         for c in r + 1..n {
             acc -= &g[r][c] * &y[c];
+            budget.charge(&acc)?;
         }
         y[r] = acc / &g[r][r];
     }
-    Some(y)
+    Ok(y)
 }
 
 /// The exact rule of the weighted fit over `nodes` with weights `w(node) = 1/d^power`, `d` the
 /// distance to `x`, for the monomials `exponents` (each a tuple of powers per axis). `nodes`
-/// and `x` have one coordinate per axis. Returns `None` if the fit is singular or has an
-/// infinite weight that is not simply the evaluation point itself.
+/// and `x` have one coordinate per axis. Fails with [`ExactSkip::NotRational`] if the fit is
+/// singular or has an infinite weight that is not simply the evaluation point itself, and with
+/// [`ExactSkip::TooLarge`] past the bounds of the module docs.
 pub fn exact_rule(
     nodes: &[Vec<Rational>],
     x: &[Rational],
     exponents: &[Vec<u32>],
     power: u32,
     weights: &dyn Fn(&[Rational]) -> Option<Rational>,
-) -> Option<Vec<Rational>> {
+) -> Result<Vec<Rational>, ExactSkip> {
     let m = nodes.len();
     let n = exponents.len();
     if let Some(hit) = nodes.iter().position(|p| p.as_slice() == x)
@@ -83,8 +137,16 @@ pub fn exact_rule(
         // The limit of an infinite weight at the evaluation point: interpolation.
         let mut r = vec![Rational::zero(); m];
         r[hit] = Rational::one();
-        return Some(r);
+        return Ok(r);
     }
+    let work = m
+        .saturating_mul(n)
+        .saturating_mul(n)
+        .saturating_add(n.saturating_mul(n).saturating_mul(n));
+    if work > MAX_WORK {
+        return Err(ExactSkip::TooLarge);
+    }
+    let mut budget = Budget { cost: 0 };
     let mono = |p: &[Rational], e: &[u32]| -> Rational {
         let mut v = Rational::one();
         for (c, &k) in p.iter().zip(e) {
@@ -94,23 +156,35 @@ pub fn exact_rule(
         }
         v
     };
-    let w: Vec<Rational> = nodes.iter().map(|p| weights(p)).collect::<Option<_>>()?;
+    let w: Vec<Rational> = nodes
+        .iter()
+        .map(|p| weights(p))
+        .collect::<Option<_>>()
+        .ok_or(ExactSkip::NotRational)?;
     let design: Vec<Vec<Rational>> = nodes
         .iter()
         .map(|p| exponents.iter().map(|e| mono(p, e)).collect())
         .collect();
     let mut g = vec![vec![Rational::zero(); n]; n];
     for (row, wl) in design.iter().zip(&w) {
+        budget.charge(wl)?;
         for i in 0..n {
             let wi = wl * &row[i];
-            for j in 0..n {
+            // G is symmetric: accumulate the upper triangle, mirror it below.
+            for j in i..n {
                 g[i][j] += &wi * &row[j];
+                budget.charge(&g[i][j])?;
             }
         }
     }
+    for i in 0..n {
+        for j in 0..i {
+            g[i][j] = g[j][i].clone();
+        }
+    }
     let v: Vec<Rational> = exponents.iter().map(|e| mono(x, e)).collect();
-    let y = solve(g, v)?;
-    Some(
+    let y = solve(g, v, &mut budget)?;
+    Ok(
         design
             .iter()
             .zip(&w)

@@ -2,7 +2,9 @@
 //! `Write`; [`write_atomic`] puts a file in place only when it is complete.
 //!
 //! CSV: one point per line, 2 or 3 comma-separated numbers; `#` starts a comment; one header
-//! line (a first data line that is not numeric) is allowed. A surface is its grid, row-major.
+//! line (a first line with no numeric field) is allowed, and a UTF-8 byte order mark is skipped.
+//! Lines are at most [`MAX_LINE_BYTES`] bytes and files at most [`MAX_FILE_BYTES`]. A surface is
+//! its grid, row-major.
 
 use std::fs;
 use std::io::{self, BufRead, BufReader, Read, Write};
@@ -10,14 +12,21 @@ use std::path::Path;
 
 use thiserror::Error;
 
+use crate::error::quote;
 use crate::surface::{Net, SurfaceMesh};
+
+/// The longest line the CSV reader accepts, in bytes.
+pub const MAX_LINE_BYTES: usize = 64 * 1024;
+
+/// The largest file the CSV reader accepts, in bytes (256 MiB, some 5 million points).
+pub const MAX_FILE_BYTES: u64 = 256 * 1024 * 1024;
 
 /// Why a file could not be read.
 #[derive(Debug, Error)]
 pub enum ReadError {
     /// The underlying reader failed.
     #[error("cannot read: {0}")]
-    Io(#[from] io::Error),
+    Io(io::Error),
     /// A line is malformed.
     #[error("line {line}: {message}")]
     Malformed {
@@ -26,6 +35,15 @@ pub enum ReadError {
         /// What is wrong.
         message: String,
     },
+    /// The file is longer than the limit ([`MAX_FILE_BYTES`] by default).
+    #[error("the file is larger than {limit} bytes, the limit of the CSV reader")]
+    TooLarge {
+        /// The limit in bytes.
+        limit: u64,
+    },
+    /// The file is in another format.
+    #[error("{0}")]
+    NotCsv(String),
     /// No points at all.
     #[error("the file has no points")]
     Empty,
@@ -47,72 +65,162 @@ impl PointTable {
     }
 }
 
+/// One CSV field as a number, or why it is not one.
+fn parse_field(field: &str) -> Result<f64, String> {
+    if field.is_empty() {
+        return Err("a field is empty".to_owned());
+    }
+    match field.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(v) => {
+            let word = field.trim_start_matches(['+', '-']).to_ascii_lowercase();
+            if v.is_nan() || word.starts_with("inf") {
+                Err(format!("{} is not a finite number", quote(field)))
+            } else {
+                Err(format!(
+                    "{} is out of the range of f64 numbers (magnitude at most {:e})",
+                    quote(field),
+                    f64::MAX
+                ))
+            }
+        }
+        Err(_) => {
+            let words: Vec<&str> = field.split_whitespace().collect();
+            if words.len() > 1 && words.iter().all(|w| w.parse::<f64>().is_ok()) {
+                Err(format!(
+                    "{} holds several numbers: separate them with commas",
+                    quote(field)
+                ))
+            } else {
+                Err(format!("{} is not a number", quote(field)))
+            }
+        }
+    }
+}
+
+/// Reads the next line into `buf` (without its line end); `Ok(false)` at the end of the input.
+fn next_line<R: BufRead>(
+    reader: &mut R,
+    buf: &mut Vec<u8>,
+    line_no: usize,
+    total: &mut u64,
+    limits: &CsvLimits,
+) -> Result<bool, ReadError> {
+    buf.clear();
+    let n = reader
+        .by_ref()
+        .take(limits.line_bytes as u64 + 1)
+        .read_until(b'\n', buf)
+        .map_err(ReadError::Io)?;
+    if n == 0 {
+        return Ok(false);
+    }
+    *total += n as u64;
+    if *total > limits.file_bytes {
+        return Err(ReadError::TooLarge {
+            limit: limits.file_bytes,
+        });
+    }
+    if buf.last() == Some(&b'\n') {
+        buf.pop();
+    } else if n > limits.line_bytes {
+        return Err(ReadError::Malformed {
+            line: line_no,
+            message: format!(
+                "the line is longer than {} bytes (a CSV point file has short lines)",
+                limits.line_bytes
+            ),
+        });
+    }
+    if buf.last() == Some(&b'\r') {
+        buf.pop();
+    }
+    Ok(true)
+}
+
+/// The size limits of the CSV reader.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CsvLimits {
+    /// The longest line, in bytes (default [`MAX_LINE_BYTES`]).
+    pub line_bytes: usize,
+    /// The largest file, in bytes (default [`MAX_FILE_BYTES`]).
+    pub file_bytes: u64,
+}
+
+impl Default for CsvLimits {
+    fn default() -> Self {
+        CsvLimits {
+            line_bytes: MAX_LINE_BYTES,
+            file_bytes: MAX_FILE_BYTES,
+        }
+    }
+}
+
 /// Reads point CSV.
 pub fn read_points_csv<R: Read>(reader: R) -> Result<PointTable, ReadError> {
-    let reader = BufReader::new(reader);
+    read_points_csv_with(reader, &CsvLimits::default())
+}
+
+/// Reads point CSV within `limits`.
+pub fn read_points_csv_with<R: Read>(
+    reader: R,
+    limits: &CsvLimits,
+) -> Result<PointTable, ReadError> {
+    let mut reader = BufReader::new(reader);
     let mut points = Vec::new();
     let mut dimension = None;
-    let mut seen_data_line = false;
-    for (index, line) in reader.lines().enumerate() {
-        let line_no = index + 1;
-        let line = line.map_err(|e| {
-            if e.kind() == io::ErrorKind::InvalidData {
-                ReadError::Malformed {
-                    line: line_no,
-                    message: "not valid UTF-8 text".to_owned(),
-                }
-            } else {
-                ReadError::Io(e)
-            }
-        })?;
+    let mut first_content = true;
+    let mut buf = Vec::new();
+    let mut total = 0u64;
+    let mut line_no = 0;
+    while next_line(&mut reader, &mut buf, line_no + 1, &mut total, limits)? {
+        line_no += 1;
+        let malformed = |message: String| ReadError::Malformed {
+            line: line_no,
+            message,
+        };
+        let mut line = std::str::from_utf8(&buf)
+            .map_err(|_| malformed("not valid UTF-8 text".to_owned()))?;
+        if line_no == 1 {
+            line = line.strip_prefix('\u{feff}').unwrap_or(line);
+        }
         let content = line.split('#').next().unwrap_or("").trim();
         if content.is_empty() {
             continue;
         }
-        let fields: Vec<&str> = content.split(',').map(str::trim).collect();
-        let parsed: Result<Vec<f64>, _> = fields.iter().map(|f| f.parse::<f64>()).collect();
-        let values = match parsed {
-            Ok(v) => v,
-            Err(_) if !seen_data_line && fields.iter().any(|f| f.parse::<f64>().is_err()) => {
-                // One header line before the data is allowed.
-                seen_data_line = true;
-                continue;
-            }
-            Err(_) => {
-                let bad = fields
-                    .iter()
-                    .find(|f| f.parse::<f64>().is_err())
-                    .copied()
-                    .unwrap_or("");
-                return Err(ReadError::Malformed {
-                    line: line_no,
-                    message: format!("'{bad}' is not a number"),
-                });
-            }
-        };
-        seen_data_line = true;
-        if !(2..=3).contains(&values.len()) {
-            return Err(ReadError::Malformed {
-                line: line_no,
-                message: format!("expected 2 or 3 numbers, found {}", values.len()),
-            });
+        if first_content && (content.starts_with('{') || content.starts_with('[')) {
+            return Err(ReadError::NotCsv(
+                "this is JSON, not CSV: give one point per line, 2 or 3 comma-separated numbers"
+                    .to_owned(),
+            ));
         }
-        if let Some(v) = values.iter().find(|v| !v.is_finite()) {
-            return Err(ReadError::Malformed {
-                line: line_no,
-                message: format!("{v} is not a finite number"),
-            });
+        let fields: Vec<&str> = content.split(',').map(str::trim).collect();
+        let parsed: Vec<Result<f64, String>> = fields.iter().map(|f| parse_field(f)).collect();
+        let header = first_content
+            && fields
+                .iter()
+                .all(|f| !f.is_empty() && f.parse::<f64>().is_err());
+        first_content = false;
+        if header {
+            continue;
+        }
+        let values = parsed
+            .into_iter()
+            .collect::<Result<Vec<f64>, String>>()
+            .map_err(malformed)?;
+        if !(2..=3).contains(&values.len()) {
+            return Err(malformed(format!(
+                "expected 2 or 3 numbers, found {}",
+                values.len()
+            )));
         }
         match dimension {
             None => dimension = Some(values.len()),
             Some(d) if d != values.len() => {
-                return Err(ReadError::Malformed {
-                    line: line_no,
-                    message: format!(
-                        "this row has {} numbers but the rows before it have {d}",
-                        values.len()
-                    ),
-                });
+                return Err(malformed(format!(
+                    "this row has {} numbers but the rows before it have {d}",
+                    values.len()
+                )));
             }
             _ => {}
         }
@@ -280,7 +388,7 @@ mod tests {
         let e = read_points_csv("1,2\nnan,4\n".as_bytes())
             .err()
             .map(|e| e.to_string());
-        assert_eq!(e.as_deref(), Some("line 2: NaN is not a finite number"));
+        assert_eq!(e.as_deref(), Some("line 2: 'nan' is not a finite number"));
         assert!(matches!(
             read_points_csv("# nothing\n".as_bytes()),
             Err(ReadError::Empty)

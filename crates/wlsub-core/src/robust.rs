@@ -12,14 +12,22 @@
 //! Residuals of points in the plane or in space are Euclidean norms, so all coordinates of a
 //! point share one residual weight. When the robust scale is zero (data on the fitted curve), the
 //! fit is already exact and the plain scheme's value is kept.
+//!
+//! **Fallback.** Bisquare gives zero weight to large residuals, and a window with few nonzero
+//! kernel weights can then lose rank (or become too badly conditioned to trust). Such a window
+//! never fails: it keeps the last determined iterate, and if the very first reweighting is the
+//! one that loses rank it continues with ℓ1 weights, which are positive wherever the kernel is,
+//! so that the fit stays as determined as the plain one. [`RobustValue::fell_back`] says so, and
+//! the callers count it ([`RobustStats`]).
 
 use std::fmt;
 use std::str::FromStr;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use crate::error::SchemeError;
+use crate::error::{SchemeError, quote};
 use crate::fit::{self, FitFailure};
 use crate::weight::WeightValue;
 
@@ -50,7 +58,8 @@ impl FromStr for Robust {
             "bisquare" | "tukey" => Ok(Robust::Bisquare),
             "l1" | "lad" => Ok(Robust::L1),
             other => Err(SchemeError::InvalidParameter(format!(
-                "unknown robust mode '{other}' (expected none, bisquare or l1)"
+                "unknown robust mode {} (expected none, bisquare or l1)",
+                quote(other)
             ))),
         }
     }
@@ -90,10 +99,84 @@ fn residual_weight(mode: Robust, e: f64, s: f64) -> f64 {
     }
 }
 
+/// How many robust windows were fitted, and how many of them fell back (module docs).
+#[derive(Debug, Default)]
+pub struct RobustStats {
+    windows: AtomicU64,
+    fallbacks: AtomicU64,
+}
+
+impl RobustStats {
+    /// Counts one window's fit.
+    pub fn record(&self, fell_back: bool) {
+        self.windows.fetch_add(1, Ordering::Relaxed);
+        if fell_back {
+            self.fallbacks.fetch_add(1, Ordering::Relaxed);
+        }
+    }
+
+    /// The robust windows fitted so far.
+    pub fn windows(&self) -> u64 {
+        self.windows.load(Ordering::Relaxed)
+    }
+
+    /// The windows that fell back so far.
+    pub fn fallbacks(&self) -> u64 {
+        self.fallbacks.load(Ordering::Relaxed)
+    }
+
+    /// Both counts, resetting them: `(windows, fallbacks)`.
+    pub fn take(&self) -> (u64, u64) {
+        (
+            self.windows.swap(0, Ordering::Relaxed),
+            self.fallbacks.swap(0, Ordering::Relaxed),
+        )
+    }
+}
+
+/// The message for `fallbacks` of `windows` robust windows that fell back, if any did.
+pub fn fallback_warning(windows: u64, fallbacks: u64) -> Option<String> {
+    (fallbacks > 0).then(|| {
+        format!(
+            "the robust fit fell back in {fallbacks} of {windows} windows: the residual weights left too few points to determine the fit, so those windows keep their last determined fit (or the ℓ1 fit)"
+        )
+    })
+}
+
+/// A robust window's value and whether it fell back (module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RobustValue<const D: usize> {
+    /// The fitted value at the evaluation point.
+    pub value: [f64; D],
+    /// The reweighting lost rank and the window kept a determined fit instead.
+    pub fell_back: bool,
+}
+
+/// The fit of `design` with the kernel weights times `residual`, as coefficient rows.
+fn reweighted_fit(
+    design: &DMatrix<f64>,
+    kernel: &[WeightValue],
+    residual: &[f64],
+) -> Result<DMatrix<f64>, FitFailure> {
+    let weights: Vec<WeightValue> = kernel
+        .iter()
+        .zip(residual)
+        .map(|(k, r)| match *k {
+            WeightValue::Finite(v) => WeightValue::Finite(v * r),
+            WeightValue::Singular { order, scale } => WeightValue::Singular {
+                order,
+                scale: scale * r,
+            },
+        })
+        .collect();
+    fit::solve_coefficients(design, &weights)
+}
+
 /// The robust fitted value of one window at the evaluation point.
 ///
 /// `design` (`m × n`), `kernel` (one weight per node) and `eval` are those of the plain rule;
-/// `data[l]` is the control point at node `l`; `plain` is the plain rule's weights.
+/// `data[l]` is the control point at node `l`; `plain` is the plain rule's weights. It does not
+/// fail where the plain rule exists: a reweighting that loses rank falls back (module docs).
 pub fn robust_value<const D: usize>(
     mode: Robust,
     design: &DMatrix<f64>,
@@ -101,7 +184,7 @@ pub fn robust_value<const D: usize>(
     eval: &DVector<f64>,
     plain: &[f64],
     data: &[[f64; D]],
-) -> Result<[f64; D], FitFailure> {
+) -> RobustValue<D> {
     let apply = |rule: &[f64]| {
         let mut out = [0.0; D];
         for (w, p) in rule.iter().zip(data) {
@@ -112,7 +195,10 @@ pub fn robust_value<const D: usize>(
         out
     };
     if mode == Robust::None {
-        return Ok(apply(plain));
+        return RobustValue {
+            value: apply(plain),
+            fell_back: false,
+        };
     }
     let m = data.len();
     let spread = {
@@ -127,6 +213,7 @@ pub fn robust_value<const D: usize>(
     // A high-breakdown start: residuals from the coordinate-wise median of the window, so
     // that one huge outlier cannot drag the first weighted fit (and hide among its residuals).
     let mut residual_weights = vec![1.0; m];
+    let mut l1_start = vec![1.0; m];
     {
         let mut centre = [0.0; D];
         for (d, c) in centre.iter_mut().enumerate() {
@@ -143,27 +230,38 @@ pub fn robust_value<const D: usize>(
             .collect();
         let scale = median(&mut residuals.clone());
         if scale > ZERO_SCALE * spread {
-            for (w, e) in residual_weights.iter_mut().zip(&residuals) {
+            for ((w, l1), e) in residual_weights
+                .iter_mut()
+                .zip(l1_start.iter_mut())
+                .zip(&residuals)
+            {
                 *w = residual_weight(mode, *e, scale);
+                *l1 = residual_weight(Robust::L1, *e, scale);
             }
         }
     }
     let mut rule = plain.to_vec();
-    let mut coef_rows: DMatrix<f64>;
-    for _ in 0..ROBUST_ITERATIONS {
+    let mut mode = mode;
+    let mut fell_back = false;
+    for iteration in 0..ROBUST_ITERATIONS {
         // Fitted values at the nodes: the coefficients of the current fit, then V c.
-        let weights: Vec<WeightValue> = kernel
-            .iter()
-            .zip(&residual_weights)
-            .map(|(k, r)| match *k {
-                WeightValue::Finite(v) => WeightValue::Finite(v * r),
-                WeightValue::Singular { order, scale } => WeightValue::Singular {
-                    order,
-                    scale: scale * r,
-                },
-            })
-            .collect();
-        coef_rows = fit::solve_coefficients(design, &weights)?;
+        let coef_rows = match reweighted_fit(design, kernel, &residual_weights) {
+            Ok(c) => c,
+            Err(_) if iteration == 0 && mode == Robust::Bisquare => {
+                // The start lost rank: ℓ1 weights of the same residuals keep every point.
+                fell_back = true;
+                mode = Robust::L1;
+                match reweighted_fit(design, kernel, &l1_start) {
+                    Ok(c) => c,
+                    Err(_) => break,
+                }
+            }
+            Err(_) => {
+                // Keep the last determined iterate (the plain rule if there is none).
+                fell_back = true;
+                break;
+            }
+        };
         // The hat matrix maps the data to the fitted values at the nodes.
         let hat = design * &coef_rows;
         let residuals: Vec<f64> = (0..m)
@@ -192,7 +290,15 @@ pub fn robust_value<const D: usize>(
         }
     }
     // The last reweighting's fit (or the plain one when the data were exact).
-    Ok(apply(&rule))
+    let value = apply(&rule);
+    if value.iter().all(|v| v.is_finite()) {
+        RobustValue { value, fell_back }
+    } else {
+        RobustValue {
+            value: apply(plain),
+            fell_back: true,
+        }
+    }
 }
 
 #[cfg(test)]

@@ -18,7 +18,7 @@ use crate::error::SchemeError;
 use crate::exact::{self, Rational};
 use crate::fit::{self, FitFailure, FitRule};
 use crate::mask::Mask;
-use crate::robust::Robust;
+use crate::robust::{Robust, RobustStats};
 use crate::weight::{Weight, WeightValue};
 use crate::window::{Window, WindowKind, validate_arity};
 
@@ -163,6 +163,12 @@ pub enum Warning {
         /// The condition number.
         condition: f64,
     },
+    /// The weights are rational, but the exact fractions would be too large to compute
+    /// ([`crate::exact::ExactSkip::TooLarge`]): the rules are the float ones.
+    ExactSkipped {
+        /// The level.
+        level: u32,
+    },
 }
 
 impl fmt::Display for Warning {
@@ -179,6 +185,10 @@ impl fmt::Display for Warning {
             Warning::Conditioning { level, condition } => write!(
                 f,
                 "level {level}: the fit is badly conditioned (condition number {condition:.2e}); the rules may lose digits"
+            ),
+            Warning::ExactSkipped { level } => write!(
+                f,
+                "level {level}: exact fractions were skipped (the window and degree make them too large to compute quickly); the rules are the floating-point ones"
             ),
         }
     }
@@ -327,6 +337,8 @@ pub fn curve_rule(
     if condition > fit::WARN_CONDITION {
         push(Warning::Conditioning { level, condition });
     }
+    let skipped = Warning::ExactSkipped { level };
+    let exact_x = exact_x.filter(|_| !warnings.contains(&skipped));
     let exact = match (exact_x, params.weight.rational_power(), basis.degree()) {
         (Some(xr), Some(power), Some(degree)) => {
             let nodes: Vec<Vec<Rational>> = window
@@ -342,6 +354,12 @@ pub fn curve_rule(
                 power,
                 &exact::univariate_weight(&xr, power),
             )
+            .map_err(|skip| {
+                if skip == exact::ExactSkip::TooLarge && !warnings.contains(&skipped) {
+                    warnings.push(skipped);
+                }
+            })
+            .ok()
         }
         _ => None,
     };
@@ -397,6 +415,7 @@ pub struct Scheme {
     window: Window,
     levels: Mutex<HashMap<u32, Arc<CurveRules>>>,
     shifted: Mutex<HashMap<(u32, usize, i64), Arc<Rule>>>,
+    robust_stats: Arc<RobustStats>,
 }
 
 impl Clone for Scheme {
@@ -406,6 +425,7 @@ impl Clone for Scheme {
             window: self.window,
             levels: Mutex::new(HashMap::new()),
             shifted: Mutex::new(HashMap::new()),
+            robust_stats: Arc::default(),
         }
     }
 }
@@ -419,6 +439,7 @@ impl Scheme {
             window,
             levels: Mutex::new(HashMap::new()),
             shifted: Mutex::new(HashMap::new()),
+            robust_stats: Arc::default(),
         };
         // Fail now, not in the middle of a refinement, if level 0 has no rules (`trig:auto`
         // is resolved per polygon, so it is checked then).
@@ -426,6 +447,23 @@ impl Scheme {
             scheme.rules(0)?;
         }
         Ok(scheme)
+    }
+
+    /// The same scheme with basis `basis` (`trig:auto` resolved for a polygon); it counts its
+    /// robust fallbacks with this one.
+    pub fn with_resolved_basis(&self, basis: Basis) -> Result<Scheme, SchemeError> {
+        let mut scheme = Scheme::new(SchemeParams {
+            basis,
+            ..self.params.clone()
+        })?;
+        scheme.robust_stats = self.robust_stats.clone();
+        Ok(scheme)
+    }
+
+    /// The robust windows this scheme has refined and how many fell back
+    /// ([`crate::robust`]); [`RobustStats::take`] reads and resets them.
+    pub fn robust_stats(&self) -> Arc<RobustStats> {
+        self.robust_stats.clone()
     }
 
     /// The parameters.

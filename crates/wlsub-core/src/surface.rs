@@ -61,7 +61,8 @@ impl FromStr for SurfaceFit {
             "total" => Ok(SurfaceFit::Total),
             "tensor" => Ok(SurfaceFit::Tensor),
             o => Err(SchemeError::InvalidParameter(format!(
-                "unknown surface fit '{o}' (expected total or tensor)"
+                "unknown surface fit {} (expected total or tensor)",
+                crate::error::quote(o)
             ))),
         }
     }
@@ -74,7 +75,8 @@ impl FromStr for Combine {
             "product" => Ok(Combine::Product),
             "radial" => Ok(Combine::Radial),
             o => Err(SchemeError::InvalidParameter(format!(
-                "unknown weight combination '{o}' (expected product or radial)"
+                "unknown weight combination {} (expected product or radial)",
+                crate::error::quote(o)
             ))),
         }
     }
@@ -116,6 +118,12 @@ impl SurfaceParams {
         if self.curve.robust != Robust::None {
             return Err(SchemeError::InvalidParameter(
                 "the robust mode is available for curves only".to_owned(),
+            ));
+        }
+        if self.fit == SurfaceFit::Tensor && self.combine == Combine::Radial {
+            return Err(SchemeError::InvalidParameter(
+                "radial weights are for total-degree fits (--fit total); a tensor-product fit is a product of curve fits, so its weights are always products"
+                    .to_owned(),
             ));
         }
         match self.fit {
@@ -274,6 +282,8 @@ pub fn total_rule(
             condition: fitted.condition,
         });
     }
+    let skipped = Warning::ExactSkipped { level };
+    let exact_xy = exact_xy.filter(|_| !warnings.contains(&skipped));
     let exact = exact_xy.and_then(|xy| {
         let power = params.curve.weight.rational_power()?;
         let nodes_r: Vec<Vec<Rational>> = nodes
@@ -301,6 +311,12 @@ pub fn total_rule(
                 exact::exact_rule(&nodes_r, &xy, &exps_r, power, &w)
             }
         }
+        .map_err(|skip| {
+            if skip == exact::ExactSkip::TooLarge && !warnings.contains(&skipped) {
+                warnings.push(skipped.clone());
+            }
+        })
+        .ok()
     });
     let weights = match &exact {
         Some(e) => e.iter().map(exact::to_f64).collect(),

@@ -472,7 +472,7 @@ struct RobustProblem {
 struct RobustPlan {
     mode: Robust,
     problems: Vec<RobustProblem>,
-    context: String,
+    stats: std::sync::Arc<robust::RobustStats>,
 }
 
 /// One refinement step of a curve (or one direction of a grid) of `n` points.
@@ -525,7 +525,7 @@ impl CurvePlan {
             Some(RobustPlan {
                 mode: robust,
                 problems,
-                context: format!("the robust fit of {} at level {level}", params.describe()),
+                stats: scheme.robust_stats(),
             })
         };
         Ok(CurvePlan {
@@ -680,8 +680,9 @@ impl CurvePlan {
             &gathered[..m]
         };
         let p = &rp.problems[c];
-        robust::robust_value(rp.mode, &p.design, &p.kernel, &p.eval, self.rule(c), win)
-            .map_err(|f| scheme::fit_error(f, rp.context.clone()))
+        let r = robust::robust_value(rp.mode, &p.design, &p.kernel, &p.eval, self.rule(c), win);
+        rp.stats.record(r.fell_back);
+        Ok(r.value)
     }
 
     /// New points `k0, k0 + 1, …` into `out`, robust or not.
@@ -1552,8 +1553,7 @@ pub(crate) mod reference {
             let x = window.offset(params.arity, alpha) + shift as f64;
             let (design, kernel, eval) =
                 scheme::curve_fit_problem(params, &params.basis, &window, x, rules.level);
-            robust::robust_value(robust, &design, &kernel, &eval, rule, win)
-                .map_err(|f| scheme::fit_error(f, "reference".to_owned()))
+            Ok(robust::robust_value(robust, &design, &kernel, &eval, rule, win).value)
         };
         if closed {
             let mut gathered = vec![[0.0; D]; m];

@@ -10,7 +10,7 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::SchemeError;
+use crate::error::{SchemeError, number, quote};
 
 /// A user-supplied weight function for library users: `w(d, level)`.
 pub trait WeightFunction: Send + Sync {
@@ -134,7 +134,9 @@ impl Weight {
                     0.0
                 })
             }
-            Weight::Cosine => WeightValue::Finite((d / 2f64.powi(level as i32)).cos()),
+            Weight::Cosine => {
+                WeightValue::Finite((d / crate::basis::level_factor(2, level)).cos())
+            }
             Weight::Custom(c) => WeightValue::Finite(c.0.weight(d, level)),
         }
     }
@@ -177,12 +179,13 @@ impl Weight {
             Ok(())
         } else {
             Err(SchemeError::InvalidParameter(format!(
-                "{name} must be {}, got {value}",
+                "{name} must be {}, got {}",
                 if matches!(self, Weight::Inverse { .. }) {
                     "between 0 and 16"
                 } else {
                     "positive and finite"
-                }
+                },
+                number(value)
             )))
         }
     }
@@ -242,14 +245,16 @@ impl Weight {
             "cosine" | "cos" => Weight::Cosine,
             other => {
                 return Err(SchemeError::InvalidParameter(format!(
-                    "unknown weight '{other}' (expected one of {})",
+                    "unknown weight {} (expected one of {})",
+                    quote(other),
                     Weight::kinds().join(", ")
                 )));
             }
         };
         if param.is_some() && matches!(w, Weight::Uniform | Weight::Cosine) {
             return Err(SchemeError::InvalidParameter(format!(
-                "weight '{kind}' takes no parameter"
+                "weight {} takes no parameter",
+                quote(kind)
             )));
         }
         w.validate()?;
@@ -265,7 +270,10 @@ impl FromStr for Weight {
         let (kind, param) = match s.split_once(':') {
             Some((k, p)) => {
                 let v: f64 = p.trim().parse().map_err(|_| {
-                    SchemeError::InvalidParameter(format!("weight parameter '{p}' is not a number"))
+                    SchemeError::InvalidParameter(format!(
+                        "weight parameter {} is not a number",
+                        quote(p)
+                    ))
                 })?;
                 (k.trim(), Some(v))
             }
@@ -279,10 +287,10 @@ impl fmt::Display for Weight {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Weight::Uniform => write!(f, "uniform"),
-            Weight::Inverse { power } => write!(f, "inverse:{power}"),
-            Weight::Exponential { scale } => write!(f, "exponential:{scale}"),
-            Weight::Gaussian { sigma } => write!(f, "gaussian:{sigma}"),
-            Weight::Tricube { h } => write!(f, "tricube:{h}"),
+            Weight::Inverse { power } => write!(f, "inverse:{}", number(*power)),
+            Weight::Exponential { scale } => write!(f, "exponential:{}", number(*scale)),
+            Weight::Gaussian { sigma } => write!(f, "gaussian:{}", number(*sigma)),
+            Weight::Tricube { h } => write!(f, "tricube:{}", number(*h)),
             Weight::Cosine => write!(f, "cosine"),
             Weight::Custom(c) => write!(f, "{}", c.0.name()),
         }

@@ -8,6 +8,7 @@ use anyhow::{Context, Result, anyhow, bail};
 use num_bigint::BigInt;
 use num_traits::{One, Zero};
 use serde_json::{Value, json};
+use wlsub_core::error::{quote, quote_limited};
 use wlsub_core::exact::{self, Rational};
 use wlsub_core::io as wio;
 use wlsub_core::surface::{Net, SurfaceRules, surface_rules};
@@ -344,20 +345,20 @@ fn output_format(path: &Path) -> Result<OutputFormat> {
         Some("json") => Ok(OutputFormat::Json),
         _ => bail!(
             "cannot tell the output format of {}: use a .csv, .obj or .json file name",
-            path.display()
+            shown(path)
         ),
     }
 }
 
+/// A path for a message: quoted, control characters escaped, long names cut.
+fn shown(path: &Path) -> String {
+    quote_limited(&path.display().to_string(), 200)
+}
+
 fn parse_grid(s: &str) -> Result<(usize, usize)> {
-    let (r, c) = s
-        .split_once(['x', 'X', '×'])
-        .ok_or_else(|| anyhow!("--grid takes ROWSxCOLS, e.g. 8x12, got '{s}'"))?;
-    let parse = |v: &str| {
-        v.trim()
-            .parse::<usize>()
-            .map_err(|_| anyhow!("--grid takes ROWSxCOLS, e.g. 8x12, got '{s}'"))
-    };
+    let bad = || anyhow!("--grid takes ROWSxCOLS, e.g. 8x12, got {}", quote(s));
+    let (r, c) = s.split_once(['x', 'X', '×']).ok_or_else(bad)?;
+    let parse = |v: &str| v.trim().parse::<usize>().map_err(|_| bad());
     Ok((parse(r)?, parse(c)?))
 }
 
@@ -367,16 +368,24 @@ fn parse_wrap(s: &str) -> Result<(bool, bool)> {
         "u" => Ok((true, false)),
         "v" => Ok((false, true)),
         "uv" | "vu" => Ok((true, true)),
-        other => bail!("unknown --wrap '{other}' (expected none, u, v or uv)"),
+        other => bail!("unknown --wrap {} (expected none, u, v or uv)", quote(other)),
     }
 }
 
 /// `wlsub refine`.
 pub fn refine(args: &RefineArgs) -> Result<()> {
     let format = output_format(&args.output)?;
+    if args.start_level.checked_add(args.levels).is_none() {
+        bail!(
+            "--start-level {} with --levels {} passes the last level, {}",
+            args.start_level,
+            args.levels,
+            u32::MAX
+        );
+    }
     let file =
-        File::open(&args.input).with_context(|| format!("cannot open {}", args.input.display()))?;
-    let table = wio::read_points_csv(file).with_context(|| args.input.display().to_string())?;
+        File::open(&args.input).with_context(|| format!("cannot open {}", shown(&args.input)))?;
+    let table = wio::read_points_csv(file).with_context(|| shown(&args.input))?;
     let opts = RefineOptions::default()
         .with_levels(args.levels)
         .with_start_level(args.start_level)
@@ -427,6 +436,10 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
         } else {
             refine_curve(&scheme, &table.points, &opts)?
         };
+        let (windows, fallbacks) = scheme.robust_stats().take();
+        if let Some(w) = wlsub_core::robust::fallback_warning(windows, fallbacks) {
+            eprintln!("warning: {w}");
+        }
         let mut buf = Vec::new();
         match format {
             OutputFormat::Csv => wio::write_points_csv(&mut buf, &points, table.dimension)?,
@@ -452,7 +465,7 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
         buf
     };
     wio::write_atomic(&args.output, |w| w.write_all(&content))
-        .with_context(|| format!("cannot write {}", args.output.display()))?;
+        .with_context(|| format!("cannot write {}", shown(&args.output)))?;
     Ok(())
 }
 

@@ -10,6 +10,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 use options::SchemeArgs;
+use wlsub_core::error::{quote, quote_limited, sanitize};
 
 /// Weighted least squares subdivision: design, compare and refine curves and surfaces.
 #[derive(Parser, Debug)]
@@ -137,8 +138,63 @@ enum Command {
     },
 }
 
+/// A command-line error as one line: the value or argument at fault quoted (escaped and cut,
+/// never megabytes of it), then what is wrong.
+fn usage_error(e: &clap::Error) -> String {
+    use clap::error::{ContextKind, ContextValue, ErrorKind};
+    let context = |kind| match e.get(kind) {
+        Some(ContextValue::String(v)) => Some(v.clone()),
+        Some(ContextValue::Strings(v)) => v.first().cloned(),
+        _ => None,
+    };
+    let arg = context(ContextKind::InvalidArg);
+    let value = context(ContextKind::InvalidValue);
+    let reason = std::error::Error::source(e).map(|s| s.to_string());
+    let hint = "see 'wlsub --help'";
+    match (e.kind(), arg, value) {
+        (ErrorKind::InvalidValue | ErrorKind::ValueValidation, Some(arg), Some(value))
+            if !value.is_empty() =>
+        {
+            format!(
+                "invalid value {} for {}{}; {hint}",
+                quote(&value),
+                quote_limited(&arg, 80),
+                reason.map_or(String::new(), |r| format!(": {r}"))
+            )
+        }
+        (ErrorKind::UnknownArgument, Some(arg), _) => {
+            format!("unexpected argument {}; {hint}", quote(&arg))
+        }
+        (ErrorKind::InvalidSubcommand, Some(arg), _) => {
+            format!("unknown subcommand {}; {hint}", quote(&arg))
+        }
+        _ => {
+            // Clap's own first line, with its quoted values cut and escaped.
+            let text = e.to_string();
+            let first = text.lines().next().unwrap_or("invalid arguments");
+            let first = first.strip_prefix("error: ").unwrap_or(first);
+            format!("{}; {hint}", sanitize(first, 200))
+        }
+    }
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(
+                e.kind(),
+                ErrorKind::DisplayHelp
+                    | ErrorKind::DisplayVersion
+                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            ) {
+                e.exit();
+            }
+            eprintln!("error: {}", usage_error(&e));
+            return ExitCode::from(2);
+        }
+    };
     let result = match cli.command {
         Some(Command::Mask {
             scheme,

@@ -3,6 +3,7 @@
 
 use anyhow::{Result, bail};
 use clap::Args;
+use wlsub_core::error::quote;
 use wlsub_core::{Basis, Robust, SchemeParams, Weight, WindowKind};
 
 /// How the rules are made.
@@ -41,13 +42,13 @@ impl SchemeArgs {
         let window = match self.window.to_ascii_lowercase().as_str() {
             "odd" => WindowKind::Odd,
             "even" => WindowKind::Even,
-            other => bail!("unknown window '{other}' (expected odd or even)"),
+            other => bail!("unknown window {} (expected odd or even)", quote(other)),
         };
         let mut basis: Basis = self.basis.parse()?;
         match (&mut basis, self.degree) {
             (Basis::Polynomial { degree }, Some(p)) => {
                 if self.basis.contains(':') && *degree != p {
-                    bail!("--basis {} and --degree {p} disagree", self.basis);
+                    bail!("--basis {} and --degree {p} disagree", quote(&self.basis));
                 }
                 *degree = p;
             }

@@ -301,7 +301,7 @@ fn bad_input_gets_one_clear_line_and_no_output() {
     let nan = dir.file("nan.csv", "1,2\ninf,4\n5,6\n");
     fails(
         &["refine", s(&nan), "-o", o],
-        "line 2: inf is not a finite number",
+        "line 2: 'inf' is not a finite number",
         &out,
     );
     let short = dir.file("short.csv", "0,0\n1,1\n2,0\n3,1\n");

@@ -1,0 +1,377 @@
+//! The command line on bad and extreme input: one clear line on stderr, nothing written, never a
+//! panic; and the inputs that once made it hang, abort or answer wrongly.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use proptest::prelude::*;
+use serde_json::Value;
+
+fn wlsub(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_wlsub"))
+        .args(args)
+        .output()
+        .expect("run wlsub")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(name: &str) -> Self {
+        let p = std::env::temp_dir().join(format!("wlsub-hard-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&p);
+        std::fs::create_dir_all(&p).expect("temp dir");
+        TempDir(p)
+    }
+    fn file(&self, name: &str, content: &[u8]) -> PathBuf {
+        let p = self.0.join(name);
+        std::fs::write(&p, content).expect("write");
+        p
+    }
+    fn path(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("utf-8 path")
+}
+
+/// A clean failure: non-zero exit (not a signal), one short line on stderr that contains
+/// `needle`, no control characters, and no output file.
+fn fails(args: &[&str], needle: &str, output: &Path) -> String {
+    let o = wlsub(args);
+    let err = stderr(&o);
+    assert!(
+        matches!(o.status.code(), Some(1 | 2)),
+        "{args:?}: status {:?}: {err}",
+        o.status
+    );
+    assert_eq!(err.trim_end().lines().count(), 1, "not one line: {err}");
+    assert!(err.starts_with("error: "), "{err}");
+    assert!(err.len() < 600, "{} bytes: {err}", err.len());
+    assert!(
+        !err.trim_end().chars().any(char::is_control),
+        "control characters: {err:?}"
+    );
+    assert!(err.contains(needle), "'{needle}' not in: {err}");
+    assert!(!output.exists(), "output written on failure");
+    err
+}
+
+const POINTS: &[u8] = b"0,0\n1,1\n2,0\n3,1\n4,0\n5,1\n6,0\n7,1\n";
+
+#[test]
+fn csv_reader_errors_on_the_command_line() {
+    let dir = TempDir::new("csv");
+    let out = dir.path("out.csv");
+    let o = s(&out);
+    let bom = dir.file("bom.csv", b"\xef\xbb\xbf0,0\n1,1\n2,0\n3,1\n");
+    let r = wlsub(&["refine", s(&bom), "-o", o, "--levels", "1", "--closed"]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let text = std::fs::read_to_string(&out).expect("out");
+    assert_eq!(text.lines().count(), 8, "a BOM must not drop the first point");
+    std::fs::remove_file(&out).expect("rm");
+
+    let typo = dir.file("typo.csv", b"1,2,x\n3,4\n5,6\n7,8\n");
+    fails(
+        &["refine", s(&typo), "-o", o],
+        "line 1: 'x' is not a number",
+        &out,
+    );
+    let json = dir.file("p.json", br#"{"points": [[0,0],[1,1],[2,0],[3,1]]}"#);
+    fails(&["refine", s(&json), "-o", o], "JSON, not CSV", &out);
+    let huge = dir.file("huge.csv", b"1,2\n1e309,4\n");
+    fails(
+        &["refine", s(&huge), "-o", o],
+        "line 2: '1e309' is out of the range of f64",
+        &out,
+    );
+    let err = fails(&["refine", s(&dir.0), "-o", o], "Is a directory", &out);
+    assert_eq!(err.matches("Is a directory").count(), 1, "{err}");
+    fails(
+        &["refine", "/dev/zero", "-o", o],
+        "line 1: the line is longer than 65536 bytes",
+        &out,
+    );
+    let token = format!("1,{}\n", "x\r\u{1d}".repeat(20_000));
+    let long = dir.file("long.csv", token.as_bytes());
+    fails(&["refine", s(&long), "-o", o], "characters)", &out);
+}
+
+#[test]
+fn wide_exact_surface_masks_are_fast_and_say_fractions_were_skipped() {
+    let o = wlsub(&[
+        "mask",
+        "--surface",
+        "--fit",
+        "total",
+        "--weight",
+        "inverse",
+        "--nu",
+        "32",
+        "--arity",
+        "16",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    let warnings = v["warnings"].as_array().expect("warnings");
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.as_str().is_some_and(|w| w.contains("exact fractions were skipped"))),
+        "{warnings:?}"
+    );
+    let o = wlsub(&[
+        "mask",
+        "--surface",
+        "--weight",
+        "inverse",
+        "--nu",
+        "8",
+        "--degree",
+        "16",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("warning: level 0: exact fractions were skipped"), "{text}");
+}
+
+#[test]
+fn levels_and_combinations_are_refused_or_handled() {
+    let dir = TempDir::new("levels");
+    let out = dir.path("out.csv");
+    let o = s(&out);
+    // cosine at 4294967295 is the stationary limit (LS), not level -1's rules.
+    let at = |level: &str| -> Value {
+        let r = wlsub(&["mask", "--weight", "cosine", "--level", level, "--json"]);
+        assert!(r.status.success(), "{}", stderr(&r));
+        serde_json::from_slice(&r.stdout).expect("JSON")
+    };
+    let far = at("4294967295");
+    assert_eq!(far["level"], 4294967295u64);
+    let w = far["rules"][0]["weights"].as_array().expect("weights");
+    let want = [11.0 / 24.0, 8.0 / 24.0, 5.0 / 24.0];
+    for (w, e) in w.iter().zip(want) {
+        assert!((w.as_f64().expect("f64") - e).abs() < 1e-12, "{w}");
+    }
+    let r = wlsub(&["mask", "--basis", "trig:0.5", "--level", "600"]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let points = dir.file("p.csv", POINTS);
+    fails(
+        &[
+            "refine",
+            s(&points),
+            "-o",
+            o,
+            "--weight",
+            "cosine",
+            "--start-level",
+            "4294967295",
+            "--levels",
+            "2",
+        ],
+        "passes the last level",
+        &out,
+    );
+    fails(
+        &["mask", "--surface", "--fit", "tensor", "--combine", "radial"],
+        "radial weights are for total-degree fits",
+        &out,
+    );
+    let circle: String = (0..12)
+        .map(|i| {
+            let t = std::f64::consts::TAU * i as f64 / 12.0;
+            format!("{},{}\n", t.cos(), t.sin())
+        })
+        .collect();
+    let circle = dir.file("circle.csv", circle.as_bytes());
+    fails(
+        &[
+            "refine",
+            s(&circle),
+            "-o",
+            o,
+            "--basis",
+            "trig:auto",
+            "--closed",
+            "--start-level",
+            "3",
+        ],
+        "ω = 2π·2^3/12 = 4.18879",
+        &out,
+    );
+}
+
+#[test]
+fn echoed_tokens_are_short_and_escaped() {
+    let out = PathBuf::from("never-written.csv");
+    let err = fails(&["mask", "--weight", "tricube:1e-300"], "1e-300", &out);
+    assert!(err.len() < 300, "{err}");
+    let token = "z".repeat(100_000);
+    fails(&["mask", "--weight", &token], "(100000 characters)", &out);
+    fails(&["mask", "--window", "od\r\u{1d}d"], "\\r\\u{1d}", &out);
+    fails(&["mask", "--nu", &"9".repeat(100_000)], "--nu", &out);
+    fails(&["mask", "--nu", "x\ry"], "'x\\ry'", &out);
+    fails(&["mask", "--bogus\u{1b}[31m"], "unexpected argument", &out);
+    fails(&["mask", "--nu"], "--nu", &out);
+}
+
+#[test]
+fn robust_fallbacks_are_a_warning_not_a_failure() {
+    let dir = TempDir::new("robust");
+    let out = dir.path("o.csv");
+    // Seven points, one far outlier: a 3-point quadratic fit loses rank when bisquare drops it.
+    let data = dir.file("noisy.csv", b"0,0\n1,0.1\n2,-0.1\n3,9\n4,0.05\n5,0\n6,0.1\n");
+    let r = wlsub(&[
+        "refine",
+        s(&data),
+        "-o",
+        s(&out),
+        "--levels",
+        "2",
+        "--degree",
+        "2",
+        "--robust",
+        "bisquare",
+    ]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let err = stderr(&r);
+    assert!(err.starts_with("warning: the robust fit fell back in "), "{err}");
+    assert_eq!(std::fs::read_to_string(&out).expect("out").lines().count(), 28);
+}
+
+fn arg_strategy() -> impl Strategy<Value = Vec<String>> {
+    let value = prop_oneof![
+        (0u64..40).prop_map(|v| v.to_string()),
+        any::<u32>().prop_map(|v| v.to_string()),
+        any::<f64>().prop_map(|v| v.to_string()),
+        Just("-1".to_owned()),
+        Just("1e-300".to_owned()),
+        "[a-z:0-9.\\-]{0,12}",
+        ".{0,8}",
+    ];
+    let weight = prop_oneof![
+        Just("uniform".to_owned()),
+        Just("cosine".to_owned()),
+        (
+            prop_oneof![
+                Just("inverse"),
+                Just("exponential"),
+                Just("gaussian"),
+                Just("tricube")
+            ],
+            value.clone()
+        )
+            .prop_map(|(k, v)| format!("{k}:{v}")),
+        value.clone(),
+    ];
+    let option = prop_oneof![
+        (Just("--weight"), weight),
+        (Just("--nu"), prop_oneof![(0u64..12).prop_map(|v| v.to_string()), value.clone()]),
+        (Just("--arity"), prop_oneof![(0u64..6).prop_map(|v| v.to_string()), value.clone()]),
+        (Just("--degree"), prop_oneof![(0u64..8).prop_map(|v| v.to_string()), value.clone()]),
+        (Just("--window"), prop_oneof![Just("odd".to_owned()), Just("even".to_owned()), value.clone()]),
+        (
+            Just("--basis"),
+            prop_oneof![
+                Just("trig:auto".to_owned()),
+                (0.0..4.0f64).prop_map(|w| format!("trig:{w}")),
+                (0.0..4.0f64).prop_map(|w| format!("hyperbolic:{w}")),
+                value.clone()
+            ]
+        ),
+        (
+            Just("--robust"),
+            prop_oneof![Just("bisquare".to_owned()), Just("l1".to_owned()), value.clone()]
+        ),
+        (Just("--level"), prop_oneof![(0u64..5).prop_map(|v| v.to_string()), value.clone()]),
+        (Just("--fit"), prop_oneof![Just("tensor".to_owned()), value.clone()]),
+        (Just("--combine"), prop_oneof![Just("radial".to_owned()), value.clone()]),
+    ];
+    proptest::collection::vec(option, 0..5).prop_map(|opts| {
+        opts.into_iter()
+            .flat_map(|(k, v)| [k.to_owned(), v])
+            .collect()
+    })
+}
+
+/// A run of the binary ends cleanly: success, or one clear error line; never a signal or panic.
+fn assert_clean(args: &[String], output: Option<&Path>) {
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = wlsub(&refs);
+    let err = stderr(&o);
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    match o.status.code() {
+        Some(0) => {}
+        Some(1 | 2) => {
+            let errors: Vec<&str> = err.lines().filter(|l| l.starts_with("error: ")).collect();
+            assert_eq!(errors.len(), 1, "{args:?}: {err}");
+            assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+            assert!(err.len() < 600, "{args:?}: {} bytes", err.len());
+            if let Some(out) = output {
+                assert!(!out.exists(), "{args:?}: output written on failure");
+            }
+        }
+        other => panic!("{args:?}: status {other:?}: {err}"),
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    #[test]
+    fn mask_arguments_never_panic(args in arg_strategy(), surface in any::<bool>()) {
+        let mut all = vec!["mask".to_owned()];
+        if surface {
+            all.push("--surface".to_owned());
+        }
+        all.extend(args.into_iter().filter(|a| a != "--fit" || surface));
+        assert_clean(&all, None);
+    }
+
+    #[test]
+    fn analyze_arguments_never_panic(args in arg_strategy()) {
+        let mut all = vec!["analyze".to_owned()];
+        // `--fit` and `--combine` are not analyze's: clap refuses them, cleanly.
+        all.extend(args);
+        assert_clean(&all, None);
+    }
+
+    #[test]
+    fn refine_arguments_and_inputs_never_panic(
+        args in arg_strategy(),
+        bytes in proptest::collection::vec(any::<u8>(), 0..120),
+        good in any::<bool>(),
+        closed in any::<bool>(),
+        levels in 0u32..4,
+    ) {
+        let dir = TempDir::new("prop");
+        let input = dir.file("in.csv", if good { POINTS } else { &bytes });
+        let out = dir.path("out.csv");
+        let mut all: Vec<String> = vec![
+            "refine".into(),
+            s(&input).into(),
+            "-o".into(),
+            s(&out).into(),
+            "--levels".into(),
+            levels.to_string(),
+        ];
+        if closed {
+            all.push("--closed".into());
+        }
+        all.extend(args.into_iter().filter(|a| a != "--level"));
+        assert_clean(&all, Some(&out));
+    }
+}
