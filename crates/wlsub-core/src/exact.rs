@@ -7,8 +7,9 @@
 //!
 //! Fractions of wide windows and high degrees grow to thousands of digits, and their arithmetic
 //! with them: the work is bounded. A system with more than [`MAX_WORK`] multiply-adds is not
-//! started, and one whose numbers grow past [`MAX_BITS`] bits, or whose arithmetic passes
-//! [`MAX_COST`], is abandoned ([`ExactSkip::TooLarge`]); the caller keeps the float rule.
+//! started, and one whose numbers grow past [`MAX_BITS`] bits, or whose arithmetic passes its
+//! share of [`MAX_COST`], is abandoned ([`ExactSkip::TooLarge`]); the caller keeps the float
+//! rule. A level's exact rules so take a fraction of a second at most.
 
 use num_bigint::BigInt;
 use num_integer::Integer;
@@ -24,8 +25,9 @@ pub const MAX_WORK: usize = 200_000;
 /// The most bits (numerator plus denominator) of any number in an exact solve.
 pub const MAX_BITS: u64 = 2048;
 
-/// The most arithmetic of one exact solve, in 64-bit word products (`Σ (bits/64 + 1)²`).
-pub const MAX_COST: u64 = 20_000_000;
+/// The most arithmetic of the exact rules of one level, in 64-bit word products
+/// (`Σ (bits/64 + 1)²` over the operations; a unit is a few microseconds), shared by its rules.
+pub const MAX_COST: u64 = 60_000;
 
 /// Why an exact rule was not made.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -39,6 +41,7 @@ pub enum ExactSkip {
 /// The running size and cost of an exact solve.
 struct Budget {
     cost: u64,
+    max: u64,
 }
 
 impl Budget {
@@ -50,7 +53,7 @@ impl Budget {
         }
         let words = bits / 64 + 1;
         self.cost = self.cost.saturating_add(words * words);
-        if self.cost > MAX_COST {
+        if self.cost > self.max {
             return Err(ExactSkip::TooLarge);
         }
         Ok(())
@@ -129,6 +132,19 @@ pub fn exact_rule(
     power: u32,
     weights: &dyn Fn(&[Rational]) -> Option<Rational>,
 ) -> Result<Vec<Rational>, ExactSkip> {
+    exact_rule_within(nodes, x, exponents, power, weights, MAX_COST)
+}
+
+/// [`exact_rule`] with at most `max_cost` units of arithmetic (see [`MAX_COST`]); a level of
+/// `r` rules gives each `MAX_COST / r`.
+pub fn exact_rule_within(
+    nodes: &[Vec<Rational>],
+    x: &[Rational],
+    exponents: &[Vec<u32>],
+    power: u32,
+    weights: &dyn Fn(&[Rational]) -> Option<Rational>,
+    max_cost: u64,
+) -> Result<Vec<Rational>, ExactSkip> {
     let m = nodes.len();
     let n = exponents.len();
     if let Some(hit) = nodes.iter().position(|p| p.as_slice() == x)
@@ -146,7 +162,10 @@ pub fn exact_rule(
     if work > MAX_WORK {
         return Err(ExactSkip::TooLarge);
     }
-    let mut budget = Budget { cost: 0 };
+    let mut budget = Budget {
+        cost: 0,
+        max: max_cost,
+    };
     let mono = |p: &[Rational], e: &[u32]| -> Rational {
         let mut v = Rational::one();
         for (c, &k) in p.iter().zip(e) {

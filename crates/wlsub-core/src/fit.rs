@@ -147,20 +147,19 @@ pub fn solve_fit(
         // Pad with zero rows so that the SVD has a full set of right singular vectors (the
         // null space is what the next stratum fits); zero rows change nothing else.
         let rows = nodes.len().max(free.ncols());
+        // Row r of the stratum is node i_r scaled by s_r = |w|^{1/2}; the target is the sparse
+        // T[r, i_r] = s_r (one entry per row, never formed densely: windows reach 65² nodes).
         let mut a = DMatrix::<f64>::zeros(rows, n);
-        let mut target = DMatrix::<f64>::zeros(rows, m);
         let mut signs = Vec::with_capacity(rows);
         for (r, &(i, w)) in nodes.iter().enumerate() {
             let s = w.abs().sqrt();
             for j in 0..n {
                 a[(r, j)] = s * design[(i, j)];
             }
-            target[(r, i)] = s;
             signs.push(if w < 0.0 { -1.0 } else { 1.0 });
         }
         signs.resize(rows, 1.0);
         let b = &a * &free;
-        let residual_target = target - &a * &coef;
         let q = b.ncols();
         let svd = b.svd(true, true);
         let (Some(u), Some(vt)) = (svd.u, svd.v_t) else {
@@ -188,23 +187,22 @@ pub fn solve_fit(
         let v_r = DMatrix::from_fn(q, rank, |i, j| vt[(order[j], i)]);
         let inv_sigma =
             DMatrix::from_diagonal(&DVector::from_fn(rank, |j, _| 1.0 / sigma[order[j]]));
-        let signed_target = {
-            let mut t = residual_target.clone();
-            for (r, s) in signs.iter().enumerate() {
-                if *s < 0.0 {
-                    t.row_mut(r).neg_mut();
-                }
+        // S U_r: the rows of negative weights negated.
+        let mut su = u_r.clone();
+        for (r, s) in signs.iter().enumerate() {
+            if *s < 0.0 {
+                su.row_mut(r).neg_mut();
             }
-            t
-        };
-        let projected = u_r.transpose() * signed_target;
+        }
+        // U_rᵀ S (T − A C), with the sparse T added entry by entry.
+        let mut projected = -((su.transpose() * &a) * &coef);
+        for (r, &(i, w)) in nodes.iter().enumerate() {
+            let s = w.abs().sqrt();
+            for j in 0..rank {
+                projected[(j, i)] += su[(r, j)] * s;
+            }
+        }
         let rhs = if signs.iter().any(|s| *s < 0.0) {
-            let mut su = u_r.clone();
-            for (r, s) in signs.iter().enumerate() {
-                if *s < 0.0 {
-                    su.row_mut(r).neg_mut();
-                }
-            }
             let mmat = u_r.transpose() * su;
             let msvd = mmat.clone().svd(false, false);
             let mmax = msvd.singular_values.max();

@@ -196,10 +196,13 @@ pub fn read_points_csv_with<R: Read>(
         }
         let fields: Vec<&str> = content.split(',').map(str::trim).collect();
         let parsed: Vec<Result<f64, String>> = fields.iter().map(|f| parse_field(f)).collect();
+        // A header has no numeric field (nor one of space-separated numbers).
         let header = first_content
-            && fields
-                .iter()
-                .all(|f| !f.is_empty() && f.parse::<f64>().is_err());
+            && fields.iter().all(|f| {
+                !f.is_empty()
+                    && f.parse::<f64>().is_err()
+                    && !f.split_whitespace().all(|w| w.parse::<f64>().is_ok())
+            });
         first_content = false;
         if header {
             continue;

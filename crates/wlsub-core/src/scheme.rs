@@ -347,12 +347,13 @@ pub fn curve_rule(
                 .map(|&l| vec![exact::ratio(l, 1)])
                 .collect();
             let exps: Vec<Vec<u32>> = (0..=degree as u32).map(|d| vec![d]).collect();
-            exact::exact_rule(
+            exact::exact_rule_within(
                 &nodes,
                 std::slice::from_ref(&xr),
                 &exps,
                 power,
                 &exact::univariate_weight(&xr, power),
+                exact::MAX_COST / params.arity.max(1) as u64,
             )
             .map_err(|skip| {
                 if skip == exact::ExactSkip::TooLarge && !warnings.contains(&skipped) {

@@ -298,17 +298,19 @@ pub fn total_rule(
             .iter()
             .map(|&(a, b)| vec![a as u32, b as u32])
             .collect();
+        let share = exact::MAX_COST / (params.curve.arity.max(1) as u64).pow(2);
         match params.combine {
-            Combine::Product => exact::exact_rule(
+            Combine::Product => exact::exact_rule_within(
                 &nodes_r,
                 &xy,
                 &exps_r,
                 power,
                 &exact::product_weight(&xy, power),
+                share,
             ),
             Combine::Radial => {
                 let w = exact::radial_weight(&xy, power)?;
-                exact::exact_rule(&nodes_r, &xy, &exps_r, power, &w)
+                exact::exact_rule_within(&nodes_r, &xy, &exps_r, power, &w, share)
             }
         }
         .map_err(|skip| {
