@@ -21,7 +21,8 @@ proptest! {
             curve: SchemeParams::default().with_weight(weight).with_window(window).with_nu(nu)
                 .with_arity(arity).with_degree(degree),
             fit: if tensor { SurfaceFit::Tensor } else { SurfaceFit::Total },
-            combine: if radial { Combine::Radial } else { Combine::Product },
+            // Radial weights are for total-degree fits only (tensor + radial is refused).
+            combine: if radial && !tensor { Combine::Radial } else { Combine::Product },
         };
         let rules = surface_rules(&params, 4).expect("rules");
         prop_assert_eq!(rules.rules.len(), arity * arity);
