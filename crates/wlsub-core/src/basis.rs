@@ -184,7 +184,10 @@ impl FromStr for Basis {
         };
         let frequency = |p: &str| -> Result<f64, SchemeError> {
             p.parse::<f64>().map_err(|_| {
-                SchemeError::InvalidParameter(format!("basis parameter {} is not a number", quote(p)))
+                SchemeError::InvalidParameter(format!(
+                    "basis parameter {} is not a number",
+                    quote(p)
+                ))
             })
         };
         let basis = match (kind.as_str(), param) {
@@ -198,8 +201,12 @@ impl FromStr for Basis {
                 })?,
             },
             ("trig", Some("auto")) => Basis::TrigAuto,
-            ("trig", Some(p)) => Basis::Trig { omega: frequency(p)? },
-            ("hyperbolic" | "hyp", Some(p)) => Basis::Hyperbolic { omega: frequency(p)? },
+            ("trig", Some(p)) => Basis::Trig {
+                omega: frequency(p)?,
+            },
+            ("hyperbolic" | "hyp", Some(p)) => Basis::Hyperbolic {
+                omega: frequency(p)?,
+            },
             ("trig" | "hyperbolic" | "hyp", None) => {
                 return Err(SchemeError::InvalidParameter(format!(
                     "basis '{kind}' needs a frequency, e.g. {kind}:0.785"

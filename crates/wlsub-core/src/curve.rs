@@ -191,9 +191,7 @@ pub(crate) fn resolved_scheme(
         ));
     }
     let omega = Basis::auto_omega(n, scheme.arity(), opts.start_level)?;
-    scheme
-        .with_resolved_basis(Basis::Trig { omega })
-        .map(Some)
+    scheme.with_resolved_basis(Basis::Trig { omega }).map(Some)
 }
 
 /// Refines `points` and returns every level, the input first.

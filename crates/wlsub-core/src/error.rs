@@ -113,7 +113,11 @@ fn escape(token: &str, max_chars: usize, quotes: bool) -> (String, Option<usize>
 /// (`1e-300`, not three hundred digits).
 pub fn number(v: f64) -> String {
     let plain = v.to_string();
-    if plain.len() <= 24 { plain } else { format!("{v:e}") }
+    if plain.len() <= 24 {
+        plain
+    } else {
+        format!("{v:e}")
+    }
 }
 
 #[cfg(test)]

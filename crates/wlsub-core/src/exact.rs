@@ -203,19 +203,17 @@ pub fn exact_rule_within(
     }
     let v: Vec<Rational> = exponents.iter().map(|e| mono(x, e)).collect();
     let y = solve(g, v, &mut budget)?;
-    Ok(
-        design
-            .iter()
-            .zip(&w)
-            .map(|(row, wl)| {
-                let mut acc = Rational::zero();
-                for (a, b) in row.iter().zip(&y) {
-                    acc += a * b;
-                }
-                acc * wl
-            })
-            .collect(),
-    )
+    Ok(design
+        .iter()
+        .zip(&w)
+        .map(|(row, wl)| {
+            let mut acc = Rational::zero();
+            for (a, b) in row.iter().zip(&y) {
+                acc += a * b;
+            }
+            acc * wl
+        })
+        .collect())
 }
 
 /// The exact weight `1/d^power` of the univariate distance `|x - λ|`.

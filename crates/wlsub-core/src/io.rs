@@ -179,8 +179,8 @@ pub fn read_points_csv_with<R: Read>(
             line: line_no,
             message,
         };
-        let mut line = std::str::from_utf8(&buf)
-            .map_err(|_| malformed("not valid UTF-8 text".to_owned()))?;
+        let mut line =
+            std::str::from_utf8(&buf).map_err(|_| malformed("not valid UTF-8 text".to_owned()))?;
         if line_no == 1 {
             line = line.strip_prefix('\u{feff}').unwrap_or(line);
         }

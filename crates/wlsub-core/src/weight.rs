@@ -134,9 +134,7 @@ impl Weight {
                     0.0
                 })
             }
-            Weight::Cosine => {
-                WeightValue::Finite((d / crate::basis::level_factor(2, level)).cos())
-            }
+            Weight::Cosine => WeightValue::Finite((d / crate::basis::level_factor(2, level)).cos()),
             Weight::Custom(c) => WeightValue::Finite(c.0.weight(d, level)),
         }
     }

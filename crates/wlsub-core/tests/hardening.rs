@@ -39,8 +39,16 @@ fn assert_reproduces_linears(rules: &wlsub_core::surface::SurfaceRules) {
             }
         }
         assert!((s - 1.0).abs() < 1e-9, "Σw = {s}");
-        assert!((sx - r.offset[0]).abs() < 1e-8, "Σw x = {sx} at {:?}", r.offset);
-        assert!((sy - r.offset[1]).abs() < 1e-8, "Σw y = {sy} at {:?}", r.offset);
+        assert!(
+            (sx - r.offset[0]).abs() < 1e-8,
+            "Σw x = {sx} at {:?}",
+            r.offset
+        );
+        assert!(
+            (sy - r.offset[1]).abs() < 1e-8,
+            "Σw y = {sy} at {:?}",
+            r.offset
+        );
     }
 }
 
@@ -78,7 +86,11 @@ fn small_exact_systems_stay_exact() {
         .with_nu(8)
         .with_degree(3);
     let r = curve_rules(&curve, 0).expect("rules");
-    assert!(r.rules.iter().all(|r| r.exact.is_some()), "{:?}", r.warnings);
+    assert!(
+        r.rules.iter().all(|r| r.exact.is_some()),
+        "{:?}",
+        r.warnings
+    );
 }
 
 #[test]
@@ -86,8 +98,15 @@ fn tensor_fits_refuse_radial_weights() {
     let mut p = surface(Weight::Inverse { power: 2.0 }, 1, 2, 1);
     p.fit = SurfaceFit::Tensor;
     p.combine = Combine::Radial;
-    let e = p.validate().err().map(|e| e.to_string()).unwrap_or_default();
-    assert!(e.contains("radial weights are for total-degree fits"), "{e}");
+    let e = p
+        .validate()
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+    assert!(
+        e.contains("radial weights are for total-degree fits"),
+        "{e}"
+    );
     assert!(surface_rules(&p, 0).is_err());
     assert!(wlsub_core::SurfaceScheme::new(p).is_err());
 }
@@ -100,7 +119,11 @@ fn levels_past_two_to_the_31_are_the_stationary_limit() {
         let r = curve_rules(&cosine, level).expect("rules");
         let want = [11.0 / 24.0, 8.0 / 24.0, 5.0 / 24.0];
         for (w, e) in r.rules[0].weights.iter().zip(want) {
-            assert!((w - e).abs() < 1e-12, "level {level}: {:?}", r.rules[0].weights);
+            assert!(
+                (w - e).abs() < 1e-12,
+                "level {level}: {:?}",
+                r.rules[0].weights
+            );
         }
         assert!(r.warnings.is_empty(), "level {level}: {:?}", r.warnings);
     }
@@ -111,7 +134,11 @@ fn levels_past_two_to_the_31_are_the_stationary_limit() {
         let r = curve_rules(&trig, level).expect("rules");
         let want = [5.0 / 32.0, 30.0 / 32.0, -3.0 / 32.0];
         for (w, e) in r.rules[0].weights.iter().zip(want) {
-            assert!((w - e).abs() < 1e-12, "level {level}: {:?}", r.rules[0].weights);
+            assert!(
+                (w - e).abs() < 1e-12,
+                "level {level}: {:?}",
+                r.rules[0].weights
+            );
         }
     }
 }
@@ -143,7 +170,10 @@ fn trig_auto_says_which_omega_it_took_and_why_it_fails() {
 #[test]
 fn messages_print_tiny_numbers_short() {
     let p = SchemeParams::default().with_weight(Weight::Tricube { h: 1e-300 });
-    let e = Scheme::new(p).err().map(|e| e.to_string()).unwrap_or_default();
+    let e = Scheme::new(p)
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
     assert!(e.contains("tricube:1e-300"), "{e}");
     assert!(e.len() < 300, "{} characters: {e}", e.len());
     let e = "inverse:1e300"
@@ -186,12 +216,21 @@ fn csv_reports_other_formats_ranges_and_read_errors_once() {
     let e = csv_error(b"[[0, 1], [2, 3]]\n");
     assert!(e.contains("JSON, not CSV"), "{e}");
     let e = csv_error(b"1,2\n1e309,4\n");
-    assert!(e.contains("line 2: '1e309' is out of the range of f64"), "{e}");
-    assert_eq!(csv_error(b"-inf,1\n"), "line 1: '-inf' is not a finite number");
+    assert!(
+        e.contains("line 2: '1e309' is out of the range of f64"),
+        "{e}"
+    );
+    assert_eq!(
+        csv_error(b"-inf,1\n"),
+        "line 1: '-inf' is not a finite number"
+    );
     // Escaped and cut, however long the token.
     let long = format!("1,{}\n", "\u{1d}".repeat(50_000));
     let e = csv_error(long.as_bytes());
-    assert!(e.len() < 400 && e.contains("\\u{1d}") && !e.contains('\u{1d}'), "{e}");
+    assert!(
+        e.len() < 400 && e.contains("\\u{1d}") && !e.contains('\u{1d}'),
+        "{e}"
+    );
 
     struct Broken;
     impl std::io::Read for Broken {
@@ -221,7 +260,10 @@ fn csv_limits_line_length_and_file_size() {
     };
     let endless = std::io::Read::take(std::io::repeat(b'\n'), 10_000);
     let e = read_points_csv_with(endless, &limits).err();
-    assert!(matches!(e, Some(ReadError::TooLarge { limit: 1000 })), "{e:?}");
+    assert!(
+        matches!(e, Some(ReadError::TooLarge { limit: 1000 })),
+        "{e:?}"
+    );
     let lines = "1,2\n".repeat(250);
     assert_eq!(
         read_points_csv_with(lines.as_bytes(), &limits)
@@ -373,8 +415,15 @@ fn basis_strategy() -> impl Strategy<Value = String> {
 /// One line, not empty, not echoing megabytes.
 fn assert_one_clear_line(message: &str) {
     assert!(!message.is_empty());
-    assert!(!message.contains('\n') && !message.contains('\r'), "{message:?}");
-    assert!(message.chars().count() < 600, "{} characters", message.len());
+    assert!(
+        !message.contains('\n') && !message.contains('\r'),
+        "{message:?}"
+    );
+    assert!(
+        message.chars().count() < 600,
+        "{} characters",
+        message.len()
+    );
 }
 
 proptest! {

@@ -368,7 +368,10 @@ fn parse_wrap(s: &str) -> Result<(bool, bool)> {
         "u" => Ok((true, false)),
         "v" => Ok((false, true)),
         "uv" | "vu" => Ok((true, true)),
-        other => bail!("unknown --wrap {} (expected none, u, v or uv)", quote(other)),
+        other => bail!(
+            "unknown --wrap {} (expected none, u, v or uv)",
+            quote(other)
+        ),
     }
 }
 

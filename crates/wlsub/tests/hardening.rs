@@ -80,7 +80,11 @@ fn csv_reader_errors_on_the_command_line() {
     let r = wlsub(&["refine", s(&bom), "-o", o, "--levels", "1", "--closed"]);
     assert!(r.status.success(), "{}", stderr(&r));
     let text = std::fs::read_to_string(&out).expect("out");
-    assert_eq!(text.lines().count(), 8, "a BOM must not drop the first point");
+    assert_eq!(
+        text.lines().count(),
+        8,
+        "a BOM must not drop the first point"
+    );
     std::fs::remove_file(&out).expect("rm");
 
     let typo = dir.file("typo.csv", b"1,2,x\n3,4\n5,6\n7,8\n");
@@ -128,9 +132,9 @@ fn wide_exact_surface_masks_are_fast_and_say_fractions_were_skipped() {
     let v: Value = serde_json::from_slice(&o.stdout).expect("JSON");
     let warnings = v["warnings"].as_array().expect("warnings");
     assert!(
-        warnings
-            .iter()
-            .any(|w| w.as_str().is_some_and(|w| w.contains("exact fractions were skipped"))),
+        warnings.iter().any(|w| w
+            .as_str()
+            .is_some_and(|w| w.contains("exact fractions were skipped"))),
         "{warnings:?}"
     );
     let o = wlsub(&[
@@ -145,7 +149,10 @@ fn wide_exact_surface_masks_are_fast_and_say_fractions_were_skipped() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = String::from_utf8_lossy(&o.stdout);
-    assert!(text.contains("warning: level 0: exact fractions were skipped"), "{text}");
+    assert!(
+        text.contains("warning: level 0: exact fractions were skipped"),
+        "{text}"
+    );
 }
 
 #[test]
@@ -186,7 +193,14 @@ fn levels_and_combinations_are_refused_or_handled() {
         &out,
     );
     fails(
-        &["mask", "--surface", "--fit", "tensor", "--combine", "radial"],
+        &[
+            "mask",
+            "--surface",
+            "--fit",
+            "tensor",
+            "--combine",
+            "radial",
+        ],
         "radial weights are for total-degree fits",
         &out,
     );
@@ -233,7 +247,10 @@ fn robust_fallbacks_are_a_warning_not_a_failure() {
     let dir = TempDir::new("robust");
     let out = dir.path("o.csv");
     // Seven points, one far outlier: a 3-point quadratic fit loses rank when bisquare drops it.
-    let data = dir.file("noisy.csv", b"0,0\n1,0.1\n2,-0.1\n3,9\n4,0.05\n5,0\n6,0.1\n");
+    let data = dir.file(
+        "noisy.csv",
+        b"0,0\n1,0.1\n2,-0.1\n3,9\n4,0.05\n5,0\n6,0.1\n",
+    );
     let r = wlsub(&[
         "refine",
         s(&data),
@@ -248,8 +265,14 @@ fn robust_fallbacks_are_a_warning_not_a_failure() {
     ]);
     assert!(r.status.success(), "{}", stderr(&r));
     let err = stderr(&r);
-    assert!(err.starts_with("warning: the robust fit fell back in "), "{err}");
-    assert_eq!(std::fs::read_to_string(&out).expect("out").lines().count(), 28);
+    assert!(
+        err.starts_with("warning: the robust fit fell back in "),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(&out).expect("out").lines().count(),
+        28
+    );
 }
 
 fn arg_strategy() -> impl Strategy<Value = Vec<String>> {
@@ -279,10 +302,26 @@ fn arg_strategy() -> impl Strategy<Value = Vec<String>> {
     ];
     let option = prop_oneof![
         (Just("--weight"), weight),
-        (Just("--nu"), prop_oneof![(0u64..12).prop_map(|v| v.to_string()), value.clone()]),
-        (Just("--arity"), prop_oneof![(0u64..6).prop_map(|v| v.to_string()), value.clone()]),
-        (Just("--degree"), prop_oneof![(0u64..8).prop_map(|v| v.to_string()), value.clone()]),
-        (Just("--window"), prop_oneof![Just("odd".to_owned()), Just("even".to_owned()), value.clone()]),
+        (
+            Just("--nu"),
+            prop_oneof![(0u64..12).prop_map(|v| v.to_string()), value.clone()]
+        ),
+        (
+            Just("--arity"),
+            prop_oneof![(0u64..6).prop_map(|v| v.to_string()), value.clone()]
+        ),
+        (
+            Just("--degree"),
+            prop_oneof![(0u64..8).prop_map(|v| v.to_string()), value.clone()]
+        ),
+        (
+            Just("--window"),
+            prop_oneof![
+                Just("odd".to_owned()),
+                Just("even".to_owned()),
+                value.clone()
+            ]
+        ),
         (
             Just("--basis"),
             prop_oneof![
@@ -294,11 +333,24 @@ fn arg_strategy() -> impl Strategy<Value = Vec<String>> {
         ),
         (
             Just("--robust"),
-            prop_oneof![Just("bisquare".to_owned()), Just("l1".to_owned()), value.clone()]
+            prop_oneof![
+                Just("bisquare".to_owned()),
+                Just("l1".to_owned()),
+                value.clone()
+            ]
         ),
-        (Just("--level"), prop_oneof![(0u64..5).prop_map(|v| v.to_string()), value.clone()]),
-        (Just("--fit"), prop_oneof![Just("tensor".to_owned()), value.clone()]),
-        (Just("--combine"), prop_oneof![Just("radial".to_owned()), value.clone()]),
+        (
+            Just("--level"),
+            prop_oneof![(0u64..5).prop_map(|v| v.to_string()), value.clone()]
+        ),
+        (
+            Just("--fit"),
+            prop_oneof![Just("tensor".to_owned()), value.clone()]
+        ),
+        (
+            Just("--combine"),
+            prop_oneof![Just("radial".to_owned()), value.clone()]
+        ),
     ];
     proptest::collection::vec(option, 0..5).prop_map(|opts| {
         opts.into_iter()
