@@ -196,9 +196,10 @@ pub fn exact_rule_within(
             }
         }
     }
-    for i in 0..n {
-        for j in 0..i {
-            g[i][j] = g[j][i].clone();
+    for i in 1..n {
+        let (upper, lower) = g.split_at_mut(i);
+        for (j, row) in upper.iter().enumerate() {
+            lower[0][j] = row[i].clone();
         }
     }
     let v: Vec<Rational> = exponents.iter().map(|e| mono(x, e)).collect();

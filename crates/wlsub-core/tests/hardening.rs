@@ -238,7 +238,7 @@ fn csv_reports_other_formats_ranges_and_read_errors_once() {
             Err(std::io::Error::other("disk on fire"))
         }
     }
-    let e = read_points_csv(Broken).err().expect("error");
+    let e = read_points_csv(Broken).expect_err("error");
     assert_eq!(e.to_string(), "cannot read: disk on fire");
     // No source: `{:#}` chains would print the cause twice.
     assert!(std::error::Error::source(&e).is_none());
