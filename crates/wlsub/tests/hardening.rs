@@ -283,7 +283,8 @@ fn arg_strategy() -> impl Strategy<Value = Vec<String>> {
         Just("-1".to_owned()),
         Just("1e-300".to_owned()),
         "[a-z:0-9.\\-]{0,12}",
-        ".{0,8}",
+        // No NUL: an argument cannot hold one.
+        "[^\\x00]{0,8}",
     ];
     let weight = prop_oneof![
         Just("uniform".to_owned()),
