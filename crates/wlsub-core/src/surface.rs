@@ -62,7 +62,8 @@ impl FromStr for SurfaceFit {
             "total" => Ok(SurfaceFit::Total),
             "tensor" => Ok(SurfaceFit::Tensor),
             o => Err(SchemeError::InvalidParameter(format!(
-                "unknown surface fit '{o}' (expected total or tensor)"
+                "unknown surface fit {} (expected total or tensor)",
+                crate::error::quote(o)
             ))),
         }
     }
@@ -75,7 +76,8 @@ impl FromStr for Combine {
             "product" => Ok(Combine::Product),
             "radial" => Ok(Combine::Radial),
             o => Err(SchemeError::InvalidParameter(format!(
-                "unknown weight combination '{o}' (expected product or radial)"
+                "unknown weight combination {} (expected product or radial)",
+                crate::error::quote(o)
             ))),
         }
     }
@@ -117,6 +119,12 @@ impl SurfaceParams {
         if self.curve.robust != Robust::None {
             return Err(SchemeError::InvalidParameter(
                 "the robust mode is available for curves only".to_owned(),
+            ));
+        }
+        if self.fit == SurfaceFit::Tensor && self.combine == Combine::Radial {
+            return Err(SchemeError::InvalidParameter(
+                "radial weights are for total-degree fits (--fit total); a tensor-product fit is a product of curve fits, so its weights are always products"
+                    .to_owned(),
             ));
         }
         match self.fit {
@@ -275,6 +283,8 @@ pub fn total_rule(
             condition: fitted.condition,
         });
     }
+    let skipped = Warning::ExactSkipped { level };
+    let exact_xy = exact_xy.filter(|_| !warnings.contains(&skipped));
     let exact = exact_xy.and_then(|xy| {
         let power = params.curve.weight.rational_power()?;
         let nodes_r: Vec<Vec<Rational>> = nodes
@@ -289,19 +299,27 @@ pub fn total_rule(
             .iter()
             .map(|&(a, b)| vec![a as u32, b as u32])
             .collect();
+        let share = exact::MAX_COST / (params.curve.arity.max(1) as u64).pow(2);
         match params.combine {
-            Combine::Product => exact::exact_rule(
+            Combine::Product => exact::exact_rule_within(
                 &nodes_r,
                 &xy,
                 &exps_r,
                 power,
                 &exact::product_weight(&xy, power),
+                share,
             ),
             Combine::Radial => {
                 let w = exact::radial_weight(&xy, power)?;
-                exact::exact_rule(&nodes_r, &xy, &exps_r, power, &w)
+                exact::exact_rule_within(&nodes_r, &xy, &exps_r, power, &w, share)
             }
         }
+        .map_err(|skip| {
+            if skip == exact::ExactSkip::TooLarge && !warnings.contains(&skipped) {
+                warnings.push(skipped.clone());
+            }
+        })
+        .ok()
     });
     let weights = match &exact {
         Some(e) => e.iter().map(exact::to_f64).collect(),

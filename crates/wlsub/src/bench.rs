@@ -292,6 +292,7 @@ fn print_summary(report: &Value) {
         number(&total["surface_64"], "speedup"),
         number(&total["surface_128"], "speedup"),
     );
+}
 
 /// Runs `wlsub refine ARGS` (this executable) and returns its peak resident memory in bytes,
 /// which the child reads from its own `VmHWM` (`/proc/self/status`) when it is done and prints

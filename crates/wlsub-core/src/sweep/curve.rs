@@ -155,7 +155,7 @@ struct RobustProblem {
 struct RobustPlan {
     mode: Robust,
     problems: Vec<RobustProblem>,
-    context: String,
+    stats: std::sync::Arc<robust::RobustStats>,
 }
 
 /// One refinement step of a curve (or one direction of a grid) of `n` points.
@@ -211,7 +211,7 @@ impl CurvePlan {
             Some(RobustPlan {
                 mode: robust,
                 problems,
-                context: format!("the robust fit of {} at level {level}", params.describe()),
+                stats: scheme.robust_stats(),
             })
         };
         Ok(CurvePlan {
@@ -366,8 +366,9 @@ impl CurvePlan {
             &gathered[..m]
         };
         let p = &rp.problems[c];
-        robust::robust_value(rp.mode, &p.design, &p.kernel, &p.eval, self.rule(c), win)
-            .map_err(|f| scheme::fit_error(f, rp.context.clone()))
+        let r = robust::robust_value(rp.mode, &p.design, &p.kernel, &p.eval, self.rule(c), win);
+        rp.stats.record(r.fell_back);
+        Ok(r.value)
     }
 
     /// New points `k0, k0 + 1, …` into `out`, robust or not.

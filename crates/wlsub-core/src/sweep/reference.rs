@@ -40,8 +40,7 @@ pub fn curve_step<const D: usize>(
         let x = window.offset(params.arity, alpha) + shift as f64;
         let (design, kernel, eval) =
             scheme::curve_fit_problem(params, &params.basis, &window, x, rules.level);
-        robust::robust_value(robust, &design, &kernel, &eval, rule, win)
-            .map_err(|f| scheme::fit_error(f, "reference".to_owned()))
+        Ok(robust::robust_value(robust, &design, &kernel, &eval, rule, win).value)
     };
     if closed {
         let mut gathered = vec![[0.0; D]; m];
