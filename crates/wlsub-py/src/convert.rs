@@ -1,0 +1,110 @@
+//! Conversions between numpy arrays, Python values and the core's types, and the core's errors
+//! as Python exceptions.
+
+use std::io;
+use std::path::Path;
+
+use num_bigint::BigInt;
+use numpy::ndarray::{Array, IxDyn};
+use numpy::{IntoPyArray, PyArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyPermissionError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use serde_json::Value;
+use wlsub_core::exact::Rational;
+
+/// A core error as the `ValueError` the command line would print as `error: …`.
+pub fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// An I/O error on `path` as the matching `OSError` subclass, with the command line's message.
+pub fn os_error(what: &str, path: &Path, e: &io::Error) -> PyErr {
+    let message = format!("cannot {what} {}: {e}", path.display());
+    match e.kind() {
+        io::ErrorKind::NotFound => PyFileNotFoundError::new_err(message),
+        io::ErrorKind::PermissionDenied => PyPermissionError::new_err(message),
+        _ => PyOSError::new_err(message),
+    }
+}
+
+/// A C-contiguous float64 view of `obj`: the array itself when it already is one (no copy),
+/// else numpy's conversion. Integer, unsigned, boolean and float dtypes convert; anything else
+/// is a `TypeError`.
+pub fn float_array<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    if let Ok(a) = obj.cast::<PyArrayDyn<f64>>()
+        && a.is_c_contiguous()
+    {
+        return Ok(a.clone());
+    }
+    let np = obj.py().import("numpy")?;
+    let array = np.call_method1("asarray", (obj,)).map_err(|e| {
+        PyTypeError::new_err(format!(
+            "{name} must be an array of numbers ({})",
+            e.value(obj.py())
+        ))
+    })?;
+    let dtype = array.getattr("dtype")?;
+    let kind: String = dtype.getattr("kind")?.extract()?;
+    if !matches!(kind.as_str(), "b" | "i" | "u" | "f") {
+        return Err(PyTypeError::new_err(format!(
+            "{name} must be an array of numbers that convert to float64, got dtype {}",
+            dtype.str()?
+        )));
+    }
+    let converted = np.call_method1("ascontiguousarray", (array, np.getattr("float64")?))?;
+    Ok(converted.cast_into::<PyArrayDyn<f64>>()?)
+}
+
+/// The shape of `a` as a string, `(4, 2)`.
+pub fn shape_text(a: &Bound<'_, PyArrayDyn<f64>>) -> String {
+    match a.shape() {
+        [n] => format!("({n},)"),
+        s => format!(
+            "({})",
+            s.iter().map(|d| d.to_string()).collect::<Vec<_>>().join(", ")
+        ),
+    }
+}
+
+/// A row-major float64 array of shape `shape` that owns `values` (no copy).
+pub fn owned_array<'py>(py: Python<'py>, shape: &[usize], values: Vec<f64>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let array = Array::from_shape_vec(IxDyn(shape), values)
+        .map_err(|e| value_error(format!("internal shape mismatch: {e}")))?;
+    Ok(array.into_pyarray(py))
+}
+
+/// `fractions.Fraction(numerator, denominator)` of an exact rational.
+pub fn fraction<'py>(py: Python<'py>, r: &Rational) -> PyResult<Bound<'py, PyAny>> {
+    let class = py.import("fractions")?.getattr("Fraction")?;
+    let (num, den): (&BigInt, &BigInt) = (r.numer(), r.denom());
+    class.call1((num.clone(), den.clone()))
+}
+
+/// A JSON value as the Python value `json.loads` would give.
+pub fn json_to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        Value::Null => py.None().into_bound(py),
+        Value::Bool(b) => b.into_pyobject(py)?.to_owned().into_any(),
+        Value::Number(n) => match (n.as_u64(), n.as_i64()) {
+            (Some(u), _) => u.into_pyobject(py)?.into_any(),
+            (None, Some(i)) => i.into_pyobject(py)?.into_any(),
+            (None, None) => n.as_f64().unwrap_or(f64::NAN).into_pyobject(py)?.into_any(),
+        },
+        Value::String(s) => s.into_pyobject(py)?.into_any(),
+        Value::Array(items) => {
+            let list = PyList::empty(py);
+            for item in items {
+                list.append(json_to_py(py, item)?)?;
+            }
+            list.into_any()
+        }
+        Value::Object(map) => {
+            let dict = PyDict::new(py);
+            for (k, item) in map {
+                dict.set_item(k, json_to_py(py, item)?)?;
+            }
+            dict.into_any()
+        }
+    })
+}

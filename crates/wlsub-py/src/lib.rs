@@ -1,0 +1,257 @@
+//! `import wlsub`: weighted least squares subdivision for numpy arrays, built on `wlsub-core`.
+//!
+//! Arrays come in without a copy when they are C-contiguous float64 (anything else that
+//! converts to float64 is converted once) and go out as arrays that own the core's buffers.
+//! Refinements and analyses run without the GIL.
+
+mod convert;
+mod scheme;
+
+use std::fs::File;
+use std::path::PathBuf;
+
+use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use wlsub_core::io::{self as wio, ReadError};
+use wlsub_core::surface::{Net, SurfaceMesh, refine_net as core_refine_net};
+use wlsub_core::{
+    Combine, DEFAULT_MAX_POINTS, RefineOptions, SchemeError, SurfaceFit,
+    SurfaceParams, SurfaceScheme, Wrap, refine_curve,
+};
+
+use crate::convert::{float_array, os_error, owned_array, shape_text, value_error};
+use crate::scheme::PyScheme;
+
+/// The `(N, D)` points of a polygon (`D` = 2 or 3) as a flat row-major slice.
+fn polygon<'a>(view: &'a numpy::PyReadonlyArrayDyn<'_, f64>) -> PyResult<(&'a [f64], usize)> {
+    let dim = match view.shape() {
+        [_, d @ (2 | 3)] => *d,
+        _ => {
+            return Err(value_error(format!(
+                "points must be an (N, 2) or (N, 3) array, got shape {}",
+                shape_text(&view)
+            )));
+        }
+    };
+    let flat = view.as_slice().map_err(value_error)?;
+    Ok((flat, dim))
+}
+
+/// refine(points, scheme, levels=5, closed=False, start_level=0, max_points=50_000_000)
+///
+/// Refines a polygon ``levels`` times and returns the finest polygon.
+///
+/// ``points`` is an ``(N, 2)`` or ``(N, 3)`` array (any dtype that converts to float64; a
+/// C-contiguous float64 array is read in place). The result is a new ``(M, D)`` float64 array.
+/// An open polygon's refined points cover parameters ``[-1/2, N-1/2]`` (windows shifted inward
+/// at the ends); ``closed=True`` treats it as cyclic. ``start_level`` is the level ``k0`` of the
+/// first step (non-stationary schemes). Raises ``ValueError`` for bad data (non-finite
+/// values, too few points for the window, more than ``max_points`` output points) and
+/// ``TypeError`` for arrays that are not numbers. Runs without the GIL.
+#[pyfunction]
+#[pyo3(signature = (points, scheme, levels = 5, closed = false, start_level = 0, max_points = DEFAULT_MAX_POINTS))]
+fn refine<'py>(
+    py: Python<'py>,
+    points: &Bound<'py, PyAny>,
+    scheme: &Bound<'py, PyScheme>,
+    levels: u32,
+    closed: bool,
+    start_level: u32,
+    max_points: u64,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let array = float_array(points, "points")?;
+    let view = array.try_readonly()?;
+    let (flat, dim) = polygon(&view)?;
+    let scheme = &scheme.get().scheme;
+    let opts = RefineOptions::default()
+        .with_levels(levels)
+        .with_start_level(start_level)
+        .with_closed(closed)
+        .with_max_points(max_points);
+    let refined = py
+        .detach(|| -> Result<Vec<f64>, SchemeError> {
+            Ok(if dim == 2 {
+                refine_curve(scheme, flat.as_chunks::<2>().0, &opts)?.into_flattened()
+            } else {
+                refine_curve(scheme, flat.as_chunks::<3>().0, &opts)?.into_flattened()
+            })
+        })
+        .map_err(value_error)?;
+    owned_array(py, &[refined.len() / dim, dim], refined)
+}
+
+/// The `(R, C, 3)` grid of a control net as its rows, columns and row-major points.
+fn grid(array: &Bound<'_, PyArrayDyn<f64>>, name: &str) -> PyResult<(usize, usize, Vec<[f64; 3]>)> {
+    let view = array.try_readonly()?;
+    let (rows, cols) = match view.shape() {
+        [r, c, 3] => (*r, *c),
+        _ => {
+            return Err(value_error(format!(
+                "{name} must be an (R, C, 3) array, got shape {}",
+                shape_text(array)
+            )));
+        }
+    };
+    let flat = view.as_slice().map_err(value_error)?;
+    Ok((rows, cols, flat.as_chunks::<3>().0.to_vec()))
+}
+
+/// refine_net(net, scheme, levels=3, wrap="none", fit="total", combine="product", start_level=0, max_points=50_000_000)
+///
+/// Refines a control net ``levels`` times and returns the finest net, an ``(R', C', 3)`` array.
+///
+/// ``net`` is an ``(R, C, 3)`` array: ``net[r, c]`` is the point in row ``r``, column ``c``.
+/// ``wrap`` closes directions: ``"none"``, ``"u"`` (the rows direction), ``"v"`` or ``"uv"``.
+/// ``fit`` is ``"total"`` (the bivariate fit of total degree ``scheme.degree``) or
+/// ``"tensor"`` (the tensor product of the curve scheme); ``combine`` is ``"product"``
+/// (``w(dx) w(dy)``) or ``"radial"`` (``w(√(dx² + dy²))``) for total-degree fits. Errors as
+/// for ``refine``. Runs without the GIL.
+#[pyfunction]
+#[pyo3(signature = (net, scheme, levels = 3, wrap = "none", fit = "total", combine = "product", start_level = 0, max_points = DEFAULT_MAX_POINTS))]
+#[allow(clippy::too_many_arguments)]
+fn refine_net<'py>(
+    py: Python<'py>,
+    net: &Bound<'py, PyAny>,
+    scheme: &Bound<'py, PyScheme>,
+    levels: u32,
+    wrap: &str,
+    fit: &str,
+    combine: &str,
+    start_level: u32,
+    max_points: u64,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let wrap: Wrap = wrap.parse().map_err(value_error)?;
+    let params = SurfaceParams {
+        curve: scheme.get().scheme.params().clone(),
+        fit: fit.parse::<SurfaceFit>().map_err(value_error)?,
+        combine: combine.parse::<Combine>().map_err(value_error)?,
+    };
+    let array = float_array(net, "net")?;
+    let (rows, cols, points) = grid(&array, "net")?;
+    let opts = RefineOptions::default()
+        .with_levels(levels)
+        .with_start_level(start_level)
+        .with_max_points(max_points);
+    let refined = py
+        .detach(|| -> Result<Net, SchemeError> {
+            params.validate()?;
+            let surface = SurfaceScheme::new(params)?;
+            let net = Net::new(rows, cols, points, wrap.u, wrap.v)?;
+            core_refine_net(&surface, &net, &opts)
+        })
+        .map_err(value_error)?;
+    owned_array(
+        py,
+        &[refined.rows, refined.cols, 3],
+        refined.points.into_flattened(),
+    )
+}
+
+/// read_points(path) -> the ``(N, 2)`` or ``(N, 3)`` points of a CSV file.
+///
+/// One point per line, 2 or 3 comma-separated numbers, ``#`` comments and one optional header
+/// line (the format ``wlsub refine`` reads). Raises ``OSError`` if the file cannot be read and
+/// ``ValueError`` (with the line number) if it is malformed.
+#[pyfunction]
+fn read_points<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let file = File::open(&path).map_err(|e| os_error("open", &path, &e))?;
+    let table = wio::read_points_csv(file).map_err(|e| match e {
+        ReadError::Io(io) => os_error("read", &path, &io),
+        other => value_error(format!("{}: {other}", path.display())),
+    })?;
+    let dim = table.dimension;
+    let values: Vec<f64> = table
+        .points
+        .iter()
+        .flat_map(|p| p[..dim].iter().copied())
+        .collect();
+    owned_array(py, &[table.points.len(), dim], values)
+}
+
+/// The points of a curve or the grid of a surface, padded to 3D.
+enum Shape {
+    Curve(Vec<[f64; 3]>),
+    Surface(SurfaceMesh),
+}
+
+fn shape_to_write(array: &Bound<'_, PyArrayDyn<f64>>, wrap: Wrap) -> PyResult<Shape> {
+    if array.ndim() == 3 {
+        let (rows, cols, points) = grid(array, "points")?;
+        if let Some(i) = points.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
+            return Err(value_error(format!("point {} of the net is not finite", i + 1)));
+        }
+        return Ok(Shape::Surface(SurfaceMesh::from_grid(
+            rows, cols, points, wrap.u, wrap.v,
+        )));
+    }
+    let view = array.try_readonly()?;
+    let (flat, dim) = polygon(&view)?;
+    let points: Vec<[f64; 3]> = flat
+        .chunks_exact(dim)
+        .map(|p| [p[0], p[1], p.get(2).copied().unwrap_or(0.0)])
+        .collect();
+    if let Some(i) = points.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
+        return Err(value_error(format!("point {} is not finite", i + 1)));
+    }
+    Ok(Shape::Curve(points))
+}
+
+/// write_obj(path, points, closed=False, wrap="none")
+///
+/// Writes a curve or a surface as OBJ, atomically (the file appears only when complete).
+///
+/// An ``(N, 2)`` or ``(N, 3)`` array is a curve: its vertices (``z = 0`` for 2D) and one
+/// polyline ``l``, back to the first vertex if ``closed``. An ``(R, C, 3)`` array (as
+/// ``refine_net`` returns) is a surface: vertices row-major, unit normals and quads ``f v//vn``,
+/// closed along ``wrap`` (``"none"``, ``"u"``, ``"v"``, ``"uv"``).
+#[pyfunction]
+#[pyo3(signature = (path, points, closed = false, wrap = "none"))]
+fn write_obj(path: PathBuf, points: &Bound<'_, PyAny>, closed: bool, wrap: &str) -> PyResult<()> {
+    let wrap: Wrap = wrap.parse().map_err(value_error)?;
+    let array = float_array(points, "points")?;
+    let shape = shape_to_write(&array, wrap)?;
+    wio::write_atomic(&path, |w| match &shape {
+        Shape::Curve(points) => wio::write_curve_obj(w, "curve", points, closed),
+        Shape::Surface(mesh) => {
+            writeln!(w, "# wlsub refined surface, {}x{} grid", mesh.rows, mesh.cols)?;
+            wio::write_surface_obj(w, "surface", mesh, 1)
+        }
+    })
+    .map_err(|e| os_error("write", &path, &e))
+}
+
+/// write_csv(path, points)
+///
+/// Writes ``(N, 2)`` or ``(N, 3)`` points as CSV with full precision (the format
+/// ``read_points`` and ``wlsub refine`` read), atomically.
+#[pyfunction]
+fn write_csv(path: PathBuf, points: &Bound<'_, PyAny>) -> PyResult<()> {
+    let array = float_array(points, "points")?;
+    let Shape::Curve(points) = shape_to_write(&array, Wrap::default())? else {
+        return Err(value_error(format!(
+            "points must be an (N, 2) or (N, 3) array, got shape {}",
+            shape_text(&array)
+        )));
+    };
+    let dim = array.shape()[1];
+    wio::write_atomic(&path, |w| wio::write_points_csv(w, &points, dim))
+        .map_err(|e| os_error("write", &path, &e))
+}
+
+/// Weighted least squares (WLS) subdivision of curves and surfaces.
+///
+/// ``Scheme`` makes a scheme from the command line's options; ``refine`` and ``refine_net``
+/// refine numpy arrays; ``read_points``, ``write_csv`` and ``write_obj`` read and write the
+/// command line's files.
+#[pymodule]
+fn wlsub(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyScheme>()?;
+    m.add_function(wrap_pyfunction!(refine, m)?)?;
+    m.add_function(wrap_pyfunction!(refine_net, m)?)?;
+    m.add_function(wrap_pyfunction!(read_points, m)?)?;
+    m.add_function(wrap_pyfunction!(write_obj, m)?)?;
+    m.add_function(wrap_pyfunction!(write_csv, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("DEFAULT_MAX_POINTS", DEFAULT_MAX_POINTS)?;
+    Ok(())
+}

@@ -1,0 +1,232 @@
+//! `wlsub.Scheme`: a curve scheme made from the command line's options, its rules, exact rules,
+//! mask and analysis.
+
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use numpy::PyArrayDyn;
+use wlsub_core::exact;
+use wlsub_core::scheme_analysis::analyze_scheme;
+use wlsub_core::{Basis, Robust, Scheme, SchemeOptions, WindowKind};
+
+use crate::convert::{fraction, json_to_py, owned_array, value_error};
+
+/// A WLS subdivision scheme for curves (and, through ``refine_net``, control nets).
+///
+/// Each rule fits a polynomial of degree ``degree`` (or another basis) by weighted least
+/// squares to ``2*nu + 1`` (``window="odd"``) or ``2*nu`` (``window="even"``) consecutive
+/// control points and evaluates it at ``arity`` new points. The options are the command
+/// line's: ``weight`` is ``uniform``, ``inverse:POWER``, ``exponential:SCALE``,
+/// ``gaussian:SIGMA``, ``tricube:H`` or ``cosine``; ``basis`` is ``poly``, ``trig:OMEGA``,
+/// ``trig:auto`` or ``hyperbolic:OMEGA``; ``robust`` is ``none``, ``bisquare`` or ``l1``.
+///
+/// Raises ``ValueError`` (with the command line's message) if the options make no scheme,
+/// e.g. ``Scheme(nu=1, degree=5)``.
+#[pyclass(name = "Scheme", module = "wlsub", frozen)]
+pub struct PyScheme {
+    pub(crate) scheme: Scheme,
+}
+
+fn count(name: &str, value: i64) -> PyResult<usize> {
+    usize::try_from(value)
+        .map_err(|_| value_error(format!("{name} must be a whole number ≥ 0, got {value}")))
+}
+
+#[pymethods]
+impl PyScheme {
+    #[new]
+    #[pyo3(signature = (weight = "uniform", nu = 1, arity = 2, degree = None, window = "odd", basis = "poly", robust = "none", robust_levels = 1))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        weight: &str,
+        nu: i64,
+        arity: i64,
+        degree: Option<i64>,
+        window: &str,
+        basis: &str,
+        robust: &str,
+        robust_levels: u32,
+    ) -> PyResult<Self> {
+        let options = SchemeOptions {
+            weight: weight.to_owned(),
+            nu: count("nu", nu)?,
+            arity: count("arity", arity)?,
+            degree: degree.map(|p| count("degree", p)).transpose()?,
+            window: window.to_owned(),
+            basis: basis.to_owned(),
+            robust: robust.to_owned(),
+            robust_levels,
+        };
+        let params = options.params().map_err(value_error)?;
+        let scheme = Scheme::new(params).map_err(value_error)?;
+        Ok(PyScheme { scheme })
+    }
+
+    /// The weight, e.g. ``"inverse:1"``.
+    #[getter]
+    fn weight(&self) -> String {
+        self.scheme.params().weight.to_string()
+    }
+
+    /// The half width ν.
+    #[getter]
+    fn nu(&self) -> usize {
+        self.scheme.params().nu
+    }
+
+    /// The arity ``b``: new points per coarse point.
+    #[getter]
+    fn arity(&self) -> usize {
+        self.scheme.params().arity
+    }
+
+    /// The polynomial degree, or ``None`` for the trigonometric and hyperbolic bases.
+    #[getter]
+    fn degree(&self) -> Option<usize> {
+        self.scheme.params().basis.degree()
+    }
+
+    /// ``"odd"`` (``2ν+1`` points) or ``"even"`` (``2ν`` points).
+    #[getter]
+    fn window(&self) -> &'static str {
+        match self.scheme.params().window {
+            WindowKind::Odd => "odd",
+            WindowKind::Even => "even",
+        }
+    }
+
+    /// The fitting space, e.g. ``"poly:1"``, ``"trig:auto"``.
+    #[getter]
+    fn basis(&self) -> String {
+        self.scheme.params().basis.to_string()
+    }
+
+    /// ``"none"``, ``"bisquare"`` or ``"l1"``.
+    #[getter]
+    fn robust(&self) -> String {
+        self.scheme.params().robust.to_string()
+    }
+
+    /// How many levels, from the first, use the robust fit.
+    #[getter]
+    fn robust_levels(&self) -> u32 {
+        self.scheme.params().robust_levels
+    }
+
+    /// Whether the rules change with the level (``cosine`` weights, trigonometric bases).
+    #[getter]
+    fn non_stationary(&self) -> bool {
+        self.scheme.params().is_non_stationary()
+    }
+
+    /// The window's nodes λ, ascending: ``[-1, 0, 1]`` for ν = 1, odd.
+    #[getter]
+    fn nodes(&self) -> Vec<i64> {
+        self.scheme.window().nodes()
+    }
+
+    /// ``rules(level=0)`` -> list of ``(offset, weights)``, one per new point, ascending offsets.
+    ///
+    /// ``weights[l]`` multiplies the control point at node ``nodes[l]``; ``offset`` is the
+    /// evaluation point relative to node 0.
+    #[pyo3(signature = (level = 0))]
+    fn rules<'py>(&self, py: Python<'py>, level: u32) -> PyResult<Vec<(f64, Bound<'py, PyArrayDyn<f64>>)>> {
+        let rules = self.scheme.rules(level).map_err(value_error)?;
+        rules
+            .rules
+            .iter()
+            .map(|r| Ok((r.offset, owned_array(py, &[r.weights.len()], r.weights.clone())?)))
+            .collect()
+    }
+
+    /// ``exact_rules(level=0)`` -> list of ``(offset, weights)`` in ``fractions.Fraction``.
+    ///
+    /// ``weights`` is a list of ``Fraction`` where the rule is rational (polynomial bases with
+    /// uniform or integer-power inverse-distance weights), else ``None``.
+    #[pyo3(signature = (level = 0))]
+    fn exact_rules<'py>(
+        &self,
+        py: Python<'py>,
+        level: u32,
+    ) -> PyResult<Vec<(Bound<'py, PyAny>, Option<Vec<Bound<'py, PyAny>>>)>> {
+        let rules = self.scheme.rules(level).map_err(value_error)?;
+        let window = self.scheme.window();
+        rules
+            .rules
+            .iter()
+            .enumerate()
+            .map(|(alpha, r)| {
+                let (num, den) = window.offset_fraction(rules.arity, alpha);
+                let offset = fraction(py, &exact::ratio(num, den))?;
+                let weights = match &r.exact {
+                    Some(e) => Some(e.iter().map(|q| fraction(py, q)).collect::<PyResult<Vec<_>>>()?),
+                    None => None,
+                };
+                Ok((offset, weights))
+            })
+            .collect()
+    }
+
+    /// ``mask(level=0)`` -> the b-ary mask ``a_j`` as an array, ``j = mask_start(level), …``.
+    ///
+    /// ``a_{α - bλ}`` is the weight of node λ in rule α; the new point ``b i + α`` is
+    /// ``Σ_j a_{b i + α - b j} f_j``.
+    #[pyo3(signature = (level = 0))]
+    fn mask<'py>(&self, py: Python<'py>, level: u32) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let rules = self.scheme.rules(level).map_err(value_error)?;
+        let coeffs = rules.mask.coeffs.clone();
+        owned_array(py, &[coeffs.len()], coeffs)
+    }
+
+    /// ``mask_start(level=0)`` -> the index ``j`` of ``mask(level)[0]``.
+    #[pyo3(signature = (level = 0))]
+    fn mask_start(&self, level: u32) -> PyResult<i64> {
+        Ok(self.scheme.rules(level).map_err(value_error)?.mask.start)
+    }
+
+    /// ``warnings(level=0)`` -> what a user should know about the rules (negative weights, …).
+    #[pyo3(signature = (level = 0))]
+    fn warnings(&self, level: u32) -> PyResult<Vec<String>> {
+        let rules = self.scheme.rules(level).map_err(value_error)?;
+        Ok(rules.warnings.iter().map(|w| w.to_string()).collect())
+    }
+
+    /// ``analyze(level=None)`` -> dict with the keys of ``wlsub analyze --json``.
+    ///
+    /// ``sum_rules``, ``generation_degree``, ``reproduction_degree``, ``parameter_shift``,
+    /// ``continuity`` (k of C^k, or None), ``holder`` ([lower, upper] Hölder exponent),
+    /// ``support``, ``variance_factors``, ``symbol``, ``mask``, ... and, for non-stationary
+    /// schemes (analysed at their stationary limit unless ``level`` is given),
+    /// ``level_distances`` and ``asymptotically_similar``. Runs without the GIL.
+    #[pyo3(signature = (level = None))]
+    fn analyze<'py>(&self, py: Python<'py>, level: Option<u32>) -> PyResult<Bound<'py, PyDict>> {
+        let params = self.scheme.params();
+        let json = py
+            .detach(|| analyze_scheme(params, level).map(|a| a.to_json(params)))
+            .map_err(value_error)?;
+        Ok(json_to_py(py, &json)?.cast_into::<PyDict>()?)
+    }
+
+    /// A one-line description: ``"inverse:1, odd window, ν = 2, b = 2, degree 1"``.
+    fn describe(&self) -> String {
+        self.scheme.params().describe()
+    }
+
+    fn __repr__(&self) -> String {
+        let p = self.scheme.params();
+        let basis = match p.basis {
+            Basis::Polynomial { degree } => format!("degree={degree}"),
+            b => format!("basis='{b}'"),
+        };
+        let robust = match p.robust {
+            Robust::None => String::new(),
+            r => format!(", robust='{r}', robust_levels={}", p.robust_levels),
+        };
+        format!(
+            "Scheme(weight='{}', nu={}, arity={}, {basis}, window='{}'{robust})",
+            p.weight,
+            p.nu,
+            p.arity,
+            self.window()
+        )
+    }
+}

@@ -1,0 +1,93 @@
+"""Weighted least squares (WLS) subdivision of curves and surfaces, for numpy arrays."""
+
+import os
+from fractions import Fraction
+from typing import Any, Optional, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+DEFAULT_MAX_POINTS: int
+
+_Path = Union[str, "os.PathLike[str]"]
+
+class Scheme:
+    """A WLS subdivision scheme; the options are the command line's.
+
+    Raises ValueError (with the command line's message) if they make no scheme.
+    """
+
+    def __init__(
+        self,
+        weight: str = "uniform",
+        nu: int = 1,
+        arity: int = 2,
+        degree: Optional[int] = None,
+        window: str = "odd",
+        basis: str = "poly",
+        robust: str = "none",
+        robust_levels: int = 1,
+    ) -> None: ...
+    @property
+    def weight(self) -> str: ...
+    @property
+    def nu(self) -> int: ...
+    @property
+    def arity(self) -> int: ...
+    @property
+    def degree(self) -> Optional[int]: ...
+    @property
+    def window(self) -> str: ...
+    @property
+    def basis(self) -> str: ...
+    @property
+    def robust(self) -> str: ...
+    @property
+    def robust_levels(self) -> int: ...
+    @property
+    def non_stationary(self) -> bool: ...
+    @property
+    def nodes(self) -> list[int]: ...
+    def rules(self, level: int = 0) -> list[tuple[float, npt.NDArray[np.float64]]]:
+        """(offset, weights) per new point, ascending offsets; weights[l] multiplies node nodes[l]."""
+    def exact_rules(self, level: int = 0) -> list[tuple[Fraction, Optional[list[Fraction]]]]:
+        """(offset, weights) in Fractions; weights is None where the rule is not rational."""
+    def mask(self, level: int = 0) -> npt.NDArray[np.float64]:
+        """The b-ary mask a_j, j = mask_start(level), ..."""
+    def mask_start(self, level: int = 0) -> int: ...
+    def warnings(self, level: int = 0) -> list[str]: ...
+    def analyze(self, level: Optional[int] = None) -> dict[str, Any]:
+        """The keys of `wlsub analyze --json`: sum_rules, holder, continuity, support, ..."""
+    def describe(self) -> str: ...
+
+def refine(
+    points: npt.ArrayLike,
+    scheme: Scheme,
+    levels: int = 5,
+    closed: bool = False,
+    start_level: int = 0,
+    max_points: int = ...,
+) -> npt.NDArray[np.float64]:
+    """Refine an (N, 2) or (N, 3) polygon `levels` times; returns an (M, D) array."""
+
+def refine_net(
+    net: npt.ArrayLike,
+    scheme: Scheme,
+    levels: int = 3,
+    wrap: str = "none",
+    fit: str = "total",
+    combine: str = "product",
+    start_level: int = 0,
+    max_points: int = ...,
+) -> npt.NDArray[np.float64]:
+    """Refine an (R, C, 3) control net `levels` times; returns an (R', C', 3) array."""
+
+def read_points(path: _Path) -> npt.NDArray[np.float64]:
+    """The (N, 2) or (N, 3) points of a CSV file."""
+
+def write_obj(path: _Path, points: npt.ArrayLike, closed: bool = False, wrap: str = "none") -> None:
+    """Write a curve ((N, 2|3) array) or a surface ((R, C, 3) array) as OBJ, atomically."""
+
+def write_csv(path: _Path, points: npt.ArrayLike) -> None:
+    """Write (N, 2|3) points as CSV with full precision, atomically."""
