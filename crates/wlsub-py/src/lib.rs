@@ -37,8 +37,6 @@ fn polygon<'a>(view: &'a numpy::PyReadonlyArrayDyn<'_, f64>) -> PyResult<(&'a [f
     Ok((flat, dim))
 }
 
-/// refine(points, scheme, levels=5, closed=False, start_level=0, max_points=50_000_000)
-///
 /// Refines a polygon ``levels`` times and returns the finest polygon.
 ///
 /// ``points`` is an ``(N, 2)`` or ``(N, 3)`` array (any dtype that converts to float64; a
@@ -49,7 +47,10 @@ fn polygon<'a>(view: &'a numpy::PyReadonlyArrayDyn<'_, f64>) -> PyResult<(&'a [f
 /// values, too few points for the window, more than ``max_points`` output points) and
 /// ``TypeError`` for arrays that are not numbers. Runs without the GIL.
 #[pyfunction]
-#[pyo3(signature = (points, scheme, levels = 5, closed = false, start_level = 0, max_points = DEFAULT_MAX_POINTS))]
+#[pyo3(
+    signature = (points, scheme, levels = 5, closed = false, start_level = 0, max_points = DEFAULT_MAX_POINTS),
+    text_signature = "(points, scheme, levels=5, closed=False, start_level=0, max_points=50000000)"
+)]
 fn refine<'py>(
     py: Python<'py>,
     points: &Bound<'py, PyAny>,
@@ -96,8 +97,6 @@ fn grid(array: &Bound<'_, PyArrayDyn<f64>>, name: &str) -> PyResult<(usize, usiz
     Ok((rows, cols, flat.as_chunks::<3>().0.to_vec()))
 }
 
-/// refine_net(net, scheme, levels=3, wrap="none", fit="total", combine="product", start_level=0, max_points=50_000_000)
-///
 /// Refines a control net ``levels`` times and returns the finest net, an ``(R', C', 3)`` array.
 ///
 /// ``net`` is an ``(R, C, 3)`` array: ``net[r, c]`` is the point in row ``r``, column ``c``.
@@ -107,7 +106,10 @@ fn grid(array: &Bound<'_, PyArrayDyn<f64>>, name: &str) -> PyResult<(usize, usiz
 /// (``w(dx) w(dy)``) or ``"radial"`` (``w(√(dx² + dy²))``) for total-degree fits. Errors as
 /// for ``refine``. Runs without the GIL.
 #[pyfunction]
-#[pyo3(signature = (net, scheme, levels = 3, wrap = "none", fit = "total", combine = "product", start_level = 0, max_points = DEFAULT_MAX_POINTS))]
+#[pyo3(
+    signature = (net, scheme, levels = 3, wrap = "none", fit = "total", combine = "product", start_level = 0, max_points = DEFAULT_MAX_POINTS),
+    text_signature = "(net, scheme, levels=3, wrap='none', fit='total', combine='product', start_level=0, max_points=50000000)"
+)]
 #[allow(clippy::too_many_arguments)]
 fn refine_net<'py>(
     py: Python<'py>,
@@ -147,7 +149,7 @@ fn refine_net<'py>(
     )
 }
 
-/// read_points(path) -> the ``(N, 2)`` or ``(N, 3)`` points of a CSV file.
+/// The ``(N, 2)`` or ``(N, 3)`` points of a CSV file.
 ///
 /// One point per line, 2 or 3 comma-separated numbers, ``#`` comments and one optional header
 /// line (the format ``wlsub refine`` reads). Raises ``OSError`` if the file cannot be read and
@@ -196,8 +198,6 @@ fn shape_to_write(array: &Bound<'_, PyArrayDyn<f64>>, wrap: Wrap) -> PyResult<Sh
     Ok(Shape::Curve(points))
 }
 
-/// write_obj(path, points, closed=False, wrap="none")
-///
 /// Writes a curve or a surface as OBJ, atomically (the file appears only when complete).
 ///
 /// An ``(N, 2)`` or ``(N, 3)`` array is a curve: its vertices (``z = 0`` for 2D) and one
@@ -220,8 +220,6 @@ fn write_obj(path: PathBuf, points: &Bound<'_, PyAny>, closed: bool, wrap: &str)
     .map_err(|e| os_error("write", &path, &e))
 }
 
-/// write_csv(path, points)
-///
 /// Writes ``(N, 2)`` or ``(N, 3)`` points as CSV with full precision (the format
 /// ``read_points`` and ``wlsub refine`` read), atomically.
 #[pyfunction]

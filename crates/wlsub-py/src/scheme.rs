@@ -28,7 +28,7 @@ pub struct PyScheme {
 
 fn count(name: &str, value: i64) -> PyResult<usize> {
     usize::try_from(value)
-        .map_err(|_| value_error(format!("{name} must be a whole number ≥ 0, got {value}")))
+        .map_err(|_| value_error(format!("{name} = {value} is negative")))
 }
 
 #[pymethods]

@@ -1,0 +1,105 @@
+"""Bad schemes fail when constructed, bad data when refined, each with one clear line."""
+
+import numpy as np
+import pytest
+
+import wlsub
+
+LINE = np.stack([np.arange(6.0), np.arange(6.0)], axis=1)
+
+
+@pytest.mark.parametrize("options, message", [
+    (dict(nu=1, degree=5), "degree 5 needs at least 6 points in the window, but the 3-point window (ν = 1, odd) has 3"),
+    (dict(nu=0), "ν must be between 1 and 32, got 0"),
+    (dict(nu=-1), "nu = -1 is negative"),
+    (dict(arity=1), "arity"),
+    (dict(weight="banana"), "unknown weight 'banana'"),
+    (dict(weight="gaussian:-1"), "gaussian"),
+    (dict(window="wide"), "unknown window 'wide' (expected odd or even)"),
+    (dict(basis="trig:7"), "ω must be in (0, π)"),
+    (dict(basis="poly:3", degree=2), "basis poly:3 and degree 2 disagree"),
+    (dict(basis="trig:0.5", degree=2), "the degree applies to the polynomial basis only"),
+    (dict(robust="huber"), "unknown robust mode 'huber' (expected none, bisquare or l1)"),
+])
+def test_impossible_schemes_raise_value_error_at_construction(options, message):
+    with pytest.raises(ValueError) as e:
+        wlsub.Scheme(**options)
+    text = str(e.value)
+    assert message in text and "\n" not in text
+
+
+@pytest.mark.parametrize("options", [dict(nu=1.5), dict(weight=3), dict(degree="two")])
+def test_options_of_the_wrong_type_raise_type_error(options):
+    with pytest.raises(TypeError):
+        wlsub.Scheme(**options)
+
+
+@pytest.mark.parametrize("data", [
+    np.array([["a", "b"], ["c", "d"], ["e", "f"]]),
+    LINE.astype(complex),
+    np.array([[1, 2], [3, None], [4, 5]], dtype=object),
+    [[1, 2], [3, "x"], [4, 5]],
+])
+def test_arrays_that_are_not_numbers_raise_type_error(data):
+    with pytest.raises(TypeError, match="points must be an array of numbers"):
+        wlsub.refine(data, wlsub.Scheme())
+
+
+def test_a_scheme_must_be_a_scheme():
+    with pytest.raises(TypeError):
+        wlsub.refine(LINE, "uniform")
+
+
+@pytest.mark.parametrize("data, message", [
+    (np.array([[0, 0], [1, np.nan], [2, 0], [3, 1]]), "point 2 of the polygon is not finite"),
+    (np.array([[0, 0], [1, np.inf], [2, 0], [3, 1]]), "not finite"),
+    (LINE[:2], "the polygon has 2 points, but the 3-point window (ν = 1, odd) needs at least 3"),
+    (np.zeros((0, 2)), "the polygon has 0 points"),
+    (np.zeros((5, 4)), "points must be an (N, 2) or (N, 3) array, got shape (5, 4)"),
+    (np.zeros(6), "points must be an (N, 2) or (N, 3) array, got shape (6,)"),
+    (np.zeros((2, 3, 2)), "got shape (2, 3, 2)"),
+])
+def test_bad_data_raises_value_error_at_refinement(data, message):
+    with pytest.raises(ValueError) as e:
+        wlsub.refine(data, wlsub.Scheme())
+    assert message in str(e.value)
+
+
+def test_too_large_outputs_are_refused():
+    with pytest.raises(ValueError, match="more than the limit of 1000 points"):
+        wlsub.refine(LINE, wlsub.Scheme(), levels=8, max_points=1000)
+
+
+def test_trig_auto_needs_a_closed_curve():
+    s = wlsub.Scheme(basis="trig:auto")
+    with pytest.raises(ValueError, match="trig:auto needs a closed curve"):
+        wlsub.refine(LINE, s)
+    with pytest.raises(ValueError, match="trig:auto depends on the polygon"):
+        s.analyze()
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(wrap="w"), "unknown wrap 'w' (expected none, u, v or uv)"),
+    (dict(fit="spline"), "unknown surface fit 'spline' (expected total or tensor)"),
+    (dict(combine="sum"), "unknown weight combination 'sum'"),
+])
+def test_bad_net_options(kwargs, message):
+    with pytest.raises(ValueError) as e:
+        wlsub.refine_net(np.zeros((4, 4, 3)), wlsub.Scheme(), **kwargs)
+    assert message in str(e.value)
+
+
+def test_bad_nets():
+    s = wlsub.Scheme()
+    with pytest.raises(ValueError, match=r"net must be an \(R, C, 3\) array, got shape \(4, 4, 2\)"):
+        wlsub.refine_net(np.zeros((4, 4, 2)), s)
+    bad = np.zeros((4, 4, 3))
+    bad[1, 2, 0] = np.nan
+    with pytest.raises(ValueError, match="point 7 of the net is not finite"):
+        wlsub.refine_net(bad, s)
+    with pytest.raises(ValueError, match="the net's rows direction has 2 points"):
+        wlsub.refine_net(np.zeros((2, 4, 3)), s)
+    with pytest.raises(ValueError, match="the robust mode is available for curves only"):
+        wlsub.refine_net(np.zeros((4, 4, 3)), wlsub.Scheme(robust="l1"))
+    with pytest.raises(TypeError):
+        wlsub.refine_net(np.zeros((4, 4, 3), dtype=complex), s)
