@@ -40,15 +40,15 @@ fn python_package_installs_and_passes_its_tests() {
         let interpreter = std::env::var_os("WLSUB_PYTHON").unwrap_or_else(|| "python3".into());
         run(
             "creating the virtual environment",
-            Command::new(&interpreter).args([OsStr::new("-m"), OsStr::new("venv")]).arg(&venv),
+            Command::new(&interpreter)
+                .args([OsStr::new("-m"), OsStr::new("venv")])
+                .arg(&venv),
         );
     }
     // maturin is found on PATH by the build backend, as in an activated environment.
-    let path = std::env::join_paths(
-        std::iter::once(bin.clone()).chain(std::env::split_paths(
-            &std::env::var_os("PATH").unwrap_or_default(),
-        )),
-    )
+    let path = std::env::join_paths(std::iter::once(bin.clone()).chain(std::env::split_paths(
+        &std::env::var_os("PATH").unwrap_or_default(),
+    )))
     .expect("PATH");
     let pip = |args: &[&str]| {
         let mut c = Command::new(&python);
@@ -79,7 +79,14 @@ fn python_package_installs_and_passes_its_tests() {
     run(
         "pytest crates/wlsub-py/tests",
         Command::new(&python)
-            .args(["-m", "pytest", "-q", "-p", "no:cacheprovider", "crates/wlsub-py/tests"])
+            .args([
+                "-m",
+                "pytest",
+                "-q",
+                "-p",
+                "no:cacheprovider",
+                "crates/wlsub-py/tests",
+            ])
             .env("PATH", &path)
             .current_dir(root()),
     );

@@ -188,14 +188,8 @@ mod tests {
     #[test]
     fn wraps() {
         assert_eq!("none".parse::<Wrap>().ok(), Some(Wrap::default()));
-        assert_eq!(
-            "VU".parse::<Wrap>().ok(),
-            Some(Wrap { u: true, v: true })
-        );
-        assert_eq!(
-            "v".parse::<Wrap>().ok(),
-            Some(Wrap { u: false, v: true })
-        );
+        assert_eq!("VU".parse::<Wrap>().ok(), Some(Wrap { u: true, v: true }));
+        assert_eq!("v".parse::<Wrap>().ok(), Some(Wrap { u: false, v: true }));
         assert!("w".parse::<Wrap>().is_err());
     }
 

@@ -145,7 +145,7 @@ mod tests {
         let p = SchemeParams::default().with_weight(Weight::Cosine);
         let a = analyze_scheme(&p, None).expect("analysis");
         assert!(a.stationary_limit);
-        let d = a.distances.expect("distances");
+        let d = a.distances.as_ref().expect("distances");
         assert_eq!(d.level_distances.len(), DISTANCE_LEVELS as usize);
         assert!(d.asymptotically_similar);
         assert_eq!(a.to_json(&p)["analysed"], "stationary limit");

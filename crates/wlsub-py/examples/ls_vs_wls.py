@@ -37,7 +37,7 @@ def main(out="ls_vs_wls.png"):
         ("WLS inverse:1, ν = 3", wlsub.Scheme(weight="inverse:1", nu=3), "tab:purple"),
         ("robust bisquare, ν = 8, p = 3", wlsub.Scheme(nu=8, degree=3, robust="bisquare"), "tab:green"),
     ]
-    fig, ax = plt.subplots(figsize=(10, 5.5), dpi=110)
+    fig, ax = plt.subplots(figsize=(10, 5.5), dpi=90)
     fine = np.linspace(0, 1, 1000)
     ax.plot(fine, truth(fine), color="black", lw=2.5, alpha=0.35, label="true curve")
     ax.scatter(x, y, s=10, color="grey", zorder=3, label="noisy samples")

@@ -7,7 +7,9 @@ use std::path::Path;
 use num_bigint::BigInt;
 use numpy::ndarray::{Array, IxDyn};
 use numpy::{IntoPyArray, PyArrayDyn, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyPermissionError, PyTypeError, PyValueError};
+use pyo3::exceptions::{
+    PyFileNotFoundError, PyOSError, PyPermissionError, PyTypeError, PyValueError,
+};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use serde_json::Value;
@@ -31,7 +33,10 @@ pub fn os_error(what: &str, path: &Path, e: &io::Error) -> PyErr {
 /// A C-contiguous float64 view of `obj`: the array itself when it already is one (no copy),
 /// else numpy's conversion. Integer, unsigned, boolean and float dtypes convert; anything else
 /// is a `TypeError`.
-pub fn float_array<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+pub fn float_array<'py>(
+    obj: &Bound<'py, PyAny>,
+    name: &str,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     if let Ok(a) = obj.cast::<PyArrayDyn<f64>>()
         && a.is_c_contiguous()
     {
@@ -62,13 +67,20 @@ pub fn shape_text(a: &Bound<'_, PyArrayDyn<f64>>) -> String {
         [n] => format!("({n},)"),
         s => format!(
             "({})",
-            s.iter().map(|d| d.to_string()).collect::<Vec<_>>().join(", ")
+            s.iter()
+                .map(|d| d.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
         ),
     }
 }
 
 /// A row-major float64 array of shape `shape` that owns `values` (no copy).
-pub fn owned_array<'py>(py: Python<'py>, shape: &[usize], values: Vec<f64>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+pub fn owned_array<'py>(
+    py: Python<'py>,
+    shape: &[usize],
+    values: Vec<f64>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     let array = Array::from_shape_vec(IxDyn(shape), values)
         .map_err(|e| value_error(format!("internal shape mismatch: {e}")))?;
     Ok(array.into_pyarray(py))

@@ -15,8 +15,8 @@ use pyo3::prelude::*;
 use wlsub_core::io::{self as wio, ReadError};
 use wlsub_core::surface::{Net, SurfaceMesh, refine_net as core_refine_net};
 use wlsub_core::{
-    Combine, DEFAULT_MAX_POINTS, RefineOptions, SchemeError, SurfaceFit,
-    SurfaceParams, SurfaceScheme, Wrap, refine_curve,
+    Combine, DEFAULT_MAX_POINTS, RefineOptions, SchemeError, SurfaceFit, SurfaceParams,
+    SurfaceScheme, Wrap, refine_curve,
 };
 
 use crate::convert::{float_array, os_error, owned_array, shape_text, value_error};
@@ -29,7 +29,7 @@ fn polygon<'a>(view: &'a numpy::PyReadonlyArrayDyn<'_, f64>) -> PyResult<(&'a [f
         _ => {
             return Err(value_error(format!(
                 "points must be an (N, 2) or (N, 3) array, got shape {}",
-                shape_text(&view)
+                shape_text(view)
             )));
         }
     };
@@ -180,7 +180,10 @@ fn shape_to_write(array: &Bound<'_, PyArrayDyn<f64>>, wrap: Wrap) -> PyResult<Sh
     if array.ndim() == 3 {
         let (rows, cols, points) = grid(array, "points")?;
         if let Some(i) = points.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
-            return Err(value_error(format!("point {} of the net is not finite", i + 1)));
+            return Err(value_error(format!(
+                "point {} of the net is not finite",
+                i + 1
+            )));
         }
         return Ok(Shape::Surface(SurfaceMesh::from_grid(
             rows, cols, points, wrap.u, wrap.v,
@@ -213,7 +216,11 @@ fn write_obj(path: PathBuf, points: &Bound<'_, PyAny>, closed: bool, wrap: &str)
     wio::write_atomic(&path, |w| match &shape {
         Shape::Curve(points) => wio::write_curve_obj(w, "curve", points, closed),
         Shape::Surface(mesh) => {
-            writeln!(w, "# wlsub refined surface, {}x{} grid", mesh.rows, mesh.cols)?;
+            writeln!(
+                w,
+                "# wlsub refined surface, {}x{} grid",
+                mesh.rows, mesh.cols
+            )?;
             wio::write_surface_obj(w, "surface", mesh, 1)
         }
     })

@@ -1,9 +1,9 @@
 //! `wlsub.Scheme`: a curve scheme made from the command line's options, its rules, exact rules,
 //! mask and analysis.
 
+use numpy::PyArrayDyn;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use numpy::PyArrayDyn;
 use wlsub_core::exact;
 use wlsub_core::scheme_analysis::analyze_scheme;
 use wlsub_core::{Basis, Robust, Scheme, SchemeOptions, WindowKind};
@@ -26,9 +26,11 @@ pub struct PyScheme {
     pub(crate) scheme: Scheme,
 }
 
+/// An exact rule for Python: `(Fraction offset, [Fraction weights] or None)`.
+type ExactRule<'py> = (Bound<'py, PyAny>, Option<Vec<Bound<'py, PyAny>>>);
+
 fn count(name: &str, value: i64) -> PyResult<usize> {
-    usize::try_from(value)
-        .map_err(|_| value_error(format!("{name} = {value} is negative")))
+    usize::try_from(value).map_err(|_| value_error(format!("{name} = {value} is negative")))
 }
 
 #[pymethods]
@@ -129,12 +131,21 @@ impl PyScheme {
     /// ``weights[l]`` multiplies the control point at node ``nodes[l]``; ``offset`` is the
     /// evaluation point relative to node 0.
     #[pyo3(signature = (level = 0))]
-    fn rules<'py>(&self, py: Python<'py>, level: u32) -> PyResult<Vec<(f64, Bound<'py, PyArrayDyn<f64>>)>> {
+    fn rules<'py>(
+        &self,
+        py: Python<'py>,
+        level: u32,
+    ) -> PyResult<Vec<(f64, Bound<'py, PyArrayDyn<f64>>)>> {
         let rules = self.scheme.rules(level).map_err(value_error)?;
         rules
             .rules
             .iter()
-            .map(|r| Ok((r.offset, owned_array(py, &[r.weights.len()], r.weights.clone())?)))
+            .map(|r| {
+                Ok((
+                    r.offset,
+                    owned_array(py, &[r.weights.len()], r.weights.clone())?,
+                ))
+            })
             .collect()
     }
 
@@ -147,7 +158,7 @@ impl PyScheme {
         &self,
         py: Python<'py>,
         level: u32,
-    ) -> PyResult<Vec<(Bound<'py, PyAny>, Option<Vec<Bound<'py, PyAny>>>)>> {
+    ) -> PyResult<Vec<ExactRule<'py>>> {
         let rules = self.scheme.rules(level).map_err(value_error)?;
         let window = self.scheme.window();
         rules
@@ -158,7 +169,11 @@ impl PyScheme {
                 let (num, den) = window.offset_fraction(rules.arity, alpha);
                 let offset = fraction(py, &exact::ratio(num, den))?;
                 let weights = match &r.exact {
-                    Some(e) => Some(e.iter().map(|q| fraction(py, q)).collect::<PyResult<Vec<_>>>()?),
+                    Some(e) => Some(
+                        e.iter()
+                            .map(|q| fraction(py, q))
+                            .collect::<PyResult<Vec<_>>>()?,
+                    ),
                     None => None,
                 };
                 Ok((offset, weights))
