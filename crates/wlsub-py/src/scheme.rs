@@ -154,11 +154,7 @@ impl PyScheme {
     /// ``weights`` is a list of ``Fraction`` where the rule is rational (polynomial bases with
     /// uniform or integer-power inverse-distance weights), else ``None``.
     #[pyo3(signature = (level = 0))]
-    fn exact_rules<'py>(
-        &self,
-        py: Python<'py>,
-        level: u32,
-    ) -> PyResult<Vec<ExactRule<'py>>> {
+    fn exact_rules<'py>(&self, py: Python<'py>, level: u32) -> PyResult<Vec<ExactRule<'py>>> {
         let rules = self.scheme.rules(level).map_err(value_error)?;
         let window = self.scheme.window();
         rules

@@ -13,7 +13,7 @@ use wlsub_core::io as wio;
 use wlsub_core::surface::{Net, SurfaceRules, surface_rules};
 use wlsub_core::{
     Combine, CurveRules, RefineOptions, Scheme, SchemeParams, SurfaceFit, SurfaceParams,
-    SurfaceScheme, curve_rules, refine_curve, refine_surface,
+    SurfaceScheme, Wrap, curve_rules, refine_curve, refine_surface,
 };
 
 use crate::options::SchemeArgs;
@@ -361,16 +361,6 @@ fn parse_grid(s: &str) -> Result<(usize, usize)> {
     Ok((parse(r)?, parse(c)?))
 }
 
-fn parse_wrap(s: &str) -> Result<(bool, bool)> {
-    match s.to_ascii_lowercase().as_str() {
-        "none" => Ok((false, false)),
-        "u" => Ok((true, false)),
-        "v" => Ok((false, true)),
-        "uv" | "vu" => Ok((true, true)),
-        other => bail!("unknown --wrap '{other}' (expected none, u, v or uv)"),
-    }
-}
-
 /// `wlsub refine`.
 pub fn refine(args: &RefineArgs) -> Result<()> {
     let format = output_format(&args.output)?;
@@ -384,8 +374,8 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
         .with_max_points(args.max_points);
     let content: Vec<u8> = if let Some(grid) = &args.grid {
         let (rows, cols) = parse_grid(grid)?;
-        let (wrap_u, wrap_v) = parse_wrap(&args.wrap)?;
-        let net = Net::new(rows, cols, table.points.clone(), wrap_u, wrap_v)?;
+        let wrap: Wrap = args.wrap.parse()?;
+        let net = Net::new(rows, cols, table.points.clone(), wrap.u, wrap.v)?;
         let scheme = SurfaceScheme::new(surface_params(&args.scheme, &args.fit, &args.combine)?)?;
         let mesh = refine_surface(&scheme, &net, &opts)?;
         let mut buf = Vec::new();
@@ -456,13 +446,6 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
     Ok(())
 }
 
-/// The level whose rules stand for the stationary limit of a non-stationary scheme: `cos(d/2^k)`
-/// is 1 and `ω/b^k` is 0 to double precision there.
-const LIMIT_LEVEL: u32 = 64;
-
-/// How many levels of a non-stationary scheme `analyze` compares with the limit.
-const DISTANCE_LEVELS: u32 = 12;
-
 /// `wlsub analyze`.
 pub fn analyze(
     scheme: &SchemeArgs,
@@ -470,65 +453,24 @@ pub fn analyze(
     limit_levels: u32,
     json_out: bool,
 ) -> Result<()> {
-    use wlsub_core::analysis::{self, AnalysisOptions};
+    use wlsub_core::analysis;
+    use wlsub_core::scheme_analysis::{DISTANCE_LEVELS, analyze_scheme};
     let params = scheme.params()?;
-    if params.basis == wlsub_core::Basis::TrigAuto {
-        bail!("trig:auto depends on the polygon (ω = 2π/N); give trig:OMEGA to analyse the scheme");
-    }
     let non_stationary = params.is_non_stationary();
-    let analysed = match (non_stationary, level) {
-        (true, Some(k)) => k,
-        (true, None) => LIMIT_LEVEL,
-        (false, _) => 0,
-    };
-    let rules = curve_rules(&params, analysed)?;
-    let report = analysis::analyze(&rules.mask, &AnalysisOptions::default())?;
-    let distances = if non_stationary {
-        let limit = curve_rules(&params, LIMIT_LEVEL)?.mask;
-        let masks = (0..DISTANCE_LEVELS)
-            .map(|k| curve_rules(&params, k).map(|r| r.mask))
-            .collect::<Result<Vec<_>, _>>()?;
-        Some(analysis::level_distances(&masks, &limit))
-    } else {
-        None
-    };
+    let result = analyze_scheme(&params, level)?;
+    let analysed = result.level;
     let samples = if limit_levels > 0 {
+        let rules = curve_rules(&params, analysed)?;
         Some(analysis::basic_limit_function(&rules.mask, limit_levels)?)
     } else {
         None
     };
+    let (report, distances) = (&result.report, &result.distances);
     let mut out = std::io::stdout().lock();
     if json_out {
-        let mut v = serde_json::to_value(&report)?;
-        if let Value::Object(map) = &mut v {
-            map.insert("scheme".into(), json!(params.describe()));
-            map.insert(
-                "analysed".into(),
-                json!(if non_stationary && level.is_none() {
-                    "stationary limit".to_owned()
-                } else {
-                    format!("level {analysed}")
-                }),
-            );
-            if let Some(d) = &distances {
-                map.insert("level_distances".into(), json!(d.level_distances));
-                map.insert(
-                    "asymptotically_similar".into(),
-                    json!(d.asymptotically_similar),
-                );
-                map.insert("decay_rate".into(), json!(d.decay_rate));
-            }
-            if let Some(s) = &samples {
-                map.insert("limit_function".into(), json!(s));
-            }
-            if params.robust != wlsub_core::Robust::None {
-                map.insert(
-                    "note".into(),
-                    json!(
-                        "the robust mode is non-linear; this is the analysis of its linear scheme"
-                    ),
-                );
-            }
+        let mut v = result.to_json(&params);
+        if let (Value::Object(map), Some(s)) = (&mut v, &samples) {
+            map.insert("limit_function".into(), json!(s));
         }
         writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
         return Ok(());

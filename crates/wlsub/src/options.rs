@@ -1,9 +1,9 @@
 //! The scheme options shared by the subcommands; they build the same `SchemeParams` the editor
 //! builds.
 
-use anyhow::{Result, bail};
+use anyhow::Result;
 use clap::Args;
-use wlsub_core::{Basis, Robust, SchemeParams, Weight, WindowKind};
+use wlsub_core::{SchemeOptions, SchemeParams};
 
 /// How the rules are made.
 #[derive(Args, Debug, Clone)]
@@ -35,35 +35,18 @@ pub struct SchemeArgs {
 }
 
 impl SchemeArgs {
-    /// The scheme parameters, or the reason they are wrong.
+    /// The scheme parameters, or the reason they are wrong (parsed as the Python package does).
     pub fn params(&self) -> Result<SchemeParams> {
-        let weight: Weight = self.weight.parse()?;
-        let window = match self.window.to_ascii_lowercase().as_str() {
-            "odd" => WindowKind::Odd,
-            "even" => WindowKind::Even,
-            other => bail!("unknown window '{other}' (expected odd or even)"),
-        };
-        let mut basis: Basis = self.basis.parse()?;
-        match (&mut basis, self.degree) {
-            (Basis::Polynomial { degree }, Some(p)) => {
-                if self.basis.contains(':') && *degree != p {
-                    bail!("--basis {} and --degree {p} disagree", self.basis);
-                }
-                *degree = p;
-            }
-            (Basis::Polynomial { .. }, None) => {}
-            (_, Some(_)) => bail!("--degree applies to the polynomial basis only"),
-            (_, None) => {}
-        }
-        let robust: Robust = self.robust.parse()?;
-        Ok(SchemeParams {
-            weight,
-            window,
+        let options = SchemeOptions {
+            weight: self.weight.clone(),
             nu: self.nu,
             arity: self.arity,
-            basis,
-            robust,
+            degree: self.degree,
+            window: self.window.clone(),
+            basis: self.basis.clone(),
+            robust: self.robust.clone(),
             robust_levels: self.robust_levels,
-        })
+        };
+        Ok(options.params()?)
     }
 }
