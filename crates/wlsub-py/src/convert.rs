@@ -20,6 +20,18 @@ pub fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
+/// A non-negative whole-number argument, with a `ValueError` that names it when it is negative
+/// or too large for `T`.
+pub fn whole<T: TryFrom<i64>>(name: &str, value: i64) -> PyResult<T> {
+    T::try_from(value).map_err(|_| {
+        value_error(if value < 0 {
+            format!("{name} = {value} is negative")
+        } else {
+            format!("{name} = {value} is too large")
+        })
+    })
+}
+
 /// An I/O error on `path` as the matching `OSError` subclass, with the command line's message.
 pub fn os_error(what: &str, path: &Path, e: &io::Error) -> PyErr {
     let message = format!("cannot {what} {}: {e}", path.display());

@@ -19,7 +19,7 @@ use wlsub_core::{
     SurfaceScheme, Wrap, refine_curve,
 };
 
-use crate::convert::{float_array, os_error, owned_array, shape_text, value_error};
+use crate::convert::{float_array, os_error, owned_array, shape_text, value_error, whole};
 use crate::scheme::PyScheme;
 
 /// The `(N, D)` points of a polygon (`D` = 2 or 3) as a flat row-major slice.
@@ -48,27 +48,27 @@ fn polygon<'a>(view: &'a numpy::PyReadonlyArrayDyn<'_, f64>) -> PyResult<(&'a [f
 /// ``TypeError`` for arrays that are not numbers. Runs without the GIL.
 #[pyfunction]
 #[pyo3(
-    signature = (points, scheme, levels = 5, closed = false, start_level = 0, max_points = DEFAULT_MAX_POINTS),
+    signature = (points, scheme, levels = 5, closed = false, start_level = 0, max_points = DEFAULT_MAX_POINTS as i64),
     text_signature = "(points, scheme, levels=5, closed=False, start_level=0, max_points=50000000)"
 )]
 fn refine<'py>(
     py: Python<'py>,
     points: &Bound<'py, PyAny>,
     scheme: &Bound<'py, PyScheme>,
-    levels: u32,
+    levels: i64,
     closed: bool,
-    start_level: u32,
-    max_points: u64,
+    start_level: i64,
+    max_points: i64,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     let array = float_array(points, "points")?;
     let view = array.try_readonly()?;
     let (flat, dim) = polygon(&view)?;
     let scheme = &scheme.get().scheme;
     let opts = RefineOptions::default()
-        .with_levels(levels)
-        .with_start_level(start_level)
+        .with_levels(whole("levels", levels)?)
+        .with_start_level(whole("start_level", start_level)?)
         .with_closed(closed)
-        .with_max_points(max_points);
+        .with_max_points(whole("max_points", max_points)?);
     let refined = py
         .detach(|| -> Result<Vec<f64>, SchemeError> {
             Ok(if dim == 2 {
@@ -107,7 +107,7 @@ fn grid(array: &Bound<'_, PyArrayDyn<f64>>, name: &str) -> PyResult<(usize, usiz
 /// for ``refine``. Runs without the GIL.
 #[pyfunction]
 #[pyo3(
-    signature = (net, scheme, levels = 3, wrap = "none", fit = "total", combine = "product", start_level = 0, max_points = DEFAULT_MAX_POINTS),
+    signature = (net, scheme, levels = 3, wrap = "none", fit = "total", combine = "product", start_level = 0, max_points = DEFAULT_MAX_POINTS as i64),
     text_signature = "(net, scheme, levels=3, wrap='none', fit='total', combine='product', start_level=0, max_points=50000000)"
 )]
 #[allow(clippy::too_many_arguments)]
@@ -115,12 +115,12 @@ fn refine_net<'py>(
     py: Python<'py>,
     net: &Bound<'py, PyAny>,
     scheme: &Bound<'py, PyScheme>,
-    levels: u32,
+    levels: i64,
     wrap: &str,
     fit: &str,
     combine: &str,
-    start_level: u32,
-    max_points: u64,
+    start_level: i64,
+    max_points: i64,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     let wrap: Wrap = wrap.parse().map_err(value_error)?;
     let params = SurfaceParams {
@@ -131,9 +131,9 @@ fn refine_net<'py>(
     let array = float_array(net, "net")?;
     let (rows, cols, points) = grid(&array, "net")?;
     let opts = RefineOptions::default()
-        .with_levels(levels)
-        .with_start_level(start_level)
-        .with_max_points(max_points);
+        .with_levels(whole("levels", levels)?)
+        .with_start_level(whole("start_level", start_level)?)
+        .with_max_points(whole("max_points", max_points)?);
     let refined = py
         .detach(|| -> Result<Net, SchemeError> {
             params.validate()?;

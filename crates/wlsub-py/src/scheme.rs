@@ -8,7 +8,7 @@ use wlsub_core::exact;
 use wlsub_core::scheme_analysis::analyze_scheme;
 use wlsub_core::{Basis, Robust, Scheme, SchemeOptions, WindowKind};
 
-use crate::convert::{fraction, json_to_py, owned_array, value_error};
+use crate::convert::{fraction, json_to_py, owned_array, value_error, whole};
 
 /// A WLS subdivision scheme for curves (and, through ``refine_net``, control nets).
 ///
@@ -29,10 +29,6 @@ pub struct PyScheme {
 /// An exact rule for Python: `(Fraction offset, [Fraction weights] or None)`.
 type ExactRule<'py> = (Bound<'py, PyAny>, Option<Vec<Bound<'py, PyAny>>>);
 
-fn count(name: &str, value: i64) -> PyResult<usize> {
-    usize::try_from(value).map_err(|_| value_error(format!("{name} = {value} is negative")))
-}
-
 #[pymethods]
 impl PyScheme {
     #[new]
@@ -46,17 +42,17 @@ impl PyScheme {
         window: &str,
         basis: &str,
         robust: &str,
-        robust_levels: u32,
+        robust_levels: i64,
     ) -> PyResult<Self> {
         let options = SchemeOptions {
             weight: weight.to_owned(),
-            nu: count("nu", nu)?,
-            arity: count("arity", arity)?,
-            degree: degree.map(|p| count("degree", p)).transpose()?,
+            nu: whole::<usize>("nu", nu)?,
+            arity: whole::<usize>("arity", arity)?,
+            degree: degree.map(|p| whole("degree", p)).transpose()?,
             window: window.to_owned(),
             basis: basis.to_owned(),
             robust: robust.to_owned(),
-            robust_levels,
+            robust_levels: whole("robust_levels", robust_levels)?,
         };
         let params = options.params().map_err(value_error)?;
         let scheme = Scheme::new(params).map_err(value_error)?;
@@ -134,9 +130,12 @@ impl PyScheme {
     fn rules<'py>(
         &self,
         py: Python<'py>,
-        level: u32,
+        level: i64,
     ) -> PyResult<Vec<(f64, Bound<'py, PyArrayDyn<f64>>)>> {
-        let rules = self.scheme.rules(level).map_err(value_error)?;
+        let rules = self
+            .scheme
+            .rules(whole("level", level)?)
+            .map_err(value_error)?;
         rules
             .rules
             .iter()
@@ -154,8 +153,11 @@ impl PyScheme {
     /// ``weights`` is a list of ``Fraction`` where the rule is rational (polynomial bases with
     /// uniform or integer-power inverse-distance weights), else ``None``.
     #[pyo3(signature = (level = 0))]
-    fn exact_rules<'py>(&self, py: Python<'py>, level: u32) -> PyResult<Vec<ExactRule<'py>>> {
-        let rules = self.scheme.rules(level).map_err(value_error)?;
+    fn exact_rules<'py>(&self, py: Python<'py>, level: i64) -> PyResult<Vec<ExactRule<'py>>> {
+        let rules = self
+            .scheme
+            .rules(whole("level", level)?)
+            .map_err(value_error)?;
         let window = self.scheme.window();
         rules
             .rules
@@ -182,22 +184,33 @@ impl PyScheme {
     /// ``a_{α - bλ}`` is the weight of node λ in rule α; the new point ``b i + α`` is
     /// ``Σ_j a_{b i + α - b j} f_j``.
     #[pyo3(signature = (level = 0))]
-    fn mask<'py>(&self, py: Python<'py>, level: u32) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let rules = self.scheme.rules(level).map_err(value_error)?;
+    fn mask<'py>(&self, py: Python<'py>, level: i64) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let rules = self
+            .scheme
+            .rules(whole("level", level)?)
+            .map_err(value_error)?;
         let coeffs = rules.mask.coeffs.clone();
         owned_array(py, &[coeffs.len()], coeffs)
     }
 
     /// ``mask_start(level=0)`` -> the index ``j`` of ``mask(level)[0]``.
     #[pyo3(signature = (level = 0))]
-    fn mask_start(&self, level: u32) -> PyResult<i64> {
-        Ok(self.scheme.rules(level).map_err(value_error)?.mask.start)
+    fn mask_start(&self, level: i64) -> PyResult<i64> {
+        Ok(self
+            .scheme
+            .rules(whole("level", level)?)
+            .map_err(value_error)?
+            .mask
+            .start)
     }
 
     /// ``warnings(level=0)`` -> what a user should know about the rules (negative weights, …).
     #[pyo3(signature = (level = 0))]
-    fn warnings(&self, level: u32) -> PyResult<Vec<String>> {
-        let rules = self.scheme.rules(level).map_err(value_error)?;
+    fn warnings(&self, level: i64) -> PyResult<Vec<String>> {
+        let rules = self
+            .scheme
+            .rules(whole("level", level)?)
+            .map_err(value_error)?;
         Ok(rules.warnings.iter().map(|w| w.to_string()).collect())
     }
 
@@ -209,7 +222,8 @@ impl PyScheme {
     /// schemes (analysed at their stationary limit unless ``level`` is given),
     /// ``level_distances`` and ``asymptotically_similar``. Runs without the GIL.
     #[pyo3(signature = (level = None))]
-    fn analyze<'py>(&self, py: Python<'py>, level: Option<u32>) -> PyResult<Bound<'py, PyDict>> {
+    fn analyze<'py>(&self, py: Python<'py>, level: Option<i64>) -> PyResult<Bound<'py, PyDict>> {
+        let level = level.map(|k| whole("level", k)).transpose()?;
         let params = self.scheme.params();
         let json = py
             .detach(|| analyze_scheme(params, level).map(|a| a.to_json(params)))

@@ -103,3 +103,18 @@ def test_bad_nets():
         wlsub.refine_net(np.zeros((4, 4, 3)), wlsub.Scheme(robust="l1"))
     with pytest.raises(TypeError):
         wlsub.refine_net(np.zeros((4, 4, 3), dtype=complex), s)
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda: wlsub.refine(LINE, wlsub.Scheme(), levels=-1), "levels = -1 is negative"),
+    (lambda: wlsub.refine(LINE, wlsub.Scheme(), levels=2**40), "levels = 1099511627776 is too large"),
+    (lambda: wlsub.refine(LINE, wlsub.Scheme(), max_points=-5), "max_points = -5 is negative"),
+    (lambda: wlsub.refine_net(np.zeros((4, 4, 3)), wlsub.Scheme(), start_level=-1), "start_level = -1 is negative"),
+    (lambda: wlsub.Scheme().rules(level=-2), "level = -2 is negative"),
+    (lambda: wlsub.Scheme().analyze(level=-1), "level = -1 is negative"),
+    (lambda: wlsub.Scheme(robust_levels=-1), "robust_levels = -1 is negative"),
+])
+def test_negative_counts_raise_value_error(call, message):
+    with pytest.raises(ValueError) as e:
+        call()
+    assert str(e.value) == message

@@ -114,20 +114,24 @@ def test_robust_refinement_ignores_an_outlier():
 def test_refinement_releases_the_gil():
     points = np.random.default_rng(1).random((2000, 2))
     s = wlsub.Scheme(weight="inverse:1", nu=2)
-    window = {}
+    calls = []
     stamps = []
 
     def work():
-        window["start"] = time.perf_counter()
-        wlsub.refine(points, s, levels=10, max_points=10**8)
-        window["end"] = time.perf_counter()
+        for _ in range(8):
+            start = time.perf_counter()
+            wlsub.refine(points, s, levels=10, max_points=10**8)
+            calls.append((start, time.perf_counter()))
 
     worker = threading.Thread(target=work)
     worker.start()
     while worker.is_alive():
         stamps.append(time.perf_counter())
     worker.join()
-    lo, hi = window["start"], window["end"]
-    middle = [t for t in stamps if lo + 0.25 * (hi - lo) < t < hi - 0.25 * (hi - lo)]
-    # With the GIL held for the whole call this thread could not run in the middle of it.
-    assert middle, f"no Python ran during a {hi - lo:.3f} s refinement"
+    # With the GIL held during a call this thread could not run in the middle of any call; the
+    # refinement's own threads may crowd it out of one call on a busy machine, not of eight.
+    middle = [
+        t for lo, hi in calls for t in stamps if lo + 0.25 * (hi - lo) < t < hi - 0.25 * (hi - lo)
+    ]
+    total = sum(hi - lo for lo, hi in calls)
+    assert middle, f"no Python ran during {len(calls)} refinements of {total:.3f} s in all"
