@@ -32,7 +32,7 @@ pub use basis::Basis;
 pub use curve::{RefineOptions, refine_curve, refine_curve_levels};
 pub use error::SchemeError;
 pub use mask::Mask;
-pub use options::{SchemeOptions, Wrap};
+pub use options::{SchemeOptions, Wrap, option_text};
 pub use robust::Robust;
 pub use scheme::{CurveRules, Rule, Scheme, SchemeParams, Warning, curve_rules};
 pub use surface::{Combine, SurfaceFit, SurfaceParams, SurfaceScheme, refine_surface};

@@ -53,9 +53,9 @@ impl SchemeOptions {
     /// The scheme parameters, or the reason they are wrong. Only the text is checked here;
     /// [`SchemeParams::validate`] checks the combination.
     pub fn params(&self) -> Result<SchemeParams, SchemeError> {
-        let weight: Weight = self.weight.parse()?;
-        let window: WindowKind = self.window.parse()?;
-        let mut basis: Basis = self.basis.parse()?;
+        let weight: Weight = option_text("weight", &self.weight)?.parse()?;
+        let window: WindowKind = option_text("window", &self.window)?.parse()?;
+        let mut basis: Basis = option_text("basis", &self.basis)?.parse()?;
         match (&mut basis, self.degree) {
             (Basis::Polynomial { degree }, Some(p)) => {
                 if self.basis.contains(':') && *degree != p {
@@ -73,7 +73,7 @@ impl SchemeOptions {
             }
             (_, None) => {}
         }
-        let robust: Robust = self.robust.parse()?;
+        let robust: Robust = option_text("robust mode", &self.robust)?.parse()?;
         Ok(SchemeParams {
             weight,
             window,
@@ -84,6 +84,18 @@ impl SchemeOptions {
             robust_levels: self.robust_levels,
         })
     }
+}
+
+/// `text` if it has no control characters, else an error naming the option, so that every
+/// message that quotes an option stays on one line.
+pub fn option_text<'a>(name: &str, text: &'a str) -> Result<&'a str, SchemeError> {
+    if text.chars().any(char::is_control) {
+        return Err(SchemeError::InvalidParameter(format!(
+            "{name} '{}' contains a control character",
+            text.escape_debug()
+        )));
+    }
+    Ok(text)
 }
 
 impl FromStr for WindowKind {
@@ -197,8 +209,8 @@ mod tests {
         #![proptest_config(ProptestConfig::with_cases(256))]
         #[test]
         fn any_text_gives_params_or_one_line(
-            weight in "\\PC{0,12}", window in "\\PC{0,6}", basis in "\\PC{0,12}",
-            robust in "\\PC{0,8}", degree in proptest::option::of(0usize..40),
+            weight in any::<String>(), window in "\\PC{0,6}|odd|even", basis in any::<String>(),
+            robust in any::<String>(), degree in proptest::option::of(0usize..40),
         ) {
             let o = SchemeOptions { weight, window, basis, robust, degree, ..SchemeOptions::default() };
             if let Err(e) = o.params() {

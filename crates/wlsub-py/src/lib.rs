@@ -16,7 +16,7 @@ use wlsub_core::io::{self as wio, ReadError};
 use wlsub_core::surface::{Net, SurfaceMesh, refine_net as core_refine_net};
 use wlsub_core::{
     Combine, DEFAULT_MAX_POINTS, RefineOptions, SchemeError, SurfaceFit, SurfaceParams,
-    SurfaceScheme, Wrap, refine_curve,
+    SurfaceScheme, Wrap, option_text, refine_curve,
 };
 
 use crate::convert::{float_array, os_error, owned_array, shape_text, value_error, whole};
@@ -125,8 +125,12 @@ fn refine_net<'py>(
     let wrap: Wrap = wrap.parse().map_err(value_error)?;
     let params = SurfaceParams {
         curve: scheme.get().scheme.params().clone(),
-        fit: fit.parse::<SurfaceFit>().map_err(value_error)?,
-        combine: combine.parse::<Combine>().map_err(value_error)?,
+        fit: option_text("fit", fit)
+            .and_then(str::parse::<SurfaceFit>)
+            .map_err(value_error)?,
+        combine: option_text("combine", combine)
+            .and_then(str::parse::<Combine>)
+            .map_err(value_error)?,
     };
     let array = float_array(net, "net")?;
     let (rows, cols, points) = grid(&array, "net")?;

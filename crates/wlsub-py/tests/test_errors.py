@@ -118,3 +118,25 @@ def test_negative_counts_raise_value_error(call, message):
     with pytest.raises(ValueError) as e:
         call()
     assert str(e.value) == message
+
+
+def random_text(rng, pool="abcdeginoprstuvwxy:0123456789.-+ \n\t\x00é∞", longest=14):
+    return "".join(rng.choice(list(pool), size=rng.integers(0, longest + 1)))
+
+
+def test_any_option_text_gives_a_scheme_or_one_clear_line():
+    rng = np.random.default_rng(13)
+    words = ["uniform", "inverse:", "gaussian:", "tricube:", "cosine", "poly:", "trig:", "hyperbolic:",
+             "odd", "even", "bisquare", "l1", "none", "uv", "total", "tensor", "radial"]
+    for _ in range(400):
+        pick = lambda: str(rng.choice(words)) + random_text(rng, longest=4) if rng.random() < 0.6 else random_text(rng)
+        options = dict(weight=pick(), window=pick(), basis=pick(), robust=pick())
+        try:
+            s = wlsub.Scheme(**options)
+        except ValueError as e:
+            assert str(e) and "\n" not in str(e), (options, str(e))
+            continue
+        try:
+            wlsub.refine_net(np.zeros((5, 5, 3)), s, levels=1, wrap=pick(), fit=pick(), combine=pick())
+        except ValueError as e:
+            assert str(e) and "\n" not in str(e), (options, str(e))

@@ -13,7 +13,7 @@ use wlsub_core::io as wio;
 use wlsub_core::surface::{Net, SurfaceRules, surface_rules};
 use wlsub_core::{
     Combine, CurveRules, RefineOptions, Scheme, SchemeParams, SurfaceFit, SurfaceParams,
-    SurfaceScheme, Wrap, curve_rules, refine_curve, refine_surface,
+    SurfaceScheme, Wrap, curve_rules, option_text, refine_curve, refine_surface,
 };
 
 use crate::options::SchemeArgs;
@@ -21,8 +21,8 @@ use crate::options::SchemeArgs;
 fn surface_params(scheme: &SchemeArgs, fit: &str, combine: &str) -> Result<SurfaceParams> {
     let params = SurfaceParams {
         curve: scheme.params()?,
-        fit: fit.parse::<SurfaceFit>()?,
-        combine: combine.parse::<Combine>()?,
+        fit: option_text("fit", fit)?.parse::<SurfaceFit>()?,
+        combine: option_text("combine", combine)?.parse::<Combine>()?,
     };
     params.validate()?;
     Ok(params)
