@@ -15,7 +15,7 @@ use wlsub_core::output;
 use wlsub_core::surface::{Net, SurfaceRules, refine_net, surface_rules};
 use wlsub_core::{
     Combine, CurveRules, RefineOptions, Scheme, SchemeParams, SurfaceFit, SurfaceParams,
-    SurfaceScheme, curve_rules, refine_curve, refine_surface,
+    SurfaceScheme, Wrap, curve_rules, option_text, refine_curve, refine_surface,
 };
 
 use crate::memory;
@@ -24,8 +24,8 @@ use crate::options::SchemeArgs;
 fn surface_params(scheme: &SchemeArgs, fit: &str, combine: &str) -> Result<SurfaceParams> {
     let params = SurfaceParams {
         curve: scheme.params()?,
-        fit: fit.parse::<SurfaceFit>()?,
-        combine: combine.parse::<Combine>()?,
+        fit: option_text("fit", fit)?.parse::<SurfaceFit>()?,
+        combine: option_text("combine", combine)?.parse::<Combine>()?,
     };
     params.validate()?;
     Ok(params)
@@ -367,19 +367,6 @@ fn parse_grid(s: &str) -> Result<(usize, usize)> {
     Ok((parse(r)?, parse(c)?))
 }
 
-fn parse_wrap(s: &str) -> Result<(bool, bool)> {
-    match s.to_ascii_lowercase().as_str() {
-        "none" => Ok((false, false)),
-        "u" => Ok((true, false)),
-        "v" => Ok((false, true)),
-        "uv" | "vu" => Ok((true, true)),
-        other => bail!(
-            "unknown --wrap {} (expected none, u, v or uv)",
-            quote(other)
-        ),
-    }
-}
-
 /// `wlsub refine`: reads the input, checks the memory the refinement will hold against the
 /// budget before refining, refines, and streams the result from the refined buffer into the
 /// output file (atomically; nothing is written on error).
@@ -404,7 +391,8 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
         .with_max_points(args.max_points.unwrap_or(u64::MAX));
     if let Some(grid) = &args.grid {
         let (rows, cols) = parse_grid(grid)?;
-        let (wrap_u, wrap_v) = parse_wrap(&args.wrap)?;
+        let wrap: Wrap = args.wrap.parse()?;
+        let (wrap_u, wrap_v) = (wrap.u, wrap.v);
         let table_bytes = table.points.capacity() * size_of::<[f64; 3]>();
         let net = Net::new(rows, cols, table.points, wrap_u, wrap_v)?;
         let scheme = SurfaceScheme::new(surface_params(&args.scheme, &args.fit, &args.combine)?)?;
@@ -533,13 +521,6 @@ fn write_output(
     wio::write_atomic(path, write).with_context(|| format!("cannot write {}", path.display()))
 }
 
-/// The level whose rules stand for the stationary limit of a non-stationary scheme: `cos(d/2^k)`
-/// is 1 and `ω/b^k` is 0 to double precision there.
-const LIMIT_LEVEL: u32 = 64;
-
-/// How many levels of a non-stationary scheme `analyze` compares with the limit.
-const DISTANCE_LEVELS: u32 = 12;
-
 /// `wlsub analyze`.
 pub fn analyze(
     scheme: &SchemeArgs,
@@ -547,65 +528,24 @@ pub fn analyze(
     limit_levels: u32,
     json_out: bool,
 ) -> Result<()> {
-    use wlsub_core::analysis::{self, AnalysisOptions};
+    use wlsub_core::analysis;
+    use wlsub_core::scheme_analysis::{DISTANCE_LEVELS, analyze_scheme};
     let params = scheme.params()?;
-    if params.basis == wlsub_core::Basis::TrigAuto {
-        bail!("trig:auto depends on the polygon (ω = 2π/N); give trig:OMEGA to analyse the scheme");
-    }
     let non_stationary = params.is_non_stationary();
-    let analysed = match (non_stationary, level) {
-        (true, Some(k)) => k,
-        (true, None) => LIMIT_LEVEL,
-        (false, _) => 0,
-    };
-    let rules = curve_rules(&params, analysed)?;
-    let report = analysis::analyze(&rules.mask, &AnalysisOptions::default())?;
-    let distances = if non_stationary {
-        let limit = curve_rules(&params, LIMIT_LEVEL)?.mask;
-        let masks = (0..DISTANCE_LEVELS)
-            .map(|k| curve_rules(&params, k).map(|r| r.mask))
-            .collect::<Result<Vec<_>, _>>()?;
-        Some(analysis::level_distances(&masks, &limit))
-    } else {
-        None
-    };
+    let result = analyze_scheme(&params, level)?;
+    let analysed = result.level;
     let samples = if limit_levels > 0 {
+        let rules = curve_rules(&params, analysed)?;
         Some(analysis::basic_limit_function(&rules.mask, limit_levels)?)
     } else {
         None
     };
+    let (report, distances) = (&result.report, &result.distances);
     let mut out = std::io::stdout().lock();
     if json_out {
-        let mut v = serde_json::to_value(&report)?;
-        if let Value::Object(map) = &mut v {
-            map.insert("scheme".into(), json!(params.describe()));
-            map.insert(
-                "analysed".into(),
-                json!(if non_stationary && level.is_none() {
-                    "stationary limit".to_owned()
-                } else {
-                    format!("level {analysed}")
-                }),
-            );
-            if let Some(d) = &distances {
-                map.insert("level_distances".into(), json!(d.level_distances));
-                map.insert(
-                    "asymptotically_similar".into(),
-                    json!(d.asymptotically_similar),
-                );
-                map.insert("decay_rate".into(), json!(d.decay_rate));
-            }
-            if let Some(s) = &samples {
-                map.insert("limit_function".into(), json!(s));
-            }
-            if params.robust != wlsub_core::Robust::None {
-                map.insert(
-                    "note".into(),
-                    json!(
-                        "the robust mode is non-linear; this is the analysis of its linear scheme"
-                    ),
-                );
-            }
+        let mut v = result.to_json(&params);
+        if let (Value::Object(map), Some(s)) = (&mut v, &samples) {
+            map.insert("limit_function".into(), json!(s));
         }
         writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
         return Ok(());
