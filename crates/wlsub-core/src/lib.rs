@@ -18,6 +18,7 @@ pub mod io;
 pub mod local;
 pub mod mask;
 pub mod noise_study;
+pub mod orient;
 pub mod robust;
 pub mod samples;
 pub mod scheme;
