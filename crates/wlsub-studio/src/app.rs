@@ -220,6 +220,11 @@ impl StudioApp {
         &self.surfaces.cache
     }
 
+    /// Which control-net vertices the shaded surface hid in 3D view `view`, as last drawn.
+    pub fn hidden_net_vertices(&self, view: usize) -> &[bool] {
+        self.surfaces.hidden_vertices(view)
+    }
+
     /// The screen position of control-net vertex `index` in 3D view `view`, as last drawn.
     pub fn net_vertex_to_screen(&self, view: usize, index: usize) -> Option<egui::Pos2> {
         let p = self.editor.document().surfaces.net.points.get(index)?;

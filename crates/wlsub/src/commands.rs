@@ -323,6 +323,7 @@ pub struct RefineArgs {
     pub combine: String,
     pub max_points: u64,
     pub scheme: SchemeArgs,
+    pub flip_normals: bool,
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -397,6 +398,9 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
                     "# wlsub refined surface, {}x{} grid",
                     mesh.rows, mesh.cols
                 )?;
+                // Outward (closed), up (open sheets), or turned over with --flip-normals.
+                let mut mesh = mesh.clone();
+                wlsub_core::orient::orient(&mut mesh, args.flip_normals);
                 wio::write_surface_obj(&mut buf, "surface", &mesh, 1)?;
             }
             OutputFormat::Json => serde_json::to_writer(

@@ -2,6 +2,7 @@
 
 mod bench;
 mod commands;
+mod export;
 mod options;
 
 use std::path::PathBuf;
@@ -82,6 +83,9 @@ enum Command {
         max_points: u64,
         #[command(flatten)]
         scheme: SchemeArgs,
+        /// Turn a surface OBJ over (it faces outward, or up for open sheets, by default).
+        #[arg(long)]
+        flip_normals: bool,
     },
     /// Analyse a curve scheme: sum rules, polynomial generation and reproduction, Hölder
     /// regularity, support, noise variance factors; distances to the stationary limit for
@@ -123,6 +127,8 @@ enum Command {
     },
     /// List the editor's presets, one name per line.
     Presets,
+    /// Export a project's refined curve (OBJ, CSV, SVG) or surface (OBJ) as the editor does.
+    Export(export::ExportArgs),
     /// The noise benchmark: RMSE of every scheme on noisy samples with outliers, and LOWESS.
     Noise {
         /// Number of draws averaged.
@@ -160,6 +166,7 @@ fn main() -> ExitCode {
             combine,
             max_points,
             scheme,
+            flip_normals,
         }) => commands::refine(&commands::RefineArgs {
             input,
             output,
@@ -172,8 +179,10 @@ fn main() -> ExitCode {
             combine,
             max_points,
             scheme,
+            flip_normals,
         }),
         Some(Command::Presets) => commands::presets(),
+        Some(Command::Export(args)) => export::run(&args),
         Some(Command::Bench { json, runs }) => bench::run(json, runs),
         Some(Command::Conics {
             points,

@@ -13,7 +13,7 @@ use egui::{Color32, Rect, Vec2};
 use crate::action::Action;
 use crate::document::{Command, Document, SavedCamera2d};
 use crate::editor::Editor;
-use crate::files::{self, CurveExport, CurveFormat};
+use crate::files::{self, CurveFormat};
 use cache::RefineCache;
 use panel::PanelState;
 use view::{Camera2d, Selection, ViewInput, ViewState};
@@ -261,37 +261,13 @@ impl CurvesWorkspace {
         scheme: usize,
         format: CurveFormat,
     ) -> Result<String, String> {
-        self.cache.update(document, false);
-        let curve = self.selection.active_curve;
-        let (Some(s), Some(c), Some(r)) = (
-            document.schemes.get(scheme),
-            document.curves.get(curve),
-            self.cache.refined(curve, scheme),
-        ) else {
-            return Err("Nothing to export".to_owned());
-        };
-        if let Some(e) = &r.error {
-            return Err(format!("Could not export {}: {e}", s.name));
-        }
-        let points = r.finest().unwrap_or(&[]);
-        let name = format!("{} {}", c.name, s.name);
-        files::export_curve(
-            path,
+        let target = files::ExportTarget::Curve {
+            curve: self.selection.active_curve,
+            scheme,
             format,
-            &CurveExport {
-                name: &name,
-                points,
-                closed: r.closed,
-                color: s.color,
-                control: &c.points,
-            },
-        )
-        .map_err(|e| format!("Could not export: {e}"))?;
-        Ok(format!(
-            "Exported {} points of {} to {}",
-            points.len(),
-            s.name,
-            path.display()
-        ))
+        };
+        files::export_document(document, &target, path)
+            .map(|summary| summary.to_string())
+            .map_err(|e| format!("Could not export: {e}"))
     }
 }

@@ -1,31 +1,227 @@
 //! Exports: refined curves (OBJ, CSV, SVG), refined surfaces (OBJ with normals and the control
 //! net) and PNG pictures of the views, each written atomically.
+//!
+//! [`export_document`] refines and writes what the studio's Export writes; the studio and
+//! `wlsub export` both call it (the surface workspace passes its cached refinement to
+//! [`write_surface_export`], which is the same refinement bit for bit).
 
+use std::fmt;
 use std::io::{self, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use wlsub_core::io::{self as core_io, write_atomic};
+use wlsub_core::local::{CurveRefinement, SurfaceRefinement};
 use wlsub_core::surface::SurfaceMesh;
+use wlsub_core::{RefineOptions, Scheme, SurfaceScheme};
 
-use crate::document::{ControlNet, Rgba};
+use crate::document::{ComparedSurfaceScheme, ControlNet, Document, Rgba};
 use crate::files::project::{FileError, io_err};
 
-/// Writes the refined surface of `mesh` with normals and the control net as a second object.
+/// The most points a curve export refines (as the curve workspace: more would stall the UI).
+pub const MAX_EXPORT_CURVE_POINTS: u64 = 4_000_000;
+
+/// The most points a surface refinement makes, in the editor and in exports.
+pub const MAX_SURFACE_POINTS: u64 = 2_000_000;
+
+/// What to export from a document.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExportTarget {
+    /// Curve `curve` refined by scheme `scheme`, in `format`.
+    Curve {
+        /// The curve's index.
+        curve: usize,
+        /// The curve scheme's index.
+        scheme: usize,
+        /// The file format.
+        format: CurveFormat,
+    },
+    /// The control net refined by surface scheme `scheme`, as OBJ with normals and the net.
+    Surface {
+        /// The surface scheme's index.
+        scheme: usize,
+        /// Turn the surface over after orienting it (see [`wlsub_core::orient`]).
+        flip_normals: bool,
+    },
+}
+
+/// What an export wrote.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ExportSummary {
+    /// Refined points (curves) or vertices (surfaces) written.
+    pub count: usize,
+    /// "points" or "vertices".
+    pub unit: &'static str,
+    /// The scheme's name.
+    pub scheme: String,
+    /// The file.
+    pub path: PathBuf,
+}
+
+impl fmt::Display for ExportSummary {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "Exported {} {} of {} to {}",
+            self.count,
+            self.unit,
+            self.scheme,
+            self.path.display()
+        )
+    }
+}
+
+/// Refines and writes what `target` names: the studio's Export and `wlsub export`.
+pub fn export_document(
+    document: &Document,
+    target: &ExportTarget,
+    path: &Path,
+) -> Result<ExportSummary, FileError> {
+    match *target {
+        ExportTarget::Curve {
+            curve,
+            scheme,
+            format,
+        } => export_document_curve(document, curve, scheme, format, path),
+        ExportTarget::Surface {
+            scheme,
+            flip_normals,
+        } => {
+            let mesh = refine_document_surface(document, scheme)?;
+            write_surface_export(document, scheme, mesh, flip_normals, path)
+        }
+    }
+}
+
+fn export_document_curve(
+    document: &Document,
+    curve: usize,
+    scheme: usize,
+    format: CurveFormat,
+    path: &Path,
+) -> Result<ExportSummary, FileError> {
+    let c = document.curves.get(curve).ok_or_else(|| {
+        FileError::Other(format!(
+            "there is no curve {curve} (the project has {})",
+            document.curves.len()
+        ))
+    })?;
+    let s = document.schemes.get(scheme).ok_or_else(|| {
+        FileError::Other(format!(
+            "there is no curve scheme {scheme} (the project has {})",
+            document.schemes.len()
+        ))
+    })?;
+    let cannot = |e: String| FileError::Other(format!("{} cannot refine {}: {e}", s.name, c.name));
+    let refined = Scheme::new(s.params.clone())
+        .map_err(|e| e.to_string())
+        .and_then(|scheme| {
+            let opts = RefineOptions::default()
+                .with_levels(s.levels)
+                .with_start_level(s.start_level)
+                .with_closed(c.closed)
+                .with_max_points(MAX_EXPORT_CURVE_POINTS);
+            CurveRefinement::new(&scheme, &c.points, &opts).map_err(|e| e.to_string())
+        })
+        .map_err(cannot)?;
+    let points = refined.finest();
+    let name = format!("{} {}", c.name, s.name);
+    export_curve(
+        path,
+        format,
+        &CurveExport {
+            name: &name,
+            points,
+            closed: c.closed,
+            color: s.color,
+            control: &c.points,
+        },
+    )?;
+    Ok(ExportSummary {
+        count: points.len(),
+        unit: "points",
+        scheme: s.name.clone(),
+        path: path.to_path_buf(),
+    })
+}
+
+/// The refinement of `net` by surface scheme `s` as the surface workspace makes it.
+pub fn refine_net(
+    scheme: &SurfaceScheme,
+    net: &ControlNet,
+    s: &ComparedSurfaceScheme,
+) -> Result<SurfaceRefinement, String> {
+    let core = net.to_core()?;
+    let opts = RefineOptions::default()
+        .with_levels(s.levels)
+        .with_start_level(s.start_level)
+        .with_max_points(MAX_SURFACE_POINTS);
+    SurfaceRefinement::new(scheme, &core, &opts).map_err(|e| e.to_string())
+}
+
+/// The document's control net refined by surface scheme `scheme`, as the workspace shows it.
+pub fn refine_document_surface(
+    document: &Document,
+    scheme: usize,
+) -> Result<SurfaceMesh, FileError> {
+    let schemes = &document.surfaces.schemes;
+    let s = schemes.get(scheme).ok_or_else(|| {
+        FileError::Other(format!(
+            "there is no surface scheme {scheme} (the project has {})",
+            schemes.len()
+        ))
+    })?;
+    SurfaceScheme::new(s.params.clone())
+        .map_err(|e| e.to_string())
+        .and_then(|x| refine_net(&x, &document.surfaces.net, s))
+        .map(|r| r.mesh())
+        .map_err(|e| FileError::Other(format!("{} cannot refine the net: {e}", s.name)))
+}
+
+/// Orients `mesh` (closed surfaces outward, open sheets up; turned over once more with
+/// `flip_normals`) and writes it with the control net: what a surface export writes.
+pub fn write_surface_export(
+    document: &Document,
+    scheme: usize,
+    mut mesh: SurfaceMesh,
+    flip_normals: bool,
+    path: &Path,
+) -> Result<ExportSummary, FileError> {
+    let scheme_name = document
+        .surfaces
+        .schemes
+        .get(scheme)
+        .map_or_else(|| "surface".to_owned(), |s| s.name.clone());
+    let name: String = scheme_name
+        .chars()
+        .map(|c| if c.is_alphanumeric() { c } else { '_' })
+        .collect();
+    wlsub_core::orient::orient(&mut mesh, flip_normals);
+    export_surface_obj(path, &name, &mesh, &document.surfaces.net).map_err(io_err(path))?;
+    Ok(ExportSummary {
+        count: mesh.positions.len(),
+        unit: "vertices",
+        scheme: scheme_name,
+        path: path.to_path_buf(),
+    })
+}
+
+/// Writes the refined surface of `mesh` with normals and the control net as a second object,
+/// as given (see [`write_surface_export`] for the oriented export).
 pub fn export_surface_obj(
-    path: &std::path::Path,
+    path: &Path,
     name: &str,
     mesh: &SurfaceMesh,
     net: &ControlNet,
-) -> std::io::Result<()> {
-    wlsub_core::io::write_atomic(path, |w| {
+) -> io::Result<()> {
+    write_atomic(path, |w| {
         writeln!(
             w,
             "# wlsub refined surface {}×{} and its {}×{} control net",
             mesh.rows, mesh.cols, net.rows, net.cols
         )?;
-        wlsub_core::io::write_surface_obj(&mut *w, name, mesh, 1)?;
-        let core_net = net.to_core().map_err(std::io::Error::other)?;
-        wlsub_core::io::write_net_obj(&mut *w, "control_net", &core_net, mesh.positions.len() + 1)
+        core_io::write_surface_obj(&mut *w, name, mesh, 1)?;
+        let core_net = net.to_core().map_err(io::Error::other)?;
+        core_io::write_net_obj(&mut *w, "control_net", &core_net, mesh.positions.len() + 1)
     })
 }
 

@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 
 use wlsub_core::local::{GridSpan, SurfaceRefinement};
 use wlsub_core::surface::{SurfaceMesh, grid_normals, surface_rules};
-use wlsub_core::{RefineOptions, Scheme, SurfaceFit, SurfaceParams, SurfaceScheme};
+use wlsub_core::{Scheme, SurfaceFit, SurfaceParams, SurfaceScheme};
 
 use crate::buffers::{
     AnalysisSlot, ChangeLog, format_offset, next_revision, single_difference, spawn_analysis,
@@ -21,7 +21,7 @@ use crate::buffers::{
 use crate::document::{ComparedSurfaceScheme, ControlNet, Document};
 
 /// The most points a surface refinement may make in the editor.
-pub const MAX_SURFACE_POINTS: u64 = 2_000_000;
+pub use crate::files::MAX_SURFACE_POINTS;
 
 /// A refined surface as GPU buffers, with the refinement it came from.
 #[derive(Clone, Debug, Default)]
@@ -496,12 +496,7 @@ impl SurfaceCache {
                 x
             }
         };
-        let core = net.to_core()?;
-        let opts = RefineOptions::default()
-            .with_levels(s.levels)
-            .with_start_level(s.start_level)
-            .with_max_points(MAX_SURFACE_POINTS);
-        SurfaceRefinement::new(&scheme, &core, &opts).map_err(|e| e.to_string())
+        crate::files::refine_net(&scheme, net, s)
     }
 
     /// The refined surface of scheme `scheme`.

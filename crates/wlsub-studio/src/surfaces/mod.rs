@@ -1,6 +1,7 @@
 //! The surface workspace: its refinement cache, 3D views and side panel.
 
 pub mod cache;
+pub mod occlusion;
 pub mod panel;
 pub mod view;
 
@@ -53,7 +54,10 @@ impl SurfacesWorkspace {
     /// Forgets the panel's drafts after the document was replaced, and places the camera as
     /// saved (or fits it).
     pub fn reset(&mut self, camera: Option<SavedOrbit>) {
-        self.panel = SurfacePanelState::default();
+        self.panel = SurfacePanelState {
+            flip_normals: self.panel.flip_normals,
+            ..SurfacePanelState::default()
+        };
         self.pending_net_csv = None;
         match camera {
             Some(c) => {
@@ -99,6 +103,11 @@ impl SurfacesWorkspace {
             [rect.width(), rect.height()],
         )?;
         Some(egui::Pos2::new(rect.min.x + s.x, rect.min.y + s.y))
+    }
+
+    /// Which control vertices the shaded surface hid in 3D view `view` when last drawn.
+    pub fn hidden_vertices(&self, view: usize) -> &[bool] {
+        self.views.get(view).map_or(&[], View3dState::hidden_vertices)
     }
 
     /// The screen rectangle of 3D view `view`, as last drawn.
@@ -175,7 +184,9 @@ impl SurfacesWorkspace {
         }
     }
 
-    /// Exports the refined surface of scheme `scheme` and the control net as OBJ.
+    /// Exports the refined surface of scheme `scheme` and the control net as OBJ, oriented
+    /// (closed surfaces outward, open sheets up) and turned over when the panel's "flip
+    /// normals" is set. The cached refinement is the one `wlsub export` makes, bit for bit.
     pub fn export_surface(
         &mut self,
         document: &Document,
@@ -192,24 +203,15 @@ impl SurfacesWorkspace {
                 r.error.clone().unwrap_or_default()
             ));
         };
-        let name = document
-            .surfaces
-            .schemes
-            .get(scheme)
-            .map(|s| {
-                s.name
-                    .chars()
-                    .map(|c| if c.is_alphanumeric() { c } else { '_' })
-                    .collect::<String>()
-            })
-            .unwrap_or_else(|| "surface".to_owned());
-        crate::files::export_surface_obj(path, &name, &mesh, &document.surfaces.net)
-            .map_err(|e| format!("Could not export {}: {e}", path.display()))?;
-        Ok(format!(
-            "Exported {} vertices to {}",
-            mesh.positions.len(),
-            path.display()
-        ))
+        crate::files::write_surface_export(
+            document,
+            scheme,
+            mesh,
+            self.panel.flip_normals,
+            path,
+        )
+        .map(|summary| summary.to_string())
+        .map_err(|e| format!("Could not export: {e}"))
     }
 
     /// Replaces the control net by an OBJ quad grid.

@@ -24,6 +24,8 @@ pub struct SurfacePanelState {
     /// A setting being edited that is refused: (scheme, the scheme it was based on, the draft,
     /// why it is refused).
     draft: Option<(usize, ComparedSurfaceScheme, ComparedSurfaceScheme, String)>,
+    /// Turn exported surfaces over (an export option, not an edit).
+    pub flip_normals: bool,
 }
 
 /// The side panel of the surface workspace.
@@ -71,6 +73,15 @@ pub fn surface_panel_ui(
     egui::CollapsingHeader::new("Surface rules")
         .default_open(true)
         .show(ui, |ui| surface_rules_ui(ui, doc, cache, state.selected));
+    egui::CollapsingHeader::new("Export")
+        .default_open(true)
+        .show(ui, |ui| {
+            ui.checkbox(&mut state.flip_normals, "flip normals")
+                .on_hover_text(
+                    "Exports face outward (closed surfaces and tubes) or up (open sheets), \
+                     wound counter-clockwise about their normals; this turns them over.",
+                );
+        });
     egui::CollapsingHeader::new("3D view")
         .default_open(true)
         .show(ui, |ui| {

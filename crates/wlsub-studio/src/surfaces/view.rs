@@ -1,5 +1,8 @@
 //! The 3D views of the surface workspace: orbit, pan, zoom, and drag control vertices in the
-//! view plane, or along the net's normal with Shift.
+//! view plane, or along the net's normal with Shift. Over a shaded surface, control vertices it
+//! hides are dimmed and cannot be picked (see [`super::occlusion`]).
+
+use std::sync::Arc;
 
 use eframe::egui_wgpu;
 use egui::{Color32, PointerButton, Pos2, Rect, Sense, Stroke, Ui};
@@ -7,9 +10,11 @@ use glam::{Vec2, Vec3};
 use wlsub_render::{LineLayer3d, MeshLayer, OrbitCamera, PointLayer3d, SurfaceScene};
 
 use crate::action::Action;
+use crate::buffers::next_revision;
 use crate::document::{Command, ControlNet, Document};
 use crate::gpu::SurfaceCallback;
-use crate::surfaces::cache::SurfaceCache;
+use crate::surfaces::cache::{SurfaceCache, SurfaceResult};
+use crate::surfaces::occlusion::Occluder;
 use crate::widgets::{ERROR_COLOR, PICK_RADIUS, display_text};
 
 /// Pointer state of one 3D view.
@@ -19,12 +24,76 @@ pub struct View3dState {
     dragging: Option<(usize, bool)>,
     /// Where the view was on screen in the last frame.
     pub rect: Option<Rect>,
+    occlusion: Option<Occlusion>,
+}
+
+/// The control vertices split by whether the shaded surface hides them, for one camera, net
+/// and refined surface.
+#[derive(Clone, Debug)]
+struct Occlusion {
+    key: (OrbitCamera, u64, u64),
+    hidden: Vec<bool>,
+    front: Arc<Vec<[f32; 3]>>,
+    back: Arc<Vec<[f32; 3]>>,
+    /// The index of each vertex in `front` or `back`.
+    slot: Vec<usize>,
+    revision: u64,
 }
 
 impl View3dState {
     /// Whether a control vertex is being dragged.
     pub fn is_moving_points(&self) -> bool {
         self.dragging.is_some()
+    }
+
+    /// Which control vertices the shaded surface hid in the last frame (empty: none hidden).
+    pub fn hidden_vertices(&self) -> &[bool] {
+        self.occlusion.as_ref().map_or(&[], |o| o.hidden.as_slice())
+    }
+
+    /// Brings the split of the control vertices up to date with the camera and the buffers;
+    /// without a shaded surface nothing is hidden.
+    fn update_occlusion(
+        &mut self,
+        camera: &OrbitCamera,
+        cache: &SurfaceCache,
+        result: Option<&SurfaceResult>,
+        shaded: bool,
+    ) {
+        let Some(net) = &cache.net else {
+            self.occlusion = None;
+            return;
+        };
+        let surface = result.filter(|r| shaded && r.has_mesh());
+        let key = (*camera, net.revision, surface.map_or(0, |r| r.revision()));
+        if self.occlusion.as_ref().is_some_and(|o| o.key == key) {
+            return;
+        }
+        let hidden = match surface.zip(surface.and_then(|r| r.levels()?.last())) {
+            Some((r, finest)) => Occluder::new(
+                finest.rows,
+                finest.cols,
+                finest.wrap_u,
+                finest.wrap_v,
+                r.gpu_positions(),
+            )
+            .hidden(camera.eye(), &net.positions),
+            None => vec![false; net.positions.len()],
+        };
+        let (mut front, mut back, mut slot) = (Vec::new(), Vec::new(), Vec::new());
+        for (p, &h) in net.positions.iter().zip(&hidden) {
+            let list = if h { &mut back } else { &mut front };
+            slot.push(list.len());
+            list.push(*p);
+        }
+        self.occlusion = Some(Occlusion {
+            key,
+            hidden,
+            front: Arc::new(front),
+            back: Arc::new(back),
+            slot,
+            revision: next_revision(),
+        });
     }
 }
 
@@ -64,6 +133,10 @@ pub fn surface_view_ui(
     let local = |p: Pos2| Vec2::new(p.x - rect.min.x, p.y - rect.min.y);
     let net = &doc.surfaces.net;
     let opts = &doc.surfaces.view;
+    let result = scheme.and_then(|s| cache.result(s));
+    // As drawn in the last frame: what the pointer was over.
+    state.update_occlusion(camera, cache, result, opts.shaded);
+    let hidden = state.hidden_vertices().to_vec();
     let pick = |camera: &OrbitCamera, pos: Pos2| -> Option<usize> {
         if !opts.control_net {
             return None;
@@ -71,6 +144,9 @@ pub fn surface_view_ui(
         let target = local(pos);
         let mut best: Option<(f32, usize)> = None;
         for (i, p) in net.points.iter().enumerate() {
+            if hidden.get(i) == Some(&true) {
+                continue;
+            }
             if let Some(s) = camera.project(vec3(*p), size) {
                 let d = s.distance(target);
                 if d <= PICK_RADIUS && best.is_none_or(|(bd, _)| d < bd) {
@@ -152,7 +228,6 @@ pub fn surface_view_ui(
         0.0,
         Color32::from_rgba_unmultiplied(background[0], background[1], background[2], 255),
     );
-    let result = scheme.and_then(|s| cache.result(s));
     let color = scheme
         .and_then(|s| doc.surfaces.schemes.get(s))
         .map_or([180, 180, 180, 255], |s| s.color);
@@ -196,13 +271,31 @@ pub fn surface_view_ui(
             revision: net.revision,
             visible: opts.control_net,
         });
+    }
+    // The camera may have moved this frame.
+    state.update_occlusion(camera, cache, result, opts.shaded);
+    if let Some(o) = &state.occlusion {
+        let marked = state.dragging.map(|d| d.0).or(state.hover);
+        let in_layer = |back: bool| {
+            marked.filter(|&i| o.hidden.get(i) == Some(&back))
+                .and_then(|i| o.slot.get(i).copied())
+        };
+        // Hidden vertices first, dimmed; the visible ones over them.
         scene.points.push(PointLayer3d {
-            positions: net.positions.clone(),
+            positions: o.back.clone(),
+            color: [255, 255, 255, 70],
+            radius_px: 3.0,
+            revision: o.revision,
+            visible: opts.control_net,
+            highlighted: in_layer(true),
+        });
+        scene.points.push(PointLayer3d {
+            positions: o.front.clone(),
             color: [255, 255, 255, 255],
             radius_px: 4.0,
-            revision: net.revision,
+            revision: o.revision,
             visible: opts.control_net,
-            highlighted: state.dragging.map(|d| d.0).or(state.hover),
+            highlighted: in_layer(false),
         });
     }
     let ppp = ui.ctx().pixels_per_point();
@@ -325,12 +418,13 @@ fn paint_lines_with_egui(
     for l in scene.points.iter().filter(|l| l.visible) {
         for (i, p) in l.positions.iter().enumerate() {
             if let Some(s) = to_screen(*p) {
-                let r = if l.highlighted == Some(i) { 6.0 } else { 4.0 };
+                let r = l.radius_px * if l.highlighted == Some(i) { 1.5 } else { 1.0 };
+                let [cr, cg, cb, ca] = l.color;
                 painter.circle(
                     s,
                     r,
-                    Color32::WHITE,
-                    Stroke::new(1.0, Color32::from_gray(20)),
+                    Color32::from_rgba_unmultiplied(cr, cg, cb, ca),
+                    Stroke::new(1.0, Color32::from_rgba_unmultiplied(20, 20, 20, ca)),
                 );
             }
         }

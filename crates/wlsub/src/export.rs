@@ -1,0 +1,181 @@
+//! `wlsub export`: what the studio's Export writes, from a saved project or a preset.
+
+use std::path::PathBuf;
+
+use anyhow::{Result, bail};
+
+/// The arguments of `wlsub export`.
+#[derive(clap::Args, Debug)]
+pub struct ExportArgs {
+    /// The project file (as saved by the editor, or a preset file).
+    #[arg(required_unless_present = "preset", conflicts_with = "preset")]
+    pub project: Option<PathBuf>,
+    /// Export a built-in preset instead (see `wlsub presets`).
+    #[arg(long)]
+    pub preset: Option<String>,
+    /// The scheme: its exact name or its 0-based index (default: the first).
+    #[arg(long, value_name = "NAME|INDEX")]
+    pub scheme: Option<String>,
+    /// The curve of a curve project, 0-based (default: the first).
+    #[arg(long, value_name = "N")]
+    pub curve: Option<usize>,
+    /// Turn the exported surface over (it faces outward, or up for open sheets, by default).
+    #[arg(long)]
+    pub flip_normals: bool,
+    /// The output: .obj, .csv or .svg for curves, .obj for surfaces; a folder gets the default
+    /// name (project-scheme.ext).
+    #[arg(short, long)]
+    pub output: PathBuf,
+}
+
+/// Which of `names` the `--scheme` argument means: an exact name, or else a 0-based index.
+pub fn resolve_scheme(names: &[&str], arg: Option<&str>, kind: &str) -> Result<usize> {
+    let list = || {
+        names
+            .iter()
+            .enumerate()
+            .map(|(i, n)| format!("{i}: {n}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let Some(arg) = arg else {
+        if names.is_empty() {
+            bail!("the project has no {kind} schemes");
+        }
+        return Ok(0);
+    };
+    let by_name: Vec<usize> = (0..names.len()).filter(|&i| names[i] == arg).collect();
+    let by_index = arg.parse::<usize>().ok().filter(|&i| i < names.len());
+    match (by_name.as_slice(), by_index) {
+        ([i], None) => Ok(*i),
+        ([i], Some(j)) if *i == j => Ok(*i),
+        ([], Some(j)) => Ok(j),
+        ([], None) => bail!(
+            "no {kind} scheme '{}' (the project has {})",
+            one_line(arg),
+            if names.is_empty() {
+                "none".to_owned()
+            } else {
+                list()
+            }
+        ),
+        _ => bail!(
+            "--scheme '{}' is ambiguous: give the index ({})",
+            one_line(arg),
+            list()
+        ),
+    }
+}
+
+/// `s` on one line, shortened.
+fn one_line(s: &str) -> String {
+    let flat: String = s.chars().map(|c| if c.is_control() { ' ' } else { c }).collect();
+    if flat.chars().count() > 80 {
+        format!("{}…", flat.chars().take(80).collect::<String>())
+    } else {
+        flat
+    }
+}
+
+/// `wlsub export`.
+#[cfg(feature = "studio")]
+pub fn run(args: &ExportArgs) -> Result<()> {
+    use wlsub_studio::document::Workspace;
+    use wlsub_studio::files::{self, CurveFormat, ExportTarget};
+
+    let (project, project_name) = match (&args.project, &args.preset) {
+        (Some(path), _) => (
+            files::open_project(path).map_err(|e| anyhow::anyhow!(one_line(&e.to_string())))?,
+            path.file_stem()
+                .map_or_else(|| "project".to_owned(), |s| s.to_string_lossy().into_owned()),
+        ),
+        (None, Some(name)) => (
+            wlsub_studio::load_preset(name).map_err(|e| anyhow::anyhow!(one_line(&e.to_string())))?,
+            name.clone(),
+        ),
+        (None, None) => bail!("give a project file or --preset NAME"),
+    };
+    let doc = &project.document;
+    let surface = project.view.workspace == Workspace::Surfaces;
+    let (names, kind): (Vec<&str>, &str) = if surface {
+        let names = doc.surfaces.schemes.iter().map(|s| s.name.as_str());
+        (names.collect(), "surface")
+    } else {
+        (doc.schemes.iter().map(|s| s.name.as_str()).collect(), "curve")
+    };
+    let scheme = resolve_scheme(&names, args.scheme.as_deref(), kind)?;
+    let mut path = args.output.clone();
+    if path.is_dir() {
+        let name = files::default_export_name(&project_name, names.get(scheme).copied(), "obj");
+        path.push(name);
+    }
+    let target = if surface {
+        if args.curve.is_some() {
+            bail!("--curve applies to curve projects; this is a surface project");
+        }
+        let obj = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("obj"));
+        if !obj {
+            bail!(
+                "a surface exports as OBJ: name the output .obj, not {}",
+                one_line(&path.display().to_string())
+            );
+        }
+        ExportTarget::Surface {
+            scheme,
+            flip_normals: args.flip_normals,
+        }
+    } else {
+        if args.flip_normals {
+            bail!("--flip-normals applies to surface projects; this is a curve project");
+        }
+        let Some(format) = CurveFormat::from_path(&path) else {
+            bail!(
+                "cannot tell the export format of {}: use a .obj, .csv or .svg file name",
+                one_line(&path.display().to_string())
+            );
+        };
+        ExportTarget::Curve {
+            curve: args.curve.unwrap_or(0),
+            scheme,
+            format,
+        }
+    };
+    let summary = files::export_document(doc, &target, &path)
+        .map_err(|e| anyhow::anyhow!(one_line(&e.to_string())))?;
+    println!("{summary}");
+    Ok(())
+}
+
+/// `wlsub export` without the editor.
+#[cfg(not(feature = "studio"))]
+pub fn run(args: &ExportArgs) -> Result<()> {
+    let _ = args;
+    bail!("this wlsub was built without the editor (feature \"studio\"), so it cannot read projects")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn schemes_resolve_by_exact_name_then_index() {
+        let names = ["LS", "WLS", "1", "LS"];
+        assert_eq!(resolve_scheme(&names, None, "curve").ok(), Some(0));
+        assert_eq!(resolve_scheme(&names, Some("WLS"), "curve").ok(), Some(1));
+        assert_eq!(resolve_scheme(&names, Some("3"), "curve").ok(), Some(3));
+        // "1" names scheme 2 and indexes scheme 1; "LS" names two.
+        for arg in ["1", "LS"] {
+            let e = resolve_scheme(&names, Some(arg), "curve").expect_err(arg);
+            assert!(e.to_string().contains("ambiguous"), "{e}");
+        }
+        // "2" is the index of the scheme named "1": no clash.
+        assert_eq!(resolve_scheme(&names, Some("2"), "curve").ok(), Some(2));
+        for arg in ["wls", "4", "-1", " WLS", ""] {
+            let e = resolve_scheme(&names, Some(arg), "curve").expect_err(arg);
+            assert!(e.to_string().starts_with("no curve scheme"), "{e}");
+        }
+        assert!(resolve_scheme(&[], None, "surface").is_err());
+    }
+}

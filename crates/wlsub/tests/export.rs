@@ -1,0 +1,396 @@
+//! `wlsub export` end to end: what a script gets from a saved project or a preset, judged as a
+//! mesh tool would judge it (normals, winding, volume), and byte for byte against the studio's
+//! export.
+
+#![cfg(feature = "studio")]
+
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use proptest::prelude::*;
+use wlsub_studio::document::Workspace;
+use wlsub_studio::files::{self, CurveFormat, ExportTarget, Project};
+
+fn wlsub(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_wlsub"))
+        .args(args)
+        .output()
+        .expect("run wlsub")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("utf-8 path")
+}
+
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(name: &str) -> Self {
+        let p = std::env::temp_dir().join(format!("wlsub-export-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&p);
+        std::fs::create_dir_all(&p).expect("temp dir");
+        TempDir(p)
+    }
+    fn path(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// Runs `wlsub export ARGS` and expects success.
+fn export_ok(args: &[&str]) -> String {
+    let mut all = vec!["export"];
+    all.extend_from_slice(args);
+    let o = wlsub(&all);
+    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// Runs `wlsub export ARGS`, expects one line on stderr and no `output`; returns the line.
+fn export_fails(args: &[&str], output: &Path) -> String {
+    let mut all = vec!["export"];
+    all.extend_from_slice(args);
+    let o = wlsub(&all);
+    let e = stderr(&o);
+    assert!(!o.status.success(), "{args:?} succeeded");
+    assert_eq!(o.status.code(), Some(1), "{args:?}: {e}");
+    assert_eq!(e.trim_end().lines().count(), 1, "{args:?}: {e:?}");
+    assert!(!output.exists(), "{args:?} wrote {}", output.display());
+    e
+}
+
+/// The refined surface of an exported OBJ (its first object; the control net is the second).
+struct Surface {
+    positions: Vec<[f64; 3]>,
+    normals: Vec<[f64; 3]>,
+    triangles: Vec<[usize; 3]>,
+}
+
+fn read_surface(path: &Path) -> Surface {
+    let (models, _) = tobj::load_obj(
+        path,
+        &tobj::LoadOptions {
+            triangulate: true,
+            single_index: true,
+            ..tobj::LoadOptions::default()
+        },
+    )
+    .expect("tobj reads the export");
+    let m = &models[0].mesh;
+    let v3 = |v: &[f32]| -> Vec<[f64; 3]> {
+        v.chunks(3)
+            .map(|c| [f64::from(c[0]), f64::from(c[1]), f64::from(c[2])])
+            .collect()
+    };
+    let positions = v3(&m.positions);
+    let normals = v3(&m.normals);
+    assert_eq!(positions.len(), normals.len(), "one normal per vertex");
+    let triangles: Vec<[usize; 3]> = m
+        .indices
+        .chunks(3)
+        .map(|t| [t[0] as usize, t[1] as usize, t[2] as usize])
+        .collect();
+    assert!(!triangles.is_empty());
+    Surface {
+        positions,
+        normals,
+        triangles,
+    }
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+impl Surface {
+    /// `⅙ Σ a·(b × c)` (divergence theorem).
+    fn signed_volume(&self) -> f64 {
+        self.triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| self.positions[i]);
+                dot(a, cross(b, c))
+            })
+            .sum::<f64>()
+            / 6.0
+    }
+
+    /// Triangles whose winding normal `(b − a) × (c − a)` disagrees with a vertex normal.
+    fn winding_disagreements(&self) -> usize {
+        self.triangles
+            .iter()
+            .filter(|t| {
+                let [a, b, c] = t.map(|i| self.positions[i]);
+                let w = cross(sub(b, a), sub(c, a));
+                t.iter().any(|&i| dot(w, self.normals[i]) <= 0.0)
+            })
+            .count()
+    }
+}
+
+/// The torus preset's major radius (its net is a torus about the z axis, R = 2).
+const MAJOR: f64 = 2.0;
+
+/// The vector from the nearest point of the centre circle `|(x, y)| = R, z = 0` to `p`.
+fn from_centre_circle(p: [f64; 3]) -> [f64; 3] {
+    let rho = (p[0] * p[0] + p[1] * p[1]).sqrt();
+    sub(p, [MAJOR * p[0] / rho, MAJOR * p[1] / rho, 0.0])
+}
+
+#[test]
+fn the_torus_exports_outward_with_its_volume_as_the_studio_writes_it() {
+    let dir = TempDir::new("torus");
+    let project = wlsub_studio::load_preset("torus").expect("preset");
+    for scheme in 0..project.document.surfaces.schemes.len() {
+        let out = dir.path(&format!("torus-{scheme}.obj"));
+        let index = scheme.to_string();
+        let message = export_ok(&["--preset", "torus", "--scheme", &index, "-o", s(&out)]);
+        assert!(message.starts_with("Exported "), "{message}");
+        let m = read_surface(&out);
+        // 8×12 net, 3 levels of a binary scheme closed both ways: 64×96 vertices.
+        assert_eq!(m.positions.len(), 64 * 96);
+        assert_eq!(m.triangles.len(), 2 * 64 * 96);
+        let mut radius = 0.0;
+        for (p, n) in m.positions.iter().zip(&m.normals) {
+            let d = from_centre_circle(*p);
+            let r = dot(d, d).sqrt();
+            radius += r / m.positions.len() as f64;
+            assert!(dot(d, *n) > 0.95 * r, "normal {n:?} at {p:?} points into the tube");
+        }
+        assert_eq!(m.winding_disagreements(), 0);
+        // The refinement shrinks the tube from the net's r = 0.7; the volume is the torus's of
+        // the mean tube radius, 2π²Rr², within the polyhedron's and the tube's unevenness.
+        assert!(radius > 0.5 && radius < 0.7, "mean tube radius {radius}");
+        let v = m.signed_volume();
+        let exact = 2.0 * PI * PI * MAJOR * radius * radius;
+        assert!(v > 0.0, "signed volume {v}");
+        assert!((v - exact).abs() < 0.03 * exact, "volume {v}, 2π²Rr² = {exact}");
+
+        // Byte for byte what the studio's export function writes.
+        let studio = dir.path(&format!("studio-{scheme}.obj"));
+        let target = ExportTarget::Surface {
+            scheme,
+            flip_normals: false,
+        };
+        files::export_document(&project.document, &target, &studio).expect("studio export");
+        assert_eq!(
+            std::fs::read(&out).expect("cli"),
+            std::fs::read(&studio).expect("studio")
+        );
+
+        // Flipped: every normal into the tube, the winding with it, the volume negative.
+        let flipped = dir.path(&format!("flipped-{scheme}.obj"));
+        export_ok(&[
+            "--preset",
+            "torus",
+            "--scheme",
+            &index,
+            "--flip-normals",
+            "-o",
+            s(&flipped),
+        ]);
+        let f = read_surface(&flipped);
+        assert!(
+            f.positions
+                .iter()
+                .zip(&f.normals)
+                .all(|(p, n)| dot(from_centre_circle(*p), *n) < 0.0)
+        );
+        assert_eq!(f.winding_disagreements(), 0);
+        assert!((f.signed_volume() + v).abs() < 1e-6 * v);
+    }
+}
+
+#[test]
+fn the_fig5_pyramid_faces_up_and_flips_down() {
+    let dir = TempDir::new("fig5");
+    let project = wlsub_studio::load_preset("fig5-surface").expect("preset");
+    for (scheme, sc) in project.document.surfaces.schemes.iter().enumerate() {
+        let out = dir.path(&format!("fig5-{scheme}.obj"));
+        export_ok(&["--preset", "fig5-surface", "--scheme", &sc.name, "-o", s(&out)]);
+        let m = read_surface(&out);
+        let mean_z = m.normals.iter().map(|n| n[2]).sum::<f64>() / m.normals.len() as f64;
+        assert!(mean_z > 0.5, "{}: mean n_z = {mean_z}", sc.name);
+        assert_eq!(m.winding_disagreements(), 0);
+        export_ok(&[
+            "--preset",
+            "fig5-surface",
+            "--scheme",
+            &sc.name,
+            "--flip-normals",
+            "-o",
+            s(&out),
+        ]);
+        let f = read_surface(&out);
+        let flipped_z = f.normals.iter().map(|n| n[2]).sum::<f64>() / f.normals.len() as f64;
+        assert!((flipped_z + mean_z).abs() < 1e-6, "{flipped_z} against {mean_z}");
+        assert_eq!(f.winding_disagreements(), 0);
+    }
+}
+
+/// A saved curve project: the built-in example, saved as `my-curves.json`.
+fn saved_curve_project(dir: &TempDir) -> (PathBuf, Project) {
+    let project = Project::new(wlsub_studio::Document::example(), Workspace::Curves);
+    let path = dir.path("my-curves.json");
+    files::save_project(&path, &project).expect("save");
+    (path, project)
+}
+
+#[test]
+fn a_saved_curve_project_exports_obj_csv_and_svg_as_the_studio_does() {
+    let dir = TempDir::new("curves");
+    let (path, project) = saved_curve_project(&dir);
+    let doc = &project.document;
+    assert!(doc.schemes.len() >= 2);
+    let last = doc.curves.len() - 1;
+    for (format, ext) in [
+        (CurveFormat::Obj, "obj"),
+        (CurveFormat::Csv, "csv"),
+        (CurveFormat::Svg, "svg"),
+    ] {
+        for scheme in 0..doc.schemes.len() {
+            let out = dir.path(&format!("cli-{scheme}.{ext}"));
+            let name = doc.schemes[scheme].name.clone();
+            let curve = last.to_string();
+            let message = export_ok(&[
+                s(&path),
+                "--scheme",
+                &name,
+                "--curve",
+                &curve,
+                "-o",
+                s(&out),
+            ]);
+            assert!(message.contains(&name), "{message}");
+            let studio = dir.path(&format!("studio-{scheme}.{ext}"));
+            let target = ExportTarget::Curve {
+                curve: last,
+                scheme,
+                format,
+            };
+            files::export_document(doc, &target, &studio).expect("studio export");
+            let bytes = std::fs::read(&out).expect("cli");
+            assert_eq!(bytes, std::fs::read(&studio).expect("studio"));
+            if format == CurveFormat::Csv {
+                let n = doc.curves[last].points.len();
+                let lines = String::from_utf8_lossy(&bytes).lines().count();
+                assert!(lines > 2 * n, "{lines} refined points from {n}");
+            }
+        }
+    }
+    // A folder gets the default name from the project and the scheme.
+    let folder = dir.path("out");
+    std::fs::create_dir_all(&folder).expect("folder");
+    let message = export_ok(&[s(&path), "--scheme", "1", "-o", s(&folder)]);
+    let expected = files::default_export_name("my-curves", Some(&doc.schemes[1].name), "obj");
+    assert!(folder.join(&expected).is_file(), "{message}");
+    assert!(message.contains(&expected), "{message}");
+}
+
+#[test]
+fn bad_arguments_say_so_in_one_line_and_write_nothing() {
+    let dir = TempDir::new("errors");
+    let (curves, _) = saved_curve_project(&dir);
+    let obj = dir.path("x.obj");
+    let e = export_fails(&["--preset", "torus", "--scheme", "WLS", "-o", s(&obj)], &obj);
+    assert!(e.contains("no surface scheme 'WLS'"), "{e}");
+    let e = export_fails(&["--preset", "torus", "--scheme", "2", "-o", s(&obj)], &obj);
+    assert!(e.contains("no surface scheme '2'"), "{e}");
+    let png = dir.path("x.png");
+    let e = export_fails(&["--preset", "torus", "-o", s(&png)], &png);
+    assert!(e.contains(".obj"), "{e}");
+    let e = export_fails(&[s(&curves), "-o", s(&png)], &png);
+    assert!(e.contains(".svg"), "{e}");
+    let e = export_fails(&[s(&curves), "--curve", "99", "-o", s(&obj)], &obj);
+    assert!(e.contains("no curve 99"), "{e}");
+    let e = export_fails(&["--preset", "nonesuch", "-o", s(&obj)], &obj);
+    assert!(e.contains("nonesuch"), "{e}");
+    let e = export_fails(&[s(&dir.path("missing.json")), "-o", s(&obj)], &obj);
+    assert!(e.contains("missing.json"), "{e}");
+    export_fails(&[s(&curves), "--flip-normals", "-o", s(&obj)], &obj);
+
+    // Two schemes of one name: the name is ambiguous, the index is not.
+    let mut project = wlsub_studio::load_preset("torus").expect("preset");
+    let name = project.document.surfaces.schemes[0].name.clone();
+    project.document.surfaces.schemes[1].name = name.clone();
+    let twins = dir.path("twins.json");
+    files::save_project(&twins, &project).expect("save");
+    let e = export_fails(&[s(&twins), "--scheme", &name, "-o", s(&obj)], &obj);
+    assert!(e.contains("ambiguous"), "{e}");
+    export_ok(&[s(&twins), "--scheme", "1", "-o", s(&obj)]);
+    std::fs::remove_file(&obj).expect("remove");
+
+    // A scheme that cannot refine: a 40×40 net at 6 binary levels is 6.5 M points.
+    let mut big = wlsub_studio::load_preset("fig5-surface").expect("preset");
+    let net = &mut big.document.surfaces.net;
+    net.rows = 40;
+    net.cols = 40;
+    net.points = (0..1600)
+        .map(|i| [(i % 40) as f64, (i / 40) as f64, 0.0])
+        .collect();
+    big.document.surfaces.schemes[0].levels = 6;
+    let big_path = dir.path("big.json");
+    files::save_project(&big_path, &big).expect("save");
+    let e = export_fails(&[s(&big_path), "--scheme", "0", "-o", s(&obj)], &obj);
+    assert!(e.contains("cannot refine"), "{e}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    #[test]
+    fn any_scheme_and_output_name_gives_an_export_or_one_line(
+        scheme in prop_oneof![
+            Just(String::new()),
+            "[0-9]{1,3}",
+            "-?[0-9]{1,20}",
+            "[A-Za-z (),/×0-9]{0,30}",
+            any::<String>().prop_map(|s| s.chars().filter(|c| *c != '\0').take(40).collect()),
+        ],
+        stem in "[a-z]{1,8}",
+        ext in prop_oneof![
+            Just("obj".to_owned()),
+            Just("OBJ".to_owned()),
+            Just("csv".to_owned()),
+            Just("svg".to_owned()),
+            Just(String::new()),
+            "[a-z.]{0,5}",
+        ],
+    ) {
+        let dir = TempDir::new("prop");
+        let out = dir.path(&format!("{stem}.{ext}"));
+        // `--scheme=…`, so that a value starting with `-` is not read as a flag.
+        let arg = format!("--scheme={scheme}");
+        let o = wlsub(&["export", "--preset", "torus", &arg, "-o", s(&out)]);
+        let e = stderr(&o);
+        prop_assert!(o.status.code() == Some(0) || o.status.code() == Some(1), "{e}");
+        if o.status.success() {
+            prop_assert!(out.is_file());
+        } else {
+            prop_assert_eq!(e.trim_end().lines().count(), 1, "{:?}", e);
+            prop_assert!(!out.exists());
+        }
+    }
+}
