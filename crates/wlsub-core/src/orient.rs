@@ -68,8 +68,8 @@ pub fn vector_area(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> [f64; 3] {
     let mut n = [0.0; 3];
     for [a, b, c] in corners(positions, triangles) {
         let t = cross(sub(b, a), sub(c, a));
-        for d in 0..3 {
-            n[d] += 0.5 * t[d];
+        for (x, y) in n.iter_mut().zip(t) {
+            *x += 0.5 * y;
         }
     }
     n
@@ -84,8 +84,8 @@ pub fn centroid_flux(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> f64 {
         let t = cross(sub(b, a), sub(c, a));
         let w = 0.5 * dot(t, t).sqrt();
         area += w;
-        for d in 0..3 {
-            m[d] += w * (a[d] + b[d] + c[d]) / 3.0;
+        for (d, x) in m.iter_mut().enumerate() {
+            *x += w * (a[d] + b[d] + c[d]) / 3.0;
         }
     }
     if !(area > 0.0 && area.is_finite()) {

@@ -150,13 +150,20 @@ impl Surface {
     }
 }
 
-/// The torus preset's major radius (its net is a torus about the z axis, R = 2).
-const MAJOR: f64 = 2.0;
-
 /// The vector from the nearest point of the centre circle `|(x, y)| = R, z = 0` to `p`.
-fn from_centre_circle(p: [f64; 3]) -> [f64; 3] {
+fn from_centre_circle(p: [f64; 3], major: f64) -> [f64; 3] {
     let rho = (p[0] * p[0] + p[1] * p[1]).sqrt();
-    sub(p, [MAJOR * p[0] / rho, MAJOR * p[1] / rho, 0.0])
+    sub(p, [major * p[0] / rho, major * p[1] / rho, 0.0])
+}
+
+/// The refined torus's radii: the centre circle's `R` (midway between the outer and inner
+/// equators), the tube's half widths across (`r_h`) and up (`r_v`).
+fn torus_radii(m: &Surface) -> (f64, f64, f64) {
+    let rho = |p: &[f64; 3]| (p[0] * p[0] + p[1] * p[1]).sqrt();
+    let outer = m.positions.iter().map(rho).fold(0.0, f64::max);
+    let inner = m.positions.iter().map(rho).fold(f64::INFINITY, f64::min);
+    let up = m.positions.iter().map(|p| p[2].abs()).fold(0.0, f64::max);
+    (0.5 * (outer + inner), 0.5 * (outer - inner), up)
 }
 
 #[test]
@@ -172,21 +179,31 @@ fn the_torus_exports_outward_with_its_volume_as_the_studio_writes_it() {
         // 8×12 net, 3 levels of a binary scheme closed both ways: 64×96 vertices.
         assert_eq!(m.positions.len(), 64 * 96);
         assert_eq!(m.triangles.len(), 2 * 64 * 96);
-        let mut radius = 0.0;
+        let (major, r_h, r_v) = torus_radii(&m);
+        eprintln!("scheme {scheme}: R = {major}, r = {r_h} across, {r_v} up");
+        // The net's R = 2, r = 0.7; refinement shrinks both.
+        assert!(major > 1.5 && major <= 2.0 && r_h > 0.4 && r_v > 0.4 && r_h < 0.7 && r_v < 0.7);
+        let (mut radius, mut mean_cos) = (0.0, 0.0);
         for (p, n) in m.positions.iter().zip(&m.normals) {
-            let d = from_centre_circle(*p);
+            let d = from_centre_circle(*p, major);
             let r = dot(d, d).sqrt();
             radius += r / m.positions.len() as f64;
-            assert!(dot(d, *n) > 0.95 * r, "normal {n:?} at {p:?} points into the tube");
+            mean_cos += dot(d, *n) / r / m.positions.len() as f64;
+            // Away from the centre circle; the refined tube is not round, so not exactly radial.
+            assert!(dot(d, *n) > 0.5 * r, "normal {n:?} at {p:?} points into the tube");
         }
+        eprintln!("scheme {scheme}: mean tube radius {radius}, mean cos {mean_cos}");
+        assert!(mean_cos > 0.99, "mean cosine to the radial direction {mean_cos}");
         assert_eq!(m.winding_disagreements(), 0);
         // The refinement shrinks the tube from the net's r = 0.7; the volume is the torus's of
         // the mean tube radius, 2π²Rr², within the polyhedron's and the tube's unevenness.
-        assert!(radius > 0.5 && radius < 0.7, "mean tube radius {radius}");
+        assert!(radius > 0.2 && radius < 0.7, "mean tube radius {radius}");
         let v = m.signed_volume();
-        let exact = 2.0 * PI * PI * MAJOR * radius * radius;
+        // Pappus: 2πR times the cross-section's area, an ellipse of half axes r_h, r_v.
+        let exact = 2.0 * PI * PI * major * r_h * r_v;
+        eprintln!("scheme {scheme}: signed volume {v}, 2π²Rr² {exact}");
         assert!(v > 0.0, "signed volume {v}");
-        assert!((v - exact).abs() < 0.03 * exact, "volume {v}, 2π²Rr² = {exact}");
+        assert!((v - exact).abs() < 0.01 * exact, "volume {v}, 2π²R·r_h·r_v = {exact}");
 
         // Byte for byte what the studio's export function writes.
         let studio = dir.path(&format!("studio-{scheme}.obj"));
@@ -216,7 +233,7 @@ fn the_torus_exports_outward_with_its_volume_as_the_studio_writes_it() {
             f.positions
                 .iter()
                 .zip(&f.normals)
-                .all(|(p, n)| dot(from_centre_circle(*p), *n) < 0.0)
+                .all(|(p, n)| dot(from_centre_circle(*p, major), *n) < 0.0)
         );
         assert_eq!(f.winding_disagreements(), 0);
         assert!((f.signed_volume() + v).abs() < 1e-6 * v);

@@ -54,10 +54,9 @@ impl SurfacesWorkspace {
     /// Forgets the panel's drafts after the document was replaced, and places the camera as
     /// saved (or fits it).
     pub fn reset(&mut self, camera: Option<SavedOrbit>) {
-        self.panel = SurfacePanelState {
-            flip_normals: self.panel.flip_normals,
-            ..SurfacePanelState::default()
-        };
+        let flip_normals = self.panel.flip_normals;
+        self.panel = SurfacePanelState::default();
+        self.panel.flip_normals = flip_normals;
         self.pending_net_csv = None;
         match camera {
             Some(c) => {
