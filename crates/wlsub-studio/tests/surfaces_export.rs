@@ -4,7 +4,7 @@
 use egui::Vec2;
 use egui_kittest::kittest::Queryable;
 use wlsub_studio::StudioOptions;
-use wlsub_studio::document::{SavedOrbit, Workspace};
+use wlsub_studio::document::{SavedCamera2d, SavedOrbit, Workspace};
 use wlsub_studio::files::{self, ExportTarget};
 use wlsub_studio::widgets::PICK_RADIUS;
 
@@ -20,6 +20,11 @@ fn torus_seen_from_minus_x(dir: &std::path::Path) -> std::path::PathBuf {
         distance: 10.0,
         yaw: std::f32::consts::PI,
         pitch: 0.01,
+    });
+    // Saved with both cameras, as the editor saves a project.
+    project.view.camera_2d = Some(SavedCamera2d {
+        center: [0.0, 0.0],
+        points_per_unit: 100.0,
     });
     let path = dir.join("torus.json");
     files::save_project(&path, &project).expect("save");
@@ -86,6 +91,8 @@ fn the_studio_exports_what_wlsub_export_writes_flipped_or_not() {
     let doc = h.state().document().clone();
     for flip in [false, true] {
         if flip {
+            h.get_by_label("flip normals").scroll_to_me();
+            h.run();
             h.get_by_label("flip normals").click();
             h.run();
         }
@@ -98,10 +105,9 @@ fn the_studio_exports_what_wlsub_export_writes_flipped_or_not() {
                 flip_normals: flip,
             };
             files::export_document(&doc, &target, &shared).expect("export");
-            assert_eq!(
-                std::fs::read(&studio).expect("studio"),
-                std::fs::read(&shared).expect("shared"),
-                "scheme {scheme}, flipped: {flip}"
+            assert!(
+                std::fs::read(&studio).expect("studio") == std::fs::read(&shared).expect("shared"),
+                "scheme {scheme}, flipped: {flip}: the files differ"
             );
         }
     }
