@@ -62,15 +62,21 @@ fn a_click_where_a_front_and_a_back_vertex_overlap_picks_the_front_one() {
     assert!(hidden[back] && hidden[48] && hidden[54], "{hidden:?}");
     assert!(!hidden[front]);
     // Every outer-ring vertex of the near half (x < 0, tube angle 0) is in plain sight.
-    for c in 4..=8 {
-        assert!(!hidden[c], "vertex {c} at {:?}", net.points[c]);
+    for (c, p) in net.points.iter().enumerate().take(9).skip(4) {
+        assert!(!hidden[c], "vertex {c} at {p:?}");
     }
 
     // Pressed exactly on the back vertex: the front one moves.
     drag(&mut h, b, b + Vec2::new(0.0, -30.0));
     let moved = h.state().document().surfaces.net.points.clone();
-    assert_eq!(moved[back], net.points[back], "the hidden vertex was picked");
-    assert_ne!(moved[front], net.points[front], "the front vertex did not move");
+    assert_eq!(
+        moved[back], net.points[back],
+        "the hidden vertex was picked"
+    );
+    assert_ne!(
+        moved[front], net.points[front],
+        "the front vertex did not move"
+    );
     let _ = std::fs::remove_dir_all(dir);
 }
 

@@ -69,7 +69,10 @@ pub fn resolve_scheme(names: &[&str], arg: Option<&str>, kind: &str) -> Result<u
 
 /// `s` on one line, shortened.
 fn one_line(s: &str) -> String {
-    let flat: String = s.chars().map(|c| if c.is_control() { ' ' } else { c }).collect();
+    let flat: String = s
+        .chars()
+        .map(|c| if c.is_control() { ' ' } else { c })
+        .collect();
     if flat.chars().count() > 80 {
         format!("{}…", flat.chars().take(80).collect::<String>())
     } else {
@@ -86,11 +89,14 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     let (project, project_name) = match (&args.project, &args.preset) {
         (Some(path), _) => (
             files::open_project(path).map_err(|e| anyhow::anyhow!(one_line(&e.to_string())))?,
-            path.file_stem()
-                .map_or_else(|| "project".to_owned(), |s| s.to_string_lossy().into_owned()),
+            path.file_stem().map_or_else(
+                || "project".to_owned(),
+                |s| s.to_string_lossy().into_owned(),
+            ),
         ),
         (None, Some(name)) => (
-            wlsub_studio::load_preset(name).map_err(|e| anyhow::anyhow!(one_line(&e.to_string())))?,
+            wlsub_studio::load_preset(name)
+                .map_err(|e| anyhow::anyhow!(one_line(&e.to_string())))?,
             name.clone(),
         ),
         (None, None) => bail!("give a project file or --preset NAME"),
@@ -101,7 +107,10 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         let names = doc.surfaces.schemes.iter().map(|s| s.name.as_str());
         (names.collect(), "surface")
     } else {
-        (doc.schemes.iter().map(|s| s.name.as_str()).collect(), "curve")
+        (
+            doc.schemes.iter().map(|s| s.name.as_str()).collect(),
+            "curve",
+        )
     };
     let scheme = resolve_scheme(&names, args.scheme.as_deref(), kind)?;
     let mut path = args.output.clone();
@@ -152,7 +161,9 @@ pub fn run(args: &ExportArgs) -> Result<()> {
 #[cfg(not(feature = "studio"))]
 pub fn run(args: &ExportArgs) -> Result<()> {
     let _ = args;
-    bail!("this wlsub was built without the editor (feature \"studio\"), so it cannot read projects")
+    bail!(
+        "this wlsub was built without the editor (feature \"studio\"), so it cannot read projects"
+    )
 }
 
 #[cfg(test)]

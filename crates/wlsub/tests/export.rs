@@ -190,10 +190,16 @@ fn the_torus_exports_outward_with_its_volume_as_the_studio_writes_it() {
             radius += r / m.positions.len() as f64;
             mean_cos += dot(d, *n) / r / m.positions.len() as f64;
             // Away from the centre circle; the refined tube is not round, so not exactly radial.
-            assert!(dot(d, *n) > 0.5 * r, "normal {n:?} at {p:?} points into the tube");
+            assert!(
+                dot(d, *n) > 0.5 * r,
+                "normal {n:?} at {p:?} points into the tube"
+            );
         }
         eprintln!("scheme {scheme}: mean tube radius {radius}, mean cos {mean_cos}");
-        assert!(mean_cos > 0.99, "mean cosine to the radial direction {mean_cos}");
+        assert!(
+            mean_cos > 0.99,
+            "mean cosine to the radial direction {mean_cos}"
+        );
         assert_eq!(m.winding_disagreements(), 0);
         // The refinement shrinks the tube from the net's r = 0.7; the volume is the torus's of
         // the mean tube radius, 2π²Rr², within the polyhedron's and the tube's unevenness.
@@ -203,7 +209,10 @@ fn the_torus_exports_outward_with_its_volume_as_the_studio_writes_it() {
         let exact = 2.0 * PI * PI * major * r_h * r_v;
         eprintln!("scheme {scheme}: signed volume {v}, 2π²Rr² {exact}");
         assert!(v > 0.0, "signed volume {v}");
-        assert!((v - exact).abs() < 0.01 * exact, "volume {v}, 2π²R·r_h·r_v = {exact}");
+        assert!(
+            (v - exact).abs() < 0.01 * exact,
+            "volume {v}, 2π²R·r_h·r_v = {exact}"
+        );
 
         // Byte for byte what the studio's export function writes.
         let studio = dir.path(&format!("studio-{scheme}.obj"));
@@ -246,7 +255,14 @@ fn the_fig5_pyramid_faces_up_and_flips_down() {
     let project = wlsub_studio::load_preset("fig5-surface").expect("preset");
     for (scheme, sc) in project.document.surfaces.schemes.iter().enumerate() {
         let out = dir.path(&format!("fig5-{scheme}.obj"));
-        export_ok(&["--preset", "fig5-surface", "--scheme", &sc.name, "-o", s(&out)]);
+        export_ok(&[
+            "--preset",
+            "fig5-surface",
+            "--scheme",
+            &sc.name,
+            "-o",
+            s(&out),
+        ]);
         let m = read_surface(&out);
         let mean_z = m.normals.iter().map(|n| n[2]).sum::<f64>() / m.normals.len() as f64;
         assert!(mean_z > 0.5, "{}: mean n_z = {mean_z}", sc.name);
@@ -262,7 +278,10 @@ fn the_fig5_pyramid_faces_up_and_flips_down() {
         ]);
         let f = read_surface(&out);
         let flipped_z = f.normals.iter().map(|n| n[2]).sum::<f64>() / f.normals.len() as f64;
-        assert!((flipped_z + mean_z).abs() < 1e-6, "{flipped_z} against {mean_z}");
+        assert!(
+            (flipped_z + mean_z).abs() < 1e-6,
+            "{flipped_z} against {mean_z}"
+        );
         assert_eq!(f.winding_disagreements(), 0);
     }
 }
@@ -331,7 +350,10 @@ fn bad_arguments_say_so_in_one_line_and_write_nothing() {
     let dir = TempDir::new("errors");
     let (curves, _) = saved_curve_project(&dir);
     let obj = dir.path("x.obj");
-    let e = export_fails(&["--preset", "torus", "--scheme", "WLS", "-o", s(&obj)], &obj);
+    let e = export_fails(
+        &["--preset", "torus", "--scheme", "WLS", "-o", s(&obj)],
+        &obj,
+    );
     assert!(e.contains("no surface scheme 'WLS'"), "{e}");
     let e = export_fails(&["--preset", "torus", "--scheme", "2", "-o", s(&obj)], &obj);
     assert!(e.contains("no surface scheme '2'"), "{e}");

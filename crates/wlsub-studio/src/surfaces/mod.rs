@@ -60,11 +60,13 @@ impl SurfacesWorkspace {
         self.pending_net_csv = None;
         match camera {
             Some(c) => {
-                let mut cam = OrbitCamera::default();
-                cam.target = Vec3::from_array(c.target);
-                cam.distance = c.distance;
-                cam.yaw = c.yaw;
-                cam.pitch = c.pitch;
+                let cam = OrbitCamera {
+                    target: Vec3::from_array(c.target),
+                    distance: c.distance,
+                    yaw: c.yaw,
+                    pitch: c.pitch,
+                    ..OrbitCamera::default()
+                };
                 self.cameras = vec![cam];
                 self.fit_pending = false;
             }
@@ -106,7 +108,9 @@ impl SurfacesWorkspace {
 
     /// Which control vertices the shaded surface hid in 3D view `view` when last drawn.
     pub fn hidden_vertices(&self, view: usize) -> &[bool] {
-        self.views.get(view).map_or(&[], View3dState::hidden_vertices)
+        self.views
+            .get(view)
+            .map_or(&[], View3dState::hidden_vertices)
     }
 
     /// The screen rectangle of 3D view `view`, as last drawn.
@@ -202,15 +206,9 @@ impl SurfacesWorkspace {
                 r.error.clone().unwrap_or_default()
             ));
         };
-        crate::files::write_surface_export(
-            document,
-            scheme,
-            mesh,
-            self.panel.flip_normals,
-            path,
-        )
-        .map(|summary| summary.to_string())
-        .map_err(|e| format!("Could not export: {e}"))
+        crate::files::write_surface_export(document, scheme, mesh, self.panel.flip_normals, path)
+            .map(|summary| summary.to_string())
+            .map_err(|e| format!("Could not export: {e}"))
     }
 
     /// Replaces the control net by an OBJ quad grid.

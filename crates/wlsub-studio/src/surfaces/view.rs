@@ -277,7 +277,8 @@ pub fn surface_view_ui(
     if let Some(o) = &state.occlusion {
         let marked = state.dragging.map(|d| d.0).or(state.hover);
         let in_layer = |back: bool| {
-            marked.filter(|&i| o.hidden.get(i) == Some(&back))
+            marked
+                .filter(|&i| o.hidden.get(i) == Some(&back))
                 .and_then(|i| o.slot.get(i).copied())
         };
         // Hidden vertices first, dimmed; the visible ones over them.
