@@ -20,6 +20,7 @@ pub mod local;
 pub mod mask;
 pub mod noise_study;
 pub mod options;
+pub mod orient;
 pub mod output;
 pub mod robust;
 pub mod samples;

@@ -329,6 +329,7 @@ pub struct RefineArgs {
     /// `--max-memory` as given (`None`: a share of the machine's memory).
     pub max_memory: Option<String>,
     pub scheme: SchemeArgs,
+    pub flip_normals: bool,
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -411,8 +412,12 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
             check_finite(&grid.points, &net.points)?;
             write_output(&args.output, |w| wio::write_points_csv(w, &grid.points, 3))?;
         } else {
-            let mesh = refine_surface(&scheme, &net, &opts)?;
+            let mut mesh = refine_surface(&scheme, &net, &opts)?;
             check_finite(&mesh.positions, &net.points)?;
+            if format == OutputFormat::Obj {
+                // Outward (closed), up (open sheets), or turned over with --flip-normals.
+                wlsub_core::orient::orient(&mut mesh, args.flip_normals);
+            }
             write_output(&args.output, |w| match format {
                 OutputFormat::Obj => {
                     writeln!(

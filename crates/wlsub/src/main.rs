@@ -2,6 +2,7 @@
 
 mod bench;
 mod commands;
+mod export;
 mod memory;
 mod options;
 
@@ -88,6 +89,9 @@ enum Command {
         max_memory: Option<String>,
         #[command(flatten)]
         scheme: SchemeArgs,
+        /// Turn a surface OBJ over (it faces outward, or up for open sheets, by default).
+        #[arg(long)]
+        flip_normals: bool,
     },
     /// Analyse a curve scheme: sum rules, polynomial generation and reproduction, Hölder
     /// regularity, support, noise variance factors; distances to the stationary limit for
@@ -129,6 +133,8 @@ enum Command {
     },
     /// List the editor's presets, one name per line.
     Presets,
+    /// Export a project's refined curve (OBJ, CSV, SVG) or surface (OBJ) as the editor does.
+    Export(export::ExportArgs),
     /// The noise benchmark: RMSE of every scheme on noisy samples with outliers, and LOWESS.
     Noise {
         /// Number of draws averaged.
@@ -222,6 +228,7 @@ fn main() -> ExitCode {
             max_points,
             max_memory,
             scheme,
+            flip_normals,
         }) => commands::refine(&commands::RefineArgs {
             input,
             output,
@@ -235,8 +242,10 @@ fn main() -> ExitCode {
             max_points,
             max_memory,
             scheme,
+            flip_normals,
         }),
         Some(Command::Presets) => commands::presets(),
+        Some(Command::Export(args)) => export::run(&args),
         Some(Command::Bench { json, runs }) => bench::run(json, runs),
         Some(Command::Conics {
             points,
