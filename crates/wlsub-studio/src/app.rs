@@ -3,7 +3,6 @@
 //! discarded without asking, and every file operation reports in the status bar.
 
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use egui::{Rect, RichText, ViewportCommand};
@@ -20,9 +19,10 @@ use crate::files::dialog::{
 };
 use crate::files::{self, CurveFormat, Found, Project};
 use crate::menu::{self, MenuAction, MenuState};
+use crate::shots::PendingShot;
 use crate::surfaces::SurfacesWorkspace;
 use crate::surfaces::cache::SurfaceCache;
-use crate::widgets::{self, ERROR_COLOR};
+use crate::widgets::{self, ERROR_COLOR, SaveChoice};
 use crate::{StudioError, StudioOptions, presets};
 
 /// How often unsaved work is written to the recovery file.
@@ -61,14 +61,6 @@ struct Status {
     error: bool,
     /// When it was shown (egui time), set at the first frame that draws it.
     shown_at: Option<f64>,
-}
-
-/// A screenshot being waited for.
-struct PendingShot {
-    path: PathBuf,
-    crop: Option<Rect>,
-    then_close: bool,
-    slot: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
 }
 
 /// What a chosen file is for.
@@ -514,47 +506,26 @@ impl StudioApp {
         crop: Option<Rect>,
         then_close: bool,
     ) {
-        let slot: Arc<Mutex<Option<Arc<egui::ColorImage>>>> = Arc::new(Mutex::new(None));
-        let filler = slot.clone();
-        let repaint = ctx.clone();
-        ctx.request_screenshot(move |image| {
-            if let Ok(mut s) = filler.lock() {
-                *s = Some(image);
-            }
-            repaint.request_repaint();
-        });
-        self.pending_shot = Some(PendingShot {
-            path,
-            crop,
-            then_close,
-            slot,
-        });
+        self.pending_shot = Some(PendingShot::request(ctx, path, crop, then_close));
     }
 
     fn poll_shot(&mut self, ctx: &egui::Context) {
         let Some(shot) = &self.pending_shot else {
             return;
         };
-        let image = shot.slot.lock().ok().and_then(|mut s| s.take());
-        let Some(image) = image else {
+        let Some(image) = shot.take(ctx) else {
             ctx.request_repaint();
             return;
         };
-        let ppp = ctx.pixels_per_point();
-        let cropped = match shot.crop {
-            Some(rect) => crop_image(&image, rect, ppp),
-            None => (*image).clone(),
-        };
-        let path = shot.path.clone();
-        let then_close = shot.then_close;
+        let (path, then_close) = (shot.path.clone(), shot.then_close);
         self.pending_shot = None;
         self.curves.picture = false;
-        match files::save_png(&path, &cropped) {
+        match files::save_png(&path, &image) {
             Ok(()) => self.set_status(
                 format!(
                     "Saved {}×{} PNG to {}",
-                    cropped.size[0],
-                    cropped.size[1],
+                    image.size[0],
+                    image.size[1],
                     path.display()
                 ),
                 false,
@@ -946,24 +917,8 @@ impl StudioApp {
             .and_then(|p| p.file_name())
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_else(|| "the untitled project".to_owned());
-        let mut choice = None;
-        egui::Modal::new(egui::Id::unique("confirm discard")).show(ctx, |ui| {
-            ui.heading(format!("Save changes to {name} before {what}?"));
-            ui.label("Your changes will be lost if you don't save them.");
-            ui.horizontal(|ui| {
-                if ui.button("Save").clicked() {
-                    choice = Some(0);
-                }
-                if ui.button("Discard").clicked() {
-                    choice = Some(1);
-                }
-                if ui.button("Cancel").clicked() {
-                    choice = Some(2);
-                }
-            });
-        });
-        match choice {
-            Some(0) => {
+        match widgets::save_discard_cancel_ui(ctx, &name, what) {
+            Some(SaveChoice::Save) => {
                 self.confirm = None;
                 match self.project_path.clone() {
                     Some(path) => {
@@ -974,7 +929,7 @@ impl StudioApp {
                     None => self.ask_save_as(ctx, Some(action)),
                 }
             }
-            Some(1) => {
+            Some(SaveChoice::Discard) => {
                 self.confirm = None;
                 if action == MenuAction::Quit {
                     self.allow_close = true;
@@ -983,7 +938,7 @@ impl StudioApp {
                     self.run_menu_action(ctx, action);
                 }
             }
-            Some(_) => self.confirm = None,
+            Some(SaveChoice::Cancel) => self.confirm = None,
             None => {}
         }
     }
@@ -1113,19 +1068,6 @@ fn initial_project(options: &StudioOptions) -> Result<(Project, Option<PathBuf>)
         return Ok((presets::load_preset(name)?, None));
     }
     Ok((Project::new(Document::example(), Workspace::Curves), None))
-}
-
-/// The part of a screenshot under `rect` (logical points), clamped to the image.
-fn crop_image(image: &egui::ColorImage, rect: Rect, ppp: f32) -> egui::ColorImage {
-    let [w, h] = image.size;
-    let x0 = ((rect.min.x * ppp).max(0.0) as usize).min(w);
-    let y0 = ((rect.min.y * ppp).max(0.0) as usize).min(h);
-    let x1 = ((rect.max.x * ppp).max(0.0) as usize).clamp(x0, w);
-    let y1 = ((rect.max.y * ppp).max(0.0) as usize).clamp(y0, h);
-    if x1 == x0 || y1 == y0 {
-        return image.clone();
-    }
-    image.region_by_pixels([x0, y0], [x1 - x0, y1 - y0])
 }
 
 impl eframe::App for StudioApp {

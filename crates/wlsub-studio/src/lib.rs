@@ -26,6 +26,7 @@ pub mod files;
 pub mod gpu;
 pub mod menu;
 pub mod presets;
+pub mod shots;
 pub mod surfaces;
 pub mod widgets;
 

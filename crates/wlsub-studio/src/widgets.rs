@@ -163,3 +163,35 @@ pub fn analysis_lines(a: &Analysis) -> Vec<String> {
     }
     lines
 }
+
+/// What the user answers when unsaved work would be replaced.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SaveChoice {
+    /// Save it first, then go on.
+    Save,
+    /// Go on without saving.
+    Discard,
+    /// Do nothing.
+    Cancel,
+}
+
+/// The question asked before unsaved work of `name` is replaced by `what` ("quitting").
+pub fn save_discard_cancel_ui(ctx: &egui::Context, name: &str, what: &str) -> Option<SaveChoice> {
+    let mut choice = None;
+    egui::Modal::new(egui::Id::unique("confirm discard")).show(ctx, |ui| {
+        ui.heading(format!("Save changes to {name} before {what}?"));
+        ui.label("Your changes will be lost if you don't save them.");
+        ui.horizontal(|ui| {
+            for (label, c) in [
+                ("Save", SaveChoice::Save),
+                ("Discard", SaveChoice::Discard),
+                ("Cancel", SaveChoice::Cancel),
+            ] {
+                if ui.button(label).clicked() {
+                    choice = Some(c);
+                }
+            }
+        });
+    });
+    choice
+}

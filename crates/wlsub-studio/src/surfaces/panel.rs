@@ -295,7 +295,14 @@ fn surface_params_ui(ui: &mut Ui, s: &mut ComparedSurfaceScheme, actions: &mut V
     ui.horizontal(|ui| {
         ui.label("fit");
         ui.radio_value(&mut p.fit, SurfaceFit::Total, "total degree");
-        ui.radio_value(&mut p.fit, SurfaceFit::Tensor, "tensor product");
+        if ui
+            .radio_value(&mut p.fit, SurfaceFit::Tensor, "tensor product")
+            .changed()
+        {
+            // Radial weights are for total-degree fits; a tensor product multiplies the two
+            // directions' weights.
+            p.combine = Combine::Product;
+        }
     });
     ui.add_enabled_ui(p.fit == SurfaceFit::Total, |ui| {
         ui.horizontal(|ui| {
