@@ -100,6 +100,8 @@ pub struct StudioApp {
     recent: RecentFolders,
     /// An action waiting for Save / Discard / Cancel because there is unsaved work.
     confirm: Option<MenuAction>,
+    /// Whether the terminal was told that there is no system file dialog.
+    told_no_native: bool,
     screenshot_after: Option<(PathBuf, u32)>,
     screenshot_mode: bool,
     pending_shot: Option<PendingShot>,
@@ -174,6 +176,7 @@ impl StudioApp {
             dialog: None,
             recent: RecentFolders::default(),
             confirm: None,
+            told_no_native: false,
             screenshot_after: None,
             screenshot_mode: false,
             pending_shot: None,
@@ -757,6 +760,12 @@ impl StudioApp {
             directory,
             file_name,
         };
+        if !self.config.prefer_builtin_dialog && !native_dialog_expected() && !self.told_no_native {
+            self.told_no_native = true;
+            eprintln!(
+                "wlsub: no system file dialog here (no desktop portal, no zenity); using the built-in one"
+            );
+        }
         if !self.config.prefer_builtin_dialog && native_dialog_expected() {
             match native_dialog(&request, &self.recent) {
                 NativeOutcome::Chosen(path) => {
