@@ -4,48 +4,16 @@
 
 #![cfg(feature = "studio")]
 
+mod common;
+
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use proptest::prelude::*;
 use wlsub_studio::document::Workspace;
 use wlsub_studio::files::{self, CurveFormat, ExportTarget, Project};
 
-fn wlsub(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_wlsub"))
-        .args(args)
-        .output()
-        .expect("run wlsub")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("utf-8 path")
-}
-
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> Self {
-        let p = std::env::temp_dir().join(format!("wlsub-export-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&p);
-        std::fs::create_dir_all(&p).expect("temp dir");
-        TempDir(p)
-    }
-    fn path(&self, name: &str) -> PathBuf {
-        self.0.join(name)
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
+use common::{TempDir, s, stderr, wlsub};
 
 /// Runs `wlsub export ARGS` and expects success.
 fn export_ok(args: &[&str]) -> String {

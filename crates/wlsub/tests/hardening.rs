@@ -1,51 +1,14 @@
 //! The command line on bad and extreme input: one clear line on stderr, nothing written, never a
 //! panic; and the inputs that once made it hang, abort or answer wrongly.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use proptest::prelude::*;
 use serde_json::Value;
 
-fn wlsub(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_wlsub"))
-        .args(args)
-        .output()
-        .expect("run wlsub")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> Self {
-        let p = std::env::temp_dir().join(format!("wlsub-hard-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&p);
-        std::fs::create_dir_all(&p).expect("temp dir");
-        TempDir(p)
-    }
-    fn file(&self, name: &str, content: &[u8]) -> PathBuf {
-        let p = self.0.join(name);
-        std::fs::write(&p, content).expect("write");
-        p
-    }
-    fn path(&self, name: &str) -> PathBuf {
-        self.0.join(name)
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("utf-8 path")
-}
+use common::{TempDir, s, stderr, wlsub};
 
 /// A clean failure: non-zero exit (not a signal), one short line on stderr that contains
 /// `needle`, no control characters, and no output file.

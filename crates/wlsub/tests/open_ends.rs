@@ -1,15 +1,12 @@
 //! `wlsub refine` on a small open polygon whose first and last new points lie beyond the reach
 //! of a compactly supported weight.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod common;
 
-fn wlsub(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_wlsub"))
-        .args(args)
-        .output()
-        .expect("run wlsub")
-}
+use std::path::PathBuf;
+use std::process::Output;
+
+use common::wlsub;
 
 /// A fresh directory with `points.csv`: 8 samples of `t²/2 - 2t + 1` at `t = 0, …, 7`.
 fn polygon(name: &str) -> PathBuf {

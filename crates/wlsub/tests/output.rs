@@ -2,29 +2,18 @@
 //! made (golden files written by the binary before streaming), the memory budget, sizes refused
 //! before allocation, non-finite results refused, and atomic writes under a killed run.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant, SystemTime};
 
-fn wlsub(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_wlsub"))
-        .args(args)
-        .output()
-        .expect("run wlsub")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{s, stderr, wlsub};
 
 fn golden(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/golden")
         .join(name)
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("utf-8 path")
 }
 
 /// The golden cases: input, arguments, name of the expected outputs (`NAME.csv` …).
