@@ -28,6 +28,7 @@ pub mod scheme;
 pub mod scheme_analysis;
 pub mod surface;
 pub mod sweep;
+mod vec3;
 pub mod weight;
 pub mod window;
 
