@@ -760,13 +760,14 @@ impl StudioApp {
             directory,
             file_name,
         };
-        if !self.config.prefer_builtin_dialog && !native_dialog_expected() && !self.told_no_native {
+        let native = !self.config.prefer_builtin_dialog && native_dialog_expected();
+        if !self.config.prefer_builtin_dialog && !native && !self.told_no_native {
             self.told_no_native = true;
             eprintln!(
                 "wlsub: no system file dialog here (no desktop portal, no zenity); using the built-in one"
             );
         }
-        if !self.config.prefer_builtin_dialog && native_dialog_expected() {
+        if native {
             match native_dialog(&request, &self.recent) {
                 NativeOutcome::Chosen(path) => {
                     self.file_chosen(ctx, purpose, path);

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
+use wlsub_core::error::{quote_limited, sanitize};
 use wlsub_core::io::{self as core_io, write_atomic};
 
 use crate::document::{
@@ -151,7 +152,7 @@ impl TryFrom<ProjectFile> for Project {
             Some(other) => {
                 return Err(format!(
                     "the file says it is a {}, not a {PROJECT_FORMAT}",
-                    quote(other)
+                    quote_limited(other, 60)
                 ));
             }
             None if f.version >= 2 => {
@@ -196,15 +197,6 @@ impl TryFrom<ProjectFile> for Project {
             },
         })
     }
-}
-
-/// A string from a file, quoted and cut short, with control characters escaped.
-pub(crate) fn quote(s: &str) -> String {
-    let mut out: String = s.chars().take(60).flat_map(char::escape_debug).collect();
-    if s.chars().count() > 60 {
-        out.push('…');
-    }
-    format!("\"{out}\"")
 }
 
 /// A serde error as one sentence a user can act on: what the file is if it is not a project,
@@ -262,7 +254,7 @@ fn explain(text: &str, e: &serde_json::Error) -> DocumentError {
     } else {
         first.to_owned()
     };
-    let short: String = short.chars().take(200).collect();
+    let short = sanitize(&short, 200);
     if line > 0 {
         DocumentError::Parse(format!("{short} at line {line}"))
     } else {
