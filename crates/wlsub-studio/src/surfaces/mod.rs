@@ -83,11 +83,6 @@ impl SurfacesWorkspace {
         })
     }
 
-    /// Whether a control vertex is being dragged.
-    pub fn is_moving_points(&self) -> bool {
-        self.views.iter().any(View3dState::is_moving_points)
-    }
-
     /// The screen position of world point `p` in 3D view `view`, as last drawn.
     pub fn world3_to_screen(
         &self,
