@@ -45,6 +45,35 @@ fn curve_updates(c: &mut Criterion) {
             })
         });
     }
+    // The studio's heavy drag: a 21-gon, b = 3, 9 levels (413,343 points), dragged while a
+    // view draws level 5 (5,103 points); then the catch-up at the release.
+    let scheme = ok(Scheme::new(SchemeParams {
+        arity: 3,
+        ..SchemeParams::default().with_nu(2)
+    }));
+    let polygon: Vec<[f64; 2]> = (0..21)
+        .map(|i| {
+            let t = f64::from(i) / 21.0 * std::f64::consts::TAU;
+            [t.cos(), t.sin()]
+        })
+        .collect();
+    let opts = RefineOptions::default().with_levels(9).with_closed(true);
+    let mut r = ok(CurveRefinement::new(&scheme, &polygon, &opts));
+    let mut k = 0;
+    group.bench_function("drag_to_level_5_of_9_b3_413k", |b| {
+        b.iter(|| {
+            k += 1;
+            let p = polygon[10];
+            r.move_point_to_level(10, [p[0] + 1e-3 * f64::from(k % 2), p[1]], 5)
+        })
+    });
+    group.bench_function("move_point_all_9_levels_b3_413k", |b| {
+        b.iter(|| {
+            k += 1;
+            let p = polygon[10];
+            r.move_point(10, [p[0] + 1e-3 * f64::from(k % 2), p[1]])
+        })
+    });
     group.finish();
 }
 

@@ -128,6 +128,8 @@ pub struct CurveRefinement<const D: usize> {
     levels: Vec<Vec<[f64; D]>>,
     closed: bool,
     split: Split,
+    /// Levels `0..=current` are up to date; finer ones wait for [`CurveRefinement::catch_up`].
+    current: usize,
 }
 
 impl<const D: usize> CurveRefinement<D> {
@@ -160,11 +162,13 @@ impl<const D: usize> CurveRefinement<D> {
             plan.run(src, &mut out, split)?;
             levels.push(out);
         }
+        let current = plans.len();
         Ok(CurveRefinement {
             plans,
             levels,
             closed: opts.closed,
             split,
+            current,
         })
     }
 
@@ -208,6 +212,21 @@ impl<const D: usize> CurveRefinement<D> {
     /// Fails, changing nothing, if `i` is out of range, `p` is not finite, or a robust fit
     /// fails for the new data.
     pub fn move_point(&mut self, i: usize, p: [f64; D]) -> Result<CurveChange, SchemeError> {
+        self.move_point_to_level(i, p, self.plans.len())
+    }
+
+    /// Moves control point `i` to `p` and brings only levels `0..=depth` up to date; the
+    /// finer levels wait for [`CurveRefinement::catch_up`] (a drag that draws a coarse level
+    /// pays only for that level). `levels[k]` of the change is the span of level `k` that
+    /// changed, for `k ≤ depth`; a level that was waiting is recomputed whole.
+    ///
+    /// Fails, changing nothing, as [`CurveRefinement::move_point`] does.
+    pub fn move_point_to_level(
+        &mut self,
+        i: usize,
+        p: [f64; D],
+        depth: usize,
+    ) -> Result<CurveChange, SchemeError> {
         let n = self.levels[0].len();
         if i >= n {
             return Err(SchemeError::InvalidInput(format!(
@@ -221,17 +240,43 @@ impl<const D: usize> CurveRefinement<D> {
                 i + 1
             )));
         }
+        let depth = depth.min(self.plans.len());
         let old = self.levels[0][i];
+        let current = self.current;
         self.levels[0][i] = p;
-        match self.update_from(Span::single(i, n)) {
+        match self.update_from(Span::single(i, n), depth) {
             Ok(levels) => Ok(CurveChange { levels }),
             Err(e) => {
                 // The old data refined before, and the same points are recomputed from them.
                 self.levels[0][i] = old;
-                let _ = self.update_from(Span::single(i, n));
+                let _ = self.update_from(Span::single(i, n), depth);
+                self.current = current;
                 Err(e)
             }
         }
+    }
+
+    /// Whether every level is up to date (no move is waiting for [`CurveRefinement::catch_up`]).
+    pub fn is_current(&self) -> bool {
+        self.current == self.plans.len()
+    }
+
+    /// The finest level that is up to date (`steps()` unless a move left finer ones waiting).
+    pub fn current_level(&self) -> usize {
+        self.current
+    }
+
+    /// Recomputes the levels left waiting by [`CurveRefinement::move_point_to_level`]; returns
+    /// the levels recomputed (each one whole). Afterwards every level is bit-identical to a
+    /// full refinement of the control points.
+    pub fn catch_up(&mut self) -> Result<Range<usize>, SchemeError> {
+        let from = self.current;
+        for k in from..self.plans.len() {
+            let (lower, upper) = self.levels.split_at_mut(k + 1);
+            self.plans[k].run(&lower[k], &mut upper[0], self.split)?;
+            self.current = k + 1;
+        }
+        Ok(from + 1..self.plans.len() + 1)
     }
 
     /// Replaces all control points (as many as before) and recomputes every level with the
@@ -251,22 +296,29 @@ impl<const D: usize> CurveRefinement<D> {
             )));
         }
         let old = std::mem::replace(&mut self.levels[0], points.to_vec());
-        match self.update_from(Span::full(n)) {
+        let steps = self.plans.len();
+        match self.update_from(Span::full(n), steps) {
             Ok(_) => Ok(()),
             Err(e) => {
                 self.levels[0] = old;
-                let _ = self.update_from(Span::full(n));
+                let _ = self.update_from(Span::full(n), steps);
                 Err(e)
             }
         }
     }
 
-    fn update_from(&mut self, first: Span) -> Result<Vec<ChangedSpan>, SchemeError> {
-        let mut spans = Vec::with_capacity(self.levels.len());
+    /// Updates levels `1..=depth` after the control points in `first` changed; a level that
+    /// was waiting (above `self.current`) is recomputed whole. Levels above `depth` wait.
+    fn update_from(&mut self, first: Span, depth: usize) -> Result<Vec<ChangedSpan>, SchemeError> {
+        let mut spans = Vec::with_capacity(depth + 1);
         spans.push(ChangedSpan::from_span(first));
         let mut span = first;
-        for (k, plan) in self.plans.iter().enumerate() {
-            let out = plan.axis.affected(span);
+        let current = self.current;
+        for (k, plan) in self.plans.iter().enumerate().take(depth) {
+            let mut out = plan.axis.affected(span);
+            if k + 1 > current {
+                out = Span::full(out.total);
+            }
             let (lower, upper) = self.levels.split_at_mut(k + 1);
             let (src, dst) = (&lower[k], &mut upper[0]);
             if out.len == out.total {
@@ -282,6 +334,7 @@ impl<const D: usize> CurveRefinement<D> {
             spans.push(ChangedSpan::from_span(out));
             span = out;
         }
+        self.current = depth;
         Ok(spans)
     }
 }
@@ -649,6 +702,64 @@ mod tests {
             assert_eq!(bits(a), bits(b));
         }
         assert!(r.set_control_points(&pts[..29]).is_err());
+    }
+
+    #[test]
+    fn moves_that_leave_fine_levels_waiting_catch_up_bit_for_bit() {
+        let mut rng = Rng::new(21);
+        for (closed, robust) in [
+            (false, Robust::None),
+            (true, Robust::None),
+            (false, Robust::Bisquare),
+        ] {
+            let params = SchemeParams {
+                nu: 2,
+                arity: 3,
+                robust,
+                ..SchemeParams::default()
+            };
+            let scheme = Scheme::new(params).expect("scheme");
+            let opts = RefineOptions::default().with_levels(4).with_closed(closed);
+            let mut points: Vec<[f64; 2]> = rng.points(17);
+            let mut r = CurveRefinement::new(&scheme, &points, &opts).expect("refinement");
+            // A drag drawn at level 2: three moves, each recomputing levels 0..=2 only.
+            for (i, depth) in [(3, 2), (4, 2), (3, 1), (16, 2)] {
+                let p: [f64; 2] = rng.points(1)[0];
+                let change = r.move_point_to_level(i, p, depth).expect("move");
+                points[i] = p;
+                assert_eq!(change.levels.len(), depth + 1);
+                assert_eq!(r.current_level(), depth);
+                assert!(!r.is_current());
+                let want = reference_levels(&scheme, &points, &opts);
+                for k in 0..=depth {
+                    assert_eq!(
+                        bits(&r.levels()[k]),
+                        bits(&want[k]),
+                        "closed={closed} level {k}"
+                    );
+                }
+            }
+            // A move of every level while some wait recomputes the waiting ones whole.
+            let p: [f64; 2] = rng.points(1)[0];
+            r.move_point(8, p).expect("move");
+            points[8] = p;
+            assert!(r.is_current());
+            let want = reference_levels(&scheme, &points, &opts);
+            for (k, (a, b)) in r.levels().iter().zip(&want).enumerate() {
+                assert_eq!(bits(a), bits(b), "closed={closed} level {k}");
+            }
+            // The drag ends: the waiting levels catch up.
+            let p: [f64; 2] = rng.points(1)[0];
+            r.move_point_to_level(0, p, 1).expect("move");
+            points[0] = p;
+            assert_eq!(r.catch_up().expect("catch up"), 2..5);
+            assert!(r.is_current());
+            let full = curve::refine_curve_levels(&scheme, &points, &opts).expect("refine");
+            for (k, (a, b)) in r.levels().iter().zip(&full).enumerate() {
+                assert_eq!(bits(a), bits(b), "closed={closed} level {k}");
+            }
+            assert_eq!(r.catch_up().expect("nothing waits"), 5..5);
+        }
     }
 
     #[test]

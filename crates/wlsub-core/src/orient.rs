@@ -16,6 +16,7 @@
 //!   `N_z` below `10⁻⁹ |N|` (a vertical sheet) takes the largest component of `N` positive
 //!   instead.
 
+use crate::output::grid_quads;
 use crate::surface::SurfaceMesh;
 use crate::vec3::{cross, dot, sub};
 
@@ -23,7 +24,7 @@ use crate::vec3::{cross, dot, sub};
 fn corners<'a>(
     positions: &'a [[f64; 3]],
     triangles: &'a [[u32; 3]],
-) -> impl Iterator<Item = [[f64; 3]; 3]> + 'a {
+) -> impl Iterator<Item = [[f64; 3]; 3]> + Clone + 'a {
     triangles.iter().filter_map(|t| {
         Some([
             *positions.get(t[0] as usize)?,
@@ -33,25 +34,40 @@ fn corners<'a>(
     })
 }
 
+/// The corners of a refined grid's triangles (two per quad, as [`SurfaceMesh::triangles`]),
+/// generated one at a time: a refined surface of a million points need not hold its 2M
+/// triangles to be oriented.
+fn grid_corners(mesh: &SurfaceMesh) -> impl Iterator<Item = [[f64; 3]; 3]> + Clone + '_ {
+    let p = &mesh.positions;
+    grid_quads(mesh.rows, mesh.cols, mesh.wrap_u, mesh.wrap_v)
+        .filter(move |q| q.iter().all(|&i| i < p.len()))
+        .flat_map(move |q| [[p[q[0]], p[q[1]], p[q[2]]], [p[q[0]], p[q[2]], p[q[3]]]])
+}
+
 /// The signed volume `⅙ Σ a·(b × c)` enclosed by a closed triangle mesh (divergence theorem);
 /// positive when the triangles wind counter-clockwise seen from outside.
 pub fn signed_volume(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> f64 {
-    corners(positions, triangles)
-        .map(|[a, b, c]| dot(a, cross(b, c)))
-        .sum::<f64>()
-        / 6.0
+    volume_of(corners(positions, triangles))
+}
+
+fn volume_of(corners: impl Iterator<Item = [[f64; 3]; 3]>) -> f64 {
+    corners.map(|[a, b, c]| dot(a, cross(b, c))).sum::<f64>() / 6.0
 }
 
 /// The signed volume of a refined surface's triangles (meaningful when it is closed).
 pub fn mesh_signed_volume(mesh: &SurfaceMesh) -> f64 {
-    signed_volume(&mesh.positions, &mesh.triangles())
+    volume_of(grid_corners(mesh))
 }
 
 /// The total vector area `Σ ½ (b − a) × (c − a)`: zero for a closed mesh, the area times the
 /// unit normal for a flat sheet.
 pub fn vector_area(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> [f64; 3] {
+    vector_area_of(corners(positions, triangles))
+}
+
+fn vector_area_of(corners: impl Iterator<Item = [[f64; 3]; 3]>) -> [f64; 3] {
     let mut n = [0.0; 3];
-    for [a, b, c] in corners(positions, triangles) {
+    for [a, b, c] in corners {
         let t = cross(sub(b, a), sub(c, a));
         for (x, y) in n.iter_mut().zip(t) {
             *x += 0.5 * y;
@@ -63,9 +79,13 @@ pub fn vector_area(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> [f64; 3] {
 /// The flux `Σ_t (x_t − m)·A_t` of the position about the area centroid `m`: `3V` for a closed
 /// mesh, positive for a tube whose triangles face away from its axis.
 pub fn centroid_flux(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> f64 {
+    centroid_flux_of(corners(positions, triangles))
+}
+
+fn centroid_flux_of(corners: impl Iterator<Item = [[f64; 3]; 3]> + Clone) -> f64 {
     let mut area = 0.0;
     let mut m = [0.0; 3];
-    for [a, b, c] in corners(positions, triangles) {
+    for [a, b, c] in corners.clone() {
         let t = cross(sub(b, a), sub(c, a));
         let w = 0.5 * dot(t, t).sqrt();
         area += w;
@@ -77,7 +97,7 @@ pub fn centroid_flux(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> f64 {
         return 0.0;
     }
     let m = m.map(|x| x / area);
-    corners(positions, triangles)
+    corners
         .map(|[a, b, c]| {
             let x = [
                 (a[0] + b[0] + c[0]) / 3.0 - m[0],
@@ -107,12 +127,11 @@ pub fn flip(mesh: &mut SurfaceMesh) {
 /// Whether the mesh faces the way the module's rule wants (outward, or up for open sheets);
 /// `None` when it cannot tell (a degenerate mesh).
 pub fn faces_outward(mesh: &SurfaceMesh) -> Option<bool> {
-    let triangles = mesh.triangles();
     if mesh.wrap_u || mesh.wrap_v {
-        let flux = centroid_flux(&mesh.positions, &triangles);
+        let flux = centroid_flux_of(grid_corners(mesh));
         return (flux != 0.0 && flux.is_finite()).then_some(flux > 0.0);
     }
-    let n = vector_area(&mesh.positions, &triangles);
+    let n = vector_area_of(grid_corners(mesh));
     let len = dot(n, n).sqrt();
     if !(len > 0.0 && len.is_finite()) {
         return None;

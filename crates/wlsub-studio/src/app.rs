@@ -700,7 +700,7 @@ impl StudioApp {
                 if self.workspace != w {
                     self.workspace = w;
                     if w == Workspace::Surfaces {
-                        self.surfaces.cache.update(self.editor.document());
+                        self.surfaces.cache.update(self.editor.document(), false);
                     }
                 }
             }
@@ -1156,10 +1156,12 @@ impl eframe::App for StudioApp {
         for action in std::mem::take(&mut self.menu_actions) {
             self.menu_action(&ctx, action);
         }
-        let live = self.curves.is_moving_points() || self.editor.in_gesture();
+        let live = self.curves.is_moving_points()
+            || self.surfaces.is_moving_points()
+            || self.editor.in_gesture();
         let mut recomputed = self.curves.cache.update(self.editor.document(), live);
         if self.workspace == Workspace::Surfaces {
-            recomputed |= self.surfaces.cache.update(self.editor.document());
+            recomputed |= self.surfaces.cache.update(self.editor.document(), live);
         }
         self.curves.selection.sanitize(self.editor.document());
         let fit_pending = match self.workspace {

@@ -21,6 +21,7 @@ pub mod app;
 pub mod buffers;
 pub mod curves;
 pub mod document;
+pub mod drag_bench;
 pub mod editor;
 pub mod files;
 pub mod gpu;

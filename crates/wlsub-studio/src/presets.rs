@@ -127,7 +127,7 @@ mod tests {
                 assert!(r.error.is_none(), "{name} scheme {si}: {:?}", r.error);
             }
             let mut surfaces = crate::surfaces::cache::SurfaceCache::default();
-            surfaces.update(&doc);
+            surfaces.update(&doc, false);
             for si in 0..doc.surfaces.schemes.len() {
                 let r = surfaces.result(si).expect("surface");
                 assert!(r.error.is_none(), "{name} surface {si}: {:?}", r.error);

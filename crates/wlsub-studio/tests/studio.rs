@@ -1063,19 +1063,19 @@ fn surface_update_time_of_a_32x32_net_4_levels_2_schemes() {
             s.levels = 4;
         }
         let mut cache = SurfaceCache::default();
-        cache.update(&doc);
+        cache.update(&doc, false);
         let mut times = Vec::new();
         let mut full = Vec::new();
         for k in 0..40 {
             let v = 16 * 32 + 10 + (k % 8);
             doc.surfaces.net.points[v][2] += 0.01;
             let start = std::time::Instant::now();
-            cache.update(&doc);
+            cache.update(&doc, true);
             times.push(start.elapsed().as_secs_f64() * 1e3);
             if k < 8 {
                 let mut fresh = SurfaceCache::default();
                 let start = std::time::Instant::now();
-                fresh.update(&doc);
+                fresh.update(&doc, false);
                 full.push(start.elapsed().as_secs_f64() * 1e3);
             }
         }

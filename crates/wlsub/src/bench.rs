@@ -470,7 +470,48 @@ fn print_table(report: &Value) {
         "wlsub refine of 8 points: peak {:.1} MB",
         number(report, "cli_memory_baseline_bytes") / 1e6
     );
+    for scene in ["curve", "surface"] {
+        let d = &report["studio_drag"][scene];
+        if d.is_null() {
+            continue;
+        }
+        println!(
+            "studio drag, {scene} of {} points: one event {:.3} ms, full refinement {:.1} ms ({:.0}×), {} vertices uploaded (view limit {})",
+            number(d, "points"),
+            number(d, "drag_seconds") * 1e3,
+            number(d, "full_seconds") * 1e3,
+            number(d, "ratio"),
+            number(d, "uploaded_vertices"),
+            number(d, "upload_limit"),
+        );
+    }
     println!("threads: {}", report["threads"]);
+}
+
+/// The studio's own work per drag event on its heavy curve and surface scenes
+/// (`wlsub_studio::drag_bench`), against a full refinement of each scene. `upload_limit` is
+/// what a view of that size can show: 4 points per pixel of width for a curve, one vertex per
+/// 4 pixels for a surface.
+#[cfg(feature = "studio")]
+fn studio_drag(events: usize) -> anyhow::Result<Value> {
+    let curve = wlsub_studio::drag_bench::curve_drag(events).map_err(anyhow::Error::msg)?;
+    let surface = wlsub_studio::drag_bench::surface_drag(events).map_err(anyhow::Error::msg)?;
+    let figures = |f: &wlsub_studio::drag_bench::DragFigures, limit: u64| {
+        json!({
+            "points": f.points,
+            "drag_seconds": f.drag_seconds,
+            "full_seconds": f.full_seconds,
+            "ratio": f.full_seconds / f.drag_seconds,
+            "uploaded_vertices": f.uploaded_vertices,
+            "upload_limit": limit,
+            "view_pixels": f.view_pixels,
+        })
+    };
+    let [w, h] = curve.view_pixels.map(u64::from);
+    Ok(json!({
+        "curve": figures(&curve, 4 * w),
+        "surface": figures(&surface, w * h / 4),
+    }))
 }
 
 /// Measures the refinement sweeps and local updates and prints the figures, as JSON when
@@ -489,6 +530,12 @@ pub fn run(json: bool, runs: usize) -> anyhow::Result<()> {
         "total_local_update": total_local_update(runs).context("total-degree local update")?,
         "threads": rayon::current_num_threads(),
     });
+    #[cfg(feature = "studio")]
+    let report = {
+        let mut report = report;
+        report["studio_drag"] = studio_drag(runs.max(5) * 4).context("studio drag")?;
+        report
+    };
     if json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {

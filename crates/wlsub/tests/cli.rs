@@ -442,4 +442,27 @@ fn bench_json_has_the_documented_shape() {
             assert!((ratio - peak as f64 / minimum as f64).abs() < 1e-9);
         }
     }
+    // The studio's drag scenes: L = 9, b = 3 on a 21-gon for LS and WLS (2 × 21 · 3⁹ points),
+    // and two 448² surfaces; a drag uploads no more than the view can show.
+    let drag = &v["studio_drag"];
+    assert_eq!(drag["curve"]["points"], 2 * 21 * 3u64.pow(9));
+    assert_eq!(drag["surface"]["points"], 2 * 448 * 448);
+    for scene in ["curve", "surface"] {
+        let d = &drag[scene];
+        for field in ["drag_seconds", "full_seconds"] {
+            assert!(
+                d[field].as_f64().is_some_and(|x| x > 0.0),
+                "{scene}.{field}"
+            );
+        }
+        assert_eq!(d["view_pixels"], serde_json::json!([1600, 900]));
+        let uploaded = d["uploaded_vertices"].as_u64().expect("uploaded_vertices");
+        let limit = d["upload_limit"].as_u64().expect("upload_limit");
+        assert!(
+            uploaded > 0 && uploaded <= limit,
+            "{scene}: {uploaded} > {limit}"
+        );
+    }
+    assert_eq!(drag["curve"]["upload_limit"], 4 * 1600);
+    assert_eq!(drag["surface"]["upload_limit"], 1600 * 900 / 4);
 }

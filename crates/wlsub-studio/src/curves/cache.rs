@@ -18,6 +18,31 @@ use crate::document::{ComparedScheme, Curve, Document};
 /// The most points one refinement may make in the editor (more would stall the UI).
 pub const MAX_REFINED_POINTS: u64 = 4_000_000;
 
+/// How many points of a curve a view draws per pixel of its width, at most.
+pub const POINTS_PER_PIXEL: usize = 4;
+
+/// The view width assumed until a view reports its own.
+const DEFAULT_VIEW_WIDTH_PX: f32 = 1600.0;
+
+/// The most points a view `width_px` wide draws of each of the `curves` refined curves it
+/// shows: [`POINTS_PER_PIXEL`] per pixel of width in all (at least 2 points a curve).
+pub fn draw_budget(width_px: f32, curves: usize) -> usize {
+    ((width_px.max(1.0) as usize).saturating_mul(POINTS_PER_PIXEL) / curves.max(1)).max(2)
+}
+
+/// The finest level of `lens` (point counts, the control points first) with at most `budget`
+/// points, level 1 at least: what a drag keeps up to date.
+fn drag_depth(lens: impl Iterator<Item = usize>, budget: usize) -> usize {
+    let mut depth = 0;
+    for (k, len) in lens.enumerate() {
+        if k > 1 && len > budget {
+            break;
+        }
+        depth = k;
+    }
+    depth
+}
+
 /// What one (curve, scheme) refinement depends on.
 #[derive(Clone, Debug, PartialEq)]
 struct Key {
@@ -99,23 +124,98 @@ impl Refined {
         self.gpu_levels.last()
     }
 
+    /// The levels that are up to date: all of them, except during a drag that draws a coarse
+    /// level (see [`RefineCache::set_view_width`]), when the finer ones wait for its end.
+    pub fn current_levels(&self) -> usize {
+        match &self.store {
+            Levels::Plain(levels) => levels.len(),
+            Levels::Local(r) => r.current_level() + 1,
+        }
+    }
+
+    /// The level to draw in a view `budget` points wide (about 4 points per pixel of width):
+    /// the finest up-to-date level with at most `budget` points inside the view (`visible`),
+    /// and level 1 at least (the control points when nothing is refined). Finer levels than
+    /// that would only draw several points into one pixel; zooming in lowers the visible
+    /// count and draws finer levels, up to the scheme's own level.
+    pub fn display_level(&self, budget: usize, visible: impl Fn([f64; 2]) -> bool) -> usize {
+        let levels = &self.levels()[..self.current_levels().min(self.levels().len())];
+        let Some(last) = levels.len().checked_sub(1) else {
+            return 0;
+        };
+        // Points are counted exactly on levels this small, and estimated from the coarser
+        // level's count above (each coarse point becomes about `len_k / len_(k-1)` points).
+        const EXACT: usize = 1 << 16;
+        let mut chosen = last.min(1);
+        let mut estimate = 0.0_f64;
+        for (k, level) in levels.iter().enumerate().skip(1) {
+            let count = if level.len() <= EXACT {
+                level.iter().filter(|p| visible(**p)).count() as f64
+            } else {
+                let previous = levels[k - 1].len().max(1) as f64;
+                estimate * level.len() as f64 / previous
+            };
+            if count > budget as f64 && k > 1 {
+                break;
+            }
+            estimate = count;
+            chosen = k;
+        }
+        chosen
+    }
+
+    /// The GPU copy of level `k`.
+    pub fn gpu_level(&self, k: usize) -> Option<&GpuPoints> {
+        self.gpu_levels.get(k)
+    }
+
     /// Moves control point `i` to `p` through the local path, updating the changed points of
-    /// every level and their GPU copies. Returns false (changing nothing) when this refinement
-    /// cannot follow a move locally.
-    fn move_point(&mut self, i: usize, p: [f64; 2]) -> bool {
+    /// levels `0..=depth` and their GPU copies (the finer levels wait for
+    /// [`Refined::catch_up`]). Returns false (changing nothing) when this refinement cannot
+    /// follow a move locally.
+    fn move_point(&mut self, i: usize, p: [f64; 2], depth: usize) -> bool {
         let Levels::Local(r) = &mut self.store else {
             return false;
         };
-        let Ok(change) = r.move_point(i, p) else {
+        let waiting = r.current_level();
+        let Ok(change) = r.move_point_to_level(i, p, depth) else {
             return false;
         };
-        for ((gpu, level), span) in self
+        for (k, ((gpu, level), span)) in self
             .gpu_levels
             .iter_mut()
             .zip(r.levels())
             .zip(&change.levels)
+            .enumerate()
         {
-            gpu.update_span(level, span);
+            if k > waiting {
+                // This level was waiting and was recomputed whole.
+                *gpu = GpuPoints::new(level);
+            } else {
+                gpu.update_span(level, span);
+            }
+        }
+        true
+    }
+
+    /// Brings the levels a drag left waiting up to date, with their GPU copies. Returns
+    /// whether anything was recomputed.
+    fn catch_up(&mut self) -> bool {
+        let Levels::Local(r) = &mut self.store else {
+            return false;
+        };
+        if r.is_current() {
+            return false;
+        }
+        match r.catch_up() {
+            Ok(range) => {
+                for k in range {
+                    if let (Some(gpu), Some(level)) = (self.gpu_levels.get_mut(k), r.level(k)) {
+                        *gpu = GpuPoints::new(level);
+                    }
+                }
+            }
+            Err(e) => self.error = Some(e.to_string()),
         }
         true
     }
@@ -180,6 +280,8 @@ pub struct RefineCache {
     last_update: Duration,
     revision: u64,
     local_updates: u64,
+    view_width_px: f32,
+    curves_per_view: usize,
 }
 
 impl Default for RefineCache {
@@ -199,7 +301,25 @@ impl RefineCache {
             last_update: Duration::ZERO,
             revision: 0,
             local_updates: 0,
+            view_width_px: DEFAULT_VIEW_WIDTH_PX,
+            curves_per_view: 1,
         }
+    }
+
+    /// Sets the width in physical pixels of a view and how many refined curves it draws at
+    /// most, which set how many points a drag keeps up to date: the finest level with at most
+    /// [`POINTS_PER_PIXEL`] points per pixel of width shared by the curves drawn (the rest
+    /// follow when the drag ends).
+    pub fn set_view_width(&mut self, width_px: f32, curves_per_view: usize) {
+        if width_px.is_finite() && width_px >= 1.0 {
+            self.view_width_px = width_px.min(1.0e5);
+        }
+        self.curves_per_view = curves_per_view.max(1);
+    }
+
+    /// The most points a view of the current width draws of one curve.
+    pub fn draw_budget(&self) -> usize {
+        draw_budget(self.view_width_px, self.curves_per_view)
     }
 
     /// The scheme of `params`, made once and reused.
@@ -219,10 +339,13 @@ impl RefineCache {
     }
 
     /// Brings everything up to date with `doc`; cheap when nothing changed.
-    /// `live` (during a drag) skips the error measures, which are computed once it ends.
-    /// Returns whether anything was recomputed.
+    /// `live` (during a drag) skips the error measures, and a moved point updates only the
+    /// levels a view draws ([`RefineCache::draw_budget`] points); the finer levels and the
+    /// measures follow at the first update after the drag. Returns whether anything was
+    /// recomputed.
     pub fn update(&mut self, doc: &Document, live: bool) -> bool {
         let start = Instant::now();
+        let budget = self.draw_budget();
         let mut changed = false;
         self.control.truncate(doc.curves.len());
         for (ci, curve) in doc.curves.iter().enumerate() {
@@ -275,14 +398,22 @@ impl RefineCache {
                         && k.start_level == s.start_level
                 });
                 if up_to_date {
+                    if !live && cell.refined.catch_up() {
+                        changed = true;
+                    }
                     continue;
                 }
                 changed = true;
                 // One control point moved and nothing else changed: follow it locally.
+                let depth = if live {
+                    drag_depth(cell.refined.levels().iter().map(Vec::len), budget)
+                } else {
+                    usize::MAX
+                };
                 if cell.refined.error.is_none()
                     && let Some(key) = cell.key.as_mut()
                     && let Some(i) = key.single_move(curve, s)
-                    && cell.refined.move_point(i, curve.points[i])
+                    && cell.refined.move_point(i, curve.points[i], depth)
                 {
                     key.points[i] = curve.points[i];
                     cell.ok_key = Some(key.clone());
@@ -648,6 +779,80 @@ mod tests {
         doc.schemes[0].levels = 4;
         cache.update(&doc, true);
         assert_eq!(cache.local_updates(), before);
+    }
+
+    #[test]
+    fn a_drag_updates_the_drawn_levels_and_the_rest_follow_when_it_ends() {
+        let mut doc = Document::example();
+        for s in &mut doc.schemes {
+            s.levels = 6;
+        }
+        let mut cache = RefineCache::new();
+        // A pane 40 pixels wide draws at most 160 points: level 4 of 8 points (128).
+        cache.set_view_width(40.0, 1);
+        assert_eq!(cache.draw_budget(), 160);
+        cache.update(&doc, false);
+        for (k, i) in [0, 0, 3, 7].into_iter().enumerate() {
+            doc.curves[0].points[i][0] += 0.1 + 0.01 * k as f64;
+            assert!(cache.update(&doc, true));
+            for si in 0..doc.schemes.len() {
+                let r = cache.refined(0, si).expect("refined");
+                assert_eq!(r.current_levels(), 5, "levels 0..=4 are up to date");
+                assert_eq!(r.levels()[4].len(), 128);
+            }
+        }
+        // Levels 0..=4 already equal a fresh refinement during the drag.
+        let mut fresh = RefineCache::new();
+        fresh.update(&doc, false);
+        for si in 0..doc.schemes.len() {
+            let (a, b) = (
+                cache.refined(0, si).expect("a"),
+                fresh.refined(0, si).expect("b"),
+            );
+            assert_eq!(bits(&a.levels()[..5]), bits(&b.levels()[..5]));
+        }
+        // The drag ends: every level catches up, bit for bit, with its GPU copy.
+        assert!(cache.update(&doc, false));
+        for si in 0..doc.schemes.len() {
+            let (a, b) = (
+                cache.refined(0, si).expect("a"),
+                fresh.refined(0, si).expect("b"),
+            );
+            assert_eq!(a.current_levels(), 7);
+            assert_eq!(bits(a.levels()), bits(b.levels()));
+            for (x, y) in a.gpu_levels.iter().zip(&b.gpu_levels) {
+                assert_eq!(x.points, y.points);
+            }
+        }
+        assert!(!cache.update(&doc, false), "nothing left to do");
+    }
+
+    #[test]
+    fn the_drawn_level_has_about_four_points_per_pixel_and_zooming_in_draws_finer_ones() {
+        let mut doc = Document::example();
+        doc.schemes[0].levels = 8;
+        let mut cache = RefineCache::new();
+        cache.update(&doc, false);
+        let r = cache.refined(0, 0).expect("refined");
+        let lens: Vec<usize> = r.levels().iter().map(Vec::len).collect();
+        assert_eq!(lens[8], 8 << 8);
+        // The whole curve in view, 200 pixels wide: 800 points at most, so level 6 (512).
+        let everything = |_: [f64; 2]| true;
+        assert_eq!(r.display_level(draw_budget(200.0, 1), everything), 6);
+        // A pane wide enough for every point draws the scheme's own level.
+        assert_eq!(r.display_level(draw_budget(1000.0, 1), everything), 8);
+        // Zoomed in on a small part of the curve, the same pane draws finer levels.
+        let finest = r.levels()[8].clone();
+        let centre = finest[0];
+        let near = |p: [f64; 2]| (p[0] - centre[0]).abs() < 0.05 && (p[1] - centre[1]).abs() < 0.05;
+        let seen = finest.iter().filter(|p| near(**p)).count();
+        assert!(
+            seen > 0 && seen < 800,
+            "{seen} points of level 8 in the zoomed view"
+        );
+        assert_eq!(r.display_level(draw_budget(200.0, 1), near), 8);
+        // Never below level 1, even in a pane too narrow for any refined level.
+        assert_eq!(r.display_level(1, everything), 1);
     }
 
     #[test]

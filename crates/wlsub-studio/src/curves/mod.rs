@@ -144,6 +144,14 @@ impl CurvesWorkspace {
         let n = layout.len().max(1);
         let gap = 4.0;
         let width = ((rect.width() - gap * (n as f32 - 1.0)) / n as f32).max(1.0);
+        // A drag keeps up to date the levels a pane this wide draws.
+        let drawn = layout
+            .iter()
+            .map(|(schemes, _)| view::drawn_curves(document, schemes))
+            .max()
+            .unwrap_or(1);
+        self.cache
+            .set_view_width(width * ui.ctx().pixels_per_point(), drawn);
         let rects: Vec<Rect> = (0..n)
             .map(|i| {
                 Rect::from_min_size(

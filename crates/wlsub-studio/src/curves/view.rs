@@ -217,7 +217,7 @@ fn color32(c: Rgba) -> Color32 {
 }
 
 /// The colours of the view's own elements, for light and dark themes.
-struct Palette {
+pub(crate) struct Palette {
     background: Color32,
     grid: Color32,
     axis: Color32,
@@ -227,7 +227,7 @@ struct Palette {
     text: Color32,
 }
 
-fn palette(dark: bool) -> Palette {
+pub(crate) fn palette(dark: bool) -> Palette {
     if dark {
         Palette {
             background: Color32::from_rgb(24, 24, 28),
@@ -289,8 +289,50 @@ fn truth_points(curve: wlsub_core::samples::TestCurve) -> GpuPoints {
         .unwrap_or_else(|| GpuPoints::new(&[]))
 }
 
-/// Builds the layers of a view (widths in physical pixels).
-fn build_scene(input: &ViewInput<'_>, pal: &Palette, ppp: f32) -> (CurveScene, Vec<ChangeLog>) {
+/// The part of the world plane a view shows and how many points of a curve it draws.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame {
+    /// The lower-left corner in world coordinates.
+    pub min: [f64; 2],
+    /// The upper-right corner in world coordinates.
+    pub max: [f64; 2],
+    /// The most points of one curve worth drawing ([`super::cache::draw_budget`]).
+    pub budget: usize,
+}
+
+impl Frame {
+    /// What `camera` shows in `rect` (logical points, `ppp` physical pixels per point), drawing
+    /// `curves` refined curves.
+    pub fn of(camera: &Camera2d, rect: Rect, ppp: f32, curves: usize) -> Self {
+        let a = camera.to_world(rect, rect.left_bottom());
+        let b = camera.to_world(rect, rect.right_top());
+        Frame {
+            min: [a[0].min(b[0]), a[1].min(b[1])],
+            max: [a[0].max(b[0]), a[1].max(b[1])],
+            budget: super::cache::draw_budget(rect.width() * ppp, curves),
+        }
+    }
+
+    /// Whether world point `p` is inside.
+    pub fn contains(&self, p: [f64; 2]) -> bool {
+        (self.min[0]..=self.max[0]).contains(&p[0]) && (self.min[1]..=self.max[1]).contains(&p[1])
+    }
+}
+
+/// How many refined curves a view showing `schemes` draws.
+pub fn drawn_curves(doc: &Document, schemes: &[usize]) -> usize {
+    let curves = doc.curves.iter().filter(|c| !c.points.is_empty()).count();
+    (schemes.len() * curves).max(1)
+}
+
+/// Builds the layers of a view (widths in physical pixels). Each refined curve is drawn at
+/// its [`super::cache::Refined::display_level`] for `frame`.
+pub(crate) fn build_scene(
+    input: &ViewInput<'_>,
+    pal: &Palette,
+    ppp: f32,
+    frame: &Frame,
+) -> (CurveScene, Vec<ChangeLog>) {
     let doc = input.doc;
     let opts = &doc.view;
     let mut layers = SceneBuilder::default();
@@ -334,8 +376,9 @@ fn build_scene(input: &ViewInput<'_>, pal: &Palette, ppp: f32) -> (CurveScene, V
             if r.error.is_some() {
                 color[3] /= 3;
             }
-            if opts.level_points && r.gpu_levels.len() > 2 {
-                let inner = &r.gpu_levels[1..r.gpu_levels.len() - 1];
+            let shown = r.display_level(frame.budget, |p| frame.contains(p));
+            if opts.level_points && shown > 1 {
+                let inner = &r.gpu_levels[1..shown];
                 for (k, level) in inner.iter().enumerate() {
                     let mut c = color;
                     c[3] = (70 + 120 * (k + 1) / inner.len().max(1)) as u8;
@@ -349,7 +392,7 @@ fn build_scene(input: &ViewInput<'_>, pal: &Palette, ppp: f32) -> (CurveScene, V
                     );
                 }
             }
-            let Some(finest) = r.finest_gpu() else {
+            let Some(finest) = r.gpu_level(shown) else {
                 continue;
             };
             if opts.refined_curve {
@@ -794,7 +837,8 @@ pub fn curve_view_ui(
     let pal = palette(ui.visuals().dark_mode);
     painter.rect_filled(rect, 0.0, pal.background);
     paint_grid(&painter, rect, camera, &pal);
-    let (scene, changes) = build_scene(input, &pal, ppp);
+    let frame = Frame::of(camera, rect, ppp, drawn_curves(doc, &input.schemes));
+    let (scene, changes) = build_scene(input, &pal, ppp, &frame);
     if input.gpu {
         painter.add(egui_wgpu::Callback::new_paint_callback(
             rect,

@@ -24,9 +24,15 @@ use crate::document::{ComparedSurfaceScheme, ControlNet, Document};
 pub use crate::files::MAX_SURFACE_POINTS;
 
 /// A refined surface as GPU buffers, with the refinement it came from.
+///
+/// During a drag of a surface finer than its views can show (more than
+/// [`SurfaceCache::drag_budget`] points), the buffers hold a *preview*: the same net refined
+/// fewer levels (the levels of the full refinement, bit for bit), which follows the pointer at
+/// a fraction of the cost; the full refinement follows when the drag ends.
 #[derive(Clone, Debug, Default)]
 pub struct SurfaceResult {
     refinement: Option<SurfaceRefinement>,
+    preview: Option<SurfaceRefinement>,
     pub(crate) positions: Arc<Vec<[f32; 3]>>,
     pub(crate) normals: Arc<Vec<[f32; 3]>>,
     pub(crate) triangles: Arc<Vec<u32>>,
@@ -87,7 +93,25 @@ pub(crate) fn to_f32(v: &[[f64; 3]]) -> Arc<Vec<[f32; 3]>> {
 
 impl SurfaceResult {
     fn from_refinement(refinement: SurfaceRefinement) -> Self {
-        let f = refinement.finest();
+        let mut result = SurfaceResult {
+            refinement: Some(refinement),
+            ..SurfaceResult::default()
+        };
+        result.rebuild_buffers();
+        result
+    }
+
+    /// The refinement the buffers show: the preview during a drag, else the full one.
+    fn drawn(&self) -> Option<&SurfaceRefinement> {
+        self.preview.as_ref().or(self.refinement.as_ref())
+    }
+
+    /// Makes every buffer again from the drawn refinement, under a fresh revision.
+    fn rebuild_buffers(&mut self) {
+        let Some(drawn) = self.drawn() else {
+            return;
+        };
+        let f = drawn.finest();
         let mesh = SurfaceMesh {
             rows: f.rows,
             cols: f.cols,
@@ -96,23 +120,32 @@ impl SurfaceResult {
             positions: Vec::new(),
             normals: Vec::new(),
         };
-        let triangles = mesh.triangles().into_iter().flatten().collect();
-        SurfaceResult {
-            positions: to_f32(&f.points),
-            normals: to_f32(refinement.normals()),
-            triangles: Arc::new(triangles),
-            wire: Arc::new(grid_segments(
-                f.rows,
-                f.cols,
-                f.wrap_u,
-                f.wrap_v,
-                wire_stride(f.rows, f.cols),
-            )),
-            revision: next_revision(),
-            changes: ChangeLog::default(),
-            refinement: Some(refinement),
-            error: None,
-        }
+        let positions = to_f32(&f.points);
+        let normals = to_f32(drawn.normals());
+        let triangles = Arc::new(mesh.triangles().into_iter().flatten().collect());
+        let wire = Arc::new(grid_segments(
+            f.rows,
+            f.cols,
+            f.wrap_u,
+            f.wrap_v,
+            wire_stride(f.rows, f.cols),
+        ));
+        self.positions = positions;
+        self.normals = normals;
+        self.triangles = triangles;
+        self.wire = wire;
+        self.revision = next_revision();
+        self.changes = ChangeLog::default();
+    }
+
+    /// Whether a drag preview is drawn instead of the full refinement.
+    pub fn is_preview(&self) -> bool {
+        self.preview.is_some()
+    }
+
+    /// The levels drawn (the preview's during a drag), the control net first.
+    pub fn drawn_levels(&self) -> Option<&[wlsub_core::surface::Net]> {
+        self.drawn().map(|r| r.levels())
     }
 
     /// Whether there is a refined surface (the last good one when `error` is set).
@@ -164,10 +197,10 @@ impl SurfaceResult {
         self.revision
     }
 
-    /// Follows a move of control vertex `index` to `p` locally. Returns false, changing
-    /// nothing, when that is not possible.
+    /// Follows a move of control vertex `index` to `p` locally in the drawn refinement (the
+    /// preview during a drag). Returns false, changing nothing, when that is not possible.
     fn move_vertex(&mut self, cols: usize, index: usize, p: [f64; 3]) -> bool {
-        let Some(refinement) = self.refinement.as_mut() else {
+        let Some(refinement) = self.preview.as_mut().or(self.refinement.as_mut()) else {
             return false;
         };
         let Ok(change) = refinement.move_vertex(index / cols, index % cols, p) else {
@@ -176,7 +209,7 @@ impl SurfaceResult {
         let f = refinement.finest();
         let n = f.points.len();
         if self.positions.len() != n || self.normals.len() != n {
-            *self = SurfaceResult::from_refinement(refinement.clone());
+            self.rebuild_buffers();
             return true;
         }
         let positions = Arc::make_mut(&mut self.positions);
@@ -200,6 +233,39 @@ impl SurfaceResult {
         }
         true
     }
+
+    /// How the preview's control net differs from `net`: `Some(None)` not at all,
+    /// `Some(Some(v))` in vertex `v` only, `None` otherwise (or without a preview).
+    fn preview_move(&self, net: &ControlNet) -> Option<Option<usize>> {
+        let points = &self.preview.as_ref()?.control_net().points;
+        if *points == net.points {
+            return Some(None);
+        }
+        single_difference(points, &net.points).map(Some)
+    }
+
+    /// Drops the drag preview and draws the full refinement again.
+    fn end_preview(&mut self) -> bool {
+        if self.preview.take().is_some() {
+            self.rebuild_buffers();
+            true
+        } else {
+            false
+        }
+    }
+}
+
+/// The number of levels of a drag preview: the most levels below the full `levels` whose
+/// finest grid has at most `budget` points (sizes from the full refinement's levels), or None
+/// when the full refinement is small enough to follow a drag itself or no level fits.
+fn preview_levels(levels: &[wlsub_core::surface::Net], budget: usize) -> Option<usize> {
+    let full = levels.last()?;
+    if full.rows * full.cols <= budget {
+        return None;
+    }
+    (1..levels.len() - 1)
+        .rev()
+        .find(|&k| levels[k].rows * levels[k].cols <= budget)
 }
 
 /// Converts the points of `span` of a grid `cols` wide from `src` into `dst`.
@@ -408,18 +474,52 @@ struct Cell {
 }
 
 /// Refined surfaces of the document's control net, recomputed when the net or a scheme changes.
-#[derive(Default)]
 pub struct SurfaceCache {
     schemes: HashMap<String, Arc<SurfaceScheme>>,
     cells: Vec<Cell>,
     pub(crate) net: Option<NetBuffers>,
     last_update: Duration,
     local_updates: u64,
+    view_area_px: f64,
 }
 
+impl Default for SurfaceCache {
+    fn default() -> Self {
+        SurfaceCache {
+            schemes: HashMap::new(),
+            cells: Vec::new(),
+            net: None,
+            last_update: Duration::ZERO,
+            local_updates: 0,
+            view_area_px: 1600.0 * 900.0,
+        }
+    }
+}
+
+/// How many pixels of a view one refined point of a dragged surface covers at least: a drag
+/// draws the finest level with at most one point per this many pixels.
+pub const DRAG_PIXELS_PER_POINT: f64 = 16.0;
+
 impl SurfaceCache {
-    /// Brings the cache up to date; returns whether anything was recomputed.
-    pub fn update(&mut self, doc: &Document) -> bool {
+    /// Sets the size in physical pixels of one view, which sets the drag budget.
+    pub fn set_view_size(&mut self, width_px: f32, height_px: f32) {
+        let area = f64::from(width_px) * f64::from(height_px);
+        if area.is_finite() && area >= 1.0 {
+            self.view_area_px = area.min(1.0e9);
+        }
+    }
+
+    /// The most points of a surface a drag keeps following live (one per
+    /// [`DRAG_PIXELS_PER_POINT`] pixels of a view); a finer surface is previewed at a coarser
+    /// level while dragged.
+    pub fn drag_budget(&self) -> usize {
+        (self.view_area_px / DRAG_PIXELS_PER_POINT) as usize
+    }
+
+    /// Brings the cache up to date; returns whether anything was recomputed. `live` (during a
+    /// drag) previews surfaces finer than [`SurfaceCache::drag_budget`] at a coarser level;
+    /// the first update after the drag brings the full refinement up to date.
+    pub fn update(&mut self, doc: &Document, live: bool) -> bool {
         let sd = &doc.surfaces;
         let start = Instant::now();
         let mut changed = false;
@@ -450,26 +550,79 @@ impl SurfaceCache {
                 self.cells[i].report = Some((report_key, report));
                 changed = true;
             }
+            let budget = self.drag_budget();
             let cell = &mut self.cells[i];
-            if cell.key.as_ref().is_some_and(|k| k.is_for(&sd.net, s)) {
+            let full_is_current = cell.key.as_ref().is_some_and(|k| k.is_for(&sd.net, s));
+            let moved = cell
+                .key
+                .as_ref()
+                .and_then(|key| key.single_move(&sd.net, s))
+                .filter(|_| cell.result.error.is_none());
+            // A drag with a preview: the preview follows (it is ahead of or behind the full
+            // refinement by the dragged vertex).
+            if live && (full_is_current || moved.is_some()) {
+                match cell.result.preview_move(&sd.net) {
+                    Some(None) => continue,
+                    Some(Some(v)) if cell.result.move_vertex(sd.net.cols, v, sd.net.points[v]) => {
+                        self.local_updates += 1;
+                        changed = true;
+                        continue;
+                    }
+                    _ => {}
+                }
+            }
+            if full_is_current {
+                if cell.result.end_preview() {
+                    changed = true;
+                }
                 continue;
             }
             changed = true;
-            // One vertex moved and nothing else changed: follow it locally.
-            if cell.result.error.is_none()
+            if live && moved.is_some() {
+                // The first move of a drag: make the preview when the full refinement is
+                // finer than the views can show.
+                let levels = cell
+                    .result
+                    .refinement
+                    .as_ref()
+                    .map(SurfaceRefinement::levels);
+                if cell.result.preview.is_none()
+                    && let Some(k) = levels.and_then(|l| preview_levels(l, budget))
+                {
+                    let coarse = ComparedSurfaceScheme {
+                        levels: k as u32,
+                        ..s.clone()
+                    };
+                    if let Ok(preview) = self.refine(&sd.net, &coarse) {
+                        let cell = &mut self.cells[i];
+                        cell.result.preview = Some(preview);
+                        cell.result.rebuild_buffers();
+                        continue;
+                    }
+                }
+            }
+            let cell = &mut self.cells[i];
+            // The full refinement follows one moved vertex locally (a drag that ended, or a
+            // surface small enough to follow it live).
+            if let Some(v) = moved
                 && let Some(key) = cell.key.as_mut()
-                && let Some(v) = key.single_move(&sd.net, s)
-                && cell.result.move_vertex(sd.net.cols, v, sd.net.points[v])
             {
-                key.net.points[v] = sd.net.points[v];
-                self.local_updates += 1;
-                continue;
+                let preview = cell.result.preview.take();
+                if cell.result.move_vertex(sd.net.cols, v, sd.net.points[v]) {
+                    key.net.points[v] = sd.net.points[v];
+                    self.local_updates += 1;
+                    continue;
+                }
+                cell.result.preview = preview;
             }
             let result = self.refine(&sd.net, s);
             let cell = &mut self.cells[i];
             match result {
                 Ok(r) => cell.result = SurfaceResult::from_refinement(r),
-                Err(e) => cell.result.error = Some(e),
+                Err(e) => {
+                    cell.result.end_preview();
+                    cell.result.error = Some(e);
+                }
             }
             cell.key = Some(SurfaceKey::of(&sd.net, s));
         }
@@ -566,18 +719,18 @@ mod tests {
             };
             doc.surfaces.schemes.push(tensor.clone());
             let mut cache = SurfaceCache::default();
-            cache.update(&doc);
+            cache.update(&doc, false);
             let cols = doc.surfaces.net.cols;
             // A drag: several moves of one vertex, then of another (a corner: wraps on a torus).
             for (k, v) in [(0, 3 * cols + 4), (1, 3 * cols + 4), (2, 0), (3, 0)] {
                 doc.surfaces.net.points[v][2] += 0.1 * (k + 1) as f64;
                 doc.surfaces.net.points[v][0] -= 0.05;
                 let before = cache.local_updates();
-                assert!(cache.update(&doc));
+                assert!(cache.update(&doc, false));
                 assert_eq!(cache.local_updates(), before + 3, "every scheme went local");
             }
             let mut fresh = SurfaceCache::default();
-            fresh.update(&doc);
+            fresh.update(&doc, false);
             assert_eq!(fresh.local_updates(), 0);
             for s in 0..doc.surfaces.schemes.len() {
                 let (a, b) = (
@@ -600,20 +753,78 @@ mod tests {
     }
 
     #[test]
+    fn a_drag_of_a_fine_surface_previews_coarser_levels_and_ends_bit_for_bit() {
+        let mut doc = Document::example();
+        doc.surfaces.net = height_field(10, 10, 0.0, 1);
+        for s in &mut doc.surfaces.schemes {
+            s.levels = 3;
+        }
+        let mut cache = SurfaceCache::default();
+        // A view of 80×80 pixels follows at most 400 points while dragging; the 10×10 net
+        // refined 3 levels has 80×80 points, so a drag draws …
+        cache.set_view_size(80.0, 80.0);
+        assert_eq!(cache.drag_budget(), 400);
+        cache.update(&doc, false);
+        let full_rows = cache.result(0).and_then(|r| r.grid()).expect("grid").0;
+        assert_eq!(full_rows, 80);
+        let v = 4 * 10 + 5;
+        for k in 0..4 {
+            doc.surfaces.net.points[v][2] += if k % 2 == 0 { 0.2 } else { -0.1 };
+            assert!(cache.update(&doc, true));
+            for s in 0..doc.surfaces.schemes.len() {
+                let r = cache.result(s).expect("result");
+                assert!(r.is_preview(), "scheme {s} previews the drag");
+                // … level 1 (20×20 = 400 points), the same numbers as refining 1 level.
+                let drawn = r.drawn_levels().expect("levels");
+                assert_eq!(drawn.len(), 2);
+                let mut coarse = doc.clone();
+                coarse.surfaces.schemes[s].levels = 1;
+                let mut fresh = SurfaceCache::default();
+                fresh.update(&coarse, false);
+                let want = fresh.result(s).expect("fresh");
+                assert_eq!(
+                    r.gpu_positions(),
+                    want.gpu_positions(),
+                    "move {k} scheme {s}"
+                );
+                assert_eq!(r.gpu_normals(), want.gpu_normals(), "move {k} scheme {s}");
+            }
+        }
+        // The release: the full refinement follows, bit for bit, and is drawn again.
+        assert!(cache.update(&doc, false));
+        let mut fresh = SurfaceCache::default();
+        fresh.update(&doc, false);
+        for s in 0..doc.surfaces.schemes.len() {
+            let (a, b) = (cache.result(s).expect("a"), fresh.result(s).expect("b"));
+            assert!(!a.is_preview());
+            assert_eq!(
+                bits(a.positions().expect("a")),
+                bits(b.positions().expect("b"))
+            );
+            assert_eq!(bits(a.normals().expect("a")), bits(b.normals().expect("b")));
+            assert_eq!(a.gpu_positions(), b.gpu_positions());
+            assert_eq!(a.gpu_normals(), b.gpu_normals());
+            assert_eq!(a.triangles, b.triangles);
+            assert_eq!(a.wire, b.wire);
+        }
+        assert!(!cache.update(&doc, false), "nothing left to do");
+    }
+
+    #[test]
     fn the_change_log_covers_every_move_since_a_revision() {
         let doc = Document {
             ..Document::example()
         };
         let mut doc = doc;
         let mut cache = SurfaceCache::default();
-        cache.update(&doc);
+        cache.update(&doc, false);
         let r0 = cache.result(0).expect("result").revision();
         let cols = doc.surfaces.net.cols;
         doc.surfaces.net.points[0][2] += 1.0;
-        cache.update(&doc);
+        cache.update(&doc, false);
         let one = cache.result(0).expect("result").changes.dirty_since(r0);
         doc.surfaces.net.points[cols * doc.surfaces.net.rows - 1][2] += 1.0;
-        cache.update(&doc);
+        cache.update(&doc, false);
         let result = cache.result(0).expect("result");
         let both = result.changes.dirty_since(r0).expect("logged");
         let n = result.gpu_positions().len();

@@ -51,6 +51,11 @@ impl Default for SurfacesWorkspace {
 }
 
 impl SurfacesWorkspace {
+    /// Whether a view is dragging a control vertex.
+    pub fn is_moving_points(&self) -> bool {
+        self.views.iter().any(View3dState::is_moving_points)
+    }
+
     /// Forgets the panel's drafts after the document was replaced, and places the camera as
     /// saved (or fits it).
     pub fn reset(&mut self, camera: Option<SavedOrbit>) {
@@ -142,6 +147,8 @@ impl SurfacesWorkspace {
         let n = shown.len();
         let gap = 4.0;
         let width = ((rect.width() - gap * (n as f32 - 1.0)) / n as f32).max(1.0);
+        let ppp = ui.ctx().pixels_per_point();
+        self.cache.set_view_size(width * ppp, rect.height() * ppp);
         self.views.resize_with(n, View3dState::default);
         while self.cameras.len() < n {
             let c = self.cameras[0];
@@ -190,7 +197,7 @@ impl SurfacesWorkspace {
         path: &Path,
         scheme: usize,
     ) -> Result<String, String> {
-        self.cache.update(document);
+        self.cache.update(document, false);
         let Some(r) = self.cache.result(scheme) else {
             return Err("Nothing to export".to_owned());
         };

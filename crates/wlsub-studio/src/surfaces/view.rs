@@ -10,7 +10,7 @@ use glam::{Vec2, Vec3};
 use wlsub_render::{LineLayer3d, MeshLayer, OrbitCamera, PointLayer3d, SurfaceScene};
 
 use crate::action::Action;
-use crate::buffers::next_revision;
+use crate::buffers::{ChangeLog, next_revision};
 use crate::document::{Command, ControlNet, Document};
 use crate::gpu::SurfaceCallback;
 use crate::surfaces::cache::{SurfaceCache, SurfaceResult};
@@ -52,13 +52,16 @@ impl View3dState {
     }
 
     /// Brings the split of the control vertices up to date with the camera and the buffers;
-    /// without a shaded surface nothing is hidden.
-    fn update_occlusion(
+    /// without a shaded surface nothing is hidden. During a drag (`live`) with the camera
+    /// still, the vertices keep the sides they had and only their positions follow: casting
+    /// every vertex against the surface again is left for the end of the drag.
+    pub(crate) fn update_occlusion(
         &mut self,
         camera: &OrbitCamera,
         cache: &SurfaceCache,
         result: Option<&SurfaceResult>,
         shaded: bool,
+        live: bool,
     ) {
         let Some(net) = &cache.net else {
             self.occlusion = None;
@@ -69,16 +72,24 @@ impl View3dState {
         if self.occlusion.as_ref().is_some_and(|o| o.key == key) {
             return;
         }
-        let hidden = match surface.zip(surface.and_then(|r| r.levels()?.last())) {
-            Some((r, finest)) => Occluder::new(
-                finest.rows,
-                finest.cols,
-                finest.wrap_u,
-                finest.wrap_v,
-                r.gpu_positions(),
-            )
-            .hidden(camera.eye(), &net.positions),
-            None => vec![false; net.positions.len()],
+        let kept = self
+            .occlusion
+            .as_ref()
+            .filter(|o| live && o.key.0 == *camera && o.hidden.len() == net.positions.len());
+        let hidden = if let Some(o) = kept {
+            o.hidden.clone()
+        } else {
+            match surface.zip(surface.and_then(|r| r.drawn_levels()?.last())) {
+                Some((r, finest)) => Occluder::new(
+                    finest.rows,
+                    finest.cols,
+                    finest.wrap_u,
+                    finest.wrap_v,
+                    r.gpu_positions(),
+                )
+                .hidden(camera.eye(), &net.positions),
+                None => vec![false; net.positions.len()],
+            }
         };
         let (mut front, mut back, mut slot) = (Vec::new(), Vec::new(), Vec::new());
         for (p, &h) in net.positions.iter().zip(&hidden) {
@@ -135,7 +146,8 @@ pub fn surface_view_ui(
     let opts = &doc.surfaces.view;
     let result = scheme.and_then(|s| cache.result(s));
     // As drawn in the last frame: what the pointer was over.
-    state.update_occlusion(camera, cache, result, opts.shaded);
+    let live = state.dragging.is_some();
+    state.update_occlusion(camera, cache, result, opts.shaded, live);
     let hidden = state.hidden_vertices().to_vec();
     let pick = |camera: &OrbitCamera, pos: Pos2| -> Option<usize> {
         if !opts.control_net {
@@ -228,52 +240,10 @@ pub fn surface_view_ui(
         0.0,
         Color32::from_rgba_unmultiplied(background[0], background[1], background[2], 255),
     );
-    let color = scheme
-        .and_then(|s| doc.surfaces.schemes.get(s))
-        .map_or([180, 180, 180, 255], |s| s.color);
-    let mut scene = SurfaceScene {
-        background,
-        ..SurfaceScene::default()
-    };
-    let mut mesh_changes = Vec::new();
-    if let Some(r) = result
-        && r.has_mesh()
-    {
-        mesh_changes.push(r.changes.clone());
-        scene.meshes.push(MeshLayer {
-            positions: r.positions.clone(),
-            normals: r.normals.clone(),
-            triangles: r.triangles.clone(),
-            color,
-            revision: r.revision,
-            dirty: None,
-            visible: opts.shaded,
-        });
-        scene.lines.push(LineLayer3d {
-            positions: r.positions.clone(),
-            segments: r.wire.clone(),
-            color: if dark {
-                [230, 230, 230, 60]
-            } else {
-                [30, 30, 30, 80]
-            },
-            width_px: 1.0,
-            revision: r.revision,
-            visible: opts.wireframe,
-        });
-    }
-    if let Some(net) = &cache.net {
-        scene.lines.push(LineLayer3d {
-            positions: net.positions.clone(),
-            segments: net.segments.clone(),
-            color: [240, 160, 20, 255],
-            width_px: 1.5,
-            revision: net.revision,
-            visible: opts.control_net,
-        });
-    }
+    let (mut scene, mesh_changes) = build_scene(doc, cache, scheme, background, dark);
     // The camera may have moved this frame.
-    state.update_occlusion(camera, cache, result, opts.shaded);
+    let live = state.dragging.is_some();
+    state.update_occlusion(camera, cache, result, opts.shaded, live);
     if let Some(o) = &state.occlusion {
         let marked = state.dragging.map(|d| d.0).or(state.hover);
         let in_layer = |back: bool| {
@@ -359,6 +329,65 @@ pub fn surface_view_ui(
     );
     let at = rect.left_bottom() + egui::vec2(8.0, -6.0 - galley.size().y);
     painter.galley(at, galley, hint);
+}
+
+/// The refined surface of `scheme` and the control net as layers (shaded mesh, wireframe,
+/// net lines), with the change log of each mesh for partial uploads; the views add the
+/// control vertices.
+pub fn build_scene(
+    doc: &Document,
+    cache: &SurfaceCache,
+    scheme: Option<usize>,
+    background: [u8; 4],
+    dark: bool,
+) -> (SurfaceScene, Vec<ChangeLog>) {
+    let opts = &doc.surfaces.view;
+    let result = scheme.and_then(|s| cache.result(s));
+    let color = scheme
+        .and_then(|s| doc.surfaces.schemes.get(s))
+        .map_or([180, 180, 180, 255], |s| s.color);
+    let mut scene = SurfaceScene {
+        background,
+        ..SurfaceScene::default()
+    };
+    let mut mesh_changes = Vec::new();
+    if let Some(r) = result
+        && r.has_mesh()
+    {
+        mesh_changes.push(r.changes.clone());
+        scene.meshes.push(MeshLayer {
+            positions: r.positions.clone(),
+            normals: r.normals.clone(),
+            triangles: r.triangles.clone(),
+            color,
+            revision: r.revision,
+            dirty: None,
+            visible: opts.shaded,
+        });
+        scene.lines.push(LineLayer3d {
+            positions: r.positions.clone(),
+            segments: r.wire.clone(),
+            color: if dark {
+                [230, 230, 230, 60]
+            } else {
+                [30, 30, 30, 80]
+            },
+            width_px: 1.0,
+            revision: r.revision,
+            visible: opts.wireframe,
+        });
+    }
+    if let Some(net) = &cache.net {
+        scene.lines.push(LineLayer3d {
+            positions: net.positions.clone(),
+            segments: net.segments.clone(),
+            color: [240, 160, 20, 255],
+            width_px: 1.5,
+            revision: net.revision,
+            visible: opts.control_net,
+        });
+    }
+    (scene, mesh_changes)
 }
 
 /// How far to move a vertex at `p` along its unit normal `n` for a pointer motion of `delta`
