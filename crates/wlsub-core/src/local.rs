@@ -731,12 +731,9 @@ mod tests {
                 assert_eq!(r.current_level(), depth);
                 assert!(!r.is_current());
                 let want = reference_levels(&scheme, &points, &opts);
-                for k in 0..=depth {
-                    assert_eq!(
-                        bits(&r.levels()[k]),
-                        bits(&want[k]),
-                        "closed={closed} level {k}"
-                    );
+                let pairs = r.levels().iter().zip(&want).take(depth + 1);
+                for (k, (got, want)) in pairs.enumerate() {
+                    assert_eq!(bits(got), bits(want), "closed={closed} level {k}");
                 }
             }
             // A move of every level while some wait recomputes the waiting ones whole.
