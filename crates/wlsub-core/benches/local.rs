@@ -77,6 +77,15 @@ fn surface_updates(c: &mut Criterion) {
                     r.move_vertex(v / size, v % size, [p[0], p[1], p[2] + 1e-3])
                 })
             });
+            // The same vertex again and again: the changed rectangles stay in cache.
+            let (cr, cc) = (size / 2, size / 3);
+            let mut z = 0.0;
+            group.bench_function(format!("move_same_{fit}_{size}x{size}_4_levels"), |b| {
+                b.iter(|| {
+                    z = 1e-3 - z;
+                    r.move_vertex(cr, cc, [0.5, 0.3, z])
+                })
+            });
         }
     }
     group.finish();

@@ -6,7 +6,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use wlsub_core::surface::{Net, refine_net, refine_surface};
+use wlsub_core::surface::{Net, grid_normals, refine_net, refine_surface};
 use wlsub_core::sweep::{curve_buffer_points, net_buffer_points};
 use wlsub_core::{
     Combine, RefineOptions, Robust, Scheme, SchemeParams, SurfaceFit, SurfaceParams, SurfaceScheme,
@@ -144,6 +144,11 @@ fn surfaces(c: &mut Criterion) {
     }));
     group.bench_function("total_nu2_64x64_4_levels", |b| {
         b.iter(|| refine_net(&wide, black_box(&grid), &opts))
+    });
+    // The normals of the refined grid alone (their buffer is reused from one run to the next).
+    let fine = net(1024, 1024);
+    group.bench_function("normals_1024x1024", |b| {
+        b.iter(|| grid_normals(1024, 1024, black_box(&fine.points), false, false))
     });
     group.finish();
 }

@@ -48,6 +48,59 @@ fn normal_at(
         .unwrap_or([0.0, 0.0, 1.0])
 }
 
+/// Points computed side by side by [`central_normals`] (one SSE2 register per coordinate).
+const LANES: usize = 2;
+
+/// `out[c] = normalize((above[c] - below[c]) × (here[c + 2] - here[c]))`, or NaN where that
+/// vector is too short or not finite (as [`normalized`]): [`LANES`] columns at a time as one
+/// structure of arrays, so that the compiler keeps each coordinate of the lanes in one register
+/// (the same operations per point, so the same bits).
+fn central_normals(
+    below: &[[f64; 3]],
+    here: &[[f64; 3]],
+    above: &[[f64; 3]],
+    out: &mut [[f64; 3]],
+) {
+    let n = out.len();
+    let full = n - n % LANES;
+    let (outs, _) = out[..full].as_chunks_mut::<LANES>();
+    let (belows, _) = below[..full].as_chunks::<LANES>();
+    let (aboves, _) = above[..full].as_chunks::<LANES>();
+    for (q, ((o, b), a)) in outs.iter_mut().zip(belows).zip(aboves).enumerate() {
+        let h = &here[q * LANES..q * LANES + LANES + 2];
+        let (mut du, mut dv) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
+        for k in 0..LANES {
+            for d in 0..3 {
+                du[d][k] = a[k][d] - b[k][d];
+                dv[d][k] = h[k + 2][d] - h[k][d];
+            }
+        }
+        let (mut v, mut l) = ([[0.0; LANES]; 3], [0.0; LANES]);
+        for k in 0..LANES {
+            v[0][k] = du[1][k] * dv[2][k] - du[2][k] * dv[1][k];
+            v[1][k] = du[2][k] * dv[0][k] - du[0][k] * dv[2][k];
+            v[2][k] = du[0][k] * dv[1][k] - du[1][k] * dv[0][k];
+            l[k] = (v[0][k] * v[0][k] + v[1][k] * v[1][k] + v[2][k] * v[2][k]).sqrt();
+        }
+        for k in 0..LANES {
+            o[k] = if l[k] > 1e-300 && l[k].is_finite() {
+                [v[0][k] / l[k], v[1][k] / l[k], v[2][k] / l[k]]
+            } else {
+                [f64::NAN; 3]
+            };
+        }
+    }
+    for c in full..n {
+        let v = cross(sub(above[c], below[c]), sub(here[c + 2], here[c]));
+        let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        out[c] = if l > 1e-300 && l.is_finite() {
+            [v[0] / l, v[1] / l, v[2] / l]
+        } else {
+            [f64::NAN; 3]
+        };
+    }
+}
+
 /// The normals of grid row `r`, columns `c0, c0 + 1, …`, into `out`: as [`normal_at`], with the
 /// common case (central differences along `v`, a regular quad) in a straight loop and the rest
 /// (the ends of open rows, degenerate points) point by point.
@@ -73,20 +126,12 @@ fn normals_row(
     let (r0, r1) = neighbours(r, rows, wrap.0);
     let row = |i: usize| &p[i * cols..(i + 1) * cols];
     let (below, here, above) = (row(r0), row(r), row(r1));
-    for ((o, w), (a, b)) in out[lo - c0..hi - c0]
-        .iter_mut()
-        .zip(here[lo - 1..hi + 1].array_windows::<3>())
-        .zip(below[lo..hi].iter().zip(&above[lo..hi]))
-    {
-        let v = cross(sub(*b, *a), sub(w[2], w[0]));
-        let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-        // As `normalized`; a NaN marks the points left to `normal_at`.
-        *o = if l > 1e-300 && l.is_finite() {
-            [v[0] / l, v[1] / l, v[2] / l]
-        } else {
-            [f64::NAN; 3]
-        };
-    }
+    central_normals(
+        &below[lo..hi],
+        &here[lo - 1..hi + 1],
+        &above[lo..hi],
+        &mut out[lo - c0..hi - c0],
+    );
     for (i, o) in out.iter_mut().enumerate() {
         let c = c0 + i;
         if c < lo || c >= hi || o[0].is_nan() {

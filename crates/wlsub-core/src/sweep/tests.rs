@@ -362,6 +362,60 @@ fn net_steps_match_the_reference() {
     );
 }
 
+/// Total-degree steps applied directly (radial weights never factor), on rows of many blocks
+/// of the interior kernel with a partial block at the end, bit for bit.
+#[test]
+fn wide_direct_total_steps_match_the_reference_bit_for_bit() {
+    let mut rng = Rng::new(9);
+    let pool = pool();
+    let mut tested = 0;
+    for kind in [WindowKind::Odd, WindowKind::Even] {
+        for (nu, degree) in [(1, 1), (2, 2), (3, 3)] {
+            for arity in [2, 3, 4] {
+                for combine in [Combine::Radial, Combine::Product] {
+                    let params = SurfaceParams {
+                        curve: SchemeParams {
+                            window: kind,
+                            nu,
+                            arity,
+                            weight: Weight::Inverse { power: 1.0 },
+                            ..SchemeParams::default().with_degree(degree)
+                        },
+                        fit: SurfaceFit::Total,
+                        combine,
+                    };
+                    let Ok(scheme) = SurfaceScheme::new(params) else {
+                        continue;
+                    };
+                    let m = scheme.window().len();
+                    for (wrap_u, wrap_v) in [(false, false), (true, true), (false, true)] {
+                        let (rows, cols) = (m + 1, 3 * 16 + m + 4);
+                        let net = Net::new(rows, cols, rng.points(rows * cols), wrap_u, wrap_v)
+                            .expect("net");
+                        let plan = net_plan(&scheme, 0, rows, cols, wrap_u, wrap_v).expect("plan");
+                        if plan.is_factored() {
+                            continue;
+                        }
+                        tested += 1;
+                        let want = reference::net_step(&scheme, 0, &net).expect("reference");
+                        for split in SPLITS {
+                            let mut got = Vec::new();
+                            pool.install(|| plan.run(&net.points, &mut got, split));
+                            assert_eq!(
+                                bits(&got),
+                                bits(&want.points),
+                                "{} wrap {wrap_u} {wrap_v}",
+                                scheme.params().describe()
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert!(tested >= 30, "{tested}");
+}
+
 #[test]
 fn axes_follow_the_open_layout() {
     for kind in [WindowKind::Odd, WindowKind::Even] {
@@ -388,7 +442,17 @@ fn axes_follow_the_open_layout() {
 fn normals_match_the_reference_bit_for_bit() {
     let mut rng = Rng::new(7);
     let pool = pool();
-    for (rows, cols) in [(1, 1), (1, 5), (2, 2), (5, 1), (4, 7), (9, 12)] {
+    // Up to rows of many lanes, with a lane left over.
+    for (rows, cols) in [
+        (1, 1),
+        (1, 5),
+        (2, 2),
+        (5, 1),
+        (4, 7),
+        (9, 12),
+        (3, 38),
+        (6, 41),
+    ] {
         for (wrap_u, wrap_v) in [(false, false), (true, false), (false, true), (true, true)] {
             let mut p: Vec<[f64; 3]> = rng.points(rows * cols);
             // Degenerate spots: repeated points and a flat run.
@@ -396,6 +460,12 @@ fn normals_match_the_reference_bit_for_bit() {
                 p[1] = p[0];
                 p[2] = p[0];
                 p[3] = [p[0][0], p[0][1], p[0][2] + 1.0];
+            }
+            // And a repeated point inside a row, where the central differences vanish.
+            if cols > 20 && rows > 2 {
+                let q = cols + 17;
+                p[q - 1] = p[q + 1];
+                p[q - cols] = p[q + cols];
             }
             let want = reference::normals(rows, cols, &p, wrap_u, wrap_v);
             let sweep = NormalSweep {

@@ -416,30 +416,66 @@ fn separable_groups(
     }
 }
 
-fn total_groups_fixed<const M: usize>(
+/// Window columns per block of the direct kernel: its accumulators and the block's sums stay
+/// in registers and on the stack.
+const BLOCK: usize = 16;
+
+/// Window columns `g0, g0 + 1, …` of the `M` window rows `rows`, `B` new points each, by the
+/// plain rules `rules` (`B` of `M × M`).
+///
+/// The rows are read as flat `f64`: coordinate `d` of the window of column `q` is, for tap
+/// `(i, j)`, `rows[i][3 (q + j) + d]`, so for fixed rules the sums over all coordinates of a
+/// block of columns are one contiguous loop (vectorised over the flat index, each sum from `0.0`
+/// over `(i, j)` in row-major order, as the plain loop), written to a block buffer per rule and
+/// interleaved into `out`.
+fn total_groups_fixed<const M: usize, const B: usize>(
     rules: &[f64],
-    b: usize,
     rows: &[&[[f64; 3]]],
     g0: usize,
     out: &mut [[f64; 3]],
 ) {
-    let groups = out.len() / b;
-    let rows: [&[[f64; 3]]; M] = std::array::from_fn(|i| &rows[i][g0..g0 + groups + M - 1]);
+    let groups = out.len() / B;
+    let rows: [&[f64]; M] =
+        std::array::from_fn(|i| rows[i][g0..g0 + groups + M - 1].as_flattened());
     let (w, _) = rules.as_chunks::<M>();
-    for (q, chunk) in out.chunks_exact_mut(b).enumerate() {
-        for (beta, o) in chunk.iter_mut().enumerate() {
-            let w = &w[beta * M..(beta + 1) * M];
-            let mut acc = [0.0; 3];
-            for i in 0..M {
-                let row = &rows[i][q..q + M];
-                for j in 0..M {
-                    acc[0] += w[i][j] * row[j][0];
-                    acc[1] += w[i][j] * row[j][1];
-                    acc[2] += w[i][j] * row[j][2];
+    let w: [[[f64; M]; M]; B] =
+        std::array::from_fn(|beta| std::array::from_fn(|i| w[beta * M + i]));
+    let mut sums = [[0.0; B]; 3 * BLOCK];
+    let (blocks, _) = out.as_chunks_mut::<B>();
+    for (q0, chunk) in (0..).step_by(BLOCK).zip(blocks.chunks_mut(BLOCK)) {
+        let len = 3 * chunk.len();
+        block_sums::<M, B>(&w, &rows, 3 * q0, &mut sums[..len]);
+        for (o, s) in chunk.iter_mut().zip(sums.as_chunks::<3>().0) {
+            for (beta, p) in o.iter_mut().enumerate() {
+                *p = [s[0][beta], s[1][beta], s[2][beta]];
+            }
+        }
+    }
+}
+
+/// `out[t][β] = Σ_{i,j} w[β][i][j] rows[i][t0 + t + 3 j]`, each sum from `0.0` over `(i, j)` in
+/// order.
+#[inline(always)]
+fn block_sums<const M: usize, const B: usize>(
+    w: &[[[f64; M]; M]; B],
+    rows: &[&[f64]; M],
+    t0: usize,
+    out: &mut [[f64; B]],
+) {
+    let len = out.len();
+    let taps: [[&[f64]; M]; M] =
+        std::array::from_fn(|i| std::array::from_fn(|j| &rows[i][t0 + 3 * j..t0 + 3 * j + len]));
+    for (t, o) in out.iter_mut().enumerate() {
+        let mut acc = [0.0; B];
+        for i in 0..M {
+            for j in 0..M {
+                let p = taps[i][j][t];
+                for beta in 0..B {
+                    acc[beta] += w[beta][i][j] * p;
                 }
             }
-            *o = acc;
         }
+        *o = acc;
     }
 }
 
@@ -454,13 +490,16 @@ fn total_groups(
 ) {
     macro_rules! widths {
         ($($m:literal)*) => {
-            match m {
-                $($m => return total_groups_fixed::<$m>(rules, b, rows, g0, out),)*
+            match (m, b) {
+                $(
+                    ($m, 2) => return total_groups_fixed::<$m, 2>(rules, rows, g0, out),
+                    ($m, 3) => return total_groups_fixed::<$m, 3>(rules, rows, g0, out),
+                )*
                 _ => {}
             }
         };
     }
-    widths!(2 3 4 5 6 7 8 9 10 11);
+    widths!(2 3 4 5 6 7);
     let m2 = m * m;
     for (q, chunk) in out.chunks_exact_mut(b).enumerate() {
         let g = g0 + q;
