@@ -362,13 +362,14 @@ fn net_steps_match_the_reference() {
     );
 }
 
-/// Total-degree steps applied directly (radial weights never factor), on rows of many blocks
-/// of the interior kernel with a partial block at the end, bit for bit.
+/// Total-degree steps on rows of many blocks of the interior kernels with a partial block at
+/// the end: the rules applied directly (radial weights never factor) bit for bit, the
+/// separable ones to rounding, and every split as the serial sweep.
 #[test]
-fn wide_direct_total_steps_match_the_reference_bit_for_bit() {
+fn wide_total_steps_match_the_reference() {
     let mut rng = Rng::new(9);
     let pool = pool();
-    let mut tested = 0;
+    let (mut tested, mut factored) = (0, 0);
     for kind in [WindowKind::Odd, WindowKind::Even] {
         for (nu, degree) in [(1, 1), (2, 2), (3, 3)] {
             for arity in [2, 3, 4] {
@@ -393,27 +394,24 @@ fn wide_direct_total_steps_match_the_reference_bit_for_bit() {
                         let net = Net::new(rows, cols, rng.points(rows * cols), wrap_u, wrap_v)
                             .expect("net");
                         let plan = net_plan(&scheme, 0, rows, cols, wrap_u, wrap_v).expect("plan");
-                        if plan.is_factored() {
-                            continue;
-                        }
                         tested += 1;
+                        factored += usize::from(plan.is_factored());
                         let want = reference::net_step(&scheme, 0, &net).expect("reference");
+                        let what = format!("{} wrap {wrap_u} {wrap_v}", scheme.params().describe());
+                        let mut serial = Vec::new();
+                        plan.run(&net.points, &mut serial, SPLITS[0]);
+                        assert_matches_reference(&plan, &serial, &want.points, &what);
                         for split in SPLITS {
                             let mut got = Vec::new();
                             pool.install(|| plan.run(&net.points, &mut got, split));
-                            assert_eq!(
-                                bits(&got),
-                                bits(&want.points),
-                                "{} wrap {wrap_u} {wrap_v}",
-                                scheme.params().describe()
-                            );
+                            assert_eq!(bits(&got), bits(&serial), "{what}");
                         }
                     }
                 }
             }
         }
     }
-    assert!(tested >= 30, "{tested}");
+    assert!(tested >= 60 && factored >= 10, "{tested} {factored}");
 }
 
 #[test]

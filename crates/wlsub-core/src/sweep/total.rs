@@ -8,16 +8,24 @@
 //! all `β` (from the SVD of the `m × (classes · m)` matrix of the row class's rules). A new row
 //! is then `r` passes along `u` (`T_k[c] = Σ_i s_k[i] p_{s+i, c}`, contiguous over the row) and
 //! per new point `Σ_k Σ_j t_{βk}[j] T_k[g + j]`: `r m (1 + 1/b)` multiply-adds per coordinate
-//! instead of `m²`, in the loops of the tensor product and the curve sweep. The factors
-//! reproduce the rules to rounding (checked when the plan is made; rules that do not factor,
-//! e.g. radial weights, are applied directly). Every path computes each point by the same
-//! operations, so sweeps, splits and local updates agree bit for bit.
+//! instead of `m²`. The factors reproduce the rules to rounding (checked when the plan is made;
+//! rules that do not factor, e.g. radial weights, are applied directly), and are used where
+//! they cost less ([`pays`]): never at `m = 3`, where rank 2 costs as much as the 9 weights.
+//!
+//! **Kernels.** Inside a row, both kinds read their rows (window rows, or passes) as flat
+//! `f64`: the sum of a tap `(i, j)` over a block of window columns is one contiguous run
+//! `rows[i][3 (g + j) + d]` over `x = 3 g + d`, so the compiler vectorises over `x`, with the
+//! `b` rules of a window sharing each load, and the block's sums are then interleaved into the
+//! `b` new points of each window. Every path computes each point by the same operations (each
+//! sum from `0.0`, in the order of the plain loop), so sweeps, splits and local updates agree
+//! bit for bit.
 
 use std::ops::Range;
 
 use nalgebra::DMatrix;
 
-use super::tensor::with_window_rows;
+use super::MAX_WINDOW;
+use super::tensor::{u_pass, with_window_rows};
 use crate::error::SchemeError;
 use crate::layout::Axis;
 
@@ -99,8 +107,9 @@ impl TotalPlan {
     /// ([`TotalPlan::temp_len`] points), for [`TotalPlan::fill_row`] of the new points that read
     /// them (nothing to do for rules applied directly).
     ///
-    /// Column `c` of the passes is `temp[c r..(c + 1) r]` as flat `f64`, coordinate `d` of pass
-    /// `k` at `d r + k`: `T_k[c]_d = Σ_i s_k[i] p_{s+i, c, d}` (from `0.0`, `i` ascending).
+    /// Pass `k` is the row `temp[k n..(k + 1) n]` (`n` coarse columns), one contiguous sweep
+    /// over the coordinates of the window rows: `T_k[c]_d = Σ_i s_k[i] p_{s+i, c, d}` (from
+    /// `0.0`, `i` ascending).
     pub(super) fn prepare_row(
         &self,
         src: &[[f64; 3]],
@@ -111,21 +120,17 @@ impl TotalPlan {
         let Rules::Separable(f) = &self.rules else {
             return;
         };
-        let (m, n) = (self.u.width, self.v.n);
+        let (m, n, rank) = (self.u.width, self.v.n, f.rank);
         let (su, cu) = self.u.point(r);
-        let s = &f.rows[cu * m * f.rank..(cu + 1) * m * f.rank];
-        let flat = temp.as_flattened_mut();
-        with_window_rows(src, n, su, m, 0..n, |rows| {
-            for cols in sources {
-                let out = &mut flat[cols.start * 3 * f.rank..cols.end * 3 * f.rank];
-                match f.rank {
-                    1 => u_passes::<1, 3>(s, rows, cols.start, out),
-                    2 => u_passes::<2, 6>(s, rows, cols.start, out),
-                    3 => u_passes::<3, 9>(s, rows, cols.start, out),
-                    _ => u_passes::<4, 12>(s, rows, cols.start, out),
-                }
+        for (k, pass) in temp.chunks_exact_mut(n).take(rank).enumerate() {
+            let mut s = [0.0; MAX_WINDOW];
+            for (i, si) in s[..m].iter_mut().enumerate() {
+                *si = f.rows[(cu * m + i) * rank + k];
             }
-        });
+            for cols in sources.clone() {
+                u_pass(src, n, su, &s[..m], cols, pass);
+            }
+        }
     }
 
     /// New points `c0, c0 + 1, …` of new row `r` into `out`, with `temp` as
@@ -149,7 +154,7 @@ impl TotalPlan {
                     self.direct_row(weights, rows, src_cols, cu, c0, out);
                 });
             }
-            Rules::Separable(f) => self.separable_row(f, temp.as_flattened(), cu, c0, out),
+            Rules::Separable(f) => self.separable_row(f, temp, cu, c0, out),
         }
     }
 
@@ -158,7 +163,7 @@ impl TotalPlan {
     fn separable_row(
         &self,
         f: &Factors,
-        passes: &[f64],
+        passes: &[[f64; 3]],
         cu: usize,
         c0: usize,
         out: &mut [[f64; 3]],
@@ -175,8 +180,7 @@ impl TotalPlan {
                 let g = (k - fs) / b;
                 let groups = (c1.min(fe) - k) / b;
                 let at = k - c0;
-                let win = &passes[g * 3 * r..(g + groups + m - 1) * 3 * r];
-                separable_groups(plain, b, m, r, win, &mut out[at..at + groups * b]);
+                separable_groups(plain, b, m, r, passes, g, &mut out[at..at + groups * b]);
                 k += groups * b;
             } else {
                 let (sv, cv) = self.v.point(k);
@@ -234,7 +238,8 @@ impl TotalPlan {
 
 /// Whether rank-`r` passes cost less than the `m × m` rules: per new point and coordinate
 /// `r m (1 + 1/b)` multiply-adds against `m²`, the passes' loops costing about 1.2 times as
-/// many instructions per multiply-add (counted with callgrind for `m = 3`, `r = b = 2`).
+/// many instructions per multiply-add (counted with callgrind, 64² net to 1024², `b = 2`:
+/// `m = 3`, `r = 2`: passes 124M instructions, direct 117M; `m = 5`, `r = 2`: 148M, 205M).
 fn pays(r: usize, m: usize, b: usize) -> bool {
     6 * r * m * (b + 1) < 5 * m * m * b
 }
@@ -310,108 +315,126 @@ fn factor(weights: &[f64], nu: usize, nv: usize, m: usize) -> Option<Factors> {
     Some(Factors { rank, rows, cols })
 }
 
-/// Passes along `u` of the columns from `c0` (`out`: `3 R` values per column, coordinate `d`
-/// of pass `k` at `d R + k`; `W = 3 R`) from the window rows `rows` and the factors `s`
-/// (`s[i R + k]`).
-fn u_passes<const R: usize, const W: usize>(
-    s: &[f64],
-    rows: &[&[[f64; 3]]],
-    c0: usize,
-    out: &mut [f64],
-) {
-    let (out, _) = out.as_chunks_mut::<W>();
-    let (s, _) = s.as_chunks::<R>();
-    for (q, o) in out.iter_mut().enumerate() {
-        let mut acc = [0.0; W];
-        for (si, row) in s.iter().zip(rows) {
-            let p = row[c0 + q];
+/// One new point from the passes (`rank` rows of `n` columns, read cyclically) of the window
+/// from column `s` and the rule `t` (`t[j r + k]`): `Σ_k (Σ_j t_k[j] T_k[s + j])`, each inner
+/// sum from `0.0`, `j` ascending, and the outer one from `k = 0` in order.
+fn separable_point(t: &[f64], m: usize, r: usize, passes: &[[f64; 3]], s: i64) -> [f64; 3] {
+    let n = passes.len() / r;
+    let mut acc = [[0.0; 3]; MAX_RANK];
+    for j in 0..m {
+        let c = (s + j as i64).rem_euclid(n as i64) as usize;
+        for (k, a) in acc[..r].iter_mut().enumerate() {
+            let x = passes[k * n + c];
             for d in 0..3 {
-                for k in 0..R {
-                    acc[d * R + k] += si[k] * p[d];
-                }
+                a[d] += t[j * r + k] * x[d];
             }
         }
-        *o = acc;
     }
-}
-
-/// `Σ_k acc[d r + k]` for each coordinate, from `k = 0` in order.
-#[inline(always)]
-fn sum_terms(acc: &[f64], r: usize) -> [f64; 3] {
     std::array::from_fn(|d| {
-        let mut x = acc[d * r];
-        for v in &acc[d * r + 1..(d + 1) * r] {
-            x += v;
+        let mut x = acc[0][d];
+        for a in &acc[1..r] {
+            x += a[d];
         }
         x
     })
 }
 
-/// One new point from the passes (`3 r` per column, cyclic) of the window from column `s` and
-/// the rule `t` (`t[j r + k]`).
-fn separable_point(t: &[f64], m: usize, r: usize, passes: &[f64], s: i64) -> [f64; 3] {
-    let n = (passes.len() / (3 * r)) as i64;
-    let mut acc = [0.0; 3 * MAX_RANK];
-    for j in 0..m {
-        let c = (s + j as i64).rem_euclid(n) as usize;
-        let x = &passes[c * 3 * r..(c + 1) * 3 * r];
-        for d in 0..3 {
-            for k in 0..r {
-                acc[d * r + k] += t[j * r + k] * x[d * r + k];
-            }
-        }
-    }
-    sum_terms(&acc, r)
-}
-
-fn separable_groups_fixed<const R: usize, const W: usize, const M: usize>(
+/// Window columns `g0, g0 + 1, …` of the passes (`R` rows of `n` columns), `B` new points each
+/// by the plain rules `rules` (`B` of `M R`, `[(β M + j) R + k]`): as [`separable_point`], over
+/// the flat coordinates of a block of columns at a time (as [`total_groups_fixed`]).
+fn separable_groups_fixed<const R: usize, const M: usize, const B: usize>(
     rules: &[f64],
-    b: usize,
-    win: &[f64],
+    passes: &[[f64; 3]],
+    g0: usize,
     out: &mut [[f64; 3]],
 ) {
-    let (cols, _) = win.as_chunks::<W>();
-    let (rules, _) = rules.as_chunks::<R>();
-    for (chunk, w) in out.chunks_exact_mut(b).zip(cols.array_windows::<M>()) {
-        for (o, t) in chunk.iter_mut().zip(rules.chunks_exact(M)) {
-            let mut acc = [0.0; W];
-            for j in 0..M {
-                for d in 0..3 {
-                    for k in 0..R {
-                        acc[d * R + k] += t[j][k] * w[j][d * R + k];
-                    }
-                }
+    let groups = out.len() / B;
+    let n = passes.len() / R;
+    let rows: [&[f64]; R] =
+        std::array::from_fn(|k| passes[k * n + g0..k * n + g0 + groups + M - 1].as_flattened());
+    let t: [[[f64; M]; R]; B] = std::array::from_fn(|beta| {
+        std::array::from_fn(|k| std::array::from_fn(|j| rules[(beta * M + j) * R + k]))
+    });
+    let mut sums = [[0.0; B]; 3 * BLOCK];
+    let (blocks, _) = out.as_chunks_mut::<B>();
+    for (q0, chunk) in (0..).step_by(BLOCK).zip(blocks.chunks_mut(BLOCK)) {
+        let len = 3 * chunk.len();
+        separable_block_sums::<R, M, B>(&t, &rows, 3 * q0, &mut sums[..len]);
+        for (o, s) in chunk.iter_mut().zip(sums.as_chunks::<3>().0) {
+            for (beta, p) in o.iter_mut().enumerate() {
+                *p = [s[0][beta], s[1][beta], s[2][beta]];
             }
-            *o = sum_terms(&acc, R);
         }
     }
 }
 
-/// Window columns `g = 0, 1, …` of the passes `win` (`3 r` per column), `b` new points each by
-/// the plain rules `rules` (`b` of `m r`).
+/// `out[x][β] = Σ_k (Σ_j t[β][k][j] rows[k][x0 + x + 3 j])`, as [`separable_point`].
+#[inline(always)]
+fn separable_block_sums<const R: usize, const M: usize, const B: usize>(
+    t: &[[[f64; M]; R]; B],
+    rows: &[&[f64]; R],
+    x0: usize,
+    out: &mut [[f64; B]],
+) {
+    let len = out.len();
+    let taps: [[&[f64]; M]; R] =
+        std::array::from_fn(|k| std::array::from_fn(|j| &rows[k][x0 + 3 * j..x0 + 3 * j + len]));
+    for (x, o) in out.iter_mut().enumerate() {
+        let mut acc = [[0.0; R]; B];
+        for k in 0..R {
+            for j in 0..M {
+                let p = taps[k][j][x];
+                for beta in 0..B {
+                    acc[beta][k] += t[beta][k][j] * p;
+                }
+            }
+        }
+        for beta in 0..B {
+            let mut v = acc[beta][0];
+            for a in &acc[beta][1..] {
+                v += a;
+            }
+            o[beta] = v;
+        }
+    }
+}
+
+/// Window columns `g0, g0 + 1, …` of the passes (`r` rows), `b` new points each by the plain
+/// rules `rules` (`b` of `m r`).
 fn separable_groups(
     rules: &[f64],
     b: usize,
     m: usize,
     r: usize,
-    win: &[f64],
+    passes: &[[f64; 3]],
+    g0: usize,
     out: &mut [[f64; 3]],
 ) {
     macro_rules! fixed {
-        ($(($r:literal, $w:literal, $m:literal))*) => {
-            match (r, m) {
-                $(($r, $m) => return separable_groups_fixed::<$r, $w, $m>(rules, b, win, out),)*
+        ($(($r:literal, $m:literal))*) => {
+            match (r, m, b) {
+                $(
+                    ($r, $m, 2) => {
+                        return separable_groups_fixed::<$r, $m, 2>(rules, passes, g0, out);
+                    }
+                    ($r, $m, 3) => {
+                        return separable_groups_fixed::<$r, $m, 3>(rules, passes, g0, out);
+                    }
+                )*
                 _ => {}
             }
         };
     }
-    fixed!((1, 3, 2)(1, 3, 3)(2, 6, 3)(2, 6, 4)(2, 6, 5)(3, 9, 4)(
-        3, 9, 5
-    )(3, 9, 6)(3, 9, 7)(4, 12, 5)(4, 12, 6)(4, 12, 7));
-    for (g, chunk) in out.chunks_exact_mut(b).enumerate() {
+    // The ranks and widths for which the passes pay (see `pays`) up to ν = 4.
+    fixed!(
+        (1, 2)(1, 3)(1, 4)(1, 5)(1, 6)(1, 7)(2, 4)(2, 5)(2, 6)(2, 7)(3, 5)(3, 6)(3, 7)(4, 7)(4, 8)(
+            4, 9
+        )
+    );
+    for (q, chunk) in out.chunks_exact_mut(b).enumerate() {
         for (beta, o) in chunk.iter_mut().enumerate() {
             let t = &rules[beta * m * r..(beta + 1) * m * r];
-            *o = separable_point(t, m, r, win, g as i64);
+            *o = separable_point(t, m, r, passes, (g0 + q) as i64);
         }
     }
 }
@@ -516,6 +539,79 @@ fn total_groups(
                 }
             }
             *o = acc;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::testing::Rng;
+
+    fn bits(v: &[[f64; 3]]) -> Vec<[u64; 3]> {
+        v.iter().map(|p| p.map(f64::to_bits)).collect()
+    }
+
+    #[test]
+    fn separable_blocks_match_the_per_point_sums_bit_for_bit() {
+        let mut rng = Rng::new(21);
+        for (r, m) in [
+            (1, 2),
+            (1, 3),
+            (2, 3),
+            (2, 4),
+            (2, 5),
+            (3, 5),
+            (3, 7),
+            (4, 7),
+            (4, 9),
+            (4, 11),
+        ] {
+            for b in [2, 3, 4] {
+                let n = 3 * BLOCK + m + 5;
+                let passes: Vec<[f64; 3]> = rng.points(r * n);
+                let rules: Vec<f64> = (0..b * m * r).map(|_| rng.signed()).collect();
+                let g0 = rng.below(4);
+                let groups = n - m + 1 - g0;
+                let mut got = vec![[f64::NAN; 3]; groups * b];
+                separable_groups(&rules, b, m, r, &passes, g0, &mut got);
+                let want: Vec<[f64; 3]> = (0..groups * b)
+                    .map(|k| {
+                        let t = &rules[(k % b) * m * r..][..m * r];
+                        separable_point(t, m, r, &passes, (g0 + k / b) as i64)
+                    })
+                    .collect();
+                assert_eq!(bits(&got), bits(&want), "r={r} m={m} b={b}");
+            }
+        }
+    }
+
+    #[test]
+    fn direct_blocks_match_the_plain_sums_bit_for_bit() {
+        let mut rng = Rng::new(22);
+        for m in [2, 3, 5, 7, 8] {
+            for b in [2, 3, 4] {
+                let n = 2 * BLOCK + m + 3;
+                let grid: Vec<[f64; 3]> = rng.points(m * n);
+                let rows: Vec<&[[f64; 3]]> = grid.chunks_exact(n).collect();
+                let rules: Vec<f64> = (0..b * m * m).map(|_| rng.signed()).collect();
+                let g0 = rng.below(3);
+                let groups = n - m + 1 - g0;
+                let mut got = vec![[f64::NAN; 3]; groups * b];
+                total_groups(&rules, b, m, &rows, g0, &mut got);
+                for (k, g) in got.iter().enumerate() {
+                    let (q, beta) = (g0 + k / b, k % b);
+                    let mut want = [0.0; 3];
+                    for i in 0..m {
+                        for j in 0..m {
+                            for d in 0..3 {
+                                want[d] += rules[beta * m * m + i * m + j] * rows[i][q + j][d];
+                            }
+                        }
+                    }
+                    assert_eq!(g.map(f64::to_bits), want.map(f64::to_bits), "m={m} b={b}");
+                }
+            }
         }
     }
 }
