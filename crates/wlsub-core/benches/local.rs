@@ -1,13 +1,13 @@
 //! Local updates: one moved control point of a 100 000-point curve at 4 levels, and one moved
 //! vertex of a 64 × 64 and a 128 × 128 net (tensor product and total degree), against building
-//! the refinement.
+//! the refinement (curves) and refining the net with its normals (surfaces).
 
 use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use wlsub_core::local::{CurveRefinement, SurfaceRefinement};
-use wlsub_core::surface::Net;
+use wlsub_core::surface::{Net, refine_surface};
 use wlsub_core::{
     Combine, RefineOptions, Scheme, SchemeParams, SurfaceFit, SurfaceParams, SurfaceScheme,
 };
@@ -68,6 +68,11 @@ fn surface_updates(c: &mut Criterion) {
                 fit,
                 combine: Combine::Product,
             }));
+            // The full refinement a move replaces (positions and normals, all threads).
+            group.bench_function(
+                format!("refine_surface_{fit}_{size}x{size}_4_levels"),
+                |b| b.iter(|| refine_surface(&scheme, black_box(&net), &opts)),
+            );
             let mut r = ok(SurfaceRefinement::new(&scheme, &net, &opts));
             let mut v = 0;
             group.bench_function(format!("move_vertex_{fit}_{size}x{size}_4_levels"), |b| {
