@@ -747,4 +747,55 @@ mod tests {
             }
         }
     }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+
+        /// Any net, wraps, fit, window, arity, levels and sequence of moves: every level and
+        /// the normals are the bits of refining the moved net from scratch.
+        #[test]
+        fn surface_moves_match_a_full_refinement_for_any_net(
+            total in proptest::bool::ANY,
+            even in proptest::bool::ANY,
+            arity in 2usize..=3,
+            levels in 1u32..=3,
+            extra in (0usize..6, 0usize..9),
+            wraps in (proptest::bool::ANY, proptest::bool::ANY),
+            seed in 0u64..1000,
+            moves in proptest::collection::vec((0usize..64, 0usize..64), 1..4),
+        ) {
+            let params = SurfaceParams {
+                curve: SchemeParams {
+                    window: if even { WindowKind::Even } else { WindowKind::Odd },
+                    nu: if even { 2 } else { 1 },
+                    arity,
+                    weight: Weight::Inverse { power: 1.0 },
+                    ..SchemeParams::default()
+                },
+                fit: if total { SurfaceFit::Total } else { SurfaceFit::Tensor },
+                combine: Combine::Product,
+            };
+            let scheme = SurfaceScheme::new(params).expect("scheme");
+            let m = scheme.window().len();
+            let (rows, cols) = (m + extra.0, m + extra.1);
+            let mut rng = Rng::new(seed);
+            let mut net = Net::new(rows, cols, rng.points(rows * cols), wraps.0, wraps.1)
+                .expect("net");
+            let opts = RefineOptions::default().with_levels(levels);
+            let mut refinement = SurfaceRefinement::new(&scheme, &net, &opts).expect("refinement");
+            for (r, c) in moves {
+                let (r, c) = (r % rows, c % cols);
+                let p = rng.points::<3>(1)[0];
+                refinement.move_vertex(r, c, p).expect("move");
+                net.points[r * cols + c] = p;
+            }
+            let mut want = net.clone();
+            for (k, got) in refinement.levels().iter().enumerate().skip(1) {
+                want = surface::refine_net_step(&scheme, k as u32 - 1, &want).expect("step");
+                proptest::prop_assert_eq!(bits(&got.points), bits(&want.points), "level {}", k);
+            }
+            let full = surface::refine_surface(&scheme, &net, &opts).expect("refine");
+            proptest::prop_assert_eq!(bits(&refinement.normals), bits(&full.normals));
+        }
+    }
 }
