@@ -54,13 +54,15 @@ const LANES: usize = 2;
 /// `out[c] = normalize((above[c] - below[c]) × (here[c + 2] - here[c]))`, or NaN where that
 /// vector is too short or not finite (as [`normalized`]): [`LANES`] columns at a time as one
 /// structure of arrays, so that the compiler keeps each coordinate of the lanes in one register
-/// (the same operations per point, so the same bits).
+/// (the same operations per point, so the same bits). Returns whether every point was regular
+/// (no NaN written).
 fn central_normals(
     below: &[[f64; 3]],
     here: &[[f64; 3]],
     above: &[[f64; 3]],
     out: &mut [[f64; 3]],
-) {
+) -> bool {
+    let mut regular = true;
     let n = out.len();
     let full = n - n % LANES;
     let (outs, _) = out[..full].as_chunks_mut::<LANES>();
@@ -83,7 +85,9 @@ fn central_normals(
             l[k] = (v[0][k] * v[0][k] + v[1][k] * v[1][k] + v[2][k] * v[2][k]).sqrt();
         }
         for k in 0..LANES {
-            o[k] = if l[k] > 1e-300 && l[k].is_finite() {
+            let ok = l[k] > 1e-300 && l[k].is_finite();
+            regular &= ok;
+            o[k] = if ok {
                 [v[0][k] / l[k], v[1][k] / l[k], v[2][k] / l[k]]
             } else {
                 [f64::NAN; 3]
@@ -93,12 +97,15 @@ fn central_normals(
     for c in full..n {
         let v = cross(sub(above[c], below[c]), sub(here[c + 2], here[c]));
         let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-        out[c] = if l > 1e-300 && l.is_finite() {
+        let ok = l > 1e-300 && l.is_finite();
+        regular &= ok;
+        out[c] = if ok {
             [v[0] / l, v[1] / l, v[2] / l]
         } else {
             [f64::NAN; 3]
         };
     }
+    regular
 }
 
 /// The normals of grid row `r`, columns `c0, c0 + 1, …`, into `out`: as [`normal_at`], with the
@@ -126,17 +133,17 @@ fn normals_row(
     let (r0, r1) = neighbours(r, rows, wrap.0);
     let row = |i: usize| &p[i * cols..(i + 1) * cols];
     let (below, here, above) = (row(r0), row(r), row(r1));
-    central_normals(
-        &below[lo..hi],
-        &here[lo - 1..hi + 1],
-        &above[lo..hi],
-        &mut out[lo - c0..hi - c0],
-    );
-    for (i, o) in out.iter_mut().enumerate() {
-        let c = c0 + i;
-        if c < lo || c >= hi || o[0].is_nan() {
-            *o = at(c);
+    let inner = &mut out[lo - c0..hi - c0];
+    let regular = central_normals(&below[lo..hi], &here[lo - 1..hi + 1], &above[lo..hi], inner);
+    if !regular {
+        for (c, o) in (lo..hi).zip(inner.iter_mut()) {
+            if o[0].is_nan() {
+                *o = at(c);
+            }
         }
+    }
+    for c in (c0..lo).chain(hi..c1) {
+        out[c - c0] = at(c);
     }
 }
 
