@@ -95,6 +95,59 @@ pub fn solve_rule(
     })
 }
 
+/// The rule of [`solve_rule`], by Householder QR of `W^{1/2} V` where every weight is finite and
+/// positive: `W^{1/2} V = Q R` gives `r = (Q R^{-T} v(x))ᵀ W^{1/2}`. Other weights (zero,
+/// negative, infinite) and rank-deficient designs go to [`solve_rule`].
+///
+/// For square and nearly square systems (a 4×4 tensor window fitting 16 functions) this keeps
+/// the rule within rounding of the exact one where the SVD path can lose several digits.
+pub fn solve_rule_qr(
+    design: &DMatrix<f64>,
+    weights: &[WeightValue],
+    eval: &DVector<f64>,
+) -> Result<FitRule, FitFailure> {
+    let (m, n) = design.shape();
+    let positive: Option<Vec<f64>> = weights
+        .iter()
+        .map(|w| match *w {
+            WeightValue::Finite(v) if v > 0.0 && v.is_finite() => Some(v.sqrt()),
+            _ => None,
+        })
+        .collect();
+    let Some(scale) = positive else {
+        return solve_rule(design, weights, eval);
+    };
+    if m < n || eval.len() != n || design.iter().chain(eval.iter()).any(|v| !v.is_finite()) {
+        return solve_rule(design, weights, eval);
+    }
+    let a = DMatrix::from_fn(m, n, |i, j| scale[i] * design[(i, j)]);
+    let qr = a.qr();
+    let r = qr.r();
+    let singular = r.singular_values();
+    let (smax, smin) = (singular.max(), singular.min());
+    if !(smin > RANK_TOLERANCE * smax) {
+        return solve_rule(design, weights, eval);
+    }
+    let condition = smax / smin;
+    if condition > MAX_CONDITION {
+        return Err(FitFailure::IllConditioned(condition));
+    }
+    let Some(y) = r.transpose().solve_lower_triangular(eval) else {
+        return solve_rule(design, weights, eval);
+    };
+    let qy = qr.q() * y;
+    let weights: Vec<f64> = qy.iter().zip(&scale).map(|(v, s)| v * s).collect();
+    if weights.iter().any(|w| !w.is_finite()) {
+        return Err(FitFailure::NonFinite);
+    }
+    Ok(FitRule {
+        weights,
+        condition,
+        negative_weights: false,
+        singular_weights: false,
+    })
+}
+
 /// The coefficient map of the fit (see [`solve_fit`]).
 pub fn solve_coefficients(
     design: &DMatrix<f64>,

@@ -18,6 +18,7 @@ pub mod io;
 mod layout;
 pub mod local;
 pub mod mask;
+pub mod mesh;
 pub mod noise_study;
 pub mod options;
 pub mod orient;

@@ -195,7 +195,7 @@ pub struct SurfaceRules {
     pub warnings: Vec<Warning>,
 }
 
-fn combine_weights(params: &SurfaceParams, dx: f64, dy: f64, level: u32) -> WeightValue {
+pub(crate) fn combine_weights(params: &SurfaceParams, dx: f64, dy: f64, level: u32) -> WeightValue {
     let w = &params.curve.weight;
     match params.combine {
         Combine::Radial => w.value((dx * dx + dy * dy).sqrt(), level),

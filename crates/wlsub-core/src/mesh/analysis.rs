@@ -1,0 +1,207 @@
+//! The local subdivision matrix around an `N`-gon face, its eigenvalues, and Reif's necessary
+//! conditions for a C¹ limit.
+//!
+//! After one step every vertex has valence 4, so the only extraordinary elements are faces that
+//! are not quads. The neighbourhood of an `N`-gon is then the dual of a valence-`N` vertex of a
+//! quad mesh: `N` quarter planes glued along their edges, each holding the vertices
+//! `(s, a, b)`, `a, b ≥ 0`, at `(a + ½, b + ½)` of quarter plane `s`; the `N`-gon joins the
+//! vertices `(s, 0, 0)`. A step halves the spacing: the new vertex of corner `v = (s, a, b)` of
+//! the face centred at `(i, j)` (in `v`'s quarter plane) is `(s, a + i, b + j)`. The local
+//! subdivision matrix `S` maps the vertices with `a, b < M` to the same set one level finer,
+//! with `M` the smallest size for which the new ones read only old ones of the set. Its
+//! eigenvalues, sorted by descending modulus, decide the limit at the face's centre: Reif's
+//! necessary conditions for C¹ are `λ₀ = 1` simple, `λ₁ = λ₂` real and `|λ₃| < λ₁`.
+
+use std::collections::HashMap;
+
+use nalgebra::DMatrix;
+use nalgebra::linalg::Schur;
+
+use super::{MeshScheme, PolyMesh};
+use crate::error::SchemeError;
+
+/// The most face sides the analysis accepts.
+pub const MAX_FACE_SIDES: usize = 64;
+
+/// A cage of one `N`-gon in quarter planes of `k × k` vertices, with each vertex's label.
+#[derive(Clone, Debug)]
+pub struct NgonCage {
+    /// The mesh (vertex positions on the polar layout of the quarter planes, in `z = 0`).
+    pub mesh: PolyMesh,
+    /// `(s, a, b)` of each vertex.
+    pub labels: Vec<(usize, usize, usize)>,
+    /// For each face corner, the centre `(i, j)` of its face in its vertex's quarter plane.
+    pub corner_centres: Vec<(usize, usize)>,
+}
+
+/// The cage of an `n`-gon face surrounded by quads (module docs), `k` vertices a side.
+pub fn ngon_cage(n: usize, k: usize) -> Result<NgonCage, SchemeError> {
+    if !(3..=MAX_FACE_SIDES).contains(&n) {
+        return Err(SchemeError::InvalidParameter(format!(
+            "the face must have between 3 and {MAX_FACE_SIDES} sides, got {n}"
+        )));
+    }
+    let k = k.max(2);
+    let id = |s: usize, a: usize, b: usize| ((s % n) * k * k + a * k + b) as u32;
+    let mut labels = Vec::with_capacity(n * k * k);
+    let mut vertices = Vec::with_capacity(n * k * k);
+    for s in 0..n {
+        for a in 0..k {
+            for b in 0..k {
+                labels.push((s, a, b));
+                let (x, y) = (a as f64 + 0.5, b as f64 + 0.5);
+                let theta = std::f64::consts::TAU
+                    * (s as f64 + y.atan2(x) / std::f64::consts::FRAC_PI_2)
+                    / n as f64;
+                let r = x.hypot(y);
+                vertices.push([r * theta.cos(), r * theta.sin(), 0.0]);
+            }
+        }
+    }
+    let mut faces = Vec::new();
+    let mut centres: Vec<Vec<(usize, usize)>> = Vec::new();
+    faces.push((0..n).map(|s| id(s, 0, 0)).collect::<Vec<_>>());
+    centres.push(vec![(0, 0); n]);
+    for s in 0..n {
+        for a in 0..k - 1 {
+            for b in 0..k - 1 {
+                faces.push(vec![
+                    id(s, a, b),
+                    id(s, a + 1, b),
+                    id(s, a + 1, b + 1),
+                    id(s, a, b + 1),
+                ]);
+                centres.push(vec![(a + 1, b + 1); 4]);
+            }
+        }
+        let p = (s + n - 1) % n;
+        for i in 1..k {
+            faces.push(vec![
+                id(p, 0, i - 1),
+                id(p, 0, i),
+                id(s, i, 0),
+                id(s, i - 1, 0),
+            ]);
+            centres.push(vec![(0, i), (0, i), (i, 0), (i, 0)]);
+        }
+    }
+    let mesh = PolyMesh::new(vertices, &faces)?;
+    // Validation keeps the corner order of consistently wound faces.
+    let corner_centres = centres.into_iter().flatten().collect();
+    Ok(NgonCage {
+        mesh,
+        labels,
+        corner_centres,
+    })
+}
+
+/// The local subdivision matrix around an `N`-gon face and its leading eigenvalues.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NgonAnalysis {
+    /// `N`.
+    pub face_sides: usize,
+    /// The quarter planes' size `M` of the invariant neighbourhood (`N M²` vertices).
+    pub size: usize,
+    /// The matrix, rows and columns in label order `(s, a, b)`.
+    pub matrix: DMatrix<f64>,
+    /// All eigenvalues `(re, im)`, descending modulus (ties: larger real part first).
+    pub eigenvalues: Vec<(f64, f64)>,
+}
+
+/// The tolerance of the eigenvalue tests (equal, real, one).
+pub const EIGEN_TOLERANCE: f64 = 1e-7;
+
+impl NgonAnalysis {
+    /// Reif's necessary conditions for C¹: `λ₀ = 1` simple, `λ₁ = λ₂` real and `|λ₃| < λ₁`.
+    pub fn c1_candidate(&self) -> bool {
+        let e = &self.eigenvalues;
+        if e.len() < 4 {
+            return false;
+        }
+        let t = EIGEN_TOLERANCE;
+        let modulus = |z: (f64, f64)| z.0.hypot(z.1);
+        let one = (e[0].0 - 1.0).abs() < t && e[0].1.abs() < t;
+        let simple = modulus(e[1]) < 1.0 - t;
+        let real = e[1].1.abs() < t && e[2].1.abs() < t && e[1].0 > t;
+        let equal = (e[1].0 - e[2].0).abs() < t;
+        let gap = modulus(e[3]) < e[1].0 - t;
+        one && simple && real && equal && gap
+    }
+}
+
+/// The local subdivision matrix of `scheme` around an `n`-gon at `level` (module docs).
+pub fn analyze_ngon(
+    scheme: &MeshScheme,
+    n: usize,
+    level: u32,
+) -> Result<NgonAnalysis, SchemeError> {
+    let nu = scheme.window().nu;
+    for size in 2..=4 * nu + 8 {
+        let k = 2 * size + 2 * nu + 4;
+        let cage = ngon_cage(n, k)?;
+        let stencils = scheme.level_stencils(&cage.mesh, level)?;
+        let inside = |&(_, a, b): &(usize, usize, usize)| a < size && b < size;
+        let row_of: HashMap<(usize, usize, usize), usize> = cage
+            .labels
+            .iter()
+            .filter(|l| inside(l))
+            .map(|&(s, a, b)| ((s, a, b), (s * size + a) * size + b))
+            .collect();
+        let dim = n * size * size;
+        let mut matrix = DMatrix::zeros(dim, dim);
+        let mut closed = true;
+        let mut filled = 0;
+        for c in 0..cage.mesh.corner_count() {
+            let v = cage.mesh.vertex_of(c as u32) as usize;
+            let (s, a, b) = cage.labels[v];
+            let (i, j) = cage.corner_centres[c];
+            let Some(&row) = row_of.get(&(s, a + i, b + j)) else {
+                continue;
+            };
+            filled += 1;
+            let (idx, w) = stencils.stencil(c);
+            for (&old, &w) in idx.iter().zip(w) {
+                match row_of.get(&cage.labels[old as usize]) {
+                    Some(&col) => matrix[(row, col)] += w,
+                    None if w.abs() > 0.0 => closed = false,
+                    None => {}
+                }
+            }
+        }
+        if !closed || filled != dim {
+            continue;
+        }
+        let eigenvalues = eigenvalues(&matrix)?;
+        return Ok(NgonAnalysis {
+            face_sides: n,
+            size,
+            matrix,
+            eigenvalues,
+        });
+    }
+    Err(SchemeError::InvalidParameter(format!(
+        "no invariant neighbourhood of the {n}-gon was found for {}",
+        scheme.params().describe()
+    )))
+}
+
+/// The eigenvalues of `m`, descending modulus.
+pub fn eigenvalues(m: &DMatrix<f64>) -> Result<Vec<(f64, f64)>, SchemeError> {
+    let schur = Schur::try_new(m.clone(), 1e-14, 100_000).ok_or_else(|| {
+        SchemeError::InvalidInput("the eigenvalue iteration did not converge".to_owned())
+    })?;
+    let mut e: Vec<(f64, f64)> = schur
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| (z.re, z.im))
+        .collect();
+    // Moduli equal to 1e-9 count as equal (a symmetric pair), then the larger real part first.
+    let quantized = |z: &(f64, f64)| (z.0.hypot(z.1) * 1e9).round();
+    e.sort_by(|x, y| {
+        quantized(y)
+            .total_cmp(&quantized(x))
+            .then(y.0.total_cmp(&x.0))
+            .then(y.1.total_cmp(&x.1))
+    });
+    Ok(e)
+}

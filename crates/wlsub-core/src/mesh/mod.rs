@@ -1,0 +1,553 @@
+//! Polygon meshes of any topology and their WLS subdivision (dual, Doo–Sabin split, `b = 2`).
+//!
+//! A [`PolyMesh`] is vertices in space and faces as lists of vertex indices, counter-clockwise
+//! seen from the side the surface faces. [`PolyMesh::new`] validates it into a connected
+//! oriented 2-manifold (with boundary) and builds its half-edge [`Connectivity`]: every index in
+//! range, every face at least three distinct corners, every vertex used, every edge shared by at
+//! most two faces, every vertex's faces one fan; a mesh whose faces disagree in winding is made
+//! consistent (a non-orientable one is refused).
+//!
+//! One refinement step ([`topology`]) makes one new vertex per face corner `(f, v)`; its
+//! position is a weighted least squares fit over a topological chart of the neighbourhood
+//! ([`chart`]), evaluated halfway between `v` and the centre of `f`, the point `(±1/4, ±1/4)`
+//! about a grid node at which the paper's `b = 2` rules evaluate (the alternative,
+//! "a quarter of the way from `v` to the centre", would be `(1/8, 1/8)`, which no grid rule
+//! uses). The fit is linear in the data, so each new vertex is a fixed stencil of old ones
+//! ([`stencil`]), cached per neighbourhood shape; [`refine`] applies them level by level and
+//! keeps the levels for local updates; [`analysis`] studies the local subdivision matrix around
+//! an `N`-gon; [`obj`] reads and writes OBJ files.
+
+pub mod analysis;
+pub mod chart;
+pub mod obj;
+pub mod refine;
+pub mod shapes;
+pub mod stencil;
+pub mod topology;
+
+pub use refine::{MeshRefinement, MeshScheme, refine_mesh};
+
+use crate::error::SchemeError;
+
+/// No half-edge (the twin of a boundary half-edge).
+pub const NONE: u32 = u32::MAX;
+
+/// The most corners (half-edges) a mesh may have: indices are `u32`.
+pub const MAX_CORNERS: usize = (u32::MAX - 1) as usize;
+
+/// A validated polygon mesh: vertices, faces as corner lists, and their connectivity.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PolyMesh {
+    vertices: Vec<[f64; 3]>,
+    /// `face_start[f]..face_start[f + 1]` are the corners of face `f`.
+    face_start: Vec<u32>,
+    /// The vertex of each corner.
+    corners: Vec<u32>,
+    conn: Connectivity,
+}
+
+/// Half-edge connectivity: corner `c` of face `f` is the half-edge from its vertex to the next
+/// corner's vertex (counter-clockwise about the face).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Connectivity {
+    /// The face of each corner.
+    pub face_of: Vec<u32>,
+    /// The opposite half-edge of each corner, or [`NONE`] on the boundary.
+    pub twin: Vec<u32>,
+    /// For each vertex, the first outgoing half-edge of its fan (counter-clockwise): on the
+    /// boundary the one whose edge is a boundary edge.
+    pub vertex_out: Vec<u32>,
+}
+
+fn invalid(message: String) -> SchemeError {
+    SchemeError::InvalidInput(message)
+}
+
+impl PolyMesh {
+    /// Validates `vertices` and `faces` (0-based indices) into a mesh (module docs).
+    pub fn new(vertices: Vec<[f64; 3]>, faces: &[Vec<u32>]) -> Result<Self, SchemeError> {
+        let mut face_start = Vec::with_capacity(faces.len() + 1);
+        let total: usize = faces.iter().map(Vec::len).sum();
+        if total > MAX_CORNERS {
+            return Err(invalid(format!(
+                "the mesh has {total} face corners, more than the {MAX_CORNERS} supported"
+            )));
+        }
+        let mut corners = Vec::with_capacity(total);
+        face_start.push(0);
+        for f in faces {
+            corners.extend_from_slice(f);
+            face_start.push(corners.len() as u32);
+        }
+        Self::from_flat(vertices, face_start, corners)
+    }
+
+    /// Validates a mesh given as flat corner lists (`face_start` as in [`PolyMesh::face`]).
+    pub fn from_flat(
+        vertices: Vec<[f64; 3]>,
+        face_start: Vec<u32>,
+        mut corners: Vec<u32>,
+    ) -> Result<Self, SchemeError> {
+        validate_faces(&vertices, &face_start, &corners)?;
+        orient_faces(vertices.len(), &face_start, &mut corners)?;
+        let conn = Connectivity::build(vertices.len(), &face_start, &corners)?;
+        Ok(PolyMesh {
+            vertices,
+            face_start,
+            corners,
+            conn,
+        })
+    }
+
+    /// A mesh made by a refinement step, whose faces are valid by construction.
+    pub(crate) fn from_parts(
+        vertices: Vec<[f64; 3]>,
+        face_start: Vec<u32>,
+        corners: Vec<u32>,
+        conn: Connectivity,
+    ) -> Self {
+        PolyMesh {
+            vertices,
+            face_start,
+            corners,
+            conn,
+        }
+    }
+
+    /// The vertices.
+    pub fn vertices(&self) -> &[[f64; 3]] {
+        &self.vertices
+    }
+
+    /// Replaces the vertex positions (same count; not checked for finiteness here).
+    pub(crate) fn vertices_mut(&mut self) -> &mut Vec<[f64; 3]> {
+        &mut self.vertices
+    }
+
+    /// The number of faces.
+    pub fn face_count(&self) -> usize {
+        self.face_start.len() - 1
+    }
+
+    /// The number of face corners (the vertex count after one refinement step).
+    pub fn corner_count(&self) -> usize {
+        self.corners.len()
+    }
+
+    /// The corner range of face `f`.
+    pub fn face_range(&self, f: usize) -> std::ops::Range<usize> {
+        self.face_start[f] as usize..self.face_start[f + 1] as usize
+    }
+
+    /// The vertex indices of face `f`, counter-clockwise.
+    pub fn face(&self, f: usize) -> &[u32] {
+        &self.corners[self.face_range(f)]
+    }
+
+    /// Every face's vertex indices.
+    pub fn faces(&self) -> impl ExactSizeIterator<Item = &[u32]> + '_ {
+        (0..self.face_count()).map(|f| self.face(f))
+    }
+
+    /// The flat corner list (vertex of each corner).
+    pub fn corners(&self) -> &[u32] {
+        &self.corners
+    }
+
+    /// The start of each face in [`PolyMesh::corners`], and the total at the end.
+    pub fn face_starts(&self) -> &[u32] {
+        &self.face_start
+    }
+
+    /// The connectivity.
+    pub fn connectivity(&self) -> &Connectivity {
+        &self.conn
+    }
+
+    /// The next corner of corner `c` in its face.
+    #[inline]
+    pub fn next(&self, c: u32) -> u32 {
+        let f = self.conn.face_of[c as usize] as usize;
+        if c + 1 == self.face_start[f + 1] {
+            self.face_start[f]
+        } else {
+            c + 1
+        }
+    }
+
+    /// The previous corner of corner `c` in its face.
+    #[inline]
+    pub fn prev(&self, c: u32) -> u32 {
+        let f = self.conn.face_of[c as usize] as usize;
+        if c == self.face_start[f] {
+            self.face_start[f + 1] - 1
+        } else {
+            c - 1
+        }
+    }
+
+    /// The vertex of corner `c`.
+    #[inline]
+    pub fn vertex_of(&self, c: u32) -> u32 {
+        self.corners[c as usize]
+    }
+
+    /// Whether vertex `v` is on the boundary.
+    pub fn is_boundary_vertex(&self, v: u32) -> bool {
+        self.conn.twin[self.conn.vertex_out[v as usize] as usize] == NONE
+    }
+
+    /// Whether the mesh has no boundary edge.
+    pub fn is_closed(&self) -> bool {
+        self.conn.twin.iter().all(|&t| t != NONE)
+    }
+
+    /// The outgoing half-edges (corners) of vertex `v`, counter-clockwise, one per face of its
+    /// fan; `boundary` says the fan is open (it starts and ends at a boundary edge).
+    pub fn fan(&self, v: u32, out: &mut Vec<u32>) -> bool {
+        out.clear();
+        let start = self.conn.vertex_out[v as usize];
+        let mut h = start;
+        loop {
+            out.push(h);
+            let t = self.conn.twin[self.prev(h) as usize];
+            if t == NONE {
+                return true;
+            }
+            if t == start || out.len() > self.corners.len() {
+                return false;
+            }
+            h = t;
+        }
+    }
+
+    /// The number of edges (boundary edges once, interior edges once).
+    pub fn edge_count(&self) -> usize {
+        let boundary = self.conn.twin.iter().filter(|&&t| t == NONE).count();
+        (self.corners.len() - boundary) / 2 + boundary
+    }
+
+    /// The Euler characteristic `V − E + F`.
+    pub fn euler_characteristic(&self) -> i64 {
+        self.vertices.len() as i64 - self.edge_count() as i64 + self.face_count() as i64
+    }
+
+    /// The centroid of face `f`'s corners.
+    pub fn face_centroid(&self, f: usize) -> [f64; 3] {
+        let face = self.face(f);
+        let mut c = [0.0; 3];
+        for &v in face {
+            let p = self.vertices[v as usize];
+            for d in 0..3 {
+                c[d] += p[d];
+            }
+        }
+        c.map(|x| x / face.len() as f64)
+    }
+
+    /// Fan triangulation of every face, counter-clockwise like the faces.
+    pub fn triangles(&self) -> Vec<[u32; 3]> {
+        let mut out = Vec::with_capacity(self.corners.len().saturating_sub(2 * self.face_count()));
+        for face in self.faces() {
+            for k in 1..face.len() - 1 {
+                out.push([face[0], face[k], face[k + 1]]);
+            }
+        }
+        out
+    }
+
+    /// Quads and triangles as they are; larger faces split into a fan of triangles about their
+    /// first corner (buffers for renderers).
+    pub fn quads_and_triangles(&self) -> (Vec<[u32; 4]>, Vec<[u32; 3]>) {
+        let (mut quads, mut tris) = (Vec::new(), Vec::new());
+        for face in self.faces() {
+            match face.len() {
+                4 => quads.push([face[0], face[1], face[2], face[3]]),
+                _ => {
+                    for k in 1..face.len() - 1 {
+                        tris.push([face[0], face[k], face[k + 1]]);
+                    }
+                }
+            }
+        }
+        (quads, tris)
+    }
+
+    /// Reverses every face's winding (the surface faces the other way).
+    pub fn reverse_winding(&mut self) {
+        for f in 0..self.face_count() {
+            let r = self.face_range(f);
+            self.corners[r].reverse();
+        }
+        if let Ok(conn) = Connectivity::build(self.vertices.len(), &self.face_start, &self.corners)
+        {
+            self.conn = conn;
+        }
+    }
+}
+
+/// Index ranges, face sizes, repeated corners, finite coordinates, unused vertices.
+fn validate_faces(
+    vertices: &[[f64; 3]],
+    face_start: &[u32],
+    corners: &[u32],
+) -> Result<(), SchemeError> {
+    if vertices.len() >= NONE as usize {
+        return Err(invalid(format!(
+            "the mesh has {} vertices, more than the {} supported",
+            vertices.len(),
+            NONE - 1
+        )));
+    }
+    if let Some(i) = vertices
+        .iter()
+        .position(|p| p.iter().any(|c| !c.is_finite()))
+    {
+        return Err(invalid(format!(
+            "vertex {} of the mesh is not finite",
+            i + 1
+        )));
+    }
+    if face_start.len() < 2 {
+        return Err(invalid("the mesh has no faces".to_owned()));
+    }
+    if face_start.first() != Some(&0)
+        || face_start.last().map(|&l| l as usize) != Some(corners.len())
+    {
+        return Err(invalid(
+            "the face list does not cover the corner list".to_owned(),
+        ));
+    }
+    let mut used = vec![false; vertices.len()];
+    for (f, w) in face_start.windows(2).enumerate() {
+        if w[1] < w[0] {
+            return Err(invalid(
+                "the face list does not cover the corner list".to_owned(),
+            ));
+        }
+        let face = &corners[w[0] as usize..w[1] as usize];
+        if face.len() < 3 {
+            return Err(invalid(format!(
+                "face {} has {} corners; a face needs at least 3",
+                f + 1,
+                face.len()
+            )));
+        }
+        for (k, &v) in face.iter().enumerate() {
+            if v as usize >= vertices.len() {
+                return Err(invalid(format!(
+                    "face {} uses vertex {}, but the mesh has {} vertices",
+                    f + 1,
+                    v as u64 + 1,
+                    vertices.len()
+                )));
+            }
+            if face[..k].contains(&v) {
+                return Err(invalid(format!(
+                    "face {} is degenerate: it uses vertex {} twice",
+                    f + 1,
+                    v + 1
+                )));
+            }
+            used[v as usize] = true;
+        }
+    }
+    if let Some(v) = used.iter().position(|u| !u) {
+        let count = used.iter().filter(|u| !**u).count();
+        return Err(invalid(format!(
+            "vertex {} is isolated: no face uses it ({count} such vertices in all)",
+            v + 1
+        )));
+    }
+    Ok(())
+}
+
+/// The undirected edges, each with the faces using it and whether they run it `a → b`
+/// (`a < b`), sorted by edge.
+fn edge_uses(face_start: &[u32], corners: &[u32]) -> Vec<(u64, u32, bool)> {
+    let mut uses = Vec::with_capacity(corners.len());
+    for (f, w) in face_start.windows(2).enumerate() {
+        let face = &corners[w[0] as usize..w[1] as usize];
+        for k in 0..face.len() {
+            let (a, b) = (face[k], face[(k + 1) % face.len()]);
+            let key = (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
+            uses.push((key, f as u32, a < b));
+        }
+    }
+    uses.sort_unstable();
+    uses
+}
+
+/// Makes the winding of adjacent faces agree (flipping whole components of faces as needed);
+/// fails on edges of more than two faces and on non-orientable meshes.
+fn orient_faces(
+    vertex_count: usize,
+    face_start: &[u32],
+    corners: &mut [u32],
+) -> Result<(), SchemeError> {
+    let uses = edge_uses(face_start, corners);
+    let faces = face_start.len() - 1;
+    // Adjacency: for each face, (neighbour, same direction on the shared edge).
+    let mut adjacency: Vec<Vec<(u32, bool)>> = vec![Vec::new(); faces];
+    let mut i = 0;
+    while i < uses.len() {
+        let mut j = i;
+        while j < uses.len() && uses[j].0 == uses[i].0 {
+            j += 1;
+        }
+        let (a, b) = ((uses[i].0 >> 32) + 1, (uses[i].0 & 0xffff_ffff) + 1);
+        if j - i > 2 {
+            return Err(invalid(format!(
+                "the mesh is non-manifold: edge {a}–{b} is shared by {} faces (at most 2)",
+                j - i
+            )));
+        }
+        if j - i == 2 {
+            let (f, g) = (uses[i].1, uses[i + 1].1);
+            if f == g {
+                return Err(invalid(format!(
+                    "the mesh is non-manifold: face {} uses edge {a}–{b} twice",
+                    f + 1
+                )));
+            }
+            let same = uses[i].2 == uses[i + 1].2;
+            adjacency[f as usize].push((g, same));
+            adjacency[g as usize].push((f, same));
+        }
+        i = j;
+    }
+    let _ = vertex_count;
+    let mut flip: Vec<Option<bool>> = vec![None; faces];
+    let mut stack = Vec::new();
+    for seed in 0..faces {
+        if flip[seed].is_some() {
+            continue;
+        }
+        flip[seed] = Some(false);
+        stack.push(seed);
+        while let Some(f) = stack.pop() {
+            let ff = flip[f].unwrap_or(false);
+            for &(g, same) in &adjacency[f] {
+                // Same direction on a shared edge: one of the two must turn over.
+                let want = ff ^ same;
+                match flip[g as usize] {
+                    None => {
+                        flip[g as usize] = Some(want);
+                        stack.push(g as usize);
+                    }
+                    Some(have) if have != want => {
+                        return Err(invalid(format!(
+                            "the mesh is not orientable: faces {} and {} cannot wind the same way",
+                            f + 1,
+                            g + 1
+                        )));
+                    }
+                    Some(_) => {}
+                }
+            }
+        }
+    }
+    for (f, w) in face_start.windows(2).enumerate() {
+        if flip[f] == Some(true) {
+            corners[w[0] as usize..w[1] as usize].reverse();
+        }
+    }
+    Ok(())
+}
+
+impl Connectivity {
+    /// Builds the half-edges of consistently wound faces; fails on non-manifold vertices.
+    pub(crate) fn build(
+        vertex_count: usize,
+        face_start: &[u32],
+        corners: &[u32],
+    ) -> Result<Self, SchemeError> {
+        let n = corners.len();
+        let mut face_of = vec![0u32; n];
+        for (f, w) in face_start.windows(2).enumerate() {
+            face_of[w[0] as usize..w[1] as usize].fill(f as u32);
+        }
+        let next = |c: usize| {
+            let f = face_of[c] as usize;
+            if c + 1 == face_start[f + 1] as usize {
+                face_start[f] as usize
+            } else {
+                c + 1
+            }
+        };
+        // Outgoing half-edges of each vertex (CSR), to find twins by their reverse.
+        let mut start = vec![0u32; vertex_count + 1];
+        for &v in corners {
+            start[v as usize + 1] += 1;
+        }
+        for v in 0..vertex_count {
+            start[v + 1] += start[v];
+        }
+        let mut fill = start.clone();
+        let mut outgoing = vec![0u32; n];
+        for (c, &v) in corners.iter().enumerate() {
+            outgoing[fill[v as usize] as usize] = c as u32;
+            fill[v as usize] += 1;
+        }
+        let mut twin = vec![NONE; n];
+        for c in 0..n {
+            let (a, b) = (corners[c], corners[next(c)]);
+            for &h in &outgoing[start[b as usize] as usize..start[b as usize + 1] as usize] {
+                if corners[next(h as usize)] == a {
+                    if twin[c] != NONE {
+                        return Err(invalid(format!(
+                            "the mesh is non-manifold at edge {}–{}",
+                            a + 1,
+                            b + 1
+                        )));
+                    }
+                    twin[c] = h;
+                }
+            }
+        }
+        let prev = |c: usize| {
+            let f = face_of[c] as usize;
+            if c == face_start[f] as usize {
+                face_start[f + 1] as usize - 1
+            } else {
+                c - 1
+            }
+        };
+        let mut vertex_out = vec![NONE; vertex_count];
+        for v in 0..vertex_count {
+            let out = &outgoing[start[v] as usize..start[v + 1] as usize];
+            // The fan starts at the outgoing half-edge that nothing precedes clockwise.
+            let first = out
+                .iter()
+                .copied()
+                .find(|&h| twin[h as usize] == NONE)
+                .unwrap_or(out[0]);
+            let mut count = 0;
+            let mut h = first;
+            loop {
+                count += 1;
+                let t = twin[prev(h as usize)];
+                if t == NONE || t == first || count > out.len() {
+                    break;
+                }
+                h = t;
+            }
+            let boundary_edges = out.iter().filter(|&&h| twin[h as usize] == NONE).count();
+            if count != out.len() || boundary_edges > 1 {
+                return Err(invalid(format!(
+                    "the mesh is non-manifold at vertex {}: its faces form more than one fan",
+                    v + 1
+                )));
+            }
+            vertex_out[v] = first;
+        }
+        Ok(Connectivity {
+            face_of,
+            twin,
+            vertex_out,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,459 @@
+//! Refinement of polygon meshes: stencils per level (cached per neighbourhood shape), applied
+//! to the old vertices, and refinements that keep every level for local updates.
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+
+use rayon::prelude::*;
+
+use super::chart::{ChartBuilder, Seed};
+use super::stencil::{Stencil, target_stencil};
+use super::{PolyMesh, topology};
+use crate::basis::Basis;
+use crate::curve::RefineOptions;
+use crate::error::SchemeError;
+use crate::robust::{Robust, RobustStats, robust_value};
+use crate::scheme::lock;
+use crate::surface::SurfaceParams;
+use crate::window::{Window, WindowKind};
+
+/// The stencils of one chart shape: one per target, in the chart's target order.
+type Shape = Arc<Vec<Stencil>>;
+
+/// A mesh scheme: surface parameters with `b = 2`, and its stencils cached per neighbourhood
+/// shape and level.
+#[derive(Debug)]
+pub struct MeshScheme {
+    params: SurfaceParams,
+    window: Window,
+    cache: Mutex<HashMap<(u32, Vec<u32>), Shape>>,
+    reduced: std::sync::atomic::AtomicU64,
+    robust_stats: Arc<RobustStats>,
+}
+
+impl MeshScheme {
+    /// A mesh scheme; fails with the reason if the parameters do not make one.
+    pub fn new(params: SurfaceParams) -> Result<Self, SchemeError> {
+        if params.curve.arity != 2 {
+            return Err(SchemeError::InvalidParameter(format!(
+                "mesh subdivision is binary (b = 2, the Doo–Sabin split); got b = {}",
+                params.curve.arity
+            )));
+        }
+        let plain = SurfaceParams {
+            curve: crate::SchemeParams {
+                robust: Robust::None,
+                ..params.curve.clone()
+            },
+            ..params.clone()
+        };
+        let window = plain.validate()?;
+        if matches!(params.curve.basis, Basis::TrigAuto) {
+            return Err(SchemeError::InvalidParameter(
+                "the automatic trigonometric basis needs a closed polygon; give ω for meshes"
+                    .to_owned(),
+            ));
+        }
+        Ok(MeshScheme {
+            params,
+            window,
+            cache: Mutex::new(HashMap::new()),
+            reduced: Default::default(),
+            robust_stats: Arc::default(),
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &SurfaceParams {
+        &self.params
+    }
+
+    /// The window (its kind picks the seed: face for even, vertex for odd).
+    pub fn window(&self) -> Window {
+        self.window
+    }
+
+    /// The number of different neighbourhood shapes whose stencils are cached.
+    pub fn cached_shapes(&self) -> usize {
+        lock(&self.cache).len()
+    }
+
+    /// How many stencils had to use a lower degree than asked (too few points around them).
+    pub fn reduced_stencils(&self) -> u64 {
+        self.reduced.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    /// The robust fits made and how many fell back.
+    pub fn robust_stats(&self) -> &RobustStats {
+        &self.robust_stats
+    }
+
+    fn level_key(&self, level: u32) -> u32 {
+        if self.params.curve.weight.depends_on_level() || self.params.curve.basis.depends_on_level()
+        {
+            level
+        } else {
+            0
+        }
+    }
+
+    /// The seed of chart `i` of a mesh (a face for even windows, a vertex for odd ones).
+    fn seed(&self, i: u32) -> Seed {
+        match self.window.kind {
+            WindowKind::Even => Seed::Face(i),
+            WindowKind::Odd => Seed::Vertex(i),
+        }
+    }
+
+    fn seed_count(&self, mesh: &PolyMesh) -> usize {
+        match self.window.kind {
+            WindowKind::Even => mesh.face_count(),
+            WindowKind::Odd => mesh.vertices().len(),
+        }
+    }
+
+    /// The stencil shapes of one chart, from the cache or fitted.
+    fn shape(
+        &self,
+        builder: &mut ChartBuilder,
+        mesh: &PolyMesh,
+        seed: Seed,
+        level: u32,
+    ) -> Result<(Vec<u32>, Vec<u32>, Shape), SchemeError> {
+        let chart = builder.build(mesh, seed, self.window.nu - 1);
+        let key = (self.level_key(level), chart.key.clone());
+        let targets: Vec<u32> = chart.targets.iter().map(|t| t.corner).collect();
+        if let Some(s) = lock(&self.cache).get(&key) {
+            return Ok((chart.vertices.clone(), targets, s.clone()));
+        }
+        let mut stencils = Vec::with_capacity(chart.targets.len());
+        for t in &chart.targets {
+            let s = target_stencil(&self.params, level, chart, t)?;
+            if s.reduced {
+                self.reduced
+                    .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            }
+            stencils.push(s);
+        }
+        let shape = Arc::new(stencils);
+        lock(&self.cache).insert(key, shape.clone());
+        Ok((chart.vertices.clone(), targets, shape))
+    }
+
+    /// The stencils of every new vertex of one step of `mesh` at `level`.
+    pub fn level_stencils(
+        &self,
+        mesh: &PolyMesh,
+        level: u32,
+    ) -> Result<LevelStencils, SchemeError> {
+        let seeds = self.seed_count(mesh);
+        let charts: Vec<Result<(Vec<u32>, Vec<u32>, Shape), SchemeError>> = (0..seeds as u32)
+            .into_par_iter()
+            .map_init(ChartBuilder::default, |b, i| {
+                self.shape(b, mesh, self.seed(i), level)
+            })
+            .collect();
+        let n = mesh.corner_count();
+        let mut slot = vec![(u32::MAX, 0u32); n];
+        let mut shapes = Vec::with_capacity(charts.len());
+        let mut vertices = Vec::with_capacity(charts.len());
+        for (i, r) in charts.into_iter().enumerate() {
+            let (verts, targets, shape) = r?;
+            for (k, c) in targets.iter().enumerate() {
+                slot[*c as usize] = (i as u32, k as u32);
+            }
+            vertices.push(verts);
+            shapes.push(shape);
+        }
+        let mut offsets = Vec::with_capacity(n + 1);
+        offsets.push(0usize);
+        let mut index = Vec::new();
+        let mut weights = Vec::new();
+        for &(chart, k) in &slot {
+            let (chart, k) = (chart as usize, k as usize);
+            let verts = &vertices[chart];
+            let s = &shapes[chart][k];
+            index.extend_from_slice(verts);
+            weights.extend_from_slice(&s.weights);
+            offsets.push(index.len());
+        }
+        Ok(LevelStencils {
+            offsets,
+            index,
+            weights,
+            slot,
+            shapes,
+        })
+    }
+}
+
+/// The stencils of one step: new vertex `c` is `Σ_k weights[k] · old[index[k]]` over
+/// `offsets[c]..offsets[c + 1]`.
+#[derive(Clone, Debug)]
+pub struct LevelStencils {
+    /// Where each new vertex's stencil starts (one more entry than new vertices).
+    pub offsets: Vec<usize>,
+    /// Old vertex of each stencil entry.
+    pub index: Vec<u32>,
+    /// Weight of each stencil entry.
+    pub weights: Vec<f64>,
+    slot: Vec<(u32, u32)>,
+    shapes: Vec<Shape>,
+}
+
+impl LevelStencils {
+    /// The stencil of new vertex `c`: old vertices and their weights.
+    pub fn stencil(&self, c: usize) -> (&[u32], &[f64]) {
+        let r = self.offsets[c]..self.offsets[c + 1];
+        (&self.index[r.clone()], &self.weights[r])
+    }
+
+    /// The number of new vertices.
+    pub fn len(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    /// No new vertices.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// New vertex `c` from `old` (robustly refitted when `robust` is not `None`).
+    fn value(&self, c: usize, old: &[[f64; 3]], robust: Robust, stats: &RobustStats) -> [f64; 3] {
+        let (idx, w) = self.stencil(c);
+        if robust == Robust::None {
+            let mut p = [0.0; 3];
+            for (&i, &w) in idx.iter().zip(w) {
+                let q = old[i as usize];
+                p[0] += w * q[0];
+                p[1] += w * q[1];
+                p[2] += w * q[2];
+            }
+            return p;
+        }
+        let (chart, k) = self.slot[c];
+        let s = &self.shapes[chart as usize][k as usize];
+        let data: Vec<[f64; 3]> = idx.iter().map(|&i| old[i as usize]).collect();
+        let r = robust_value(robust, &s.design, &s.kernel, &s.eval, w, &data);
+        stats.record(r.fell_back);
+        r.value
+    }
+
+    /// Applies the stencils to `old` into `out` (cleared first).
+    pub fn apply(
+        &self,
+        old: &[[f64; 3]],
+        robust: Robust,
+        stats: &RobustStats,
+        out: &mut Vec<[f64; 3]>,
+    ) {
+        out.clear();
+        out.par_extend(
+            (0..self.len())
+                .into_par_iter()
+                .map(|c| self.value(c, old, robust, stats)),
+        );
+    }
+
+    /// For each old vertex, the new vertices whose stencils read it (CSR: offsets, then list).
+    pub fn dependents(&self, old_count: usize) -> (Vec<usize>, Vec<u32>) {
+        let mut start = vec![0usize; old_count + 1];
+        for &i in &self.index {
+            start[i as usize + 1] += 1;
+        }
+        for v in 0..old_count {
+            start[v + 1] += start[v];
+        }
+        let mut fill = start.clone();
+        let mut list = vec![0u32; self.index.len()];
+        for c in 0..self.len() {
+            for &i in self.stencil(c).0 {
+                list[fill[i as usize]] = c as u32;
+                fill[i as usize] += 1;
+            }
+        }
+        (start, list)
+    }
+}
+
+/// The vertex count after `levels` steps (saturating), for the caps.
+pub fn refined_vertex_count(mesh: &PolyMesh, levels: u32) -> u128 {
+    if levels == 0 {
+        return mesh.vertices().len() as u128;
+    }
+    // An upper bound, exact for closed meshes: the vertices after a step are the corners
+    // before it, C' = C + 4 E_interior + Σ_v k_v ≤ 2C + 4E, and E' ≤ 2C (valence ≤ 4).
+    let mut corners = mesh.corner_count() as u128;
+    let mut edges = mesh.edge_count() as u128;
+    for _ in 1..levels {
+        (corners, edges) = (
+            corners
+                .saturating_mul(2)
+                .saturating_add(edges.saturating_mul(4)),
+            corners.saturating_mul(2),
+        );
+    }
+    corners
+}
+
+fn check_levels(mesh: &PolyMesh, opts: &RefineOptions) -> Result<(), SchemeError> {
+    crate::curve::check_points(refined_vertex_count(mesh, opts.levels), opts)
+}
+
+/// Refines `mesh` `opts.levels` times.
+pub fn refine_mesh(
+    scheme: &MeshScheme,
+    mesh: &PolyMesh,
+    opts: &RefineOptions,
+) -> Result<PolyMesh, SchemeError> {
+    check_levels(mesh, opts)?;
+    let mut current = mesh.clone();
+    for step in 0..opts.levels {
+        current = refine_step(scheme, &current, opts.start_level + step, step)?;
+    }
+    Ok(current)
+}
+
+/// One step of `mesh` at `level`; `step` counts from the first (robust levels come first).
+pub fn refine_step(
+    scheme: &MeshScheme,
+    mesh: &PolyMesh,
+    level: u32,
+    step: u32,
+) -> Result<PolyMesh, SchemeError> {
+    let stencils = scheme.level_stencils(mesh, level)?;
+    let mut positions = crate::curve::buffer(stencils.len())?;
+    let robust = crate::curve::robust_mode(&scheme.params.curve, step);
+    stencils.apply(
+        mesh.vertices(),
+        robust,
+        &scheme.robust_stats,
+        &mut positions,
+    );
+    topology::split(mesh, positions)
+}
+
+/// The new vertices of one level a vertex move changed.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct MeshChange {
+    /// For each level (the control mesh first), the vertices that changed, ascending.
+    pub levels: Vec<Vec<u32>>,
+}
+
+impl MeshChange {
+    /// The changed vertices of the finest level.
+    pub fn finest(&self) -> &[u32] {
+        self.levels.last().map_or(&[], Vec::as_slice)
+    }
+}
+
+/// A mesh refinement that keeps every level and, when a control vertex moves, recomputes only
+/// the vertices whose stencils reach it (level by level), with the same operations as a full
+/// refinement, so the result is bit-identical to refining the moved mesh from scratch.
+#[derive(Clone, Debug)]
+pub struct MeshRefinement {
+    levels: Vec<PolyMesh>,
+    stencils: Vec<LevelStencils>,
+    dependents: Vec<(Vec<usize>, Vec<u32>)>,
+    robust: Vec<Robust>,
+    stats: Arc<RobustStats>,
+}
+
+impl MeshRefinement {
+    /// Refines `mesh` as [`refine_mesh`] does and keeps the levels and their stencils.
+    pub fn new(
+        scheme: &MeshScheme,
+        mesh: &PolyMesh,
+        opts: &RefineOptions,
+    ) -> Result<Self, SchemeError> {
+        check_levels(mesh, opts)?;
+        let mut levels = vec![mesh.clone()];
+        let mut stencils = Vec::new();
+        let mut dependents = Vec::new();
+        let mut robust = Vec::new();
+        for step in 0..opts.levels {
+            let cur = &levels[levels.len() - 1];
+            let s = scheme.level_stencils(cur, opts.start_level + step)?;
+            let r = crate::curve::robust_mode(&scheme.params.curve, step);
+            let mut positions = crate::curve::buffer(s.len())?;
+            s.apply(cur.vertices(), r, &scheme.robust_stats, &mut positions);
+            dependents.push(s.dependents(cur.vertices().len()));
+            let next = topology::split(cur, positions)?;
+            stencils.push(s);
+            robust.push(r);
+            levels.push(next);
+        }
+        Ok(MeshRefinement {
+            levels,
+            stencils,
+            dependents,
+            robust,
+            stats: scheme.robust_stats.clone(),
+        })
+    }
+
+    /// Every level, the control mesh first.
+    pub fn levels(&self) -> &[PolyMesh] {
+        &self.levels
+    }
+
+    /// The finest level.
+    pub fn finest(&self) -> &PolyMesh {
+        &self.levels[self.levels.len() - 1]
+    }
+
+    /// The stencils of step `k` (from level `k` to `k + 1`).
+    pub fn stencils(&self, k: usize) -> Option<&LevelStencils> {
+        self.stencils.get(k)
+    }
+
+    /// Moves control vertex `i` to `p` and recomputes what it reaches; fails, changing nothing,
+    /// if `i` is out of range or `p` is not finite.
+    pub fn move_vertex(&mut self, i: usize, p: [f64; 3]) -> Result<MeshChange, SchemeError> {
+        let n = self.levels[0].vertices().len();
+        if i >= n {
+            return Err(SchemeError::InvalidInput(format!(
+                "vertex {} is outside the mesh of {n} vertices",
+                i + 1
+            )));
+        }
+        if p.iter().any(|x| !x.is_finite()) {
+            return Err(SchemeError::InvalidInput(format!(
+                "the new position of vertex {} is not finite",
+                i + 1
+            )));
+        }
+        self.levels[0].vertices_mut()[i] = p;
+        let mut changed = vec![i as u32];
+        let mut change = MeshChange {
+            levels: vec![changed.clone()],
+        };
+        for k in 0..self.stencils.len() {
+            let (start, list) = &self.dependents[k];
+            let mut next: Vec<u32> = changed
+                .iter()
+                .flat_map(|&v| {
+                    list[start[v as usize]..start[v as usize + 1]]
+                        .iter()
+                        .copied()
+                })
+                .collect();
+            next.sort_unstable();
+            next.dedup();
+            let (lower, upper) = self.levels.split_at_mut(k + 1);
+            let old = lower[k].vertices();
+            let s = &self.stencils[k];
+            let values: Vec<[f64; 3]> = next
+                .iter()
+                .map(|&c| s.value(c as usize, old, self.robust[k], &self.stats))
+                .collect();
+            let out = upper[0].vertices_mut();
+            for (&c, v) in next.iter().zip(values) {
+                out[c as usize] = v;
+            }
+            change.levels.push(next.clone());
+            changed = next;
+        }
+        Ok(change)
+    }
+}

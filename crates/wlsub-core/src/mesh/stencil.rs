@@ -1,0 +1,182 @@
+//! Stencils: each new vertex as a fixed weighted sum of the old vertices of its chart.
+//!
+//! For a target `(f, v)` with chart position `p_v` and face centroid `c_f`, the chart is moved
+//! so that the evaluation point `e = (p_v + c_f)/2` is the origin and turned so that `c_f − p_v`
+//! points along the diagonal `(1, 1)` (on a grid: the identity, or a quarter turn, a symmetry of
+//! the grid). Node `i` at `q_i` gets the scheme's kernel weight of the distance to `e`,
+//! `w(|q_x|) w(|q_y|)` or `w(|q|)` ([`crate::surface::Combine`]), the basis is the total-degree
+//! polynomials (or the tensor product of the curve basis) in `q`, and the stencil is the fit's
+//! value at the origin: `r = v(0)ᵀ (VᵀWV)⁻¹ VᵀW`, solved by [`crate::fit`] (SVD of `W^{1/2} V`).
+//! Where a neighbourhood has too few points for the basis (a triangle, the boundary) the fit
+//! drops to the highest total degree it determines.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::basis::{Basis, total_degree_exponents};
+use crate::error::SchemeError;
+use crate::fit;
+use crate::surface::{SurfaceFit, SurfaceParams, combine_weights};
+use crate::weight::WeightValue;
+
+use super::chart::{Chart, Target};
+
+/// A target's stencil and the fit behind it (kept for robust refits).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Stencil {
+    /// One weight per chart vertex.
+    pub weights: Vec<f64>,
+    /// The design matrix (basis at the chart vertices).
+    pub design: DMatrix<f64>,
+    /// The kernel weight of each chart vertex.
+    pub kernel: Vec<WeightValue>,
+    /// The basis at the evaluation point.
+    pub eval: DVector<f64>,
+    /// The fit used a lower degree than asked, for lack of points.
+    pub reduced: bool,
+    /// The condition number of the fit.
+    pub condition: f64,
+}
+
+/// The chart positions of `chart` in the frame of `target` (module docs).
+pub fn target_frame(chart: &Chart, target: &Target) -> Vec<[f64; 2]> {
+    let e = [
+        0.5 * (target.vertex[0] + target.centre[0]),
+        0.5 * (target.vertex[1] + target.centre[1]),
+    ];
+    let d = [
+        target.centre[0] - target.vertex[0],
+        target.centre[1] - target.vertex[1],
+    ];
+    let phi = std::f64::consts::FRAC_PI_4 - d[1].atan2(d[0]);
+    // Snap quarter turns, so that a grid chart stays on integers (its rules are the grid's).
+    let (mut s, mut c) = phi.sin_cos();
+    for v in [&mut s, &mut c] {
+        let r = v.round();
+        if (*v - r).abs() < 1e-12 {
+            *v = r;
+        }
+    }
+    chart
+        .positions
+        .iter()
+        .map(|p| {
+            let (x, y) = (p[0] - e[0], p[1] - e[1]);
+            [c * x - s * y, s * x + c * y]
+        })
+        .collect()
+}
+
+/// The basis functions at `(x, y)` (scaled by `h`): total degree `degree`, or the tensor
+/// product of the curve basis.
+fn basis_row(
+    fit: SurfaceFit,
+    basis: &Basis,
+    degree: usize,
+    x: f64,
+    y: f64,
+    h: f64,
+    level: u32,
+    out: &mut Vec<f64>,
+) {
+    out.clear();
+    match fit {
+        SurfaceFit::Total => {
+            for (a, b) in total_degree_exponents(degree) {
+                out.push((x / h).powi(a as i32) * (y / h).powi(b as i32));
+            }
+        }
+        SurfaceFit::Tensor => {
+            let (mut bx, mut by) = (Vec::new(), Vec::new());
+            basis.eval_into(x, h, level, 2, &mut bx);
+            basis.eval_into(y, h, level, 2, &mut by);
+            for a in &bx {
+                for b in &by {
+                    out.push(a * b);
+                }
+            }
+        }
+    }
+}
+
+/// The stencil of `target` in `chart` for `params` at `level` (module docs).
+pub fn target_stencil(
+    params: &SurfaceParams,
+    level: u32,
+    chart: &Chart,
+    target: &Target,
+) -> Result<Stencil, SchemeError> {
+    let q = target_frame(chart, target);
+    let h = q
+        .iter()
+        .map(|p| p[0].abs().max(p[1].abs()))
+        .fold(0.0, f64::max)
+        .max(1e-300);
+    let kernel: Vec<WeightValue> = q
+        .iter()
+        .map(|p| combine_weights(params, -p[0], -p[1], level))
+        .collect();
+    let degree = params.curve.basis.degree().unwrap_or(2);
+    // The asked space first, then total degrees downwards.
+    let mut spaces = vec![(params.fit, degree)];
+    for d in (0..=degree).rev() {
+        if (SurfaceFit::Total, d) != spaces[0] {
+            spaces.push((SurfaceFit::Total, d));
+        }
+    }
+    let mut last = None;
+    let mut row = Vec::new();
+    for (k, &(fit_kind, d)) in spaces.iter().enumerate() {
+        basis_row(
+            fit_kind,
+            &params.curve.basis,
+            d,
+            0.0,
+            0.0,
+            h,
+            level,
+            &mut row,
+        );
+        let n = row.len();
+        if n > q.len() {
+            continue;
+        }
+        let eval = DVector::from_column_slice(&row);
+        let mut design = DMatrix::zeros(q.len(), n);
+        for (i, p) in q.iter().enumerate() {
+            basis_row(
+                fit_kind,
+                &params.curve.basis,
+                d,
+                p[0],
+                p[1],
+                h,
+                level,
+                &mut row,
+            );
+            for (j, v) in row.iter().enumerate() {
+                design[(i, j)] = *v;
+            }
+        }
+        match fit::solve_rule_qr(&design, &kernel, &eval) {
+            Ok(rule) => {
+                return Ok(Stencil {
+                    weights: rule.weights,
+                    design,
+                    kernel,
+                    eval,
+                    reduced: k > 0,
+                    condition: rule.condition,
+                });
+            }
+            Err(e) => last = Some(e),
+        }
+    }
+    Err(crate::scheme::fit_error(
+        last.unwrap_or(fit::FitFailure::RankDeficient { rank: 0, needed: 1 }),
+        format!(
+            "{} at level {level}, a mesh neighbourhood of {} vertices",
+            params.describe(),
+            q.len()
+        ),
+    ))
+}

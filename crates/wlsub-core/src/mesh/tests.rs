@@ -1,0 +1,705 @@
+use super::analysis::{analyze_ngon, ngon_cage};
+use super::chart::{ChartBuilder, Seed};
+use super::obj::{orient_mesh, read_obj, write_mesh_obj};
+use super::refine::refine_step;
+use super::shapes;
+use super::*;
+use crate::curve::RefineOptions;
+use crate::surface::{Combine, Net, SurfaceFit, SurfaceParams, SurfaceScheme, refine_net};
+use crate::sweep::testing::Rng;
+use crate::weight::Weight;
+use crate::window::WindowKind;
+use crate::{Robust, SchemeParams};
+
+fn params(kind: WindowKind, nu: usize, degree: usize) -> SurfaceParams {
+    SurfaceParams {
+        curve: SchemeParams::default()
+            .with_window(kind)
+            .with_nu(nu)
+            .with_degree(degree),
+        ..SurfaceParams::default()
+    }
+}
+
+/// The schemes the grid comparisons run: both windows, both fits, several weights.
+fn grid_schemes() -> Vec<SurfaceParams> {
+    let mut out = vec![
+        params(WindowKind::Even, 1, 1),
+        params(WindowKind::Even, 2, 2),
+        params(WindowKind::Even, 2, 3),
+        params(WindowKind::Odd, 1, 1),
+        params(WindowKind::Odd, 1, 2),
+        params(WindowKind::Odd, 2, 3),
+    ];
+    let mut inverse = params(WindowKind::Even, 2, 2);
+    inverse.curve.weight = Weight::Inverse { power: 1.0 };
+    out.push(inverse.clone());
+    inverse.combine = Combine::Radial;
+    out.push(inverse);
+    let mut tensor = params(WindowKind::Even, 2, 3);
+    tensor.fit = SurfaceFit::Tensor;
+    out.push(tensor.clone());
+    tensor.curve.window = WindowKind::Odd;
+    tensor.curve.nu = 1;
+    tensor.curve.basis = crate::Basis::Polynomial { degree: 2 };
+    out.push(tensor);
+    let mut cosine = params(WindowKind::Odd, 2, 2);
+    cosine.curve.weight = Weight::Cosine;
+    out.push(cosine);
+    out
+}
+
+/// Grid coordinates of the new vertex of corner `c` of a grid-shaped mesh whose vertices have
+/// grid coordinates `at` on a `rows × cols` grid (closed directions wrap).
+fn new_grid_index(
+    mesh: &PolyMesh,
+    at: &[(usize, usize)],
+    c: usize,
+    dims: (usize, usize),
+    odd: bool,
+    closed: bool,
+) -> (usize, usize) {
+    let f = mesh.connectivity().face_of[c] as usize;
+    let face = mesh.face(f);
+    let v = at[mesh.corners()[c] as usize];
+    let low = |axis: usize| {
+        let vals: Vec<usize> = face
+            .iter()
+            .map(|&u| {
+                if axis == 0 {
+                    at[u as usize].0
+                } else {
+                    at[u as usize].1
+                }
+            })
+            .collect();
+        let a = *vals.iter().min().unwrap_or(&0);
+        let b = *vals.iter().max().unwrap_or(&0);
+        if b == a + 1 { a } else { b }
+    };
+    let (li, lj) = (low(0), low(1));
+    let di = (v.0 + dims.0 - li) % dims.0;
+    let dj = (v.1 + dims.1 - lj) % dims.1;
+    let shift = usize::from(odd || !closed);
+    if closed {
+        (
+            (2 * li + di + shift) % (2 * dims.0),
+            (2 * lj + dj + shift) % (2 * dims.1),
+        )
+    } else {
+        (2 * li + di + shift, 2 * lj + dj + shift)
+    }
+}
+
+fn torus_points(rows: usize, cols: usize, rng: &mut Rng) -> Vec<[f64; 3]> {
+    (0..rows)
+        .flat_map(|r| (0..cols).map(move |c| (r, c)))
+        .map(|(r, c)| {
+            let (u, v) = (
+                std::f64::consts::TAU * r as f64 / rows as f64,
+                std::f64::consts::TAU * c as f64 / cols as f64,
+            );
+            let rr = 2.0 + 0.7 * v.cos();
+            [rr * u.cos(), rr * u.sin(), 0.7 * v.sin()]
+        })
+        .map(|p| p.map(|x| x + 0.05 * rng.signed()))
+        .collect()
+}
+
+#[test]
+fn torus_grid_as_a_mesh_is_the_grid_refinement() {
+    let (rows, cols) = (9, 10);
+    let mut rng = Rng::new(7);
+    let points = torus_points(rows, cols, &mut rng);
+    for p in grid_schemes() {
+        let odd = p.curve.window == WindowKind::Odd;
+        let grid = SurfaceScheme::new(p.clone()).expect("grid scheme");
+        let net = Net::new(rows, cols, points.clone(), true, true).expect("net");
+        let expect =
+            refine_net(&grid, &net, &RefineOptions::default().with_levels(2)).expect("grid refine");
+        let scheme = MeshScheme::new(p.clone()).expect("mesh scheme");
+        let mut mesh = shapes::grid_mesh(rows, cols, points.clone(), true, true).expect("mesh");
+        let mut at: Vec<(usize, usize)> = (0..rows * cols).map(|i| (i / cols, i % cols)).collect();
+        let mut dims = (rows, cols);
+        for level in 0..2 {
+            let next = refine_step(&scheme, &mesh, level, level).expect("mesh refine");
+            at = (0..mesh.corner_count())
+                .map(|c| new_grid_index(&mesh, &at, c, dims, odd, true))
+                .collect();
+            dims = (2 * dims.0, 2 * dims.1);
+            mesh = next;
+        }
+        assert_eq!((expect.rows, expect.cols), dims);
+        assert_eq!(mesh.vertices().len(), expect.points.len());
+        for (v, &(r, c)) in at.iter().enumerate() {
+            let (a, b) = (mesh.vertices()[v], expect.points[r * expect.cols + c]);
+            for d in 0..3 {
+                assert!(
+                    (a[d] - b[d]).abs() < 1e-12,
+                    "{}: vertex {v} at ({r}, {c}): {a:?} vs {b:?}",
+                    p.describe()
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn open_grid_agrees_with_the_grid_in_the_interior() {
+    let (rows, cols) = (12, 11);
+    let mut rng = Rng::new(3);
+    let points: Vec<[f64; 3]> = (0..rows * cols)
+        .map(|i| [(i / cols) as f64, (i % cols) as f64, rng.signed()])
+        .collect();
+    for p in grid_schemes() {
+        let odd = p.curve.window == WindowKind::Odd;
+        let nu = p.curve.nu;
+        let grid = SurfaceScheme::new(p.clone()).expect("grid scheme");
+        let net = Net::new(rows, cols, points.clone(), false, false).expect("net");
+        let expect =
+            refine_net(&grid, &net, &RefineOptions::default().with_levels(1)).expect("grid");
+        let scheme = MeshScheme::new(p.clone()).expect("mesh scheme");
+        let mesh = shapes::grid_mesh(rows, cols, points.clone(), false, false).expect("mesh");
+        let at: Vec<(usize, usize)> = (0..rows * cols).map(|i| (i / cols, i % cols)).collect();
+        let next = refine_step(&scheme, &mesh, 0, 0).expect("mesh refine");
+        let mut checked = 0;
+        for c in 0..mesh.corner_count() {
+            let v = at[mesh.corners()[c] as usize];
+            let inside = |x: usize, n: usize| x > nu && x + nu + 1 < n;
+            if !(inside(v.0, rows) && inside(v.1, cols)) {
+                continue;
+            }
+            let (r, col) = new_grid_index(&mesh, &at, c, (rows, cols), odd, false);
+            let (a, b) = (next.vertices()[c], expect.points[r * expect.cols + col]);
+            for d in 0..3 {
+                assert!(
+                    (a[d] - b[d]).abs() < 1e-12,
+                    "{}: {a:?} vs {b:?}",
+                    p.describe()
+                );
+            }
+            checked += 1;
+        }
+        assert!(checked > 50, "{checked}");
+    }
+}
+
+/// A closed mesh of triangles, quads, pentagons and a hexagon: the pentagonal prism with its
+/// side quads split, refined once so that valence-4 vertices meet n-gons.
+fn mixed_meshes() -> Vec<PolyMesh> {
+    let prism = shapes::pentagonal_prism();
+    let mut faces: Vec<Vec<u32>> = prism.faces().map(<[u32]>::to_vec).collect();
+    // Split one side quad into two triangles and one into a triangle fan of three.
+    let q = faces.remove(2);
+    faces.push(vec![q[0], q[1], q[2]]);
+    faces.push(vec![q[0], q[2], q[3]]);
+    let split = PolyMesh::new(prism.vertices().to_vec(), &faces).expect("split prism");
+    vec![
+        shapes::cube(),
+        shapes::tetrahedron(),
+        prism,
+        shapes::open_box(),
+        split,
+    ]
+}
+
+fn all_schemes() -> Vec<SurfaceParams> {
+    let mut out = grid_schemes();
+    let mut robust = params(WindowKind::Even, 2, 2);
+    robust.curve.robust = Robust::Bisquare;
+    out.push(robust);
+    out
+}
+
+#[test]
+fn stencils_sum_to_one_and_planes_stay_planar() {
+    for p in all_schemes() {
+        let scheme = MeshScheme::new(p.clone()).expect("scheme");
+        for mesh in mixed_meshes() {
+            // Squash onto the plane z = 2x − y + 1 (the connectivity is what matters).
+            let flat: Vec<[f64; 3]> = mesh
+                .vertices()
+                .iter()
+                .map(|q| {
+                    let (x, y) = (q[0] + 0.3 * q[2], q[1] - 0.2 * q[2]);
+                    [x, y, 2.0 * x - y + 1.0]
+                })
+                .collect();
+            let planar =
+                PolyMesh::from_flat(flat, mesh.face_starts().to_vec(), mesh.corners().to_vec())
+                    .expect("planar");
+            let s = scheme.level_stencils(&planar, 0).expect("stencils");
+            for c in 0..s.len() {
+                let sum: f64 = s.stencil(c).1.iter().sum();
+                assert!((sum - 1.0).abs() < 1e-12, "{}: {sum}", p.describe());
+            }
+            let fine = refine_mesh(&scheme, &planar, &RefineOptions::default().with_levels(2))
+                .expect("refine");
+            for q in fine.vertices() {
+                assert!((q[2] - (2.0 * q[0] - q[1] + 1.0)).abs() < 1e-10, "{q:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn symmetric_neighbourhoods_give_symmetric_stencils() {
+    for p in grid_schemes() {
+        let scheme = MeshScheme::new(p.clone()).expect("scheme");
+        for n in [3, 5, 6] {
+            let cage = ngon_cage(n, 8).expect("cage");
+            let s = scheme.level_stencils(&cage.mesh, 0).expect("stencils");
+            let id = |(sec, a, b): (usize, usize, usize)| {
+                cage.labels
+                    .iter()
+                    .position(|&l| l == (sec % n, a, b))
+                    .expect("label")
+            };
+            // The corners of the central n-gon (face 0): rotations and the reflection.
+            let weight = |corner: usize, v: usize| {
+                let (idx, w) = s.stencil(corner);
+                idx.iter()
+                    .zip(w)
+                    .filter(|(i, _)| **i as usize == v)
+                    .map(|(_, w)| *w)
+                    .sum::<f64>()
+            };
+            for (v, &(sec, a, b)) in cage.labels.iter().enumerate() {
+                let w0 = weight(0, v);
+                for r in 1..n {
+                    let w = weight(r, id((sec + r, a, b)));
+                    assert!(
+                        (w - w0).abs() < 1e-12,
+                        "{}: rotation {r}: {w} vs {w0}",
+                        p.describe()
+                    );
+                }
+                // Reflection: sector s ↔ −s − 1 swaps a and b; corner 0 ↔ corner n − 1.
+                let w = weight(n - 1, id((2 * n - 1 - sec, b, a)));
+                assert!(
+                    (w - w0).abs() < 1e-12,
+                    "{}: reflection: {w} vs {w0}",
+                    p.describe()
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn counts_and_euler_characteristic() {
+    let scheme = MeshScheme::new(params(WindowKind::Even, 2, 2)).expect("scheme");
+    let mut rng = Rng::new(5);
+    let torus = shapes::grid_mesh(6, 7, torus_points(6, 7, &mut rng), true, true).expect("torus");
+    for mesh in mixed_meshes().into_iter().chain([torus]) {
+        let mut current = mesh;
+        for level in 0..3 {
+            let corners: usize = current.faces().map(<[u32]>::len).sum();
+            let next = refine_step(&scheme, &current, level, level).expect("refine");
+            assert_eq!(next.vertices().len(), corners);
+            if current.is_closed() {
+                assert!(next.is_closed());
+                assert_eq!(next.euler_characteristic(), current.euler_characteristic());
+            }
+            assert!(refine::refined_vertex_count(&current, 1) >= next.vertices().len() as u128);
+            current = next;
+        }
+    }
+    assert_eq!(shapes::cube().euler_characteristic(), 2);
+    let mut rng = Rng::new(1);
+    let torus = shapes::grid_mesh(5, 6, torus_points(5, 6, &mut rng), true, true).expect("torus");
+    assert_eq!(torus.euler_characteristic(), 0);
+}
+
+fn diameter(mesh: &PolyMesh, f: usize) -> f64 {
+    let face = mesh.face(f);
+    let mut d: f64 = 0.0;
+    for &a in face {
+        for &b in face {
+            let (p, q) = (mesh.vertices()[a as usize], mesh.vertices()[b as usize]);
+            d = d.max(
+                ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt(),
+            );
+        }
+    }
+    d
+}
+
+#[test]
+fn plane_fit_on_a_face_halves_its_polygon() {
+    // Even ν = 1, total degree 1: the new n-gon is the plane fit of the old one evaluated
+    // halfway to each corner, so its linear modes shrink by exactly 1/2.
+    let scheme = MeshScheme::new(params(WindowKind::Even, 1, 1)).expect("scheme");
+    for n in 3..=8 {
+        let a = analyze_ngon(&scheme, n, 0).expect("analysis");
+        let e = &a.eigenvalues;
+        assert!((e[0].0 - 1.0).abs() < 1e-9, "{n}: {e:?}");
+        assert!(
+            (e[1].0 - 0.5).abs() < 1e-9 && (e[2].0 - 0.5).abs() < 1e-9,
+            "{n}: {e:?}"
+        );
+        assert!(a.c1_candidate(), "{n}: {:?}", &e[..4]);
+    }
+}
+
+#[test]
+fn eigenvalues_match_the_contraction_of_faces() {
+    for p in [
+        params(WindowKind::Even, 2, 2),
+        params(WindowKind::Even, 1, 1),
+    ] {
+        let scheme = MeshScheme::new(p.clone()).expect("scheme");
+        for (mesh, face, n) in [
+            (shapes::pentagonal_prism(), 0, 5),
+            (shapes::tetrahedron(), 0, 3),
+        ] {
+            let lambda = analyze_ngon(&scheme, n, 0).expect("analysis").eigenvalues[1].0;
+            // The first step makes every vertex valence 4; the face keeps its index. The ratio
+            // tends to λ₁ like (λ₃/λ₁)^k, so the last three are extrapolated (Aitken's Δ²).
+            let mut current = refine_step(&scheme, &mesh, 0, 0).expect("refine");
+            let mut ratios = Vec::new();
+            for level in 1..8 {
+                let next = refine_step(&scheme, &current, level, level).expect("refine");
+                ratios.push(diameter(&next, face) / diameter(&current, face));
+                current = next;
+            }
+            let [a, b, c] = [ratios[4], ratios[5], ratios[6]];
+            let limit = c - (c - b).powi(2) / ((c - b) - (b - a));
+            assert!(
+                (limit - lambda).abs() < 0.01 * lambda,
+                "{} n = {n}: contraction {ratios:?} → {limit} vs λ₁ = {lambda}",
+                p.describe()
+            );
+        }
+    }
+}
+
+#[test]
+fn charts_of_grid_neighbourhoods_are_the_grid() {
+    let mut rng = Rng::new(2);
+    let mesh = shapes::grid_mesh(8, 8, torus_points(8, 8, &mut rng), true, true).expect("torus");
+    let mut b = ChartBuilder::default();
+    let chart = b.build(&mesh, Seed::Face(0), 1);
+    assert_eq!(chart.vertices.len(), 16);
+    for p in &chart.positions {
+        for x in p {
+            let shifted = x + 0.5;
+            assert!((shifted - shifted.round()).abs() < 1e-12, "{p:?}");
+        }
+    }
+    let chart = b.build(&mesh, Seed::Vertex(0), 1);
+    assert_eq!(chart.vertices.len(), 25);
+    for p in &chart.positions {
+        for x in p {
+            assert!((x - x.round()).abs() < 1e-12, "{p:?}");
+        }
+    }
+}
+
+#[test]
+fn local_updates_equal_a_full_refinement() {
+    for p in all_schemes() {
+        let scheme = MeshScheme::new(p.clone()).expect("scheme");
+        let mesh = shapes::quad_sphere(3).expect("sphere");
+        let opts = RefineOptions::default().with_levels(3);
+        let mut live = MeshRefinement::new(&scheme, &mesh, &opts).expect("refinement");
+        let change = live.move_vertex(3, [0.2, 1.5, 0.4]).expect("move");
+        let mut moved = mesh.vertices().to_vec();
+        moved[3] = [0.2, 1.5, 0.4];
+        let moved =
+            PolyMesh::from_flat(moved, mesh.face_starts().to_vec(), mesh.corners().to_vec())
+                .expect("moved");
+        let full = refine_mesh(&scheme, &moved, &opts).expect("refine");
+        assert_eq!(
+            live.finest().vertices(),
+            full.vertices(),
+            "{}",
+            p.describe()
+        );
+        assert!(!change.finest().is_empty());
+        assert!(change.finest().len() < full.vertices().len());
+    }
+}
+
+#[test]
+fn obj_round_trip_faces_outward() {
+    for mesh in mixed_meshes() {
+        let mut m = mesh.clone();
+        m.reverse_winding();
+        assert!(orient_mesh(&mut m, false), "an inward mesh is turned");
+        let mut bytes = Vec::new();
+        write_mesh_obj(&mut bytes, "cage", &m).expect("write");
+        let back = read_obj(bytes.as_slice()).expect("read");
+        assert_eq!(back.face_count(), mesh.face_count());
+        if back.is_closed() {
+            let v = crate::orient::signed_volume(back.vertices(), &back.triangles());
+            assert!(v > 0.0, "{v}");
+        }
+        // tobj numbers vertices in the order faces use them: compare face by face.
+        for (fa, fb) in back.faces().zip(mesh.faces()) {
+            assert_eq!(fa.len(), fb.len());
+            for (&a, &b) in fa.iter().zip(fb) {
+                let (p, q) = (back.vertices()[a as usize], mesh.vertices()[b as usize]);
+                assert!((0..3).all(|d| (p[d] - q[d]).abs() < 1e-6), "{p:?} vs {q:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn bad_meshes_get_one_clear_line() {
+    let v = shapes::cube().vertices().to_vec();
+    let cases: Vec<(Vec<Vec<u32>>, &str)> = vec![
+        (vec![vec![0, 1, 9]], "uses vertex 10"),
+        (vec![vec![0, 1]], "at least 3"),
+        (vec![vec![0, 1, 1, 2]], "degenerate"),
+        (vec![vec![0, 1, 2]], "isolated"),
+        (
+            vec![vec![0, 1, 2], vec![1, 0, 3], vec![0, 1, 4], vec![5, 6, 7]],
+            "non-manifold",
+        ),
+    ];
+    for (faces, want) in cases {
+        let e = PolyMesh::new(v.clone(), &faces)
+            .expect_err("invalid")
+            .to_string();
+        assert!(e.contains(want) && !e.contains('\n'), "{e}");
+    }
+    // Two tetrahedra sharing one vertex: a non-manifold vertex.
+    let mut pts = shapes::tetrahedron().vertices().to_vec();
+    pts.extend([[3.0, 3.0, 3.0], [3.0, 1.0, 1.0], [1.0, 3.0, 1.0]]);
+    let faces = vec![
+        vec![0, 1, 2],
+        vec![0, 3, 1],
+        vec![0, 2, 3],
+        vec![1, 3, 2],
+        vec![0, 4, 5],
+        vec![0, 6, 4],
+        vec![0, 5, 6],
+        vec![4, 6, 5],
+    ];
+    let e = PolyMesh::new(pts, &faces).expect_err("bow tie").to_string();
+    assert!(e.contains("vertex 1") && e.contains("non-manifold"), "{e}");
+    for text in [
+        "",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\n",
+        "f 1 2 3\n",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 5 5 5\nf 1 2 3\n",
+    ] {
+        let e = read_obj(text.as_bytes()).expect_err("invalid").to_string();
+        assert!(!e.is_empty() && !e.contains('\n'), "{e}");
+    }
+}
+
+/// Doo–Sabin's rule: new `(f, v_i)` = `Σ_j α_{j−i} v_j`, `α_0 = 1/4 + 5/(4n)`,
+/// `α_k = (3 + 2 cos(2πk/n)) / (4n)`.
+fn doo_sabin(mesh: &PolyMesh) -> PolyMesh {
+    let p = mesh.vertices();
+    let mut out = Vec::with_capacity(mesh.corner_count());
+    for face in mesh.faces() {
+        let n = face.len();
+        for i in 0..n {
+            let mut q = [0.0; 3];
+            for (j, &v) in face.iter().enumerate() {
+                let k = (j + n - i) % n;
+                let a = if k == 0 {
+                    0.25 + 5.0 / (4.0 * n as f64)
+                } else {
+                    (3.0 + 2.0 * (std::f64::consts::TAU * k as f64 / n as f64).cos())
+                        / (4.0 * n as f64)
+                };
+                for d in 0..3 {
+                    q[d] += a * p[v as usize][d];
+                }
+            }
+            out.push(q);
+        }
+    }
+    topology::split(mesh, out).expect("split")
+}
+
+/// Catmull–Clark on a closed mesh: face points, edge points, vertex points
+/// `(F + 2R + (k − 3) P) / k`, and one quad per face corner.
+fn catmull_clark(mesh: &PolyMesh) -> PolyMesh {
+    let p = mesh.vertices();
+    let conn = mesh.connectivity();
+    let nv = p.len();
+    let nf = mesh.face_count();
+    let mut points: Vec<[f64; 3]> = p.to_vec();
+    let face_pts: Vec<[f64; 3]> = (0..nf).map(|f| mesh.face_centroid(f)).collect();
+    points.extend(&face_pts);
+    let mut edge_id = vec![u32::MAX; mesh.corner_count()];
+    for c in 0..mesh.corner_count() as u32 {
+        let t = conn.twin[c as usize];
+        if c < t {
+            let (a, b) = (mesh.vertex_of(c), mesh.vertex_of(mesh.next(c)));
+            let (f, g) = (conn.face_of[c as usize], conn.face_of[t as usize]);
+            let mut q = [0.0; 3];
+            for d in 0..3 {
+                q[d] = 0.25
+                    * (p[a as usize][d]
+                        + p[b as usize][d]
+                        + face_pts[f as usize][d]
+                        + face_pts[g as usize][d]);
+            }
+            edge_id[c as usize] = points.len() as u32;
+            edge_id[t as usize] = points.len() as u32;
+            points.push(q);
+        }
+    }
+    let mut fan = Vec::new();
+    for v in 0..nv as u32 {
+        mesh.fan(v, &mut fan);
+        let k = fan.len() as f64;
+        let (mut fsum, mut rsum) = ([0.0; 3], [0.0; 3]);
+        for &h in &fan {
+            let f = conn.face_of[h as usize] as usize;
+            let w = mesh.vertex_of(mesh.next(h)) as usize;
+            for d in 0..3 {
+                fsum[d] += face_pts[f][d] / k;
+                rsum[d] += 0.5 * (p[v as usize][d] + p[w][d]) / k;
+            }
+        }
+        for d in 0..3 {
+            points[v as usize][d] = (fsum[d] + 2.0 * rsum[d] + (k - 3.0) * p[v as usize][d]) / k;
+        }
+    }
+    let mut faces = Vec::new();
+    for f in 0..nf {
+        for c in mesh.face_range(f) {
+            let c = c as u32;
+            faces.push(vec![
+                mesh.vertex_of(c),
+                edge_id[c as usize],
+                (nv + f) as u32,
+                edge_id[mesh.prev(c) as usize],
+            ]);
+        }
+    }
+    PolyMesh::new(points, &faces).expect("catmull-clark mesh")
+}
+
+fn rms_radial_error(mesh: &PolyMesh) -> f64 {
+    let v = mesh.vertices();
+    let sum: f64 = v
+        .iter()
+        .map(|q| ((q[0] * q[0] + q[1] * q[1] + q[2] * q[2]).sqrt() - 1.0).powi(2))
+        .sum();
+    (sum / v.len() as f64).sqrt()
+}
+
+/// Box–Muller from the crate's generator.
+fn gaussian(rng: &mut Rng) -> f64 {
+    let u = 0.5 * (rng.signed() + 1.0) + 1e-12;
+    let v = 0.5 * (rng.signed() + 1.0);
+    (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+}
+
+#[test]
+fn robust_fits_denoise_the_sphere_better_than_classic_schemes() {
+    let clean = shapes::quad_sphere(6).expect("sphere");
+    let mut rng = Rng::new(11);
+    let mut noisy: Vec<[f64; 3]> = clean
+        .vertices()
+        .iter()
+        .map(|q| q.map(|x| x * (1.0 + 0.03 * gaussian(&mut rng))))
+        .collect();
+    for k in 0..6 {
+        let i = (k * 37) % noisy.len();
+        noisy[i] = noisy[i].map(|x| 1.6 * x);
+    }
+    let noisy = PolyMesh::from_flat(
+        noisy,
+        clean.face_starts().to_vec(),
+        clean.corners().to_vec(),
+    )
+    .expect("noisy sphere");
+    let levels = 3;
+    let mut p = params(WindowKind::Even, 2, 2);
+    p.curve.robust = Robust::Bisquare;
+    p.curve.robust_levels = levels;
+    let scheme = MeshScheme::new(p).expect("scheme");
+    let wls = refine_mesh(
+        &scheme,
+        &noisy,
+        &RefineOptions::default().with_levels(levels),
+    )
+    .expect("refine");
+    let (mut ds, mut cc) = (noisy.clone(), noisy.clone());
+    for _ in 0..levels {
+        ds = doo_sabin(&ds);
+        cc = catmull_clark(&cc);
+    }
+    let (e_wls, e_ds, e_cc) = (
+        rms_radial_error(&wls),
+        rms_radial_error(&ds),
+        rms_radial_error(&cc),
+    );
+    assert!(
+        e_wls < e_ds && e_wls < e_cc,
+        "WLS {e_wls}, Doo–Sabin {e_ds}, Catmull–Clark {e_cc}"
+    );
+}
+
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+        #[test]
+        fn obj_reader_never_panics(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
+            if let Err(e) = read_obj(bytes.as_slice()) {
+                let msg = e.to_string();
+                prop_assert!(!msg.is_empty() && !msg.contains('\n'), "{}", msg);
+            }
+        }
+
+        #[test]
+        fn obj_like_text_never_panics(lines in proptest::collection::vec(
+            prop_oneof![
+                (-3.0f64..3.0, -3.0f64..3.0, -3.0f64..3.0).prop_map(|(x, y, z)| format!("v {x} {y} {z}")),
+                proptest::collection::vec(-2i64..9, 0..6).prop_map(|f| {
+                    let ids: Vec<String> = f.iter().map(|i| i.to_string()).collect();
+                    format!("f {}", ids.join(" "))
+                }),
+                Just("o part".to_owned()),
+                Just("vn 0 0 1".to_owned()),
+            ],
+            0..24,
+        )) {
+            let text = lines.join("\n");
+            match read_obj(text.as_bytes()) {
+                Ok(m) => {
+                    let scheme = MeshScheme::new(params(WindowKind::Even, 2, 2)).expect("scheme");
+                    let _ = refine_mesh(&scheme, &m, &RefineOptions::default().with_levels(1));
+                }
+                Err(e) => {
+                    let msg = e.to_string();
+                    prop_assert!(!msg.is_empty() && !msg.contains('\n'), "{}", msg);
+                }
+            }
+        }
+
+        #[test]
+        fn mesh_validator_never_panics(
+            n in 0usize..10,
+            faces in proptest::collection::vec(proptest::collection::vec(0u32..12, 0..7), 0..10),
+        ) {
+            let v: Vec<[f64; 3]> = (0..n).map(|i| [i as f64, (i * i) as f64, 1.0]).collect();
+            match PolyMesh::new(v, &faces) {
+                Ok(m) => {
+                    for p in [params(WindowKind::Even, 2, 2), params(WindowKind::Odd, 1, 2)] {
+                        let scheme = MeshScheme::new(p).expect("scheme");
+                        let _ = refine_mesh(&scheme, &m, &RefineOptions::default().with_levels(2));
+                    }
+                }
+                Err(e) => {
+                    let msg = e.to_string();
+                    prop_assert!(!msg.is_empty() && !msg.contains('\n'), "{}", msg);
+                }
+            }
+        }
+    }
+}
