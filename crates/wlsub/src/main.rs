@@ -4,6 +4,7 @@ mod bench;
 mod commands;
 mod export;
 mod memory;
+mod mesh;
 mod options;
 
 use std::path::PathBuf;
@@ -48,11 +49,18 @@ enum Command {
         /// Surface weights: product w(dx)w(dy) or radial w(√(dx²+dy²)).
         #[arg(long, default_value = "product")]
         combine: String,
+        /// The stencils of the new vertices of an N-gon face of a mesh (with --face-sides).
+        #[arg(long)]
+        mesh: bool,
+        /// The number of sides N of the face (--mesh).
+        #[arg(long, value_name = "N")]
+        face_sides: Option<usize>,
         /// Print JSON.
         #[arg(long)]
         json: bool,
     },
-    /// Refine a polygon (or a control net with --grid) from CSV.
+    /// Refine a polygon (or a control net with --grid) from CSV, or a polygon mesh from OBJ
+    /// (an input named .obj; any faces, boundaries allowed; b = 2).
     Refine {
         /// Input CSV: one point per line, 2 or 3 numbers.
         input: PathBuf,
@@ -102,6 +110,19 @@ enum Command {
         /// Analyse the rules of this level instead of the stationary limit (non-stationary schemes).
         #[arg(long)]
         level: Option<u32>,
+        /// Analyse the mesh scheme around an N-gon face (with --face-sides): its local
+        /// subdivision matrix, leading eigenvalues and Reif's C¹ conditions.
+        #[arg(long)]
+        mesh: bool,
+        /// The number of sides N of the face (--mesh).
+        #[arg(long, value_name = "N")]
+        face_sides: Option<usize>,
+        /// Surface fit of the mesh scheme (--mesh): total degree or tensor product.
+        #[arg(long, default_value = "total")]
+        fit: String,
+        /// Surface weights of the mesh scheme (--mesh): product or radial.
+        #[arg(long, default_value = "product")]
+        combine: String,
         /// Samples of the basic limit function to print (JSON only), after this many levels.
         #[arg(long, default_value_t = 0)]
         limit_levels: u32,
@@ -210,11 +231,50 @@ fn main() -> ExitCode {
         Some(Command::Mask {
             scheme,
             level,
+            surface: _,
+            fit,
+            combine,
+            mesh: true,
+            face_sides,
+            json,
+        }) => mesh::mesh_scheme(&scheme, &fit, &combine)
+            .and_then(|s| mesh::mask(&s, face_sides, level, json)),
+        Some(Command::Mask {
+            scheme,
+            level,
             surface,
             fit,
             combine,
             json,
+            ..
         }) => commands::mask(&scheme, level, surface, &fit, &combine, json),
+        Some(Command::Refine {
+            input,
+            output,
+            levels,
+            start_level,
+            grid: None,
+            closed,
+            wrap,
+            fit,
+            combine,
+            max_points,
+            max_memory,
+            scheme,
+            flip_normals,
+            ..
+        }) if mesh::is_obj(&input) => mesh::mesh_scheme(&scheme, &fit, &combine).and_then(|s| {
+            if closed || wrap != "none" {
+                anyhow::bail!(
+                    "--closed and --wrap are for polygons and nets; a mesh's faces say where it is closed"
+                );
+            }
+            let opts = wlsub_core::RefineOptions::default()
+                .with_levels(levels)
+                .with_start_level(start_level)
+                .with_max_points(max_points.unwrap_or(u64::MAX));
+            mesh::refine_obj(&input, &output, &opts, &s, max_memory.as_deref(), flip_normals)
+        }),
         Some(Command::Refine {
             input,
             output,
@@ -255,8 +315,20 @@ fn main() -> ExitCode {
         Some(Command::Analyze {
             scheme,
             level,
+            mesh: true,
+            face_sides,
+            fit,
+            combine,
+            json,
+            ..
+        }) => mesh::mesh_scheme(&scheme, &fit, &combine)
+            .and_then(|s| mesh::analyze(&s, face_sides, level, json)),
+        Some(Command::Analyze {
+            scheme,
+            level,
             limit_levels,
             json,
+            ..
         }) => commands::analyze(&scheme, level, limit_levels, json),
         Some(Command::Noise { draws, seed, json }) => commands::noise(draws, seed, json),
         None => commands::studio(cli.project, cli.preset, cli.screenshot),

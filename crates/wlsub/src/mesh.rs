@@ -1,0 +1,251 @@
+//! The mesh subcommands: `refine` of an OBJ cage, `analyze --mesh`, `mask --mesh`.
+
+use std::fs::File;
+use std::io::Write;
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+use serde_json::{Value, json};
+use wlsub_core::error::quote_limited;
+use wlsub_core::mesh::analysis::{analyze_ngon, ngon_cage};
+use wlsub_core::mesh::obj::{orient_mesh, read_obj, write_mesh_obj};
+use wlsub_core::mesh::refine::refined_vertex_count;
+use wlsub_core::mesh::{MeshScheme, PolyMesh, refine_mesh};
+use wlsub_core::{Combine, RefineOptions, SurfaceFit, SurfaceParams, option_text};
+
+use crate::memory::{self, Need};
+use crate::options::SchemeArgs;
+
+/// The leading eigenvalues `analyze --mesh` prints.
+pub const LEADING_EIGENVALUES: usize = 12;
+
+/// Whether `path` names an OBJ file (by its extension).
+pub fn is_obj(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("obj"))
+}
+
+/// The scheme of a mesh command (any robust mode; `b = 2`).
+pub fn mesh_scheme(scheme: &SchemeArgs, fit: &str, combine: &str) -> Result<MeshScheme> {
+    let params = SurfaceParams {
+        curve: scheme.params()?,
+        fit: option_text("fit", fit)?.parse::<SurfaceFit>()?,
+        combine: option_text("combine", combine)?.parse::<Combine>()?,
+    };
+    Ok(MeshScheme::new(params)?)
+}
+
+/// The bytes a mesh of `vertices` vertices and `corners` face corners holds (positions, corner
+/// lists, face and twin of each corner, one start per face at most, one half-edge per vertex).
+fn mesh_bytes(vertices: u128, corners: u128) -> u128 {
+    vertices
+        .saturating_mul(28)
+        .saturating_add(corners.saturating_mul(16))
+}
+
+/// What refining `mesh` `levels` times holds at its peak: the last step's old mesh, its
+/// stencils (at most 64 entries of 12 bytes per new vertex), the new mesh and its normals.
+pub fn mesh_need(mesh: &PolyMesh, levels: u32, nu: usize) -> Need {
+    let input = mesh_bytes(mesh.vertices().len() as u128, mesh.corner_count() as u128);
+    if levels == 0 {
+        return Need {
+            input,
+            output: input,
+            working: 0,
+        };
+    }
+    let vertices = |l: u32| refined_vertex_count(mesh, l);
+    let (v_before, v_out) = (vertices(levels - 1), vertices(levels));
+    let (c_before, c_out) = (v_out, vertices(levels + 1));
+    let window = (2 * nu + 1).pow(2) as u128;
+    Need {
+        input,
+        output: mesh_bytes(v_out, c_out).saturating_add(v_out.saturating_mul(24)),
+        working: mesh_bytes(v_before, c_before)
+            .saturating_add(v_out.saturating_mul(window.saturating_mul(12).saturating_add(8))),
+    }
+}
+
+/// `wlsub refine cage.obj -o out.obj`: reads, checks the memory budget, refines, orients
+/// (outward; `--flip-normals` turns it over) and writes atomically.
+pub fn refine_obj(
+    input: &Path,
+    output: &Path,
+    opts: &RefineOptions,
+    scheme: &MeshScheme,
+    max_memory: Option<&str>,
+    flip: bool,
+) -> Result<()> {
+    if !is_obj(output) {
+        bail!(
+            "a mesh refines to an OBJ file: name the output .obj, not {}",
+            quote_limited(&output.display().to_string(), 200)
+        );
+    }
+    let budget = memory::budget(max_memory)?;
+    let shown = quote_limited(&input.display().to_string(), 200);
+    let file = File::open(input).with_context(|| format!("cannot open {shown}"))?;
+    let mesh = read_obj(std::io::BufReader::new(file)).with_context(|| shown.clone())?;
+    mesh_need(&mesh, opts.levels, scheme.window().nu).check(&budget)?;
+    let mut fine = refine_mesh(scheme, &mesh, opts)?;
+    if let Some(i) = fine
+        .vertices()
+        .iter()
+        .position(|p| p.iter().any(|c| !c.is_finite()))
+    {
+        bail!(
+            "the refinement overflows: refined vertex {} is not finite; scale the data down",
+            i + 1
+        );
+    }
+    orient_mesh(&mut fine, flip);
+    if scheme.reduced_stencils() > 0 {
+        eprintln!(
+            "warning: {} neighbourhood shapes had too few points for the basis and were fitted with a lower degree",
+            scheme.reduced_stencils()
+        );
+    }
+    let (windows, fallbacks) = scheme.robust_stats().take();
+    if let Some(w) = wlsub_core::robust::fallback_warning(windows, fallbacks) {
+        eprintln!("warning: {w}");
+    }
+    wlsub_core::io::write_atomic(output, |w| {
+        writeln!(
+            w,
+            "# wlsub refined mesh, {} vertices, {} faces, {}",
+            fine.vertices().len(),
+            fine.face_count(),
+            scheme.params().describe()
+        )?;
+        write_mesh_obj(w, "mesh", &fine)
+    })
+    .with_context(|| format!("cannot write {}", output.display()))
+}
+
+fn check_sides(n: Option<usize>) -> Result<usize> {
+    match n {
+        None => bail!("--mesh needs --face-sides N (the face the analysis is about, 3 to 64)"),
+        Some(n) => Ok(n),
+    }
+}
+
+/// `wlsub analyze --mesh --face-sides N`.
+pub fn analyze(
+    scheme: &MeshScheme,
+    n: Option<usize>,
+    level: Option<u32>,
+    json_out: bool,
+) -> Result<()> {
+    let n = check_sides(n)?;
+    // The stationary limit of a non-stationary weight: a level where cos(d/2^k) is 1.
+    let level = level.unwrap_or(if scheme.params().curve.is_non_stationary() {
+        64
+    } else {
+        0
+    });
+    let a = analyze_ngon(scheme, n, level)?;
+    let leading = &a.eigenvalues[..a.eigenvalues.len().min(LEADING_EIGENVALUES)];
+    let mut out = std::io::stdout().lock();
+    if json_out {
+        let v = json!({
+            "scheme": scheme.params().describe(),
+            "face_sides": n,
+            "level": level,
+            "matrix_size": a.matrix.nrows(),
+            "eigenvalues": leading.iter().map(|e| e.0).collect::<Vec<_>>(),
+            "eigenvalues_imag": leading.iter().map(|e| e.1).collect::<Vec<_>>(),
+            "moduli": leading.iter().map(|e| e.0.hypot(e.1)).collect::<Vec<_>>(),
+            "c1_candidate": a.c1_candidate(),
+        });
+        writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
+        return Ok(());
+    }
+    writeln!(out, "scheme: {}", scheme.params().describe())?;
+    writeln!(
+        out,
+        "local subdivision matrix around a {n}-gon: {0}×{0}",
+        a.matrix.nrows()
+    )?;
+    writeln!(out, "leading eigenvalues (descending modulus):")?;
+    for (k, (re, im)) in leading.iter().enumerate() {
+        if im.abs() > 1e-12 {
+            writeln!(
+                out,
+                "  λ{k} = {re:.12} {} {:.12}i",
+                if *im < 0.0 { '-' } else { '+' },
+                im.abs()
+            )?;
+        } else {
+            writeln!(out, "  λ{k} = {re:.12}")?;
+        }
+    }
+    writeln!(
+        out,
+        "Reif's necessary conditions for C¹ (λ₀ = 1 simple, λ₁ = λ₂ real, |λ₃| < λ₁): {}",
+        if a.c1_candidate() { "hold" } else { "fail" }
+    )?;
+    Ok(())
+}
+
+/// `wlsub mask --mesh --face-sides N`: the stencils of the new vertices of an `N`-gon whose
+/// vertices all have valence 4 (as after one step).
+pub fn mask(scheme: &MeshScheme, n: Option<usize>, level: u32, json_out: bool) -> Result<()> {
+    let n = check_sides(n)?;
+    let cage = ngon_cage(n, 2 * scheme.window().nu + 4)?;
+    let stencils = scheme.level_stencils(&cage.mesh, level)?;
+    let mut support: Vec<usize> = (0..n)
+        .flat_map(|c| stencils.stencil(c).0.iter().map(|&v| v as usize))
+        .collect();
+    support.sort_by_key(|&v| cage.labels[v]);
+    support.dedup();
+    let rows: Vec<Vec<f64>> = (0..n)
+        .map(|c| {
+            let (idx, w) = stencils.stencil(c);
+            support
+                .iter()
+                .map(|&v| {
+                    idx.iter()
+                        .zip(w)
+                        .filter(|(i, _)| **i as usize == v)
+                        .map(|(_, w)| *w)
+                        .sum()
+                })
+                .collect()
+        })
+        .collect();
+    let labels: Vec<[usize; 3]> = support
+        .iter()
+        .map(|&v| {
+            let (s, a, b) = cage.labels[v];
+            [s, a, b]
+        })
+        .collect();
+    let mut out = std::io::stdout().lock();
+    if json_out {
+        let v: Value = json!({
+            "scheme": scheme.params().describe(),
+            "face_sides": n,
+            "level": level,
+            "vertex_order": "[s, a, b]: the vertex at (a + 1/2, b + 1/2) of quarter plane s (s = 0…N-1 counter-clockwise); the N-gon's corners are [s, 0, 0]; corner s's new vertex lies towards the centre from [s, 0, 0]",
+            "vertices": labels,
+            "stencils": rows.iter().enumerate().map(|(s, w)| json!({"corner": s, "weights": w})).collect::<Vec<_>>(),
+        });
+        writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
+        return Ok(());
+    }
+    writeln!(out, "scheme: {}", scheme.params().describe())?;
+    writeln!(
+        out,
+        "new vertices of a {n}-gon (vertices [s, a, b]: quarter plane s, at (a+½, b+½)):"
+    )?;
+    for (s, w) in rows.iter().enumerate() {
+        writeln!(out, "corner {s}:")?;
+        for (l, x) in labels.iter().zip(w) {
+            if x.abs() > 0.0 {
+                writeln!(out, "  [{}, {}, {}] {x:.12}", l[0], l[1], l[2])?;
+            }
+        }
+    }
+    Ok(())
+}
