@@ -1,0 +1,365 @@
+//! End-to-end tests of the mesh commands: `refine cage.obj`, `analyze --mesh`, `mask --mesh`.
+
+mod common;
+
+use common::{TempDir, s, stderr, stdout, wlsub};
+use serde_json::Value;
+
+fn json(args: &[&str]) -> Value {
+    let o = wlsub(args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    serde_json::from_str(&stdout(&o)).expect("json")
+}
+
+fn floats(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .expect("array")
+        .iter()
+        .map(|x| x.as_f64().expect("number"))
+        .collect()
+}
+
+/// The `v`, `vn` and `f` lines of an OBJ file (1-based indices made 0-based).
+struct Obj {
+    v: Vec<[f64; 3]>,
+    vn: Vec<[f64; 3]>,
+    f: Vec<Vec<usize>>,
+}
+
+fn read_obj(path: &std::path::Path) -> Obj {
+    let text = std::fs::read_to_string(path).expect("read");
+    let mut obj = Obj {
+        v: Vec::new(),
+        vn: Vec::new(),
+        f: Vec::new(),
+    };
+    for line in text.lines() {
+        let mut w = line.split_whitespace();
+        let triple = |w: std::str::SplitWhitespace| {
+            let x: Vec<f64> = w.map(|t| t.parse().expect("number")).collect();
+            [x[0], x[1], x[2]]
+        };
+        match w.next() {
+            Some("v") => obj.v.push(triple(w)),
+            Some("vn") => obj.vn.push(triple(w)),
+            Some("f") => obj.f.push(
+                w.map(|t| {
+                    let (a, b) = t.split_once("//").expect("v//vn");
+                    assert_eq!(a, b, "one normal per vertex");
+                    a.parse::<usize>().expect("index") - 1
+                })
+                .collect(),
+            ),
+            _ => {}
+        }
+    }
+    obj
+}
+
+/// A torus grid with coordinates that `f32` holds exactly (the OBJ reader's precision).
+fn torus(rows: usize, cols: usize) -> Vec<[f64; 3]> {
+    (0..rows * cols)
+        .map(|i| {
+            let (u, v) = (
+                std::f64::consts::TAU * (i / cols) as f64 / rows as f64,
+                std::f64::consts::TAU * (i % cols) as f64 / cols as f64 + 0.01 * i as f64,
+            );
+            let r = 2.0 + 0.7 * v.cos();
+            [r * u.cos(), r * u.sin(), 0.7 * v.sin()].map(|x| f64::from(x as f32))
+        })
+        .collect()
+}
+
+#[test]
+fn torus_obj_refines_as_the_grid_does() {
+    let dir = TempDir::new("mesh-torus");
+    let (rows, cols) = (7, 8);
+    let points = torus(rows, cols);
+    let csv: String = points
+        .iter()
+        .map(|p| format!("{},{},{}\n", p[0], p[1], p[2]))
+        .collect();
+    let mut obj: String = points
+        .iter()
+        .map(|p| format!("v {} {} {}\n", p[0], p[1], p[2]))
+        .collect();
+    for r in 0..rows {
+        for c in 0..cols {
+            let id = |r: usize, c: usize| (r % rows) * cols + c % cols + 1;
+            obj += &format!(
+                "f {} {} {} {}\n",
+                id(r, c),
+                id(r + 1, c),
+                id(r + 1, c + 1),
+                id(r, c + 1)
+            );
+        }
+    }
+    let csv_in = dir.file("torus.csv", csv);
+    let obj_in = dir.file("torus.obj", obj);
+    for scheme in [
+        &["--window", "even", "--nu", "2", "--degree", "2"][..],
+        &[
+            "--window",
+            "odd",
+            "--nu",
+            "1",
+            "--degree",
+            "2",
+            "--weight",
+            "inverse:1",
+        ][..],
+        &[
+            "--window", "even", "--nu", "2", "--degree", "3", "--fit", "tensor",
+        ][..],
+    ] {
+        let grid_out = dir.path("grid.csv");
+        let grid_arg = format!("{rows}x{cols}");
+        let mut args = vec!["refine", s(&csv_in), "-o", s(&grid_out), "--levels", "1"];
+        args.extend(["--grid", &grid_arg, "--wrap", "uv"]);
+        args.extend(scheme);
+        let o = wlsub(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let mesh_out = dir.path("mesh.obj");
+        let mut args = vec!["refine", s(&obj_in), "-o", s(&mesh_out), "--levels", "1"];
+        args.extend(scheme);
+        let o = wlsub(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let grid: Vec<[f64; 3]> = std::fs::read_to_string(&grid_out)
+            .expect("read")
+            .lines()
+            .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+            .filter_map(|l| {
+                let x: Vec<f64> = l.split(',').filter_map(|t| t.trim().parse().ok()).collect();
+                (x.len() == 3).then(|| [x[0], x[1], x[2]])
+            })
+            .collect();
+        let mesh = read_obj(&mesh_out);
+        assert_eq!(grid.len(), 4 * rows * cols);
+        assert_eq!(mesh.v.len(), grid.len());
+        // New vertex 4f + k is corner k of face f = (i, j): the grid's point (2i + di, 2j + dj),
+        // one further along both directions for odd windows.
+        let shift = usize::from(scheme[1] == "odd");
+        for (c, p) in mesh.v.iter().enumerate() {
+            let (f, k) = (c / 4, c % 4);
+            let (i, j) = (f / cols, f % cols);
+            let (di, dj) = [(0, 0), (1, 0), (1, 1), (0, 1)][k];
+            let r = (2 * i + di + shift) % (2 * rows);
+            let col = (2 * j + dj + shift) % (2 * cols);
+            let q = grid[r * 2 * cols + col];
+            for d in 0..3 {
+                assert!(
+                    (p[d] - q[d]).abs() < 1e-12,
+                    "{scheme:?} vertex {c}: {p:?} vs {q:?}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn refined_cages_face_outward_with_unit_normals() {
+    let dir = TempDir::new("mesh-outward");
+    let assets = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/meshes");
+    for (name, closed) in [
+        ("cube", true),
+        ("tetrahedron", true),
+        ("pentagonal-prism", true),
+        ("open-box", false),
+    ] {
+        let input = assets.join(format!("{name}.obj"));
+        let out = dir.path(&format!("{name}-fine.obj"));
+        // Windows of one ring: on cages this small a wider window spans the whole object.
+        for scheme in [
+            &["--window", "even", "--fit", "tensor"][..],
+            &["--degree", "1"][..],
+        ] {
+            let mut args = vec!["refine", s(&input), "-o", s(&out), "--levels", "3"];
+            args.extend(scheme);
+            let o = wlsub(&args);
+            assert!(o.status.success(), "{name}: {}", stderr(&o));
+            let obj = read_obj(&out);
+            let corners: usize = obj.f.iter().map(Vec::len).sum();
+            assert!(!obj.v.is_empty() && corners > obj.v.len());
+            assert_eq!(obj.vn.len(), obj.v.len());
+            let centre = obj
+                .v
+                .iter()
+                .fold([0.0; 3], |a, p| [a[0] + p[0], a[1] + p[1], a[2] + p[2]])
+                .map(|x| x / obj.v.len() as f64);
+            let mut volume = 0.0;
+            for face in &obj.f {
+                for k in 1..face.len() - 1 {
+                    let [a, b, c] = [obj.v[face[0]], obj.v[face[k]], obj.v[face[k + 1]]];
+                    volume += (a[0] * (b[1] * c[2] - b[2] * c[1])
+                        - a[1] * (b[0] * c[2] - b[2] * c[0])
+                        + a[2] * (b[0] * c[1] - b[1] * c[0]))
+                        / 6.0;
+                }
+            }
+            if closed {
+                assert!(volume > 0.0, "{name}: signed volume {volume}");
+            }
+            for (p, n) in obj.v.iter().zip(&obj.vn) {
+                let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+                assert!((len - 1.0).abs() < 1e-9, "{name}: |n| = {len}");
+                // Convex cages: the normals point away from the centre.
+                let out = (0..3).map(|d| n[d] * (p[d] - centre[d])).sum::<f64>();
+                assert!(out > 0.0, "{name}: normal {n:?} at {p:?} points inward");
+            }
+        }
+    }
+}
+
+#[test]
+fn analyze_mesh_reports_the_plane_fits_half() {
+    // Even window ν = 1, degree 1: the new face is the plane fit of the old one halfway to
+    // each corner, so λ₁ = λ₂ = 1/2 for every face size.
+    for n in 3..=8 {
+        let arg = n.to_string();
+        let v = json(&[
+            "analyze",
+            "--mesh",
+            "--face-sides",
+            &arg,
+            "--window",
+            "even",
+            "--degree",
+            "1",
+            "--json",
+        ]);
+        let e = floats(&v["eigenvalues"]);
+        assert!(e.len() >= 4, "{v}");
+        assert!((e[0] - 1.0).abs() < 1e-9, "{n}: {e:?}");
+        assert!(
+            (e[1] - 0.5).abs() < 1e-9 && (e[2] - 0.5).abs() < 1e-9,
+            "{n}: {e:?}"
+        );
+        assert_eq!(v["c1_candidate"], Value::Bool(true));
+        let moduli = floats(&v["moduli"]);
+        assert!(moduli.windows(2).all(|w| w[0] >= w[1] - 1e-9), "{moduli:?}");
+    }
+    let v = json(&[
+        "analyze",
+        "--mesh",
+        "--face-sides",
+        "5",
+        "--window",
+        "even",
+        "--nu",
+        "2",
+        "--degree",
+        "2",
+        "--json",
+    ]);
+    assert!(v["c1_candidate"].is_boolean());
+}
+
+#[test]
+fn mask_mesh_prints_the_face_stencils() {
+    // A triangle's plane fit evaluated halfway from its centroid to a corner: barycentric
+    // (2/3, 1/6, 1/6).
+    let v = json(&[
+        "mask",
+        "--mesh",
+        "--face-sides",
+        "3",
+        "--window",
+        "even",
+        "--degree",
+        "1",
+        "--json",
+    ]);
+    let stencils = v["stencils"].as_array().expect("stencils");
+    assert_eq!(stencils.len(), 3);
+    let vertices = v["vertices"].as_array().expect("vertices");
+    for (k, st) in stencils.iter().enumerate() {
+        let w = floats(&st["weights"]);
+        assert_eq!(w.len(), vertices.len());
+        assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        for (l, x) in vertices.iter().zip(&w) {
+            let sector = l[0].as_u64().expect("s") as usize;
+            let expect = if sector == k { 2.0 / 3.0 } else { 1.0 / 6.0 };
+            assert!((x - expect).abs() < 1e-12, "{l} {x}");
+        }
+    }
+    for n in ["4", "6"] {
+        let v = json(&[
+            "mask",
+            "--mesh",
+            "--face-sides",
+            n,
+            "--window",
+            "even",
+            "--nu",
+            "2",
+            "--json",
+        ]);
+        for st in v["stencils"].as_array().expect("stencils") {
+            let w = floats(&st["weights"]);
+            assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        }
+    }
+}
+
+#[test]
+fn bad_meshes_get_one_clear_line_and_no_output() {
+    let dir = TempDir::new("mesh-bad");
+    let cases = [
+        (
+            "fin.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv 1 1 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n",
+            "non-manifold",
+        ),
+        (
+            "lonely.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 9 9 9\nf 1 2 3\n",
+            "isolated",
+        ),
+        ("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n", "OBJ"),
+        ("empty.obj", "v 0 0 0\n", "no faces"),
+        (
+            "twice.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 2 3\n",
+            "degenerate",
+        ),
+    ];
+    for (name, text, needle) in cases {
+        let input = dir.file(name, text);
+        let out = dir.path("out.obj");
+        let o = wlsub(&["refine", s(&input), "-o", s(&out), "--levels", "1"]);
+        assert!(!o.status.success(), "{name}");
+        let err = stderr(&o);
+        assert_eq!(err.trim_end().lines().count(), 1, "{name}: {err}");
+        assert!(err.contains(needle), "{name}: {err}");
+        assert!(!out.exists(), "{name}");
+    }
+    let cube =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/meshes/cube.obj");
+    let out = dir.path("out.obj");
+    for (args, needle) in [
+        (vec!["--levels", "9", "--max-memory", "1M"], "memory"),
+        (vec!["--levels", "2", "--arity", "3"], "b = 2"),
+        (vec!["--levels", "2", "--closed"], "--closed"),
+    ] {
+        let mut all = vec!["refine", s(&cube), "-o", s(&out)];
+        all.extend(args);
+        let o = wlsub(&all);
+        assert!(!o.status.success());
+        let err = stderr(&o);
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(err.contains(needle), "{err}");
+        assert!(!out.exists());
+    }
+    let o = wlsub(&[
+        "refine",
+        s(&cube),
+        "-o",
+        s(&dir.path("out.csv")),
+        "--levels",
+        "1",
+    ]);
+    assert!(!o.status.success() && stderr(&o).contains(".obj"));
+    let o = wlsub(&["analyze", "--mesh", "--face-sides", "2"]);
+    assert!(!o.status.success() && stderr(&o).contains("between 3"));
+}
