@@ -192,6 +192,33 @@ fn surface_refine(fit: SurfaceFit, runs: usize) -> anyhow::Result<Value> {
     Ok(Value::Object(m))
 }
 
+/// A quad sphere of 20 184 faces (eight valence-3 vertices, so triangles after the first step)
+/// refined 3 levels to 1.29M vertices by the even ν = 2, degree 2 mesh scheme.
+fn mesh_refine(runs: usize) -> anyhow::Result<Value> {
+    use wlsub_core::mesh::{MeshScheme, refine_mesh, shapes};
+    let scheme = MeshScheme::new(SurfaceParams {
+        curve: SchemeParams::default()
+            .with_window(wlsub_core::WindowKind::Even)
+            .with_nu(2)
+            .with_degree(2),
+        ..SurfaceParams::default()
+    })?;
+    let mesh = shapes::quad_sphere(58)?;
+    let opts = RefineOptions::default().with_levels(3);
+    let points_out = refine_mesh(&scheme, &mesh, &opts)?.vertices().len();
+    let runs = runs.clamp(1, 5);
+    let all = paired(runs, points_out * 24, || Ok(refine_mesh(&scheme, &mesh, &opts)?))?;
+    Ok(json!({
+        "faces_in": mesh.face_count(),
+        "points_out": points_out,
+        "seconds": all.seconds,
+        "copy_seconds": all.copy_seconds,
+        "ratio": all.ratio,
+        "ns_per_point": all.seconds * 1e9 / points_out as f64,
+        "cached_shapes": scheme.cached_shapes(),
+    }))
+}
+
 /// One moved point of a 100 000-point curve at 4 levels, against refining it all; likewise one
 /// vertex of the 64 × 64 net.
 fn local_update(runs: usize) -> anyhow::Result<Value> {
@@ -422,6 +449,16 @@ fn print_table(report: &Value) {
             number(r, "peak_ratio"),
         );
     }
+    let m = &report["mesh_refine"];
+    println!(
+        "{:<16} {:>10} {:>10.3} {:>10.3} {:>7.2} {:>9.2}",
+        "mesh_refine",
+        number(m, "points_out"),
+        number(m, "seconds") * 1e3,
+        number(m, "copy_seconds") * 1e3,
+        number(m, "ratio"),
+        number(m, "ns_per_point"),
+    );
     for key in ["surface_tensor", "surface_total"] {
         println!(
             "{key}: with normals {:.3} ms",
@@ -487,6 +524,7 @@ pub fn run(json: bool, runs: usize) -> anyhow::Result<()> {
         "surface_total": surface_refine(SurfaceFit::Total, runs).context("total-degree surface")?,
         "local_update": local_update(runs).context("local update")?,
         "total_local_update": total_local_update(runs).context("total-degree local update")?,
+        "mesh_refine": mesh_refine(runs).context("mesh refinement")?,
         "threads": rayon::current_num_threads(),
     });
     if json {
