@@ -29,5 +29,10 @@ fn bench_mesh(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_mesh);
-criterion_main!(benches);
+/// The group, in a private module (the macro makes an undocumented `pub fn`).
+mod group {
+    use super::*;
+
+    criterion_group!(benches, bench_mesh);
+}
+criterion_main!(group::benches);

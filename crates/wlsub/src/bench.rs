@@ -207,7 +207,9 @@ fn mesh_refine(runs: usize) -> anyhow::Result<Value> {
     let opts = RefineOptions::default().with_levels(3);
     let points_out = refine_mesh(&scheme, &mesh, &opts)?.vertices().len();
     let runs = runs.clamp(1, 5);
-    let all = paired(runs, points_out * 24, || Ok(refine_mesh(&scheme, &mesh, &opts)?))?;
+    let all = paired(runs, points_out * 24, || {
+        Ok(refine_mesh(&scheme, &mesh, &opts)?)
+    })?;
     Ok(json!({
         "faces_in": mesh.face_count(),
         "points_out": points_out,

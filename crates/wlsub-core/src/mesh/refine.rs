@@ -8,7 +8,7 @@ use rayon::prelude::*;
 
 use super::chart::{ChartBuilder, Seed};
 use super::stencil::{Stencil, target_stencil};
-use super::{PolyMesh, topology};
+use super::{NONE, PolyMesh, topology};
 use crate::basis::Basis;
 use crate::curve::RefineOptions;
 use crate::error::SchemeError;
@@ -27,6 +27,7 @@ pub struct MeshScheme {
     params: SurfaceParams,
     window: Window,
     cache: Mutex<HashMap<(u32, Vec<u32>), Shape>>,
+    regular: Mutex<HashMap<u32, Arc<RegularStencils>>>,
     reduced: std::sync::atomic::AtomicU64,
     robust_stats: Arc<RobustStats>,
 }
@@ -58,6 +59,7 @@ impl MeshScheme {
             params,
             window,
             cache: Mutex::new(HashMap::new()),
+            regular: Mutex::new(HashMap::new()),
             reduced: Default::default(),
             robust_stats: Arc::default(),
         })
@@ -140,41 +142,77 @@ impl MeshScheme {
         Ok((chart.vertices.clone(), targets, shape))
     }
 
-    /// The stencils of every new vertex of one step of `mesh` at `level`.
+    /// The stencils of every new vertex of one step of `mesh` at `level` (each a chart's, or
+    /// for an even `ν = 2` scheme and `regular`, the regular quads' in grid order, as
+    /// [`refine_step`] sums them).
     pub fn level_stencils(
         &self,
         mesh: &PolyMesh,
         level: u32,
     ) -> Result<LevelStencils, SchemeError> {
+        self.level_stencils_with(mesh, level, true)
+    }
+
+    fn level_stencils_with(
+        &self,
+        mesh: &PolyMesh,
+        level: u32,
+        regular: bool,
+    ) -> Result<LevelStencils, SchemeError> {
+        let regular = (regular && self.window.kind == WindowKind::Even && self.window.nu == 2)
+            .then(|| self.regular_stencils(level))
+            .transpose()?;
         let seeds = self.seed_count(mesh);
-        let charts: Vec<Result<(Vec<u32>, Vec<u32>, Shape), SchemeError>> = (0..seeds as u32)
+        let charts: Vec<Result<Entry, SchemeError>> = (0..seeds as u32)
             .into_par_iter()
             .map_init(ChartBuilder::default, |b, i| {
+                if regular.is_some()
+                    && let Some(cells) = regular_window(mesh, i as usize)
+                {
+                    return Ok(Entry::Regular(i, cells));
+                }
                 self.shape(b, mesh, self.seed(i), level)
+                    .map(|(v, t, s)| Entry::Chart(v, t, s))
             })
             .collect();
         let n = mesh.corner_count();
         let mut slot = vec![(u32::MAX, 0u32); n];
         let mut shapes = Vec::with_capacity(charts.len());
         let mut vertices = Vec::with_capacity(charts.len());
-        for (i, r) in charts.into_iter().enumerate() {
-            let (verts, targets, shape) = r?;
-            for (k, c) in targets.iter().enumerate() {
-                slot[*c as usize] = (i as u32, k as u32);
+        let mut rows: Vec<(u32, u32)> = vec![(u32::MAX, 0); n];
+        for r in charts {
+            match r? {
+                Entry::Chart(verts, targets, shape) => {
+                    let i = shapes.len() as u32;
+                    for (k, c) in targets.iter().enumerate() {
+                        slot[*c as usize] = (i, k as u32);
+                        rows[*c as usize] = (i, k as u32);
+                    }
+                    vertices.push(verts);
+                    shapes.push(Some(shape));
+                }
+                Entry::Regular(f, cells) => {
+                    let i = shapes.len() as u32;
+                    for (k, c) in mesh.face_range(f as usize).enumerate() {
+                        rows[c] = (i, k as u32);
+                    }
+                    vertices.push(cells.to_vec());
+                    shapes.push(None);
+                }
             }
-            vertices.push(verts);
-            shapes.push(shape);
         }
         let mut offsets = Vec::with_capacity(n + 1);
         offsets.push(0usize);
         let mut index = Vec::new();
         let mut weights = Vec::new();
-        for &(chart, k) in &slot {
+        for &(chart, k) in &rows {
             let (chart, k) = (chart as usize, k as usize);
-            let verts = &vertices[chart];
-            let s = &shapes[chart][k];
-            index.extend_from_slice(verts);
-            weights.extend_from_slice(&s.weights);
+            index.extend_from_slice(&vertices[chart]);
+            match (&shapes[chart], &regular) {
+                (Some(s), _) => weights.extend_from_slice(&s[k].weights),
+                (None, Some(r)) => weights.extend_from_slice(&r.weights[k]),
+                (None, None) => {}
+            }
             offsets.push(index.len());
         }
         Ok(LevelStencils {
@@ -182,9 +220,15 @@ impl MeshScheme {
             index,
             weights,
             slot,
-            shapes,
+            shapes: shapes.into_iter().map(|s| s.unwrap_or_default()).collect(),
         })
     }
+}
+
+/// One chart's stencils, or a regular quad's window.
+enum Entry {
+    Chart(Vec<u32>, Vec<u32>, Shape),
+    Regular(u32, [u32; 16]),
 }
 
 /// The stencils of one step: new vertex `c` is `Σ_k weights[k] · old[index[k]]` over
@@ -321,16 +365,160 @@ pub fn refine_step(
     level: u32,
     step: u32,
 ) -> Result<PolyMesh, SchemeError> {
-    let stencils = scheme.level_stencils(mesh, level)?;
-    let mut positions = crate::curve::buffer(stencils.len())?;
     let robust = crate::curve::robust_mode(&scheme.params.curve, step);
-    stencils.apply(
-        mesh.vertices(),
-        robust,
-        &scheme.robust_stats,
-        &mut positions,
-    );
+    let mut positions = crate::curve::buffer(mesh.corner_count())?;
+    if robust == Robust::None && scheme.window.kind == WindowKind::Even && scheme.window.nu == 2 {
+        regular_step(scheme, mesh, level, &mut positions)?;
+    } else {
+        let stencils = scheme.level_stencils_with(mesh, level, robust == Robust::None)?;
+        stencils.apply(
+            mesh.vertices(),
+            robust,
+            &scheme.robust_stats,
+            &mut positions,
+        );
+    }
     topology::split(mesh, positions)
+}
+
+/// The stencils of a quad whose corners are interior vertices of four quads (the 4×4 grid
+/// window of an even `ν = 2` scheme), by grid cell `(x + 1) · 4 + (y + 1)`, `x, y ∈ −1…2`, the
+/// face's corners at `(0, 0), (1, 0), (1, 1), (0, 1)`: one row of 16 weights per corner.
+#[derive(Clone, Debug)]
+struct RegularStencils {
+    weights: [[f64; 16]; 4],
+}
+
+impl MeshScheme {
+    /// The regular stencils at `level`, made once from the chart of the middle face of a 4×4
+    /// grid (so they are the general path's stencils, in grid order).
+    fn regular_stencils(&self, level: u32) -> Result<Arc<RegularStencils>, SchemeError> {
+        let key = self.level_key(level);
+        if let Some(r) = lock(&self.regular).get(&key) {
+            return Ok(r.clone());
+        }
+        let points = (0..16)
+            .map(|i| [(i / 4) as f64, (i % 4) as f64, 0.0])
+            .collect();
+        let grid = super::shapes::grid_mesh(4, 4, points, false, false)?;
+        let mut builder = ChartBuilder::default();
+        let (_, targets, shape) = self.shape(&mut builder, &grid, Seed::Face(4), level)?;
+        let chart = builder.build(&grid, Seed::Face(4), 1);
+        let mut weights = [[0.0; 16]; 4];
+        for (t, &corner) in targets.iter().enumerate() {
+            let k = corner as usize - grid.face_range(4).start;
+            for (l, &w) in shape[t].weights.iter().enumerate() {
+                let p = chart.positions[l];
+                let (x, y) = ((p[0] + 0.5).round() as i64, (p[1] + 0.5).round() as i64);
+                let cell = ((x + 1) * 4 + (y + 1)).clamp(0, 15) as usize;
+                weights[k][cell] = w;
+            }
+        }
+        let r = Arc::new(RegularStencils { weights });
+        lock(&self.regular).insert(key, r.clone());
+        Ok(r)
+    }
+}
+
+/// The 16 vertices of the 4×4 window of quad `f` by grid cell (see [`RegularStencils`]), or
+/// `None` if a corner is on the boundary or not surrounded by four quads.
+fn regular_window(mesh: &PolyMesh, f: usize) -> Option<[u32; 16]> {
+    let range = mesh.face_range(f);
+    if range.len() != 4 {
+        return None;
+    }
+    let twin = &mesh.connectivity().twin;
+    let quad = |h: u32| {
+        mesh.face_range(mesh.connectivity().face_of[h as usize] as usize)
+            .len()
+            == 4
+    };
+    let turn = |h: u32| {
+        let t = twin[mesh.prev(h) as usize];
+        (t != NONE && quad(t)).then_some(t)
+    };
+    let mut cells = [0u32; 16];
+    let at = |x: i64, y: i64| ((x + 1) * 4 + (y + 1)) as usize;
+    // Corner i sits at P_i; its own cells are P_i + R^i(−1, 0), R^i(−1, −1), R^i(0, −1).
+    let corners = [(0i64, 0i64), (1, 0), (1, 1), (0, 1)];
+    for (i, c) in range.enumerate() {
+        let c = c as u32;
+        let h1 = turn(c)?;
+        let h2 = turn(h1)?;
+        let h3 = turn(h2)?;
+        if turn(h3)? != c {
+            return None;
+        }
+        let rot = |(x, y): (i64, i64)| match i {
+            0 => (x, y),
+            1 => (-y, x),
+            2 => (-x, -y),
+            _ => (y, -x),
+        };
+        let (px, py) = corners[i];
+        let place = |(dx, dy): (i64, i64)| {
+            let (rx, ry) = rot((dx, dy));
+            at(px + rx, py + ry)
+        };
+        cells[at(px, py)] = mesh.vertex_of(c);
+        cells[place((-1, 0))] = mesh.vertex_of(mesh.prev(h1));
+        cells[place((-1, -1))] = mesh.vertex_of(mesh.next(mesh.next(h2)));
+        cells[place((0, -1))] = mesh.vertex_of(mesh.prev(h2));
+    }
+    Some(cells)
+}
+
+/// One linear step of an even `ν = 2` scheme: regular quads by [`RegularStencils`] straight
+/// from their 4×4 window, every other face by its chart.
+fn regular_step(
+    scheme: &MeshScheme,
+    mesh: &PolyMesh,
+    level: u32,
+    out: &mut Vec<[f64; 3]>,
+) -> Result<(), SchemeError> {
+    let regular = scheme.regular_stencils(level)?;
+    let old = mesh.vertices();
+    let faces: Vec<Result<Vec<[f64; 3]>, SchemeError>> = (0..mesh.face_count())
+        .into_par_iter()
+        .map_init(ChartBuilder::default, |b, f| {
+            if let Some(cells) = regular_window(mesh, f) {
+                return Ok(regular
+                    .weights
+                    .iter()
+                    .map(|w| {
+                        let mut p = [0.0; 3];
+                        for (&v, &w) in cells.iter().zip(w) {
+                            let q = old[v as usize];
+                            p[0] += w * q[0];
+                            p[1] += w * q[1];
+                            p[2] += w * q[2];
+                        }
+                        p
+                    })
+                    .collect());
+            }
+            let (vertices, targets, shape) = scheme.shape(b, mesh, Seed::Face(f as u32), level)?;
+            let _ = targets;
+            Ok(shape
+                .iter()
+                .map(|s| {
+                    let mut p = [0.0; 3];
+                    for (&v, &w) in vertices.iter().zip(&s.weights) {
+                        let q = old[v as usize];
+                        p[0] += w * q[0];
+                        p[1] += w * q[1];
+                        p[2] += w * q[2];
+                    }
+                    p
+                })
+                .collect())
+        })
+        .collect();
+    out.clear();
+    for f in faces {
+        out.extend(f?);
+    }
+    Ok(())
 }
 
 /// The new vertices of one level a vertex move changed.
@@ -373,8 +561,8 @@ impl MeshRefinement {
         let mut robust = Vec::new();
         for step in 0..opts.levels {
             let cur = &levels[levels.len() - 1];
-            let s = scheme.level_stencils(cur, opts.start_level + step)?;
             let r = crate::curve::robust_mode(&scheme.params.curve, step);
+            let s = scheme.level_stencils_with(cur, opts.start_level + step, r == Robust::None)?;
             let mut positions = crate::curve::buffer(s.len())?;
             s.apply(cur.vertices(), r, &scheme.robust_stats, &mut positions);
             dependents.push(s.dependents(cur.vertices().len()));
