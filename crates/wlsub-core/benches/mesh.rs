@@ -26,6 +26,18 @@ fn bench_mesh(c: &mut Criterion) {
     group.bench_function("quad_sphere_24_two_levels", |b| {
         b.iter(|| refine_mesh(&scheme, black_box(&mesh), &opts))
     });
+    let fine = match refine_mesh(&scheme, &mesh, &opts) {
+        Ok(m) => m,
+        Err(e) => panic!("refine: {e}"),
+    };
+    group.bench_function("split_of_the_refined_sphere", |b| {
+        b.iter(|| {
+            wlsub_core::mesh::topology::split(black_box(&fine), vec![[0.0; 3]; fine.corner_count()])
+        })
+    });
+    group.bench_function("stencils_of_the_refined_sphere", |b| {
+        b.iter(|| scheme.level_stencils(black_box(&fine), 0))
+    });
     group.finish();
 }
 

@@ -137,8 +137,12 @@ impl MeshScheme {
             }
             stencils.push(s);
         }
-        let shape = Arc::new(stencils);
-        lock(&self.cache).insert(key, shape.clone());
+        // The first stencils of a shape win, so that every user of a shape (other threads,
+        // later local updates) reads the same numbers to the bit.
+        let shape = lock(&self.cache)
+            .entry(key)
+            .or_insert_with(|| Arc::new(stencils))
+            .clone();
         Ok((chart.vertices.clone(), targets, shape))
     }
 
@@ -414,9 +418,10 @@ impl MeshScheme {
                 weights[k][cell] = w;
             }
         }
-        let r = Arc::new(RegularStencils { weights });
-        lock(&self.regular).insert(key, r.clone());
-        Ok(r)
+        Ok(lock(&self.regular)
+            .entry(key)
+            .or_insert_with(|| Arc::new(RegularStencils { weights }))
+            .clone())
     }
 }
 

@@ -63,6 +63,126 @@ pub fn split_faces(mesh: &PolyMesh) -> Result<(Vec<u32>, Vec<u32>), SchemeError>
 /// The split mesh's faces and connectivity, with `positions` (one per old corner).
 pub fn split(mesh: &PolyMesh, positions: Vec<[f64; 3]>) -> Result<PolyMesh, SchemeError> {
     let (face_start, corners) = split_faces(mesh)?;
-    let conn = Connectivity::build(positions.len(), &face_start, &corners)?;
+    let conn = split_connectivity(mesh, &face_start, &corners)?;
     Ok(PolyMesh::from_parts(positions, face_start, corners, conn))
+}
+
+/// The half-edges of the split, read off the old mesh instead of searched for.
+///
+/// With `t` the twin of old corner `c` and `c < t`, the quad of their edge is
+/// `[next(c), c, next(t), t]`: its edge `next(c) → c` is the reverse of face `f`'s `c → next(c)`,
+/// `next(t) → t` of face `g`'s, and `c → next(t)`, `t → next(c)` are the reverses of the
+/// vertex faces' edges `h_j → h_{j+1}` with `h_{j+1} = twin(prev(h_j))`.
+fn split_connectivity(
+    mesh: &PolyMesh,
+    face_start: &[u32],
+    corners: &[u32],
+) -> Result<Connectivity, SchemeError> {
+    let old = mesh.connectivity();
+    let n_old = mesh.corner_count();
+    let total = corners.len();
+    // Where each part starts in the new corner list.
+    let mut edge_quad = vec![NONE; n_old];
+    let mut at = n_old as u32;
+    for (c, &t) in old.twin.iter().enumerate() {
+        if t != NONE && (c as u32) < t {
+            edge_quad[c] = at;
+            at += 4;
+        }
+    }
+    // For each old corner, the new half-edge h_j → h_{j+1} of its vertex face (NONE if the
+    // vertex makes no face or h_j is the last of a boundary fan).
+    let mut vertex_edge = vec![NONE; n_old];
+    let mut fan = Vec::new();
+    for v in 0..mesh.vertices().len() as u32 {
+        let boundary = mesh.fan(v, &mut fan);
+        if boundary && fan.len() < 3 {
+            continue;
+        }
+        for (j, &h) in fan.iter().enumerate() {
+            if !(boundary && j + 1 == fan.len()) {
+                vertex_edge[h as usize] = at + j as u32;
+            }
+        }
+        at += fan.len() as u32;
+    }
+    let mut twin = crate::curve::buffer(total)?;
+    twin.resize(total, NONE);
+    let mut link = |a: u32, b: u32| {
+        twin[a as usize] = b;
+        twin[b as usize] = a;
+    };
+    for (c, &t) in old.twin.iter().enumerate() {
+        let c32 = c as u32;
+        if t == NONE || c32 > t {
+            continue;
+        }
+        let q = edge_quad[c];
+        link(c32, q); // face f's c → next(c) and the quad's next(c) → c
+        link(t, q + 2); // face g's t → next(t) and the quad's next(t) → t
+        // The quad's c → next(t): vertex face of v has next(t) → c.
+        let e1 = vertex_edge[mesh.next(t) as usize];
+        if e1 != NONE {
+            link(q + 1, e1);
+        }
+        let e3 = vertex_edge[mesh.next(c32) as usize];
+        if e3 != NONE {
+            link(q + 3, e3);
+        }
+    }
+    let mut face_of = crate::curve::buffer(total)?;
+    for (f, w) in face_start.windows(2).enumerate() {
+        face_of.extend(std::iter::repeat_n(f as u32, (w[1] - w[0]) as usize));
+    }
+    let mut vertex_out = vec![NONE; n_old];
+    for (h, &v) in corners.iter().enumerate() {
+        let slot = &mut vertex_out[v as usize];
+        if *slot == NONE || twin[h] == NONE {
+            *slot = h as u32;
+        }
+    }
+    Ok(Connectivity {
+        face_of,
+        twin,
+        vertex_out,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::shapes;
+
+    #[test]
+    fn structural_twins_equal_searched_ones() {
+        for mesh in [
+            shapes::cube(),
+            shapes::open_box(),
+            shapes::pentagonal_prism(),
+        ] {
+            let mut current = mesh;
+            for _ in 0..3 {
+                let (face_start, corners) = split_faces(&current).expect("faces");
+                let built = split_connectivity(&current, &face_start, &corners).expect("fast");
+                let searched = Connectivity::build(current.corner_count(), &face_start, &corners)
+                    .expect("build");
+                assert_eq!(built.twin, searched.twin);
+                assert_eq!(built.face_of, searched.face_of);
+                // Fans may start anywhere inside; on the boundary at the boundary edge.
+                for (v, (&a, &b)) in built
+                    .vertex_out
+                    .iter()
+                    .zip(&searched.vertex_out)
+                    .enumerate()
+                {
+                    assert_eq!(
+                        built.twin[a as usize] == NONE,
+                        searched.twin[b as usize] == NONE,
+                        "{v}"
+                    );
+                }
+                current = split(&current, vec![[0.0; 3]; current.corner_count()]).expect("split");
+            }
+        }
+    }
 }
