@@ -38,6 +38,20 @@ fn bench_mesh(c: &mut Criterion) {
     group.bench_function("stencils_of_the_refined_sphere", |b| {
         b.iter(|| scheme.level_stencils(black_box(&fine), 0))
     });
+    // The `wlsub bench` case: 20 184 faces to 1.29M vertices, against a copy of the output.
+    let big = match shapes::quad_sphere(58) {
+        Ok(m) => m,
+        Err(e) => panic!("sphere: {e}"),
+    };
+    let three = RefineOptions::default().with_levels(3);
+    group.bench_function("quad_sphere_58_three_levels", |b| {
+        b.iter(|| refine_mesh(&scheme, black_box(&big), &three))
+    });
+    let src = vec![[1.0f64; 3]; 1_290_000];
+    let mut dst = vec![[0.0f64; 3]; 1_290_000];
+    group.bench_function("copy_of_1_29m_points", |b| {
+        b.iter(|| dst.copy_from_slice(black_box(&src)))
+    });
     group.finish();
 }
 

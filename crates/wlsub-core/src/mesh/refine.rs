@@ -474,55 +474,61 @@ fn regular_window(mesh: &PolyMesh, f: usize) -> Option<[u32; 16]> {
 }
 
 /// One linear step of an even `ν = 2` scheme: regular quads by [`RegularStencils`] straight
-/// from their 4×4 window, every other face by its chart.
+/// from their 4×4 window, every other face by its chart. The new vertices of a face are its
+/// corners, so blocks of consecutive faces write disjoint runs of the output in parallel.
 fn regular_step(
     scheme: &MeshScheme,
     mesh: &PolyMesh,
     level: u32,
     out: &mut Vec<[f64; 3]>,
 ) -> Result<(), SchemeError> {
+    const BLOCK: usize = 2048;
     let regular = scheme.regular_stencils(level)?;
     let old = mesh.vertices();
-    let faces: Vec<Result<Vec<[f64; 3]>, SchemeError>> = (0..mesh.face_count())
-        .into_par_iter()
-        .map_init(ChartBuilder::default, |b, f| {
-            if let Some(cells) = regular_window(mesh, f) {
-                return Ok(regular
-                    .weights
-                    .iter()
-                    .map(|w| {
-                        let mut p = [0.0; 3];
-                        for (&v, &w) in cells.iter().zip(w) {
-                            let q = old[v as usize];
-                            p[0] += w * q[0];
-                            p[1] += w * q[1];
-                            p[2] += w * q[2];
-                        }
-                        p
-                    })
-                    .collect());
-            }
-            let (vertices, targets, shape) = scheme.shape(b, mesh, Seed::Face(f as u32), level)?;
-            let _ = targets;
-            Ok(shape
-                .iter()
-                .map(|s| {
-                    let mut p = [0.0; 3];
-                    for (&v, &w) in vertices.iter().zip(&s.weights) {
-                        let q = old[v as usize];
-                        p[0] += w * q[0];
-                        p[1] += w * q[1];
-                        p[2] += w * q[2];
-                    }
-                    p
-                })
-                .collect())
-        })
-        .collect();
     out.clear();
-    for f in faces {
-        out.extend(f?);
+    out.resize(mesh.corner_count(), [0.0; 3]);
+    let faces = mesh.face_count();
+    let mut blocks = Vec::with_capacity(faces.div_ceil(BLOCK));
+    let mut rest: &mut [[f64; 3]] = out;
+    for first in (0..faces).step_by(BLOCK) {
+        let last = (first + BLOCK).min(faces);
+        let len = mesh.face_starts()[last] as usize - mesh.face_starts()[first] as usize;
+        let (block, tail) = rest.split_at_mut(len);
+        blocks.push((first..last, block));
+        rest = tail;
     }
+    let sum = |vertices: &[u32], weights: &[f64]| {
+        let mut p = [0.0; 3];
+        for (&v, &w) in vertices.iter().zip(weights) {
+            let q = old[v as usize];
+            p[0] += w * q[0];
+            p[1] += w * q[1];
+            p[2] += w * q[2];
+        }
+        p
+    };
+    blocks
+        .into_par_iter()
+        .map_init(ChartBuilder::default, |b, (range, block)| {
+            let mut at = 0;
+            for f in range {
+                let n = mesh.face_range(f).len();
+                let dst = &mut block[at..at + n];
+                at += n;
+                if let Some(cells) = regular_window(mesh, f) {
+                    for (p, w) in dst.iter_mut().zip(&regular.weights) {
+                        *p = sum(&cells, w);
+                    }
+                    continue;
+                }
+                let (vertices, _, shape) = scheme.shape(b, mesh, Seed::Face(f as u32), level)?;
+                for (p, s) in dst.iter_mut().zip(shape.iter()) {
+                    *p = sum(&vertices, &s.weights);
+                }
+            }
+            Ok(())
+        })
+        .collect::<Result<Vec<()>, SchemeError>>()?;
     Ok(())
 }
 
