@@ -125,7 +125,7 @@ pub fn solve_rule_qr(
     let r = qr.r();
     let singular = r.singular_values();
     let (smax, smin) = (singular.max(), singular.min());
-    if !(smin > RANK_TOLERANCE * smax) {
+    if smin.is_nan() || smin <= RANK_TOLERANCE * smax {
         return solve_rule(design, weights, eval);
     }
     let condition = smax / smin;

@@ -249,8 +249,8 @@ impl ChartBuilder {
             let mut theta = 0.0;
             for j in 0..ne {
                 set_edge(&mut self.edge_pos, j, theta, 1.0);
-                if j < k {
-                    theta += natural[j] * scale;
+                if let Some(a) = natural.get(j) {
+                    theta += a * scale;
                 }
             }
         } else if !boundary {

@@ -57,7 +57,6 @@ pub fn read_obj<R: Read>(reader: R) -> Result<PolyMesh, MeshReadError> {
         triangulate: false,
         ignore_points: true,
         ignore_lines: true,
-        ..tobj::LoadOptions::default()
     };
     let (models, _) = tobj::load_obj_buf(&mut io::Cursor::new(&bytes), &options, |_| {
         Err(tobj::LoadError::OpenFileFailed)

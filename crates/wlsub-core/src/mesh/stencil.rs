@@ -66,32 +66,34 @@ pub fn target_frame(chart: &Chart, target: &Target) -> Vec<[f64; 2]> {
         .collect()
 }
 
-/// The basis functions at `(x, y)` (scaled by `h`): total degree `degree`, or the tensor
-/// product of the curve basis.
-fn basis_row(
+/// The fitting space of one stencil: total degree `degree`, or the tensor product of the curve
+/// basis, in coordinates scaled by `h`.
+struct Space<'a> {
     fit: SurfaceFit,
-    basis: &Basis,
+    basis: &'a Basis,
     degree: usize,
-    x: f64,
-    y: f64,
     h: f64,
     level: u32,
-    out: &mut Vec<f64>,
-) {
-    out.clear();
-    match fit {
-        SurfaceFit::Total => {
-            for (a, b) in total_degree_exponents(degree) {
-                out.push((x / h).powi(a as i32) * (y / h).powi(b as i32));
+}
+
+impl Space<'_> {
+    /// The basis functions at `(x, y)`.
+    fn row(&self, x: f64, y: f64, out: &mut Vec<f64>) {
+        out.clear();
+        match self.fit {
+            SurfaceFit::Total => {
+                for (a, b) in total_degree_exponents(self.degree) {
+                    out.push((x / self.h).powi(a as i32) * (y / self.h).powi(b as i32));
+                }
             }
-        }
-        SurfaceFit::Tensor => {
-            let (mut bx, mut by) = (Vec::new(), Vec::new());
-            basis.eval_into(x, h, level, 2, &mut bx);
-            basis.eval_into(y, h, level, 2, &mut by);
-            for a in &bx {
-                for b in &by {
-                    out.push(a * b);
+            SurfaceFit::Tensor => {
+                let (mut bx, mut by) = (Vec::new(), Vec::new());
+                self.basis.eval_into(x, self.h, self.level, 2, &mut bx);
+                self.basis.eval_into(y, self.h, self.level, 2, &mut by);
+                for a in &bx {
+                    for b in &by {
+                        out.push(a * b);
+                    }
                 }
             }
         }
@@ -126,16 +128,14 @@ pub fn target_stencil(
     let mut last = None;
     let mut row = Vec::new();
     for (k, &(fit_kind, d)) in spaces.iter().enumerate() {
-        basis_row(
-            fit_kind,
-            &params.curve.basis,
-            d,
-            0.0,
-            0.0,
+        let space = Space {
+            fit: fit_kind,
+            basis: &params.curve.basis,
+            degree: d,
             h,
             level,
-            &mut row,
-        );
+        };
+        space.row(0.0, 0.0, &mut row);
         let n = row.len();
         if n > q.len() {
             continue;
@@ -143,16 +143,7 @@ pub fn target_stencil(
         let eval = DVector::from_column_slice(&row);
         let mut design = DMatrix::zeros(q.len(), n);
         for (i, p) in q.iter().enumerate() {
-            basis_row(
-                fit_kind,
-                &params.curve.basis,
-                d,
-                p[0],
-                p[1],
-                h,
-                level,
-                &mut row,
-            );
+            space.row(p[0], p[1], &mut row);
             for (j, v) in row.iter().enumerate() {
                 design[(i, j)] = *v;
             }
