@@ -26,7 +26,7 @@
 
 use std::f64::consts::{PI, TAU};
 
-use super::{NONE, PolyMesh};
+use super::PolyMesh;
 
 /// Where a chart is centred.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -414,15 +414,4 @@ fn face_map(e1: [f64; 2], e2: [f64; 2], m: usize) -> [f64; 4] {
     } else {
         [e1[0], -e1[1], e1[1], e1[0]]
     }
-}
-
-/// Whether the neighbourhood of `v` is a regular grid's (interior, valence 4, quads only).
-pub fn is_regular_vertex(mesh: &PolyMesh, v: u32, fan: &mut Vec<u32>) -> bool {
-    let boundary = mesh.fan(v, fan);
-    !boundary
-        && fan.len() == 4
-        && fan.iter().all(|&h| {
-            let f = mesh.connectivity().face_of[h as usize] as usize;
-            mesh.face_range(f).len() == 4 && mesh.connectivity().twin[h as usize] != NONE
-        })
 }

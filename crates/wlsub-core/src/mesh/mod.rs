@@ -10,9 +10,8 @@
 //! One refinement step ([`topology`]) makes one new vertex per face corner `(f, v)`; its
 //! position is a weighted least squares fit over a topological chart of the neighbourhood
 //! ([`chart`]), evaluated halfway between `v` and the centre of `f`, the point `(±1/4, ±1/4)`
-//! about a grid node at which the paper's `b = 2` rules evaluate (the alternative,
-//! "a quarter of the way from `v` to the centre", would be `(1/8, 1/8)`, which no grid rule
-//! uses). The fit is linear in the data, so each new vertex is a fixed stencil of old ones
+//! about a grid node at which the paper's `b = 2` rules evaluate (a point a quarter of the way
+//! from `v` to the centre would be `(1/8, 1/8)`, which no grid rule uses). The fit is linear in the data, so each new vertex is a fixed stencil of old ones
 //! ([`stencil`]), cached per neighbourhood shape; [`refine`] applies them level by level and
 //! keeps the levels for local updates; [`analysis`] studies the local subdivision matrix around
 //! an `N`-gon; [`obj`] reads and writes OBJ files.
