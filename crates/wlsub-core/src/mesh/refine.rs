@@ -1,0 +1,658 @@
+//! Refinement of polygon meshes: stencils per level (cached per neighbourhood shape), applied
+//! to the old vertices, and refinements that keep every level for local updates.
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+
+use rayon::prelude::*;
+
+use super::chart::{ChartBuilder, Seed};
+use super::stencil::{Stencil, target_stencil};
+use super::{NONE, PolyMesh, topology};
+use crate::basis::Basis;
+use crate::curve::RefineOptions;
+use crate::error::SchemeError;
+use crate::robust::{Robust, RobustStats, robust_value};
+use crate::scheme::lock;
+use crate::surface::SurfaceParams;
+use crate::window::{Window, WindowKind};
+
+/// The stencils of one chart shape: one per target, in the chart's target order.
+type Shape = Arc<Vec<Stencil>>;
+
+/// A mesh scheme: surface parameters with `b = 2`, and its stencils cached per neighbourhood
+/// shape and level.
+#[derive(Debug)]
+pub struct MeshScheme {
+    params: SurfaceParams,
+    window: Window,
+    cache: Mutex<HashMap<(u32, Vec<u32>), Shape>>,
+    regular: Mutex<HashMap<u32, Arc<RegularStencils>>>,
+    reduced: std::sync::atomic::AtomicU64,
+    robust_stats: Arc<RobustStats>,
+}
+
+impl MeshScheme {
+    /// A mesh scheme; fails with the reason if the parameters do not make one.
+    pub fn new(params: SurfaceParams) -> Result<Self, SchemeError> {
+        if params.curve.arity != 2 {
+            return Err(SchemeError::InvalidParameter(format!(
+                "mesh subdivision is binary (b = 2, the Doo–Sabin split); got b = {}",
+                params.curve.arity
+            )));
+        }
+        let plain = SurfaceParams {
+            curve: crate::SchemeParams {
+                robust: Robust::None,
+                ..params.curve.clone()
+            },
+            ..params.clone()
+        };
+        let window = plain.validate()?;
+        if matches!(params.curve.basis, Basis::TrigAuto) {
+            return Err(SchemeError::InvalidParameter(
+                "the automatic trigonometric basis needs a closed polygon; give ω for meshes"
+                    .to_owned(),
+            ));
+        }
+        Ok(MeshScheme {
+            params,
+            window,
+            cache: Mutex::new(HashMap::new()),
+            regular: Mutex::new(HashMap::new()),
+            reduced: Default::default(),
+            robust_stats: Arc::default(),
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &SurfaceParams {
+        &self.params
+    }
+
+    /// The window (its kind picks the seed: face for even, vertex for odd).
+    pub fn window(&self) -> Window {
+        self.window
+    }
+
+    /// The number of different neighbourhood shapes whose stencils are cached.
+    pub fn cached_shapes(&self) -> usize {
+        lock(&self.cache).len()
+    }
+
+    /// How many stencils had to use a lower degree than asked (too few points around them).
+    pub fn reduced_stencils(&self) -> u64 {
+        self.reduced.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    /// The robust fits made and how many fell back.
+    pub fn robust_stats(&self) -> &RobustStats {
+        &self.robust_stats
+    }
+
+    fn level_key(&self, level: u32) -> u32 {
+        if self.params.curve.weight.depends_on_level() || self.params.curve.basis.depends_on_level()
+        {
+            level
+        } else {
+            0
+        }
+    }
+
+    /// The seed of chart `i` of a mesh (a face for even windows, a vertex for odd ones).
+    fn seed(&self, i: u32) -> Seed {
+        match self.window.kind {
+            WindowKind::Even => Seed::Face(i),
+            WindowKind::Odd => Seed::Vertex(i),
+        }
+    }
+
+    fn seed_count(&self, mesh: &PolyMesh) -> usize {
+        match self.window.kind {
+            WindowKind::Even => mesh.face_count(),
+            WindowKind::Odd => mesh.vertices().len(),
+        }
+    }
+
+    /// The stencil shapes of one chart, from the cache or fitted.
+    fn shape(
+        &self,
+        builder: &mut ChartBuilder,
+        mesh: &PolyMesh,
+        seed: Seed,
+        level: u32,
+    ) -> Result<(Vec<u32>, Vec<u32>, Shape), SchemeError> {
+        let chart = builder.build(mesh, seed, self.window.nu - 1);
+        let key = (self.level_key(level), chart.key.clone());
+        let targets: Vec<u32> = chart.targets.iter().map(|t| t.corner).collect();
+        if let Some(s) = lock(&self.cache).get(&key) {
+            return Ok((chart.vertices.clone(), targets, s.clone()));
+        }
+        let mut stencils = Vec::with_capacity(chart.targets.len());
+        for t in &chart.targets {
+            let s = target_stencil(&self.params, level, chart, t)?;
+            if s.reduced {
+                self.reduced
+                    .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            }
+            stencils.push(s);
+        }
+        // The first stencils of a shape win, so that every user of a shape (other threads,
+        // later local updates) reads the same numbers to the bit.
+        let shape = lock(&self.cache)
+            .entry(key)
+            .or_insert_with(|| Arc::new(stencils))
+            .clone();
+        Ok((chart.vertices.clone(), targets, shape))
+    }
+
+    /// The stencils of every new vertex of one step of `mesh` at `level` (each a chart's, or
+    /// for an even `ν = 2` scheme and `regular`, the regular quads' in grid order, as
+    /// [`refine_step`] sums them).
+    pub fn level_stencils(
+        &self,
+        mesh: &PolyMesh,
+        level: u32,
+    ) -> Result<LevelStencils, SchemeError> {
+        self.level_stencils_with(mesh, level, true)
+    }
+
+    fn level_stencils_with(
+        &self,
+        mesh: &PolyMesh,
+        level: u32,
+        regular: bool,
+    ) -> Result<LevelStencils, SchemeError> {
+        let regular = (regular && self.window.kind == WindowKind::Even && self.window.nu == 2)
+            .then(|| self.regular_stencils(level))
+            .transpose()?;
+        let seeds = self.seed_count(mesh);
+        let charts: Vec<Result<Entry, SchemeError>> = (0..seeds as u32)
+            .into_par_iter()
+            .map_init(ChartBuilder::default, |b, i| {
+                if regular.is_some()
+                    && let Some(cells) = regular_window(mesh, i as usize)
+                {
+                    return Ok(Entry::Regular(i, cells));
+                }
+                self.shape(b, mesh, self.seed(i), level)
+                    .map(|(v, t, s)| Entry::Chart(v, t, s))
+            })
+            .collect();
+        let n = mesh.corner_count();
+        let mut slot = vec![(u32::MAX, 0u32); n];
+        let mut shapes = Vec::with_capacity(charts.len());
+        let mut vertices = Vec::with_capacity(charts.len());
+        let mut rows: Vec<(u32, u32)> = vec![(u32::MAX, 0); n];
+        for r in charts {
+            match r? {
+                Entry::Chart(verts, targets, shape) => {
+                    let i = shapes.len() as u32;
+                    for (k, c) in targets.iter().enumerate() {
+                        slot[*c as usize] = (i, k as u32);
+                        rows[*c as usize] = (i, k as u32);
+                    }
+                    vertices.push(verts);
+                    shapes.push(Some(shape));
+                }
+                Entry::Regular(f, cells) => {
+                    let i = shapes.len() as u32;
+                    for (k, c) in mesh.face_range(f as usize).enumerate() {
+                        rows[c] = (i, k as u32);
+                    }
+                    vertices.push(cells.to_vec());
+                    shapes.push(None);
+                }
+            }
+        }
+        let mut offsets = Vec::with_capacity(n + 1);
+        offsets.push(0usize);
+        let mut index = Vec::new();
+        let mut weights = Vec::new();
+        for &(chart, k) in &rows {
+            let (chart, k) = (chart as usize, k as usize);
+            index.extend_from_slice(&vertices[chart]);
+            match (&shapes[chart], &regular) {
+                (Some(s), _) => weights.extend_from_slice(&s[k].weights),
+                (None, Some(r)) => weights.extend_from_slice(&r.weights[k]),
+                (None, None) => {}
+            }
+            offsets.push(index.len());
+        }
+        Ok(LevelStencils {
+            offsets,
+            index,
+            weights,
+            slot,
+            shapes: shapes.into_iter().map(|s| s.unwrap_or_default()).collect(),
+        })
+    }
+}
+
+/// One chart's stencils, or a regular quad's window.
+enum Entry {
+    Chart(Vec<u32>, Vec<u32>, Shape),
+    Regular(u32, [u32; 16]),
+}
+
+/// The stencils of one step: new vertex `c` is `Σ_k weights[k] · old[index[k]]` over
+/// `offsets[c]..offsets[c + 1]`.
+#[derive(Clone, Debug)]
+pub struct LevelStencils {
+    /// Where each new vertex's stencil starts (one more entry than new vertices).
+    pub offsets: Vec<usize>,
+    /// Old vertex of each stencil entry.
+    pub index: Vec<u32>,
+    /// Weight of each stencil entry.
+    pub weights: Vec<f64>,
+    slot: Vec<(u32, u32)>,
+    shapes: Vec<Shape>,
+}
+
+impl LevelStencils {
+    /// The stencil of new vertex `c`: old vertices and their weights.
+    pub fn stencil(&self, c: usize) -> (&[u32], &[f64]) {
+        let r = self.offsets[c]..self.offsets[c + 1];
+        (&self.index[r.clone()], &self.weights[r])
+    }
+
+    /// The number of new vertices.
+    pub fn len(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    /// No new vertices.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// New vertex `c` from `old` (robustly refitted when `robust` is not `None`).
+    fn value(&self, c: usize, old: &[[f64; 3]], robust: Robust, stats: &RobustStats) -> [f64; 3] {
+        let (idx, w) = self.stencil(c);
+        if robust == Robust::None {
+            let mut p = [0.0; 3];
+            for (&i, &w) in idx.iter().zip(w) {
+                let q = old[i as usize];
+                p[0] += w * q[0];
+                p[1] += w * q[1];
+                p[2] += w * q[2];
+            }
+            return p;
+        }
+        let (chart, k) = self.slot[c];
+        let s = &self.shapes[chart as usize][k as usize];
+        let data: Vec<[f64; 3]> = idx.iter().map(|&i| old[i as usize]).collect();
+        let r = robust_value(robust, &s.design, &s.kernel, &s.eval, w, &data);
+        stats.record(r.fell_back);
+        r.value
+    }
+
+    /// Applies the stencils to `old` into `out` (cleared first).
+    pub fn apply(
+        &self,
+        old: &[[f64; 3]],
+        robust: Robust,
+        stats: &RobustStats,
+        out: &mut Vec<[f64; 3]>,
+    ) {
+        out.clear();
+        out.par_extend(
+            (0..self.len())
+                .into_par_iter()
+                .map(|c| self.value(c, old, robust, stats)),
+        );
+    }
+
+    /// For each old vertex, the new vertices whose stencils read it (CSR: offsets, then list).
+    pub fn dependents(&self, old_count: usize) -> (Vec<usize>, Vec<u32>) {
+        let mut start = vec![0usize; old_count + 1];
+        for &i in &self.index {
+            start[i as usize + 1] += 1;
+        }
+        for v in 0..old_count {
+            start[v + 1] += start[v];
+        }
+        let mut fill = start.clone();
+        let mut list = vec![0u32; self.index.len()];
+        for c in 0..self.len() {
+            for &i in self.stencil(c).0 {
+                list[fill[i as usize]] = c as u32;
+                fill[i as usize] += 1;
+            }
+        }
+        (start, list)
+    }
+}
+
+/// The vertex count after `levels` steps (saturating), for the caps.
+pub fn refined_vertex_count(mesh: &PolyMesh, levels: u32) -> u128 {
+    if levels == 0 {
+        return mesh.vertices().len() as u128;
+    }
+    // An upper bound, exact for closed meshes: the vertices after a step are the corners
+    // before it, C' = C + 4 E_interior + Σ_v k_v ≤ 2C + 4E, and E' ≤ 2C (valence ≤ 4).
+    let mut corners = mesh.corner_count() as u128;
+    let mut edges = mesh.edge_count() as u128;
+    for _ in 1..levels {
+        (corners, edges) = (
+            corners
+                .saturating_mul(2)
+                .saturating_add(edges.saturating_mul(4)),
+            corners.saturating_mul(2),
+        );
+    }
+    corners
+}
+
+fn check_levels(mesh: &PolyMesh, opts: &RefineOptions) -> Result<(), SchemeError> {
+    crate::curve::check_points(refined_vertex_count(mesh, opts.levels), opts)
+}
+
+/// Refines `mesh` `opts.levels` times.
+pub fn refine_mesh(
+    scheme: &MeshScheme,
+    mesh: &PolyMesh,
+    opts: &RefineOptions,
+) -> Result<PolyMesh, SchemeError> {
+    check_levels(mesh, opts)?;
+    let mut current = mesh.clone();
+    for step in 0..opts.levels {
+        current = refine_step(scheme, &current, opts.start_level + step, step)?;
+    }
+    Ok(current)
+}
+
+/// One step of `mesh` at `level`; `step` counts from the first (robust levels come first).
+pub fn refine_step(
+    scheme: &MeshScheme,
+    mesh: &PolyMesh,
+    level: u32,
+    step: u32,
+) -> Result<PolyMesh, SchemeError> {
+    let robust = crate::curve::robust_mode(&scheme.params.curve, step);
+    let mut positions = crate::curve::buffer(mesh.corner_count())?;
+    if robust == Robust::None && scheme.window.kind == WindowKind::Even && scheme.window.nu == 2 {
+        regular_step(scheme, mesh, level, &mut positions)?;
+    } else {
+        let stencils = scheme.level_stencils_with(mesh, level, robust == Robust::None)?;
+        stencils.apply(
+            mesh.vertices(),
+            robust,
+            &scheme.robust_stats,
+            &mut positions,
+        );
+    }
+    topology::split(mesh, positions)
+}
+
+/// The stencils of a quad whose corners are interior vertices of four quads (the 4×4 grid
+/// window of an even `ν = 2` scheme), by grid cell `(x + 1) · 4 + (y + 1)`, `x, y ∈ −1…2`, the
+/// face's corners at `(0, 0), (1, 0), (1, 1), (0, 1)`: one row of 16 weights per corner.
+#[derive(Clone, Debug)]
+struct RegularStencils {
+    weights: [[f64; 16]; 4],
+}
+
+impl MeshScheme {
+    /// The regular stencils at `level`, made once from the chart of the middle face of a 4×4
+    /// grid (so they are the general path's stencils, in grid order).
+    fn regular_stencils(&self, level: u32) -> Result<Arc<RegularStencils>, SchemeError> {
+        let key = self.level_key(level);
+        if let Some(r) = lock(&self.regular).get(&key) {
+            return Ok(r.clone());
+        }
+        let points = (0..16)
+            .map(|i| [(i / 4) as f64, (i % 4) as f64, 0.0])
+            .collect();
+        let grid = super::shapes::grid_mesh(4, 4, points, false, false)?;
+        let mut builder = ChartBuilder::default();
+        let (_, targets, shape) = self.shape(&mut builder, &grid, Seed::Face(4), level)?;
+        let chart = builder.build(&grid, Seed::Face(4), 1);
+        let mut weights = [[0.0; 16]; 4];
+        for (t, &corner) in targets.iter().enumerate() {
+            let k = corner as usize - grid.face_range(4).start;
+            for (l, &w) in shape[t].weights.iter().enumerate() {
+                let p = chart.positions[l];
+                let (x, y) = ((p[0] + 0.5).round() as i64, (p[1] + 0.5).round() as i64);
+                let cell = ((x + 1) * 4 + (y + 1)).clamp(0, 15) as usize;
+                weights[k][cell] = w;
+            }
+        }
+        Ok(lock(&self.regular)
+            .entry(key)
+            .or_insert_with(|| Arc::new(RegularStencils { weights }))
+            .clone())
+    }
+}
+
+/// The 16 vertices of the 4×4 window of quad `f` by grid cell (see [`RegularStencils`]), or
+/// `None` if a corner is on the boundary or not surrounded by four quads.
+fn regular_window(mesh: &PolyMesh, f: usize) -> Option<[u32; 16]> {
+    let range = mesh.face_range(f);
+    if range.len() != 4 {
+        return None;
+    }
+    let twin = &mesh.connectivity().twin;
+    let quad = |h: u32| {
+        mesh.face_range(mesh.connectivity().face_of[h as usize] as usize)
+            .len()
+            == 4
+    };
+    let turn = |h: u32| {
+        let t = twin[mesh.prev(h) as usize];
+        (t != NONE && quad(t)).then_some(t)
+    };
+    let mut cells = [0u32; 16];
+    let at = |x: i64, y: i64| ((x + 1) * 4 + (y + 1)) as usize;
+    // Corner i sits at P_i; its own cells are P_i + R^i(−1, 0), R^i(−1, −1), R^i(0, −1).
+    let corners = [(0i64, 0i64), (1, 0), (1, 1), (0, 1)];
+    for (i, c) in range.enumerate() {
+        let c = c as u32;
+        let h1 = turn(c)?;
+        let h2 = turn(h1)?;
+        let h3 = turn(h2)?;
+        if turn(h3)? != c {
+            return None;
+        }
+        let rot = |(x, y): (i64, i64)| match i {
+            0 => (x, y),
+            1 => (-y, x),
+            2 => (-x, -y),
+            _ => (y, -x),
+        };
+        let (px, py) = corners[i];
+        let place = |(dx, dy): (i64, i64)| {
+            let (rx, ry) = rot((dx, dy));
+            at(px + rx, py + ry)
+        };
+        cells[at(px, py)] = mesh.vertex_of(c);
+        cells[place((-1, 0))] = mesh.vertex_of(mesh.prev(h1));
+        cells[place((-1, -1))] = mesh.vertex_of(mesh.next(mesh.next(h2)));
+        cells[place((0, -1))] = mesh.vertex_of(mesh.prev(h2));
+    }
+    Some(cells)
+}
+
+/// One linear step of an even `ν = 2` scheme: regular quads by [`RegularStencils`] straight
+/// from their 4×4 window, every other face by its chart. The new vertices of a face are its
+/// corners, so blocks of consecutive faces write disjoint runs of the output in parallel.
+fn regular_step(
+    scheme: &MeshScheme,
+    mesh: &PolyMesh,
+    level: u32,
+    out: &mut Vec<[f64; 3]>,
+) -> Result<(), SchemeError> {
+    const BLOCK: usize = 2048;
+    let regular = scheme.regular_stencils(level)?;
+    let old = mesh.vertices();
+    out.clear();
+    out.resize(mesh.corner_count(), [0.0; 3]);
+    let faces = mesh.face_count();
+    let mut blocks = Vec::with_capacity(faces.div_ceil(BLOCK));
+    let mut rest: &mut [[f64; 3]] = out;
+    for first in (0..faces).step_by(BLOCK) {
+        let last = (first + BLOCK).min(faces);
+        let len = mesh.face_starts()[last] as usize - mesh.face_starts()[first] as usize;
+        let (block, tail) = rest.split_at_mut(len);
+        blocks.push((first..last, block));
+        rest = tail;
+    }
+    let sum = |vertices: &[u32], weights: &[f64]| {
+        let mut p = [0.0; 3];
+        for (&v, &w) in vertices.iter().zip(weights) {
+            let q = old[v as usize];
+            p[0] += w * q[0];
+            p[1] += w * q[1];
+            p[2] += w * q[2];
+        }
+        p
+    };
+    blocks
+        .into_par_iter()
+        .map_init(ChartBuilder::default, |b, (range, block)| {
+            let mut at = 0;
+            for f in range {
+                let n = mesh.face_range(f).len();
+                let dst = &mut block[at..at + n];
+                at += n;
+                if let Some(cells) = regular_window(mesh, f) {
+                    for (p, w) in dst.iter_mut().zip(&regular.weights) {
+                        *p = sum(&cells, w);
+                    }
+                    continue;
+                }
+                let (vertices, _, shape) = scheme.shape(b, mesh, Seed::Face(f as u32), level)?;
+                for (p, s) in dst.iter_mut().zip(shape.iter()) {
+                    *p = sum(&vertices, &s.weights);
+                }
+            }
+            Ok(())
+        })
+        .collect::<Result<Vec<()>, SchemeError>>()?;
+    Ok(())
+}
+
+/// The new vertices of one level a vertex move changed.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct MeshChange {
+    /// For each level (the control mesh first), the vertices that changed, ascending.
+    pub levels: Vec<Vec<u32>>,
+}
+
+impl MeshChange {
+    /// The changed vertices of the finest level.
+    pub fn finest(&self) -> &[u32] {
+        self.levels.last().map_or(&[], Vec::as_slice)
+    }
+}
+
+/// A mesh refinement that keeps every level and, when a control vertex moves, recomputes only
+/// the vertices whose stencils reach it (level by level), with the same operations as a full
+/// refinement, so the result is bit-identical to refining the moved mesh from scratch.
+#[derive(Clone, Debug)]
+pub struct MeshRefinement {
+    levels: Vec<PolyMesh>,
+    stencils: Vec<LevelStencils>,
+    dependents: Vec<(Vec<usize>, Vec<u32>)>,
+    robust: Vec<Robust>,
+    stats: Arc<RobustStats>,
+}
+
+impl MeshRefinement {
+    /// Refines `mesh` as [`refine_mesh`] does and keeps the levels and their stencils.
+    pub fn new(
+        scheme: &MeshScheme,
+        mesh: &PolyMesh,
+        opts: &RefineOptions,
+    ) -> Result<Self, SchemeError> {
+        check_levels(mesh, opts)?;
+        let mut levels = vec![mesh.clone()];
+        let mut stencils = Vec::new();
+        let mut dependents = Vec::new();
+        let mut robust = Vec::new();
+        for step in 0..opts.levels {
+            let cur = &levels[levels.len() - 1];
+            let r = crate::curve::robust_mode(&scheme.params.curve, step);
+            let s = scheme.level_stencils_with(cur, opts.start_level + step, r == Robust::None)?;
+            let mut positions = crate::curve::buffer(s.len())?;
+            s.apply(cur.vertices(), r, &scheme.robust_stats, &mut positions);
+            dependents.push(s.dependents(cur.vertices().len()));
+            let next = topology::split(cur, positions)?;
+            stencils.push(s);
+            robust.push(r);
+            levels.push(next);
+        }
+        Ok(MeshRefinement {
+            levels,
+            stencils,
+            dependents,
+            robust,
+            stats: scheme.robust_stats.clone(),
+        })
+    }
+
+    /// Every level, the control mesh first.
+    pub fn levels(&self) -> &[PolyMesh] {
+        &self.levels
+    }
+
+    /// The finest level.
+    pub fn finest(&self) -> &PolyMesh {
+        &self.levels[self.levels.len() - 1]
+    }
+
+    /// The stencils of step `k` (from level `k` to `k + 1`).
+    pub fn stencils(&self, k: usize) -> Option<&LevelStencils> {
+        self.stencils.get(k)
+    }
+
+    /// Moves control vertex `i` to `p` and recomputes what it reaches; fails, changing nothing,
+    /// if `i` is out of range or `p` is not finite.
+    pub fn move_vertex(&mut self, i: usize, p: [f64; 3]) -> Result<MeshChange, SchemeError> {
+        let n = self.levels[0].vertices().len();
+        if i >= n {
+            return Err(SchemeError::InvalidInput(format!(
+                "vertex {} is outside the mesh of {n} vertices",
+                i + 1
+            )));
+        }
+        if p.iter().any(|x| !x.is_finite()) {
+            return Err(SchemeError::InvalidInput(format!(
+                "the new position of vertex {} is not finite",
+                i + 1
+            )));
+        }
+        self.levels[0].vertices_mut()[i] = p;
+        let mut changed = vec![i as u32];
+        let mut change = MeshChange {
+            levels: vec![changed.clone()],
+        };
+        for k in 0..self.stencils.len() {
+            let (start, list) = &self.dependents[k];
+            let mut next: Vec<u32> = changed
+                .iter()
+                .flat_map(|&v| {
+                    list[start[v as usize]..start[v as usize + 1]]
+                        .iter()
+                        .copied()
+                })
+                .collect();
+            next.sort_unstable();
+            next.dedup();
+            let (lower, upper) = self.levels.split_at_mut(k + 1);
+            let old = lower[k].vertices();
+            let s = &self.stencils[k];
+            let values: Vec<[f64; 3]> = next
+                .iter()
+                .map(|&c| s.value(c as usize, old, self.robust[k], &self.stats))
+                .collect();
+            let out = upper[0].vertices_mut();
+            for (&c, v) in next.iter().zip(values) {
+                out[c as usize] = v;
+            }
+            change.levels.push(next.clone());
+            changed = next;
+        }
+        Ok(change)
+    }
+}

@@ -1,0 +1,188 @@
+//! The dual (Doo–Sabin) split of one refinement step.
+//!
+//! Every corner `(f, v)` of the old mesh becomes a new vertex, numbered as the corner, so a
+//! step makes `Σ_f n_f` vertices. The new faces, all wound like the old ones:
+//!
+//! - for each face `f` (`n` corners) the `n`-gon of its corners' new vertices (same index `f`);
+//! - for each interior edge, the quad of the four new vertices at its ends;
+//! - for each vertex of `k` faces, the `k`-gon of its corners' new vertices, counter-clockwise
+//!   about it; on the boundary only where `k ≥ 3` (Doo–Sabin with boundaries: boundary edges
+//!   and boundary vertices of one or two faces make no face, so the boundary of the new mesh
+//!   runs along the new faces of the old boundary faces).
+//!
+//! After one step every interior vertex has valence 4; the irregularity stays in the faces that
+//! are not quads, and a closed mesh keeps its Euler characteristic.
+
+use super::{Connectivity, NONE, PolyMesh};
+use crate::error::SchemeError;
+
+/// The faces of the split of `mesh` as `(face_start, corners)`, face-faces first, then edge
+/// quads (in corner order), then vertex faces (in vertex order).
+pub fn split_faces(mesh: &PolyMesh) -> Result<(Vec<u32>, Vec<u32>), SchemeError> {
+    let conn = mesh.connectivity();
+    let n = mesh.corner_count();
+    let interior_edges = conn
+        .twin
+        .iter()
+        .enumerate()
+        .filter(|&(c, &t)| t != NONE && (c as u32) < t)
+        .count();
+    let faces = mesh.face_count() + interior_edges + mesh.vertices().len();
+    let corners = 2 * n + 4 * interior_edges;
+    if corners > super::MAX_CORNERS {
+        return Err(SchemeError::InvalidInput(format!(
+            "one more level would make {corners} face corners, more than the {} supported",
+            super::MAX_CORNERS
+        )));
+    }
+    let mut face_start = crate::curve::buffer(faces + 1)?;
+    let mut out = crate::curve::buffer(corners)?;
+    face_start.push(0u32);
+    for f in 0..mesh.face_count() {
+        out.extend(mesh.face_range(f).map(|c| c as u32));
+        face_start.push(out.len() as u32);
+    }
+    for (c, &t) in conn.twin.iter().enumerate() {
+        let c = c as u32;
+        if t != NONE && c < t {
+            out.extend([mesh.next(c), c, mesh.next(t), t]);
+            face_start.push(out.len() as u32);
+        }
+    }
+    let mut fan = Vec::new();
+    for v in 0..mesh.vertices().len() as u32 {
+        let boundary = mesh.fan(v, &mut fan);
+        if !boundary || fan.len() >= 3 {
+            out.extend_from_slice(&fan);
+            face_start.push(out.len() as u32);
+        }
+    }
+    Ok((face_start, out))
+}
+
+/// The split mesh's faces and connectivity, with `positions` (one per old corner).
+pub fn split(mesh: &PolyMesh, positions: Vec<[f64; 3]>) -> Result<PolyMesh, SchemeError> {
+    let (face_start, corners) = split_faces(mesh)?;
+    let conn = split_connectivity(mesh, &face_start, &corners)?;
+    Ok(PolyMesh::from_parts(positions, face_start, corners, conn))
+}
+
+/// The half-edges of the split, read off the old mesh instead of searched for.
+///
+/// With `t` the twin of old corner `c` and `c < t`, the quad of their edge is
+/// `[next(c), c, next(t), t]`: its edge `next(c) → c` is the reverse of face `f`'s `c → next(c)`,
+/// `next(t) → t` of face `g`'s, and `c → next(t)`, `t → next(c)` are the reverses of the
+/// vertex faces' edges `h_j → h_{j+1}` with `h_{j+1} = twin(prev(h_j))`.
+fn split_connectivity(
+    mesh: &PolyMesh,
+    face_start: &[u32],
+    corners: &[u32],
+) -> Result<Connectivity, SchemeError> {
+    let old = mesh.connectivity();
+    let n_old = mesh.corner_count();
+    let total = corners.len();
+    // Where each part starts in the new corner list.
+    let mut edge_quad = vec![NONE; n_old];
+    let mut at = n_old as u32;
+    for (c, &t) in old.twin.iter().enumerate() {
+        if t != NONE && (c as u32) < t {
+            edge_quad[c] = at;
+            at += 4;
+        }
+    }
+    // For each old corner, the new half-edge h_j → h_{j+1} of its vertex face (NONE if the
+    // vertex makes no face or h_j is the last of a boundary fan).
+    let mut vertex_edge = vec![NONE; n_old];
+    let mut fan = Vec::new();
+    for v in 0..mesh.vertices().len() as u32 {
+        let boundary = mesh.fan(v, &mut fan);
+        if boundary && fan.len() < 3 {
+            continue;
+        }
+        for (j, &h) in fan.iter().enumerate() {
+            if !(boundary && j + 1 == fan.len()) {
+                vertex_edge[h as usize] = at + j as u32;
+            }
+        }
+        at += fan.len() as u32;
+    }
+    let mut twin = crate::curve::buffer(total)?;
+    twin.resize(total, NONE);
+    let mut link = |a: u32, b: u32| {
+        twin[a as usize] = b;
+        twin[b as usize] = a;
+    };
+    for (c, &t) in old.twin.iter().enumerate() {
+        let c32 = c as u32;
+        if t == NONE || c32 > t {
+            continue;
+        }
+        let q = edge_quad[c];
+        link(c32, q); // face f's c → next(c) and the quad's next(c) → c
+        link(t, q + 2); // face g's t → next(t) and the quad's next(t) → t
+        // The quad's c → next(t): vertex face of v has next(t) → c.
+        let e1 = vertex_edge[mesh.next(t) as usize];
+        if e1 != NONE {
+            link(q + 1, e1);
+        }
+        let e3 = vertex_edge[mesh.next(c32) as usize];
+        if e3 != NONE {
+            link(q + 3, e3);
+        }
+    }
+    let mut face_of = crate::curve::buffer(total)?;
+    for (f, w) in face_start.windows(2).enumerate() {
+        face_of.extend(std::iter::repeat_n(f as u32, (w[1] - w[0]) as usize));
+    }
+    let mut vertex_out = vec![NONE; n_old];
+    for (h, &v) in corners.iter().enumerate() {
+        let slot = &mut vertex_out[v as usize];
+        if *slot == NONE || twin[h] == NONE {
+            *slot = h as u32;
+        }
+    }
+    Ok(Connectivity {
+        face_of,
+        twin,
+        vertex_out,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::shapes;
+
+    #[test]
+    fn structural_twins_equal_searched_ones() {
+        for mesh in [
+            shapes::cube(),
+            shapes::open_box(),
+            shapes::pentagonal_prism(),
+        ] {
+            let mut current = mesh;
+            for _ in 0..3 {
+                let (face_start, corners) = split_faces(&current).expect("faces");
+                let built = split_connectivity(&current, &face_start, &corners).expect("fast");
+                let searched = Connectivity::build(current.corner_count(), &face_start, &corners)
+                    .expect("build");
+                assert_eq!(built.twin, searched.twin);
+                assert_eq!(built.face_of, searched.face_of);
+                // Fans may start anywhere inside; on the boundary at the boundary edge.
+                for (v, (&a, &b)) in built
+                    .vertex_out
+                    .iter()
+                    .zip(&searched.vertex_out)
+                    .enumerate()
+                {
+                    assert_eq!(
+                        built.twin[a as usize] == NONE,
+                        searched.twin[b as usize] == NONE,
+                        "{v}"
+                    );
+                }
+                current = split(&current, vec![[0.0; 3]; current.corner_count()]).expect("split");
+            }
+        }
+    }
+}
