@@ -786,7 +786,7 @@ fn surface_export_obj_reads_back_with_unit_normals_and_no_degenerate_faces() {
         }
         let p = |i: u32| {
             let i = i as usize * 3;
-            glam::Vec3::new(m.positions[i], m.positions[i + 1], m.positions[i + 2])
+            glam::DVec3::new(m.positions[i], m.positions[i + 1], m.positions[i + 2])
         };
         for t in m.indices.chunks(3) {
             let area = 0.5 * (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0])).length();

@@ -55,11 +55,7 @@ fn read_surface(path: &Path) -> Surface {
     )
     .expect("tobj reads the export");
     let m = &models[0].mesh;
-    let v3 = |v: &[f32]| -> Vec<[f64; 3]> {
-        v.chunks(3)
-            .map(|c| [f64::from(c[0]), f64::from(c[1]), f64::from(c[2])])
-            .collect()
-    };
+    let v3 = |v: &[f64]| -> Vec<[f64; 3]> { v.chunks(3).map(|c| [c[0], c[1], c[2]]).collect() };
     let positions = v3(&m.positions);
     let normals = v3(&m.normals);
     assert_eq!(positions.len(), normals.len(), "one normal per vertex");

@@ -1,7 +1,7 @@
 //! OBJ polygon meshes: read with `tobj` (faces of any size, every object of the file in one
 //! mesh), written with unit vertex normals and faces wound counter-clockwise seen from outside.
 //!
-//! `tobj`'s default build reads coordinates as `f32`: a file's numbers keep about seven digits.
+//! Coordinates are read in `f64` (`tobj` with `use_f64`), so a file's numbers keep their digits.
 
 use std::io::{self, Read, Write};
 
@@ -64,7 +64,7 @@ pub fn read_obj<R: Read>(reader: R) -> Result<PolyMesh, MeshReadError> {
     .map_err(|e| MeshReadError::Obj(format!("not a valid OBJ polygon mesh: {e}")))?;
     let mut vertices: Vec<[f64; 3]> = Vec::new();
     let mut faces: Vec<Vec<u32>> = Vec::new();
-    let mut seen: std::collections::HashMap<[u32; 3], u32> = Default::default();
+    let mut seen: std::collections::HashMap<[u64; 3], u32> = Default::default();
     for (m, model) in models.iter().enumerate() {
         let mesh = &model.mesh;
         let mut local = Vec::with_capacity(mesh.positions.len() / 3);
