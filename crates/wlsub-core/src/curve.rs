@@ -13,6 +13,7 @@
 
 use crate::DEFAULT_MAX_POINTS;
 use crate::basis::Basis;
+use crate::ends::EndState;
 use crate::error::SchemeError;
 use crate::layout::open_layout_points;
 use crate::robust::Robust;
@@ -128,7 +129,8 @@ pub fn refine_step<const D: usize>(
     out: &mut Vec<[f64; D]>,
 ) -> Result<(), SchemeError> {
     check_polygon(points, scheme.window(), "the polygon")?;
-    let plan = CurvePlan::new(scheme, level, points.len(), closed, robust)?;
+    let state = EndState::start(scheme.params().ends);
+    let (plan, _) = CurvePlan::with_ends(scheme, level, points.len(), closed, robust, state)?;
     plan.run(points, out, Split::DEFAULT)
 }
 
@@ -217,10 +219,13 @@ pub(crate) fn curve_plans(
 ) -> Result<Vec<CurvePlan>, SchemeError> {
     let mut plans = Vec::with_capacity(opts.levels as usize);
     let mut n = n;
+    let mut state = EndState::start(scheme.params().ends);
     for step in 0..opts.levels {
         let robust = robust_mode(scheme.params(), step);
-        let plan = CurvePlan::new(scheme, opts.start_level + step, n, opts.closed, robust)?;
+        let level = opts.start_level + step;
+        let (plan, next) = CurvePlan::with_ends(scheme, level, n, opts.closed, robust, state)?;
         n = plan.out_len();
+        state = next;
         plans.push(plan);
     }
     Ok(plans)

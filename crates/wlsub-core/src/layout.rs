@@ -9,6 +9,7 @@
 
 use std::ops::Range;
 
+use crate::ends::EndFit;
 use crate::window::{Window, WindowKind};
 
 // ---------------------------------------------------------------------------------------------
@@ -169,6 +170,10 @@ pub(crate) struct Axis {
     tail: Vec<(usize, usize)>,
     /// `(α, shift)` of each rule class; class `α < b` is plain rule `α`.
     pub classes: Vec<(usize, i64)>,
+    /// The stored point where interior window 0 starts (1 after a separate end point).
+    pub inner: usize,
+    /// Classes `classes.len() + j`: the constrained end fits of [`crate::ends::Ends::Interpolate`].
+    pub fits: Vec<EndFit>,
 }
 
 impl Axis {
@@ -191,6 +196,8 @@ impl Axis {
                 head: Vec::new(),
                 tail: Vec::new(),
                 classes,
+                inner: 0,
+                fits: Vec::new(),
             };
         }
         let anchor_lo = -first;
@@ -235,6 +242,39 @@ impl Axis {
             head,
             tail,
             classes,
+            inner: 0,
+            fits: Vec::new(),
+        }
+    }
+
+    /// An open layout from its parts ([`crate::ends`]): `head`, then `groups` interior windows
+    /// from stored point `inner`, then `tail`.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn from_ends(
+        window: Window,
+        arity: usize,
+        n: usize,
+        inner: usize,
+        groups: usize,
+        head: Vec<(usize, usize)>,
+        tail: Vec<(usize, usize)>,
+        classes: Vec<(usize, i64)>,
+        fits: Vec<EndFit>,
+    ) -> Self {
+        Axis {
+            arity,
+            width: window.len(),
+            first: window.first(),
+            n,
+            closed: false,
+            out_len: head.len() + arity * groups + tail.len(),
+            fast_start: head.len(),
+            groups,
+            head,
+            tail,
+            classes,
+            inner,
+            fits,
         }
     }
 
@@ -257,21 +297,23 @@ impl Axis {
             (s as i64, c)
         } else {
             let q = k - self.fast_start;
-            ((q / self.arity) as i64, q % self.arity)
+            ((q / self.arity + self.inner) as i64, q % self.arity)
         }
     }
 
-    /// The first `k` in `0..out_len` whose window starts at `s` or later (open: the head's
-    /// windows all start at 0, the interior's at `0, …, n - m` in turn, the tail's at `n - m`).
+    /// The first `k` in `0..out_len` whose window starts at `s` or later (open: window starts
+    /// never decrease with `k`).
     fn first_starting_at(&self, s: i64) -> usize {
-        let last = (self.n - self.width) as i64;
-        if s <= 0 {
-            0
-        } else if s > last {
-            self.out_len
-        } else {
-            self.fast_start + self.arity * s as usize
+        let (mut lo, mut hi) = (0, self.out_len);
+        while lo < hi {
+            let mid = lo + (hi - lo) / 2;
+            if self.point(mid).0 < s {
+                lo = mid + 1;
+            } else {
+                hi = mid;
+            }
         }
+        lo
     }
 
     /// The new points whose window contains a coarse point of `src`.

@@ -10,7 +10,9 @@
 
 pub mod analysis;
 pub mod basis;
+pub mod curvature;
 pub mod curve;
+pub mod ends;
 pub mod error;
 pub mod exact;
 pub mod fit;
@@ -34,6 +36,7 @@ pub mod window;
 
 pub use basis::Basis;
 pub use curve::{RefineOptions, refine_curve, refine_curve_levels};
+pub use ends::Ends;
 pub use error::SchemeError;
 pub use mask::Mask;
 pub use options::{SchemeOptions, Wrap, option_text};

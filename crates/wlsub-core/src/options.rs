@@ -7,6 +7,7 @@
 use std::str::FromStr;
 
 use crate::basis::Basis;
+use crate::ends::Ends;
 use crate::error::SchemeError;
 use crate::robust::Robust;
 use crate::scheme::SchemeParams;
@@ -32,6 +33,8 @@ pub struct SchemeOptions {
     pub robust: String,
     /// How many levels, from the first, use the robust fit.
     pub robust_levels: u32,
+    /// `extrapolate`, `clamp` or `interpolate`: how an open curve ends.
+    pub ends: String,
 }
 
 impl Default for SchemeOptions {
@@ -45,6 +48,7 @@ impl Default for SchemeOptions {
             basis: "poly".to_owned(),
             robust: "none".to_owned(),
             robust_levels: 1,
+            ends: "extrapolate".to_owned(),
         }
     }
 }
@@ -74,6 +78,7 @@ impl SchemeOptions {
             (_, None) => {}
         }
         let robust: Robust = option_text("robust mode", &self.robust)?.parse()?;
+        let ends: Ends = option_text("end condition", &self.ends)?.parse()?;
         Ok(SchemeParams {
             weight,
             window,
@@ -82,6 +87,7 @@ impl SchemeOptions {
             basis,
             robust,
             robust_levels: self.robust_levels,
+            ends,
         })
     }
 }
@@ -173,6 +179,12 @@ mod tests {
         assert_eq!(p.basis, Basis::Polynomial { degree: 3 });
         assert_eq!(p.robust, Robust::Bisquare);
         assert_eq!(p.nu, 3);
+        assert_eq!(p.ends, Ends::Extrapolate);
+        let clamp = SchemeOptions {
+            ends: " Clamp".to_owned(),
+            ..SchemeOptions::default()
+        };
+        assert_eq!(clamp.params().map(|p| p.ends).ok(), Some(Ends::Clamp));
     }
 
     #[test]
@@ -195,6 +207,14 @@ mod tests {
             ..SchemeOptions::default()
         };
         assert_eq!(msg(window), "unknown window 'wide' (expected odd or even)");
+        let ends = SchemeOptions {
+            ends: "free".to_owned(),
+            ..SchemeOptions::default()
+        };
+        assert_eq!(
+            msg(ends),
+            "unknown end condition 'free' (expected extrapolate, clamp or interpolate)"
+        );
     }
 
     #[test]
@@ -211,8 +231,9 @@ mod tests {
         fn any_text_gives_params_or_one_line(
             weight in any::<String>(), window in "\\PC{0,6}|odd|even", basis in any::<String>(),
             robust in any::<String>(), degree in proptest::option::of(0usize..40),
+            ends in "\\PC{0,12}|clamp|interpolate",
         ) {
-            let o = SchemeOptions { weight, window, basis, robust, degree, ..SchemeOptions::default() };
+            let o = SchemeOptions { weight, window, basis, robust, degree, ends, ..SchemeOptions::default() };
             if let Err(e) = o.params() {
                 let m = e.to_string();
                 prop_assert!(!m.is_empty() && !m.contains('\n'), "{m:?}");

@@ -14,6 +14,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 use crate::basis::Basis;
+use crate::ends::Ends;
 use crate::error::SchemeError;
 use crate::exact::{self, Rational};
 use crate::fit::{self, FitFailure, FitRule};
@@ -40,6 +41,8 @@ pub struct SchemeParams {
     pub robust: Robust,
     /// How many levels, from the first, use the robust fit (default 1).
     pub robust_levels: u32,
+    /// How an open curve ends (default extrapolated; [`crate::ends`]).
+    pub ends: Ends,
 }
 
 impl Default for SchemeParams {
@@ -52,6 +55,7 @@ impl Default for SchemeParams {
             basis: Basis::default(),
             robust: Robust::None,
             robust_levels: 1,
+            ends: Ends::Extrapolate,
         }
     }
 }
@@ -85,6 +89,11 @@ impl SchemeParams {
     /// With window kind `kind`.
     pub const fn with_window(mut self, kind: WindowKind) -> Self {
         self.window = kind;
+        self
+    }
+    /// With end condition `ends`.
+    pub const fn with_ends(mut self, ends: Ends) -> Self {
+        self.ends = ends;
         self
     }
     /// With robust mode `robust`.
@@ -124,7 +133,7 @@ impl SchemeParams {
     /// A one-line description: "LS, ν = 1, b = 2, degree 1, odd window".
     pub fn describe(&self) -> String {
         format!(
-            "{}, {} window, ν = {}, b = {}, {}{}",
+            "{}, {} window, ν = {}, b = {}, {}{}{}",
             self.weight,
             match self.window {
                 WindowKind::Odd => "odd",
@@ -136,6 +145,10 @@ impl SchemeParams {
             match self.robust {
                 Robust::None => String::new(),
                 r => format!(", robust {r}"),
+            },
+            match self.ends {
+                Ends::Extrapolate => String::new(),
+                e => format!(", {e} ends"),
             }
         )
     }

@@ -13,7 +13,9 @@ use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 
 use super::{CHUNK, MAX_WINDOW, PointSink, Split, Sweep, run};
+use crate::ends::{self, EndState, Ends};
 use crate::error::SchemeError;
+use crate::fit;
 use crate::layout::Axis;
 use crate::robust::{self, Robust};
 use crate::scheme::{self, Scheme};
@@ -154,7 +156,8 @@ struct RobustProblem {
 #[derive(Clone, Debug)]
 struct RobustPlan {
     mode: Robust,
-    problems: Vec<RobustProblem>,
+    /// One per rule class; `None` where the rule is kept (an end point of interpolating ends).
+    problems: Vec<Option<RobustProblem>>,
     stats: std::sync::Arc<robust::RobustStats>,
 }
 
@@ -168,7 +171,8 @@ pub(crate) struct CurvePlan {
 }
 
 impl CurvePlan {
-    /// The plan of level `level` for `n` points (`n ≥ m`, checked by the caller).
+    /// The plan of level `level` for `n` points (`n ≥ m`, checked by the caller), open ends
+    /// extrapolated.
     pub fn new(
         scheme: &Scheme,
         level: u32,
@@ -176,10 +180,30 @@ impl CurvePlan {
         closed: bool,
         robust: Robust,
     ) -> Result<Self, SchemeError> {
+        let state = EndState::start(Ends::Extrapolate);
+        Self::with_ends(scheme, level, n, closed, robust, state).map(|(plan, _)| plan)
+    }
+
+    /// The plan of level `level` for `n` points whose ends are in `state`, and the state of
+    /// the polygon it makes ([`crate::ends`]).
+    pub(crate) fn with_ends(
+        scheme: &Scheme,
+        level: u32,
+        n: usize,
+        closed: bool,
+        robust: Robust,
+        state: EndState,
+    ) -> Result<(Self, EndState), SchemeError> {
         let window = scheme.window();
         let rules = scheme.rules(level)?;
-        let axis = Axis::new(window, scheme.arity(), n, closed);
-        let mut weights = Vec::with_capacity(axis.classes.len() * window.len());
+        let (axis, next) = if closed {
+            (Axis::new(window, scheme.arity(), n, true), state)
+        } else {
+            ends::open_axis(window, scheme.arity(), n, state)
+        };
+        let params = scheme.params();
+        let basis = &params.basis;
+        let mut weights = Vec::with_capacity((axis.classes.len() + axis.fits.len()) * window.len());
         for &(alpha, shift) in &axis.classes {
             if shift == 0 {
                 weights.extend_from_slice(&rules.rules[alpha].weights);
@@ -190,35 +214,68 @@ impl CurvePlan {
                 weights.extend_from_slice(&rule.weights);
             }
         }
+        for fit in &axis.fits {
+            if fit.is_copy() {
+                let mut unit = vec![0.0; window.len()];
+                unit[fit.constrained] = 1.0;
+                weights.extend_from_slice(&unit);
+                continue;
+            }
+            let (design, kernel, eval) = ends::end_fit_problem(params, basis, fit, rules.level);
+            let rule = fit::solve_rule(&design, &kernel, &eval).map_err(|f| {
+                scheme::fit_error(
+                    f,
+                    format!(
+                        "the end window of the open polygon at level {level} (interpolating ends) with {}",
+                        params.describe()
+                    ),
+                )
+            })?;
+            weights.extend_from_slice(&rule.weights);
+        }
         let robust = if robust == Robust::None {
             None
         } else {
-            let params = scheme.params();
-            let problems = axis
+            let mut problems: Vec<Option<RobustProblem>> = axis
                 .classes
                 .iter()
                 .map(|&(alpha, shift)| {
                     let x = window.offset(params.arity, alpha) + shift as f64;
                     let (design, kernel, eval) =
-                        scheme::curve_fit_problem(params, &params.basis, &window, x, rules.level);
+                        scheme::curve_fit_problem(params, basis, &window, x, rules.level);
+                    Some(RobustProblem {
+                        design,
+                        kernel,
+                        eval,
+                    })
+                })
+                .collect();
+            problems.extend(axis.fits.iter().map(|fit| {
+                // The end point itself stays exact.
+                (!fit.is_copy()).then(|| {
+                    let (design, kernel, eval) =
+                        ends::end_fit_problem(params, basis, fit, rules.level);
                     RobustProblem {
                         design,
                         kernel,
                         eval,
                     }
                 })
-                .collect();
+            }));
             Some(RobustPlan {
                 mode: robust,
                 problems,
                 stats: scheme.robust_stats(),
             })
         };
-        Ok(CurvePlan {
-            axis,
-            weights,
-            robust,
-        })
+        Ok((
+            CurvePlan {
+                axis,
+                weights,
+                robust,
+            },
+            next,
+        ))
     }
 
     /// The step refits robustly (non-linear).
@@ -246,7 +303,7 @@ impl CurvePlan {
         let mut k = k0;
         while k < k1 {
             if k >= fs && k < fe && (k - fs).is_multiple_of(b) && k + b <= k1 {
-                let g = (k - fs) / b;
+                let g = (k - fs) / b + ax.inner;
                 let groups = (k1.min(fe) - k) / b;
                 fill_groups(
                     &self.weights[..b * m],
@@ -309,7 +366,7 @@ impl CurvePlan {
         let (fs, fe) = (ax.fast_start as i64, ax.fast_end() as i64);
         while k < k1 {
             if k >= fs && k < fe && (k - fs) % b == 0 && k + b <= k1 {
-                let g = (k - fs) / b;
+                let g = (k - fs) / b + ax.inner as i64;
                 let groups = ((k1.min(fe) - k) / b) as usize;
                 let s = (g - src_start) as usize;
                 let at = (k - k0) as usize;
@@ -365,7 +422,9 @@ impl CurvePlan {
             }
             &gathered[..m]
         };
-        let p = &rp.problems[c];
+        let Some(p) = &rp.problems[c] else {
+            return Ok(wrapped_dot(win, 0, self.rule(c)));
+        };
         let r = robust::robust_value(rp.mode, &p.design, &p.kernel, &p.eval, self.rule(c), win);
         rp.stats.record(r.fell_back);
         Ok(r.value)
