@@ -30,7 +30,10 @@ use serde::{Deserialize, Serialize};
 use crate::basis::Basis;
 use crate::error::{SchemeError, quote};
 use crate::layout::{Axis, open_layout_range};
+use crate::robust::Robust;
+use crate::scheme::Scheme;
 use crate::scheme::SchemeParams;
+use crate::sweep::CurvePlan;
 use crate::weight::WeightValue;
 use crate::window::Window;
 
@@ -252,7 +255,9 @@ fn kept_axis(window: Window, arity: usize, n: usize, state: EndState) -> (Axis, 
     let (lo_i, hi_i) = open_layout_range(window, ng);
     let candidates =
         (lo_i - 2..anchor_lo.min(anchor_hi + 1)).chain((anchor_hi + 1).max(anchor_lo)..=hi_i + 2);
-    let (mut head_u, mut tail_u): (Option<(i64, i64)>, Option<(i64, i64)>) = (None, None);
+    // The first and last kept positions at each end.
+    let mut head_u: Option<(i64, i64)> = None;
+    let mut tail_u: Option<(i64, i64)> = None;
     for i in candidates {
         for alpha in 0..arity {
             let u = quanta(window, arity, i, alpha);
@@ -331,13 +336,63 @@ fn kept_axis(window: Window, arity: usize, n: usize, state: EndState) -> (Axis, 
     (axis, next)
 }
 
+/// The rule of one new point at the start of an open polygon (the end mirrors it).
+#[derive(Clone, Debug, PartialEq)]
+pub struct EndRule {
+    /// The refinement step, from 1 (the first makes level 1 from the control points).
+    pub step: u32,
+    /// The new point's index in its polygon.
+    pub point: usize,
+    /// Its parameter, in spacings of the step's coarse polygon from its first point.
+    pub parameter: f64,
+    /// The coarse points it reads, from the first.
+    pub window: Vec<usize>,
+    /// Their weights.
+    pub weights: Vec<f64>,
+}
+
+/// The rules of the new points before the interior of the first `steps` refinement steps of an
+/// open polygon, starting at level `level` ([`Ends`] says where they differ).
+pub fn end_rules(scheme: &Scheme, level: u32, steps: u32) -> Result<Vec<EndRule>, SchemeError> {
+    let window = scheme.window();
+    let m = window.len();
+    let q = 2.0 * scheme.arity() as f64;
+    let mut n = 4 * m + 4;
+    let mut state = EndState::start(scheme.params().ends);
+    let mut out = Vec::new();
+    for step in 0..steps {
+        let (plan, next) =
+            CurvePlan::with_ends(scheme, level + step, n, false, Robust::None, state)?;
+        let ax = &plan.axis;
+        for k in 0..ax.fast_start {
+            let (start, class) = ax.point(k);
+            let start = start.max(0) as usize;
+            let parameter = if class < ax.classes.len() {
+                let (alpha, shift) = ax.classes[class];
+                (start as i64 - window.first() + shift) as f64 + window.offset(ax.arity, alpha)
+            } else {
+                let fit = &ax.fits[class - ax.classes.len()];
+                (fit.at - fit.positions[0]) as f64 / q
+            };
+            out.push(EndRule {
+                step: step + 1,
+                point: k,
+                parameter,
+                window: (start..start + m).collect(),
+                weights: plan.rule(class).to_vec(),
+            });
+        }
+        n = plan.out_len();
+        state = next;
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::curve::{RefineOptions, refine_curve, refine_curve_levels};
     use crate::local::CurveRefinement;
-    use crate::robust::Robust;
-    use crate::scheme::Scheme;
     use crate::weight::Weight;
     use crate::window::WindowKind;
 
@@ -370,6 +425,41 @@ mod tests {
 
     fn bits(v: &[[f64; 2]]) -> Vec<[u64; 2]> {
         v.iter().map(|p| p.map(f64::to_bits)).collect()
+    }
+
+    #[test]
+    fn end_rules_say_how_each_condition_starts() {
+        let rules = |ends| {
+            let s = Scheme::new(SchemeParams::default().with_ends(ends)).expect("scheme");
+            end_rules(&s, 0, 1).expect("rules")
+        };
+        // LS ν = 1: the first point at -1/4 extrapolates the fit of points 0, 1, 2:
+        // the line is the mean 1/3 (f0 + f1 + f2) plus (t - 1) times the slope (f2 - f0)/2, at
+        // t = -1/4: (1/3 + 5/8, 1/3, 1/3 - 5/8) = (23/24, 8/24, -7/24).
+        let e = rules(Ends::Extrapolate);
+        assert_eq!(e.len(), 2);
+        assert!((e[0].parameter + 0.25).abs() < 1e-15 && e[0].window == vec![0, 1, 2]);
+        for (w, x) in e[0]
+            .weights
+            .iter()
+            .zip([23.0 / 24.0, 1.0 / 3.0, -7.0 / 24.0])
+        {
+            assert!((w - x).abs() < 1e-14, "{:?}", e[0].weights);
+        }
+        // Clamped: the point at -1/4 is gone; the first is at 1/4 by the same window.
+        let c = rules(Ends::Clamp);
+        assert_eq!(c.len(), 1);
+        assert!((c[0].parameter - 0.25).abs() < 1e-15);
+        // Interpolating: the end point itself, then the line through point 0 that fits points
+        // 1, 2 best, at 1/4: f0 + t·s with s = (f1 - f0 + 2 (f2 - f0)) / 5, so
+        // (1 - 3/20, 1/20, 1/10).
+        let i = rules(Ends::Interpolate);
+        assert_eq!(i.len(), 2);
+        assert_eq!(i[0].weights, vec![1.0, 0.0, 0.0]);
+        assert_eq!(i[0].parameter, 0.0);
+        for (w, x) in i[1].weights.iter().zip([0.85, 0.05, 0.1]) {
+            assert!((w - x).abs() < 1e-14, "{:?}", i[1].weights);
+        }
     }
 
     #[test]

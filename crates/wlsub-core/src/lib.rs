@@ -29,6 +29,7 @@ pub mod samples;
 pub mod scheme;
 pub mod scheme_analysis;
 pub mod surface;
+pub mod svg;
 pub mod sweep;
 mod vec3;
 pub mod weight;

@@ -289,7 +289,7 @@ impl CurvePlan {
     }
 
     #[inline]
-    pub(super) fn rule(&self, class: usize) -> &[f64] {
+    pub(crate) fn rule(&self, class: usize) -> &[f64] {
         let m = self.axis.width;
         &self.weights[class * m..(class + 1) * m]
     }

@@ -1,0 +1,360 @@
+//! SVG paths as control polygons: the shapes designers draw in Inkscape, brought in as points.
+//!
+//! A path's data (`d`) is read with the `svgtypes` parser. Every point the path names becomes a
+//! control point, in order: the end points of `M`, `L`, `H`, `V`, and of `C`/`Q` segments with
+//! their control points before them (`S`/`T` with the reflected control point they imply);
+//! relative forms count from the current point as SVG says. `Z` closes the polygon (a last point
+//! equal to the first is dropped). Equal consecutive points are kept once. Arcs (`A`) and a
+//! second subpath are refused with the reason.
+//!
+//! The input may be the path data itself or a whole SVG file, whose first `<path>` element's
+//! `d` attribute is read.
+
+use crate::error::{SchemeError, sanitize};
+
+/// The largest SVG text read (16 MiB).
+pub const MAX_SVG_BYTES: usize = 16 << 20;
+
+/// The most control points a path may give.
+pub const MAX_SVG_POINTS: usize = 1_000_000;
+
+/// A control polygon read from an SVG path, in SVG coordinates (`y` down).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SvgPolygon {
+    /// The points in path order.
+    pub points: Vec<[f64; 2]>,
+    /// The path ends with `Z`.
+    pub closed: bool,
+}
+
+impl SvgPolygon {
+    /// The same polygon with `y` up (`y ↦ -y`), as the editor draws.
+    pub fn y_up(mut self) -> Self {
+        for p in &mut self.points {
+            p[1] = -p[1];
+        }
+        self
+    }
+}
+
+fn invalid(msg: String) -> SchemeError {
+    SchemeError::InvalidInput(sanitize(&msg, 200))
+}
+
+/// The path data of `text`: the `d` attribute of the first `<path>` element of an SVG file, or
+/// `text` itself when it is not markup.
+pub fn path_data(text: &str) -> Result<&str, SchemeError> {
+    let t = text.trim_start_matches('\u{feff}').trim();
+    if !t.starts_with('<') {
+        return Ok(t);
+    }
+    let mut rest = t;
+    while let Some(at) = rest.find("<path") {
+        let tag = &rest[at + 5..];
+        let end = tag.find('>').unwrap_or(tag.len());
+        let attrs = &tag[..end];
+        if attrs.starts_with(|c: char| c.is_whitespace() || c == '/')
+            && let Some(d) = attribute(attrs, "d")
+        {
+            return Ok(d);
+        }
+        rest = &tag[end.min(tag.len())..];
+    }
+    Err(invalid(
+        "the SVG file has no <path> element with a d attribute".to_owned(),
+    ))
+}
+
+/// The value of attribute `name` in the text of a tag.
+fn attribute<'a>(attrs: &'a str, name: &str) -> Option<&'a str> {
+    let mut rest = attrs;
+    while let Some(at) = rest.find(name) {
+        let before = rest[..at].chars().next_back();
+        let after = rest[at + name.len()..].trim_start();
+        if before.is_some_and(char::is_whitespace)
+            && let Some(value) = after.strip_prefix('=')
+        {
+            let value = value.trim_start();
+            let quote = value.chars().next()?;
+            if quote == '"' || quote == '\'' {
+                let body = &value[1..];
+                return body.find(quote).map(|e| &body[..e]);
+            }
+        }
+        rest = &rest[at + name.len()..];
+    }
+    None
+}
+
+/// Reads the control polygon of an SVG path (path data or a whole SVG file).
+pub fn parse_path(text: &str) -> Result<SvgPolygon, SchemeError> {
+    if text.len() > MAX_SVG_BYTES {
+        return Err(invalid(format!(
+            "the SVG text has {} bytes, more than the {MAX_SVG_BYTES} read",
+            text.len()
+        )));
+    }
+    let data = path_data(text)?;
+    let lead = data.trim_start_matches(|c: char| c.is_ascii_whitespace());
+    if !lead.is_empty() && !lead.starts_with(['M', 'm']) {
+        return Err(invalid("the SVG path does not start with M".to_owned()));
+    }
+    let mut points: Vec<[f64; 2]> = Vec::new();
+    let mut closed = false;
+    let mut current = [0.0, 0.0];
+    let mut start = [0.0, 0.0];
+    // The last control point of a C/S (cubic) or Q/T (quadratic) segment, for S and T.
+    let mut last_cubic: Option<[f64; 2]> = None;
+    let mut last_quad: Option<[f64; 2]> = None;
+    let mut started = false;
+    for (index, segment) in svgtypes::PathParser::from(data).enumerate() {
+        use svgtypes::PathSegment as S;
+        let segment = segment.map_err(|e| invalid(format!("not an SVG path: {e}")))?;
+        let at = |abs: bool, x: f64, y: f64, from: [f64; 2]| {
+            if abs {
+                [x, y]
+            } else {
+                [from[0] + x, from[1] + y]
+            }
+        };
+        let is_move = matches!(segment, S::MoveTo { .. });
+        if closed && !is_move {
+            return Err(invalid(format!(
+                "segment {} follows Z without a new M; import one subpath at a time",
+                index + 1
+            )));
+        }
+        if is_move && started {
+            return Err(invalid(format!(
+                "the path has more than one subpath (a second M at segment {}); import one at a time",
+                index + 1
+            )));
+        }
+        let mut named: Vec<[f64; 2]> = Vec::with_capacity(3);
+        let (mut cubic, mut quad) = (None, None);
+        match segment {
+            S::MoveTo { abs, x, y } => {
+                current = at(abs, x, y, current);
+                start = current;
+                named.push(current);
+            }
+            S::LineTo { abs, x, y } => {
+                current = at(abs, x, y, current);
+                named.push(current);
+            }
+            S::HorizontalLineTo { abs, x } => {
+                current = [if abs { x } else { current[0] + x }, current[1]];
+                named.push(current);
+            }
+            S::VerticalLineTo { abs, y } => {
+                current = [current[0], if abs { y } else { current[1] + y }];
+                named.push(current);
+            }
+            S::CurveTo {
+                abs,
+                x1,
+                y1,
+                x2,
+                y2,
+                x,
+                y,
+            } => {
+                let c2 = at(abs, x2, y2, current);
+                named.extend([at(abs, x1, y1, current), c2]);
+                current = at(abs, x, y, current);
+                named.push(current);
+                cubic = Some(c2);
+            }
+            S::SmoothCurveTo { abs, x2, y2, x, y } => {
+                let c1 = reflect(last_cubic, current);
+                let c2 = at(abs, x2, y2, current);
+                named.extend([c1, c2]);
+                current = at(abs, x, y, current);
+                named.push(current);
+                cubic = Some(c2);
+            }
+            S::Quadratic { abs, x1, y1, x, y } => {
+                let c = at(abs, x1, y1, current);
+                named.push(c);
+                current = at(abs, x, y, current);
+                named.push(current);
+                quad = Some(c);
+            }
+            S::SmoothQuadratic { abs, x, y } => {
+                let c = reflect(last_quad, current);
+                named.push(c);
+                current = at(abs, x, y, current);
+                named.push(current);
+                quad = Some(c);
+            }
+            S::EllipticalArc { .. } => {
+                return Err(invalid(format!(
+                    "segment {} is an arc (A), which has no control points; convert it to curves first (Inkscape: Path > Object to Path)",
+                    index + 1
+                )));
+            }
+            S::ClosePath { .. } => {
+                closed = true;
+                current = start;
+            }
+        }
+        if !started && !is_move {
+            return Err(invalid("the SVG path does not start with M".to_owned()));
+        }
+        started = true;
+        last_cubic = cubic;
+        last_quad = quad;
+        for p in named {
+            if !(p[0].is_finite() && p[1].is_finite()) {
+                return Err(invalid(format!(
+                    "segment {} has a coordinate that is not a finite number",
+                    index + 1
+                )));
+            }
+            if points.last() != Some(&p) {
+                if points.len() == MAX_SVG_POINTS {
+                    return Err(invalid(format!(
+                        "the SVG path has more than {MAX_SVG_POINTS} points"
+                    )));
+                }
+                points.push(p);
+            }
+        }
+    }
+    if closed && points.len() > 1 && points.first() == points.last() {
+        points.pop();
+    }
+    if points.len() < 2 {
+        return Err(invalid(format!(
+            "the SVG path has {} distinct point{}; a control polygon needs at least 2",
+            points.len(),
+            if points.len() == 1 { "" } else { "s" }
+        )));
+    }
+    Ok(SvgPolygon { points, closed })
+}
+
+/// The control point implied by `S`/`T`: the previous one reflected about the current point,
+/// or the current point when the previous segment was of another kind.
+fn reflect(previous: Option<[f64; 2]>, current: [f64; 2]) -> [f64; 2] {
+    match previous {
+        Some(c) => [2.0 * current[0] - c[0], 2.0 * current[1] - c[1]],
+        None => current,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn points(text: &str) -> (Vec<[f64; 2]>, bool) {
+        let p = parse_path(text).expect("path");
+        (p.points, p.closed)
+    }
+
+    #[test]
+    fn lines_and_their_relative_forms() {
+        let abs = points("M 10 20 L 30 20 H 50 V 60 Z");
+        let rel = points("m10,20 l20,0 h20 v40 z");
+        let expect = vec![[10.0, 20.0], [30.0, 20.0], [50.0, 20.0], [50.0, 60.0]];
+        assert_eq!(abs, (expect.clone(), true));
+        assert_eq!(rel, (expect, true));
+        // Implicit line-tos after M, and a path back to its start before Z.
+        assert_eq!(
+            points("M0 0 1 0 1 1 0 0Z"),
+            (vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]], true)
+        );
+        assert_eq!(points("M0 0 L1 0 L1 0 L2 5").0.len(), 3);
+    }
+
+    #[test]
+    fn curves_give_their_control_points() {
+        // C: both control points then the end; c counts from the current point.
+        let c = points("M0 0 C 1 2, 3 4, 5 6 c 1 0 2 0 3 1");
+        assert_eq!(
+            c.0,
+            vec![
+                [0.0, 0.0],
+                [1.0, 2.0],
+                [3.0, 4.0],
+                [5.0, 6.0],
+                [6.0, 6.0],
+                [7.0, 6.0],
+                [8.0, 7.0]
+            ]
+        );
+        assert!(!c.1);
+        let q = points("M0 0 Q 1 1 2 0 q 1 -1 2 0");
+        assert_eq!(
+            q.0,
+            vec![[0.0, 0.0], [1.0, 1.0], [2.0, 0.0], [3.0, -1.0], [4.0, 0.0]]
+        );
+        // S and T reflect the previous control point about the current point.
+        let s = points("M0 0 C 0 1 1 1 1 0 S 2 -1 2 0");
+        assert_eq!(s.0[4], [1.0, -1.0]);
+        let t = points("M0 0 Q 1 1 2 0 T 4 0");
+        assert_eq!(t.0[3], [3.0, -1.0]);
+    }
+
+    #[test]
+    fn a_whole_svg_file_reads_its_first_path() {
+        let file = r#"<?xml version="1.0"?>
+<svg xmlns="http://www.w3.org/2000/svg" width="100" height="100">
+  <rect x="0" y="0" width="10" height="10"/>
+  <path id="p1" style="fill:none" d="M 0,0 L 10,0 10,10"/>
+  <path d="M 5 5 L 6 6"/>
+</svg>"#;
+        assert_eq!(
+            points(file),
+            (vec![[0.0, 0.0], [10.0, 0.0], [10.0, 10.0]], false)
+        );
+        let up = parse_path("M 1 2 L 3 4").expect("path").y_up();
+        assert_eq!(up.points, vec![[1.0, -2.0], [3.0, -4.0]]);
+    }
+
+    #[test]
+    fn what_cannot_be_read_says_why() {
+        let msg = |t: &str| {
+            parse_path(t)
+                .err()
+                .map(|e| e.to_string())
+                .unwrap_or_default()
+        };
+        assert!(msg("M0 0 A 5 5 0 0 1 10 0").contains("is an arc (A)"));
+        assert!(msg("M0 0 L1 1 M 5 5 L 6 6").contains("more than one subpath"));
+        assert!(msg("M 0 0").contains("1 distinct point;"));
+        assert!(msg("L 1 1 L 2 2").contains("does not start with M"));
+        assert!(msg("M 1e308 0 l 1e308 0").contains("not a finite number"));
+        assert!(msg("M 0 0 X 1").starts_with("not an SVG path"));
+        assert!(msg("<svg><rect/></svg>").contains("no <path> element"));
+        assert_eq!(
+            msg(""),
+            "the SVG path has 0 distinct points; a control polygon needs at least 2"
+        );
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(512))]
+        #[test]
+        fn any_text_gives_a_polygon_or_one_line(text in any::<String>()) {
+            match parse_path(&text) {
+                Ok(p) => prop_assert!(p.points.len() >= 2 && p.points.iter().all(|q| q.iter().all(|c| c.is_finite()))),
+                Err(e) => {
+                    let m = e.to_string();
+                    prop_assert!(!m.is_empty() && !m.contains('\n'), "{m:?}");
+                }
+            }
+        }
+
+        #[test]
+        fn path_like_text_gives_a_polygon_or_one_line(
+            text in "[MmLlHhVvCcSsQqTtAaZz0-9 ,.eE+-]{0,80}",
+        ) {
+            if let Err(e) = parse_path(&text) {
+                let m = e.to_string();
+                prop_assert!(!m.is_empty() && !m.contains('\n'), "{m:?}");
+            }
+        }
+    }
+}
