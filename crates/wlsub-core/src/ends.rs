@@ -361,8 +361,10 @@ pub fn end_rules(scheme: &Scheme, level: u32, steps: u32) -> Result<Vec<EndRule>
     let mut state = EndState::start(scheme.params().ends);
     let mut out = Vec::new();
     for step in 0..steps {
-        let (plan, next) =
-            CurvePlan::with_ends(scheme, level + step, n, false, Robust::None, state)?;
+        let Some(at) = level.checked_add(step) else {
+            break;
+        };
+        let (plan, next) = CurvePlan::with_ends(scheme, at, n, false, Robust::None, state)?;
         let ax = &plan.axis;
         for k in 0..ax.fast_start {
             let (start, class) = ax.point(k);

@@ -68,6 +68,27 @@ pub fn write_csv<W: Write + ?Sized, const D: usize>(
     Ok(())
 }
 
+/// Writes points as CSV with one more column: a header `x,y[,z],NAME`, then each point and its
+/// value, full `f64` precision.
+pub fn write_csv_with_column<W: Write + ?Sized, const D: usize>(
+    w: &mut W,
+    points: &[[f64; D]],
+    name: &str,
+    column: &[f64],
+) -> io::Result<()> {
+    let axes = ["x", "y", "z"];
+    writeln!(w, "{},{name}", axes[..D.min(3)].join(","))?;
+    for (i, (p, v)) in points.iter().zip(column).enumerate() {
+        check_finite(i, p)?;
+        check_finite(i, &[*v])?;
+        for c in p {
+            write!(w, "{c},")?;
+        }
+        writeln!(w, "{v}")?;
+    }
+    Ok(())
+}
+
 /// Writes points as CSV with full `f64` precision: `x,y` when `dimension` is 2, else `x,y,z`.
 pub fn write_points_csv<W: Write>(
     mut w: W,
@@ -255,13 +276,17 @@ pub struct CurveJson<'a> {
 struct CurveDocument<'a, const D: usize> {
     about: CurveJson<'a>,
     points: &'a [[f64; D]],
+    curvature: Option<&'a [f64]>,
 }
 
 impl<const D: usize> Serialize for CurveDocument<'_, D> {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         // Keys in sorted order, as a `serde_json::Value` object prints them.
-        let mut st = s.serialize_struct("curve", 6)?;
+        let mut st = s.serialize_struct("curve", 7)?;
         st.serialize_field("closed", &self.about.closed)?;
+        if let Some(k) = self.curvature {
+            st.serialize_field("curvature", k)?;
+        }
         st.serialize_field("dimension", &D)?;
         st.serialize_field("kind", "curve")?;
         st.serialize_field("levels", &self.about.levels)?;
@@ -304,7 +329,22 @@ pub fn write_curve_json<W: Write + ?Sized, const D: usize>(
     about: CurveJson<'_>,
     points: &[[f64; D]],
 ) -> io::Result<()> {
-    serde_json::to_writer(w, &CurveDocument { about, points }).map_err(json_error)
+    write_curve_json_with(w, about, points, None)
+}
+
+/// [`write_curve_json`] with a `"curvature"` array beside the points when given.
+pub fn write_curve_json_with<W: Write + ?Sized, const D: usize>(
+    w: &mut W,
+    about: CurveJson<'_>,
+    points: &[[f64; D]],
+    curvature: Option<&[f64]>,
+) -> io::Result<()> {
+    let doc = CurveDocument {
+        about,
+        points,
+        curvature,
+    };
+    serde_json::to_writer(w, &doc).map_err(json_error)
 }
 
 /// Writes a refined surface as one line of JSON: `{"cols", "kind": "surface", "normals",

@@ -6,7 +6,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use wlsub_core::exact;
 use wlsub_core::scheme_analysis::analyze_scheme;
-use wlsub_core::{Basis, Robust, Scheme, SchemeOptions, WindowKind};
+use wlsub_core::{Basis, Ends, Robust, Scheme, SchemeOptions, WindowKind};
 
 use crate::convert::{fraction, json_to_py, owned_array, value_error, whole};
 
@@ -32,7 +32,7 @@ type ExactRule<'py> = (Bound<'py, PyAny>, Option<Vec<Bound<'py, PyAny>>>);
 #[pymethods]
 impl PyScheme {
     #[new]
-    #[pyo3(signature = (weight = "uniform", nu = 1, arity = 2, degree = None, window = "odd", basis = "poly", robust = "none", robust_levels = 1))]
+    #[pyo3(signature = (weight = "uniform", nu = 1, arity = 2, degree = None, window = "odd", basis = "poly", robust = "none", robust_levels = 1, ends = "extrapolate"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         weight: &str,
@@ -43,6 +43,7 @@ impl PyScheme {
         basis: &str,
         robust: &str,
         robust_levels: i64,
+        ends: &str,
     ) -> PyResult<Self> {
         let options = SchemeOptions {
             weight: weight.to_owned(),
@@ -53,6 +54,7 @@ impl PyScheme {
             basis: basis.to_owned(),
             robust: robust.to_owned(),
             robust_levels: whole("robust_levels", robust_levels)?,
+            ends: ends.to_owned(),
         };
         let params = options.params().map_err(value_error)?;
         let scheme = Scheme::new(params).map_err(value_error)?;
@@ -108,6 +110,12 @@ impl PyScheme {
     #[getter]
     fn robust_levels(&self) -> u32 {
         self.scheme.params().robust_levels
+    }
+
+    /// How an open curve ends: ``"extrapolate"``, ``"clamp"`` or ``"interpolate"``.
+    #[getter]
+    fn ends(&self) -> &'static str {
+        self.scheme.params().ends.name()
     }
 
     /// Whether the rules change with the level (``cosine`` weights, trigonometric bases).
@@ -246,8 +254,12 @@ impl PyScheme {
             Robust::None => String::new(),
             r => format!(", robust='{r}', robust_levels={}", p.robust_levels),
         };
+        let ends = match p.ends {
+            Ends::Extrapolate => String::new(),
+            e => format!(", ends='{e}'"),
+        };
         format!(
-            "Scheme(weight='{}', nu={}, arity={}, {basis}, window='{}'{robust})",
+            "Scheme(weight='{}', nu={}, arity={}, {basis}, window='{}'{robust}{ends})",
             p.weight,
             p.nu,
             p.arity,

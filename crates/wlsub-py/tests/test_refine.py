@@ -100,6 +100,32 @@ def test_levels_zero_returns_the_points():
     np.testing.assert_array_equal(out, POINTS)
 
 
+@pytest.mark.parametrize("nu,degree", [(1, 1), (2, 2), (2, 3)])
+def test_interpolating_ends_pass_through_the_end_points(nu, degree):
+    t = np.arange(7, dtype=float)
+    points = np.stack([t, 0.5 * t**degree - t], 1)
+    s = wlsub.Scheme(nu=nu, degree=degree, ends="interpolate")
+    assert s.ends == "interpolate" and "ends='interpolate'" in repr(s)
+    out = wlsub.refine(points, s, levels=4)
+    np.testing.assert_array_equal(out[0], points[0])
+    np.testing.assert_array_equal(out[-1], points[-1])
+    # Polynomials of the fit degree stay on their graph.
+    x = out[:, 0]
+    np.testing.assert_allclose(out[:, 1], 0.5 * x**degree - x, atol=1e-9)
+
+
+def test_clamped_ends_stay_inside_the_data():
+    t = np.arange(6, dtype=float)
+    out = wlsub.refine(np.stack([t, np.sin(t)], 1), wlsub.Scheme(ends="clamp"), levels=5)
+    assert out[:, 0].min() >= 0 and out[:, 0].max() <= 5
+    assert out[0, 0] < 2.0**-5 and out[-1, 0] > 5 - 2.0**-5
+
+
+def test_an_unknown_end_condition_says_which_ones_exist():
+    with pytest.raises(ValueError, match="expected extrapolate, clamp or interpolate"):
+        wlsub.Scheme(ends="free")
+
+
 def test_robust_refinement_ignores_an_outlier():
     t = np.arange(30, dtype=float)
     y = 0.5 * t

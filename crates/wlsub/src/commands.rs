@@ -8,13 +8,15 @@ use anyhow::{Context, Result, anyhow, bail};
 use num_bigint::BigInt;
 use num_traits::{One, Zero};
 use serde_json::{Value, json};
+use wlsub_core::curvature::{curvature_2d, curvature_3d};
+use wlsub_core::ends::{EndRule, end_rules};
 use wlsub_core::error::{quote, quote_limited};
 use wlsub_core::exact::{self, Rational};
 use wlsub_core::io as wio;
 use wlsub_core::output;
 use wlsub_core::surface::{Net, SurfaceRules, refine_net, surface_rules};
 use wlsub_core::{
-    Combine, CurveRules, RefineOptions, Scheme, SchemeParams, SurfaceFit, SurfaceParams,
+    Combine, CurveRules, Ends, RefineOptions, Scheme, SchemeParams, SurfaceFit, SurfaceParams,
     SurfaceScheme, Wrap, curve_rules, option_text, refine_curve, refine_surface,
 };
 
@@ -51,8 +53,28 @@ pub fn mask(
     } else {
         let params = scheme.params()?;
         let rules = curve_rules(&params, level)?;
+        // End rules that cannot be made (a weight that does not reach far enough at the
+        // ends) are reported beside the rules, which stand on their own.
+        let ends = Scheme::new(params.clone())
+            .and_then(|s| end_rules(&s, level, END_RULE_STEPS))
+            .map_err(|e| e.to_string());
         if json_out {
-            serde_json::to_string_pretty(&curve_json(&params, &rules, level))?
+            let mut v = curve_json(&params, &rules, level);
+            v["ends"] = json!(params.ends.name());
+            match &ends {
+                Ok(r) => v["end_rules"] = end_rules_json(r),
+                Err(e) => {
+                    v["end_rules"] = json!([]);
+                    v["end_rules_error"] = json!(e);
+                }
+            }
+            serde_json::to_string_pretty(&v)?
+        } else if scheme.ends.is_some() {
+            let tail = match &ends {
+                Ok(r) => end_rules_text(params.ends, r),
+                Err(e) => format!("end rules ({} ends): cannot be made: {e}", params.ends),
+            };
+            curve_text(&params, &rules) + "\n" + &tail
         } else {
             curve_text(&params, &rules)
         }
@@ -60,6 +82,46 @@ pub fn mask(
     let mut out = std::io::stdout().lock();
     writeln!(out, "{text}")?;
     Ok(())
+}
+
+/// The refinement steps whose end rules `wlsub mask` shows (the second shows how the end
+/// condition carries on from a refined polygon).
+const END_RULE_STEPS: u32 = 2;
+
+fn end_rules_json(rules: &[EndRule]) -> Value {
+    rules
+        .iter()
+        .map(|r| {
+            json!({
+                "step": r.step,
+                "point": r.point,
+                "parameter": r.parameter,
+                "window": r.window,
+                "weights": r.weights,
+            })
+        })
+        .collect()
+}
+
+fn end_rules_text(ends: Ends, rules: &[EndRule]) -> String {
+    let mut s = format!("end rules ({ends} ends; the last points mirror the first):");
+    for r in rules {
+        let terms: Vec<String> = r
+            .weights
+            .iter()
+            .zip(&r.window)
+            .filter(|(w, _)| **w != 0.0)
+            .map(|(w, j)| format!("{w:.6} f[{j}]"))
+            .collect();
+        s += &format!(
+            "\nstep {}, point {:<2} (t = {:>8.4}) = {}",
+            r.step,
+            r.point,
+            r.parameter,
+            terms.join(" + ").replace("+ -", "- ")
+        );
+    }
+    s
 }
 
 fn exact_strings(e: &Option<Vec<Rational>>) -> Value {
@@ -330,6 +392,8 @@ pub struct RefineArgs {
     pub max_memory: Option<String>,
     pub scheme: SchemeArgs,
     pub flip_normals: bool,
+    /// `--with curvature`: a curvature column (CSV) or array (JSON).
+    pub curvature: bool,
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -390,6 +454,9 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
         .with_start_level(args.start_level)
         .with_closed(args.closed)
         .with_max_points(args.max_points.unwrap_or(u64::MAX));
+    if args.curvature && (args.grid.is_some() || format == OutputFormat::Obj) {
+        bail!("--with curvature applies to curves written as .csv or .json");
+    }
     if let Some(grid) = &args.grid {
         let (rows, cols) = parse_grid(grid)?;
         let wrap: Wrap = args.wrap.parse()?;
@@ -487,10 +554,12 @@ fn refine_curve_output<const D: usize>(
     let refined = refine_curve(scheme, points, opts)?;
     check_finite(&refined, points)?;
     let description = scheme.params().describe();
-    write_output(&args.output, |w| match format {
-        OutputFormat::Csv => output::write_csv(w, &refined),
-        OutputFormat::Obj => output::write_curve_obj_points(w, "curve", &refined, args.closed),
-        OutputFormat::Json => output::write_curve_json(
+    let curvature = args.curvature.then(|| curvature_of(&refined, args.closed));
+    write_output(&args.output, |w| match (format, &curvature) {
+        (OutputFormat::Csv, Some(k)) => output::write_csv_with_column(w, &refined, "curvature", k),
+        (OutputFormat::Csv, None) => output::write_csv(w, &refined),
+        (OutputFormat::Obj, _) => output::write_curve_obj_points(w, "curve", &refined, args.closed),
+        (OutputFormat::Json, k) => output::write_curve_json_with(
             w,
             output::CurveJson {
                 closed: args.closed,
@@ -498,8 +567,25 @@ fn refine_curve_output<const D: usize>(
                 scheme: &description,
             },
             &refined,
+            k.as_deref(),
         ),
     })
+}
+
+/// The discrete curvature of a refined curve ([`wlsub_core::curvature`]): signed in the
+/// plane, unsigned in space.
+fn curvature_of<const D: usize>(points: &[[f64; D]], closed: bool) -> Vec<f64> {
+    let at = |p: &[f64; D], k: usize| p.get(k).copied().unwrap_or(0.0);
+    if D == 2 {
+        let plane: Vec<[f64; 2]> = points.iter().map(|p| [at(p, 0), at(p, 1)]).collect();
+        curvature_2d(&plane, closed)
+    } else {
+        let space: Vec<[f64; 3]> = points
+            .iter()
+            .map(|p| [at(p, 0), at(p, 1), at(p, 2)])
+            .collect();
+        curvature_3d(&space, closed)
+    }
 }
 
 /// Refuses a refined buffer with a non-finite coordinate: the arithmetic overflowed at the

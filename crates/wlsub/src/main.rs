@@ -92,6 +92,10 @@ enum Command {
         /// Turn a surface OBJ over (it faces outward, or up for open sheets, by default).
         #[arg(long)]
         flip_normals: bool,
+        /// Extra output of a curve: curvature (a column of the CSV, a "curvature" array of
+        /// the JSON; the circle through each point and its neighbours, signed in the plane).
+        #[arg(long = "with", value_name = "COLUMN", value_parser = ["curvature"])]
+        with: Vec<String>,
     },
     /// Analyse a curve scheme: sum rules, polynomial generation and reproduction, Hölder
     /// regularity, support, noise variance factors; distances to the stationary limit for
@@ -229,6 +233,7 @@ fn main() -> ExitCode {
             max_memory,
             scheme,
             flip_normals,
+            with,
         }) => commands::refine(&commands::RefineArgs {
             input,
             output,
@@ -243,6 +248,7 @@ fn main() -> ExitCode {
             max_memory,
             scheme,
             flip_normals,
+            curvature: with.iter().any(|c| c == "curvature"),
         }),
         Some(Command::Presets) => commands::presets(),
         Some(Command::Export(args)) => export::run(&args),

@@ -3,7 +3,7 @@
 
 use anyhow::Result;
 use clap::Args;
-use wlsub_core::{SchemeOptions, SchemeParams};
+use wlsub_core::{Ends, SchemeOptions, SchemeParams};
 
 /// How the rules are made.
 #[derive(Args, Debug, Clone)]
@@ -32,6 +32,10 @@ pub struct SchemeArgs {
     /// How many levels, from the first, use the robust fit.
     #[arg(long, default_value_t = 1)]
     pub robust_levels: u32,
+    /// How an open curve ends: extrapolate (half a span past the end points), clamp (inside
+    /// the data) or interpolate (through the end points) [default: extrapolate].
+    #[arg(long, value_name = "extrapolate|clamp|interpolate")]
+    pub ends: Option<String>,
 }
 
 impl SchemeArgs {
@@ -46,6 +50,10 @@ impl SchemeArgs {
             basis: self.basis.clone(),
             robust: self.robust.clone(),
             robust_levels: self.robust_levels,
+            ends: self
+                .ends
+                .clone()
+                .unwrap_or_else(|| Ends::Extrapolate.name().to_owned()),
         };
         Ok(options.params()?)
     }
