@@ -69,6 +69,7 @@ enum FilePurpose {
     OpenProject,
     SaveProject { then: Option<MenuAction> },
     ImportCsv,
+    ImportSvg,
     ExportCurve { scheme: usize, format: CurveFormat },
     ExportSurface(usize),
     ExportPng,
@@ -447,6 +448,17 @@ impl StudioApp {
         self.report(r)
     }
 
+    /// Replaces the active curve by the control polygon of an SVG path (one undo step).
+    pub fn import_svg(&mut self, path: &Path) -> bool {
+        let curve = self.curves.selection.active_curve;
+        let r = crate::curves::precise::import_svg(&mut self.editor, curve, path);
+        if r.is_ok() {
+            self.curves.selection.points.clear();
+            self.curves.fit_pending = true;
+        }
+        self.report(r)
+    }
+
     /// Exports the refined active curve of scheme `scheme`.
     pub fn export_curve(&mut self, path: &Path, scheme: usize, format: CurveFormat) -> bool {
         let r = self
@@ -604,6 +616,14 @@ impl StudioApp {
                 DialogKind::Open,
                 "Import points (CSV)",
                 vec![FileFilter::new("points (CSV)", &["csv", "txt"])],
+                String::new(),
+            ),
+            MenuAction::ImportSvg => self.ask_file(
+                ctx,
+                FilePurpose::ImportSvg,
+                DialogKind::Open,
+                "Import an SVG path",
+                vec![FileFilter::new("SVG", &["svg", "txt"])],
                 String::new(),
             ),
             MenuAction::Export { scheme, format } => {
@@ -805,6 +825,9 @@ impl StudioApp {
             }
             FilePurpose::ImportCsv => {
                 self.import_csv(&path);
+            }
+            FilePurpose::ImportSvg => {
+                self.import_svg(&path);
             }
             FilePurpose::ExportCurve { scheme, format } => {
                 self.export_curve(&path, scheme, format);

@@ -20,6 +20,8 @@ pub enum MenuAction {
     SaveAs,
     /// Import control points from CSV.
     ImportCsv,
+    /// Import an SVG path as a control polygon.
+    ImportSvg,
     /// Export the refined curve of a scheme.
     Export {
         /// The scheme.
@@ -145,6 +147,9 @@ pub fn menu_bar_ui(ui: &mut egui::Ui, state: &MenuState<'_>) -> Vec<MenuAction> 
             ui.separator();
             if ui.button("Import points (CSV)…").clicked() {
                 out.push(MenuAction::ImportCsv);
+            }
+            if ui.button("Import SVG path…").clicked() {
+                out.push(MenuAction::ImportSvg);
             }
             if ui.button("Import net (OBJ quad grid)…").clicked() {
                 out.push(MenuAction::ImportNetObj);

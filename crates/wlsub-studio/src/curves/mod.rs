@@ -2,8 +2,10 @@
 
 pub mod analysis;
 pub mod cache;
+pub mod curvature;
 pub mod limit;
 pub mod panel;
+pub mod precise;
 pub mod view;
 
 use std::path::Path;

@@ -7,7 +7,7 @@ use std::collections::HashMap;
 use egui::{Color32, RichText, Ui};
 use wlsub_core::samples::TestCurve;
 use wlsub_core::window::{MAX_ARITY, MAX_NU};
-use wlsub_core::{Basis, Robust, Scheme, SchemeParams, WindowKind};
+use wlsub_core::{Basis, Ends, Robust, Scheme, SchemeParams, WindowKind};
 
 use crate::action::Action;
 use crate::curves::cache::RefineCache;
@@ -36,6 +36,8 @@ pub struct PanelState {
     drafts: HashMap<usize, Draft>,
     /// Message of the last refused command, shown under the scheme editor.
     pub refused: Option<String>,
+    /// The typed coordinates of the selected point.
+    pub coordinates: CoordinateDraft,
 }
 
 impl PanelState {
@@ -44,6 +46,9 @@ impl PanelState {
         self.drafts.get(&scheme).map(|d| d.error.as_str())
     }
 }
+
+use crate::curves::curvature::curvature_ui;
+use crate::curves::precise::{CoordinateDraft, coordinates_ui};
 
 /// Shows the whole side panel.
 pub fn side_panel_ui(
@@ -62,7 +67,10 @@ pub fn side_panel_ui(
         .retain(|&i, d| doc.schemes.get(i).is_some_and(|s| s.params == d.based_on));
     egui::CollapsingHeader::new("Curves")
         .default_open(true)
-        .show(ui, |ui| curves_ui(ui, doc, selection, actions));
+        .show(ui, |ui| {
+            curves_ui(ui, doc, selection, actions);
+            coordinates_ui(ui, doc, selection, &mut state.coordinates, actions);
+        });
     egui::CollapsingHeader::new("Schemes")
         .default_open(true)
         .show(ui, |ui| {
@@ -78,7 +86,14 @@ pub fn side_panel_ui(
         .show(ui, |ui| noise_ui(ui, doc, cache, selection, actions));
     egui::CollapsingHeader::new("View")
         .default_open(false)
-        .show(ui, |ui| view_options_ui(ui, doc, actions));
+        .show(ui, |ui| {
+            view_options_ui(ui, doc, actions);
+            ui.separator();
+            let curve = selection
+                .active_curve
+                .min(doc.curves.len().saturating_sub(1));
+            curvature_ui(ui, doc, cache, curve, actions);
+        });
 }
 
 fn curves_ui(ui: &mut Ui, doc: &Document, selection: &mut Selection, actions: &mut Vec<Action>) {
@@ -214,7 +229,7 @@ fn basis_kind(b: &Basis) -> &'static str {
     }
 }
 
-fn params_ui(ui: &mut Ui, p: &mut SchemeParams, actions: &mut Vec<Action>) -> bool {
+fn params_ui(ui: &mut Ui, p: &mut SchemeParams, open: bool, actions: &mut Vec<Action>) -> bool {
     let mut changed = weight_ui(ui, "weight kind", &mut p.weight, actions);
     let r = labelled(ui, "ν", |ui| {
         ui.add(
@@ -305,6 +320,27 @@ fn params_ui(ui: &mut Ui, p: &mut SchemeParams, actions: &mut Vec<Action>) -> bo
             .response
             .labelled_by(l.id);
     });
+    // Only open curves have ends.
+    if open || p.ends != Ends::Extrapolate {
+        ui.horizontal(|ui| {
+            let l = ui.label("ends");
+            egui::ComboBox::from_id_salt("end condition")
+                .selected_text(p.ends.name())
+                .show_ui(ui, |ui| {
+                    for ends in Ends::ALL {
+                        changed |= ui
+                            .selectable_value(&mut p.ends, ends, ends.name())
+                            .changed();
+                    }
+                })
+                .response
+                .labelled_by(l.id)
+                .on_hover_text(
+                    "How open curves end: extrapolate (half a span past the end points), clamp \
+                     (inside the data) or interpolate (through the end points)",
+                );
+        });
+    }
     if p.robust != Robust::None {
         let r = labelled(ui, "robust levels", |ui| {
             ui.add(
@@ -339,7 +375,8 @@ fn scheme_editor_ui(
             .get(&si)
             .map(|d| d.params.clone())
             .unwrap_or_else(|| s.params.clone());
-        if params_ui(ui, &mut draft, actions) {
+        let open = doc.curves.iter().any(|c| !c.closed);
+        if params_ui(ui, &mut draft, open, actions) {
             if draft == s.params {
                 state.drafts.remove(&si);
             } else {
@@ -597,6 +634,8 @@ fn view_options_ui(ui: &mut Ui, doc: &Document, actions: &mut Vec<Action>) {
         v.layout == Layout::SideBySide,
         egui::Checkbox::new(&mut v.link_cameras, "link cameras"),
     );
+    ui.checkbox(&mut v.snap_to_grid, "snap to grid")
+        .on_hover_text("Dragged points land on the grid; hold Ctrl to snap for one drag");
     if v != doc.view {
         actions.push(Action::Apply(Command::SetView(v)));
     }

@@ -15,6 +15,7 @@ use wlsub_render::{CurveLayer, CurveLayerKind, CurveScene, View2d};
 use crate::action::Action;
 use crate::buffers::{ChangeLog, GpuPoints};
 use crate::curves::cache::RefineCache;
+use crate::curves::{curvature, precise};
 use crate::document::{Command, Document, Layout, Rgba};
 use crate::gpu::CurveCallback;
 use crate::widgets::PICK_RADIUS;
@@ -170,8 +171,17 @@ pub enum Hit {
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Drag {
-    Move { last: [f64; 2] },
-    Box { start: Pos2, additive: bool },
+    /// Moving the selection with point `grabbed`, which was at `origin` when the pointer was at
+    /// `anchor` (world units).
+    Move {
+        grabbed: (usize, usize),
+        origin: [f64; 2],
+        anchor: [f64; 2],
+    },
+    Box {
+        start: Pos2,
+        additive: bool,
+    },
 }
 
 /// Pointer state of one view (not saved, not undone).
@@ -439,7 +449,9 @@ fn paint_scene_with_egui(
     }
 }
 
-fn grid_step(points_per_unit: f64) -> f64 {
+/// The spacing of the grid drawn (and snapped to) at a zoom of `points_per_unit`: 1, 2 or 5
+/// times a power of ten, about 80 points on screen.
+pub fn grid_step(points_per_unit: f64) -> f64 {
     let raw = 80.0 / points_per_unit;
     let base = 10f64.powf(raw.log10().floor());
     for m in [1.0, 2.0, 5.0, 10.0] {
@@ -450,7 +462,7 @@ fn grid_step(points_per_unit: f64) -> f64 {
     base * 10.0
 }
 
-fn paint_grid(painter: &egui::Painter, rect: Rect, camera: &Camera2d, pal: &Palette) {
+fn paint_grid(painter: &egui::Painter, rect: Rect, camera: &Camera2d, pal: &Palette, snap: bool) {
     let step = grid_step(camera.points_per_unit);
     if !(step.is_finite() && step > 0.0) {
         return;
@@ -486,7 +498,11 @@ fn paint_grid(painter: &egui::Painter, rect: Rect, camera: &Camera2d, pal: &Pale
     painter.text(
         rect.left_bottom() + Vec2::new(6.0, -4.0),
         Align2::LEFT_BOTTOM,
-        format!("grid {}", trim_number(step)),
+        format!(
+            "grid {}{}",
+            trim_number(step),
+            if snap { " (snapping)" } else { "" }
+        ),
         FontId::proportional(12.5),
         pal.axis,
     );
@@ -674,7 +690,14 @@ pub fn curve_view_ui(
                 }
                 selection.active_curve = curve;
                 state.drag = Some(Drag::Move {
-                    last: camera.to_world(rect, origin),
+                    grabbed: (curve, index),
+                    origin: doc
+                        .curves
+                        .get(curve)
+                        .and_then(|c| c.points.get(index))
+                        .copied()
+                        .unwrap_or_else(|| camera.to_world(rect, origin)),
+                    anchor: camera.to_world(rect, origin),
                 });
                 actions.push(Action::BeginGesture);
             }
@@ -686,18 +709,37 @@ pub fn curve_view_ui(
             }
         }
     }
+    let snapping = doc.view.snap_to_grid || modifiers.ctrl || modifiers.command;
     if response.dragged_by(PointerButton::Primary)
-        && let (Some(Drag::Move { last }), Some(pos)) =
-            (state.drag.as_mut(), response.interact_pointer_pos())
+        && let (
+            Some(Drag::Move {
+                grabbed,
+                origin,
+                anchor,
+            }),
+            Some(pos),
+        ) = (state.drag, response.interact_pointer_pos())
+        && let Some(at) = doc
+            .curves
+            .get(grabbed.0)
+            .and_then(|c| c.points.get(grabbed.1))
     {
+        // The grabbed point follows the pointer (onto the grid when snapping); the other
+        // selected points move with it.
         let now = camera.to_world(rect, pos);
-        let delta = [now[0] - last[0], now[1] - last[1]];
+        let mut target = [
+            origin[0] + now[0] - anchor[0],
+            origin[1] + now[1] - anchor[1],
+        ];
+        if snapping {
+            target = precise::snap(target, grid_step(camera.points_per_unit));
+        }
+        let delta = [target[0] - at[0], target[1] - at[1]];
         if delta != [0.0, 0.0] && !selection.points.is_empty() {
             actions.push(Action::Apply(Command::MovePoints {
                 points: selection.points.iter().copied().collect(),
                 delta,
             }));
-            *last = now;
         }
     }
     if response.drag_stopped_by(PointerButton::Primary)
@@ -793,7 +835,7 @@ pub fn curve_view_ui(
     let painter = ui.painter_at(rect);
     let pal = palette(ui.visuals().dark_mode);
     painter.rect_filled(rect, 0.0, pal.background);
-    paint_grid(&painter, rect, camera, &pal);
+    paint_grid(&painter, rect, camera, &pal, snapping);
     let (scene, changes) = build_scene(input, &pal, ppp);
     if input.gpu {
         painter.add(egui_wgpu::Callback::new_paint_callback(
@@ -808,6 +850,7 @@ pub fn curve_view_ui(
     } else {
         paint_scene_with_egui(&painter, rect, camera, &scene, ppp);
     }
+    curvature::paint_combs(&painter, rect, doc, input.cache, &input.schemes, camera);
     paint_overlays(&painter, rect, input, camera, state, selection, &pal);
 }
 

@@ -138,7 +138,18 @@ pub struct ViewOptions {
     pub layout: Layout,
     /// In side-by-side layout, whether the views share one camera.
     pub link_cameras: bool,
+    /// A curvature comb on each refined curve, in its scheme's colour.
+    pub curvature_comb: bool,
+    /// The comb's teeth are `comb_scale · κ` long (world units).
+    pub comb_scale: f64,
+    /// The plot of curvature against arc length in the panel.
+    pub curvature_plot: bool,
+    /// Dragged points snap to the grid (as with Ctrl held).
+    pub snap_to_grid: bool,
 }
+
+/// The comb scale of a new view: teeth of 0.1 on a circle of radius 1.
+pub const DEFAULT_COMB_SCALE: f64 = 0.1;
 
 impl Default for ViewOptions {
     fn default() -> Self {
@@ -151,6 +162,10 @@ impl Default for ViewOptions {
             true_curve: true,
             layout: Layout::Overlay,
             link_cameras: true,
+            curvature_comb: false,
+            comb_scale: DEFAULT_COMB_SCALE,
+            curvature_plot: false,
+            snap_to_grid: false,
         }
     }
 }
@@ -171,6 +186,16 @@ pub fn default_schemes() -> Vec<ComparedScheme> {
             ..ComparedScheme::default()
         },
     ]
+}
+
+pub(super) fn check_view(v: &ViewOptions) -> Result<(), String> {
+    if !(v.comb_scale.is_finite() && v.comb_scale > 0.0 && v.comb_scale <= 1e9) {
+        return Err(format!(
+            "the comb scale must be a positive number up to 1e9, got {}",
+            v.comb_scale
+        ));
+    }
+    Ok(())
 }
 
 pub(super) fn check_finite(p: [f64; 2]) -> Result<(), String> {

@@ -15,15 +15,15 @@ use thiserror::Error;
 use wlsub_core::{Scheme, SchemeParams};
 
 pub use curves::{
-    ComparedScheme, Curve, Layout, NoiseSettings, TrueCurve, ViewOptions, auto_name,
-    default_schemes, generate_samples,
+    ComparedScheme, Curve, DEFAULT_COMB_SCALE, Layout, NoiseSettings, TrueCurve, ViewOptions,
+    auto_name, default_schemes, generate_samples,
 };
 pub use limits::*;
 pub use nets::*;
 pub use surfaces::*;
 pub use view_state::*;
 
-use curves::{check_finite, check_noise, check_points, check_scheme};
+use curves::{check_finite, check_noise, check_points, check_scheme, check_view};
 
 /// Everything the user made: saved in a project and undone by Ctrl+Z.
 #[derive(Clone, Debug, PartialEq)]
@@ -116,6 +116,7 @@ impl Document {
             })?;
         }
         check_noise(&self.noise).map_err(DocumentError::Invalid)?;
+        check_view(&self.view).map_err(DocumentError::Invalid)?;
         self.surfaces.validate().map_err(DocumentError::Invalid)?;
         let total = self.refined_points();
         if total > MAX_DOCUMENT_POINTS {
@@ -340,6 +341,7 @@ impl Document {
                 self.noise = noise;
             }
             Command::SetView(view) => {
+                check_view(&view).map_err(CommandError::Refused)?;
                 self.view = view;
             }
             Command::MoveNetPoints { indices, delta } => {

@@ -71,3 +71,36 @@ pub fn drag(h: &mut Harness<'_, StudioApp>, from: Pos2, to: Pos2) {
     h.step();
     h.run();
 }
+
+/// Drags from `from` to `to` in a few pointer moves with `modifiers` held.
+pub fn drag_holding(h: &mut Harness<'_, StudioApp>, from: Pos2, to: Pos2, modifiers: Modifiers) {
+    let button = |pos, pressed| Event::PointerButton {
+        pos,
+        button: PointerButton::Primary,
+        pressed,
+        modifiers,
+    };
+    h.event_modifiers(Event::PointerMoved(from), modifiers);
+    h.step();
+    h.event_modifiers(button(from, true), modifiers);
+    h.step();
+    for k in 1..=6 {
+        let t = k as f32 / 6.0;
+        h.event_modifiers(Event::PointerMoved(from + (to - from) * t), modifiers);
+        h.step();
+    }
+    h.event_modifiers(button(to, false), modifiers);
+    h.step();
+    h.run();
+}
+
+/// Clicks at `pos` (press and release without moving).
+pub fn click_at(h: &mut Harness<'_, StudioApp>, pos: Pos2) {
+    h.event(Event::PointerMoved(pos));
+    h.step();
+    press(h, pos, true);
+    h.step();
+    press(h, pos, false);
+    h.step();
+    h.run();
+}

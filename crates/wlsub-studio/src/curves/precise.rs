@@ -1,0 +1,148 @@
+//! Precise input: the selected point's coordinates typed in the panel, snapping to the view's
+//! grid while dragging, and SVG paths imported as control polygons.
+
+use std::path::Path;
+
+use egui::{RichText, Ui};
+
+use crate::action::Action;
+use crate::curves::view::Selection;
+use crate::document::{Command, Document};
+use crate::editor::Editor;
+
+/// `p` on the nearest node of a grid of spacing `step` (unchanged if `step` is not positive).
+pub fn snap(p: [f64; 2], step: f64) -> [f64; 2] {
+    if !(step.is_finite() && step > 0.0) {
+        return p;
+    }
+    p.map(|c| {
+        let s = (c / step).round() * step;
+        if s.is_finite() { s } else { c }
+    })
+}
+
+/// What the coordinate fields hold while being typed (not saved, not undone).
+#[derive(Clone, Debug, Default)]
+pub struct CoordinateDraft {
+    /// The point the texts belong to.
+    point: Option<(usize, usize)>,
+    /// The typed x and y.
+    text: [String; 2],
+    /// Why the last entry was refused.
+    error: Option<String>,
+}
+
+/// The x/y fields of the selected point (one selected point only): Enter or leaving a field
+/// puts the point there, one undo step.
+pub fn coordinates_ui(
+    ui: &mut Ui,
+    doc: &Document,
+    selection: &Selection,
+    draft: &mut CoordinateDraft,
+    actions: &mut Vec<Action>,
+) {
+    let single = (selection.points.len() == 1)
+        .then(|| selection.points.iter().next().copied())
+        .flatten();
+    let Some((curve, index)) = single else {
+        draft.point = None;
+        ui.label(RichText::new("Select one point to type its coordinates").weak());
+        return;
+    };
+    let Some(p) = doc
+        .curves
+        .get(curve)
+        .and_then(|c| c.points.get(index))
+        .copied()
+    else {
+        return;
+    };
+    let fresh = draft.point != Some((curve, index));
+    let mut commit = false;
+    ui.horizontal(|ui| {
+        ui.label(format!("point {}", index + 1));
+        for (axis, name) in ["x", "y"].iter().enumerate() {
+            let id = ui.make_persistent_id(("point coordinate", axis));
+            let editing = ui.memory(|m| m.has_focus(id));
+            if fresh || !editing && draft.point.is_some() && draft.error.is_none() {
+                draft.text[axis] = format!("{}", p[axis]);
+            }
+            let l = ui.label(*name);
+            let r = ui
+                .add(
+                    egui::TextEdit::singleline(&mut draft.text[axis])
+                        .id(id)
+                        .desired_width(80.0),
+                )
+                .labelled_by(l.id);
+            if r.lost_focus() {
+                commit = true;
+            }
+        }
+    });
+    draft.point = Some((curve, index));
+    if commit {
+        let parse = |t: &str| t.trim().parse::<f64>().ok().filter(|v| v.is_finite());
+        match (parse(&draft.text[0]), parse(&draft.text[1])) {
+            (Some(x), Some(y)) => {
+                draft.error = None;
+                if [x, y] != p {
+                    actions.push(Action::Apply(Command::SetPoint {
+                        curve,
+                        index,
+                        position: [x, y],
+                    }));
+                }
+            }
+            _ => {
+                draft.error = Some(format!(
+                    "'{}', '{}' is not a pair of numbers",
+                    draft.text[0].trim(),
+                    draft.text[1].trim()
+                ));
+            }
+        }
+    }
+    if let Some(e) = &draft.error {
+        ui.colored_label(ui.visuals().error_fg_color, e);
+    }
+}
+
+/// Replaces the active curve by the control polygon of an SVG path (one undo step), `y` up; the
+/// message says what happened.
+pub fn import_svg(editor: &mut Editor, curve: usize, path: &Path) -> Result<String, String> {
+    let text = std::fs::read(path)
+        .map_err(|e| format!("Could not import: cannot read {}: {e}", path.display()))?;
+    let text = String::from_utf8_lossy(&text);
+    let polygon = wlsub_core::svg::parse_path(&text)
+        .map_err(|e| format!("Could not import {}: {e}", path.display()))?
+        .y_up();
+    let n = polygon.points.len();
+    let closed = polygon.closed;
+    editor
+        .apply(Command::SetCurvePoints {
+            curve,
+            points: polygon.points,
+            closed,
+            truth: None,
+        })
+        .map_err(|e| format!("Could not import: {e}"))?;
+    Ok(format!(
+        "Imported {n} control points ({}) from {}",
+        if closed { "closed" } else { "open" },
+        path.display()
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn snapping_rounds_to_the_nearest_node() {
+        assert_eq!(snap([0.26, -0.74], 0.5), [0.5, -0.5]);
+        assert_eq!(snap([0.24, 1.0], 0.5), [0.0, 1.0]);
+        assert_eq!(snap([3.3, 2.0], 0.0), [3.3, 2.0]);
+        assert_eq!(snap([3.3, 2.0], f64::NAN), [3.3, 2.0]);
+    }
+}

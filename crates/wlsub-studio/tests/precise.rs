@@ -1,0 +1,285 @@
+//! Curve design tools as a user meets them: the curvature comb and plot, typed coordinates,
+//! snapping to the grid, SVG import and the end condition of open curves.
+
+mod common;
+
+use egui::accesskit::Role;
+use egui::{Key, Modifiers, Vec2};
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use wlsub_core::curvature::relative_variation;
+use wlsub_core::{Basis, Ends};
+use wlsub_studio::curves::curvature::comb_teeth;
+use wlsub_studio::curves::view::grid_step;
+use wlsub_studio::{StudioApp, StudioOptions};
+
+use common::{click_at, drag, drag_holding, harness, harness_with, temp_dir};
+
+/// Opens the panel's "View" section (the menu bar has a "View" too).
+fn open_view_section(h: &mut Harness<'_, StudioApp>) {
+    let n = h.get_all_by_label("View").count();
+    for i in (0..n).rev() {
+        if let Some(node) = h.get_all_by_label("View").nth(i) {
+            node.scroll_to_me();
+        }
+        h.run();
+        if let Some(node) = h.get_all_by_label("View").nth(i) {
+            node.click();
+        }
+        h.run();
+        if h.query_by_label("curvature comb").is_some() {
+            return;
+        }
+        h.key_press(Key::Escape);
+        h.run();
+    }
+    panic!("no View section with the curvature comb");
+}
+
+fn check(h: &mut Harness<'_, StudioApp>, label: &str) {
+    h.get_by_role_and_label(Role::CheckBox, label)
+        .scroll_to_me();
+    h.run();
+    h.get_by_role_and_label(Role::CheckBox, label).click();
+    h.run();
+}
+
+fn tooth_lengths(teeth: &[[[f64; 2]; 2]]) -> Vec<f64> {
+    teeth
+        .iter()
+        .map(|[p, t]| (t[0] - p[0]).hypot(t[1] - p[1]))
+        .collect()
+}
+
+#[test]
+fn the_conics_comb_is_flat_for_the_trig_scheme_only_and_is_drawn_with_a_plot() {
+    let mut h = harness_with(StudioOptions {
+        preset: Some("conics".to_owned()),
+        ..StudioOptions::default()
+    });
+    open_view_section(&mut h);
+    check(&mut h, "curvature comb");
+    check(&mut h, "curvature plot");
+    let doc = h.state().document().clone();
+    assert!(doc.view.curvature_comb && doc.view.curvature_plot);
+    assert!(
+        h.query_by_label("Curvature against arc length (active curve)")
+            .is_some()
+    );
+    let mut flat = 0;
+    for (si, s) in doc.schemes.iter().enumerate() {
+        let teeth = comb_teeth(h.state().cache(), 0, si, doc.view.comb_scale).expect("comb");
+        let lengths = tooth_lengths(&teeth);
+        let trig = matches!(s.params.basis, Basis::Trig { .. } | Basis::TrigAuto);
+        let variation = relative_variation(&lengths);
+        if trig {
+            // The circle is reproduced: every tooth is scale / R long.
+            assert!(variation < 1e-6, "{}: {variation}", s.name);
+            flat += 1;
+        } else {
+            assert!(variation > 0.01, "{}: {variation}", s.name);
+        }
+    }
+    assert_eq!(flat, 1, "the preset has one trig scheme");
+    // The comb is on screen: the scale slider makes the teeth longer.
+    let before = comb_teeth(h.state().cache(), 0, 0, doc.view.comb_scale).expect("comb");
+    let mut view = doc.view.clone();
+    view.comb_scale *= 4.0;
+    assert!(
+        h.state_mut()
+            .apply(wlsub_studio::document::Command::SetView(view))
+    );
+    h.run();
+    let scale = h.state().document().view.comb_scale;
+    let after = comb_teeth(h.state().cache(), 0, 0, scale).expect("comb");
+    let ratio = tooth_lengths(&after)[0] / tooth_lengths(&before)[0];
+    assert!((ratio - 4.0).abs() < 1e-9, "{ratio}");
+}
+
+#[test]
+fn typed_coordinates_move_the_selected_point_in_one_undo_step() {
+    let mut h = harness();
+    let p = h.state().document().curves[0].points[2];
+    let at = h.state().world_to_screen(0, p).expect("on screen");
+    click_at(&mut h, at);
+    assert_eq!(h.state().selection().points.len(), 1);
+    let field = h.get_by_role_and_label(Role::TextInput, "x");
+    field.focus();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.get_by_role_and_label(Role::TextInput, "x")
+        .type_text("1.25");
+    h.run();
+    h.key_press(Key::Enter);
+    h.run();
+    h.run();
+    assert_eq!(h.state().document().curves[0].points[2], [1.25, p[1]]);
+    // Not a number: refused with the reason, the point stays.
+    let field = h.get_by_role_and_label(Role::TextInput, "y");
+    field.focus();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.get_by_role_and_label(Role::TextInput, "y")
+        .type_text("abc");
+    h.run();
+    h.key_press(Key::Enter);
+    h.run();
+    assert_eq!(h.state().document().curves[0].points[2], [1.25, p[1]]);
+    assert!(
+        h.query_by_label_contains("is not a pair of numbers")
+            .is_some()
+    );
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(h.state().document().curves[0].points[2], p);
+}
+
+/// The grid step the view shows (and snaps to) at its current zoom.
+fn shown_grid_step(h: &Harness<'_, StudioApp>) -> f64 {
+    let a = h.state().world_to_screen(0, [0.0, 0.0]).expect("on screen");
+    let b = h.state().world_to_screen(0, [1.0, 0.0]).expect("on screen");
+    grid_step(f64::from(b.x - a.x))
+}
+
+fn on_grid(p: [f64; 2], step: f64) -> bool {
+    p.iter()
+        .all(|c| ((c / step) - (c / step).round()).abs() < 1e-9)
+}
+
+#[test]
+fn dragging_with_ctrl_or_the_toggle_snaps_to_the_grid() {
+    let mut h = harness();
+    let step = shown_grid_step(&h);
+    let p = h.state().document().curves[0].points[1];
+    let from = h.state().world_to_screen(0, p).expect("on screen");
+    let to = from + Vec2::new(37.0, -23.0);
+    drag(&mut h, from, to);
+    let free = h.state().document().curves[0].points[1];
+    assert!(!on_grid(free, step), "{free:?} {step}");
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+
+    drag_holding(&mut h, from, to, Modifiers::CTRL);
+    let snapped = h.state().document().curves[0].points[1];
+    assert!(on_grid(snapped, step), "{snapped:?} {step}");
+    // Within half a step of where the pointer left it.
+    assert!((snapped[0] - free[0]).abs() <= step / 2.0 + 1e-9);
+    assert!((snapped[1] - free[1]).abs() <= step / 2.0 + 1e-9);
+    // The other points did not move onto the grid, only along.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+
+    open_view_section(&mut h);
+    check(&mut h, "snap to grid");
+    assert!(h.state().document().view.snap_to_grid);
+    let p = h.state().document().curves[0].points[4];
+    let from = h.state().world_to_screen(0, p).expect("on screen");
+    drag(&mut h, from, from + Vec2::new(-41.0, 19.0));
+    let moved = h.state().document().curves[0].points[4];
+    assert!(on_grid(moved, step) && moved != p, "{moved:?} {step}");
+}
+
+fn import_svg_through_the_menu(h: &mut Harness<'_, StudioApp>, file: &std::path::Path) {
+    h.get_by_label("File").click();
+    h.run();
+    h.get_by_label("Import SVG path…").click();
+    h.run();
+    assert!(h.state().file_dialog_open());
+    let field = h.get_by_role_and_label(Role::TextInput, "File name");
+    field.focus();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.get_by_role_and_label(Role::TextInput, "File name")
+        .type_text(&file.display().to_string());
+    h.run();
+    h.get_by_role_and_label(Role::Button, "Open").click();
+    h.run();
+    h.run();
+}
+
+#[test]
+fn an_svg_path_becomes_the_control_polygon_and_a_bad_one_says_why() {
+    let dir = temp_dir("svg-import");
+    let file = dir.join("shape.svg");
+    std::fs::write(
+        &file,
+        r#"<svg xmlns="http://www.w3.org/2000/svg"><path d="m 10,10 h 20 c 5,0 10,5 10,10 q 0,10 -10,10 V 40 L 10,40 z"/></svg>"#,
+    )
+    .expect("write");
+    let mut h = harness();
+    import_svg_through_the_menu(&mut h, &file);
+    let c = &h.state().document().curves[0];
+    // SVG's y runs down; the editor's up.
+    let expect = vec![
+        [10.0, -10.0],
+        [30.0, -10.0],
+        [35.0, -10.0],
+        [40.0, -15.0],
+        [40.0, -20.0],
+        [40.0, -30.0],
+        [30.0, -30.0],
+        [30.0, -40.0],
+        [10.0, -40.0],
+    ];
+    assert_eq!(c.points, expect);
+    assert!(c.closed);
+    let status = h.state().status().map(|(t, e)| (t.to_owned(), e));
+    assert!(
+        status
+            .as_ref()
+            .is_some_and(|(t, e)| t.starts_with("Imported 9 control points") && !e),
+        "{status:?}"
+    );
+    // One undo step brings the old polygon back.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(h.state().document().curves[0].points.len(), 8);
+
+    let bad = dir.join("arc.svg");
+    std::fs::write(&bad, "M 0 0 A 5 5 0 0 1 10 0").expect("write");
+    import_svg_through_the_menu(&mut h, &bad);
+    let (text, error) = h
+        .state()
+        .status()
+        .map(|(t, e)| (t.to_owned(), e))
+        .expect("status");
+    assert!(
+        error && text.contains("is an arc (A)") && !text.contains('\n'),
+        "{text}"
+    );
+    assert_eq!(h.state().document().curves[0].points.len(), 8);
+}
+
+#[test]
+fn an_open_curve_offers_the_end_condition_and_interpolate_reaches_the_end_points() {
+    let mut h = harness_with(StudioOptions {
+        preset: Some("fig1-noise-free".to_owned()),
+        ..StudioOptions::default()
+    });
+    let first = h.state().document().curves[0].points[0];
+    let finest = |h: &Harness<'_, StudioApp>| {
+        h.state()
+            .cache()
+            .refined(0, 0)
+            .expect("refined")
+            .finest()
+            .expect("finest")
+            .to_vec()
+    };
+    assert_ne!(finest(&h)[0], first);
+    h.get_by_label("ends").click();
+    h.run();
+    h.get_by_label("interpolate").click();
+    h.run();
+    h.run();
+    assert_eq!(
+        h.state().document().schemes[0].params.ends,
+        Ends::Interpolate
+    );
+    let refined = finest(&h);
+    let last = *h.state().document().curves[0]
+        .points
+        .last()
+        .expect("points");
+    assert_eq!((refined[0], refined[refined.len() - 1]), (first, last));
+}
