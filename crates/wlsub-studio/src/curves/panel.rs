@@ -84,8 +84,9 @@ pub fn side_panel_ui(
     egui::CollapsingHeader::new("Noisy data")
         .default_open(false)
         .show(ui, |ui| noise_ui(ui, doc, cache, selection, actions));
+    // Open where the curvature plot is on, so that a project that shows it opens with it.
     egui::CollapsingHeader::new("View")
-        .default_open(false)
+        .default_open(doc.view.curvature_plot)
         .show(ui, |ui| {
             view_options_ui(ui, doc, actions);
             ui.separator();
