@@ -57,15 +57,21 @@ fn the_conics_comb_is_flat_for_the_trig_scheme_only_and_is_drawn_with_a_plot() {
         preset: Some("conics".to_owned()),
         ..StudioOptions::default()
     });
-    open_view_section(&mut h);
-    check(&mut h, "curvature comb");
-    check(&mut h, "curvature plot");
+    // The preset opens with the comb and the plot, the panel's View section open.
     let doc = h.state().document().clone();
     assert!(doc.view.curvature_comb && doc.view.curvature_plot);
-    assert!(
-        h.query_by_label("Curvature against arc length (active curve)")
-            .is_some()
-    );
+    let plot = "Curvature against arc length (active curve)";
+    assert!(h.query_by_label(plot).is_some());
+    // The check boxes turn them off and on (undoable view options).
+    check(&mut h, "curvature plot");
+    assert!(h.query_by_label(plot).is_none());
+    check(&mut h, "curvature comb");
+    assert!(!h.state().document().view.curvature_comb);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    let view = &h.state().document().view;
+    assert!(view.curvature_comb && view.curvature_plot);
     let mut flat = 0;
     for (si, s) in doc.schemes.iter().enumerate() {
         let teeth = comb_teeth(h.state().cache(), 0, si, doc.view.comb_scale).expect("comb");

@@ -457,6 +457,9 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
     if args.curvature && (args.grid.is_some() || format == OutputFormat::Obj) {
         bail!("--with curvature applies to curves written as .csv or .json");
     }
+    if args.grid.is_some() && args.scheme.ends.is_some() {
+        bail!("--ends applies to curves; a control net's open sides always extrapolate");
+    }
     if let Some(grid) = &args.grid {
         let (rows, cols) = parse_grid(grid)?;
         let wrap: Wrap = args.wrap.parse()?;

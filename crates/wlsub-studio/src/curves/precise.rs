@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use egui::{RichText, Ui};
+use egui::Ui;
 
 use crate::action::Action;
 use crate::curves::view::Selection;
@@ -44,9 +44,9 @@ pub fn coordinates_ui(
     let single = (selection.points.len() == 1)
         .then(|| selection.points.iter().next().copied())
         .flatten();
+    // Nothing to type without exactly one selected point (the view's hint line says how).
     let Some((curve, index)) = single else {
         draft.point = None;
-        ui.label(RichText::new("Select one point to type its coordinates").weak());
         return;
     };
     let Some(p) = doc
