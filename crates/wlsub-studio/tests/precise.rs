@@ -44,6 +44,28 @@ fn check(h: &mut Harness<'_, StudioApp>, label: &str) {
     h.run();
 }
 
+/// Whether every world point of `probes` has a pixel of `color` within 2 pixels on screen.
+fn comb_drawn_at(h: &mut Harness<'_, StudioApp>, probes: &[[f64; 2]], color: [u8; 4]) -> bool {
+    h.run();
+    let image = h.render().expect("render");
+    let ppp = h.ctx.pixels_per_point();
+    probes.iter().all(|&p| {
+        let Some(at) = h.state().world_to_screen(0, p) else {
+            return false;
+        };
+        let (cx, cy) = ((at.x * ppp) as i64, (at.y * ppp) as i64);
+        (-2..=2).any(|dy| {
+            (-2..=2).any(|dx| {
+                let (x, y) = (cx + dx, cy + dy);
+                x >= 0 && y >= 0 && (x as u32) < image.width() && (y as u32) < image.height() && {
+                    let q = image.get_pixel(x as u32, y as u32).0;
+                    (0..3).all(|k| (i32::from(q[k]) - i32::from(color[k])).abs() < 60)
+                }
+            })
+        })
+    })
+}
+
 fn tooth_lengths(teeth: &[[[f64; 2]; 2]]) -> Vec<f64> {
     teeth
         .iter()
@@ -72,6 +94,29 @@ fn the_conics_comb_is_flat_for_the_trig_scheme_only_and_is_drawn_with_a_plot() {
     h.run();
     let view = &h.state().document().view;
     assert!(view.curvature_comb && view.curvature_plot);
+    // The trig scheme's comb outline is drawn a tooth (scale / R) outside its circle.
+    let red = doc
+        .schemes
+        .iter()
+        .find(|s| matches!(s.params.basis, Basis::TrigAuto))
+        .map(|s| s.color)
+        .expect("trig scheme");
+    let r = 1.0 + doc.view.comb_scale;
+    let probes: Vec<[f64; 2]> = [0.3f64, 1.9, 3.5, 5.1]
+        .iter()
+        .map(|t| [r * t.cos(), r * t.sin()])
+        .collect();
+    assert!(
+        comb_drawn_at(&mut h, &probes, red),
+        "no comb outline at radius {r}"
+    );
+    check(&mut h, "curvature comb");
+    assert!(
+        !comb_drawn_at(&mut h, &probes, red),
+        "the comb is still drawn"
+    );
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
     let mut flat = 0;
     for (si, s) in doc.schemes.iter().enumerate() {
         let teeth = comb_teeth(h.state().cache(), 0, si, doc.view.comb_scale).expect("comb");

@@ -71,6 +71,15 @@ pub fn side_panel_ui(
             curves_ui(ui, doc, selection, actions);
             coordinates_ui(ui, doc, selection, &mut state.coordinates, actions);
         });
+    // Open where the comb or the plot is on, so that a project showing them opens with them.
+    egui::CollapsingHeader::new("Curvature")
+        .default_open(doc.view.curvature_comb || doc.view.curvature_plot)
+        .show(ui, |ui| {
+            let curve = selection
+                .active_curve
+                .min(doc.curves.len().saturating_sub(1));
+            curvature_ui(ui, doc, cache, curve, actions);
+        });
     egui::CollapsingHeader::new("Schemes")
         .default_open(true)
         .show(ui, |ui| {
@@ -84,17 +93,9 @@ pub fn side_panel_ui(
     egui::CollapsingHeader::new("Noisy data")
         .default_open(false)
         .show(ui, |ui| noise_ui(ui, doc, cache, selection, actions));
-    // Open where the curvature plot is on, so that a project that shows it opens with it.
     egui::CollapsingHeader::new("View")
-        .default_open(doc.view.curvature_plot)
-        .show(ui, |ui| {
-            view_options_ui(ui, doc, actions);
-            ui.separator();
-            let curve = selection
-                .active_curve
-                .min(doc.curves.len().saturating_sub(1));
-            curvature_ui(ui, doc, cache, curve, actions);
-        });
+        .default_open(false)
+        .show(ui, |ui| view_options_ui(ui, doc, actions));
 }
 
 fn curves_ui(ui: &mut Ui, doc: &Document, selection: &mut Selection, actions: &mut Vec<Action>) {
