@@ -27,13 +27,13 @@ fn open_view_section(h: &mut Harness<'_, StudioApp>) {
             node.click();
         }
         h.run();
-        if h.query_by_label("curvature comb").is_some() {
+        if h.query_by_label("snap to grid").is_some() {
             return;
         }
         h.key_press(Key::Escape);
         h.run();
     }
-    panic!("no View section with the curvature comb");
+    panic!("no View section with the snap toggle");
 }
 
 fn check(h: &mut Harness<'_, StudioApp>, label: &str) {
