@@ -273,14 +273,7 @@ pub fn surface_drag(events: usize) -> Result<DragFigures, String> {
             })
             .map_err(|e| e.to_string())?;
         cache.update(editor.document(), true);
-        let t = Instant::now();
         let uploaded = frame(editor.document(), &cache);
-        eprintln!(
-            "DBG preview {:?} uploaded {uploaded} cache {:?} frame {:?}",
-            cache.result(0).map(|r| r.is_preview()),
-            t - start,
-            t.elapsed()
-        );
         drag.push(start.elapsed().as_secs_f64());
         uploaded_vertices = uploaded_vertices.max(uploaded);
     }
