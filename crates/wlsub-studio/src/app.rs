@@ -74,6 +74,7 @@ enum FilePurpose {
     ExportPng,
     ImportNetObj,
     ImportNetCsv,
+    ImportMeshObj,
 }
 
 /// The autosave of this editor: its file and what was last written to it.
@@ -222,7 +223,12 @@ impl StudioApp {
 
     /// The screen position of control-net vertex `index` in 3D view `view`, as last drawn.
     pub fn net_vertex_to_screen(&self, view: usize, index: usize) -> Option<egui::Pos2> {
-        let p = self.editor.document().surfaces.net.points.get(index)?;
+        let p = self
+            .editor
+            .document()
+            .surfaces
+            .control_points()
+            .get(index)?;
         self.world3_to_screen(view, *p)
     }
 
@@ -463,6 +469,12 @@ impl StudioApp {
         self.report(r)
     }
 
+    /// Makes an OBJ polygon mesh the control of the surface workspace.
+    pub fn import_mesh_obj(&mut self, path: &Path) -> bool {
+        let r = self.surfaces.import_mesh_obj(&mut self.editor, path);
+        self.report(r)
+    }
+
     /// Replaces the control net by an OBJ quad grid.
     pub fn import_net_obj(&mut self, path: &Path) -> bool {
         let r = self.surfaces.import_net_obj(&mut self.editor, path);
@@ -675,6 +687,14 @@ impl StudioApp {
                 vec![FileFilter::new("OBJ quad grid", &["obj"])],
                 String::new(),
             ),
+            MenuAction::ImportMeshObj => self.ask_file(
+                ctx,
+                FilePurpose::ImportMeshObj,
+                DialogKind::Open,
+                "Import a control mesh (OBJ polygons)",
+                vec![FileFilter::new("OBJ mesh", &["obj"])],
+                String::new(),
+            ),
             MenuAction::ImportNetCsv => self.ask_file(
                 ctx,
                 FilePurpose::ImportNetCsv,
@@ -818,6 +838,9 @@ impl StudioApp {
             }
             FilePurpose::ImportNetCsv => {
                 self.import_net_csv(&path, None);
+            }
+            FilePurpose::ImportMeshObj => {
+                self.import_mesh_obj(&path);
             }
         }
     }

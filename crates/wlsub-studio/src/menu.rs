@@ -37,6 +37,8 @@ pub enum MenuAction {
     ExportSurface(usize),
     /// Import a control net from an OBJ quad grid.
     ImportNetObj,
+    /// Import a control mesh (any OBJ polygon mesh).
+    ImportMeshObj,
     /// Import a control net from CSV.
     ImportNetCsv,
     /// Undo.
@@ -148,6 +150,9 @@ pub fn menu_bar_ui(ui: &mut egui::Ui, state: &MenuState<'_>) -> Vec<MenuAction> 
             }
             if ui.button("Import net (OBJ quad grid)…").clicked() {
                 out.push(MenuAction::ImportNetObj);
+            }
+            if ui.button("Import mesh (OBJ)…").clicked() {
+                out.push(MenuAction::ImportMeshObj);
             }
             if ui.button("Import net (CSV, rows × cols)…").clicked() {
                 out.push(MenuAction::ImportNetCsv);

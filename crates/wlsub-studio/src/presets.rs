@@ -5,7 +5,9 @@
 //! With `sample_curve`, that curve's points are generated from the document's noise settings (a
 //! fixed seed gives the same data everywhere), so the file holds the recipe rather than the
 //! numbers; `net` does the same for the control net of the surface workspace (a
-//! [`crate::document::NetRecipe`]). A surface preset may leave out the curves and schemes.
+//! [`crate::document::NetRecipe`]), and `mesh` for a control mesh (a
+//! [`crate::document::MeshRecipe`], built in code). A surface preset may leave out the curves
+//! and schemes.
 
 use thiserror::Error;
 
@@ -52,6 +54,23 @@ const PRESETS: &[(&str, &str)] = &[
     (
         "noisy-height-field",
         include_str!("../../../assets/presets/noisy-height-field.json"),
+    ),
+    ("cube", include_str!("../../../assets/presets/cube.json")),
+    (
+        "tetrahedron",
+        include_str!("../../../assets/presets/tetrahedron.json"),
+    ),
+    (
+        "pentagonal-prism",
+        include_str!("../../../assets/presets/pentagonal-prism.json"),
+    ),
+    (
+        "open-box",
+        include_str!("../../../assets/presets/open-box.json"),
+    ),
+    (
+        "noisy-sphere",
+        include_str!("../../../assets/presets/noisy-sphere.json"),
     ),
 ];
 
@@ -167,6 +186,52 @@ mod tests {
             load_preset("nope"),
             Err(PresetError::Unknown { .. })
         ));
+    }
+
+    #[test]
+    fn mesh_presets_refine_their_cages_and_robust_fits_land_nearer_the_sphere() {
+        for (name, vertices, faces) in [
+            ("cube", 8, 6),
+            ("tetrahedron", 4, 4),
+            ("pentagonal-prism", 10, 7),
+            ("open-box", 8, 5),
+            ("noisy-sphere", 218, 216),
+        ] {
+            let project = load_preset(name).unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(project.view.workspace, crate::document::Workspace::Surfaces);
+            let cage = project.document.surfaces.mesh.clone().expect(name);
+            assert_eq!((cage.vertices.len(), cage.faces.len()), (vertices, faces));
+            let mut cache = crate::surfaces::cache::SurfaceCache::default();
+            cache.update(&project.document, false);
+            for si in 0..project.document.surfaces.schemes.len() {
+                let r = cache.result(si).expect("result");
+                let m = r.mesh_surface().expect("a refined mesh");
+                // After the first level, one vertex per face corner: Σ n_f.
+                let corners: usize = cage.faces.iter().map(Vec::len).sum();
+                assert_eq!(m.refinement().levels()[1].vertices().len(), corners);
+                assert_eq!(
+                    r.gpu_positions().len(),
+                    m.refinement().finest().vertices().len()
+                );
+            }
+        }
+        // The noisy sphere: the distance of the refined vertices from the unit sphere.
+        let doc = load_preset("noisy-sphere").expect("sphere").document;
+        let mut cache = crate::surfaces::cache::SurfaceCache::default();
+        cache.update(&doc, false);
+        let rms = |s: usize| {
+            let p = cache
+                .result(s)
+                .and_then(|r| r.positions())
+                .expect("positions");
+            let sum: f64 = p
+                .iter()
+                .map(|q| ((q[0] * q[0] + q[1] * q[1] + q[2] * q[2]).sqrt() - 1.0).powi(2))
+                .sum();
+            (sum / p.len() as f64).sqrt()
+        };
+        let (plain, robust) = (rms(0), rms(1));
+        assert!(robust < 0.8 * plain, "robust {robust}, plain {plain}");
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! Limits of what a document may hold, the format version, and the scheme colours.
 
-/// The format version written into project files (version 1 files are read too).
-pub const FORMAT_VERSION: u32 = 2;
+/// The format version written into project files (versions 1 and 2 are read too; version 3
+/// added the surface workspace's control mesh).
+pub const FORMAT_VERSION: u32 = 3;
 
 /// The most refinement levels the editor allows for one scheme.
 pub const MAX_LEVELS: u32 = 12;
@@ -33,6 +34,9 @@ pub const MAX_SURFACE_LEVELS: u32 = 6;
 
 /// The most rows or columns of a control net.
 pub const MAX_NET_SIDE: usize = 1024;
+
+/// The most vertices of a control mesh.
+pub const MAX_MESH_VERTICES: usize = 1 << 20;
 
 /// The most curves a document may hold.
 pub const MAX_CURVES: usize = 256;

@@ -7,6 +7,7 @@
 
 mod curves;
 mod limits;
+mod meshes;
 mod nets;
 mod surfaces;
 mod view_state;
@@ -19,6 +20,7 @@ pub use curves::{
     default_schemes, generate_samples,
 };
 pub use limits::*;
+pub use meshes::*;
 pub use nets::*;
 pub use surfaces::*;
 pub use view_state::*;
@@ -365,9 +367,42 @@ impl Document {
             Command::SetNet(net) => {
                 net.validate().map_err(CommandError::Refused)?;
                 self.surfaces.net = net;
+                self.surfaces.mesh = None;
+                self.surfaces
+                    .validate()
+                    .map_err(|e| CommandError::Refused(format!("not with this net: {e}")))?;
+            }
+            Command::SetMesh(mesh) => {
+                mesh.validate().map_err(CommandError::Refused)?;
+                self.surfaces.mesh = Some(*mesh);
+                self.surfaces
+                    .validate()
+                    .map_err(|e| CommandError::Refused(format!("not with a mesh: {e}")))?;
+            }
+            Command::MoveMeshPoints { indices, delta } => {
+                if !delta.iter().all(|&c| coordinate_ok(c)) {
+                    return Err(CommandError::Refused(coordinate_message()));
+                }
+                let mesh = self.surfaces.mesh.as_mut().ok_or(CommandError::Refused(
+                    "there is no control mesh to move vertices of".to_owned(),
+                ))?;
+                let n = mesh.vertices.len();
+                for &i in &indices {
+                    let p = mesh
+                        .vertices
+                        .get_mut(i)
+                        .ok_or(CommandError::Refused(format!(
+                            "the mesh has no vertex {i} (it has {n})"
+                        )))?;
+                    *p = [p[0] + delta[0], p[1] + delta[1], p[2] + delta[2]];
+                    if !p.iter().all(|&c| coordinate_ok(c)) {
+                        return Err(CommandError::Refused(coordinate_message()));
+                    }
+                }
             }
             Command::SetSurfaceScheme { scheme, value } => {
-                check_surface_scheme(&value).map_err(CommandError::InvalidScheme)?;
+                check_surface_scheme(&value, self.surfaces.mesh.is_some())
+                    .map_err(CommandError::InvalidScheme)?;
                 let count = self.surfaces.schemes.len();
                 let s = self
                     .surfaces
@@ -519,8 +554,17 @@ pub enum Command {
         /// The offset.
         delta: [f64; 3],
     },
-    /// Replaces the control net.
+    /// Replaces the control net (and drops the control mesh: the net is refined again).
     SetNet(ControlNet),
+    /// Sets the control mesh, which the surface schemes then refine.
+    SetMesh(Box<MeshCage>),
+    /// Moves control-mesh vertices by the same offset.
+    MoveMeshPoints {
+        /// The vertices.
+        indices: Vec<usize>,
+        /// The offset.
+        delta: [f64; 3],
+    },
     /// Replaces a surface scheme (parameters, levels, colour, visibility); refused with the
     /// reason if the parameters make no scheme.
     SetSurfaceScheme {

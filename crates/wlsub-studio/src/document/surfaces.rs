@@ -7,6 +7,7 @@ use wlsub_core::{Combine, SchemeParams, SurfaceFit, SurfaceParams, SurfaceScheme
 use super::limits::{
     MAX_NET_SIDE, MAX_START_LEVEL, MAX_SURFACE_LEVELS, Rgba, SCHEME_PALETTE, coordinate_ok,
 };
+use super::meshes::MeshCage;
 
 /// Which part of the editor is shown.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -141,8 +142,11 @@ impl Default for SurfaceViewOptions {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SurfaceDocument {
-    /// The control net.
+    /// The control net (refined when there is no control mesh).
     pub net: ControlNet,
+    /// The control mesh: when set, it is what the schemes refine and the views edit.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mesh: Option<MeshCage>,
     /// The compared schemes.
     pub schemes: Vec<ComparedSurfaceScheme>,
     /// The view options.
@@ -153,6 +157,7 @@ impl Default for SurfaceDocument {
     fn default() -> Self {
         SurfaceDocument {
             net: ControlNet::default(),
+            mesh: None,
             schemes: default_surface_schemes(),
             view: SurfaceViewOptions::default(),
         }
@@ -163,23 +168,49 @@ impl SurfaceDocument {
     /// Checks the net and the schemes.
     pub fn validate(&self) -> Result<(), String> {
         self.net.validate()?;
+        if let Some(mesh) = &self.mesh {
+            mesh.validate()
+                .map_err(|e| format!("the control mesh: {e}"))?;
+        }
         if self.schemes.is_empty() {
             return Err("no surface scheme".to_owned());
         }
         for (i, s) in self.schemes.iter().enumerate() {
-            check_surface_scheme(s)
+            check_surface_scheme(s, self.mesh.is_some())
                 .map_err(|e| format!("surface scheme {} ('{}'): {e}", i + 1, s.name))?;
         }
         Ok(())
     }
+
+    /// The control vertices the views edit: the mesh's when there is one, else the net's.
+    pub fn control_points(&self) -> &[[f64; 3]] {
+        match &self.mesh {
+            Some(m) => &m.vertices,
+            None => &self.net.points,
+        }
+    }
+
+    /// The command that moves control vertices `indices` by `delta` (mesh or net).
+    pub fn move_command(&self, indices: Vec<usize>, delta: [f64; 3]) -> super::Command {
+        if self.mesh.is_some() {
+            super::Command::MoveMeshPoints { indices, delta }
+        } else {
+            super::Command::MoveNetPoints { indices, delta }
+        }
+    }
 }
 
-/// Checks a surface scheme's parameters and levels.
-pub fn check_surface_scheme(s: &ComparedSurfaceScheme) -> Result<(), String> {
+/// Checks a surface scheme's parameters and levels, for a control mesh (`mesh`: binary
+/// schemes, robust fits allowed) or a net.
+pub fn check_surface_scheme(s: &ComparedSurfaceScheme, mesh: bool) -> Result<(), String> {
     if matches!(s.params.curve.weight, Weight::Custom(_)) {
         return Err("custom weight functions cannot be stored in a project".to_owned());
     }
-    SurfaceScheme::new(s.params.clone()).map_err(|e| e.to_string())?;
+    if mesh {
+        wlsub_core::mesh::MeshScheme::new(s.params.clone()).map_err(|e| e.to_string())?;
+    } else {
+        SurfaceScheme::new(s.params.clone()).map_err(|e| e.to_string())?;
+    }
     if s.levels > MAX_SURFACE_LEVELS {
         return Err(format!(
             "at most {MAX_SURFACE_LEVELS} surface levels, got {}",

@@ -14,7 +14,10 @@ use wlsub_core::local::{CurveRefinement, SurfaceRefinement};
 use wlsub_core::surface::SurfaceMesh;
 use wlsub_core::{RefineOptions, Scheme, SurfaceScheme};
 
-use crate::document::{ComparedSurfaceScheme, ControlNet, Document, Rgba};
+use wlsub_core::mesh::obj::{orient_mesh, write_mesh_obj};
+use wlsub_core::mesh::{MeshRefinement, MeshScheme, PolyMesh};
+
+use crate::document::{ComparedSurfaceScheme, ControlNet, Document, MeshCage, Rgba};
 use crate::files::project::{FileError, io_err};
 
 /// The most points a curve export refines (as the curve workspace: more would stall the UI).
@@ -86,6 +89,9 @@ pub fn export_document(
             scheme,
             flip_normals,
         } => {
+            if let Some(mesh) = refine_document_mesh(document, scheme)? {
+                return write_mesh_export(document, scheme, mesh, flip_normals, path);
+            }
             let mesh = refine_document_surface(document, scheme)?;
             write_surface_export(document, scheme, mesh, flip_normals, path)
         }
@@ -156,6 +162,81 @@ pub fn refine_net(
         .with_start_level(s.start_level)
         .with_max_points(MAX_SURFACE_POINTS);
     SurfaceRefinement::new(scheme, &core, &opts).map_err(|e| e.to_string())
+}
+
+/// The refinement of control mesh `cage` by surface scheme `s` as the surface workspace
+/// makes it.
+pub fn refine_cage(
+    scheme: &MeshScheme,
+    cage: &MeshCage,
+    s: &ComparedSurfaceScheme,
+) -> Result<MeshRefinement, String> {
+    let mesh = cage.to_core()?;
+    let opts = RefineOptions::default()
+        .with_levels(s.levels)
+        .with_start_level(s.start_level)
+        .with_max_points(MAX_SURFACE_POINTS);
+    MeshRefinement::new(scheme, &mesh, &opts).map_err(|e| e.to_string())
+}
+
+/// The document's control mesh refined by surface scheme `scheme` (its finest level), or None
+/// when the document's control is a net.
+pub fn refine_document_mesh(
+    document: &Document,
+    scheme: usize,
+) -> Result<Option<PolyMesh>, FileError> {
+    let Some(cage) = &document.surfaces.mesh else {
+        return Ok(None);
+    };
+    let schemes = &document.surfaces.schemes;
+    let s = schemes.get(scheme).ok_or_else(|| {
+        FileError::Other(format!(
+            "there is no surface scheme {scheme} (the project has {})",
+            schemes.len()
+        ))
+    })?;
+    MeshScheme::new(s.params.clone())
+        .map_err(|e| e.to_string())
+        .and_then(|x| refine_cage(&x, cage, s))
+        .map(|r| Some(r.finest().clone()))
+        .map_err(|e| FileError::Other(format!("{} cannot refine the mesh: {e}", s.name)))
+}
+
+/// Orients a refined mesh (closed meshes outward, open ones up; turned over once more with
+/// `flip_normals`) and writes it as OBJ with unit vertex normals: what a mesh export writes.
+pub fn write_mesh_export(
+    document: &Document,
+    scheme: usize,
+    mut mesh: PolyMesh,
+    flip_normals: bool,
+    path: &Path,
+) -> Result<ExportSummary, FileError> {
+    let scheme_name = document
+        .surfaces
+        .schemes
+        .get(scheme)
+        .map_or_else(|| "surface".to_owned(), |s| s.name.clone());
+    let name: String = scheme_name
+        .chars()
+        .map(|c| if c.is_alphanumeric() { c } else { '_' })
+        .collect();
+    orient_mesh(&mut mesh, flip_normals);
+    write_atomic(path, |w| {
+        writeln!(
+            w,
+            "# wlsub refined mesh: {} vertices, {} faces",
+            mesh.vertices().len(),
+            mesh.face_count()
+        )?;
+        write_mesh_obj(&mut *w, &name, &mesh)
+    })
+    .map_err(io_err(path))?;
+    Ok(ExportSummary {
+        count: mesh.vertices().len(),
+        unit: "vertices",
+        scheme: scheme_name,
+        path: path.to_path_buf(),
+    })
 }
 
 /// The document's control net refined by surface scheme `scheme`, as the workspace shows it.

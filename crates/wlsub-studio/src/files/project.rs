@@ -10,9 +10,9 @@ use wlsub_core::error::{quote_limited, sanitize};
 use wlsub_core::io::{self as core_io, write_atomic};
 
 use crate::document::{
-    ComparedScheme, Curve, Document, DocumentError, FORMAT_VERSION, MAX_CONTROL_POINTS, NetRecipe,
-    NoiseSettings, SavedCamera2d, SavedOrbit, SurfaceDocument, ViewOptions, ViewState, Workspace,
-    auto_name, generate_samples,
+    ComparedScheme, Curve, Document, DocumentError, FORMAT_VERSION, MAX_CONTROL_POINTS, MeshRecipe,
+    NetRecipe, NoiseSettings, SavedCamera2d, SavedOrbit, SurfaceDocument, ViewOptions, ViewState,
+    Workspace, auto_name, generate_samples,
 };
 
 /// Project files larger than this are refused (a project is a few kilobytes to megabytes).
@@ -277,6 +277,9 @@ pub struct PresetFile {
     /// Generate the control net.
     #[serde(default)]
     pub net: Option<NetRecipe>,
+    /// Generate the control mesh.
+    #[serde(default)]
+    pub mesh: Option<MeshRecipe>,
 }
 
 impl PresetFile {
@@ -303,6 +306,9 @@ impl PresetFile {
         }
         if let Some(recipe) = &self.net {
             file.surfaces.net = recipe.net()?;
+        }
+        if let Some(recipe) = &self.mesh {
+            file.surfaces.mesh = Some(recipe.cage()?);
         }
         Project::try_from(file)
     }

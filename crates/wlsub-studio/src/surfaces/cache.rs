@@ -6,6 +6,11 @@
 //! [`SurfaceRefinement::move_vertex`], which recomputes only the points and normals the vertex
 //! reaches, converts just those to `f32`, and records the changed rows in the result's
 //! [`ChangeLog`] so the renderer uploads only them. Anything else refines from scratch.
+//! A control mesh takes the [`mesh`] path beside this one.
+
+mod mesh;
+
+pub use mesh::{MAX_OCCLUDER_TRIANGLES, MeshSurface};
 
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -18,7 +23,9 @@ use wlsub_core::{Scheme, SurfaceFit, SurfaceParams, SurfaceScheme};
 use crate::buffers::{
     AnalysisSlot, ChangeLog, format_offset, next_revision, single_difference, spawn_analysis,
 };
-use crate::document::{ComparedSurfaceScheme, ControlNet, Document};
+use crate::document::{ComparedSurfaceScheme, ControlNet, Document, MeshCage};
+use mesh::MeshKey;
+use wlsub_core::mesh::MeshScheme;
 
 /// The most points a surface refinement may make in the editor.
 pub use crate::files::MAX_SURFACE_POINTS;
@@ -33,6 +40,7 @@ pub use crate::files::MAX_SURFACE_POINTS;
 pub struct SurfaceResult {
     refinement: Option<SurfaceRefinement>,
     preview: Option<SurfaceRefinement>,
+    mesh: Option<MeshSurface>,
     pub(crate) positions: Arc<Vec<[f32; 3]>>,
     pub(crate) normals: Arc<Vec<[f32; 3]>>,
     pub(crate) triangles: Arc<Vec<u32>>,
@@ -150,7 +158,7 @@ impl SurfaceResult {
 
     /// Whether there is a refined surface (the last good one when `error` is set).
     pub fn has_mesh(&self) -> bool {
-        self.refinement.is_some()
+        self.refinement.is_some() || self.mesh.is_some()
     }
 
     /// The refined grid's `(rows, cols)`.
@@ -162,6 +170,9 @@ impl SurfaceResult {
 
     /// The refined positions, row-major.
     pub fn positions(&self) -> Option<&[[f64; 3]]> {
+        if let Some(m) = &self.mesh {
+            return Some(m.refinement().finest().vertices());
+        }
         self.refinement
             .as_ref()
             .map(|r| r.finest().points.as_slice())
@@ -169,6 +180,9 @@ impl SurfaceResult {
 
     /// The unit normals of the refined positions.
     pub fn normals(&self) -> Option<&[[f64; 3]]> {
+        if let Some(m) = &self.mesh {
+            return Some(m.normals());
+        }
         self.refinement.as_ref().map(|r| r.normals())
     }
 
@@ -460,6 +474,7 @@ impl SurfaceKey {
 /// The control net as drawn.
 pub(crate) struct NetBuffers {
     pub(crate) net: ControlNet,
+    pub(crate) cage: Option<MeshCage>,
     pub(crate) positions: Arc<Vec<[f32; 3]>>,
     pub(crate) segments: Arc<Vec<[u32; 2]>>,
     pub(crate) revision: u64,
@@ -469,6 +484,7 @@ pub(crate) struct NetBuffers {
 #[derive(Default)]
 struct Cell {
     key: Option<SurfaceKey>,
+    mesh_key: Option<MeshKey>,
     result: SurfaceResult,
     report: Option<((SurfaceParams, u32), SurfaceReport)>,
 }
@@ -476,6 +492,7 @@ struct Cell {
 /// Refined surfaces of the document's control net, recomputed when the net or a scheme changes.
 pub struct SurfaceCache {
     schemes: HashMap<String, Arc<SurfaceScheme>>,
+    mesh_schemes: HashMap<String, Arc<MeshScheme>>,
     cells: Vec<Cell>,
     pub(crate) net: Option<NetBuffers>,
     last_update: Duration,
@@ -487,6 +504,7 @@ impl Default for SurfaceCache {
     fn default() -> Self {
         SurfaceCache {
             schemes: HashMap::new(),
+            mesh_schemes: HashMap::new(),
             cells: Vec::new(),
             net: None,
             last_update: Duration::ZERO,
@@ -523,15 +541,34 @@ impl SurfaceCache {
         let sd = &doc.surfaces;
         let start = Instant::now();
         let mut changed = false;
-        if self.net.as_ref().is_none_or(|n| n.net != sd.net) {
+        if self
+            .net
+            .as_ref()
+            .is_none_or(|n| n.net != sd.net || n.cage != sd.mesh)
+        {
             let net = &sd.net;
-            let normals = grid_normals(net.rows, net.cols, &net.points, net.wrap_u, net.wrap_v);
-            self.net = Some(NetBuffers {
-                net: net.clone(),
-                positions: to_f32(&net.points),
-                segments: Arc::new(grid_segments(net.rows, net.cols, net.wrap_u, net.wrap_v, 1)),
-                revision: next_revision(),
-                normals,
+            self.net = Some(match &sd.mesh {
+                Some(cage) => NetBuffers {
+                    net: net.clone(),
+                    cage: Some(cage.clone()),
+                    positions: to_f32(&cage.vertices),
+                    segments: Arc::new(cage.edges()),
+                    revision: next_revision(),
+                    normals: cage
+                        .to_core()
+                        .map(|m| wlsub_core::mesh::obj::vertex_normals(&m))
+                        .unwrap_or_default(),
+                },
+                None => NetBuffers {
+                    net: net.clone(),
+                    cage: None,
+                    positions: to_f32(&net.points),
+                    segments: Arc::new(grid_segments(
+                        net.rows, net.cols, net.wrap_u, net.wrap_v, 1,
+                    )),
+                    revision: next_revision(),
+                    normals: grid_normals(net.rows, net.cols, &net.points, net.wrap_u, net.wrap_v),
+                },
             });
             changed = true;
         }
@@ -550,8 +587,16 @@ impl SurfaceCache {
                 self.cells[i].report = Some((report_key, report));
                 changed = true;
             }
+            if let Some(cage) = &sd.mesh {
+                changed |= self.update_mesh_cell(i, cage, s);
+                continue;
+            }
             let budget = self.drag_budget();
             let cell = &mut self.cells[i];
+            if cell.mesh_key.take().is_some() {
+                // The control was a mesh: the net refines from scratch.
+                cell.key = None;
+            }
             let full_is_current = cell.key.as_ref().is_some_and(|k| k.is_for(&sd.net, s));
             let moved = cell
                 .key
@@ -630,6 +675,62 @@ impl SurfaceCache {
             self.last_update = start.elapsed();
         }
         changed
+    }
+
+    /// Brings scheme `i`'s refinement of `cage` up to date (locally after one moved vertex);
+    /// returns whether anything was recomputed.
+    fn update_mesh_cell(&mut self, i: usize, cage: &MeshCage, s: &ComparedSurfaceScheme) -> bool {
+        let cell = &mut self.cells[i];
+        if cell.mesh_key.as_ref().is_some_and(|k| k.is_for(cage, s)) {
+            return false;
+        }
+        cell.key = None;
+        let moved = cell
+            .mesh_key
+            .as_ref()
+            .and_then(|k| k.single_move(cage, s))
+            .filter(|_| cell.result.error.is_none());
+        if let Some(v) = moved
+            && let Some(p) = cage.vertices.get(v)
+            && cell.result.move_mesh_vertex(v, *p)
+        {
+            if let Some(k) = cell.mesh_key.as_mut() {
+                k.set_vertex(v, *p);
+            }
+            self.local_updates += 1;
+            return true;
+        }
+        let result = self.refine_mesh(cage, s);
+        let cell = &mut self.cells[i];
+        match result {
+            Ok(r) => cell.result = SurfaceResult::from_mesh(r),
+            Err(e) => {
+                cell.result.end_preview();
+                cell.result.error = Some(e);
+            }
+        }
+        cell.mesh_key = Some(MeshKey::of(cage, s));
+        true
+    }
+
+    fn refine_mesh(
+        &mut self,
+        cage: &MeshCage,
+        s: &ComparedSurfaceScheme,
+    ) -> Result<wlsub_core::mesh::MeshRefinement, String> {
+        let key = format!("{:?}", s.params);
+        let scheme = match self.mesh_schemes.get(&key) {
+            Some(x) => x.clone(),
+            None => {
+                let x = Arc::new(MeshScheme::new(s.params.clone()).map_err(|e| e.to_string())?);
+                if self.mesh_schemes.len() > 32 {
+                    self.mesh_schemes.clear();
+                }
+                self.mesh_schemes.insert(key, x.clone());
+                x
+            }
+        };
+        crate::files::refine_cage(&scheme, cage, s)
     }
 
     fn refine(

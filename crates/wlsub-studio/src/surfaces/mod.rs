@@ -157,7 +157,7 @@ impl SurfacesWorkspace {
         let linked = document.surfaces.view.link_cameras;
         if self.fit_pending {
             self.fit_pending = false;
-            let (min, max) = view::net_bounds(&document.surfaces.net);
+            let (min, max) = view::point_bounds(document.surfaces.control_points());
             let aspect = width / rect.height().max(1.0);
             for c in &mut self.cameras {
                 c.fit_with_aspect(min, max, aspect);
@@ -201,6 +201,24 @@ impl SurfacesWorkspace {
         let Some(r) = self.cache.result(scheme) else {
             return Err("Nothing to export".to_owned());
         };
+        if document.surfaces.mesh.is_some() {
+            let (Some(m), None) = (r.mesh_surface(), &r.error) else {
+                return Err(format!(
+                    "Could not export: {}",
+                    r.error.clone().unwrap_or_default()
+                ));
+            };
+            let finest = m.refinement().finest().clone();
+            return crate::files::write_mesh_export(
+                document,
+                scheme,
+                finest,
+                self.panel.flip_normals,
+                path,
+            )
+            .map(|summary| summary.to_string())
+            .map_err(|e| format!("Could not export: {e}"));
+        }
         let (Some(mesh), None) = (r.mesh(), &r.error) else {
             return Err(format!(
                 "Could not export: {}",
@@ -210,6 +228,33 @@ impl SurfacesWorkspace {
         crate::files::write_surface_export(document, scheme, mesh, self.panel.flip_normals, path)
             .map(|summary| summary.to_string())
             .map_err(|e| format!("Could not export: {e}"))
+    }
+
+    /// Makes an OBJ polygon mesh (any topology) the control of the surface workspace.
+    pub fn import_mesh_obj(&mut self, editor: &mut Editor, path: &Path) -> Result<String, String> {
+        let cannot = |e: String| {
+            format!(
+                "Could not import {}: {}",
+                path.display(),
+                wlsub_core::error::sanitize(&e, 300)
+            )
+        };
+        let file = std::fs::File::open(path).map_err(|e| cannot(e.to_string()))?;
+        let core = wlsub_core::mesh::obj::read_obj(std::io::BufReader::new(file))
+            .map_err(|e| cannot(e.to_string()))?;
+        let name = path
+            .file_stem()
+            .map_or_else(|| "mesh".to_owned(), |s| s.to_string_lossy().into_owned());
+        let cage = crate::document::MeshCage::from_core(&name, &core);
+        let (v, f) = (cage.vertices.len(), cage.faces.len());
+        editor
+            .apply(Command::SetMesh(Box::new(cage)))
+            .map_err(|e| cannot(e.to_string()))?;
+        self.fit_pending = true;
+        Ok(format!(
+            "Imported a mesh of {v} vertices and {f} faces from {}",
+            path.display()
+        ))
     }
 
     /// Replaces the control net by an OBJ quad grid.

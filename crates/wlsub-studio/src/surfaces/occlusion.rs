@@ -76,6 +76,35 @@ impl Occluder {
         }
     }
 
+    /// The occluder of a polygon mesh (its faces fanned into triangles).
+    pub fn from_mesh(mesh: &wlsub_core::mesh::PolyMesh) -> Self {
+        let at = |i: u32| {
+            let p = mesh.vertices()[i as usize];
+            Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32)
+        };
+        let triangles: Vec<[Vec3; 3]> = mesh
+            .triangles()
+            .into_iter()
+            .map(|t| [at(t[0]), at(t[1]), at(t[2])])
+            .collect();
+        let (mut min, mut max) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        for t in &triangles {
+            for p in t {
+                min = min.min(*p);
+                max = max.max(*p);
+            }
+        }
+        let diagonal = (max - min).length();
+        Occluder {
+            triangles,
+            tolerance: if diagonal.is_finite() {
+                0.005 * diagonal
+            } else {
+                0.0
+            },
+        }
+    }
+
     /// Whether the surface crosses the segment from `eye` to `p` before (nearly) reaching `p`.
     pub fn hides(&self, eye: Vec3, p: Vec3) -> bool {
         let d = p - eye;
@@ -153,6 +182,12 @@ mod tests {
         assert!(o.hides(eye, Vec3::ZERO));
         // A vertex on the surface itself (an interpolating scheme) is not hidden by it.
         assert!(!o.hides(eye, Vec3::new(1.0, 0.0, 0.0)));
+        // A refined cube (as a mesh) hides what is behind it too.
+        let cube = wlsub_core::mesh::shapes::cube();
+        let m = Occluder::from_mesh(&cube);
+        assert_eq!(m.triangles.len(), 12);
+        assert!(m.hides(eye, Vec3::new(-1.5, 0.0, 0.0)));
+        assert!(!m.hides(eye, Vec3::new(1.5, 0.0, 0.0)));
         // Nothing to hide with: no triangles.
         assert!(!Occluder::new(2, 2, false, false, &[[0.0; 3]; 3]).hides(eye, Vec3::ZERO));
     }

@@ -7,8 +7,8 @@ use wlsub_core::{Combine, SurfaceFit, WindowKind};
 
 use crate::action::Action;
 use crate::document::{
-    Command, ComparedSurfaceScheme, Document, MAX_START_LEVEL, MAX_SURFACE_LEVELS, NetKind,
-    check_surface_scheme,
+    Command, ComparedSurfaceScheme, Document, MAX_START_LEVEL, MAX_SURFACE_LEVELS, MeshRecipe,
+    NetKind, check_surface_scheme,
 };
 use crate::surfaces::cache::{SurfaceCache, wire_stride};
 use crate::widgets::analysis_lines;
@@ -40,11 +40,41 @@ pub fn surface_panel_ui(
     if state.selected >= sd.schemes.len() {
         state.selected = 0;
     }
-    egui::CollapsingHeader::new("Control net")
+    egui::CollapsingHeader::new("Control net or mesh")
         .default_open(true)
         .show(ui, |ui| {
             let net = &sd.net;
-            ui.label(format!("{} — {}×{} vertices", net.name, net.rows, net.cols));
+            if let Some(mesh) = &sd.mesh {
+                ui.label(format!(
+                    "mesh {}: {} vertices, {} faces",
+                    mesh.name,
+                    mesh.vertices.len(),
+                    mesh.faces.len()
+                ));
+                if ui
+                    .button(format!("use the {}x{} net instead", net.rows, net.cols))
+                    .clicked()
+                {
+                    actions.push(Action::Apply(Command::SetNet(net.clone())));
+                    actions.push(Action::FitViews);
+                }
+            } else {
+                ui.label(format!("{} — {}×{} vertices", net.name, net.rows, net.cols));
+            }
+            ui.horizontal_wrapped(|ui| {
+                ui.label("mesh:");
+                for (recipe, label) in MeshRecipe::MENU {
+                    if ui.button(label).clicked()
+                        && let Ok(cage) = recipe.cage()
+                    {
+                        actions.push(Action::Apply(Command::SetMesh(Box::new(cage))));
+                        actions.push(Action::FitViews);
+                    }
+                }
+            });
+            if sd.mesh.is_some() {
+                return;
+            }
             let mut n = net.clone();
             let mut changed = ui.checkbox(&mut n.wrap_u, "closed in u (rows)").changed();
             changed |= ui
@@ -187,7 +217,7 @@ fn scheme_editor_ui(
         if v == *s {
             state.draft = None;
         } else {
-            match check_surface_scheme(&v) {
+            match check_surface_scheme(&v, doc.surfaces.mesh.is_some()) {
                 Ok(()) => {
                     state.draft = None;
                     actions.push(Action::Apply(Command::SetSurfaceScheme {

@@ -11,7 +11,7 @@ use wlsub_render::{LineLayer3d, MeshLayer, OrbitCamera, PointLayer3d, SurfaceSce
 
 use crate::action::Action;
 use crate::buffers::{ChangeLog, next_revision};
-use crate::document::{Command, ControlNet, Document};
+use crate::document::{ControlNet, Document};
 use crate::gpu::SurfaceCallback;
 use crate::surfaces::cache::{SurfaceCache, SurfaceResult};
 use crate::surfaces::occlusion::Occluder;
@@ -79,7 +79,11 @@ impl View3dState {
         let hidden = if let Some(o) = kept {
             o.hidden.clone()
         } else {
+            let mesh = surface.and_then(|r| r.mesh_surface());
             match surface.zip(surface.and_then(|r| r.drawn_levels()?.last())) {
+                _ if mesh.is_some() => mesh.map_or_else(Vec::new, |m| {
+                    Occluder::from_mesh(m.occluder_level()).hidden(camera.eye(), &net.positions)
+                }),
                 Some((r, finest)) => Occluder::new(
                     finest.rows,
                     finest.cols,
@@ -114,9 +118,14 @@ fn vec3(p: [f64; 3]) -> Vec3 {
 
 /// The bounding box of the net.
 pub fn net_bounds(net: &ControlNet) -> (Vec3, Vec3) {
+    point_bounds(&net.points)
+}
+
+/// The bounding box of control vertices.
+pub fn point_bounds(points: &[[f64; 3]]) -> (Vec3, Vec3) {
     let mut min = Vec3::splat(f32::INFINITY);
     let mut max = Vec3::splat(f32::NEG_INFINITY);
-    for p in &net.points {
+    for p in points {
         min = min.min(vec3(*p));
         max = max.max(vec3(*p));
     }
@@ -142,7 +151,7 @@ pub fn surface_view_ui(
     state.rect = Some(rect);
     let size = [rect.width(), rect.height()];
     let local = |p: Pos2| Vec2::new(p.x - rect.min.x, p.y - rect.min.y);
-    let net = &doc.surfaces.net;
+    let points = doc.surfaces.control_points();
     let opts = &doc.surfaces.view;
     let result = scheme.and_then(|s| cache.result(s));
     // As drawn in the last frame: what the pointer was over.
@@ -155,7 +164,7 @@ pub fn surface_view_ui(
         }
         let target = local(pos);
         let mut best: Option<(f32, usize)> = None;
-        for (i, p) in net.points.iter().enumerate() {
+        for (i, p) in points.iter().enumerate() {
             if hidden.get(i) == Some(&true) {
                 continue;
             }
@@ -189,7 +198,7 @@ pub fn surface_view_ui(
     if response.dragged_by(PointerButton::Primary) {
         match (state.dragging, response.interact_pointer_pos()) {
             (Some((i, along_normal)), Some(pos)) => {
-                if let Some(p) = net.points.get(i) {
+                if let Some(p) = points.get(i) {
                     let from = local(pos - delta);
                     let to = local(pos);
                     let moved = if along_normal {
@@ -211,10 +220,7 @@ pub fn surface_view_ui(
                     };
                     let d = [moved[0] - p[0], moved[1] - p[1], moved[2] - p[2]];
                     if d != [0.0; 3] {
-                        actions.push(Action::Apply(Command::MoveNetPoints {
-                            indices: vec![i],
-                            delta: d,
-                        }));
+                        actions.push(Action::Apply(doc.surfaces.move_command(vec![i], d)));
                     }
                 }
             }

@@ -1,0 +1,161 @@
+//! The mesh path of the surface cache: the document's control mesh refined by each scheme as a
+//! [`MeshRefinement`], whose local update follows a moved control vertex (bit for bit the
+//! refinement from scratch), triangulated with unit vertex normals for the renderer.
+//!
+//! After a local update the positions the move reached are converted to `f32` again and the
+//! normals recomputed (every vertex: the simple, exact path), and the range of vertices whose
+//! buffers changed is logged for a partial upload.
+
+use std::sync::Arc;
+
+use wlsub_core::SurfaceParams;
+use wlsub_core::mesh::obj::vertex_normals;
+use wlsub_core::mesh::{MeshRefinement, PolyMesh};
+
+use super::{SurfaceResult, to_f32};
+use crate::buffers::{next_revision, single_difference};
+use crate::document::{ComparedSurfaceScheme, MeshCage, edges_of};
+
+/// The most triangles of the level the occlusion of control vertices is tested against.
+pub const MAX_OCCLUDER_TRIANGLES: usize = 4096;
+
+/// A refined control mesh and the unit normals of its finest level.
+#[derive(Clone, Debug)]
+pub struct MeshSurface {
+    refinement: MeshRefinement,
+    normals: Vec<[f64; 3]>,
+}
+
+impl MeshSurface {
+    /// The refinement (every level, the control mesh first).
+    pub fn refinement(&self) -> &MeshRefinement {
+        &self.refinement
+    }
+
+    /// The unit vertex normals of the finest level.
+    pub fn normals(&self) -> &[[f64; 3]] {
+        &self.normals
+    }
+
+    /// The finest level with at most [`MAX_OCCLUDER_TRIANGLES`] triangles (the control mesh
+    /// if none is that coarse): what hides control vertices in the views.
+    pub fn occluder_level(&self) -> &PolyMesh {
+        let levels = self.refinement.levels();
+        levels
+            .iter()
+            .rev()
+            .find(|m| m.corner_count() - 2 * m.face_count() <= MAX_OCCLUDER_TRIANGLES)
+            .unwrap_or(&levels[0])
+    }
+}
+
+/// What a refined mesh depends on.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct MeshKey {
+    cage: MeshCage,
+    params: SurfaceParams,
+    levels: u32,
+    start_level: u32,
+}
+
+impl MeshKey {
+    pub(super) fn of(cage: &MeshCage, s: &ComparedSurfaceScheme) -> Self {
+        MeshKey {
+            cage: cage.clone(),
+            params: s.params.clone(),
+            levels: s.levels,
+            start_level: s.start_level,
+        }
+    }
+
+    fn same_scheme(&self, s: &ComparedSurfaceScheme) -> bool {
+        self.params == s.params && self.levels == s.levels && self.start_level == s.start_level
+    }
+
+    pub(super) fn is_for(&self, cage: &MeshCage, s: &ComparedSurfaceScheme) -> bool {
+        self.same_scheme(s) && self.cage == *cage
+    }
+
+    /// The one vertex in which `cage` differs from the key, everything else being the same.
+    pub(super) fn single_move(&self, cage: &MeshCage, s: &ComparedSurfaceScheme) -> Option<usize> {
+        if !self.same_scheme(s) || self.cage.faces != cage.faces || self.cage.name != cage.name {
+            return None;
+        }
+        single_difference(&self.cage.vertices, &cage.vertices)
+    }
+
+    pub(super) fn set_vertex(&mut self, v: usize, p: [f64; 3]) {
+        if let Some(q) = self.cage.vertices.get_mut(v) {
+            *q = p;
+        }
+    }
+}
+
+impl SurfaceResult {
+    /// The buffers of a refined mesh.
+    pub(super) fn from_mesh(refinement: MeshRefinement) -> Self {
+        let finest = refinement.finest();
+        let normals = vertex_normals(finest);
+        let triangles: Vec<u32> = finest.triangles().into_iter().flatten().collect();
+        let wire = edges_of(finest.faces());
+        SurfaceResult {
+            positions: to_f32(finest.vertices()),
+            normals: to_f32(&normals),
+            triangles: Arc::new(triangles),
+            wire: Arc::new(wire),
+            revision: next_revision(),
+            mesh: Some(MeshSurface {
+                refinement,
+                normals,
+            }),
+            ..SurfaceResult::default()
+        }
+    }
+
+    /// The refined control mesh, when the document's control is a mesh.
+    pub fn mesh_surface(&self) -> Option<&MeshSurface> {
+        self.mesh.as_ref()
+    }
+
+    /// Follows a move of control vertex `v` to `p` with the refinement's local update; false,
+    /// changing nothing, when that is not possible.
+    pub(super) fn move_mesh_vertex(&mut self, v: usize, p: [f64; 3]) -> bool {
+        let Some(surface) = self.mesh.as_mut() else {
+            return false;
+        };
+        let Ok(change) = surface.refinement.move_vertex(v, p) else {
+            return false;
+        };
+        let finest = surface.refinement.finest();
+        surface.normals = vertex_normals(finest);
+        let n = finest.vertices().len();
+        if self.positions.len() != n || self.normals.len() != n {
+            return false;
+        }
+        let mut dirty: Option<(usize, usize)> = None;
+        let mut mark = |i: usize| {
+            dirty = Some(dirty.map_or((i, i + 1), |(a, b)| (a.min(i), b.max(i + 1))));
+        };
+        let positions = Arc::make_mut(&mut self.positions);
+        for &i in change.finest() {
+            let i = i as usize;
+            if let (Some(d), Some(s)) = (positions.get_mut(i), finest.vertices().get(i)) {
+                *d = s.map(|x| x as f32);
+                mark(i);
+            }
+        }
+        let normals = Arc::make_mut(&mut self.normals);
+        for (i, (d, s)) in normals.iter_mut().zip(&surface.normals).enumerate() {
+            let s = s.map(|x| x as f32);
+            if *d != s {
+                *d = s;
+                mark(i);
+            }
+        }
+        if let Some((a, b)) = dirty {
+            self.changes.push(self.revision, a..b);
+            self.revision = next_revision();
+        }
+        true
+    }
+}
