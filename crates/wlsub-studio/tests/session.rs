@@ -11,24 +11,7 @@ use egui_kittest::kittest::Queryable;
 use wlsub_studio::document::Workspace;
 use wlsub_studio::{AppConfig, Document, StudioApp, StudioOptions};
 
-use common::{config, harness, harness_with, press, temp_dir};
-
-/// Types `text` into the in-app dialog's file name field (replacing what it holds).
-fn type_file_name(h: &mut Harness<'_, StudioApp>, text: &str) {
-    let field = h.get_by_role_and_label(Role::TextInput, "File name");
-    field.focus();
-    h.run();
-    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
-    h.get_by_role_and_label(Role::TextInput, "File name")
-        .type_text(text);
-    h.run();
-}
-
-fn click_button(h: &mut Harness<'_, StudioApp>, label: &str) {
-    h.get_by_role_and_label(Role::Button, label).click();
-    h.run();
-    h.run();
-}
+use common::{click_button, config, harness, harness_with, press, temp_dir, type_file_name};
 
 fn edit_nu(h: &mut Harness<'_, StudioApp>, nu: f64) {
     h.get_by_role_and_label(Role::SpinButton, "ν")

@@ -5,8 +5,10 @@
 
 use std::path::PathBuf;
 
-use egui::{Event, Modifiers, PointerButton, Pos2, Vec2};
+use egui::accesskit::Role;
+use egui::{Event, Key, Modifiers, PointerButton, Pos2, Vec2};
 use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
 use wlsub_studio::{AppConfig, StudioApp, StudioOptions};
 
 pub fn config() -> AppConfig {
@@ -69,5 +71,23 @@ pub fn drag(h: &mut Harness<'_, StudioApp>, from: Pos2, to: Pos2) {
     }
     press(h, to, false);
     h.step();
+    h.run();
+}
+
+/// Types `text` into the in-app dialog's file name field (replacing what it holds).
+pub fn type_file_name(h: &mut Harness<'_, StudioApp>, text: &str) {
+    let field = h.get_by_role_and_label(Role::TextInput, "File name");
+    field.focus();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.get_by_role_and_label(Role::TextInput, "File name")
+        .type_text(text);
+    h.run();
+}
+
+/// Clicks the button labelled `label` and lets the frame settle.
+pub fn click_button(h: &mut Harness<'_, StudioApp>, label: &str) {
+    h.get_by_role_and_label(Role::Button, label).click();
+    h.run();
     h.run();
 }

@@ -1,0 +1,352 @@
+//! Control meshes in the surface workspace as a user meets them: an OBJ cage imported through
+//! the in-app dialog and refined, a cage vertex dragged (the refinement follows bit for bit and
+//! undo takes it back), the refined mesh exported as OBJ facing outward, the mesh presets, and
+//! a malformed OBJ that changes nothing.
+
+mod common;
+
+use egui::accesskit::Role;
+use egui::{Key, Modifiers, Pos2, Vec2};
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use wlsub_core::RefineOptions;
+use wlsub_core::mesh::obj::vertex_normals;
+use wlsub_core::mesh::{MeshRefinement, MeshScheme, PolyMesh};
+use wlsub_studio::document::{Document, SavedOrbit, Workspace};
+use wlsub_studio::files::{self, ExportTarget};
+use wlsub_studio::{StudioApp, StudioOptions};
+
+use common::{click_button, drag, harness, harness_with, temp_dir, type_file_name};
+
+/// A square pyramid: a quad base and four triangles (5 vertices, 16 face corners).
+const PYRAMID: &str = "\
+v -1 -1 0
+v 1 -1 0
+v 1 1 0
+v -1 1 0
+v 0 0 1.5
+f 1 4 3 2
+f 1 2 5
+f 2 3 5
+f 3 4 5
+f 4 1 5
+";
+
+fn bits(v: &[[f64; 3]]) -> Vec<[u64; 3]> {
+    v.iter().map(|p| p.map(f64::to_bits)).collect()
+}
+
+/// The document's cage refined by scheme `scheme` from scratch with the core.
+fn fresh_refinement(doc: &Document, scheme: usize) -> MeshRefinement {
+    let cage = doc.surfaces.mesh.as_ref().expect("a control mesh");
+    let s = &doc.surfaces.schemes[scheme];
+    let mesh = PolyMesh::new(cage.vertices.clone(), &cage.faces).expect("mesh");
+    let core = MeshScheme::new(s.params.clone()).expect("scheme");
+    let opts = RefineOptions::default()
+        .with_levels(s.levels)
+        .with_start_level(s.start_level);
+    MeshRefinement::new(&core, &mesh, &opts).expect("refine")
+}
+
+/// Opens File › Import mesh (OBJ)… and picks `path` in the in-app dialog.
+fn import_through_the_dialog(h: &mut Harness<'_, StudioApp>, path: &std::path::Path) {
+    h.get_by_label("File").click();
+    h.run();
+    h.get_by_role_and_label(Role::Button, "Import mesh (OBJ)…")
+        .click();
+    h.run();
+    assert!(h.state().file_dialog_open(), "the import opened no dialog");
+    type_file_name(h, &path.display().to_string());
+    click_button(h, "Open");
+    assert!(!h.state().file_dialog_open());
+}
+
+#[test]
+fn an_obj_cage_imported_through_the_dialog_is_refined_and_a_bad_one_changes_nothing() {
+    let dir = temp_dir("mesh-import");
+    let mut h = harness();
+    h.get_by_label("Surfaces").click();
+    h.run();
+    let obj = dir.join("pyramid.obj");
+    std::fs::write(&obj, PYRAMID).expect("write");
+    import_through_the_dialog(&mut h, &obj);
+    let doc = h.state().document().clone();
+    let cage = doc.surfaces.mesh.clone().expect("the mesh is the control");
+    assert_eq!((cage.vertices.len(), cage.faces.len()), (5, 5));
+    assert_eq!(cage.vertices[4], [0.0, 0.0, 1.5]);
+    let (msg, error) = h.state().status().expect("status");
+    assert!(!error && msg.contains("5 vertices"), "{msg}");
+    for scheme in 0..doc.surfaces.schemes.len() {
+        let r = h.state().surface_cache().result(scheme).expect("result");
+        assert!(r.error.is_none(), "{:?}", r.error);
+        let m = r.mesh_surface().expect("a refined mesh");
+        let levels = m.refinement().levels();
+        assert_eq!(levels.len() as u32, doc.surfaces.schemes[scheme].levels + 1);
+        // One vertex per face corner at each level: 4 + 4·3 = 16 after the first.
+        assert_eq!(levels[1].vertices().len(), 16);
+        for k in 1..levels.len() {
+            assert_eq!(levels[k].vertices().len(), levels[k - 1].corner_count());
+            // A closed mesh keeps its Euler characteristic (a sphere: 2).
+            assert_eq!(levels[k].euler_characteristic(), 2);
+        }
+        assert_eq!(
+            r.gpu_positions().len(),
+            levels[levels.len() - 1].vertices().len()
+        );
+    }
+    // Undo brings the net back.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert!(h.state().document().surfaces.mesh.is_none());
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Y);
+    h.run();
+    let doc = h.state().document().clone();
+    assert!(doc.surfaces.mesh.is_some(), "redo");
+
+    // Malformed: a face with an index past the vertices, an edge shared by three faces,
+    // and text that is no OBJ at all.
+    for (name, text, says) in [
+        ("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", ""),
+        (
+            "fin.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n",
+            "",
+        ),
+        ("text.obj", "hello\n", "no faces"),
+    ] {
+        let bad = dir.join(name);
+        std::fs::write(&bad, text).expect("write");
+        import_through_the_dialog(&mut h, &bad);
+        assert_eq!(h.state().document(), &doc, "{name} changed the document");
+        let (msg, error) = h.state().status().expect("status");
+        assert!(error, "{name}: {msg}");
+        assert!(msg.starts_with("Could not import"), "{name}: {msg}");
+        assert!(msg.contains(says), "{name}: {msg}");
+        assert_eq!(msg.lines().count(), 1, "{msg:?}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The first control vertex that the shaded surface does not hide in view 0.
+fn visible_vertex(h: &Harness<'_, StudioApp>) -> (usize, Pos2) {
+    let hidden = h.state().hidden_net_vertices(0).to_vec();
+    let rect = h.state().view3d_rect(0).expect("view");
+    let n = h.state().document().surfaces.control_points().len();
+    assert_eq!(hidden.len(), n);
+    (0..n)
+        .filter(|&i| !hidden[i])
+        .find_map(|i| {
+            let p = h.state().net_vertex_to_screen(0, i)?;
+            rect.shrink(40.0).contains(p).then_some((i, p))
+        })
+        .expect("a visible vertex")
+}
+
+#[test]
+fn dragging_a_cage_vertex_refines_locally_as_a_fresh_refinement_and_exports_outward() {
+    let dir = temp_dir("mesh-drag");
+    // The cube seen along a diagonal: its far corner is behind the refined surface.
+    let mut project = wlsub_studio::load_preset("cube").expect("preset");
+    project.view.camera_3d = Some(SavedOrbit {
+        target: [0.0; 3],
+        distance: 9.0,
+        yaw: std::f32::consts::FRAC_PI_4,
+        pitch: 0.615_48,
+    });
+    let saved = dir.join("cube.json");
+    files::save_project(&saved, &project).expect("save");
+    let mut h = harness_with(StudioOptions {
+        project: Some(saved),
+        ..StudioOptions::default()
+    });
+    h.run();
+    assert_eq!(h.state().workspace(), Workspace::Surfaces);
+    let before = h.state().document().clone();
+    let (index, from) = visible_vertex(&h);
+    let hidden = h.state().hidden_net_vertices(0).to_vec();
+    assert_eq!(
+        hidden.iter().filter(|&&x| x).count(),
+        1,
+        "one corner hidden: {hidden:?}"
+    );
+    let locals = h.state().surface_cache().local_updates();
+    let to = from + Vec2::new(25.0, -30.0);
+    drag(&mut h, from, to);
+    let doc = h.state().document().clone();
+    let cage = doc.surfaces.mesh.as_ref().expect("mesh");
+    let old = before.surfaces.mesh.as_ref().expect("mesh");
+    assert_ne!(
+        cage.vertices[index], old.vertices[index],
+        "the vertex did not move"
+    );
+    let moved = (0..cage.vertices.len())
+        .filter(|&i| cage.vertices[i] != old.vertices[i])
+        .count();
+    assert_eq!(moved, 1, "only the dragged vertex moved");
+    // Dragged in the view plane: it stays under the pointer.
+    let back = h.state().net_vertex_to_screen(0, index).expect("on screen");
+    assert!(
+        (back - to).length() < 1.5,
+        "vertex at {back:?}, pointer at {to:?}"
+    );
+    let cache = h.state().surface_cache();
+    assert!(
+        cache.local_updates() >= locals + 2,
+        "the drag went through the local path"
+    );
+    for scheme in 0..doc.surfaces.schemes.len() {
+        let r = cache.result(scheme).expect("result");
+        let m = r.mesh_surface().expect("mesh");
+        let fresh = fresh_refinement(&doc, scheme);
+        for (a, b) in m.refinement().levels().iter().zip(fresh.levels()) {
+            assert_eq!(bits(a.vertices()), bits(b.vertices()));
+        }
+        let normals = vertex_normals(fresh.finest());
+        assert_eq!(bits(r.normals().expect("normals")), bits(&normals));
+        let f32s: Vec<[f32; 3]> = fresh
+            .finest()
+            .vertices()
+            .iter()
+            .map(|p| p.map(|x| x as f32))
+            .collect();
+        assert_eq!(r.gpu_positions(), f32s.as_slice());
+    }
+
+    // Export: the studio writes what the shared export (and so `wlsub export`) writes.
+    for scheme in 0..doc.surfaces.schemes.len() {
+        let studio = dir.join(format!("studio-{scheme}.obj"));
+        let shared = dir.join(format!("shared-{scheme}.obj"));
+        assert!(h.state_mut().export_surface(&studio, scheme));
+        let target = ExportTarget::Surface {
+            scheme,
+            flip_normals: false,
+        };
+        files::export_document(&doc, &target, &shared).expect("export");
+        assert!(
+            std::fs::read(&studio).expect("studio") == std::fs::read(&shared).expect("shared"),
+            "scheme {scheme}: the files differ"
+        );
+        check_outward_obj(&studio, &fresh_refinement(&doc, scheme));
+    }
+
+    // The drag is one undo step.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(h.state().document(), &before);
+    let r = h.state().surface_cache().result(0).expect("result");
+    let fresh = fresh_refinement(&before, 0);
+    assert_eq!(
+        bits(r.positions().expect("positions")),
+        bits(fresh.finest().vertices())
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The exported OBJ: one vertex per face corner of the level before the finest, unit normals,
+/// positive signed volume (⅙ Σ a·(b × c) over the faces as wound), every face's winding
+/// normal agreeing with its vertices' normals.
+fn check_outward_obj(path: &std::path::Path, refinement: &MeshRefinement) {
+    let text = std::fs::read_to_string(path).expect("read");
+    let mut v: Vec<[f64; 3]> = Vec::new();
+    let mut n: Vec<[f64; 3]> = Vec::new();
+    let mut faces: Vec<Vec<usize>> = Vec::new();
+    for line in text.lines() {
+        let mut it = line.split_whitespace();
+        let nums = |it: std::str::SplitWhitespace<'_>| -> [f64; 3] {
+            let x: Vec<f64> = it.map(|t| t.parse().expect("number")).collect();
+            [x[0], x[1], x[2]]
+        };
+        match it.next() {
+            Some("v") => v.push(nums(it)),
+            Some("vn") => n.push(nums(it)),
+            Some("f") => faces.push(
+                it.map(|c| {
+                    c.split('/')
+                        .next()
+                        .expect("index")
+                        .parse::<usize>()
+                        .expect("index")
+                        - 1
+                })
+                .collect(),
+            ),
+            _ => {}
+        }
+    }
+    let levels = refinement.levels();
+    let previous = &levels[levels.len() - 2];
+    assert_eq!(
+        v.len(),
+        previous.corner_count(),
+        "Σ n_f of the level before"
+    );
+    assert_eq!(n.len(), v.len());
+    assert_eq!(faces.len(), refinement.finest().face_count());
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let cross = |a: [f64; 3], b: [f64; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    assert!(n.iter().all(|x| (dot(*x, *x).sqrt() - 1.0).abs() < 1e-6));
+    let mut volume = 0.0;
+    let mut against = 0usize;
+    for f in &faces {
+        let mut area = [0.0; 3];
+        for k in 1..f.len() - 1 {
+            let (a, b, c) = (v[f[0]], v[f[k]], v[f[k + 1]]);
+            volume += dot(a, cross(b, c)) / 6.0;
+            let t = cross(sub(b, a), sub(c, a));
+            area = [area[0] + t[0], area[1] + t[1], area[2] + t[2]];
+        }
+        if f.iter().any(|&i| dot(area, n[i]) <= 0.0) {
+            against += 1;
+        }
+    }
+    assert!(volume > 0.0, "signed volume {volume}");
+    assert_eq!(against, 0, "faces wound against their vertices' normals");
+}
+
+#[test]
+fn every_mesh_preset_loads_in_the_surface_workspace_and_refines() {
+    for (name, corners) in [
+        ("cube", 24),
+        ("tetrahedron", 12),
+        ("pentagonal-prism", 30),
+        ("open-box", 20),
+        ("noisy-sphere", 864),
+    ] {
+        let h = harness_with(StudioOptions {
+            preset: Some(name.to_owned()),
+            ..StudioOptions::default()
+        });
+        assert_eq!(h.state().workspace(), Workspace::Surfaces, "{name}");
+        let doc = h.state().document();
+        assert!(doc.surfaces.mesh.is_some(), "{name}");
+        for scheme in 0..doc.surfaces.schemes.len() {
+            let r = h.state().surface_cache().result(scheme).expect("result");
+            assert!(r.error.is_none(), "{name}: {:?}", r.error);
+            let m = r.mesh_surface().expect("mesh");
+            assert_eq!(
+                m.refinement().levels()[1].vertices().len(),
+                corners,
+                "{name}"
+            );
+            let fresh = fresh_refinement(doc, scheme);
+            assert_eq!(
+                bits(m.refinement().finest().vertices()),
+                bits(fresh.finest().vertices()),
+                "{name}"
+            );
+        }
+        // The scheme names are in the captions of the views.
+        let first = doc.surfaces.schemes[0].name.clone();
+        assert!(
+            h.query_all_by_label_contains(&first).next().is_some(),
+            "{name}: {first}"
+        );
+    }
+}
