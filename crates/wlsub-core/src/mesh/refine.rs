@@ -142,6 +142,42 @@ impl MeshScheme {
         Ok((chart.vertices.clone(), targets, shape))
     }
 
+    /// Fits the stencils of every shape of `mesh` not yet cached from its first chart in seed
+    /// order: charts of one shape differ in the last bits, so letting whichever thread comes
+    /// first fit it would make refinements differ from run to run.
+    fn fit_new_shapes(
+        &self,
+        mesh: &PolyMesh,
+        level: u32,
+        regular: bool,
+        seeds: usize,
+    ) -> Result<(), SchemeError> {
+        let level_key = self.level_key(level);
+        let keys: Vec<Option<Vec<u32>>> = (0..seeds as u32)
+            .into_par_iter()
+            .map_init(ChartBuilder::default, |b, i| {
+                if regular && regular_window(mesh, i as usize).is_some() {
+                    return None;
+                }
+                let chart = b.build(mesh, self.seed(i), self.window.nu - 1);
+                let key = (level_key, chart.key.clone());
+                (!lock(&self.cache).contains_key(&key)).then_some(key.1)
+            })
+            .collect();
+        let mut seen = std::collections::HashSet::new();
+        let first: Vec<u32> = keys
+            .into_iter()
+            .enumerate()
+            .filter_map(|(i, k)| k.filter(|k| seen.insert(k.clone())).map(|_| i as u32))
+            .collect();
+        first
+            .into_par_iter()
+            .map_init(ChartBuilder::default, |b, i| {
+                self.shape(b, mesh, self.seed(i), level).map(|_| ())
+            })
+            .collect()
+    }
+
     /// The stencils of every new vertex of one step of `mesh` at `level` (each a chart's, or
     /// for an even `ν = 2` scheme and `regular`, the regular quads' in grid order, as
     /// [`refine_step`] sums them).
@@ -163,6 +199,7 @@ impl MeshScheme {
             .then(|| self.regular_stencils(level))
             .transpose()?;
         let seeds = self.seed_count(mesh);
+        self.fit_new_shapes(mesh, level, regular.is_some(), seeds)?;
         let charts: Vec<Result<Entry, SchemeError>> = (0..seeds as u32)
             .into_par_iter()
             .map_init(ChartBuilder::default, |b, i| {

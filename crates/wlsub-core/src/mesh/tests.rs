@@ -641,6 +641,28 @@ fn robust_fits_denoise_the_sphere_better_than_classic_schemes() {
     );
 }
 
+#[test]
+fn refinements_are_the_same_bits_in_every_run_whatever_thread_fits_a_shape_first() {
+    // Inverse-distance weights over vertex rings: the charts of one shape (the cube's corners,
+    // rotated) give stencils that differ in the last bits, so a shape must be fitted from the
+    // same chart in every run.
+    let mut p = params(WindowKind::Odd, 1, 1);
+    p.curve.weight = Weight::Inverse { power: 1.0 };
+    let opts = RefineOptions::default().with_levels(3);
+    let bits = |m: &PolyMesh| -> Vec<[u64; 3]> {
+        m.vertices().iter().map(|q| q.map(f64::to_bits)).collect()
+    };
+    for cage in [shapes::cube(), shapes::pentagonal_prism()] {
+        let first = refine_mesh(&MeshScheme::new(p.clone()).expect("scheme"), &cage, &opts)
+            .expect("refine");
+        for _ in 0..12 {
+            let again = refine_mesh(&MeshScheme::new(p.clone()).expect("scheme"), &cage, &opts)
+                .expect("refine");
+            assert_eq!(bits(&again), bits(&first));
+        }
+    }
+}
+
 mod properties {
     use super::*;
     use proptest::prelude::*;
