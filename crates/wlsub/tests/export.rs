@@ -254,6 +254,53 @@ fn the_fig5_pyramid_faces_up_and_flips_down() {
     }
 }
 
+#[test]
+fn mesh_presets_export_outward_as_the_studio_writes_them() {
+    let dir = TempDir::new("mesh-presets");
+    for name in ["cube", "tetrahedron", "pentagonal-prism", "noisy-sphere"] {
+        let project = wlsub_studio::load_preset(name).expect("preset");
+        let cage = project
+            .document
+            .surfaces
+            .mesh
+            .clone()
+            .expect("a mesh preset");
+        for scheme in 0..project.document.surfaces.schemes.len() {
+            let out = dir.path(&format!("{name}-{scheme}.obj"));
+            let index = scheme.to_string();
+            export_ok(&["--preset", name, "--scheme", &index, "-o", s(&out)]);
+            let studio = dir.path(&format!("{name}-{scheme}-studio.obj"));
+            let target = ExportTarget::Surface {
+                scheme,
+                flip_normals: false,
+            };
+            files::export_document(&project.document, &target, &studio).expect("export");
+            let (cli, ours) = (
+                std::fs::read_to_string(&out).expect("cli"),
+                std::fs::read_to_string(&studio).expect("studio"),
+            );
+            let first = cli.lines().zip(ours.lines()).find(|(a, b)| a != b);
+            assert!(
+                cli == ours,
+                "{name} scheme {scheme}: the files differ: {first:?}"
+            );
+            let m = read_surface(&out);
+            // One vertex per face corner after the first level: 4·|quads| + … = Σ n_f.
+            if project.document.surfaces.schemes[scheme].levels == 1 {
+                let corners: usize = cage.faces.iter().map(Vec::len).sum();
+                assert_eq!(m.positions.len(), corners);
+            }
+            assert!(
+                m.normals
+                    .iter()
+                    .all(|n| (dot(*n, *n).sqrt() - 1.0).abs() < 1e-6)
+            );
+            assert!(m.signed_volume() > 0.0, "{name} {scheme}: inside out");
+            assert_eq!(m.winding_disagreements(), 0, "{name} {scheme}");
+        }
+    }
+}
+
 /// A saved curve project: the built-in example, saved as `my-curves.json`.
 fn saved_curve_project(dir: &TempDir) -> (PathBuf, Project) {
     let project = Project::new(wlsub_studio::Document::example(), Workspace::Curves);

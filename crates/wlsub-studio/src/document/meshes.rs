@@ -136,9 +136,8 @@ impl MeshRecipe {
                         "a sphere needs 1 to {MAX_SPHERE_SIDE} quads per cube face side"
                     ));
                 }
-                if !(sigma.is_finite() && (0.0..=1.0).contains(&sigma))
-                    || !(outlier_scale.is_finite() && (0.0..=100.0).contains(&outlier_scale))
-                {
+                // NaN is in no range.
+                if !(0.0..=1.0).contains(&sigma) || !(0.0..=100.0).contains(&outlier_scale) {
                     return Err(
                         "the noise σ must be in [0, 1] and the outlier scale in [0, 100]"
                             .to_owned(),

@@ -456,4 +456,27 @@ mod tests {
         assert!(!json.contains("\"format\""), "{json}");
         assert_eq!(open_text(&json), "opened");
     }
+
+    #[test]
+    fn a_mesh_project_round_trips_and_version_2_files_still_open() {
+        // A net project writes no mesh key, so it reads as version 2 as well.
+        let net = Project::new(Document::example(), Workspace::Surfaces).to_json();
+        assert!(!net.contains("\"mesh\""), "{net}");
+        let v2 = net.replacen(
+            &format!("\"version\": {FORMAT_VERSION}"),
+            "\"version\": 2",
+            1,
+        );
+        assert_eq!(open_text(&v2), "opened");
+        let mut doc = Document::example();
+        doc.surfaces.mesh = Some(MeshRecipe::PentagonalPrism.cage().expect("prism"));
+        let json = Project::new(doc.clone(), Workspace::Surfaces).to_json();
+        assert_eq!(Project::from_json(&json).expect("parse").document, doc);
+        // A face that names a vertex the mesh does not have: one line saying so.
+        let broken = json.replacen("[\n          4,", "[\n          40,", 1);
+        assert_ne!(broken, json);
+        let message = open_text(&broken);
+        assert!(message.contains("control mesh"), "{message}");
+        assert_eq!(message.lines().count(), 1);
+    }
 }

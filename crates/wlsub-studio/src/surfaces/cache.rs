@@ -492,7 +492,10 @@ struct Cell {
 /// Refined surfaces of the document's control net, recomputed when the net or a scheme changes.
 pub struct SurfaceCache {
     schemes: HashMap<String, Arc<SurfaceScheme>>,
-    mesh_schemes: HashMap<String, Arc<MeshScheme>>,
+    /// Mesh schemes by parameters and levels, for the faces of one cage: a scheme caches the stencils of
+    /// each neighbourhood shape as fitted on the first chart of that shape it met, so sharing
+    /// it between cages could change a refinement in its last bits.
+    mesh_schemes: (Vec<Vec<u32>>, HashMap<String, Arc<MeshScheme>>),
     cells: Vec<Cell>,
     pub(crate) net: Option<NetBuffers>,
     last_update: Duration,
@@ -504,7 +507,7 @@ impl Default for SurfaceCache {
     fn default() -> Self {
         SurfaceCache {
             schemes: HashMap::new(),
-            mesh_schemes: HashMap::new(),
+            mesh_schemes: (Vec::new(), HashMap::new()),
             cells: Vec::new(),
             net: None,
             last_update: Duration::ZERO,
@@ -718,15 +721,18 @@ impl SurfaceCache {
         cage: &MeshCage,
         s: &ComparedSurfaceScheme,
     ) -> Result<wlsub_core::mesh::MeshRefinement, String> {
-        let key = format!("{:?}", s.params);
-        let scheme = match self.mesh_schemes.get(&key) {
+        // The levels too: which chart of a shape comes first depends on them.
+        let key = format!("{:?} {} {}", s.params, s.levels, s.start_level);
+        let (faces, schemes) = &mut self.mesh_schemes;
+        if *faces != cage.faces || schemes.len() > 32 {
+            faces.clone_from(&cage.faces);
+            schemes.clear();
+        }
+        let scheme = match schemes.get(&key) {
             Some(x) => x.clone(),
             None => {
                 let x = Arc::new(MeshScheme::new(s.params.clone()).map_err(|e| e.to_string())?);
-                if self.mesh_schemes.len() > 32 {
-                    self.mesh_schemes.clear();
-                }
-                self.mesh_schemes.insert(key, x.clone());
+                schemes.insert(key, x.clone());
                 x
             }
         };
