@@ -159,3 +159,70 @@ impl SurfaceResult {
         true
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::document::{Document, MeshRecipe};
+    use crate::surfaces::cache::SurfaceCache;
+
+    #[test]
+    fn a_moved_cage_vertex_logs_every_changed_buffer_entry_and_matches_a_fresh_cache() {
+        let mut doc = Document::example();
+        let sphere = MeshRecipe::NoisySphere {
+            n: 6,
+            sigma: 0.0,
+            outliers: 0,
+            outlier_scale: 1.0,
+            seed: 1,
+        };
+        doc.surfaces.mesh = Some(sphere.cage().expect("sphere"));
+        let mut cache = SurfaceCache::default();
+        assert!(cache.update(&doc, false));
+        assert!(!cache.update(&doc, false), "nothing left to do");
+        let schemes = doc.surfaces.schemes.len();
+        let before: Vec<_> = (0..schemes)
+            .map(|s| {
+                let r = cache.result(s).expect("result");
+                (
+                    r.revision(),
+                    r.gpu_positions().to_vec(),
+                    r.gpu_normals().to_vec(),
+                )
+            })
+            .collect();
+        if let Some(m) = doc.surfaces.mesh.as_mut() {
+            m.vertices[7] = m.vertices[7].map(|x| 1.3 * x);
+        }
+        let locals = cache.local_updates();
+        assert!(cache.update(&doc, true));
+        assert_eq!(cache.local_updates(), locals + schemes as u64);
+        let mut fresh = SurfaceCache::default();
+        fresh.update(&doc, false);
+        for (s, (revision, positions, normals)) in before.iter().enumerate() {
+            let (a, b) = (cache.result(s).expect("a"), fresh.result(s).expect("b"));
+            assert_eq!(a.gpu_positions(), b.gpu_positions());
+            assert_eq!(a.gpu_normals(), b.gpu_normals());
+            assert_eq!(a.triangles, b.triangles);
+            let dirty = a.changes.dirty_since(*revision).expect("logged");
+            let changed: Vec<usize> = (0..positions.len())
+                .filter(|&i| {
+                    positions[i] != a.gpu_positions()[i] || normals[i] != a.gpu_normals()[i]
+                })
+                .collect();
+            assert!(!changed.is_empty());
+            assert!(changed.iter().all(|i| dirty.contains(i)), "{dirty:?}");
+            // A local change: the vertex reaches part of the refined sphere, not all of it.
+            assert!(
+                changed.len() < positions.len(),
+                "{} of {}",
+                changed.len(),
+                positions.len()
+            );
+        }
+        // Back to the net: refined from scratch as a net.
+        doc.surfaces.mesh = None;
+        assert!(cache.update(&doc, false));
+        assert!(cache.result(0).and_then(|r| r.grid()).is_some());
+        assert!(cache.result(0).and_then(|r| r.mesh_surface()).is_none());
+    }
+}
