@@ -469,9 +469,12 @@ impl StudioApp {
         self.report(r)
     }
 
-    /// Makes an OBJ polygon mesh the control of the surface workspace.
+    /// Makes an OBJ polygon mesh the control of the surface workspace, and shows it.
     pub fn import_mesh_obj(&mut self, path: &Path) -> bool {
         let r = self.surfaces.import_mesh_obj(&mut self.editor, path);
+        if r.is_ok() {
+            self.workspace = Workspace::Surfaces;
+        }
         self.report(r)
     }
 

@@ -64,12 +64,13 @@ fn import_through_the_dialog(h: &mut Harness<'_, StudioApp>, path: &std::path::P
 #[test]
 fn an_obj_cage_imported_through_the_dialog_is_refined_and_a_bad_one_changes_nothing() {
     let dir = temp_dir("mesh-import");
+    // Imported from the curve workspace: the editor shows the mesh in the surface workspace.
     let mut h = harness();
-    h.get_by_label("Surfaces").click();
-    h.run();
+    assert_eq!(h.state().workspace(), Workspace::Curves);
     let obj = dir.join("pyramid.obj");
     std::fs::write(&obj, PYRAMID).expect("write");
     import_through_the_dialog(&mut h, &obj);
+    assert_eq!(h.state().workspace(), Workspace::Surfaces);
     let doc = h.state().document().clone();
     let cage = doc.surfaces.mesh.clone().expect("the mesh is the control");
     assert_eq!((cage.vertices.len(), cage.faces.len()), (5, 5));
