@@ -6,6 +6,11 @@
 //! [`SurfaceRefinement::move_vertex`], which recomputes only the points and normals the vertex
 //! reaches, converts just those to `f32`, and records the changed rows in the result's
 //! [`ChangeLog`] so the renderer uploads only them. Anything else refines from scratch.
+//! A control mesh takes the [`mesh`] path beside this one.
+
+mod mesh;
+
+pub use mesh::{MAX_OCCLUDER_TRIANGLES, MeshSurface};
 
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -18,7 +23,9 @@ use wlsub_core::{Scheme, SurfaceFit, SurfaceParams, SurfaceScheme};
 use crate::buffers::{
     AnalysisSlot, ChangeLog, format_offset, next_revision, single_difference, spawn_analysis,
 };
-use crate::document::{ComparedSurfaceScheme, ControlNet, Document};
+use crate::document::{ComparedSurfaceScheme, ControlNet, Document, MeshCage};
+use mesh::MeshKey;
+use wlsub_core::mesh::MeshScheme;
 
 /// The most points a surface refinement may make in the editor.
 pub use crate::files::MAX_SURFACE_POINTS;
@@ -33,6 +40,7 @@ pub use crate::files::MAX_SURFACE_POINTS;
 pub struct SurfaceResult {
     refinement: Option<SurfaceRefinement>,
     preview: Option<SurfaceRefinement>,
+    mesh: Option<MeshSurface>,
     pub(crate) positions: Arc<Vec<[f32; 3]>>,
     pub(crate) normals: Arc<Vec<[f32; 3]>>,
     pub(crate) triangles: Arc<Vec<u32>>,
@@ -150,7 +158,7 @@ impl SurfaceResult {
 
     /// Whether there is a refined surface (the last good one when `error` is set).
     pub fn has_mesh(&self) -> bool {
-        self.refinement.is_some()
+        self.refinement.is_some() || self.mesh.is_some()
     }
 
     /// The refined grid's `(rows, cols)`.
@@ -162,6 +170,9 @@ impl SurfaceResult {
 
     /// The refined positions, row-major.
     pub fn positions(&self) -> Option<&[[f64; 3]]> {
+        if let Some(m) = &self.mesh {
+            return Some(m.refinement().finest().vertices());
+        }
         self.refinement
             .as_ref()
             .map(|r| r.finest().points.as_slice())
@@ -169,6 +180,9 @@ impl SurfaceResult {
 
     /// The unit normals of the refined positions.
     pub fn normals(&self) -> Option<&[[f64; 3]]> {
+        if let Some(m) = &self.mesh {
+            return Some(m.normals());
+        }
         self.refinement.as_ref().map(|r| r.normals())
     }
 
@@ -460,6 +474,7 @@ impl SurfaceKey {
 /// The control net as drawn.
 pub(crate) struct NetBuffers {
     pub(crate) net: ControlNet,
+    pub(crate) cage: Option<MeshCage>,
     pub(crate) positions: Arc<Vec<[f32; 3]>>,
     pub(crate) segments: Arc<Vec<[u32; 2]>>,
     pub(crate) revision: u64,
@@ -469,6 +484,7 @@ pub(crate) struct NetBuffers {
 #[derive(Default)]
 struct Cell {
     key: Option<SurfaceKey>,
+    mesh_key: Option<MeshKey>,
     result: SurfaceResult,
     report: Option<((SurfaceParams, u32), SurfaceReport)>,
 }
@@ -476,6 +492,10 @@ struct Cell {
 /// Refined surfaces of the document's control net, recomputed when the net or a scheme changes.
 pub struct SurfaceCache {
     schemes: HashMap<String, Arc<SurfaceScheme>>,
+    /// Mesh schemes by parameters and levels, for the faces of one cage: a scheme caches the stencils of
+    /// each neighbourhood shape as fitted on the first chart of that shape it met, so sharing
+    /// it between cages could change a refinement in its last bits.
+    mesh_schemes: (Vec<Vec<u32>>, HashMap<String, Arc<MeshScheme>>),
     cells: Vec<Cell>,
     pub(crate) net: Option<NetBuffers>,
     last_update: Duration,
@@ -487,6 +507,7 @@ impl Default for SurfaceCache {
     fn default() -> Self {
         SurfaceCache {
             schemes: HashMap::new(),
+            mesh_schemes: (Vec::new(), HashMap::new()),
             cells: Vec::new(),
             net: None,
             last_update: Duration::ZERO,
@@ -523,15 +544,34 @@ impl SurfaceCache {
         let sd = &doc.surfaces;
         let start = Instant::now();
         let mut changed = false;
-        if self.net.as_ref().is_none_or(|n| n.net != sd.net) {
+        if self
+            .net
+            .as_ref()
+            .is_none_or(|n| n.net != sd.net || n.cage != sd.mesh)
+        {
             let net = &sd.net;
-            let normals = grid_normals(net.rows, net.cols, &net.points, net.wrap_u, net.wrap_v);
-            self.net = Some(NetBuffers {
-                net: net.clone(),
-                positions: to_f32(&net.points),
-                segments: Arc::new(grid_segments(net.rows, net.cols, net.wrap_u, net.wrap_v, 1)),
-                revision: next_revision(),
-                normals,
+            self.net = Some(match &sd.mesh {
+                Some(cage) => NetBuffers {
+                    net: net.clone(),
+                    cage: Some(cage.clone()),
+                    positions: to_f32(&cage.vertices),
+                    segments: Arc::new(cage.edges()),
+                    revision: next_revision(),
+                    normals: cage
+                        .to_core()
+                        .map(|m| wlsub_core::mesh::obj::vertex_normals(&m))
+                        .unwrap_or_default(),
+                },
+                None => NetBuffers {
+                    net: net.clone(),
+                    cage: None,
+                    positions: to_f32(&net.points),
+                    segments: Arc::new(grid_segments(
+                        net.rows, net.cols, net.wrap_u, net.wrap_v, 1,
+                    )),
+                    revision: next_revision(),
+                    normals: grid_normals(net.rows, net.cols, &net.points, net.wrap_u, net.wrap_v),
+                },
             });
             changed = true;
         }
@@ -550,8 +590,16 @@ impl SurfaceCache {
                 self.cells[i].report = Some((report_key, report));
                 changed = true;
             }
+            if let Some(cage) = &sd.mesh {
+                changed |= self.update_mesh_cell(i, cage, s);
+                continue;
+            }
             let budget = self.drag_budget();
             let cell = &mut self.cells[i];
+            if cell.mesh_key.take().is_some() {
+                // The control was a mesh: the net refines from scratch.
+                cell.key = None;
+            }
             let full_is_current = cell.key.as_ref().is_some_and(|k| k.is_for(&sd.net, s));
             let moved = cell
                 .key
@@ -632,6 +680,65 @@ impl SurfaceCache {
         changed
     }
 
+    /// Brings scheme `i`'s refinement of `cage` up to date (locally after one moved vertex);
+    /// returns whether anything was recomputed.
+    fn update_mesh_cell(&mut self, i: usize, cage: &MeshCage, s: &ComparedSurfaceScheme) -> bool {
+        let cell = &mut self.cells[i];
+        if cell.mesh_key.as_ref().is_some_and(|k| k.is_for(cage, s)) {
+            return false;
+        }
+        cell.key = None;
+        let moved = cell
+            .mesh_key
+            .as_ref()
+            .and_then(|k| k.single_move(cage, s))
+            .filter(|_| cell.result.error.is_none());
+        if let Some(v) = moved
+            && let Some(p) = cage.vertices.get(v)
+            && cell.result.move_mesh_vertex(v, *p)
+        {
+            if let Some(k) = cell.mesh_key.as_mut() {
+                k.set_vertex(v, *p);
+            }
+            self.local_updates += 1;
+            return true;
+        }
+        let result = self.refine_mesh(cage, s);
+        let cell = &mut self.cells[i];
+        match result {
+            Ok(r) => cell.result = SurfaceResult::from_mesh(r),
+            Err(e) => {
+                cell.result.end_preview();
+                cell.result.error = Some(e);
+            }
+        }
+        cell.mesh_key = Some(MeshKey::of(cage, s));
+        true
+    }
+
+    fn refine_mesh(
+        &mut self,
+        cage: &MeshCage,
+        s: &ComparedSurfaceScheme,
+    ) -> Result<wlsub_core::mesh::MeshRefinement, String> {
+        // The levels too: which chart of a shape comes first depends on them.
+        let key = format!("{:?} {} {}", s.params, s.levels, s.start_level);
+        let (faces, schemes) = &mut self.mesh_schemes;
+        if *faces != cage.faces || schemes.len() > 32 {
+            faces.clone_from(&cage.faces);
+            schemes.clear();
+        }
+        let scheme = match schemes.get(&key) {
+            Some(x) => x.clone(),
+            None => {
+                let x = Arc::new(MeshScheme::new(s.params.clone()).map_err(|e| e.to_string())?);
+                schemes.insert(key, x.clone());
+                x
+            }
+        };
+        crate::files::refine_cage(&scheme, cage, s)
+    }
+
     fn refine(
         &mut self,
         net: &ControlNet,
@@ -686,199 +793,4 @@ impl SurfaceCache {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::document::{SurfaceDocument, height_field, torus};
-    use wlsub_core::{SchemeParams, Weight, WindowKind};
-
-    fn bits(v: &[[f64; 3]]) -> Vec<[u64; 3]> {
-        v.iter().map(|p| p.map(f64::to_bits)).collect()
-    }
-
-    #[test]
-    fn a_drag_through_the_local_path_equals_a_full_refinement_bit_for_bit() {
-        let mut doc = Document {
-            ..Document::example()
-        };
-        let tensor = ComparedSurfaceScheme {
-            params: SurfaceParams {
-                curve: SchemeParams::default()
-                    .with_window(WindowKind::Even)
-                    .with_nu(2)
-                    .with_weight(Weight::Inverse { power: 1.0 }),
-                fit: SurfaceFit::Tensor,
-                ..SurfaceParams::default()
-            },
-            levels: 2,
-            ..ComparedSurfaceScheme::default()
-        };
-        for net in [height_field(9, 8, 0.0, 1), torus(8, 10, 2.0, 0.7)] {
-            doc.surfaces = SurfaceDocument {
-                net,
-                ..SurfaceDocument::default()
-            };
-            doc.surfaces.schemes.push(tensor.clone());
-            let mut cache = SurfaceCache::default();
-            cache.update(&doc, false);
-            let cols = doc.surfaces.net.cols;
-            // A drag: several moves of one vertex, then of another (a corner: wraps on a torus).
-            for (k, v) in [(0, 3 * cols + 4), (1, 3 * cols + 4), (2, 0), (3, 0)] {
-                doc.surfaces.net.points[v][2] += 0.1 * (k + 1) as f64;
-                doc.surfaces.net.points[v][0] -= 0.05;
-                let before = cache.local_updates();
-                assert!(cache.update(&doc, false));
-                assert_eq!(cache.local_updates(), before + 3, "every scheme went local");
-            }
-            let mut fresh = SurfaceCache::default();
-            fresh.update(&doc, false);
-            assert_eq!(fresh.local_updates(), 0);
-            for s in 0..doc.surfaces.schemes.len() {
-                let (a, b) = (
-                    cache.result(s).expect("result"),
-                    fresh.result(s).expect("result"),
-                );
-                let (la, lb) = (a.levels().expect("levels"), b.levels().expect("levels"));
-                for (x, y) in la.iter().zip(lb) {
-                    assert_eq!(bits(&x.points), bits(&y.points));
-                }
-                assert_eq!(
-                    bits(a.normals().expect("normals")),
-                    bits(b.normals().expect("normals"))
-                );
-                assert_eq!(a.gpu_positions(), b.gpu_positions());
-                assert_eq!(a.gpu_normals(), b.gpu_normals());
-                assert_eq!(a.triangles, b.triangles);
-            }
-        }
-    }
-
-    #[test]
-    fn a_drag_of_a_fine_surface_previews_coarser_levels_and_ends_bit_for_bit() {
-        let mut doc = Document::example();
-        doc.surfaces.net = height_field(10, 10, 0.0, 1);
-        for s in &mut doc.surfaces.schemes {
-            s.levels = 3;
-        }
-        let mut cache = SurfaceCache::default();
-        // A view of 80×80 pixels follows at most 400 points while dragging; the 10×10 net
-        // refined 3 levels has 80×80 points, so a drag draws …
-        cache.set_view_size(80.0, 80.0);
-        assert_eq!(cache.drag_budget(), 400);
-        cache.update(&doc, false);
-        let full_rows = cache.result(0).and_then(|r| r.grid()).expect("grid").0;
-        assert_eq!(full_rows, 80);
-        let v = 4 * 10 + 5;
-        for k in 0..4 {
-            doc.surfaces.net.points[v][2] += if k % 2 == 0 { 0.2 } else { -0.1 };
-            assert!(cache.update(&doc, true));
-            for s in 0..doc.surfaces.schemes.len() {
-                let r = cache.result(s).expect("result");
-                assert!(r.is_preview(), "scheme {s} previews the drag");
-                // … level 1 (20×20 = 400 points), the same numbers as refining 1 level.
-                let drawn = r.drawn_levels().expect("levels");
-                assert_eq!(drawn.len(), 2);
-                let mut coarse = doc.clone();
-                coarse.surfaces.schemes[s].levels = 1;
-                let mut fresh = SurfaceCache::default();
-                fresh.update(&coarse, false);
-                let want = fresh.result(s).expect("fresh");
-                assert_eq!(
-                    r.gpu_positions(),
-                    want.gpu_positions(),
-                    "move {k} scheme {s}"
-                );
-                assert_eq!(r.gpu_normals(), want.gpu_normals(), "move {k} scheme {s}");
-            }
-        }
-        // The release: the full refinement follows, bit for bit, and is drawn again.
-        assert!(cache.update(&doc, false));
-        let mut fresh = SurfaceCache::default();
-        fresh.update(&doc, false);
-        for s in 0..doc.surfaces.schemes.len() {
-            let (a, b) = (cache.result(s).expect("a"), fresh.result(s).expect("b"));
-            assert!(!a.is_preview());
-            assert_eq!(
-                bits(a.positions().expect("a")),
-                bits(b.positions().expect("b"))
-            );
-            assert_eq!(bits(a.normals().expect("a")), bits(b.normals().expect("b")));
-            assert_eq!(a.gpu_positions(), b.gpu_positions());
-            assert_eq!(a.gpu_normals(), b.gpu_normals());
-            assert_eq!(a.triangles, b.triangles);
-            assert_eq!(a.wire, b.wire);
-        }
-        assert!(!cache.update(&doc, false), "nothing left to do");
-    }
-
-    #[test]
-    fn the_change_log_covers_every_move_since_a_revision() {
-        let doc = Document {
-            ..Document::example()
-        };
-        let mut doc = doc;
-        let mut cache = SurfaceCache::default();
-        cache.update(&doc, false);
-        let r0 = cache.result(0).expect("result").revision();
-        let cols = doc.surfaces.net.cols;
-        doc.surfaces.net.points[0][2] += 1.0;
-        cache.update(&doc, false);
-        let one = cache.result(0).expect("result").changes.dirty_since(r0);
-        doc.surfaces.net.points[cols * doc.surfaces.net.rows - 1][2] += 1.0;
-        cache.update(&doc, false);
-        let result = cache.result(0).expect("result");
-        let both = result.changes.dirty_since(r0).expect("logged");
-        let n = result.gpu_positions().len();
-        let one = one.expect("logged");
-        assert_eq!(one.start, 0);
-        assert!(one.end < n);
-        // The second move was at the last vertex: the hull runs to the end.
-        assert_eq!(both, 0..n);
-        assert!(result.changes.dirty_since(12_345_678_901).is_none());
-    }
-
-    #[test]
-    fn the_wireframe_of_a_fine_grid_draws_every_kth_line() {
-        assert_eq!(wire_stride(56, 56), 1);
-        assert_eq!(grid_segments(3, 4, false, false, 1).len(), 3 * 3 + 4 * 2);
-        assert_eq!(grid_segments(3, 4, true, true, 1).len(), 2 * 12);
-        let k = wire_stride(512, 400);
-        assert_eq!(k, 6);
-        // Rows 0, 6, …, 510 and the last, 511; columns 0, 6, …, 396 and 399.
-        let segs = grid_segments(512, 400, false, false, k);
-        assert_eq!(segs.len(), (86 + 1) * 399 + (67 + 1) * 511);
-        assert!(
-            segs.iter()
-                .all(|s| s.iter().all(|&i| (i as usize) < 512 * 400))
-        );
-    }
-
-    #[test]
-    fn surface_rules_show_exact_fractions_with_a_common_factor() {
-        let params = SurfaceParams {
-            curve: SchemeParams::default()
-                .with_window(WindowKind::Even)
-                .with_nu(2),
-            ..SurfaceParams::default()
-        };
-        let report = surface_report(&params, 0);
-        assert!(report.error.is_none());
-        assert_eq!(report.rules.len(), 4);
-        let r = &report.rules[0];
-        assert_eq!(r.offset, "(x, y) = (1/4, 1/4)");
-        assert!(r.factor.starts_with("1/"), "{}", r.factor);
-        assert_eq!(r.cells.len(), 4);
-        assert!(r.cells.iter().all(|row| row.len() == 4));
-        assert_eq!(r.grid_lines().len(), 4);
-        // Gaussian weights are not rational: decimals.
-        let gaussian = SurfaceParams {
-            curve: params
-                .curve
-                .clone()
-                .with_weight(Weight::Gaussian { sigma: 1.0 }),
-            ..params
-        };
-        let report = surface_report(&gaussian, 0);
-        assert!(report.rules[0].factor.is_empty());
-        assert!(report.rules[0].cells[0][0].contains('.'));
-    }
-}
+mod tests;
