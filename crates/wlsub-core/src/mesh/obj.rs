@@ -73,7 +73,7 @@ pub fn read_obj<R: Read>(reader: R) -> Result<PolyMesh, MeshReadError> {
             let index = match seen.get(&key) {
                 Some(&i) if m > 0 => i,
                 _ => {
-                    vertices.push([f64::from(p[0]), f64::from(p[1]), f64::from(p[2])]);
+                    vertices.push([p[0], p[1], p[2]]);
                     (vertices.len() - 1) as u32
                 }
             };
