@@ -131,7 +131,12 @@ pub fn faces_outward(mesh: &SurfaceMesh) -> Option<bool> {
         let flux = centroid_flux_of(grid_corners(mesh));
         return (flux != 0.0 && flux.is_finite()).then_some(flux > 0.0);
     }
-    let n = vector_area_of(grid_corners(mesh));
+    faces_up(vector_area_of(grid_corners(mesh)))
+}
+
+/// Whether an open sheet of total vector area `n` faces "up": `+z` unless it stands upright,
+/// then along its largest component; `None` for a degenerate sheet.
+pub(crate) fn faces_up(n: [f64; 3]) -> Option<bool> {
     let len = dot(n, n).sqrt();
     if !(len > 0.0 && len.is_finite()) {
         return None;

@@ -160,18 +160,7 @@ pub fn faces_outward(mesh: &PolyMesh) -> Option<bool> {
     if mesh.is_closed() || flux.abs() > 1e-6 * area.powf(1.5) {
         return (flux != 0.0 && flux.is_finite()).then_some(flux > 0.0);
     }
-    let n = vector_area(mesh.vertices(), &triangles);
-    let len = dot(n, n).sqrt();
-    if !(len > 0.0 && len.is_finite()) {
-        return None;
-    }
-    if n[2].abs() > 1e-9 * len {
-        return Some(n[2] > 0.0);
-    }
-    let k = (0..3)
-        .max_by(|&i, &j| n[i].abs().total_cmp(&n[j].abs()))
-        .unwrap_or(2);
-    Some(n[k] > 0.0)
+    crate::orient::faces_up(vector_area(mesh.vertices(), &triangles))
 }
 
 /// Turns the mesh over where it faces inward (or down), then once more when `flip`; returns

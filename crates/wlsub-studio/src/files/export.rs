@@ -157,11 +157,15 @@ pub fn refine_net(
     s: &ComparedSurfaceScheme,
 ) -> Result<SurfaceRefinement, String> {
     let core = net.to_core()?;
-    let opts = RefineOptions::default()
+    SurfaceRefinement::new(scheme, &core, &workspace_options(s)).map_err(|e| e.to_string())
+}
+
+/// The levels of `s` within the surface workspace's size limit.
+fn workspace_options(s: &ComparedSurfaceScheme) -> RefineOptions {
+    RefineOptions::default()
         .with_levels(s.levels)
         .with_start_level(s.start_level)
-        .with_max_points(MAX_SURFACE_POINTS);
-    SurfaceRefinement::new(scheme, &core, &opts).map_err(|e| e.to_string())
+        .with_max_points(MAX_SURFACE_POINTS)
 }
 
 /// The refinement of control mesh `cage` by surface scheme `s` as the surface workspace
@@ -172,11 +176,7 @@ pub fn refine_cage(
     s: &ComparedSurfaceScheme,
 ) -> Result<MeshRefinement, String> {
     let mesh = cage.to_core()?;
-    let opts = RefineOptions::default()
-        .with_levels(s.levels)
-        .with_start_level(s.start_level)
-        .with_max_points(MAX_SURFACE_POINTS);
-    MeshRefinement::new(scheme, &mesh, &opts).map_err(|e| e.to_string())
+    MeshRefinement::new(scheme, &mesh, &workspace_options(s)).map_err(|e| e.to_string())
 }
 
 /// The document's control mesh refined by surface scheme `scheme` (its finest level), or None
