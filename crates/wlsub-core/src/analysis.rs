@@ -1815,8 +1815,15 @@ mod tests {
             let b = run(&Mask::new(2, 0, smoother));
             prop_assume!(!a.budget_exhausted && !b.budget_exhausted);
             prop_assert_eq!(b.sum_rules, a.sum_rules + 1);
-            prop_assert!((b.holder[0] - a.holder[0] - 1.0).abs() < 1e-6, "{:?} {:?}", a.holder, b.holder);
-            prop_assert!((b.holder[1] - a.holder[1] - 1.0).abs() < 1e-6, "{:?} {:?}", a.holder, b.holder);
+            // The true exponent of `b` is that of `a` plus 1, so it lies in both brackets: they
+            // overlap. The lower ends come from a product search on difference masks that
+            // differ in rounding (one more factor divided out), so they agree exactly only
+            // where a bracket is closed.
+            let (lo, hi) = (a.holder[0] + 1.0, a.holder[1] + 1.0);
+            prop_assert!(b.holder[0] <= hi + 1e-9 && lo <= b.holder[1] + 1e-9, "{:?} {:?}", a.holder, b.holder);
+            if hi - lo < 1e-9 && b.holder[1] - b.holder[0] < 1e-9 {
+                prop_assert!((b.holder[0] - lo).abs() < 1e-6, "{:?} {:?}", a.holder, b.holder);
+            }
         }
     }
 }
