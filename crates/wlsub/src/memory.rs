@@ -28,10 +28,9 @@ pub struct Budget {
 /// `1.5G`, `1000000`.
 pub fn parse_bytes(text: &str) -> Result<u64> {
     let bad = || {
-        let shown: String = text.chars().take(40).collect();
-        let more = if text.chars().count() > 40 { "…" } else { "" };
         anyhow::anyhow!(
-            "--max-memory takes a number of bytes with an optional K, M, G or T suffix (e.g. 4G or 512M), got {shown:?}{more}"
+            "--max-memory takes a number of bytes with an optional K, M, G or T suffix (e.g. 4G or 512M), got {}",
+            wlsub_core::error::quote(text)
         )
     };
     let t = text.trim();
