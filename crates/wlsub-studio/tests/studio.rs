@@ -11,7 +11,7 @@ use wlsub_studio::{AppConfig, Document, StudioApp, StudioOptions};
 
 mod common;
 
-use common::{config, drag, harness, harness_with, press, settle, temp_dir};
+use common::{config, drag, drag_holding, harness, harness_with, press, settle, temp_dir};
 
 fn finest_len(h: &Harness<'_, StudioApp>, scheme: usize) -> usize {
     h.state()
@@ -429,28 +429,6 @@ fn refine_time_of_500_points_6_levels_2_schemes() {
     );
 }
 
-/// Drags with `modifiers` held from `from` to `to` in a few pointer moves.
-fn drag_with(h: &mut Harness<'_, StudioApp>, from: Pos2, to: Pos2, modifiers: Modifiers) {
-    let button = |pos, pressed| Event::PointerButton {
-        pos,
-        button: PointerButton::Primary,
-        pressed,
-        modifiers,
-    };
-    h.event_modifiers(Event::PointerMoved(from), modifiers);
-    h.step();
-    h.event_modifiers(button(from, true), modifiers);
-    h.step();
-    for k in 1..=6 {
-        let t = k as f32 / 6.0;
-        h.event_modifiers(Event::PointerMoved(from + (to - from) * t), modifiers);
-        h.step();
-    }
-    h.event_modifiers(button(to, false), modifiers);
-    h.step();
-    h.run();
-}
-
 fn bits(v: &[[f64; 3]]) -> Vec<[u64; 3]> {
     v.iter().map(|p| p.map(f64::to_bits)).collect()
 }
@@ -653,7 +631,7 @@ fn dragging_a_net_vertex_in_3d_follows_live_and_matches_a_full_refinement() {
     assert!(rect.contains(from));
     let dir = (screen_tip - from).normalized();
     let to = from + dir * 40.0;
-    drag_with(&mut h, from, to, Modifiers::SHIFT);
+    drag_holding(&mut h, from, to, Modifiers::SHIFT);
     let moved = h.state().document().surfaces.net.points[index];
     let d = [
         moved[0] - before[0],

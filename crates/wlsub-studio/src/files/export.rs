@@ -202,6 +202,21 @@ pub fn refine_document_mesh(
         .map_err(|e| FileError::Other(format!("{} cannot refine the mesh: {e}", s.name)))
 }
 
+/// The name of surface scheme `scheme` ("surface" when there is no such scheme) and its OBJ
+/// object name (every character that is not a letter or digit as `_`).
+fn scheme_names(document: &Document, scheme: usize) -> (String, String) {
+    let scheme_name = document
+        .surfaces
+        .schemes
+        .get(scheme)
+        .map_or_else(|| "surface".to_owned(), |s| s.name.clone());
+    let name = scheme_name
+        .chars()
+        .map(|c| if c.is_alphanumeric() { c } else { '_' })
+        .collect();
+    (scheme_name, name)
+}
+
 /// Orients a refined mesh (closed meshes outward, open ones up; turned over once more with
 /// `flip_normals`) and writes it as OBJ with unit vertex normals: what a mesh export writes.
 pub fn write_mesh_export(
@@ -211,15 +226,7 @@ pub fn write_mesh_export(
     flip_normals: bool,
     path: &Path,
 ) -> Result<ExportSummary, FileError> {
-    let scheme_name = document
-        .surfaces
-        .schemes
-        .get(scheme)
-        .map_or_else(|| "surface".to_owned(), |s| s.name.clone());
-    let name: String = scheme_name
-        .chars()
-        .map(|c| if c.is_alphanumeric() { c } else { '_' })
-        .collect();
+    let (scheme_name, name) = scheme_names(document, scheme);
     orient_mesh(&mut mesh, flip_normals);
     write_atomic(path, |w| {
         writeln!(
@@ -267,15 +274,7 @@ pub fn write_surface_export(
     flip_normals: bool,
     path: &Path,
 ) -> Result<ExportSummary, FileError> {
-    let scheme_name = document
-        .surfaces
-        .schemes
-        .get(scheme)
-        .map_or_else(|| "surface".to_owned(), |s| s.name.clone());
-    let name: String = scheme_name
-        .chars()
-        .map(|c| if c.is_alphanumeric() { c } else { '_' })
-        .collect();
+    let (scheme_name, name) = scheme_names(document, scheme);
     wlsub_core::orient::orient(&mut mesh, flip_normals);
     export_surface_obj(path, &name, &mesh, &document.surfaces.net).map_err(io_err(path))?;
     Ok(ExportSummary {
