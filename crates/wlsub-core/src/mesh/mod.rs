@@ -26,6 +26,8 @@ pub mod topology;
 
 pub use refine::{MeshRefinement, MeshScheme, refine_mesh};
 
+use std::sync::OnceLock;
+
 use crate::error::SchemeError;
 
 /// No half-edge (the twin of a boundary half-edge).
@@ -35,14 +37,28 @@ pub const NONE: u32 = u32::MAX;
 pub const MAX_CORNERS: usize = (u32::MAX - 1) as usize;
 
 /// A validated polygon mesh: vertices, faces as corner lists, and their connectivity.
-#[derive(Clone, Debug, PartialEq)]
+///
+/// The connectivity of a mesh made by a refinement step is built when first asked for: the
+/// finest level of a refinement is usually only written out, and its half-edges would be
+/// most of the memory the step writes.
+#[derive(Clone, Debug)]
 pub struct PolyMesh {
     vertices: Vec<[f64; 3]>,
     /// `face_start[f]..face_start[f + 1]` are the corners of face `f`.
     face_start: Vec<u32>,
     /// The vertex of each corner.
     corners: Vec<u32>,
-    conn: Connectivity,
+    conn: OnceLock<Connectivity>,
+    closed: bool,
+}
+
+impl PartialEq for PolyMesh {
+    /// Equal vertices and faces (the connectivity follows from the faces).
+    fn eq(&self, other: &Self) -> bool {
+        self.vertices == other.vertices
+            && self.face_start == other.face_start
+            && self.corners == other.corners
+    }
 }
 
 /// Half-edge connectivity: corner `c` of face `f` is the half-edge from its vertex to the next
@@ -90,26 +106,31 @@ impl PolyMesh {
         validate_faces(&vertices, &face_start, &corners)?;
         orient_faces(vertices.len(), &face_start, &mut corners)?;
         let conn = Connectivity::build(vertices.len(), &face_start, &corners)?;
+        let closed = conn.twin.iter().all(|&t| t != NONE);
         Ok(PolyMesh {
             vertices,
             face_start,
             corners,
-            conn,
+            conn: OnceLock::from(conn),
+            closed,
         })
     }
 
-    /// A mesh made by a refinement step, whose faces are valid by construction.
+    /// A mesh made by a refinement step, whose faces are valid by construction; without
+    /// `conn`, its connectivity is built when first needed.
     pub(crate) fn from_parts(
         vertices: Vec<[f64; 3]>,
         face_start: Vec<u32>,
         corners: Vec<u32>,
-        conn: Connectivity,
+        conn: Option<Connectivity>,
+        closed: bool,
     ) -> Self {
         PolyMesh {
             vertices,
             face_start,
             corners,
-            conn,
+            conn: conn.map_or_else(OnceLock::new, OnceLock::from),
+            closed,
         }
     }
 
@@ -160,13 +181,19 @@ impl PolyMesh {
 
     /// The connectivity.
     pub fn connectivity(&self) -> &Connectivity {
-        &self.conn
+        self.conn.get_or_init(|| {
+            // The faces of a refinement step make a valid manifold by construction (tested
+            // against this search); an empty connectivity would only make charts smaller.
+            let built = Connectivity::build(self.vertices.len(), &self.face_start, &self.corners);
+            debug_assert!(built.is_ok(), "the faces of a step are a manifold");
+            built.unwrap_or_else(|_| Connectivity::unglued(&self.face_start, self.vertices.len()))
+        })
     }
 
     /// The next corner of corner `c` in its face.
     #[inline]
     pub fn next(&self, c: u32) -> u32 {
-        let f = self.conn.face_of[c as usize] as usize;
+        let f = self.connectivity().face_of[c as usize] as usize;
         if c + 1 == self.face_start[f + 1] {
             self.face_start[f]
         } else {
@@ -177,7 +204,7 @@ impl PolyMesh {
     /// The previous corner of corner `c` in its face.
     #[inline]
     pub fn prev(&self, c: u32) -> u32 {
-        let f = self.conn.face_of[c as usize] as usize;
+        let f = self.connectivity().face_of[c as usize] as usize;
         if c == self.face_start[f] {
             self.face_start[f + 1] - 1
         } else {
@@ -193,23 +220,25 @@ impl PolyMesh {
 
     /// Whether vertex `v` is on the boundary.
     pub fn is_boundary_vertex(&self, v: u32) -> bool {
-        self.conn.twin[self.conn.vertex_out[v as usize] as usize] == NONE
+        let conn = self.connectivity();
+        conn.twin[conn.vertex_out[v as usize] as usize] == NONE
     }
 
     /// Whether the mesh has no boundary edge.
     pub fn is_closed(&self) -> bool {
-        self.conn.twin.iter().all(|&t| t != NONE)
+        self.closed
     }
 
     /// The outgoing half-edges (corners) of vertex `v`, counter-clockwise, one per face of its
     /// fan; `boundary` says the fan is open (it starts and ends at a boundary edge).
     pub fn fan(&self, v: u32, out: &mut Vec<u32>) -> bool {
         out.clear();
-        let start = self.conn.vertex_out[v as usize];
+        let conn = self.connectivity();
+        let start = conn.vertex_out[v as usize];
         let mut h = start;
         loop {
             out.push(h);
-            let t = self.conn.twin[self.prev(h) as usize];
+            let t = conn.twin[self.prev(h) as usize];
             if t == NONE {
                 return true;
             }
@@ -222,7 +251,12 @@ impl PolyMesh {
 
     /// The number of edges (boundary edges once, interior edges once).
     pub fn edge_count(&self) -> usize {
-        let boundary = self.conn.twin.iter().filter(|&&t| t == NONE).count();
+        let boundary = self
+            .connectivity()
+            .twin
+            .iter()
+            .filter(|&&t| t == NONE)
+            .count();
         (self.corners.len() - boundary) / 2 + boundary
     }
 
@@ -278,10 +312,8 @@ impl PolyMesh {
             let r = self.face_range(f);
             self.corners[r].reverse();
         }
-        if let Ok(conn) = Connectivity::build(self.vertices.len(), &self.face_start, &self.corners)
-        {
-            self.conn = conn;
-        }
+        // Built again when next asked for.
+        self.conn = OnceLock::new();
     }
 }
 
@@ -455,6 +487,21 @@ fn orient_faces(
 }
 
 impl Connectivity {
+    /// Every face on its own (every edge a boundary edge): what is left of a connectivity that
+    /// could not be built.
+    fn unglued(face_start: &[u32], vertex_count: usize) -> Self {
+        let n = face_start.last().map_or(0, |&l| l as usize);
+        let mut face_of = vec![0u32; n];
+        for (f, w) in face_start.windows(2).enumerate() {
+            face_of[w[0] as usize..w[1] as usize].fill(f as u32);
+        }
+        Connectivity {
+            face_of,
+            twin: vec![NONE; n],
+            vertex_out: vec![0; vertex_count],
+        }
+    }
+
     /// Builds the half-edges of consistently wound faces; fails on non-manifold vertices.
     pub(crate) fn build(
         vertex_count: usize,

@@ -392,11 +392,22 @@ pub fn refine_mesh(
     opts: &RefineOptions,
 ) -> Result<PolyMesh, SchemeError> {
     check_levels(mesh, opts)?;
-    let mut current = mesh.clone();
-    for step in 0..opts.levels {
-        current = refine_step(scheme, &current, opts.start_level + step, step)?;
+    if opts.levels == 0 {
+        return Ok(mesh.clone());
     }
-    Ok(current)
+    let mut current = None;
+    for step in 0..opts.levels {
+        let from = current.as_ref().unwrap_or(mesh);
+        let last = step + 1 == opts.levels;
+        current = Some(step_with(
+            scheme,
+            from,
+            opts.start_level + step,
+            step,
+            !last,
+        )?);
+    }
+    Ok(current.unwrap_or_else(|| mesh.clone()))
 }
 
 /// One step of `mesh` at `level`; `step` counts from the first (robust levels come first).
@@ -406,20 +417,38 @@ pub fn refine_step(
     level: u32,
     step: u32,
 ) -> Result<PolyMesh, SchemeError> {
+    step_with(scheme, mesh, level, step, true)
+}
+
+/// One step; the new mesh's connectivity is built now when `connect`, else when first asked
+/// for. The new faces are made while the new positions are computed.
+fn step_with(
+    scheme: &MeshScheme,
+    mesh: &PolyMesh,
+    level: u32,
+    step: u32,
+    connect: bool,
+) -> Result<PolyMesh, SchemeError> {
     let robust = crate::curve::robust_mode(&scheme.params.curve, step);
-    let mut positions = crate::curve::buffer(mesh.corner_count())?;
-    if robust == Robust::None && scheme.window.kind == WindowKind::Even && scheme.window.nu == 2 {
-        regular_step(scheme, mesh, level, &mut positions)?;
-    } else {
-        let stencils = scheme.level_stencils_with(mesh, level, robust == Robust::None)?;
-        stencils.apply(
-            mesh.vertices(),
-            robust,
-            &scheme.robust_stats,
-            &mut positions,
-        );
-    }
-    topology::split(mesh, positions)
+    let positions = || -> Result<Vec<[f64; 3]>, SchemeError> {
+        let mut positions = crate::curve::buffer(mesh.corner_count())?;
+        if robust == Robust::None && scheme.window.kind == WindowKind::Even && scheme.window.nu == 2
+        {
+            regular_step(scheme, mesh, level, &mut positions)?;
+        } else {
+            let stencils = scheme.level_stencils_with(mesh, level, robust == Robust::None)?;
+            stencils.apply(
+                mesh.vertices(),
+                robust,
+                &scheme.robust_stats,
+                &mut positions,
+            );
+        }
+        Ok(positions)
+    };
+    let (positions, faces) = rayon::join(positions, || topology::split_faces(mesh));
+    let (face_start, corners) = faces?;
+    topology::assemble(mesh, positions?, face_start, corners, connect)
 }
 
 /// The stencils of a quad whose corners are interior vertices of four quads (the 4×4 grid
@@ -464,31 +493,50 @@ impl MeshScheme {
 
 /// The 16 vertices of the 4×4 window of quad `f` by grid cell (see [`RegularStencils`]), or
 /// `None` if a corner is on the boundary or not surrounded by four quads.
+///
+/// Corner `c_i` of `f` (at `P_i`) has the quad `g_i` across the edge `c_i → c_{i+1}` and the
+/// quad `d_i` across `g_i`'s edge leaving `c_i`; `d_i` must also touch `g_{i−1}` (valence 4).
+/// Relative to `P_i` turned by `R^i`, `g_i` gives cell `(0, −1)`, `d_i` `(−1, −1)` and
+/// `g_{i−1}` `(−1, 0)`.
 fn regular_window(mesh: &PolyMesh, f: usize) -> Option<[u32; 16]> {
-    let range = mesh.face_range(f);
-    if range.len() != 4 {
+    let face_start = mesh.face_starts();
+    let (s, e) = (face_start[f], face_start[f + 1]);
+    if e - s != 4 {
         return None;
     }
-    let twin = &mesh.connectivity().twin;
-    let quad = |h: u32| {
-        mesh.face_range(mesh.connectivity().face_of[h as usize] as usize)
-            .len()
-            == 4
+    let conn = mesh.connectivity();
+    let (twin, face_of, corners) = (&conn.twin, &conn.face_of, mesh.corners());
+    // The start of `h`'s face if it is a quad.
+    let quad = |h: u32| -> Option<u32> {
+        let g = face_of[h as usize] as usize;
+        let a = face_start[g];
+        (face_start[g + 1] - a == 4).then_some(a)
     };
-    let turn = |h: u32| {
-        let t = twin[mesh.prev(h) as usize];
-        (t != NONE && quad(t)).then_some(t)
-    };
+    let step = |a: u32, h: u32, k: u32| a + (h - a + k) % 4;
+    // For each corner: g_i's half-edge into c_i's successor reversed (t_i) and its quad start.
+    let mut g = [(0u32, 0u32); 4];
+    for i in 0..4 {
+        let t = twin[(s + i) as usize];
+        if t == NONE {
+            return None;
+        }
+        g[i as usize] = (t, quad(t)?);
+    }
     let mut cells = [0u32; 16];
     let at = |x: i64, y: i64| ((x + 1) * 4 + (y + 1)) as usize;
-    // Corner i sits at P_i; its own cells are P_i + R^i(−1, 0), R^i(−1, −1), R^i(0, −1).
-    let corners = [(0i64, 0i64), (1, 0), (1, 1), (0, 1)];
-    for (i, c) in range.enumerate() {
-        let c = c as u32;
-        let h1 = turn(c)?;
-        let h2 = turn(h1)?;
-        let h3 = turn(h2)?;
-        if turn(h3)? != c {
+    let origin = [(0i64, 0i64), (1, 0), (1, 1), (0, 1)];
+    for i in 0..4usize {
+        let (t, a) = g[i];
+        let (tp, ap) = g[(i + 3) % 4];
+        // g_i = [c_{i+1}, c_i, x, y]: t = c_{i+1} → c_i, then c_i → x.
+        let out = step(a, t, 1);
+        let u = twin[out as usize];
+        if u == NONE {
+            return None;
+        }
+        // d_i = [x, c_i, z, w]: u = x → c_i; its edge c_i → z must be g_{i−1}'s y' → c_i.
+        let b = quad(u)?;
+        if twin[step(b, u, 1) as usize] != step(ap, tp, 3) {
             return None;
         }
         let rot = |(x, y): (i64, i64)| match i {
@@ -497,43 +545,32 @@ fn regular_window(mesh: &PolyMesh, f: usize) -> Option<[u32; 16]> {
             2 => (-x, -y),
             _ => (y, -x),
         };
-        let (px, py) = corners[i];
-        let place = |(dx, dy): (i64, i64)| {
-            let (rx, ry) = rot((dx, dy));
+        let (px, py) = origin[i];
+        let place = |d: (i64, i64)| {
+            let (rx, ry) = rot(d);
             at(px + rx, py + ry)
         };
-        cells[at(px, py)] = mesh.vertex_of(c);
-        cells[place((-1, 0))] = mesh.vertex_of(mesh.prev(h1));
-        cells[place((-1, -1))] = mesh.vertex_of(mesh.next(mesh.next(h2)));
-        cells[place((0, -1))] = mesh.vertex_of(mesh.prev(h2));
+        cells[at(px, py)] = corners[(s as usize) + i];
+        cells[place((0, -1))] = corners[step(a, t, 2) as usize];
+        cells[place((-1, -1))] = corners[step(b, u, 3) as usize];
+        cells[place((-1, 0))] = corners[step(ap, tp, 3) as usize];
     }
     Some(cells)
 }
 
 /// One linear step of an even `ν = 2` scheme: regular quads by [`RegularStencils`] straight
 /// from their 4×4 window, every other face by its chart. The new vertices of a face are its
-/// corners, so blocks of consecutive faces write disjoint runs of the output in parallel.
+/// corners, computed in corner order (each thread keeps the window of the face it is in).
 fn regular_step(
     scheme: &MeshScheme,
     mesh: &PolyMesh,
     level: u32,
     out: &mut Vec<[f64; 3]>,
 ) -> Result<(), SchemeError> {
-    const BLOCK: usize = 2048;
     let regular = scheme.regular_stencils(level)?;
     let old = mesh.vertices();
-    out.clear();
-    out.resize(mesh.corner_count(), [0.0; 3]);
-    let faces = mesh.face_count();
-    let mut blocks = Vec::with_capacity(faces.div_ceil(BLOCK));
-    let mut rest: &mut [[f64; 3]] = out;
-    for first in (0..faces).step_by(BLOCK) {
-        let last = (first + BLOCK).min(faces);
-        let len = mesh.face_starts()[last] as usize - mesh.face_starts()[first] as usize;
-        let (block, tail) = rest.split_at_mut(len);
-        blocks.push((first..last, block));
-        rest = tail;
-    }
+    let face_of = &mesh.connectivity().face_of;
+    let face_start = mesh.face_starts();
     let sum = |vertices: &[u32], weights: &[f64]| {
         let mut p = [0.0; 3];
         for (&v, &w) in vertices.iter().zip(weights) {
@@ -544,29 +581,49 @@ fn regular_step(
         }
         p
     };
-    blocks
-        .into_par_iter()
-        .map_init(ChartBuilder::default, |b, (range, block)| {
-            let mut at = 0;
-            for f in range {
-                let n = mesh.face_range(f).len();
-                let dst = &mut block[at..at + n];
-                at += n;
-                if let Some(cells) = regular_window(mesh, f) {
-                    for (p, w) in dst.iter_mut().zip(&regular.weights) {
-                        *p = sum(&cells, w);
-                    }
-                    continue;
-                }
-                let (vertices, _, shape) = scheme.shape(b, mesh, Seed::Face(f as u32), level)?;
-                for (p, s) in dst.iter_mut().zip(shape.iter()) {
-                    *p = sum(&vertices, &s.weights);
-                }
+    /// The face a thread is in: its window, or its chart's vertices and stencils.
+    enum Current {
+        None,
+        Regular(usize, [u32; 16]),
+        Chart(usize, Vec<u32>, Shape),
+        Failed(SchemeError),
+    }
+    let failed = Mutex::new(None);
+    out.clear();
+    out.par_extend((0..mesh.corner_count()).into_par_iter().map_init(
+        || (ChartBuilder::default(), Current::None),
+        |(builder, current), c| {
+            let f = face_of[c] as usize;
+            let fresh = match current {
+                Current::Regular(g, _) | Current::Chart(g, ..) => *g != f,
+                Current::None => true,
+                Current::Failed(_) => false,
+            };
+            if fresh {
+                *current = match regular_window(mesh, f) {
+                    Some(cells) => Current::Regular(f, cells),
+                    None => match scheme.shape(builder, mesh, Seed::Face(f as u32), level) {
+                        Ok((vertices, _, shape)) => Current::Chart(f, vertices, shape),
+                        Err(e) => Current::Failed(e),
+                    },
+                };
             }
-            Ok(())
-        })
-        .collect::<Result<Vec<()>, SchemeError>>()?;
-    Ok(())
+            let k = c - face_start[f] as usize;
+            match current {
+                Current::Regular(_, cells) => sum(cells, &regular.weights[k]),
+                Current::Chart(_, vertices, shape) => sum(vertices, &shape[k].weights),
+                Current::Failed(e) => {
+                    lock(&failed).get_or_insert_with(|| e.clone());
+                    [0.0; 3]
+                }
+                Current::None => [0.0; 3],
+            }
+        },
+    ));
+    match failed.into_inner().unwrap_or_else(|p| p.into_inner()) {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
 }
 
 /// The new vertices of one level a vertex move changed.
@@ -614,7 +671,11 @@ impl MeshRefinement {
             let mut positions = crate::curve::buffer(s.len())?;
             s.apply(cur.vertices(), r, &scheme.robust_stats, &mut positions);
             dependents.push(s.dependents(cur.vertices().len()));
-            let next = topology::split(cur, positions)?;
+            let next = if step + 1 == opts.levels {
+                topology::split_faces_only(cur, positions)?
+            } else {
+                topology::split(cur, positions)?
+            };
             stencils.push(s);
             robust.push(r);
             levels.push(next);
@@ -691,5 +752,51 @@ impl MeshRefinement {
             changed = next;
         }
         Ok(change)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::shapes;
+
+    /// The regular shortcut (windows found by walking four quads) against every face's own
+    /// chart, on a sphere whose extraordinary vertices leave both kinds of face.
+    #[test]
+    fn regular_windows_give_the_charts_stencils() {
+        let scheme = MeshScheme::new(SurfaceParams {
+            curve: crate::SchemeParams::default()
+                .with_window(WindowKind::Even)
+                .with_nu(2)
+                .with_degree(2),
+            ..SurfaceParams::default()
+        })
+        .expect("scheme");
+        let mut mesh = shapes::quad_sphere(4).expect("sphere");
+        for level in 0..3 {
+            let mut fast = Vec::new();
+            regular_step(&scheme, &mesh, level, &mut fast).expect("regular step");
+            let charts = scheme
+                .level_stencils_with(&mesh, level, false)
+                .expect("charts");
+            let mut slow = Vec::new();
+            charts.apply(
+                mesh.vertices(),
+                Robust::None,
+                &RobustStats::default(),
+                &mut slow,
+            );
+            assert_eq!(fast.len(), slow.len());
+            let regular = (0..mesh.face_count())
+                .filter(|&f| regular_window(&mesh, f).is_some())
+                .count();
+            assert!(regular > 0 && regular < mesh.face_count(), "{regular}");
+            for (a, b) in fast.iter().zip(&slow) {
+                for d in 0..3 {
+                    assert!((a[d] - b[d]).abs() < 1e-12, "{a:?} {b:?}");
+                }
+            }
+            mesh = topology::split(&mesh, fast).expect("split");
+        }
     }
 }

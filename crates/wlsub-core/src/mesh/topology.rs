@@ -64,7 +64,52 @@ pub fn split_faces(mesh: &PolyMesh) -> Result<(Vec<u32>, Vec<u32>), SchemeError>
 pub fn split(mesh: &PolyMesh, positions: Vec<[f64; 3]>) -> Result<PolyMesh, SchemeError> {
     let (face_start, corners) = split_faces(mesh)?;
     let conn = split_connectivity(mesh, &face_start, &corners)?;
-    Ok(PolyMesh::from_parts(positions, face_start, corners, conn))
+    Ok(PolyMesh::from_parts(
+        positions,
+        face_start,
+        corners,
+        Some(conn),
+        mesh.is_closed(),
+    ))
+}
+
+/// The split mesh from its faces (made by [`split_faces`]) and `positions`, with its
+/// connectivity now when `connect`, else built if it is ever asked for.
+pub fn assemble(
+    mesh: &PolyMesh,
+    positions: Vec<[f64; 3]>,
+    face_start: Vec<u32>,
+    corners: Vec<u32>,
+    connect: bool,
+) -> Result<PolyMesh, SchemeError> {
+    let conn = if connect {
+        Some(split_connectivity(mesh, &face_start, &corners)?)
+    } else {
+        None
+    };
+    Ok(PolyMesh::from_parts(
+        positions,
+        face_start,
+        corners,
+        conn,
+        mesh.is_closed(),
+    ))
+}
+
+/// The split mesh's faces with `positions`, its connectivity left to be built if it is ever
+/// asked for (the finest level of a refinement, which is only written out).
+pub fn split_faces_only(
+    mesh: &PolyMesh,
+    positions: Vec<[f64; 3]>,
+) -> Result<PolyMesh, SchemeError> {
+    let (face_start, corners) = split_faces(mesh)?;
+    Ok(PolyMesh::from_parts(
+        positions,
+        face_start,
+        corners,
+        None,
+        mesh.is_closed(),
+    ))
 }
 
 /// The half-edges of the split, read off the old mesh instead of searched for.
