@@ -459,6 +459,13 @@ struct RegularStencils {
     weights: [[f64; 16]; 4],
 }
 
+impl RegularStencils {
+    /// The weights by cell, then corner.
+    fn by_cell(&self) -> [[f64; 4]; 16] {
+        std::array::from_fn(|cell| std::array::from_fn(|k| self.weights[k][cell]))
+    }
+}
+
 impl MeshScheme {
     /// The regular stencils at `level`, made once from the chart of the middle face of a 4×4
     /// grid (so they are the general path's stencils, in grid order).
@@ -522,9 +529,9 @@ fn regular_window(mesh: &PolyMesh, f: usize) -> Option<[u32; 16]> {
         }
         g[i as usize] = (t, quad(t)?);
     }
+    // By corner: the cells of P_i and of R^i (0, −1), R^i (−1, −1), R^i (−1, 0) about it.
+    const CELLS: [[usize; 4]; 4] = [[5, 4, 0, 1], [9, 13, 12, 8], [10, 11, 15, 14], [6, 2, 3, 7]];
     let mut cells = [0u32; 16];
-    let at = |x: i64, y: i64| ((x + 1) * 4 + (y + 1)) as usize;
-    let origin = [(0i64, 0i64), (1, 0), (1, 1), (0, 1)];
     for i in 0..4usize {
         let (t, a) = g[i];
         let (tp, ap) = g[(i + 3) % 4];
@@ -539,21 +546,11 @@ fn regular_window(mesh: &PolyMesh, f: usize) -> Option<[u32; 16]> {
         if twin[step(b, u, 1) as usize] != step(ap, tp, 3) {
             return None;
         }
-        let rot = |(x, y): (i64, i64)| match i {
-            0 => (x, y),
-            1 => (-y, x),
-            2 => (-x, -y),
-            _ => (y, -x),
-        };
-        let (px, py) = origin[i];
-        let place = |d: (i64, i64)| {
-            let (rx, ry) = rot(d);
-            at(px + rx, py + ry)
-        };
-        cells[at(px, py)] = corners[(s as usize) + i];
-        cells[place((0, -1))] = corners[step(a, t, 2) as usize];
-        cells[place((-1, -1))] = corners[step(b, u, 3) as usize];
-        cells[place((-1, 0))] = corners[step(ap, tp, 3) as usize];
+        let [own, side, diagonal, before] = CELLS[i];
+        cells[own] = corners[(s as usize) + i];
+        cells[side] = corners[step(a, t, 2) as usize];
+        cells[diagonal] = corners[step(b, u, 3) as usize];
+        cells[before] = corners[step(ap, tp, 3) as usize];
     }
     Some(cells)
 }
@@ -581,10 +578,25 @@ fn regular_step(
         }
         p
     };
+    // Σ_cell w[k][cell] · old[cells[cell]] for the four corners k, in cell order as `sum`
+    // adds (the same bits), the corners side by side.
+    let by_cell = regular.by_cell();
+    let four = |cells: &[u32; 16]| -> [[f64; 3]; 4] {
+        let (mut x, mut y, mut z) = ([0.0f64; 4], [0.0f64; 4], [0.0f64; 4]);
+        for (&v, w) in cells.iter().zip(&by_cell) {
+            let q = old[v as usize];
+            for k in 0..4 {
+                x[k] += w[k] * q[0];
+                y[k] += w[k] * q[1];
+                z[k] += w[k] * q[2];
+            }
+        }
+        std::array::from_fn(|k| [x[k], y[k], z[k]])
+    };
     /// The face a thread is in: its window, or its chart's vertices and stencils.
     enum Current {
         None,
-        Regular(usize, [u32; 16]),
+        Regular(usize, [[f64; 3]; 4]),
         Chart(usize, Vec<u32>, Shape),
         Failed(SchemeError),
     }
@@ -601,7 +613,8 @@ fn regular_step(
             };
             if fresh {
                 *current = match regular_window(mesh, f) {
-                    Some(cells) => Current::Regular(f, cells),
+                    // The face's four new vertices at once.
+                    Some(cells) => Current::Regular(f, four(&cells)),
                     None => match scheme.shape(builder, mesh, Seed::Face(f as u32), level) {
                         Ok((vertices, _, shape)) => Current::Chart(f, vertices, shape),
                         Err(e) => Current::Failed(e),
@@ -610,7 +623,7 @@ fn regular_step(
             }
             let k = c - face_start[f] as usize;
             match current {
-                Current::Regular(_, cells) => sum(cells, &regular.weights[k]),
+                Current::Regular(_, points) => points[k],
                 Current::Chart(_, vertices, shape) => sum(vertices, &shape[k].weights),
                 Current::Failed(e) => {
                     lock(&failed).get_or_insert_with(|| e.clone());
@@ -671,11 +684,9 @@ impl MeshRefinement {
             let mut positions = crate::curve::buffer(s.len())?;
             s.apply(cur.vertices(), r, &scheme.robust_stats, &mut positions);
             dependents.push(s.dependents(cur.vertices().len()));
-            let next = if step + 1 == opts.levels {
-                topology::split_faces_only(cur, positions)?
-            } else {
-                topology::split(cur, positions)?
-            };
+            let (face_start, corners) = topology::split_faces(cur)?;
+            let connect = step + 1 < opts.levels;
+            let next = topology::assemble(cur, positions, face_start, corners, connect)?;
             stencils.push(s);
             robust.push(r);
             levels.push(next);

@@ -96,22 +96,6 @@ pub fn assemble(
     ))
 }
 
-/// The split mesh's faces with `positions`, its connectivity left to be built if it is ever
-/// asked for (the finest level of a refinement, which is only written out).
-pub fn split_faces_only(
-    mesh: &PolyMesh,
-    positions: Vec<[f64; 3]>,
-) -> Result<PolyMesh, SchemeError> {
-    let (face_start, corners) = split_faces(mesh)?;
-    Ok(PolyMesh::from_parts(
-        positions,
-        face_start,
-        corners,
-        None,
-        mesh.is_closed(),
-    ))
-}
-
 /// The half-edges of the split, read off the old mesh instead of searched for.
 ///
 /// With `t` the twin of old corner `c` and `c < t`, the quad of their edge is
