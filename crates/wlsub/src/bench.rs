@@ -66,19 +66,23 @@ fn paired<T>(
     bytes: usize,
     mut f: impl FnMut() -> anyhow::Result<T>,
 ) -> anyhow::Result<Paired> {
-    let words = bytes.div_ceil(8);
-    let src: Vec<f64> = (0..words).map(|i| i as f64).collect();
-    let mut dst = vec![0.0; words];
-    let copy_seconds = median_seconds(runs, || {
-        dst.copy_from_slice(black_box(&src));
-        Ok(black_box(dst[words / 2]))
-    })?;
-    drop((src, dst));
+    let copy_seconds = copy_seconds(runs, bytes)?;
     let seconds = median_seconds(runs, &mut f)?;
     Ok(Paired {
         seconds,
         copy_seconds,
         ratio: seconds / copy_seconds,
+    })
+}
+
+/// The median time of copying `bytes` between two buffers already in memory.
+fn copy_seconds(runs: usize, bytes: usize) -> anyhow::Result<f64> {
+    let words = bytes.div_ceil(8);
+    let src: Vec<f64> = (0..words).map(|i| i as f64).collect();
+    let mut dst = vec![0.0; words];
+    median_seconds(runs, || {
+        dst.copy_from_slice(black_box(&src));
+        Ok(black_box(dst[words / 2]))
     })
 }
 
@@ -205,17 +209,26 @@ fn mesh_refine(runs: usize) -> anyhow::Result<Value> {
     })?;
     let mesh = shapes::quad_sphere(58)?;
     let opts = RefineOptions::default().with_levels(3);
-    let points_out = refine_mesh(&scheme, &mesh, &opts)?.vertices().len();
+    let fine = refine_mesh(&scheme, &mesh, &opts)?;
+    let points_out = fine.vertices().len();
+    // The whole output mesh: positions, and the faces as corner lists with their starts.
+    let mesh_bytes = points_out * 24 + (fine.corner_count() + fine.face_count() + 1) * 4;
+    let faces_out = fine.face_count();
+    drop(fine);
     let runs = runs.clamp(1, 5);
     let all = paired(runs, points_out * 24, || {
         Ok(refine_mesh(&scheme, &mesh, &opts)?)
     })?;
+    let whole = copy_seconds(runs, mesh_bytes)?;
     Ok(json!({
         "faces_in": mesh.face_count(),
         "points_out": points_out,
+        "faces_out": faces_out,
         "seconds": all.seconds,
         "copy_seconds": all.copy_seconds,
         "ratio": all.ratio,
+        "mesh_copy_seconds": whole,
+        "mesh_copy_ratio": all.seconds / whole,
         "ns_per_point": all.seconds * 1e9 / points_out as f64,
         "cached_shapes": scheme.cached_shapes(),
     }))

@@ -115,14 +115,7 @@ pub fn vertex_normals(mesh: &PolyMesh) -> Vec<[f64; 3]> {
     let p = mesh.vertices();
     let mut normals = vec![[0.0; 3]; p.len()];
     for face in mesh.faces() {
-        let mut n = [0.0; 3];
-        let o = p[face[0] as usize];
-        for k in 1..face.len() - 1 {
-            let t = cross(sub(p[face[k] as usize], o), sub(p[face[k + 1] as usize], o));
-            for d in 0..3 {
-                n[d] += 0.5 * t[d];
-            }
-        }
+        let n = face_area_vector(p, face);
         for &v in face {
             for d in 0..3 {
                 normals[v as usize][d] += n[d];
@@ -130,14 +123,77 @@ pub fn vertex_normals(mesh: &PolyMesh) -> Vec<[f64; 3]> {
         }
     }
     for n in &mut normals {
-        let len = dot(*n, *n).sqrt();
-        *n = if len > 0.0 && len.is_finite() {
-            n.map(|x| x / len)
-        } else {
-            [0.0, 0.0, 1.0]
-        };
+        *n = unit_or_up(*n);
     }
     normals
+}
+
+/// The area vector of a face, from the fan of triangles about its first corner.
+fn face_area_vector(p: &[[f64; 3]], face: &[u32]) -> [f64; 3] {
+    let mut n = [0.0; 3];
+    let o = p[face[0] as usize];
+    for k in 1..face.len() - 1 {
+        let t = cross(sub(p[face[k] as usize], o), sub(p[face[k + 1] as usize], o));
+        for d in 0..3 {
+            n[d] += 0.5 * t[d];
+        }
+    }
+    n
+}
+
+fn unit_or_up(n: [f64; 3]) -> [f64; 3] {
+    let len = dot(n, n).sqrt();
+    if len > 0.0 && len.is_finite() {
+        n.map(|x| x / len)
+    } else {
+        [0.0, 0.0, 1.0]
+    }
+}
+
+/// Recomputes in `normals` (the [`vertex_normals`] of `mesh` before some vertices moved) the
+/// normals the moved vertices reach, the vertices of their faces, with the same sums in the
+/// same order, so the result is the same bits as [`vertex_normals`] of the moved mesh.
+/// Returns the vertices recomputed, ascending.
+/// (Normals of another mesh, of another length, are all recomputed.)
+pub fn update_vertex_normals(
+    mesh: &PolyMesh,
+    normals: &mut Vec<[f64; 3]>,
+    moved: &[u32],
+) -> Vec<u32> {
+    let p = mesh.vertices();
+    if normals.len() != p.len() {
+        *normals = vertex_normals(mesh);
+        return (0..p.len() as u32).collect();
+    }
+    let conn = mesh.connectivity();
+    let faces_of = |v: u32, fan: &mut Vec<u32>, faces: &mut Vec<u32>| {
+        faces.clear();
+        mesh.fan(v, fan);
+        faces.extend(fan.iter().map(|&h| conn.face_of[h as usize]));
+        faces.sort_unstable();
+    };
+    let (mut fan, mut faces) = (Vec::new(), Vec::new());
+    let mut reached = Vec::new();
+    for &v in moved {
+        faces_of(v, &mut fan, &mut faces);
+        for &f in &faces {
+            reached.extend_from_slice(mesh.face(f as usize));
+        }
+    }
+    reached.sort_unstable();
+    reached.dedup();
+    for &v in &reached {
+        faces_of(v, &mut fan, &mut faces);
+        let mut n = [0.0; 3];
+        for &f in &faces {
+            let a = face_area_vector(p, mesh.face(f as usize));
+            for d in 0..3 {
+                n[d] += a[d];
+            }
+        }
+        normals[v as usize] = unit_or_up(n);
+    }
+    reached
 }
 
 /// Whether the mesh faces outward or up; `None` when it cannot tell (a degenerate mesh).

@@ -422,6 +422,35 @@ fn local_updates_equal_a_full_refinement() {
 }
 
 #[test]
+fn local_normal_updates_are_the_normals_of_the_moved_mesh() {
+    let scheme = MeshScheme::new(params(WindowKind::Even, 2, 2)).expect("scheme");
+    // A vertex of the small cages reaches every refined vertex; one of the sphere does not.
+    let sphere = shapes::quad_sphere(6).expect("sphere");
+    for cage in [shapes::open_box(), shapes::pentagonal_prism(), sphere] {
+        let opts = RefineOptions::default().with_levels(3);
+        let mut live = MeshRefinement::new(&scheme, &cage, &opts).expect("refinement");
+        let mut normals = super::obj::vertex_normals(live.finest());
+        for (v, p) in [(0, [0.3, -0.2, 1.7]), (3, [2.0, 0.5, -0.4])] {
+            let change = live.move_vertex(v, p).expect("move");
+            let reached =
+                super::obj::update_vertex_normals(live.finest(), &mut normals, change.finest());
+            let all = super::obj::vertex_normals(live.finest());
+            let bits = |n: &[[f64; 3]]| -> Vec<[u64; 3]> {
+                n.iter().map(|q| q.map(f64::to_bits)).collect()
+            };
+            assert_eq!(bits(&normals), bits(&all));
+            let small = cage.face_count() < 20;
+            assert!(
+                (small || reached.len() < all.len()) && reached.len() >= change.finest().len(),
+                "{} of {}",
+                reached.len(),
+                all.len()
+            );
+        }
+    }
+}
+
+#[test]
 fn obj_round_trip_faces_outward() {
     for mesh in mixed_meshes() {
         let mut m = mesh.clone();

@@ -3,13 +3,14 @@
 //! refinement from scratch), triangulated with unit vertex normals for the renderer.
 //!
 //! After a local update the positions the move reached are converted to `f32` again and the
-//! normals recomputed (every vertex: the simple, exact path), and the range of vertices whose
+//! normals of the vertices around them recomputed (the same bits as recomputing them all),
+//! and the range of vertices whose
 //! buffers changed is logged for a partial upload.
 
 use std::sync::Arc;
 
 use wlsub_core::SurfaceParams;
-use wlsub_core::mesh::obj::vertex_normals;
+use wlsub_core::mesh::obj::{update_vertex_normals, vertex_normals};
 use wlsub_core::mesh::{MeshRefinement, PolyMesh};
 
 use super::{SurfaceResult, to_f32};
@@ -127,7 +128,7 @@ impl SurfaceResult {
             return false;
         };
         let finest = surface.refinement.finest();
-        surface.normals = vertex_normals(finest);
+        let reached = update_vertex_normals(finest, &mut surface.normals, change.finest());
         let n = finest.vertices().len();
         if self.positions.len() != n || self.normals.len() != n {
             return false;
@@ -145,11 +146,14 @@ impl SurfaceResult {
             }
         }
         let normals = Arc::make_mut(&mut self.normals);
-        for (i, (d, s)) in normals.iter_mut().zip(&surface.normals).enumerate() {
-            let s = s.map(|x| x as f32);
-            if *d != s {
-                *d = s;
-                mark(i);
+        for &i in &reached {
+            let i = i as usize;
+            if let (Some(d), Some(s)) = (normals.get_mut(i), surface.normals.get(i)) {
+                let s = s.map(|x| x as f32);
+                if *d != s {
+                    *d = s;
+                    mark(i);
+                }
             }
         }
         if let Some((a, b)) = dirty {
