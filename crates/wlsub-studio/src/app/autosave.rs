@@ -1,0 +1,46 @@
+//! The autosave of unsaved work: written once the document has differed from the file for the
+//! configured interval, removed when the work is saved or undone back to the saved state.
+
+use std::time::Duration;
+
+use crate::files;
+
+use super::StudioApp;
+
+impl StudioApp {
+    /// Writes unsaved work to the autosave file once it has waited the interval, and schedules
+    /// the frame that will do it.
+    pub(super) fn autosave_tick(&mut self, ctx: &egui::Context, now: f64) {
+        let Some(path) = self.autosave.path.clone() else {
+            return;
+        };
+        let revision = self.editor.revision();
+        if !self.editor.is_modified() {
+            if self.autosave.written_revision != revision {
+                files::remove_autosave(&path);
+                self.autosave.written_revision = revision;
+            }
+            self.autosave.dirty_since = None;
+            return;
+        }
+        if self.autosave.written_revision == revision {
+            return;
+        }
+        let since = *self.autosave.dirty_since.get_or_insert(now);
+        let due = since + self.config.autosave_interval.as_secs_f64();
+        if now < due {
+            ctx.request_repaint_after(Duration::from_secs_f64(due - now));
+            return;
+        }
+        match files::write_autosave(&path, &self.project(), self.project_path.as_deref()) {
+            Ok(()) => {
+                self.autosave.written_revision = revision;
+                self.autosave.dirty_since = None;
+            }
+            Err(e) => {
+                self.set_status(format!("Autosave failed: {e}"), true);
+                self.autosave.dirty_since = Some(now);
+            }
+        }
+    }
+}

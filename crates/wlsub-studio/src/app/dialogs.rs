@@ -1,0 +1,130 @@
+//! The modal dialogs of the frame: the in-app file dialog, the Save / Discard / Cancel question
+//! before unsaved work is replaced, and the offer to recover an autosave.
+
+use egui::ViewportCommand;
+
+use crate::files::dialog::DialogOutcome;
+use crate::files::{self, Found};
+use crate::menu::MenuAction;
+use crate::widgets::{self, SaveChoice};
+
+use super::StudioApp;
+
+impl StudioApp {
+    /// The modal dialogs: the file dialog, Save / Discard / Cancel, recovery.
+    pub(super) fn dialogs_ui(&mut self, ctx: &egui::Context) {
+        if let Some((dialog, _)) = &mut self.dialog {
+            match dialog.show(ctx) {
+                DialogOutcome::Open => {}
+                DialogOutcome::Cancelled => self.dialog = None,
+                DialogOutcome::Chosen(path) => {
+                    if let Some((_, purpose)) = self.dialog.take() {
+                        self.file_chosen(ctx, purpose, path);
+                    }
+                }
+            }
+            return;
+        }
+        if let Some(action) = self.confirm.clone() {
+            self.confirm_ui(ctx, action);
+            return;
+        }
+        self.recovery_ui(ctx);
+    }
+
+    fn confirm_ui(&mut self, ctx: &egui::Context, action: MenuAction) {
+        let what = match &action {
+            MenuAction::Quit => "quitting",
+            MenuAction::New => "starting a new project",
+            MenuAction::Open => "opening another project",
+            MenuAction::Preset(_) => "loading the preset",
+            _ => "going on",
+        };
+        let name = self
+            .project_path
+            .as_ref()
+            .and_then(|p| p.file_name())
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "the untitled project".to_owned());
+        match widgets::save_discard_cancel_ui(ctx, &name, what) {
+            Some(SaveChoice::Save) => {
+                self.confirm = None;
+                match self.project_path.clone() {
+                    Some(path) => {
+                        if self.save_to(&path) {
+                            self.run_menu_action(ctx, action);
+                        }
+                    }
+                    None => self.ask_save_as(ctx, Some(action)),
+                }
+            }
+            Some(SaveChoice::Discard) => {
+                self.confirm = None;
+                if action == MenuAction::Quit {
+                    self.allow_close = true;
+                    ctx.send_viewport_cmd(ViewportCommand::Close);
+                } else {
+                    self.run_menu_action(ctx, action);
+                }
+            }
+            Some(SaveChoice::Cancel) => self.confirm = None,
+            None => {}
+        }
+    }
+
+    fn recovery_ui(&mut self, ctx: &egui::Context) {
+        let Some(found) = self.recovery.first().cloned() else {
+            return;
+        };
+        match found {
+            Found::KeptAside { kept, reason } => {
+                self.recovery.remove(0);
+                self.set_status(
+                    format!(
+                        "An autosave could not be read ({reason}); it was kept as {}",
+                        kept.display()
+                    ),
+                    true,
+                );
+            }
+            Found::Usable { path, autosave } => {
+                let when = files::age_of(autosave.saved_at);
+                let mut choice = None;
+                egui::Modal::new(egui::Id::unique("recover autosave")).show(ctx, |ui| {
+                    ui.heading("Recover unsaved work?");
+                    ui.label(format!(
+                        "An editor ended without saving its work (autosaved {when}{}).",
+                        autosave
+                            .project
+                            .as_ref()
+                            .map(|p| format!(" (project {})", p.display()))
+                            .unwrap_or_else(|| " (an untitled project)".to_owned())
+                    ));
+                    ui.horizontal(|ui| {
+                        if ui.button("Recover").clicked() {
+                            choice = Some(true);
+                        }
+                        if ui.button("Discard").clicked() {
+                            choice = Some(false);
+                        }
+                    });
+                });
+                match choice {
+                    Some(true) => {
+                        self.recovery.remove(0);
+                        let autosave = *autosave;
+                        self.replace_project(autosave.document, autosave.project);
+                        self.editor.mark_modified();
+                        files::remove_autosave(&path);
+                        self.set_status("Recovered the autosaved work (not saved yet)", false);
+                    }
+                    Some(false) => {
+                        self.recovery.remove(0);
+                        files::remove_autosave(&path);
+                    }
+                    None => {}
+                }
+            }
+        }
+    }
+}

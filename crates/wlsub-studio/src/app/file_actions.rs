@@ -1,0 +1,266 @@
+//! What the app does with files: opening and saving projects (and replacing the document by
+//! one), the imports and exports of the workspaces, presets, and asking for a file (the
+//! system dialog where it can be shown, the in-app one otherwise) and acting on the answer.
+
+use std::path::{Path, PathBuf};
+
+use crate::document::Workspace;
+use crate::files::dialog::{
+    DialogKind, FileDialog, FileFilter, FileRequest, NativeOutcome, native_dialog,
+    native_dialog_expected,
+};
+use crate::files::{self, CurveFormat, Project};
+use crate::menu::MenuAction;
+use crate::presets;
+
+use super::{FilePurpose, StudioApp};
+
+impl StudioApp {
+    pub(super) fn replace_project(&mut self, project: Project, path: Option<PathBuf>) {
+        let Project { document, view } = project;
+        self.editor.reset(document);
+        self.workspace = view.workspace;
+        self.curves.reset(self.editor.document(), view.camera_2d);
+        self.surfaces.reset(view.camera_3d);
+        self.set_project_path(path);
+        self.autosave.written_revision = self.editor.revision();
+        self.autosave.dirty_since = None;
+    }
+
+    /// Opens a project file (or a preset file) at once, without asking about unsaved work; a
+    /// bad file leaves the document untouched and says why.
+    pub fn open_path(&mut self, path: &Path) -> bool {
+        match files::open_project(path) {
+            Ok(project) => {
+                self.replace_project(project, Some(path.to_path_buf()));
+                self.set_status(format!("Opened {}", path.display()), false);
+                true
+            }
+            Err(e) => {
+                self.set_status(format!("Could not open: {e}"), true);
+                false
+            }
+        }
+    }
+
+    /// Saves the project to `path` (atomically) and makes it the project's file.
+    pub fn save_to(&mut self, path: &Path) -> bool {
+        match files::save_project(path, &self.project()) {
+            Ok(()) => {
+                self.editor.mark_saved();
+                self.set_project_path(Some(path.to_path_buf()));
+                if let Some(a) = &self.autosave.path {
+                    files::remove_autosave(a);
+                }
+                self.autosave.written_revision = self.editor.revision();
+                self.autosave.dirty_since = None;
+                self.set_status(format!("Saved {}", path.display()), false);
+                true
+            }
+            Err(e) => {
+                self.set_status(format!("Could not save: {e}"), true);
+                false
+            }
+        }
+    }
+
+    /// Replaces the active curve's points by those of a CSV file (one undo step).
+    pub fn import_csv(&mut self, path: &Path) -> bool {
+        let r = self.curves.import_csv(&mut self.editor, path);
+        self.report(r)
+    }
+
+    /// Replaces the active curve by the control polygon of an SVG path (one undo step).
+    pub fn import_svg(&mut self, path: &Path) -> bool {
+        let curve = self.curves.selection.active_curve;
+        let r = crate::curves::precise::import_svg(&mut self.editor, curve, path);
+        if r.is_ok() {
+            self.curves.selection.points.clear();
+            self.curves.fit_pending = true;
+        }
+        self.report(r)
+    }
+
+    /// Exports the refined active curve of scheme `scheme`.
+    pub fn export_curve(&mut self, path: &Path, scheme: usize, format: CurveFormat) -> bool {
+        let r = self
+            .curves
+            .export_curve(self.editor.document(), path, scheme, format);
+        self.report(r)
+    }
+
+    /// Exports the refined surface of scheme `scheme` and the control net as OBJ.
+    pub fn export_surface(&mut self, path: &Path, scheme: usize) -> bool {
+        let r = self
+            .surfaces
+            .export_surface(self.editor.document(), path, scheme);
+        self.report(r)
+    }
+
+    /// Makes an OBJ polygon mesh the control of the surface workspace, and shows it.
+    pub fn import_mesh_obj(&mut self, path: &Path) -> bool {
+        let r = self.surfaces.import_mesh_obj(&mut self.editor, path);
+        if r.is_ok() {
+            self.workspace = Workspace::Surfaces;
+        }
+        self.report(r)
+    }
+
+    /// Replaces the control net by an OBJ quad grid.
+    pub fn import_net_obj(&mut self, path: &Path) -> bool {
+        let r = self.surfaces.import_net_obj(&mut self.editor, path);
+        self.report(r)
+    }
+
+    /// Replaces the control net by CSV points (row-major) read as `rows` rows; a count that is
+    /// not a square asks for the rows.
+    pub fn import_net_csv(&mut self, path: &Path, rows: Option<usize>) -> bool {
+        match self.surfaces.import_net_csv(&mut self.editor, path, rows) {
+            Ok(Some(m)) => self.report(Ok(m)),
+            Ok(None) => false,
+            Err(m) => self.report(Err(m)),
+        }
+    }
+
+    /// Asks for a PNG of the views, written to `path` once the next frame is rendered (as a
+    /// picture: without the selection and hover marks).
+    pub fn export_png(&mut self, ctx: &egui::Context, path: &Path) {
+        self.curves.picture = true;
+        self.pending_png = Some(path.to_path_buf());
+        ctx.request_repaint();
+    }
+
+    /// Loads a built-in preset at once, without asking about unsaved work.
+    pub fn load_preset(&mut self, name: &str) -> bool {
+        match presets::load_preset(name) {
+            Ok(project) => {
+                self.replace_project(project, None);
+                self.set_status(format!("Loaded preset {name}"), false);
+                true
+            }
+            Err(e) => {
+                self.set_status(e.to_string(), true);
+                false
+            }
+        }
+    }
+
+    /// A default export name from the project and the scheme: `torus-WLS-inverse.obj`.
+    pub(super) fn export_name(&self, scheme: Option<&str>, extension: &str) -> String {
+        let project = self
+            .project_path
+            .as_ref()
+            .and_then(|p| p.file_stem())
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "untitled".to_owned());
+        files::default_export_name(&project, scheme, extension)
+    }
+
+    pub(super) fn ask_save_as(&mut self, ctx: &egui::Context, then: Option<MenuAction>) {
+        let name = self
+            .project_path
+            .as_ref()
+            .and_then(|p| p.file_name())
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "untitled.json".to_owned());
+        self.ask_file(
+            ctx,
+            FilePurpose::SaveProject { then },
+            DialogKind::Save,
+            "Save the project",
+            vec![FileFilter::new("wlsub project", &["json"])],
+            name,
+        );
+    }
+
+    /// Asks for a file: the system dialog where it can be shown, the in-app one otherwise.
+    pub(super) fn ask_file(
+        &mut self,
+        ctx: &egui::Context,
+        purpose: FilePurpose,
+        kind: DialogKind,
+        title: &str,
+        filters: Vec<FileFilter>,
+        file_name: String,
+    ) {
+        let directory = self
+            .project_path
+            .as_ref()
+            .and_then(|p| p.parent())
+            .filter(|d| !d.as_os_str().is_empty())
+            .map(Path::to_path_buf);
+        let request = FileRequest {
+            kind,
+            title: title.to_owned(),
+            filters,
+            directory,
+            file_name,
+        };
+        let native = !self.config.prefer_builtin_dialog && native_dialog_expected();
+        if !self.config.prefer_builtin_dialog && !native && !self.told_no_native {
+            self.told_no_native = true;
+            eprintln!(
+                "wlsub: no system file dialog here (no desktop portal, no zenity); using the built-in one"
+            );
+        }
+        if native {
+            match native_dialog(&request, &self.recent) {
+                NativeOutcome::Chosen(path) => {
+                    self.file_chosen(ctx, purpose, path);
+                    return;
+                }
+                NativeOutcome::Cancelled => return,
+                NativeOutcome::Unavailable => {
+                    eprintln!(
+                        "wlsub: the system file dialog could not be shown; using the built-in one"
+                    );
+                    self.set_status(
+                        "The system file dialog could not be shown; using the built-in one",
+                        false,
+                    );
+                }
+            }
+        }
+        self.dialog = Some((FileDialog::new(request, &self.recent), purpose));
+    }
+
+    pub(super) fn file_chosen(&mut self, ctx: &egui::Context, purpose: FilePurpose, path: PathBuf) {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            self.recent.push(dir);
+        }
+        match purpose {
+            FilePurpose::OpenProject => {
+                self.open_path(&path);
+            }
+            FilePurpose::SaveProject { then } => {
+                if self.save_to(&path)
+                    && let Some(action) = then
+                {
+                    self.run_menu_action(ctx, action);
+                }
+            }
+            FilePurpose::ImportCsv => {
+                self.import_csv(&path);
+            }
+            FilePurpose::ImportSvg => {
+                self.import_svg(&path);
+            }
+            FilePurpose::ExportCurve { scheme, format } => {
+                self.export_curve(&path, scheme, format);
+            }
+            FilePurpose::ExportSurface(scheme) => {
+                self.export_surface(&path, scheme);
+            }
+            FilePurpose::ExportPng => self.export_png(ctx, &path),
+            FilePurpose::ImportNetObj => {
+                self.import_net_obj(&path);
+            }
+            FilePurpose::ImportNetCsv => {
+                self.import_net_csv(&path, None);
+            }
+            FilePurpose::ImportMeshObj => {
+                self.import_mesh_obj(&path);
+            }
+        }
+    }
+}

@@ -1,0 +1,254 @@
+//! One frame of the editor: the menu bar, the scheme panel, the views and the status bar are
+//! drawn, what they ask for is applied, the caches are updated, and the window title, the
+//! autosave and the screenshots follow.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use egui::{Rect, RichText, ViewportCommand};
+
+use crate::document::Workspace;
+use crate::files;
+use crate::menu::{self, MenuAction, MenuState};
+use crate::shots::PendingShot;
+use crate::widgets::ERROR_COLOR;
+
+use super::{STATUS_SECONDS, StudioApp};
+
+impl StudioApp {
+    fn request_shot(
+        &mut self,
+        ctx: &egui::Context,
+        path: PathBuf,
+        crop: Option<Rect>,
+        then_close: bool,
+    ) {
+        self.pending_shot = Some(PendingShot::request(ctx, path, crop, then_close));
+    }
+
+    fn poll_shot(&mut self, ctx: &egui::Context) {
+        let Some(shot) = &self.pending_shot else {
+            return;
+        };
+        let Some(image) = shot.take(ctx) else {
+            ctx.request_repaint();
+            return;
+        };
+        let (path, then_close) = (shot.path.clone(), shot.then_close);
+        self.pending_shot = None;
+        self.curves.picture = false;
+        match files::save_png(&path, &image) {
+            Ok(()) => self.set_status(
+                format!(
+                    "Saved {}×{} PNG to {}",
+                    image.size[0],
+                    image.size[1],
+                    path.display()
+                ),
+                false,
+            ),
+            Err(e) => self.set_status(format!("Could not save the PNG: {e}"), true),
+        }
+        if then_close {
+            self.allow_close = true;
+            ctx.send_viewport_cmd(ViewportCommand::Close);
+        }
+    }
+
+    fn status_bar_ui(&mut self, ui: &mut egui::Ui) {
+        let now = ui.input(|i| i.time);
+        if let Some(s) = &mut self.status {
+            let shown_at = *s.shown_at.get_or_insert(now);
+            let life = if s.error {
+                2.0 * STATUS_SECONDS
+            } else {
+                STATUS_SECONDS
+            };
+            let left = shown_at + life - now;
+            if left <= 0.0 {
+                self.status = None;
+            } else {
+                ui.ctx()
+                    .request_repaint_after(Duration::from_secs_f64(left));
+            }
+        }
+        ui.horizontal(|ui| {
+            if let Some(s) = &self.status {
+                if s.error {
+                    ui.colored_label(ERROR_COLOR, &s.text);
+                } else {
+                    ui.label(&s.text);
+                }
+            }
+            ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                let renderer = match &self.gpu {
+                    Some(a) => format!("GPU: {a}"),
+                    None => "egui painter (no wgpu)".to_owned(),
+                };
+                ui.label(RichText::new(renderer).weak());
+                ui.separator();
+                let refine = match self.workspace {
+                    Workspace::Curves => self.curves.cache.last_update_time(),
+                    Workspace::Surfaces => self.surfaces.cache.last_update_time(),
+                };
+                ui.label(
+                    RichText::new(format!("refine {:.2} ms", refine.as_secs_f64() * 1e3)).weak(),
+                );
+                ui.separator();
+                let file = match &self.project_path {
+                    Some(p) => p.display().to_string(),
+                    None => "unsaved project".to_owned(),
+                };
+                let modified = if self.editor.is_modified() {
+                    " •"
+                } else {
+                    ""
+                };
+                ui.label(RichText::new(format!("{file}{modified}")).weak());
+            });
+        });
+    }
+
+    fn update_title(&mut self, ctx: &egui::Context) {
+        let name = self
+            .project_path
+            .as_ref()
+            .and_then(|p| p.file_name())
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "untitled".to_owned());
+        let modified = if self.editor.is_modified() {
+            " •"
+        } else {
+            ""
+        };
+        let title = format!("{name}{modified} — wlsub");
+        if title != self.title {
+            ctx.send_viewport_cmd(ViewportCommand::Title(title.clone()));
+            self.title = title;
+        }
+    }
+
+    fn modal_open(&self) -> bool {
+        self.dialog.is_some() || self.confirm.is_some() || !self.recovery.is_empty()
+    }
+}
+
+impl eframe::App for StudioApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let ctx = ui.ctx().clone();
+        self.frame += 1;
+        self.poll_shot(&ctx);
+        if let Some(path) = self.pending_png.take() {
+            let crop = match self.workspace {
+                Workspace::Curves => self.curves.rect,
+                Workspace::Surfaces => self.surfaces.rect,
+            };
+            self.request_shot(&ctx, path, crop, false);
+        }
+
+        if ui.input(|i| i.viewport().close_requested())
+            && self.editor.is_modified()
+            && !self.allow_close
+            && !self.screenshot_mode
+        {
+            ctx.send_viewport_cmd(ViewportCommand::CancelClose);
+            self.confirm = Some(MenuAction::Quit);
+        }
+
+        if !self.modal_open() {
+            let keys = menu::shortcuts(&ctx);
+            self.menu_actions.extend(keys);
+        }
+        let mut actions = Vec::new();
+
+        egui::Panel::top("menu bar").show(ui, |ui| {
+            let state = MenuState {
+                document: self.editor.document(),
+                workspace: self.workspace,
+                can_undo: self.editor.can_undo(),
+                can_redo: self.editor.can_redo(),
+                has_selection: !self.curves.selection.points.is_empty(),
+                prefer_builtin_dialog: self.config.prefer_builtin_dialog,
+            };
+            let chosen = menu::menu_bar_ui(ui, &state);
+            self.menu_actions.extend(chosen);
+        });
+        egui::Panel::bottom("status bar").show(ui, |ui| self.status_bar_ui(ui));
+        let surfaces = self.workspace == Workspace::Surfaces;
+        let gpu = self.gpu.is_some();
+        egui::Panel::left("scheme panel")
+            .default_size(340.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    if surfaces {
+                        self.surfaces
+                            .panel_ui(ui, self.editor.document(), &mut actions);
+                    } else {
+                        self.curves
+                            .panel_ui(ui, self.editor.document(), &mut actions);
+                    }
+                });
+            });
+        egui::CentralPanel::no_frame().show(ui, |ui| {
+            if surfaces {
+                self.surfaces
+                    .views_ui(ui, self.editor.document(), gpu, &mut actions);
+            } else {
+                self.curves
+                    .views_ui(ui, self.editor.document(), gpu, &mut actions);
+            }
+        });
+
+        self.dialogs_ui(&ctx);
+        if let Some(result) = self.surfaces.net_csv_dialog_ui(&ctx, &mut self.editor) {
+            self.report(result);
+        }
+
+        let before = self.editor.revision();
+        self.handle_actions(actions);
+        for action in std::mem::take(&mut self.menu_actions) {
+            self.menu_action(&ctx, action);
+        }
+        let live = self.curves.is_moving_points()
+            || self.surfaces.is_moving_points()
+            || self.editor.in_gesture();
+        let mut recomputed = self.curves.cache.update(self.editor.document(), live);
+        if self.workspace == Workspace::Surfaces {
+            recomputed |= self.surfaces.cache.update(self.editor.document(), live);
+        }
+        self.curves.selection.sanitize(self.editor.document());
+        let fit_pending = match self.workspace {
+            Workspace::Curves => self.curves.fit_pending,
+            Workspace::Surfaces => self.surfaces.fit_pending,
+        };
+        if recomputed || before != self.editor.revision() || fit_pending {
+            ctx.request_repaint();
+        }
+
+        if self.analysis_pending() {
+            ctx.request_repaint_after(Duration::from_millis(50));
+        }
+        let now = ui.input(|i| i.time);
+        self.autosave_tick(&ctx, now);
+        self.update_title(&ctx);
+
+        if let Some((path, frames)) = self.screenshot_after.clone() {
+            if self.pending_shot.is_none() && self.frame >= u64::from(frames.max(1)) {
+                self.screenshot_after = None;
+                self.request_shot(&ctx, path, None, true);
+            } else {
+                ctx.request_repaint();
+            }
+        }
+    }
+
+    fn on_exit(&mut self) {
+        // Unsaved work that the user chose to keep (a crash, a kill) keeps its autosave; a
+        // close that saved or discarded it removes this editor's own file, and only that.
+        if let Some(path) = &self.autosave.path
+            && (!self.editor.is_modified() || self.allow_close)
+        {
+            files::remove_autosave(path);
+        }
+    }
+}

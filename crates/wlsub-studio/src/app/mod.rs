@@ -1,0 +1,415 @@
+//! The frame of the editor: menus, the workspace tabs, the status bar, and the routing of what
+//! the user asks for to the workspaces, the files and the editor. Nothing the user made is
+//! discarded without asking, and every file operation reports in the status bar.
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use egui::Rect;
+
+use crate::curves::CurvesWorkspace;
+use crate::curves::cache::RefineCache;
+use crate::curves::view::Selection;
+use crate::document::{Command, Document, ViewState, Workspace};
+use crate::editor::Editor;
+use crate::files::dialog::{FileDialog, RecentFolders};
+use crate::files::{self, CurveFormat, Found, Project};
+use crate::menu::MenuAction;
+use crate::shots::PendingShot;
+use crate::surfaces::SurfacesWorkspace;
+use crate::surfaces::cache::SurfaceCache;
+use crate::widgets;
+use crate::{StudioError, StudioOptions, presets};
+
+mod actions;
+mod autosave;
+mod dialogs;
+mod file_actions;
+mod frame;
+
+/// How often unsaved work is written to the recovery file.
+pub const AUTOSAVE_INTERVAL: Duration = Duration::from_secs(30);
+
+/// How long a status message stays (errors twice as long).
+pub const STATUS_SECONDS: f64 = 8.0;
+
+/// Settings of the app that the binary leaves at their defaults and tests change.
+#[derive(Clone, Debug)]
+pub struct AppConfig {
+    /// The folder of autosave files (None: no autosave, no recovery).
+    pub autosave_dir: Option<PathBuf>,
+    /// Whether to offer autosaves of editors that ended without saving.
+    pub offer_recovery: bool,
+    /// Use the in-app file dialog even where the system's can be shown.
+    pub prefer_builtin_dialog: bool,
+    /// How long unsaved work waits before it is autosaved.
+    pub autosave_interval: Duration,
+}
+
+impl Default for AppConfig {
+    fn default() -> Self {
+        AppConfig {
+            autosave_dir: files::default_autosave_dir(),
+            offer_recovery: true,
+            prefer_builtin_dialog: false,
+            autosave_interval: AUTOSAVE_INTERVAL,
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+struct Status {
+    text: String,
+    error: bool,
+    /// When it was shown (egui time), set at the first frame that draws it.
+    shown_at: Option<f64>,
+}
+
+/// What a chosen file is for.
+#[derive(Clone, Debug, PartialEq)]
+enum FilePurpose {
+    OpenProject,
+    SaveProject { then: Option<MenuAction> },
+    ImportCsv,
+    ImportSvg,
+    ExportCurve { scheme: usize, format: CurveFormat },
+    ExportSurface(usize),
+    ExportPng,
+    ImportNetObj,
+    ImportNetCsv,
+    ImportMeshObj,
+}
+
+/// The autosave of this editor: its file and what was last written to it.
+struct Autosave {
+    path: Option<PathBuf>,
+    written_revision: u64,
+    /// When the document first differed from what the file holds (egui time).
+    dirty_since: Option<f64>,
+}
+
+/// The editor application.
+pub struct StudioApp {
+    editor: Editor,
+    workspace: Workspace,
+    curves: CurvesWorkspace,
+    surfaces: SurfacesWorkspace,
+    gpu: Option<String>,
+    status: Option<Status>,
+    project_path: Option<PathBuf>,
+    config: AppConfig,
+    autosave: Autosave,
+    recovery: Vec<Found>,
+    dialog: Option<(FileDialog, FilePurpose)>,
+    recent: RecentFolders,
+    /// An action waiting for Save / Discard / Cancel because there is unsaved work.
+    confirm: Option<MenuAction>,
+    /// Whether the terminal was told that there is no system file dialog.
+    told_no_native: bool,
+    screenshot_after: Option<(PathBuf, u32)>,
+    screenshot_mode: bool,
+    pending_shot: Option<PendingShot>,
+    /// A PNG export to take at the next frame, drawn as a picture.
+    pending_png: Option<PathBuf>,
+    frame: u64,
+    title: String,
+    allow_close: bool,
+    menu_actions: Vec<MenuAction>,
+}
+
+impl StudioApp {
+    /// Creates the app as the binary does (autosave in the user's state folder).
+    pub fn new(
+        cc: &eframe::CreationContext<'_>,
+        options: StudioOptions,
+    ) -> Result<Self, StudioError> {
+        Self::with_config(cc, options, AppConfig::default())
+    }
+
+    /// Creates the app with explicit settings (tests turn autosave off or point it elsewhere).
+    pub fn with_config(
+        cc: &eframe::CreationContext<'_>,
+        options: StudioOptions,
+        config: AppConfig,
+    ) -> Result<Self, StudioError> {
+        let (project, project_path) = initial_project(&options)?;
+        let gpu = cc.wgpu_render_state.as_ref().map(crate::gpu::register);
+        let mut app = StudioApp::from_project(project, config, gpu);
+        app.set_project_path(project_path);
+        app.screenshot_mode = options.screenshot.is_some();
+        app.screenshot_after = options.screenshot;
+        if app.screenshot_mode {
+            app.autosave.path = None;
+        } else if app.config.offer_recovery
+            && let Some(dir) = &app.config.autosave_dir
+        {
+            app.recovery = files::find_orphans(dir);
+        }
+        if app.gpu.is_none() {
+            app.set_status(
+                "No wgpu render state: the views are drawn with egui's painter (slower for large curves)",
+                false,
+            );
+        }
+        Ok(app)
+    }
+
+    fn from_project(project: Project, config: AppConfig, gpu: Option<String>) -> Self {
+        let Project { document, view } = project;
+        let mut curves = CurvesWorkspace::new(&document);
+        curves.reset(&document, view.camera_2d);
+        let mut surfaces = SurfacesWorkspace::default();
+        surfaces.reset(view.camera_3d);
+        let editor = Editor::new(document);
+        let autosave = Autosave {
+            path: None,
+            written_revision: editor.revision(),
+            dirty_since: None,
+        };
+        let mut app = StudioApp {
+            editor,
+            workspace: view.workspace,
+            curves,
+            surfaces,
+            gpu,
+            status: None,
+            project_path: None,
+            config,
+            autosave,
+            recovery: Vec::new(),
+            dialog: None,
+            recent: RecentFolders::default(),
+            confirm: None,
+            told_no_native: false,
+            screenshot_after: None,
+            screenshot_mode: false,
+            pending_shot: None,
+            pending_png: None,
+            frame: 0,
+            title: String::new(),
+            allow_close: false,
+            menu_actions: Vec::new(),
+        };
+        app.set_project_path(None);
+        app
+    }
+
+    /// The editor (document and history).
+    pub fn editor(&self) -> &Editor {
+        &self.editor
+    }
+
+    /// The current document.
+    pub fn document(&self) -> &Document {
+        self.editor.document()
+    }
+
+    /// The workspace shown.
+    pub fn workspace(&self) -> Workspace {
+        self.workspace
+    }
+
+    /// The refinement results of the current document.
+    pub fn cache(&self) -> &RefineCache {
+        &self.curves.cache
+    }
+
+    /// The refined surfaces of the current document.
+    pub fn surface_cache(&self) -> &SurfaceCache {
+        &self.surfaces.cache
+    }
+
+    /// Which control-net vertices the shaded surface hid in 3D view `view`, as last drawn.
+    pub fn hidden_net_vertices(&self, view: usize) -> &[bool] {
+        self.surfaces.hidden_vertices(view)
+    }
+
+    /// The screen position of control-net vertex `index` in 3D view `view`, as last drawn.
+    pub fn net_vertex_to_screen(&self, view: usize, index: usize) -> Option<egui::Pos2> {
+        let p = self
+            .editor
+            .document()
+            .surfaces
+            .control_points()
+            .get(index)?;
+        self.world3_to_screen(view, *p)
+    }
+
+    /// The screen position of world point `p` in 3D view `view`, as last drawn.
+    pub fn world3_to_screen(&self, view: usize, p: [f64; 3]) -> Option<egui::Pos2> {
+        self.surfaces
+            .world3_to_screen(self.editor.document(), view, p)
+    }
+
+    /// The screen rectangle of 3D view `view`, as last drawn.
+    pub fn view3d_rect(&self, view: usize) -> Option<Rect> {
+        self.surfaces.view_rect(view)
+    }
+
+    /// The screen position of world point `p` in view `view`, as last drawn.
+    pub fn world_to_screen(&self, view: usize, p: [f64; 2]) -> Option<egui::Pos2> {
+        self.curves.world_to_screen(self.editor.document(), view, p)
+    }
+
+    /// The screen rectangle of view `view`, as last drawn.
+    pub fn view_rect(&self, view: usize) -> Option<Rect> {
+        self.curves.view_rect(view)
+    }
+
+    /// Whether a scheme analysis is still running in the background.
+    pub fn analysis_pending(&self) -> bool {
+        self.curves.cache.analysis_pending() || self.surfaces.cache.analysis_pending()
+    }
+
+    /// The selected control points.
+    pub fn selection(&self) -> &Selection {
+        &self.curves.selection
+    }
+
+    /// The scheme shown in the panel.
+    pub fn selected_scheme(&self) -> usize {
+        self.curves.panel.selected_scheme
+    }
+
+    /// Shows scheme `scheme` in the panel.
+    pub fn select_scheme(&mut self, scheme: usize) {
+        self.curves.panel.selected_scheme = scheme;
+    }
+
+    /// Why the panel's draft of scheme `scheme` is not applied, if it is not.
+    pub fn scheme_draft_error(&self, scheme: usize) -> Option<&str> {
+        self.curves.panel.draft_error(scheme)
+    }
+
+    /// The status-bar message and whether it reports an error.
+    pub fn status(&self) -> Option<(&str, bool)> {
+        self.status.as_ref().map(|s| (s.text.as_str(), s.error))
+    }
+
+    /// The GPU adapter the views render with, or None when egui's painter draws them.
+    pub fn gpu_adapter(&self) -> Option<&str> {
+        self.gpu.as_deref()
+    }
+
+    /// The project file, if the document has one.
+    pub fn project_path(&self) -> Option<&Path> {
+        self.project_path.as_deref()
+    }
+
+    /// Whether an autosave is being offered for recovery.
+    pub fn recovery_offered(&self) -> bool {
+        self.recovery
+            .iter()
+            .any(|f| matches!(f, Found::Usable { .. }))
+    }
+
+    /// The autosave file this editor writes, if it autosaves.
+    pub fn autosave_path(&self) -> Option<&Path> {
+        self.autosave.path.as_deref()
+    }
+
+    /// Whether the in-app file dialog is open.
+    pub fn file_dialog_open(&self) -> bool {
+        self.dialog.is_some()
+    }
+
+    /// Whether the editor is asking whether to save unsaved work.
+    pub fn asking_to_save(&self) -> bool {
+        self.confirm.is_some()
+    }
+
+    /// The project as it would be saved now: the document and the view state.
+    pub fn project(&self) -> Project {
+        Project {
+            document: self.editor.document().clone(),
+            view: ViewState {
+                workspace: self.workspace,
+                camera_2d: self.curves.saved_camera(),
+                camera_3d: self.surfaces.saved_camera(),
+            },
+        }
+    }
+
+    fn set_status(&mut self, text: impl Into<String>, error: bool) {
+        self.status = Some(Status {
+            text: widgets::display_text(&text.into()),
+            error,
+            shown_at: None,
+        });
+    }
+
+    fn report(&mut self, result: Result<String, String>) -> bool {
+        match result {
+            Ok(m) => {
+                self.set_status(m, false);
+                true
+            }
+            Err(m) => {
+                self.set_status(m, true);
+                false
+            }
+        }
+    }
+
+    fn set_project_path(&mut self, path: Option<PathBuf>) {
+        let new_slot = self
+            .config
+            .autosave_dir
+            .as_ref()
+            .map(|dir| files::autosave_path(dir, path.as_deref()));
+        if new_slot != self.autosave.path
+            && let Some(old) = self.autosave.path.take()
+        {
+            files::remove_autosave(&old);
+            // The new file holds nothing yet.
+            self.autosave.written_revision = u64::MAX;
+        }
+        self.autosave.path = new_slot;
+        self.project_path = path;
+    }
+
+    /// Applies a command as the UI would (one undo step), reporting a refusal in the status bar.
+    pub fn apply(&mut self, command: Command) -> bool {
+        match self.editor.apply(command) {
+            Ok(()) => {
+                self.curves.panel.refused = None;
+                true
+            }
+            Err(e) => {
+                let text = widgets::display_text(&e.to_string());
+                self.curves.panel.refused = Some(text.clone());
+                self.set_status(text, true);
+                false
+            }
+        }
+    }
+
+    /// Undoes the last edit.
+    pub fn undo(&mut self) {
+        if self.editor.undo() {
+            self.set_status("Undone", false);
+        } else {
+            self.set_status("Nothing to undo", false);
+        }
+    }
+
+    /// Redoes the last undone edit.
+    pub fn redo(&mut self) {
+        if self.editor.redo() {
+            self.set_status("Redone", false);
+        } else {
+            self.set_status("Nothing to redo", false);
+        }
+    }
+}
+
+fn initial_project(options: &StudioOptions) -> Result<(Project, Option<PathBuf>), StudioError> {
+    if let Some(path) = &options.project {
+        let project = files::open_project(path).map_err(|e| StudioError::Open(e.to_string()))?;
+        return Ok((project, Some(path.clone())));
+    }
+    if let Some(name) = &options.preset {
+        return Ok((presets::load_preset(name)?, None));
+    }
+    Ok((Project::new(Document::example(), Workspace::Curves), None))
+}
