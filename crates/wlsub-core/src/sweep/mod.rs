@@ -32,7 +32,7 @@
 //! ([`curve_buffer_points`]). A net refinement holds two grids, ping-pong: the final level's
 //! and the one before it ([`net_buffer_points`]).
 //!
-//! **Files.** [`crate::layout`] says where each new point's window starts; `curve.rs` has the
+//! **Files.** `crate::layout` says where each new point's window starts; `curve.rs` has the
 //! curve kernels and the chained pass, `tensor.rs` and `total.rs` the two kinds of net step,
 //! `net.rs` runs a net step over a grid or a rectangle of it, `normals.rs` the grid normals.
 //! This file runs any of them, serially or split across threads.

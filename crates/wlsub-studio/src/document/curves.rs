@@ -49,7 +49,8 @@ pub struct TrueCurve {
 pub struct ComparedScheme {
     /// The name in the legend ("LS", "WLS", …).
     pub name: String,
-    /// The scheme's parameters (always valid in a document: checked by [`Document::apply`]).
+    /// The scheme's parameters (always valid in a document: checked by
+    /// [`Document::apply`](crate::document::Document::apply)).
     pub params: SchemeParams,
     /// How many refinement steps to apply.
     pub levels: u32,

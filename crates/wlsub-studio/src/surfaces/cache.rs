@@ -6,7 +6,7 @@
 //! [`SurfaceRefinement::move_vertex`], which recomputes only the points and normals the vertex
 //! reaches, converts just those to `f32`, and records the changed rows in the result's
 //! [`ChangeLog`] so the renderer uploads only them. Anything else refines from scratch.
-//! A control mesh takes the [`mesh`] path beside this one.
+//! A control mesh takes the `mesh` path beside this one.
 
 mod mesh;
 
