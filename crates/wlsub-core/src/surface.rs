@@ -33,6 +33,12 @@ use crate::sweep::{CurvePlan, NetPlan, NormalSweep, Split, TensorPlan, TotalPlan
 use crate::weight::WeightValue;
 use crate::window::Window;
 
+mod stream;
+
+pub use self::stream::{
+    NET_BLOCK_POINTS, NetRows, RowBlock, net_block_rows, net_rows_buffer_points, refine_net_rows,
+};
+
 /// Total-degree bivariate fit or tensor product of curve rules.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -778,7 +784,8 @@ pub fn refine_surface(
 ///
 /// Each step is one sweep over the new grid (separable for tensor products: a row along `u`
 /// into a small temporary, then along `v`), in two ping-pong buffers: the memory held is the
-/// final grid plus the one before it ([`crate::sweep::net_buffer_points`]).
+/// final grid plus the one before it ([`crate::sweep::net_buffer_points`]). [`refine_net_rows`]
+/// computes the same grid a block of rows at a time without holding it.
 pub fn refine_net(
     scheme: &SurfaceScheme,
     net: &Net,

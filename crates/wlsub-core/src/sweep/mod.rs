@@ -30,7 +30,8 @@
 //! points is computed from the coarser points it needs, level by level, in buffers of a few
 //! thousand points that stay in cache; it holds the result and those buffers
 //! ([`curve_buffer_points`]). A net refinement holds two grids, ping-pong: the final level's
-//! and the one before it ([`net_buffer_points`]).
+//! and the one before it ([`net_buffer_points`]); or, streamed ([`crate::surface::NetRows`]),
+//! the one before the last and a block of the last level's rows at a time.
 //!
 //! **Files.** [`crate::layout`] says where each new point's window starts; `curve.rs` has the
 //! curve kernels and the chained pass, `tensor.rs` and `total.rs` the two kinds of net step,
@@ -133,17 +134,27 @@ trait Sweep<const D: usize>: Sync {
 
 /// Runs `sweep` into `out` (cleared; exact capacity when it has none).
 fn run<const D: usize, S: Sweep<D>>(sweep: &S, out: &mut Vec<[f64; D]>, split: Split) {
+    run_range(sweep, 0..sweep.len(), out, split);
+}
+
+/// Runs the points `range` of `sweep` into `out` (cleared; exact capacity when it has too
+/// little), split across threads as a whole sweep of that many points would be.
+fn run_range<const D: usize, S: Sweep<D>>(
+    sweep: &S,
+    range: Range<usize>,
+    out: &mut Vec<[f64; D]>,
+    split: Split,
+) {
     out.clear();
-    let len = sweep.len();
-    out.reserve_exact(len);
-    if split.parallel(len) {
+    out.reserve_exact(range.len());
+    if split.parallel(range.len()) {
         out.par_extend(SweepPar {
             sweep,
-            range: 0..len,
+            range,
             min_task: split.min_task.max(1),
         });
     } else {
-        sweep.emit(0..len, VecSink(out));
+        sweep.emit(range, VecSink(out));
     }
 }
 

@@ -5,7 +5,7 @@ use std::ops::Range;
 
 use super::tensor::TensorPlan;
 use super::total::TotalPlan;
-use super::{PointSink, Split, Sweep, for_rows, run};
+use super::{PointSink, Split, Sweep, for_rows, run, run_range};
 use crate::layout::{Axis, Span};
 
 /// One refinement step of a `rows × cols` control net.
@@ -40,6 +40,20 @@ impl NetPlan {
     /// The whole step: `out` is cleared and gets `rows · cols` points.
     pub fn run(&self, src: &[[f64; 3]], out: &mut Vec<[f64; 3]>, split: Split) {
         run(&NetSweep { plan: self, src }, out, split);
+    }
+
+    /// The new rows `rows` only: `out` is cleared and gets `rows.len() · cols` points, the
+    /// same bits as those rows of [`NetPlan::run`].
+    pub fn run_rows(
+        &self,
+        src: &[[f64; 3]],
+        rows: Range<usize>,
+        out: &mut Vec<[f64; 3]>,
+        split: Split,
+    ) {
+        let (_, cols) = self.out_dims();
+        let range = rows.start * cols..rows.end * cols;
+        run_range(&NetSweep { plan: self, src }, range, out, split);
     }
 
     /// Recomputes the new points `rows × cols` of `dst` from `src`.
