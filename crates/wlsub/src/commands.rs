@@ -14,7 +14,7 @@ use wlsub_core::error::{quote, quote_limited};
 use wlsub_core::exact::{self, Rational};
 use wlsub_core::io as wio;
 use wlsub_core::output;
-use wlsub_core::surface::{Net, SurfaceRules, refine_net, surface_rules};
+use wlsub_core::surface::{Net, SurfaceRules, refine_net_rows, surface_rules};
 use wlsub_core::{
     Combine, CurveRules, Ends, RefineOptions, Scheme, SchemeParams, SurfaceFit, SurfaceParams,
     SurfaceScheme, Wrap, curve_rules, option_text, refine_curve, refine_surface,
@@ -478,9 +478,24 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
         );
         need.check(&budget)?;
         if format == OutputFormat::Csv {
-            let grid = refine_net(&scheme, &net, &opts)?;
-            check_finite(&grid.points, &net.points)?;
-            write_output(&args.output, |w| wio::write_points_csv(w, &grid.points, 3))?;
+            // The last level is written a block of rows at a time, each block checked before it
+            // is written; an overflow stops the write and leaves no file (nor the old one
+            // replaced).
+            let stream = refine_net_rows(&scheme, &net, &opts)?;
+            let mut overflow = None;
+            let written = write_output(&args.output, |w| {
+                stream.for_each_block(|block| {
+                    if let Some(i) = output::first_non_finite(block.points) {
+                        overflow = Some(block.first_row * stream.cols() + i);
+                        return Err(std::io::Error::other("a refined point is not finite"));
+                    }
+                    wio::write_points_csv(&mut *w, block.points, 3)
+                })
+            });
+            if let Some(index) = overflow {
+                return Err(overflow_error(index, &net.points));
+            }
+            written?;
         } else {
             let mut mesh = refine_surface(&scheme, &net, &opts)?;
             check_finite(&mesh.positions, &net.points)?;
@@ -597,14 +612,19 @@ fn check_finite<const D: usize, const E: usize>(
     refined: &[[f64; D]],
     input: &[[f64; E]],
 ) -> Result<()> {
-    if let Some(i) = output::first_non_finite(refined) {
-        let largest = input.iter().flatten().fold(0.0f64, |m, c| m.max(c.abs()));
-        bail!(
-            "the refinement overflows: refined point {} is not finite, because the data's scale (coordinates up to {largest:e}) is too large for f64 arithmetic; scale the data down",
-            i + 1
-        );
+    match output::first_non_finite(refined) {
+        Some(i) => Err(overflow_error(i, input)),
+        None => Ok(()),
     }
-    Ok(())
+}
+
+/// The error of refined point `index` (from 0) not being finite.
+fn overflow_error<const E: usize>(index: usize, input: &[[f64; E]]) -> anyhow::Error {
+    let largest = input.iter().flatten().fold(0.0f64, |m, c| m.max(c.abs()));
+    anyhow!(
+        "the refinement overflows: refined point {} is not finite, because the data's scale (coordinates up to {largest:e}) is too large for f64 arithmetic; scale the data down",
+        index + 1
+    )
 }
 
 /// Writes the output file atomically with `write`.

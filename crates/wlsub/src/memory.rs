@@ -3,13 +3,16 @@
 //!
 //! The peak of a run is the input table, the refined buffer and what coexists with it: for a
 //! 2D curve the 2D copy of the input (the 3D table is freed before refining), the levels of
-//! robust steps; for a net the level before the last (two ping-pong buffers) or the normals.
+//! robust steps; for a net written with normals the level before the last (two ping-pong
+//! buffers) or the normals; for a net written as CSV, whose last level is streamed a block of
+//! rows at a time, the level before the last, the one before that or a block.
 //! Writers stream from the refined buffer and add only their 64 KiB buffer.
 
 use anyhow::{Result, bail};
 use wlsub_core::SchemeError;
 use wlsub_core::Window;
 use wlsub_core::curve::refined_len;
+use wlsub_core::surface::{net_block_rows, net_rows_buffer_points};
 
 /// The budget when the machine's memory cannot be read: 4 GiB.
 pub const FALLBACK_BUDGET: u64 = 4 << 30;
@@ -225,8 +228,11 @@ pub fn curve_need(s: &CurveShape) -> Need {
     }
 }
 
-/// The peak of refining a `rows × cols` net `levels` times: the table, the refined grid, and
-/// the level before it or the normals (when written), whichever is larger.
+/// The peak of refining a `rows × cols` net `levels` times. With `normals` (OBJ, JSON): the
+/// table, the refined grid, and the level before it or the normals, whichever is larger.
+/// Without (CSV, whose last level is streamed): the table, one block of the last level's rows
+/// (the output held), and the level before the last with the larger of that block and the
+/// level before that ([`wlsub_core::surface::net_rows_buffer_points`]).
 pub fn net_need(
     window: Window,
     arity: usize,
@@ -247,7 +253,16 @@ pub fn net_need(
     let (output, working) = if normals {
         (out.saturating_mul(2), before.saturating_sub(out))
     } else {
-        (out, before)
+        let held = net_rows_buffer_points(window, arity, rows, cols, (wrap_u, wrap_v), levels)
+            .saturating_mul(24);
+        let out_cols = refined_len(window, arity, cols, wrap_v, levels);
+        let block_rows = usize::try_from(out_cols).map_or(1, net_block_rows) as u128;
+        let block = if levels == 0 {
+            0
+        } else {
+            out.min(block_rows.saturating_mul(out_cols).saturating_mul(24))
+        };
+        (block, held.saturating_sub(block))
     };
     Need {
         input: table_bytes as u128,
@@ -334,21 +349,33 @@ mod tests {
             ..shape
         });
         assert_eq!(three.total(), 48_000_000 + 384_000_000);
-        // A 64×64 net, 4 levels: 1024² points, the level before 512².
+        // A 64×64 net, 4 levels: 1024² points streamed in blocks of 32 rows, the level before
+        // 512² held, and while it is made the level before that, 256².
         let csv = net_need(odd, 2, (64, 64), (false, false), 98_304, 4, false);
-        assert_eq!(csv.output, 1024 * 1024 * 24);
-        assert_eq!(csv.working, 512 * 512 * 24);
+        assert_eq!(csv.output, 32 * 1024 * 24);
+        assert_eq!(csv.total(), 98_304 + (512 * 512 + 256 * 256) * 24);
+        // Two levels: the level before (128²) beside a block of 32 rows of 256.
+        let csv = net_need(odd, 2, (64, 64), (false, false), 98_304, 2, false);
+        assert_eq!(csv.output, 32 * 256 * 24);
+        assert_eq!(csv.total(), 98_304 + (128 * 128 + 32 * 256) * 24);
+        // No levels: the input rows are written as they are.
+        assert_eq!(
+            net_need(odd, 2, (64, 64), (false, false), 98_304, 0, false).total(),
+            98_304
+        );
         let obj = net_need(odd, 2, (64, 64), (false, false), 98_304, 4, true);
         assert_eq!(obj.output, 2 * 1024 * 1024 * 24);
         assert_eq!(obj.working, 0);
-        assert!(
-            net_need(odd, 2, (8, 8), (false, false), 0, 200, true)
-                .check(&Budget {
-                    bytes: u64::MAX,
-                    source: String::new()
-                })
-                .is_err()
-        );
+        for normals in [true, false] {
+            assert!(
+                net_need(odd, 2, (8, 8), (false, false), 0, 200, normals)
+                    .check(&Budget {
+                        bytes: u64::MAX,
+                        source: String::new()
+                    })
+                    .is_err()
+            );
+        }
     }
 
     proptest! {

@@ -5,6 +5,11 @@ mod common;
 use std::path::Path;
 
 use serde_json::Value;
+use wlsub_core::surface::{NET_BLOCK_POINTS, Net, refine_net};
+use wlsub_core::{
+    Combine, RefineOptions, SchemeParams, SurfaceFit, SurfaceParams, SurfaceScheme, Weight,
+    WindowKind,
+};
 
 use common::{TempDir, s, stderr, stdout, wlsub};
 
@@ -229,6 +234,111 @@ fn refine_surface_grid_to_obj_with_normals() {
     assert_eq!(models[0].mesh.face_arities.len(), 8 * 10);
 }
 
+/// The refined net of the CSV input `input` as the core writes it: `write_points_csv` of
+/// `refine_net`, the bytes `wlsub refine` wrote before it streamed nets.
+fn refined_net_csv(
+    input: &Path,
+    grid: (usize, usize),
+    wrap: (bool, bool),
+    params: SurfaceParams,
+    levels: u32,
+) -> Vec<u8> {
+    let file = std::fs::File::open(input).expect("input");
+    let table = wlsub_core::io::read_points_csv(file).expect("table");
+    let net = Net::new(grid.0, grid.1, table.points, wrap.0, wrap.1).expect("net");
+    let scheme = SurfaceScheme::new(params).expect("scheme");
+    let opts = RefineOptions::default().with_levels(levels);
+    let grid = refine_net(&scheme, &net, &opts).expect("refine");
+    // The cases are large enough for the last level to be streamed in several blocks.
+    assert!(
+        grid.points.len() > NET_BLOCK_POINTS,
+        "{} points",
+        grid.points.len()
+    );
+    let mut bytes = Vec::new();
+    wlsub_core::io::write_points_csv(&mut bytes, &grid.points, 3).expect("csv");
+    bytes
+}
+
+#[test]
+fn a_net_streamed_to_csv_is_the_refined_net_byte_for_byte() {
+    let dir = TempDir::new("net-csv-stream");
+    // (rows, cols, --wrap, --fit, --arity, --window, --nu, --degree, --levels)
+    let cases: [(usize, usize, &str, &str, usize, &str, usize, usize, u32); 5] = [
+        (12, 12, "none", "tensor", 2, "odd", 1, 1, 4),
+        (12, 13, "uv", "total", 2, "even", 1, 1, 4),
+        (8, 8, "u", "tensor", 3, "odd", 1, 1, 3),
+        (9, 7, "v", "total", 3, "even", 2, 2, 3),
+        (12, 11, "u", "total", 2, "odd", 2, 2, 4),
+    ];
+    for (rows, cols, wrap, fit, arity, window, nu, degree, levels) in cases {
+        let text: String = (0..rows * cols)
+            .map(|i| {
+                let (r, c) = ((i / cols) as f64, (i % cols) as f64);
+                format!(
+                    "{r},{c},{}\n",
+                    (0.7 * r).sin() + (0.4 * c).cos() + 0.01 * (i % 7) as f64
+                )
+            })
+            .collect();
+        let input = dir.file("net.csv", &text);
+        let out = dir.path("out.csv");
+        let grid = format!("{rows}x{cols}");
+        let (nu_arg, degree_arg, arity_arg, levels_arg) = (
+            nu.to_string(),
+            degree.to_string(),
+            arity.to_string(),
+            levels.to_string(),
+        );
+        let o = wlsub(&[
+            "refine",
+            s(&input),
+            "-o",
+            s(&out),
+            "--grid",
+            &grid,
+            "--wrap",
+            wrap,
+            "--fit",
+            fit,
+            "--arity",
+            &arity_arg,
+            "--window",
+            window,
+            "--nu",
+            &nu_arg,
+            "--degree",
+            &degree_arg,
+            "--weight",
+            "inverse:1",
+            "--levels",
+            &levels_arg,
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let params = SurfaceParams {
+            curve: SchemeParams {
+                window: window.parse::<WindowKind>().expect("window"),
+                weight: Weight::Inverse { power: 1.0 },
+                ..SchemeParams::default()
+                    .with_nu(nu)
+                    .with_arity(arity)
+                    .with_degree(degree)
+            },
+            fit: fit.parse::<SurfaceFit>().expect("fit"),
+            combine: Combine::Product,
+        };
+        let wraps = (wrap.contains('u'), wrap.contains('v'));
+        let want = refined_net_csv(&input, (rows, cols), wraps, params, levels);
+        let got = std::fs::read(&out).expect("output");
+        assert!(
+            got == want,
+            "{grid} --wrap {wrap} --fit {fit} -b {arity} {window}: {} bytes, want {}",
+            got.len(),
+            want.len()
+        );
+    }
+}
+
 /// Runs a failing command: exit code non-zero, one line on stderr containing `needle`, and
 /// no output file.
 fn fails(args: &[&str], needle: &str, output: &Path) {
@@ -427,7 +537,8 @@ fn bench_json_has_the_documented_shape() {
         );
     }
     assert!(v["threads"].as_u64().is_some_and(|t| t >= 1));
-    // Real `refine` runs: each holds at least its output (8 bytes per coordinate).
+    // Real `refine` runs: each holds at least its output (8 bytes per coordinate), except a
+    // net written as CSV, whose last level is streamed: it holds the level before, 512².
     for (key, points, point_bytes) in [
         ("cli_memory", 2_000_000u64, 16u64),
         ("cli_memory_net", 1_048_576, 24),
@@ -437,7 +548,16 @@ fn bench_json_has_the_documented_shape() {
             assert_eq!(m["points_out"], points, "{key}.{format}");
             let peak = m["peak_bytes"].as_u64().expect("peak_bytes");
             let minimum = m["minimum_bytes"].as_u64().expect("minimum_bytes");
-            assert!(peak >= points * point_bytes, "{key}.{format}: peak {peak}");
+            let held = if (key, format) == ("cli_memory_net", "csv") {
+                points / 4
+            } else {
+                points
+            };
+            assert!(peak >= held * point_bytes, "{key}.{format}: peak {peak}");
+            if held < points {
+                // Less than the refined grid alone, with the process: it is never held whole.
+                assert!(peak < points * point_bytes, "{key}.{format}: peak {peak}");
+            }
             let ratio = m["ratio"].as_f64().expect("ratio");
             assert!((ratio - peak as f64 / minimum as f64).abs() < 1e-9);
         }

@@ -321,6 +321,148 @@ fn a_result_that_overflows_is_an_error_not_an_output() {
     }
 }
 
+/// A 16 × 16 net whose bottom rows are at ±1.7e308, refined 4 levels (ν = 2, degree 2) (256² points, two
+/// blocks of 128 rows): the overflow is found in the second block, after the first has been
+/// written, and the old output stays as it was, with no temporary file left.
+#[test]
+fn an_overflow_in_a_later_block_leaves_the_old_output() {
+    let dir = tempfile::tempdir().expect("dir");
+    let net = dir.path().join("net.csv");
+    let text: String = (0..256)
+        .map(|i| {
+            let (r, c) = (i / 16, i % 16);
+            let sign = |k: usize| if k.is_multiple_of(2) { "" } else { "-" };
+            if r < 13 {
+                format!("{r},{c},{}\n", (r * c) % 5)
+            } else {
+                format!("{}1.7e308,{}1.7e308,1\n", sign(r), sign(c))
+            }
+        })
+        .collect();
+    std::fs::write(&net, text).expect("net");
+    // The first non-finite point of the refined grid, from the core.
+    let table =
+        wlsub_core::io::read_points_csv(std::fs::File::open(&net).expect("net")).expect("table");
+    let grid = wlsub_core::surface::Net::new(16, 16, table.points, false, false).expect("grid");
+    let scheme = wlsub_core::SurfaceScheme::new(wlsub_core::SurfaceParams {
+        curve: wlsub_core::SchemeParams::default()
+            .with_nu(2)
+            .with_degree(2),
+        fit: wlsub_core::SurfaceFit::Tensor,
+        ..Default::default()
+    })
+    .expect("scheme");
+    let refined = wlsub_core::surface::refine_net(
+        &scheme,
+        &grid,
+        &wlsub_core::RefineOptions::default().with_levels(4),
+    )
+    .expect("refine");
+    let first = wlsub_core::output::first_non_finite(&refined.points).expect("an overflow");
+    assert!(
+        first >= 128 * 256,
+        "overflow at point {first}, in the first block"
+    );
+    let out = dir.path().join("s.csv");
+    std::fs::write(&out, "old\n").expect("old output");
+    let o = wlsub(&[
+        "refine",
+        s(&net),
+        "--grid",
+        "16x16",
+        "-o",
+        s(&out),
+        "--levels",
+        "4",
+        "--fit",
+        "tensor",
+        "--nu",
+        "2",
+        "--degree",
+        "2",
+    ]);
+    let err = stderr(&o);
+    assert!(!o.status.success());
+    assert_eq!(err.trim_end().lines().count(), 1, "not one line: {err}");
+    let needle = format!("refined point {} is not finite", first + 1);
+    assert!(err.contains(&needle), "'{needle}' not in: {err}");
+    assert_eq!(std::fs::read_to_string(&out).expect("old output"), "old\n");
+    assert_eq!(temps(dir.path()), Vec::<PathBuf>::new());
+}
+
+/// The memory a net refinement is refused for bounds what it holds: a 64 × 64 net refined
+/// 5 levels as CSV (2048² points, 100 MB, never held whole) peaks, beyond the process itself
+/// (the peak of refining 8 points), within the need the budget check computes and
+/// `ALLOWANCE`.
+#[test]
+fn the_need_of_a_streamed_net_bounds_its_peak() {
+    // What the need leaves out: the writer's 64 KiB buffer, the threads' stacks.
+    const ALLOWANCE: u64 = 1 << 20;
+    let dir = tempfile::tempdir().expect("dir");
+    let net = dir.path().join("net.csv");
+    let text: String = (0..64 * 64)
+        .map(|i| {
+            let (r, c) = (i / 64, i % 64);
+            format!("{r},{c},{}\n", ((r * 7 + c * 3) % 11) as f64 / 8.0)
+        })
+        .collect();
+    std::fs::write(&net, text).expect("net");
+    let out = dir.path().join("s.csv");
+    let args = [
+        "refine",
+        s(&net),
+        "--grid",
+        "64x64",
+        "-o",
+        s(&out),
+        "--levels",
+        "5",
+        "--fit",
+        "tensor",
+    ];
+    // The need, from the refusal under a budget of one byte.
+    let o = wlsub(&[&args[..], &["--max-memory", "1"]].concat());
+    let err = stderr(&o);
+    let need: u64 = err
+        .split_once("needs ")
+        .and_then(|(_, rest)| rest.split_once(" bytes"))
+        .and_then(|(n, _)| n.parse().ok())
+        .unwrap_or_else(|| panic!("no need in: {err}"));
+    // Input 98 304 bytes; the level before, 1024², and the one before that, 512², at 24 bytes.
+    assert_eq!(need, 98_304 + (1024 * 1024 + 512 * 512) * 24);
+    let peak = |args: &[&str]| -> u64 {
+        let o = Command::new(env!("CARGO_BIN_EXE_wlsub"))
+            .args(args)
+            .env("WLSUB_REPORT_PEAK", "1")
+            .output()
+            .expect("run wlsub");
+        let err = stderr(&o);
+        assert!(o.status.success(), "{err}");
+        err.lines()
+            .find_map(|l| {
+                l.strip_prefix("peak resident memory: ")?
+                    .strip_suffix(" bytes")?
+                    .parse()
+                    .ok()
+            })
+            .unwrap_or_else(|| panic!("no peak in: {err}"))
+    };
+    let small = eight_points(dir.path());
+    let small_out = dir.path().join("small.csv");
+    let baseline = peak(&["refine", s(&small), "-o", s(&small_out), "--levels", "1"]);
+    let run = peak(&args);
+    assert!(
+        run.saturating_sub(baseline) <= need + ALLOWANCE,
+        "peak {run} bytes, {baseline} of them the process, need {need}"
+    );
+    let lines = std::fs::read(&out)
+        .expect("output")
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count();
+    assert_eq!(lines, 2048 * 2048);
+}
+
 #[test]
 fn a_250_character_output_name_works() {
     let dir = tempfile::tempdir().expect("dir");
