@@ -1,12 +1,15 @@
 //! Refinement sweeps: curves (2D and 3D, open and closed, robust), tensor-product and
-//! total-degree surfaces, each against a `memcpy` of its output, with the bytes of the buffers
-//! each refinement holds at once printed before the runs.
+//! total-degree surfaces (whole, with normals, and with the last level streamed in blocks of
+//! rows), each against a `memcpy` of its output, with the bytes of the buffers each refinement
+//! holds at once printed before the runs.
 
 use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use wlsub_core::surface::{Net, grid_normals, refine_net, refine_surface};
+use wlsub_core::surface::{
+    Net, grid_normals, net_rows_buffer_points, refine_net, refine_net_rows, refine_surface,
+};
 use wlsub_core::sweep::{curve_buffer_points, net_buffer_points};
 use wlsub_core::{
     Combine, RefineOptions, Robust, Scheme, SchemeParams, SurfaceFit, SurfaceParams, SurfaceScheme,
@@ -134,6 +137,22 @@ fn surfaces(c: &mut Criterion) {
         });
         group.bench_function(format!("{fit}_64x64_4_levels_with_normals"), |b| {
             b.iter(|| refine_surface(&scheme, black_box(&grid), &opts))
+        });
+        // The last level in blocks of rows, each handed to a sink that only takes it.
+        let streamed = net_rows_buffer_points(scheme.window(), 2, 64, 64, (false, false), 4);
+        println!(
+            "{fit} 64×64 → 1024×1024 streamed: buffers {streamed} points = {:.2}× the output",
+            streamed as f64 / (1024.0 * 1024.0)
+        );
+        group.bench_function(format!("{fit}_64x64_4_levels_streamed"), |b| {
+            b.iter(|| {
+                let stream = ok(refine_net_rows(&scheme, black_box(&grid), &opts));
+                let done: Result<(), ()> = stream.for_each_block(|block| {
+                    black_box(block.points);
+                    Ok(())
+                });
+                done
+            })
         });
     }
     // ν = 2, degree 1: total-degree rules applied as separable passes.

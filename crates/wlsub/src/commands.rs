@@ -434,7 +434,8 @@ fn parse_grid(s: &str) -> Result<(usize, usize)> {
 
 /// `wlsub refine`: reads the input, checks the memory the refinement will hold against the
 /// budget before refining, refines, and streams the result from the refined buffer into the
-/// output file (atomically; nothing is written on error).
+/// output file (atomically; nothing is written on error). A net written as CSV is never held
+/// whole: its last level is computed and written a block of rows at a time.
 pub fn refine(args: &RefineArgs) -> Result<()> {
     let format = output_format(&args.output)?;
     let budget = memory::budget(args.max_memory.as_deref())?;

@@ -354,10 +354,10 @@ mod tests {
         let csv = net_need(odd, 2, (64, 64), (false, false), 98_304, 4, false);
         assert_eq!(csv.output, 32 * 1024 * 24);
         assert_eq!(csv.total(), 98_304 + (512 * 512 + 256 * 256) * 24);
-        // Two levels: the level before (128²) beside a block of 32 rows of 256.
+        // Two levels: the level before (128²) beside a block of 128 rows of 256.
         let csv = net_need(odd, 2, (64, 64), (false, false), 98_304, 2, false);
-        assert_eq!(csv.output, 32 * 256 * 24);
-        assert_eq!(csv.total(), 98_304 + (128 * 128 + 32 * 256) * 24);
+        assert_eq!(csv.output, 128 * 256 * 24);
+        assert_eq!(csv.total(), 98_304 + (128 * 128 + 128 * 256) * 24);
         // No levels: the input rows are written as they are.
         assert_eq!(
             net_need(odd, 2, (64, 64), (false, false), 98_304, 0, false).total(),
