@@ -264,7 +264,7 @@ fn refined_net_csv(
 fn a_net_streamed_to_csv_is_the_refined_net_byte_for_byte() {
     let dir = TempDir::new("net-csv-stream");
     // (rows, cols, --wrap, --fit, --arity, --window, --nu, --degree, --levels)
-    let cases: [(usize, usize, &str, &str, usize, &str, usize, usize, u32); 5] = [
+    let cases = [
         (12, 12, "none", "tensor", 2, "odd", 1, 1, 4),
         (12, 13, "uv", "total", 2, "even", 1, 1, 4),
         (8, 8, "u", "tensor", 3, "odd", 1, 1, 3),
