@@ -36,7 +36,8 @@ use crate::window::Window;
 mod stream;
 
 pub use self::stream::{
-    NET_BLOCK_POINTS, NetRows, RowBlock, net_block_rows, net_rows_buffer_points, refine_net_rows,
+    NET_BLOCK_POINTS, NetRows, RowBlock, net_block_rows, net_rows_block_points,
+    net_rows_buffer_points, refine_net_rows,
 };
 
 /// Total-degree bivariate fit or tensor product of curve rules.

@@ -12,7 +12,7 @@ use anyhow::{Result, bail};
 use wlsub_core::SchemeError;
 use wlsub_core::Window;
 use wlsub_core::curve::refined_len;
-use wlsub_core::surface::{net_block_rows, net_rows_buffer_points};
+use wlsub_core::surface::{net_rows_block_points, net_rows_buffer_points};
 
 /// The budget when the machine's memory cannot be read: 4 GiB.
 pub const FALLBACK_BUDGET: u64 = 4 << 30;
@@ -253,15 +253,10 @@ pub fn net_need(
     let (output, working) = if normals {
         (out.saturating_mul(2), before.saturating_sub(out))
     } else {
-        let held = net_rows_buffer_points(window, arity, rows, cols, (wrap_u, wrap_v), levels)
-            .saturating_mul(24);
-        let out_cols = refined_len(window, arity, cols, wrap_v, levels);
-        let block_rows = usize::try_from(out_cols).map_or(1, net_block_rows) as u128;
-        let block = if levels == 0 {
-            0
-        } else {
-            out.min(block_rows.saturating_mul(out_cols).saturating_mul(24))
-        };
+        let wrap = (wrap_u, wrap_v);
+        let held = net_rows_buffer_points(window, arity, rows, cols, wrap, levels);
+        let block = net_rows_block_points(window, arity, rows, cols, wrap, levels);
+        let (held, block) = (held.saturating_mul(24), block.saturating_mul(24));
         (block, held.saturating_sub(block))
     };
     Need {

@@ -163,14 +163,28 @@ pub fn net_rows_buffer_points(
     };
     let before = grid(levels.checked_sub(1));
     let before_that = grid(levels.checked_sub(2));
-    let block = if levels == 0 {
-        0
-    } else {
-        let (out_rows, out_cols) = (side(rows, wrap.0, levels), side(cols, wrap.1, levels));
-        let block_rows = usize::try_from(out_cols).map_or(1, net_block_rows) as u128;
-        block_rows.min(out_rows).saturating_mul(out_cols)
-    };
+    let block = net_rows_block_points(window, arity, rows, cols, wrap, levels);
     before.saturating_add(before_that.max(block))
+}
+
+/// The points of one block of [`NetRows::for_each_block`] in blocks of [`net_block_rows`]:
+/// `min(rows, block rows) · cols` of the last level, none when nothing is refined (the blocks
+/// are the input's rows).
+pub fn net_rows_block_points(
+    window: Window,
+    arity: usize,
+    rows: usize,
+    cols: usize,
+    wrap: (bool, bool),
+    levels: u32,
+) -> u128 {
+    if levels == 0 {
+        return 0;
+    }
+    let out_rows = curve::refined_len(window, arity, rows, wrap.0, levels);
+    let out_cols = curve::refined_len(window, arity, cols, wrap.1, levels);
+    let block_rows = usize::try_from(out_cols).map_or(1, net_block_rows) as u128;
+    block_rows.min(out_rows).saturating_mul(out_cols)
 }
 
 #[cfg(test)]
@@ -294,6 +308,10 @@ mod tests {
         let held = net_rows_buffer_points(odd, 2, 4, 1 << 16, (false, true), 2);
         assert_eq!(held, 8 * (1 << 17) + (1 << 18));
         assert_eq!(net_rows_buffer_points(odd, 2, 4, 4, (false, false), 0), 0);
+        assert_eq!(
+            net_rows_block_points(odd, 2, 64, 64, (false, false), 4),
+            32 * 1024
+        );
         // A small last level is one block of all its rows.
         assert_eq!(
             net_rows_buffer_points(odd, 3, 4, 5, (true, true), 1),
