@@ -440,6 +440,51 @@ fn cli_memory() -> anyhow::Result<(Value, Value, u64)> {
     Ok((Value::Object(curves), Value::Object(nets), baseline))
 }
 
+/// Peak resident memory of a real `wlsub refine cage.obj` run: the quad sphere of
+/// [`mesh_refine`] refined 3 levels to 1.29M vertices, written as OBJ with normals, against
+/// the arrays the run must hold (the cage's vertices and corners, the refined positions, normals
+/// and faces as corner lists with their starts).
+fn cli_memory_mesh() -> anyhow::Result<Value> {
+    use wlsub_core::mesh::{MeshScheme, obj::write_mesh_obj, refine_mesh, shapes};
+    let dir = tempfile::tempdir().context("a temporary directory")?;
+    let path = |name: &str| dir.path().join(name).to_string_lossy().into_owned();
+    let cage = shapes::quad_sphere(58)?;
+    let input = path("cage.obj");
+    wlsub_core::io::write_atomic(Path::new(&input), |w| write_mesh_obj(w, "cage", &cage))
+        .context("writing a bench input")?;
+    let scheme = MeshScheme::new(SurfaceParams {
+        curve: SchemeParams::default()
+            .with_window(wlsub_core::WindowKind::Even)
+            .with_nu(2)
+            .with_degree(2),
+        ..SurfaceParams::default()
+    })?;
+    let fine = refine_mesh(&scheme, &cage, &RefineOptions::default().with_levels(3))?;
+    let arrays = |m: &wlsub_core::mesh::PolyMesh, normals: bool| {
+        let per_vertex = if normals { 48 } else { 24 };
+        m.vertices().len() as u128 * per_vertex
+            + (m.corner_count() + m.face_count() + 1) as u128 * 4
+    };
+    let minimum = arrays(&cage, false) + arrays(&fine, true);
+    let points_out = fine.vertices().len() as u128;
+    drop(fine);
+    let out = path("cage-out.obj");
+    let peak = refine_peak(&[
+        input.as_str(),
+        "-o",
+        &out,
+        "--levels",
+        "3",
+        "--window",
+        "even",
+        "--nu",
+        "2",
+        "--degree",
+        "2",
+    ])?;
+    Ok(json!({ "obj": memory_figures(points_out, peak, minimum) }))
+}
+
 fn number(v: &Value, key: &str) -> f64 {
     v.get(key).and_then(Value::as_f64).unwrap_or(f64::NAN)
 }
@@ -506,9 +551,16 @@ fn print_table(report: &Value) {
             number(s, "speedup"),
         );
     }
-    for (key, what) in [("cli_memory", "curve"), ("cli_memory_net", "net")] {
+    for (key, what) in [
+        ("cli_memory", "curve"),
+        ("cli_memory_net", "net"),
+        ("cli_memory_mesh", "mesh"),
+    ] {
         for format in ["csv", "obj", "json"] {
             let m = &report[key][format];
+            if m.is_null() {
+                continue;
+            }
             println!(
                 "wlsub refine, {what} → {format}: {} points, peak {:.1} MB, minimum {:.1} MB, {:.2}×",
                 number(m, "points_out"),
@@ -574,6 +626,7 @@ pub fn run(json: bool, runs: usize) -> anyhow::Result<()> {
     let report = json!({
         "cli_memory": cli_curve,
         "cli_memory_net": cli_net,
+        "cli_memory_mesh": cli_memory_mesh().context("command-line memory of a mesh")?,
         "cli_memory_baseline_bytes": baseline,
         "curve_refine": curve_refine(runs).context("curve refinement")?,
         "surface_tensor": surface_refine(SurfaceFit::Tensor, runs).context("tensor-product surface")?,

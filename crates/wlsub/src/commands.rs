@@ -550,12 +550,17 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
             eprintln!("warning: {w}");
         }
     }
+    report_peak();
+    Ok(())
+}
+
+/// Prints the peak resident memory on stderr when [`REPORT_PEAK_VAR`] is set.
+pub fn report_peak() {
     if std::env::var_os(REPORT_PEAK_VAR).is_some()
         && let Some(peak) = memory::peak_resident_bytes()
     {
         eprintln!("peak resident memory: {peak} bytes");
     }
-    Ok(())
 }
 
 /// Set in the environment, `wlsub refine` prints its peak resident memory (`VmHWM`) on stderr

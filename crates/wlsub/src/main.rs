@@ -277,7 +277,9 @@ fn main() -> ExitCode {
                 .with_levels(levels)
                 .with_start_level(start_level)
                 .with_max_points(max_points.unwrap_or(u64::MAX));
-            mesh::refine_obj(&input, &output, &opts, &s, max_memory.as_deref(), flip_normals)
+            mesh::refine_obj(&input, &output, &opts, &s, max_memory.as_deref(), flip_normals)?;
+            commands::report_peak();
+            Ok(())
         }),
         Some(Command::Refine {
             input,
