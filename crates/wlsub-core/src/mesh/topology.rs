@@ -121,19 +121,19 @@ fn split_connectivity(
     }
     // For each old corner, the new half-edge h_j → h_{j+1} of its vertex face (NONE if the
     // vertex makes no face or h_j is the last of a boundary fan).
+    // The vertex faces are the fans as [`split_faces`] laid them out after the edge quads; a
+    // fan is open when its last corner follows a boundary edge.
     let mut vertex_edge = vec![NONE; n_old];
-    let mut fan = Vec::new();
-    for v in 0..mesh.vertices().len() as u32 {
-        let boundary = mesh.fan(v, &mut fan);
-        if boundary && fan.len() < 3 {
-            continue;
-        }
+    let first_vertex_face = face_start.partition_point(|&s| s < at);
+    for w in face_start[first_vertex_face..].windows(2) {
+        let fan = &corners[w[0] as usize..w[1] as usize];
+        let Some(&last) = fan.last() else { continue };
+        let open = old.twin[mesh.prev(last) as usize] == NONE;
         for (j, &h) in fan.iter().enumerate() {
-            if !(boundary && j + 1 == fan.len()) {
-                vertex_edge[h as usize] = at + j as u32;
+            if !(open && j + 1 == fan.len()) {
+                vertex_edge[h as usize] = w[0] + j as u32;
             }
         }
-        at += fan.len() as u32;
     }
     let mut twin = crate::curve::buffer(total)?;
     twin.resize(total, NONE);
@@ -163,11 +163,13 @@ fn split_connectivity(
     for (f, w) in face_start.windows(2).enumerate() {
         face_of.extend(std::iter::repeat_n(f as u32, (w[1] - w[0]) as usize));
     }
-    let mut vertex_out = vec![NONE; n_old];
-    for (h, &v) in corners.iter().enumerate() {
-        let slot = &mut vertex_out[v as usize];
-        if *slot == NONE || twin[h] == NONE {
-            *slot = h as u32;
+    // The first outgoing half-edge of new vertex `c` is its corner in face-face order, `c`
+    // itself; on the boundary it is the last one (in corner order) whose edge is a boundary
+    // edge, and only the edge quads and vertex faces past the face-faces can add those.
+    let mut vertex_out: Vec<u32> = (0..n_old as u32).collect();
+    for (h, &t) in twin.iter().enumerate().skip(n_old) {
+        if t == NONE {
+            vertex_out[corners[h] as usize] = h as u32;
         }
     }
     Ok(Connectivity {
@@ -197,6 +199,16 @@ mod tests {
                     .expect("build");
                 assert_eq!(built.twin, searched.twin);
                 assert_eq!(built.face_of, searched.face_of);
+                // Each new vertex's first outgoing half-edge: its first corner, or on the
+                // boundary its last corner on a boundary edge.
+                let mut first = vec![NONE; current.corner_count()];
+                for (h, &v) in corners.iter().enumerate() {
+                    let slot = &mut first[v as usize];
+                    if *slot == NONE || built.twin[h] == NONE {
+                        *slot = h as u32;
+                    }
+                }
+                assert_eq!(built.vertex_out, first);
                 // Fans may start anywhere inside; on the boundary at the boundary edge.
                 for (v, (&a, &b)) in built
                     .vertex_out
