@@ -52,10 +52,11 @@ fn normal_at(
 const LANES: usize = 2;
 
 /// `out[c] = normalize((above[c] - below[c]) × (here[c + 2] - here[c]))`, or NaN where that
-/// vector is too short or not finite (as [`normalized`]): [`LANES`] columns at a time as one
-/// structure of arrays, so that the compiler keeps each coordinate of the lanes in one register
-/// (the same operations per point, so the same bits). Returns whether every point was regular
-/// (no NaN written).
+/// vector is too short or not finite (as [`normalized`]), for every point of a group of
+/// [`LANES`] columns if one of them is: the columns as one structure of arrays, so that the
+/// compiler keeps each coordinate of the lanes in one register and packs the roots and the
+/// divisions (the same operations per point, so the same bits). Returns whether every point
+/// was regular (no NaN written).
 fn central_normals(
     below: &[[f64; 3]],
     here: &[[f64; 3]],
@@ -84,14 +85,18 @@ fn central_normals(
             v[2][k] = du[0][k] * dv[1][k] - du[1][k] * dv[0][k];
             l[k] = (v[0][k] * v[0][k] + v[1][k] * v[1][k] + v[2][k] * v[2][k]).sqrt();
         }
-        for k in 0..LANES {
-            let ok = l[k] > 1e-300 && l[k].is_finite();
-            regular &= ok;
-            o[k] = if ok {
-                [v[0][k] / l[k], v[1][k] / l[k], v[2][k] / l[k]]
-            } else {
-                [f64::NAN; 3]
-            };
+        if (0..LANES).all(|k| l[k] > 1e-300 && l[k].is_finite()) {
+            // The coordinates of the lanes in output order, each over its lane's length: the
+            // compiler packs neighbours into one division (and the lengths into one root).
+            let vs: [f64; 3 * LANES] = std::array::from_fn(|i| v[i % 3][i / 3]);
+            let ls: [f64; 3 * LANES] = std::array::from_fn(|i| l[i / 3]);
+            for ((o, v), l) in o.as_flattened_mut().iter_mut().zip(vs).zip(ls) {
+                *o = v / l;
+            }
+        } else {
+            // Both lanes go point by point (the caller refills NaN).
+            regular = false;
+            *o = [[f64::NAN; 3]; LANES];
         }
     }
     for c in full..n {
