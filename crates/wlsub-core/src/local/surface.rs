@@ -215,9 +215,9 @@ impl SurfaceRefinement {
         let f = &self.levels[self.levels.len() - 1];
         let (nr, nc) = (rs.widened(1, f.wrap_u), cs.widened(1, f.wrap_v));
         // The rows of the rectangles lie far apart in large grids, each on pages of its own.
-        let mut seen = first_of_rows(&self.normals, f.cols, nr, nc);
+        let mut seen = touch_rows(&self.normals, f.cols, nr, nc);
         for (level, &(rs, cs)) in self.levels.iter().zip(&spans).skip(1) {
-            seen ^= first_of_rows(&level.points, level.cols, rs, cs);
+            seen ^= touch_rows(&level.points, level.cols, rs, cs);
         }
         std::hint::black_box(seen);
         for (k, plan) in self.plans.iter().enumerate() {
@@ -244,20 +244,31 @@ impl SurfaceRefinement {
     }
 }
 
-/// Reads the first point of each row of the rectangle `rows × cols` of a `width`-wide grid
-/// (returned as the exclusive or of their bits, for [`std::hint::black_box`]).
+/// Points of 24 bytes per 4 KiB page (at least one point of each page of a row is read).
+const PAGE_POINTS: usize = 4096 / 24;
+
+/// Reads a point of every page that the rows of the rectangle `rows × cols` of a `width`-wide
+/// grid cover: each row's first and last point and one every [`PAGE_POINTS`] between (returned
+/// as the exclusive or of their bits, for [`std::hint::black_box`]).
 ///
-/// Loads of different rows do not depend on each other, so the processor runs their cache and
-/// TLB misses side by side, where the sweep over the rectangle meets them one row at a time:
-/// 7–20% faster moves of a 64² or 128² net refined 4 levels when the levels are not in cache.
-fn first_of_rows(points: &[[f64; 3]], width: usize, rows: Span, cols: Span) -> u64 {
+/// These loads do not depend on each other, so the processor runs their cache and TLB misses
+/// side by side, where the sweep over the rectangle meets them one row at a time. A move of a
+/// 64² or 128² net refined 4 levels whose rectangles are not in cache takes 10–30% less time.
+fn touch_rows(points: &[[f64; 3]], width: usize, rows: Span, cols: Span) -> u64 {
     let (ra, rb) = rows.pieces();
-    if cols.len == 0 {
-        return 0;
+    let (ca, cb) = cols.pieces();
+    let mut seen = 0;
+    for r in ra.chain(rb) {
+        for piece in [ca.clone(), cb.clone()] {
+            if let Some(last) = piece.end.checked_sub(1).filter(|&l| l >= piece.start) {
+                let row = &points[r * width..(r + 1) * width];
+                for c in (piece.start..last).step_by(PAGE_POINTS).chain([last]) {
+                    seen ^= row[c][0].to_bits();
+                }
+            }
+        }
     }
-    ra.chain(rb)
-        .map(|r| points[r * width + cols.start][0].to_bits())
-        .fold(0, |a, b| a ^ b)
+    seen
 }
 
 fn normal_sweep(net: &Net) -> NormalSweep<'_> {
