@@ -261,7 +261,8 @@ fn local_update(runs: usize) -> anyhow::Result<Value> {
 }
 
 /// One moved vertex of a `size × size` net at 4 levels (positions and normals), refined by
-/// `fit`, against [`refine_surface`] of it.
+/// `fit`, against [`refine_surface`] of it: moves all over the net (`local_seconds`), and one
+/// vertex moved back and forth (`same_vertex_seconds`).
 fn surface_local_update(
     fit: SurfaceFit,
     size: usize,
@@ -285,12 +286,26 @@ fn surface_local_update(
         }
         Ok(())
     })? / moves as f64;
+    // A drag: one vertex back and forth, its rectangles staying in cache (the moves above
+    // go all over the net and meet the rectangles' rows in memory).
+    let (r, c) = (size / 2, size / 3);
+    let home = net.points[r * size + c];
+    let mut lift = 0.0;
+    let same = median_seconds(runs, || {
+        for _ in 0..moves {
+            lift = 1e-3 - lift;
+            refinement.move_vertex(r, c, [home[0], home[1], home[2] + lift])?;
+        }
+        Ok(())
+    })? / moves as f64;
     let figures = json!({
         "full_seconds": full,
         "local_seconds": local,
         "speedup": full / local,
         "points_out": refinement.finest().points.len(),
         "changed_points": changed,
+        "same_vertex_seconds": same,
+        "same_vertex_speedup": full / same,
     });
     Ok((figures, changed))
 }
