@@ -426,6 +426,15 @@ fn bench_json_has_the_documented_shape() {
             "{field}"
         );
     }
+    // A moved vertex of a net refined 4 levels (b = 2, 3-point windows) changes 76² points:
+    // each level's span grows from n to 2 (n + 2), so 1 → 6 → 16 → 36 → 76 in each direction.
+    for size in ["surface_64", "surface_128"] {
+        let s = &v["local_update"][size];
+        assert_eq!(s["changed_points"], 76 * 76, "{size}");
+        for field in ["full_seconds", "local_seconds", "same_vertex_seconds"] {
+            assert!(s[field].as_f64().is_some_and(|x| x > 0.0), "{size}.{field}");
+        }
+    }
     assert!(v["threads"].as_u64().is_some_and(|t| t >= 1));
     // Real `refine` runs: each holds at least its output (8 bytes per coordinate).
     for (key, points, point_bytes) in [
