@@ -253,7 +253,8 @@ const PAGE_POINTS: usize = 4096 / 24;
 ///
 /// These loads do not depend on each other, so the processor runs their cache and TLB misses
 /// side by side, where the sweep over the rectangle meets them one row at a time. A move of a
-/// 64² or 128² net refined 4 levels whose rectangles are not in cache takes 10–30% less time.
+/// 64² net refined 4 levels whose rectangles are not in cache took 5–10% less time, of a 128²
+/// one 25% (`benches/local.rs`, `move_vertex`); reading every cache line instead was slower.
 fn touch_rows(points: &[[f64; 3]], width: usize, rows: Span, cols: Span) -> u64 {
     let (ra, rb) = rows.pieces();
     let (ca, cb) = cols.pieces();
