@@ -196,17 +196,22 @@ fn surface_refine(fit: SurfaceFit, runs: usize) -> anyhow::Result<Value> {
     Ok(Value::Object(m))
 }
 
-/// A quad sphere of 20 184 faces (eight valence-3 vertices, so triangles after the first step)
-/// refined 3 levels to 1.29M vertices by the even ν = 2, degree 2 mesh scheme.
-fn mesh_refine(runs: usize) -> anyhow::Result<Value> {
-    use wlsub_core::mesh::{MeshScheme, refine_mesh, shapes};
-    let scheme = MeshScheme::new(SurfaceParams {
+/// The mesh scheme of the mesh measurements: even `ν = 2`, degree 2.
+fn mesh_scheme() -> anyhow::Result<wlsub_core::mesh::MeshScheme> {
+    Ok(wlsub_core::mesh::MeshScheme::new(SurfaceParams {
         curve: SchemeParams::default()
             .with_window(wlsub_core::WindowKind::Even)
             .with_nu(2)
             .with_degree(2),
         ..SurfaceParams::default()
-    })?;
+    })?)
+}
+
+/// A quad sphere of 20 184 faces (eight valence-3 vertices, so triangles after the first step)
+/// refined 3 levels to 1.29M vertices by the even ν = 2, degree 2 mesh scheme.
+fn mesh_refine(runs: usize) -> anyhow::Result<Value> {
+    use wlsub_core::mesh::{refine_mesh, shapes};
+    let scheme = mesh_scheme()?;
     let mesh = shapes::quad_sphere(58)?;
     let opts = RefineOptions::default().with_levels(3);
     let fine = refine_mesh(&scheme, &mesh, &opts)?;
@@ -460,20 +465,14 @@ fn cli_memory() -> anyhow::Result<(Value, Value, u64)> {
 /// the arrays the run must hold (the cage's vertices and corners, the refined positions, normals
 /// and faces as corner lists with their starts).
 fn cli_memory_mesh() -> anyhow::Result<Value> {
-    use wlsub_core::mesh::{MeshScheme, obj::write_mesh_obj, refine_mesh, shapes};
+    use wlsub_core::mesh::{obj::write_mesh_obj, refine_mesh, shapes};
     let dir = tempfile::tempdir().context("a temporary directory")?;
     let path = |name: &str| dir.path().join(name).to_string_lossy().into_owned();
     let cage = shapes::quad_sphere(58)?;
     let input = path("cage.obj");
     wlsub_core::io::write_atomic(Path::new(&input), |w| write_mesh_obj(w, "cage", &cage))
         .context("writing a bench input")?;
-    let scheme = MeshScheme::new(SurfaceParams {
-        curve: SchemeParams::default()
-            .with_window(wlsub_core::WindowKind::Even)
-            .with_nu(2)
-            .with_degree(2),
-        ..SurfaceParams::default()
-    })?;
+    let scheme = mesh_scheme()?;
     let fine = refine_mesh(&scheme, &cage, &RefineOptions::default().with_levels(3))?;
     let arrays = |m: &wlsub_core::mesh::PolyMesh, normals: bool| {
         let per_vertex = if normals { 48 } else { 24 };
