@@ -392,19 +392,17 @@ pub fn refine_mesh(
     opts: &RefineOptions,
 ) -> Result<PolyMesh, SchemeError> {
     check_levels(mesh, opts)?;
-    if opts.levels == 0 {
-        return Ok(mesh.clone());
-    }
-    let mut current = None;
+    let mut current: Option<PolyMesh> = None;
     for step in 0..opts.levels {
         let from = current.as_ref().unwrap_or(mesh);
-        let last = step + 1 == opts.levels;
+        // The finest level's half-edges are left to be built if asked for.
+        let connect = step + 1 < opts.levels;
         current = Some(step_with(
             scheme,
             from,
             opts.start_level + step,
             step,
-            !last,
+            connect,
         )?);
     }
     Ok(current.unwrap_or_else(|| mesh.clone()))

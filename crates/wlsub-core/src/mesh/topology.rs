@@ -63,14 +63,7 @@ pub fn split_faces(mesh: &PolyMesh) -> Result<(Vec<u32>, Vec<u32>), SchemeError>
 /// The split mesh's faces and connectivity, with `positions` (one per old corner).
 pub fn split(mesh: &PolyMesh, positions: Vec<[f64; 3]>) -> Result<PolyMesh, SchemeError> {
     let (face_start, corners) = split_faces(mesh)?;
-    let conn = split_connectivity(mesh, &face_start, &corners)?;
-    Ok(PolyMesh::from_parts(
-        positions,
-        face_start,
-        corners,
-        Some(conn),
-        mesh.is_closed(),
-    ))
+    assemble(mesh, positions, face_start, corners, true)
 }
 
 /// The split mesh from its faces (made by [`split_faces`]) and `positions`, with its
