@@ -183,7 +183,7 @@ impl PolyMesh {
     pub fn connectivity(&self) -> &Connectivity {
         self.conn.get_or_init(|| {
             // The faces of a refinement step make a valid manifold by construction (tested
-            // against this search); an empty connectivity would only make charts smaller.
+            // against this search); unglued faces would only make charts smaller.
             let built = Connectivity::build(self.vertices.len(), &self.face_start, &self.corners);
             debug_assert!(built.is_ok(), "the faces of a step are a manifold");
             built.unwrap_or_else(|_| Connectivity::unglued(&self.face_start, self.vertices.len()))

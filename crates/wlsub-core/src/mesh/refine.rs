@@ -591,7 +591,8 @@ fn regular_step(
         }
         std::array::from_fn(|k| [x[k], y[k], z[k]])
     };
-    /// The face a thread is in: its window, or its chart's vertices and stencils.
+    /// The face a thread is in: a regular quad's four new vertices, or its chart's vertices
+    /// and stencils.
     enum Current {
         None,
         Regular(usize, [[f64; 3]; 4]),
@@ -682,9 +683,9 @@ impl MeshRefinement {
             let mut positions = crate::curve::buffer(s.len())?;
             s.apply(cur.vertices(), r, &scheme.robust_stats, &mut positions);
             dependents.push(s.dependents(cur.vertices().len()));
-            let (face_start, corners) = topology::split_faces(cur)?;
-            let connect = step + 1 < opts.levels;
-            let next = topology::assemble(cur, positions, face_start, corners, connect)?;
+            // Every level keeps its half-edges: a move of the finest level's vertices updates
+            // the normals around them.
+            let next = topology::split(cur, positions)?;
             stencils.push(s);
             robust.push(r);
             levels.push(next);
