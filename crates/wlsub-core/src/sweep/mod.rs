@@ -34,8 +34,9 @@
 //! the one before the last and a block of the last level's rows at a time.
 //!
 //! **Files.** `crate::layout` says where each new point's window starts; `curve.rs` has the
-//! curve kernels and the chained pass, `tensor.rs` and `total.rs` the two kinds of net step,
-//! `net.rs` runs a net step over a grid or a rectangle of it, `normals.rs` the grid normals.
+//! curve kernels and the chained pass, `tensor.rs` and `total.rs` the two kinds of net step
+//! (`mirror.rs`: total-degree rules of `b = 2` in the mirror basis), `net.rs` runs a net step
+//! over a grid or a rectangle of it, `normals.rs` the grid normals.
 //! This file runs any of them, serially or split across threads.
 
 use std::ops::Range;
@@ -49,6 +50,7 @@ use crate::layout::Span;
 use crate::window::MAX_NU;
 
 mod curve;
+mod mirror;
 mod net;
 mod normals;
 #[cfg(test)]

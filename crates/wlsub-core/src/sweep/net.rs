@@ -31,6 +31,12 @@ impl NetPlan {
         matches!(self, NetPlan::Total(t) if t.is_factored())
     }
 
+    /// Whether the step applies total-degree rules in the mirror basis.
+    #[cfg(test)]
+    pub fn is_mirrored(&self) -> bool {
+        matches!(self, NetPlan::Total(t) if t.is_mirrored())
+    }
+
     /// The refined net's `(rows, cols)`.
     pub fn out_dims(&self) -> (usize, usize) {
         let (u, v) = self.axes();
@@ -69,6 +75,31 @@ impl NetPlan {
         let (_, v) = self.axes();
         let (src_cols, out_cols) = (v.n, v.out_len);
         let (ca, cb) = cols.pieces();
+        if let NetPlan::Total(t) = self
+            && t.is_mirrored()
+            && !split.parallel(rows.len.saturating_mul(cols.len).saturating_mul(2))
+        {
+            // Row pairs of a window together, as the sweep computes them.
+            let (ra, rb) = rows.pieces();
+            for piece in [ra, rb] {
+                let mut r = piece.start;
+                while r < piece.end {
+                    let both = t.pairs(r) && r + 1 < piece.end;
+                    let n = if both { 2 } else { 1 };
+                    let (first, second) =
+                        dst[r * out_cols..(r + n) * out_cols].split_at_mut(out_cols);
+                    for c in [ca.clone(), cb.clone()] {
+                        if c.is_empty() {
+                            continue;
+                        }
+                        let second = both.then(|| &mut second[c.clone()]);
+                        t.fill_rows(src, r, c.start, &mut first[c.clone()], second);
+                    }
+                    r += n;
+                }
+            }
+            return;
+        }
         let sources = v.sources(cols).pieces();
         let row = |r: usize, out: &mut [[f64; 3]], temp: &mut Vec<[f64; 3]>| match self {
             NetPlan::Tensor(t) => {
@@ -111,9 +142,22 @@ impl Sweep<3> for NetSweep<'_> {
             NetPlan::Tensor(_) => vec![[0.0; 3]; src_cols],
             NetPlan::Total(t) => vec![[0.0; 3]; t.temp_len()],
         };
+        // Both plain rows of a window at once, when the range reaches into the second.
+        let mut pair = Vec::new();
         let mut k = range.start;
         while k < range.end {
             let (r, c0) = (k / out_cols, k % out_cols);
+            if let NetPlan::Total(t) = self.plan
+                && t.pairs(r)
+                && range.end > (r + 1) * out_cols
+            {
+                pair.resize(2 * out_cols, [0.0; 3]);
+                t.fill_pair(self.src, r, &mut pair);
+                let end = out_cols + out_cols.min(range.end - (r + 1) * out_cols);
+                sink = sink.take(&pair[c0..end]);
+                k = r * out_cols + end;
+                continue;
+            }
             let c1 = out_cols.min(c0 + range.end - k);
             let out = &mut buf[..c1 - c0];
             match self.plan {

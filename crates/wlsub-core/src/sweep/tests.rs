@@ -369,7 +369,7 @@ fn net_steps_match_the_reference() {
 fn wide_total_steps_match_the_reference() {
     let mut rng = Rng::new(9);
     let pool = pool();
-    let (mut tested, mut factored) = (0, 0);
+    let (mut tested, mut factored, mut mirrored) = (0, 0, 0);
     for kind in [WindowKind::Odd, WindowKind::Even] {
         for (nu, degree) in [(1, 1), (2, 2), (3, 3)] {
             for arity in [2, 3, 4] {
@@ -396,6 +396,14 @@ fn wide_total_steps_match_the_reference() {
                         let plan = net_plan(&scheme, 0, rows, cols, wrap_u, wrap_v).expect("plan");
                         tested += 1;
                         factored += usize::from(plan.is_factored());
+                        mirrored += usize::from(plan.is_mirrored());
+                        // Symmetric weights with b = 2 make mirror-image rules.
+                        assert_eq!(
+                            plan.is_mirrored(),
+                            arity == 2,
+                            "{}",
+                            scheme.params().describe()
+                        );
                         let want = reference::net_step(&scheme, 0, &net).expect("reference");
                         let what = format!("{} wrap {wrap_u} {wrap_v}", scheme.params().describe());
                         let mut serial = Vec::new();
@@ -411,7 +419,10 @@ fn wide_total_steps_match_the_reference() {
             }
         }
     }
-    assert!(tested >= 60 && factored >= 10, "{tested} {factored}");
+    assert!(
+        tested >= 60 && factored >= 30 && mirrored >= 20,
+        "{tested} {factored} {mirrored}"
+    );
 }
 
 #[test]

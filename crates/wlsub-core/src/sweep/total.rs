@@ -12,6 +12,13 @@
 //! rules that do not factor, e.g. radial weights, are applied directly), and are used where
 //! they cost less ([`pays`]): never at `m = 3`, where rank 2 costs as much as the 9 weights.
 //!
+//! **Mirrored rules.** With `b = 2` and symmetric weights (every weight function, product or
+//! radial) the four plain rules of a window are mirror images of one another; they are then
+//! applied in the window's mirror basis instead ([`super::mirror`]): `m²` multiply-adds for
+//! the four new points of a window instead of `4 m²`, both new rows of a window at once. This
+//! is preferred to the passes (fewer operations for every `m`); the shifted rules of open ends
+//! stay direct.
+//!
 //! **Kernels.** Inside a row, both kinds read their rows (window rows, or passes) as flat
 //! `f64`: the sum of a tap `(i, j)` over a block of window columns is one contiguous run
 //! `rows[i][3 (g + j) + d]` over `x = 3 g + d`, so the compiler vectorises over `x`, with the
@@ -25,6 +32,7 @@ use std::ops::Range;
 use nalgebra::DMatrix;
 
 use super::MAX_WINDOW;
+use super::mirror::{mirror_coefficients, mirrored_groups, mirrored_point};
 use super::tensor::{u_pass, with_window_rows};
 use crate::error::SchemeError;
 use crate::layout::Axis;
@@ -50,6 +58,10 @@ enum Rules {
     Direct(Vec<f64>),
     /// `W_{cu,cv} = Σ_k s_{cu,k} ⊗ t_{cu,cv,k}`, `k < rank`.
     Separable(Factors),
+    /// `b = 2` and the four plain rules mirror images of each other: the plain classes by
+    /// their coefficients `k` in the mirror basis ([`super::mirror`]), the others by `weights`
+    /// (laid out as [`Rules::Direct`]'s).
+    Mirrored { weights: Vec<f64>, k: Vec<f64> },
 }
 
 /// The factors, `k` fastest so that the `r` terms of a node sit side by side.
@@ -82,23 +94,75 @@ impl TotalPlan {
             }
         }
         let (nu, nv, m, b) = (u.classes.len(), v.classes.len(), u.width, v.arity);
-        let rules = match factor(&weights, nu, nv, m).filter(|f| pays(f.rank, m, b)) {
-            Some(f) => Rules::Separable(f),
-            None => Rules::Direct(weights),
+        let plain = |cu: usize, cv: usize| &weights[(cu * nv + cv) * m2..][..m2];
+        let mirror = (b == 2 && u.arity == 2)
+            .then(|| mirror_coefficients(m, plain, FACTOR_TOLERANCE))
+            .flatten();
+        let rules = if let Some(k) = mirror {
+            Rules::Mirrored { weights, k }
+        } else {
+            match factor(&weights, nu, nv, m).filter(|f| pays(f.rank, m, b)) {
+                Some(f) => Rules::Separable(f),
+                None => Rules::Direct(weights),
+            }
         };
         Ok(TotalPlan { u, v, rules })
     }
 
-    /// The rules are applied as sums of separable passes.
+    /// The rules are applied as sums of separable passes or in the mirror basis (to rounding,
+    /// not bit for bit as the plain sums).
     #[cfg(test)]
     pub(super) fn is_factored(&self) -> bool {
-        matches!(self.rules, Rules::Separable(_))
+        !matches!(self.rules, Rules::Direct(_))
+    }
+
+    /// The plain rules are applied in the mirror basis, both new rows of a window at once
+    /// ([`TotalPlan::fill_pair`]).
+    pub(super) fn is_mirrored(&self) -> bool {
+        matches!(self.rules, Rules::Mirrored { .. })
+    }
+
+    /// Whether new rows `r` and `r + 1` are the two plain rows of one window.
+    pub(super) fn pairs(&self, r: usize) -> bool {
+        let (s, c) = self.u.point(r);
+        self.is_mirrored() && c == 0 && r + 1 < self.u.out_len && self.u.point(r + 1) == (s, 1)
+    }
+
+    /// New rows `r` and `r + 1` ([`TotalPlan::pairs`]) into `out` (`2 ×` the new row length):
+    /// the bits [`TotalPlan::fill_row`] gives each.
+    pub(super) fn fill_pair(&self, src: &[[f64; 3]], r: usize, out: &mut [[f64; 3]]) {
+        let (first, second) = out.split_at_mut(self.v.out_len);
+        self.fill_rows(src, r, 0, first, Some(second));
+    }
+
+    /// New points `c0, …` of row `r` into `first` and, if `second` is given (`r` [pairs
+    /// with](TotalPlan::pairs) `r + 1`), the same columns of row `r + 1`, with the bits of
+    /// [`TotalPlan::fill_row`]; for plans of direct or mirrored rules.
+    pub(super) fn fill_rows(
+        &self,
+        src: &[[f64; 3]],
+        r: usize,
+        c0: usize,
+        first: &mut [[f64; 3]],
+        second: Option<&mut [[f64; 3]]>,
+    ) {
+        // Plans of separable rules pass their rows through `prepare_row` instead.
+        debug_assert!(!matches!(self.rules, Rules::Separable(_)));
+        let (Rules::Mirrored { weights, k }, Some(second)) = (&self.rules, second) else {
+            self.fill_row(src, r, c0, first, &[]);
+            return;
+        };
+        let src_cols = self.v.n;
+        let (su, _) = self.u.point(r);
+        with_window_rows(src, src_cols, su, self.u.width, 0..src_cols, |rows| {
+            self.mirrored_rows(weights, k, rows, c0, [Some(first), Some(second)]);
+        });
     }
 
     /// Scratch points a row needs: `rank` passes along `u` of the coarse net's width.
     pub(super) fn temp_len(&self) -> usize {
         match &self.rules {
-            Rules::Direct(_) => 0,
+            Rules::Direct(_) | Rules::Mirrored { .. } => 0,
             Rules::Separable(f) => f.rank * self.v.n,
         }
     }
@@ -155,6 +219,75 @@ impl TotalPlan {
                 });
             }
             Rules::Separable(f) => self.separable_row(f, temp, cu, c0, out),
+            Rules::Mirrored { weights, k } => {
+                with_window_rows(src, src_cols, su, self.u.width, 0..src_cols, |rows| {
+                    if cu < 2 {
+                        let mut outs = [None, None];
+                        outs[cu] = Some(out);
+                        self.mirrored_rows(weights, k, rows, c0, outs);
+                    } else {
+                        self.direct_row(weights, rows, src_cols, cu, c0, out);
+                    }
+                });
+            }
+        }
+    }
+
+    /// New points `c0, …` of the plain new rows `outs[s]` (rule class `s` along `u`, the same
+    /// columns in each) of the window rows `rows`: interior windows by the block kernel of the
+    /// mirror basis, the other plain columns one point at a time by its one-point path, the
+    /// shifted end columns by their rules `weights`.
+    fn mirrored_rows(
+        &self,
+        weights: &[f64],
+        k: &[f64],
+        rows: &[&[[f64; 3]]],
+        c0: usize,
+        mut outs: [Option<&mut [[f64; 3]]>; 2],
+    ) {
+        let Some(len) = outs.iter().flatten().map(|o| o.len()).next() else {
+            return;
+        };
+        let (m, nv) = (self.v.width, self.v.classes.len());
+        let m2 = m * m;
+        let (fs, fe) = (self.v.fast_start, self.v.fast_end());
+        let n = self.v.n as i64;
+        let c1 = c0 + len;
+        let mut c = c0;
+        while c < c1 {
+            if c >= fs && c < fe && (c - fs).is_multiple_of(2) && c + 2 <= c1 {
+                let g = (c - fs) / 2;
+                let groups = (c1.min(fe) - c) / 2;
+                let at = c - c0;
+                let [a, b] = &mut outs;
+                let span = at..at + 2 * groups;
+                let a = a.as_deref_mut().map(|o| &mut o[span.clone()]);
+                let b = b.as_deref_mut().map(|o| &mut o[span]);
+                mirrored_groups(k, rows, g, groups, [a, b]);
+                c += 2 * groups;
+                continue;
+            }
+            let (sv, cv) = self.v.point(c);
+            for (s, out) in outs.iter_mut().enumerate() {
+                let Some(out) = out else { continue };
+                out[c - c0] = if cv < 2 {
+                    mirrored_point(k, rows, sv, s, cv)
+                } else {
+                    let w = &weights[(s * nv + cv) * m2..][..m2];
+                    let mut acc = [0.0; 3];
+                    for (i, row) in rows.iter().enumerate() {
+                        for j in 0..m {
+                            let p = row[(sv + j as i64).rem_euclid(n) as usize];
+                            let wij = w[i * m + j];
+                            acc[0] += wij * p[0];
+                            acc[1] += wij * p[1];
+                            acc[2] += wij * p[2];
+                        }
+                    }
+                    acc
+                };
+            }
+            c += 1;
         }
     }
 
@@ -441,7 +574,7 @@ fn separable_groups(
 
 /// Window columns per block of the direct kernel: its accumulators and the block's sums stay
 /// in registers and on the stack.
-const BLOCK: usize = 16;
+pub(super) const BLOCK: usize = 16;
 
 /// Window columns `g0, g0 + 1, …` of the `M` window rows `rows`, `B` new points each, by the
 /// plain rules `rules` (`B` of `M × M`).
