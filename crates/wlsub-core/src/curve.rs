@@ -200,6 +200,15 @@ pub const ADDRESSABLE_POINTS: u64 = (isize::MAX as u64) / 24;
 
 /// Checks a point count against the cap and against [`ADDRESSABLE_POINTS`].
 pub(crate) fn check_points(total: u128, opts: &RefineOptions) -> Result<(), SchemeError> {
+    // Steps run at levels `k0, …, k0 + levels − 1`, which must be levels there are.
+    if opts.levels > 0 && opts.start_level.checked_add(opts.levels - 1).is_none() {
+        return Err(SchemeError::InvalidInput(format!(
+            "{} levels from level {} run past the last level, {}",
+            opts.levels,
+            opts.start_level,
+            u32::MAX
+        )));
+    }
     let limit = opts.max_points.min(ADDRESSABLE_POINTS);
     if total > limit as u128 {
         return Err(SchemeError::OutputTooLarge {

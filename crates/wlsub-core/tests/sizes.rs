@@ -81,3 +81,56 @@ fn the_point_cap_still_applies() {
     let ok = refine_curve(&s, &points, &opts.with_max_points(4096)).expect("refine");
     assert_eq!(ok.len(), 4 << 10);
 }
+
+#[test]
+fn meshes_past_any_memory_are_refused() {
+    use wlsub_core::mesh::{MeshRefinement, MeshScheme, refine_mesh, shapes};
+    let scheme = MeshScheme::new(SurfaceParams::default()).expect("scheme");
+    let cube = shapes::cube();
+    // A cube of 24 corners quadruples its vertices per step: 24 · 4^31 passes 2^64 (the cap is
+    // lifted, so only the size in bytes can refuse these), and u32::MAX levels are refused as
+    // soon as the count saturates.
+    for levels in [40, 64, 200, u32::MAX] {
+        let e = refine_mesh(&scheme, &cube, &uncapped(levels)).err();
+        assert!(refused(e.clone()), "levels {levels}: {e:?}");
+        let e = MeshRefinement::new(&scheme, &cube, &uncapped(levels)).err();
+        assert!(refused(e.clone()), "levels {levels}: {e:?}");
+    }
+}
+
+/// Steps run at levels `k0 … k0 + levels − 1`: a range past `u32::MAX` is one clear error (it
+/// used to overflow while numbering the levels), while the last level itself is fine.
+#[test]
+fn level_ranges_past_the_last_level_are_refused() {
+    use wlsub_core::mesh::{MeshRefinement, MeshScheme, refine_mesh, shapes};
+    let past = |e: Option<SchemeError>| matches!(&e, Some(SchemeError::InvalidInput(m)) if m.contains("past the last level"));
+    let opts = |k0: u32, levels: u32| {
+        RefineOptions::default()
+            .with_levels(levels)
+            .with_start_level(k0)
+    };
+    let s = Scheme::new(SchemeParams::default()).expect("scheme");
+    let points: Vec<[f64; 2]> = (0..8).map(|i| [i as f64, (i * i % 5) as f64]).collect();
+    let net_scheme = SurfaceScheme::new(SurfaceParams::default()).expect("scheme");
+    let grid = (0..16)
+        .map(|i| [(i / 4) as f64, (i % 4) as f64, 0.0])
+        .collect();
+    let net = Net::new(4, 4, grid, false, false).expect("net");
+    let mesh_scheme = MeshScheme::new(SurfaceParams::default()).expect("scheme");
+    let cube = shapes::cube();
+    for (k0, levels) in [(u32::MAX, 2), (u32::MAX - 1, 3), (u32::MAX - 5, 7)] {
+        let o = opts(k0, levels);
+        assert!(past(refine_curve(&s, &points, &o).err()), "{k0} {levels}");
+        assert!(past(CurveRefinement::new(&s, &points, &o).err()));
+        assert!(past(refine_net(&net_scheme, &net, &o).err()));
+        assert!(past(refine_surface(&net_scheme, &net, &o).err()));
+        assert!(past(SurfaceRefinement::new(&net_scheme, &net, &o).err()));
+        assert!(past(refine_mesh(&mesh_scheme, &cube, &o).err()));
+        assert!(past(MeshRefinement::new(&mesh_scheme, &cube, &o).err()));
+    }
+    // Ending exactly at the last level is a valid range.
+    let last = opts(u32::MAX - 1, 2);
+    assert!(refine_curve(&s, &points, &last).is_ok());
+    assert!(refine_net(&net_scheme, &net, &last).is_ok());
+    assert!(refine_mesh(&mesh_scheme, &cube, &last).is_ok());
+}
