@@ -5,6 +5,7 @@
 //! Refinements and analyses run without the GIL.
 
 mod convert;
+mod mesh;
 mod scheme;
 
 use std::fs::File;
@@ -97,6 +98,24 @@ fn grid(array: &Bound<'_, PyArrayDyn<f64>>, name: &str) -> PyResult<(usize, usiz
     Ok((rows, cols, flat.as_chunks::<3>().0.to_vec()))
 }
 
+/// The surface parameters of `scheme` with the fit and weight combination named as on the
+/// command line (`--fit`, `--combine`).
+fn surface_params(
+    scheme: &Bound<'_, PyScheme>,
+    fit: &str,
+    combine: &str,
+) -> PyResult<SurfaceParams> {
+    Ok(SurfaceParams {
+        curve: scheme.get().scheme.params().clone(),
+        fit: option_text("fit", fit)
+            .and_then(str::parse::<SurfaceFit>)
+            .map_err(value_error)?,
+        combine: option_text("combine", combine)
+            .and_then(str::parse::<Combine>)
+            .map_err(value_error)?,
+    })
+}
+
 /// Refines a control net ``levels`` times and returns the finest net, an ``(R', C', 3)`` array.
 ///
 /// ``net`` is an ``(R, C, 3)`` array: ``net[r, c]`` is the point in row ``r``, column ``c``.
@@ -123,15 +142,7 @@ fn refine_net<'py>(
     max_points: i64,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     let wrap: Wrap = wrap.parse().map_err(value_error)?;
-    let params = SurfaceParams {
-        curve: scheme.get().scheme.params().clone(),
-        fit: option_text("fit", fit)
-            .and_then(str::parse::<SurfaceFit>)
-            .map_err(value_error)?,
-        combine: option_text("combine", combine)
-            .and_then(str::parse::<Combine>)
-            .map_err(value_error)?,
-    };
+    let params = surface_params(scheme, fit, combine)?;
     let array = float_array(net, "net")?;
     let (rows, cols, points) = grid(&array, "net")?;
     let opts = RefineOptions::default()
@@ -250,8 +261,9 @@ fn write_csv(path: PathBuf, points: &Bound<'_, PyAny>) -> PyResult<()> {
 /// Weighted least squares (WLS) subdivision of curves and surfaces.
 ///
 /// ``Scheme`` makes a scheme from the command line's options; ``refine`` and ``refine_net``
-/// refine numpy arrays; ``read_points``, ``write_csv`` and ``write_obj`` read and write the
-/// command line's files.
+/// refine numpy arrays, ``refine_mesh`` polygon meshes of any topology; ``analyze_mesh`` and
+/// ``mesh_mask`` study a mesh scheme around an ``N``-gon; ``read_points``, ``read_obj_mesh``,
+/// ``write_csv``, ``write_obj`` and ``write_obj_mesh`` read and write the command line's files.
 #[pymodule]
 fn wlsub(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyScheme>()?;
@@ -260,6 +272,11 @@ fn wlsub(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(read_points, m)?)?;
     m.add_function(wrap_pyfunction!(write_obj, m)?)?;
     m.add_function(wrap_pyfunction!(write_csv, m)?)?;
+    m.add_function(wrap_pyfunction!(mesh::refine_mesh, m)?)?;
+    m.add_function(wrap_pyfunction!(mesh::read_obj_mesh, m)?)?;
+    m.add_function(wrap_pyfunction!(mesh::write_obj_mesh, m)?)?;
+    m.add_function(wrap_pyfunction!(mesh::analyze_mesh, m)?)?;
+    m.add_function(wrap_pyfunction!(mesh::mesh_mask, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("DEFAULT_MAX_POINTS", DEFAULT_MAX_POINTS)?;
     Ok(())
