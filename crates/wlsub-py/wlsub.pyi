@@ -2,7 +2,7 @@
 
 import os
 from fractions import Fraction
-from typing import Any, Optional, Union
+from typing import Any, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -94,3 +94,53 @@ def write_obj(path: _Path, points: npt.ArrayLike, closed: bool = False, wrap: st
 
 def write_csv(path: _Path, points: npt.ArrayLike) -> None:
     """Write (N, 2|3) points as CSV with full precision, atomically."""
+
+# A mesh as returned: (vertices (M, 3) float64, corners uint32, starts uint32), face f being
+# corners[starts[f]:starts[f + 1]].
+_Mesh = tuple[npt.NDArray[np.float64], npt.NDArray[np.uint32], npt.NDArray[np.uint32]]
+# Faces: a sequence of index sequences (any sizes from 3), an (F, K) integer array, or with
+# face_starts the flat corner array.
+_Faces = Union[Sequence[Sequence[int]], Sequence[npt.NDArray[np.integer[Any]]], npt.ArrayLike]
+
+def refine_mesh(
+    vertices: npt.ArrayLike,
+    faces: _Faces,
+    scheme: Scheme,
+    levels: int = 3,
+    fit: str = "total",
+    combine: str = "product",
+    start_level: int = 0,
+    max_points: int = ...,
+    face_starts: Optional[npt.ArrayLike] = None,
+) -> _Mesh:
+    """Refine a polygon mesh of any topology `levels` times (dual split, b = 2); returns (vertices, corners, starts)."""
+
+def read_obj_mesh(path: _Path) -> _Mesh:
+    """The polygon mesh of an OBJ file as (vertices, corners, starts)."""
+
+def write_obj_mesh(
+    path: _Path,
+    vertices: npt.ArrayLike,
+    faces: _Faces,
+    face_starts: Optional[npt.ArrayLike] = None,
+    flip_normals: bool = False,
+) -> None:
+    """Write a polygon mesh as OBJ with unit vertex normals, facing out, atomically."""
+
+def analyze_mesh(
+    face_sides: int,
+    scheme: Scheme,
+    fit: str = "total",
+    combine: str = "product",
+    level: Optional[int] = None,
+) -> dict[str, Any]:
+    """The keys of `wlsub analyze --mesh --face-sides N --json` (eigenvalues, c1_candidate, ...) and the matrix."""
+
+def mesh_mask(
+    face_sides: int,
+    scheme: Scheme,
+    fit: str = "total",
+    combine: str = "product",
+    level: int = 0,
+) -> dict[str, Any]:
+    """The keys of `wlsub mask --mesh --face-sides N --json`: vertices [s, a, b] and stencils."""

@@ -73,9 +73,9 @@ pub fn float_array<'py>(
     Ok(converted.cast_into::<PyArrayDyn<f64>>()?)
 }
 
-/// The shape of `a` as a string, `(4, 2)`.
-pub fn shape_text(a: &Bound<'_, PyArrayDyn<f64>>) -> String {
-    match a.shape() {
+/// An array shape as a string, `(4, 2)`.
+pub fn shape_text(shape: &[usize]) -> String {
+    match shape {
         [n] => format!("({n},)"),
         s => format!(
             "({})",

@@ -30,7 +30,7 @@ fn polygon<'a>(view: &'a numpy::PyReadonlyArrayDyn<'_, f64>) -> PyResult<(&'a [f
         _ => {
             return Err(value_error(format!(
                 "points must be an (N, 2) or (N, 3) array, got shape {}",
-                shape_text(view)
+                shape_text(view.shape())
             )));
         }
     };
@@ -90,7 +90,7 @@ fn grid(array: &Bound<'_, PyArrayDyn<f64>>, name: &str) -> PyResult<(usize, usiz
         _ => {
             return Err(value_error(format!(
                 "{name} must be an (R, C, 3) array, got shape {}",
-                shape_text(array)
+                shape_text(array.shape())
             )));
         }
     };
@@ -250,7 +250,7 @@ fn write_csv(path: PathBuf, points: &Bound<'_, PyAny>) -> PyResult<()> {
     let Shape::Curve(points) = shape_to_write(&array, Wrap::default())? else {
         return Err(value_error(format!(
             "points must be an (N, 2) or (N, 3) array, got shape {}",
-            shape_text(&array)
+            shape_text(array.shape())
         )));
     };
     let dim = array.shape()[1];

@@ -53,7 +53,7 @@ fn vertex_list(vertices: &Bound<'_, PyAny>) -> PyResult<Vec<[f64; 3]>> {
     if !matches!(view.shape(), [_, 3]) {
         return Err(value_error(format!(
             "vertices must be an (N, 3) array, got shape {}",
-            shape_text(&array)
+            shape_text(array.shape())
         )));
     }
     Ok(view
@@ -151,7 +151,7 @@ fn face_lists(
             return Err(value_error(format!(
                 "faces as an array must be (F, K), F faces of K corners (a flat corner array \
                  needs face_starts), got shape {}",
-                shape_text_any(array)
+                shape_text(array.shape())
             )));
         };
         let (count, k) = (*count, *k);
@@ -252,23 +252,10 @@ fn one_dimensional(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<i64>> {
     if array.ndim() != 1 {
         return Err(value_error(format!(
             "{name} must be a 1-D array, got shape {}",
-            shape_text_any(&array)
+            shape_text(array.shape())
         )));
     }
     int_entries(&array, name)
-}
-
-fn shape_text_any(a: &Bound<'_, PyUntypedArray>) -> String {
-    match a.shape() {
-        [n] => format!("({n},)"),
-        s => format!(
-            "({})",
-            s.iter()
-                .map(|d| d.to_string())
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
-    }
 }
 
 fn type_name(obj: &Bound<'_, PyAny>) -> String {
@@ -330,11 +317,11 @@ fn mesh_scheme(scheme: &Bound<'_, PyScheme>, fit: &str, combine: &str) -> PyResu
 /// corner array as returned. The result is flat: ``vertices`` ``(M, 3)`` float64, ``corners``
 /// and ``starts`` uint32, face ``f`` being ``corners[starts[f]:starts[f + 1]]``
 /// (``np.split(corners, starts[1:-1])`` lists them). Each step is the dual split with
-/// ``b = 2`` (``scheme.arity`` must be 2): one new vertex per face corner, new vertex ``c``
-/// from corner ``c``, placed by the scheme's fit over a chart of its neighbourhood (``fit``
-/// and ``combine`` as for ``refine_net``; ``scheme.robust`` refits the first
-/// ``robust_levels`` steps). Faces keep the input's winding (made consistent); as
-/// ``wlsub refine cage.obj``. Raises ``ValueError`` for meshes that are not oriented
+/// ``b = 2`` (``scheme.arity`` must be 2), as ``wlsub refine cage.obj``: one new vertex per
+/// face corner (vertex ``c`` of a step's mesh is corner ``c`` of the mesh before), placed by
+/// the scheme's fit over a chart of its neighbourhood (``fit`` and ``combine`` as for
+/// ``refine_net``; ``scheme.robust`` refits the first ``robust_levels`` steps). The faces keep
+/// the input's winding, made consistent (``write_obj_mesh`` turns the mesh outward). Raises ``ValueError`` for meshes that are not oriented
 /// 2-manifolds (edges of more than two faces, vertices of two fans, repeated or missing
 /// vertices, isolated vertices, indices out of range), non-finite data and more than
 /// ``max_points`` output vertices; messages count faces and vertices from 1. Warns

@@ -459,7 +459,9 @@ def test_random_meshes_never_crash():
             vertices[rng.integers(n), rng.integers(3)] = rng.choice([np.nan, np.inf, 1e308])
         kw = dict(levels=int(rng.integers(0, 4)), fit=str(rng.choice(["total", "tensor"])))
         try:
-            v, c, st = wlsub.refine_mesh(vertices, faces, schemes[trial % len(schemes)], **kw)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)  # robust fits falling back
+                v, c, st = wlsub.refine_mesh(vertices, faces, schemes[trial % len(schemes)], **kw)
         except ValueError as e:
             assert str(e) and "\n" not in str(e), str(e)
             outcomes["refused"] += 1

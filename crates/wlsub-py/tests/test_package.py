@@ -6,7 +6,10 @@ import pathlib
 
 import wlsub
 
-PUBLIC = ["Scheme", "refine", "refine_net", "read_points", "write_obj", "write_csv"]
+PUBLIC = [
+    "Scheme", "refine", "refine_net", "read_points", "write_obj", "write_csv",
+    "refine_mesh", "read_obj_mesh", "write_obj_mesh", "analyze_mesh", "mesh_mask",
+]
 
 
 def stub():
