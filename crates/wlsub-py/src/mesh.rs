@@ -4,7 +4,7 @@
 //! A mesh is an `(N, 3)` float array of vertices and its faces: a sequence of index sequences,
 //! an `(F, K)` integer array, or a flat corner array with `face_starts`. Meshes come back flat:
 //! `(vertices, corners, starts)`, face `f` being `corners[starts[f]:starts[f + 1]]` (the
-//! core's own lists, `uint32`).
+//! core's lists, `uint32`).
 
 use std::ffi::CString;
 use std::fs::File;
@@ -24,8 +24,9 @@ use wlsub_core::mesh::obj::{MeshReadError, orient_mesh, read_obj, write_mesh_obj
 use wlsub_core::mesh::{MAX_CORNERS, MeshScheme, PolyMesh, refine_mesh as core_refine_mesh};
 use wlsub_core::{DEFAULT_MAX_POINTS, RefineOptions, SchemeError};
 
-use crate::convert::whole;
-use crate::convert::{float_array, json_to_py, os_error, owned_array, shape_text, value_error};
+use crate::convert::{
+    float_array, json_to_py, os_error, owned_array, shape_text, value_error, whole,
+};
 use crate::scheme::PyScheme;
 use crate::surface_params;
 
@@ -350,6 +351,12 @@ pub fn refine_mesh<'py>(
         .with_levels(whole("levels", levels)?)
         .with_start_level(whole("start_level", start_level)?)
         .with_max_points(whole("max_points", max_points)?);
+    if opts.start_level.checked_add(opts.levels).is_none() {
+        return Err(value_error(format!(
+            "start_level = {start_level} and levels = {levels} pass the last level, {}",
+            u32::MAX
+        )));
+    }
     let (fine, reduced, robust) = py
         .detach(|| -> Result<_, SchemeError> {
             let mesh = PolyMesh::from_flat(vertices, starts, corners)?;
