@@ -33,10 +33,6 @@ use crate::surface_params;
 /// The leading eigenvalues `analyze_mesh` returns (as `wlsub analyze --mesh`).
 const LEADING_EIGENVALUES: usize = 12;
 
-/// Levels past which the vertex count of any mesh exceeds every cap (each step at least
-/// doubles the core's bound), answered without counting them one by one.
-const HOPELESS_LEVELS: u32 = 200;
-
 /// A mesh as the core's flat lists: vertices, face starts and corners.
 type FlatMesh = (Vec<[f64; 3]>, Vec<u32>, Vec<u32>);
 
@@ -351,22 +347,9 @@ pub fn refine_mesh<'py>(
         .with_levels(whole("levels", levels)?)
         .with_start_level(whole("start_level", start_level)?)
         .with_max_points(whole("max_points", max_points)?);
-    if opts.start_level.checked_add(opts.levels).is_none() {
-        return Err(value_error(format!(
-            "start_level = {start_level} and levels = {levels} pass the last level, {}",
-            u32::MAX
-        )));
-    }
     let (fine, reduced, robust) = py
         .detach(|| -> Result<_, SchemeError> {
             let mesh = PolyMesh::from_flat(vertices, starts, corners)?;
-            if opts.levels > HOPELESS_LEVELS {
-                return Err(SchemeError::OutputTooLarge {
-                    levels: opts.levels,
-                    points: u128::MAX,
-                    limit: opts.max_points,
-                });
-            }
             let fine = core_refine_mesh(&scheme, &mesh, &opts)?;
             if let Some(i) = fine
                 .vertices()

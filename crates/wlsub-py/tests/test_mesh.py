@@ -370,7 +370,7 @@ BOW_TIE_F = TETRA_F + [[0, 4, 5], [0, 6, 4], [0, 5, 6], [4, 6, 5]]
     (CUBE_V, CUBE_F, dict(levels=2 ** 32 - 1), ValueError, "more than the limit of 50000000 points"),
     (CUBE_V, CUBE_F, dict(levels=2 ** 40), ValueError, "levels = 1099511627776 is too large"),
     (CUBE_V, CUBE_F, dict(levels=-1), ValueError, "levels = -1 is negative"),
-    (CUBE_V, CUBE_F, dict(levels=2, start_level=2 ** 32 - 1), ValueError, "pass the last level, 4294967295"),
+    (CUBE_V, CUBE_F, dict(levels=2, start_level=2 ** 32 - 1), ValueError, "past the last level, 4294967295"),
     (CUBE_V, CUBE_F, dict(levels=3, max_points=100), ValueError, "more than the limit of 100 points"),
     (CUBE_V, CUBE_F, dict(fit="spline"), ValueError, "fit"),
     (CUBE_V, CUBE_F, dict(combine="sum"), ValueError, "unknown weight combination 'sum'"),
