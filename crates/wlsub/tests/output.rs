@@ -1,6 +1,8 @@
 //! `wlsub refine`'s output: streamed files byte-identical to the files the collecting writers
-//! made (golden files written by the binary before streaming), the memory budget, sizes refused
-//! before allocation, non-finite results refused, and atomic writes under a killed run.
+//! made (golden files written by the binary before streaming; the total-degree case rewritten
+//! when its `b = 2` rules moved to the mirror basis, every number within one unit in the last
+//! place of the earlier file), the memory budget, sizes refused before allocation, non-finite
+//! results refused, and atomic writes under a killed run.
 
 mod common;
 
