@@ -19,7 +19,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use serde_json::json;
 use wlsub_core::io as wio;
-use wlsub_core::mesh::analysis::{analyze_ngon, ngon_cage};
+use wlsub_core::mesh::analysis::{analyze_ngon, ngon_mask};
 use wlsub_core::mesh::obj::{MeshReadError, orient_mesh, read_obj, write_mesh_obj};
 use wlsub_core::mesh::{MAX_CORNERS, MeshScheme, PolyMesh, refine_mesh as core_refine_mesh};
 use wlsub_core::{DEFAULT_MAX_POINTS, RefineOptions, SchemeError};
@@ -518,43 +518,7 @@ pub fn mesh_mask<'py>(
     let level: u32 = whole("level", level)?;
     let json = py
         .detach(|| -> Result<_, SchemeError> {
-            let cage = ngon_cage(n, 2 * scheme.window().nu + 4)?;
-            let stencils = scheme.level_stencils(&cage.mesh, level)?;
-            let mut support: Vec<usize> = (0..n)
-                .flat_map(|c| stencils.stencil(c).0.iter().map(|&v| v as usize))
-                .collect();
-            support.sort_by_key(|&v| cage.labels[v]);
-            support.dedup();
-            let rows: Vec<Vec<f64>> = (0..n)
-                .map(|c| {
-                    let (idx, w) = stencils.stencil(c);
-                    support
-                        .iter()
-                        .map(|&v| {
-                            idx.iter()
-                                .zip(w)
-                                .filter(|(i, _)| **i as usize == v)
-                                .map(|(_, w)| *w)
-                                .sum::<f64>()
-                        })
-                        .collect()
-                })
-                .collect();
-            let labels: Vec<[usize; 3]> = support
-                .iter()
-                .map(|&v| {
-                    let (s, a, b) = cage.labels[v];
-                    [s, a, b]
-                })
-                .collect();
-            Ok(json!({
-                "scheme": scheme.params().describe(),
-                "face_sides": n,
-                "level": level,
-                "vertex_order": "[s, a, b]: the vertex at (a + 1/2, b + 1/2) of quarter plane s (s = 0…N-1 counter-clockwise); the N-gon's corners are [s, 0, 0]; corner s's new vertex lies towards the centre from [s, 0, 0]",
-                "vertices": labels,
-                "stencils": rows.iter().enumerate().map(|(s, w)| json!({"corner": s, "weights": w})).collect::<Vec<_>>(),
-            }))
+            Ok(ngon_mask(&scheme, n, level)?.to_json(&scheme, level))
         })
         .map_err(value_error)?;
     Ok(json_to_py(py, &json)?.cast_into::<PyDict>()?)

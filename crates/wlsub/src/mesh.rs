@@ -5,9 +5,9 @@ use std::io::Write;
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
-use serde_json::{Value, json};
+use serde_json::json;
 use wlsub_core::error::quote_limited;
-use wlsub_core::mesh::analysis::{analyze_ngon, ngon_cage};
+use wlsub_core::mesh::analysis::{analyze_ngon, ngon_mask};
 use wlsub_core::mesh::obj::{orient_mesh, read_obj, write_mesh_obj};
 use wlsub_core::mesh::refine::refined_vertex_count;
 use wlsub_core::mesh::{MeshScheme, PolyMesh, refine_mesh};
@@ -192,46 +192,15 @@ pub fn analyze(
 /// vertices all have valence 4 (as after one step).
 pub fn mask(scheme: &MeshScheme, n: Option<usize>, level: u32, json_out: bool) -> Result<()> {
     let n = check_sides(n)?;
-    let cage = ngon_cage(n, 2 * scheme.window().nu + 4)?;
-    let stencils = scheme.level_stencils(&cage.mesh, level)?;
-    let mut support: Vec<usize> = (0..n)
-        .flat_map(|c| stencils.stencil(c).0.iter().map(|&v| v as usize))
-        .collect();
-    support.sort_by_key(|&v| cage.labels[v]);
-    support.dedup();
-    let rows: Vec<Vec<f64>> = (0..n)
-        .map(|c| {
-            let (idx, w) = stencils.stencil(c);
-            support
-                .iter()
-                .map(|&v| {
-                    idx.iter()
-                        .zip(w)
-                        .filter(|(i, _)| **i as usize == v)
-                        .map(|(_, w)| *w)
-                        .sum()
-                })
-                .collect()
-        })
-        .collect();
-    let labels: Vec<[usize; 3]> = support
-        .iter()
-        .map(|&v| {
-            let (s, a, b) = cage.labels[v];
-            [s, a, b]
-        })
-        .collect();
+    let mask = ngon_mask(scheme, n, level)?;
+    let (labels, rows) = (&mask.vertices, &mask.stencils);
     let mut out = std::io::stdout().lock();
     if json_out {
-        let v: Value = json!({
-            "scheme": scheme.params().describe(),
-            "face_sides": n,
-            "level": level,
-            "vertex_order": "[s, a, b]: the vertex at (a + 1/2, b + 1/2) of quarter plane s (s = 0…N-1 counter-clockwise); the N-gon's corners are [s, 0, 0]; corner s's new vertex lies towards the centre from [s, 0, 0]",
-            "vertices": labels,
-            "stencils": rows.iter().enumerate().map(|(s, w)| json!({"corner": s, "weights": w})).collect::<Vec<_>>(),
-        });
-        writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
+        writeln!(
+            out,
+            "{}",
+            serde_json::to_string_pretty(&mask.to_json(scheme, level))?
+        )?;
         return Ok(());
     }
     writeln!(out, "scheme: {}", scheme.params().describe())?;

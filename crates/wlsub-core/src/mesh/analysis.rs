@@ -34,6 +34,73 @@ pub struct NgonCage {
     pub corner_centres: Vec<(usize, usize)>,
 }
 
+/// The stencils of the new vertices of an `N`-gon whose vertices all have valence 4 (as after
+/// one step), on the old vertices they read.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NgonMask {
+    /// The old vertices read, as `[s, a, b]` (module docs), sorted.
+    pub vertices: Vec<[usize; 3]>,
+    /// Per corner `s` of the `N`-gon, the weight of each of `vertices` in its new vertex.
+    pub stencils: Vec<Vec<f64>>,
+}
+
+/// How [`NgonMask::vertices`] are labelled (the text `wlsub mask --mesh --json` prints).
+pub const NGON_VERTEX_ORDER: &str = "[s, a, b]: the vertex at (a + 1/2, b + 1/2) of quarter plane s (s = 0…N-1 counter-clockwise); the N-gon's corners are [s, 0, 0]; corner s's new vertex lies towards the centre from [s, 0, 0]";
+
+impl NgonMask {
+    /// The mask as `wlsub mask --mesh --json` prints it: `scheme`, `face_sides`, `level`,
+    /// `vertex_order`, `vertices` and one `{corner, weights}` per corner in `stencils`.
+    pub fn to_json(&self, scheme: &MeshScheme, level: u32) -> serde_json::Value {
+        serde_json::json!({
+            "scheme": scheme.params().describe(),
+            "face_sides": self.stencils.len(),
+            "level": level,
+            "vertex_order": NGON_VERTEX_ORDER,
+            "vertices": self.vertices,
+            "stencils": self.stencils.iter().enumerate()
+                .map(|(s, w)| serde_json::json!({"corner": s, "weights": w}))
+                .collect::<Vec<_>>(),
+        })
+    }
+}
+
+/// The stencils of the new vertices of an `n`-gon face at `level` (see [`NgonMask`]).
+pub fn ngon_mask(scheme: &MeshScheme, n: usize, level: u32) -> Result<NgonMask, SchemeError> {
+    let cage = ngon_cage(n, 2 * scheme.window().nu + 4)?;
+    let stencils = scheme.level_stencils(&cage.mesh, level)?;
+    let mut support: Vec<usize> = (0..n)
+        .flat_map(|c| stencils.stencil(c).0.iter().map(|&v| v as usize))
+        .collect();
+    support.sort_by_key(|&v| cage.labels[v]);
+    support.dedup();
+    let weights = (0..n)
+        .map(|c| {
+            let (idx, w) = stencils.stencil(c);
+            support
+                .iter()
+                .map(|&v| {
+                    idx.iter()
+                        .zip(w)
+                        .filter(|(i, _)| **i as usize == v)
+                        .map(|(_, w)| *w)
+                        .sum()
+                })
+                .collect()
+        })
+        .collect();
+    let vertices = support
+        .iter()
+        .map(|&v| {
+            let (s, a, b) = cage.labels[v];
+            [s, a, b]
+        })
+        .collect();
+    Ok(NgonMask {
+        vertices,
+        stencils: weights,
+    })
+}
+
 /// The cage of an `n`-gon face surrounded by quads (module docs), `k` vertices a side.
 pub fn ngon_cage(n: usize, k: usize) -> Result<NgonCage, SchemeError> {
     if !(3..=MAX_FACE_SIDES).contains(&n) {

@@ -215,7 +215,7 @@ impl TotalPlan {
         match &self.rules {
             Rules::Direct(weights) => {
                 with_window_rows(src, src_cols, su, self.u.width, 0..src_cols, |rows| {
-                    self.direct_row(weights, rows, src_cols, cu, c0, out);
+                    self.direct_row(weights, rows, cu, c0, out);
                 });
             }
             Rules::Separable(f) => self.separable_row(f, temp, cu, c0, out),
@@ -226,7 +226,7 @@ impl TotalPlan {
                         outs[cu] = Some(out);
                         self.mirrored_rows(weights, k, rows, c0, outs);
                     } else {
-                        self.direct_row(weights, rows, src_cols, cu, c0, out);
+                        self.direct_row(weights, rows, cu, c0, out);
                     }
                 });
             }
@@ -251,7 +251,6 @@ impl TotalPlan {
         let (m, nv) = (self.v.width, self.v.classes.len());
         let m2 = m * m;
         let (fs, fe) = (self.v.fast_start, self.v.fast_end());
-        let n = self.v.n as i64;
         let c1 = c0 + len;
         let mut c = c0;
         while c < c1 {
@@ -273,18 +272,7 @@ impl TotalPlan {
                 out[c - c0] = if cv < 2 {
                     mirrored_point(k, rows, sv, s, cv)
                 } else {
-                    let w = &weights[(s * nv + cv) * m2..][..m2];
-                    let mut acc = [0.0; 3];
-                    for (i, row) in rows.iter().enumerate() {
-                        for j in 0..m {
-                            let p = row[(sv + j as i64).rem_euclid(n) as usize];
-                            let wij = w[i * m + j];
-                            acc[0] += wij * p[0];
-                            acc[1] += wij * p[1];
-                            acc[2] += wij * p[2];
-                        }
-                    }
-                    acc
+                    direct_point(&weights[(s * nv + cv) * m2..][..m2], rows, sv)
                 };
             }
             c += 1;
@@ -329,7 +317,6 @@ impl TotalPlan {
         &self,
         weights: &[f64],
         rows: &[&[[f64; 3]]],
-        src_cols: usize,
         cu: usize,
         c0: usize,
         out: &mut [[f64; 3]],
@@ -350,23 +337,29 @@ impl TotalPlan {
                 k += groups * b;
             } else {
                 let (sv, cv) = self.v.point(k);
-                let w = &weights[(cu * nv + cv) * m2..][..m2];
-                let n = src_cols as i64;
-                let mut acc = [0.0; 3];
-                for (i, row) in rows.iter().enumerate() {
-                    for j in 0..m {
-                        let p = row[(sv + j as i64).rem_euclid(n) as usize];
-                        let wij = w[i * m + j];
-                        acc[0] += wij * p[0];
-                        acc[1] += wij * p[1];
-                        acc[2] += wij * p[2];
-                    }
-                }
-                out[k - c0] = acc;
+                out[k - c0] = direct_point(&weights[(cu * nv + cv) * m2..][..m2], rows, sv);
                 k += 1;
             }
         }
     }
+}
+
+/// One new point by the `m × m` rule `w` from the window of the rows `rows` from column `s`
+/// (columns taken cyclically): `Σ_{i,j} w_ij p_{i, s+j}` from `0.0`, `(i, j)` in row-major order.
+fn direct_point(w: &[f64], rows: &[&[[f64; 3]]], s: i64) -> [f64; 3] {
+    let m = rows.len();
+    let n = rows.first().map_or(0, |r| r.len()) as i64;
+    let mut acc = [0.0; 3];
+    for (i, row) in rows.iter().enumerate() {
+        for j in 0..m {
+            let p = row[(s + j as i64).rem_euclid(n) as usize];
+            let wij = w[i * m + j];
+            acc[0] += wij * p[0];
+            acc[1] += wij * p[1];
+            acc[2] += wij * p[2];
+        }
+    }
+    acc
 }
 
 /// Whether rank-`r` passes cost less than the `m × m` rules: per new point and coordinate
