@@ -439,14 +439,6 @@ fn parse_grid(s: &str) -> Result<(usize, usize)> {
 pub fn refine(args: &RefineArgs) -> Result<()> {
     let format = output_format(&args.output)?;
     let budget = memory::budget(args.max_memory.as_deref())?;
-    if args.start_level.checked_add(args.levels).is_none() {
-        bail!(
-            "--start-level {} with --levels {} passes the last level, {}",
-            args.start_level,
-            args.levels,
-            u32::MAX
-        );
-    }
     let file =
         File::open(&args.input).with_context(|| format!("cannot open {}", shown(&args.input)))?;
     let table = wio::read_points_csv(file).with_context(|| shown(&args.input))?;

@@ -152,7 +152,7 @@ fn levels_and_combinations_are_refused_or_handled() {
             "--levels",
             "2",
         ],
-        "passes the last level",
+        "past the last level",
         &out,
     );
     fails(

@@ -548,3 +548,42 @@ fn a_run_killed_mid_write_leaves_the_old_file_and_the_next_run_cleans_up() {
         "old content\n"
     );
 }
+
+/// `--start-level` plus `--levels` past the last level: one line, no output, for curves, nets
+/// and meshes (a range that ends on the last level refines).
+#[test]
+fn level_ranges_past_the_last_level_are_one_line() {
+    let dir = tempfile::tempdir().expect("dir");
+    let curve = eight_points(dir.path());
+    let net = dir.path().join("net.csv");
+    let text: String = (0..16)
+        .map(|i| format!("{},{},0\n", i / 4, i % 4))
+        .collect();
+    std::fs::write(&net, text).expect("net");
+    let cube = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/meshes/cube.obj");
+    let last = u32::MAX.to_string();
+    let before_last = (u32::MAX - 1).to_string();
+    let inputs: [(&Path, &[&str], &str); 3] = [
+        (&curve, &[], "csv"),
+        (&net, &["--grid", "4x4"], "csv"),
+        (&cube, &[], "obj"),
+    ];
+    for (input, extra, ext) in inputs {
+        let out = dir.path().join(format!("o.{ext}"));
+        let mut args = vec!["refine", s(input), "-o", s(&out), "--levels", "2"];
+        args.extend_from_slice(extra);
+        let mut past = args.clone();
+        past.extend(["--start-level", last.as_str()]);
+        refuses(
+            &past,
+            &["2 levels from level 4294967295", "past the last level"],
+            &out,
+        );
+        let mut ending = args.clone();
+        ending.extend(["--start-level", before_last.as_str()]);
+        let o = wlsub(&ending);
+        assert!(o.status.success(), "{ending:?}: {}", stderr(&o));
+        assert!(out.exists());
+        std::fs::remove_file(&out).expect("remove");
+    }
+}

@@ -80,7 +80,7 @@ pub(crate) fn refine_net_rows_with<'a>(
                 let grid = refine_net_with(scheme, net, &before, split)?;
                 (grid.rows, grid.cols, Cow::Owned(grid.points))
             };
-            let level = opts.start_level + levels - 1;
+            let level = opts.start_level + (levels - 1);
             let plan = net_plan(scheme, level, src_rows, src_cols, net.wrap_u, net.wrap_v)?;
             debug_assert_eq!(plan.out_dims(), (rows, cols));
             (Some(plan), source)
