@@ -17,9 +17,8 @@ use numpy::{
 use pyo3::exceptions::{PyOverflowError, PyRuntimeWarning, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
-use serde_json::json;
 use wlsub_core::io as wio;
-use wlsub_core::mesh::analysis::{analyze_ngon, ngon_mask};
+use wlsub_core::mesh::analysis::{analyze_ngon, default_analysis_level, ngon_mask};
 use wlsub_core::mesh::obj::{MeshReadError, orient_mesh, read_obj, write_mesh_obj};
 use wlsub_core::mesh::{MAX_CORNERS, MeshScheme, PolyMesh, refine_mesh as core_refine_mesh};
 use wlsub_core::{DEFAULT_MAX_POINTS, RefineOptions, SchemeError};
@@ -29,9 +28,6 @@ use crate::convert::{
 };
 use crate::scheme::PyScheme;
 use crate::surface_params;
-
-/// The leading eigenvalues `analyze_mesh` returns (as `wlsub analyze --mesh`).
-const LEADING_EIGENVALUES: usize = 12;
 
 /// A mesh as the core's flat lists: vertices, face starts and corners.
 type FlatMesh = (Vec<[f64; 3]>, Vec<u32>, Vec<u32>);
@@ -445,8 +441,7 @@ pub fn write_obj_mesh(
 fn analysis_level(scheme: &MeshScheme, level: Option<i64>) -> PyResult<u32> {
     Ok(match level {
         Some(k) => whole("level", k)?,
-        None if scheme.params().curve.is_non_stationary() => 64,
-        None => 0,
+        None => default_analysis_level(scheme),
     })
 }
 
@@ -476,18 +471,7 @@ pub fn analyze_mesh<'py>(
     let a = py
         .detach(|| analyze_ngon(&scheme, n, level))
         .map_err(value_error)?;
-    let leading = &a.eigenvalues[..a.eigenvalues.len().min(LEADING_EIGENVALUES)];
-    let json = json!({
-        "scheme": scheme.params().describe(),
-        "face_sides": n,
-        "level": level,
-        "matrix_size": a.matrix.nrows(),
-        "eigenvalues": leading.iter().map(|e| e.0).collect::<Vec<_>>(),
-        "eigenvalues_imag": leading.iter().map(|e| e.1).collect::<Vec<_>>(),
-        "moduli": leading.iter().map(|e| e.0.hypot(e.1)).collect::<Vec<_>>(),
-        "c1_candidate": a.c1_candidate(),
-    });
-    let dict = json_to_py(py, &json)?.cast_into::<PyDict>()?;
+    let dict = json_to_py(py, &a.to_json(&scheme, level))?.cast_into::<PyDict>()?;
     // nalgebra stores columns first: the transpose of the row-major buffer.
     let size = a.matrix.nrows();
     let rows = a.matrix.transpose().as_slice().to_vec();

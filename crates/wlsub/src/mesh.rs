@@ -5,9 +5,8 @@ use std::io::Write;
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
-use serde_json::json;
 use wlsub_core::error::quote_limited;
-use wlsub_core::mesh::analysis::{analyze_ngon, ngon_mask};
+use wlsub_core::mesh::analysis::{analyze_ngon, default_analysis_level, ngon_mask};
 use wlsub_core::mesh::obj::{orient_mesh, read_obj, write_mesh_obj};
 use wlsub_core::mesh::refine::refined_vertex_count;
 use wlsub_core::mesh::{MeshScheme, PolyMesh, refine_mesh};
@@ -15,9 +14,6 @@ use wlsub_core::{Combine, RefineOptions, SurfaceFit, SurfaceParams, option_text}
 
 use crate::memory::{self, Need};
 use crate::options::SchemeArgs;
-
-/// The leading eigenvalues `analyze --mesh` prints.
-pub const LEADING_EIGENVALUES: usize = 12;
 
 /// Whether `path` names an OBJ file (by its extension).
 pub fn is_obj(path: &Path) -> bool {
@@ -138,26 +134,12 @@ pub fn analyze(
     json_out: bool,
 ) -> Result<()> {
     let n = check_sides(n)?;
-    // The stationary limit of a non-stationary weight: a level where cos(d/2^k) is 1.
-    let level = level.unwrap_or(if scheme.params().curve.is_non_stationary() {
-        64
-    } else {
-        0
-    });
+    let level = level.unwrap_or_else(|| default_analysis_level(scheme));
     let a = analyze_ngon(scheme, n, level)?;
-    let leading = &a.eigenvalues[..a.eigenvalues.len().min(LEADING_EIGENVALUES)];
+    let leading = a.leading();
     let mut out = std::io::stdout().lock();
     if json_out {
-        let v = json!({
-            "scheme": scheme.params().describe(),
-            "face_sides": n,
-            "level": level,
-            "matrix_size": a.matrix.nrows(),
-            "eigenvalues": leading.iter().map(|e| e.0).collect::<Vec<_>>(),
-            "eigenvalues_imag": leading.iter().map(|e| e.1).collect::<Vec<_>>(),
-            "moduli": leading.iter().map(|e| e.0.hypot(e.1)).collect::<Vec<_>>(),
-            "c1_candidate": a.c1_candidate(),
-        });
+        let v = a.to_json(scheme, level);
         writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
         return Ok(());
     }

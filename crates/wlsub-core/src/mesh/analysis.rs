@@ -178,7 +178,42 @@ pub struct NgonAnalysis {
 /// The tolerance of the eigenvalue tests (equal, real, one).
 pub const EIGEN_TOLERANCE: f64 = 1e-7;
 
+/// The eigenvalues `wlsub analyze --mesh` reports (the leading ones, by descending modulus).
+pub const LEADING_EIGENVALUES: usize = 12;
+
+/// The level a mesh scheme is analysed at by default: its stationary limit (a level where the
+/// non-stationary weights' `cos(d / 2^k)` is 1), or 0 for stationary schemes.
+pub fn default_analysis_level(scheme: &MeshScheme) -> u32 {
+    if scheme.params().curve.is_non_stationary() {
+        64
+    } else {
+        0
+    }
+}
+
 impl NgonAnalysis {
+    /// The analysis as `wlsub analyze --mesh --json` prints it: `scheme`, `face_sides`,
+    /// `level`, `matrix_size`, and the [`LEADING_EIGENVALUES`] (`eigenvalues` real parts,
+    /// `eigenvalues_imag`, `moduli`) and `c1_candidate`.
+    pub fn to_json(&self, scheme: &MeshScheme, level: u32) -> serde_json::Value {
+        let leading = self.leading();
+        serde_json::json!({
+            "scheme": scheme.params().describe(),
+            "face_sides": self.face_sides,
+            "level": level,
+            "matrix_size": self.matrix.nrows(),
+            "eigenvalues": leading.iter().map(|e| e.0).collect::<Vec<_>>(),
+            "eigenvalues_imag": leading.iter().map(|e| e.1).collect::<Vec<_>>(),
+            "moduli": leading.iter().map(|e| e.0.hypot(e.1)).collect::<Vec<_>>(),
+            "c1_candidate": self.c1_candidate(),
+        })
+    }
+
+    /// The [`LEADING_EIGENVALUES`] eigenvalues (all of them if there are fewer).
+    pub fn leading(&self) -> &[(f64, f64)] {
+        &self.eigenvalues[..self.eigenvalues.len().min(LEADING_EIGENVALUES)]
+    }
+
     /// Reif's necessary conditions for C¹: `λ₀ = 1` simple, `λ₁ = λ₂` real and `|λ₃| < λ₁`.
     pub fn c1_candidate(&self) -> bool {
         let e = &self.eigenvalues;
