@@ -20,6 +20,7 @@ use pyo3::types::{PyDict, PyString};
 use wlsub_core::io as wio;
 use wlsub_core::mesh::analysis::{analyze_ngon, default_analysis_level, ngon_mask};
 use wlsub_core::mesh::obj::{MeshReadError, orient_mesh, read_obj, write_mesh_obj};
+use wlsub_core::mesh::refine::check_finite_refinement;
 use wlsub_core::mesh::{MAX_CORNERS, MeshScheme, PolyMesh, refine_mesh as core_refine_mesh};
 use wlsub_core::{DEFAULT_MAX_POINTS, RefineOptions, SchemeError};
 
@@ -347,16 +348,7 @@ pub fn refine_mesh<'py>(
         .detach(|| -> Result<_, SchemeError> {
             let mesh = PolyMesh::from_flat(vertices, starts, corners)?;
             let fine = core_refine_mesh(&scheme, &mesh, &opts)?;
-            if let Some(i) = fine
-                .vertices()
-                .iter()
-                .position(|p| p.iter().any(|c| !c.is_finite()))
-            {
-                return Err(SchemeError::InvalidInput(format!(
-                    "the refinement overflows: refined vertex {} is not finite; scale the data down",
-                    i + 1
-                )));
-            }
+            check_finite_refinement(&fine)?;
             let (windows, fallbacks) = scheme.robust_stats().take();
             Ok((
                 fine,

@@ -8,7 +8,7 @@ use anyhow::{Context, Result, bail};
 use wlsub_core::error::quote_limited;
 use wlsub_core::mesh::analysis::{analyze_ngon, default_analysis_level, ngon_mask};
 use wlsub_core::mesh::obj::{orient_mesh, read_obj, write_mesh_obj};
-use wlsub_core::mesh::refine::refined_vertex_count;
+use wlsub_core::mesh::refine::{check_finite_refinement, refined_vertex_count};
 use wlsub_core::mesh::{MeshScheme, PolyMesh, refine_mesh};
 use wlsub_core::{Combine, RefineOptions, SurfaceFit, SurfaceParams, option_text};
 
@@ -85,16 +85,7 @@ pub fn refine_obj(
     let mesh = read_obj(std::io::BufReader::new(file)).with_context(|| shown.clone())?;
     mesh_need(&mesh, opts.levels, scheme.window().nu).check(&budget)?;
     let mut fine = refine_mesh(scheme, &mesh, opts)?;
-    if let Some(i) = fine
-        .vertices()
-        .iter()
-        .position(|p| p.iter().any(|c| !c.is_finite()))
-    {
-        bail!(
-            "the refinement overflows: refined vertex {} is not finite; scale the data down",
-            i + 1
-        );
-    }
+    check_finite_refinement(&fine)?;
     orient_mesh(&mut fine, flip);
     if scheme.reduced_stencils() > 0 {
         eprintln!(

@@ -321,6 +321,35 @@ fn a_result_that_overflows_is_an_error_not_an_output() {
             &out,
         );
     }
+    // An OBJ cube at ±1.7e308: its degree-2 odd-window fits overflow.
+    let cube = dir.path().join("cube.obj");
+    let mut text = String::new();
+    for z in ["-", ""] {
+        for y in ["-", ""] {
+            for x in ["-", ""] {
+                text += &format!("v {x}1.7e308 {y}1.7e308 {z}1.7e308\n");
+            }
+        }
+    }
+    text += "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n";
+    std::fs::write(&cube, text).expect("cube");
+    let out = dir.path().join("cube-out.obj");
+    refuses(
+        &[
+            "refine",
+            s(&cube),
+            "-o",
+            s(&out),
+            "--window",
+            "odd",
+            "--degree",
+            "2",
+            "--levels",
+            "1",
+        ],
+        &["refined vertex 1 is not finite", "scale the data down"],
+        &out,
+    );
 }
 
 /// A 16 × 16 net whose bottom rows are at ±1.7e308, refined 4 levels (ν = 2, degree 2) (256² points, two

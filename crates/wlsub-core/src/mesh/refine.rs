@@ -389,6 +389,22 @@ fn check_levels(mesh: &PolyMesh, opts: &RefineOptions) -> Result<(), SchemeError
     crate::curve::check_points(refined_vertex_count(mesh, opts.levels), opts)
 }
 
+/// Fails on the first refined vertex of `mesh` that is not finite: data whose scale overflows
+/// f64 arithmetic (one line for the command line and Python to show).
+pub fn check_finite_refinement(mesh: &PolyMesh) -> Result<(), SchemeError> {
+    match mesh
+        .vertices()
+        .iter()
+        .position(|p| p.iter().any(|c| !c.is_finite()))
+    {
+        Some(i) => Err(SchemeError::InvalidInput(format!(
+            "the refinement overflows: refined vertex {} is not finite; scale the data down",
+            i + 1
+        ))),
+        None => Ok(()),
+    }
+}
+
 /// Refines `mesh` `opts.levels` times.
 pub fn refine_mesh(
     scheme: &MeshScheme,
