@@ -134,3 +134,40 @@ fn level_ranges_past_the_last_level_are_refused() {
     assert!(refine_net(&net_scheme, &net, &last).is_ok());
     assert!(refine_mesh(&mesh_scheme, &cube, &last).is_ok());
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+
+    /// Any first level and level count: never a panic; a range past `u32::MAX` is the one
+    /// clear error, and a small range anywhere below it refines curves, nets and meshes.
+    #[test]
+    fn any_level_range_refines_or_is_refused_in_one_line(
+        k0 in proptest::prop_oneof![0u32..8, (u32::MAX - 8)..=u32::MAX, proptest::num::u32::ANY],
+        levels in proptest::prop_oneof![0u32..4, proptest::num::u32::ANY],
+    ) {
+        use wlsub_core::mesh::{MeshScheme, refine_mesh, shapes};
+        let opts = RefineOptions::default().with_levels(levels).with_start_level(k0);
+        let past = levels > 0 && k0.checked_add(levels - 1).is_none();
+        let s = Scheme::new(SchemeParams::default()).expect("scheme");
+        let points: Vec<[f64; 2]> = (0..8).map(|i| [i as f64, (i * i % 5) as f64]).collect();
+        let net_scheme = SurfaceScheme::new(SurfaceParams::default()).expect("scheme");
+        let grid = (0..16).map(|i| [(i / 4) as f64, (i % 4) as f64, 0.0]).collect();
+        let net = Net::new(4, 4, grid, false, false).expect("net");
+        let mesh_scheme = MeshScheme::new(SurfaceParams::default()).expect("scheme");
+        let results = [
+            refine_curve(&s, &points, &opts).err(),
+            refine_net(&net_scheme, &net, &opts).err(),
+            refine_mesh(&mesh_scheme, &shapes::cube(), &opts).err(),
+        ];
+        for e in results {
+            match e {
+                None => proptest::prop_assert!(!past && levels < 4),
+                Some(SchemeError::InvalidInput(m)) => {
+                    proptest::prop_assert!(past, "{m}");
+                    proptest::prop_assert!(m.contains("past the last level") && !m.contains('\n'));
+                }
+                Some(e) => proptest::prop_assert!(!past && refused(Some(e.clone())), "{e:?}"),
+            }
+        }
+    }
+}
