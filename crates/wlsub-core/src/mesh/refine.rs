@@ -439,7 +439,7 @@ pub fn refine_step(
 }
 
 /// One step; the new mesh's connectivity is built now when `connect`, else when first asked
-/// for. The new faces are made while the new positions are computed.
+/// for. The new faces and their connectivity are made while the new positions are computed.
 fn step_with(
     scheme: &MeshScheme,
     mesh: &PolyMesh,
@@ -464,9 +464,8 @@ fn step_with(
         }
         Ok(positions)
     };
-    let (positions, faces) = rayon::join(positions, || topology::split_faces(mesh));
-    let (face_start, corners) = faces?;
-    topology::assemble(mesh, positions?, face_start, corners, connect)
+    let (positions, faces) = rayon::join(positions, || topology::split_topology(mesh, connect));
+    Ok(faces?.assemble(mesh, positions?))
 }
 
 /// The stencils of a quad whose corners are interior vertices of four quads (the 4×4 grid
@@ -700,12 +699,18 @@ impl MeshRefinement {
             let cur = &levels[levels.len() - 1];
             let r = crate::curve::robust_mode(&scheme.params.curve, step);
             let s = scheme.level_stencils_with(cur, opts.start_level + step, r == Robust::None)?;
-            let mut positions = crate::curve::buffer(s.len())?;
-            s.apply(cur.vertices(), r, &scheme.robust_stats, &mut positions);
-            dependents.push(s.dependents(cur.vertices().len()));
-            // Every level keeps its half-edges: a move of the finest level's vertices updates
-            // the normals around them.
-            let next = topology::split(cur, positions)?;
+            // The new positions and the stencils' dependents while the faces are made. Every
+            // level keeps its half-edges: a move of the finest level's vertices updates the
+            // normals around them.
+            let apply = || -> Result<_, SchemeError> {
+                let mut positions = crate::curve::buffer(s.len())?;
+                s.apply(cur.vertices(), r, &scheme.robust_stats, &mut positions);
+                Ok((positions, s.dependents(cur.vertices().len())))
+            };
+            let (applied, faces) = rayon::join(apply, || topology::split_topology(cur, true));
+            let (positions, reach) = applied?;
+            dependents.push(reach);
+            let next = faces?.assemble(cur, positions);
             stencils.push(s);
             robust.push(r);
             levels.push(next);

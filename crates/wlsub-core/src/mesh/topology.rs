@@ -62,31 +62,45 @@ pub fn split_faces(mesh: &PolyMesh) -> Result<(Vec<u32>, Vec<u32>), SchemeError>
 
 /// The split mesh's faces and connectivity, with `positions` (one per old corner).
 pub fn split(mesh: &PolyMesh, positions: Vec<[f64; 3]>) -> Result<PolyMesh, SchemeError> {
-    let (face_start, corners) = split_faces(mesh)?;
-    assemble(mesh, positions, face_start, corners, true)
+    Ok(split_topology(mesh, true)?.assemble(mesh, positions))
 }
 
-/// The split mesh from its faces (made by [`split_faces`]) and `positions`, with its
-/// connectivity now when `connect`, else built if it is ever asked for.
-pub fn assemble(
-    mesh: &PolyMesh,
-    positions: Vec<[f64; 3]>,
+/// The faces of a split (see [`split_faces`]) and, if asked for, their connectivity: all a
+/// step needs but the new positions, so it can be made while they are computed.
+#[derive(Debug)]
+pub struct SplitTopology {
     face_start: Vec<u32>,
     corners: Vec<u32>,
-    connect: bool,
-) -> Result<PolyMesh, SchemeError> {
+    conn: Option<Connectivity>,
+}
+
+/// The faces of the split of `mesh`, and their connectivity now when `connect` (else it is
+/// built if it is ever asked for).
+pub fn split_topology(mesh: &PolyMesh, connect: bool) -> Result<SplitTopology, SchemeError> {
+    let (face_start, corners) = split_faces(mesh)?;
     let conn = if connect {
         Some(split_connectivity(mesh, &face_start, &corners)?)
     } else {
         None
     };
-    Ok(PolyMesh::from_parts(
-        positions,
+    Ok(SplitTopology {
         face_start,
         corners,
         conn,
-        mesh.is_closed(),
-    ))
+    })
+}
+
+impl SplitTopology {
+    /// The split mesh of `mesh` (the mesh these faces split) with `positions`.
+    pub fn assemble(self, mesh: &PolyMesh, positions: Vec<[f64; 3]>) -> PolyMesh {
+        PolyMesh::from_parts(
+            positions,
+            self.face_start,
+            self.corners,
+            self.conn,
+            mesh.is_closed(),
+        )
+    }
 }
 
 /// The half-edges of the split, read off the old mesh instead of searched for.
@@ -100,6 +114,30 @@ fn split_connectivity(
     face_start: &[u32],
     corners: &[u32],
 ) -> Result<Connectivity, SchemeError> {
+    // The faces of the new corners are filled on another thread meanwhile.
+    let faces = || -> Result<Vec<u32>, SchemeError> {
+        let mut face_of = crate::curve::buffer(corners.len())?;
+        for (f, w) in face_start.windows(2).enumerate() {
+            face_of.extend(std::iter::repeat_n(f as u32, (w[1] - w[0]) as usize));
+        }
+        Ok(face_of)
+    };
+    let (links, face_of) = rayon::join(|| split_twins(mesh, face_start, corners), faces);
+    let (twin, vertex_out) = links?;
+    Ok(Connectivity {
+        face_of: face_of?,
+        twin,
+        vertex_out,
+    })
+}
+
+/// The twins of the split's half-edges and each new vertex's first outgoing half-edge (see
+/// [`split_connectivity`]).
+fn split_twins(
+    mesh: &PolyMesh,
+    face_start: &[u32],
+    corners: &[u32],
+) -> Result<(Vec<u32>, Vec<u32>), SchemeError> {
     let old = mesh.connectivity();
     let n_old = mesh.corner_count();
     let total = corners.len();
@@ -152,10 +190,6 @@ fn split_connectivity(
             link(q + 3, e3);
         }
     }
-    let mut face_of = crate::curve::buffer(total)?;
-    for (f, w) in face_start.windows(2).enumerate() {
-        face_of.extend(std::iter::repeat_n(f as u32, (w[1] - w[0]) as usize));
-    }
     // The first outgoing half-edge of new vertex `c` is its corner in face-face order, `c`
     // itself; on the boundary it is the last one (in corner order) whose edge is a boundary
     // edge, and only the edge quads and vertex faces past the face-faces can add those.
@@ -165,11 +199,7 @@ fn split_connectivity(
             vertex_out[corners[h] as usize] = h as u32;
         }
     }
-    Ok(Connectivity {
-        face_of,
-        twin,
-        vertex_out,
-    })
+    Ok((twin, vertex_out))
 }
 
 #[cfg(test)]
