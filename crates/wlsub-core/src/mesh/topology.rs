@@ -37,24 +37,56 @@ pub fn split_faces(mesh: &PolyMesh) -> Result<(Vec<u32>, Vec<u32>), SchemeError>
     }
     let mut face_start = crate::curve::buffer(faces + 1)?;
     let mut out = crate::curve::buffer(corners)?;
-    face_start.push(0u32);
-    for f in 0..mesh.face_count() {
-        out.extend(mesh.face_range(f).map(|c| c as u32));
-        face_start.push(out.len() as u32);
-    }
-    for (c, &t) in conn.twin.iter().enumerate() {
-        let c = c as u32;
-        if t != NONE && c < t {
-            out.extend([mesh.next(c), c, mesh.next(t), t]);
-            face_start.push(out.len() as u32);
+    // The face-faces: the old faces, their corners now the new vertices.
+    let old_start = mesh.face_starts();
+    face_start.extend_from_slice(old_start);
+    out.extend(0..n as u32);
+    let (twin, face_of) = (&conn.twin, &conn.face_of);
+    let next = |c: u32| {
+        let f = face_of[c as usize] as usize;
+        if c + 1 == old_start[f + 1] {
+            old_start[f]
+        } else {
+            c + 1
+        }
+    };
+    let prev = |c: u32| {
+        let f = face_of[c as usize] as usize;
+        if c == old_start[f] {
+            old_start[f + 1] - 1
+        } else {
+            c - 1
+        }
+    };
+    for w in old_start.windows(2) {
+        for c in w[0]..w[1] {
+            let t = twin[c as usize];
+            if t != NONE && c < t {
+                let after = if c + 1 == w[1] { w[0] } else { c + 1 };
+                out.extend([after, c, next(t), t]);
+                face_start.push(out.len() as u32);
+            }
         }
     }
-    let mut fan = Vec::new();
-    for v in 0..mesh.vertices().len() as u32 {
-        let boundary = mesh.fan(v, &mut fan);
-        if !boundary || fan.len() >= 3 {
-            out.extend_from_slice(&fan);
+    // The vertex faces: each vertex's fan, walked as [`PolyMesh::fan`] walks it.
+    for &start in &conn.vertex_out {
+        let first = out.len();
+        let mut h = start;
+        let closed = loop {
+            out.push(h);
+            let t = twin[prev(h) as usize];
+            if t == NONE {
+                break false;
+            }
+            if t == start || out.len() - first > n {
+                break true;
+            }
+            h = t;
+        };
+        if closed || out.len() - first >= 3 {
             face_start.push(out.len() as u32);
+        } else {
+            out.truncate(first);
         }
     }
     Ok((face_start, out))
@@ -206,6 +238,44 @@ fn split_twins(
 mod tests {
     use super::*;
     use crate::mesh::shapes;
+
+    /// The faces of the split, made as the module's documentation says with the mesh's own
+    /// walks (`next`, `fan`), against [`split_faces`].
+    #[test]
+    fn split_faces_are_the_face_edge_and_vertex_faces() {
+        for mesh in [
+            shapes::cube(),
+            shapes::open_box(),
+            shapes::pentagonal_prism(),
+        ] {
+            let mut current = mesh;
+            for _ in 0..3 {
+                let mut want: Vec<Vec<u32>> = (0..current.face_count())
+                    .map(|f| current.face_range(f).map(|c| c as u32).collect())
+                    .collect();
+                let twin = &current.connectivity().twin;
+                for c in 0..current.corner_count() as u32 {
+                    let t = twin[c as usize];
+                    if t != NONE && c < t {
+                        want.push(vec![current.next(c), c, current.next(t), t]);
+                    }
+                }
+                let mut fan = Vec::new();
+                for v in 0..current.vertices().len() as u32 {
+                    if !current.fan(v, &mut fan) || fan.len() >= 3 {
+                        want.push(fan.clone());
+                    }
+                }
+                let (face_start, corners) = split_faces(&current).expect("faces");
+                let got: Vec<Vec<u32>> = face_start
+                    .windows(2)
+                    .map(|w| corners[w[0] as usize..w[1] as usize].to_vec())
+                    .collect();
+                assert_eq!(got, want);
+                current = split(&current, vec![[0.0; 3]; current.corner_count()]).expect("split");
+            }
+        }
+    }
 
     #[test]
     fn structural_twins_equal_searched_ones() {
