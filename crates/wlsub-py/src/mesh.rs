@@ -278,18 +278,12 @@ fn flat_mesh(
     Ok((vertices, starts, corners))
 }
 
-/// A mesh as `(vertices, corners, starts)` arrays.
-fn mesh_out<'py>(py: Python<'py>, mesh: &PolyMesh) -> PyResult<PyMesh<'py>> {
-    let vertices = owned_array(
-        py,
-        &[mesh.vertices().len(), 3],
-        mesh.vertices().as_flattened().to_vec(),
-    )?;
-    Ok((
-        vertices,
-        mesh.corners().to_vec().into_pyarray(py),
-        mesh.face_starts().to_vec().into_pyarray(py),
-    ))
+/// A mesh as `(vertices, corners, starts)` arrays, which take over its buffers.
+fn mesh_out(py: Python<'_>, mesh: PolyMesh) -> PyResult<PyMesh<'_>> {
+    let (vertices, starts, corners) = mesh.into_parts();
+    let count = vertices.len();
+    let vertices = owned_array(py, &[count, 3], vertices.into_flattened())?;
+    Ok((vertices, corners.into_pyarray(py), starts.into_pyarray(py)))
 }
 
 /// Issues `message` as a `RuntimeWarning` (what the command line prints as `warning: …`).
@@ -368,7 +362,7 @@ pub fn refine_mesh<'py>(
     if let Some(w) = robust {
         warn(py, &w)?;
     }
-    mesh_out(py, &fine)
+    mesh_out(py, fine)
 }
 
 /// Reads an OBJ polygon mesh; returns ``(vertices, corners, starts)`` as ``refine_mesh``.
@@ -389,7 +383,7 @@ pub fn read_obj_mesh(py: Python<'_>, path: PathBuf) -> PyResult<PyMesh<'_>> {
             MeshReadError::Io(io) => os_error(if open { "open" } else { "read" }, &path, &io),
             other => value_error(format!("{}: {other}", path.display())),
         })?;
-    mesh_out(py, &mesh)
+    mesh_out(py, mesh)
 }
 
 /// Writes a polygon mesh as OBJ, atomically, facing out (as ``wlsub refine cage.obj``).

@@ -134,6 +134,12 @@ impl PolyMesh {
         }
     }
 
+    /// The vertices, the face starts and the corners, given up without a copy (the three
+    /// arrays of [`PolyMesh::from_flat`]).
+    pub fn into_parts(self) -> (Vec<[f64; 3]>, Vec<u32>, Vec<u32>) {
+        (self.vertices, self.face_start, self.corners)
+    }
+
     /// The vertices.
     pub fn vertices(&self) -> &[[f64; 3]] {
         &self.vertices
