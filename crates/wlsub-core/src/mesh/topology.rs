@@ -241,8 +241,9 @@ mod tests {
 
     /// The faces of the split, made as the module's documentation says with the mesh's own
     /// walks (`next`, `fan`), against [`split_faces`].
-    #[test]
-    fn split_faces_are_the_face_edge_and_vertex_faces() {
+    /// Runs `check` on the cube, the open box and the pentagonal prism and on their first two
+    /// splits.
+    fn for_cages_and_their_splits(mut check: impl FnMut(&PolyMesh)) {
         for mesh in [
             shapes::cube(),
             shapes::open_box(),
@@ -250,73 +251,72 @@ mod tests {
         ] {
             let mut current = mesh;
             for _ in 0..3 {
-                let mut want: Vec<Vec<u32>> = (0..current.face_count())
-                    .map(|f| current.face_range(f).map(|c| c as u32).collect())
-                    .collect();
-                let twin = &current.connectivity().twin;
-                for c in 0..current.corner_count() as u32 {
-                    let t = twin[c as usize];
-                    if t != NONE && c < t {
-                        want.push(vec![current.next(c), c, current.next(t), t]);
-                    }
-                }
-                let mut fan = Vec::new();
-                for v in 0..current.vertices().len() as u32 {
-                    if !current.fan(v, &mut fan) || fan.len() >= 3 {
-                        want.push(fan.clone());
-                    }
-                }
-                let (face_start, corners) = split_faces(&current).expect("faces");
-                let got: Vec<Vec<u32>> = face_start
-                    .windows(2)
-                    .map(|w| corners[w[0] as usize..w[1] as usize].to_vec())
-                    .collect();
-                assert_eq!(got, want);
+                check(&current);
                 current = split(&current, vec![[0.0; 3]; current.corner_count()]).expect("split");
             }
         }
     }
 
     #[test]
-    fn structural_twins_equal_searched_ones() {
-        for mesh in [
-            shapes::cube(),
-            shapes::open_box(),
-            shapes::pentagonal_prism(),
-        ] {
-            let mut current = mesh;
-            for _ in 0..3 {
-                let (face_start, corners) = split_faces(&current).expect("faces");
-                let built = split_connectivity(&current, &face_start, &corners).expect("fast");
-                let searched = Connectivity::build(current.corner_count(), &face_start, &corners)
-                    .expect("build");
-                assert_eq!(built.twin, searched.twin);
-                assert_eq!(built.face_of, searched.face_of);
-                // Each new vertex's first outgoing half-edge: its first corner, or on the
-                // boundary its last corner on a boundary edge.
-                let mut first = vec![NONE; current.corner_count()];
-                for (h, &v) in corners.iter().enumerate() {
-                    let slot = &mut first[v as usize];
-                    if *slot == NONE || built.twin[h] == NONE {
-                        *slot = h as u32;
-                    }
+    fn split_faces_are_the_face_edge_and_vertex_faces() {
+        for_cages_and_their_splits(|current| {
+            let mut want: Vec<Vec<u32>> = (0..current.face_count())
+                .map(|f| current.face_range(f).map(|c| c as u32).collect())
+                .collect();
+            let twin = &current.connectivity().twin;
+            for c in 0..current.corner_count() as u32 {
+                let t = twin[c as usize];
+                if t != NONE && c < t {
+                    want.push(vec![current.next(c), c, current.next(t), t]);
                 }
-                assert_eq!(built.vertex_out, first);
-                // Fans may start anywhere inside; on the boundary at the boundary edge.
-                for (v, (&a, &b)) in built
-                    .vertex_out
-                    .iter()
-                    .zip(&searched.vertex_out)
-                    .enumerate()
-                {
-                    assert_eq!(
-                        built.twin[a as usize] == NONE,
-                        searched.twin[b as usize] == NONE,
-                        "{v}"
-                    );
-                }
-                current = split(&current, vec![[0.0; 3]; current.corner_count()]).expect("split");
             }
-        }
+            let mut fan = Vec::new();
+            for v in 0..current.vertices().len() as u32 {
+                if !current.fan(v, &mut fan) || fan.len() >= 3 {
+                    want.push(fan.clone());
+                }
+            }
+            let (face_start, corners) = split_faces(current).expect("faces");
+            let got: Vec<Vec<u32>> = face_start
+                .windows(2)
+                .map(|w| corners[w[0] as usize..w[1] as usize].to_vec())
+                .collect();
+            assert_eq!(got, want);
+        });
+    }
+
+    #[test]
+    fn structural_twins_equal_searched_ones() {
+        for_cages_and_their_splits(|current| {
+            let (face_start, corners) = split_faces(current).expect("faces");
+            let built = split_connectivity(current, &face_start, &corners).expect("fast");
+            let searched =
+                Connectivity::build(current.corner_count(), &face_start, &corners).expect("build");
+            assert_eq!(built.twin, searched.twin);
+            assert_eq!(built.face_of, searched.face_of);
+            // Each new vertex's first outgoing half-edge: its first corner, or on the
+            // boundary its last corner on a boundary edge.
+            let mut first = vec![NONE; current.corner_count()];
+            for (h, &v) in corners.iter().enumerate() {
+                let slot = &mut first[v as usize];
+                if *slot == NONE || built.twin[h] == NONE {
+                    *slot = h as u32;
+                }
+            }
+            assert_eq!(built.vertex_out, first);
+            // Fans may start anywhere inside; on the boundary at the boundary edge.
+            for (v, (&a, &b)) in built
+                .vertex_out
+                .iter()
+                .zip(&searched.vertex_out)
+                .enumerate()
+            {
+                assert_eq!(
+                    built.twin[a as usize] == NONE,
+                    searched.twin[b as usize] == NONE,
+                    "{v}"
+                );
+            }
+        });
     }
 }
