@@ -355,7 +355,9 @@ fn validate_faces(
             "the face list does not cover the corner list".to_owned(),
         ));
     }
-    let mut used = vec![false; vertices.len()];
+    // The last face that used each vertex (NONE: none yet), which finds a vertex used twice by
+    // one face in one pass, however many corners the face has.
+    let mut last_face = vec![NONE; vertices.len()];
     for (f, w) in face_start.windows(2).enumerate() {
         if w[1] < w[0] {
             return Err(invalid(
@@ -370,7 +372,7 @@ fn validate_faces(
                 face.len()
             )));
         }
-        for (k, &v) in face.iter().enumerate() {
+        for &v in face {
             if v as usize >= vertices.len() {
                 return Err(invalid(format!(
                     "face {} uses vertex {}, but the mesh has {} vertices",
@@ -379,18 +381,18 @@ fn validate_faces(
                     vertices.len()
                 )));
             }
-            if face[..k].contains(&v) {
+            if last_face[v as usize] == f as u32 {
                 return Err(invalid(format!(
                     "face {} is degenerate: it uses vertex {} twice",
                     f + 1,
                     v + 1
                 )));
             }
-            used[v as usize] = true;
+            last_face[v as usize] = f as u32;
         }
     }
-    if let Some(v) = used.iter().position(|u| !u) {
-        let count = used.iter().filter(|u| !**u).count();
+    if let Some(v) = last_face.iter().position(|&u| u == NONE) {
+        let count = last_face.iter().filter(|&&u| u == NONE).count();
         return Err(invalid(format!(
             "vertex {} is isolated: no face uses it ({count} such vertices in all)",
             v + 1
@@ -399,61 +401,78 @@ fn validate_faces(
     Ok(())
 }
 
-/// The undirected edges, each with the faces using it and whether they run it `a → b`
-/// (`a < b`), sorted by edge.
-fn edge_uses(face_start: &[u32], corners: &[u32]) -> Vec<(u64, u32, bool)> {
-    let mut uses = Vec::with_capacity(corners.len());
-    for (f, w) in face_start.windows(2).enumerate() {
-        let face = &corners[w[0] as usize..w[1] as usize];
-        for k in 0..face.len() {
-            let (a, b) = (face[k], face[(k + 1) % face.len()]);
-            let key = (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
-            uses.push((key, f as u32, a < b));
-        }
-    }
-    uses.sort_unstable();
-    uses
-}
-
 /// Makes the winding of adjacent faces agree (flipping whole components of faces as needed);
 /// fails on edges of more than two faces and on non-orientable meshes.
+///
+/// The corners are bucketed by the lower vertex of their edge (a counting sort), so that the
+/// uses of one edge meet in one small bucket; the first bad edge in the order of its vertices
+/// is the one reported.
 fn orient_faces(
     vertex_count: usize,
     face_start: &[u32],
     corners: &mut [u32],
 ) -> Result<(), SchemeError> {
-    let uses = edge_uses(face_start, corners);
+    let n = corners.len();
     let faces = face_start.len() - 1;
-    // Adjacency: for each face, (neighbour, same direction on the shared edge).
-    let mut adjacency: Vec<Vec<(u32, bool)>> = vec![Vec::new(); faces];
-    let mut i = 0;
-    while i < uses.len() {
-        let mut j = i;
-        while j < uses.len() && uses[j].0 == uses[i].0 {
-            j += 1;
-        }
-        let (a, b) = ((uses[i].0 >> 32) + 1, (uses[i].0 & 0xffff_ffff) + 1);
-        if j - i > 2 {
-            return Err(invalid(format!(
-                "the mesh is non-manifold: edge {a}–{b} is shared by {} faces (at most 2)",
-                j - i
-            )));
-        }
-        if j - i == 2 {
-            let (f, g) = (uses[i].1, uses[i + 1].1);
-            if f == g {
+    let mut face_of = vec![0u32; n];
+    for (f, w) in face_start.windows(2).enumerate() {
+        face_of[w[0] as usize..w[1] as usize].fill(f as u32);
+    }
+    // The edge of corner `c`, from its vertex to the next corner's.
+    let edge = |c: usize| {
+        let f = face_of[c] as usize;
+        let after = if c + 1 == face_start[f + 1] as usize {
+            face_start[f] as usize
+        } else {
+            c + 1
+        };
+        (corners[c], corners[after])
+    };
+    let mut start = vec![0u32; vertex_count + 1];
+    for c in 0..n {
+        let (a, b) = edge(c);
+        start[a.min(b) as usize + 1] += 1;
+    }
+    for v in 0..vertex_count {
+        start[v + 1] += start[v];
+    }
+    let mut fill = start.clone();
+    let mut bucket = vec![0u32; n];
+    for c in 0..n {
+        let (a, b) = edge(c);
+        let low = a.min(b) as usize;
+        bucket[fill[low] as usize] = c as u32;
+        fill[low] += 1;
+    }
+    // The other corner on each corner's edge (NONE on the boundary).
+    let mut partner = vec![NONE; n];
+    for v in 0..vertex_count {
+        let uses = &mut bucket[start[v] as usize..start[v + 1] as usize];
+        let high = |c: u32| {
+            let (a, b) = edge(c as usize);
+            a.max(b)
+        };
+        uses.sort_unstable_by_key(|&c| (high(c), face_of[c as usize]));
+        for group in uses.chunk_by(|&c, &d| high(c) == high(d)) {
+            let (a, b) = (v + 1, high(group[0]) as usize + 1);
+            if group.len() > 2 {
                 return Err(invalid(format!(
-                    "the mesh is non-manifold: face {} uses edge {a}–{b} twice",
-                    f + 1
+                    "the mesh is non-manifold: edge {a}–{b} is shared by {} faces (at most 2)",
+                    group.len()
                 )));
             }
-            let same = uses[i].2 == uses[i + 1].2;
-            adjacency[f as usize].push((g, same));
-            adjacency[g as usize].push((f, same));
+            if let [c, d] = *group {
+                if face_of[c as usize] == face_of[d as usize] {
+                    return Err(invalid(format!(
+                        "the mesh is non-manifold: face {} uses edge {a}–{b} twice",
+                        face_of[c as usize] + 1
+                    )));
+                }
+                partner[c as usize] = d;
+                partner[d as usize] = c;
+            }
         }
-        i = j;
     }
-    let _ = vertex_count;
     let mut flip: Vec<Option<bool>> = vec![None; faces];
     let mut stack = Vec::new();
     for seed in 0..faces {
@@ -464,13 +483,19 @@ fn orient_faces(
         stack.push(seed);
         while let Some(f) = stack.pop() {
             let ff = flip[f].unwrap_or(false);
-            for &(g, same) in &adjacency[f] {
+            let range = face_start[f] as usize..face_start[f + 1] as usize;
+            for (c, &d) in range.clone().zip(&partner[range]) {
+                if d == NONE {
+                    continue;
+                }
+                let g = face_of[d as usize] as usize;
                 // Same direction on a shared edge: one of the two must turn over.
+                let same = edge(c) == edge(d as usize);
                 let want = ff ^ same;
-                match flip[g as usize] {
+                match flip[g] {
                     None => {
-                        flip[g as usize] = Some(want);
-                        stack.push(g as usize);
+                        flip[g] = Some(want);
+                        stack.push(g);
                     }
                     Some(have) if have != want => {
                         return Err(invalid(format!(

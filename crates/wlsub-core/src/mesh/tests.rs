@@ -451,6 +451,62 @@ fn local_normal_updates_are_the_normals_of_the_moved_mesh() {
 }
 
 #[test]
+fn windings_are_made_to_agree_and_a_moebius_strip_is_refused() {
+    // Two faces of the cube turned over: the mesh is the cube again, wound as its face 0.
+    let cube = shapes::cube();
+    let mut faces: Vec<Vec<u32>> = cube.faces().map(<[u32]>::to_vec).collect();
+    faces[1].reverse();
+    faces[4].reverse();
+    let fixed = PolyMesh::new(cube.vertices().to_vec(), &faces).expect("fixable");
+    assert_eq!(fixed.corners(), cube.corners());
+    assert!(fixed.is_closed());
+    // A strip of five quads closed with a half twist has no consistent winding.
+    let m = 5u32;
+    let rails: Vec<[f64; 3]> = (0..2 * m)
+        .map(|i| {
+            let t = std::f64::consts::TAU * f64::from(i % m) / f64::from(m);
+            let r = if i < m { 1.0 } else { 1.5 };
+            [r * t.cos(), r * t.sin(), 0.0]
+        })
+        .collect();
+    let (a, b) = (|i: u32| i, |i: u32| m + i);
+    let mut strip: Vec<Vec<u32>> = (0..m - 1)
+        .map(|i| vec![a(i), a(i + 1), b(i + 1), b(i)])
+        .collect();
+    strip.push(vec![a(m - 1), b(0), a(0), b(m - 1)]);
+    let e = PolyMesh::new(rails, &strip)
+        .expect_err("Möbius")
+        .to_string();
+    assert!(e.contains("not orientable") && !e.contains('\n'), "{e}");
+}
+
+#[test]
+fn a_face_of_a_hundred_thousand_corners_is_checked_in_one_pass() {
+    // A pillow: the same 100 000-gon on both sides, a closed mesh of two faces.
+    let n = 100_000u32;
+    let ring: Vec<[f64; 3]> = (0..n)
+        .map(|i| {
+            let t = std::f64::consts::TAU * f64::from(i) / f64::from(n);
+            [t.cos(), t.sin(), 0.0]
+        })
+        .collect();
+    let top: Vec<u32> = (0..n).collect();
+    let bottom: Vec<u32> = (0..n).rev().collect();
+    let pillow = PolyMesh::new(ring.clone(), &[top.clone(), bottom]).expect("pillow");
+    assert!(pillow.is_closed());
+    assert_eq!(pillow.euler_characteristic(), 2);
+    let mut twice = top;
+    twice[n as usize - 1] = 7;
+    let e = PolyMesh::new(ring, &[twice])
+        .expect_err("degenerate")
+        .to_string();
+    assert!(
+        e.contains("face 1 is degenerate: it uses vertex 8 twice"),
+        "{e}"
+    );
+}
+
+#[test]
 fn obj_round_trip_faces_outward() {
     for mesh in mixed_meshes() {
         let mut m = mesh.clone();
