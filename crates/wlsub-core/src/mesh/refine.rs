@@ -19,7 +19,10 @@ use crate::window::{Window, WindowKind};
 
 mod regular;
 
-use regular::{RegularStencils, regular_step, regular_window};
+use regular::{
+    RegularStencils, VertexStencil, regular_step, regular_window, vertex_step, vertex_window,
+    vertex_windows,
+};
 
 /// The stencils of one chart shape: one per target, in the chart's target order.
 type Shape = Arc<Vec<Stencil>>;
@@ -32,6 +35,7 @@ pub struct MeshScheme {
     window: Window,
     cache: Mutex<HashMap<(u32, Vec<u32>), Shape>>,
     regular: Mutex<HashMap<u32, Arc<RegularStencils>>>,
+    regular_vertex: Mutex<HashMap<u32, Arc<VertexStencil>>>,
     reduced: std::sync::atomic::AtomicU64,
     robust_stats: Arc<RobustStats>,
 }
@@ -64,6 +68,7 @@ impl MeshScheme {
             window,
             cache: Mutex::new(HashMap::new()),
             regular: Mutex::new(HashMap::new()),
+            regular_vertex: Mutex::new(HashMap::new()),
             reduced: Default::default(),
             robust_stats: Arc::default(),
         })
@@ -150,23 +155,36 @@ impl MeshScheme {
         Ok((chart.vertices.clone(), targets, shape))
     }
 
-    /// Fits the stencils of every shape of `mesh` not yet cached from its first chart in seed
-    /// order: charts of one shape differ in the last bits, so letting whichever thread comes
-    /// first fit it would make refinements differ from run to run.
+    /// Fits the stencils of every shape of `mesh` not yet cached (the seeds a regular `rule`
+    /// covers aside), as [`MeshScheme::fit_shapes_in_order`].
     fn fit_new_shapes(
         &self,
         mesh: &PolyMesh,
         level: u32,
-        regular: bool,
+        rule: Option<&RegularRule>,
         seeds: usize,
     ) -> Result<(), SchemeError> {
-        let level_key = self.level_key(level);
-        let keys: Vec<Option<Vec<u32>>> = (0..seeds as u32)
+        let charted: Vec<u32> = (0..seeds as u32)
             .into_par_iter()
-            .map_init(ChartBuilder::default, |b, i| {
-                if regular && regular_window(mesh, i as usize).is_some() {
-                    return None;
-                }
+            .filter(|&i| !rule.is_some_and(|r| r.covers(mesh, i)))
+            .collect();
+        self.fit_shapes_in_order(mesh, level, &charted)
+    }
+
+    /// Fits the stencils of every shape of the charts of `seeds` (ascending) not yet cached,
+    /// each from its first chart in seed order: charts of one shape differ in the last bits, so
+    /// letting whichever thread comes first fit it would make refinements differ from run to
+    /// run.
+    fn fit_shapes_in_order(
+        &self,
+        mesh: &PolyMesh,
+        level: u32,
+        seeds: &[u32],
+    ) -> Result<(), SchemeError> {
+        let level_key = self.level_key(level);
+        let keys: Vec<Option<Vec<u32>>> = seeds
+            .par_iter()
+            .map_init(ChartBuilder::default, |b, &i| {
                 let chart = b.build(mesh, self.seed(i), self.window.nu - 1);
                 let key = (level_key, chart.key.clone());
                 (!lock(&self.cache).contains_key(&key)).then_some(key.1)
@@ -175,8 +193,8 @@ impl MeshScheme {
         let mut seen = std::collections::HashSet::new();
         let first: Vec<u32> = keys
             .into_iter()
-            .enumerate()
-            .filter_map(|(i, k)| k.filter(|k| seen.insert(k.clone())).map(|_| i as u32))
+            .zip(seeds)
+            .filter_map(|(k, &i)| k.filter(|k| seen.insert(k.clone())).map(|_| i))
             .collect();
         first
             .into_par_iter()
@@ -186,9 +204,19 @@ impl MeshScheme {
             .collect()
     }
 
+    /// The regular rule of a step, if the scheme has one and `regular` allows it.
+    fn regular_rule(&self, level: u32, regular: bool) -> Result<Option<RegularRule>, SchemeError> {
+        Ok(match (regular, self.window.kind, self.window.nu) {
+            (true, WindowKind::Even, 2) => Some(RegularRule::Quad(self.regular_stencils(level)?)),
+            (true, WindowKind::Odd, 1) => Some(RegularRule::Vertex(self.vertex_stencil(level)?)),
+            _ => None,
+        })
+    }
+
     /// The stencils of every new vertex of one step of `mesh` at `level` (each a chart's, or
-    /// for an even `ν = 2` scheme and `regular`, the regular quads' in grid order, as
-    /// [`refine_step`] sums them).
+    /// the regular neighbourhoods' in grid order, as [`refine_step`] sums them: the quads of an
+    /// even `ν = 2` scheme, the corners of an odd `ν = 1` scheme about interior vertices of four
+    /// quads).
     pub fn level_stencils(
         &self,
         mesh: &PolyMesh,
@@ -203,18 +231,24 @@ impl MeshScheme {
         level: u32,
         regular: bool,
     ) -> Result<LevelStencils, SchemeError> {
-        let regular = (regular && self.window.kind == WindowKind::Even && self.window.nu == 2)
-            .then(|| self.regular_stencils(level))
-            .transpose()?;
+        let rule = self.regular_rule(level, regular)?;
         let seeds = self.seed_count(mesh);
-        self.fit_new_shapes(mesh, level, regular.is_some(), seeds)?;
+        self.fit_new_shapes(mesh, level, rule.as_ref(), seeds)?;
         let charts: Vec<Result<Entry, SchemeError>> = (0..seeds as u32)
             .into_par_iter()
             .map_init(ChartBuilder::default, |b, i| {
-                if regular.is_some()
-                    && let Some(cells) = regular_window(mesh, i as usize)
-                {
-                    return Ok(Entry::Regular(i, cells));
+                match rule {
+                    Some(RegularRule::Quad(_)) => {
+                        if let Some(cells) = regular_window(mesh, i as usize) {
+                            return Ok(Entry::Regular(i, cells));
+                        }
+                    }
+                    Some(RegularRule::Vertex(_)) => {
+                        if let Some(corners) = vertex_windows(mesh, i) {
+                            return Ok(Entry::Corners(corners));
+                        }
+                    }
+                    None => {}
                 }
                 self.shape(b, mesh, self.seed(i), level)
                     .map(|(v, t, s)| Entry::Chart(v, t, s))
@@ -244,6 +278,13 @@ impl MeshScheme {
                     vertices.push(cells.to_vec());
                     shapes.push(None);
                 }
+                Entry::Corners(corners) => {
+                    for (c, cells) in corners {
+                        rows[c as usize] = (shapes.len() as u32, 0);
+                        vertices.push(cells.to_vec());
+                        shapes.push(None);
+                    }
+                }
             }
         }
         let mut offsets = Vec::with_capacity(n + 1);
@@ -253,9 +294,9 @@ impl MeshScheme {
         for &(chart, k) in &rows {
             let (chart, k) = (chart as usize, k as usize);
             index.extend_from_slice(&vertices[chart]);
-            match (&shapes[chart], &regular) {
+            match (&shapes[chart], &rule) {
                 (Some(s), _) => weights.extend_from_slice(&s[k].weights),
-                (None, Some(r)) => weights.extend_from_slice(&r.weights[k]),
+                (None, Some(r)) => weights.extend_from_slice(r.weights(k)),
                 (None, None) => {}
             }
             offsets.push(index.len());
@@ -270,10 +311,41 @@ impl MeshScheme {
     }
 }
 
-/// One chart's stencils, or a regular quad's window.
+/// One chart's stencils, a regular quad's window, or the windows of a regular vertex's
+/// corners.
 enum Entry {
     Chart(Vec<u32>, Vec<u32>, Shape),
     Regular(u32, [u32; 16]),
+    Corners([(u32, [u32; 9]); 4]),
+}
+
+/// The stencils of regular neighbourhoods of a step.
+enum RegularRule {
+    /// Quads of an even `ν = 2` scheme: four stencils of 16 cells.
+    Quad(Arc<RegularStencils>),
+    /// Corners of an odd `ν = 1` scheme: one stencil of 9 cells in each corner's frame.
+    Vertex(Arc<VertexStencil>),
+}
+
+impl RegularRule {
+    /// Whether the seed's new vertices all go by this rule.
+    fn covers(&self, mesh: &PolyMesh, seed: u32) -> bool {
+        match self {
+            RegularRule::Quad(_) => regular_window(mesh, seed as usize).is_some(),
+            RegularRule::Vertex(_) => {
+                let c = mesh.connectivity().vertex_out[seed as usize];
+                vertex_window(mesh, c).is_some()
+            }
+        }
+    }
+
+    /// The weights of target `k` (a quad's corner; every corner of a vertex has the same).
+    fn weights(&self, k: usize) -> &[f64] {
+        match self {
+            RegularRule::Quad(r) => &r.weights[k],
+            RegularRule::Vertex(v) => &v.weights,
+        }
+    }
 }
 
 /// The stencils of one step: new vertex `c` is `Σ_k weights[k] · old[index[k]]` over
@@ -454,9 +526,11 @@ fn step_with(
     let robust = crate::curve::robust_mode(&scheme.params.curve, step);
     let positions = || -> Result<Vec<[f64; 3]>, SchemeError> {
         let mut positions = crate::curve::buffer(mesh.corner_count())?;
-        if robust == Robust::None && scheme.window.kind == WindowKind::Even && scheme.window.nu == 2
-        {
+        let (linear, kind, nu) = (robust == Robust::None, scheme.window.kind, scheme.window.nu);
+        if linear && kind == WindowKind::Even && nu == 2 {
             regular_step(scheme, mesh, level, &mut positions)?;
+        } else if linear && kind == WindowKind::Odd && nu == 1 {
+            vertex_step(scheme, mesh, level, &mut positions)?;
         } else {
             let stencils = scheme.level_stencils_with(mesh, level, robust == Robust::None)?;
             stencils.apply(

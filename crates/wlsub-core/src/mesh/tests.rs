@@ -731,13 +731,22 @@ fn refinements_are_the_same_bits_in_every_run_whatever_thread_fits_a_shape_first
     // Inverse-distance weights over vertex rings: the charts of one shape (the cube's corners,
     // rotated) give stencils that differ in the last bits, so a shape must be fitted from the
     // same chart in every run.
-    let mut p = params(WindowKind::Odd, 1, 1);
-    p.curve.weight = Weight::Inverse { power: 1.0 };
+    // Both the general path (odd ν = 1) and the fast path of regular quads (even ν = 2).
+    let mut odd = params(WindowKind::Odd, 1, 1);
+    odd.curve.weight = Weight::Inverse { power: 1.0 };
+    let mut even = params(WindowKind::Even, 2, 2);
+    even.curve.weight = Weight::Inverse { power: 1.0 };
     let opts = RefineOptions::default().with_levels(3);
     let bits = |m: &PolyMesh| -> Vec<[u64; 3]> {
         m.vertices().iter().map(|q| q.map(f64::to_bits)).collect()
     };
-    for cage in [shapes::cube(), shapes::pentagonal_prism()] {
+    for (p, cage) in [
+        (&odd, shapes::cube()),
+        (&odd, shapes::pentagonal_prism()),
+        (&even, shapes::cube()),
+        (&even, shapes::pentagonal_prism()),
+        (&even, shapes::quad_sphere(3).expect("sphere")),
+    ] {
         let first = refine_mesh(&MeshScheme::new(p.clone()).expect("scheme"), &cage, &opts)
             .expect("refine");
         for _ in 0..12 {

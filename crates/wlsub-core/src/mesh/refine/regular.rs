@@ -1,6 +1,11 @@
-//! The fast paths of regular neighbourhoods: a quad of an even `ν = 2` scheme whose 4×4 grid
-//! window is all there (its four new vertices summed from one gather), with stencils made once
-//! from the general path's chart of a grid.
+//! The fast paths of regular neighbourhoods, with stencils made once from the general path's
+//! chart of a grid: a quad of an even `ν = 2` scheme whose 4×4 grid window is all there (its
+//! four new vertices summed from one gather), and a corner of an odd `ν = 1` scheme whose vertex
+//! is interior with four quads (its 3×3 window in the corner's own frame, where every corner
+//! has the same nine weights).
+//!
+//! Whatever is not regular goes by its chart after the regular part, its shapes fitted first
+//! in seed order (as [`MeshScheme::fit_shapes_in_order`] says why).
 
 use std::sync::{Arc, Mutex};
 
@@ -8,9 +13,10 @@ use rayon::prelude::*;
 
 use super::super::chart::{ChartBuilder, Seed};
 use super::super::{NONE, PolyMesh};
-use super::{MeshScheme, Shape};
+use super::MeshScheme;
 use crate::error::SchemeError;
 use crate::scheme::lock;
+use crate::vec3::{dot, sub};
 
 /// The stencils of a quad whose corners are interior vertices of four quads (the 4×4 grid
 /// window of an even `ν = 2` scheme), by grid cell `(x + 1) · 4 + (y + 1)`, `x, y ∈ −1…2`, the
@@ -116,6 +122,62 @@ pub(super) fn regular_window(mesh: &PolyMesh, f: usize) -> Option<[u32; 16]> {
     Some(cells)
 }
 
+/// `Σ_k weights[k] · old[vertices[k]]`, in this order (the order [`super::LevelStencils`]
+/// adds in, so both give the same bits).
+#[inline]
+pub(super) fn stencil_sum(old: &[[f64; 3]], vertices: &[u32], weights: &[f64]) -> [f64; 3] {
+    let mut p = [0.0; 3];
+    for (&v, &w) in vertices.iter().zip(weights) {
+        let q = old[v as usize];
+        p[0] += w * q[0];
+        p[1] += w * q[1];
+        p[2] += w * q[2];
+    }
+    p
+}
+
+/// The seeds of `list` (pushed by the threads of a step), ascending and once each.
+fn sorted_seeds(list: Mutex<Vec<u32>>) -> Vec<u32> {
+    let mut seeds = list.into_inner().unwrap_or_else(|p| p.into_inner());
+    seeds.sort_unstable();
+    seeds.dedup();
+    seeds
+}
+
+/// New vertices of one chart: the corner each is made for, and its position.
+type NewVertices = Vec<(u32, [f64; 3])>;
+
+/// Fills the new vertices of the charts of `seeds` into `out` (their shapes fitted in seed
+/// order first).
+fn fill_charts(
+    scheme: &MeshScheme,
+    mesh: &PolyMesh,
+    level: u32,
+    seeds: &[u32],
+    seed: impl Fn(u32) -> Seed + Sync,
+    out: &mut [[f64; 3]],
+) -> Result<(), SchemeError> {
+    scheme.fit_shapes_in_order(mesh, level, seeds)?;
+    let old = mesh.vertices();
+    let filled: Vec<Result<NewVertices, SchemeError>> = seeds
+        .par_iter()
+        .map_init(ChartBuilder::default, |builder, &i| {
+            let (vertices, targets, shape) = scheme.shape(builder, mesh, seed(i), level)?;
+            Ok(targets
+                .iter()
+                .zip(shape.iter())
+                .map(|(&c, s)| (c, stencil_sum(old, &vertices, &s.weights)))
+                .collect())
+        })
+        .collect();
+    for points in filled {
+        for (c, p) in points? {
+            out[c as usize] = p;
+        }
+    }
+    Ok(())
+}
+
 /// One linear step of an even `ν = 2` scheme: regular quads by [`RegularStencils`] straight
 /// from their 4×4 window, every other face by its chart. The new vertices of a face are its
 /// corners, computed in corner order (each thread keeps the window of the face it is in).
@@ -129,18 +191,8 @@ pub(super) fn regular_step(
     let old = mesh.vertices();
     let face_of = &mesh.connectivity().face_of;
     let face_start = mesh.face_starts();
-    let sum = |vertices: &[u32], weights: &[f64]| {
-        let mut p = [0.0; 3];
-        for (&v, &w) in vertices.iter().zip(weights) {
-            let q = old[v as usize];
-            p[0] += w * q[0];
-            p[1] += w * q[1];
-            p[2] += w * q[2];
-        }
-        p
-    };
-    // Σ_cell w[k][cell] · old[cells[cell]] for the four corners k, in cell order as `sum`
-    // adds (the same bits), the corners side by side.
+    // Σ_cell w[k][cell] · old[cells[cell]] for the four corners k, in cell order as
+    // `stencil_sum` adds (the same bits), the corners side by side.
     let by_cell = regular.by_cell();
     let four = |cells: &[u32; 16]| -> [[f64; 3]; 4] {
         let (mut x, mut y, mut z) = ([0.0f64; 4], [0.0f64; 4], [0.0f64; 4]);
@@ -154,51 +206,151 @@ pub(super) fn regular_step(
         }
         std::array::from_fn(|k| [x[k], y[k], z[k]])
     };
-    /// The face a thread is in: a regular quad's four new vertices, or its chart's vertices
-    /// and stencils.
-    enum Current {
-        None,
-        Regular(usize, [[f64; 3]; 4]),
-        Chart(usize, Vec<u32>, Shape),
-        Failed(SchemeError),
-    }
-    let failed = Mutex::new(None);
+    // The faces that are not regular quads, done by their charts afterwards.
+    let irregular = Mutex::new(Vec::new());
     out.clear();
     out.par_extend((0..mesh.corner_count()).into_par_iter().map_init(
-        || (ChartBuilder::default(), Current::None),
-        |(builder, current), c| {
+        // The face a thread is in and its four new vertices (None: not a regular quad).
+        || (usize::MAX, None),
+        |(face, points), c| {
             let f = face_of[c] as usize;
-            let fresh = match current {
-                Current::Regular(g, _) | Current::Chart(g, ..) => *g != f,
-                Current::None => true,
-                Current::Failed(_) => false,
-            };
-            if fresh {
-                *current = match regular_window(mesh, f) {
-                    // The face's four new vertices at once.
-                    Some(cells) => Current::Regular(f, four(&cells)),
-                    None => match scheme.shape(builder, mesh, Seed::Face(f as u32), level) {
-                        Ok((vertices, _, shape)) => Current::Chart(f, vertices, shape),
-                        Err(e) => Current::Failed(e),
-                    },
-                };
-            }
-            let k = c - face_start[f] as usize;
-            match current {
-                Current::Regular(_, points) => points[k],
-                Current::Chart(_, vertices, shape) => sum(vertices, &shape[k].weights),
-                Current::Failed(e) => {
-                    lock(&failed).get_or_insert_with(|| e.clone());
-                    [0.0; 3]
+            if *face != f {
+                *face = f;
+                *points = regular_window(mesh, f).map(|cells| four(&cells));
+                if points.is_none() {
+                    lock(&irregular).push(f as u32);
                 }
-                Current::None => [0.0; 3],
             }
+            points.map_or([0.0; 3], |p| p[c - face_start[f] as usize])
         },
     ));
-    match failed.into_inner().unwrap_or_else(|p| p.into_inner()) {
-        Some(e) => Err(e),
-        None => Ok(()),
+    fill_charts(
+        scheme,
+        mesh,
+        level,
+        &sorted_seeds(irregular),
+        Seed::Face,
+        out,
+    )
+}
+
+/// The nine weights of a new vertex of an odd `ν = 1` scheme whose vertex is interior with
+/// four quads, by cell `(x + 1) · 3 + (y + 1)`, `x, y ∈ −1…1`, in the frame of its corner `c`
+/// (see [`vertex_window`]).
+#[derive(Clone, Debug)]
+pub(super) struct VertexStencil {
+    pub(super) weights: [f64; 9],
+}
+
+impl MeshScheme {
+    /// The stencil of regular vertices at `level`, made once from the chart of the middle
+    /// vertex of a 3×3 grid (so it is the general path's stencil of one of its corners, in
+    /// grid order; the other corners' are its turns, equal to rounding).
+    pub(super) fn vertex_stencil(&self, level: u32) -> Result<Arc<VertexStencil>, SchemeError> {
+        let key = self.level_key(level);
+        if let Some(r) = lock(&self.regular_vertex).get(&key) {
+            return Ok(r.clone());
+        }
+        let points = (0..9)
+            .map(|i| [(i / 3) as f64, (i % 3) as f64, 0.0])
+            .collect();
+        let grid = super::super::shapes::grid_mesh(3, 3, points, false, false)?;
+        let mut builder = ChartBuilder::default();
+        let (vertices, targets, shape) = self.shape(&mut builder, &grid, Seed::Vertex(4), level)?;
+        let at = |v: u32| grid.vertices()[v as usize];
+        let c = targets[0];
+        let o = at(4);
+        // The corner's frame: x along the edge to the next corner, y to the previous one.
+        let x = sub(at(grid.vertex_of(grid.next(c))), o);
+        let y = sub(at(grid.vertex_of(grid.prev(c))), o);
+        let mut weights = [0.0; 9];
+        for (&v, &w) in vertices.iter().zip(&shape[0].weights) {
+            let d = sub(at(v), o);
+            let (u, t) = (dot(d, x).round() as i64, dot(d, y).round() as i64);
+            weights[((u + 1) * 3 + (t + 1)).clamp(0, 8) as usize] = w;
+        }
+        Ok(lock(&self.regular_vertex)
+            .entry(key)
+            .or_insert_with(|| Arc::new(VertexStencil { weights }))
+            .clone())
     }
+}
+
+/// The 3×3 window of the vertex `v` of corner `c` in `c`'s frame, by cell as
+/// [`VertexStencil`], or `None` unless `v` is interior with four quads.
+///
+/// With `h_0 = c` and `h_{j+1} = twin(prev(h_j))` the corners about `v` counter-clockwise, each
+/// in a quad `[v, E_j, D_j, E_{j+1}]`, the frame has `E_0` at `(1, 0)`, `E_1` at `(0, 1)`, so
+/// `D_0` at `(1, 1)`, and each next quad a quarter turn on.
+pub(super) fn vertex_window(mesh: &PolyMesh, c: u32) -> Option<[u32; 9]> {
+    let face_start = mesh.face_starts();
+    let conn = mesh.connectivity();
+    let (twin, face_of, corners) = (&conn.twin, &conn.face_of, mesh.corners());
+    // By quad about v: the cells of E_j and D_j.
+    const CELLS: [(usize, usize); 4] = [(7, 8), (5, 2), (1, 0), (3, 6)];
+    let mut cells = [0u32; 9];
+    cells[4] = corners[c as usize];
+    let mut h = c;
+    for (e, d) in CELLS {
+        let g = face_of[h as usize] as usize;
+        let a = face_start[g];
+        if face_start[g + 1] - a != 4 {
+            return None;
+        }
+        let step = |k: u32| a + (h - a + k) % 4;
+        cells[e] = corners[step(1) as usize];
+        cells[d] = corners[step(2) as usize];
+        h = twin[step(3) as usize];
+        if h == NONE {
+            return None;
+        }
+    }
+    (h == c).then_some(cells)
+}
+
+/// The corners of vertex `v` with their windows ([`vertex_window`]), counter-clockwise from
+/// its first outgoing half-edge, or `None` unless `v` is interior with four quads.
+pub(super) fn vertex_windows(mesh: &PolyMesh, v: u32) -> Option<[(u32, [u32; 9]); 4]> {
+    let conn = mesh.connectivity();
+    let mut h = conn.vertex_out[v as usize];
+    let mut out = [(0u32, [0u32; 9]); 4];
+    for slot in &mut out {
+        *slot = (h, vertex_window(mesh, h)?);
+        h = conn.twin[mesh.prev(h) as usize];
+    }
+    Some(out)
+}
+
+/// One linear step of an odd `ν = 1` scheme: the new vertex of each corner whose vertex is
+/// interior with four quads by [`VertexStencil`] from its 3×3 window, every other vertex's by
+/// its chart.
+pub(super) fn vertex_step(
+    scheme: &MeshScheme,
+    mesh: &PolyMesh,
+    level: u32,
+    out: &mut Vec<[f64; 3]>,
+) -> Result<(), SchemeError> {
+    let stencil = scheme.vertex_stencil(level)?;
+    let old = mesh.vertices();
+    let irregular = Mutex::new(Vec::new());
+    out.clear();
+    out.par_extend((0..mesh.corner_count() as u32).into_par_iter().map(|c| {
+        match vertex_window(mesh, c) {
+            Some(cells) => stencil_sum(old, &cells, &stencil.weights),
+            None => {
+                lock(&irregular).push(mesh.vertex_of(c));
+                [0.0; 3]
+            }
+        }
+    }));
+    fill_charts(
+        scheme,
+        mesh,
+        level,
+        &sorted_seeds(irregular),
+        Seed::Vertex,
+        out,
+    )
 }
 
 #[cfg(test)]
@@ -249,5 +401,75 @@ mod tests {
             }
             mesh = topology::split(&mesh, fast).expect("split");
         }
+    }
+
+    /// The odd `ν = 1` shortcut (each corner's 3×3 window in its own frame, one stencil for
+    /// all) against every vertex's own chart, on a sphere with both kinds of vertex.
+    #[test]
+    fn vertex_windows_give_the_charts_stencils() {
+        for degree in [1, 2] {
+            let scheme = MeshScheme::new(SurfaceParams {
+                curve: crate::SchemeParams::default()
+                    .with_window(WindowKind::Odd)
+                    .with_nu(1)
+                    .with_degree(degree),
+                ..SurfaceParams::default()
+            })
+            .expect("scheme");
+            let mut mesh = shapes::quad_sphere(4).expect("sphere");
+            for level in 0..3 {
+                let mut fast = Vec::new();
+                vertex_step(&scheme, &mesh, level, &mut fast).expect("vertex step");
+                let charts = scheme
+                    .level_stencils_with(&mesh, level, false)
+                    .expect("charts");
+                let mut slow = Vec::new();
+                charts.apply(
+                    mesh.vertices(),
+                    Robust::None,
+                    &RobustStats::default(),
+                    &mut slow,
+                );
+                assert_eq!(fast.len(), slow.len());
+                let regular = (0..mesh.corner_count() as u32)
+                    .filter(|&c| vertex_window(&mesh, c).is_some())
+                    .count();
+                assert!(regular > 0 && regular < mesh.corner_count(), "{regular}");
+                for (a, b) in fast.iter().zip(&slow) {
+                    for d in 0..3 {
+                        assert!((a[d] - b[d]).abs() < 1e-12, "{a:?} {b:?}");
+                    }
+                }
+                mesh = topology::split(&mesh, fast).expect("split");
+            }
+        }
+    }
+
+    /// On a flat grid each window cell `(x, y)` sits at `x` times the corner's edge to its
+    /// next corner plus `y` times the edge to its previous one.
+    #[test]
+    fn vertex_windows_are_laid_out_in_the_corners_frame() {
+        let points = (0..25)
+            .map(|i| [(i / 5) as f64, (i % 5) as f64, 0.0])
+            .collect();
+        let grid = shapes::grid_mesh(5, 5, points, false, false).expect("grid");
+        let at = |v: u32| grid.vertices()[v as usize];
+        let mut regular = 0;
+        for c in 0..grid.corner_count() as u32 {
+            let Some(cells) = vertex_window(&grid, c) else {
+                continue;
+            };
+            regular += 1;
+            let o = at(grid.vertex_of(c));
+            let ex = crate::vec3::sub(at(grid.vertex_of(grid.next(c))), o);
+            let ey = crate::vec3::sub(at(grid.vertex_of(grid.prev(c))), o);
+            for (cell, &v) in cells.iter().enumerate() {
+                let (x, y) = ((cell / 3) as f64 - 1.0, (cell % 3) as f64 - 1.0);
+                let want: [f64; 3] = std::array::from_fn(|d| o[d] + x * ex[d] + y * ey[d]);
+                assert_eq!(at(v), want, "corner {c}, cell {cell}");
+            }
+        }
+        // The nine interior vertices, four corners each.
+        assert_eq!(regular, 36);
     }
 }
