@@ -46,6 +46,10 @@ fn grid_schemes() -> Vec<SurfaceParams> {
     let mut cosine = params(WindowKind::Odd, 2, 2);
     cosine.curve.weight = Weight::Cosine;
     out.push(cosine);
+    // Level-dependent weights on the fast path of regular vertices.
+    let mut cosine = params(WindowKind::Odd, 1, 2);
+    cosine.curve.weight = Weight::Cosine;
+    out.push(cosine);
     out
 }
 
