@@ -32,6 +32,11 @@ pub fn mesh_scheme(scheme: &SchemeArgs, fit: &str, combine: &str) -> Result<Mesh
     Ok(MeshScheme::new(params)?)
 }
 
+/// The bytes of one chart while a step's stencils are gathered (its vertex and target lists
+/// with their allocations, the shape it points to), counted once per new vertex: a boundary
+/// vertex of one face is a chart of one new vertex.
+const CHART_BYTES: u128 = 160;
+
 /// The bytes a mesh of `vertices` vertices and `corners` face corners holds (positions, corner
 /// lists, face and twin of each corner, one start per face at most, one half-edge per vertex).
 fn mesh_bytes(vertices: u128, corners: u128) -> u128 {
@@ -40,9 +45,11 @@ fn mesh_bytes(vertices: u128, corners: u128) -> u128 {
         .saturating_add(corners.saturating_mul(16))
 }
 
-/// What refining `mesh` `levels` times holds at its peak: the last step's old mesh, its
-/// stencils (at most 64 entries of 12 bytes per new vertex), the new mesh and its normals.
-pub fn mesh_need(mesh: &PolyMesh, levels: u32, nu: usize) -> Need {
+/// What refining `mesh` `levels` times by `scheme` holds at its peak: the last step's old
+/// mesh, its stencils if it holds them (per new vertex at most `(2ν + 1)²` entries of 12 bytes,
+/// its start, where it came from, and a chart of its own, [`CHART_BYTES`]), the new mesh and
+/// its normals.
+pub fn mesh_need(mesh: &PolyMesh, levels: u32, scheme: &MeshScheme) -> Need {
     let input = mesh_bytes(mesh.vertices().len() as u128, mesh.corner_count() as u128);
     if levels == 0 {
         return Need {
@@ -54,12 +61,16 @@ pub fn mesh_need(mesh: &PolyMesh, levels: u32, nu: usize) -> Need {
     let vertices = |l: u32| refined_vertex_count(mesh, l);
     let (v_before, v_out) = (vertices(levels - 1), vertices(levels));
     let (c_before, c_out) = (v_out, vertices(levels + 1));
-    let window = (2 * nu + 1).pow(2) as u128;
+    let stencils = if scheme.holds_stencils(levels - 1) {
+        let window = (2 * scheme.window().nu + 1).pow(2) as u128;
+        v_out.saturating_mul(window.saturating_mul(12).saturating_add(24 + CHART_BYTES))
+    } else {
+        0
+    };
     Need {
         input,
         output: mesh_bytes(v_out, c_out).saturating_add(v_out.saturating_mul(24)),
-        working: mesh_bytes(v_before, c_before)
-            .saturating_add(v_out.saturating_mul(window.saturating_mul(12).saturating_add(8))),
+        working: mesh_bytes(v_before, c_before).saturating_add(stencils),
     }
 }
 
@@ -83,7 +94,7 @@ pub fn refine_obj(
     let shown = quote_limited(&input.display().to_string(), 200);
     let file = File::open(input).with_context(|| format!("cannot open {shown}"))?;
     let mesh = read_obj(std::io::BufReader::new(file)).with_context(|| shown.clone())?;
-    mesh_need(&mesh, opts.levels, scheme.window().nu).check(&budget)?;
+    mesh_need(&mesh, opts.levels, scheme).check(&budget)?;
     let mut fine = refine_mesh(scheme, &mesh, opts)?;
     check_finite_refinement(&fine)?;
     orient_mesh(&mut fine, flip);

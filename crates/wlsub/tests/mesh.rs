@@ -363,3 +363,61 @@ fn bad_meshes_get_one_clear_line_and_no_output() {
     let o = wlsub(&["analyze", "--mesh", "--face-sides", "2"]);
     assert!(!o.status.success() && stderr(&o).contains("between 3"));
 }
+
+/// The memory a mesh refinement is refused for bounds what it holds, with or without the
+/// stencils of every new vertex, and is not far above it where the regular fast paths hold
+/// none: the pentagonal prism refined 7 levels (122 880 vertices) by four schemes.
+#[test]
+fn the_need_of_a_mesh_refinement_bounds_its_peak() {
+    // What the need leaves out: the writer's buffer, the threads' stacks, the shapes' cache.
+    const ALLOWANCE: u64 = 2 << 20;
+    let dir = TempDir::new("mesh-need");
+    let assets = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/meshes");
+    let (prism, cube) = (assets.join("pentagonal-prism.obj"), assets.join("cube.obj"));
+    let out = dir.path("out.obj");
+    let peak = |args: &[&str]| -> u64 {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_wlsub"))
+            .args(args)
+            .env("WLSUB_REPORT_PEAK", "1")
+            .output()
+            .expect("run wlsub");
+        let err = stderr(&o);
+        assert!(o.status.success(), "{err}");
+        err.lines()
+            .find_map(|l| {
+                l.strip_prefix("peak resident memory: ")?
+                    .strip_suffix(" bytes")?
+                    .parse()
+                    .ok()
+            })
+            .unwrap_or_else(|| panic!("no peak in: {err}"))
+    };
+    let baseline = peak(&["refine", s(&cube), "-o", s(&out), "--levels", "1"]);
+    for (scheme, fast) in [
+        (vec![], true),
+        (vec!["--window", "even", "--nu", "2", "--degree", "2"], true),
+        (vec!["--window", "even"], false),
+        (vec!["--robust", "bisquare", "--robust-levels", "7"], false),
+    ] {
+        let args = [
+            &["refine", s(&prism), "-o", s(&out), "--levels", "7"][..],
+            &scheme[..],
+        ]
+        .concat();
+        let o = wlsub(&[&args[..], &["--max-memory", "1"]].concat());
+        let err = stderr(&o);
+        let need: u64 = err
+            .split_once("needs ")
+            .and_then(|(_, rest)| rest.split_once(" bytes"))
+            .and_then(|(n, _)| n.parse().ok())
+            .unwrap_or_else(|| panic!("no need in: {err}"));
+        let held = peak(&args).saturating_sub(baseline);
+        assert!(
+            held <= need + ALLOWANCE,
+            "{scheme:?}: held {held} bytes beyond the process, need {need}"
+        );
+        if fast {
+            assert!(need < 3 * held, "{scheme:?}: need {need}, held {held}");
+        }
+    }
+}

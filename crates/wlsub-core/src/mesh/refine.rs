@@ -84,6 +84,19 @@ impl MeshScheme {
         self.window
     }
 
+    /// Whether step `step` of a refinement (counted from its first) holds a stencil for every
+    /// new vertex: robust steps and windows without a regular fast path do; linear steps of an
+    /// even `ν = 2` or odd `ν = 1` window sum regular neighbourhoods straight from their
+    /// windows and hold the stencils of the few other shapes only.
+    pub fn holds_stencils(&self, step: u32) -> bool {
+        let linear = crate::curve::robust_mode(&self.params.curve, step) == Robust::None;
+        let fast = matches!(
+            (self.window.kind, self.window.nu),
+            (WindowKind::Even, 2) | (WindowKind::Odd, 1)
+        );
+        !(linear && fast)
+    }
+
     /// The number of different neighbourhood shapes whose stencils are cached.
     pub fn cached_shapes(&self) -> usize {
         lock(&self.cache).len()
@@ -287,10 +300,16 @@ impl MeshScheme {
                 }
             }
         }
-        let mut offsets = Vec::with_capacity(n + 1);
+        // Sized once: growing by doubling would hold up to three times the entries while a
+        // buffer is copied.
+        let entries = rows
+            .iter()
+            .map(|&(chart, _)| vertices[chart as usize].len())
+            .sum();
+        let mut offsets = crate::curve::buffer(n + 1)?;
         offsets.push(0usize);
-        let mut index = Vec::new();
-        let mut weights = Vec::new();
+        let mut index = crate::curve::buffer(entries)?;
+        let mut weights = crate::curve::buffer(entries)?;
         for &(chart, k) in &rows {
             let (chart, k) = (chart as usize, k as usize);
             index.extend_from_slice(&vertices[chart]);
