@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{TempDir, s, stderr, stdout, wlsub};
+use common::{TempDir, need_bytes, peak_bytes, s, stderr, stdout, wlsub};
 use serde_json::Value;
 
 fn json(args: &[&str]) -> Value {
@@ -375,24 +375,7 @@ fn the_need_of_a_mesh_refinement_bounds_its_peak() {
     let assets = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/meshes");
     let (prism, cube) = (assets.join("pentagonal-prism.obj"), assets.join("cube.obj"));
     let out = dir.path("out.obj");
-    let peak = |args: &[&str]| -> u64 {
-        let o = std::process::Command::new(env!("CARGO_BIN_EXE_wlsub"))
-            .args(args)
-            .env("WLSUB_REPORT_PEAK", "1")
-            .output()
-            .expect("run wlsub");
-        let err = stderr(&o);
-        assert!(o.status.success(), "{err}");
-        err.lines()
-            .find_map(|l| {
-                l.strip_prefix("peak resident memory: ")?
-                    .strip_suffix(" bytes")?
-                    .parse()
-                    .ok()
-            })
-            .unwrap_or_else(|| panic!("no peak in: {err}"))
-    };
-    let baseline = peak(&["refine", s(&cube), "-o", s(&out), "--levels", "1"]);
+    let baseline = peak_bytes(&["refine", s(&cube), "-o", s(&out), "--levels", "1"]);
     for (scheme, fast) in [
         (vec![], true),
         (vec!["--window", "even", "--nu", "2", "--degree", "2"], true),
@@ -404,14 +387,8 @@ fn the_need_of_a_mesh_refinement_bounds_its_peak() {
             &scheme[..],
         ]
         .concat();
-        let o = wlsub(&[&args[..], &["--max-memory", "1"]].concat());
-        let err = stderr(&o);
-        let need: u64 = err
-            .split_once("needs ")
-            .and_then(|(_, rest)| rest.split_once(" bytes"))
-            .and_then(|(n, _)| n.parse().ok())
-            .unwrap_or_else(|| panic!("no need in: {err}"));
-        let held = peak(&args).saturating_sub(baseline);
+        let need = need_bytes(&args);
+        let held = peak_bytes(&args).saturating_sub(baseline);
         assert!(
             held <= need + ALLOWANCE,
             "{scheme:?}: held {held} bytes beyond the process, need {need}"

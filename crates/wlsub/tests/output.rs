@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant, SystemTime};
 
-use common::{s, stderr, wlsub};
+use common::{need_bytes, peak_bytes, s, stderr, wlsub};
 
 fn golden(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -452,36 +452,13 @@ fn the_need_of_a_streamed_net_bounds_its_peak() {
         "tensor",
     ];
     // The need, from the refusal under a budget of one byte.
-    let o = wlsub(&[&args[..], &["--max-memory", "1"]].concat());
-    let err = stderr(&o);
-    let need: u64 = err
-        .split_once("needs ")
-        .and_then(|(_, rest)| rest.split_once(" bytes"))
-        .and_then(|(n, _)| n.parse().ok())
-        .unwrap_or_else(|| panic!("no need in: {err}"));
+    let need = need_bytes(&args);
     // Input 98 304 bytes; the level before, 1024², and the one before that, 512², at 24 bytes.
     assert_eq!(need, 98_304 + (1024 * 1024 + 512 * 512) * 24);
-    let peak = |args: &[&str]| -> u64 {
-        let o = Command::new(env!("CARGO_BIN_EXE_wlsub"))
-            .args(args)
-            .env("WLSUB_REPORT_PEAK", "1")
-            .output()
-            .expect("run wlsub");
-        let err = stderr(&o);
-        assert!(o.status.success(), "{err}");
-        err.lines()
-            .find_map(|l| {
-                l.strip_prefix("peak resident memory: ")?
-                    .strip_suffix(" bytes")?
-                    .parse()
-                    .ok()
-            })
-            .unwrap_or_else(|| panic!("no peak in: {err}"))
-    };
     let small = eight_points(dir.path());
     let small_out = dir.path().join("small.csv");
-    let baseline = peak(&["refine", s(&small), "-o", s(&small_out), "--levels", "1"]);
-    let run = peak(&args);
+    let baseline = peak_bytes(&["refine", s(&small), "-o", s(&small_out), "--levels", "1"]);
+    let run = peak_bytes(&args);
     assert!(
         run.saturating_sub(baseline) <= need + ALLOWANCE,
         "peak {run} bytes, {baseline} of them the process, need {need}"

@@ -402,14 +402,7 @@ impl LevelStencils {
     fn value(&self, c: usize, old: &[[f64; 3]], robust: Robust, stats: &RobustStats) -> [f64; 3] {
         let (idx, w) = self.stencil(c);
         if robust == Robust::None {
-            let mut p = [0.0; 3];
-            for (&i, &w) in idx.iter().zip(w) {
-                let q = old[i as usize];
-                p[0] += w * q[0];
-                p[1] += w * q[1];
-                p[2] += w * q[2];
-            }
-            return p;
+            return regular::stencil_sum(old, idx, w);
         }
         let (chart, k) = self.slot[c];
         let s = &self.shapes[chart as usize][k as usize];

@@ -25,6 +25,36 @@ pub fn stderr(o: &Output) -> String {
 }
 
 /// A path as an argument.
+/// Runs `wlsub ARGS`, which must succeed, and returns the peak resident memory it reports
+/// (`WLSUB_REPORT_PEAK`), in bytes.
+pub fn peak_bytes(args: &[&str]) -> u64 {
+    let o = Command::new(env!("CARGO_BIN_EXE_wlsub"))
+        .args(args)
+        .env("WLSUB_REPORT_PEAK", "1")
+        .output()
+        .expect("run wlsub");
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    err.lines()
+        .find_map(|l| {
+            l.strip_prefix("peak resident memory: ")?
+                .strip_suffix(" bytes")?
+                .parse()
+                .ok()
+        })
+        .unwrap_or_else(|| panic!("no peak in: {err}"))
+}
+
+/// The bytes `wlsub ARGS` needs, from its refusal under a budget of one byte.
+pub fn need_bytes(args: &[&str]) -> u64 {
+    let o = wlsub(&[args, &["--max-memory", "1"]].concat());
+    let err = stderr(&o);
+    err.split_once("needs ")
+        .and_then(|(_, rest)| rest.split_once(" bytes"))
+        .and_then(|(n, _)| n.parse().ok())
+        .unwrap_or_else(|| panic!("no need in: {err}"))
+}
+
 pub fn s(p: &Path) -> &str {
     p.to_str().expect("utf-8 path")
 }

@@ -7,6 +7,7 @@
 //! Whatever is not regular goes by its chart after the regular part, its shapes fitted first
 //! in seed order (as [`MeshScheme::fit_shapes_in_order`] says why).
 
+use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
 use rayon::prelude::*;
@@ -37,14 +38,13 @@ impl MeshScheme {
     /// The regular stencils at `level`, made once from the chart of the middle face of a 4×4
     /// grid (so they are the general path's stencils, in grid order).
     pub(super) fn regular_stencils(&self, level: u32) -> Result<Arc<RegularStencils>, SchemeError> {
-        let key = self.level_key(level);
-        if let Some(r) = lock(&self.regular).get(&key) {
-            return Ok(r.clone());
-        }
-        let points = (0..16)
-            .map(|i| [(i / 4) as f64, (i % 4) as f64, 0.0])
-            .collect();
-        let grid = super::super::shapes::grid_mesh(4, 4, points, false, false)?;
+        cached(&self.regular, self.level_key(level), || {
+            self.make_regular_stencils(level)
+        })
+    }
+
+    fn make_regular_stencils(&self, level: u32) -> Result<RegularStencils, SchemeError> {
+        let grid = flat_grid(4)?;
         let mut builder = ChartBuilder::default();
         let (_, targets, shape) = self.shape(&mut builder, &grid, Seed::Face(4), level)?;
         let chart = builder.build(&grid, Seed::Face(4), 1);
@@ -58,11 +58,33 @@ impl MeshScheme {
                 weights[k][cell] = w;
             }
         }
-        Ok(lock(&self.regular)
-            .entry(key)
-            .or_insert_with(|| Arc::new(RegularStencils { weights }))
-            .clone())
+        Ok(RegularStencils { weights })
     }
+}
+
+/// The open `n × n` grid mesh with vertex `i` at `(i / n, i % n, 0)`.
+fn flat_grid(n: usize) -> Result<PolyMesh, SchemeError> {
+    let points = (0..n * n)
+        .map(|i| [(i / n) as f64, (i % n) as f64, 0.0])
+        .collect();
+    super::super::shapes::grid_mesh(n, n, points, false, false)
+}
+
+/// The entry of `key` in `cache`, made by `make` if there is none (the first one made wins,
+/// so that every user reads the same numbers to the bit).
+fn cached<T>(
+    cache: &Mutex<HashMap<u32, Arc<T>>>,
+    key: u32,
+    make: impl FnOnce() -> Result<T, SchemeError>,
+) -> Result<Arc<T>, SchemeError> {
+    if let Some(r) = lock(cache).get(&key) {
+        return Ok(r.clone());
+    }
+    let made = make()?;
+    Ok(lock(cache)
+        .entry(key)
+        .or_insert_with(|| Arc::new(made))
+        .clone())
 }
 
 /// The 16 vertices of the 4×4 window of quad `f` by grid cell (see [`RegularStencils`]), or
@@ -247,14 +269,13 @@ impl MeshScheme {
     /// vertex of a 3×3 grid (so it is the general path's stencil of one of its corners, in
     /// grid order; the other corners' are its turns, equal to rounding).
     pub(super) fn vertex_stencil(&self, level: u32) -> Result<Arc<VertexStencil>, SchemeError> {
-        let key = self.level_key(level);
-        if let Some(r) = lock(&self.regular_vertex).get(&key) {
-            return Ok(r.clone());
-        }
-        let points = (0..9)
-            .map(|i| [(i / 3) as f64, (i % 3) as f64, 0.0])
-            .collect();
-        let grid = super::super::shapes::grid_mesh(3, 3, points, false, false)?;
+        cached(&self.regular_vertex, self.level_key(level), || {
+            self.make_vertex_stencil(level)
+        })
+    }
+
+    fn make_vertex_stencil(&self, level: u32) -> Result<VertexStencil, SchemeError> {
+        let grid = flat_grid(3)?;
         let mut builder = ChartBuilder::default();
         let (vertices, targets, shape) = self.shape(&mut builder, &grid, Seed::Vertex(4), level)?;
         let at = |v: u32| grid.vertices()[v as usize];
@@ -269,10 +290,7 @@ impl MeshScheme {
             let (u, t) = (dot(d, x).round() as i64, dot(d, y).round() as i64);
             weights[((u + 1) * 3 + (t + 1)).clamp(0, 8) as usize] = w;
         }
-        Ok(lock(&self.regular_vertex)
-            .entry(key)
-            .or_insert_with(|| Arc::new(VertexStencil { weights }))
-            .clone())
+        Ok(VertexStencil { weights })
     }
 }
 
@@ -363,22 +381,32 @@ mod tests {
     use crate::surface::SurfaceParams;
     use crate::window::WindowKind;
 
-    /// The regular shortcut (windows found by walking four quads) against every face's own
-    /// chart, on a sphere whose extraordinary vertices leave both kinds of face.
-    #[test]
-    fn regular_windows_give_the_charts_stencils() {
-        let scheme = MeshScheme::new(SurfaceParams {
+    /// A fast step of `scheme`.
+    type Step = fn(&MeshScheme, &PolyMesh, u32, &mut Vec<[f64; 3]>) -> Result<(), SchemeError>;
+
+    fn scheme(window: WindowKind, nu: usize, degree: usize) -> MeshScheme {
+        MeshScheme::new(SurfaceParams {
             curve: crate::SchemeParams::default()
-                .with_window(WindowKind::Even)
-                .with_nu(2)
-                .with_degree(2),
+                .with_window(window)
+                .with_nu(nu)
+                .with_degree(degree),
             ..SurfaceParams::default()
         })
-        .expect("scheme");
+        .expect("scheme")
+    }
+
+    /// `step` against every seed's own chart over three levels of a sphere whose
+    /// extraordinary vertices leave both kinds of neighbourhood (`regular`: how many of how
+    /// many neighbourhoods go by the fast path).
+    fn fast_step_matches_the_charts(
+        scheme: &MeshScheme,
+        step: Step,
+        regular: impl Fn(&PolyMesh) -> (usize, usize),
+    ) {
         let mut mesh = shapes::quad_sphere(4).expect("sphere");
         for level in 0..3 {
             let mut fast = Vec::new();
-            regular_step(&scheme, &mesh, level, &mut fast).expect("regular step");
+            step(scheme, &mesh, level, &mut fast).expect("fast step");
             let charts = scheme
                 .level_stencils_with(&mesh, level, false)
                 .expect("charts");
@@ -390,10 +418,8 @@ mod tests {
                 &mut slow,
             );
             assert_eq!(fast.len(), slow.len());
-            let regular = (0..mesh.face_count())
-                .filter(|&f| regular_window(&mesh, f).is_some())
-                .count();
-            assert!(regular > 0 && regular < mesh.face_count(), "{regular}");
+            let (some, all) = regular(&mesh);
+            assert!(some > 0 && some < all, "{some} of {all}");
             for (a, b) in fast.iter().zip(&slow) {
                 for d in 0..3 {
                     assert!((a[d] - b[d]).abs() < 1e-12, "{a:?} {b:?}");
@@ -403,45 +429,34 @@ mod tests {
         }
     }
 
+    /// The regular shortcut of even `ν = 2` schemes (windows found by walking four quads).
+    #[test]
+    fn regular_windows_give_the_charts_stencils() {
+        fast_step_matches_the_charts(&scheme(WindowKind::Even, 2, 2), regular_step, |mesh| {
+            let faces = mesh.face_count();
+            let regular = (0..faces)
+                .filter(|&f| regular_window(mesh, f).is_some())
+                .count();
+            (regular, faces)
+        });
+    }
+
     /// The odd `ν = 1` shortcut (each corner's 3×3 window in its own frame, one stencil for
-    /// all) against every vertex's own chart, on a sphere with both kinds of vertex.
+    /// all).
     #[test]
     fn vertex_windows_give_the_charts_stencils() {
         for degree in [1, 2] {
-            let scheme = MeshScheme::new(SurfaceParams {
-                curve: crate::SchemeParams::default()
-                    .with_window(WindowKind::Odd)
-                    .with_nu(1)
-                    .with_degree(degree),
-                ..SurfaceParams::default()
-            })
-            .expect("scheme");
-            let mut mesh = shapes::quad_sphere(4).expect("sphere");
-            for level in 0..3 {
-                let mut fast = Vec::new();
-                vertex_step(&scheme, &mesh, level, &mut fast).expect("vertex step");
-                let charts = scheme
-                    .level_stencils_with(&mesh, level, false)
-                    .expect("charts");
-                let mut slow = Vec::new();
-                charts.apply(
-                    mesh.vertices(),
-                    Robust::None,
-                    &RobustStats::default(),
-                    &mut slow,
-                );
-                assert_eq!(fast.len(), slow.len());
-                let regular = (0..mesh.corner_count() as u32)
-                    .filter(|&c| vertex_window(&mesh, c).is_some())
-                    .count();
-                assert!(regular > 0 && regular < mesh.corner_count(), "{regular}");
-                for (a, b) in fast.iter().zip(&slow) {
-                    for d in 0..3 {
-                        assert!((a[d] - b[d]).abs() < 1e-12, "{a:?} {b:?}");
-                    }
-                }
-                mesh = topology::split(&mesh, fast).expect("split");
-            }
+            fast_step_matches_the_charts(
+                &scheme(WindowKind::Odd, 1, degree),
+                vertex_step,
+                |mesh| {
+                    let corners = mesh.corner_count() as u32;
+                    let regular = (0..corners)
+                        .filter(|&c| vertex_window(mesh, c).is_some())
+                        .count();
+                    (regular, corners as usize)
+                },
+            );
         }
     }
 
