@@ -350,17 +350,34 @@ pub(super) fn vertex_step(
 ) -> Result<(), SchemeError> {
     let stencil = scheme.vertex_stencil(level)?;
     let old = mesh.vertices();
+    let face_of = &mesh.connectivity().face_of;
+    let face_start = mesh.face_starts();
+    let map: [[usize; 9]; 4] = std::array::from_fn(corner_cells);
     let irregular = Mutex::new(Vec::new());
     out.clear();
-    out.par_extend((0..mesh.corner_count() as u32).into_par_iter().map(|c| {
-        match vertex_window(mesh, c) {
-            Some(cells) => stencil_sum(old, &cells, &stencil.weights),
-            None => {
-                lock(&irregular).push(mesh.vertex_of(c));
-                [0.0; 3]
+    out.par_extend((0..mesh.corner_count()).into_par_iter().map_init(
+        // The face a thread is in and its 4×4 window, which holds the 3×3 windows of all four
+        // corners: one walk for the face instead of one for each corner.
+        || (usize::MAX, None),
+        |(face, window), c| {
+            let f = face_of[c] as usize;
+            if *face != f {
+                *face = f;
+                *window = regular_window(mesh, f);
             }
-        }
-    }));
+            let cells = match window {
+                Some(w) => Some(map[c - face_start[f] as usize].map(|i| w[i])),
+                None => vertex_window(mesh, c as u32),
+            };
+            match cells {
+                Some(cells) => stencil_sum(old, &cells, &stencil.weights),
+                None => {
+                    lock(&irregular).push(mesh.vertex_of(c as u32));
+                    [0.0; 3]
+                }
+            }
+        },
+    ));
     fill_charts(
         scheme,
         mesh,
@@ -369,6 +386,20 @@ pub(super) fn vertex_step(
         Seed::Vertex,
         out,
     )
+}
+
+/// For corner `i` of a quad, the cell of its 4×4 window ([`RegularStencils`]: the corners at
+/// `(0, 0), (1, 0), (1, 1), (0, 1)`) of each cell `(u, t)` of the corner's 3×3 window
+/// ([`vertex_window`]): the point `P_i + u (P_{i+1} − P_i) + t (P_{i−1} − P_i)`.
+fn corner_cells(i: usize) -> [usize; 9] {
+    const P: [(i64, i64); 4] = [(0, 0), (1, 0), (1, 1), (0, 1)];
+    let (o, next, prev) = (P[i], P[(i + 1) % 4], P[(i + 3) % 4]);
+    std::array::from_fn(|cell| {
+        let (u, t) = (cell as i64 / 3 - 1, cell as i64 % 3 - 1);
+        let x = o.0 + u * (next.0 - o.0) + t * (prev.0 - o.0);
+        let y = o.1 + u * (next.1 - o.1) + t * (prev.1 - o.1);
+        ((x + 1) * 4 + (y + 1)) as usize
+    })
 }
 
 #[cfg(test)]
@@ -458,6 +489,26 @@ mod tests {
                 },
             );
         }
+    }
+
+    /// The 3×3 windows read off a regular quad's 4×4 window are the ones walked from each
+    /// corner, cell for cell (so both give the same sums, bit for bit).
+    #[test]
+    fn corner_windows_inside_quad_windows_are_the_walked_ones() {
+        let sphere = shapes::quad_sphere(4).expect("sphere");
+        let mesh = topology::split(&sphere, vec![[0.0; 3]; sphere.corner_count()]).expect("split");
+        let map: [[usize; 9]; 4] = std::array::from_fn(corner_cells);
+        let mut checked = 0;
+        for f in 0..mesh.face_count() {
+            let Some(w) = regular_window(&mesh, f) else {
+                continue;
+            };
+            for (k, c) in mesh.face_range(f).enumerate() {
+                assert_eq!(Some(map[k].map(|i| w[i])), vertex_window(&mesh, c as u32));
+                checked += 1;
+            }
+        }
+        assert!(checked > 1000, "{checked}");
     }
 
     /// On a flat grid each window cell `(x, y)` sits at `x` times the corner's edge to its
