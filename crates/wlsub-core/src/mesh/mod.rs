@@ -74,6 +74,41 @@ pub struct Connectivity {
     pub vertex_out: Vec<u32>,
 }
 
+/// The next corner of corner `c` in its face, `face_of[c]` (`face_start` as in
+/// [`PolyMesh::face`]).
+#[inline]
+pub(crate) fn next_corner(face_start: &[u32], face_of: &[u32], c: u32) -> u32 {
+    let f = face_of[c as usize] as usize;
+    if c + 1 == face_start[f + 1] {
+        face_start[f]
+    } else {
+        c + 1
+    }
+}
+
+/// The previous corner of corner `c` in its face (as [`next_corner`]).
+#[inline]
+pub(crate) fn prev_corner(face_start: &[u32], face_of: &[u32], c: u32) -> u32 {
+    let f = face_of[c as usize] as usize;
+    if c == face_start[f] {
+        face_start[f + 1] - 1
+    } else {
+        c - 1
+    }
+}
+
+/// The face of each of the `corners` corners (`face_start` as in [`PolyMesh::face`]).
+pub(crate) fn faces_of_corners(
+    face_start: &[u32],
+    corners: usize,
+) -> Result<Vec<u32>, SchemeError> {
+    let mut face_of = crate::curve::buffer(corners)?;
+    for (f, w) in face_start.windows(2).enumerate() {
+        face_of.extend(std::iter::repeat_n(f as u32, (w[1] - w[0]) as usize));
+    }
+    Ok(face_of)
+}
+
 fn invalid(message: String) -> SchemeError {
     SchemeError::InvalidInput(message)
 }
@@ -199,23 +234,13 @@ impl PolyMesh {
     /// The next corner of corner `c` in its face.
     #[inline]
     pub fn next(&self, c: u32) -> u32 {
-        let f = self.connectivity().face_of[c as usize] as usize;
-        if c + 1 == self.face_start[f + 1] {
-            self.face_start[f]
-        } else {
-            c + 1
-        }
+        next_corner(&self.face_start, &self.connectivity().face_of, c)
     }
 
     /// The previous corner of corner `c` in its face.
     #[inline]
     pub fn prev(&self, c: u32) -> u32 {
-        let f = self.connectivity().face_of[c as usize] as usize;
-        if c == self.face_start[f] {
-            self.face_start[f + 1] - 1
-        } else {
-            c - 1
-        }
+        prev_corner(&self.face_start, &self.connectivity().face_of, c)
     }
 
     /// The vertex of corner `c`.
@@ -414,19 +439,11 @@ fn orient_faces(
 ) -> Result<(), SchemeError> {
     let n = corners.len();
     let faces = face_start.len() - 1;
-    let mut face_of = vec![0u32; n];
-    for (f, w) in face_start.windows(2).enumerate() {
-        face_of[w[0] as usize..w[1] as usize].fill(f as u32);
-    }
+    let face_of = faces_of_corners(face_start, n)?;
     // The edge of corner `c`, from its vertex to the next corner's.
     let edge = |c: usize| {
-        let f = face_of[c] as usize;
-        let after = if c + 1 == face_start[f + 1] as usize {
-            face_start[f] as usize
-        } else {
-            c + 1
-        };
-        (corners[c], corners[after])
+        let after = next_corner(face_start, &face_of, c as u32);
+        (corners[c], corners[after as usize])
     };
     let mut start = vec![0u32; vertex_count + 1];
     for c in 0..n {
@@ -540,18 +557,8 @@ impl Connectivity {
         corners: &[u32],
     ) -> Result<Self, SchemeError> {
         let n = corners.len();
-        let mut face_of = vec![0u32; n];
-        for (f, w) in face_start.windows(2).enumerate() {
-            face_of[w[0] as usize..w[1] as usize].fill(f as u32);
-        }
-        let next = |c: usize| {
-            let f = face_of[c] as usize;
-            if c + 1 == face_start[f + 1] as usize {
-                face_start[f] as usize
-            } else {
-                c + 1
-            }
-        };
+        let face_of = faces_of_corners(face_start, n)?;
+        let next = |c: usize| next_corner(face_start, &face_of, c as u32) as usize;
         // Outgoing half-edges of each vertex (CSR), to find twins by their reverse.
         let mut start = vec![0u32; vertex_count + 1];
         for &v in corners {
@@ -582,14 +589,7 @@ impl Connectivity {
                 }
             }
         }
-        let prev = |c: usize| {
-            let f = face_of[c] as usize;
-            if c == face_start[f] as usize {
-                face_start[f + 1] as usize - 1
-            } else {
-                c - 1
-            }
-        };
+        let prev = |c: usize| prev_corner(face_start, &face_of, c as u32) as usize;
         let mut vertex_out = vec![NONE; vertex_count];
         for v in 0..vertex_count {
             let out = &outgoing[start[v] as usize..start[v + 1] as usize];

@@ -13,7 +13,7 @@
 //! After one step every interior vertex has valence 4; the irregularity stays in the faces that
 //! are not quads, and a closed mesh keeps its Euler characteristic.
 
-use super::{Connectivity, NONE, PolyMesh};
+use super::{Connectivity, NONE, PolyMesh, faces_of_corners, next_corner, prev_corner};
 use crate::error::SchemeError;
 
 /// The faces of the split of `mesh` as `(face_start, corners)`, face-faces first, then edge
@@ -42,22 +42,8 @@ pub fn split_faces(mesh: &PolyMesh) -> Result<(Vec<u32>, Vec<u32>), SchemeError>
     face_start.extend_from_slice(old_start);
     out.extend(0..n as u32);
     let (twin, face_of) = (&conn.twin, &conn.face_of);
-    let next = |c: u32| {
-        let f = face_of[c as usize] as usize;
-        if c + 1 == old_start[f + 1] {
-            old_start[f]
-        } else {
-            c + 1
-        }
-    };
-    let prev = |c: u32| {
-        let f = face_of[c as usize] as usize;
-        if c == old_start[f] {
-            old_start[f + 1] - 1
-        } else {
-            c - 1
-        }
-    };
+    let next = |c: u32| next_corner(old_start, face_of, c);
+    let prev = |c: u32| prev_corner(old_start, face_of, c);
     for w in old_start.windows(2) {
         for c in w[0]..w[1] {
             let t = twin[c as usize];
@@ -147,14 +133,10 @@ fn split_connectivity(
     corners: &[u32],
 ) -> Result<Connectivity, SchemeError> {
     // The faces of the new corners are filled on another thread meanwhile.
-    let faces = || -> Result<Vec<u32>, SchemeError> {
-        let mut face_of = crate::curve::buffer(corners.len())?;
-        for (f, w) in face_start.windows(2).enumerate() {
-            face_of.extend(std::iter::repeat_n(f as u32, (w[1] - w[0]) as usize));
-        }
-        Ok(face_of)
-    };
-    let (links, face_of) = rayon::join(|| split_twins(mesh, face_start, corners), faces);
+    let (links, face_of) = rayon::join(
+        || split_twins(mesh, face_start, corners),
+        || faces_of_corners(face_start, corners.len()),
+    );
     let (twin, vertex_out) = links?;
     Ok(Connectivity {
         face_of: face_of?,
