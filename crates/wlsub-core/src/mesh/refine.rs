@@ -90,11 +90,16 @@ impl MeshScheme {
     /// windows and hold the stencils of the few other shapes only.
     pub fn holds_stencils(&self, step: u32) -> bool {
         let linear = crate::curve::robust_mode(&self.params.curve, step) == Robust::None;
-        let fast = matches!(
+        !(linear && self.has_fast_path())
+    }
+
+    /// Whether the window has a regular fast path: even `ν = 2` (quads) or odd `ν = 1`
+    /// (corners about a vertex).
+    fn has_fast_path(&self) -> bool {
+        matches!(
             (self.window.kind, self.window.nu),
             (WindowKind::Even, 2) | (WindowKind::Odd, 1)
-        );
-        !(linear && fast)
+        )
     }
 
     /// The number of different neighbourhood shapes whose stencils are cached.
@@ -219,11 +224,13 @@ impl MeshScheme {
 
     /// The regular rule of a step, if the scheme has one and `regular` allows it.
     fn regular_rule(&self, level: u32, regular: bool) -> Result<Option<RegularRule>, SchemeError> {
-        Ok(match (regular, self.window.kind, self.window.nu) {
-            (true, WindowKind::Even, 2) => Some(RegularRule::Quad(self.regular_stencils(level)?)),
-            (true, WindowKind::Odd, 1) => Some(RegularRule::Vertex(self.vertex_stencil(level)?)),
-            _ => None,
-        })
+        if !(regular && self.has_fast_path()) {
+            return Ok(None);
+        }
+        Ok(Some(match self.window.kind {
+            WindowKind::Even => RegularRule::Quad(self.regular_stencils(level)?),
+            WindowKind::Odd => RegularRule::Vertex(self.vertex_stencil(level)?),
+        }))
     }
 
     /// The stencils of every new vertex of one step of `mesh` at `level` (each a chart's, or
@@ -538,19 +545,23 @@ fn step_with(
     let robust = crate::curve::robust_mode(&scheme.params.curve, step);
     let positions = || -> Result<Vec<[f64; 3]>, SchemeError> {
         let mut positions = crate::curve::buffer(mesh.corner_count())?;
-        let (linear, kind, nu) = (robust == Robust::None, scheme.window.kind, scheme.window.nu);
-        if linear && kind == WindowKind::Even && nu == 2 {
-            regular_step(scheme, mesh, level, &mut positions)?;
-        } else if linear && kind == WindowKind::Odd && nu == 1 {
-            vertex_step(scheme, mesh, level, &mut positions)?;
-        } else {
-            let stencils = scheme.level_stencils_with(mesh, level, robust == Robust::None)?;
-            stencils.apply(
-                mesh.vertices(),
-                robust,
-                &scheme.robust_stats,
-                &mut positions,
-            );
+        let linear = robust == Robust::None;
+        match scheme.regular_rule(level, linear)? {
+            Some(RegularRule::Quad(rule)) => {
+                regular_step(scheme, mesh, &rule, level, &mut positions)?
+            }
+            Some(RegularRule::Vertex(rule)) => {
+                vertex_step(scheme, mesh, &rule, level, &mut positions)?
+            }
+            None => {
+                let stencils = scheme.level_stencils_with(mesh, level, linear)?;
+                stencils.apply(
+                    mesh.vertices(),
+                    robust,
+                    &scheme.robust_stats,
+                    &mut positions,
+                );
+            }
         }
         Ok(positions)
     };

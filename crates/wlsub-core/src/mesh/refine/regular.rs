@@ -206,10 +206,10 @@ fn fill_charts(
 pub(super) fn regular_step(
     scheme: &MeshScheme,
     mesh: &PolyMesh,
+    regular: &RegularStencils,
     level: u32,
     out: &mut Vec<[f64; 3]>,
 ) -> Result<(), SchemeError> {
-    let regular = scheme.regular_stencils(level)?;
     let old = mesh.vertices();
     let face_of = &mesh.connectivity().face_of;
     let face_start = mesh.face_starts();
@@ -345,10 +345,10 @@ pub(super) fn vertex_windows(mesh: &PolyMesh, v: u32) -> Option<[(u32, [u32; 9])
 pub(super) fn vertex_step(
     scheme: &MeshScheme,
     mesh: &PolyMesh,
+    stencil: &VertexStencil,
     level: u32,
     out: &mut Vec<[f64; 3]>,
 ) -> Result<(), SchemeError> {
-    let stencil = scheme.vertex_stencil(level)?;
     let old = mesh.vertices();
     let face_of = &mesh.connectivity().face_of;
     let face_start = mesh.face_starts();
@@ -412,7 +412,7 @@ mod tests {
     use crate::surface::SurfaceParams;
     use crate::window::WindowKind;
 
-    /// A fast step of `scheme`.
+    /// A fast step of `scheme`, fetching its regular stencils.
     type Step = fn(&MeshScheme, &PolyMesh, u32, &mut Vec<[f64; 3]>) -> Result<(), SchemeError>;
 
     fn scheme(window: WindowKind, nu: usize, degree: usize) -> MeshScheme {
@@ -463,7 +463,11 @@ mod tests {
     /// The regular shortcut of even `ν = 2` schemes (windows found by walking four quads).
     #[test]
     fn regular_windows_give_the_charts_stencils() {
-        fast_step_matches_the_charts(&scheme(WindowKind::Even, 2, 2), regular_step, |mesh| {
+        let step: Step = |scheme, mesh, level, out| {
+            let rule = scheme.regular_stencils(level)?;
+            regular_step(scheme, mesh, &rule, level, out)
+        };
+        fast_step_matches_the_charts(&scheme(WindowKind::Even, 2, 2), step, |mesh| {
             let faces = mesh.face_count();
             let regular = (0..faces)
                 .filter(|&f| regular_window(mesh, f).is_some())
@@ -477,17 +481,17 @@ mod tests {
     #[test]
     fn vertex_windows_give_the_charts_stencils() {
         for degree in [1, 2] {
-            fast_step_matches_the_charts(
-                &scheme(WindowKind::Odd, 1, degree),
-                vertex_step,
-                |mesh| {
-                    let corners = mesh.corner_count() as u32;
-                    let regular = (0..corners)
-                        .filter(|&c| vertex_window(mesh, c).is_some())
-                        .count();
-                    (regular, corners as usize)
-                },
-            );
+            let step: Step = |scheme, mesh, level, out| {
+                let rule = scheme.vertex_stencil(level)?;
+                vertex_step(scheme, mesh, &rule, level, out)
+            };
+            fast_step_matches_the_charts(&scheme(WindowKind::Odd, 1, degree), step, |mesh| {
+                let corners = mesh.corner_count() as u32;
+                let regular = (0..corners)
+                    .filter(|&c| vertex_window(mesh, c).is_some())
+                    .count();
+                (regular, corners as usize)
+            });
         }
     }
 
