@@ -96,18 +96,49 @@ fn cached<T>(
 /// `g_{i−1}` `(−1, 0)`.
 pub(super) fn regular_window(mesh: &PolyMesh, f: usize) -> Option<[u32; 16]> {
     let face_start = mesh.face_starts();
+    let face_of = &mesh.connectivity().face_of;
+    window_with(mesh, f, |h| {
+        let g = face_of[h as usize] as usize;
+        let a = face_start[g];
+        (face_start[g + 1] - a == 4).then_some(a)
+    })
+}
+
+/// For each corner of `mesh`, the first corner of its face if that face is a quad, else
+/// [`NONE`]: what [`regular_window`] looks up for each neighbour, read once per corner.
+pub(super) struct QuadStarts(Vec<u32>);
+
+impl QuadStarts {
+    pub(super) fn new(mesh: &PolyMesh) -> Result<Self, SchemeError> {
+        let (face_start, face_of) = (mesh.face_starts(), &mesh.connectivity().face_of);
+        let mut starts = crate::curve::buffer(mesh.corner_count())?;
+        starts.par_extend(face_of.par_iter().map(|&g| {
+            let a = face_start[g as usize];
+            if face_start[g as usize + 1] - a == 4 {
+                a
+            } else {
+                NONE
+            }
+        }));
+        Ok(QuadStarts(starts))
+    }
+
+    /// [`regular_window`] of face `f` of the mesh these starts were read off.
+    pub(super) fn window(&self, mesh: &PolyMesh, f: usize) -> Option<[u32; 16]> {
+        window_with(mesh, f, |h| Some(self.0[h as usize]).filter(|&a| a != NONE))
+    }
+}
+
+/// [`regular_window`] with `quad(h)` the first corner of `h`'s face if it is a quad.
+#[inline]
+fn window_with(mesh: &PolyMesh, f: usize, quad: impl Fn(u32) -> Option<u32>) -> Option<[u32; 16]> {
+    let face_start = mesh.face_starts();
     let (s, e) = (face_start[f], face_start[f + 1]);
     if e - s != 4 {
         return None;
     }
     let conn = mesh.connectivity();
-    let (twin, face_of, corners) = (&conn.twin, &conn.face_of, mesh.corners());
-    // The start of `h`'s face if it is a quad.
-    let quad = |h: u32| -> Option<u32> {
-        let g = face_of[h as usize] as usize;
-        let a = face_start[g];
-        (face_start[g + 1] - a == 4).then_some(a)
-    };
+    let (twin, corners) = (&conn.twin, mesh.corners());
     let step = |a: u32, h: u32, k: u32| a + (h - a + k) % 4;
     // For each corner: g_i's half-edge into c_i's successor reversed (t_i) and its quad start.
     let mut g = [(0u32, 0u32); 4];
@@ -158,9 +189,49 @@ pub(super) fn stencil_sum(old: &[[f64; 3]], vertices: &[u32], weights: &[f64]) -
     p
 }
 
-/// The seeds of `list` (pushed by the threads of a step), ascending and once each.
-fn sorted_seeds(list: Mutex<Vec<u32>>) -> Vec<u32> {
-    let mut seeds = list.into_inner().unwrap_or_else(|p| p.into_inner());
+/// Corners per task of [`fill_faces`]: runs of whole faces, long enough that a task's start
+/// costs little next to it.
+const RUN_CORNERS: usize = 4096;
+
+/// Sizes `out` to one new vertex per corner of `mesh` and calls `fill(f, points, seeds)` for
+/// every face `f`, `points` the new vertices of its corners (`out[face_start[f]..][..n_f]`),
+/// the faces in runs of about [`RUN_CORNERS`] corners on the pool. Returns what the calls
+/// pushed onto `seeds` (the charts left to do), ascending and once each.
+fn fill_faces(
+    mesh: &PolyMesh,
+    out: &mut Vec<[f64; 3]>,
+    fill: impl Fn(usize, &mut [[f64; 3]], &mut Vec<u32>) + Sync,
+) -> Vec<u32> {
+    let face_start = mesh.face_starts();
+    out.clear();
+    out.par_extend(rayon::iter::repeat_n([0.0; 3], mesh.corner_count()));
+    let mut runs = Vec::new();
+    let mut rest = out.as_mut_slice();
+    let mut f0 = 0;
+    while f0 < mesh.face_count() {
+        let end = face_start[f0] as usize + RUN_CORNERS;
+        let f1 = face_start[..mesh.face_count()]
+            .partition_point(|&s| (s as usize) < end)
+            .max(f0 + 1);
+        let (run, tail) =
+            std::mem::take(&mut rest).split_at_mut((face_start[f1] - face_start[f0]) as usize);
+        runs.push((f0..f1, run));
+        rest = tail;
+        f0 = f1;
+    }
+    let seeds: Vec<Vec<u32>> = runs
+        .into_par_iter()
+        .map(|(faces, run)| {
+            let mut seeds = Vec::new();
+            let base = face_start[faces.start];
+            for f in faces {
+                let (a, b) = (face_start[f] - base, face_start[f + 1] - base);
+                fill(f, &mut run[a as usize..b as usize], &mut seeds);
+            }
+            seeds
+        })
+        .collect();
+    let mut seeds = seeds.concat();
     seeds.sort_unstable();
     seeds.dedup();
     seeds
@@ -211,8 +282,6 @@ pub(super) fn regular_step(
     out: &mut Vec<[f64; 3]>,
 ) -> Result<(), SchemeError> {
     let old = mesh.vertices();
-    let face_of = &mesh.connectivity().face_of;
-    let face_start = mesh.face_starts();
     // Σ_cell w[k][cell] · old[cells[cell]] for the four corners k, in cell order as
     // `stencil_sum` adds (the same bits), the corners side by side.
     let by_cell = regular.by_cell();
@@ -228,32 +297,15 @@ pub(super) fn regular_step(
         }
         std::array::from_fn(|k| [x[k], y[k], z[k]])
     };
-    // The faces that are not regular quads, done by their charts afterwards.
-    let irregular = Mutex::new(Vec::new());
-    out.clear();
-    out.par_extend((0..mesh.corner_count()).into_par_iter().map_init(
-        // The face a thread is in and its four new vertices (None: not a regular quad).
-        || (usize::MAX, None),
-        |(face, points), c| {
-            let f = face_of[c] as usize;
-            if *face != f {
-                *face = f;
-                *points = regular_window(mesh, f).map(|cells| four(&cells));
-                if points.is_none() {
-                    lock(&irregular).push(f as u32);
-                }
-            }
-            points.map_or([0.0; 3], |p| p[c - face_start[f] as usize])
-        },
-    ));
-    fill_charts(
-        scheme,
-        mesh,
-        level,
-        &sorted_seeds(irregular),
-        Seed::Face,
-        out,
-    )
+    // The faces that are not regular quads are done by their charts afterwards.
+    let quads = QuadStarts::new(mesh)?;
+    let irregular = fill_faces(mesh, out, |f, points, irregular| {
+        match quads.window(mesh, f) {
+            Some(cells) => points.copy_from_slice(&four(&cells)),
+            None => irregular.push(f as u32),
+        }
+    });
+    fill_charts(scheme, mesh, level, &irregular, Seed::Face, out)
 }
 
 /// The nine weights of a new vertex of an odd `ν = 1` scheme whose vertex is interior with
@@ -350,42 +402,27 @@ pub(super) fn vertex_step(
     out: &mut Vec<[f64; 3]>,
 ) -> Result<(), SchemeError> {
     let old = mesh.vertices();
-    let face_of = &mesh.connectivity().face_of;
     let face_start = mesh.face_starts();
     let map: [[usize; 9]; 4] = std::array::from_fn(corner_cells);
-    let irregular = Mutex::new(Vec::new());
-    out.clear();
-    out.par_extend((0..mesh.corner_count()).into_par_iter().map_init(
-        // The face a thread is in and its 4×4 window, which holds the 3×3 windows of all four
-        // corners: one walk for the face instead of one for each corner.
-        || (usize::MAX, None),
-        |(face, window), c| {
-            let f = face_of[c] as usize;
-            if *face != f {
-                *face = f;
-                *window = regular_window(mesh, f);
-            }
+    let quads = QuadStarts::new(mesh)?;
+    let irregular = fill_faces(mesh, out, |f, points, irregular| {
+        // A regular quad's 4×4 window holds the 3×3 windows of all four corners: one walk
+        // for the face instead of one for each corner.
+        let window = quads.window(mesh, f);
+        let first = face_start[f];
+        for (i, p) in points.iter_mut().enumerate() {
+            let c = first + i as u32;
             let cells = match window {
-                Some(w) => Some(map[c - face_start[f] as usize].map(|i| w[i])),
-                None => vertex_window(mesh, c as u32),
+                Some(w) => Some(map[i].map(|k| w[k])),
+                None => vertex_window(mesh, c),
             };
             match cells {
-                Some(cells) => stencil_sum(old, &cells, &stencil.weights),
-                None => {
-                    lock(&irregular).push(mesh.vertex_of(c as u32));
-                    [0.0; 3]
-                }
+                Some(cells) => *p = stencil_sum(old, &cells, &stencil.weights),
+                None => irregular.push(mesh.vertex_of(c)),
             }
-        },
-    ));
-    fill_charts(
-        scheme,
-        mesh,
-        level,
-        &sorted_seeds(irregular),
-        Seed::Vertex,
-        out,
-    )
+        }
+    });
+    fill_charts(scheme, mesh, level, &irregular, Seed::Vertex, out)
 }
 
 /// For corner `i` of a quad, the cell of its 4×4 window ([`RegularStencils`]: the corners at
@@ -513,6 +550,31 @@ mod tests {
             }
         }
         assert!(checked > 1000, "{checked}");
+    }
+
+    /// The windows the fast steps find with the quad starts read once are the ones walked
+    /// with the faces' sizes, face for face (regular or not), on cages with triangles,
+    /// pentagons, boundaries and valence-3 vertices and on their splits.
+    #[test]
+    fn quad_starts_give_the_walked_windows() {
+        let mut regular = 0;
+        for cage in [
+            shapes::quad_sphere(3).expect("sphere"),
+            shapes::pentagonal_prism(),
+            shapes::open_box(),
+        ] {
+            let once = topology::split(&cage, vec![[0.0; 3]; cage.corner_count()]).expect("split");
+            let twice = topology::split(&once, vec![[0.0; 3]; once.corner_count()]).expect("split");
+            for mesh in [cage, once, twice] {
+                let quads = QuadStarts::new(&mesh).expect("starts");
+                for f in 0..mesh.face_count() {
+                    let walked = regular_window(&mesh, f);
+                    assert_eq!(quads.window(&mesh, f), walked, "face {f}");
+                    regular += usize::from(walked.is_some());
+                }
+            }
+        }
+        assert!(regular > 500, "{regular}");
     }
 
     /// On a flat grid each window cell `(x, y)` sits at `x` times the corner's edge to its
