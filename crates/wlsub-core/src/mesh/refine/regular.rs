@@ -138,39 +138,34 @@ fn window_with(mesh: &PolyMesh, f: usize, quad: impl Fn(u32) -> Option<u32>) -> 
         return None;
     }
     let conn = mesh.connectivity();
-    let (twin, corners) = (&conn.twin, mesh.corners());
-    let step = |a: u32, h: u32, k: u32| a + (h - a + k) % 4;
+    let (twin, corners) = (conn.twin.as_slice(), mesh.corners());
+    let step = |a: u32, h: u32, k: u32| a + ((h - a + k) & 3);
     // For each corner: g_i's half-edge into c_i's successor reversed (t_i) and its quad start.
-    let mut g = [(0u32, 0u32); 4];
-    for i in 0..4 {
-        let t = twin[(s + i) as usize];
-        if t == NONE {
-            return None;
-        }
-        g[i as usize] = (t, quad(t)?);
+    let t: [u32; 4] = std::array::from_fn(|i| twin[s as usize + i]);
+    if t.contains(&NONE) {
+        return None;
     }
+    let a = [quad(t[0])?, quad(t[1])?, quad(t[2])?, quad(t[3])?];
     // By corner: the cells of P_i and of R^i (0, −1), R^i (−1, −1), R^i (−1, 0) about it.
     const CELLS: [[usize; 4]; 4] = [[5, 4, 0, 1], [9, 13, 12, 8], [10, 11, 15, 14], [6, 2, 3, 7]];
     let mut cells = [0u32; 16];
-    for i in 0..4usize {
-        let (t, a) = g[i];
-        let (tp, ap) = g[(i + 3) % 4];
+    for (i, [own, side, diagonal, before]) in CELLS.into_iter().enumerate() {
+        let p = (i + 3) & 3;
         // g_i = [c_{i+1}, c_i, x, y]: t = c_{i+1} → c_i, then c_i → x.
-        let out = step(a, t, 1);
-        let u = twin[out as usize];
+        let u = twin[step(a[i], t[i], 1) as usize];
         if u == NONE {
             return None;
         }
         // d_i = [x, c_i, z, w]: u = x → c_i; its edge c_i → z must be g_{i−1}'s y' → c_i.
         let b = quad(u)?;
-        if twin[step(b, u, 1) as usize] != step(ap, tp, 3) {
+        let y = step(a[p], t[p], 3);
+        if twin[step(b, u, 1) as usize] != y {
             return None;
         }
-        let [own, side, diagonal, before] = CELLS[i];
-        cells[own] = corners[(s as usize) + i];
-        cells[side] = corners[step(a, t, 2) as usize];
+        cells[own] = corners[s as usize + i];
+        cells[side] = corners[step(a[i], t[i], 2) as usize];
         cells[diagonal] = corners[step(b, u, 3) as usize];
-        cells[before] = corners[step(ap, tp, 3) as usize];
+        cells[before] = corners[y as usize];
     }
     Some(cells)
 }
