@@ -47,8 +47,8 @@ fn mesh_bytes(vertices: u128, corners: u128) -> u128 {
 
 /// What refining `mesh` `levels` times by `scheme` holds at its peak: the last step's old
 /// mesh, its stencils if it holds them (per new vertex at most `(2ν + 1)²` entries of 12 bytes,
-/// its start, where it came from, and a chart of its own, [`CHART_BYTES`]), the new mesh and
-/// its normals.
+/// its start, where it came from, and a chart of its own, [`CHART_BYTES`]) or else the fast
+/// path's quad start of each old corner (4 bytes), the new mesh and its normals.
 pub fn mesh_need(mesh: &PolyMesh, levels: u32, scheme: &MeshScheme) -> Need {
     let input = mesh_bytes(mesh.vertices().len() as u128, mesh.corner_count() as u128);
     if levels == 0 {
@@ -65,7 +65,7 @@ pub fn mesh_need(mesh: &PolyMesh, levels: u32, scheme: &MeshScheme) -> Need {
         let window = (2 * scheme.window().nu + 1).pow(2) as u128;
         v_out.saturating_mul(window.saturating_mul(12).saturating_add(24 + CHART_BYTES))
     } else {
-        0
+        c_before.saturating_mul(4)
     };
     Need {
         input,
