@@ -10,6 +10,7 @@ use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+use rayon::prelude::*;
 use serde::Serialize;
 use serde::ser::{SerializeStruct, Serializer};
 
@@ -45,6 +46,41 @@ fn check_finite<const D: usize>(index: usize, p: &[f64; D]) -> io::Result<()> {
     }
 }
 
+/// Lines formatted per task of [`write_lines`].
+const LINES_PER_TASK: usize = 2048;
+
+/// Writes `line(i, buf)` for `i` in `0..n` to `w`, in order. The lines are formatted into
+/// buffers on the pool, two tasks of [`LINES_PER_TASK`] lines per thread at a time (so what is
+/// held stays a few hundred kilobytes, whatever `n`), and each group is written in order when
+/// it is done: the bytes of writing the lines one by one, in a fraction of the time (formatting
+/// numbers is most of writing a file). Returns the first error by `i`.
+pub(crate) fn write_lines<W: Write + ?Sized>(
+    w: &mut W,
+    n: usize,
+    line: impl Fn(usize, &mut Vec<u8>) -> io::Result<()> + Sync,
+) -> io::Result<()> {
+    let tasks = 2 * rayon::current_num_threads().max(1);
+    let mut buffers = vec![Vec::new(); tasks.min(n.div_ceil(LINES_PER_TASK))];
+    let group = tasks * LINES_PER_TASK;
+    for start in (0..n).step_by(group) {
+        let end = start.saturating_add(group).min(n);
+        let done: Vec<io::Result<()>> = buffers
+            .par_iter_mut()
+            .enumerate()
+            .map(|(k, buf)| {
+                buf.clear();
+                let first = start + k * LINES_PER_TASK;
+                (first..(first + LINES_PER_TASK).min(end)).try_for_each(|i| line(i, buf))
+            })
+            .collect();
+        for (buf, result) in buffers.iter().zip(done) {
+            result?;
+            w.write_all(buf)?;
+        }
+    }
+    Ok(())
+}
+
 /// The index of the first point with a non-finite coordinate, if any.
 pub fn first_non_finite<const D: usize>(points: &[[f64; D]]) -> Option<usize> {
     points.iter().position(|p| p.iter().any(|c| !c.is_finite()))
@@ -56,16 +92,16 @@ pub fn write_csv<W: Write + ?Sized, const D: usize>(
     w: &mut W,
     points: &[[f64; D]],
 ) -> io::Result<()> {
-    for (i, p) in points.iter().enumerate() {
+    write_lines(w, points.len(), |i, buf| {
+        let p = &points[i];
         check_finite(i, p)?;
         let mut sep = "";
         for c in p {
-            write!(w, "{sep}{c}")?;
+            write!(buf, "{sep}{c}")?;
             sep = ",";
         }
-        writeln!(w)?;
-    }
-    Ok(())
+        writeln!(buf)
+    })
 }
 
 /// Writes points as CSV with one more column: a header `x,y[,z],NAME`, then each point and its
@@ -96,11 +132,11 @@ pub fn write_points_csv<W: Write>(
     dimension: usize,
 ) -> io::Result<()> {
     if dimension == 2 {
-        for (i, p) in points.iter().enumerate() {
+        write_lines(&mut w, points.len(), |i, buf| {
+            let p = &points[i];
             check_finite(i, p)?;
-            writeln!(w, "{},{}", p[0], p[1])?;
-        }
-        Ok(())
+            writeln!(buf, "{},{}", p[0], p[1])
+        })
     } else {
         write_csv(&mut w, points)
     }
@@ -122,17 +158,16 @@ pub fn write_curve_obj_points<W: Write + ?Sized, const D: usize>(
 ) -> io::Result<()> {
     writeln!(w, "# wlsub refined curve, {} points", points.len())?;
     writeln!(w, "o {name}")?;
-    for (i, p) in points.iter().enumerate() {
+    write_lines(w, points.len(), |i, buf| {
+        let p = &points[i];
         check_finite(i, p)?;
-        write!(w, "v ")?;
-        write_xyz(w, p)?;
-        writeln!(w)?;
-    }
+        write!(buf, "v ")?;
+        write_xyz(buf, p)?;
+        writeln!(buf)
+    })?;
     if !points.is_empty() {
         write!(w, "l")?;
-        for i in 1..=points.len() {
-            write!(w, " {i}")?;
-        }
+        write_lines(w, points.len(), |i, buf| write!(buf, " {}", i + 1))?;
         if closed && points.len() > 2 {
             write!(w, " 1")?;
         }
@@ -184,19 +219,27 @@ pub fn write_surface_obj<W: Write>(
     first_vertex: usize,
 ) -> io::Result<()> {
     writeln!(w, "o {name}")?;
-    for (i, p) in mesh.positions.iter().enumerate() {
-        check_finite(i, p)?;
-        writeln!(w, "v {} {} {}", p[0], p[1], p[2])?;
-    }
-    for (i, n) in mesh.normals.iter().enumerate() {
-        check_finite(i, n)?;
-        writeln!(w, "vn {} {} {}", n[0], n[1], n[2])?;
-    }
-    for q in grid_quads(mesh.rows, mesh.cols, mesh.wrap_u, mesh.wrap_v) {
+    write_vectors(&mut w, "v", &mesh.positions)?;
+    write_vectors(&mut w, "vn", &mesh.normals)?;
+    let quads = grid_quads(mesh.rows, mesh.cols, mesh.wrap_u, mesh.wrap_v);
+    write_lines(&mut w, quads.len(), |k, buf| {
+        let q = quads.clone().nth(k).unwrap_or_default();
         let [a, b, c, d] = q.map(|i| i + first_vertex);
-        writeln!(w, "f {a}//{a} {b}//{b} {c}//{c} {d}//{d}")?;
-    }
-    Ok(())
+        writeln!(buf, "f {a}//{a} {b}//{b} {c}//{c} {d}//{d}")
+    })
+}
+
+/// Writes one OBJ line `KEY x y z` per vector, refusing a non-finite one.
+pub(crate) fn write_vectors<W: Write + ?Sized>(
+    w: &mut W,
+    key: &str,
+    vectors: &[[f64; 3]],
+) -> io::Result<()> {
+    write_lines(w, vectors.len(), |i, buf| {
+        let p = &vectors[i];
+        check_finite(i, p)?;
+        writeln!(buf, "{key} {} {} {}", p[0], p[1], p[2])
+    })
 }
 
 /// Writes a control net as OBJ lines (its rows and columns, closed where the net wraps), for
@@ -491,6 +534,54 @@ fn sync_dir(dir: &Path) -> io::Result<()> {
 mod tests {
     use super::*;
     use crate::io::read_points_csv;
+
+    /// Outputs of many blocks of lines (formatted on the pool) have the bytes of writing the
+    /// lines one by one, and the first non-finite point is the one named.
+    #[test]
+    fn long_outputs_are_written_line_by_line() {
+        let mut rng = crate::sweep::testing::Rng::new(7);
+        let mut points: Vec<[f64; 3]> = (0..10_007)
+            .map(|i| {
+                let scale = 10f64.powi(i % 41 - 20);
+                std::array::from_fn(|_| rng.signed() * scale)
+            })
+            .collect();
+        let mut csv = String::new();
+        let mut obj = format!("# wlsub refined curve, {} points\no c\n", points.len());
+        for p in &points {
+            csv += &format!("{},{},{}\n", p[0], p[1], p[2]);
+            obj += &format!("v {} {} {}\n", p[0], p[1], p[2]);
+        }
+        obj += "l";
+        for i in 1..=points.len() {
+            obj += &format!(" {i}");
+        }
+        obj += " 1\n";
+        let write_both = || {
+            let (mut csv, mut obj) = (Vec::new(), Vec::new());
+            write_csv(&mut csv, &points).expect("csv");
+            write_curve_obj_points(&mut obj, "c", &points, true).expect("obj");
+            (csv, obj)
+        };
+        // On four threads (more tasks per group) and on the machine's own pool.
+        for (got_csv, got_obj) in [
+            crate::sweep::testing::pool().install(write_both),
+            write_both(),
+        ] {
+            assert!(got_csv == csv.as_bytes(), "the CSV differs from its lines");
+            assert!(got_obj == obj.as_bytes(), "the OBJ differs from its lines");
+        }
+        let mut got = Vec::new();
+        write_csv::<_, 3>(&mut got, &[]).expect("empty");
+        assert!(got.is_empty());
+        points[9000][2] = f64::INFINITY;
+        points[9500][0] = f64::NAN;
+        let err = write_csv(&mut Vec::new(), &points).expect_err("inf");
+        assert_eq!(
+            err.to_string(),
+            "point 9001 is not finite; nothing is written"
+        );
+    }
 
     #[test]
     fn csv_round_trips_full_precision() {

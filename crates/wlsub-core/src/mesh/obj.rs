@@ -10,6 +10,7 @@ use thiserror::Error;
 use super::PolyMesh;
 use crate::error::SchemeError;
 use crate::orient::{centroid_flux, vector_area};
+use crate::output::write_lines;
 use crate::vec3::{cross, dot, sub};
 
 /// The largest OBJ file read, in bytes.
@@ -234,27 +235,28 @@ pub fn orient_mesh(mesh: &mut PolyMesh, flip: bool) -> bool {
 pub fn write_mesh_obj<W: Write>(mut w: W, name: &str, mesh: &PolyMesh) -> io::Result<()> {
     let normals = vertex_normals(mesh);
     writeln!(w, "o {name}")?;
-    for (i, p) in mesh.vertices().iter().enumerate() {
+    // The lines are formatted on the pool, in order (`write_lines`).
+    let vertices = mesh.vertices();
+    write_lines(&mut w, vertices.len(), |i, buf| {
+        let p = vertices[i];
         if p.iter().any(|c| !c.is_finite()) {
             return Err(io::Error::new(
                 io::ErrorKind::InvalidData,
                 format!("vertex {} is not finite", i + 1),
             ));
         }
-        writeln!(w, "v {} {} {}", p[0], p[1], p[2])?;
-    }
-    for n in &normals {
-        writeln!(w, "vn {} {} {}", n[0], n[1], n[2])?;
-    }
-    let mut line = String::new();
-    for face in mesh.faces() {
-        line.clear();
-        line.push('f');
-        for &v in face {
-            use std::fmt::Write as _;
-            let _ = write!(line, " {0}//{0}", v as u64 + 1);
+        writeln!(buf, "v {} {} {}", p[0], p[1], p[2])
+    })?;
+    write_lines(&mut w, normals.len(), |i, buf| {
+        let n = normals[i];
+        writeln!(buf, "vn {} {} {}", n[0], n[1], n[2])
+    })?;
+    write_lines(&mut w, mesh.face_count(), |f, buf| {
+        buf.push(b'f');
+        for &v in mesh.face(f) {
+            write!(buf, " {0}//{0}", v as u64 + 1)?;
         }
-        writeln!(w, "{line}")?;
-    }
-    Ok(())
+        buf.push(b'\n');
+        Ok(())
+    })
 }

@@ -823,3 +823,33 @@ mod properties {
         }
     }
 }
+
+/// An OBJ of many thousand lines, formatted on the pool in blocks, has the bytes of writing its
+/// lines one by one, and a non-finite vertex deep in it is named as before.
+#[test]
+fn long_mesh_objs_are_written_line_by_line() {
+    let scheme = MeshScheme::new(SurfaceParams::default()).expect("scheme");
+    let opts = RefineOptions::default().with_levels(5);
+    let mut mesh = refine_mesh(&scheme, &shapes::pentagonal_prism(), &opts).expect("refine");
+    assert!(mesh.vertices().len() > 7000, "{}", mesh.vertices().len());
+    let mut want = String::from("o m\n");
+    for p in mesh.vertices() {
+        want += &format!("v {} {} {}\n", p[0], p[1], p[2]);
+    }
+    for n in super::obj::vertex_normals(&mesh) {
+        want += &format!("vn {} {} {}\n", n[0], n[1], n[2]);
+    }
+    for face in mesh.faces() {
+        want += "f";
+        for &v in face {
+            want += &format!(" {0}//{0}", v + 1);
+        }
+        want += "\n";
+    }
+    let mut got = Vec::new();
+    write_mesh_obj(&mut got, "m", &mesh).expect("write");
+    assert!(got == want.as_bytes(), "the OBJ differs from its lines");
+    mesh.vertices_mut()[6500][1] = f64::NAN;
+    let err = write_mesh_obj(&mut Vec::new(), "m", &mesh).expect_err("NaN");
+    assert_eq!(err.to_string(), "vertex 6501 is not finite");
+}
