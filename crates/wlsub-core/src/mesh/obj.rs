@@ -10,7 +10,7 @@ use thiserror::Error;
 use super::PolyMesh;
 use crate::error::SchemeError;
 use crate::orient::{centroid_flux, vector_area};
-use crate::output::write_lines;
+use crate::output::{write_lines, write_vectors};
 use crate::vec3::{cross, dot, sub};
 
 /// The largest OBJ file read, in bytes.
@@ -247,10 +247,7 @@ pub fn write_mesh_obj<W: Write>(mut w: W, name: &str, mesh: &PolyMesh) -> io::Re
         }
         writeln!(buf, "v {} {} {}", p[0], p[1], p[2])
     })?;
-    write_lines(&mut w, normals.len(), |i, buf| {
-        let n = normals[i];
-        writeln!(buf, "vn {} {} {}", n[0], n[1], n[2])
-    })?;
+    write_vectors(&mut w, "vn", &normals)?;
     write_lines(&mut w, mesh.face_count(), |f, buf| {
         buf.push(b'f');
         for &v in mesh.face(f) {

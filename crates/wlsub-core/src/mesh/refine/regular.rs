@@ -109,6 +109,7 @@ pub(super) fn regular_window(mesh: &PolyMesh, f: usize) -> Option<[u32; 16]> {
 pub(super) struct QuadStarts(Vec<u32>);
 
 impl QuadStarts {
+    /// The quad starts of the corners of `mesh`.
     pub(super) fn new(mesh: &PolyMesh) -> Result<Self, SchemeError> {
         let (face_start, face_of) = (mesh.face_starts(), &mesh.connectivity().face_of);
         let mut starts = crate::curve::buffer(mesh.corner_count())?;
