@@ -195,6 +195,17 @@ pub fn grid_quads(
     wrap_u: bool,
     wrap_v: bool,
 ) -> impl ExactSizeIterator<Item = [usize; 4]> + Clone {
+    let (count, quad) = grid_quad(rows, cols, wrap_u, wrap_v);
+    (0..count).map(quad)
+}
+
+/// The number of quads of a `rows × cols` grid and quad `k` of [`grid_quads`].
+fn grid_quad(
+    rows: usize,
+    cols: usize,
+    wrap_u: bool,
+    wrap_v: bool,
+) -> (usize, impl Fn(usize) -> [usize; 4] + Clone + Sync) {
     let cells = |n: usize, wrap: bool| if wrap { n } else { n.saturating_sub(1) };
     let (r_cells, c_cells) = (cells(rows, wrap_u), cells(cols, wrap_v));
     let count = if rows == 0 || cols == 0 {
@@ -202,11 +213,12 @@ pub fn grid_quads(
     } else {
         r_cells.saturating_mul(c_cells)
     };
-    (0..count).map(move |k| {
+    let quad = move |k: usize| {
         let (r, c) = (k / c_cells, k % c_cells);
         let (r1, c1) = ((r + 1) % rows, (c + 1) % cols);
         [r * cols + c, r1 * cols + c, r1 * cols + c1, r * cols + c1]
-    })
+    };
+    (count, quad)
 }
 
 /// Writes a surface as OBJ: vertices row-major over the refined grid, unit normals, quad faces
@@ -221,10 +233,9 @@ pub fn write_surface_obj<W: Write>(
     writeln!(w, "o {name}")?;
     write_vectors(&mut w, "v", &mesh.positions)?;
     write_vectors(&mut w, "vn", &mesh.normals)?;
-    let quads = grid_quads(mesh.rows, mesh.cols, mesh.wrap_u, mesh.wrap_v);
-    write_lines(&mut w, quads.len(), |k, buf| {
-        let q = quads.clone().nth(k).unwrap_or_default();
-        let [a, b, c, d] = q.map(|i| i + first_vertex);
+    let (count, quad) = grid_quad(mesh.rows, mesh.cols, mesh.wrap_u, mesh.wrap_v);
+    write_lines(&mut w, count, |k, buf| {
+        let [a, b, c, d] = quad(k).map(|i| i + first_vertex);
         writeln!(buf, "f {a}//{a} {b}//{b} {c}//{c} {d}//{d}")
     })
 }
@@ -636,6 +647,29 @@ mod tests {
         assert_eq!(q[0], [0, 2, 3, 1]);
         assert_eq!(q[3], [3, 1, 0, 2]);
         assert_eq!(grid_quads(0, 5, true, true).len(), 0);
+    }
+
+    /// A surface OBJ of many blocks of lines has the bytes of writing its lines one by one:
+    /// the quads of `SurfaceMesh::quads`, numbered from `first_vertex`.
+    #[test]
+    fn long_surface_objs_are_written_line_by_line() {
+        let (rows, cols) = (70, 90);
+        let mut rng = crate::sweep::testing::Rng::new(11);
+        let mesh = SurfaceMesh::from_grid(rows, cols, rng.points(rows * cols), true, false);
+        let mut want = String::from("o s\n");
+        for p in &mesh.positions {
+            want += &format!("v {} {} {}\n", p[0], p[1], p[2]);
+        }
+        for n in &mesh.normals {
+            want += &format!("vn {} {} {}\n", n[0], n[1], n[2]);
+        }
+        for q in mesh.quads() {
+            let [a, b, c, d] = q.map(|i| i + 3);
+            want += &format!("f {a}//{a} {b}//{b} {c}//{c} {d}//{d}\n");
+        }
+        let mut got = Vec::new();
+        write_surface_obj(&mut got, "s", &mesh, 3).expect("obj");
+        assert!(got == want.as_bytes(), "the OBJ differs from its lines");
     }
 
     #[test]
