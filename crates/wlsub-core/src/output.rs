@@ -262,10 +262,7 @@ pub fn write_net_obj<W: Write>(
     first_vertex: usize,
 ) -> io::Result<()> {
     writeln!(w, "o {name}")?;
-    for (i, p) in net.points.iter().enumerate() {
-        check_finite(i, p)?;
-        writeln!(w, "v {} {} {}", p[0], p[1], p[2])?;
-    }
+    write_vectors(&mut w, "v", &net.points)?;
     let index = |r: usize, c: usize| r * net.cols + c + first_vertex;
     let line = |w: &mut W, ids: &mut dyn Iterator<Item = usize>| -> io::Result<()> {
         write!(w, "l")?;
