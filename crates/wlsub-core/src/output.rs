@@ -433,7 +433,9 @@ where
         use std::os::unix::fs::PermissionsExt;
         builder.permissions(fs::Permissions::from_mode(0o666));
     }
-    let mut tmp = builder.tempfile_in(&dir)?;
+    let mut tmp = builder
+        .tempfile_in(&dir)
+        .map_err(|e| folder_error(&dir, e))?;
     if let Ok(old) = fs::symlink_metadata(path)
         && old.is_file()
     {
@@ -448,6 +450,23 @@ where
     tmp.as_file().sync_all()?;
     tmp.persist(path).map_err(|e| e.error)?;
     sync_dir(&dir)
+}
+
+/// Why no temporary file could be made in `dir`, naming the folder: the temporary file's own
+/// name, which the error carries, means nothing to whoever saves.
+fn folder_error(dir: &Path, e: io::Error) -> io::Error {
+    let why = match e.kind() {
+        io::ErrorKind::NotFound => "the folder does not exist".to_owned(),
+        io::ErrorKind::NotADirectory => "it is not a folder".to_owned(),
+        io::ErrorKind::PermissionDenied => "no permission to create files in the folder".to_owned(),
+        io::ErrorKind::ReadOnlyFilesystem => "the folder is on a read-only file system".to_owned(),
+        // The error beneath the temporary file's path (`tempfile` wraps it).
+        _ => e
+            .get_ref()
+            .and_then(|inner| inner.source())
+            .map_or_else(|| e.to_string(), ToString::to_string),
+    };
+    io::Error::new(e.kind(), format!("{why} ({})", dir.display()))
 }
 
 /// Up to [`NAME_HINT_BYTES`] bytes of the file name of `path`, letters, digits, `.`, `-`, `_`
@@ -681,6 +700,31 @@ mod tests {
             lines,
             vec!["l 1 2 3 1", "l 4 5 6 4", "l 1 4", "l 2 5", "l 3 6"]
         );
+    }
+
+    /// Saving into a folder that is missing or is a file names the folder and why, not the
+    /// temporary file that could not be made.
+    #[test]
+    fn saves_into_missing_folders_name_the_folder() {
+        let dir = tempfile::tempdir().expect("dir");
+        let missing = dir.path().join("no such folder");
+        let e = write_atomic(&missing.join("out.obj"), |w| w.write_all(b"x"))
+            .expect_err("missing folder");
+        assert_eq!(e.kind(), io::ErrorKind::NotFound);
+        let text = e.to_string();
+        assert_eq!(
+            text,
+            format!("the folder does not exist ({})", missing.display())
+        );
+        let file = dir.path().join("a file");
+        fs::write(&file, b"kept").expect("file");
+        let e = write_atomic(&file.join("out.obj"), |w| w.write_all(b"x"))
+            .expect_err("a file as the folder");
+        assert_eq!(
+            e.to_string(),
+            format!("it is not a folder ({})", file.display())
+        );
+        assert_eq!(fs::read(&file).expect("read"), b"kept");
     }
 
     #[test]
