@@ -62,7 +62,7 @@ enum Command {
     /// Refine a polygon (or a control net with --grid) from CSV, or a polygon mesh from OBJ
     /// (an input named .obj; any faces, boundaries allowed; b = 2).
     Refine {
-        /// Input CSV: one point per line, 2 or 3 numbers.
+        /// Input: CSV, one point per line, 2 or 3 numbers; or an OBJ polygon mesh (named .obj).
         input: PathBuf,
         /// Output file: .csv, .obj or .json.
         #[arg(short, long)]
