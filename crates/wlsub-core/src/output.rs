@@ -665,29 +665,6 @@ mod tests {
         assert_eq!(grid_quads(0, 5, true, true).len(), 0);
     }
 
-    /// A surface OBJ of many blocks of lines has the bytes of writing its lines one by one:
-    /// the quads of `SurfaceMesh::quads`, numbered from `first_vertex`.
-    #[test]
-    fn long_surface_objs_are_written_line_by_line() {
-        let (rows, cols) = (70, 90);
-        let mut rng = crate::sweep::testing::Rng::new(11);
-        let mesh = SurfaceMesh::from_grid(rows, cols, rng.points(rows * cols), true, false);
-        let mut want = String::from("o s\n");
-        for p in &mesh.positions {
-            want += &format!("v {} {} {}\n", p[0], p[1], p[2]);
-        }
-        for n in &mesh.normals {
-            want += &format!("vn {} {} {}\n", n[0], n[1], n[2]);
-        }
-        for q in mesh.quads() {
-            let [a, b, c, d] = q.map(|i| i + 3);
-            want += &format!("f {a}//{a} {b}//{b} {c}//{c} {d}//{d}\n");
-        }
-        let mut got = Vec::new();
-        write_surface_obj(&mut got, "s", &mesh, 3).expect("obj");
-        assert!(got == want.as_bytes(), "the OBJ differs from its lines");
-    }
-
     #[test]
     fn net_lines_close_where_the_net_wraps() {
         let pts = vec![[0.0; 3]; 6];

@@ -191,8 +191,8 @@ proptest! {
     /// `SurfaceMesh::quads` numbered from `first`.
     #[test]
     fn surface_objs_are_written_line_by_line(
-        rows in 0usize..60,
-        cols in 0usize..90,
+        rows in 0usize..80,
+        cols in 0usize..100,
         wrap_u in any::<bool>(),
         wrap_v in any::<bool>(),
         first in 1usize..1_000_000,
