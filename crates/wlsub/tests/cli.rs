@@ -419,6 +419,17 @@ fn bad_input_gets_one_clear_line_and_no_output() {
         "output format",
         &dir.path("out.txt"),
     );
+    // A save into a folder that does not exist names the folder, not a temporary file.
+    let nowhere = dir.path("no such folder").join("out.csv");
+    fails(
+        &["refine", s(&ok), "-o", s(&nowhere)],
+        &format!(
+            "cannot write {}: the folder does not exist ({})",
+            nowhere.display(),
+            dir.path("no such folder").display()
+        ),
+        &nowhere,
+    );
     fails(&["mask", "--weight", "gaussian:-2"], "positive", &out);
     fails(&["mask", "--arity", "1"], "arity", &out);
     let binary = dir.path("binary.csv");
