@@ -7,7 +7,9 @@
 use std::io::{self, Write};
 
 use proptest::prelude::*;
-use wlsub_core::output::{write_csv, write_curve_obj_points, write_points_csv, write_surface_obj};
+use wlsub_core::output::{
+    first_non_finite, write_csv, write_curve_obj_points, write_points_csv, write_surface_obj,
+};
 use wlsub_core::surface::SurfaceMesh;
 
 /// Mostly ordinary numbers of every magnitude, sometimes zeros, subnormals and extremes, and
@@ -65,11 +67,6 @@ impl Write for FailAfter {
     }
 }
 
-/// The first point with a non-finite coordinate.
-fn first_bad(points: &[[f64; 3]]) -> Option<usize> {
-    points.iter().position(|p| p.iter().any(|c| !c.is_finite()))
-}
-
 /// The file one line at a time: `head`, then `line(p)` for each point.
 fn by_lines(head: &str, points: &[[f64; 3]], line: impl Fn(&[f64; 3]) -> String) -> String {
     let mut s = head.to_string();
@@ -88,7 +85,7 @@ fn check_against_lines(
     want: &str,
     before_bad: impl Fn(usize) -> String,
 ) -> Result<(), TestCaseError> {
-    match first_bad(points) {
+    match first_non_finite(points) {
         None => {
             prop_assert!(got.is_ok(), "refused finite points: {got:?}");
             prop_assert!(
