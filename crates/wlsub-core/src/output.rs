@@ -456,7 +456,9 @@ where
 /// name, which the error carries, means nothing to whoever saves.
 fn folder_error(dir: &Path, e: io::Error) -> io::Error {
     let why = match e.kind() {
-        io::ErrorKind::NotFound => "the folder does not exist".to_owned(),
+        io::ErrorKind::NotFound if !dir.is_dir() => "the folder does not exist".to_owned(),
+        // A folder whose file system makes no files (such as /proc).
+        io::ErrorKind::NotFound => "the folder does not take new files".to_owned(),
         io::ErrorKind::NotADirectory => "it is not a folder".to_owned(),
         io::ErrorKind::PermissionDenied => "no permission to create files in the folder".to_owned(),
         io::ErrorKind::ReadOnlyFilesystem => "the folder is on a read-only file system".to_owned(),
@@ -702,6 +704,13 @@ mod tests {
             format!("it is not a folder ({})", file.display())
         );
         assert_eq!(fs::read(&file).expect("read"), b"kept");
+        // procfs exists but makes no regular files: not a missing folder.
+        let proc = Path::new("/proc");
+        if proc.is_dir() {
+            let e = write_atomic(&proc.join("out.obj"), |w| w.write_all(b"x"))
+                .expect_err("procfs takes no files");
+            assert!(!e.to_string().contains("does not exist"), "{e}");
+        }
     }
 
     #[test]

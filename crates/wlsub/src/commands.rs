@@ -420,6 +420,31 @@ fn output_format(path: &Path) -> Result<OutputFormat> {
     }
 }
 
+/// Fails if `output` names the file `input` (the same path, a link to it, or another name of
+/// it): refining into it would replace the data the result is made from.
+pub fn check_not_input(input: &Path, output: &Path) -> Result<()> {
+    let (Ok(a), Ok(b)) = (std::fs::metadata(input), std::fs::metadata(output)) else {
+        return Ok(());
+    };
+    #[cfg(unix)]
+    let same = {
+        use std::os::unix::fs::MetadataExt;
+        (a.dev(), a.ino()) == (b.dev(), b.ino())
+    };
+    #[cfg(not(unix))]
+    let same = {
+        let _ = (a, b);
+        std::fs::canonicalize(input).ok() == std::fs::canonicalize(output).ok()
+    };
+    if same {
+        bail!(
+            "the output {} is the input file: refining into it would replace the input; name another output",
+            shown(output)
+        );
+    }
+    Ok(())
+}
+
 /// A path for a message: quoted, control characters escaped, long names cut.
 fn shown(path: &Path) -> String {
     quote_limited(&path.display().to_string(), 200)
@@ -438,6 +463,7 @@ fn parse_grid(s: &str) -> Result<(usize, usize)> {
 /// whole: its last level is computed and written a block of rows at a time.
 pub fn refine(args: &RefineArgs) -> Result<()> {
     let format = output_format(&args.output)?;
+    check_not_input(&args.input, &args.output)?;
     let budget = memory::budget(args.max_memory.as_deref())?;
     let file =
         File::open(&args.input).with_context(|| format!("cannot open {}", shown(&args.input)))?;

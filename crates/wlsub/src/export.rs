@@ -67,17 +67,10 @@ pub fn resolve_scheme(names: &[&str], arg: Option<&str>, kind: &str) -> Result<u
     }
 }
 
-/// `s` on one line, shortened.
+/// `s` on one line: control characters escaped, cut only past what any message of ours holds
+/// (so a long pasted name cannot flood the terminal, and a parse error keeps its line number).
 fn one_line(s: &str) -> String {
-    let flat: String = s
-        .chars()
-        .map(|c| if c.is_control() { ' ' } else { c })
-        .collect();
-    if flat.chars().count() > 80 {
-        format!("{}…", flat.chars().take(80).collect::<String>())
-    } else {
-        flat
-    }
+    wlsub_core::error::sanitize(s, 600)
 }
 
 /// `wlsub export`.

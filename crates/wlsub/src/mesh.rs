@@ -90,6 +90,7 @@ pub fn refine_obj(
             quote_limited(&output.display().to_string(), 200)
         );
     }
+    crate::commands::check_not_input(input, output)?;
     let budget = memory::budget(max_memory)?;
     let shown = quote_limited(&input.display().to_string(), 200);
     let file = File::open(input).with_context(|| format!("cannot open {shown}"))?;

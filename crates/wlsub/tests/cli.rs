@@ -430,6 +430,20 @@ fn bad_input_gets_one_clear_line_and_no_output() {
         ),
         &nowhere,
     );
+    // Refining a file into itself, by its name or by a link to it, would lose the input.
+    let before = std::fs::read(&ok).expect("input");
+    let link = dir.path("link.csv");
+    std::fs::hard_link(&ok, &link).expect("hard link");
+    for same in [&ok, &link] {
+        let o = wlsub(&["refine", s(&ok), "-o", s(same)]);
+        assert!(!o.status.success());
+        let e = stderr(&o);
+        assert!(
+            e.contains("is the input file") && e.trim().lines().count() == 1,
+            "{e}"
+        );
+        assert_eq!(std::fs::read(&ok).expect("input"), before);
+    }
     fails(&["mask", "--weight", "gaussian:-2"], "positive", &out);
     fails(&["mask", "--arity", "1"], "arity", &out);
     let binary = dir.path("binary.csv");

@@ -379,6 +379,15 @@ fn bad_arguments_say_so_in_one_line_and_write_nothing() {
     assert!(e.contains("nonesuch"), "{e}");
     let e = export_fails(&[s(&dir.path("missing.json")), "-o", s(&obj)], &obj);
     assert!(e.contains("missing.json"), "{e}");
+    // A project cut short: the whole reason, down to the line where the file ends.
+    let text = std::fs::read_to_string(&curves).expect("project");
+    let kept: Vec<&str> = text.lines().take(12).collect();
+    let cut = dir.file("cut.json", kept.join("\n"));
+    let e = export_fails(&[s(&cut), "-o", s(&obj)], &obj);
+    assert!(
+        e.contains("EOF while parsing") && e.contains("line 12"),
+        "{e}"
+    );
     export_fails(&[s(&curves), "--flip-normals", "-o", s(&obj)], &obj);
 
     // Two schemes of one name: the name is ambiguous, the index is not.

@@ -302,6 +302,11 @@ fn mask_mesh_prints_the_face_stencils() {
     }
 }
 
+/// The cube preset's OBJ.
+fn shapes_cube_obj() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/meshes/cube.obj")
+}
+
 #[test]
 fn bad_meshes_get_one_clear_line_and_no_output() {
     let dir = TempDir::new("mesh-bad");
@@ -309,19 +314,23 @@ fn bad_meshes_get_one_clear_line_and_no_output() {
         (
             "fin.obj",
             "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv 1 1 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n",
-            "non-manifold",
+            "non-manifold: the edge between vertices 1 (line 1) and 2 (line 2) is shared by 3 faces",
         ),
         (
             "lonely.obj",
-            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 9 9 9\nf 1 2 3\n",
-            "isolated",
+            "v 0 0 0\nv 9 9 9\nv 1 0 0\nv 0 1 0\nf 1 3 4\n",
+            "vertex 2 (line 2) is isolated",
         ),
-        ("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n", "OBJ"),
+        (
+            "range.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n",
+            "line 4: the face names vertex 7, but the file has 3",
+        ),
         ("empty.obj", "v 0 0 0\n", "no faces"),
         (
             "twice.obj",
-            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 2 3\n",
-            "degenerate",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 3 1 1 2\n",
+            "face 1 (line 4) is degenerate: it uses vertex 1 (line 1) twice",
         ),
     ];
     for (name, text, needle) in cases {
@@ -334,8 +343,14 @@ fn bad_meshes_get_one_clear_line_and_no_output() {
         assert!(err.contains(needle), "{name}: {err}");
         assert!(!out.exists(), "{name}");
     }
-    let cube =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/meshes/cube.obj");
+    // A cage refined into its own file would be lost.
+    let cage = dir.file("cage.obj", std::fs::read(shapes_cube_obj()).expect("cube"));
+    let before = std::fs::read(&cage).expect("cage");
+    let o = wlsub(&["refine", s(&cage), "-o", s(&cage)]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("is the input file"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(&cage).expect("cage"), before);
+    let cube = shapes_cube_obj();
     let out = dir.path("out.obj");
     for (args, needle) in [
         (vec!["--levels", "9", "--max-memory", "1M"], "memory"),

@@ -113,9 +113,46 @@ fn invalid(message: String) -> SchemeError {
     SchemeError::InvalidInput(message)
 }
 
+/// How the messages of an invalid mesh name its vertices and faces (0-based in, a name out):
+/// [`Names::NUMBERS`] counts from 1; a file reader can add where each one is written.
+#[derive(Clone, Copy)]
+pub struct Names<'a> {
+    /// The name of vertex `v`, such as `12` or `12 (line 14)`.
+    pub vertex: &'a dyn Fn(u32) -> String,
+    /// The name of face `f`.
+    pub face: &'a dyn Fn(u32) -> String,
+}
+
+fn one_based(i: u32) -> String {
+    (u64::from(i) + 1).to_string()
+}
+
+impl Names<'static> {
+    /// Vertices and faces numbered from 1 in the order given.
+    pub const NUMBERS: Names<'static> = Names {
+        vertex: &one_based,
+        face: &one_based,
+    };
+}
+
+impl std::fmt::Debug for Names<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Names")
+    }
+}
+
 impl PolyMesh {
     /// Validates `vertices` and `faces` (0-based indices) into a mesh (module docs).
     pub fn new(vertices: Vec<[f64; 3]>, faces: &[Vec<u32>]) -> Result<Self, SchemeError> {
+        Self::new_named(vertices, faces, Names::NUMBERS)
+    }
+
+    /// [`PolyMesh::new`], its messages naming vertices and faces by `names`.
+    pub fn new_named(
+        vertices: Vec<[f64; 3]>,
+        faces: &[Vec<u32>],
+        names: Names<'_>,
+    ) -> Result<Self, SchemeError> {
         let mut face_start = Vec::with_capacity(faces.len() + 1);
         let total: usize = faces.iter().map(Vec::len).sum();
         if total > MAX_CORNERS {
@@ -129,18 +166,27 @@ impl PolyMesh {
             corners.extend_from_slice(f);
             face_start.push(corners.len() as u32);
         }
-        Self::from_flat(vertices, face_start, corners)
+        Self::from_flat_named(vertices, face_start, corners, names)
     }
 
     /// Validates a mesh given as flat corner lists (`face_start` as in [`PolyMesh::face`]).
     pub fn from_flat(
         vertices: Vec<[f64; 3]>,
         face_start: Vec<u32>,
-        mut corners: Vec<u32>,
+        corners: Vec<u32>,
     ) -> Result<Self, SchemeError> {
-        validate_faces(&vertices, &face_start, &corners)?;
-        orient_faces(vertices.len(), &face_start, &mut corners)?;
-        let conn = Connectivity::build(vertices.len(), &face_start, &corners)?;
+        Self::from_flat_named(vertices, face_start, corners, Names::NUMBERS)
+    }
+
+    fn from_flat_named(
+        vertices: Vec<[f64; 3]>,
+        face_start: Vec<u32>,
+        mut corners: Vec<u32>,
+        names: Names<'_>,
+    ) -> Result<Self, SchemeError> {
+        validate_faces(&vertices, &face_start, &corners, names)?;
+        orient_faces(vertices.len(), &face_start, &mut corners, names)?;
+        let conn = Connectivity::build(vertices.len(), &face_start, &corners, names)?;
         let closed = conn.twin.iter().all(|&t| t != NONE);
         Ok(PolyMesh {
             vertices,
@@ -225,7 +271,12 @@ impl PolyMesh {
         self.conn.get_or_init(|| {
             // The faces of a refinement step make a valid manifold by construction (tested
             // against this search); unglued faces would only make charts smaller.
-            let built = Connectivity::build(self.vertices.len(), &self.face_start, &self.corners);
+            let built = Connectivity::build(
+                self.vertices.len(),
+                &self.face_start,
+                &self.corners,
+                Names::NUMBERS,
+            );
             debug_assert!(built.is_ok(), "the faces of a step are a manifold");
             built.unwrap_or_else(|_| Connectivity::unglued(&self.face_start, self.vertices.len()))
         })
@@ -353,6 +404,7 @@ fn validate_faces(
     vertices: &[[f64; 3]],
     face_start: &[u32],
     corners: &[u32],
+    names: Names<'_>,
 ) -> Result<(), SchemeError> {
     if vertices.len() >= NONE as usize {
         return Err(invalid(format!(
@@ -367,7 +419,7 @@ fn validate_faces(
     {
         return Err(invalid(format!(
             "vertex {} of the mesh is not finite",
-            i + 1
+            (names.vertex)(i as u32)
         )));
     }
     if face_start.len() < 2 {
@@ -393,7 +445,7 @@ fn validate_faces(
         if face.len() < 3 {
             return Err(invalid(format!(
                 "face {} has {} corners; a face needs at least 3",
-                f + 1,
+                (names.face)(f as u32),
                 face.len()
             )));
         }
@@ -401,7 +453,7 @@ fn validate_faces(
             if v as usize >= vertices.len() {
                 return Err(invalid(format!(
                     "face {} uses vertex {}, but the mesh has {} vertices",
-                    f + 1,
+                    (names.face)(f as u32),
                     v as u64 + 1,
                     vertices.len()
                 )));
@@ -409,8 +461,8 @@ fn validate_faces(
             if last_face[v as usize] == f as u32 {
                 return Err(invalid(format!(
                     "face {} is degenerate: it uses vertex {} twice",
-                    f + 1,
-                    v + 1
+                    (names.face)(f as u32),
+                    (names.vertex)(v)
                 )));
             }
             last_face[v as usize] = f as u32;
@@ -419,11 +471,21 @@ fn validate_faces(
     if let Some(v) = last_face.iter().position(|&u| u == NONE) {
         let count = last_face.iter().filter(|&&u| u == NONE).count();
         return Err(invalid(format!(
-            "vertex {} is isolated: no face uses it ({count} such vertices in all)",
-            v + 1
+            "vertex {} is isolated: no face uses it{}",
+            (names.vertex)(v as u32),
+            isolated_count(count)
         )));
     }
     Ok(())
+}
+
+/// After "no face uses it": how many vertices are isolated, if more than the one named.
+fn isolated_count(count: usize) -> String {
+    if count > 1 {
+        format!(" ({count} such vertices in all)")
+    } else {
+        String::new()
+    }
 }
 
 /// Makes the winding of adjacent faces agree (flipping whole components of faces as needed);
@@ -436,6 +498,7 @@ fn orient_faces(
     vertex_count: usize,
     face_start: &[u32],
     corners: &mut [u32],
+    names: Names<'_>,
 ) -> Result<(), SchemeError> {
     let n = corners.len();
     let faces = face_start.len() - 1;
@@ -471,18 +534,23 @@ fn orient_faces(
         };
         uses.sort_unstable_by_key(|&c| (high(c), face_of[c as usize]));
         for group in uses.chunk_by(|&c, &d| high(c) == high(d)) {
-            let (a, b) = (v + 1, high(group[0]) as usize + 1);
+            let edge = || {
+                let (a, b) = ((names.vertex)(v as u32), (names.vertex)(high(group[0])));
+                format!("the edge between vertices {a} and {b}")
+            };
             if group.len() > 2 {
                 return Err(invalid(format!(
-                    "the mesh is non-manifold: edge {a}–{b} is shared by {} faces (at most 2)",
+                    "the mesh is non-manifold: {} is shared by {} faces (at most 2)",
+                    edge(),
                     group.len()
                 )));
             }
             if let [c, d] = *group {
                 if face_of[c as usize] == face_of[d as usize] {
                     return Err(invalid(format!(
-                        "the mesh is non-manifold: face {} uses edge {a}–{b} twice",
-                        face_of[c as usize] + 1
+                        "the mesh is non-manifold: face {} uses {} twice",
+                        (names.face)(face_of[c as usize]),
+                        edge()
                     )));
                 }
                 partner[c as usize] = d;
@@ -517,8 +585,8 @@ fn orient_faces(
                     Some(have) if have != want => {
                         return Err(invalid(format!(
                             "the mesh is not orientable: faces {} and {} cannot wind the same way",
-                            f + 1,
-                            g + 1
+                            (names.face)(f as u32),
+                            (names.face)(g as u32)
                         )));
                     }
                     Some(_) => {}
@@ -555,6 +623,7 @@ impl Connectivity {
         vertex_count: usize,
         face_start: &[u32],
         corners: &[u32],
+        names: Names<'_>,
     ) -> Result<Self, SchemeError> {
         let n = corners.len();
         let face_of = faces_of_corners(face_start, n)?;
@@ -580,9 +649,9 @@ impl Connectivity {
                 if corners[next(h as usize)] == a {
                     if twin[c] != NONE {
                         return Err(invalid(format!(
-                            "the mesh is non-manifold at edge {}–{}",
-                            a + 1,
-                            b + 1
+                            "the mesh is non-manifold at the edge between vertices {} and {}",
+                            (names.vertex)(a),
+                            (names.vertex)(b)
                         )));
                     }
                     twin[c] = h;
@@ -613,7 +682,7 @@ impl Connectivity {
             if count != out.len() || boundary_edges > 1 {
                 return Err(invalid(format!(
                     "the mesh is non-manifold at vertex {}: its faces form more than one fan",
-                    v + 1
+                    (names.vertex)(v as u32)
                 )));
             }
             vertex_out[v] = first;

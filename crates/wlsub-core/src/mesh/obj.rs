@@ -7,7 +7,7 @@ use std::io::{self, Read, Write};
 
 use thiserror::Error;
 
-use super::PolyMesh;
+use super::{Names, PolyMesh};
 use crate::error::SchemeError;
 use crate::orient::{centroid_flux, vector_area};
 use crate::output::{write_lines, write_vectors};
@@ -40,6 +40,134 @@ fn vertex_lines(text: &[u8]) -> usize {
         .count()
 }
 
+/// Where an OBJ text writes its vertices and faces, read off its lines for messages (the mesh
+/// itself is what `tobj` reads): `tobj` numbers vertices in the order the faces first use
+/// them, so a message in its numbers would send the user to the wrong vertex.
+#[derive(Debug, Default)]
+struct FileLines {
+    /// The line (from 1) of each `v` line.
+    vertex_lines: Vec<usize>,
+    /// The line of each face the reader keeps (an `f` line of three or more vertices).
+    face_lines: Vec<usize>,
+    /// Where each face's vertices start in `face_vertices`, and the end.
+    face_starts: Vec<usize>,
+    /// The file vertices the faces name (from 0; negative numbers resolved, out of range kept).
+    face_vertices: Vec<i64>,
+    /// The first line that does not parse as a vertex or a face, and why.
+    bad_line: Option<(usize, &'static str)>,
+    /// The first face that counts back (a negative number) past the first vertex: its line,
+    /// the number as written and the vertices before the line.
+    before_first: Option<(usize, i64, i64)>,
+}
+
+impl FileLines {
+    fn scan(text: &[u8]) -> Self {
+        let mut lines = FileLines {
+            face_starts: vec![0],
+            ..FileLines::default()
+        };
+        for (i, line) in text.split(|&b| b == b'\n').enumerate() {
+            let Ok(line) = std::str::from_utf8(line) else {
+                continue;
+            };
+            let mut words = line.split_whitespace();
+            match words.next() {
+                Some("v") => {
+                    if words.take(3).filter(|w| w.parse::<f64>().is_ok()).count() != 3 {
+                        lines
+                            .bad_line
+                            .get_or_insert((i + 1, "a vertex needs three numbers"));
+                    }
+                    lines.vertex_lines.push(i + 1);
+                }
+                Some("f") => {
+                    let count = lines.vertex_lines.len() as i64;
+                    let start = lines.face_vertices.len();
+                    for w in words {
+                        match w.split('/').next().map(str::parse::<i64>) {
+                            Some(Ok(k)) if k > 0 => lines.face_vertices.push(k - 1),
+                            Some(Ok(k)) if k < 0 => {
+                                if count + k < 0 {
+                                    lines.before_first.get_or_insert((i + 1, k, count));
+                                }
+                                lines.face_vertices.push(count + k);
+                            }
+                            _ => {
+                                lines.bad_line.get_or_insert((
+                                    i + 1,
+                                    "a face lists vertex numbers (from 1, or negative from the last)",
+                                ));
+                                lines.face_vertices.truncate(start);
+                                break;
+                            }
+                        }
+                    }
+                    if lines.face_vertices.len() - start >= 3 {
+                        lines.face_lines.push(i + 1);
+                        lines.face_starts.push(lines.face_vertices.len());
+                    } else {
+                        lines.face_vertices.truncate(start);
+                    }
+                }
+                _ => {}
+            }
+        }
+        lines
+    }
+
+    /// The file vertices face `f` names.
+    fn face(&self, f: usize) -> &[i64] {
+        &self.face_vertices[self.face_starts[f]..self.face_starts[f + 1]]
+    }
+
+    /// The first line whose face names a vertex the file does not have, and why.
+    fn face_out_of_range(&self) -> Option<(usize, String)> {
+        let n = self.vertex_lines.len();
+        let past_last = (0..self.face_lines.len()).find_map(|f| {
+            let v = *self.face(f).iter().find(|&&v| v >= n as i64)?;
+            let why = format!("the face names vertex {}, but the file has {n}", v + 1);
+            Some((self.face_lines[f], why))
+        });
+        let before_first = self.before_first.map(|(line, k, count)| {
+            let why = format!("the face names vertex {k}, but only {count} come before it");
+            (line, why)
+        });
+        match (past_last, before_first) {
+            (Some(a), Some(b)) => Some(if a.0 <= b.0 { a } else { b }),
+            (a, b) => a.or(b),
+        }
+    }
+
+    /// For each vertex of the mesh read, the file vertex it is (from 0): the one its first use
+    /// names; `None` unless these faces are the read ones, corner for corner.
+    fn file_vertices(&self, faces: &[Vec<u32>], vertex_count: usize) -> Option<Vec<usize>> {
+        if self.face_lines.len() != faces.len() {
+            return None;
+        }
+        let mut file = vec![usize::MAX; vertex_count];
+        for (f, read) in faces.iter().enumerate() {
+            let named = self.face(f);
+            if named.len() != read.len() {
+                return None;
+            }
+            for (&k, &v) in named.iter().zip(read) {
+                let slot = file.get_mut(v as usize)?;
+                if *slot == usize::MAX {
+                    *slot = usize::try_from(k).ok()?;
+                }
+            }
+        }
+        file.iter()
+            .all(|&k| k < self.vertex_lines.len())
+            .then_some(file)
+    }
+
+    /// File vertex `k` (from 0) as a message names it.
+    fn vertex_name(&self, k: usize) -> String {
+        format!("{} (line {})", k + 1, self.vertex_lines[k])
+    }
+}
+
 /// Reads an OBJ polygon mesh (module docs); points, lines, materials and texture coordinates
 /// are ignored. Objects of one file are joined where their vertices coincide.
 pub fn read_obj<R: Read>(reader: R) -> Result<PolyMesh, MeshReadError> {
@@ -62,7 +190,15 @@ pub fn read_obj<R: Read>(reader: R) -> Result<PolyMesh, MeshReadError> {
     let (models, _) = tobj::load_obj_buf(&mut io::Cursor::new(&bytes), &options, |_| {
         Err(tobj::LoadError::OpenFileFailed)
     })
-    .map_err(|e| MeshReadError::Obj(format!("not a valid OBJ polygon mesh: {e}")))?;
+    .map_err(|e| {
+        let lines = FileLines::scan(&bytes);
+        let why = match (lines.bad_line, lines.face_out_of_range()) {
+            (Some((line, why)), _) => format!("line {line}: {why}"),
+            (None, Some((line, why))) => format!("line {line}: {why}"),
+            (None, None) => e.to_string(),
+        };
+        MeshReadError::Obj(format!("not a valid OBJ polygon mesh: {why}"))
+    })?;
     let mut vertices: Vec<[f64; 3]> = Vec::new();
     let mut faces: Vec<Vec<u32>> = Vec::new();
     let mut seen: std::collections::HashMap<[u64; 3], u32> = Default::default();
@@ -100,14 +236,49 @@ pub fn read_obj<R: Read>(reader: R) -> Result<PolyMesh, MeshReadError> {
             "the OBJ file has no faces (f lines)".to_owned(),
         ));
     }
+    // The file's lines are read for names only when a message needs them.
+    let vertex_count = vertices.len();
+    let scanned = std::cell::OnceCell::new();
+    let lines = || scanned.get_or_init(|| FileLines::scan(&bytes));
+    let located = std::cell::OnceCell::new();
+    let file = || located.get_or_init(|| lines().file_vertices(&faces, vertex_count));
+    let face_name = |f: u32| match (lines().face_lines.get(f as usize), file()) {
+        (Some(line), Some(_)) => format!("{} (line {line})", f + 1),
+        _ => (u64::from(f) + 1).to_string(),
+    };
+    let vertex_name = |v: u32| match file() {
+        Some(file) => lines().vertex_name(file[v as usize]),
+        None => format!("{} (numbered in the order the faces first use them)", v + 1),
+    };
+    let names = Names {
+        vertex: &vertex_name,
+        face: &face_name,
+    };
+    // The faces' own faults first: a degenerate face may be what leaves a vertex unused.
+    let mesh = PolyMesh::new_named(vertices, &faces, names).map_err(MeshReadError::Mesh)?;
     let declared = vertex_lines(&bytes);
-    if declared > vertices.len() {
-        return Err(MeshReadError::Mesh(SchemeError::InvalidInput(format!(
-            "{} of the file's {declared} vertices are isolated: no face uses them",
-            declared - vertices.len()
-        ))));
+    if declared > mesh.vertices().len() {
+        let isolated = declared - mesh.vertices().len();
+        let lines = lines();
+        let mut used = vec![false; lines.vertex_lines.len()];
+        for &k in &lines.face_vertices {
+            if let Some(u) = usize::try_from(k).ok().and_then(|k| used.get_mut(k)) {
+                *u = true;
+            }
+        }
+        let message = match used.iter().position(|&u| !u) {
+            Some(k) if file().is_some() => format!(
+                "vertex {} is isolated: no face uses it{}",
+                lines.vertex_name(k),
+                super::isolated_count(isolated)
+            ),
+            _ => format!(
+                "{isolated} of the file's {declared} vertices are isolated: no face uses them"
+            ),
+        };
+        return Err(MeshReadError::Mesh(SchemeError::InvalidInput(message)));
     }
-    PolyMesh::new(vertices, &faces).map_err(MeshReadError::Mesh)
+    Ok(mesh)
 }
 
 /// Unit vertex normals: the sum of the area vectors (Newell) of the faces around each vertex,

@@ -580,6 +580,121 @@ fn bad_meshes_get_one_clear_line() {
     }
 }
 
+/// An OBJ's faults are named by the file's own vertex numbers and lines, not by the order in
+/// which the faces first use the vertices (which is how the reader numbers them).
+#[test]
+fn obj_messages_name_the_files_vertices_and_lines() {
+    let cases = [
+        // Vertex 1 is used first by face 2, whose corners repeat it.
+        (
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 2 2 0\nf 4 2 3\nf 5 1 1\n",
+            "face 2 (line 7) is degenerate: it uses vertex 1 (line 1) twice",
+        ),
+        // Edge 3–4 is in three faces; the first face uses vertices 5, 4, 3.
+        (
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 2 2 2\nf 5 4 3\nf 3 4 5\nf 4 3 2\n",
+            "the edge between vertices 4 (line 4) and 3 (line 3) is shared by 3 faces",
+        ),
+        // Faces that leave vertex 2 out, with comments and a blank line before the vertices.
+        (
+            "# a cage\n\nv 0 0 0\nv 9 9 9\nv 1 0 0\nv 0 1 0\nf 1 3 4\n",
+            "vertex 2 (line 4) is isolated: no face uses it",
+        ),
+        // A degenerate face is reported before the vertex it leaves unused.
+        (
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 2\n",
+            "face 1 (line 4) is degenerate: it uses vertex 2 (line 2) twice",
+        ),
+        (
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n",
+            "line 4: the face names vertex 9, but the file has 3",
+        ),
+        (
+            "v 0 0 0\nv 1 0 0\nf 1 2 -3\nv 0 1 0\n",
+            "line 3: the face names vertex -3, but only 2 come before it",
+        ),
+        (
+            "v 0 0 0\nv 1 zero 0\nv 0 1 0\nf 1 2 3\n",
+            "line 2: a vertex needs three numbers",
+        ),
+        (
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 c\n",
+            "line 4: a face lists vertex numbers",
+        ),
+    ];
+    for (text, want) in cases {
+        let e = read_obj(text.as_bytes()).expect_err(text).to_string();
+        assert!(e.contains(want) && !e.contains('\n'), "{text:?}: {e}");
+    }
+}
+
+/// The cube written with its vertices in any order, among comment lines, with one face made
+/// degenerate or one vertex left unused: the message names that vertex and face by the file's
+/// numbers and lines.
+#[test]
+fn obj_messages_follow_any_vertex_order() {
+    let cube = shapes::cube();
+    let mut rng = Rng::new(7);
+    for case in 0..200 {
+        // order[k]: the cube vertex written as file vertex k.
+        let mut order: Vec<usize> = (0..8).collect();
+        for i in (1..8).rev() {
+            order.swap(i, rng.below(i + 1));
+        }
+        let mut at = [0; 8];
+        for (k, &v) in order.iter().enumerate() {
+            at[v] = k;
+        }
+        let mut text = String::new();
+        let mut line = 0;
+        let mut push = |text: &mut String, s: String| {
+            text.push_str(&s);
+            text.push('\n');
+            line += 1;
+            line
+        };
+        let mut vertex_line = [0; 9];
+        for (k, &v) in order.iter().enumerate() {
+            if rng.below(3) == 0 {
+                push(&mut text, "# note".to_owned());
+            }
+            let p = cube.vertices()[v];
+            vertex_line[k] = push(&mut text, format!("v {} {} {}", p[0], p[1], p[2]));
+        }
+        let unused = case % 2 == 1;
+        if unused {
+            vertex_line[8] = push(&mut text, "v 5 5 5".to_owned());
+        }
+        let (bad_face, bad_corner) = (rng.below(6), rng.below(4));
+        let mut repeated = 0;
+        let mut face_line = 0;
+        for (f, face) in cube.faces().enumerate() {
+            let mut ids: Vec<usize> = face.iter().map(|&v| at[v as usize] + 1).collect();
+            if !unused && f == bad_face {
+                let next = (bad_corner + 1) % 4;
+                ids[next] = ids[bad_corner];
+                repeated = ids[bad_corner];
+            }
+            let words: Vec<String> = ids.iter().map(ToString::to_string).collect();
+            let l = push(&mut text, format!("f {}", words.join(" ")));
+            if f == bad_face {
+                face_line = l;
+            }
+        }
+        let e = read_obj(text.as_bytes()).expect_err("invalid").to_string();
+        let want = if unused {
+            format!("vertex 9 (line {}) is isolated", vertex_line[8])
+        } else {
+            format!(
+                "face {} (line {face_line}) is degenerate: it uses vertex {repeated} (line {}) twice",
+                bad_face + 1,
+                vertex_line[repeated - 1]
+            )
+        };
+        assert!(e.contains(&want), "{text}\n{e}\nwanted {want}");
+    }
+}
+
 /// Doo–Sabin's rule: new `(f, v_i)` = `Σ_j α_{j−i} v_j`, `α_0 = 1/4 + 5/(4n)`,
 /// `α_k = (3 + 2 cos(2πk/n)) / (4n)`.
 fn doo_sabin(mesh: &PolyMesh) -> PolyMesh {

@@ -219,6 +219,7 @@ fn split_twins(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::mesh::Names;
     use crate::mesh::shapes;
 
     /// The faces of the split, made as the module's documentation says with the mesh's own
@@ -272,8 +273,13 @@ mod tests {
         for_cages_and_their_splits(|current| {
             let (face_start, corners) = split_faces(current).expect("faces");
             let built = split_connectivity(current, &face_start, &corners).expect("fast");
-            let searched =
-                Connectivity::build(current.corner_count(), &face_start, &corners).expect("build");
+            let searched = Connectivity::build(
+                current.corner_count(),
+                &face_start,
+                &corners,
+                Names::NUMBERS,
+            )
+            .expect("build");
             assert_eq!(built.twin, searched.twin);
             assert_eq!(built.face_of, searched.face_of);
             // Each new vertex's first outgoing half-edge: its first corner, or on the
