@@ -86,8 +86,7 @@ fn parse_field(field: &str) -> Result<f64, String> {
             }
         }
         Err(_) => {
-            let words: Vec<&str> = field.split_whitespace().collect();
-            if words.len() > 1 && words.iter().all(|w| w.parse::<f64>().is_ok()) {
+            if several_numbers(field) {
                 Err(format!(
                     "{} holds several numbers: separate them with commas",
                     quote(field)
@@ -97,6 +96,20 @@ fn parse_field(field: &str) -> Result<f64, String> {
             }
         }
     }
+}
+
+/// Whether a field is two or more numbers separated by spaces, tabs or semicolons (another
+/// program's separator, not ours).
+fn several_numbers(field: &str) -> bool {
+    let mut words = field
+        .split(|c: char| c.is_whitespace() || c == ';')
+        .filter(|w| !w.is_empty());
+    let mut count = 0;
+    let numbers = words.all(|w| {
+        count += 1;
+        w.parse::<f64>().is_ok()
+    });
+    numbers && count > 1
 }
 
 /// Reads the next line into `buf` (without its line end); `Ok(false)` at the end of the input.
@@ -199,11 +212,9 @@ pub fn read_points_csv_with<R: Read>(
         let parsed: Vec<Result<f64, String>> = fields.iter().map(|f| parse_field(f)).collect();
         // A header has no numeric field (nor one of space-separated numbers).
         let header = first_content
-            && fields.iter().all(|f| {
-                !f.is_empty()
-                    && f.parse::<f64>().is_err()
-                    && !f.split_whitespace().all(|w| w.parse::<f64>().is_ok())
-            });
+            && fields
+                .iter()
+                .all(|f| !f.is_empty() && f.parse::<f64>().is_err() && !several_numbers(f));
         first_content = false;
         if header {
             continue;
@@ -273,5 +284,15 @@ mod tests {
             Err(ReadError::Empty)
         ));
         assert!(read_points_csv("a,b\nc,d\n".as_bytes()).is_err());
+        // Another program's separators: the first line is data, not a header to skip.
+        for (csv, field) in [("0;0\n1;1\n", "'0;0'"), ("0\t1\n", "'0\\t1'")] {
+            let e = read_points_csv(csv.as_bytes()).err().map(|e| e.to_string());
+            assert_eq!(
+                e,
+                Some(format!(
+                    "line 1: {field} holds several numbers: separate them with commas"
+                ))
+            );
+        }
     }
 }

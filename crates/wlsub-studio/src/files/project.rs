@@ -211,12 +211,6 @@ fn explain(text: &str, e: &serde_json::Error) -> DocumentError {
     if let Ok(value) = serde_json::from_str::<serde_json::Value>(text) {
         match &value {
             serde_json::Value::Object(map) => {
-                if map.contains_key("document") && map.contains_key("description") {
-                    return DocumentError::Parse(
-                        "this is a preset file; open it as a preset (File › Open reads it as one)"
-                            .to_owned(),
-                    );
-                }
                 if map.contains_key("points") || map.contains_key("positions") {
                     return DocumentError::Parse(
                         "this looks like refined points (a `wlsub refine` output), not a project; import points from CSV instead".to_owned(),
@@ -338,12 +332,30 @@ pub fn open_project(path: &Path) -> Result<Project, FileError> {
         ))
     })?;
     let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
-    if let Ok(preset) = PresetFile::from_json(text) {
-        return preset
-            .into_project()
-            .map_err(|m| document_error(DocumentError::Invalid(m)));
+    match PresetFile::from_json(text) {
+        Ok(preset) => {
+            return preset
+                .into_project()
+                .map_err(|m| document_error(DocumentError::Invalid(m)));
+        }
+        // A preset file that does not read: its own fault, not a project's.
+        Err(why) if is_preset_shaped(text) => {
+            return Err(document_error(DocumentError::Parse(format!(
+                "a preset file that cannot be read: {}",
+                sanitize(&why, 300)
+            ))));
+        }
+        Err(_) => {}
     }
     Project::from_json(text).map_err(document_error)
+}
+
+/// Whether `text` is a JSON object with a preset file's two keys.
+fn is_preset_shaped(text: &str) -> bool {
+    serde_json::from_str::<serde_json::Value>(text).is_ok_and(|v| {
+        v.as_object()
+            .is_some_and(|map| map.contains_key("document") && map.contains_key("description"))
+    })
 }
 
 /// Writes a project file atomically.
@@ -404,6 +416,40 @@ mod tests {
             .map(|e| e.to_string())
             .unwrap_or_default();
         assert!(e.contains("not a wlsub project"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// A preset file with a fault names the fault, whichever key it is in.
+    #[test]
+    fn broken_preset_files_say_what_is_wrong() {
+        let dir = temp_dir("presets");
+        let cube = include_str!("../../../../assets/presets/cube.json");
+        for (from, to, want) in [
+            (
+                "\"kind\": \"cube\"",
+                "\"kind\": \"sphere\"",
+                "unknown variant `sphere`",
+            ),
+            (
+                "\"levels\": 3",
+                "\"levels\": -3",
+                "invalid value: integer `-3`",
+            ),
+            (
+                "\"visible\": true",
+                "\"visibel\": true",
+                "unknown field `visibel`",
+            ),
+        ] {
+            assert!(cube.contains(from), "{from}");
+            let path = dir.join("broken.json");
+            std::fs::write(&path, cube.replacen(from, to, 1)).expect("write");
+            let e = open_project(&path).expect_err("broken").to_string();
+            assert!(
+                e.contains(want) && !e.contains("open it as a preset"),
+                "{e}"
+            );
+        }
         let _ = std::fs::remove_dir_all(&dir);
     }
 
