@@ -137,6 +137,9 @@ impl eframe::App for StudioApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
         self.frame += 1;
+        if let Some(focus) = &mut self.bare_x {
+            focus.frame(&ctx);
+        }
         self.poll_shot(&ctx);
         if let Some(path) = self.pending_png.take() {
             let crop = match self.workspace {

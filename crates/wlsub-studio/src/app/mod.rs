@@ -23,6 +23,7 @@ use crate::{StudioError, StudioOptions, presets};
 
 mod actions;
 mod autosave;
+mod bare_x;
 mod dialogs;
 mod file_actions;
 mod frame;
@@ -115,6 +116,8 @@ pub struct StudioApp {
     title: String,
     allow_close: bool,
     menu_actions: Vec<MenuAction>,
+    /// Takes the keyboard on an X server that has no window manager to give it.
+    bare_x: Option<bare_x::BareXFocus>,
 }
 
 impl StudioApp {
@@ -138,6 +141,7 @@ impl StudioApp {
         app.set_project_path(project_path);
         app.screenshot_mode = options.screenshot.is_some();
         app.screenshot_after = options.screenshot;
+        app.bare_x = Some(bare_x::BareXFocus::new(cc));
         if app.screenshot_mode {
             app.autosave.path = None;
         } else if app.config.offer_recovery
@@ -189,6 +193,7 @@ impl StudioApp {
             title: String::new(),
             allow_close: false,
             menu_actions: Vec::new(),
+            bare_x: None,
         };
         app.set_project_path(None);
         app
