@@ -223,6 +223,42 @@ fn the_click_that_closes_a_menu_adds_no_point_and_a_click_beside_the_selection_d
     assert!(h.state().selection().points.is_empty());
 }
 
+/// A message longer than the status bar wraps beside the file name, the refine time and the
+/// renderer instead of running under them: every word of it stays readable.
+#[test]
+fn long_messages_wrap_in_the_status_bar() {
+    let dir = temp_dir("long-status");
+    let mut h = harness();
+    let text = include_str!("../../../assets/presets/cube.json").replacen(
+        "\"levels\": 3",
+        "\"levels\": 60",
+        1,
+    );
+    let path = dir.join("a-project-with-a-rather-long-name-for-its-folder.json");
+    std::fs::write(&path, text).expect("write");
+    assert!(!h.state_mut().open_path(&path));
+    h.run();
+    let (msg, error) = h.state().status().expect("status");
+    assert!(error && msg.contains("got 60"), "{msg}");
+    let message = h.get_by_label_contains("got 60").rect();
+    let file = h.get_by_label("unsaved project").rect();
+    let renderer = h
+        .query_by_label_contains("GPU:")
+        .or_else(|| h.query_by_label_contains("egui painter"))
+        .expect("the renderer's label")
+        .rect();
+    assert!(
+        message.max.x <= file.min.x,
+        "{message:?} runs into {file:?}"
+    );
+    assert!(file.max.x <= renderer.min.x);
+    assert!(
+        message.min.x >= 0.0 && message.height() > file.height() * 1.5,
+        "{message:?}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn projects_that_are_not_projects_are_refused_with_a_reason() {
     let dir = temp_dir("strict");

@@ -72,40 +72,42 @@ impl StudioApp {
                     .request_repaint_after(Duration::from_secs_f64(left));
             }
         }
-        ui.horizontal(|ui| {
+        // The fixed figures first, from the right; the message takes what is left of the bar
+        // and wraps onto more lines rather than run under them.
+        ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+            let renderer = match &self.gpu {
+                Some(a) => format!("GPU: {a}"),
+                None => "egui painter (no wgpu)".to_owned(),
+            };
+            ui.label(RichText::new(renderer).weak());
+            ui.separator();
+            let refine = match self.workspace {
+                Workspace::Curves => self.curves.cache.last_update_time(),
+                Workspace::Surfaces => self.surfaces.cache.last_update_time(),
+            };
+            ui.label(RichText::new(format!("refine {:.2} ms", refine.as_secs_f64() * 1e3)).weak());
+            ui.separator();
+            let file = match &self.project_path {
+                Some(p) => p.display().to_string(),
+                None => "unsaved project".to_owned(),
+            };
+            let modified = if self.editor.is_modified() {
+                " •"
+            } else {
+                ""
+            };
+            ui.label(RichText::new(format!("{file}{modified}")).weak());
             if let Some(s) = &self.status {
-                if s.error {
-                    ui.colored_label(ERROR_COLOR, &s.text);
+                ui.separator();
+                let text = if s.error {
+                    RichText::new(&s.text).color(ERROR_COLOR)
                 } else {
-                    ui.label(&s.text);
-                }
+                    RichText::new(&s.text)
+                };
+                ui.with_layout(egui::Layout::left_to_right(egui::Align::Center), |ui| {
+                    ui.add(egui::Label::new(text).wrap());
+                });
             }
-            ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
-                let renderer = match &self.gpu {
-                    Some(a) => format!("GPU: {a}"),
-                    None => "egui painter (no wgpu)".to_owned(),
-                };
-                ui.label(RichText::new(renderer).weak());
-                ui.separator();
-                let refine = match self.workspace {
-                    Workspace::Curves => self.curves.cache.last_update_time(),
-                    Workspace::Surfaces => self.surfaces.cache.last_update_time(),
-                };
-                ui.label(
-                    RichText::new(format!("refine {:.2} ms", refine.as_secs_f64() * 1e3)).weak(),
-                );
-                ui.separator();
-                let file = match &self.project_path {
-                    Some(p) => p.display().to_string(),
-                    None => "unsaved project".to_owned(),
-                };
-                let modified = if self.editor.is_modified() {
-                    " •"
-                } else {
-                    ""
-                };
-                ui.label(RichText::new(format!("{file}{modified}")).weak());
-            });
         });
     }
 
