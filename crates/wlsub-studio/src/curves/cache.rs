@@ -475,7 +475,7 @@ impl RefineCache {
             .with_max_points(MAX_REFINED_POINTS);
         CurveRefinement::new(&scheme, &curve.points, &opts)
             .map(|r| Levels::Local(Box::new(r)))
-            .map_err(|e| e.to_string())
+            .map_err(crate::files::refine_error)
     }
 
     fn update_reports(&mut self, doc: &Document) {
@@ -689,7 +689,7 @@ mod tests {
         assert!(
             r.error
                 .as_deref()
-                .is_some_and(|e| e.contains("more than the limit"))
+                .is_some_and(|e| e.contains("more than the") && e.contains("use fewer levels"))
         );
         assert_eq!(r.finest().map(<[_]>::len), Some(8 * 32));
         // Data that cannot be refined shows no stale curve.

@@ -126,7 +126,7 @@ fn export_document_curve(
                 .with_start_level(s.start_level)
                 .with_closed(c.closed)
                 .with_max_points(MAX_EXPORT_CURVE_POINTS);
-            CurveRefinement::new(&scheme, &c.points, &opts).map_err(|e| e.to_string())
+            CurveRefinement::new(&scheme, &c.points, &opts).map_err(refine_error)
         })
         .map_err(cannot)?;
     let points = refined.finest();
@@ -157,7 +157,23 @@ pub fn refine_net(
     s: &ComparedSurfaceScheme,
 ) -> Result<SurfaceRefinement, String> {
     let core = net.to_core()?;
-    SurfaceRefinement::new(scheme, &core, &workspace_options(s)).map_err(|e| e.to_string())
+    SurfaceRefinement::new(scheme, &core, &workspace_options(s)).map_err(refine_error)
+}
+
+/// A refinement's error as the editor and `wlsub export` say it: their size limits are fixed
+/// (a larger curve or surface would stall the editor), so the way out is fewer levels or the
+/// command line's `wlsub refine`, which has none.
+pub(crate) fn refine_error(e: wlsub_core::SchemeError) -> String {
+    match e {
+        wlsub_core::SchemeError::OutputTooLarge {
+            levels,
+            points,
+            limit,
+        } => format!(
+            "{levels} levels would make {points} points, more than the {limit} the editor refines; use fewer levels, or `wlsub refine` for more"
+        ),
+        e => e.to_string(),
+    }
 }
 
 /// The levels of `s` within the surface workspace's size limit.
@@ -176,7 +192,7 @@ pub fn refine_cage(
     s: &ComparedSurfaceScheme,
 ) -> Result<MeshRefinement, String> {
     let mesh = cage.to_core()?;
-    MeshRefinement::new(scheme, &mesh, &workspace_options(s)).map_err(|e| e.to_string())
+    MeshRefinement::new(scheme, &mesh, &workspace_options(s)).map_err(refine_error)
 }
 
 /// The document's control mesh refined by surface scheme `scheme` (its finest level), or None

@@ -47,7 +47,8 @@ pub struct SurfaceResult {
     pub(crate) wire: Arc<Vec<[u32; 2]>>,
     pub(crate) revision: u64,
     pub(crate) changes: ChangeLog,
-    /// Why the current settings could not be refined (the surface shown is the last good one).
+    /// Why the current settings could not be refined (the surface shown, if any, is the last
+    /// good one of the same control).
     pub error: Option<String>,
 }
 
@@ -112,6 +113,17 @@ impl SurfaceResult {
     /// The refinement the buffers show: the preview during a drag, else the full one.
     fn drawn(&self) -> Option<&SurfaceRefinement> {
         self.preview.as_ref().or(self.refinement.as_ref())
+    }
+
+    /// The refinement failed with `error`. The last good surface stays on show only if it was
+    /// made from the same control net or cage (a scheme setting is what fails, and the old
+    /// surface says "unchanged"); a surface of another control would show what is not there.
+    fn fail(&mut self, error: String, same_control: bool) {
+        if !same_control {
+            *self = SurfaceResult::default();
+        }
+        self.end_preview();
+        self.error = Some(error);
     }
 
     /// Makes every buffer again from the drawn refinement, under a fresh revision.
@@ -668,8 +680,8 @@ impl SurfaceCache {
             match result {
                 Ok(r) => cell.result = SurfaceResult::from_refinement(r),
                 Err(e) => {
-                    cell.result.end_preview();
-                    cell.result.error = Some(e);
+                    let same_net = cell.key.as_ref().is_some_and(|k| k.net == sd.net);
+                    cell.result.fail(e, same_net);
                 }
             }
             cell.key = Some(SurfaceKey::of(&sd.net, s));
@@ -708,8 +720,8 @@ impl SurfaceCache {
         match result {
             Ok(r) => cell.result = SurfaceResult::from_mesh(r),
             Err(e) => {
-                cell.result.end_preview();
-                cell.result.error = Some(e);
+                let same_cage = cell.mesh_key.as_ref().is_some_and(|k| k.same_cage(cage));
+                cell.result.fail(e, same_cage);
             }
         }
         cell.mesh_key = Some(MeshKey::of(cage, s));

@@ -112,6 +112,14 @@ impl View3dState {
     }
 }
 
+/// The radius of the visible control vertices' dots (points) in a view of `area` square
+/// points: 4, or less when `visible` dots would cover the view (at least 1.5, still a target to
+/// pick).
+pub(crate) fn marker_radius(area: f32, visible: usize) -> f32 {
+    let spacing = (area.max(1.0) / visible.max(1) as f32).sqrt();
+    (0.3 * spacing).clamp(1.5, 4.0)
+}
+
 fn vec3(p: [f64; 3]) -> Vec3 {
     Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32)
 }
@@ -257,11 +265,13 @@ pub fn surface_view_ui(
                 .filter(|&i| o.hidden.get(i) == Some(&back))
                 .and_then(|i| o.slot.get(i).copied())
         };
-        // Hidden vertices first, dimmed; the visible ones over them.
+        // Hidden vertices first, dimmed; the visible ones over them. A cage as dense as a scan
+        // gets dots small enough to leave the surface between them visible.
+        let radius = marker_radius(rect.width() * rect.height(), o.front.len());
         scene.points.push(PointLayer3d {
             positions: o.back.clone(),
             color: [255, 255, 255, 70],
-            radius_px: 3.0,
+            radius_px: 0.75 * radius,
             revision: o.revision,
             visible: opts.control_net,
             highlighted: in_layer(true),
@@ -269,7 +279,7 @@ pub fn surface_view_ui(
         scene.points.push(PointLayer3d {
             positions: o.front.clone(),
             color: [255, 255, 255, 255],
-            radius_px: 4.0,
+            radius_px: radius,
             revision: o.revision,
             visible: opts.control_net,
             highlighted: in_layer(false),
@@ -463,6 +473,27 @@ fn paint_lines_with_egui(
                     Stroke::new(1.0, Color32::from_rgba_unmultiplied(20, 20, 20, ca)),
                 );
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::marker_radius;
+
+    /// A cube's eight dots keep their size; the 49 000 visible vertices of a scanned cage in a
+    /// 420 × 740 view get the smallest dot (their spacing is about 2.5 points); in between the
+    /// dots shrink as the cage gets denser.
+    #[test]
+    fn dots_shrink_only_for_dense_cages() {
+        let area = 420.0 * 740.0;
+        assert_eq!(marker_radius(area, 8), 4.0);
+        assert_eq!(marker_radius(area, 49_000), 1.5);
+        let mut last = f32::INFINITY;
+        for n in [0, 1, 100, 1_000, 3_000, 10_000, 100_000, usize::MAX] {
+            let r = marker_radius(area, n);
+            assert!((1.5..=4.0).contains(&r) && r <= last, "{n}: {r}");
+            last = r;
         }
     }
 }

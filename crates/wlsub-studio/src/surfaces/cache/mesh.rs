@@ -73,6 +73,11 @@ impl MeshKey {
         self.params == s.params && self.levels == s.levels && self.start_level == s.start_level
     }
 
+    /// Whether the key's cage is `cage`, vertex for vertex.
+    pub(super) fn same_cage(&self, cage: &MeshCage) -> bool {
+        self.cage == *cage
+    }
+
     pub(super) fn is_for(&self, cage: &MeshCage, s: &ComparedSurfaceScheme) -> bool {
         self.same_scheme(s) && self.cage == *cage
     }
@@ -228,5 +233,55 @@ mod tests {
         assert!(cache.update(&doc, false));
         assert!(cache.result(0).and_then(|r| r.grid()).is_some());
         assert!(cache.result(0).and_then(|r| r.mesh_surface()).is_none());
+    }
+
+    /// A scheme setting that cannot be refined leaves the last good surface of the same cage on
+    /// show; a cage that cannot be refined (a new one, or the old one moved) shows none: a
+    /// surface of another cage would show what is not there.
+    #[test]
+    fn failures_show_the_last_surface_of_the_same_cage_only() {
+        let sphere = |n| {
+            MeshRecipe::NoisySphere {
+                n,
+                sigma: 0.0,
+                outliers: 0,
+                outlier_scale: 1.0,
+                seed: 1,
+            }
+            .cage()
+            .expect("sphere")
+        };
+        let mut doc = Document::example();
+        doc.surfaces.mesh = Some(sphere(20));
+        doc.surfaces.schemes.truncate(1);
+        doc.surfaces.schemes[0].levels = 2;
+        let mut cache = SurfaceCache::default();
+        cache.update(&doc, false);
+        let shown = |cache: &SurfaceCache| cache.result(0).expect("result").has_mesh();
+        let error = |cache: &SurfaceCache| cache.result(0).expect("result").error.clone();
+        assert!(shown(&cache) && error(&cache).is_none());
+        // 9 600 corners · 4^5 vertices at 6 levels: more than the editor refines.
+        doc.surfaces.schemes[0].levels = 6;
+        cache.update(&doc, false);
+        let e = error(&cache).expect("too many points");
+        assert!(e.contains("use fewer levels, or `wlsub refine`"), "{e}");
+        assert!(shown(&cache), "the sphere's last surface stays");
+        // Another cage at the same setting: nothing of the first one's surface is left.
+        doc.surfaces.mesh = Some(sphere(21));
+        cache.update(&doc, false);
+        assert!(error(&cache).is_some() && !shown(&cache));
+        // Back to a level that refines: the new cage's own surface.
+        doc.surfaces.schemes[0].levels = 2;
+        cache.update(&doc, false);
+        assert!(error(&cache).is_none() && shown(&cache));
+        // The cage moved while the setting fails: its old surface would be out of date.
+        doc.surfaces.schemes[0].levels = 6;
+        cache.update(&doc, false);
+        assert!(shown(&cache));
+        if let Some(m) = doc.surfaces.mesh.as_mut() {
+            m.vertices[0][2] += 0.5;
+        }
+        cache.update(&doc, false);
+        assert!(error(&cache).is_some() && !shown(&cache));
     }
 }
