@@ -178,7 +178,7 @@ pub enum SaveChoice {
 /// The question asked before unsaved work of `name` is replaced by `what` ("quitting").
 pub fn save_discard_cancel_ui(ctx: &egui::Context, name: &str, what: &str) -> Option<SaveChoice> {
     let mut choice = None;
-    egui::Modal::new(egui::Id::unique("confirm discard")).show(ctx, |ui| {
+    let modal = egui::Modal::new(egui::Id::unique("confirm discard")).show(ctx, |ui| {
         ui.heading(format!("Save changes to {name} before {what}?"));
         ui.label("Your changes will be lost if you don't save them.");
         ui.horizontal(|ui| {
@@ -193,5 +193,9 @@ pub fn save_discard_cancel_ui(ctx: &egui::Context, name: &str, what: &str) -> Op
             }
         });
     });
+    // Escape (or a click beside the question) is Cancel: it keeps everything as it is.
+    if choice.is_none() && modal.should_close() {
+        choice = Some(SaveChoice::Cancel);
+    }
     choice
 }

@@ -89,6 +89,15 @@ fn new_open_and_presets_ask_before_discarding_unsaved_work() {
     click_button(&mut h, "Cancel");
     assert_eq!(h.state().document(), &edited);
     assert!(h.state().editor().can_undo());
+    // Escape is Cancel too, for Quit as for the rest: the editor stays, the work with it.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Q);
+    h.run();
+    assert!(h.state().asking_to_save());
+    h.key_press(Key::Escape);
+    h.run();
+    assert!(!h.state().asking_to_save());
+    assert_eq!(h.state().document(), &edited);
+    assert!(h.state().editor().is_modified());
 
     // A preset from the menu asks too; Discard loads it.
     h.get_by_label("File").click();
