@@ -256,9 +256,9 @@ pub fn read_obj<R: Read>(reader: R) -> Result<PolyMesh, MeshReadError> {
     };
     // The faces' own faults first: a degenerate face may be what leaves a vertex unused.
     let mesh = PolyMesh::new_named(vertices, &faces, names).map_err(MeshReadError::Mesh)?;
-    let declared = vertex_lines(&bytes);
-    if declared > mesh.vertices().len() {
-        let isolated = declared - mesh.vertices().len();
+    // Fewer vertices read than written: some no face uses, or vertices of several objects
+    // joined where they coincide (which is no fault).
+    if vertex_lines(&bytes) > mesh.vertices().len() {
         let lines = lines();
         let mut used = vec![false; lines.vertex_lines.len()];
         for &k in &lines.face_vertices {
@@ -266,17 +266,14 @@ pub fn read_obj<R: Read>(reader: R) -> Result<PolyMesh, MeshReadError> {
                 *u = true;
             }
         }
-        let message = match used.iter().position(|&u| !u) {
-            Some(k) if file().is_some() => format!(
+        if let Some(k) = used.iter().position(|&u| !u) {
+            let isolated = used.iter().filter(|&&u| !u).count();
+            return Err(MeshReadError::Mesh(SchemeError::InvalidInput(format!(
                 "vertex {} is isolated: no face uses it{}",
                 lines.vertex_name(k),
                 super::isolated_count(isolated)
-            ),
-            _ => format!(
-                "{isolated} of the file's {declared} vertices are isolated: no face uses them"
-            ),
-        };
-        return Err(MeshReadError::Mesh(SchemeError::InvalidInput(message)));
+            ))));
+        }
     }
     Ok(mesh)
 }

@@ -628,6 +628,22 @@ fn obj_messages_name_the_files_vertices_and_lines() {
     }
 }
 
+/// Objects of one file are joined where their vertices coincide: two triangles written as two
+/// objects with their own vertex lines make one mesh of four vertices, not two unused ones.
+#[test]
+fn objects_joined_at_coincident_vertices_are_not_isolated() {
+    let text = "o a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\no b\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 4 6 5\n";
+    let mesh = read_obj(text.as_bytes()).expect("two objects, one mesh");
+    assert_eq!((mesh.vertices().len(), mesh.face_count()), (4, 2));
+    assert_eq!(mesh.edge_count(), 5, "the diagonal is shared");
+    // An unused vertex beside them is still named.
+    let lonely = format!("{text}v 7 7 7\n");
+    let e = read_obj(lonely.as_bytes())
+        .expect_err("isolated")
+        .to_string();
+    assert!(e.contains("vertex 7 (line 11) is isolated"), "{e}");
+}
+
 /// The cube written with its vertices in any order, among comment lines, with one face made
 /// degenerate or one vertex left unused: the message names that vertex and face by the file's
 /// numbers and lines.
