@@ -5,8 +5,9 @@
 //! hands keys only to a window that was given the focus, so every shortcut and every text field
 //! (the built-in file dialog's name field among them) would be dead. When the pointer is over the
 //! editor's unfocused window and the X focus belongs to no window at all, the editor takes it,
-//! as a window manager would. With a window manager the focus always belongs to some window, so
-//! the editor never takes it from anyone.
+//! as a window manager would, and gives it back (to `PointerRoot`) when the pointer leaves, so
+//! that the other windows of such a session get their keys as before. With a window manager the
+//! focus always belongs to some window, so the editor never takes it from anyone.
 
 use std::time::{Duration, Instant};
 
@@ -18,6 +19,9 @@ pub(super) struct BareXFocus {
     #[cfg(target_os = "linux")]
     x: Option<linux::XWindow>,
     last_try: Option<Instant>,
+    /// The editor holds the focus it took.
+    #[cfg(target_os = "linux")]
+    taken: bool,
 }
 
 impl BareXFocus {
@@ -29,11 +33,13 @@ impl BareXFocus {
             #[cfg(target_os = "linux")]
             x: linux::XWindow::of(cc),
             last_try: None,
+            #[cfg(target_os = "linux")]
+            taken: false,
         }
     }
 
     /// Called once a frame: takes the keyboard focus if the window lacks it while the pointer
-    /// is over it and no window has it.
+    /// is over it and no window has it; gives back what it took when the pointer has left.
     pub(super) fn frame(&mut self, ctx: &egui::Context) {
         let (unfocused, hovered) = ctx.input(|i| {
             (
@@ -41,16 +47,27 @@ impl BareXFocus {
                 i.pointer.hover_pos().is_some(),
             )
         });
+        #[cfg(target_os = "linux")]
+        if self.taken && !hovered {
+            self.taken = false;
+            if let Some(x) = &self.x
+                && x.give_back().is_err()
+            {
+                self.x = None;
+            }
+            return;
+        }
         if !(unfocused && hovered) || self.last_try.is_some_and(|t| t.elapsed() < RETRY) {
             return;
         }
         self.last_try = Some(Instant::now());
         #[cfg(target_os = "linux")]
-        if let Some(x) = &self.x
-            && x.take_if_unowned().is_err()
-        {
-            // The server went away or refused: leave focus to whoever manages it.
-            self.x = None;
+        if let Some(x) = &self.x {
+            match x.take_if_unowned() {
+                Ok(taken) => self.taken = taken,
+                // The server went away or refused: leave focus to whoever manages it.
+                Err(_) => self.x = None,
+            }
         }
     }
 }
@@ -93,6 +110,17 @@ mod linux {
                 .check()?;
             self.conn.flush()?;
             Ok(true)
+        }
+
+        /// Returns the focus to `PointerRoot` if the window still has it (nobody else took it).
+        pub(super) fn give_back(&self) -> Result<(), Box<dyn std::error::Error>> {
+            if self.conn.get_input_focus()?.reply()?.focus == self.window {
+                self.conn
+                    .set_input_focus(InputFocus::POINTER_ROOT, POINTER_ROOT, x11rb::CURRENT_TIME)?
+                    .check()?;
+                self.conn.flush()?;
+            }
+            Ok(())
         }
     }
 }
