@@ -379,6 +379,8 @@ fn surface_text(params: &SurfaceParams, rules: &SurfaceRules) -> String {
 pub struct RefineArgs {
     pub input: PathBuf,
     pub output: PathBuf,
+    /// `--format`: the output format whatever the output's name says.
+    pub format: Option<String>,
     pub levels: u32,
     pub start_level: u32,
     pub closed: bool,
@@ -403,13 +405,21 @@ enum OutputFormat {
     Json,
 }
 
-fn output_format(path: &Path) -> Result<OutputFormat> {
-    match path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .as_deref()
-    {
+/// Whether a path given for a file is `-`: standard input or output.
+pub fn is_stdio(path: &Path) -> bool {
+    path.as_os_str() == "-"
+}
+
+/// The output format: `--format` if given, else the output's extension; CSV on standard output.
+fn output_format(path: &Path, format: Option<&str>) -> Result<OutputFormat> {
+    let by_name = if is_stdio(path) {
+        Some("csv".to_owned())
+    } else {
+        path.extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+    };
+    match format.map(str::to_owned).or(by_name).as_deref() {
         Some("csv") => Ok(OutputFormat::Csv),
         Some("obj") => Ok(OutputFormat::Obj),
         Some("json") => Ok(OutputFormat::Json),
@@ -462,12 +472,16 @@ fn parse_grid(s: &str) -> Result<(usize, usize)> {
 /// output file (atomically; nothing is written on error). A net written as CSV is never held
 /// whole: its last level is computed and written a block of rows at a time.
 pub fn refine(args: &RefineArgs) -> Result<()> {
-    let format = output_format(&args.output)?;
+    let format = output_format(&args.output, args.format.as_deref())?;
     check_not_input(&args.input, &args.output)?;
     let budget = memory::budget(args.max_memory.as_deref())?;
-    let file =
-        File::open(&args.input).with_context(|| format!("cannot open {}", shown(&args.input)))?;
-    let table = wio::read_points_csv(file).with_context(|| shown(&args.input))?;
+    let table = if is_stdio(&args.input) {
+        wio::read_points_csv(std::io::stdin().lock()).context("standard input")?
+    } else {
+        let file = File::open(&args.input)
+            .with_context(|| format!("cannot open {}", shown(&args.input)))?;
+        wio::read_points_csv(file).with_context(|| shown(&args.input))?
+    };
     let opts = RefineOptions::default()
         .with_levels(args.levels)
         .with_start_level(args.start_level)
@@ -652,11 +666,21 @@ fn overflow_error<const E: usize>(index: usize, input: &[[f64; E]]) -> anyhow::E
 }
 
 /// Writes the output file atomically with `write`.
-fn write_output(
+/// Writes the output file atomically, or to standard output for `-` (where a reader that stops
+/// early, as `| head` does, is no error: nothing more is wanted).
+pub fn write_output(
     path: &Path,
     write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<()> {
-    wio::write_atomic(path, write).with_context(|| format!("cannot write {}", path.display()))
+    if !is_stdio(path) {
+        return wio::write_atomic(path, write)
+            .with_context(|| format!("cannot write {}", path.display()));
+    }
+    let mut out = std::io::BufWriter::with_capacity(1 << 16, std::io::stdout().lock());
+    match write(&mut out).and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => r.context("cannot write to standard output"),
+    }
 }
 
 /// `wlsub analyze`.

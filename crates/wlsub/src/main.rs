@@ -62,11 +62,16 @@ enum Command {
     /// Refine a polygon (or a control net with --grid) from CSV, or a polygon mesh from OBJ
     /// (an input named .obj; any faces, boundaries allowed; b = 2).
     Refine {
-        /// Input: CSV, one point per line, 2 or 3 numbers; or an OBJ polygon mesh (named .obj).
+        /// Input: CSV, one point per line, 2 or 3 numbers; or an OBJ polygon mesh (named .obj);
+        /// `-` reads CSV from standard input.
         input: PathBuf,
-        /// Output file: .csv, .obj or .json.
+        /// Output file: .csv, .obj or .json; `-` writes to standard output (CSV, or the
+        /// --format; OBJ for a mesh).
         #[arg(short, long)]
         output: PathBuf,
+        /// The output format, whatever the output's name says (for `-o -`).
+        #[arg(long, value_parser = ["csv", "obj", "json"])]
+        format: Option<String>,
         /// Number of refinement steps.
         #[arg(long, default_value_t = 4)]
         levels: u32,
@@ -266,8 +271,12 @@ fn main() -> ExitCode {
             max_memory,
             scheme,
             flip_normals,
+            format,
             ..
         }) if mesh::is_obj(&input) => mesh::mesh_scheme(&scheme, &fit, &combine).and_then(|s| {
+            if format.as_deref().is_some_and(|f| f != "obj") {
+                anyhow::bail!("a mesh refines to OBJ; --format {} is for points and nets", format.unwrap_or_default());
+            }
             if closed || wrap != "none" {
                 anyhow::bail!(
                     "--closed and --wrap are for polygons and nets; a mesh's faces say where it is closed"
@@ -296,9 +305,11 @@ fn main() -> ExitCode {
             scheme,
             flip_normals,
             with,
+            format,
         }) => commands::refine(&commands::RefineArgs {
             input,
             output,
+            format,
             levels,
             start_level,
             closed,

@@ -84,7 +84,7 @@ pub fn refine_obj(
     max_memory: Option<&str>,
     flip: bool,
 ) -> Result<()> {
-    if !is_obj(output) {
+    if !is_obj(output) && !crate::commands::is_stdio(output) {
         bail!(
             "a mesh refines to an OBJ file: name the output .obj, not {}",
             quote_limited(&output.display().to_string(), 200)
@@ -109,7 +109,7 @@ pub fn refine_obj(
     if let Some(w) = wlsub_core::robust::fallback_warning(windows, fallbacks) {
         eprintln!("warning: {w}");
     }
-    wlsub_core::io::write_atomic(output, |w| {
+    crate::commands::write_output(output, |w| {
         writeln!(
             w,
             "# wlsub refined mesh, {} vertices, {} faces, {}",
@@ -119,7 +119,6 @@ pub fn refine_obj(
         )?;
         write_mesh_obj(w, "mesh", &fine)
     })
-    .with_context(|| format!("cannot write {}", output.display()))
 }
 
 fn check_sides(n: Option<usize>) -> Result<usize> {

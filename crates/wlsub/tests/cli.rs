@@ -11,7 +11,7 @@ use wlsub_core::{
     WindowKind,
 };
 
-use common::{TempDir, s, stderr, stdout, wlsub};
+use common::{TempDir, s, stderr, stdout, wlsub, wlsub_with_stdin};
 
 fn json(args: &[&str]) -> Value {
     let o = wlsub(args);
@@ -449,6 +449,72 @@ fn bad_input_gets_one_clear_line_and_no_output() {
     let binary = dir.path("binary.csv");
     std::fs::write(&binary, [0xff, 0xfe, 0x00, 0x41]).expect("write");
     fails(&["refine", s(&binary), "-o", o], "line 1", &out);
+}
+
+/// `-` is standard input and output, as for other Unix tools: piped points refine to the bytes
+/// the output file would hold, in each format, a mesh too; and a reader that stops early (as
+/// `| head` does) is no error.
+#[test]
+fn a_dash_refines_from_standard_input_to_standard_output() {
+    let dir = TempDir::new("stdio");
+    let points = "0,0\n1,1\n2,0\n3,1.5\n4,0\n5,1\n";
+    let input = dir.file("in.csv", points);
+    for (format, name) in [("csv", "out.csv"), ("json", "out.json"), ("obj", "out.obj")] {
+        let file = dir.path(name);
+        let o = wlsub(&["refine", s(&input), "-o", s(&file), "--levels", "3"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let args = [
+            "refine", "-", "-o", "-", "--levels", "3", "--format", format,
+        ];
+        let piped = wlsub_with_stdin(&args, points.as_bytes());
+        assert!(piped.status.success(), "{format}: {}", stderr(&piped));
+        assert_eq!(
+            piped.stdout,
+            std::fs::read(&file).expect("file"),
+            "{format}"
+        );
+    }
+    // Without --format, standard output is CSV.
+    let piped = wlsub_with_stdin(
+        &["refine", "-", "-o", "-", "--levels", "3"],
+        points.as_bytes(),
+    );
+    assert_eq!(
+        piped.stdout,
+        std::fs::read(dir.path("out.csv")).expect("csv")
+    );
+    // A mesh writes OBJ to standard output.
+    let cage =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/meshes/cube.obj");
+    let file = dir.path("cube.obj");
+    assert!(
+        wlsub(&["refine", s(&cage), "-o", s(&file), "--levels", "2"])
+            .status
+            .success()
+    );
+    let o = wlsub(&["refine", s(&cage), "-o", "-", "--levels", "2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(o.stdout, std::fs::read(&file).expect("obj"));
+    // Bad input on standard input: one line, as for files.
+    let o = wlsub_with_stdin(&["refine", "-", "-o", "-"], b"1,2\n3,x\n");
+    assert!(!o.status.success() && o.stdout.is_empty());
+    assert!(
+        stderr(&o).contains("line 2: 'x' is not a number"),
+        "{}",
+        stderr(&o)
+    );
+    // 6 · 2^16 lines, far more than a pipe holds: the reader takes a few and goes away.
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_wlsub"))
+        .args(["refine", s(&input), "-o", "-", "--levels", "16"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run");
+    let mut first = [0u8; 64];
+    std::io::Read::read_exact(child.stdout.as_mut().expect("stdout"), &mut first).expect("read");
+    drop(child.stdout.take());
+    let o = child.wait_with_output().expect("wait");
+    assert!(o.status.success() && o.stderr.is_empty(), "{}", stderr(&o));
 }
 
 #[test]
