@@ -431,8 +431,12 @@ fn output_format(path: &Path, format: Option<&str>) -> Result<OutputFormat> {
 }
 
 /// Fails if `output` names the file `input` (the same path, a link to it, or another name of
-/// it): refining into it would replace the data the result is made from.
+/// it): refining into it would replace the data the result is made from. `-` is a stream, not
+/// the file of that name.
 pub fn check_not_input(input: &Path, output: &Path) -> Result<()> {
+    if is_stdio(input) || is_stdio(output) {
+        return Ok(());
+    }
     let (Ok(a), Ok(b)) = (std::fs::metadata(input), std::fs::metadata(output)) else {
         return Ok(());
     };

@@ -474,11 +474,16 @@ fn a_dash_refines_from_standard_input_to_standard_output() {
             "{format}"
         );
     }
-    // Without --format, standard output is CSV.
-    let piped = wlsub_with_stdin(
-        &["refine", "-", "-o", "-", "--levels", "3"],
-        points.as_bytes(),
-    );
+    // Without --format, standard output is CSV; a file named `-` where it runs is not the
+    // stream, nor the input the output would replace.
+    std::fs::write(dir.path("-"), points).expect("a file named -");
+    let piped = std::process::Command::new(env!("CARGO_BIN_EXE_wlsub"))
+        .args(["refine", "-", "-o", "-", "--levels", "3"])
+        .current_dir(dir.path(""))
+        .stdin(std::fs::File::open(&input).expect("input"))
+        .output()
+        .expect("run");
+    assert!(piped.status.success(), "{}", stderr(&piped));
     assert_eq!(
         piped.stdout,
         std::fs::read(dir.path("out.csv")).expect("csv")
