@@ -46,10 +46,10 @@ pub struct MeshLayer {
     pub color: [u8; 4],
     /// Change counter: buffers are uploaded again only when it changes.
     pub revision: u64,
-    /// When `Some` and the vertex and index counts are unchanged, only these
-    /// vertices (positions and normals) changed since the previous revision;
-    /// the triangles are kept.
-    pub dirty: Option<Range<usize>>,
+    /// When `Some` and the vertex and index counts are unchanged, only the
+    /// vertices (positions and normals) in these ranges changed since the
+    /// previous revision; the triangles are kept.
+    pub dirty: Option<Vec<Range<usize>>>,
     /// Draw the layer at all.
     pub visible: bool,
 }
@@ -70,6 +70,10 @@ pub struct LineLayer3d {
     pub width_px: f32,
     /// Change counter: the segments are uploaded again only when it changes.
     pub revision: u64,
+    /// When `Some` and the position and segment counts are unchanged, only the
+    /// segments in these ranges (indices into `segments`) changed since the
+    /// previous revision.
+    pub dirty: Option<Vec<Range<usize>>>,
     /// Draw the layer at all.
     pub visible: bool,
 }
@@ -782,17 +786,25 @@ fn upload_mesh(
         Some(u) if shape(&u) && u.revision == layer.revision => return draw(&u),
         Some(u)
             if shape(&u)
-                && let Some(range) = &layer.dirty =>
+                && let Some(ranges) = &layer.dirty =>
         {
-            let start = range.start.min(n);
-            let end = range.end.min(n);
-            if start < end {
-                let offset = start as u64 * VEC3_BYTES;
-                gpu.positions
-                    .write(queue, offset, bytemuck::cast_slice(&positions[start..end]));
-                if own_normals {
-                    gpu.normals
-                        .write(queue, offset, bytemuck::cast_slice(&normals[start..end]));
+            for range in ranges {
+                let start = range.start.min(n);
+                let end = range.end.min(n);
+                if start < end {
+                    let offset = start as u64 * VEC3_BYTES;
+                    gpu.positions.write(
+                        queue,
+                        offset,
+                        bytemuck::cast_slice(&positions[start..end]),
+                    );
+                    if own_normals {
+                        gpu.normals.write(
+                            queue,
+                            offset,
+                            bytemuck::cast_slice(&normals[start..end]),
+                        );
+                    }
                 }
             }
             let u = MeshUploaded {
@@ -847,21 +859,41 @@ fn upload_lines(
     layer: &LineLayer3d,
 ) -> u32 {
     let key = (layer.revision, layer.positions.len(), layer.segments.len());
-    if let Some((r, p, s, count)) = gpu.uploaded
-        && (r, p, s) == key
-    {
-        return count;
-    }
     let positions: &[[f32; 3]] = &layer.positions;
-    let segments: Vec<[f32; 6]> = layer
-        .segments
-        .iter()
-        .filter_map(|&[a, b]| {
-            let a = positions.get(a as usize)?;
-            let b = positions.get(b as usize)?;
-            Some([a[0], a[1], a[2], b[0], b[1], b[2]])
-        })
-        .collect();
+    let instance = |&[a, b]: &[u32; 2]| {
+        let a = positions.get(a as usize)?;
+        let b = positions.get(b as usize)?;
+        Some([a[0], a[1], a[2], b[0], b[1], b[2]])
+    };
+    match gpu.uploaded {
+        Some((r, p, s, count)) if (r, p, s) == key => return count,
+        // Every segment was drawable, so instance i is segment i: rewrite the changed ones.
+        Some((_, p, s, count))
+            if (p, s) == (key.1, key.2)
+                && count as usize == s
+                && let Some(ranges) = &layer.dirty =>
+        {
+            for range in ranges {
+                let (start, end) = (range.start.min(s), range.end.min(s));
+                let Some(changed) = layer.segments[start..end]
+                    .iter()
+                    .map(instance)
+                    .collect::<Option<Vec<[f32; 6]>>>()
+                else {
+                    continue;
+                };
+                gpu.segments.write(
+                    queue,
+                    start as u64 * SEGMENT_BYTES,
+                    bytemuck::cast_slice(&changed),
+                );
+            }
+            gpu.uploaded = Some((key.0, key.1, key.2, count));
+            return count;
+        }
+        _ => {}
+    }
+    let segments: Vec<[f32; 6]> = layer.segments.iter().filter_map(instance).collect();
     let Ok(count) = u32::try_from(segments.len()) else {
         gpu.uploaded = None;
         return 0;

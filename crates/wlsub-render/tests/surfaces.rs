@@ -198,6 +198,7 @@ fn wire_on_surface_shows_and_wire_behind_is_hidden() {
         color: GREEN,
         width_px: 3.0,
         revision: 0,
+        dirty: None,
         visible: true,
     });
     let img = render(&s, "surface_wire");
@@ -343,7 +344,7 @@ fn dirty_vertex_range_moves_only_those_vertices() {
     p[3][2] = 0.0;
     m.positions = Arc::new(p);
     m.revision = 1;
-    m.dirty = Some(2..4);
+    m.dirty = Some(std::iter::once(2..4).collect());
     let img = render(&m);
     img.save_if_asked("surface_dirty");
     let (x, y) = px(Vec3::new(0.0, 0.0, 0.6));
@@ -509,6 +510,7 @@ fn wavy_surface_with_wireframe_and_control_net() {
                 color: [20, 30, 40, 255],
                 width_px: 1.2,
                 revision: 0,
+                dirty: None,
                 visible: true,
             },
             LineLayer3d {
@@ -517,6 +519,7 @@ fn wavy_surface_with_wireframe_and_control_net() {
                 color: [240, 170, 40, 255],
                 width_px: 2.0,
                 revision: 0,
+                dirty: None,
                 visible: true,
             },
         ],
@@ -546,4 +549,104 @@ fn wavy_surface_with_wireframe_and_control_net() {
     img.save_if_asked("surface_wavy");
     assert_ne!(img.at(240, 180), [28, 30, 36, 255], "surface in the middle");
     assert_eq!(img.at(1, 1), [28, 30, 36, 255], "background in the corner");
+}
+
+/// Several dirty ranges, of mesh vertices and of line segments: the vertices and segments in
+/// them move, the others stay as uploaded even though their data changed (so what is drawn is
+/// the partial upload, not a full one).
+#[test]
+fn dirty_ranges_rewrite_only_the_vertices_and_segments_in_them() {
+    let gpu = gpu();
+    let mut renderer = SurfaceRenderer::new(&gpu.device, wgpu::TextureFormat::Rgba8Unorm);
+    // Three quads side by side (x in −0.9…−0.3, −0.3…0.3, 0.3…0.9), z in −0.3…0.3.
+    let quads = |z: f32| -> Vec<[f32; 3]> {
+        (0..3)
+            .flat_map(|k| {
+                let x = -0.9 + 0.6 * k as f32;
+                [
+                    [x, 0.0, -z],
+                    [x + 0.6, 0.0, -z],
+                    [x + 0.6, 0.0, z],
+                    [x, 0.0, z],
+                ]
+            })
+            .collect()
+    };
+    let mut mesh = MeshLayer {
+        positions: Arc::new(quads(0.3)),
+        normals: Arc::new(vec![[0.0, -1.0, 0.0]; 12]),
+        triangles: Arc::new(
+            (0..3)
+                .flat_map(|k| [0, 1, 2, 0, 2, 3].map(|i| 4 * k + i))
+                .collect(),
+        ),
+        color: ORANGE,
+        revision: 0,
+        dirty: None,
+        visible: true,
+    };
+    // Three horizontal wires in front of the quads, at z = 0.45 (above them).
+    let wire = |z: f32| -> Vec<[f32; 3]> {
+        (0..3)
+            .flat_map(|k| {
+                let x = -0.9 + 0.6 * k as f32;
+                [[x + 0.05, -0.1, z], [x + 0.55, -0.1, z]]
+            })
+            .collect()
+    };
+    let mut lines = LineLayer3d {
+        positions: Arc::new(wire(0.45)),
+        segments: Arc::new(vec![[0, 1], [2, 3], [4, 5]]),
+        color: GREEN,
+        width_px: 3.0,
+        revision: 0,
+        dirty: None,
+        visible: true,
+    };
+    let mut draw = |mesh: &MeshLayer, lines: &LineLayer3d| {
+        let mut s = scene(vec![mesh.clone()]);
+        s.lines.push(lines.clone());
+        let data = renderer
+            .render_to_rgba(&gpu.device, &gpu.queue, &s, &camera(), [W, H])
+            .expect("render");
+        Image::new(W, H, data)
+    };
+    let _ = draw(&mesh, &lines);
+    // Everything grows to z = ±0.8 and the wires drop to z = −0.6, but only quads 0 and 2
+    // and wires 0 and 2 are said to have changed.
+    mesh.positions = Arc::new(quads(0.8));
+    mesh.revision = 1;
+    mesh.dirty = Some(vec![0..4, 8..12]);
+    lines.positions = Arc::new(wire(-0.6));
+    lines.revision = 1;
+    lines.dirty = Some(vec![0..1, 2..3]);
+    let img = draw(&mesh, &lines);
+    img.save_if_asked("surface_dirty_ranges");
+    for (k, moved) in [(0, true), (1, false), (2, true)] {
+        let x = -0.6 + 0.6 * k as f32;
+        // The quad reaches z = 0.7 only if its vertices were rewritten.
+        let (sx, sy) = px(Vec3::new(x, 0.0, 0.7));
+        let top = img.at(sx, sy);
+        // The wire is at its new height only if its segment was rewritten.
+        let (ox, oy) = px(Vec3::new(x, -0.1, 0.45));
+        let (nx, ny) = px(Vec3::new(x, -0.1, -0.6));
+        if moved {
+            assert_eq!(dominant(top), 0, "quad {k} grew: {top:?}");
+            assert_close(img.at(nx, ny), GREEN, 2, "wire {k} moved");
+            assert_ne!(img.at(ox, oy), GREEN, "wire {k} left its old place");
+        } else {
+            assert_eq!(top, BACKGROUND, "quad {k} kept its old height");
+            assert_close(img.at(ox, oy), GREEN, 2, "wire {k} kept its old place");
+        }
+    }
+    // A full upload (no ranges) draws the new data everywhere.
+    mesh.revision = 2;
+    mesh.dirty = None;
+    lines.revision = 2;
+    lines.dirty = None;
+    let img = draw(&mesh, &lines);
+    let (sx, sy) = px(Vec3::new(0.0, 0.0, 0.7));
+    assert_eq!(dominant(img.at(sx, sy)), 0, "quad 1 grew");
+    let (nx, ny) = px(Vec3::new(0.0, -0.1, -0.6));
+    assert_close(img.at(nx, ny), GREEN, 2, "wire 1 moved");
 }

@@ -20,22 +20,31 @@ pub fn next_revision() -> u64 {
 pub const CHANGE_LOG_LEN: usize = 32;
 
 /// The ranges a buffer changed on its way to its current revision, oldest first: entry
-/// `(r, range)` says that going from revision `r` to the next one changed only `range`.
+/// `(r, ranges)` says that going from revision `r` to the next one changed only `ranges`.
 ///
 /// A renderer that last uploaded revision `r` needs [`ChangeLog::dirty_since`]`(r)`: the hull of
 /// every range since (several edits may happen between two frames), or `None` (upload it all)
-/// when `r` is not in the log.
+/// when `r` is not in the log; or [`ChangeLog::dirty_ranges_since`]`(r)`, the ranges themselves,
+/// for buffers whose changes lie scattered.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct ChangeLog(Arc<Vec<(u64, Range<usize>)>>);
+pub struct ChangeLog(Arc<Vec<(u64, Vec<Range<usize>>)>>);
+
+/// Dirty ranges closer than this many entries are uploaded as one (fewer, larger writes).
+pub const MERGE_GAP: usize = 32;
 
 impl ChangeLog {
     /// Records that the buffer at revision `from` changed only in `range`.
     pub fn push(&mut self, from: u64, range: Range<usize>) {
+        self.push_ranges(from, std::iter::once(range).collect());
+    }
+
+    /// Records that the buffer at revision `from` changed only in `ranges`.
+    pub fn push_ranges(&mut self, from: u64, ranges: Vec<Range<usize>>) {
         let log = Arc::make_mut(&mut self.0);
         if log.len() >= CHANGE_LOG_LEN {
             log.remove(0);
         }
-        log.push((from, range));
+        log.push((from, ranges));
     }
 
     /// Forgets every change (the buffer was replaced as a whole).
@@ -49,11 +58,45 @@ impl ChangeLog {
     /// does not reach back that far.
     pub fn dirty_since(&self, revision: u64) -> Option<Range<usize>> {
         let first = self.0.iter().position(|(r, _)| *r == revision)?;
-        self.0[first..]
+        let hull = self.0[first..]
             .iter()
-            .map(|(_, range)| range.clone())
-            .reduce(|a, b| a.start.min(b.start)..a.end.max(b.end))
+            .flat_map(|(_, ranges)| ranges.iter().cloned())
+            .filter(|r| !r.is_empty())
+            .reduce(|a, b| a.start.min(b.start)..a.end.max(b.end));
+        Some(hull.unwrap_or(0..0))
     }
+
+    /// Every change since revision `revision` as ascending, disjoint ranges (those less than
+    /// [`MERGE_GAP`] apart joined), or `None` when the log does not reach back that far.
+    pub fn dirty_ranges_since(&self, revision: u64) -> Option<Vec<Range<usize>>> {
+        let first = self.0.iter().position(|(r, _)| *r == revision)?;
+        let mut all: Vec<Range<usize>> = self.0[first..]
+            .iter()
+            .flat_map(|(_, ranges)| ranges.iter().cloned())
+            .filter(|r| !r.is_empty())
+            .collect();
+        all.sort_unstable_by_key(|r| r.start);
+        Some(coalesce(all))
+    }
+}
+
+/// Ascending ranges (by start) joined where they overlap or lie less than [`MERGE_GAP`] apart.
+fn coalesce(sorted: Vec<Range<usize>>) -> Vec<Range<usize>> {
+    let mut out: Vec<Range<usize>> = Vec::with_capacity(sorted.len());
+    for r in sorted {
+        match out.last_mut() {
+            Some(last) if r.start <= last.end.saturating_add(MERGE_GAP) => {
+                last.end = last.end.max(r.end);
+            }
+            _ => out.push(r),
+        }
+    }
+    out
+}
+
+/// The ascending indices `sorted` as ranges (those less than [`MERGE_GAP`] apart joined).
+pub fn index_ranges(sorted: impl IntoIterator<Item = usize>) -> Vec<Range<usize>> {
+    coalesce(sorted.into_iter().map(|i| i..i + 1).collect())
 }
 
 /// Points in `f32` for the GPU, with the revision that identifies them.
@@ -161,3 +204,55 @@ pub fn format_offset(x: f64) -> String {
 
 /// Shares the Arc-backed scene type for other modules' tests.
 pub type SharedPoints = Arc<Vec<[f32; 2]>>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    proptest::proptest! {
+        /// The ranges since a revision are ascending and disjoint, cover every index pushed
+        /// since then and no index more than [`MERGE_GAP`] from one; the hull holds them all.
+        #[test]
+        fn dirty_ranges_cover_the_changes_since_a_revision(
+            pushes in proptest::collection::vec(
+                proptest::collection::vec((0usize..2000, 0usize..50), 0..6),
+                1..8,
+            ),
+            from in 0usize..8,
+        ) {
+            let mut log = ChangeLog::default();
+            let mut union = vec![false; 2100];
+            for (k, ranges) in pushes.iter().enumerate() {
+                let ranges: Vec<Range<usize>> = ranges.iter().map(|&(a, n)| a..a + n).collect();
+                if k >= from {
+                    for r in &ranges {
+                        union[r.clone()].fill(true);
+                    }
+                }
+                log.push_ranges(k as u64, ranges);
+            }
+            let Some(got) = log.dirty_ranges_since(from as u64) else {
+                proptest::prop_assert!(from >= pushes.len());
+                return Ok(());
+            };
+            for w in got.windows(2) {
+                proptest::prop_assert!(w[0].end + MERGE_GAP < w[1].start, "{:?}", got);
+            }
+            for (i, &changed) in union.iter().enumerate() {
+                let covered = got.iter().any(|r| r.contains(&i));
+                if changed {
+                    proptest::prop_assert!(covered, "{} not covered by {:?}", i, got);
+                } else if covered {
+                    let near = (i.saturating_sub(MERGE_GAP)..(i + MERGE_GAP + 1).min(union.len()))
+                        .any(|j| union[j]);
+                    proptest::prop_assert!(near, "{} covered by {:?} far from any change", i, got);
+                }
+            }
+            for r in &got {
+                proptest::prop_assert!(!r.is_empty());
+            }
+            let hull = log.dirty_since(from as u64).expect("hull");
+            proptest::prop_assert!(got.iter().all(|r| hull.start <= r.start && r.end <= hull.end));
+        }
+    }
+}

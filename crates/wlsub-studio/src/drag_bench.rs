@@ -17,7 +17,9 @@ use wlsub_render::CurveScene;
 use crate::buffers::ChangeLog;
 use crate::curves::cache::{RefineCache, draw_budget};
 use crate::curves::view::{Frame, ViewInput, build_scene, palette};
-use crate::document::{Command, Document, height_field};
+use wlsub_core::{Combine, SchemeParams, SurfaceFit, SurfaceParams, Weight, WindowKind};
+
+use crate::document::{Command, Document, height_field, noisy_sphere};
 use crate::editor::Editor;
 use crate::surfaces::cache::SurfaceCache;
 use crate::surfaces::view::{View3dState, build_scene as build_surface_scene};
@@ -63,6 +65,25 @@ impl Renderer {
             Some(&held) => changes
                 .and_then(|c| c.dirty_since(held))
                 .map_or(len, |r| r.len()),
+            None => len,
+        };
+        self.0.insert(layer, revision);
+        uploaded
+    }
+
+    /// [`Renderer::upload`] for a layer whose changes are uploaded range by range.
+    fn upload_ranges(
+        &mut self,
+        layer: usize,
+        revision: u64,
+        len: usize,
+        changes: Option<&ChangeLog>,
+    ) -> usize {
+        let uploaded = match self.0.get(&layer) {
+            Some(&held) if held == revision => 0,
+            Some(&held) => changes
+                .and_then(|c| c.dirty_ranges_since(held))
+                .map_or(len, |ranges| ranges.iter().map(|r| r.len()).sum()),
             None => len,
         };
         self.0.insert(layer, revision);
@@ -218,6 +239,55 @@ pub fn surface_scene() -> Result<Editor, String> {
 /// Drags an inner vertex of the surface scene through `events` events.
 pub fn surface_drag(events: usize) -> Result<DragFigures, String> {
     let mut editor = surface_scene()?;
+    let net = &editor.document().surfaces.net;
+    let vertex = (net.rows / 2) * net.cols + net.cols / 2;
+    drag_control_vertex(&mut editor, vertex, events)
+}
+
+/// The heavy mesh scene: a quad sphere of 3 456 faces (eight valence-3 vertices) refined 3
+/// levels (221 184 vertices each) by the even `ν = 2`, degree 2 mesh scheme with uniform and
+/// with inverse-distance weights, one view each, shaded with its wireframe.
+pub fn mesh_scene() -> Result<Editor, String> {
+    let apply = |editor: &mut Editor, c: Command| editor.apply(c).map_err(|e| e.to_string());
+    let mut editor = Editor::new(Document::example());
+    let cage = noisy_sphere(24, 0.0, 0, 1.0, 1)?;
+    apply(&mut editor, Command::SetMesh(Box::new(cage)))?;
+    for (scheme, weight) in [Weight::Uniform, Weight::Inverse { power: 1.0 }]
+        .into_iter()
+        .enumerate()
+    {
+        let mut value = editor.document().surfaces.schemes[scheme].clone();
+        value.params = SurfaceParams {
+            curve: SchemeParams {
+                weight,
+                ..SchemeParams::default()
+                    .with_window(WindowKind::Even)
+                    .with_nu(2)
+                    .with_degree(2)
+            },
+            fit: SurfaceFit::Total,
+            combine: Combine::Product,
+        };
+        value.levels = 3;
+        apply(&mut editor, Command::SetSurfaceScheme { scheme, value })?;
+    }
+    Ok(editor)
+}
+
+/// Drags a vertex of the mesh scene (one with four faces) through `events` events.
+pub fn mesh_drag(events: usize) -> Result<DragFigures, String> {
+    let mut editor = mesh_scene()?;
+    drag_control_vertex(&mut editor, 300, events)
+}
+
+/// Drags control vertex `vertex` of the editor's surfaces workspace (net or mesh) up and down
+/// through `events` events, each view drawing one scheme, and then refines the scene in full
+/// (every control vertex moved) a few times.
+fn drag_control_vertex(
+    editor: &mut Editor,
+    vertex: usize,
+    events: usize,
+) -> Result<DragFigures, String> {
     let mut cache = SurfaceCache::default();
     cache.set_view_size(VIEW_PIXELS[0] as f32, VIEW_PIXELS[1] as f32);
     cache.update(editor.document(), false);
@@ -241,16 +311,18 @@ pub fn surface_drag(events: usize) -> Result<DragFigures, String> {
             );
             for (i, mesh) in scene.meshes.iter().enumerate() {
                 if mesh.visible {
-                    // Positions and normals share the dirty range.
+                    // Positions and normals share the dirty ranges.
+                    let n = mesh.positions.len();
                     uploaded +=
-                        2 * renderer.upload(i, mesh.revision, mesh.positions.len(), changes.get(i));
+                        2 * renderer.upload_ranges(i, mesh.revision, n, changes.meshes.get(i));
                 }
             }
             for (i, lines) in scene.lines.iter().enumerate() {
                 if lines.visible {
-                    // Line layers are uploaded whole, two vertices per segment.
-                    let n = 2 * lines.segments.len();
-                    uploaded += renderer.upload(1000 + i, lines.revision, n, None);
+                    // Two vertices per segment.
+                    let n = lines.segments.len();
+                    let log = changes.lines.get(i);
+                    uploaded += 2 * renderer.upload_ranges(1000 + i, lines.revision, n, log);
                 }
             }
         }
@@ -258,20 +330,17 @@ pub fn surface_drag(events: usize) -> Result<DragFigures, String> {
     };
     frame(editor.document(), &cache);
 
-    let net = &editor.document().surfaces.net;
-    let vertex = (net.rows / 2) * net.cols + net.cols / 2;
     editor.begin_gesture();
     let mut drag = Vec::with_capacity(events);
     let mut uploaded_vertices = 0;
     for e in 0..events {
         let sign = if e % 2 == 0 { 1.0 } else { -1.0 };
         let start = Instant::now();
-        editor
-            .apply(Command::MoveNetPoints {
-                indices: vec![vertex],
-                delta: [0.0, 0.0, 0.01 * sign],
-            })
-            .map_err(|e| e.to_string())?;
+        let command = editor
+            .document()
+            .surfaces
+            .move_command(vec![vertex], [0.0, 0.0, 0.01 * sign]);
+        editor.apply(command).map_err(|e| e.to_string())?;
         cache.update(editor.document(), true);
         let uploaded = frame(editor.document(), &cache);
         drag.push(start.elapsed().as_secs_f64());
@@ -282,14 +351,12 @@ pub fn surface_drag(events: usize) -> Result<DragFigures, String> {
 
     let mut full = Vec::new();
     for e in 0..5 {
-        let mut net = editor.document().surfaces.net.clone();
-        for p in &mut net.points {
-            p[2] += if e % 2 == 0 { 1e-3 } else { -1e-3 };
-        }
+        let surfaces = &editor.document().surfaces;
+        let every: Vec<usize> = (0..surfaces.control_points().len()).collect();
+        let lift = if e % 2 == 0 { 1e-3 } else { -1e-3 };
+        let command = surfaces.move_command(every, [0.0, 0.0, lift]);
         let start = Instant::now();
-        editor
-            .apply(Command::SetNet(net))
-            .map_err(|e| e.to_string())?;
+        editor.apply(command).map_err(|e| e.to_string())?;
         cache.update(editor.document(), true);
         full.push(start.elapsed().as_secs_f64());
     }

@@ -6,11 +6,12 @@ use std::ops::Range;
 
 use eframe::egui_wgpu::{self, wgpu};
 use wlsub_render::{
-    CurveLayer, CurveLayerKind, CurveRenderer, CurveScene, MeshLayer, SurfaceRenderer,
+    CurveLayer, CurveLayerKind, CurveRenderer, CurveScene, LineLayer3d, MeshLayer, SurfaceRenderer,
     SurfaceScene, View2d,
 };
 
 use crate::buffers::ChangeLog;
+use crate::surfaces::view::SceneChanges;
 
 /// How many 2D views get a renderer at start-up (more are made when first needed).
 const INITIAL_VIEWS: u64 = 2;
@@ -23,6 +24,7 @@ pub struct StudioGpu {
     /// The revision each renderer last uploaded for each layer: `(view, layer) → revision`.
     curve_uploads: Uploads,
     mesh_uploads: Uploads,
+    line_uploads: Uploads,
 }
 
 /// The revision a renderer holds for each of its layers (layers are matched by index).
@@ -35,6 +37,17 @@ impl Uploads {
     fn dirty(&self, view: u64, index: usize, changes: Option<&ChangeLog>) -> Option<Range<usize>> {
         let held = self.0.get(&(view, index))?;
         changes?.dirty_since(*held)
+    }
+
+    /// [`Uploads::dirty`] as the changed ranges themselves.
+    fn dirty_ranges(
+        &self,
+        view: u64,
+        index: usize,
+        changes: Option<&ChangeLog>,
+    ) -> Option<Vec<Range<usize>>> {
+        let held = self.0.get(&(view, index))?;
+        changes?.dirty_ranges_since(*held)
     }
 
     /// Records what the renderer holds after `prepare`: `Some(revision)` when it uploaded the
@@ -66,6 +79,7 @@ impl StudioGpu {
             surfaces: HashMap::new(),
             curve_uploads: Uploads::default(),
             mesh_uploads: Uploads::default(),
+            line_uploads: Uploads::default(),
         }
     }
 }
@@ -113,6 +127,11 @@ fn curve_layer_uploaded(layer: &CurveLayer, view: &View2d) -> bool {
 /// Whether the renderer uploads mesh `layer` (visible and not transparent).
 fn mesh_layer_uploaded(layer: &MeshLayer) -> bool {
     layer.visible && layer.color[3] > 0
+}
+
+/// Whether the renderer uploads line `layer` (as `SurfaceRenderer::prepare` decides).
+fn line_layer_uploaded(layer: &LineLayer3d) -> bool {
+    layer.visible && layer.color[3] > 0 && layer.width_px.is_finite() && layer.width_px > 0.0
 }
 
 impl egui_wgpu::CallbackTrait for CurveCallback {
@@ -164,10 +183,10 @@ impl egui_wgpu::CallbackTrait for CurveCallback {
 pub struct SurfaceCallback {
     /// Which view.
     pub view_id: u64,
-    /// What to draw (the meshes' `dirty` ranges are filled in here, per renderer).
+    /// What to draw (the layers' `dirty` ranges are filled in here, per renderer).
     pub scene: SurfaceScene,
-    /// What changed between recent revisions of each mesh, parallel to `scene.meshes`.
-    pub mesh_changes: Vec<ChangeLog>,
+    /// What changed between recent revisions of the meshes and line layers.
+    pub changes: SceneChanges,
     /// The camera.
     pub camera: wlsub_render::OrbitCamera,
     /// The view's size in physical pixels.
@@ -190,7 +209,14 @@ impl egui_wgpu::CallbackTrait for SurfaceCallback {
         let view = self.view_id;
         let mut scene = self.scene.clone();
         for (i, mesh) in scene.meshes.iter_mut().enumerate() {
-            mesh.dirty = gpu.mesh_uploads.dirty(view, i, self.mesh_changes.get(i));
+            mesh.dirty = gpu
+                .mesh_uploads
+                .dirty_ranges(view, i, self.changes.meshes.get(i));
+        }
+        for (i, lines) in scene.lines.iter_mut().enumerate() {
+            lines.dirty = gpu
+                .line_uploads
+                .dirty_ranges(view, i, self.changes.lines.get(i));
         }
         let commands = gpu
             .surfaces
@@ -205,6 +231,12 @@ impl egui_wgpu::CallbackTrait for SurfaceCallback {
                 .record(view, i, uploaded.then_some(mesh.revision));
         }
         gpu.mesh_uploads.truncate(view, scene.meshes.len());
+        for (i, lines) in scene.lines.iter().enumerate() {
+            let uploaded = prepared && line_layer_uploaded(lines);
+            gpu.line_uploads
+                .record(view, i, uploaded.then_some(lines.revision));
+        }
+        gpu.line_uploads.truncate(view, scene.lines.len());
         commands.into_iter().collect()
     }
 

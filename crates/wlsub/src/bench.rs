@@ -588,7 +588,7 @@ fn print_table(report: &Value) {
         "wlsub refine of 8 points: peak {:.1} MB",
         number(report, "cli_memory_baseline_bytes") / 1e6
     );
-    for scene in ["curve", "surface"] {
+    for scene in ["curve", "surface", "mesh"] {
         let d = &report["studio_drag"][scene];
         if d.is_null() {
             continue;
@@ -614,6 +614,7 @@ fn print_table(report: &Value) {
 fn studio_drag(events: usize) -> anyhow::Result<Value> {
     let curve = wlsub_studio::drag_bench::curve_drag(events).map_err(anyhow::Error::msg)?;
     let surface = wlsub_studio::drag_bench::surface_drag(events).map_err(anyhow::Error::msg)?;
+    let mesh = wlsub_studio::drag_bench::mesh_drag(events).map_err(anyhow::Error::msg)?;
     let figures = |f: &wlsub_studio::drag_bench::DragFigures, limit: u64| {
         json!({
             "points": f.points,
@@ -629,6 +630,7 @@ fn studio_drag(events: usize) -> anyhow::Result<Value> {
     Ok(json!({
         "curve": figures(&curve, 4 * w),
         "surface": figures(&surface, w * h / 4),
+        "mesh": figures(&mesh, w * h / 4),
     }))
 }
 

@@ -668,11 +668,14 @@ fn bench_json_has_the_documented_shape() {
         }
     }
     // The studio's drag scenes: L = 9, b = 3 on a 21-gon for LS and WLS (2 × 21 · 3⁹ points),
-    // and two 448² surfaces; a drag uploads no more than the view can show.
+    // two 448² surfaces, and a quad sphere of 6 · 24² faces refined 3 levels twice (each
+    // level has 4 vertices per face of the level before: 4 · 4 · 4 · 3456 each); a drag
+    // uploads no more than the view can show.
     let drag = &v["studio_drag"];
     assert_eq!(drag["curve"]["points"], 2 * 21 * 3u64.pow(9));
     assert_eq!(drag["surface"]["points"], 2 * 448 * 448);
-    for scene in ["curve", "surface"] {
+    assert_eq!(drag["mesh"]["points"], 2 * 64 * 6 * 24 * 24);
+    for scene in ["curve", "surface", "mesh"] {
         let d = &drag[scene];
         for field in ["drag_seconds", "full_seconds"] {
             assert!(
@@ -690,4 +693,5 @@ fn bench_json_has_the_documented_shape() {
     }
     assert_eq!(drag["curve"]["upload_limit"], 4 * 1600);
     assert_eq!(drag["surface"]["upload_limit"], 1600 * 900 / 4);
+    assert_eq!(drag["mesh"]["upload_limit"], 1600 * 900 / 4);
 }

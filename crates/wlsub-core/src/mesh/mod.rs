@@ -18,12 +18,14 @@
 
 pub mod analysis;
 pub mod chart;
+mod marks;
 pub mod obj;
 pub mod refine;
 pub mod shapes;
 pub mod stencil;
 pub mod topology;
 
+pub use marks::IndexMarks;
 pub use refine::{MeshRefinement, MeshScheme, refine_mesh};
 
 use std::sync::OnceLock;
@@ -227,6 +229,26 @@ impl PolyMesh {
     }
 
     /// Replaces the vertex positions (same count; not checked for finiteness here).
+    /// Moves vertex `i` to `p` (the faces and their connectivity stay); fails, changing
+    /// nothing, if `i` is out of range or `p` is not finite.
+    pub fn set_vertex(&mut self, i: usize, p: [f64; 3]) -> Result<(), SchemeError> {
+        if p.iter().any(|x| !x.is_finite()) {
+            return Err(SchemeError::InvalidInput(format!(
+                "the new position of vertex {} is not finite",
+                i + 1
+            )));
+        }
+        let n = self.vertices.len();
+        let v = self.vertices.get_mut(i).ok_or_else(|| {
+            SchemeError::InvalidInput(format!(
+                "vertex {} is outside the mesh of {n} vertices",
+                i + 1
+            ))
+        })?;
+        *v = p;
+        Ok(())
+    }
+
     pub(crate) fn vertices_mut(&mut self) -> &mut Vec<[f64; 3]> {
         &mut self.vertices
     }
@@ -340,6 +362,23 @@ impl PolyMesh {
             .filter(|&&t| t == NONE)
             .count();
         (self.corners.len() - boundary) / 2 + boundary
+    }
+
+    /// Every edge once, as its two vertices in the winding of the face it is read from: the
+    /// edges of face 0 in corner order, then those of face 1 not met before, and so on (an
+    /// interior edge from the first of its two faces, read off the half-edges).
+    pub fn edges(&self) -> Vec<[u32; 2]> {
+        let conn = self.connectivity();
+        let mut out = Vec::with_capacity(self.edge_count());
+        // Corners are numbered face by face, so the lower of two twins is in the first face.
+        for (c, &t) in conn.twin.iter().enumerate() {
+            let c = c as u32;
+            if t == NONE || c < t {
+                let next = next_corner(&self.face_start, &conn.face_of, c);
+                out.push([self.corners[c as usize], self.corners[next as usize]]);
+            }
+        }
+        out
     }
 
     /// The Euler characteristic `V − E + F`.

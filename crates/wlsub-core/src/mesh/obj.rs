@@ -342,15 +342,14 @@ pub fn update_vertex_normals(
         faces.sort_unstable();
     };
     let (mut fan, mut faces) = (Vec::new(), Vec::new());
-    let mut reached = Vec::new();
+    let mut around = Vec::new();
     for &v in moved {
         faces_of(v, &mut fan, &mut faces);
         for &f in &faces {
-            reached.extend_from_slice(mesh.face(f as usize));
+            around.extend_from_slice(mesh.face(f as usize));
         }
     }
-    reached.sort_unstable();
-    reached.dedup();
+    let reached = super::IndexMarks::default().distinct_ascending(p.len(), around);
     for &v in &reached {
         faces_of(v, &mut fan, &mut faces);
         let mut n = [0.0; 3];

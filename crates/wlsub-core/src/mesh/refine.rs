@@ -8,7 +8,7 @@ use rayon::prelude::*;
 
 use super::chart::{ChartBuilder, Seed};
 use super::stencil::{Stencil, target_stencil};
-use super::{PolyMesh, topology};
+use super::{IndexMarks, PolyMesh, topology};
 use crate::basis::Basis;
 use crate::curve::RefineOptions;
 use crate::error::SchemeError;
@@ -593,6 +593,7 @@ pub struct MeshRefinement {
     dependents: Vec<(Vec<usize>, Vec<u32>)>,
     robust: Vec<Robust>,
     stats: Arc<RobustStats>,
+    marks: IndexMarks,
 }
 
 impl MeshRefinement {
@@ -633,6 +634,7 @@ impl MeshRefinement {
             dependents,
             robust,
             stats: scheme.robust_stats.clone(),
+            marks: IndexMarks::default(),
         })
     }
 
@@ -674,16 +676,16 @@ impl MeshRefinement {
         };
         for k in 0..self.stencils.len() {
             let (start, list) = &self.dependents[k];
-            let mut next: Vec<u32> = changed
-                .iter()
-                .flat_map(|&v| {
+            let mut marks = std::mem::take(&mut self.marks);
+            let next = marks.distinct_ascending(
+                self.levels[k + 1].vertices().len(),
+                changed.iter().flat_map(|&v| {
                     list[start[v as usize]..start[v as usize + 1]]
                         .iter()
                         .copied()
-                })
-                .collect();
-            next.sort_unstable();
-            next.dedup();
+                }),
+            );
+            self.marks = marks;
             let (lower, upper) = self.levels.split_at_mut(k + 1);
             let old = lower[k].vertices();
             let s = &self.stencils[k];

@@ -984,3 +984,32 @@ fn long_mesh_objs_are_written_line_by_line() {
     let err = write_mesh_obj(&mut Vec::new(), "m", &mesh).expect_err("NaN");
     assert_eq!(err.to_string(), "vertex 6501 is not finite");
 }
+
+/// Every edge once, in the order of the faces first naming it: as a set search over the faces
+/// finds them, on closed meshes, a boundary and the refined levels of both.
+#[test]
+fn edges_are_each_face_edge_once_in_face_order() {
+    let scheme = MeshScheme::new(all_schemes().remove(0)).expect("scheme");
+    for mesh in [
+        shapes::cube(),
+        shapes::open_box(),
+        shapes::pentagonal_prism(),
+    ] {
+        let fine =
+            refine_mesh(&scheme, &mesh, &RefineOptions::default().with_levels(2)).expect("refine");
+        for m in [&mesh, &fine] {
+            let mut seen = std::collections::HashSet::new();
+            let mut want = Vec::new();
+            for f in m.faces() {
+                for (k, &a) in f.iter().enumerate() {
+                    let b = f[(k + 1) % f.len()];
+                    if seen.insert([a.min(b), a.max(b)]) {
+                        want.push([a, b]);
+                    }
+                }
+            }
+            assert_eq!(m.edges(), want);
+            assert_eq!(m.edges().len(), m.edge_count());
+        }
+    }
+}

@@ -10,7 +10,7 @@
 
 mod mesh;
 
-pub use mesh::{MAX_OCCLUDER_TRIANGLES, MeshSurface};
+pub use mesh::{DragBudget, MAX_OCCLUDER_TRIANGLES, MeshSurface};
 
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -46,7 +46,10 @@ pub struct SurfaceResult {
     pub(crate) triangles: Arc<Vec<u32>>,
     pub(crate) wire: Arc<Vec<[u32; 2]>>,
     pub(crate) revision: u64,
+    /// What changed in the vertices (positions and normals) between recent revisions.
     pub(crate) changes: ChangeLog,
+    /// What changed in the wireframe's segments between recent revisions.
+    pub(crate) wire_changes: ChangeLog,
     /// Why the current settings could not be refined (the surface shown, if any, is the last
     /// good one of the same control).
     pub error: Option<String>,
@@ -123,6 +126,7 @@ impl SurfaceResult {
             *self = SurfaceResult::default();
         }
         self.end_preview();
+        self.end_mesh_preview();
         self.error = Some(error);
     }
 
@@ -156,11 +160,16 @@ impl SurfaceResult {
         self.wire = wire;
         self.revision = next_revision();
         self.changes = ChangeLog::default();
+        self.wire_changes = ChangeLog::default();
     }
 
-    /// Whether a drag preview is drawn instead of the full refinement.
+    /// Whether a drag preview is drawn instead of the full refinement (a coarser level).
     pub fn is_preview(&self) -> bool {
         self.preview.is_some()
+            || self
+                .mesh
+                .as_ref()
+                .is_some_and(|m| m.drawn_level() + 1 < m.refinement().levels().len())
     }
 
     /// The levels drawn (the preview's during a drag), the control net first.
@@ -491,6 +500,71 @@ pub(crate) struct NetBuffers {
     pub(crate) segments: Arc<Vec<[u32; 2]>>,
     pub(crate) revision: u64,
     normals: Vec<[f64; 3]>,
+    /// The cage as a core mesh (its connectivity), for moves of one vertex.
+    core: Option<wlsub_core::mesh::PolyMesh>,
+}
+
+impl NetBuffers {
+    /// The buffers of `net`, or of `cage` when there is one.
+    fn new(net: &ControlNet, cage: Option<&MeshCage>) -> Self {
+        match cage {
+            Some(cage) => {
+                let core = cage.to_core().ok();
+                NetBuffers {
+                    net: net.clone(),
+                    cage: Some(cage.clone()),
+                    positions: to_f32(&cage.vertices),
+                    segments: Arc::new(cage.edges()),
+                    revision: next_revision(),
+                    normals: core
+                        .as_ref()
+                        .map(wlsub_core::mesh::obj::vertex_normals)
+                        .unwrap_or_default(),
+                    core,
+                }
+            }
+            None => NetBuffers {
+                net: net.clone(),
+                cage: None,
+                positions: to_f32(&net.points),
+                segments: Arc::new(grid_segments(net.rows, net.cols, net.wrap_u, net.wrap_v, 1)),
+                revision: next_revision(),
+                normals: grid_normals(net.rows, net.cols, &net.points, net.wrap_u, net.wrap_v),
+                core: None,
+            },
+        }
+    }
+
+    /// Follows `cage` when it differs from the buffers' cage in one vertex only (the faces
+    /// the same): that vertex's position and the normals around it. False, changing nothing,
+    /// otherwise.
+    fn follow_cage_move(&mut self, net: &ControlNet, cage: Option<&MeshCage>) -> bool {
+        let (Some(old), Some(new), Some(core)) = (&self.cage, cage, &mut self.core) else {
+            return false;
+        };
+        if self.net != *net || old.faces != new.faces || old.name != new.name {
+            return false;
+        }
+        let Some(v) = single_difference(&old.vertices, &new.vertices) else {
+            return false;
+        };
+        let (Some(&p), Some(slot)) = (
+            new.vertices.get(v),
+            Arc::make_mut(&mut self.positions).get_mut(v),
+        ) else {
+            return false;
+        };
+        if core.set_vertex(v, p).is_err() {
+            return false;
+        }
+        *slot = p.map(|x| x as f32);
+        wlsub_core::mesh::obj::update_vertex_normals(core, &mut self.normals, &[v as u32]);
+        if let Some(q) = self.cage.as_mut().and_then(|c| c.vertices.get_mut(v)) {
+            *q = p;
+        }
+        self.revision = next_revision();
+        true
+    }
 }
 
 #[derive(Default)]
@@ -556,35 +630,18 @@ impl SurfaceCache {
         let sd = &doc.surfaces;
         let start = Instant::now();
         let mut changed = false;
-        if self
+        let current = self
             .net
             .as_ref()
-            .is_none_or(|n| n.net != sd.net || n.cage != sd.mesh)
-        {
-            let net = &sd.net;
-            self.net = Some(match &sd.mesh {
-                Some(cage) => NetBuffers {
-                    net: net.clone(),
-                    cage: Some(cage.clone()),
-                    positions: to_f32(&cage.vertices),
-                    segments: Arc::new(cage.edges()),
-                    revision: next_revision(),
-                    normals: cage
-                        .to_core()
-                        .map(|m| wlsub_core::mesh::obj::vertex_normals(&m))
-                        .unwrap_or_default(),
-                },
-                None => NetBuffers {
-                    net: net.clone(),
-                    cage: None,
-                    positions: to_f32(&net.points),
-                    segments: Arc::new(grid_segments(
-                        net.rows, net.cols, net.wrap_u, net.wrap_v, 1,
-                    )),
-                    revision: next_revision(),
-                    normals: grid_normals(net.rows, net.cols, &net.points, net.wrap_u, net.wrap_v),
-                },
-            });
+            .is_some_and(|n| n.net == sd.net && n.cage == sd.mesh);
+        if !current {
+            let moved = self
+                .net
+                .as_mut()
+                .is_some_and(|n| n.follow_cage_move(&sd.net, sd.mesh.as_ref()));
+            if !moved {
+                self.net = Some(NetBuffers::new(&sd.net, sd.mesh.as_ref()));
+            }
             changed = true;
         }
         self.cells.truncate(sd.schemes.len());
@@ -602,11 +659,15 @@ impl SurfaceCache {
                 self.cells[i].report = Some((report_key, report));
                 changed = true;
             }
+            let budget = self.drag_budget();
             if let Some(cage) = &sd.mesh {
-                changed |= self.update_mesh_cell(i, cage, s);
+                let drag = live.then_some(DragBudget {
+                    points: budget,
+                    wireframe: doc.surfaces.view.wireframe,
+                });
+                changed |= self.update_mesh_cell(i, cage, s, drag);
                 continue;
             }
-            let budget = self.drag_budget();
             let cell = &mut self.cells[i];
             if cell.mesh_key.take().is_some() {
                 // The control was a mesh: the net refines from scratch.
@@ -693,11 +754,18 @@ impl SurfaceCache {
     }
 
     /// Brings scheme `i`'s refinement of `cage` up to date (locally after one moved vertex);
-    /// returns whether anything was recomputed.
-    fn update_mesh_cell(&mut self, i: usize, cage: &MeshCage, s: &ComparedSurfaceScheme) -> bool {
+    /// returns whether anything was recomputed. With a `drag_budget` (during a drag) a mesh
+    /// finer than that is drawn at a coarser level; without one the finest level is drawn.
+    fn update_mesh_cell(
+        &mut self,
+        i: usize,
+        cage: &MeshCage,
+        s: &ComparedSurfaceScheme,
+        drag_budget: Option<DragBudget>,
+    ) -> bool {
         let cell = &mut self.cells[i];
         if cell.mesh_key.as_ref().is_some_and(|k| k.is_for(cage, s)) {
-            return false;
+            return drag_budget.is_none() && cell.result.end_mesh_preview();
         }
         cell.key = None;
         let moved = cell
@@ -707,7 +775,7 @@ impl SurfaceCache {
             .filter(|_| cell.result.error.is_none());
         if let Some(v) = moved
             && let Some(p) = cage.vertices.get(v)
-            && cell.result.move_mesh_vertex(v, *p)
+            && cell.result.move_mesh_vertex(v, *p, drag_budget)
         {
             if let Some(k) = cell.mesh_key.as_mut() {
                 k.set_vertex(v, *p);

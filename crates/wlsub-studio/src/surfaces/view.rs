@@ -254,7 +254,7 @@ pub fn surface_view_ui(
         0.0,
         Color32::from_rgba_unmultiplied(background[0], background[1], background[2], 255),
     );
-    let (mut scene, mesh_changes) = build_scene(doc, cache, scheme, background, dark);
+    let (mut scene, changes) = build_scene(doc, cache, scheme, background, dark);
     // The camera may have moved this frame.
     let live = state.dragging.is_some();
     state.update_occlusion(camera, cache, result, opts.shaded, live);
@@ -296,7 +296,7 @@ pub fn surface_view_ui(
             SurfaceCallback {
                 view_id,
                 scene,
-                mesh_changes,
+                changes,
                 camera: *camera,
                 size_px,
             },
@@ -347,8 +347,18 @@ pub fn surface_view_ui(
     painter.galley(at, galley, hint);
 }
 
+/// What changed between recent revisions of a scene's layers, for partial uploads: a log per
+/// mesh (vertices) and per line layer (segments), parallel to the scene's lists.
+#[derive(Clone, Debug, Default)]
+pub struct SceneChanges {
+    /// Parallel to the scene's meshes.
+    pub meshes: Vec<ChangeLog>,
+    /// Parallel to the scene's line layers.
+    pub lines: Vec<ChangeLog>,
+}
+
 /// The refined surface of `scheme` and the control net as layers (shaded mesh, wireframe,
-/// net lines), with the change log of each mesh for partial uploads; the views add the
+/// net lines), with the change logs of the layers for partial uploads; the views add the
 /// control vertices.
 pub fn build_scene(
     doc: &Document,
@@ -356,7 +366,7 @@ pub fn build_scene(
     scheme: Option<usize>,
     background: [u8; 4],
     dark: bool,
-) -> (SurfaceScene, Vec<ChangeLog>) {
+) -> (SurfaceScene, SceneChanges) {
     let opts = &doc.surfaces.view;
     let result = scheme.and_then(|s| cache.result(s));
     let color = scheme
@@ -366,11 +376,12 @@ pub fn build_scene(
         background,
         ..SurfaceScene::default()
     };
-    let mut mesh_changes = Vec::new();
+    let mut changes = SceneChanges::default();
     if let Some(r) = result
         && r.has_mesh()
     {
-        mesh_changes.push(r.changes.clone());
+        changes.meshes.push(r.changes.clone());
+        changes.lines.push(r.wire_changes.clone());
         scene.meshes.push(MeshLayer {
             positions: r.positions.clone(),
             normals: r.normals.clone(),
@@ -390,6 +401,7 @@ pub fn build_scene(
             },
             width_px: 1.0,
             revision: r.revision,
+            dirty: None,
             visible: opts.wireframe,
         });
     }
@@ -400,10 +412,12 @@ pub fn build_scene(
             color: [240, 160, 20, 255],
             width_px: 1.5,
             revision: net.revision,
+            dirty: None,
             visible: opts.control_net,
         });
     }
-    (scene, mesh_changes)
+    changes.lines.push(ChangeLog::default());
+    (scene, changes)
 }
 
 /// How far to move a vertex at `p` along its unit normal `n` for a pointer motion of `delta`

@@ -3,19 +3,24 @@
 //! refinement from scratch), triangulated with unit vertex normals for the renderer.
 //!
 //! After a local update the positions the move reached are converted to `f32` again and the
-//! normals of the vertices around them recomputed (the same bits as recomputing them all),
-//! and the range of vertices whose
-//! buffers changed is logged for a partial upload.
+//! normals of the vertices around them recomputed (the same bits as recomputing them all); the
+//! changed vertices, which lie scattered over the buffer (a level numbers its vertices by the
+//! corners of the level before), and the wireframe segments they end are logged as ranges for
+//! partial uploads.
+//!
+//! During a drag of a mesh finer than its views can show (more vertices than the drag budget)
+//! the buffers draw a coarser level of the same refinement, which every move updates anyway;
+//! the finest level is drawn again when the drag ends.
 
 use std::sync::Arc;
 
 use wlsub_core::SurfaceParams;
 use wlsub_core::mesh::obj::{update_vertex_normals, vertex_normals};
-use wlsub_core::mesh::{MeshRefinement, PolyMesh};
+use wlsub_core::mesh::{IndexMarks, MeshRefinement, PolyMesh};
 
 use super::{SurfaceResult, to_f32};
-use crate::buffers::{next_revision, single_difference};
-use crate::document::{ComparedSurfaceScheme, MeshCage, edges_of};
+use crate::buffers::{ChangeLog, index_ranges, next_revision, single_difference};
+use crate::document::{ComparedSurfaceScheme, MeshCage};
 
 /// The most triangles of the level the occlusion of control vertices is tested against.
 pub const MAX_OCCLUDER_TRIANGLES: usize = 4096;
@@ -25,6 +30,19 @@ pub const MAX_OCCLUDER_TRIANGLES: usize = 4096;
 pub struct MeshSurface {
     refinement: MeshRefinement,
     normals: Vec<[f64; 3]>,
+    /// The edges of each level.
+    edge_counts: Vec<usize>,
+    drawn: Drawn,
+}
+
+/// The level the buffers draw: its index, its normals when it is not the finest, and for each
+/// of its vertices the wireframe segments that end there (offsets, then segment indices).
+#[derive(Clone, Debug, Default)]
+struct Drawn {
+    level: usize,
+    normals: Vec<[f64; 3]>,
+    segment_start: Vec<u32>,
+    segments: Vec<u32>,
 }
 
 impl MeshSurface {
@@ -38,6 +56,11 @@ impl MeshSurface {
         &self.normals
     }
 
+    /// The level the buffers draw (the finest one but during the drag of a fine mesh).
+    pub fn drawn_level(&self) -> usize {
+        self.drawn.level
+    }
+
     /// The finest level with at most [`MAX_OCCLUDER_TRIANGLES`] triangles (the control mesh
     /// if none is that coarse): what hides control vertices in the views.
     pub fn occluder_level(&self) -> &PolyMesh {
@@ -47,6 +70,54 @@ impl MeshSurface {
             .rev()
             .find(|m| m.corner_count() - 2 * m.face_count() <= MAX_OCCLUDER_TRIANGLES)
             .unwrap_or(&levels[0])
+    }
+
+    fn finest_level(&self) -> usize {
+        self.refinement.levels().len() - 1
+    }
+
+    /// The unit normals of the drawn level.
+    fn drawn_normals(&self) -> &[[f64; 3]] {
+        if self.drawn.level == self.finest_level() {
+            &self.normals
+        } else {
+            &self.drawn.normals
+        }
+    }
+}
+
+/// What a view can follow during a drag: `points` buffer entries (vertices, and wireframe
+/// segments when the wireframe is drawn: a segment costs what a vertex does, two vertices'
+/// positions, as a vertex has a position and a normal).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DragBudget {
+    /// The most vertices (and segments) a drag follows live.
+    pub points: usize,
+    /// Whether the wireframe is drawn.
+    pub wireframe: bool,
+}
+
+impl MeshSurface {
+    /// The level drawn during a drag under `budget`: the finest whose vertices (and edges,
+    /// with the wireframe) fit it, and at least level 1 (the coarsest refined one).
+    fn drag_level(&self, budget: DragBudget) -> usize {
+        let levels = self.refinement.levels();
+        let cost = |k: usize| {
+            let edges = if budget.wireframe {
+                self.edge_counts.get(k).copied().unwrap_or(0)
+            } else {
+                0
+            };
+            levels[k].vertices().len() + edges
+        };
+        let finest = levels.len() - 1;
+        if finest == 0 || cost(finest) <= budget.points {
+            return finest;
+        }
+        (1..finest)
+            .rev()
+            .find(|&k| cost(k) <= budget.points)
+            .unwrap_or(1)
     }
 }
 
@@ -98,24 +169,71 @@ impl MeshKey {
 }
 
 impl SurfaceResult {
-    /// The buffers of a refined mesh.
+    /// The buffers of a refined mesh, drawing its finest level.
     pub(super) fn from_mesh(refinement: MeshRefinement) -> Self {
-        let finest = refinement.finest();
-        let normals = vertex_normals(finest);
-        let triangles: Vec<u32> = finest.triangles().into_iter().flatten().collect();
-        let wire = edges_of(finest.faces());
-        SurfaceResult {
-            positions: to_f32(finest.vertices()),
-            normals: to_f32(&normals),
-            triangles: Arc::new(triangles),
-            wire: Arc::new(wire),
-            revision: next_revision(),
+        let normals = vertex_normals(refinement.finest());
+        let level = refinement.levels().len() - 1;
+        let edge_counts = refinement
+            .levels()
+            .iter()
+            .map(PolyMesh::edge_count)
+            .collect();
+        let mut result = SurfaceResult {
             mesh: Some(MeshSurface {
                 refinement,
                 normals,
+                edge_counts,
+                drawn: Drawn::default(),
             }),
             ..SurfaceResult::default()
+        };
+        result.draw_mesh_level(level);
+        result
+    }
+
+    /// Makes every buffer again from level `level` of the refined mesh, under a fresh revision.
+    fn draw_mesh_level(&mut self, level: usize) {
+        let Some(surface) = self.mesh.as_mut() else {
+            return;
+        };
+        let level = level.min(surface.finest_level());
+        let mesh = &surface.refinement.levels()[level];
+        surface.drawn.normals = if level == surface.finest_level() {
+            Vec::new()
+        } else {
+            vertex_normals(mesh)
+        };
+        surface.drawn.level = level;
+        let wire = mesh.edges();
+        // The segments of each vertex, counted, then filled in (as compressed rows).
+        let n = mesh.vertices().len();
+        let mut start = vec![0u32; n + 1];
+        for e in &wire {
+            for &v in e {
+                start[v as usize + 1] += 1;
+            }
         }
+        for v in 0..n {
+            start[v + 1] += start[v];
+        }
+        let mut fill = start.clone();
+        let mut of_vertex = vec![0u32; start[n] as usize];
+        for (i, e) in wire.iter().enumerate() {
+            for &v in e {
+                of_vertex[fill[v as usize] as usize] = i as u32;
+                fill[v as usize] += 1;
+            }
+        }
+        surface.drawn.segment_start = start;
+        surface.drawn.segments = of_vertex;
+        let mesh = &surface.refinement.levels()[level];
+        self.positions = to_f32(mesh.vertices());
+        self.normals = to_f32(surface.drawn_normals());
+        self.triangles = Arc::new(mesh.triangles().into_iter().flatten().collect());
+        self.wire = Arc::new(wire);
+        self.revision = next_revision();
+        self.changes = ChangeLog::default();
+        self.wire_changes = ChangeLog::default();
     }
 
     /// The refined control mesh, when the document's control is a mesh.
@@ -124,55 +242,227 @@ impl SurfaceResult {
     }
 
     /// Follows a move of control vertex `v` to `p` with the refinement's local update; false,
-    /// changing nothing, when that is not possible.
-    pub(super) fn move_mesh_vertex(&mut self, v: usize, p: [f64; 3]) -> bool {
+    /// changing nothing, when that is not possible. With a `drag_budget` (during a drag) the
+    /// buffers draw the finest level that fits it.
+    pub(super) fn move_mesh_vertex(
+        &mut self,
+        v: usize,
+        p: [f64; 3],
+        drag_budget: Option<DragBudget>,
+    ) -> bool {
         let Some(surface) = self.mesh.as_mut() else {
             return false;
         };
         let Ok(change) = surface.refinement.move_vertex(v, p) else {
             return false;
         };
-        let finest = surface.refinement.finest();
-        let reached = update_vertex_normals(finest, &mut surface.normals, change.finest());
-        let n = finest.vertices().len();
-        if self.positions.len() != n || self.normals.len() != n {
-            return false;
+        let reached_finest = update_vertex_normals(
+            surface.refinement.finest(),
+            &mut surface.normals,
+            change.finest(),
+        );
+        let finest = surface.finest_level();
+        let level = drag_budget.map_or(finest, |b| surface.drag_level(b));
+        let n = surface.refinement.levels()[level].vertices().len();
+        if level != surface.drawn.level || self.positions.len() != n || self.normals.len() != n {
+            self.draw_mesh_level(level);
+            return true;
         }
-        let mut dirty: Option<(usize, usize)> = None;
-        let mut mark = |i: usize| {
-            dirty = Some(dirty.map_or((i, i + 1), |(a, b)| (a.min(i), b.max(i + 1))));
+        let moved = change.levels.get(level).map_or(&[][..], Vec::as_slice);
+        let mesh = &surface.refinement.levels()[level];
+        let reached = if level == finest {
+            reached_finest
+        } else {
+            update_vertex_normals(mesh, &mut surface.drawn.normals, moved)
         };
         let positions = Arc::make_mut(&mut self.positions);
-        for &i in change.finest() {
+        for &i in moved {
             let i = i as usize;
-            if let (Some(d), Some(s)) = (positions.get_mut(i), finest.vertices().get(i)) {
+            if let (Some(d), Some(s)) = (positions.get_mut(i), mesh.vertices().get(i)) {
                 *d = s.map(|x| x as f32);
-                mark(i);
             }
         }
         let normals = Arc::make_mut(&mut self.normals);
+        let drawn_normals = surface.drawn_normals();
         for &i in &reached {
             let i = i as usize;
-            if let (Some(d), Some(s)) = (normals.get_mut(i), surface.normals.get(i)) {
-                let s = s.map(|x| x as f32);
-                if *d != s {
-                    *d = s;
-                    mark(i);
-                }
+            if let (Some(d), Some(s)) = (normals.get_mut(i), drawn_normals.get(i)) {
+                *d = s.map(|x| x as f32);
             }
         }
-        if let Some((a, b)) = dirty {
-            self.changes.push(self.revision, a..b);
-            self.revision = next_revision();
-        }
+        // What the buffers changed in: the moved positions, the recomputed normals, and the
+        // wireframe segments that end at a moved vertex.
+        let mut marks = IndexMarks::default();
+        let vertices = marks.distinct_ascending(n, moved.iter().chain(&reached).copied());
+        let drawn = &surface.drawn;
+        let segments = marks.distinct_ascending(
+            self.wire.len(),
+            moved
+                .iter()
+                .filter_map(|&i| {
+                    let (a, b) = (
+                        *drawn.segment_start.get(i as usize)?,
+                        *drawn.segment_start.get(i as usize + 1)?,
+                    );
+                    drawn.segments.get(a as usize..b as usize)
+                })
+                .flatten()
+                .copied(),
+        );
+        let ranges = |v: Vec<u32>| index_ranges(v.into_iter().map(|i| i as usize));
+        self.changes.push_ranges(self.revision, ranges(vertices));
+        self.wire_changes
+            .push_ranges(self.revision, ranges(segments));
+        self.revision = next_revision();
         true
+    }
+
+    /// Draws the finest level again after a drag drew a coarser one; returns whether it did.
+    pub(super) fn end_mesh_preview(&mut self) -> bool {
+        match &self.mesh {
+            Some(m) if m.drawn.level != m.finest_level() => {
+                let finest = m.finest_level();
+                self.draw_mesh_level(finest);
+                true
+            }
+            _ => false,
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
+    use wlsub_core::mesh::obj::vertex_normals;
+
     use crate::document::{Document, MeshRecipe};
-    use crate::surfaces::cache::SurfaceCache;
+    use crate::surfaces::cache::{SurfaceCache, to_f32};
+
+    /// The wireframe as the renderer draws it: each segment's two end positions.
+    fn wire_instances(r: &super::SurfaceResult) -> Vec<[[f32; 3]; 2]> {
+        let p = r.gpu_positions();
+        r.wire
+            .iter()
+            .map(|&[a, b]| [p[a as usize], p[b as usize]])
+            .collect()
+    }
+
+    /// A drag of a cage finer than the view draws the finest level that fits the drag budget
+    /// (with the wireframe its edges count too), updated in place with only the changed
+    /// vertices and segments logged; the end of the drag draws the finest level again, equal to
+    /// a fresh cache's.
+    #[test]
+    fn a_drag_of_a_fine_cage_draws_a_coarser_level_and_logs_only_what_changed() {
+        let mut doc = Document::example();
+        let sphere = MeshRecipe::NoisySphere {
+            n: 8,
+            sigma: 0.02,
+            outliers: 0,
+            outlier_scale: 1.0,
+            seed: 3,
+        };
+        doc.surfaces.mesh = Some(sphere.cage().expect("sphere"));
+        doc.surfaces.schemes.truncate(1);
+        doc.surfaces.schemes[0].levels = 3;
+        for wireframe in [true, false] {
+            doc.surfaces.view.wireframe = wireframe;
+            let mut cache = SurfaceCache::default();
+            // A drag in 320×320 pixels follows 6 400 points. The sphere's 384 quads make
+            // 1 536, 6 144 and 24 576 vertices at levels 1 to 3, and twice as many edges:
+            // level 1 fits with its wireframe (1 536 + 3 072), level 2 without.
+            cache.set_view_size(320.0, 320.0);
+            assert_eq!(cache.drag_budget(), 6400);
+            cache.update(&doc, false);
+            let r = cache.result(0).expect("result");
+            assert!(!r.is_preview());
+            assert_eq!(r.gpu_positions().len(), 24_576);
+            let level = if wireframe { 1 } else { 2 };
+            for step in 0..4 {
+                let r = cache.result(0).expect("result");
+                let before = (
+                    r.revision(),
+                    r.gpu_positions().to_vec(),
+                    r.gpu_normals().to_vec(),
+                    wire_instances(r),
+                );
+                if let Some(m) = doc.surfaces.mesh.as_mut() {
+                    m.vertices[7][2] += 0.05;
+                    m.vertices[7][0] -= 0.02;
+                }
+                assert!(cache.update(&doc, true));
+                let r = cache.result(0).expect("result");
+                let m = r.mesh_surface().expect("mesh");
+                assert!(r.is_preview(), "wireframe {wireframe}, step {step}");
+                assert_eq!(m.drawn_level(), level);
+                // The drawn buffers are that level of the moved cage refined from scratch.
+                let mut fresh = SurfaceCache::default();
+                fresh.update(&doc, false);
+                let f = fresh
+                    .result(0)
+                    .and_then(|r| r.mesh_surface())
+                    .expect("fresh");
+                let want = &f.refinement().levels()[level];
+                assert_eq!(r.gpu_positions(), to_f32(want.vertices()).as_slice());
+                assert_eq!(r.gpu_normals(), to_f32(&vertex_normals(want)).as_slice());
+                assert_eq!(*r.wire, want.edges());
+                assert_eq!(*r.triangles, want.triangles().concat());
+                // The finest level and its normals follow too (for the panel and exports).
+                assert_eq!(m.refinement().finest(), f.refinement().finest());
+                assert_eq!(m.normals(), f.normals());
+                if step == 0 {
+                    // The switch to the coarser level replaces every buffer.
+                    assert_ne!(before.1.len(), r.gpu_positions().len());
+                    assert!(r.changes.dirty_ranges_since(before.0).is_none());
+                    continue;
+                }
+                let vertices = r.changes.dirty_ranges_since(before.0).expect("logged");
+                let segments = r.wire_changes.dirty_ranges_since(before.0).expect("logged");
+                let within = |ranges: &[std::ops::Range<usize>], i: usize| {
+                    ranges.iter().any(|x| x.contains(&i))
+                };
+                let after = (r.gpu_positions(), r.gpu_normals(), wire_instances(r));
+                let changed: Vec<usize> = (0..after.0.len())
+                    .filter(|&i| before.1[i] != after.0[i] || before.2[i] != after.1[i])
+                    .collect();
+                assert!(!changed.is_empty());
+                assert!(changed.iter().all(|&i| within(&vertices, i)));
+                let moved: Vec<usize> = (0..after.2.len())
+                    .filter(|&i| before.3[i] != after.2[i])
+                    .collect();
+                assert!(!moved.is_empty());
+                assert!(moved.iter().all(|&i| within(&segments, i)));
+                // Partial: the ranges hold a small part of the buffers.
+                let logged: usize = vertices.iter().map(|x| x.len()).sum();
+                let logged_segments: usize = segments.iter().map(|x| x.len()).sum();
+                assert!(4 * logged < after.0.len(), "{logged} of {}", after.0.len());
+                assert!(
+                    4 * logged_segments < after.2.len(),
+                    "{logged_segments} of {}",
+                    after.2.len()
+                );
+            }
+            // The end of the drag: the finest level, as a fresh cache draws it.
+            assert!(cache.update(&doc, false));
+            let mut fresh = SurfaceCache::default();
+            fresh.update(&doc, false);
+            let (a, b) = (cache.result(0).expect("a"), fresh.result(0).expect("b"));
+            assert!(!a.is_preview());
+            assert_eq!(a.gpu_positions(), b.gpu_positions());
+            assert_eq!(a.gpu_normals(), b.gpu_normals());
+            assert_eq!(a.triangles, b.triangles);
+            assert_eq!(a.wire, b.wire);
+            assert!(!cache.update(&doc, false), "nothing left to do");
+            // The control cage's buffers followed the moves in place.
+            let (a, b) = (
+                cache.net.as_ref().expect("a"),
+                fresh.net.as_ref().expect("b"),
+            );
+            assert!(a.core.is_some());
+            assert_eq!(a.cage, b.cage);
+            assert_eq!(a.positions, b.positions);
+            assert_eq!(a.segments, b.segments);
+            assert_eq!(a.normals, b.normals);
+        }
+    }
 
     #[test]
     fn a_moved_cage_vertex_logs_every_changed_buffer_entry_and_matches_a_fresh_cache() {
