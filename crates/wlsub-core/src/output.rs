@@ -411,13 +411,27 @@ pub fn write_surface_json<W: Write + ?Sized>(w: &mut W, mesh: &SurfaceMesh) -> i
 /// The temporary file is created exclusively under a random name ([`TEMP_PREFIX`], at most
 /// 32 bytes of the target's name, random characters, [`TEMP_SUFFIX`]), so a file or symlink
 /// planted at any name is never opened. A replaced regular file keeps its permissions; a new
-/// one gets the usual `0666` less the umask. A symlink at `path` is replaced by the file (its
-/// target is not touched). Temporary files of ours left by killed runs in the same directory
-/// (unchanged for [`STALE_AFTER`]) are removed.
+/// one gets the usual `0666` less the umask. Temporary files of ours left by killed runs in the
+/// same directory (unchanged for [`STALE_AFTER`]) are removed.
+///
+/// What `path` names is kept as the shell's `>` keeps it: a symlink stays a link and the file
+/// it leads to is replaced (atomically, beside that file); a device, named pipe or socket is
+/// written to in place (so `/dev/null` stays a device, and a full `/dev/full` is an error);
+/// a file without write permission (for anyone, or for this user) is refused and left as it
+/// is.
 pub fn write_atomic<F>(path: &Path, write: F) -> io::Result<()>
 where
     F: FnOnce(&mut dyn Write) -> io::Result<()>,
 {
+    let path = &follow_links(path)?;
+    if let Ok(meta) = fs::metadata(path) {
+        if is_special(&meta) {
+            return write_in_place(path, write);
+        }
+        if meta.is_file() {
+            check_writable(path, &meta)?;
+        }
+    }
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
@@ -450,6 +464,77 @@ where
     tmp.as_file().sync_all()?;
     tmp.persist(path).map_err(|e| e.error)?;
     sync_dir(&dir)
+}
+
+/// Symbolic links followed from `path` to what they lead to (which need not exist yet), as
+/// opening the path for writing would follow them.
+fn follow_links(path: &Path) -> io::Result<PathBuf> {
+    let mut p = path.to_path_buf();
+    // As many links as Linux follows in one path.
+    for _ in 0..40 {
+        match fs::symlink_metadata(&p) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let target = fs::read_link(&p)?;
+                p = match p.parent() {
+                    Some(dir) if target.is_relative() => dir.join(target),
+                    _ => target,
+                };
+            }
+            _ => return Ok(p),
+        }
+    }
+    Err(io::Error::other(format!(
+        "too many levels of symbolic links ({})",
+        path.display()
+    )))
+}
+
+/// A device, named pipe or socket: written to in place, never replaced.
+#[cfg(unix)]
+fn is_special(meta: &fs::Metadata) -> bool {
+    use std::os::unix::fs::FileTypeExt;
+    let t = meta.file_type();
+    t.is_char_device() || t.is_block_device() || t.is_fifo() || t.is_socket()
+}
+
+#[cfg(not(unix))]
+fn is_special(_: &fs::Metadata) -> bool {
+    false
+}
+
+/// Writes to a device or named pipe as it is (no temporary file can stand in for one).
+fn write_in_place<F>(path: &Path, write: F) -> io::Result<()>
+where
+    F: FnOnce(&mut dyn Write) -> io::Result<()>,
+{
+    let file = fs::OpenOptions::new().write(true).open(path)?;
+    let mut buffered = BufWriter::with_capacity(BUFFER_BYTES, file);
+    write(&mut buffered)?;
+    buffered.flush()
+}
+
+/// Refuses to replace a regular file that is marked read-only, or that this user may not
+/// write (probed by opening it for writing, which changes nothing): a rename in a writable
+/// folder would replace it where the shell's `>` is refused.
+fn check_writable(path: &Path, meta: &fs::Metadata) -> io::Result<()> {
+    let refused = |why: &str| {
+        io::Error::new(
+            io::ErrorKind::PermissionDenied,
+            format!(
+                "{why} ({}); make it writable or choose another name",
+                path.display()
+            ),
+        )
+    };
+    if meta.permissions().readonly() {
+        return Err(refused("the file is read-only"));
+    }
+    match fs::OpenOptions::new().write(true).open(path) {
+        Err(e) if e.kind() == io::ErrorKind::PermissionDenied => {
+            Err(refused("no permission to write the file"))
+        }
+        _ => Ok(()),
+    }
 }
 
 /// Why no temporary file could be made in `dir`, naming the folder: the temporary file's own

@@ -36,19 +36,82 @@ fn a_failed_write_leaves_the_old_file_and_no_temporary() {
     assert!(temps(dir.path()).is_empty());
 }
 
+/// As the shell's `>`: a link stays a link and the file it leads to gets the content (a
+/// relative link, a chain of two, and a link to a file not there yet).
 #[cfg(unix)]
 #[test]
-fn a_symlink_at_the_destination_is_replaced_and_its_target_untouched() {
+fn a_symlink_at_the_destination_stays_and_its_target_is_written() {
     let dir = tempfile::tempdir().expect("dir");
-    let victim = dir.path().join("victim.txt");
-    fs::write(&victim, "precious").expect("victim");
-    let path = dir.path().join("out.csv");
-    std::os::unix::fs::symlink(&victim, &path).expect("link");
-    write_atomic(&path, |w| w.write_all(b"1,2\n")).expect("write");
-    assert_eq!(fs::read_to_string(&victim).expect("victim"), "precious");
-    let meta = fs::symlink_metadata(&path).expect("meta");
-    assert!(meta.file_type().is_file(), "the output is a regular file");
-    assert_eq!(fs::read_to_string(&path).expect("out"), "1,2\n");
+    let sub = dir.path().join("data");
+    fs::create_dir(&sub).expect("sub");
+    let target = sub.join("curve.csv");
+    fs::write(&target, "old").expect("target");
+    let link = dir.path().join("out.csv");
+    std::os::unix::fs::symlink("data/curve.csv", &link).expect("link");
+    let chain = dir.path().join("again.csv");
+    std::os::unix::fs::symlink("out.csv", &chain).expect("chain");
+    for (via, text) in [(&link, "1,2\n"), (&chain, "3,4\n")] {
+        write_atomic(via, |w| w.write_all(text.as_bytes())).expect("write");
+        assert!(
+            fs::symlink_metadata(&link)
+                .expect("meta")
+                .file_type()
+                .is_symlink()
+        );
+        assert!(
+            fs::symlink_metadata(&chain)
+                .expect("meta")
+                .file_type()
+                .is_symlink()
+        );
+        assert_eq!(fs::read_to_string(&target).expect("target"), text);
+        assert!(temps(dir.path()).is_empty() && temps(&sub).is_empty());
+    }
+    let dangling = dir.path().join("new.csv");
+    std::os::unix::fs::symlink("data/later.csv", &dangling).expect("dangling");
+    write_atomic(&dangling, |w| w.write_all(b"5,6\n")).expect("write");
+    assert_eq!(
+        fs::read_to_string(sub.join("later.csv")).expect("made"),
+        "5,6\n"
+    );
+    // A loop of links is an error, not a hang.
+    std::os::unix::fs::symlink("loop-b", dir.path().join("loop-a")).expect("a");
+    std::os::unix::fs::symlink("loop-a", dir.path().join("loop-b")).expect("b");
+    let e = write_atomic(&dir.path().join("loop-a"), |w| w.write_all(b"x")).expect_err("loop");
+    assert!(e.to_string().contains("symbolic links"), "{e}");
+}
+
+/// A read-only file is refused and kept, as the shell's `>` refuses it; a named pipe is
+/// written to in place (it stays a pipe, and its reader gets the content).
+#[cfg(unix)]
+#[test]
+fn read_only_files_are_kept_and_pipes_written_in_place() {
+    use std::os::unix::fs::{FileTypeExt, PermissionsExt};
+    let dir = tempfile::tempdir().expect("dir");
+    let path = dir.path().join("precious.csv");
+    fs::write(&path, "precious").expect("seed");
+    fs::set_permissions(&path, fs::Permissions::from_mode(0o444)).expect("chmod");
+    let e = write_atomic(&path, |w| w.write_all(b"1,2\n")).expect_err("read-only");
+    assert_eq!(e.kind(), io::ErrorKind::PermissionDenied);
+    assert!(e.to_string().contains("read-only"), "{e}");
+    assert_eq!(fs::read_to_string(&path).expect("read"), "precious");
+    assert!(temps(dir.path()).is_empty());
+
+    let fifo = dir.path().join("pipe.csv");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    if !made.is_ok_and(|s| s.success()) {
+        eprintln!("no mkfifo: the pipe case is not tested");
+        return;
+    }
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || fs::read_to_string(fifo))
+    };
+    write_atomic(&fifo, |w| w.write_all(b"7,8\n")).expect("write");
+    assert_eq!(reader.join().expect("reader").expect("read"), "7,8\n");
+    let meta = fs::symlink_metadata(&fifo).expect("meta");
+    assert!(meta.file_type().is_fifo(), "still a pipe");
+    assert!(temps(dir.path()).is_empty());
 }
 
 #[cfg(unix)]
