@@ -35,6 +35,9 @@ pub enum MenuAction {
     ExportPng,
     /// Load a built-in preset.
     Preset(&'static str),
+    /// Recover the first autosave offered at start (the unsaved work open now is asked about
+    /// first).
+    RecoverAutosave,
     /// Export the refined surface of a scheme.
     ExportSurface(usize),
     /// Import a control net from an OBJ quad grid.

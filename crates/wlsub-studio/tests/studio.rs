@@ -823,8 +823,16 @@ fn autosave_is_written_and_offered_for_recovery() {
     let orphan = autosaves.join("untitled-0.json");
     std::fs::rename(&path, &orphan).expect("rename");
     drop(h);
+    // And an older one of another dead editor (no process has a number this large), with
+    // ν = 3.
+    let mut older = saved.clone();
+    older.saved_at -= 7200;
+    older.document.document.schemes[0].params.nu = 3;
+    let older_path = autosaves.join("untitled-999999999.json");
+    std::fs::write(&older_path, serde_json::to_string(&older).expect("json")).expect("write");
 
-    // The next start offers it; "Recover" brings it back as unsaved work.
+    // The next start offers the newer first; "Recover" brings it back as unsaved work, written
+    // at once to the new editor's own autosave before the old file goes.
     let mut h = Harness::builder()
         .with_size(Vec2::new(1280.0, 800.0))
         .with_max_steps(40)
@@ -835,9 +843,31 @@ fn autosave_is_written_and_offered_for_recovery() {
     assert!(h.state().recovery_offered());
     h.get_by_label("Recover").click();
     h.run();
-    assert!(!h.state().recovery_offered());
     assert_eq!(h.state().document().schemes[0].params.nu, 2);
     assert!(h.state().editor().is_modified());
+    let ours = h.state().autosave_path().expect("autosaves").to_path_buf();
+    let written = wlsub_studio::files::read_autosave(&ours).expect("written at once");
+    assert_eq!(written.document.document.schemes[0].params.nu, 2);
+    assert!(!orphan.exists());
+    // The older one is offered next; recovering it would replace the recovered work, so the
+    // editor asks first: Cancel keeps both, Discard takes the older one.
+    assert!(h.state().recovery_offered());
+    h.get_by_label("Recover").click();
+    h.run();
+    h.get_by_label("Cancel").click();
+    h.run();
+    assert_eq!(h.state().document().schemes[0].params.nu, 2);
+    assert!(h.state().recovery_offered() && older_path.exists());
+    h.get_by_label("Recover").click();
+    h.run();
+    h.get_by_label("Discard").click();
+    h.run();
+    assert!(!h.state().recovery_offered());
+    assert_eq!(h.state().document().schemes[0].params.nu, 3);
+    assert!(h.state().editor().is_modified());
+    assert!(!older_path.exists());
+    let written = wlsub_studio::files::read_autosave(&ours).expect("written at once");
+    assert_eq!(written.document.document.schemes[0].params.nu, 3);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

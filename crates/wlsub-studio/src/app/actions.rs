@@ -51,6 +51,7 @@ impl StudioApp {
 
     pub(super) fn run_menu_action(&mut self, ctx: &egui::Context, action: MenuAction) {
         match action {
+            MenuAction::RecoverAutosave => self.recover_first(),
             MenuAction::New => {
                 self.replace_project(Project::new(Document::empty(), self.workspace), None);
                 self.set_status("New project: click in the view to add points", false);

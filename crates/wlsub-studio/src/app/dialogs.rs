@@ -38,6 +38,7 @@ impl StudioApp {
             MenuAction::New => "starting a new project",
             MenuAction::Open => "opening another project",
             MenuAction::Preset(_) => "loading the preset",
+            MenuAction::RecoverAutosave => "recovering the other autosaved work",
             _ => "going on",
         };
         let name = self
@@ -69,6 +70,45 @@ impl StudioApp {
             }
             Some(SaveChoice::Cancel) => self.confirm = None,
             None => {}
+        }
+    }
+
+    /// Recovers the first autosave offered: its work becomes the document, written at once to
+    /// this editor's own autosave before the old file is removed (a crash right after the
+    /// recovery loses nothing); if that write fails the old file stays.
+    pub(super) fn recover_first(&mut self) {
+        let Some(Found::Usable { path, autosave }) = self.recovery.first().cloned() else {
+            return;
+        };
+        self.recovery.remove(0);
+        let autosave = *autosave;
+        self.replace_project(autosave.document, autosave.project);
+        self.editor.mark_modified();
+        let kept = match self.autosave.path.clone() {
+            Some(ours) => {
+                match files::write_autosave(&ours, &self.project(), self.project_path.as_deref()) {
+                    Ok(()) => {
+                        self.autosave.written_revision = self.editor.revision();
+                        if ours != path {
+                            files::remove_autosave(&path);
+                        }
+                        None
+                    }
+                    Err(e) => Some(e.to_string()),
+                }
+            }
+            None => Some("this editor has no autosave folder".to_owned()),
+        };
+        match kept {
+            None => self.set_status("Recovered the autosaved work (not saved yet)", false),
+            Some(why) => self.set_status(
+                format!(
+                    "Recovered the autosaved work (not saved yet); its autosave {} is kept, as \
+                     a new one could not be written ({why})",
+                    path.display()
+                ),
+                true,
+            ),
         }
     }
 
@@ -110,14 +150,12 @@ impl StudioApp {
                     });
                 });
                 match choice {
-                    Some(true) => {
-                        self.recovery.remove(0);
-                        let autosave = *autosave;
-                        self.replace_project(autosave.document, autosave.project);
-                        self.editor.mark_modified();
-                        files::remove_autosave(&path);
-                        self.set_status("Recovered the autosaved work (not saved yet)", false);
+                    // Recovering replaces the document: unsaved work in it (another recovered
+                    // one) is asked about first.
+                    Some(true) if self.editor.is_modified() => {
+                        self.confirm = Some(MenuAction::RecoverAutosave);
                     }
+                    Some(true) => self.recover_first(),
                     Some(false) => {
                         self.recovery.remove(0);
                         files::remove_autosave(&path);

@@ -87,6 +87,8 @@ struct Autosave {
     written_revision: u64,
     /// When the document first differed from what the file holds (egui time).
     dirty_since: Option<f64>,
+    /// Held while the editor runs: its autosaves belong to a running editor.
+    lock: Option<files::EditorLock>,
 }
 
 /// The editor application.
@@ -144,10 +146,11 @@ impl StudioApp {
         app.bare_x = Some(bare_x::BareXFocus::new(cc));
         if app.screenshot_mode {
             app.autosave.path = None;
-        } else if app.config.offer_recovery
-            && let Some(dir) = &app.config.autosave_dir
-        {
-            app.recovery = files::find_orphans(dir);
+        } else if let Some(dir) = &app.config.autosave_dir {
+            app.autosave.lock = files::lock_editor(dir);
+            if app.config.offer_recovery {
+                app.recovery = files::find_orphans(dir);
+            }
         }
         if app.gpu.is_none() {
             app.set_status(
@@ -169,6 +172,7 @@ impl StudioApp {
             path: None,
             written_revision: editor.revision(),
             dirty_since: None,
+            lock: None,
         };
         let mut app = StudioApp {
             editor,

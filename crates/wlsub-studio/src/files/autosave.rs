@@ -2,9 +2,12 @@
 //!
 //! Every running editor writes its own file in the autosave folder, named after the process and
 //! the project (`untitled-<pid>.json`, `<stem>-<hash>-<pid>.json`), so two windows never
-//! overwrite each other's recovery. At start, the files of processes that are no longer
-//! running are offered for recovery, newest first. A file that cannot be read (truncated, or
-//! written by a newer version) is never deleted: it is renamed aside and the user is told.
+//! overwrite each other's recovery. At start, the files of editors that are no longer running
+//! are offered for recovery, newest first. A running editor holds a lock on its own file in
+//! the folder (`editor-<pid>.lock`), which the system releases when the process ends however it
+//! ends, so neither a zombie nor another program that got the same process number later hides
+//! a dead editor's work. A file that cannot be read (truncated, or written by a newer version)
+//! is never deleted: it is renamed aside and the user is told.
 
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
@@ -132,10 +135,77 @@ pub enum Found {
     },
 }
 
-/// Whether process `pid` is running (on systems with `/proc`; elsewhere every other process is
-/// taken as gone, so its autosave is offered).
+/// The lock a running editor holds in the autosave folder for as long as it runs (removed when
+/// it is dropped; the system releases it anyway when the process ends).
+#[derive(Debug)]
+pub struct EditorLock {
+    _file: std::fs::File,
+    path: PathBuf,
+}
+
+impl Drop for EditorLock {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.path);
+    }
+}
+
+fn lock_path(dir: &Path, pid: u32) -> PathBuf {
+    dir.join(format!("editor-{pid}.lock"))
+}
+
+/// Takes this editor's lock in `dir` (creating the folder); None when that is not possible
+/// (another editor of this process holds it, or the folder cannot be written), and then the
+/// process number alone says that the editor runs.
+pub fn lock_editor(dir: &Path) -> Option<EditorLock> {
+    std::fs::create_dir_all(dir).ok()?;
+    let path = lock_path(dir, std::process::id());
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .ok()?;
+    file.try_lock().ok()?;
+    Some(EditorLock { _file: file, path })
+}
+
+/// Whether the editor of process `pid` that wrote autosaves into `dir` still runs: its lock is
+/// held, or (without a lock file, as older versions wrote none) the process runs.
+fn editor_running(dir: &Path, pid: u32) -> bool {
+    if pid == std::process::id() {
+        return true;
+    }
+    let path = lock_path(dir, pid);
+    let Ok(file) = std::fs::File::open(&path) else {
+        return process_running(pid);
+    };
+    match file.try_lock() {
+        Ok(()) => {
+            // Nobody holds it: the editor is gone, and so is its lock file.
+            drop(file);
+            let _ = std::fs::remove_file(&path);
+            false
+        }
+        Err(std::fs::TryLockError::WouldBlock) => true,
+        Err(std::fs::TryLockError::Error(_)) => process_running(pid),
+    }
+}
+
+/// Whether process `pid` is running and not a zombie (on systems with `/proc`; elsewhere every
+/// other process is taken as gone, so its autosave is offered).
 fn process_running(pid: u32) -> bool {
-    pid == std::process::id() || Path::new("/proc").join(pid.to_string()).exists()
+    if pid == std::process::id() {
+        return true;
+    }
+    let Ok(stat) = std::fs::read_to_string(Path::new("/proc").join(pid.to_string()).join("stat"))
+    else {
+        return false;
+    };
+    // `pid (name) S …`: the state follows the name, which may hold spaces and parentheses.
+    let state = stat
+        .rsplit_once(')')
+        .and_then(|(_, rest)| rest.trim_start().chars().next());
+    !matches!(state, Some('Z' | 'X') | None)
 }
 
 /// The pid in an autosave file name (`…-<pid>.json`).
@@ -156,7 +226,7 @@ pub fn find_orphans(dir: &Path) -> Vec<Found> {
         if path.extension().and_then(|e| e.to_str()) != Some("json") {
             continue;
         }
-        if pid_of(&path).is_some_and(process_running) {
+        if pid_of(&path).is_some_and(|pid| editor_running(dir, pid)) {
             continue;
         }
         match read_autosave(&path) {
@@ -263,6 +333,48 @@ mod tests {
         assert!(matches!(&found[1], Found::Usable { path, .. } if *path == gone));
         assert!(!broken.exists());
         assert!(dir.join("b-0000000000000001-0.json.unreadable").exists());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// An editor whose lock is held runs; once nothing holds it, the editor is gone even when
+    /// its process number names a running process (here process 1, always there), and its lock
+    /// file goes. Without a lock file a zombie counts as gone, a live process as running.
+    #[test]
+    fn a_held_lock_and_not_the_process_number_says_an_editor_runs() {
+        let dir = temp_dir("locks");
+        let project = Project::new(Document::example(), Workspace::Curves);
+        let autosave = dir.join("untitled-1.json");
+        write_autosave(&autosave, &project, None).expect("write");
+        let lock = lock_path(&dir, 1);
+        let held = std::fs::File::create(&lock).expect("lock file");
+        held.lock().expect("lock");
+        assert!(find_orphans(&dir).is_empty(), "its editor runs");
+        drop(held);
+        let found = find_orphans(&dir);
+        assert!(matches!(&found[..], [Found::Usable { path, .. }] if *path == autosave));
+        assert!(!lock.exists(), "the dead editor's lock file is removed");
+
+        // No lock file (an older editor): the process decides, and a zombie is gone.
+        let _ = std::fs::remove_file(&autosave);
+        let Ok(mut child) = std::process::Command::new("sleep").arg("30").spawn() else {
+            eprintln!("no sleep: the process case is not tested");
+            return;
+        };
+        let of_child = dir.join(format!("untitled-{}.json", child.id()));
+        write_autosave(&of_child, &project, None).expect("write");
+        assert!(find_orphans(&dir).is_empty(), "the process runs");
+        let _ = child.kill();
+        // Killed but not waited for: a zombie until `wait`.
+        std::thread::sleep(std::time::Duration::from_millis(200));
+        let found = find_orphans(&dir);
+        assert!(matches!(&found[..], [Found::Usable { path, .. }] if *path == of_child));
+        let _ = child.wait();
+
+        // This editor's own lock: taken once, and released when dropped.
+        let mine = lock_editor(&dir).expect("lock");
+        assert!(lock_editor(&dir).is_none(), "held");
+        drop(mine);
+        assert!(!lock_path(&dir, std::process::id()).exists());
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
