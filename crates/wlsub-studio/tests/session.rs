@@ -268,6 +268,52 @@ fn long_messages_wrap_in_the_status_bar() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A project saved under a long path (a long, unbroken message and file label) leaves the
+/// status bar at most two lines tall and the views their room, and the bar one line again once
+/// the message is gone.
+#[test]
+fn a_long_path_never_makes_the_status_bar_tall() {
+    let dir = temp_dir("long-path");
+    let mut deep = dir.clone();
+    for part in [
+        "2026-client-acme",
+        "surface-fitting-experiments-with-weighted-least-squares",
+        "run-03-of-the-comparison-between-schemes",
+    ] {
+        deep = deep.join(part);
+    }
+    std::fs::create_dir_all(&deep).expect("folders");
+    let path = deep.join(format!(
+        "{}.json",
+        "noisy-sphere-comparison-final".repeat(4)
+    ));
+    let mut h = harness();
+    let view = h.state().view_rect(0).expect("view").height();
+    let row = h.get_by_label("unsaved project").rect().height();
+    assert!(h.state_mut().save_to(&path));
+    h.run();
+    let (msg, _) = h.state().status().expect("status");
+    assert!(msg.starts_with("Saved"), "{msg}");
+    let message = h.get_by_label_contains("Saved").rect();
+    assert!(message.height() <= 2.5 * row, "{message:?}");
+    assert!(message.width() > 200.0, "{message:?}");
+    let name = path
+        .file_name()
+        .expect("name")
+        .to_string_lossy()
+        .into_owned();
+    let file = h.get_by_label(&name).rect();
+    assert!(file.width() <= 1280.0 / 3.0 + 1.0, "{file:?}");
+    let during = h.state().view_rect(0).expect("view").height();
+    assert!(during >= view - 1.5 * row, "{during} of {view}");
+    // The message goes after a while; the bar is one line again.
+    h.run_steps(200);
+    assert!(h.state().status().is_none());
+    let after = h.state().view_rect(0).expect("view").height();
+    assert!((after - view).abs() < 1.0, "{after} against {view}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn projects_that_are_not_projects_are_refused_with_a_reason() {
     let dir = temp_dir("strict");

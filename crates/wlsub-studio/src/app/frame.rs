@@ -15,6 +15,9 @@ use crate::widgets::ERROR_COLOR;
 
 use super::{STATUS_SECONDS, StudioApp};
 
+/// The most lines a status message takes in the status bar (the rest shows on hover).
+const STATUS_ROWS: usize = 2;
+
 impl StudioApp {
     fn request_shot(
         &mut self,
@@ -87,25 +90,54 @@ impl StudioApp {
             };
             ui.label(RichText::new(format!("refine {:.2} ms", refine.as_secs_f64() * 1e3)).weak());
             ui.separator();
-            let file = match &self.project_path {
-                Some(p) => p.display().to_string(),
-                None => "unsaved project".to_owned(),
+            // The project's file name (its whole path on hover), in at most a third of the bar.
+            let (file, path) = match &self.project_path {
+                Some(p) => (
+                    p.file_name().map_or_else(
+                        || p.display().to_string(),
+                        |n| n.to_string_lossy().into_owned(),
+                    ),
+                    Some(p.display().to_string()),
+                ),
+                None => ("unsaved project".to_owned(), None),
             };
             let modified = if self.editor.is_modified() {
                 " •"
             } else {
                 ""
             };
-            ui.label(RichText::new(format!("{file}{modified}")).weak());
+            let third = ui.available_width() / 3.0;
+            ui.scope(|ui| {
+                ui.set_max_width(third);
+                let label = ui.add(
+                    egui::Label::new(RichText::new(format!("{file}{modified}")).weak()).truncate(),
+                );
+                if let Some(path) = path {
+                    label.on_hover_text(path);
+                }
+            });
             if let Some(s) = &self.status {
                 ui.separator();
-                let text = if s.error {
-                    RichText::new(&s.text).color(ERROR_COLOR)
+                let color = if s.error {
+                    ERROR_COLOR
                 } else {
-                    RichText::new(&s.text)
+                    ui.visuals().text_color()
                 };
+                // At most two lines (the whole message on hover): a long path in a message
+                // never makes the bar tall.
+                let mut job = egui::text::LayoutJob::simple(
+                    s.text.clone(),
+                    egui::TextStyle::Body.resolve(ui.style()),
+                    color,
+                    ui.available_width().max(40.0),
+                );
+                job.wrap.max_rows = STATUS_ROWS;
+                let galley = ui.fonts_mut(|f| f.layout_job(job));
                 ui.with_layout(egui::Layout::left_to_right(egui::Align::Center), |ui| {
-                    ui.add(egui::Label::new(text).wrap());
+                    let label = ui.add(egui::Label::new(galley));
+                    if label.hovered() {
+                        label.on_hover_text(&s.text);
+                    }
                 });
             }
         });
@@ -178,7 +210,11 @@ impl eframe::App for StudioApp {
             let chosen = menu::menu_bar_ui(ui, &state);
             self.menu_actions.extend(chosen);
         });
-        egui::Panel::bottom("status bar").show(ui, |ui| self.status_bar_ui(ui));
+        // A panel keeps the size it grew to; the bar with a message is a panel of its own, so
+        // it is one line again once the message is gone.
+        egui::Panel::bottom(("status bar", self.status.is_some()))
+            .resizable(false)
+            .show(ui, |ui| self.status_bar_ui(ui));
         let surfaces = self.workspace == Workspace::Surfaces;
         let gpu = self.gpu.is_some();
         egui::Panel::left("scheme panel")
