@@ -188,23 +188,52 @@ fn usage_error(e: &clap::Error) -> String {
         Some(ContextValue::Strings(v)) => v.first().cloned(),
         _ => None,
     };
+    let all = |kind| match e.get(kind) {
+        Some(ContextValue::Strings(v)) => v.clone(),
+        Some(ContextValue::String(v)) => vec![v.clone()],
+        _ => Vec::new(),
+    };
     let arg = context(ContextKind::InvalidArg);
     let value = context(ContextKind::InvalidValue);
     let reason = std::error::Error::source(e).map(|s| s.to_string());
-    let hint = "see 'wlsub --help'";
+    let hint = match subcommand_named() {
+        Some(sub) => format!("see 'wlsub {sub} --help'"),
+        None => "see 'wlsub --help'".to_owned(),
+    };
+    let valid = all(ContextKind::ValidValue);
+    let possible = if valid.is_empty() {
+        String::new()
+    } else {
+        format!(" (one of {})", valid.join(", "))
+    };
+    let suggested = all(ContextKind::SuggestedArg);
+    let suggestion = match suggested.first() {
+        Some(s) => format!(" (did you mean {}?)", quote(s)),
+        None => String::new(),
+    };
     match (e.kind(), arg, value) {
         (ErrorKind::InvalidValue | ErrorKind::ValueValidation, Some(arg), Some(value))
             if !value.is_empty() =>
         {
             format!(
-                "invalid value {} for {}{}; {hint}",
+                "invalid value {} for {}{}{possible}; {hint}",
                 quote(&value),
                 quote_limited(&arg, 80),
                 reason.map_or(String::new(), |r| format!(": {r}"))
             )
         }
+        (ErrorKind::InvalidValue, Some(arg), _) => {
+            format!(
+                "{} needs a value{possible}; {hint}",
+                quote_limited(&arg, 80)
+            )
+        }
+        (ErrorKind::MissingRequiredArgument, _, _) => {
+            let missing = all(ContextKind::InvalidArg);
+            format!("missing {}; {hint}", missing.join(", "))
+        }
         (ErrorKind::UnknownArgument, Some(arg), _) => {
-            format!("unexpected argument {}; {hint}", quote(&arg))
+            format!("unexpected argument {}{suggestion}; {hint}", quote(&arg))
         }
         (ErrorKind::InvalidSubcommand, Some(arg), _) => {
             format!("unknown subcommand {}; {hint}", quote(&arg))
@@ -217,6 +246,28 @@ fn usage_error(e: &clap::Error) -> String {
             format!("{}; {hint}", sanitize(first, 200))
         }
     }
+}
+
+/// The subcommand on the command line, if there is one (for the hint of a usage error).
+fn subcommand_named() -> Option<String> {
+    use clap::CommandFactory;
+    let names: Vec<String> = Cli::command()
+        .get_subcommands()
+        .map(|c| c.get_name().to_owned())
+        .collect();
+    std::env::args()
+        .skip(1)
+        .find(|a| !a.starts_with('-'))
+        .filter(|a| names.contains(a))
+}
+
+/// Whether `e` comes from writing to a pipe whose reader has gone (as `| head` does): the
+/// output that was wanted has been written, so that is no failure.
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
 }
 
 fn main() -> ExitCode {
@@ -354,6 +405,7 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE

@@ -205,6 +205,66 @@ fn echoed_tokens_are_short_and_escaped() {
     fails(&["mask", "--nu"], "--nu", &out);
 }
 
+/// Usage errors say what is missing or expected, suggest the option meant, and point at the
+/// subcommand's own help.
+#[test]
+fn usage_errors_name_what_is_wrong_and_the_subcommand_help() {
+    let out = PathBuf::from("never-written.csv");
+    let input = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/data/circle8.csv");
+    let err = fails(
+        &["refine", input, "--levels", "1"],
+        "missing --output",
+        &out,
+    );
+    assert!(err.contains("see 'wlsub refine --help'"), "{err}");
+    fails(&["export", "-o", "x.obj"], "missing <PROJECT>", &out);
+    fails(
+        &["refine", input, "-o", "-", "--format", "xml"],
+        "(one of csv, obj, json)",
+        &out,
+    );
+    fails(
+        &["refine", input, "-o", "x.csv", "--level", "3"],
+        "(did you mean '--levels'?)",
+        &out,
+    );
+    fails(
+        &["refine", input, "-o"],
+        "'--output <OUTPUT>' needs a value",
+        &out,
+    );
+    fails(&["mask", "--bogus"], "see 'wlsub mask --help'", &out);
+}
+
+/// A reader that stops early (`| head`) is no failure for any subcommand that prints.
+#[cfg(unix)]
+#[test]
+fn a_closed_pipe_ends_every_printing_subcommand_quietly() {
+    use std::process::{Command, Stdio};
+    for args in [
+        &["presets"][..],
+        &["mask", "--json"],
+        &["analyze", "--json"],
+        &["conics"],
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_wlsub"))
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("spawn");
+        // Close the reading end at once: every write the command makes meets a closed pipe.
+        drop(child.stdout.take());
+        let out = child.wait_with_output().expect("wait");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{args:?}: {:?} {err}", out.status);
+        assert!(
+            !err.contains("Broken pipe") && !err.contains("panicked"),
+            "{args:?}: {err}"
+        );
+    }
+}
+
 #[test]
 fn robust_fallbacks_are_a_warning_not_a_failure() {
     let dir = TempDir::new("robust");
