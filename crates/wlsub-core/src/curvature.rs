@@ -124,7 +124,57 @@ fn ratio(twice_area: f64, sides: f64) -> f64 {
     }
 }
 
+/// The curvature at every point of a polygon of `D` coordinates: [`curvature_2d`] for `D = 2`,
+/// else [`curvature_3d`] of the first three (missing ones 0), without copying the points.
+pub fn curvature<const D: usize>(points: &[[f64; D]], closed: bool) -> Vec<f64> {
+    let at = |i: usize, k: usize| points[i].get(k).copied().unwrap_or(0.0);
+    if D == 2 {
+        per_point(points.len(), closed, |a, b, c| {
+            menger_2d(
+                [at(a, 0), at(a, 1)],
+                [at(b, 0), at(b, 1)],
+                [at(c, 0), at(c, 1)],
+            )
+        })
+    } else {
+        let p = |i: usize| [at(i, 0), at(i, 1), at(i, 2)];
+        per_point(points.len(), closed, |a, b, c| menger_3d(p(a), p(b), p(c)))
+    }
+}
+
+/// Spacings outside `[1/SCALE_LIMIT, SCALE_LIMIT]` are rescaled before the curvature is taken:
+/// the squared cross product (the fourth power of the spacing) would overflow, or lose its
+/// digits, beyond them.
+const SCALE_LIMIT: f64 = 1e60;
+
+/// `κ(a, b, c)` by `kappa` at the points' own scale, or, where their spacing `s` (largest
+/// coordinate difference from `b`) is extreme, as `κ((a − b)/s, 0, (c − b)/s) / s` (curvature
+/// scales as one over length).
+fn scaled<const D: usize>(
+    a: [f64; D],
+    b: [f64; D],
+    c: [f64; D],
+    kappa: impl Fn([f64; D], [f64; D], [f64; D]) -> f64,
+) -> f64 {
+    let s = (0..D)
+        .map(|k| (a[k] - b[k]).abs().max((c[k] - b[k]).abs()))
+        .fold(0.0, f64::max);
+    if !(s.is_finite() && s > 0.0) || (1.0 / SCALE_LIMIT..=SCALE_LIMIT).contains(&s) {
+        return kappa(a, b, c);
+    }
+    let unit = |p: [f64; D]| std::array::from_fn(|k| (p[k] - b[k]) / s);
+    kappa(unit(a), [0.0; D], unit(c)) / s
+}
+
 fn menger_2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
+    scaled(a, b, c, menger_2d_plain)
+}
+
+fn menger_3d(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
+    scaled(a, b, c, menger_3d_plain)
+}
+
+fn menger_2d_plain(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
     let (u, v) = ([b[0] - a[0], b[1] - a[1]], [c[0] - b[0], c[1] - b[1]]);
     let cross = u[0] * v[1] - u[1] * v[0];
     ratio(
@@ -133,7 +183,7 @@ fn menger_2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
     )
 }
 
-fn menger_3d(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
+fn menger_3d_plain(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
     let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
     let v = [c[0] - b[0], c[1] - b[1], c[2] - b[2]];
     let cross = [
@@ -152,6 +202,27 @@ fn menger_3d(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
 mod tests {
     use super::*;
     use std::f64::consts::TAU;
+
+    /// Curvature scales as one over length, at any scale f64 holds: the circle of radius `r`
+    /// has curvature `1/r` from `r = 1e-150` to `1e150`, in the plane and in space.
+    #[test]
+    fn curvature_is_exact_at_extreme_scales() {
+        for r in [1e-150, 1e-120, 1e-80, 1.0, 1e80, 1e120, 1e150] {
+            let circle: Vec<[f64; 2]> = (0..12)
+                .map(|i| {
+                    let t = TAU * f64::from(i) / 12.0;
+                    [r * t.cos(), r * t.sin()]
+                })
+                .collect();
+            for k in curvature(&circle, true) {
+                assert!((k * r - 1.0).abs() < 1e-12, "r = {r}: {k}");
+            }
+            let space: Vec<[f64; 3]> = circle.iter().map(|p| [p[0], 0.5 * r, p[1]]).collect();
+            for k in curvature(&space, true) {
+                assert!((k * r - 1.0).abs() < 1e-12, "r = {r}: {k}");
+            }
+        }
+    }
 
     fn ellipse(a: f64, b: f64, n: usize) -> (Vec<[f64; 2]>, Vec<f64>) {
         // κ(t) = a b / (a² sin² t + b² cos² t)^{3/2} (counter-clockwise: positive).

@@ -8,7 +8,6 @@ use anyhow::{Context, Result, anyhow, bail};
 use num_bigint::BigInt;
 use num_traits::{One, Zero};
 use serde_json::{Value, json};
-use wlsub_core::curvature::{curvature_2d, curvature_3d};
 use wlsub_core::ends::{EndRule, end_rules};
 use wlsub_core::error::{quote, quote_limited};
 use wlsub_core::exact::{self, Rational};
@@ -571,6 +570,7 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
             } else {
                 0
             },
+            curvature: args.curvature,
         };
         memory::curve_need(&shape).check(&budget)?;
         if table.dimension == 2 {
@@ -635,17 +635,7 @@ fn refine_curve_output<const D: usize>(
 /// The discrete curvature of a refined curve ([`wlsub_core::curvature`]): signed in the
 /// plane, unsigned in space.
 fn curvature_of<const D: usize>(points: &[[f64; D]], closed: bool) -> Vec<f64> {
-    let at = |p: &[f64; D], k: usize| p.get(k).copied().unwrap_or(0.0);
-    if D == 2 {
-        let plane: Vec<[f64; 2]> = points.iter().map(|p| [at(p, 0), at(p, 1)]).collect();
-        curvature_2d(&plane, closed)
-    } else {
-        let space: Vec<[f64; 3]> = points
-            .iter()
-            .map(|p| [at(p, 0), at(p, 1), at(p, 2)])
-            .collect();
-        curvature_3d(&space, closed)
-    }
+    wlsub_core::curvature::curvature(points, closed)
 }
 
 /// Refuses a refined buffer with a non-finite coordinate: the arithmetic overflowed at the

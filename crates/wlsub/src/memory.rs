@@ -196,6 +196,8 @@ pub struct CurveShape {
     pub levels: u32,
     /// Steps refitted robustly (one level at a time, the first ones).
     pub robust_steps: u32,
+    /// Whether the curvature at every output point is written too (`--with curvature`).
+    pub curvature: bool,
 }
 
 /// The bytes one robust level of `len` points holds beside its output: its per-point results,
@@ -215,6 +217,9 @@ pub fn curve_need(s: &CurveShape) -> Need {
     let mut working = 0u128;
     for k in 1..=s.robust_steps.min(s.levels) {
         working = working.saturating_add(robust_bytes(len(k), s.dimension));
+    }
+    if s.curvature {
+        working = working.saturating_add(len(s.levels).saturating_mul(8));
     }
     if s.dimension == 2 {
         // The 2D copy of the input (the table is freed before the output is made, so this
@@ -334,6 +339,7 @@ mod tests {
             closed: false,
             levels: 3,
             robust_steps: 0,
+            curvature: false,
         };
         let need = curve_need(&shape);
         assert_eq!(need.output, 256_000_000);
@@ -344,6 +350,12 @@ mod tests {
             ..shape
         });
         assert_eq!(three.total(), 48_000_000 + 384_000_000);
+        // The curvature of the 16M points: 8 bytes each more.
+        let with_curvature = curve_need(&CurveShape {
+            curvature: true,
+            ..shape
+        });
+        assert_eq!(with_curvature.total(), need.total() + 16_000_000 * 8);
         // A 64×64 net, 4 levels: 1024² points streamed in blocks of 32 rows, the level before
         // 512² held, and while it is made the level before that, 256².
         let csv = net_need(odd, 2, (64, 64), (false, false), 98_304, 4, false);
