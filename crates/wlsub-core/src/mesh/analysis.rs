@@ -64,8 +64,27 @@ impl NgonMask {
     }
 }
 
+/// The largest `ν` the mask and the analysis about an `N`-gon take: their neighbourhood grows
+/// with `ν` (`ν = 8` took a minute and 1.5 GB about a 64-gon); refining a mesh takes any.
+pub const MAX_ANALYSIS_NU: usize = 4;
+
+/// The most rows of a local subdivision matrix whose eigenvalues are computed (dense: about a
+/// second at this size on one core).
+pub const MAX_ANALYSIS_DIM: usize = 1024;
+
+fn check_analysis_nu(scheme: &MeshScheme, what: &str) -> Result<(), SchemeError> {
+    let nu = scheme.window().nu;
+    if nu > MAX_ANALYSIS_NU {
+        return Err(SchemeError::InvalidParameter(format!(
+            "the mesh {what} takes ν ≤ {MAX_ANALYSIS_NU} (its neighbourhood grows with ν), got {nu}"
+        )));
+    }
+    Ok(())
+}
+
 /// The stencils of the new vertices of an `n`-gon face at `level` (see [`NgonMask`]).
 pub fn ngon_mask(scheme: &MeshScheme, n: usize, level: u32) -> Result<NgonMask, SchemeError> {
+    check_analysis_nu(scheme, "mask")?;
     let cage = ngon_cage(n, 2 * scheme.window().nu + 4)?;
     let stencils = scheme.level_stencils(&cage.mesh, level)?;
     let mut support: Vec<usize> = (0..n)
@@ -237,8 +256,17 @@ pub fn analyze_ngon(
     n: usize,
     level: u32,
 ) -> Result<NgonAnalysis, SchemeError> {
+    check_analysis_nu(scheme, "analysis")?;
     let nu = scheme.window().nu;
     for size in 2..=4 * nu + 8 {
+        let dim = n * size * size;
+        if dim > MAX_ANALYSIS_DIM {
+            return Err(SchemeError::InvalidParameter(format!(
+                "the subdivision matrix about a {n}-gon for ν = {nu} would have more than \
+                 {MAX_ANALYSIS_DIM} rows (its eigenvalues would take minutes): use fewer face \
+                 sides or a smaller ν"
+            )));
+        }
         let k = 2 * size + 2 * nu + 4;
         let cage = ngon_cage(n, k)?;
         let stencils = scheme.level_stencils(&cage.mesh, level)?;
@@ -249,7 +277,6 @@ pub fn analyze_ngon(
             .filter(|l| inside(l))
             .map(|&(s, a, b)| ((s, a, b), (s * size + a) * size + b))
             .collect();
-        let dim = n * size * size;
         let mut matrix = DMatrix::zeros(dim, dim);
         let mut closed = true;
         let mut filled = 0;

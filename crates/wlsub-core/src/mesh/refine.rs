@@ -480,8 +480,51 @@ pub fn refined_vertex_count(mesh: &PolyMesh, levels: u32) -> u128 {
     corners
 }
 
+/// The most sides of a face, and faces about a vertex, that a mesh refines with: a stencil
+/// fits the whole neighbourhood, so its cost grows with the cube of their number (a 512-gon
+/// took 4 s, a 1000-gon half a minute, a vertex of 10 000 faces gigabytes).
+pub const MAX_NEIGHBOURHOOD: usize = 256;
+
 fn check_levels(mesh: &PolyMesh, opts: &RefineOptions) -> Result<(), SchemeError> {
+    if opts.levels > 0 {
+        check_neighbourhoods(mesh)?;
+    }
     crate::curve::check_points(refined_vertex_count(mesh, opts.levels), opts)
+}
+
+/// Refuses a face of more than [`MAX_NEIGHBOURHOOD`] sides, or a vertex of more faces about it,
+/// naming the first one (counted from 1).
+fn check_neighbourhoods(mesh: &PolyMesh) -> Result<(), SchemeError> {
+    if let Some((f, face)) = mesh
+        .faces()
+        .enumerate()
+        .find(|(_, face)| face.len() > MAX_NEIGHBOURHOOD)
+    {
+        return Err(SchemeError::InvalidInput(format!(
+            "face {} has {} sides, more than the {MAX_NEIGHBOURHOOD} a mesh refines with: split it \
+             into smaller faces first",
+            f + 1,
+            face.len()
+        )));
+    }
+    let mut valence = vec![0usize; mesh.vertices().len()];
+    for &v in mesh.corners() {
+        if let Some(k) = valence.get_mut(v as usize) {
+            *k += 1;
+        }
+    }
+    if let Some((v, &k)) = valence
+        .iter()
+        .enumerate()
+        .find(|&(_, &k)| k > MAX_NEIGHBOURHOOD)
+    {
+        return Err(SchemeError::InvalidInput(format!(
+            "vertex {} is a corner of {k} faces, more than the {MAX_NEIGHBOURHOOD} a mesh refines \
+             with: split the faces around it first",
+            v + 1
+        )));
+    }
+    Ok(())
 }
 
 /// Fails on the first refined vertex of `mesh` that is not finite: data whose scale overflows

@@ -1013,3 +1013,61 @@ fn edges_are_each_face_edge_once_in_face_order() {
         }
     }
 }
+
+/// A face of more sides, or a vertex of more faces, than a mesh refines with is refused with
+/// its number, before any work; at the limit both refine.
+#[test]
+fn huge_faces_and_vertices_are_refused_by_number() {
+    use super::refine::MAX_NEIGHBOURHOOD;
+    let scheme = MeshScheme::new(all_schemes().remove(0)).expect("scheme");
+    let opts = RefineOptions::default().with_levels(1);
+    let ring = |n: usize| -> Vec<[f64; 3]> {
+        (0..n)
+            .map(|i| {
+                let t = std::f64::consts::TAU * i as f64 / n as f64;
+                [t.cos(), t.sin(), 0.0]
+            })
+            .collect()
+    };
+    for n in [MAX_NEIGHBOURHOOD, MAX_NEIGHBOURHOOD + 1] {
+        let ngon = PolyMesh::new(ring(n), &[(0..n as u32).collect()]).expect("n-gon");
+        let mut vertices = vec![[0.0, 0.0, 1.0]];
+        vertices.extend(ring(n));
+        let faces: Vec<Vec<u32>> = (0..n as u32)
+            .map(|i| vec![0, i + 1, (i + 1) % n as u32 + 1])
+            .collect();
+        let fan = PolyMesh::new(vertices, &faces).expect("fan");
+        for (mesh, needle) in [(&ngon, "face 1 has"), (&fan, "vertex 1 is a corner of")] {
+            let r = refine_mesh(&scheme, mesh, &opts);
+            if n > MAX_NEIGHBOURHOOD {
+                let e = r.expect_err("too large").to_string();
+                assert!(e.contains(needle) && e.contains("more than the 256"), "{e}");
+            } else {
+                assert!(r.is_ok(), "{needle} at the limit: {r:?}");
+            }
+        }
+    }
+}
+
+/// The mask and the analysis about an N-gon refuse a ν whose neighbourhood would take minutes,
+/// with the limit in the message; refining takes it.
+#[test]
+fn mesh_masks_and_analyses_refuse_wide_windows() {
+    use super::analysis::{MAX_ANALYSIS_NU, ngon_mask};
+    let params = SurfaceParams {
+        curve: SchemeParams::default()
+            .with_window(WindowKind::Odd)
+            .with_nu(MAX_ANALYSIS_NU + 1),
+        ..SurfaceParams::default()
+    };
+    let scheme = MeshScheme::new(params).expect("scheme");
+    for e in [
+        ngon_mask(&scheme, 5, 0).map(|_| ()),
+        analyze_ngon(&scheme, 5, 0).map(|_| ()),
+    ] {
+        let e = e.expect_err("too wide").to_string();
+        assert!(e.contains("ν ≤ 4") && e.contains("got 5"), "{e}");
+    }
+    let cube = shapes::cube();
+    refine_mesh(&scheme, &cube, &RefineOptions::default().with_levels(1)).expect("refines");
+}
