@@ -40,6 +40,48 @@ fn vertex_lines(text: &[u8]) -> usize {
         .count()
 }
 
+/// The first fault that `tobj` passes over or reports without its line, with its line (from
+/// 1): a face of fewer than three vertices, a texture coordinate number with no `vt` line
+/// before it. One pass over the bytes, holding nothing.
+fn unread_fault(text: &[u8]) -> Option<(usize, String)> {
+    let mut texture_coordinates = 0u64;
+    for (i, line) in text.split(|&b| b == b'\n').enumerate() {
+        let Ok(line) = std::str::from_utf8(line) else {
+            continue;
+        };
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("vt") => texture_coordinates += 1,
+            Some("f") => {
+                let mut corners = 0;
+                for w in words {
+                    corners += 1;
+                    let texture = w.split('/').nth(1).filter(|t| !t.is_empty());
+                    if let Some(Ok(t)) = texture.map(str::parse::<i64>)
+                        && (t == 0 || t.unsigned_abs() > texture_coordinates)
+                    {
+                        return Some((
+                            i + 1,
+                            format!(
+                                "the face names texture coordinate {t}, but \
+                                 {texture_coordinates} come before it"
+                            ),
+                        ));
+                    }
+                }
+                if corners < 3 {
+                    return Some((
+                        i + 1,
+                        format!("a face needs at least three vertices, this one has {corners}"),
+                    ));
+                }
+            }
+            _ => {}
+        }
+    }
+    None
+}
+
 /// Where an OBJ text writes its vertices and faces, read off its lines for messages (the mesh
 /// itself is what `tobj` reads): `tobj` numbers vertices in the order the faces first use
 /// them, so a message in its numbers would send the user to the wrong vertex.
@@ -179,6 +221,21 @@ pub fn read_obj<R: Read>(reader: R) -> Result<PolyMesh, MeshReadError> {
     if bytes.len() as u64 > MAX_OBJ_BYTES {
         return Err(MeshReadError::Obj(format!(
             "the file is larger than {MAX_OBJ_BYTES} bytes, the limit of the OBJ reader"
+        )));
+    }
+    // A byte-order mark would make the first line unknown to `tobj` (and its vertex lost).
+    if bytes.starts_with(b"\xEF\xBB\xBF") {
+        bytes.drain(..3);
+    }
+    // Bytes that are not UTF-8 (a comment in Latin-1) stop `tobj` with "read error"; as
+    // replacement characters they are harmless in a comment and a fault with its line in a
+    // vertex or face.
+    if let std::borrow::Cow::Owned(text) = String::from_utf8_lossy(&bytes) {
+        bytes = text.into_bytes();
+    }
+    if let Some((line, why)) = unread_fault(&bytes) {
+        return Err(MeshReadError::Obj(format!(
+            "not a valid OBJ polygon mesh: line {line}: {why}"
         )));
     }
     let options = tobj::LoadOptions {

@@ -1071,3 +1071,37 @@ fn mesh_masks_and_analyses_refuse_wide_windows() {
     let cube = shapes::cube();
     refine_mesh(&scheme, &cube, &RefineOptions::default().with_levels(1)).expect("refines");
 }
+
+/// What `tobj` passes over or cannot place: a byte-order mark (its first vertex kept), a face
+/// of two vertices, a texture coordinate that is not there, bytes that are not UTF-8 in a vertex
+/// (its line named) and in a comment (harmless).
+#[test]
+fn obj_faults_tobj_misses_are_named_by_line() {
+    let tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    let read = |bytes: &[u8]| read_obj(bytes).map_err(|e| e.to_string());
+    let bom = [b"\xEF\xBB\xBF".as_slice(), tri.as_bytes()].concat();
+    assert_eq!(read(&bom).expect("BOM").vertices().len(), 3);
+    let latin1 = [b"# caf\xE9\n".as_slice(), tri.as_bytes()].concat();
+    assert_eq!(read(&latin1).expect("comment").vertices().len(), 3);
+    for (text, want) in [
+        (
+            b"v 0 0 0\nv 1 0 0\nf 1 2\n".as_slice(),
+            "line 3: a face needs at least three vertices, this one has 2",
+        ),
+        (
+            b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/5 2/5 3/5\n",
+            "line 5: the face names texture coordinate 5, but 1 come before it",
+        ),
+        (
+            b"v 0 0 0\nv 1 \xFF 0\nv 0 1 0\nf 1 2 3\n",
+            "line 2: a vertex needs three numbers",
+        ),
+        (
+            b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2\n",
+            "line 5: a face needs at least three vertices",
+        ),
+    ] {
+        let e = read(text).expect_err("refused");
+        assert!(e.contains(want), "{e}");
+    }
+}
