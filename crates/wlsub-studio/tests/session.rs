@@ -314,6 +314,31 @@ fn a_long_path_never_makes_the_status_bar_tall() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A device or a named pipe is refused at once with what it is: reading /dev/zero never ends
+/// and a pipe without a writer never starts.
+#[cfg(unix)]
+#[test]
+fn devices_and_pipes_are_not_opened_as_projects() {
+    let dir = temp_dir("special");
+    let mut h = harness();
+    let before = h.state().document().clone();
+    let fifo = dir.join("pipe.json");
+    let _ = std::fs::remove_file(&fifo);
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    let mut paths = vec![std::path::PathBuf::from("/dev/zero")];
+    if made.is_ok_and(|s| s.success()) {
+        paths.push(fifo);
+    }
+    for path in paths {
+        assert!(!h.state_mut().open_path(&path), "{path:?} opened");
+        h.run();
+        let (msg, error) = h.state().status().expect("status");
+        assert!(error && msg.contains("is not a regular file"), "{msg}");
+        assert_eq!(*h.state().document(), before);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn projects_that_are_not_projects_are_refused_with_a_reason() {
     let dir = temp_dir("strict");

@@ -240,6 +240,12 @@ impl FileDialog {
             DialogKind::Open => {
                 if path.is_file() {
                     Some(path)
+                } else if path.exists() {
+                    self.error = Some(format!(
+                        "{} is not a regular file (a device, pipe or socket)",
+                        path.display()
+                    ));
+                    None
                 } else {
                     self.error = Some(format!("{} does not exist", path.display()));
                     None

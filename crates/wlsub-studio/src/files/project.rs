@@ -308,20 +308,56 @@ impl PresetFile {
     }
 }
 
+/// A size as people read it: `64 MiB`, `3.00 GiB`, `512 bytes`.
+fn size_text(bytes: u64) -> String {
+    const MIB: f64 = 1024.0 * 1024.0;
+    let b = bytes as f64;
+    if bytes < 1024 * 1024 {
+        format!("{bytes} bytes")
+    } else if b < 1024.0 * MIB {
+        format!("{:.0} MiB", b / MIB)
+    } else {
+        format!("{:.2} GiB", b / (1024.0 * MIB))
+    }
+}
+
 /// Reads a project file, or a preset file as the preset it describes.
 pub fn open_project(path: &Path) -> Result<Project, FileError> {
     let meta = std::fs::metadata(path).map_err(io_err(path))?;
     if meta.is_dir() {
         return Err(FileError::Other(format!("{} is a folder", path.display())));
     }
-    if meta.len() > MAX_PROJECT_BYTES {
+    // A device or named pipe reports no size and may never end (/dev/zero), or never start.
+    if !meta.is_file() {
         return Err(FileError::Other(format!(
-            "{}: {} bytes is too large for a project file (the limit is {MAX_PROJECT_BYTES})",
-            path.display(),
-            meta.len()
+            "{} is not a regular file (a device, pipe or socket)",
+            path.display()
         )));
     }
-    let bytes = std::fs::read(path).map_err(io_err(path))?;
+    let too_large = |len: u64| {
+        FileError::Other(format!(
+            "{}: {} is too large for a project file (the limit is {})",
+            path.display(),
+            size_text(len),
+            size_text(MAX_PROJECT_BYTES),
+        ))
+    };
+    if meta.len() > MAX_PROJECT_BYTES {
+        return Err(too_large(meta.len()));
+    }
+    // The size read, not the size reported: a file may grow while it is read.
+    let mut bytes = Vec::new();
+    std::io::Read::read_to_end(
+        &mut std::io::Read::take(
+            std::fs::File::open(path).map_err(io_err(path))?,
+            MAX_PROJECT_BYTES + 1,
+        ),
+        &mut bytes,
+    )
+    .map_err(io_err(path))?;
+    if bytes.len() as u64 > MAX_PROJECT_BYTES {
+        return Err(too_large(bytes.len() as u64));
+    }
     let document_error = |source| FileError::Document {
         path: path.to_path_buf(),
         source,
