@@ -107,6 +107,17 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     };
     let scheme = resolve_scheme(&names, args.scheme.as_deref(), kind)?;
     let mut path = args.output.clone();
+    // A name ending in a slash is a folder, which must exist (a file name is made in it).
+    let as_folder = path
+        .as_os_str()
+        .to_string_lossy()
+        .ends_with(std::path::MAIN_SEPARATOR);
+    if as_folder && !path.is_dir() {
+        bail!(
+            "the folder {} does not exist",
+            one_line(&path.display().to_string())
+        );
+    }
     if path.is_dir() {
         let name = files::default_export_name(&project_name, names.get(scheme).copied(), "obj");
         path.push(name);

@@ -453,3 +453,26 @@ proptest! {
         }
     }
 }
+
+/// An output named as a folder (ending in a slash) that does not exist says so, for surface
+/// and curve projects; once it exists, the export goes into it under the default name.
+#[test]
+fn an_export_into_a_missing_folder_names_the_folder() {
+    let dir = TempDir::new("missing-folder");
+    let folder = dir.path("out");
+    let slashed = format!("{}/", folder.display());
+    for preset in ["torus", "fig3-outliers"] {
+        let e = export_fails(&["--preset", preset, "-o", &slashed], &folder);
+        assert!(
+            e.contains("the folder") && e.contains("does not exist"),
+            "{e}"
+        );
+    }
+    std::fs::create_dir(&folder).expect("folder");
+    export_ok(&["--preset", "torus", "-o", &slashed]);
+    let written: Vec<_> = std::fs::read_dir(&folder)
+        .expect("read")
+        .flatten()
+        .collect();
+    assert_eq!(written.len(), 1, "{written:?}");
+}
