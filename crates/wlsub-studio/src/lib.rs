@@ -91,7 +91,10 @@ pub fn run(options: StudioOptions) -> Result<(), StudioError> {
         "wlsub",
         native,
         Box::new(move |cc| match StudioApp::new(cc, options) {
-            Ok(app) => Ok(Box::new(app) as Box<dyn eframe::App>),
+            Ok(app) => {
+                end_on_signals(&app, &cc.egui_ctx);
+                Ok(Box::new(app) as Box<dyn eframe::App>)
+            }
             Err(e) => {
                 let message = e.to_string();
                 if let Ok(mut slot) = error_slot.lock() {
@@ -106,6 +109,34 @@ pub fn run(options: StudioOptions) -> Result<(), StudioError> {
     }
     result.map_err(|e| StudioError::Window(e.to_string()))
 }
+
+/// On `SIGTERM`, `SIGHUP` or `SIGINT` the editor autosaves its unsaved work and closes (at its
+/// next frame, which the signal asks for); if no frame comes within a few seconds (a
+/// computation holds it), the process ends with the signal's status anyway.
+#[cfg(unix)]
+fn end_on_signals(app: &StudioApp, ctx: &egui::Context) {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGTERM, SIGHUP, SIGINT]) else {
+        return;
+    };
+    let (flag, ctx) = (app.termination_flag(), ctx.clone());
+    let spawned = std::thread::Builder::new()
+        .name("wlsub signals".to_owned())
+        .spawn(move || {
+            if let Some(signal) = signals.forever().next() {
+                flag.store(true, std::sync::atomic::Ordering::Relaxed);
+                ctx.request_repaint();
+                std::thread::sleep(std::time::Duration::from_secs(5));
+                std::process::exit(128 + signal);
+            }
+        });
+    if spawned.is_err() {
+        eprintln!("wlsub: no thread for termination signals; they end the editor at once");
+    }
+}
+
+#[cfg(not(unix))]
+fn end_on_signals(_: &StudioApp, _: &egui::Context) {}
 
 fn check_start(options: &StudioOptions) -> Result<(), StudioError> {
     if let Some(path) = &options.project {

@@ -871,6 +871,41 @@ fn autosave_is_written_and_offered_for_recovery() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// When the system asks the editor to end (a termination signal sets the flag), unsaved work
+/// is autosaved at once, not after the interval, and the editor closes without asking; the
+/// autosave stays for the next start.
+#[test]
+fn an_end_asked_by_the_system_autosaves_at_once() {
+    let dir = temp_dir("terminate");
+    let cfg = AppConfig {
+        autosave_dir: Some(dir.join("state")),
+        offer_recovery: true,
+        ..config()
+    };
+    let mut h = Harness::builder()
+        .with_size(Vec2::new(1280.0, 800.0))
+        .with_max_steps(40)
+        .build_eframe(move |cc| {
+            StudioApp::with_config(cc, StudioOptions::default(), cfg).expect("app")
+        });
+    h.run();
+    h.get_by_role_and_label(Role::SpinButton, "ν")
+        .set_value_accesskit(2.0);
+    h.run();
+    let path = h.state().autosave_path().expect("autosaves").to_path_buf();
+    assert!(!path.exists(), "not yet: the interval has not passed");
+    h.state()
+        .termination_flag()
+        .store(true, std::sync::atomic::Ordering::Relaxed);
+    h.run();
+    assert!(h.state().is_closing());
+    let saved = wlsub_studio::files::read_autosave(&path).expect("autosaved at once");
+    assert_eq!(saved.document.document.schemes[0].params.nu, 2);
+    drop(h);
+    assert!(path.exists(), "kept for the next start");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn png_export_of_the_view_and_surface_snapshot() {
     let dir = temp_dir("png");

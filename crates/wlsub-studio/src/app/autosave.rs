@@ -43,4 +43,31 @@ impl StudioApp {
             }
         }
     }
+
+    /// The system asked the editor to end (logout, shutdown, `kill`): unsaved work is
+    /// autosaved now, whatever the interval, and the window closes without asking (nobody may
+    /// be there to answer). The next start offers the work for recovery.
+    pub(super) fn end_on_request(&mut self, ctx: &egui::Context) {
+        if self.editor.is_modified()
+            && let Some(path) = self.autosave.path.clone()
+            && self.autosave.written_revision != self.editor.revision()
+        {
+            match files::write_autosave(&path, &self.project(), self.project_path.as_deref()) {
+                Ok(()) => self.autosave.written_revision = self.editor.revision(),
+                Err(e) => eprintln!("wlsub: the unsaved work could not be autosaved: {e}"),
+            }
+        }
+        self.allow_close = true;
+        ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+    }
+
+    /// The flag that asks the editor to end at its next frame (what a termination signal sets).
+    pub fn termination_flag(&self) -> std::sync::Arc<std::sync::atomic::AtomicBool> {
+        self.terminate.clone()
+    }
+
+    /// Whether the editor is closing without asking (it was asked to end).
+    pub fn is_closing(&self) -> bool {
+        self.allow_close
+    }
 }

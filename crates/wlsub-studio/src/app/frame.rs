@@ -170,6 +170,9 @@ impl StudioApp {
 impl eframe::App for StudioApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
+        if self.terminate.load(std::sync::atomic::Ordering::Relaxed) && !self.allow_close {
+            self.end_on_request(&ctx);
+        }
         self.frame += 1;
         if let Some(focus) = &mut self.bare_x {
             focus.frame(&ctx);
@@ -284,10 +287,13 @@ impl eframe::App for StudioApp {
     }
 
     fn on_exit(&mut self) {
-        // Unsaved work that the user chose to keep (a crash, a kill) keeps its autosave; a
-        // close that saved or discarded it removes this editor's own file, and only that.
+        // Unsaved work that the user chose to keep (a crash, a kill, an end the system asked
+        // for) keeps its autosave; a close that saved or discarded it removes this editor's
+        // own file, and only that.
+        let asked_to_end = self.terminate.load(std::sync::atomic::Ordering::Relaxed);
         if let Some(path) = &self.autosave.path
             && (!self.editor.is_modified() || self.allow_close)
+            && !(asked_to_end && self.editor.is_modified())
         {
             files::remove_autosave(path);
         }

@@ -117,6 +117,9 @@ pub struct StudioApp {
     frame: u64,
     title: String,
     allow_close: bool,
+    /// Set when the system asks the editor to end (`SIGTERM`, `SIGHUP`, `SIGINT`): the next frame
+    /// autosaves unsaved work at once and closes without asking.
+    terminate: std::sync::Arc<std::sync::atomic::AtomicBool>,
     menu_actions: Vec<MenuAction>,
     /// Takes the keyboard on an X server that has no window manager to give it.
     bare_x: Option<bare_x::BareXFocus>,
@@ -196,6 +199,7 @@ impl StudioApp {
             frame: 0,
             title: String::new(),
             allow_close: false,
+            terminate: Default::default(),
             menu_actions: Vec::new(),
             bare_x: None,
         };
