@@ -314,6 +314,37 @@ fn a_long_path_never_makes_the_status_bar_tall() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A project file changed on disk by someone else since it was opened is not overwritten by
+/// the next save: that save warns, the one after overwrites.
+#[test]
+fn a_file_changed_on_disk_is_not_overwritten_without_a_word() {
+    let dir = temp_dir("changed-on-disk");
+    let path = dir.join("shared.json");
+    let mut h = harness();
+    assert!(h.state_mut().save_to(&path));
+    h.run();
+    assert!(h.state_mut().open_path(&path));
+    h.run();
+    // Another program rewrites the file (here: two more blank lines).
+    let theirs = std::fs::read_to_string(&path).expect("read") + "\n\n";
+    std::fs::write(&path, &theirs).expect("write");
+    edit_nu(&mut h, 2.0);
+    assert!(!h.state_mut().save_to(&path), "the first save warns");
+    h.run();
+    let (msg, error) = h.state().status().expect("status");
+    assert!(error && msg.contains("changed on disk"), "{msg}");
+    assert_eq!(std::fs::read_to_string(&path).expect("read"), theirs);
+    assert!(h.state().editor().is_modified());
+    assert!(h.state_mut().save_to(&path), "the second overwrites");
+    h.run();
+    assert_ne!(std::fs::read_to_string(&path).expect("read"), theirs);
+    assert!(!h.state().editor().is_modified());
+    // Saved here, the file is as this editor left it: the next save goes through at once.
+    edit_nu(&mut h, 3.0);
+    assert!(h.state_mut().save_to(&path));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// A device or a named pipe is refused at once with what it is: reading /dev/zero never ends
 /// and a pipe without a writer never starts.
 #[cfg(unix)]

@@ -43,8 +43,27 @@ impl StudioApp {
         }
     }
 
-    /// Saves the project to `path` (atomically) and makes it the project's file.
+    /// Saves the project to `path` (atomically) and makes it the project's file. If the
+    /// project's own file changed on disk since it was opened or saved here (another program,
+    /// another editor), the first save is refused with a warning and the next one overwrites.
     pub fn save_to(&mut self, path: &Path) -> bool {
+        let own_file = self.project_path.as_deref() == Some(path);
+        if own_file
+            && !self.overwrite_changed
+            && let Some(then) = self.disk
+            && super::disk_stamp(path).is_some_and(|now| now != then)
+        {
+            self.overwrite_changed = true;
+            self.set_status(
+                format!(
+                    "{} changed on disk since it was opened or saved here: save again to \
+                     overwrite it, or Save as to keep both",
+                    path.display()
+                ),
+                true,
+            );
+            return false;
+        }
         match files::save_project(path, &self.project()) {
             Ok(()) => {
                 self.editor.mark_saved();

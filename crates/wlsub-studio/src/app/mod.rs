@@ -81,6 +81,14 @@ enum FilePurpose {
     ImportMeshObj,
 }
 
+/// When a file was last modified, and its size.
+type DiskStamp = (Option<std::time::SystemTime>, u64);
+
+fn disk_stamp(path: &std::path::Path) -> Option<DiskStamp> {
+    let meta = std::fs::metadata(path).ok()?;
+    Some((meta.modified().ok(), meta.len()))
+}
+
 /// The autosave of this editor: its file and what was last written to it.
 struct Autosave {
     path: Option<PathBuf>,
@@ -117,6 +125,10 @@ pub struct StudioApp {
     frame: u64,
     title: String,
     allow_close: bool,
+    /// The project file as it was when it was opened or saved here (time and size).
+    disk: Option<DiskStamp>,
+    /// A save was refused because the file changed on disk: the next one overwrites it.
+    overwrite_changed: bool,
     /// Set when the system asks the editor to end (`SIGTERM`, `SIGHUP`, `SIGINT`): the next frame
     /// autosaves unsaved work at once and closes without asking.
     terminate: std::sync::Arc<std::sync::atomic::AtomicBool>,
@@ -199,6 +211,8 @@ impl StudioApp {
             frame: 0,
             title: String::new(),
             allow_close: false,
+            disk: None,
+            overwrite_changed: false,
             terminate: Default::default(),
             menu_actions: Vec::new(),
             bare_x: None,
@@ -378,6 +392,8 @@ impl StudioApp {
             self.autosave.written_revision = u64::MAX;
         }
         self.autosave.path = new_slot;
+        self.disk = path.as_deref().and_then(disk_stamp);
+        self.overwrite_changed = false;
         self.project_path = path;
     }
 
