@@ -345,6 +345,47 @@ fn a_file_changed_on_disk_is_not_overwritten_without_a_word() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Faults in a project file that is valid JSON say what is wrong in the file's own terms: a
+/// point with three numbers is not "invalid JSON", and mesh faces are counted from 0 as the
+/// file counts them.
+#[test]
+fn project_faults_are_named_as_the_file_writes_them() {
+    let dir = temp_dir("json-faults");
+    let mut h = harness();
+    let mut v: serde_json::Value =
+        serde_json::from_str(&h.state().project().to_json()).expect("json");
+    v["curves"][0]["points"][0] = serde_json::json!([0.0, 0.0, 0.0]);
+    let path = dir.join("three.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&v).expect("json")).expect("write");
+    assert!(!h.state_mut().open_path(&path));
+    h.run();
+    let (msg, _) = h.state().status().expect("status");
+    assert!(
+        msg.contains("more entries than it takes") && !msg.contains("not valid JSON"),
+        "{msg}"
+    );
+
+    let mut h = harness_with(StudioOptions {
+        preset: Some("cube".to_owned()),
+        ..StudioOptions::default()
+    });
+    let mut v: serde_json::Value =
+        serde_json::from_str(&h.state().project().to_json()).expect("json");
+    let faces = &mut v["surfaces"]["mesh"]["faces"];
+    assert!(faces.is_array(), "a mesh project lists its faces: {v}");
+    faces[0] = serde_json::json!([0, 3, 2, 99]);
+    let path = dir.join("face.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&v).expect("json")).expect("write");
+    assert!(!h.state_mut().open_path(&path));
+    h.run();
+    let (msg, _) = h.state().status().expect("status");
+    assert!(
+        msg.contains("face 0 (counted from 0) uses vertex 99"),
+        "{msg}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// A device or a named pipe is refused at once with what it is: reading /dev/zero never ends
 /// and a pipe without a writer never starts.
 #[cfg(unix)]

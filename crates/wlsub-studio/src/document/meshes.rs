@@ -44,14 +44,33 @@ impl MeshCage {
             .iter()
             .position(|p| !p.iter().all(|&c| coordinate_ok(c)))
         {
-            return Err(format!("vertex {} of the mesh is not finite", i + 1));
+            return Err(format!(
+                "vertex {i} (counted from 0) of the mesh: {}",
+                super::coordinate_message()
+            ));
         }
         self.to_core().map(|_| ())
     }
 
-    /// The core's mesh (faces made consistent in winding if they were not).
+    /// The core's mesh (faces made consistent in winding if they were not). Messages count
+    /// vertices and faces from 0, as the project file's `faces` do.
     pub fn to_core(&self) -> Result<PolyMesh, String> {
-        PolyMesh::new(self.vertices.clone(), &self.faces).map_err(|e| e.to_string())
+        let n = self.vertices.len();
+        for (f, face) in self.faces.iter().enumerate() {
+            if let Some(&v) = face.iter().find(|&&v| v as usize >= n) {
+                return Err(format!(
+                    "face {f} (counted from 0) uses vertex {v}, but the mesh has {n} vertices \
+                     (0 to {})",
+                    n.saturating_sub(1)
+                ));
+            }
+        }
+        let from_zero = |i: u32| format!("{i} (counted from 0)");
+        let names = wlsub_core::mesh::Names {
+            vertex: &from_zero,
+            face: &from_zero,
+        };
+        PolyMesh::new_named(self.vertices.clone(), &self.faces, names).map_err(|e| e.to_string())
     }
 
     /// The edges, each once (the lower index first), in face order.
@@ -220,13 +239,28 @@ mod tests {
     fn bad_cages_are_refused_with_a_reason() {
         let mut cube = MeshRecipe::Cube.cage().expect("cube");
         cube.vertices[0][1] = f64::NAN;
-        assert!(cube.validate().expect_err("nan").contains("vertex 1"));
+        let e = cube.validate().expect_err("nan");
+        assert!(
+            e.contains("vertex 0 (counted from 0)") && e.contains("±1e15"),
+            "{e}"
+        );
+        // Faces count their vertices from 0, as the project file writes them.
         let broken = MeshCage {
             name: String::new(),
             vertices: vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
             faces: vec![vec![0, 1, 7]],
         };
-        assert!(broken.validate().is_err());
+        let e = broken.validate().expect_err("out of range");
+        assert!(
+            e.contains("uses vertex 7, but the mesh has 3 vertices (0 to 2)"),
+            "{e}"
+        );
+        let twice = MeshCage {
+            faces: vec![vec![0, 1, 1]],
+            ..broken
+        };
+        let e = twice.validate().expect_err("degenerate");
+        assert!(e.contains("vertex 1 (counted from 0) twice"), "{e}");
     }
 
     proptest! {

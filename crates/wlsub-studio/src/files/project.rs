@@ -202,6 +202,16 @@ impl TryFrom<ProjectFile> for Project {
 /// A serde error as one sentence a user can act on: what the file is if it is not a project,
 /// else which key is wrong and on which line.
 fn explain(text: &str, e: &serde_json::Error) -> DocumentError {
+    let valid_json = || serde_json::from_str::<serde_json::Value>(text).is_ok();
+    if e.is_syntax() && e.to_string().starts_with("trailing characters") && valid_json() {
+        // A fixed-length list (a point's coordinates) with more entries than it takes.
+        return DocumentError::Parse(format!(
+            "a list has more entries than it takes (a point has 2 coordinates, a mesh vertex 3) \
+             at line {} column {}",
+            e.line(),
+            e.column()
+        ));
+    }
     if e.is_syntax() || e.is_eof() || e.is_io() {
         return DocumentError::Parse(format!("not valid JSON ({e})"));
     }
