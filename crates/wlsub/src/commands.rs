@@ -581,6 +581,21 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
         } else {
             refine_curve_output(args, &scheme, &table.points, &opts, format)?;
         }
+        // What `mask` says about the rules applied (a badly conditioned fit above all), once
+        // each.
+        let mut said = Vec::new();
+        for level in opts.start_level..opts.start_level.saturating_add(opts.levels) {
+            let Ok(rules) = scheme.rules(level) else {
+                break;
+            };
+            for w in &rules.warnings {
+                let text = w.to_string();
+                if !said.contains(&text) && said.len() < 8 {
+                    eprintln!("warning: {text}");
+                    said.push(text);
+                }
+            }
+        }
         let (windows, fallbacks) = scheme.robust_stats().take();
         if let Some(w) = wlsub_core::robust::fallback_warning(windows, fallbacks) {
             eprintln!("warning: {w}");

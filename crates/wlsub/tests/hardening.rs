@@ -236,6 +236,47 @@ fn usage_errors_name_what_is_wrong_and_the_subcommand_help() {
     fails(&["mask", "--bogus"], "see 'wlsub mask --help'", &out);
 }
 
+/// `refine` says what `mask` says about the rules it applies: a fit near a singular basis (a
+/// trigonometric basis with ω close to π over a unit spacing) is badly conditioned.
+#[test]
+fn refine_warns_of_badly_conditioned_rules_as_mask_does() {
+    let dir = TempDir::new("conditioning");
+    let out = dir.path("o.csv");
+    let input = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/data/circle8.csv");
+    let args = ["--basis", "trig:3.14159265", "--closed", "--levels", "2"];
+    let mask = wlsub(&[&["mask"][..], &args[..2]].concat());
+    let said = stderr(&mask).to_string() + &String::from_utf8_lossy(&mask.stdout);
+    assert!(said.contains("badly conditioned"), "{said}");
+    let o = wlsub(
+        &[
+            &["refine", input, "-o", out.to_str().expect("path")][..],
+            &args[..],
+        ]
+        .concat(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("warning: level 0: the fit is badly conditioned"),
+        "{err}"
+    );
+    assert_eq!(err.matches("badly conditioned").count(), 1, "once: {err}");
+    // A well-conditioned scheme says nothing.
+    let o = wlsub(&[
+        "refine",
+        input,
+        "-o",
+        out.to_str().expect("path"),
+        "--levels",
+        "2",
+    ]);
+    assert!(
+        o.status.success() && stderr(&o).is_empty(),
+        "{}",
+        stderr(&o)
+    );
+}
+
 /// A reader that stops early (`| head`) is no failure for any subcommand that prints.
 #[cfg(unix)]
 #[test]
