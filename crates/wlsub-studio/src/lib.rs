@@ -49,6 +49,8 @@ pub struct StudioOptions {
     pub preset: Option<String>,
     /// Save a PNG of the window to this path after this many frames, then quit (for CI).
     pub screenshot: Option<(PathBuf, u32)>,
+    /// A message to show in the status bar at start (why the project asked for did not open).
+    pub startup_message: Option<String>,
 }
 
 /// Why the editor could not start or ended with an error.
@@ -72,7 +74,21 @@ pub fn run(options: StudioOptions) -> Result<(), StudioError> {
         screenshot: None,
         ..options.clone()
     };
-    check_start(&probe)?;
+    let mut options = options;
+    if let Err(e) = check_start(&probe) {
+        // In a terminal the message is read there; started from a file manager or a desktop
+        // launcher nobody sees a terminal, so the editor opens and shows it.
+        if std::io::IsTerminal::is_terminal(&std::io::stderr()) || options.screenshot.is_some() {
+            return Err(e);
+        }
+        eprintln!("wlsub: {e}");
+        options = StudioOptions {
+            project: None,
+            preset: None,
+            startup_message: Some(format!("{e}; the built-in example is open instead")),
+            ..options
+        };
+    }
     let screenshot = options.screenshot.is_some();
     let native = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()

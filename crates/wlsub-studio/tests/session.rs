@@ -386,6 +386,19 @@ fn project_faults_are_named_as_the_file_writes_them() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Started without a terminal (from a file manager), a project that does not open is said in
+/// the window: the editor opens on the example with the reason in the status bar.
+#[test]
+fn a_start_up_message_is_shown_in_the_window() {
+    let h = harness_with(StudioOptions {
+        startup_message: Some("cannot open the project: x.json: gone".to_owned()),
+        ..StudioOptions::default()
+    });
+    let (msg, error) = h.state().status().expect("status");
+    assert!(error && msg.contains("x.json: gone"), "{msg}");
+    assert_eq!(*h.state().document(), Document::example());
+}
+
 /// A device or a named pipe is refused at once with what it is: reading /dev/zero never ends
 /// and a pipe without a writer never starts.
 #[cfg(unix)]

@@ -951,6 +951,7 @@ pub fn studio(
             project,
             preset,
             screenshot: screenshot.map(|p| (p, 10)),
+            startup_message: None,
         })
         .map_err(|e| anyhow!("{e}"))
     }

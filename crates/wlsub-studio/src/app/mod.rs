@@ -167,7 +167,9 @@ impl StudioApp {
                 app.recovery = files::find_orphans(dir);
             }
         }
-        if app.gpu.is_none() {
+        if let Some(message) = &options.startup_message {
+            app.set_status(message.clone(), true);
+        } else if app.gpu.is_none() {
             app.set_status(
                 "No wgpu render state: the views are drawn with egui's painter (slower for large curves)",
                 false,
