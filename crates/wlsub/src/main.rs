@@ -323,8 +323,15 @@ fn main() -> ExitCode {
             scheme,
             flip_normals,
             format,
+            with,
             ..
         }) if mesh::is_obj(&input) => mesh::mesh_scheme(&scheme, &fit, &combine).and_then(|s| {
+            if !with.is_empty() {
+                anyhow::bail!("--with curvature is for curves; a mesh refines to OBJ with normals");
+            }
+            if scheme.ends.is_some() {
+                anyhow::bail!("--ends applies to curves; a mesh's boundaries fit the points there are");
+            }
             if format.as_deref().is_some_and(|f| f != "obj") {
                 anyhow::bail!("a mesh refines to OBJ; --format {} is for points and nets", format.unwrap_or_default());
             }

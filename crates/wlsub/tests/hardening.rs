@@ -234,6 +234,26 @@ fn usage_errors_name_what_is_wrong_and_the_subcommand_help() {
         &out,
     );
     fails(&["mask", "--bogus"], "see 'wlsub mask --help'", &out);
+    // Options of curves are refused for a mesh, as --closed is.
+    let cube = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/meshes/cube.obj");
+    let obj = PathBuf::from("never-written.obj");
+    fails(
+        &[
+            "refine",
+            cube,
+            "-o",
+            "never-written.obj",
+            "--with",
+            "curvature",
+        ],
+        "--with curvature is for curves",
+        &obj,
+    );
+    fails(
+        &["refine", cube, "-o", "never-written.obj", "--ends", "clamp"],
+        "--ends applies to curves",
+        &obj,
+    );
 }
 
 /// `refine` says what `mask` says about the rules it applies: a fit near a singular basis (a
