@@ -60,7 +60,8 @@ pub fn coordinates_ui(
     let fresh = draft.point != Some((curve, index));
     let mut commit = false;
     ui.horizontal(|ui| {
-        ui.label(format!("point {}", index + 1));
+        // Named as the view labels it (P0 is the first point).
+        ui.label(format!("point P{index}"));
         for (axis, name) in ["x", "y"].iter().enumerate() {
             let id = ui.make_persistent_id(("point coordinate", axis));
             let editing = ui.memory(|m| m.has_focus(id));
