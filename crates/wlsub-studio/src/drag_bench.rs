@@ -53,6 +53,25 @@ fn median(mut v: Vec<f64>) -> f64 {
 struct Renderer(HashMap<usize, u64>);
 
 impl Renderer {
+    /// The vertices layer `layer` uploads to get from the revision held to `revision`: none,
+    /// what `changed` counts in its change log since then, or all `len` of them.
+    fn catch_up(
+        &mut self,
+        layer: usize,
+        revision: u64,
+        len: usize,
+        changed: impl FnOnce(u64) -> Option<usize>,
+    ) -> usize {
+        let uploaded = match self.0.get(&layer) {
+            Some(&held) if held == revision => 0,
+            Some(&held) => changed(held).unwrap_or(len),
+            None => len,
+        };
+        self.0.insert(layer, revision);
+        uploaded
+    }
+
+    /// A layer uploaded as one range (curves).
     fn upload(
         &mut self,
         layer: usize,
@@ -60,18 +79,12 @@ impl Renderer {
         len: usize,
         changes: Option<&ChangeLog>,
     ) -> usize {
-        let uploaded = match self.0.get(&layer) {
-            Some(&held) if held == revision => 0,
-            Some(&held) => changes
-                .and_then(|c| c.dirty_since(held))
-                .map_or(len, |r| r.len()),
-            None => len,
-        };
-        self.0.insert(layer, revision);
-        uploaded
+        self.catch_up(layer, revision, len, |held| {
+            changes?.dirty_since(held).map(|r| r.len())
+        })
     }
 
-    /// [`Renderer::upload`] for a layer whose changes are uploaded range by range.
+    /// A layer uploaded range by range (meshes, wireframes).
     fn upload_ranges(
         &mut self,
         layer: usize,
@@ -79,15 +92,10 @@ impl Renderer {
         len: usize,
         changes: Option<&ChangeLog>,
     ) -> usize {
-        let uploaded = match self.0.get(&layer) {
-            Some(&held) if held == revision => 0,
-            Some(&held) => changes
-                .and_then(|c| c.dirty_ranges_since(held))
-                .map_or(len, |ranges| ranges.iter().map(|r| r.len()).sum()),
-            None => len,
-        };
-        self.0.insert(layer, revision);
-        uploaded
+        self.catch_up(layer, revision, len, |held| {
+            let ranges = changes?.dirty_ranges_since(held)?;
+            Some(ranges.iter().map(|r| r.len()).sum())
+        })
     }
 
     fn curves(&mut self, scene: &CurveScene, changes: &[ChangeLog]) -> usize {

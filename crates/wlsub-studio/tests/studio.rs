@@ -793,6 +793,16 @@ fn surface_export_obj_reads_back_with_unit_normals_and_no_degenerate_faces() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The editor on the example with `cfg` (autosave folder, recovery).
+fn harness_with_config(cfg: AppConfig) -> Harness<'static, StudioApp> {
+    Harness::builder()
+        .with_size(Vec2::new(1280.0, 800.0))
+        .with_max_steps(40)
+        .build_eframe(move |cc| {
+            StudioApp::with_config(cc, StudioOptions::default(), cfg).expect("app")
+        })
+}
+
 #[test]
 fn autosave_is_written_and_offered_for_recovery() {
     let dir = temp_dir("autosave");
@@ -803,12 +813,7 @@ fn autosave_is_written_and_offered_for_recovery() {
         ..config()
     };
     let cfg2 = cfg.clone();
-    let mut h = Harness::builder()
-        .with_size(Vec2::new(1280.0, 800.0))
-        .with_max_steps(40)
-        .build_eframe(move |cc| {
-            StudioApp::with_config(cc, StudioOptions::default(), cfg).expect("app")
-        });
+    let mut h = harness_with_config(cfg);
     h.run();
     h.get_by_role_and_label(Role::SpinButton, "ν")
         .set_value_accesskit(2.0);
@@ -833,12 +838,7 @@ fn autosave_is_written_and_offered_for_recovery() {
 
     // The next start offers the newer first; "Recover" brings it back as unsaved work, written
     // at once to the new editor's own autosave before the old file goes.
-    let mut h = Harness::builder()
-        .with_size(Vec2::new(1280.0, 800.0))
-        .with_max_steps(40)
-        .build_eframe(move |cc| {
-            StudioApp::with_config(cc, StudioOptions::default(), cfg2).expect("app")
-        });
+    let mut h = harness_with_config(cfg2);
     h.run();
     assert!(h.state().recovery_offered());
     h.get_by_label("Recover").click();
@@ -882,12 +882,7 @@ fn an_end_asked_by_the_system_autosaves_at_once() {
         offer_recovery: true,
         ..config()
     };
-    let mut h = Harness::builder()
-        .with_size(Vec2::new(1280.0, 800.0))
-        .with_max_steps(40)
-        .build_eframe(move |cc| {
-            StudioApp::with_config(cc, StudioOptions::default(), cfg).expect("app")
-        });
+    let mut h = harness_with_config(cfg);
     h.run();
     h.get_by_role_and_label(Role::SpinButton, "ν")
         .set_value_accesskit(2.0);
