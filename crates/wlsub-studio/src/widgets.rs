@@ -15,6 +15,15 @@ pub const ERROR_COLOR: Color32 = Color32::from_rgb(220, 50, 50);
 /// Colour of warnings.
 pub const WARNING_COLOR: Color32 = Color32::from_rgb(210, 140, 0);
 
+/// `n` and the noun, singular for one: "1 point", "3 points", "0 vertices".
+pub fn count(n: usize, one: &str, many: &str) -> String {
+    if n == 1 {
+        format!("1 {one}")
+    } else {
+        format!("{n} {many}")
+    }
+}
+
 /// Text from the core (messages, formulas) with the few symbols egui's default font lacks
 /// replaced by ASCII, so nothing shows as a missing glyph.
 pub fn display_text(s: &str) -> String {
@@ -198,4 +207,14 @@ pub fn save_discard_cancel_ui(ctx: &egui::Context, name: &str, what: &str) -> Op
         choice = Some(SaveChoice::Cancel);
     }
     choice
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn counts_are_singular_for_one() {
+        assert_eq!(super::count(1, "point", "points"), "1 point");
+        assert_eq!(super::count(0, "face", "faces"), "0 faces");
+        assert_eq!(super::count(8, "vertex", "vertices"), "8 vertices");
+    }
 }

@@ -54,7 +54,13 @@ impl StudioApp {
             MenuAction::RecoverAutosave => self.recover_first(),
             MenuAction::New => {
                 self.replace_project(Project::new(Document::empty(), self.workspace), None);
-                self.set_status("New project: click in the view to add points", false);
+                let hint = match self.workspace {
+                    Workspace::Curves => "click in the view to add points",
+                    Workspace::Surfaces => {
+                        "drag the net's vertices, or import a mesh or a net from the File menu"
+                    }
+                };
+                self.set_status(format!("New project: {hint}"), false);
             }
             MenuAction::Open => self.ask_file(
                 ctx,

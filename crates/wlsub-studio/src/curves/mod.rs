@@ -256,7 +256,11 @@ impl CurvesWorkspace {
             .map_err(|e| e.to_string())?;
         self.selection.points.clear();
         self.fit_pending = true;
-        let mut text = format!("Imported {n} points from {}", path.display());
+        let mut text = format!(
+            "Imported {} from {}",
+            crate::widgets::count(n, "point", "points"),
+            path.display()
+        );
         if let Some(note) = note {
             text.push_str(&format!(" ({note})"));
         }

@@ -102,9 +102,9 @@ fn curves_ui(ui: &mut Ui, doc: &Document, selection: &mut Selection, actions: &m
     for (ci, c) in doc.curves.iter().enumerate() {
         ui.horizontal(|ui| {
             let label = format!(
-                "{} — {} points, {}",
+                "{} — {}, {}",
                 c.name,
-                c.points.len(),
+                crate::widgets::count(c.points.len(), "point", "points"),
                 if c.closed { "closed" } else { "open" }
             );
             if ui

@@ -252,7 +252,9 @@ impl SurfacesWorkspace {
             .map_err(|e| cannot(e.to_string()))?;
         self.fit_pending = true;
         Ok(format!(
-            "Imported a mesh of {v} vertices and {f} faces from {}",
+            "Imported a mesh of {} and {} from {}",
+            crate::widgets::count(v, "vertex", "vertices"),
+            crate::widgets::count(f, "face", "faces"),
             path.display()
         ))
     }

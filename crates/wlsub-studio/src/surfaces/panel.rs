@@ -46,10 +46,10 @@ pub fn surface_panel_ui(
             let net = &sd.net;
             if let Some(mesh) = &sd.mesh {
                 ui.label(format!(
-                    "mesh {}: {} vertices, {} faces",
+                    "mesh {}: {}, {}",
                     mesh.name,
-                    mesh.vertices.len(),
-                    mesh.faces.len()
+                    crate::widgets::count(mesh.vertices.len(), "vertex", "vertices"),
+                    crate::widgets::count(mesh.faces.len(), "face", "faces")
                 ));
                 if ui
                     .button(format!("use the {}x{} net instead", net.rows, net.cols))
