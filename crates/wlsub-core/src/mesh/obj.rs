@@ -368,12 +368,7 @@ fn face_area_vector(p: &[[f64; 3]], face: &[u32]) -> [f64; 3] {
 }
 
 fn unit_or_up(n: [f64; 3]) -> [f64; 3] {
-    let len = dot(n, n).sqrt();
-    if len > 0.0 && len.is_finite() {
-        n.map(|x| x / len)
-    } else {
-        [0.0, 0.0, 1.0]
-    }
+    crate::sweep::normalized(n).unwrap_or([0.0, 0.0, 1.0])
 }
 
 /// Recomputes in `normals` (the [`vertex_normals`] of `mesh` before some vertices moved) the

@@ -1105,3 +1105,37 @@ fn obj_faults_tobj_misses_are_named_by_line() {
         assert!(e.contains(want), "{e}");
     }
 }
+
+/// Vertex normals do not depend on the mesh's scale, far into the range of `f64`: the cube's
+/// normals at 1e80 and at 1e-80 are its normals at 1 (they collapsed to +z, or came out
+/// shorter than one, where the squares overflowed or lost their digits).
+#[test]
+fn vertex_normals_hold_at_extreme_scales() {
+    let scheme = MeshScheme::new(all_schemes().remove(0)).expect("scheme");
+    let fine = refine_mesh(
+        &scheme,
+        &shapes::cube(),
+        &RefineOptions::default().with_levels(1),
+    )
+    .expect("refine");
+    let want = super::obj::vertex_normals(&fine);
+    for scale in [1e-120, 1e-80, 1e80, 1e120] {
+        let (vertices, starts, corners) = fine.clone().into_parts();
+        let faces: Vec<Vec<u32>> = starts
+            .windows(2)
+            .map(|w| corners[w[0] as usize..w[1] as usize].to_vec())
+            .collect();
+        let scaled = PolyMesh::new(
+            vertices.iter().map(|p| p.map(|x| x * scale)).collect(),
+            &faces,
+        )
+        .expect("mesh");
+        let got = super::obj::vertex_normals(&scaled);
+        for (a, b) in got.iter().zip(&want) {
+            assert!(
+                (0..3).all(|d| (a[d] - b[d]).abs() < 1e-12),
+                "scale {scale}: {a:?} against {b:?}"
+            );
+        }
+    }
+}

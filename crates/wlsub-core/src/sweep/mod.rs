@@ -65,9 +65,7 @@ mod total;
 pub use self::curve::CHAIN_CHUNK;
 pub(crate) use self::curve::{CurvePlan, run_chain};
 pub(crate) use self::net::NetPlan;
-pub(crate) use self::normals::NormalSweep;
-#[cfg(test)]
-pub(crate) use self::normals::normalized;
+pub(crate) use self::normals::{NormalSweep, normalized};
 pub(crate) use self::tensor::TensorPlan;
 pub(crate) use self::total::TotalPlan;
 // The buffer sizes of the refiners, at the path they have always had.

@@ -7,9 +7,27 @@ use super::{CHUNK, PointSink, Split, Sweep, for_rows, run};
 use crate::layout::Span;
 use crate::vec3::{cross, sub};
 
+/// Lengths above this are normalised as they are; below it (or past the largest `f64`) the
+/// squares lose digits or overflow, and the vector is scaled by its largest component first.
+pub(crate) const MIN_PLAIN_LENGTH: f64 = 1e-140;
+
+/// Largest components below this (or a vector that is not finite) have no direction: `None`.
+const MIN_COMPONENT: f64 = 1e-300;
+
+/// `v` over its length, at any scale `f64` holds (the data of a net at 1e80 or 1e-80 has the
+/// normals it has at 1), or `None` for a vector too short to have a direction.
 pub(crate) fn normalized(v: [f64; 3]) -> Option<[f64; 3]> {
     let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    (l > 1e-300 && l.is_finite()).then(|| [v[0] / l, v[1] / l, v[2] / l])
+    if l > MIN_PLAIN_LENGTH && l.is_finite() {
+        return Some([v[0] / l, v[1] / l, v[2] / l]);
+    }
+    let m = v[0].abs().max(v[1].abs()).max(v[2].abs());
+    if !(m >= MIN_COMPONENT && m.is_finite()) {
+        return None;
+    }
+    let w = v.map(|x| x / m);
+    let l = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+    Some(w.map(|x| x / l))
 }
 
 /// The neighbours of `i` among `n` along a direction: cyclic, or one-sided at open ends.
@@ -85,7 +103,7 @@ fn central_normals(
             v[2][k] = du[0][k] * dv[1][k] - du[1][k] * dv[0][k];
             l[k] = (v[0][k] * v[0][k] + v[1][k] * v[1][k] + v[2][k] * v[2][k]).sqrt();
         }
-        if (0..LANES).all(|k| l[k] > 1e-300 && l[k].is_finite()) {
+        if (0..LANES).all(|k| l[k] > MIN_PLAIN_LENGTH && l[k].is_finite()) {
             // The coordinates of the lanes in output order, each over its lane's length: the
             // compiler packs neighbours into one division (and the lengths into one root).
             let vs: [f64; 3 * LANES] = std::array::from_fn(|i| v[i % 3][i / 3]);
@@ -102,7 +120,7 @@ fn central_normals(
     for c in full..n {
         let v = cross(sub(above[c], below[c]), sub(here[c + 2], here[c]));
         let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-        let ok = l > 1e-300 && l.is_finite();
+        let ok = l > MIN_PLAIN_LENGTH && l.is_finite();
         regular &= ok;
         out[c] = if ok {
             [v[0] / l, v[1] / l, v[2] / l]

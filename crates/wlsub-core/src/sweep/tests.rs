@@ -536,3 +536,29 @@ fn affected_spans_cover_exactly_the_points_that_read_a_source() {
         }
     }
 }
+
+/// Grid normals do not depend on the grid's scale, far into the range of `f64`: a wavy 9×7
+/// sheet at 1e80 and at 1e-80 has its normals at 1 (they fell back to +z, or came out shorter
+/// than one, where the squares overflowed or lost their digits); the common range keeps its
+/// bits.
+#[test]
+fn grid_normals_hold_at_extreme_scales() {
+    let (rows, cols) = (9, 7);
+    let points: Vec<[f64; 3]> = (0..rows * cols)
+        .map(|i| {
+            let (r, c) = ((i / cols) as f64, (i % cols) as f64);
+            [r, c, 0.3 * (r * 0.7).sin() * (c * 0.9).cos()]
+        })
+        .collect();
+    let want = crate::surface::grid_normals(rows, cols, &points, false, false);
+    for scale in [1e-120, 1e-80, 1e-3, 1e3, 1e80, 1e120] {
+        let scaled: Vec<[f64; 3]> = points.iter().map(|p| p.map(|x| x * scale)).collect();
+        let got = crate::surface::grid_normals(rows, cols, &scaled, false, false);
+        for (a, b) in got.iter().zip(&want) {
+            assert!(
+                (0..3).all(|d| (a[d] - b[d]).abs() < 1e-12),
+                "scale {scale}: {a:?} against {b:?}"
+            );
+        }
+    }
+}
