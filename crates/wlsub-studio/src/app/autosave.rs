@@ -8,6 +8,21 @@ use crate::files;
 use super::StudioApp;
 
 impl StudioApp {
+    /// Writes the document to this editor's autosave file now and records that it holds this
+    /// revision; the reason when there is no file or it cannot be written.
+    pub(super) fn write_autosave_now(&mut self) -> Result<(), String> {
+        let path = self
+            .autosave
+            .path
+            .clone()
+            .ok_or_else(|| "this editor has no autosave folder".to_owned())?;
+        files::write_autosave(&path, &self.project(), self.project_path.as_deref())
+            .map_err(|e| e.to_string())?;
+        self.autosave.written_revision = self.editor.revision();
+        self.autosave.dirty_since = None;
+        Ok(())
+    }
+
     /// Writes unsaved work to the autosave file once it has waited the interval, and schedules
     /// the frame that will do it.
     pub(super) fn autosave_tick(&mut self, ctx: &egui::Context, now: f64) {
@@ -32,15 +47,9 @@ impl StudioApp {
             ctx.request_repaint_after(Duration::from_secs_f64(due - now));
             return;
         }
-        match files::write_autosave(&path, &self.project(), self.project_path.as_deref()) {
-            Ok(()) => {
-                self.autosave.written_revision = revision;
-                self.autosave.dirty_since = None;
-            }
-            Err(e) => {
-                self.set_status(format!("Autosave failed: {e}"), true);
-                self.autosave.dirty_since = Some(now);
-            }
+        if let Err(e) = self.write_autosave_now() {
+            self.set_status(format!("Autosave failed: {e}"), true);
+            self.autosave.dirty_since = Some(now);
         }
     }
 
@@ -49,13 +58,11 @@ impl StudioApp {
     /// be there to answer). The next start offers the work for recovery.
     pub(super) fn end_on_request(&mut self, ctx: &egui::Context) {
         if self.editor.is_modified()
-            && let Some(path) = self.autosave.path.clone()
+            && self.autosave.path.is_some()
             && self.autosave.written_revision != self.editor.revision()
+            && let Err(e) = self.write_autosave_now()
         {
-            match files::write_autosave(&path, &self.project(), self.project_path.as_deref()) {
-                Ok(()) => self.autosave.written_revision = self.editor.revision(),
-                Err(e) => eprintln!("wlsub: the unsaved work could not be autosaved: {e}"),
-            }
+            eprintln!("wlsub: the unsaved work could not be autosaved: {e}");
         }
         self.allow_close = true;
         ctx.send_viewport_cmd(egui::ViewportCommand::Close);

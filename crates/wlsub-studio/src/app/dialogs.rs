@@ -84,21 +84,10 @@ impl StudioApp {
         let autosave = *autosave;
         self.replace_project(autosave.document, autosave.project);
         self.editor.mark_modified();
-        let kept = match self.autosave.path.clone() {
-            Some(ours) => {
-                match files::write_autosave(&ours, &self.project(), self.project_path.as_deref()) {
-                    Ok(()) => {
-                        self.autosave.written_revision = self.editor.revision();
-                        if ours != path {
-                            files::remove_autosave(&path);
-                        }
-                        None
-                    }
-                    Err(e) => Some(e.to_string()),
-                }
-            }
-            None => Some("this editor has no autosave folder".to_owned()),
-        };
+        let kept = self.write_autosave_now().err();
+        if kept.is_none() && self.autosave.path.as_ref() != Some(&path) {
+            files::remove_autosave(&path);
+        }
         match kept {
             None => self.set_status("Recovered the autosaved work (not saved yet)", false),
             Some(why) => self.set_status(
