@@ -917,6 +917,15 @@ mod properties {
                 }),
                 Just("o part".to_owned()),
                 Just("vn 0 0 1".to_owned()),
+                // What the reader now looks at before tobj: texture coordinates, faces naming
+                // them, a byte-order mark, bytes that are not UTF-8.
+                Just("vt 0 0".to_owned()),
+                proptest::collection::vec((1i64..6, -2i64..4), 0..5).prop_map(|f| {
+                    let ids: Vec<String> = f.iter().map(|(v, t)| format!("{v}/{t}")).collect();
+                    format!("f {}", ids.join(" "))
+                }),
+                Just("\u{feff}v 0 0 0".to_owned()),
+                Just("# caf\u{e9} \u{fffd}".to_owned()),
             ],
             0..24,
         )) {
