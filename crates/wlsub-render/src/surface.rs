@@ -254,6 +254,26 @@ pub struct SurfaceRenderer {
     lines: Vec<GpuLines>,
     points: Vec<GpuPoints>,
     has_image: bool,
+    /// What the offscreen image holds: a frame that would draw the same is not drawn again.
+    drawn: Option<ImageKey>,
+    images_drawn: u64,
+}
+
+/// Everything an offscreen image is drawn from: the frame uniform, the background, and per
+/// layer what its buffers hold, how much of them is drawn and its uniform.
+#[derive(Clone, Debug, PartialEq)]
+struct ImageKey {
+    frame: Vec<u8>,
+    background: [u8; 4],
+    layers: Vec<LayerKey>,
+}
+
+/// One layer's share of an [`ImageKey`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum LayerKey {
+    Mesh(Option<MeshUploaded>, u32, [u8; 4]),
+    Lines(Option<(u64, usize, usize, u32)>, u32, [u8; 4], u32),
+    Points(Option<(u64, usize)>, u32, [u8; 4], u32, Option<usize>),
 }
 
 fn uniform_layout_entry(size: usize) -> wgpu::BindGroupLayoutEntry {
@@ -490,6 +510,8 @@ impl SurfaceRenderer {
             lines: Vec::new(),
             points: Vec::new(),
             has_image: false,
+            drawn: None,
+            images_drawn: 0,
         }
     }
 
@@ -503,8 +525,17 @@ impl SurfaceRenderer {
         self.sample_count
     }
 
+    /// How many offscreen images `prepare` has drawn: a frame that would draw
+    /// what the last image shows (same camera, size, layers, revisions and
+    /// styles) keeps that image instead, so a still scene costs nothing
+    /// however large it is.
+    pub fn images_drawn(&self) -> u64 {
+        self.images_drawn
+    }
+
     /// Uploads what changed and records the offscreen render of `scene` seen
-    /// by `camera` at `size_px` physical pixels.
+    /// by `camera` at `size_px` physical pixels (or keeps the last image if
+    /// the render would draw the same; see [`SurfaceRenderer::images_drawn`]).
     ///
     /// Returns the command buffer, which the caller must submit before the
     /// pass that `paint` records into (egui_wgpu does that with the buffers
@@ -520,14 +551,23 @@ impl SurfaceRenderer {
     ) -> Option<wgpu::CommandBuffer> {
         self.has_image = false;
         let size = usable_size(device, size_px)?;
-        self.write_frame(queue, scene, camera, size);
-        self.sync_layers(device, queue, scene);
+        let frame = self.write_frame(queue, scene, camera, size);
+        let layers = self.sync_layers(device, queue, scene);
         self.ensure_offscreen(device, size);
         let offscreen = self.offscreen.as_ref()?;
+        let key = ImageKey {
+            frame: bytemuck::bytes_of(&frame).to_vec(),
+            background: scene.background,
+            layers,
+        };
 
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("wlsub surface render"),
         });
+        if self.drawn.as_ref() == Some(&key) {
+            self.has_image = true;
+            return Some(encoder.finish());
+        }
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("wlsub surface render"),
@@ -584,6 +624,8 @@ impl SurfaceRenderer {
             }
         }
         self.has_image = true;
+        self.drawn = Some(key);
+        self.images_drawn += 1;
         Some(encoder.finish())
     }
 
@@ -643,7 +685,7 @@ impl SurfaceRenderer {
         scene: &SurfaceScene,
         camera: &OrbitCamera,
         size: [u32; 2],
-    ) {
+    ) -> FrameUniform {
         let aspect = size[0] as f32 / size[1] as f32;
         let view_from_world = camera.view_from_world();
         let clip_from_view = camera.clip_from_view(aspect);
@@ -667,6 +709,7 @@ impl SurfaceRenderer {
         };
         debug_assert!(Mat4::from_cols_array_2d(&frame.clip_from_world).is_finite());
         queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
+        frame
     }
 
     fn ensure_offscreen(&mut self, device: &wgpu::Device, size: [u32; 2]) {
@@ -679,6 +722,7 @@ impl SurfaceRenderer {
             depth_format: Some(DEPTH_FORMAT),
         };
         let color = OffscreenColor::new(device, &desc, size, wgpu::TextureUsages::TEXTURE_BINDING);
+        self.drawn = None;
         let composite_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("wlsub surface composite"),
             layout: &self.composite_layout,
@@ -694,7 +738,13 @@ impl SurfaceRenderer {
         });
     }
 
-    fn sync_layers(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, scene: &SurfaceScene) {
+    /// Brings every layer's buffers and uniform up to date; returns what each will draw.
+    fn sync_layers(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &SurfaceScene,
+    ) -> Vec<LayerKey> {
         let layout = &self.layer_layout;
         resize_with(&mut self.meshes, scene.meshes.len(), || GpuMesh {
             positions: GrowBuffer::new("wlsub mesh positions", wgpu::BufferUsages::VERTEX),
@@ -717,12 +767,14 @@ impl SurfaceRenderer {
             draw: 0,
         });
 
+        let mut keys = Vec::with_capacity(self.meshes.len() + self.lines.len() + self.points.len());
         for (gpu, layer) in self.meshes.iter_mut().zip(&scene.meshes) {
             gpu.draw = 0;
             if layer.visible && layer.color[3] > 0 {
                 gpu.draw = upload_mesh(device, queue, gpu, layer);
                 gpu.binding.write(queue, layer.color, 0.0, None);
             }
+            keys.push(LayerKey::Mesh(gpu.uploaded, gpu.draw, layer.color));
         }
         for (gpu, layer) in self.lines.iter_mut().zip(&scene.lines) {
             gpu.draw = 0;
@@ -731,6 +783,12 @@ impl SurfaceRenderer {
                 gpu.draw = upload_lines(device, queue, gpu, layer);
                 gpu.binding.write(queue, layer.color, width, None);
             }
+            keys.push(LayerKey::Lines(
+                gpu.uploaded,
+                gpu.draw,
+                layer.color,
+                width.to_bits(),
+            ));
         }
         for (gpu, layer) in self.points.iter_mut().zip(&scene.points) {
             gpu.draw = 0;
@@ -740,7 +798,15 @@ impl SurfaceRenderer {
                 gpu.binding
                     .write(queue, layer.color, radius, layer.highlighted);
             }
+            keys.push(LayerKey::Points(
+                gpu.uploaded,
+                gpu.draw,
+                layer.color,
+                radius.to_bits(),
+                layer.highlighted,
+            ));
         }
+        keys
     }
 }
 

@@ -650,3 +650,85 @@ fn dirty_ranges_rewrite_only_the_vertices_and_segments_in_them() {
     let (nx, ny) = px(Vec3::new(0.0, -0.1, -0.6));
     assert_close(img.at(nx, ny), GREEN, 2, "wire 1 moved");
 }
+
+/// A frame that would draw what the last image shows keeps that image; any change the image
+/// shows (camera, size, colour, revision, visibility, a highlight, the background, a layer
+/// more) draws a new one, and every image read back is the one a fresh renderer draws.
+#[test]
+fn a_still_scene_is_drawn_once() {
+    let gpu = gpu();
+    let mut renderer = SurfaceRenderer::new(&gpu.device, wgpu::TextureFormat::Rgba8Unorm);
+    let mut s = scene(vec![quad(0.0, 1.0, 1.0, ORANGE)]);
+    s.points.push(PointLayer3d {
+        positions: Arc::new(vec![[0.5, -0.5, 0.3]]),
+        color: GREEN,
+        radius_px: 4.0,
+        revision: 0,
+        visible: true,
+        highlighted: None,
+    });
+    let mut drawn = 0;
+    let mut frame = |renderer: &mut SurfaceRenderer,
+                     s: &SurfaceScene,
+                     cam: &OrbitCamera,
+                     size: [u32; 2],
+                     new_image: bool,
+                     what: &str| {
+        let kept = renderer
+            .render_to_rgba(&gpu.device, &gpu.queue, s, cam, size)
+            .expect("render");
+        drawn += u64::from(new_image);
+        assert_eq!(renderer.images_drawn(), drawn, "{what}");
+        let mut fresh = SurfaceRenderer::new(&gpu.device, wgpu::TextureFormat::Rgba8Unorm);
+        let want = fresh
+            .render_to_rgba(&gpu.device, &gpu.queue, s, cam, size)
+            .expect("fresh render");
+        assert!(
+            kept == want,
+            "{what}: the image differs from a fresh render"
+        );
+    };
+    let cam = camera();
+    frame(&mut renderer, &s, &cam, [W, H], true, "first frame");
+    frame(&mut renderer, &s, &cam, [W, H], false, "same frame");
+    frame(&mut renderer, &s, &cam, [W, H], false, "same frame again");
+    let turned = OrbitCamera {
+        yaw: cam.yaw + 0.3,
+        ..cam
+    };
+    frame(&mut renderer, &s, &turned, [W, H], true, "camera turned");
+    frame(&mut renderer, &s, &cam, [W, H], true, "camera back");
+    frame(&mut renderer, &s, &cam, [W + 8, H], true, "wider view");
+    frame(&mut renderer, &s, &cam, [W, H], true, "size back");
+    s.meshes[0].color = BLUE;
+    frame(&mut renderer, &s, &cam, [W, H], true, "mesh colour");
+    s.meshes[0].positions = Arc::new(vec![
+        [-1.0, 0.0, -1.0],
+        [1.0, 0.0, -1.0],
+        [1.0, 0.0, 0.5],
+        [-1.0, 0.0, 1.0],
+    ]);
+    s.meshes[0].revision += 1;
+    frame(
+        &mut renderer,
+        &s,
+        &cam,
+        [W, H],
+        true,
+        "mesh moved (new revision)",
+    );
+    frame(&mut renderer, &s, &cam, [W, H], false, "mesh still");
+    s.meshes[0].visible = false;
+    frame(&mut renderer, &s, &cam, [W, H], true, "mesh hidden");
+    s.meshes[0].visible = true;
+    frame(&mut renderer, &s, &cam, [W, H], true, "mesh shown");
+    s.points[0].highlighted = Some(0);
+    frame(&mut renderer, &s, &cam, [W, H], true, "point highlighted");
+    s.points[0].radius_px = 6.0;
+    frame(&mut renderer, &s, &cam, [W, H], true, "bigger point");
+    s.background = [60, 10, 10, 255];
+    frame(&mut renderer, &s, &cam, [W, H], true, "background");
+    s.meshes.push(quad(1.0, 1.5, 1.5, GREEN));
+    frame(&mut renderer, &s, &cam, [W, H], true, "a mesh more");
+    frame(&mut renderer, &s, &cam, [W, H], false, "still again");
+}
