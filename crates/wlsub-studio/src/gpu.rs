@@ -82,6 +82,17 @@ impl StudioGpu {
             line_uploads: Uploads::default(),
         }
     }
+
+    /// For each 3D view, by view id, how many offscreen images its renderer has drawn.
+    pub fn surface_images_drawn(&self) -> Vec<(u64, u64)> {
+        let mut drawn: Vec<(u64, u64)> = self
+            .surfaces
+            .iter()
+            .map(|(&view, renderer)| (view, renderer.images_drawn()))
+            .collect();
+        drawn.sort_unstable();
+        drawn
+    }
 }
 
 /// Makes the GPU objects once and registers them with egui's renderer. Returns a description

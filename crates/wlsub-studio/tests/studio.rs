@@ -1174,3 +1174,66 @@ fn noisy_data_panel_shows_errors_and_regenerates() {
     h.run();
     assert_eq!(h.state().document().curves[0].points, before);
 }
+
+/// A still 3D view is drawn once: hovering over the panels, clicking a tab back and forth and
+/// idle frames composite the image the views already drew, and an orbit or a moved vertex
+/// draws new ones (a 320 000-triangle mesh costs lavapipe 170 ms an image).
+#[test]
+fn still_surface_views_keep_their_images_until_something_changes() {
+    let mut h = Harness::builder()
+        .with_size(Vec2::new(1280.0, 800.0))
+        .with_theme(egui::Theme::Light)
+        .with_max_steps(40)
+        .wgpu()
+        .build_eframe(|cc| {
+            StudioApp::with_config(
+                cc,
+                StudioOptions {
+                    preset: Some("fig5-surface".to_owned()),
+                    ..StudioOptions::default()
+                },
+                config(),
+            )
+            .expect("app")
+        });
+    settle(&mut h);
+    h.render().expect("render");
+    let first = h.state().surface_images_drawn();
+    assert_eq!(first.len(), 2, "two 3D views drew: {first:?}");
+    assert!(first.iter().all(|&(_, n)| n >= 1), "{first:?}");
+    // Frames that change nothing in the views.
+    let panel = h.get_by_label("Surfaces").rect().center();
+    for k in 0..4 {
+        h.event(Event::PointerMoved(panel + Vec2::new(3.0 * k as f32, 0.0)));
+        h.run();
+        h.render().expect("render");
+    }
+    assert_eq!(
+        h.state().surface_images_drawn(),
+        first,
+        "idle frames drew again"
+    );
+    // An orbit of the linked cameras draws both views again.
+    let rect = h.state().view3d_rect(0).expect("view");
+    let from = rect.center() + Vec2::new(0.0, rect.height() * 0.35);
+    drag(&mut h, from, from + Vec2::new(40.0, 0.0));
+    h.render().expect("render");
+    let orbited = h.state().surface_images_drawn();
+    for (before, after) in first.iter().zip(&orbited) {
+        assert!(after.1 > before.1, "orbit: {first:?} → {orbited:?}");
+    }
+    // A moved vertex draws again; then still frames keep the image.
+    h.state_mut().apply(wlsub_studio::Command::MoveNetPoints {
+        indices: vec![5],
+        delta: [0.0, 0.0, 0.2],
+    });
+    h.run();
+    h.render().expect("render");
+    let moved = h.state().surface_images_drawn();
+    for (before, after) in orbited.iter().zip(&moved) {
+        assert!(after.1 > before.1, "move: {orbited:?} → {moved:?}");
+    }
+    h.run();
+    h.render().expect("render");
+    assert_eq!(h.state().surface_images_drawn(), moved);
+}

@@ -5,6 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+use eframe::egui_wgpu;
 use egui::Rect;
 
 use crate::curves::CurvesWorkspace;
@@ -106,6 +107,8 @@ pub struct StudioApp {
     curves: CurvesWorkspace,
     surfaces: SurfacesWorkspace,
     gpu: Option<String>,
+    /// The wgpu state the views draw with (to read the renderers' counters).
+    render_state: Option<egui_wgpu::RenderState>,
     status: Option<Status>,
     project_path: Option<PathBuf>,
     config: AppConfig,
@@ -155,6 +158,7 @@ impl StudioApp {
         let (project, project_path) = initial_project(&options)?;
         let gpu = cc.wgpu_render_state.as_ref().map(crate::gpu::register);
         let mut app = StudioApp::from_project(project, config, gpu);
+        app.render_state = cc.wgpu_render_state.clone();
         app.set_project_path(project_path);
         app.screenshot_mode = options.screenshot.is_some();
         app.screenshot_after = options.screenshot;
@@ -197,6 +201,7 @@ impl StudioApp {
             curves,
             surfaces,
             gpu,
+            render_state: None,
             status: None,
             project_path: None,
             config,
@@ -318,6 +323,19 @@ impl StudioApp {
     /// The GPU adapter the views render with, or None when egui's painter draws them.
     pub fn gpu_adapter(&self) -> Option<&str> {
         self.gpu.as_deref()
+    }
+
+    /// For each 3D view that has drawn, by view id, how many offscreen images it has drawn
+    /// (a frame that would draw the same image keeps the last one).
+    pub fn surface_images_drawn(&self) -> Vec<(u64, u64)> {
+        self.render_state.as_ref().map_or_else(Vec::new, |state| {
+            state
+                .renderer
+                .read()
+                .callback_resources
+                .get::<crate::gpu::StudioGpu>()
+                .map_or_else(Vec::new, crate::gpu::StudioGpu::surface_images_drawn)
+        })
     }
 
     /// The project file, if the document has one.
