@@ -384,9 +384,12 @@ pub struct RefineArgs {
     pub start_level: u32,
     pub closed: bool,
     pub grid: Option<String>,
-    pub wrap: String,
+    /// `--wrap` as given (`None`: an open net).
+    pub wrap: Option<String>,
     pub fit: String,
     pub combine: String,
+    /// `--fit` or `--combine` was given (they apply to nets only).
+    pub surface_options: bool,
     /// A cap on the refined points (none when `None`: the memory budget decides).
     pub max_points: Option<u64>,
     /// `--max-memory` as given (`None`: a share of the machine's memory).
@@ -493,12 +496,21 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
     if args.curvature && (args.grid.is_some() || format == OutputFormat::Obj) {
         bail!("--with curvature applies to curves written as .csv or .json");
     }
+    if args.grid.is_none() && args.wrap.as_deref().is_some_and(|w| w != "none") {
+        bail!("--wrap is for control nets (--grid ROWSxCOLS); a curve closes with --closed");
+    }
+    if args.grid.is_none() && args.surface_options {
+        bail!("--fit and --combine are for surfaces (--grid ROWSxCOLS or an OBJ mesh), not curves");
+    }
+    if args.grid.is_some() && args.closed {
+        bail!("--closed is for curves; a control net closes with --wrap u, v or uv");
+    }
     if args.grid.is_some() && args.scheme.ends.is_some() {
         bail!("--ends applies to curves; a control net's open sides always extrapolate");
     }
     if let Some(grid) = &args.grid {
         let (rows, cols) = parse_grid(grid)?;
-        let wrap: Wrap = args.wrap.parse()?;
+        let wrap: Wrap = args.wrap.as_deref().unwrap_or("none").parse()?;
         let (wrap_u, wrap_v) = (wrap.u, wrap.v);
         let table_bytes = table.points.capacity() * size_of::<[f64; 3]>();
         let net = Net::new(rows, cols, table.points, wrap_u, wrap_v)?;
@@ -552,9 +564,6 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
             })?;
         }
     } else {
-        if args.wrap != "none" {
-            bail!("--wrap applies to control nets (--grid)");
-        }
         let scheme = Scheme::new(args.scheme.params()?)?;
         let robust = scheme.params().robust != wlsub_core::Robust::None;
         let shape = memory::CurveShape {

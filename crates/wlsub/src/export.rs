@@ -17,7 +17,7 @@ pub struct ExportArgs {
     #[arg(long, value_name = "NAME|INDEX")]
     pub scheme: Option<String>,
     /// The curve of a curve project, 0-based (default: the first).
-    #[arg(long, value_name = "N")]
+    #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<usize>, value_name = "N")]
     pub curve: Option<usize>,
     /// Turn the exported surface over (it faces outward, or up for open sheets, by default).
     #[arg(long)]

@@ -38,7 +38,7 @@ enum Command {
         #[command(flatten)]
         scheme: SchemeArgs,
         /// The level k (non-stationary schemes).
-        #[arg(long, default_value_t = 0)]
+        #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<u32>, default_value_t = 0)]
         level: u32,
         /// A surface scheme (b² bivariate rules).
         #[arg(long)]
@@ -53,7 +53,7 @@ enum Command {
         #[arg(long)]
         mesh: bool,
         /// The number of sides N of the face (--mesh).
-        #[arg(long, value_name = "N")]
+        #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<usize>, value_name = "N")]
         face_sides: Option<usize>,
         /// Print JSON.
         #[arg(long)]
@@ -73,10 +73,10 @@ enum Command {
         #[arg(long, value_parser = ["csv", "obj", "json"])]
         format: Option<String>,
         /// Number of refinement steps.
-        #[arg(long, default_value_t = 4)]
+        #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<u32>, default_value_t = 4)]
         levels: u32,
         /// The level of the first step (non-stationary schemes).
-        #[arg(long, default_value_t = 0)]
+        #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<u32>, default_value_t = 0)]
         start_level: u32,
         /// The polygon is closed.
         #[arg(long)]
@@ -84,17 +84,17 @@ enum Command {
         /// The input is a ROWSxCOLS control net, row-major.
         #[arg(long, value_name = "ROWSxCOLS")]
         grid: Option<String>,
-        /// Closed directions of the net: none, u (rows direction), v or uv.
-        #[arg(long, default_value = "none")]
-        wrap: String,
-        /// Surface fit: total degree or tensor product.
-        #[arg(long, default_value = "total")]
-        fit: String,
-        /// Surface weights: product or radial.
-        #[arg(long, default_value = "product")]
-        combine: String,
-        /// Refuse to make more points than this (by default only the memory budget limits).
+        /// Closed directions of the net: none, u (rows direction), v or uv [default: none].
         #[arg(long)]
+        wrap: Option<String>,
+        /// Surface fit (nets and meshes): total degree or tensor product [default: total].
+        #[arg(long)]
+        fit: Option<String>,
+        /// Surface weights (nets and meshes): product or radial [default: product].
+        #[arg(long)]
+        combine: Option<String>,
+        /// Refuse to make more points than this (by default only the memory budget limits).
+        #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<u64>)]
         max_points: Option<u64>,
         /// Refuse a refinement that would hold more memory than this: bytes, or with a K, M,
         /// G or T suffix (e.g. 4G) [default: 3/4 of the available memory].
@@ -117,14 +117,14 @@ enum Command {
         #[command(flatten)]
         scheme: SchemeArgs,
         /// Analyse the rules of this level instead of the stationary limit (non-stationary schemes).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<u32>)]
         level: Option<u32>,
         /// Analyse the mesh scheme around an N-gon face (with --face-sides): its local
         /// subdivision matrix, leading eigenvalues and Reif's C¹ conditions.
         #[arg(long)]
         mesh: bool,
         /// The number of sides N of the face (--mesh).
-        #[arg(long, value_name = "N")]
+        #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<usize>, value_name = "N")]
         face_sides: Option<usize>,
         /// Surface fit of the mesh scheme (--mesh): total degree or tensor product.
         #[arg(long, default_value = "total")]
@@ -133,7 +133,7 @@ enum Command {
         #[arg(long, default_value = "product")]
         combine: String,
         /// Samples of the basic limit function to print (JSON only), after this many levels.
-        #[arg(long, default_value_t = 0)]
+        #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<u32>, default_value_t = 0)]
         limit_levels: u32,
         /// Print JSON.
         #[arg(long)]
@@ -143,10 +143,10 @@ enum Command {
     /// and the trigonometric basis, and report the radius of the result.
     Conics {
         /// Samples of the circle.
-        #[arg(long, default_value_t = 8)]
+        #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<usize>, default_value_t = 8)]
         points: usize,
         /// Refinement steps.
-        #[arg(long, default_value_t = 6)]
+        #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<u32>, default_value_t = 6)]
         levels: u32,
         /// Print JSON.
         #[arg(long)]
@@ -158,7 +158,7 @@ enum Command {
         #[arg(long)]
         json: bool,
         /// Runs per measurement (the median is reported).
-        #[arg(long, default_value_t = bench::DEFAULT_RUNS)]
+        #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<usize>, default_value_t = bench::DEFAULT_RUNS)]
         runs: usize,
     },
     /// List the editor's presets, one name per line.
@@ -168,7 +168,7 @@ enum Command {
     /// The noise benchmark: RMSE of every scheme on noisy samples with outliers, and LOWESS.
     Noise {
         /// Number of draws averaged.
-        #[arg(long, default_value_t = 20)]
+        #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<u32>, default_value_t = 20)]
         draws: u32,
         /// Seed of the first draw.
         #[arg(long, default_value_t = 2024)]
@@ -181,6 +181,37 @@ enum Command {
 
 /// A command-line error as one line: the value or argument at fault quoted (escaped and cut,
 /// never megabytes of it), then what is wrong.
+/// The message for a first argument that names no file and looks like a word, not a path (no
+/// `/`, no `.`): a mistyped subcommand rather than a project to open, with the nearest
+/// subcommand and the list of them.
+fn mistyped_subcommand(project: &std::path::Path) -> Option<String> {
+    let name = project.to_str()?;
+    if name.is_empty() || name.contains(['/', '.']) || project.symlink_metadata().is_ok() {
+        return None;
+    }
+    let command = <Cli as clap::CommandFactory>::command();
+    let names: Vec<&str> = command
+        .get_subcommands()
+        .map(clap::Command::get_name)
+        .filter(|n| *n != "help")
+        .collect();
+    let nearest = names
+        .iter()
+        .map(|n| (strsim::damerau_levenshtein(name, n), *n))
+        .filter(|&(d, n)| d <= 2.max(n.len() / 3) || n.starts_with(name))
+        .min();
+    let suggestion = match nearest {
+        Some((_, n)) => format!(" (did you mean {}?)", quote(n)),
+        None => String::new(),
+    };
+    Some(format!(
+        "{} is neither a subcommand nor a project file{suggestion}; the subcommands are {}; \
+         see 'wlsub --help'",
+        quote_limited(name, 80),
+        names.join(", ")
+    ))
+}
+
 fn usage_error(e: &clap::Error) -> String {
     use clap::error::{ContextKind, ContextValue, ErrorKind};
     let context = |kind| match e.get(kind) {
@@ -270,6 +301,10 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
     })
 }
 
+/// The surface fit and weight combination when none is given.
+const DEFAULT_FIT: &str = "total";
+const DEFAULT_COMBINE: &str = "product";
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -325,7 +360,12 @@ fn main() -> ExitCode {
             format,
             with,
             ..
-        }) if mesh::is_obj(&input) => mesh::mesh_scheme(&scheme, &fit, &combine).and_then(|s| {
+        }) if mesh::is_obj(&input) => mesh::mesh_scheme(
+            &scheme,
+            fit.as_deref().unwrap_or(DEFAULT_FIT),
+            combine.as_deref().unwrap_or(DEFAULT_COMBINE),
+        )
+        .and_then(|s| {
             if !with.is_empty() {
                 anyhow::bail!("--with curvature is for curves; a mesh refines to OBJ with normals");
             }
@@ -335,7 +375,7 @@ fn main() -> ExitCode {
             if format.as_deref().is_some_and(|f| f != "obj") {
                 anyhow::bail!("a mesh refines to OBJ; --format {} is for points and nets", format.unwrap_or_default());
             }
-            if closed || wrap != "none" {
+            if closed || wrap.as_deref().is_some_and(|w| w != "none") {
                 anyhow::bail!(
                     "--closed and --wrap are for polygons and nets; a mesh's faces say where it is closed"
                 );
@@ -373,8 +413,9 @@ fn main() -> ExitCode {
             closed,
             grid,
             wrap,
-            fit,
-            combine,
+            fit: fit.as_deref().unwrap_or(DEFAULT_FIT).to_owned(),
+            combine: combine.as_deref().unwrap_or(DEFAULT_COMBINE).to_owned(),
+            surface_options: fit.is_some() || combine.is_some(),
             max_points,
             max_memory,
             scheme,
@@ -408,7 +449,13 @@ fn main() -> ExitCode {
             ..
         }) => commands::analyze(&scheme, level, limit_levels, json),
         Some(Command::Noise { draws, seed, json }) => commands::noise(draws, seed, json),
-        None => commands::studio(cli.project, cli.preset, cli.screenshot),
+        None => {
+            if let Some(message) = cli.project.as_deref().and_then(mistyped_subcommand) {
+                eprintln!("error: {message}");
+                return ExitCode::from(2);
+            }
+            commands::studio(cli.project, cli.preset, cli.screenshot)
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -12,13 +12,13 @@ pub struct SchemeArgs {
     #[arg(long, default_value = "uniform")]
     pub weight: String,
     /// Half width ν of the window (2ν+1 or 2ν points).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<usize>, default_value_t = 1)]
     pub nu: usize,
     /// Arity b: new points per coarse point.
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<usize>, default_value_t = 2)]
     pub arity: usize,
     /// Degree p of the fitted polynomial [default: 1].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<usize>)]
     pub degree: Option<usize>,
     /// Window: odd (2ν+1 points) or even (2ν points).
     #[arg(long, default_value = "odd")]
@@ -30,7 +30,7 @@ pub struct SchemeArgs {
     #[arg(long, default_value = "none")]
     pub robust: String,
     /// How many levels, from the first, use the robust fit.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<u32>, default_value_t = 1)]
     pub robust_levels: u32,
     /// How an open curve ends: extrapolate (half a span past the end points), clamp (inside
     /// the data) or interpolate (through the end points) [default: extrapolate].
@@ -56,5 +56,66 @@ impl SchemeArgs {
                 .unwrap_or_else(|| Ends::Extrapolate.name().to_owned()),
         };
         Ok(options.params()?)
+    }
+}
+
+/// Parses a count (a level, ν, a number of points…): a whole number from 0 to the largest `T`
+/// holds, written in digits, with a message saying which of those the text is not (clap's
+/// would say "invalid digit found in string" for `-1` and `1.5` alike).
+pub fn count<T>(text: &str) -> Result<T, String>
+where
+    T: TryFrom<u128> + num_traits::Bounded + std::fmt::Display,
+{
+    let too_large = || format!("must be at most {}", T::max_value());
+    if !text.is_empty() && text.bytes().all(|b| b.is_ascii_digit()) {
+        return match text.parse::<u128>() {
+            Ok(v) => T::try_from(v).map_err(|_| too_large()),
+            Err(_) => Err(too_large()),
+        };
+    }
+    if text.trim().is_empty() {
+        return Err("is empty: give a whole number".to_owned());
+    }
+    if text.trim() != text {
+        return Err("has spaces around it: give the number alone".to_owned());
+    }
+    match text.parse::<f64>() {
+        Ok(v) if v < 0.0 || text.starts_with('-') => Err("must be 0 or more".to_owned()),
+        Ok(v) if v.is_finite() && v.fract() == 0.0 => {
+            Err("must be written in digits only (no sign, point or exponent)".to_owned())
+        }
+        Ok(v) if v.is_finite() => Err("must be a whole number".to_owned()),
+        _ => Err("is not a number: give a whole number".to_owned()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::count;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// Every whole number in range reads back as itself, in any type that holds it.
+        #[test]
+        fn whole_numbers_read_back(n in any::<u64>()) {
+            prop_assert_eq!(count::<u64>(&n.to_string()), Ok(n));
+            prop_assert_eq!(count::<u32>(&n.to_string()).ok(), u32::try_from(n).ok());
+        }
+
+        /// Negative numbers are refused as such, whole or not.
+        #[test]
+        fn negative_numbers_are_refused(n in i64::MIN..0, fraction in any::<bool>()) {
+            let text = if fraction { format!("{n}.5") } else { n.to_string() };
+            prop_assert_eq!(count::<u32>(&text), Err("must be 0 or more".to_owned()));
+        }
+
+        /// Any text is read or refused with a message, never a panic; only digits are read.
+        #[test]
+        fn any_text_is_read_or_refused(text in any::<String>()) {
+            match count::<usize>(&text) {
+                Ok(_) => prop_assert!(!text.is_empty() && text.bytes().all(|b| b.is_ascii_digit())),
+                Err(message) => prop_assert!(!message.is_empty()),
+            }
+        }
     }
 }

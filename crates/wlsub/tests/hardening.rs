@@ -256,6 +256,135 @@ fn usage_errors_name_what_is_wrong_and_the_subcommand_help() {
     );
 }
 
+/// Counts say what is wrong with them: negative, not whole, not in digits, too large, not a
+/// number; a mistyped subcommand is named as one, with the nearest, instead of opening the
+/// editor on a missing project file.
+#[test]
+fn counts_and_subcommands_say_what_is_wrong_with_them() {
+    let out = PathBuf::from("never-written.csv");
+    let input = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/data/circle8.csv");
+    let refine = |levels: &str, needle: &str| {
+        fails(
+            &[
+                "refine",
+                input,
+                "-o",
+                "never-written.csv",
+                "--levels",
+                levels,
+            ],
+            needle,
+            &out,
+        )
+    };
+    refine(
+        "-1",
+        "invalid value '-1' for '--levels <LEVELS>': must be 0 or more",
+    );
+    refine("1.5", "must be a whole number");
+    refine("1e3", "must be written in digits only");
+    refine("+2", "must be written in digits only");
+    refine("4294967296", "must be at most 4294967295");
+    refine("four", "is not a number");
+    refine(" 2", "has spaces around it");
+    fails(
+        &["mask", "--nu", "-2"],
+        "'--nu <NU>': must be 0 or more",
+        &out,
+    );
+    fails(&["conics", "--points", "-3"], "must be 0 or more", &out);
+    fails(
+        &["refine", input, "-o", "x.csv", "--max-points", "-5"],
+        "must be 0 or more",
+        &out,
+    );
+    fails(&["analyze", "--level", "-1"], "must be 0 or more", &out);
+    // The count is still read: 0 levels copies the polygon.
+    let dir = TempDir::new("counts");
+    let copy = dir.path("copy.csv");
+    let o = wlsub(&[
+        "refine",
+        input,
+        "-o",
+        copy.to_str().expect("utf-8"),
+        "--levels",
+        "0",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read_to_string(&copy)
+            .expect("written")
+            .lines()
+            .count(),
+        8
+    );
+
+    // Options of nets refused for curves, and of curves for nets.
+    let net = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/data/heightfield6x6.csv"
+    );
+    let obj = PathBuf::from("never-written.obj");
+    fails(
+        &[
+            "refine",
+            input,
+            "-o",
+            "never-written.csv",
+            "--fit",
+            "tensor",
+        ],
+        "--fit and --combine are for surfaces",
+        &out,
+    );
+    fails(
+        &[
+            "refine",
+            input,
+            "-o",
+            "never-written.csv",
+            "--combine",
+            "radial",
+        ],
+        "--fit and --combine are for surfaces",
+        &out,
+    );
+    fails(
+        &["refine", input, "-o", "never-written.csv", "--wrap", "uv"],
+        "--wrap is for control nets",
+        &out,
+    );
+    fails(
+        &[
+            "refine",
+            net,
+            "--grid",
+            "6x6",
+            "-o",
+            "never-written.obj",
+            "--closed",
+        ],
+        "--closed is for curves; a control net closes with --wrap",
+        &obj,
+    );
+
+    let err = fails(&["refin"], "(did you mean 'refine'?)", &out);
+    assert!(
+        err.contains("'refin' is neither a subcommand nor a project file"),
+        "{err}"
+    );
+    assert!(err.contains("mask, refine, analyze"), "{err}");
+    let o = wlsub(&["refin"]);
+    assert_eq!(o.status.code(), Some(2));
+    fails(&["anlyze"], "(did you mean 'analyze'?)", &out);
+    let err = fails(
+        &["frobnicate"],
+        "neither a subcommand nor a project file",
+        &out,
+    );
+    assert!(!err.contains("did you mean"), "{err}");
+}
+
 /// `refine` says what `mask` says about the rules it applies: a fit near a singular basis (a
 /// trigonometric basis with ω close to π over a unit spacing) is badly conditioned.
 #[test]
