@@ -790,6 +790,7 @@ fn surface_export_obj_reads_back_with_unit_normals_and_no_degenerate_faces() {
     h.run();
     let net = &h.state().document().surfaces.net;
     assert_eq!((net.rows, net.cols), (64, 96));
+    assert!(net.wrap_u && net.wrap_v, "the torus comes back closed both ways");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -258,10 +258,15 @@ pub fn tower(n: usize) -> ControlNet {
 }
 
 /// Reads a net from an OBJ quad grid as [`wlsub_core::io::write_surface_obj`] writes it (vertices
-/// row-major, quads `(r,c) (r+1,c) (r+1,c+1) (r,c+1)`); the first object only.
+/// row-major, quads `(r,c) (r+1,c) (r+1,c+1) (r,c+1)`, closing quads where it wraps); the first
+/// object only. Every face must be the grid's next quad: any other mesh (a cube, a scan) is
+/// refused with a pointer to Import mesh, which takes meshes of any shape.
 pub fn net_from_obj(text: &str) -> Result<ControlNet, String> {
+    const NOT_A_GRID: &str = "this OBJ is not a row-major quad grid as wlsub writes nets; File › \
+                              Import mesh (OBJ) takes meshes of any shape";
     let mut vertices: Vec<[f64; 3]> = Vec::new();
-    let mut first_quad: Option<[usize; 4]> = None;
+    // Each quad with its line number.
+    let mut quads: Vec<(usize, [usize; 4])> = Vec::new();
     for (n, line) in text.lines().enumerate() {
         let mut parts = line.split_whitespace();
         match parts.next() {
@@ -279,38 +284,74 @@ pub fn net_from_obj(text: &str) -> Result<ControlNet, String> {
                     }
                 }
             }
-            Some("f") if first_quad.is_none() => {
+            Some("f") => {
                 let idx: Result<Vec<usize>, _> = parts
                     .map(|f| f.split('/').next().unwrap_or("").parse::<usize>())
                     .collect();
                 match idx {
                     Ok(i) if i.len() == 4 && i.iter().all(|&k| k >= 1) => {
-                        first_quad = Some([i[0] - 1, i[1] - 1, i[2] - 1, i[3] - 1]);
+                        quads.push((n + 1, [i[0] - 1, i[1] - 1, i[2] - 1, i[3] - 1]));
                     }
-                    _ => return Err(format!("line {}: the grid must be made of quads", n + 1)),
+                    _ => {
+                        return Err(format!(
+                            "line {}: the grid must be made of quads; {NOT_A_GRID}",
+                            n + 1
+                        ));
+                    }
                 }
             }
             Some("o") if !vertices.is_empty() => break,
             _ => {}
         }
     }
-    let q = first_quad.ok_or("the OBJ has no quad faces to tell the grid's shape")?;
-    let cols = q[1].checked_sub(q[0]).filter(|&c| c >= 1).ok_or(
-        "the quads are not ordered as a row-major grid (expected f (r,c) (r+1,c) (r+1,c+1) (r,c+1))",
-    )?;
+    let &(_, q) = quads
+        .first()
+        .ok_or("the OBJ has no quad faces to tell the grid's shape")?;
+    let cols = q[1]
+        .checked_sub(q[0])
+        .filter(|&c| c >= 1 && q[0] == 0)
+        .ok_or(format!(
+            "the quads are not ordered as a row-major grid (expected f (r,c) (r+1,c) (r+1,c+1) \
+         (r,c+1)); {NOT_A_GRID}"
+        ))?;
     if !vertices.len().is_multiple_of(cols) {
         return Err(format!(
-            "{} vertices do not make rows of {cols}",
+            "{} vertices do not make rows of {cols}; {NOT_A_GRID}",
             vertices.len()
         ));
     }
+    let rows = vertices.len() / cols;
+    let faces = || quads.iter().map(|&(_, q)| q);
+    let wraps = [(false, false), (true, false), (false, true), (true, true)];
+    let Some(&(wrap_u, wrap_v)) = wraps
+        .iter()
+        .find(|&&(u, v)| wlsub_core::output::grid_quads(rows, cols, u, v).eq(faces()))
+    else {
+        // Name the first face that is not the open grid's, or say how many there are.
+        let grid: Vec<[usize; 4]> =
+            wlsub_core::output::grid_quads(rows, cols, false, false).collect();
+        let odd = quads
+            .iter()
+            .zip(&grid)
+            .find(|&(&(_, q), g)| q != *g)
+            .map(|(&(line, _), _)| line);
+        return Err(match odd {
+            Some(line) => format!(
+                "line {line}: the face is not the next quad of a {rows}×{cols} grid; {NOT_A_GRID}"
+            ),
+            None => format!(
+                "{} quads do not make a {rows}×{cols} grid; {NOT_A_GRID}",
+                quads.len()
+            ),
+        });
+    };
     let net = ControlNet {
         name: "imported net".to_owned(),
-        rows: vertices.len() / cols,
+        rows,
         cols,
         points: vertices,
-        wrap_u: false,
-        wrap_v: false,
+        wrap_u,
+        wrap_v,
     };
     net.validate()?;
     Ok(net)
@@ -356,6 +397,59 @@ mod tests {
         let back = net_from_obj(&String::from_utf8_lossy(&buf)).expect("parse");
         assert_eq!((back.rows, back.cols), (4, 5));
         assert_eq!(back.points, net.points);
+        assert!(!back.wrap_u && !back.wrap_v);
         assert!(net_from_obj("v 0 0 0\n").is_err());
+    }
+
+    /// Nets closed in either direction come back closed as they were written.
+    #[test]
+    fn wrapped_obj_grids_come_back_wrapped() {
+        let net = height_field(4, 5, 0.0, 1);
+        for (wrap_u, wrap_v) in [(true, false), (false, true), (true, true)] {
+            let mesh = wlsub_core::surface::SurfaceMesh::from_grid(
+                4,
+                5,
+                net.points.clone(),
+                wrap_u,
+                wrap_v,
+            );
+            let mut buf = Vec::new();
+            wlsub_core::io::write_surface_obj(&mut buf, "s", &mesh, 1).expect("obj");
+            let back = net_from_obj(&String::from_utf8_lossy(&buf)).expect("parse");
+            assert_eq!(
+                (back.rows, back.cols, back.wrap_u, back.wrap_v),
+                (4, 5, wrap_u, wrap_v)
+            );
+        }
+    }
+
+    /// Meshes that are not row-major grids (the cube, whose first quad happens to look like a
+    /// 4-column grid's; a grid with one quad turned) are refused, pointing at Import mesh.
+    #[test]
+    fn meshes_that_are_not_grids_are_refused() {
+        let assets = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/meshes/");
+        for name in [
+            "cube.obj",
+            "open-box.obj",
+            "pentagonal-prism.obj",
+            "tetrahedron.obj",
+        ] {
+            let text = std::fs::read_to_string(format!("{assets}{name}")).expect("asset");
+            let err = net_from_obj(&text).expect_err(name);
+            assert!(err.contains("Import mesh (OBJ)"), "{name}: {err}");
+        }
+        let net = height_field(3, 3, 0.0, 1);
+        let mesh = wlsub_core::surface::SurfaceMesh::from_grid(3, 3, net.points, false, false);
+        let mut buf = Vec::new();
+        wlsub_core::io::write_surface_obj(&mut buf, "s", &mesh, 1).expect("obj");
+        let text = String::from_utf8_lossy(&buf);
+        let f: Vec<&str> = text.lines().filter(|l| l.starts_with("f ")).collect();
+        assert_eq!(f[3], "f 5//5 8//8 9//9 6//6");
+        let turned = text.replace(f[3], "f 8//8 9//9 6//6 5//5");
+        let err = net_from_obj(&turned).expect_err("turned quad");
+        assert!(err.contains("is not the next quad of a 3×3 grid"), "{err}");
+        let fewer = text.replace(f[3], "");
+        let err = net_from_obj(&fewer).expect_err("missing quad");
+        assert!(err.contains("3 quads do not make a 3×3 grid"), "{err}");
     }
 }
