@@ -185,6 +185,17 @@ fn panel_changes_nu_and_levels_and_shows_the_rules_and_counts() {
     );
     // The other scheme is untouched.
     assert_eq!(finest_len(&h, 1), 8 * 32);
+    // More levels than the editor refines are refused with the reason, not clamped.
+    h.get_by_role_and_label(Role::SpinButton, "levels L")
+        .set_value_accesskit(20.0);
+    h.run();
+    assert_eq!(h.state().document().schemes[0].levels, 3);
+    // In the panel and in the status bar.
+    assert_eq!(
+        h.query_all_by_label_contains("at most 12 levels, got 20")
+            .count(),
+        2
+    );
 }
 
 #[test]
@@ -719,6 +730,23 @@ fn switching_the_surface_scheme_changes_the_vertex_counts() {
     h.get_by_label("Revert to the last valid setting").click();
     h.run();
     assert!(h.query_by_label_contains("Not applied: ").is_none());
+
+    // More levels than the editor refines say so instead of being clamped.
+    h.get_by_role_and_label(Role::SpinButton, "surface levels")
+        .set_value_accesskit(9.0);
+    h.run();
+    assert_eq!(h.state().document().surfaces.schemes[0], valid);
+    assert!(
+        h.query_by_label_contains(
+            "Not applied: at most 6 surface levels (each level makes 4 times the points), got 9"
+        )
+        .is_some()
+    );
+    h.get_by_role_and_label(Role::SpinButton, "surface levels")
+        .set_value_accesskit(3.0);
+    h.run();
+    assert!(h.query_by_label_contains("Not applied: ").is_none());
+    assert_eq!(h.state().document().surfaces.schemes[0].levels, 3);
 }
 
 #[test]
@@ -790,7 +818,10 @@ fn surface_export_obj_reads_back_with_unit_normals_and_no_degenerate_faces() {
     h.run();
     let net = &h.state().document().surfaces.net;
     assert_eq!((net.rows, net.cols), (64, 96));
-    assert!(net.wrap_u && net.wrap_v, "the torus comes back closed both ways");
+    assert!(
+        net.wrap_u && net.wrap_v,
+        "the torus comes back closed both ways"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

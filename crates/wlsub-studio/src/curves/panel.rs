@@ -411,7 +411,9 @@ fn scheme_editor_ui(
         }
         let mut levels = s.levels;
         let r = labelled(ui, "levels L", |ui| {
-            ui.add(egui::DragValue::new(&mut levels).range(0..=MAX_LEVELS).speed(0.05))
+            // No upper range: a value past the limit is refused with the reason, where a range
+            // would clamp it without a word.
+            ui.add(egui::DragValue::new(&mut levels).speed(0.05))
         });
         track_gesture(&r, actions);
         if r.changed() {

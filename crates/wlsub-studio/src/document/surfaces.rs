@@ -213,7 +213,8 @@ pub fn check_surface_scheme(s: &ComparedSurfaceScheme, mesh: bool) -> Result<(),
     }
     if s.levels > MAX_SURFACE_LEVELS {
         return Err(format!(
-            "at most {MAX_SURFACE_LEVELS} surface levels, got {}",
+            "at most {MAX_SURFACE_LEVELS} surface levels (each level makes 4 times the points), \
+             got {}",
             s.levels
         ));
     }

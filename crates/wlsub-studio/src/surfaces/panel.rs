@@ -379,19 +379,21 @@ fn surface_params_ui(ui: &mut Ui, s: &mut ComparedSurfaceScheme, actions: &mut V
     }
     let r = labelled(ui, "surface levels", |ui| {
         ui.add(
-            egui::DragValue::new(&mut s.levels)
-                .range(0..=MAX_SURFACE_LEVELS)
-                .speed(0.05),
-        )
-    });
-    track_gesture(&r, actions);
-    let r = labelled(ui, "surface start level k0", |ui| {
-        ui.add(
-            egui::DragValue::new(&mut s.start_level)
-                .range(0..=MAX_START_LEVEL)
-                .speed(0.05),
+            // No upper range: a value past the limit becomes a draft that says why it is not
+            // applied, where a range would clamp it without a word.
+            egui::DragValue::new(&mut s.levels).speed(0.05),
         )
     })
-    .on_hover_text("The level of the first step; matters for non-stationary weights (cosine)");
+    .on_hover_text(format!(
+        "0 to {MAX_SURFACE_LEVELS} levels; each makes 4 times the points"
+    ));
+    track_gesture(&r, actions);
+    let r = labelled(ui, "surface start level k0", |ui| {
+        ui.add(egui::DragValue::new(&mut s.start_level).speed(0.05))
+    })
+    .on_hover_text(format!(
+        "The level of the first step, 0 to {MAX_START_LEVEL}; matters for non-stationary weights \
+         (cosine)"
+    ));
     track_gesture(&r, actions);
 }
