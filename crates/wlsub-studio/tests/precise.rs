@@ -180,6 +180,31 @@ fn typed_coordinates_move_the_selected_point_in_one_undo_step() {
         h.query_by_label_contains("is not a pair of numbers")
             .is_some()
     );
+    // A number past the editor's range: refused beside the fields, not under the scheme's
+    // settings, and only once.
+    let field = h.get_by_role_and_label(Role::TextInput, "y");
+    field.focus();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.get_by_role_and_label(Role::TextInput, "y")
+        .type_text("1e308");
+    h.run();
+    h.key_press(Key::Enter);
+    h.run();
+    assert_eq!(h.state().document().curves[0].points[2], [1.25, p[1]]);
+    assert_eq!(
+        h.query_all_by_label_contains("coordinates must be finite numbers within ±1e15")
+            .count(),
+        1
+    );
+    assert!(
+        h.query_by_label_contains("'1.25', '1e308': coordinates must be")
+            .is_some()
+    );
+    assert!(
+        h.query_by_label_contains("is not a pair of numbers")
+            .is_none()
+    );
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     h.run();
     assert_eq!(h.state().document().curves[0].points[2], p);

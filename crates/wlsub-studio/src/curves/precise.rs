@@ -7,7 +7,7 @@ use egui::Ui;
 
 use crate::action::Action;
 use crate::curves::view::Selection;
-use crate::document::{Command, Document};
+use crate::document::{Command, Document, coordinate_message, coordinate_ok};
 use crate::editor::Editor;
 
 /// `p` on the nearest node of a grid of spacing `step` (unchanged if `step` is not positive).
@@ -85,6 +85,16 @@ pub fn coordinates_ui(
     if commit {
         let parse = |t: &str| t.trim().parse::<f64>().ok().filter(|v| v.is_finite());
         match (parse(&draft.text[0]), parse(&draft.text[1])) {
+            // Refused here, beside the fields, rather than by the document (whose message
+            // shows under the scheme's settings, far from what was typed).
+            (Some(x), Some(y)) if !(coordinate_ok(x) && coordinate_ok(y)) => {
+                draft.error = Some(format!(
+                    "'{}', '{}': {}",
+                    draft.text[0].trim(),
+                    draft.text[1].trim(),
+                    coordinate_message()
+                ));
+            }
             (Some(x), Some(y)) => {
                 draft.error = None;
                 if [x, y] != p {
