@@ -97,7 +97,7 @@ pub fn write_csv<W: Write + ?Sized, const D: usize>(
         check_finite(i, p)?;
         let mut sep = "";
         for c in p {
-            write!(buf, "{sep}{c}")?;
+            write!(buf, "{sep}{}", Num(*c))?;
             sep = ",";
         }
         writeln!(buf)
@@ -118,9 +118,9 @@ pub fn write_csv_with_column<W: Write + ?Sized, const D: usize>(
         check_finite(i, p)?;
         check_finite(i, &[*v])?;
         for c in p {
-            write!(w, "{c},")?;
+            write!(w, "{},", Num(*c))?;
         }
-        writeln!(w, "{v}")?;
+        writeln!(w, "{}", Num(*v))?;
     }
     Ok(())
 }
@@ -135,7 +135,7 @@ pub fn write_points_csv<W: Write>(
         write_lines(&mut w, points.len(), |i, buf| {
             let p = &points[i];
             check_finite(i, p)?;
-            writeln!(buf, "{},{}", p[0], p[1])
+            writeln!(buf, "{},{}", Num(p[0]), Num(p[1]))
         })
     } else {
         write_csv(&mut w, points)
@@ -145,7 +145,7 @@ pub fn write_points_csv<W: Write>(
 /// `x y z` of a point of dimension `D` (2 or 3; `z = 0` in the plane).
 fn write_xyz<W: Write + ?Sized, const D: usize>(w: &mut W, p: &[f64; D]) -> io::Result<()> {
     let c = |k: usize| p.get(k).copied().unwrap_or(0.0);
-    write!(w, "{} {} {}", c(0), c(1), c(2))
+    write!(w, "{} {} {}", Num(c(0)), Num(c(1)), Num(c(2)))
 }
 
 /// Writes a curve of `D`-dimensional points as OBJ: its vertices (`z = 0` in the plane) and one
@@ -240,6 +240,23 @@ pub fn write_surface_obj<W: Write>(
     })
 }
 
+/// A coordinate as the files write it: the shortest digits that read back as the same `f64`
+/// (Rust's `{}`), with an exponent from 1e21 up and below 1e-21, where plain digits run to
+/// hundreds of zeros (1e300 is 301 characters plain, `1e300` with one).
+#[derive(Clone, Copy, Debug)]
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let a = self.0.abs();
+        if a >= 1e21 || (a != 0.0 && a < 1e-21) {
+            write!(f, "{:e}", self.0)
+        } else {
+            write!(f, "{}", self.0)
+        }
+    }
+}
+
 /// Writes one OBJ line `KEY x y z` per vector, refusing a non-finite one.
 pub(crate) fn write_vectors<W: Write + ?Sized>(
     w: &mut W,
@@ -249,7 +266,7 @@ pub(crate) fn write_vectors<W: Write + ?Sized>(
     write_lines(w, vectors.len(), |i, buf| {
         let p = &vectors[i];
         check_finite(i, p)?;
-        writeln!(buf, "{key} {} {} {}", p[0], p[1], p[2])
+        writeln!(buf, "{key} {} {} {}", Num(p[0]), Num(p[1]), Num(p[2]))
     })
 }
 
@@ -649,6 +666,40 @@ mod tests {
     use super::*;
     use crate::io::read_points_csv;
 
+    proptest::proptest! {
+        /// Every finite number reads back to its bits, in at most 41 characters, and as plain
+        /// digits (`{}`) from 1e-21 to 1e21.
+        #[test]
+        fn numbers_read_back_short(bits in proptest::prelude::any::<u64>()) {
+            let x = f64::from_bits(bits);
+            proptest::prop_assume!(x.is_finite());
+            let text = Num(x).to_string();
+            let back: f64 = text.parse().expect("a number");
+            proptest::prop_assert_eq!(back.to_bits(), x.to_bits(), "{}", text);
+            proptest::prop_assert!(text.len() <= 41, "{}", text);
+            let a = x.abs();
+            if a == 0.0 || (1e-21..1e21).contains(&a) {
+                proptest::prop_assert_eq!(text, x.to_string());
+            }
+        }
+    }
+
+    #[test]
+    fn exponents_start_at_1e21_and_below_1e_21() {
+        assert_eq!(Num(1e300).to_string(), "1e300");
+        assert_eq!(Num(-2.5e-300).to_string(), "-2.5e-300");
+        assert_eq!(Num(1e21).to_string(), "1e21");
+        assert_eq!(Num(9.99e20).to_string(), "999000000000000000000");
+        assert_eq!(Num(1e-21).to_string(), "0.000000000000000000001");
+        assert_eq!(Num(9.99e-22).to_string(), "9.99e-22");
+        assert_eq!(Num(0.0).to_string(), "0");
+        assert_eq!(Num(-0.0).to_string(), "-0");
+        assert_eq!(
+            Num(f64::MIN_POSITIVE / 4.0).to_string(),
+            "5.562684646268003e-309"
+        );
+    }
+
     /// Outputs of many blocks of lines (formatted on the pool) have the bytes of writing the
     /// lines one by one, and the first non-finite point is the one named.
     #[test]
@@ -663,8 +714,8 @@ mod tests {
         let mut csv = String::new();
         let mut obj = format!("# wlsub refined curve, {} points\no c\n", points.len());
         for p in &points {
-            csv += &format!("{},{},{}\n", p[0], p[1], p[2]);
-            obj += &format!("v {} {} {}\n", p[0], p[1], p[2]);
+            csv += &format!("{},{},{}\n", Num(p[0]), Num(p[1]), Num(p[2]));
+            obj += &format!("v {} {} {}\n", Num(p[0]), Num(p[1]), Num(p[2]));
         }
         obj += "l";
         for i in 1..=points.len() {

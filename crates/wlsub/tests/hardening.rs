@@ -641,3 +641,60 @@ proptest! {
         assert_clean(&all, Some(&out));
     }
 }
+
+/// Data at 1e±300 is written with exponents (short fields, as JSON already does), and reads
+/// back as the refinement of the same polygon at unit scale, scaled: the schemes are linear.
+#[test]
+fn extreme_scales_are_written_with_exponents_and_read_back() {
+    let dir = TempDir::new("scales");
+    let unit = [[0.0, 0.0], [1.0, 1.0], [2.0, 0.0], [3.0, 1.0], [4.0, 0.0]];
+    let refine = |scale: f64, name: &str| -> Vec<Vec<f64>> {
+        let input = dir.path(&format!("{name}.csv"));
+        let text: String = unit
+            .iter()
+            .map(|p| format!("{:e},{:e}\n", p[0] * scale, p[1] * scale))
+            .collect();
+        std::fs::write(&input, text).expect("input");
+        let mut rows = Vec::new();
+        for ext in ["csv", "obj"] {
+            let out = dir.path(&format!("{name}-out.{ext}"));
+            let o = wlsub(&["refine", s(&input), "-o", s(&out), "--levels", "2"]);
+            assert!(o.status.success(), "{}", stderr(&o));
+            let text = std::fs::read_to_string(&out).expect("output");
+            let longest = text.lines().map(str::len).max().unwrap_or(0);
+            assert!(longest < 80, "{name}.{ext}: a line of {longest} characters");
+            let points: Vec<Vec<f64>> = text
+                .lines()
+                .filter_map(|l| match ext {
+                    "csv" => Some(l.split(',').map(|c| c.parse().expect("number")).collect()),
+                    _ => l.strip_prefix("v ").map(|v| {
+                        v.split(' ')
+                            .take(2)
+                            .map(|c| c.parse().expect("number"))
+                            .collect()
+                    }),
+                })
+                .collect();
+            if ext == "csv" {
+                rows = points.clone();
+            } else {
+                assert_eq!(points, rows, "{name}: OBJ and CSV hold the same points");
+            }
+        }
+        rows
+    };
+    let plain = refine(1.0, "unit");
+    assert_eq!(plain.len(), 20);
+    for scale in [1e300, 1e-300, 1e25, 1e-25] {
+        let scaled = refine(scale, &format!("{scale:e}"));
+        assert_eq!(scaled.len(), plain.len());
+        for (a, b) in scaled.iter().zip(&plain) {
+            for (x, y) in a.iter().zip(b) {
+                assert!(
+                    (x / scale - y).abs() <= 1e-12 * (1.0 + y.abs()),
+                    "{scale:e}: {x} against {y}"
+                );
+            }
+        }
+    }
+}

@@ -464,7 +464,13 @@ pub fn write_mesh_obj<W: Write>(mut w: W, name: &str, mesh: &PolyMesh) -> io::Re
                 format!("vertex {} is not finite", i + 1),
             ));
         }
-        writeln!(buf, "v {} {} {}", p[0], p[1], p[2])
+        writeln!(
+            buf,
+            "v {} {} {}",
+            crate::output::Num(p[0]),
+            crate::output::Num(p[1]),
+            crate::output::Num(p[2])
+        )
     })?;
     write_vectors(&mut w, "vn", &normals)?;
     write_lines(&mut w, mesh.face_count(), |f, buf| {
