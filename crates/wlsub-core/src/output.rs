@@ -435,11 +435,19 @@ pub fn write_surface_json<W: Write + ?Sized>(w: &mut W, mesh: &SurfaceMesh) -> i
 /// it leads to is replaced (atomically, beside that file); a device, named pipe or socket is
 /// written to in place (so `/dev/null` stays a device, and a full `/dev/full` is an error);
 /// a file without write permission (for anyone, or for this user) is refused and left as it
-/// is.
+/// is. A path to the file this process's standard output or error is (`/dev/stdout`,
+/// `/proc/self/fd/1`, or the file's own name) is written through that stream, where the
+/// shell put it, instead of replacing the file under it (which would drop what the shell
+/// writes before and after).
 pub fn write_atomic<F>(path: &Path, write: F) -> io::Result<()>
 where
     F: FnOnce(&mut dyn Write) -> io::Result<()>,
 {
+    if let Some(stream) = standard_stream_file(path) {
+        let mut buffered = BufWriter::with_capacity(BUFFER_BYTES, stream);
+        write(&mut buffered)?;
+        return buffered.flush();
+    }
     let path = &follow_links(path)?;
     if let Ok(meta) = fs::metadata(path) {
         if is_special(&meta) {
@@ -520,6 +528,28 @@ fn is_special(_: &fs::Metadata) -> bool {
 }
 
 /// Writes to a device or named pipe as it is (no temporary file can stand in for one).
+/// A new handle of this process's standard output or error if `path` is the regular file it
+/// writes to (the same device and inode), sharing its offset and append mode.
+#[cfg(unix)]
+fn standard_stream_file(path: &Path) -> Option<fs::File> {
+    use std::os::fd::AsFd;
+    use std::os::unix::fs::MetadataExt;
+    let target = fs::metadata(path).ok().filter(fs::Metadata::is_file)?;
+    let streams = [
+        io::stdout().as_fd().try_clone_to_owned(),
+        io::stderr().as_fd().try_clone_to_owned(),
+    ];
+    streams.into_iter().flatten().map(fs::File::from).find(|f| {
+        f.metadata()
+            .is_ok_and(|m| (m.dev(), m.ino()) == (target.dev(), target.ino()))
+    })
+}
+
+#[cfg(not(unix))]
+fn standard_stream_file(_: &Path) -> Option<fs::File> {
+    None
+}
+
 fn write_in_place<F>(path: &Path, write: F) -> io::Result<()>
 where
     F: FnOnce(&mut dyn Write) -> io::Result<()>,

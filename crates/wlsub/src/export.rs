@@ -155,9 +155,20 @@ pub fn run(args: &ExportArgs) -> Result<()> {
             format,
         }
     };
+    if let Some(project) = &args.project {
+        crate::commands::check_not_input(project, &path).map_err(|_| {
+            anyhow::anyhow!(
+                "the output {} is the project file: exporting into it would replace the \
+                     project; name another output",
+                one_line(&path.display().to_string())
+            )
+        })?;
+    }
     let summary = files::export_document(doc, &target, &path)
         .map_err(|e| anyhow::anyhow!(one_line(&e.to_string())))?;
-    println!("{summary}");
+    // Written, not printed: a closed or full stdout is an error to report, not a panic.
+    use std::io::Write;
+    writeln!(std::io::stdout().lock(), "{summary}")?;
     Ok(())
 }
 

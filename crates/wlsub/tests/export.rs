@@ -476,3 +476,44 @@ fn an_export_into_a_missing_folder_names_the_folder() {
         .collect();
     assert_eq!(written.len(), 1, "{written:?}");
 }
+
+/// An export never writes over its own project (by its name, another name of it or a link),
+/// and a summary line that cannot be printed (stdout full) is an error, not a panic.
+#[test]
+fn export_keeps_its_project_and_reports_a_full_stdout() {
+    let dir = TempDir::new("export-into-project");
+    let preset = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/presets/default.json"
+    );
+    let before = std::fs::read(preset).expect("preset");
+    // A project named like an export, so the name alone does not refuse it.
+    let project = dir.path("proj.svg");
+    std::fs::write(&project, &before).expect("copy");
+    let link = dir.path("link.csv");
+    std::os::unix::fs::symlink(&project, &link).expect("link");
+    for out in [&project, &link] {
+        let o = wlsub(&["export", s(&project), "-o", s(out)]);
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        assert!(
+            stderr(&o).contains("is the project file: exporting into it would replace the project"),
+            "{}",
+            stderr(&o)
+        );
+        assert_eq!(std::fs::read(&project).expect("project"), before);
+    }
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .expect("/dev/full");
+    let out = dir.path("x.csv");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_wlsub"))
+        .args(["export", "--preset", "default", "-o", s(&out)])
+        .stdout(full)
+        .output()
+        .expect("run");
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(err.contains("No space left on device"), "{err}");
+}

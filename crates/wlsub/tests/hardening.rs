@@ -698,3 +698,37 @@ fn extreme_scales_are_written_with_exponents_and_read_back() {
         }
     }
 }
+
+/// `-o /dev/stdout` (and `/proc/self/fd/1`) with stdout redirected to a file writes where the
+/// shell put stdout, as `-o -` does, instead of replacing the file under the redirection:
+/// what was in it (`>>`) stays, and the CSV follows it.
+#[test]
+fn output_to_dev_stdout_writes_into_the_redirected_file() {
+    let dir = TempDir::new("dev-stdout");
+    let input = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/data/circle8.csv");
+    let reference = dir.path("reference.csv");
+    let o = wlsub(&["refine", input, "-o", s(&reference), "--levels", "1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let refined = std::fs::read_to_string(&reference).expect("reference");
+    for name in ["/dev/stdout", "/proc/self/fd/1"] {
+        let log = dir.path("log.txt");
+        std::fs::write(&log, "old line\n").expect("log");
+        let append = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&log)
+            .expect("open log");
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_wlsub"))
+            .args([
+                "refine", input, "-o", name, "--format", "csv", "--levels", "1",
+            ])
+            .stdout(append)
+            .output()
+            .expect("run");
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        assert_eq!(
+            std::fs::read_to_string(&log).expect("log"),
+            format!("old line\n{refined}"),
+            "{name}"
+        );
+    }
+}
