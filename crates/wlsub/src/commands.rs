@@ -806,6 +806,25 @@ pub fn analyze(
 pub fn conics(points: usize, levels: u32, json_out: bool) -> Result<()> {
     use wlsub_core::samples::TestCurve;
     use wlsub_core::{Basis, Weight};
+    // Checked before the circle is sampled: the widest scheme compared needs 5 points, and the
+    // refined circles must fit the default cap (conics has no option to raise it).
+    if points < 5 {
+        bail!(
+            "--points {points} is too few: the widest scheme compared (trig:auto, inverse, ν = 2) \
+             fits windows of 5 points; give at least 5"
+        );
+    }
+    let cap = wlsub_core::DEFAULT_MAX_POINTS;
+    let out = u128::try_from(points)
+        .unwrap_or(u128::MAX)
+        .saturating_mul(1u128 << levels.min(100));
+    if out > u128::from(cap) {
+        bail!(
+            "{points} points refined {levels} level{} make {out} points, more than the {cap} \
+             conics refines; use fewer --points or --levels",
+            if levels == 1 { "" } else { "s" }
+        );
+    }
     let circle = TestCurve::Circle.sample(points);
     let cases: Vec<(&str, SchemeParams, u32)> = vec![
         ("LS (Dyn et al.)", SchemeParams::default(), 0),

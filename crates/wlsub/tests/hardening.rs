@@ -368,6 +368,14 @@ fn counts_and_subcommands_say_what_is_wrong_with_them() {
         &obj,
     );
 
+    // conics checks its sizes before sampling the circle (a 4-billion-point circle aborted).
+    fails(
+        &["conics", "--points", "4294967295", "--levels", "1"],
+        "4294967295 points refined 1 level make 8589934590 points, more than the 50000000",
+        &out,
+    );
+    fails(&["conics", "--points", "3"], "give at least 5", &out);
+
     let err = fails(&["refin"], "(did you mean 'refine'?)", &out);
     assert!(
         err.contains("'refin' is neither a subcommand nor a project file"),
