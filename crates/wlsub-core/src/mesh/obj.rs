@@ -348,10 +348,56 @@ pub fn vertex_normals(mesh: &PolyMesh) -> Vec<[f64; 3]> {
             }
         }
     }
-    for n in &mut normals {
-        *n = unit_or_up(*n);
+    let mut faces = Vec::new();
+    let mut fan = Vec::new();
+    for (v, n) in normals.iter_mut().enumerate() {
+        *n = match crate::sweep::normalized(*n) {
+            Some(u) => u,
+            None => {
+                faces_about(mesh, v as u32, &mut fan, &mut faces);
+                rescaled_normal(mesh, &faces)
+            }
+        };
     }
     normals
+}
+
+/// The faces about vertex `v`, ascending (the order [`vertex_normals`] adds them in).
+fn faces_about(mesh: &PolyMesh, v: u32, fan: &mut Vec<u32>, faces: &mut Vec<u32>) {
+    let face_of = &mesh.connectivity().face_of;
+    faces.clear();
+    mesh.fan(v, fan);
+    faces.extend(fan.iter().map(|&h| face_of[h as usize]));
+    faces.sort_unstable();
+}
+
+/// The unit normal of the area vectors of `faces` when their plain sum has no direction: the
+/// faces' points over their largest coordinate, whose products stay in the range of `f64`
+/// where those of the points themselves overflow or fall below it (a mesh beyond 1e±150),
+/// have the same normal; `+z` where that sum vanishes too (a degenerate fan).
+fn rescaled_normal(mesh: &PolyMesh, faces: &[u32]) -> [f64; 3] {
+    let p = mesh.vertices();
+    let scale = faces
+        .iter()
+        .flat_map(|&f| mesh.face(f as usize))
+        .flat_map(|&v| p[v as usize])
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    if !(scale > 0.0 && scale.is_finite()) {
+        return [0.0, 0.0, 1.0];
+    }
+    let at = |v: u32| p[v as usize].map(|c| c / scale);
+    let mut n = [0.0; 3];
+    for &f in faces {
+        let face = mesh.face(f as usize);
+        let o = at(face[0]);
+        for k in 1..face.len() - 1 {
+            let t = cross(sub(at(face[k]), o), sub(at(face[k + 1]), o));
+            for d in 0..3 {
+                n[d] += 0.5 * t[d];
+            }
+        }
+    }
+    unit_or_up(n)
 }
 
 /// The area vector of a face, from the fan of triangles about its first corner.
@@ -386,12 +432,8 @@ pub fn update_vertex_normals(
         *normals = vertex_normals(mesh);
         return (0..p.len() as u32).collect();
     }
-    let conn = mesh.connectivity();
     let faces_of = |v: u32, fan: &mut Vec<u32>, faces: &mut Vec<u32>| {
-        faces.clear();
-        mesh.fan(v, fan);
-        faces.extend(fan.iter().map(|&h| conn.face_of[h as usize]));
-        faces.sort_unstable();
+        faces_about(mesh, v, fan, faces);
     };
     let (mut fan, mut faces) = (Vec::new(), Vec::new());
     let mut around = Vec::new();
@@ -411,7 +453,8 @@ pub fn update_vertex_normals(
                 n[d] += a[d];
             }
         }
-        normals[v as usize] = unit_or_up(n);
+        normals[v as usize] =
+            crate::sweep::normalized(n).unwrap_or_else(|| rescaled_normal(mesh, &faces));
     }
     reached
 }

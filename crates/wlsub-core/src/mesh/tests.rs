@@ -1115,8 +1115,8 @@ fn obj_faults_tobj_misses_are_named_by_line() {
     }
 }
 
-/// Vertex normals do not depend on the mesh's scale, far into the range of `f64`: the cube's
-/// normals at 1e80 and at 1e-80 are its normals at 1 (they collapsed to +z, or came out
+/// Vertex normals do not depend on the mesh's scale, across the range of `f64`: the cube's
+/// normals at 1e±80 to 1e±300 are its normals at 1 (they collapsed to +z, or came out
 /// shorter than one, where the squares overflowed or lost their digits).
 #[test]
 fn vertex_normals_hold_at_extreme_scales() {
@@ -1128,7 +1128,9 @@ fn vertex_normals_hold_at_extreme_scales() {
     )
     .expect("refine");
     let want = super::obj::vertex_normals(&fine);
-    for scale in [1e-120, 1e-80, 1e80, 1e120] {
+    for scale in [
+        1e-300, 1e-200, 1e-160, 1e-120, 1e-80, 1e80, 1e120, 1e160, 1e200, 1e300,
+    ] {
         let (vertices, starts, corners) = fine.clone().into_parts();
         let faces: Vec<Vec<u32>> = starts
             .windows(2)
@@ -1143,8 +1145,19 @@ fn vertex_normals_hold_at_extreme_scales() {
         for (a, b) in got.iter().zip(&want) {
             assert!(
                 (0..3).all(|d| (a[d] - b[d]).abs() < 1e-12),
-                "scale {scale}: {a:?} against {b:?}"
+                "scale {scale:e}: {a:?} against {b:?}"
             );
         }
+        // A moved vertex's normals, updated in place, are those of the moved mesh, bit for bit.
+        let mut moved = scaled.clone();
+        let p = moved.vertices()[3];
+        moved
+            .set_vertex(3, [p[0] * 1.25, p[1], p[2]])
+            .expect("move");
+        let mut normals = got.clone();
+        super::obj::update_vertex_normals(&moved, &mut normals, &[3]);
+        let fresh = super::obj::vertex_normals(&moved);
+        let bits = |v: &[[f64; 3]]| v.iter().map(|n| n.map(f64::to_bits)).collect::<Vec<_>>();
+        assert_eq!(bits(&normals), bits(&fresh), "scale {scale:e}");
     }
 }

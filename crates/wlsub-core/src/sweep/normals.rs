@@ -56,13 +56,27 @@ fn normal_at(
     r: usize,
     c: usize,
 ) -> [f64; 3] {
-    let at = |r: usize, c: usize| p[r * cols + c];
     let (r0, r1) = neighbours(r, rows, wrap_u);
     let (c0, c1) = neighbours(c, cols, wrap_v);
-    let du = sub(at(r1, c), at(r0, c));
-    let dv = sub(at(r, c1), at(r, c0));
-    normalized(cross(du, dv))
-        .or_else(|| normalized(cross(sub(at(r1, c1), at(r, c)), sub(at(r, c1), at(r1, c)))))
+    let direction = |at: &dyn Fn(usize, usize) -> [f64; 3]| {
+        let du = sub(at(r1, c), at(r0, c));
+        let dv = sub(at(r, c1), at(r, c0));
+        normalized(cross(du, dv))
+            .or_else(|| normalized(cross(sub(at(r1, c1), at(r, c)), sub(at(r, c1), at(r1, c)))))
+    };
+    direction(&|r, c| p[r * cols + c])
+        .or_else(|| {
+            // Products of differences past the range of `f64` (a net beyond 1e±150): the
+            // points over their largest coordinate have the same normal, at unit scale.
+            let cells = [(r0, c), (r1, c), (r, c0), (r, c1), (r, c), (r1, c1)];
+            let scale = cells
+                .iter()
+                .flat_map(|&(r, c)| p[r * cols + c])
+                .fold(0.0f64, |m, x| m.max(x.abs()));
+            (scale > 0.0 && scale.is_finite())
+                .then(|| direction(&|r, c| p[r * cols + c].map(|x| x / scale)))
+                .flatten()
+        })
         .unwrap_or([0.0, 0.0, 1.0])
 }
 

@@ -537,8 +537,8 @@ fn affected_spans_cover_exactly_the_points_that_read_a_source() {
     }
 }
 
-/// Grid normals do not depend on the grid's scale, far into the range of `f64`: a wavy 9×7
-/// sheet at 1e80 and at 1e-80 has its normals at 1 (they fell back to +z, or came out shorter
+/// Grid normals do not depend on the grid's scale, across the range of `f64`: a wavy 9×7
+/// sheet at 1e±80 to 1e±300 has its normals at 1 (they fell back to +z, or came out shorter
 /// than one, where the squares overflowed or lost their digits); the common range keeps its
 /// bits.
 #[test]
@@ -551,13 +551,16 @@ fn grid_normals_hold_at_extreme_scales() {
         })
         .collect();
     let want = crate::surface::grid_normals(rows, cols, &points, false, false);
-    for scale in [1e-120, 1e-80, 1e-3, 1e3, 1e80, 1e120] {
+    // Past 1e±150 the products of differences leave the range of f64 themselves.
+    for scale in [
+        1e-300, 1e-200, 1e-160, 1e-120, 1e-80, 1e-3, 1e3, 1e80, 1e120, 1e160, 1e200, 1e300,
+    ] {
         let scaled: Vec<[f64; 3]> = points.iter().map(|p| p.map(|x| x * scale)).collect();
         let got = crate::surface::grid_normals(rows, cols, &scaled, false, false);
         for (a, b) in got.iter().zip(&want) {
             assert!(
                 (0..3).all(|d| (a[d] - b[d]).abs() < 1e-12),
-                "scale {scale}: {a:?} against {b:?}"
+                "scale {scale:e}: {a:?} against {b:?}"
             );
         }
     }
