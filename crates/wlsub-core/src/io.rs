@@ -42,6 +42,14 @@ pub enum ReadError {
         /// The limit in bytes.
         limit: u64,
     },
+    /// More points than [`CsvLimits::points`].
+    #[error("line {line}: more than {limit} points, the most this run holds")]
+    TooManyPoints {
+        /// 1-based line number of the first point past the limit.
+        line: usize,
+        /// The limit.
+        limit: u64,
+    },
     /// The file is in another format.
     #[error("{0}")]
     NotCsv(String),
@@ -159,6 +167,9 @@ pub struct CsvLimits {
     pub line_bytes: usize,
     /// The largest file, in bytes (default [`MAX_FILE_BYTES`]).
     pub file_bytes: u64,
+    /// The most points (default: no limit but the file's size); a caller with a memory
+    /// budget stops the reading here rather than after the table has grown past it.
+    pub points: u64,
 }
 
 impl Default for CsvLimits {
@@ -166,6 +177,7 @@ impl Default for CsvLimits {
         CsvLimits {
             line_bytes: MAX_LINE_BYTES,
             file_bytes: MAX_FILE_BYTES,
+            points: u64::MAX,
         }
     }
 }
@@ -238,6 +250,12 @@ pub fn read_points_csv_with<R: Read>(
                 )));
             }
             _ => {}
+        }
+        if points.len() as u64 >= limits.points {
+            return Err(ReadError::TooManyPoints {
+                line: line_no,
+                limit: limits.points,
+            });
         }
         points.push([values[0], values[1], values.get(2).copied().unwrap_or(0.0)]);
     }

@@ -257,6 +257,7 @@ fn csv_limits_line_length_and_file_size() {
     let limits = CsvLimits {
         line_bytes: 64,
         file_bytes: 1000,
+        ..CsvLimits::default()
     };
     let endless = std::io::Read::take(std::io::repeat(b'\n'), 10_000);
     let e = read_points_csv_with(endless, &limits).err();

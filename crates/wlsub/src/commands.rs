@@ -473,6 +473,19 @@ fn parse_grid(s: &str) -> Result<(usize, usize)> {
     Ok((parse(r)?, parse(c)?))
 }
 
+/// The reader's limits for a refinement within `budget` and `max_points`: a point read costs
+/// 24 bytes in the table and at least 16 in the refinement (which has at least as many, but
+/// for a few points at clamped ends), so more than `budget / 40` points, or than a
+/// `max_points` of 1000 or more, cannot be refined within them, and reading stops there
+/// instead of after the table has grown past the budget.
+fn input_limits(budget: &memory::Budget, max_points: Option<u64>) -> wio::CsvLimits {
+    let cap = max_points.filter(|&m| m >= 1000).unwrap_or(u64::MAX);
+    wio::CsvLimits {
+        points: (budget.bytes / 40).min(cap),
+        ..wio::CsvLimits::default()
+    }
+}
+
 /// `wlsub refine`: reads the input, checks the memory the refinement will hold against the
 /// budget before refining, refines, and streams the result from the refined buffer into the
 /// output file (atomically; nothing is written on error). A net written as CSV is never held
@@ -481,12 +494,40 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
     let format = output_format(&args.output, args.format.as_deref())?;
     check_not_input(&args.input, &args.output)?;
     let budget = memory::budget(args.max_memory.as_deref())?;
+    let limits = input_limits(&budget, args.max_points);
+    let read = |e: wio::ReadError| -> anyhow::Error {
+        match e {
+            wio::ReadError::TooManyPoints { line, .. } => {
+                if args.max_points == Some(limits.points) {
+                    anyhow!(
+                        "line {line}: the input has more than {} points, more than --max-points \
+                         allows",
+                        limits.points
+                    )
+                } else {
+                    anyhow!(
+                        "line {line}: the input has more than {} points, which with their \
+                         refinement need more than the memory budget of {} ({}); refine fewer \
+                         points or raise --max-memory",
+                        limits.points,
+                        memory::describe_bytes(budget.bytes as u128),
+                        budget.source
+                    )
+                }
+            }
+            e => e.into(),
+        }
+    };
     let table = if is_stdio(&args.input) {
-        wio::read_points_csv(std::io::stdin().lock()).context("standard input")?
+        wio::read_points_csv_with(std::io::stdin().lock(), &limits)
+            .map_err(read)
+            .context("standard input")?
     } else {
         let file = File::open(&args.input)
             .with_context(|| format!("cannot open {}", shown(&args.input)))?;
-        wio::read_points_csv(file).with_context(|| shown(&args.input))?
+        wio::read_points_csv_with(file, &limits)
+            .map_err(read)
+            .with_context(|| shown(&args.input))?
     };
     let opts = RefineOptions::default()
         .with_levels(args.levels)

@@ -740,3 +740,39 @@ fn output_to_dev_stdout_writes_into_the_redirected_file() {
         );
     }
 }
+
+/// The reading of a CSV stops where the memory budget or `--max-points` cannot hold the
+/// points with their refinement (24 bytes a point in the table, at least 16 refined), naming
+/// the line, instead of after the table has grown past the budget (a 100 MB file peaked at
+/// 593 MB under `--max-memory 50M`).
+#[test]
+fn reading_stops_at_the_points_the_budget_holds() {
+    let dir = TempDir::new("read-budget");
+    let input = dir.path("many.csv");
+    std::fs::write(&input, "1,2\n".repeat(300_000)).expect("input");
+    let out = dir.path("out.csv");
+    let err = fails(
+        &["refine", s(&input), "-o", s(&out), "--max-memory", "10M"],
+        "line 262145: the input has more than 262144 points, which with their refinement need \
+         more than the memory budget of 10485760 bytes",
+        &out,
+    );
+    assert!(err.contains("raise --max-memory"), "{err}");
+    fails(
+        &["refine", s(&input), "-o", s(&out), "--max-points", "5000"],
+        "line 5001: the input has more than 5000 points, more than --max-points allows",
+        &out,
+    );
+    // Within both, the same file refines.
+    let o = wlsub(&[
+        "refine",
+        s(&input),
+        "-o",
+        s(&out),
+        "--levels",
+        "1",
+        "--max-memory",
+        "200M",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
