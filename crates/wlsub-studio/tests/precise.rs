@@ -359,3 +359,47 @@ fn an_open_curve_offers_the_end_condition_and_interpolate_reaches_the_end_points
         .expect("points");
     assert_eq!((refined[0], refined[refined.len() - 1]), (first, last));
 }
+
+/// A coordinate typed but not entered (the field still has the focus) is not dropped: Ctrl+S
+/// saves it, and Ctrl+Q then quits without asking only because it was saved; typed and not
+/// saved, Ctrl+Q asks about it.
+#[test]
+fn typed_coordinates_are_saved_and_asked_about_before_quitting() {
+    let dir = temp_dir("typed-save");
+    let mut h = harness();
+    let path = dir.join("typed.json");
+    assert!(h.state_mut().save_to(&path));
+    let p = h.state().document().curves[0].points[2];
+    let at = h.state().world_to_screen(0, p).expect("on screen");
+    click_at(&mut h, at);
+    let type_x = |h: &mut Harness<'_, StudioApp>, text: &str| {
+        h.get_by_role_and_label(Role::TextInput, "x").focus();
+        h.run();
+        h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+        h.get_by_role_and_label(Role::TextInput, "x")
+            .type_text(text);
+        h.run();
+    };
+    type_x(&mut h, "1.5");
+    assert_eq!(
+        h.state().document().curves[0].points[2],
+        p,
+        "not entered yet"
+    );
+    h.key_press_modifiers(Modifiers::COMMAND, Key::S);
+    h.run();
+    h.run();
+    let saved = wlsub_studio::files::open_project(&path).expect("saved project");
+    assert_eq!(saved.document.curves[0].points[2], [1.5, p[1]]);
+    assert!(!h.state().editor().is_modified());
+    // Typed again and not saved: quitting asks.
+    type_x(&mut h, "2.5");
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Q);
+    h.run();
+    assert!(
+        h.state().asking_to_save(),
+        "quit did not ask about the typed number"
+    );
+    assert_eq!(h.state().document().curves[0].points[2], [2.5, p[1]]);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -162,6 +162,19 @@ impl StudioApp {
         }
     }
 
+    /// Applies a point's typed, not yet entered coordinates (one undo step), so that a save,
+    /// a quit or another menu action does not drop them.
+    fn apply_typed_coordinates(&mut self) {
+        if let Some(command) = self
+            .curves
+            .panel
+            .coordinates
+            .pending_move(self.editor.document())
+        {
+            self.apply(command);
+        }
+    }
+
     fn modal_open(&self) -> bool {
         self.dialog.is_some() || self.confirm.is_some() || !self.recovery.is_empty()
     }
@@ -186,6 +199,9 @@ impl eframe::App for StudioApp {
             self.request_shot(&ctx, path, crop, false);
         }
 
+        if ui.input(|i| i.viewport().close_requested()) {
+            self.apply_typed_coordinates();
+        }
         if ui.input(|i| i.viewport().close_requested())
             && self.editor.is_modified()
             && !self.allow_close
@@ -250,6 +266,25 @@ impl eframe::App for StudioApp {
 
         let before = self.editor.revision();
         self.handle_actions(actions);
+        // Saving, exporting, quitting or replacing the project take typed numbers with them
+        // (Undo and the like do not: they would undo the typed move itself).
+        if self.menu_actions.iter().any(|a| {
+            matches!(
+                a,
+                MenuAction::Save
+                    | MenuAction::SaveAs
+                    | MenuAction::Quit
+                    | MenuAction::New
+                    | MenuAction::Open
+                    | MenuAction::Preset(_)
+                    | MenuAction::Export { .. }
+                    | MenuAction::ExportSelected
+                    | MenuAction::ExportSurface(_)
+                    | MenuAction::ExportPng
+            )
+        }) {
+            self.apply_typed_coordinates();
+        }
         for action in std::mem::take(&mut self.menu_actions) {
             self.menu_action(&ctx, action);
         }

@@ -32,6 +32,23 @@ pub struct CoordinateDraft {
     error: Option<String>,
 }
 
+impl CoordinateDraft {
+    /// The move the typed texts make when they are not entered yet (the field still has the
+    /// focus): both numbers, in range, other than where the point is. Saving, quitting and the
+    /// other menu actions apply it first, so a typed number is never dropped.
+    pub fn pending_move(&self, doc: &Document) -> Option<Command> {
+        let (curve, index) = self.point?;
+        let p = *doc.curves.get(curve)?.points.get(index)?;
+        let parse = |t: &str| t.trim().parse::<f64>().ok().filter(|&v| coordinate_ok(v));
+        let position = [parse(&self.text[0])?, parse(&self.text[1])?];
+        (position != p).then_some(Command::SetPoint {
+            curve,
+            index,
+            position,
+        })
+    }
+}
+
 /// The x/y fields of the selected point (one selected point only): Enter or leaving a field
 /// puts the point there, one undo step.
 pub fn coordinates_ui(
