@@ -72,6 +72,30 @@ fn save_reopen_and_export_through_the_in_app_dialog() {
     click_button(&mut h, "Keep it");
     click_button(&mut h, "Cancel");
     assert_eq!(std::fs::read_to_string(&obj).expect("read"), "kept");
+
+    // A name typed with another format's extension exports in that format, as named; a name
+    // without one gets the OBJ extension.
+    for (name, file, starts) in [
+        ("curve.svg", "curve.svg", "<svg"),
+        ("curve.csv", "curve.csv", "0"),
+        ("plain", "plain.obj", "# wlsub refined curve"),
+    ] {
+        h.key_press_modifiers(Modifiers::COMMAND, Key::E);
+        h.run();
+        type_file_name(&mut h, name);
+        click_button(&mut h, "Save");
+        let text = std::fs::read_to_string(dir.join(file)).expect(file);
+        let first = text.trim_start();
+        let ok = match starts {
+            "0" => first
+                .chars()
+                .next()
+                .is_some_and(|c| c.is_ascii_digit() || c == '-'),
+            s => first.starts_with(s),
+        };
+        assert!(ok, "{name}: {}", &text[..text.len().min(80)]);
+        assert!(!dir.join(format!("{name}.obj")).exists() || name == "plain");
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 

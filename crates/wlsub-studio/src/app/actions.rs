@@ -107,7 +107,12 @@ impl StudioApp {
                     FilePurpose::ExportCurve { scheme, format },
                     DialogKind::Save,
                     "Export the refined curve",
-                    vec![FileFilter::new(format.extension(), &[format.extension()])],
+                    // The three formats in one filter (this one first, added to a name with
+                    // none of them): a typed .svg or .csv exports as that.
+                    vec![FileFilter::new(
+                        "refined curve (OBJ, CSV or SVG)",
+                        &curve_extensions(format),
+                    )],
                     name,
                 );
             }
@@ -219,4 +224,16 @@ impl StudioApp {
             );
         }
     }
+}
+
+/// The curve export extensions, `first`'s first.
+fn curve_extensions(first: CurveFormat) -> Vec<&'static str> {
+    let mut all = vec![first.extension()];
+    all.extend(
+        [CurveFormat::Obj, CurveFormat::Csv, CurveFormat::Svg]
+            .into_iter()
+            .filter(|&f| f != first)
+            .map(CurveFormat::extension),
+    );
+    all
 }

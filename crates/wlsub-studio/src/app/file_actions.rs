@@ -265,6 +265,8 @@ impl StudioApp {
                 self.import_svg(&path);
             }
             FilePurpose::ExportCurve { scheme, format } => {
+                // The name's extension says the format (.svg, .csv, .txt, .obj).
+                let format = CurveFormat::from_path(&path).unwrap_or(format);
                 self.export_curve(&path, scheme, format);
             }
             FilePurpose::ExportSurface(scheme) => {
