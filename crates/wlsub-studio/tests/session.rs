@@ -73,6 +73,21 @@ fn save_reopen_and_export_through_the_in_app_dialog() {
     click_button(&mut h, "Cancel");
     assert_eq!(std::fs::read_to_string(&obj).expect("read"), "kept");
 
+    // The dialog's filters are buttons: "All files" keeps a typed name as it is, and can be
+    // chosen again after the dialog was used (a drop-down's list opened behind the dialog).
+    for round in 0..2 {
+        h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::S);
+        h.run();
+        assert!(h.state().file_dialog_open());
+        h.get_by_label_contains("All files").click();
+        h.run();
+        let name = format!("as-is-{round}.txt");
+        type_file_name(&mut h, &name);
+        click_button(&mut h, "Save");
+        assert!(dir.join(&name).is_file(), "{name} saved under its own name");
+        assert!(!dir.join(format!("{name}.json")).exists());
+    }
+
     // A name typed with another format's extension exports in that format, as named; a name
     // without one gets the OBJ extension.
     for (name, file, starts) in [

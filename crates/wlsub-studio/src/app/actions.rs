@@ -109,10 +109,7 @@ impl StudioApp {
                     "Export the refined curve",
                     // The three formats in one filter (this one first, added to a name with
                     // none of them): a typed .svg or .csv exports as that.
-                    vec![FileFilter::new(
-                        "refined curve (OBJ, CSV or SVG)",
-                        &curve_extensions(format),
-                    )],
+                    vec![FileFilter::new("refined curve", &curve_extensions(format))],
                     name,
                 );
             }

@@ -420,18 +420,14 @@ impl FileDialog {
                 *outcome = DialogOutcome::Chosen(path);
             }
         });
-        ui.horizontal(|ui| {
-            let l = ui.label("Show");
+        // The filters side by side, not in a drop-down: a drop-down's list opens in a layer of
+        // its own, which the modal dialog covered after its first use.
+        ui.horizontal_wrapped(|ui| {
+            ui.label("Show");
             let before = self.filter;
-            egui::ComboBox::from_id_salt("file dialog filter")
-                .selected_text(self.current_filter().label())
-                .show_ui(ui, |ui| {
-                    for (i, f) in self.filters.iter().enumerate() {
-                        ui.selectable_value(&mut self.filter, i, f.label());
-                    }
-                })
-                .response
-                .labelled_by(l.id);
+            for (i, f) in self.filters.iter().enumerate() {
+                ui.selectable_value(&mut self.filter, i, f.label());
+            }
             if before != self.filter {
                 self.error = None;
             }
