@@ -240,7 +240,7 @@ fn a_scheme_name_follows_its_weight_until_renamed() {
 }
 
 #[test]
-fn the_click_that_closes_a_menu_adds_no_point_and_a_click_beside_the_selection_deselects() {
+fn the_click_that_closes_a_menu_adds_no_point_and_clicks_go_on_adding_points() {
     let mut h = harness();
     let n = h.state().document().curves[0].points.len();
     let rect = h.state().view_rect(0).expect("view");
@@ -256,18 +256,37 @@ fn the_click_that_closes_a_menu_adds_no_point_and_a_click_beside_the_selection_d
         n,
         "the click added a point"
     );
-    // The next click adds one and selects it; a click beside it only deselects.
+    // The next click adds one and selects it; clicks beside it go on adding, one each, as a
+    // pen does (every other click only deselected, so placing 7 points gave 4).
     press(&h, spot, true);
     press(&h, spot, false);
     h.run();
     assert_eq!(h.state().document().curves[0].points.len(), n + 1);
     assert_eq!(h.state().selection().points.len(), 1);
-    let other = spot + Vec2::new(-60.0, 50.0);
-    h.event(Event::PointerMoved(other));
-    press(&h, other, true);
-    press(&h, other, false);
+    for k in 1..=3 {
+        let other = spot + Vec2::new(-60.0 * k as f32, 50.0);
+        h.event(Event::PointerMoved(other));
+        press(&h, other, true);
+        press(&h, other, false);
+        h.run();
+        assert_eq!(h.state().document().curves[0].points.len(), n + 1 + k);
+        assert_eq!(h.state().selection().points.len(), 1);
+    }
+    // A point the user selects by clicking it is deselected by a click beside it, which adds
+    // nothing.
+    let first = h.state().document().curves[0].points[0];
+    let at = h.state().world_to_screen(0, first).expect("on screen");
+    h.event(Event::PointerMoved(at));
+    press(&h, at, true);
+    press(&h, at, false);
     h.run();
-    assert_eq!(h.state().document().curves[0].points.len(), n + 1);
+    assert!(h.state().selection().points.contains(&(0, 0)));
+    let beside = spot + Vec2::new(-30.0, 120.0);
+    h.event(Event::PointerMoved(beside));
+    press(&h, beside, true);
+    press(&h, beside, false);
+    h.run();
+    assert_eq!(h.state().document().curves[0].points.len(), n + 4);
     assert!(h.state().selection().points.is_empty());
 }
 

@@ -40,9 +40,19 @@ pub struct Selection {
     pub points: BTreeSet<(usize, usize)>,
     /// The curve that clicks add points to.
     pub active_curve: usize,
+    /// The point the last click added (or inserted), while it is the selection: the next
+    /// click beside it adds another, as a pen does, where a click beside points the user
+    /// selected deselects them.
+    pub just_added: Option<(usize, usize)>,
 }
 
 impl Selection {
+    /// Whether the selection is the one point the last click added.
+    fn is_just_added(&self) -> bool {
+        self.just_added
+            .is_some_and(|p| self.points.len() == 1 && self.points.contains(&p))
+    }
+
     /// Drops entries that no longer exist in `doc` (after undo, delete, open).
     pub fn sanitize(&mut self, doc: &Document) {
         self.points.retain(|&(c, i)| {
@@ -279,6 +289,7 @@ pub fn curve_view_ui(
     {
         match hit_test(doc, camera, rect, pos) {
             Hit::Point { curve, index } => {
+                selection.just_added = None;
                 if modifiers.shift {
                     if !selection.points.remove(&(curve, index)) {
                         selection.points.insert((curve, index));
@@ -298,9 +309,15 @@ pub fn curve_view_ui(
                 selection.points.clear();
                 selection.points.insert((curve, index + 1));
                 selection.active_curve = curve;
+                selection.just_added = Some((curve, index + 1));
             }
-            Hit::Empty { .. } if !selection.points.is_empty() && !modifiers.shift => {
-                // A click beside the selection deselects; the next one adds a point.
+            Hit::Empty { .. }
+                if !selection.points.is_empty()
+                    && !modifiers.shift
+                    && !selection.is_just_added() =>
+            {
+                // A click beside points the user selected deselects them; the next one adds
+                // a point.
                 selection.points.clear();
             }
             Hit::Empty { at } => {
@@ -315,6 +332,7 @@ pub fn curve_view_ui(
                 }));
                 selection.points.clear();
                 selection.points.insert((curve, index));
+                selection.just_added = Some((curve, index));
             }
         }
     }
