@@ -39,7 +39,10 @@ pub enum SchemeError {
         condition: f64,
     },
     /// The polygon or net is too short for the window.
-    #[error("{what} has {have} points, but the {window} needs at least {needed}")]
+    #[error(
+        "{what} has {have} point{}, but the {window} needs at least {needed}",
+        if *have == 1 { "" } else { "s" }
+    )]
     TooFewPoints {
         /// "the polygon", "the net's rows", …
         what: String,

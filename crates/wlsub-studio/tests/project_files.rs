@@ -54,3 +54,46 @@ proptest! {
         prop_assert_eq!(back, project);
     }
 }
+
+/// Files that are not projects say what they are: an image, empty, JSON cut short (a preset
+/// cut short was refused for the preset's own keys), JSON that goes wrong at a place.
+#[test]
+fn files_that_are_not_projects_say_what_they_are() {
+    let dir = std::env::temp_dir().join(format!("wlsub-not-projects-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let preset = include_str!("../../../assets/presets/default.json");
+    let cases: [(&str, Vec<u8>, &str); 5] = [
+        (
+            "image.json",
+            b"\x89PNG\r\n\x1a\n\0\0\0\rIHDR".to_vec(),
+            "this is a PNG image, not JSON text",
+        ),
+        (
+            "binary.json",
+            vec![0xff, 0xfe, 0x00, 0x81],
+            "this is not text (a project is JSON text)",
+        ),
+        ("empty.json", b"  \n".to_vec(), "the file is empty"),
+        (
+            "cut.json",
+            preset.as_bytes()[..500].to_vec(),
+            "the file ends in the middle of its JSON (line",
+        ),
+        (
+            "inf.json",
+            b"{\"a\": Infinity}".to_vec(),
+            "not valid JSON at line 1, column 7: expected value",
+        ),
+    ];
+    for (name, bytes, want) in cases {
+        let path = dir.join(name);
+        std::fs::write(&path, bytes).expect("write");
+        let e = wlsub_studio::files::open_project(&path)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(e.contains(want), "{name}: {e}");
+        assert!(!e.contains("unknown key"), "{name}: {e}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -473,15 +473,19 @@ fn parse_grid(s: &str) -> Result<(usize, usize)> {
     Ok((parse(r)?, parse(c)?))
 }
 
+/// Points read whatever the budget, so that a small input always gets the refusal that names
+/// the bytes its refinement needs (`--max-memory 1` asks for it).
+const ALWAYS_READ: u64 = 1 << 20;
+
 /// The reader's limits for a refinement within `budget` and `max_points`: a point read costs
-/// 24 bytes in the table and at least 16 in the refinement (which has at least as many, but
-/// for a few points at clamped ends), so more than `budget / 40` points, or than a
-/// `max_points` of 1000 or more, cannot be refined within them, and reading stops there
-/// instead of after the table has grown past the budget.
+/// 24 bytes in the table, so past `budget / 24` points (and [`ALWAYS_READ`]) the table alone
+/// is over the budget, and past a `max_points` of 1000 or more the refinement (which has at
+/// least as many points but for a few at clamped ends) is over the cap; reading stops there
+/// instead of after the table has grown past them.
 fn input_limits(budget: &memory::Budget, max_points: Option<u64>) -> wio::CsvLimits {
     let cap = max_points.filter(|&m| m >= 1000).unwrap_or(u64::MAX);
     wio::CsvLimits {
-        points: (budget.bytes / 40).min(cap),
+        points: (budget.bytes / 24).max(ALWAYS_READ).min(cap),
         ..wio::CsvLimits::default()
     }
 }
@@ -506,9 +510,8 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
                     )
                 } else {
                     anyhow!(
-                        "line {line}: the input has more than {} points, which with their \
-                         refinement need more than the memory budget of {} ({}); refine fewer \
-                         points or raise --max-memory",
+                        "line {line}: the input has more than {} points, more than the memory \
+                         budget of {} ({}) holds; refine fewer points or raise --max-memory",
                         limits.points,
                         memory::describe_bytes(budget.bytes as u128),
                         budget.source

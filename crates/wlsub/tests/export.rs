@@ -385,7 +385,7 @@ fn bad_arguments_say_so_in_one_line_and_write_nothing() {
     let cut = dir.file("cut.json", kept.join("\n"));
     let e = export_fails(&[s(&cut), "-o", s(&obj)], &obj);
     assert!(
-        e.contains("EOF while parsing") && e.contains("line 12"),
+        e.contains("the file ends in the middle of its JSON (line 12): it was cut short"),
         "{e}"
     );
     export_fails(&[s(&curves), "--flip-normals", "-o", s(&obj)], &obj);

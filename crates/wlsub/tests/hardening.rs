@@ -741,20 +741,20 @@ fn output_to_dev_stdout_writes_into_the_redirected_file() {
     }
 }
 
-/// The reading of a CSV stops where the memory budget or `--max-points` cannot hold the
-/// points with their refinement (24 bytes a point in the table, at least 16 refined), naming
-/// the line, instead of after the table has grown past the budget (a 100 MB file peaked at
-/// 593 MB under `--max-memory 50M`).
+/// The reading of a CSV stops where the table alone is over the memory budget (24 bytes a
+/// point, past the first 2^20 points) or the points over `--max-points`, naming the line,
+/// instead of after the table has grown past them (a 100 MB file peaked at 593 MB under
+/// `--max-memory 50M`).
 #[test]
 fn reading_stops_at_the_points_the_budget_holds() {
     let dir = TempDir::new("read-budget");
     let input = dir.path("many.csv");
-    std::fs::write(&input, "1,2\n".repeat(300_000)).expect("input");
+    std::fs::write(&input, "1,2\n".repeat(1_200_000)).expect("input");
     let out = dir.path("out.csv");
     let err = fails(
         &["refine", s(&input), "-o", s(&out), "--max-memory", "10M"],
-        "line 262145: the input has more than 262144 points, which with their refinement need \
-         more than the memory budget of 10485760 bytes",
+        "line 1048577: the input has more than 1048576 points, more than the memory budget of \
+         10485760 bytes (10.00 MiB) (--max-memory) holds",
         &out,
     );
     assert!(err.contains("raise --max-memory"), "{err}");
@@ -772,7 +772,7 @@ fn reading_stops_at_the_points_the_budget_holds() {
         "--levels",
         "1",
         "--max-memory",
-        "200M",
+        "400M",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
 }

@@ -122,12 +122,12 @@ impl StudioApp {
                 egui::Modal::new(egui::Id::unique("recover autosave")).show(ctx, |ui| {
                     ui.heading("Recover unsaved work?");
                     ui.label(format!(
-                        "An editor ended without saving its work (autosaved {when}{}).",
+                        "An editor ended without saving its work on {}; it was autosaved {when}.",
                         autosave
                             .project
                             .as_ref()
-                            .map(|p| format!(" (project {})", p.display()))
-                            .unwrap_or_else(|| " (an untitled project)".to_owned())
+                            .map(|p| format!("the project {}", p.display()))
+                            .unwrap_or_else(|| "an untitled project".to_owned())
                     ));
                     ui.horizontal(|ui| {
                         if ui.button("Recover").clicked() {

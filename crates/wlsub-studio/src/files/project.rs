@@ -372,12 +372,14 @@ pub fn open_project(path: &Path) -> Result<Project, FileError> {
         path: path.to_path_buf(),
         source,
     };
-    let text = String::from_utf8(bytes).map_err(|_| {
-        document_error(DocumentError::Parse(
-            "the file is not UTF-8 text".to_owned(),
-        ))
-    })?;
+    let text = String::from_utf8(bytes)
+        .map_err(|e| document_error(DocumentError::Parse(not_text(e.as_bytes()))))?;
     let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
+    // Whether it is JSON at all first: a cut-short preset would otherwise be read as a
+    // project and refused for the preset's keys.
+    if let Err(e) = serde_json::from_str::<serde::de::IgnoredAny>(text) {
+        return Err(document_error(DocumentError::Parse(not_json(text, &e))));
+    }
     match PresetFile::from_json(text) {
         Ok(preset) => {
             return preset
@@ -394,6 +396,47 @@ pub fn open_project(path: &Path) -> Result<Project, FileError> {
         Err(_) => {}
     }
     Project::from_json(text).map_err(document_error)
+}
+
+/// Why bytes that are not UTF-8 are no project, naming the common kinds of file they are.
+fn not_text(bytes: &[u8]) -> String {
+    let kinds: [(&[u8], &str); 6] = [
+        (b"\x89PNG", "a PNG image"),
+        (b"\xff\xd8\xff", "a JPEG image"),
+        (b"%PDF", "a PDF document"),
+        (b"PK\x03\x04", "a zip archive"),
+        (b"\x1f\x8b", "a gzip archive"),
+        (b"\x7fELF", "a program"),
+    ];
+    match kinds.iter().find(|(magic, _)| bytes.starts_with(magic)) {
+        Some((_, kind)) => format!("this is {kind}, not JSON text"),
+        None => "this is not text (a project is JSON text)".to_owned(),
+    }
+}
+
+/// Why text that does not parse as JSON is no project: empty, cut short, or where the JSON
+/// goes wrong.
+fn not_json(text: &str, e: &serde_json::Error) -> String {
+    if text.trim().is_empty() {
+        "the file is empty".to_owned()
+    } else if e.is_eof() {
+        format!(
+            "the file ends in the middle of its JSON (line {}): it was cut short",
+            e.line()
+        )
+    } else {
+        // serde_json's message ends with the place, which this one starts with.
+        let message = e.to_string();
+        let what = message
+            .rsplit_once(" at line ")
+            .map_or(message.as_str(), |(what, _)| what);
+        format!(
+            "not valid JSON at line {}, column {}: {}",
+            e.line(),
+            e.column(),
+            sanitize(what, 200)
+        )
+    }
 }
 
 /// Whether `text` is a JSON object with a preset file's two keys.
