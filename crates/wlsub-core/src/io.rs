@@ -182,6 +182,17 @@ impl Default for CsvLimits {
     }
 }
 
+/// Whether a first line of content is an OBJ statement (`o`, `g`, `v`, `vn`, `vt`, `f`,
+/// `mtllib`, `usemtl`, `s` followed by a space, and no comma): no CSV point line starts with
+/// a letter and a space.
+fn looks_like_obj(content: &str) -> bool {
+    const KEYS: [&str; 9] = ["o", "g", "v", "vn", "vt", "f", "mtllib", "usemtl", "s"];
+    !content.contains(',')
+        && content
+            .split_once(char::is_whitespace)
+            .is_some_and(|(key, _)| KEYS.contains(&key))
+}
+
 /// Reads point CSV.
 pub fn read_points_csv<R: Read>(reader: R) -> Result<PointTable, ReadError> {
     read_points_csv_with(reader, &CsvLimits::default())
@@ -213,6 +224,11 @@ pub fn read_points_csv_with<R: Read>(
         let content = line.split('#').next().unwrap_or("").trim();
         if content.is_empty() {
             continue;
+        }
+        if first_content && looks_like_obj(content) {
+            return Err(ReadError::NotCsv(
+                "this is an OBJ file, not CSV: name it .obj to refine it as a mesh".to_owned(),
+            ));
         }
         if first_content && (content.starts_with('{') || content.starts_with('[')) {
             return Err(ReadError::NotCsv(

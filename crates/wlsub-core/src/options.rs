@@ -78,6 +78,13 @@ impl SchemeOptions {
             (_, None) => {}
         }
         let robust: Robust = option_text("robust mode", &self.robust)?.parse()?;
+        if robust != Robust::None && self.robust_levels == 0 {
+            return Err(SchemeError::InvalidParameter(format!(
+                "robust levels 0 would refit no level with the {} weights: give 1 or more, or \
+                 no robust mode",
+                self.robust.trim()
+            )));
+        }
         let ends: Ends = option_text("end condition", &self.ends)?.parse()?;
         Ok(SchemeParams {
             weight,

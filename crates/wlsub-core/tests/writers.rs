@@ -8,7 +8,7 @@ use std::io::{self, Write};
 
 use proptest::prelude::*;
 use wlsub_core::output::{
-    first_non_finite, write_csv, write_curve_obj_points, write_points_csv, write_surface_obj,
+    Num, first_non_finite, write_csv, write_curve_obj_points, write_points_csv, write_surface_obj,
 };
 use wlsub_core::surface::SurfaceMesh;
 
@@ -113,8 +113,8 @@ proptest! {
     /// CSV in 3-D and 2-D, on pools of one to four threads.
     #[test]
     fn csv_is_written_line_by_line(points in points(), threads in 1usize..=4) {
-        let line3 = |p: &[f64; 3]| format!("{},{},{}\n", p[0], p[1], p[2]);
-        let line2 = |p: &[f64; 3]| format!("{},{}\n", p[0], p[1]);
+        let line3 = |p: &[f64; 3]| format!("{},{},{}\n", Num(p[0]), Num(p[1]), Num(p[2]));
+        let line2 = |p: &[f64; 3]| format!("{},{}\n", Num(p[0]), Num(p[1]));
         let (mut three, mut two) = (Vec::new(), Vec::new());
         let (got3, got2) = pool(threads).install(|| {
             (write_csv(&mut three, &points), write_points_csv(&mut two, &points, 2))
@@ -136,7 +136,7 @@ proptest! {
         threads in 1usize..=4,
     ) {
         let head = format!("# wlsub refined curve, {} points\no c\n", points.len());
-        let vertex = |p: &[f64; 3]| format!("v {} {} {}\n", p[0], p[1], p[2]);
+        let vertex = |p: &[f64; 3]| format!("v {} {} {}\n", Num(p[0]), Num(p[1]), Num(p[2]));
         let mut want = by_lines(&head, &points, vertex);
         if !points.is_empty() {
             want += "l";
@@ -168,7 +168,7 @@ proptest! {
         let points: Vec<[f64; 3]> = (0..n)
             .map(|i| [i as f64 * 0.37, (i as f64).sqrt(), -1.0 / (1.0 + i as f64)])
             .collect();
-        let want = by_lines("", &points, |p| format!("{},{},{}\n", p[0], p[1], p[2]));
+        let want = by_lines("", &points, |p| format!("{},{},{}\n", Num(p[0]), Num(p[1]), Num(p[2])));
         let limit = ((want.len() as f64 * cut) as usize).min(want.len() + 10);
         // Byte-by-byte writes of a long file take long in debug builds: short files only.
         let chunk = if chunk == 1 && want.len() > 20_000 { 7 } else { chunk };
@@ -207,10 +207,10 @@ proptest! {
         let mesh = SurfaceMesh::from_grid(rows, cols, points, wrap_u, wrap_v);
         let mut want = String::from("o s\n");
         for p in &mesh.positions {
-            want += &format!("v {} {} {}\n", p[0], p[1], p[2]);
+            want += &format!("v {} {} {}\n", Num(p[0]), Num(p[1]), Num(p[2]));
         }
         for n in &mesh.normals {
-            want += &format!("vn {} {} {}\n", n[0], n[1], n[2]);
+            want += &format!("vn {} {} {}\n", Num(n[0]), Num(n[1]), Num(n[2]));
         }
         for q in mesh.quads() {
             let [a, b, c, d] = q.map(|i| i as usize + first);

@@ -537,8 +537,11 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
         .with_start_level(args.start_level)
         .with_closed(args.closed)
         .with_max_points(args.max_points.unwrap_or(u64::MAX));
-    if args.curvature && (args.grid.is_some() || format == OutputFormat::Obj) {
-        bail!("--with curvature applies to curves written as .csv or .json");
+    if args.curvature && args.grid.is_some() {
+        bail!("--with curvature is for curves; a net refines to a surface, which has normals");
+    }
+    if args.curvature && format == OutputFormat::Obj {
+        bail!("--with curvature applies to curves written as .csv or .json, not .obj");
     }
     if args.grid.is_none() && args.wrap.as_deref().is_some_and(|w| w != "none") {
         bail!("--wrap is for control nets (--grid ROWSxCOLS); a curve closes with --closed");

@@ -113,10 +113,13 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         .to_string_lossy()
         .ends_with(std::path::MAIN_SEPARATOR);
     if as_folder && !path.is_dir() {
-        bail!(
-            "the folder {} does not exist",
-            one_line(&path.display().to_string())
-        );
+        let shown = one_line(&path.display().to_string());
+        let text = path.as_os_str().to_string_lossy();
+        let bare = std::path::Path::new(text.trim_end_matches(std::path::MAIN_SEPARATOR));
+        if bare.is_file() {
+            bail!("{shown} is a file, not a folder: name the output file, or a folder");
+        }
+        bail!("the folder {shown} does not exist");
     }
     if path.is_dir() {
         let name = files::default_export_name(&project_name, names.get(scheme).copied(), "obj");

@@ -53,7 +53,7 @@ enum Command {
         #[arg(long)]
         mesh: bool,
         /// The number of sides N of the face (--mesh).
-        #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<usize>, value_name = "N")]
+        #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<usize>, value_name = "N", requires = "mesh")]
         face_sides: Option<usize>,
         /// Print JSON.
         #[arg(long)]
@@ -124,7 +124,7 @@ enum Command {
         #[arg(long)]
         mesh: bool,
         /// The number of sides N of the face (--mesh).
-        #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<usize>, value_name = "N")]
+        #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<usize>, value_name = "N", requires = "mesh")]
         face_sides: Option<usize>,
         /// Surface fit of the mesh scheme (--mesh): total degree or tensor product.
         #[arg(long, default_value = "total")]

@@ -516,4 +516,20 @@ fn export_keeps_its_project_and_reports_a_full_stdout() {
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(!err.contains("panicked"), "{err}");
     assert!(err.contains("No space left on device"), "{err}");
+    // A folder name that is a file says so.
+    let file = dir.path("afile");
+    std::fs::write(&file, "kept").expect("file");
+    let o = wlsub(&[
+        "export",
+        "--preset",
+        "default",
+        "-o",
+        &format!("{}/", s(&file)),
+    ]);
+    assert!(
+        stderr(&o).contains("is a file, not a folder"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(std::fs::read_to_string(&file).expect("kept"), "kept");
 }

@@ -376,6 +376,44 @@ fn counts_and_subcommands_say_what_is_wrong_with_them() {
     );
     fails(&["conics", "--points", "3"], "give at least 5", &out);
 
+    // An OBJ given where CSV is read says so (its `o` line was taken as a header).
+    let cube = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/meshes/cube.obj");
+    let dir = TempDir::new("obj-as-csv");
+    let unnamed = dir.path("cube-without-extension");
+    std::fs::copy(cube, &unnamed).expect("copy");
+    fails(
+        &["refine", s(&unnamed), "-o", "never-written.csv"],
+        "this is an OBJ file, not CSV: name it .obj",
+        &out,
+    );
+    fails(
+        &["refine", cube, "--grid", "2x4", "-o", "never-written.csv"],
+        "this is an OBJ file, not CSV",
+        &out,
+    );
+    fails(
+        &[
+            "refine",
+            net,
+            "--grid",
+            "6x6",
+            "-o",
+            "never-written.csv",
+            "--with",
+            "curvature",
+        ],
+        "--with curvature is for curves; a net refines to a surface",
+        &out,
+    );
+    // Options that would do nothing are refused.
+    fails(&["mask", "--face-sides", "4"], "missing --mesh", &out);
+    fails(&["analyze", "--face-sides", "4"], "missing --mesh", &out);
+    fails(
+        &["mask", "--robust", "bisquare", "--robust-levels", "0"],
+        "robust levels 0 would refit no level with the bisquare weights",
+        &out,
+    );
+
     let err = fails(&["refin"], "(did you mean 'refine'?)", &out);
     assert!(
         err.contains("'refin' is neither a subcommand nor a project file"),
