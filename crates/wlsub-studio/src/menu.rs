@@ -79,6 +79,7 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ("Delete selected points", "Del"),
     ("Clear the selection", "Esc"),
     ("Fit to view", "F"),
+    ("Quit", "Ctrl+Q"),
 ];
 
 /// What the menus need to know.
@@ -108,89 +109,95 @@ pub fn menu_bar_ui(ui: &mut egui::Ui, state: &MenuState<'_>) -> Vec<MenuAction> 
     let mut out = Vec::new();
     egui::MenuBar::new().ui(ui, |ui| {
         ui.menu_button("File", |ui| {
-            if item(ui, "New", "Ctrl+N") {
-                out.push(MenuAction::New);
-            }
-            if item(ui, "Open…", "Ctrl+O") {
-                out.push(MenuAction::Open);
-            }
-            if item(ui, "Save", "Ctrl+S") {
-                out.push(MenuAction::Save);
-            }
-            if item(ui, "Save as…", "Ctrl+Shift+S") {
-                out.push(MenuAction::SaveAs);
-            }
-            ui.separator();
-            if item(ui, "Export the selected scheme…", "Ctrl+E") {
-                out.push(MenuAction::ExportSelected);
-            }
-            ui.menu_button("Export refined curve", |ui| {
-                for (si, s) in doc.schemes.iter().enumerate() {
-                    ui.menu_button(&s.name, |ui| {
-                        for (label, format) in [
-                            ("OBJ polyline…", CurveFormat::Obj),
-                            ("CSV…", CurveFormat::Csv),
-                            ("SVG…", CurveFormat::Svg),
-                        ] {
-                            if ui.button(label).clicked() {
-                                out.push(MenuAction::Export { scheme: si, format });
+            // In a short window the menu scrolls rather than running off the screen.
+            let room = (ui.ctx().content_rect().height() - 48.0).max(120.0);
+            egui::ScrollArea::vertical()
+                .max_height(room)
+                .show(ui, |ui| {
+                    if item(ui, "New", "Ctrl+N") {
+                        out.push(MenuAction::New);
+                    }
+                    if item(ui, "Open…", "Ctrl+O") {
+                        out.push(MenuAction::Open);
+                    }
+                    if item(ui, "Save", "Ctrl+S") {
+                        out.push(MenuAction::Save);
+                    }
+                    if item(ui, "Save as…", "Ctrl+Shift+S") {
+                        out.push(MenuAction::SaveAs);
+                    }
+                    ui.separator();
+                    if item(ui, "Export the selected scheme…", "Ctrl+E") {
+                        out.push(MenuAction::ExportSelected);
+                    }
+                    ui.menu_button("Export refined curve", |ui| {
+                        for (si, s) in doc.schemes.iter().enumerate() {
+                            ui.menu_button(&s.name, |ui| {
+                                for (label, format) in [
+                                    ("OBJ polyline…", CurveFormat::Obj),
+                                    ("CSV…", CurveFormat::Csv),
+                                    ("SVG…", CurveFormat::Svg),
+                                ] {
+                                    if ui.button(label).clicked() {
+                                        out.push(MenuAction::Export { scheme: si, format });
+                                    }
+                                }
+                            });
+                        }
+                    });
+                    ui.menu_button("Export refined surface (OBJ)", |ui| {
+                        for (si, s) in doc.surfaces.schemes.iter().enumerate() {
+                            if ui.button(&s.name).clicked() {
+                                out.push(MenuAction::ExportSurface(si));
                             }
                         }
                     });
-                }
-            });
-            ui.menu_button("Export refined surface (OBJ)", |ui| {
-                for (si, s) in doc.surfaces.schemes.iter().enumerate() {
-                    if ui.button(&s.name).clicked() {
-                        out.push(MenuAction::ExportSurface(si));
+                    if ui.button("Export PNG of the view…").clicked() {
+                        out.push(MenuAction::ExportPng);
                     }
-                }
-            });
-            if ui.button("Export PNG of the view…").clicked() {
-                out.push(MenuAction::ExportPng);
-            }
-            ui.separator();
-            if ui.button("Import points (CSV)…").clicked() {
-                out.push(MenuAction::ImportCsv);
-            }
-            if ui.button("Import SVG path…").clicked() {
-                out.push(MenuAction::ImportSvg);
-            }
-            if ui.button("Import net (OBJ quad grid)…").clicked() {
-                out.push(MenuAction::ImportNetObj);
-            }
-            if ui.button("Import mesh (OBJ)…").clicked() {
-                out.push(MenuAction::ImportMeshObj);
-            }
-            if ui.button("Import net (CSV, rows × cols)…").clicked() {
-                out.push(MenuAction::ImportNetCsv);
-            }
-            ui.separator();
-            ui.menu_button("Presets", |ui| {
-                for name in presets::preset_names() {
-                    let r = ui.button(name);
-                    let r = match presets::preset_description(name) {
-                        Some(d) => r.on_hover_text(d),
-                        None => r,
-                    };
-                    if r.clicked() {
-                        out.push(MenuAction::Preset(name));
+                    ui.separator();
+                    if ui.button("Import points (CSV)…").clicked() {
+                        out.push(MenuAction::ImportCsv);
                     }
-                }
-            });
-            ui.separator();
-            let mut prefer = state.prefer_builtin_dialog;
-            if ui
-                .checkbox(&mut prefer, "Use the built-in file dialog")
-                .on_hover_text("Instead of the system's dialog, even where it can be shown")
-                .changed()
-            {
-                out.push(MenuAction::PreferBuiltinDialog(prefer));
-            }
-            ui.separator();
-            if item(ui, "Quit", "Ctrl+Q") {
-                out.push(MenuAction::Quit);
-            }
+                    if ui.button("Import SVG path…").clicked() {
+                        out.push(MenuAction::ImportSvg);
+                    }
+                    if ui.button("Import net (OBJ quad grid)…").clicked() {
+                        out.push(MenuAction::ImportNetObj);
+                    }
+                    if ui.button("Import mesh (OBJ)…").clicked() {
+                        out.push(MenuAction::ImportMeshObj);
+                    }
+                    if ui.button("Import net (CSV, rows × cols)…").clicked() {
+                        out.push(MenuAction::ImportNetCsv);
+                    }
+                    ui.separator();
+                    ui.menu_button("Presets", |ui| {
+                        for name in presets::preset_names() {
+                            let r = ui.button(name);
+                            let r = match presets::preset_description(name) {
+                                Some(d) => r.on_hover_text(d),
+                                None => r,
+                            };
+                            if r.clicked() {
+                                out.push(MenuAction::Preset(name));
+                            }
+                        }
+                    });
+                    ui.separator();
+                    let mut prefer = state.prefer_builtin_dialog;
+                    if ui
+                        .checkbox(&mut prefer, "Use the built-in file dialog")
+                        .on_hover_text("Instead of the system's dialog, even where it can be shown")
+                        .changed()
+                    {
+                        out.push(MenuAction::PreferBuiltinDialog(prefer));
+                    }
+                    ui.separator();
+                    if item(ui, "Quit", "Ctrl+Q") {
+                        out.push(MenuAction::Quit);
+                    }
+                });
         });
         ui.menu_button("Edit", |ui| {
             if ui
