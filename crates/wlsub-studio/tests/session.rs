@@ -692,3 +692,30 @@ fn the_panel_says_when_a_setting_makes_the_view_heavy() {
         "no note about the heavy view"
     );
 }
+
+/// A project opened from the command line makes the file dialogs start in its folder (they
+/// started in the working directory).
+#[test]
+fn dialogs_start_in_the_folder_of_the_open_project() {
+    let dir = temp_dir("dialog-start");
+    let project = dir.join("start.json");
+    std::fs::write(
+        &project,
+        include_str!("../../../assets/presets/default.json"),
+    )
+    .expect("copy");
+    std::fs::write(dir.join("neighbour.json"), "{}").expect("neighbour");
+    let mut h = harness_with(StudioOptions {
+        project: Some(project.clone()),
+        ..StudioOptions::default()
+    });
+    assert_eq!(h.state().project_path(), Some(project.as_path()));
+    h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::S);
+    h.run();
+    assert!(h.state().file_dialog_open());
+    assert!(
+        h.query_by_label_contains("neighbour.json").is_some(),
+        "the dialog does not list the project's folder"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

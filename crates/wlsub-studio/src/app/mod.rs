@@ -414,6 +414,15 @@ impl StudioApp {
         self.autosave.path = new_slot;
         self.disk = path.as_deref().and_then(disk_stamp);
         self.overwrite_changed = false;
+        // The file dialogs start in the project's folder (a project opened from the command
+        // line went through no dialog to remember it).
+        if let Some(dir) = path
+            .as_deref()
+            .and_then(Path::parent)
+            .filter(|d| !d.as_os_str().is_empty())
+        {
+            self.recent.push(dir);
+        }
         self.project_path = path;
     }
 
