@@ -969,6 +969,31 @@ fn png_export_of_the_view_and_surface_snapshot() {
     h.get_by_label("Surfaces").click();
     settle(&mut h);
     h.snapshot_options("surfaces_default", &snapshot_options());
+
+    // The surfaces' PNG is the picture only: the hint line under each view is left out (its
+    // grey text shows as darker pixels in the views' bottom strip on screen, not in the PNG).
+    let shot = dir.join("surfaces.png");
+    h.state_mut().export_png(&ctx, &shot);
+    h.run();
+    h.run();
+    let picture = image::open(&shot).expect("surfaces png").to_rgba8();
+    let dark_in_strip = |img: &image::RgbaImage, x0: u32, y0: u32| {
+        (y0..y0 + 20)
+            .flat_map(|y| (x0..x0 + 300).map(move |x| (x, y)))
+            .filter(|&(x, y)| img.get_pixel(x, y).0[..3].iter().all(|&c| c < 200))
+            .count()
+    };
+    let (w, h_px) = (picture.width(), picture.height());
+    assert!(w > 320 && h_px > 40);
+    let on_screen = h.render().expect("render");
+    let view = h.state().view3d_rect(0).expect("view");
+    let screen_dark = dark_in_strip(&on_screen, view.min.x as u32 + 4, view.max.y as u32 - 24);
+    assert!(
+        screen_dark > 50,
+        "the hint is on screen ({screen_dark} dark pixels)"
+    );
+    let png_dark = dark_in_strip(&picture, 4, h_px - 24);
+    assert_eq!(png_dark, 0, "the hint is in the PNG");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -145,6 +145,7 @@ impl StudioApp {
     /// picture: without the selection and hover marks).
     pub fn export_png(&mut self, ctx: &egui::Context, path: &Path) {
         self.curves.picture = true;
+        self.surfaces.picture = true;
         self.pending_png = Some(path.to_path_buf());
         ctx.request_repaint();
     }

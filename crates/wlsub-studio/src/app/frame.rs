@@ -40,6 +40,7 @@ impl StudioApp {
         let (path, then_close) = (shot.path.clone(), shot.then_close);
         self.pending_shot = None;
         self.curves.picture = false;
+        self.surfaces.picture = false;
         match files::save_png(&path, &image) {
             Ok(()) => self.set_status(
                 format!(

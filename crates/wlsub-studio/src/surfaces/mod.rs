@@ -34,6 +34,8 @@ pub struct SurfacesWorkspace {
     pub rect: Option<Rect>,
     /// A CSV net waiting for its number of rows.
     pending_net_csv: Option<(Vec<[f64; 3]>, usize)>,
+    /// Draw the pictures only (no hover marks or hint lines), for a PNG export.
+    pub picture: bool,
 }
 
 impl Default for SurfacesWorkspace {
@@ -46,6 +48,7 @@ impl Default for SurfacesWorkspace {
             fit_pending: true,
             rect: None,
             pending_net_csv: None,
+            picture: false,
         }
     }
 }
@@ -169,6 +172,7 @@ impl SurfacesWorkspace {
                 Vec2::new(width, rect.height()),
             );
             let cam = if linked { 0 } else { i };
+            self.views[i].picture = self.picture;
             view::surface_view_ui(
                 ui,
                 r,

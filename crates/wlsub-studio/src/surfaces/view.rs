@@ -25,6 +25,8 @@ pub struct View3dState {
     /// Where the view was on screen in the last frame.
     pub rect: Option<Rect>,
     occlusion: Option<Occlusion>,
+    /// Draw the picture only (no hover mark, no hint line), for a PNG export.
+    pub picture: bool,
 }
 
 /// The control vertices split by whether the shaded surface hides them, for one camera, net
@@ -259,7 +261,11 @@ pub fn surface_view_ui(
     let live = state.dragging.is_some();
     state.update_occlusion(camera, cache, result, opts.shaded, live);
     if let Some(o) = &state.occlusion {
-        let marked = state.dragging.map(|d| d.0).or(state.hover);
+        let marked = if state.picture {
+            None
+        } else {
+            state.dragging.map(|d| d.0).or(state.hover)
+        };
         let in_layer = |back: bool| {
             marked
                 .filter(|&i| o.hidden.get(i) == Some(&back))
@@ -334,6 +340,9 @@ pub fn surface_view_ui(
             galley,
             ERROR_COLOR,
         );
+    }
+    if state.picture {
+        return;
     }
     let hint = text.gamma_multiply(0.6);
     let galley = painter.layout(
