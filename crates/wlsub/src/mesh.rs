@@ -112,9 +112,9 @@ pub fn refine_obj(
     crate::commands::write_output(output, |w| {
         writeln!(
             w,
-            "# wlsub refined mesh, {} vertices, {} faces, {}",
-            fine.vertices().len(),
-            fine.face_count(),
+            "# wlsub refined mesh, {}, {}, {}",
+            counted(fine.vertices().len(), "vertex", "vertices"),
+            counted(fine.face_count(), "face", "faces"),
             scheme.params().describe()
         )?;
         write_mesh_obj(w, "mesh", &fine)
@@ -201,4 +201,9 @@ pub fn mask(scheme: &MeshScheme, n: Option<usize>, level: u32, json_out: bool) -
         }
     }
     Ok(())
+}
+
+/// `n` and the noun for it: "1 face", "2 faces".
+fn counted(n: usize, one: &str, many: &str) -> String {
+    format!("{n} {}", if n == 1 { one } else { many })
 }

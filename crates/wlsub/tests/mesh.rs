@@ -413,3 +413,23 @@ fn the_need_of_a_mesh_refinement_bounds_its_peak() {
         }
     }
 }
+
+/// A polyline in a mesh file is refused at its line: tobj reads `l` as a face, so a curve
+/// came out a refined polygon (three points and `l 1 2 3` made a triangle, status 0).
+#[test]
+fn polylines_in_a_mesh_file_are_refused_at_their_line() {
+    let dir = std::env::temp_dir().join(format!("wlsub-polyline-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let input = dir.join("lines.obj");
+    std::fs::write(&input, "v 0 0 0\nv 1 0 0\nv 1 1 0\nl 1 2 3\n").expect("input");
+    let out = dir.join("out.obj");
+    let o = common::wlsub(&["refine", common::s(&input), "-o", common::s(&out)]);
+    let err = common::stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("line 4: a polyline (l), which is not a face"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -41,8 +41,9 @@ fn vertex_lines(text: &[u8]) -> usize {
 }
 
 /// The first fault that `tobj` passes over or reports without its line, with its line (from
-/// 1): a face of fewer than three vertices, a texture coordinate number with no `vt` line
-/// before it. One pass over the bytes, holding nothing.
+/// 1): a polyline (which tobj takes for a face), a face of fewer than three vertices, a
+/// texture coordinate number with no `vt` line before it. One pass over the bytes, holding
+/// nothing.
 fn unread_fault(text: &[u8]) -> Option<(usize, String)> {
     let mut texture_coordinates = 0u64;
     for (i, line) in text.split(|&b| b == b'\n').enumerate() {
@@ -52,6 +53,16 @@ fn unread_fault(text: &[u8]) -> Option<(usize, String)> {
         let mut words = line.split_whitespace();
         match words.next() {
             Some("vt") => texture_coordinates += 1,
+            // tobj reads a polyline as a face: a curve in the file would come out a polygon.
+            Some("l") => {
+                return Some((
+                    i + 1,
+                    "a polyline (l), which is not a face: a mesh is refined from its faces \
+                     (f lines); remove the polylines (an exported control net is one), or read \
+                     a curve from CSV or SVG"
+                        .to_owned(),
+                ));
+            }
             Some("f") => {
                 let mut corners = 0;
                 for w in words {
