@@ -348,14 +348,7 @@ fn snapshot_options() -> SnapshotOptions {
 
 #[test]
 fn default_view_snapshot() {
-    let mut h = Harness::builder()
-        .with_size(Vec2::new(1280.0, 800.0))
-        .with_theme(egui::Theme::Light)
-        .with_max_steps(40)
-        .wgpu()
-        .build_eframe(|cc| {
-            StudioApp::with_config(cc, StudioOptions::default(), config()).expect("app")
-        });
+    let mut h = wgpu_harness(None);
     h.run();
     assert!(
         h.state().gpu_adapter().is_some(),
@@ -366,22 +359,7 @@ fn default_view_snapshot() {
 
 #[test]
 fn side_by_side_snapshot_of_the_nonstationary_preset() {
-    let mut h = Harness::builder()
-        .with_size(Vec2::new(1280.0, 800.0))
-        .with_theme(egui::Theme::Light)
-        .with_max_steps(40)
-        .wgpu()
-        .build_eframe(|cc| {
-            StudioApp::with_config(
-                cc,
-                StudioOptions {
-                    preset: Some("fig4-nonstationary".to_owned()),
-                    ..StudioOptions::default()
-                },
-                config(),
-            )
-            .expect("app")
-        });
+    let mut h = wgpu_harness(Some("fig4-nonstationary"));
     settle(&mut h);
     h.snapshot_options("fig4_side_by_side", &snapshot_options());
 }
@@ -937,22 +915,7 @@ fn an_end_asked_by_the_system_autosaves_at_once() {
 fn png_export_of_the_view_and_surface_snapshot() {
     let dir = temp_dir("png");
     let png = dir.join("view.png");
-    let mut h = Harness::builder()
-        .with_size(Vec2::new(1280.0, 800.0))
-        .with_theme(egui::Theme::Light)
-        .with_max_steps(40)
-        .wgpu()
-        .build_eframe(|cc| {
-            StudioApp::with_config(
-                cc,
-                StudioOptions {
-                    preset: Some("fig3-outliers".to_owned()),
-                    ..StudioOptions::default()
-                },
-                config(),
-            )
-            .expect("app")
-        });
+    let mut h = wgpu_harness(Some("fig3-outliers"));
     settle(&mut h);
     let ctx = h.ctx.clone();
     h.state_mut().export_png(&ctx, &png);
@@ -999,22 +962,7 @@ fn png_export_of_the_view_and_surface_snapshot() {
 
 #[test]
 fn fig5_surface_snapshot_is_lit_and_visible() {
-    let mut h = Harness::builder()
-        .with_size(Vec2::new(1280.0, 800.0))
-        .with_theme(egui::Theme::Light)
-        .with_max_steps(40)
-        .wgpu()
-        .build_eframe(|cc| {
-            StudioApp::with_config(
-                cc,
-                StudioOptions {
-                    preset: Some("fig5-surface".to_owned()),
-                    ..StudioOptions::default()
-                },
-                config(),
-            )
-            .expect("app")
-        });
+    let mut h = wgpu_harness(Some("fig5-surface"));
     settle(&mut h);
     assert!(h.state().gpu_adapter().is_some());
     let image = h.render().expect("render");
@@ -1049,22 +997,7 @@ fn fig5_surface_snapshot_is_lit_and_visible() {
 #[test]
 fn partial_uploads_during_a_drag_draw_the_same_as_full_uploads() {
     use wlsub_studio::Command;
-    let mut h = Harness::builder()
-        .with_size(Vec2::new(1280.0, 800.0))
-        .with_theme(egui::Theme::Light)
-        .with_max_steps(40)
-        .wgpu()
-        .build_eframe(|cc| {
-            StudioApp::with_config(
-                cc,
-                StudioOptions {
-                    preset: Some("fig6-surface".to_owned()),
-                    ..StudioOptions::default()
-                },
-                config(),
-            )
-            .expect("app")
-        });
+    let mut h = wgpu_harness(Some("fig6-surface"));
     settle(&mut h);
     let _ = h.render().expect("render");
     let cols = h.state().document().surfaces.net.cols;
@@ -1237,22 +1170,7 @@ fn noisy_data_panel_shows_errors_and_regenerates() {
 /// draws new ones (a 320 000-triangle mesh costs lavapipe 170 ms an image).
 #[test]
 fn still_surface_views_keep_their_images_until_something_changes() {
-    let mut h = Harness::builder()
-        .with_size(Vec2::new(1280.0, 800.0))
-        .with_theme(egui::Theme::Light)
-        .with_max_steps(40)
-        .wgpu()
-        .build_eframe(|cc| {
-            StudioApp::with_config(
-                cc,
-                StudioOptions {
-                    preset: Some("fig5-surface".to_owned()),
-                    ..StudioOptions::default()
-                },
-                config(),
-            )
-            .expect("app")
-        });
+    let mut h = wgpu_harness(Some("fig5-surface"));
     settle(&mut h);
     h.render().expect("render");
     let first = h.state().surface_images_drawn();
@@ -1293,4 +1211,19 @@ fn still_surface_views_keep_their_images_until_something_changes() {
     h.run();
     h.render().expect("render");
     assert_eq!(h.state().surface_images_drawn(), moved);
+}
+
+/// The editor drawn by wgpu (lavapipe), light theme, 1280×800, on `preset` (the example
+/// without one).
+fn wgpu_harness(preset: Option<&str>) -> Harness<'static, StudioApp> {
+    let options = StudioOptions {
+        preset: preset.map(str::to_owned),
+        ..StudioOptions::default()
+    };
+    Harness::builder()
+        .with_size(Vec2::new(1280.0, 800.0))
+        .with_theme(egui::Theme::Light)
+        .with_max_steps(40)
+        .wgpu()
+        .build_eframe(move |cc| StudioApp::with_config(cc, options, config()).expect("app"))
 }
