@@ -328,12 +328,10 @@ pub fn net_from_obj(text: &str) -> Result<ControlNet, String> {
         .find(|&&(u, v)| wlsub_core::output::grid_quads(rows, cols, u, v).eq(faces()))
     else {
         // Name the first face that is not the open grid's, or say how many there are.
-        let grid: Vec<[usize; 4]> =
-            wlsub_core::output::grid_quads(rows, cols, false, false).collect();
         let odd = quads
             .iter()
-            .zip(&grid)
-            .find(|&(&(_, q), g)| q != *g)
+            .zip(wlsub_core::output::grid_quads(rows, cols, false, false))
+            .find(|&(&(_, q), g)| q != g)
             .map(|(&(line, _), _)| line);
         return Err(match odd {
             Some(line) => format!(
@@ -399,6 +397,18 @@ mod tests {
         assert_eq!(back.points, net.points);
         assert!(!back.wrap_u && !back.wrap_v);
         assert!(net_from_obj("v 0 0 0\n").is_err());
+    }
+
+    proptest::proptest! {
+        /// Any text is read as a net or refused with a message, never a panic; a net read is
+        /// valid.
+        #[test]
+        fn any_text_reads_as_a_net_or_a_message(text in "(v [-0-9. ]{0,12}\n|f [0-9/ ]{0,14}\n|o x\n|l 1 2\n|.{0,8}\n){0,24}") {
+            match net_from_obj(&text) {
+                Ok(net) => proptest::prop_assert!(net.validate().is_ok()),
+                Err(e) => proptest::prop_assert!(!e.is_empty()),
+            }
+        }
     }
 
     /// Nets closed in either direction come back closed as they were written.
