@@ -109,7 +109,8 @@ pub fn menu_bar_ui(ui: &mut egui::Ui, state: &MenuState<'_>) -> Vec<MenuAction> 
     let mut out = Vec::new();
     egui::MenuBar::new().ui(ui, |ui| {
         ui.menu_button("File", |ui| {
-            // In a short window the menu scrolls rather than running off the screen.
+            // In a short window the menu (and its presets) scroll rather than run off the
+            // screen.
             let room = (ui.ctx().content_rect().height() - 48.0).max(120.0);
             egui::ScrollArea::vertical()
                 .max_height(room)
@@ -173,16 +174,20 @@ pub fn menu_bar_ui(ui: &mut egui::Ui, state: &MenuState<'_>) -> Vec<MenuAction> 
                     }
                     ui.separator();
                     ui.menu_button("Presets", |ui| {
-                        for name in presets::preset_names() {
-                            let r = ui.button(name);
-                            let r = match presets::preset_description(name) {
-                                Some(d) => r.on_hover_text(d),
-                                None => r,
-                            };
-                            if r.clicked() {
-                                out.push(MenuAction::Preset(name));
-                            }
-                        }
+                        egui::ScrollArea::vertical()
+                            .max_height(room)
+                            .show(ui, |ui| {
+                                for name in presets::preset_names() {
+                                    let r = ui.button(name);
+                                    let r = match presets::preset_description(name) {
+                                        Some(d) => r.on_hover_text(d),
+                                        None => r,
+                                    };
+                                    if r.clicked() {
+                                        out.push(MenuAction::Preset(name));
+                                    }
+                                }
+                            });
                     });
                     ui.separator();
                     let mut prefer = state.prefer_builtin_dialog;
