@@ -719,3 +719,24 @@ fn dialogs_start_in_the_folder_of_the_open_project() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Ctrl+E on a curve the scheme cannot refine says so at once, without a file dialog first.
+#[test]
+fn exporting_a_curve_that_cannot_refine_says_so_before_asking_for_a_file() {
+    let mut h = harness();
+    assert!(h.state_mut().apply(wlsub_studio::Command::SetCurvePoints {
+        curve: 0,
+        points: vec![[0.0, 0.0], [1.0, 0.0]],
+        closed: false,
+        truth: None,
+    }));
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::E);
+    h.run();
+    assert!(!h.state().file_dialog_open(), "a dialog opened first");
+    let (msg, error) = h.state().status().expect("status");
+    assert!(
+        error && msg.starts_with("Could not export: the polygon has 2 points"),
+        "{msg}"
+    );
+}

@@ -94,6 +94,17 @@ impl StudioApp {
                 String::new(),
             ),
             MenuAction::Export { scheme, format } => {
+                // A curve the scheme cannot refine is said at once, not after a file is chosen.
+                let curve = self.curves.selection.active_curve;
+                if let Some(e) = self
+                    .curves
+                    .cache
+                    .refined(curve, scheme)
+                    .and_then(|r| r.error.clone())
+                {
+                    self.set_status(format!("Could not export: {e}"), true);
+                    return;
+                }
                 let name = self.export_name(
                     self.editor
                         .document()
