@@ -740,3 +740,35 @@ fn exporting_a_curve_that_cannot_refine_says_so_before_asking_for_a_file() {
         "{msg}"
     );
 }
+
+/// Undoing the import of a mesh brings the net back framed in the views, as it was before the
+/// import (it came back at the mesh's framing, zoomed in and cut off).
+#[test]
+fn undoing_a_mesh_import_frames_the_net_again() {
+    let mut h = harness();
+    h.get_by_label("Surfaces").click();
+    h.run();
+    h.run();
+    let in_view = |h: &Harness<'_, StudioApp>| {
+        let rect = h.state().view3d_rect(0).expect("view");
+        let n = h.state().document().surfaces.net.points.len();
+        (0..n)
+            .filter(|&i| {
+                h.state()
+                    .net_vertex_to_screen(0, i)
+                    .is_some_and(|p| rect.contains(p))
+            })
+            .count()
+    };
+    let n = h.state().document().surfaces.net.points.len();
+    assert_eq!(in_view(&h), n, "the net is framed at the start");
+    h.get_by_label("pentagonal prism").click();
+    h.run();
+    h.run();
+    assert!(h.state().document().surfaces.mesh.is_some());
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    h.run();
+    assert!(h.state().document().surfaces.mesh.is_none());
+    assert_eq!(in_view(&h), n, "the restored net is not framed");
+}

@@ -444,20 +444,43 @@ impl StudioApp {
 
     /// Undoes the last edit.
     pub fn undo(&mut self) {
+        let before = self.surface_shape();
         if self.editor.undo() {
             self.set_status("Undone", false);
         } else {
             self.set_status("Nothing to undo", false);
         }
+        self.fit_if_surface_replaced(before);
+    }
+
+    /// What the surface workspace's control is, as far as its framing goes: a mesh (its vertex
+    /// and face counts) or a net (its rows and columns). Only replacing it (an import, an
+    /// example) changes this; moving vertices does not.
+    fn surface_shape(&self) -> (bool, usize, usize) {
+        let s = &self.editor.document().surfaces;
+        match &s.mesh {
+            Some(m) => (true, m.vertices.len(), m.faces.len()),
+            None => (false, s.net.rows, s.net.cols),
+        }
+    }
+
+    /// Frames the 3D views again when an undo or redo brought back another control (the
+    /// restored net appeared at the framing of the mesh it replaced).
+    fn fit_if_surface_replaced(&mut self, before: (bool, usize, usize)) {
+        if self.surface_shape() != before {
+            self.surfaces.fit_pending = true;
+        }
     }
 
     /// Redoes the last undone edit.
     pub fn redo(&mut self) {
+        let before = self.surface_shape();
         if self.editor.redo() {
             self.set_status("Redone", false);
         } else {
             self.set_status("Nothing to redo", false);
         }
+        self.fit_if_surface_replaced(before);
     }
 }
 
