@@ -433,3 +433,31 @@ fn polylines_in_a_mesh_file_are_refused_at_their_line() {
     assert!(!out.exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A comment after a statement (`f 1 3 4 2 # top`) is a comment: the cube with one after each
+/// face and vertex refines to the bytes of the plain cube (its faces were refused as listing
+/// no vertex numbers).
+#[test]
+fn comments_after_statements_are_comments() {
+    let dir = TempDir::new("trailing-comments");
+    let cube = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/meshes/cube.obj");
+    let text = std::fs::read_to_string(cube).expect("cube");
+    let commented: String = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("f ") || l.starts_with("v ") {
+                format!("{l} # {}\n", l.len())
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    assert!(commented.contains(" # "));
+    let input = dir.file("commented.obj", &commented);
+    let (a, b) = (dir.path("a.obj"), dir.path("b.obj"));
+    for (from, to) in [(input.as_path(), &a), (std::path::Path::new(cube), &b)] {
+        let o = wlsub(&["refine", s(from), "-o", s(to), "--levels", "2"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    assert_eq!(std::fs::read(&a).expect("a"), std::fs::read(&b).expect("b"));
+}

@@ -40,6 +40,27 @@ fn vertex_lines(text: &[u8]) -> usize {
         .count()
 }
 
+/// Whether some line has a `#` after a statement.
+fn has_trailing_comment(text: &[u8]) -> bool {
+    text.split(|&b| b == b'\n').any(|line| {
+        let line = line.trim_ascii_start();
+        !line.starts_with(b"#") && line.contains(&b'#')
+    })
+}
+
+/// `text` with every line cut at its first `#` (whole comment lines become empty).
+fn without_trailing_comments(text: &[u8]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(text.len());
+    for (i, line) in text.split(|&b| b == b'\n').enumerate() {
+        if i > 0 {
+            out.push(b'\n');
+        }
+        let end = line.iter().position(|&b| b == b'#').unwrap_or(line.len());
+        out.extend_from_slice(&line[..end]);
+    }
+    out
+}
+
 /// The first fault that `tobj` passes over or reports without its line, with its line (from
 /// 1): a polyline (which tobj takes for a face), a face of fewer than three vertices, a
 /// texture coordinate number with no `vt` line before it. One pass over the bytes, holding
@@ -243,6 +264,11 @@ pub fn read_obj<R: Read>(reader: R) -> Result<PolyMesh, MeshReadError> {
     // vertex or face.
     if let std::borrow::Cow::Owned(text) = String::from_utf8_lossy(&bytes) {
         bytes = text.into_bytes();
+    }
+    // A comment after a statement (`f 1 2 3 # top`) would make tobj and the scanners read
+    // `#` as a number; cut it off, keeping the lines (and so their numbers).
+    if has_trailing_comment(&bytes) {
+        bytes = without_trailing_comments(&bytes);
     }
     if let Some((line, why)) = unread_fault(&bytes) {
         return Err(MeshReadError::Obj(format!(
