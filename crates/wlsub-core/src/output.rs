@@ -444,9 +444,7 @@ where
     F: FnOnce(&mut dyn Write) -> io::Result<()>,
 {
     if let Some(stream) = standard_stream_file(path) {
-        let mut buffered = BufWriter::with_capacity(BUFFER_BYTES, stream);
-        write(&mut buffered)?;
-        return buffered.flush();
+        return write_buffered(stream, write);
     }
     let path = &follow_links(path)?;
     if let Ok(meta) = fs::metadata(path) {
@@ -527,7 +525,6 @@ fn is_special(_: &fs::Metadata) -> bool {
     false
 }
 
-/// Writes to a device or named pipe as it is (no temporary file can stand in for one).
 /// A new handle of this process's standard output or error if `path` is the regular file it
 /// writes to (the same device and inode), sharing its offset and append mode.
 #[cfg(unix)]
@@ -550,11 +547,19 @@ fn standard_stream_file(_: &Path) -> Option<fs::File> {
     None
 }
 
+/// Writes to a device or named pipe as it is (no temporary file can stand in for one).
 fn write_in_place<F>(path: &Path, write: F) -> io::Result<()>
 where
     F: FnOnce(&mut dyn Write) -> io::Result<()>,
 {
-    let file = fs::OpenOptions::new().write(true).open(path)?;
+    write_buffered(fs::OpenOptions::new().write(true).open(path)?, write)
+}
+
+/// `write` into `file` through a buffer, flushed.
+fn write_buffered<F>(file: fs::File, write: F) -> io::Result<()>
+where
+    F: FnOnce(&mut dyn Write) -> io::Result<()>,
+{
     let mut buffered = BufWriter::with_capacity(BUFFER_BYTES, file);
     write(&mut buffered)?;
     buffered.flush()

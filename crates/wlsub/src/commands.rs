@@ -473,6 +473,11 @@ fn parse_grid(s: &str) -> Result<(usize, usize)> {
     Ok((parse(r)?, parse(c)?))
 }
 
+/// `n` and the noun for it: "1 face", "2 faces".
+pub fn counted(n: usize, one: &str, many: &str) -> String {
+    format!("{n} {}", if n == 1 { one } else { many })
+}
+
 /// Points read whatever the budget, so that a small input always gets the refusal that names
 /// the bytes its refinement needs (`--max-memory 1` asks for it).
 const ALWAYS_READ: u64 = 1 << 20;
@@ -867,9 +872,9 @@ pub fn conics(points: usize, levels: u32, json_out: bool) -> Result<()> {
         .saturating_mul(1u128 << levels.min(100));
     if out > u128::from(cap) {
         bail!(
-            "{points} points refined {levels} level{} make {out} points, more than the {cap} \
-             conics refines; use fewer --points or --levels",
-            if levels == 1 { "" } else { "s" }
+            "{points} points refined {} make {out} points, more than the {cap} conics refines; \
+             use fewer --points or --levels",
+            counted(levels as usize, "level", "levels")
         );
     }
     let circle = TestCurve::Circle.sample(points);

@@ -179,8 +179,6 @@ enum Command {
     },
 }
 
-/// A command-line error as one line: the value or argument at fault quoted (escaped and cut,
-/// never megabytes of it), then what is wrong.
 /// The message for a first argument that names no file and looks like a word, not a path (no
 /// `/`, no `.`): a mistyped subcommand rather than a project to open, with the nearest
 /// subcommand and the list of them.
@@ -212,6 +210,8 @@ fn mistyped_subcommand(project: &std::path::Path) -> Option<String> {
     ))
 }
 
+/// A command-line error as one line: the value or argument at fault quoted (escaped and cut,
+/// never megabytes of it), then what is wrong.
 fn usage_error(e: &clap::Error) -> String {
     use clap::error::{ContextKind, ContextValue, ErrorKind};
     let context = |kind| match e.get(kind) {

@@ -113,8 +113,8 @@ pub fn refine_obj(
         writeln!(
             w,
             "# wlsub refined mesh, {}, {}, {}",
-            counted(fine.vertices().len(), "vertex", "vertices"),
-            counted(fine.face_count(), "face", "faces"),
+            crate::commands::counted(fine.vertices().len(), "vertex", "vertices"),
+            crate::commands::counted(fine.face_count(), "face", "faces"),
             scheme.params().describe()
         )?;
         write_mesh_obj(w, "mesh", &fine)
@@ -201,9 +201,4 @@ pub fn mask(scheme: &MeshScheme, n: Option<usize>, level: u32, json_out: bool) -
         }
     }
     Ok(())
-}
-
-/// `n` and the noun for it: "1 face", "2 faces".
-fn counted(n: usize, one: &str, many: &str) -> String {
-    format!("{n} {}", if n == 1 { one } else { many })
 }

@@ -469,20 +469,17 @@ pub fn update_vertex_normals(
         *normals = vertex_normals(mesh);
         return (0..p.len() as u32).collect();
     }
-    let faces_of = |v: u32, fan: &mut Vec<u32>, faces: &mut Vec<u32>| {
-        faces_about(mesh, v, fan, faces);
-    };
     let (mut fan, mut faces) = (Vec::new(), Vec::new());
     let mut around = Vec::new();
     for &v in moved {
-        faces_of(v, &mut fan, &mut faces);
+        faces_about(mesh, v, &mut fan, &mut faces);
         for &f in &faces {
             around.extend_from_slice(mesh.face(f as usize));
         }
     }
     let reached = super::IndexMarks::default().distinct_ascending(p.len(), around);
     for &v in &reached {
-        faces_of(v, &mut fan, &mut faces);
+        faces_about(mesh, v, &mut fan, &mut faces);
         let mut n = [0.0; 3];
         for &f in &faces {
             let a = face_area_vector(p, mesh.face(f as usize));

@@ -33,7 +33,7 @@ impl StudioApp {
     }
 
     /// Whether `action` would replace the document, and so needs unsaved work saved first.
-    fn replaces_document(action: &MenuAction) -> bool {
+    pub(super) fn replaces_document(action: &MenuAction) -> bool {
         matches!(
             action,
             MenuAction::New | MenuAction::Open | MenuAction::Preset(_) | MenuAction::Quit

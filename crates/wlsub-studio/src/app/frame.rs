@@ -200,14 +200,11 @@ impl eframe::App for StudioApp {
             self.request_shot(&ctx, path, crop, false);
         }
 
-        if ui.input(|i| i.viewport().close_requested()) {
+        let closing = ui.input(|i| i.viewport().close_requested());
+        if closing {
             self.apply_typed_coordinates();
         }
-        if ui.input(|i| i.viewport().close_requested())
-            && self.editor.is_modified()
-            && !self.allow_close
-            && !self.screenshot_mode
-        {
+        if closing && self.editor.is_modified() && !self.allow_close && !self.screenshot_mode {
             ctx.send_viewport_cmd(ViewportCommand::CancelClose);
             self.confirm = Some(MenuAction::Quit);
         }
@@ -270,19 +267,16 @@ impl eframe::App for StudioApp {
         // Saving, exporting, quitting or replacing the project take typed numbers with them
         // (Undo and the like do not: they would undo the typed move itself).
         if self.menu_actions.iter().any(|a| {
-            matches!(
-                a,
-                MenuAction::Save
-                    | MenuAction::SaveAs
-                    | MenuAction::Quit
-                    | MenuAction::New
-                    | MenuAction::Open
-                    | MenuAction::Preset(_)
-                    | MenuAction::Export { .. }
-                    | MenuAction::ExportSelected
-                    | MenuAction::ExportSurface(_)
-                    | MenuAction::ExportPng
-            )
+            Self::replaces_document(a)
+                || matches!(
+                    a,
+                    MenuAction::Save
+                        | MenuAction::SaveAs
+                        | MenuAction::Export { .. }
+                        | MenuAction::ExportSelected
+                        | MenuAction::ExportSurface(_)
+                        | MenuAction::ExportPng
+                )
         }) {
             self.apply_typed_coordinates();
         }

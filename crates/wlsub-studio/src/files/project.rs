@@ -375,11 +375,6 @@ pub fn open_project(path: &Path) -> Result<Project, FileError> {
     let text = String::from_utf8(bytes)
         .map_err(|e| document_error(DocumentError::Parse(not_text(e.as_bytes()))))?;
     let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
-    // Whether it is JSON at all first: a cut-short preset would otherwise be read as a
-    // project and refused for the preset's keys.
-    if let Err(e) = serde_json::from_str::<serde::de::IgnoredAny>(text) {
-        return Err(document_error(DocumentError::Parse(not_json(text, &e))));
-    }
     match PresetFile::from_json(text) {
         Ok(preset) => {
             return preset
@@ -395,7 +390,15 @@ pub fn open_project(path: &Path) -> Result<Project, FileError> {
         }
         Err(_) => {}
     }
-    Project::from_json(text).map_err(document_error)
+    // A refusal of text that is not JSON at all says so: a cut-short preset was otherwise
+    // refused for the preset's keys, as a project. (Read as JSON only on this path: a file
+    // that opens is parsed no more than before.)
+    Project::from_json(text).map_err(|e| {
+        match serde_json::from_str::<serde::de::IgnoredAny>(text) {
+            Err(j) => document_error(DocumentError::Parse(not_json(text, &j))),
+            Ok(_) => document_error(e),
+        }
+    })
 }
 
 /// Why bytes that are not UTF-8 are no project, naming the common kinds of file they are.
