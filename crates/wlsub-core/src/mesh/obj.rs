@@ -385,27 +385,18 @@ pub fn vertex_normals(mesh: &PolyMesh) -> Vec<[f64; 3]> {
             }
         }
     }
-    let mut faces = Vec::new();
-    let mut fan = Vec::new();
+    // The faces about each vertex, read only if some sum has no direction.
+    let mut about: Option<LocalNormals> = None;
     for (v, n) in normals.iter_mut().enumerate() {
         *n = match crate::sweep::normalized(*n) {
             Some(u) => u,
             None => {
-                faces_about(mesh, v as u32, &mut fan, &mut faces);
-                rescaled_normal(mesh, &faces)
+                let about = about.get_or_insert_with(|| LocalNormals::new(mesh));
+                rescaled_normal(mesh, about.about(v as u32))
             }
         };
     }
     normals
-}
-
-/// The faces about vertex `v`, ascending (the order [`vertex_normals`] adds them in).
-fn faces_about(mesh: &PolyMesh, v: u32, fan: &mut Vec<u32>, faces: &mut Vec<u32>) {
-    let face_of = &mesh.connectivity().face_of;
-    faces.clear();
-    mesh.fan(v, fan);
-    faces.extend(fan.iter().map(|&h| face_of[h as usize]));
-    faces.sort_unstable();
 }
 
 /// The unit normal of the area vectors of `faces` when their plain sum has no direction: the
@@ -454,43 +445,105 @@ fn unit_or_up(n: [f64; 3]) -> [f64; 3] {
     crate::sweep::normalized(n).unwrap_or([0.0, 0.0, 1.0])
 }
 
-/// Recomputes in `normals` (the [`vertex_normals`] of `mesh` before some vertices moved) the
-/// normals the moved vertices reach, the vertices of their faces, with the same sums in the
-/// same order, so the result is the same bits as [`vertex_normals`] of the moved mesh.
-/// Returns the vertices recomputed, ascending.
-/// (Normals of another mesh, of another length, are all recomputed.)
-pub fn update_vertex_normals(
-    mesh: &PolyMesh,
-    normals: &mut Vec<[f64; 3]>,
-    moved: &[u32],
-) -> Vec<u32> {
-    let p = mesh.vertices();
-    if normals.len() != p.len() {
-        *normals = vertex_normals(mesh);
-        return (0..p.len() as u32).collect();
-    }
-    let (mut fan, mut faces) = (Vec::new(), Vec::new());
-    let mut around = Vec::new();
-    for &v in moved {
-        faces_about(mesh, v, &mut fan, &mut faces);
-        for &f in &faces {
-            around.extend_from_slice(mesh.face(f as usize));
-        }
-    }
-    let reached = super::IndexMarks::default().distinct_ascending(p.len(), around);
-    for &v in &reached {
-        faces_about(mesh, v, &mut fan, &mut faces);
-        let mut n = [0.0; 3];
-        for &f in &faces {
-            let a = face_area_vector(p, mesh.face(f as usize));
-            for d in 0..3 {
-                n[d] += a[d];
+/// The local update of a mesh's [`vertex_normals`]: the faces about every vertex, ascending
+/// (the order [`vertex_normals`] adds them in), read once as one list with its starts, so that
+/// an update looks them up instead of walking each vertex's fan.
+///
+/// Made for one mesh's faces: its positions may change, its faces not.
+#[derive(Clone, Debug, Default)]
+pub struct LocalNormals {
+    start: Vec<u32>,
+    faces: Vec<u32>,
+    vertex_marks: super::IndexMarks,
+    face_marks: super::IndexMarks,
+}
+
+impl LocalNormals {
+    /// The faces about every vertex of `mesh`.
+    pub fn new(mesh: &PolyMesh) -> Self {
+        let n = mesh.vertices().len();
+        let mut start = vec![0u32; n + 1];
+        for &v in mesh.corners() {
+            if let Some(s) = start.get_mut(v as usize + 1) {
+                *s += 1;
             }
         }
-        normals[v as usize] =
-            crate::sweep::normalized(n).unwrap_or_else(|| rescaled_normal(mesh, &faces));
+        for v in 0..n {
+            start[v + 1] += start[v];
+        }
+        let mut fill = start.clone();
+        let mut faces = vec![0u32; start[n] as usize];
+        for (f, face) in mesh.faces().enumerate() {
+            for &v in face {
+                if let Some(k) = fill.get_mut(v as usize) {
+                    faces[*k as usize] = f as u32;
+                    *k += 1;
+                }
+            }
+        }
+        LocalNormals {
+            start,
+            faces,
+            ..LocalNormals::default()
+        }
     }
-    reached
+
+    /// The faces about vertex `v`, ascending.
+    fn about(&self, v: u32) -> &[u32] {
+        let v = v as usize;
+        &self.faces[self.start[v] as usize..self.start[v + 1] as usize]
+    }
+
+    /// Recomputes in `normals` (the [`vertex_normals`] of `mesh` before the vertices `moved`
+    /// moved) the normals they reach, those of the vertices of their faces, with the same sums
+    /// in the same order, so the result is the same bits as [`vertex_normals`] of the moved
+    /// mesh. Returns the vertices recomputed, ascending.
+    ///
+    /// Normals of another length, or a mesh of another size than the one these faces were read
+    /// from, are all recomputed (and the faces read again).
+    pub fn update(
+        &mut self,
+        mesh: &PolyMesh,
+        normals: &mut Vec<[f64; 3]>,
+        moved: &[u32],
+    ) -> Vec<u32> {
+        let p = mesh.vertices();
+        if self.start.len() != p.len() + 1 || self.faces.len() != mesh.corner_count() {
+            *self = LocalNormals::new(mesh);
+        }
+        if normals.len() != p.len() {
+            *normals = vertex_normals(mesh);
+            return (0..p.len() as u32).collect();
+        }
+        let mut face_marks = std::mem::take(&mut self.face_marks);
+        let changed = face_marks.distinct_ascending(
+            mesh.face_count(),
+            moved
+                .iter()
+                .filter(|&&v| (v as usize) < p.len())
+                .flat_map(|&v| self.about(v).iter().copied()),
+        );
+        self.face_marks = face_marks;
+        let reached = self.vertex_marks.distinct_ascending(
+            p.len(),
+            changed
+                .iter()
+                .flat_map(|&f| mesh.face(f as usize).iter().copied()),
+        );
+        for &v in &reached {
+            let faces = self.about(v);
+            let mut n = [0.0; 3];
+            for &f in faces {
+                let a = face_area_vector(p, mesh.face(f as usize));
+                for d in 0..3 {
+                    n[d] += a[d];
+                }
+            }
+            normals[v as usize] =
+                crate::sweep::normalized(n).unwrap_or_else(|| rescaled_normal(mesh, faces));
+        }
+        reached
+    }
 }
 
 /// Whether the mesh faces outward or up; `None` when it cannot tell (a degenerate mesh).

@@ -434,10 +434,10 @@ fn local_normal_updates_are_the_normals_of_the_moved_mesh() {
         let opts = RefineOptions::default().with_levels(3);
         let mut live = MeshRefinement::new(&scheme, &cage, &opts).expect("refinement");
         let mut normals = super::obj::vertex_normals(live.finest());
+        let mut local = super::obj::LocalNormals::new(live.finest());
         for (v, p) in [(0, [0.3, -0.2, 1.7]), (3, [2.0, 0.5, -0.4])] {
             let change = live.move_vertex(v, p).expect("move");
-            let reached =
-                super::obj::update_vertex_normals(live.finest(), &mut normals, change.finest());
+            let reached = local.update(live.finest(), &mut normals, change.finest());
             let all = super::obj::vertex_normals(live.finest());
             let bits = |n: &[[f64; 3]]| -> Vec<[u64; 3]> {
                 n.iter().map(|q| q.map(f64::to_bits)).collect()
@@ -1155,7 +1155,7 @@ fn vertex_normals_hold_at_extreme_scales() {
             .set_vertex(3, [p[0] * 1.25, p[1], p[2]])
             .expect("move");
         let mut normals = got.clone();
-        super::obj::update_vertex_normals(&moved, &mut normals, &[3]);
+        super::obj::LocalNormals::new(&moved).update(&moved, &mut normals, &[3]);
         let fresh = super::obj::vertex_normals(&moved);
         let bits = |v: &[[f64; 3]]| v.iter().map(|n| n.map(f64::to_bits)).collect::<Vec<_>>();
         assert_eq!(bits(&normals), bits(&fresh), "scale {scale:e}");

@@ -502,6 +502,8 @@ pub(crate) struct NetBuffers {
     normals: Vec<[f64; 3]>,
     /// The cage as a core mesh (its connectivity), for moves of one vertex.
     core: Option<wlsub_core::mesh::PolyMesh>,
+    /// The faces about the cage's vertices, read at its first move.
+    local_normals: wlsub_core::mesh::obj::LocalNormals,
 }
 
 impl NetBuffers {
@@ -521,6 +523,7 @@ impl NetBuffers {
                         .map(wlsub_core::mesh::obj::vertex_normals)
                         .unwrap_or_default(),
                     core,
+                    local_normals: Default::default(),
                 }
             }
             None => NetBuffers {
@@ -531,6 +534,7 @@ impl NetBuffers {
                 revision: next_revision(),
                 normals: grid_normals(net.rows, net.cols, &net.points, net.wrap_u, net.wrap_v),
                 core: None,
+                local_normals: Default::default(),
             },
         }
     }
@@ -558,7 +562,8 @@ impl NetBuffers {
             return false;
         }
         *slot = p.map(|x| x as f32);
-        wlsub_core::mesh::obj::update_vertex_normals(core, &mut self.normals, &[v as u32]);
+        self.local_normals
+            .update(core, &mut self.normals, &[v as u32]);
         if let Some(q) = self.cage.as_mut().and_then(|c| c.vertices.get_mut(v)) {
             *q = p;
         }

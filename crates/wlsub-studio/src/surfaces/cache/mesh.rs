@@ -15,7 +15,7 @@
 use std::sync::Arc;
 
 use wlsub_core::SurfaceParams;
-use wlsub_core::mesh::obj::{update_vertex_normals, vertex_normals};
+use wlsub_core::mesh::obj::{LocalNormals, vertex_normals};
 use wlsub_core::mesh::{IndexMarks, MeshRefinement, PolyMesh};
 
 use super::{SurfaceResult, to_f32};
@@ -30,6 +30,8 @@ pub const MAX_OCCLUDER_TRIANGLES: usize = 4096;
 pub struct MeshSurface {
     refinement: MeshRefinement,
     normals: Vec<[f64; 3]>,
+    /// The faces about the finest level's vertices, read at the first move.
+    local_normals: LocalNormals,
     /// The edges of each level.
     edge_counts: Vec<usize>,
     drawn: Drawn,
@@ -41,6 +43,8 @@ pub struct MeshSurface {
 struct Drawn {
     level: usize,
     normals: Vec<[f64; 3]>,
+    /// The faces about the drawn level's vertices when it is not the finest.
+    local_normals: LocalNormals,
     segment_start: Vec<u32>,
     segments: Vec<u32>,
 }
@@ -182,6 +186,7 @@ impl SurfaceResult {
             mesh: Some(MeshSurface {
                 refinement,
                 normals,
+                local_normals: LocalNormals::default(),
                 edge_counts,
                 drawn: Drawn::default(),
             }),
@@ -204,6 +209,7 @@ impl SurfaceResult {
             vertex_normals(mesh)
         };
         surface.drawn.level = level;
+        surface.drawn.local_normals = LocalNormals::default();
         let wire = mesh.edges();
         // The segments of each vertex, counted, then filled in (as compressed rows).
         let n = mesh.vertices().len();
@@ -256,7 +262,7 @@ impl SurfaceResult {
         let Ok(change) = surface.refinement.move_vertex(v, p) else {
             return false;
         };
-        let reached_finest = update_vertex_normals(
+        let reached_finest = surface.local_normals.update(
             surface.refinement.finest(),
             &mut surface.normals,
             change.finest(),
@@ -273,7 +279,8 @@ impl SurfaceResult {
         let reached = if level == finest {
             reached_finest
         } else {
-            update_vertex_normals(mesh, &mut surface.drawn.normals, moved)
+            let drawn = &mut surface.drawn;
+            drawn.local_normals.update(mesh, &mut drawn.normals, moved)
         };
         let positions = Arc::make_mut(&mut self.positions);
         for &i in moved {
