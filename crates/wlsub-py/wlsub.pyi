@@ -55,7 +55,7 @@ class Scheme:
     def rules(self, level: int = 0) -> list[tuple[float, npt.NDArray[np.float64]]]:
         """(offset, weights) per new point, ascending offsets; weights[l] multiplies node nodes[l]."""
     def exact_rules(self, level: int = 0) -> list[tuple[Fraction, Optional[list[Fraction]]]]:
-        """(offset, weights) in Fractions; weights is None where the rule is not rational."""
+        """(offset, weights) in Fractions; weights is None where the rule is not rational or its fractions are too large to compute exactly."""
     def mask(self, level: int = 0) -> npt.NDArray[np.float64]:
         """The b-ary mask a_j, j = mask_start(level), ..."""
     def mask_start(self, level: int = 0) -> int: ...

@@ -6,7 +6,8 @@
 //! **Open curves** cover their data and do not shrink. The coarse points sit at parameters
 //! `0, …, N-1`; the new points are the scheme's own new points whose parameters lie in
 //! `[-1/2, N - 1/2]` (for odd windows and for even windows with even `b` that is `b N` points,
-//! for even windows with odd `b` it is `b N + 1`). Where the window of a new point would run past
+//! for even windows with odd `b` it is `b N + 1`, the points at `±1/2` included, so that the
+//! curve reaches `1/(2(b-1))` further at each end in the limit: see [`crate::ends`]). Where the window of a new point would run past
 //! an end, the window is shifted inward to the nearest full window of the data, and its fit is
 //! evaluated at the same parameter: a one-sided least squares fit, which least squares makes
 //! natural. Inside, the points are exactly those of the closed scheme.
@@ -209,15 +210,42 @@ pub(crate) fn check_points(total: u128, opts: &RefineOptions) -> Result<(), Sche
             u32::MAX
         )));
     }
-    let limit = opts.max_points.min(ADDRESSABLE_POINTS);
-    if total > limit as u128 {
+    if total > opts.max_points as u128 {
         return Err(SchemeError::OutputTooLarge {
             levels: opts.levels,
             points: total,
-            limit,
+            limit: opts.max_points,
+        });
+    }
+    // Within the user's limit, but past what any allocation holds.
+    if total > ADDRESSABLE_POINTS as u128 {
+        return Err(SchemeError::OutOfMemory {
+            bytes: total.saturating_mul(24),
         });
     }
     Ok(())
+}
+
+/// Refuses refined points with a non-finite coordinate: the arithmetic overflowed at the
+/// data's scale. Names the first such point (from 1) and the data's largest coordinate.
+pub fn check_finite_refinement<const D: usize, const E: usize>(
+    refined: &[[f64; D]],
+    input: &[[f64; E]],
+) -> Result<(), SchemeError> {
+    match crate::output::first_non_finite(refined) {
+        Some(i) => Err(overflow_error(i, input)),
+        None => Ok(()),
+    }
+}
+
+/// The error of refined point `index` (from 0) not being finite, refined from `input`.
+pub fn overflow_error<const E: usize>(index: usize, input: &[[f64; E]]) -> SchemeError {
+    let largest = input.iter().flatten().fold(0.0f64, |m, c| m.max(c.abs()));
+    SchemeError::InvalidInput(format!(
+        "the refinement overflows: refined point {} is not finite, because the data's scale \
+         (coordinates up to {largest:e}) is too large for f64 arithmetic; scale the data down",
+        index + 1
+    ))
 }
 
 /// The plans of the `opts.levels` steps from `n` points.
@@ -373,6 +401,37 @@ mod tests {
         assert_eq!(open_layout_points(even, 2, 5).len(), 10);
         assert_eq!(open_layout_points(even, 3, 5).len(), 16);
         assert_eq!(refined_len(even, 3, 5, false, 2), 49);
+    }
+
+    #[test]
+    fn open_curves_reach_the_documented_parameters_in_the_limit() {
+        // A line reproduced by the fit: a refined point's x is its parameter. Even b or odd
+        // windows stay in [-1/2, N-1/2]; odd b with an even window reaches e = 1/(2(b-1))
+        // further, the sum of half a spacing of every level after the first.
+        let pts: Vec<[f64; 2]> = (0..5).map(|i| [i as f64, 2.0 * i as f64 + 1.0]).collect();
+        for (kind, arity, reach) in [
+            (WindowKind::Even, 2, 0.5),
+            (WindowKind::Odd, 3, 0.5),
+            (WindowKind::Even, 3, 0.75),
+            (WindowKind::Even, 5, 0.625),
+        ] {
+            let s = Scheme::new(SchemeParams::default().with_window(kind).with_arity(arity))
+                .expect("scheme");
+            // Within 1e-3 of the limit: 2560, 10 935 and 15 625 points.
+            let levels = [0, 0, 10, 7, 0, 5][arity];
+            let out = refine_curve(&s, &pts, &RefineOptions::default().with_levels(levels))
+                .expect("refine");
+            let (first, last) = (out[0][0], out[out.len() - 1][0]);
+            let label = format!("{kind:?} b = {arity}");
+            assert!(
+                first >= -reach - 1e-12 && last <= 4.0 + reach + 1e-12,
+                "{label}: {first} {last}"
+            );
+            assert!(
+                first < -reach + 1e-3 && last > 4.0 + reach - 1e-3,
+                "{label}: {first} {last}"
+            );
+        }
     }
 
     #[test]

@@ -3,9 +3,12 @@
 //! The coarse points of an open polygon of `N` points sit at parameters `0, …, N-1`. Every end
 //! condition keeps the scheme's own new points inside; they differ at the ends:
 //!
-//! - [`Ends::Extrapolate`] keeps the new points of parameter in `[-1/2, N-1/2]`, the windows
-//!   that would run past an end shifted inward ([`crate::curve`]); the curve covers
-//!   `[-1/2, N-1/2]` in the limit.
+//! - [`Ends::Extrapolate`] keeps the new points of parameter in `[-1/2, N-1/2]` of the polygon
+//!   each step refines, the windows that would run past an end shifted inward
+//!   ([`crate::curve`]). For even `b` or an odd window the curve covers `[-1/2, N-1/2]` of the
+//!   control polygon in the limit. For odd `b` with an even window, whose steps keep the points
+//!   at `±1/2` themselves, each level reaches half of its spacing further: the limit is
+//!   `[-1/2 - e, N-1/2 + e]` with `e = 1/(2(b-1))` (`[-3/4, N-1/4]` for `b = 3`).
 //! - [`Ends::Clamp`] evaluates the same fits only inside the data: it keeps the new points of
 //!   parameter in `[0, N-1]` (in level-0 units, at every level). The first point of level `k`
 //!   lies within `b^{-k}` of the end, so the curve reaches `[0, N-1]` as the level grows.

@@ -55,7 +55,10 @@ pub enum SchemeError {
     },
     /// The output would be larger than the cap.
     #[error(
-        "{levels} levels would make {points} points, more than the limit of {limit} points; use fewer levels or raise the limit"
+        "{} would make {}, more than the limit of {}; use fewer levels or raise the limit",
+        counted(*levels, "level", "levels"),
+        counted(*points, "point", "points"),
+        counted(*limit, "point", "points")
     )]
     OutputTooLarge {
         /// Levels asked for.
@@ -76,6 +79,12 @@ pub enum SchemeError {
     /// Input data is not usable (non-finite numbers, mixed dimensions, …).
     #[error("{0}")]
     InvalidInput(String),
+}
+
+/// `n` and the noun for it: `1 point`, `2 points`.
+pub fn counted(n: impl Into<u128>, one: &str, many: &str) -> String {
+    let n = n.into();
+    format!("{n} {}", if n == 1 { one } else { many })
 }
 
 /// The most characters of a user's token echoed in a message.

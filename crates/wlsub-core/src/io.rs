@@ -227,7 +227,8 @@ pub fn read_points_csv_with<R: Read>(
         }
         if first_content && looks_like_obj(content) {
             return Err(ReadError::NotCsv(
-                "this is an OBJ file, not CSV: name it .obj to refine it as a mesh".to_owned(),
+                "this is OBJ, not CSV: a mesh is read from a file whose name ends in .obj"
+                    .to_owned(),
             ));
         }
         if first_content && (content.starts_with('{') || content.starts_with('[')) {
@@ -245,6 +246,14 @@ pub fn read_points_csv_with<R: Read>(
                 .all(|f| !f.is_empty() && f.parse::<f64>().is_err() && !several_numbers(f));
         first_content = false;
         if header {
+            // The header `--with curvature` writes: its last column is no coordinate.
+            if fields.len() > 2 && fields[fields.len() - 1].eq_ignore_ascii_case("curvature") {
+                return Err(malformed(
+                    "the last column is curvature (as --with curvature writes it), not a \
+                     coordinate: give the points alone, x,y or x,y,z"
+                        .to_owned(),
+                ));
+            }
             continue;
         }
         let values = parsed
@@ -284,6 +293,24 @@ pub fn read_points_csv_with<R: Read>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_curvature_column_is_not_read_as_a_coordinate() {
+        // What `wlsub refine --with curvature` writes for a plane curve.
+        let csv = "x,y,curvature\n0.8,-0.17,1.21\n0.8,0.17,1.21\n";
+        match read_points_csv(csv.as_bytes()) {
+            Err(ReadError::Malformed { line: 1, message }) => {
+                assert!(
+                    message.starts_with("the last column is curvature"),
+                    "{message}"
+                )
+            }
+            other => panic!("{other:?}"),
+        }
+        // Any other header is skipped as before.
+        let t = read_points_csv("x,y,z\n1,2,3\n".as_bytes()).expect("csv");
+        assert_eq!((t.dimension, t.points.len()), (3, 1));
+    }
 
     #[test]
     fn reads_header_comments_and_dimensions() {

@@ -156,7 +156,8 @@ pub fn write_curve_obj_points<W: Write + ?Sized, const D: usize>(
     points: &[[f64; D]],
     closed: bool,
 ) -> io::Result<()> {
-    writeln!(w, "# wlsub refined curve, {} points", points.len())?;
+    let count = crate::error::counted(points.len() as u64, "point", "points");
+    writeln!(w, "# wlsub refined curve, {count}")?;
     writeln!(w, "o {name}")?;
     write_lines(w, points.len(), |i, buf| {
         let p = &points[i];
@@ -165,7 +166,8 @@ pub fn write_curve_obj_points<W: Write + ?Sized, const D: usize>(
         write_xyz(buf, p)?;
         writeln!(buf)
     })?;
-    if !points.is_empty() {
+    // A polyline joins two vertices at least; a single point is a vertex alone.
+    if points.len() > 1 {
         write!(w, "l")?;
         write_lines(w, points.len(), |i, buf| write!(buf, " {}", i + 1))?;
         if closed && points.len() > 2 {
@@ -446,6 +448,11 @@ where
     if let Some(stream) = standard_stream_file(path) {
         return write_buffered(stream, write);
     }
+    // The kernel follows `/proc`'s links to pipes and sockets (`/dev/stdout` into `| less`),
+    // whose targets (`pipe:[…]`) name no path that could be followed by hand.
+    if fs::metadata(path).is_ok_and(|m| is_special(&m)) {
+        return write_in_place(path, write);
+    }
     let path = &follow_links(path)?;
     if let Ok(meta) = fs::metadata(path) {
         if is_special(&meta) {
@@ -523,6 +530,13 @@ fn is_special(meta: &fs::Metadata) -> bool {
 #[cfg(not(unix))]
 fn is_special(_: &fs::Metadata) -> bool {
     false
+}
+
+/// Whether `path` is a device, named pipe or socket, or the regular file this process's
+/// standard output or error writes to: what [`write_atomic`] writes to as it is, whatever the
+/// name says (`/dev/null`, `/dev/stdout`, a FIFO).
+pub fn is_stream_target(path: &Path) -> bool {
+    fs::metadata(path).is_ok_and(|m| is_special(&m)) || standard_stream_file(path).is_some()
 }
 
 /// A new handle of this process's standard output or error if `path` is the regular file it

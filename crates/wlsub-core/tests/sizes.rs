@@ -32,10 +32,11 @@ fn curves_past_any_memory_are_refused() {
         let e = CurveRefinement::new(&s, &points, &uncapped(levels)).err();
         assert!(refused(e.clone()), "levels {levels}: {e:?}");
     }
-    // 8 · 2^57 = 2^60 points cannot be addressed at all: refused before any work.
+    // 8 · 2^57 = 2^60 points cannot be addressed at all: refused before any work, for the
+    // bytes they need (within a limit that is not the user's).
     let e = refine_curve(&s, &points, &uncapped(57)).err();
     assert!(
-        matches!(e, Some(SchemeError::OutputTooLarge { points, .. }) if points == 1u128 << 60),
+        matches!(e, Some(SchemeError::OutOfMemory { bytes }) if bytes == 24u128 << 60),
         "{e:?}"
     );
     let three: Vec<[f64; 3]> = points.iter().map(|p| [p[0], p[1], 1.0]).collect();

@@ -13,6 +13,7 @@ use std::path::PathBuf;
 
 use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use wlsub_core::curve::check_finite_refinement;
 use wlsub_core::io::{self as wio, ReadError};
 use wlsub_core::surface::{Net, SurfaceMesh, refine_net as core_refine_net};
 use wlsub_core::{
@@ -42,8 +43,11 @@ fn polygon<'a>(view: &'a numpy::PyReadonlyArrayDyn<'_, f64>) -> PyResult<(&'a [f
 ///
 /// ``points`` is an ``(N, 2)`` or ``(N, 3)`` array (any dtype that converts to float64; a
 /// C-contiguous float64 array is read in place). The result is a new ``(M, D)`` float64 array.
-/// An open polygon's refined points cover parameters ``[-1/2, N-1/2]`` (windows shifted inward
-/// at the ends); ``closed=True`` treats it as cyclic. ``start_level`` is the level ``k0`` of the
+/// Each step of an open polygon keeps the new points of parameter ``[-1/2, N-1/2]`` of the
+/// polygon it refines (windows shifted inward at the ends): for even ``arity`` or an odd window
+/// the curve stays within ``[-1/2, N-1/2]``; an odd ``arity`` with an even window keeps the
+/// points at ``±1/2`` and reaches ``1/(2(b-1))`` further at each end in the limit (see
+/// ``ends`` in the README). ``closed=True`` treats it as cyclic. ``start_level`` is the level ``k0`` of the
 /// first step (non-stationary schemes). Raises ``ValueError`` for bad data (non-finite
 /// values, too few points for the window, more than ``max_points`` output points) and
 /// ``TypeError`` for arrays that are not numbers. Runs without the GIL.
@@ -73,9 +77,15 @@ fn refine<'py>(
     let refined = py
         .detach(|| -> Result<Vec<f64>, SchemeError> {
             Ok(if dim == 2 {
-                refine_curve(scheme, flat.as_chunks::<2>().0, &opts)?.into_flattened()
+                let input = flat.as_chunks::<2>().0;
+                let refined = refine_curve(scheme, input, &opts)?;
+                check_finite_refinement(&refined, input)?;
+                refined.into_flattened()
             } else {
-                refine_curve(scheme, flat.as_chunks::<3>().0, &opts)?.into_flattened()
+                let input = flat.as_chunks::<3>().0;
+                let refined = refine_curve(scheme, input, &opts)?;
+                check_finite_refinement(&refined, input)?;
+                refined.into_flattened()
             })
         })
         .map_err(value_error)?;
@@ -100,11 +110,22 @@ fn grid(array: &Bound<'_, PyArrayDyn<f64>>, name: &str) -> PyResult<(usize, usiz
 
 /// The surface parameters of `scheme` with the fit and weight combination named as on the
 /// command line (`--fit`, `--combine`).
+///
+/// A scheme with other `ends` than the default is refused: ends are a curve's, and `sides`
+/// says what the surface's open sides do instead.
 fn surface_params(
     scheme: &Bound<'_, PyScheme>,
     fit: &str,
     combine: &str,
+    sides: &str,
 ) -> PyResult<SurfaceParams> {
+    let ends = scheme.get().scheme.params().ends;
+    if ends != wlsub_core::Ends::Extrapolate {
+        return Err(value_error(format!(
+            "ends applies to curves; {sides} (got ends={:?}, leave it at the default)",
+            ends.to_string()
+        )));
+    }
     Ok(SurfaceParams {
         curve: scheme.get().scheme.params().clone(),
         fit: option_text("fit", fit)
@@ -142,7 +163,12 @@ fn refine_net<'py>(
     max_points: i64,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     let wrap: Wrap = wrap.parse().map_err(value_error)?;
-    let params = surface_params(scheme, fit, combine)?;
+    let params = surface_params(
+        scheme,
+        fit,
+        combine,
+        "a control net's open sides always extrapolate",
+    )?;
     let array = float_array(net, "net")?;
     let (rows, cols, points) = grid(&array, "net")?;
     let opts = RefineOptions::default()
@@ -154,7 +180,9 @@ fn refine_net<'py>(
             params.validate()?;
             let surface = SurfaceScheme::new(params)?;
             let net = Net::new(rows, cols, points, wrap.u, wrap.v)?;
-            core_refine_net(&surface, &net, &opts)
+            let refined = core_refine_net(&surface, &net, &opts)?;
+            check_finite_refinement(&refined.points, &net.points)?;
+            Ok(refined)
         })
         .map_err(value_error)?;
     owned_array(
@@ -200,6 +228,16 @@ fn shape_to_write(array: &Bound<'_, PyArrayDyn<f64>>, wrap: Wrap) -> PyResult<Sh
                 i + 1
             )));
         }
+        // Fewer rows or columns make faces that repeat their corners or each other.
+        for (n, wrapped, what) in [(rows, wrap.u, "rows"), (cols, wrap.v, "columns")] {
+            let least = if wrapped { 3 } else { 2 };
+            if n < least {
+                let how = if wrapped { "closed" } else { "open" };
+                return Err(value_error(format!(
+                    "a surface {how} along its {what} needs {least} {what} at least, got {n}"
+                )));
+            }
+        }
         return Ok(Shape::Surface(SurfaceMesh::from_grid(
             rows, cols, points, wrap.u, wrap.v,
         )));
@@ -212,6 +250,14 @@ fn shape_to_write(array: &Bound<'_, PyArrayDyn<f64>>, wrap: Wrap) -> PyResult<Sh
         .collect();
     if let Some(i) = points.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
         return Err(value_error(format!("point {} is not finite", i + 1)));
+    }
+    if points.is_empty() {
+        return Err(value_error("there are no points to write".to_owned()));
+    }
+    if wrap != Wrap::default() {
+        return Err(value_error(
+            "wrap is for surfaces ((R, C, 3) arrays); a curve closes with closed=True".to_owned(),
+        ));
     }
     Ok(Shape::Curve(points))
 }
@@ -228,6 +274,11 @@ fn write_obj(path: PathBuf, points: &Bound<'_, PyAny>, closed: bool, wrap: &str)
     let wrap: Wrap = wrap.parse().map_err(value_error)?;
     let array = float_array(points, "points")?;
     let shape = shape_to_write(&array, wrap)?;
+    if closed && matches!(shape, Shape::Surface(_)) {
+        return Err(value_error(
+            "closed is for curves; a surface closes with wrap=\"u\", \"v\" or \"uv\"".to_owned(),
+        ));
+    }
     wio::write_atomic(&path, |w| match &shape {
         Shape::Curve(points) => wio::write_curve_obj(w, "curve", points, closed),
         Shape::Surface(mesh) => {

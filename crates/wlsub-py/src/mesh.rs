@@ -294,7 +294,8 @@ fn warn(py: Python<'_>, message: &str) -> PyResult<()> {
 
 /// The mesh scheme of `scheme` with a surface fit (`b = 2`; robust modes allowed).
 fn mesh_scheme(scheme: &Bound<'_, PyScheme>, fit: &str, combine: &str) -> PyResult<MeshScheme> {
-    MeshScheme::new(surface_params(scheme, fit, combine)?).map_err(value_error)
+    let sides = "a mesh's boundaries fit the points there are";
+    MeshScheme::new(surface_params(scheme, fit, combine, sides)?).map_err(value_error)
 }
 
 /// Refines a polygon mesh ``levels`` times; returns ``(vertices, corners, starts)``.

@@ -159,7 +159,10 @@ impl PyScheme {
     /// ``exact_rules(level=0)`` -> list of ``(offset, weights)`` in ``fractions.Fraction``.
     ///
     /// ``weights`` is a list of ``Fraction`` where the rule is rational (polynomial bases with
-    /// uniform or integer-power inverse-distance weights), else ``None``.
+    /// uniform or integer-power inverse-distance weights) and its fractions small enough to
+    /// compute exactly (at most 2048 bits a number and 200 000 multiply-adds a system: a wide
+    /// window with a high power or degree, such as ``inverse:9`` and up at ν = 1, passes them),
+    /// else ``None``; ``rules()`` has the floating-point weights in every case.
     #[pyo3(signature = (level = 0))]
     fn exact_rules<'py>(&self, py: Python<'py>, level: i64) -> PyResult<Vec<ExactRule<'py>>> {
         let rules = self
@@ -228,7 +231,10 @@ impl PyScheme {
     /// ``continuity`` (k of C^k, or None), ``holder`` ([lower, upper] Hölder exponent),
     /// ``support``, ``variance_factors``, ``symbol``, ``mask``, ... and, for non-stationary
     /// schemes (analysed at their stationary limit unless ``level`` is given),
-    /// ``level_distances`` and ``asymptotically_similar``. Runs without the GIL.
+    /// ``level_distances`` and ``asymptotically_similar``. ``budget_exhausted`` is True where
+    /// the analysis ran past its 10-second safety limit: the bounds are then valid but looser
+    /// (the work is capped well below it, so this happens on a machine that is far too busy
+    /// only). Runs without the GIL.
     #[pyo3(signature = (level = None))]
     fn analyze<'py>(&self, py: Python<'py>, level: Option<i64>) -> PyResult<Bound<'py, PyDict>> {
         let level = level.map(|k| whole("level", k)).transpose()?;

@@ -51,3 +51,16 @@ def test_non_stationary_schemes_report_their_distance_to_the_limit():
     # The limit is the LS scheme (5, 11, 8, 8, 11, 5)/24.
     np.testing.assert_allclose(a["mask"], np.array([5, 11, 8, 8, 11, 5]) / 24, atol=1e-12)
     assert wlsub.Scheme(weight="cosine").analyze(level=2)["analysed"] == "level 2"
+
+
+def test_analyses_side_by_side_give_the_bounds_of_one_alone():
+    # Four analyses on a 2-core machine take twice as long each; the bounds must not depend on it.
+    from concurrent.futures import ThreadPoolExecutor
+
+    scheme = wlsub.Scheme(weight="cosine", nu=2)
+    alone = scheme.analyze()
+    with ThreadPoolExecutor(4) as pool:
+        together = list(pool.map(lambda _: scheme.analyze(), range(4)))
+    for a in together:
+        assert a["holder"] == alone["holder"]
+        assert not a["budget_exhausted"]

@@ -140,3 +140,35 @@ def test_any_option_text_gives_a_scheme_or_one_clear_line():
             wlsub.refine_net(np.zeros((5, 5, 3)), s, levels=1, wrap=pick(), fit=pick(), combine=pick())
         except ValueError as e:
             assert str(e) and "\n" not in str(e), (options, str(e))
+
+
+def test_a_refinement_that_overflows_raises_instead_of_returning_infinities():
+    # Alternating ±1e308: the fit's differences are past the largest float.
+    polygon = np.array([[1e308, 0.0], [-1e308, 0.0]] * 2)
+    with pytest.raises(ValueError, match="the refinement overflows: refined point 1 is not finite"):
+        wlsub.refine(polygon, wlsub.Scheme(nu=1, degree=2), levels=1)
+    net = np.zeros((4, 4, 3))
+    net[::2, ::2, 0] = 1.7e308
+    net[1::2, 1::2, 0] = -1.7e308
+    for fit in ["total", "tensor"]:
+        with pytest.raises(ValueError, match="the refinement overflows"):
+            wlsub.refine_net(net, wlsub.Scheme(nu=1, degree=2), levels=1, fit=fit)
+
+
+@pytest.mark.parametrize("ends", ["clamp", "interpolate"])
+def test_curve_ends_on_a_net_or_a_mesh_are_refused(ends):
+    net = np.random.default_rng(2).normal(size=(5, 5, 3))
+    with pytest.raises(ValueError, match="ends applies to curves; a control net's open sides always extrapolate"):
+        wlsub.refine_net(net, wlsub.Scheme(ends=ends), levels=1, fit="tensor")
+    vertices = np.array([[x, y, 0.0] for x in range(3) for y in range(3)])
+    faces = [[0, 3, 4, 1], [1, 4, 5, 2], [3, 6, 7, 4], [4, 7, 8, 5]]
+    with pytest.raises(ValueError, match="ends applies to curves; a mesh's boundaries fit the points"):
+        wlsub.refine_mesh(vertices, faces, wlsub.Scheme(window="even", ends=ends), levels=1)
+
+
+def test_a_mesh_refinement_past_the_machine_is_refused_before_it_starts():
+    cube_v = np.array([[-1 + 2 * ((i >> b) & 1) for b in range(3)] for i in range(8)], dtype=float)
+    cube_f = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]]
+    # 20 levels of a cube: 6.6e12 vertices, about 1e15 bytes, past any address space.
+    with pytest.raises(ValueError, match="bytes of memory, more than can be allocated"):
+        wlsub.refine_mesh(cube_v, cube_f, wlsub.Scheme(window="even"), levels=20, max_points=2**62)

@@ -72,3 +72,28 @@ def test_write_errors(tmp_path):
     with pytest.raises(ValueError, match="not finite"):
         wlsub.write_obj(tmp_path / "c.obj", np.array([[0, 0], [np.nan, 1]]))
     assert not (tmp_path / "c.obj").exists()
+
+
+def test_write_obj_refuses_options_that_do_not_apply_and_nets_too_small_for_faces(tmp_path):
+    path = tmp_path / "x.obj"
+    curve = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
+    with pytest.raises(ValueError, match="wrap is for surfaces"):
+        wlsub.write_obj(path, curve, wrap="uv")
+    net = np.zeros((4, 4, 3))
+    with pytest.raises(ValueError, match="closed is for curves"):
+        wlsub.write_obj(path, net, closed=True)
+    # A 2×2 net closed both ways would be four faces on the same four vertices.
+    with pytest.raises(ValueError, match="a surface closed along its rows needs 3 rows at least, got 2"):
+        wlsub.write_obj(path, np.zeros((2, 4, 3)), wrap="u")
+    with pytest.raises(ValueError, match="a surface open along its columns needs 2 columns at least, got 1"):
+        wlsub.write_obj(path, np.zeros((3, 1, 3)))
+    for empty in [np.zeros((0, 2)), np.zeros((0, 3))]:
+        with pytest.raises(ValueError, match="no points to write"):
+            wlsub.write_obj(path, empty)
+        with pytest.raises(ValueError, match="no points to write"):
+            wlsub.write_csv(tmp_path / "x.csv", empty)
+    assert not path.exists()
+    # One point is a vertex without a polyline (a polyline joins two vertices at least).
+    wlsub.write_obj(path, np.array([[1.0, 2.0]]))
+    lines = path.read_text().splitlines()
+    assert lines[0] == "# wlsub refined curve, 1 point" and not any(l.startswith("l") for l in lines)

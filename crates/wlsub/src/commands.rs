@@ -412,6 +412,12 @@ pub fn is_stdio(path: &Path) -> bool {
     path.as_os_str() == "-"
 }
 
+/// Whether `path` is a device, a named pipe or this process's standard output or error
+/// (`/dev/null`, `/dev/stdout`, a FIFO): written to as it is, whatever its name says.
+pub fn is_device_or_pipe(path: &Path) -> bool {
+    wlsub_core::output::is_stream_target(path)
+}
+
 /// The output format: `--format` if given, else the output's extension; CSV on standard output.
 fn output_format(path: &Path, format: Option<&str>) -> Result<OutputFormat> {
     let by_name = if is_stdio(path) {
@@ -475,7 +481,7 @@ fn parse_grid(s: &str) -> Result<(usize, usize)> {
 
 /// `n` and the noun for it: "1 face", "2 faces".
 pub fn counted(n: usize, one: &str, many: &str) -> String {
-    format!("{n} {}", if n == 1 { one } else { many })
+    wlsub_core::error::counted(n as u64, one, many)
 }
 
 /// Points read whatever the budget, so that a small input always gets the refusal that names
@@ -500,6 +506,9 @@ fn input_limits(budget: &memory::Budget, max_points: Option<u64>) -> wio::CsvLim
 /// output file (atomically; nothing is written on error). A net written as CSV is never held
 /// whole: its last level is computed and written a block of rows at a time.
 pub fn refine(args: &RefineArgs) -> Result<()> {
+    if args.grid.is_some() && crate::mesh::is_obj(&args.input) {
+        bail!("--grid is for control nets in CSV; an .obj file is refined as a mesh: drop --grid");
+    }
     let format = output_format(&args.output, args.format.as_deref())?;
     check_not_input(&args.input, &args.output)?;
     let budget = memory::budget(args.max_memory.as_deref())?;
@@ -720,19 +729,12 @@ fn check_finite<const D: usize, const E: usize>(
     refined: &[[f64; D]],
     input: &[[f64; E]],
 ) -> Result<()> {
-    match output::first_non_finite(refined) {
-        Some(i) => Err(overflow_error(i, input)),
-        None => Ok(()),
-    }
+    Ok(wlsub_core::curve::check_finite_refinement(refined, input)?)
 }
 
 /// The error of refined point `index` (from 0) not being finite.
 fn overflow_error<const E: usize>(index: usize, input: &[[f64; E]]) -> anyhow::Error {
-    let largest = input.iter().flatten().fold(0.0f64, |m, c| m.max(c.abs()));
-    anyhow!(
-        "the refinement overflows: refined point {} is not finite, because the data's scale (coordinates up to {largest:e}) is too large for f64 arithmetic; scale the data down",
-        index + 1
-    )
+    wlsub_core::curve::overflow_error(index, input).into()
 }
 
 /// Writes the output file atomically with `write`.

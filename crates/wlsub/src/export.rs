@@ -131,7 +131,8 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         }
         let obj = path
             .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("obj"));
+            .is_some_and(|e| e.eq_ignore_ascii_case("obj"))
+            || crate::commands::is_device_or_pipe(&path);
         if !obj {
             bail!(
                 "a surface exports as OBJ: name the output .obj, not {}",

@@ -305,7 +305,30 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
 const DEFAULT_FIT: &str = "total";
 const DEFAULT_COMBINE: &str = "product";
 
+/// Starts the global thread pool: its usual threads, or the calling thread alone where no
+/// thread can be started (a low process or memory limit), so that the work still runs. The
+/// usual pool is tried as a pool of its own first: a failed global start cannot be retried.
+fn start_thread_pool() -> anyhow::Result<()> {
+    if rayon::ThreadPoolBuilder::new().build().is_ok() {
+        if rayon::ThreadPoolBuilder::new().build_global().is_ok() {
+            return Ok(());
+        }
+    } else if rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .use_current_thread()
+        .build_global()
+        .is_ok()
+    {
+        return Ok(());
+    }
+    anyhow::bail!("cannot start the worker threads (a process or memory limit is too low)")
+}
+
 fn main() -> ExitCode {
+    if let Err(e) = start_thread_pool() {
+        eprintln!("error: {e}");
+        return ExitCode::FAILURE;
+    }
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {

@@ -127,17 +127,66 @@ pub fn budget_from_meminfo(text: Option<&str>) -> Budget {
     }
 }
 
-/// The budget of this run: `--max-memory`, else a share of the machine's memory.
+/// The budget of this run: `--max-memory`, else a share of the machine's memory; in both
+/// cases no more than half the address space left under the process's limit (`ulimit -v`),
+/// where there is one: past it an allocation fails however much memory the machine has.
 pub fn budget(max_memory: Option<&str>) -> Result<Budget> {
-    match max_memory {
-        Some(text) => Ok(Budget {
+    let chosen = match max_memory {
+        Some(text) => Budget {
             bytes: parse_bytes(text)?,
             source: "--max-memory".to_owned(),
-        }),
+        },
         None => {
             let meminfo = std::fs::read_to_string("/proc/meminfo").ok();
-            Ok(budget_from_meminfo(meminfo.as_deref()))
+            budget_from_meminfo(meminfo.as_deref())
         }
+    };
+    let limits = std::fs::read_to_string("/proc/self/limits").ok();
+    let status = std::fs::read_to_string("/proc/self/status").ok();
+    Ok(within_address_space(
+        chosen,
+        limits.as_deref(),
+        status.as_deref(),
+    ))
+}
+
+/// `budget`, or half the address space left under the soft limit of `/proc/self/limits`-style
+/// `limits` (the process using `VmSize` of `/proc/self/status`-style `status`) if that is less.
+pub fn within_address_space(budget: Budget, limits: Option<&str>, status: Option<&str>) -> Budget {
+    let limit = limits.and_then(|text| {
+        let line = text.lines().find(|l| l.starts_with("Max address space"))?;
+        line["Max address space".len()..]
+            .split_whitespace()
+            .next()?
+            .parse::<u64>()
+            .ok()
+    });
+    let Some(limit) = limit else {
+        return budget;
+    };
+    let used = status.and_then(|s| meminfo_bytes(s, "VmSize")).unwrap_or(0);
+    let room = limit.saturating_sub(used) / 2;
+    if room < budget.bytes {
+        Budget {
+            bytes: room,
+            source: "half the address space left under the process's limit (ulimit -v)".to_owned(),
+        }
+    } else {
+        budget
+    }
+}
+
+/// OBJ files read whatever the budget, so that a small cage always gets the refusal that names
+/// the bytes its refinement needs (`--max-memory 1` asks for it).
+pub const ALWAYS_READ_OBJ: u64 = 1 << 20;
+
+/// About what reading an OBJ file of `bytes` holds at its peak: the text (twice where it is
+/// cleaned up) and what `tobj` parses from it (about 2.9× a 43 MB file, measured).
+pub fn obj_read_need(bytes: u64) -> Need {
+    Need {
+        input: u128::from(bytes).saturating_mul(3),
+        output: 0,
+        working: 0,
     }
 }
 
@@ -282,6 +331,37 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
     use wlsub_core::WindowKind;
+
+    #[test]
+    fn an_address_space_limit_bounds_the_budget() {
+        let machine = Budget {
+            bytes: 12 << 30,
+            source: "3/4 of the available memory".to_owned(),
+        };
+        let limits = |v: &str| {
+            format!(
+                "Limit                     Soft Limit           Hard Limit           Units     \n\
+                 Max processes             95000                95000                processes \n\
+                 Max address space         {v:<20} unlimited            bytes     \n"
+            )
+        };
+        let status = "Name:\twlsub\nVmPeak:\t  300000 kB\nVmSize:\t  204800 kB\n";
+        // 1 GiB under `ulimit -v`, 200 MiB of it mapped: half of the 824 MiB left.
+        let b = within_address_space(machine.clone(), Some(&limits("1073741824")), Some(status));
+        assert_eq!(b.bytes, (1073741824 - 204800 * 1024) / 2);
+        assert!(b.source.contains("ulimit -v"), "{}", b.source);
+        // No limit, a limit above the budget, or nothing to read: the budget as it was.
+        for text in [
+            Some(limits("unlimited")),
+            Some(limits("1099511627776000")),
+            None,
+        ] {
+            assert_eq!(
+                within_address_space(machine.clone(), text.as_deref(), Some(status)),
+                machine
+            );
+        }
+    }
 
     #[test]
     fn sizes_parse_with_binary_suffixes() {

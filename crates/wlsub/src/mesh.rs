@@ -8,7 +8,7 @@ use anyhow::{Context, Result, bail};
 use wlsub_core::error::quote_limited;
 use wlsub_core::mesh::analysis::{analyze_ngon, default_analysis_level, ngon_mask};
 use wlsub_core::mesh::obj::{orient_mesh, read_obj, write_mesh_obj};
-use wlsub_core::mesh::refine::{check_finite_refinement, refined_vertex_count};
+use wlsub_core::mesh::refine::check_finite_refinement;
 use wlsub_core::mesh::{MeshScheme, PolyMesh, refine_mesh};
 use wlsub_core::{Combine, RefineOptions, SurfaceFit, SurfaceParams, option_text};
 
@@ -32,45 +32,14 @@ pub fn mesh_scheme(scheme: &SchemeArgs, fit: &str, combine: &str) -> Result<Mesh
     Ok(MeshScheme::new(params)?)
 }
 
-/// The bytes of one chart while a step's stencils are gathered (its vertex and target lists
-/// with their allocations, the shape it points to), counted once per new vertex: a boundary
-/// vertex of one face is a chart of one new vertex.
-const CHART_BYTES: u128 = 160;
-
-/// The bytes a mesh of `vertices` vertices and `corners` face corners holds (positions, corner
-/// lists, face and twin of each corner, one start per face at most, one half-edge per vertex).
-fn mesh_bytes(vertices: u128, corners: u128) -> u128 {
-    vertices
-        .saturating_mul(28)
-        .saturating_add(corners.saturating_mul(16))
-}
-
-/// What refining `mesh` `levels` times by `scheme` holds at its peak: the last step's old
-/// mesh, its stencils if it holds them (per new vertex at most `(2ν + 1)²` entries of 12 bytes,
-/// its start, where it came from, and a chart of its own, [`CHART_BYTES`]) or else the fast
-/// path's quad start of each old corner (4 bytes), the new mesh and its normals.
+/// What refining `mesh` `levels` times by `scheme` holds at its peak
+/// ([`wlsub_core::mesh::memory::mesh_need`]).
 pub fn mesh_need(mesh: &PolyMesh, levels: u32, scheme: &MeshScheme) -> Need {
-    let input = mesh_bytes(mesh.vertices().len() as u128, mesh.corner_count() as u128);
-    if levels == 0 {
-        return Need {
-            input,
-            output: input,
-            working: 0,
-        };
-    }
-    let vertices = |l: u32| refined_vertex_count(mesh, l);
-    let (v_before, v_out) = (vertices(levels - 1), vertices(levels));
-    let (c_before, c_out) = (v_out, vertices(levels + 1));
-    let stencils = if scheme.holds_stencils(levels - 1) {
-        let window = (2 * scheme.window().nu + 1).pow(2) as u128;
-        v_out.saturating_mul(window.saturating_mul(12).saturating_add(24 + CHART_BYTES))
-    } else {
-        c_before.saturating_mul(4)
-    };
+    let need = wlsub_core::mesh::memory::mesh_need(mesh, levels, scheme);
     Need {
-        input,
-        output: mesh_bytes(v_out, c_out).saturating_add(v_out.saturating_mul(24)),
-        working: mesh_bytes(v_before, c_before).saturating_add(stencils),
+        input: need.input,
+        output: need.output,
+        working: need.working,
     }
 }
 
@@ -84,7 +53,16 @@ pub fn refine_obj(
     max_memory: Option<&str>,
     flip: bool,
 ) -> Result<()> {
-    if !is_obj(output) && !crate::commands::is_stdio(output) {
+    if output.is_dir() {
+        bail!(
+            "{} is a folder: name the output .obj file",
+            quote_limited(&output.display().to_string(), 200)
+        );
+    }
+    if !is_obj(output)
+        && !crate::commands::is_stdio(output)
+        && !crate::commands::is_device_or_pipe(output)
+    {
         bail!(
             "a mesh refines to an OBJ file: name the output .obj, not {}",
             quote_limited(&output.display().to_string(), 200)
@@ -94,6 +72,13 @@ pub fn refine_obj(
     let budget = memory::budget(max_memory)?;
     let shown = quote_limited(&input.display().to_string(), 200);
     let file = File::open(input).with_context(|| format!("cannot open {shown}"))?;
+    if let Ok(meta) = file.metadata()
+        && meta.len() > memory::ALWAYS_READ_OBJ
+    {
+        memory::obj_read_need(meta.len())
+            .check(&budget)
+            .with_context(|| format!("cannot read {shown}"))?;
+    }
     let mesh = read_obj(std::io::BufReader::new(file)).with_context(|| shown.clone())?;
     mesh_need(&mesh, opts.levels, scheme).check(&budget)?;
     let mut fine = refine_mesh(scheme, &mesh, opts)?;

@@ -533,3 +533,52 @@ fn export_keeps_its_project_and_reports_a_full_stdout() {
     );
     assert_eq!(std::fs::read_to_string(&file).expect("kept"), "kept");
 }
+
+#[test]
+fn default_names_of_two_schemes_are_two_files() {
+    // The schemes of a preset, exported into one folder under their whole names.
+    let dir = TempDir::new("default-names");
+    let folder = dir.path("out");
+    std::fs::create_dir_all(&folder).expect("folder");
+    let slash = format!("{}/", s(&folder));
+    for scheme in ["0", "1"] {
+        export_ok(&[
+            "--preset",
+            "pentagonal-prism",
+            "--scheme",
+            scheme,
+            "-o",
+            &slash,
+        ]);
+    }
+    let mut names: Vec<String> = std::fs::read_dir(&folder)
+        .expect("list")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names.len(), 2, "{names:?}");
+    assert!(
+        names.contains(
+            &"pentagonal-prism-LS-mesh-uniform-2x2-face-window-total-degree-1.obj".into()
+        ),
+        "{names:?}"
+    );
+    // Names too long to keep whole keep their first words and a hash of all of them.
+    let long = "a very long scheme name whose words run on past what a file name keeps, then";
+    let (a, b) = (
+        files::default_export_name("project", Some(&format!("{long} one")), "obj"),
+        files::default_export_name("project", Some(&format!("{long} two")), "obj"),
+    );
+    assert_ne!(a, b);
+    for name in [&a, &b] {
+        assert!(
+            name.starts_with("project-a-very-long-scheme-name"),
+            "{name}"
+        );
+        assert!(name.chars().count() <= 80 + 9 + 4, "{name}");
+    }
+    assert_eq!(
+        files::default_export_name("torus", Some("WLS (inverse)"), "obj"),
+        "torus-WLS-inverse.obj"
+    );
+}

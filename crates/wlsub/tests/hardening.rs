@@ -383,12 +383,12 @@ fn counts_and_subcommands_say_what_is_wrong_with_them() {
     std::fs::copy(cube, &unnamed).expect("copy");
     fails(
         &["refine", s(&unnamed), "-o", "never-written.csv"],
-        "this is an OBJ file, not CSV: name it .obj",
+        "this is OBJ, not CSV: a mesh is read from a file whose name ends in .obj",
         &out,
     );
     fails(
         &["refine", cube, "--grid", "2x4", "-o", "never-written.csv"],
-        "this is an OBJ file, not CSV",
+        "--grid is for control nets in CSV; an .obj file is refined as a mesh: drop --grid",
         &out,
     );
     fails(
@@ -813,4 +813,93 @@ fn reading_stops_at_the_points_the_budget_holds() {
         "400M",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn a_process_limit_that_allows_no_threads_runs_the_work_on_the_calling_thread() {
+    // Only root can run the binary as another user under a process limit that user is at.
+    let root = std::process::Command::new("id")
+        .arg("-u")
+        .output()
+        .is_ok_and(|o| o.stdout == b"0\n");
+    let setpriv = std::process::Command::new("setpriv")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !(root && setpriv) {
+        eprintln!("skipped: needs root and setpriv");
+        return;
+    }
+    let dir = TempDir::new("no-threads");
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&dir.0, std::fs::Permissions::from_mode(0o777)).expect("chmod");
+    let cube = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/meshes/cube.obj");
+    let (limited, free) = (dir.path("limited.obj"), dir.path("free.obj"));
+    // One process for the user: the process itself, no thread more.
+    let o = std::process::Command::new("bash")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -u 1 && exec setpriv --reuid=65534 --regid=65534 --clear-groups \"$0\" refine {cube} -o {} --levels 2",
+            s(&limited)
+        ))
+        .arg(env!("CARGO_BIN_EXE_wlsub"))
+        .output()
+        .expect("run");
+    assert!(o.status.success(), "{:?}: {}", o.status, stderr(&o));
+    let o = wlsub(&["refine", cube, "-o", s(&free), "--levels", "2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(&limited).expect("limited"),
+        std::fs::read(&free).expect("free")
+    );
+}
+
+#[test]
+fn an_address_space_limit_is_a_budget_not_an_abort() {
+    let dir = TempDir::new("address-space");
+    let cube = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/meshes/cube.obj");
+    let cage = dir.path("cage.obj");
+    let o = wlsub(&["refine", cube, "-o", s(&cage), "--levels", "5"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // 5 more levels are 6.3M vertices, about 1 GB: more than a 500 MB address space holds.
+    let out = dir.path("fine.obj");
+    let o = std::process::Command::new("bash")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -v 500000 && exec \"$0\" refine {} -o {} --levels 5",
+            s(&cage),
+            s(&out)
+        ))
+        .arg(env!("CARGO_BIN_EXE_wlsub"))
+        .output()
+        .expect("run");
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{:?}: {err}", o.status);
+    assert!(err.starts_with("error: this refinement needs "), "{err}");
+    assert!(err.contains("ulimit -v"), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(!out.exists());
+    // Reading a cage of more than 1 MiB holds about three times its bytes, checked before it
+    // is read.
+    let big = dir.path("big.obj");
+    let o = wlsub(&["refine", cube, "-o", s(&big), "--levels", "6"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let cage = big;
+    let bytes = std::fs::metadata(&cage).expect("size").len();
+    assert!(bytes > 1 << 20, "{bytes}");
+    let budget = format!("{}", bytes * 2);
+    let o = wlsub(&[
+        "refine",
+        s(&cage),
+        "-o",
+        s(&out),
+        "--levels",
+        "0",
+        "--max-memory",
+        &budget,
+    ]);
+    let err = stderr(&o);
+    assert!(err.starts_with("error: cannot read "), "{err}");
+    assert!(err.contains(&format!("input {} bytes", bytes * 3)), "{err}");
+    assert!(!out.exists());
 }

@@ -593,3 +593,50 @@ fn level_ranges_past_the_last_level_are_one_line() {
         std::fs::remove_file(&out).expect("remove");
     }
 }
+
+#[test]
+fn meshes_and_curves_write_to_devices_and_pipes_whatever_their_names() {
+    let cube = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/meshes/cube.obj");
+    let circle = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/data/circle8.csv");
+    // The test's standard output is a pipe: `/dev/stdout` leads to it through `/proc`.
+    let o = wlsub(&["refine", cube, "-o", "/dev/stdout", "--levels", "1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.starts_with("# wlsub refined mesh, 24 vertices, 26 faces"),
+        "{text}"
+    );
+    assert_eq!(text.lines().filter(|l| l.starts_with("f ")).count(), 26);
+    let o = wlsub(&["refine", cube, "-o", "/dev/null", "--levels", "1"]);
+    assert!(o.status.success() && o.stdout.is_empty(), "{}", stderr(&o));
+    let o = wlsub(&["export", "--preset", "cube", "-o", "/dev/null"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let args = [
+        "refine",
+        circle,
+        "-o",
+        "/dev/stdout",
+        "--format",
+        "csv",
+        "--closed",
+        "--levels",
+        "1",
+    ];
+    let o = wlsub(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 16);
+    // A folder is not an output file.
+    let o = wlsub(&[
+        "refine",
+        cube,
+        "-o",
+        env!("CARGO_MANIFEST_DIR"),
+        "--levels",
+        "1",
+    ]);
+    assert!(
+        stderr(&o).contains("is a folder: name the output .obj file"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -83,7 +83,9 @@ pub const MAX_SAMPLES: usize = 1 << 22;
 /// Limits on the work done by [`analyze`].
 ///
 /// The work is capped deterministically (by product length, by a fixed multiply-add budget and
-/// by `limit_levels`); `time_budget` is only a safety net. When it cuts the computation short,
+/// by `limit_levels`); `time_budget` is only a safety net, by default 10 s, far above the
+/// capped work (at most about 0.2 s for the schemes the options make on a 2-core machine), so
+/// that a loaded machine gets the same bounds. When it cuts the computation short,
 /// [`Analysis::budget_exhausted`] is set and the bounds are still valid, only looser.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AnalysisOptions {
@@ -102,7 +104,7 @@ impl Default for AnalysisOptions {
     fn default() -> Self {
         AnalysisOptions {
             max_product_length: 40,
-            time_budget: Duration::from_millis(600),
+            time_budget: Duration::from_secs(10),
             limit_levels: 24,
         }
     }

@@ -19,7 +19,9 @@
 pub mod analysis;
 pub mod chart;
 mod marks;
+pub mod memory;
 pub mod obj;
+pub mod orient;
 pub mod refine;
 pub mod shapes;
 pub mod stencil;
@@ -189,6 +191,7 @@ impl PolyMesh {
         validate_faces(&vertices, &face_start, &corners, names)?;
         orient_faces(vertices.len(), &face_start, &mut corners, names)?;
         let conn = Connectivity::build(vertices.len(), &face_start, &corners, names)?;
+        check_two_face_vertices(&face_start, &corners, &conn, names)?;
         let closed = conn.twin.iter().all(|&t| t != NONE);
         Ok(PolyMesh {
             vertices,
@@ -429,9 +432,17 @@ impl PolyMesh {
 
     /// Reverses every face's winding (the surface faces the other way).
     pub fn reverse_winding(&mut self) {
+        self.reverse_faces(|_| true);
+    }
+
+    /// Reverses the corner order of the faces `which` picks (whole connected pieces, or the
+    /// windings stop agreeing).
+    pub(crate) fn reverse_faces(&mut self, which: impl Fn(usize) -> bool) {
         for f in 0..self.face_count() {
-            let r = self.face_range(f);
-            self.corners[r].reverse();
+            if which(f) {
+                let r = self.face_range(f);
+                self.corners[r].reverse();
+            }
         }
         // Built again when next asked for.
         self.conn = OnceLock::new();
@@ -514,6 +525,48 @@ fn validate_faces(
             (names.vertex)(v as u32),
             isolated_count(count)
         )));
+    }
+    Ok(())
+}
+
+/// Refuses an interior vertex of only two faces: the split would make its vertex face a face of
+/// two sides (a polygon mesh has none). Two faces that repeat each other (a "pillow") have only
+/// such vertices, and are named as that.
+fn check_two_face_vertices(
+    face_start: &[u32],
+    corners: &[u32],
+    conn: &Connectivity,
+    names: Names<'_>,
+) -> Result<(), SchemeError> {
+    for (v, &start) in conn.vertex_out.iter().enumerate() {
+        let t = conn.twin[prev_corner(face_start, &conn.face_of, start) as usize];
+        if t == NONE || t == start {
+            continue;
+        }
+        // Closed after two faces: the second face's half-edge leads back to the first.
+        if conn.twin[prev_corner(face_start, &conn.face_of, t) as usize] != start {
+            continue;
+        }
+        let (f, g) = (conn.face_of[start as usize], conn.face_of[t as usize]);
+        let (f, g) = (f.min(g), f.max(g));
+        let sorted = |f: u32| {
+            let mut c = corners
+                [face_start[f as usize] as usize..face_start[f as usize + 1] as usize]
+                .to_vec();
+            c.sort_unstable();
+            c
+        };
+        let (a, b) = ((names.face)(f), (names.face)(g));
+        return Err(invalid(if sorted(f) == sorted(g) {
+            format!("faces {a} and {b} have the same corners: a mesh has each face once")
+        } else {
+            format!(
+                "vertex {} is inside the mesh with only two faces about it (faces {a} and {b}): the \
+                 split would make a face of two sides there; remove the vertex (join its two edges) \
+                 first",
+                (names.vertex)(v as u32)
+            )
+        }));
     }
     Ok(())
 }

@@ -9,9 +9,8 @@ use thiserror::Error;
 
 use super::{Names, PolyMesh};
 use crate::error::SchemeError;
-use crate::orient::{centroid_flux, vector_area};
 use crate::output::{write_lines, write_vectors};
-use crate::vec3::{cross, dot, sub};
+use crate::vec3::{cross, sub};
 
 /// The largest OBJ file read, in bytes.
 pub const MAX_OBJ_BYTES: u64 = 1 << 30;
@@ -350,6 +349,8 @@ pub fn read_obj<R: Read>(reader: R) -> Result<PolyMesh, MeshReadError> {
     };
     // The faces' own faults first: a degenerate face may be what leaves a vertex unused.
     let mesh = PolyMesh::new_named(vertices, &faces, names).map_err(MeshReadError::Mesh)?;
+    // What no refinement takes is refused here, where the file's numbers name it.
+    super::refine::check_neighbourhoods(&mesh, names).map_err(MeshReadError::Mesh)?;
     // Fewer vertices read than written: some no face uses, or vertices of several objects
     // joined where they coincide (which is no fault).
     if vertex_lines(&bytes) > mesh.vertices().len() {
@@ -546,38 +547,7 @@ impl LocalNormals {
     }
 }
 
-/// Whether the mesh faces outward or up; `None` when it cannot tell (a degenerate mesh).
-///
-/// As [`crate::orient`] for grids: the flux `Σ_t (x_t − m)·A_t` of the position about the area
-/// centroid is positive when the faces look away from the inside (`3V` on a closed mesh, and
-/// positive for an open box or a bowl whose faces look out); where it vanishes against the
-/// area (a flat sheet) the total vector area's `z`, or its largest component, must be positive.
-pub fn faces_outward(mesh: &PolyMesh) -> Option<bool> {
-    let triangles = mesh.triangles();
-    let flux = centroid_flux(mesh.vertices(), &triangles);
-    let area: f64 = triangles
-        .iter()
-        .map(|t| {
-            let p = |i: usize| mesh.vertices()[t[i] as usize];
-            let c = cross(sub(p(1), p(0)), sub(p(2), p(0)));
-            0.5 * dot(c, c).sqrt()
-        })
-        .sum();
-    if mesh.is_closed() || flux.abs() > 1e-6 * area.powf(1.5) {
-        return (flux != 0.0 && flux.is_finite()).then_some(flux > 0.0);
-    }
-    crate::orient::faces_up(vector_area(mesh.vertices(), &triangles))
-}
-
-/// Turns the mesh over where it faces inward (or down), then once more when `flip`; returns
-/// whether it was turned.
-pub fn orient_mesh(mesh: &mut PolyMesh, flip: bool) -> bool {
-    let turn = (faces_outward(mesh) == Some(false)) != flip;
-    if turn {
-        mesh.reverse_winding();
-    }
-    turn
-}
+pub use super::orient::orient_mesh;
 
 /// Writes `mesh` as OBJ: `v` lines, one unit `vn` per vertex (from [`vertex_normals`]) and
 /// `f v//vn` faces as wound (orient first with [`orient_mesh`]).

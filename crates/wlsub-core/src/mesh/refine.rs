@@ -275,10 +275,12 @@ impl MeshScheme {
             })
             .collect();
         let n = mesh.corner_count();
-        let mut slot = vec![(u32::MAX, 0u32); n];
+        let mut slot = crate::curve::buffer(n)?;
+        slot.resize(n, (u32::MAX, 0u32));
         let mut shapes = Vec::with_capacity(charts.len());
         let mut vertices = Vec::with_capacity(charts.len());
-        let mut rows: Vec<(u32, u32)> = vec![(u32::MAX, 0); n];
+        let mut rows: Vec<(u32, u32)> = crate::curve::buffer(n)?;
+        rows.resize(n, (u32::MAX, 0));
         for r in charts {
             match r? {
                 Entry::Chart(verts, targets, shape) => {
@@ -485,16 +487,24 @@ pub fn refined_vertex_count(mesh: &PolyMesh, levels: u32) -> u128 {
 /// took 4 s, a 1000-gon half a minute, a vertex of 10 000 faces gigabytes).
 pub const MAX_NEIGHBOURHOOD: usize = 256;
 
-fn check_levels(mesh: &PolyMesh, opts: &RefineOptions) -> Result<(), SchemeError> {
+fn check_levels(
+    scheme: &MeshScheme,
+    mesh: &PolyMesh,
+    opts: &RefineOptions,
+) -> Result<(), SchemeError> {
     if opts.levels > 0 {
-        check_neighbourhoods(mesh)?;
+        check_neighbourhoods(mesh, super::Names::NUMBERS)?;
     }
-    crate::curve::check_points(refined_vertex_count(mesh, opts.levels), opts)
+    crate::curve::check_points(refined_vertex_count(mesh, opts.levels), opts)?;
+    super::memory::check_memory(mesh, opts.levels, scheme)
 }
 
 /// Refuses a face of more than [`MAX_NEIGHBOURHOOD`] sides, or a vertex of more faces about it,
-/// naming the first one (counted from 1).
-fn check_neighbourhoods(mesh: &PolyMesh) -> Result<(), SchemeError> {
+/// naming the first one by `names`.
+pub(crate) fn check_neighbourhoods(
+    mesh: &PolyMesh,
+    names: super::Names<'_>,
+) -> Result<(), SchemeError> {
     if let Some((f, face)) = mesh
         .faces()
         .enumerate()
@@ -503,7 +513,7 @@ fn check_neighbourhoods(mesh: &PolyMesh) -> Result<(), SchemeError> {
         return Err(SchemeError::InvalidInput(format!(
             "face {} has {} sides, more than the {MAX_NEIGHBOURHOOD} a mesh refines with: split it \
              into smaller faces first",
-            f + 1,
+            (names.face)(f as u32),
             face.len()
         )));
     }
@@ -521,7 +531,7 @@ fn check_neighbourhoods(mesh: &PolyMesh) -> Result<(), SchemeError> {
         return Err(SchemeError::InvalidInput(format!(
             "vertex {} is a corner of {k} faces, more than the {MAX_NEIGHBOURHOOD} a mesh refines \
              with: split the faces around it first",
-            v + 1
+            (names.vertex)(v as u32)
         )));
     }
     Ok(())
@@ -549,7 +559,7 @@ pub fn refine_mesh(
     mesh: &PolyMesh,
     opts: &RefineOptions,
 ) -> Result<PolyMesh, SchemeError> {
-    check_levels(mesh, opts)?;
+    check_levels(scheme, mesh, opts)?;
     let mut current: Option<PolyMesh> = None;
     for step in 0..opts.levels {
         let from = current.as_ref().unwrap_or(mesh);
@@ -646,7 +656,7 @@ impl MeshRefinement {
         mesh: &PolyMesh,
         opts: &RefineOptions,
     ) -> Result<Self, SchemeError> {
-        check_levels(mesh, opts)?;
+        check_levels(scheme, mesh, opts)?;
         let mut levels = vec![mesh.clone()];
         let mut stencils = Vec::new();
         let mut dependents = Vec::new();

@@ -486,7 +486,8 @@ fn windings_are_made_to_agree_and_a_moebius_strip_is_refused() {
 
 #[test]
 fn a_face_of_a_hundred_thousand_corners_is_checked_in_one_pass() {
-    // A pillow: the same 100 000-gon on both sides, a closed mesh of two faces.
+    // A pillow: the same 100 000-gon on both sides, a closed mesh of two faces, refused for
+    // its vertices of two faces (the split would make faces of two sides).
     let n = 100_000u32;
     let ring: Vec<[f64; 3]> = (0..n)
         .map(|i| {
@@ -496,9 +497,13 @@ fn a_face_of_a_hundred_thousand_corners_is_checked_in_one_pass() {
         .collect();
     let top: Vec<u32> = (0..n).collect();
     let bottom: Vec<u32> = (0..n).rev().collect();
-    let pillow = PolyMesh::new(ring.clone(), &[top.clone(), bottom]).expect("pillow");
-    assert!(pillow.is_closed());
-    assert_eq!(pillow.euler_characteristic(), 2);
+    let e = PolyMesh::new(ring.clone(), &[top.clone(), bottom])
+        .expect_err("pillow")
+        .to_string();
+    assert_eq!(
+        e,
+        "faces 1 and 2 have the same corners: a mesh has each face once"
+    );
     let mut twice = top;
     twice[n as usize - 1] = 7;
     let e = PolyMesh::new(ring, &[twice])
@@ -1159,5 +1164,201 @@ fn vertex_normals_hold_at_extreme_scales() {
         let fresh = super::obj::vertex_normals(&moved);
         let bits = |v: &[[f64; 3]]| v.iter().map(|n| n.map(f64::to_bits)).collect::<Vec<_>>();
         assert_eq!(bits(&normals), bits(&fresh), "scale {scale:e}");
+    }
+}
+
+#[test]
+fn a_refinement_past_any_address_space_is_refused_before_it_starts() {
+    let scheme = MeshScheme::new(params(WindowKind::Even, 2, 2)).expect("scheme");
+    // 20 levels of the cube: 6.6e12 vertices, about 1e15 bytes (the address space is 2^47).
+    let opts = RefineOptions::default()
+        .with_levels(20)
+        .with_max_points(u64::MAX);
+    let need = super::memory::mesh_need(&shapes::cube(), 20, &scheme).total();
+    assert!(need > 1 << 47, "{need}");
+    for result in [
+        refine_mesh(&scheme, &shapes::cube(), &opts).map(|_| ()),
+        MeshRefinement::new(&scheme, &shapes::cube(), &opts).map(|_| ()),
+    ] {
+        match result {
+            Err(SchemeError::OutOfMemory { bytes }) => assert_eq!(bytes, need),
+            other => panic!("{other:?}"),
+        }
+    }
+    // What fits is refined as before: the corners of the first level's 6 + 12 quads and 8
+    // triangles.
+    let opts = RefineOptions::default().with_levels(2);
+    assert_eq!(
+        refine_mesh(&scheme, &shapes::cube(), &opts)
+            .expect("refine")
+            .vertices()
+            .len(),
+        18 * 4 + 8 * 3
+    );
+}
+
+#[test]
+fn a_face_given_twice_or_a_vertex_inside_two_faces_is_refused() {
+    let square = vec![
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [0.0, 1.0, 0.0],
+    ];
+    // The same square twice, either way round: every vertex is inside two faces.
+    for second in [vec![0, 1, 2, 3], vec![3, 2, 1, 0]] {
+        let err = PolyMesh::new(square.clone(), &[vec![0, 1, 2, 3], second]).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "faces 1 and 2 have the same corners: a mesh has each face once"
+        );
+    }
+    // The cube with its first edge split by a vertex: a pentagon and a pentagon meet there.
+    let cube = shapes::cube();
+    let mut vertices = cube.vertices().to_vec();
+    let (a, b) = (cube.face(0)[0], cube.face(0)[1]);
+    vertices.push(std::array::from_fn(|d| {
+        (vertices[a as usize][d] + vertices[b as usize][d]) / 2.0
+    }));
+    let mut faces: Vec<Vec<u32>> = cube.faces().map(<[u32]>::to_vec).collect();
+    for face in &mut faces {
+        let n = face.len();
+        if let Some(k) = (0..n).find(|&k| {
+            let (p, q) = (face[k], face[(k + 1) % n]);
+            (p, q) == (a, b) || (p, q) == (b, a)
+        }) {
+            face.insert(k + 1, 8);
+        }
+    }
+    let err = PolyMesh::new(vertices, &faces).unwrap_err().to_string();
+    assert!(
+        err.starts_with("vertex 9 is inside the mesh with only two faces about it (faces "),
+        "{err}"
+    );
+    // A boundary vertex of two faces (an open strip's middle) is fine.
+    let strip = PolyMesh::new(
+        (0..6)
+            .map(|i| [(i / 2) as f64, (i % 2) as f64, 0.0])
+            .collect(),
+        &[vec![0, 2, 3, 1], vec![2, 4, 5, 3]],
+    );
+    assert!(strip.is_ok(), "{strip:?}");
+}
+
+#[test]
+fn an_obj_past_the_neighbourhood_limit_is_refused_by_its_own_numbers() {
+    // A fan of 300 triangles about its last vertex: the reader numbers vertices in the order
+    // the faces first use them, so the apex is its 3rd; the message names the file's 301st.
+    let n = 300;
+    let mut obj = String::new();
+    for i in 0..n {
+        let t = std::f64::consts::TAU * i as f64 / n as f64;
+        obj += &format!("v {} {} 0\n", t.cos(), t.sin());
+    }
+    obj += "v 0 0 0.2\n";
+    for i in 0..n {
+        obj += &format!("f {} {} {}\n", i + 1, (i + 1) % n + 1, n + 1);
+    }
+    let e = read_obj(obj.as_bytes()).expect_err("fan").to_string();
+    assert!(
+        e.starts_with("vertex 301 (line 301) is a corner of 300 faces, more than the 256"),
+        "{e}"
+    );
+}
+
+/// Each connected piece is oriented on its own: side by side both outward, a cavity inward,
+/// a bumpy sheet up.
+#[test]
+fn pieces_are_oriented_each_on_its_own() {
+    let cube = shapes::cube();
+    // Two pieces of one mesh: `b` scaled by `scale` and moved by `shift`, wound backwards if
+    // `reversed`.
+    let two = |scale: f64, shift: f64, reversed: bool| -> PolyMesh {
+        let mut vertices = cube.vertices().to_vec();
+        vertices.extend(
+            cube.vertices()
+                .iter()
+                .map(|p| [p[0] * scale + shift, p[1] * scale, p[2] * scale]),
+        );
+        let mut faces: Vec<Vec<u32>> = cube.faces().map(<[u32]>::to_vec).collect();
+        for face in cube.faces() {
+            let mut f: Vec<u32> = face.iter().map(|&v| v + 8).collect();
+            if reversed {
+                f.reverse();
+            }
+            faces.push(f);
+        }
+        PolyMesh::new(vertices, &faces).expect("two cubes")
+    };
+    // The signed volume of the faces on vertices `range` (a closed piece's, by the divergence
+    // theorem: positive when it faces outward).
+    let volume = |m: &PolyMesh, range: std::ops::Range<u32>| -> f64 {
+        let p = |v: u32| m.vertices()[v as usize];
+        m.faces()
+            .filter(|f| range.contains(&f[0]))
+            .flat_map(|f| (1..f.len() - 1).map(move |k| (f[0], f[k], f[k + 1])))
+            .map(|(a, b, c)| {
+                let (a, b, c) = (p(a), p(b), p(c));
+                (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+                    + a[2] * (b[0] * c[1] - b[1] * c[0]))
+                    / 6.0
+            })
+            .sum()
+    };
+    for (scale, shift, reversed, want) in [
+        // Side by side, the second wound backwards: both outward (total volume 0 before).
+        (1.0, 5.0, true, [8.0, 8.0]),
+        (0.25, 5.0, true, [8.0, 0.125]),
+        // A cavity, given outward or inward: it faces into the shell.
+        (0.5, 0.0, false, [8.0, -1.0]),
+        (0.5, 0.0, true, [8.0, -1.0]),
+    ] {
+        for flip in [false, true] {
+            let mut m = two(scale, shift, reversed);
+            orient_mesh(&mut m, flip);
+            let sign = if flip { -1.0 } else { 1.0 };
+            let got = [volume(&m, 0..8), volume(&m, 8..16)];
+            for (g, w) in got.iter().zip(want) {
+                assert!(
+                    (g - sign * w).abs() < 1e-12,
+                    "{scale} {shift} {reversed} {flip}: {got:?}"
+                );
+            }
+        }
+    }
+    // A sheet with bumps of 1/400 of its size faces up, either way it is given.
+    let n = 5;
+    let points: Vec<[f64; 3]> = (0..n * n)
+        .map(|i| {
+            let (x, y) = ((i / n) as f64, (i % n) as f64);
+            [x, y, 0.01 * x.sin() * y.cos()]
+        })
+        .collect();
+    for turn in [false, true] {
+        let mut sheet = shapes::grid_mesh(n, n, points.clone(), false, false).expect("sheet");
+        if turn {
+            sheet.reverse_winding();
+        }
+        orient_mesh(&mut sheet, false);
+        let z: f64 = super::obj::vertex_normals(&sheet)
+            .iter()
+            .map(|v| v[2])
+            .sum();
+        assert!(z > 0.9 * (n * n) as f64, "{turn}: {z}");
+    }
+    // An open box faces outward: its normals point away from its centre.
+    let mut open = shapes::open_box();
+    open.reverse_winding();
+    orient_mesh(&mut open, false);
+    let centre: [f64; 3] = std::array::from_fn(|d| {
+        open.vertices().iter().map(|p| p[d]).sum::<f64>() / open.vertices().len() as f64
+    });
+    for (p, v) in open
+        .vertices()
+        .iter()
+        .zip(super::obj::vertex_normals(&open))
+    {
+        let out: f64 = (0..3).map(|d| (p[d] - centre[d]) * v[d]).sum();
+        assert!(out > 0.0, "{p:?} {v:?}");
     }
 }

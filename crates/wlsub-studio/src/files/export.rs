@@ -498,8 +498,15 @@ pub fn save_png(path: &Path, image: &egui::ColorImage) -> Result<(), FileError> 
     write_atomic(path, |w| w.write_all(&encoded)).map_err(io_err(path))
 }
 
+/// The most characters of an export name's words; a longer name is cut and told apart by a
+/// hash of all its words.
+const EXPORT_STEM_CHARS: usize = 80;
+
 /// A file name for an export: the project's name, the scheme's and the extension, with
 /// anything that is not a letter or a digit made a dash (`torus-WLS-inverse-distance.obj`).
+/// Names past [`EXPORT_STEM_CHARS`] keep their first words and end in eight hex digits of a
+/// hash of the whole name, so that two schemes whose names differ only at the end do not get
+/// the same file.
 pub fn default_export_name(project: &str, scheme: Option<&str>, extension: &str) -> String {
     let mut words = Vec::new();
     for part in std::iter::once(project).chain(scheme) {
@@ -509,18 +516,24 @@ pub fn default_export_name(project: &str, scheme: Option<&str>, extension: &str)
                 .map(str::to_owned),
         );
     }
+    let whole = words.join("-");
     let mut stem = String::new();
-    for w in words {
-        if stem.chars().count() + w.chars().count() > 60 {
+    for w in &words {
+        if stem.chars().count() + w.chars().count() > EXPORT_STEM_CHARS {
+            // FNV-1a: the same digits on every machine and release.
+            let hash = whole.bytes().fold(0x811c_9dc5u32, |h, b| {
+                (h ^ u32::from(b)).wrapping_mul(0x0100_0193)
+            });
+            stem.push_str(&format!("-{hash:08x}"));
             break;
         }
         if !stem.is_empty() {
             stem.push('-');
         }
-        stem.push_str(&w);
+        stem.push_str(w);
     }
-    if stem.is_empty() {
-        stem.push_str("export");
+    if stem.is_empty() || stem.starts_with('-') {
+        stem.insert_str(0, "export");
     }
     format!("{stem}.{extension}")
 }
