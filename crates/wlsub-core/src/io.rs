@@ -185,7 +185,7 @@ impl Default for CsvLimits {
 /// Whether a first line of content is an OBJ statement (`o`, `g`, `v`, `vn`, `vt`, `f`,
 /// `mtllib`, `usemtl`, `s` followed by a space, and no comma): no CSV point line starts with
 /// a letter and a space.
-fn looks_like_obj(content: &str) -> bool {
+pub fn looks_like_obj(content: &str) -> bool {
     const KEYS: [&str; 9] = ["o", "g", "v", "vn", "vt", "f", "mtllib", "usemtl", "s"];
     !content.contains(',')
         && content

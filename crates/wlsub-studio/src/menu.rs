@@ -224,16 +224,24 @@ pub fn menu_bar_ui(ui: &mut egui::Ui, state: &MenuState<'_>) -> Vec<MenuAction> 
                 out.push(MenuAction::Redo);
             }
             ui.separator();
+            // Curve points: on the Surfaces tab they are out of sight.
+            let curves = state.workspace == Workspace::Curves;
             if ui
                 .add_enabled(
-                    state.has_selection,
+                    curves && state.has_selection,
                     egui::Button::new("Delete selected points").shortcut_text("Del"),
                 )
                 .clicked()
             {
                 out.push(MenuAction::DeleteSelection);
             }
-            if item(ui, "Select all points", "Ctrl+A") {
+            if ui
+                .add_enabled(
+                    curves,
+                    egui::Button::new("Select all points").shortcut_text("Ctrl+A"),
+                )
+                .clicked()
+            {
                 out.push(MenuAction::SelectAll);
             }
         });

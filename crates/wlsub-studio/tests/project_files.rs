@@ -62,7 +62,18 @@ fn files_that_are_not_projects_say_what_they_are() {
     let dir = std::env::temp_dir().join(format!("wlsub-not-projects-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("dir");
     let preset = include_str!("../../../assets/presets/default.json");
-    let cases: [(&str, Vec<u8>, &str); 5] = [
+    let cube = include_str!("../../../assets/meshes/cube.obj");
+    let cases: [(&str, Vec<u8>, &str); 7] = [
+        (
+            "cube.obj",
+            cube.as_bytes().to_vec(),
+            "this is an OBJ file, not a project: File › Import mesh (OBJ)",
+        ),
+        (
+            "points.csv",
+            b"# x,y\n0,0\n1,2.5\n".to_vec(),
+            "these are CSV points, not a project: File › Import points (CSV)",
+        ),
         (
             "image.json",
             b"\x89PNG\r\n\x1a\n\0\0\0\rIHDR".to_vec(),

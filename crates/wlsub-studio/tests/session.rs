@@ -7,7 +7,7 @@ mod common;
 use egui::accesskit::Role;
 use egui::{Event, Key, Modifiers, Vec2};
 use egui_kittest::Harness;
-use egui_kittest::kittest::Queryable;
+use egui_kittest::kittest::{NodeT, Queryable};
 use wlsub_studio::document::Workspace;
 use wlsub_studio::{AppConfig, Document, StudioApp, StudioOptions};
 
@@ -771,4 +771,69 @@ fn undoing_a_mesh_import_frames_the_net_again() {
     h.run();
     assert!(h.state().document().surfaces.mesh.is_none());
     assert_eq!(in_view(&h), n, "the restored net is not framed");
+}
+
+/// The button a question shows with the focus ring is the one Return presses, after one, two
+/// or three Tabs in a session that typed into the panel first.
+#[test]
+fn return_presses_the_button_the_focus_ring_is_on() {
+    let labels = ["Save", "Discard", "Cancel"];
+    for tabs in 1..=3 {
+        let mut h = harness();
+        // A session in use: the focus was last in the side panel.
+        edit_nu(&mut h, 2.0);
+        let edited = h.state().document().clone();
+        h.key_press_modifiers(Modifiers::COMMAND, Key::N);
+        h.run();
+        assert!(h.state().asking_to_save());
+        let mut ringed = None;
+        for _ in 0..tabs {
+            h.key_press(Key::Tab);
+            h.run();
+            let focused: Vec<&str> = labels
+                .into_iter()
+                .filter(|l| {
+                    h.get_by_role_and_label(Role::Button, l)
+                        .accesskit_node()
+                        .is_focused()
+                })
+                .collect();
+            assert_eq!(
+                focused.len(),
+                1,
+                "after a Tab one button shows the focus: {focused:?}"
+            );
+            ringed = Some(focused[0]);
+        }
+        h.key_press(Key::Enter);
+        h.run();
+        match ringed {
+            Some("Save") => assert!(h.state().file_dialog_open(), "Save asks for a name"),
+            Some("Discard") => assert_ne!(h.state().document(), &edited),
+            Some("Cancel") => {
+                assert!(!h.state().asking_to_save());
+                assert_eq!(h.state().document(), &edited);
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+}
+
+/// Ctrl+A and Del are for curve points: on the Surfaces tab they leave the curves alone.
+#[test]
+fn select_all_and_delete_on_the_surfaces_tab_leave_the_hidden_curves() {
+    let mut h = harness();
+    let curves = h.state().document().curves.clone();
+    assert!(curves.iter().any(|c| c.points.len() > 2));
+    h.get_by_label("Surfaces").click();
+    h.run();
+    assert_eq!(h.state().workspace(), Workspace::Surfaces);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.run();
+    for key in [Key::Delete, Key::Backspace] {
+        h.key_press(key);
+        h.run();
+    }
+    assert_eq!(h.state().document().curves, curves);
+    assert!(!h.state().editor().can_undo(), "nothing was done");
 }

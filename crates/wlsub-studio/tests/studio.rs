@@ -725,6 +725,20 @@ fn switching_the_surface_scheme_changes_the_vertex_counts() {
     h.run();
     assert!(h.query_by_label_contains("Not applied: ").is_none());
     assert_eq!(h.state().document().surfaces.schemes[0].levels, 3);
+
+    // So does a window wider than the editor fits live (ν = 1e308 became 32 and froze it).
+    let valid = h.state().document().surfaces.schemes[0].clone();
+    h.get_by_role_and_label(Role::SpinButton, "surface ν")
+        .set_value_accesskit(1e308);
+    h.run();
+    assert_eq!(h.state().document().surfaces.schemes[0], valid);
+    assert!(
+        h.query_by_label_contains("Not applied: at most ν = 8 for surfaces (a window of 17 × 17")
+            .is_some()
+    );
+    h.get_by_label("Revert to the last valid setting").click();
+    h.run();
+    assert!(h.query_by_label_contains("Not applied: ").is_none());
 }
 
 #[test]

@@ -49,13 +49,13 @@ fn pieces(mesh: &PolyMesh) -> (Vec<u32>, usize) {
     let mut label = vec![NONE; n];
     let mut piece = vec![0u32; n];
     let mut count = 0;
-    for f in 0..n {
+    for (f, p) in piece.iter_mut().enumerate() {
         let r = root(&mut parent, f as u32) as usize;
         if label[r] == NONE {
             label[r] = count;
             count += 1;
         }
-        piece[f] = label[r];
+        *p = label[r];
     }
     (piece, count as usize)
 }
@@ -160,10 +160,8 @@ fn describe(mesh: &PolyMesh) -> Vec<Piece> {
         p.closed &= mesh.face_range(f).all(|c| twin[c] != NONE);
         for &v in mesh.face(f) {
             let x = mesh.vertices()[v as usize];
-            for d in 0..3 {
-                p.lo[d] = p.lo[d].min(x[d]);
-                p.hi[d] = p.hi[d].max(x[d]);
-            }
+            p.lo = std::array::from_fn(|d| p.lo[d].min(x[d]));
+            p.hi = std::array::from_fn(|d| p.hi[d].max(x[d]));
         }
     }
     for p in &mut out {

@@ -1207,7 +1207,7 @@ fn a_face_given_twice_or_a_vertex_inside_two_faces_is_refused() {
     ];
     // The same square twice, either way round: every vertex is inside two faces.
     for second in [vec![0, 1, 2, 3], vec![3, 2, 1, 0]] {
-        let err = PolyMesh::new(square.clone(), &[vec![0, 1, 2, 3], second]).unwrap_err();
+        let err = PolyMesh::new(square.clone(), &[vec![0, 1, 2, 3], second]).expect_err("twice");
         assert_eq!(
             err.to_string(),
             "faces 1 and 2 have the same corners: a mesh has each face once"
@@ -1230,7 +1230,9 @@ fn a_face_given_twice_or_a_vertex_inside_two_faces_is_refused() {
             face.insert(k + 1, 8);
         }
     }
-    let err = PolyMesh::new(vertices, &faces).unwrap_err().to_string();
+    let err = PolyMesh::new(vertices, &faces)
+        .expect_err("split edge")
+        .to_string();
     assert!(
         err.starts_with("vertex 9 is inside the mesh with only two faces about it (faces "),
         "{err}"

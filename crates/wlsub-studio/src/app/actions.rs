@@ -193,6 +193,10 @@ impl StudioApp {
             ),
             MenuAction::Undo => self.undo(),
             MenuAction::Redo => self.redo(),
+            // The selection is of curve points: from the Surfaces tab the keys would reach
+            // into the hidden curves.
+            MenuAction::DeleteSelection | MenuAction::SelectAll
+                if self.workspace != Workspace::Curves => {}
             MenuAction::DeleteSelection => self.delete_selection(),
             MenuAction::SelectAll => self.curves.select_all(self.editor.document()),
             MenuAction::ClearSelection => {

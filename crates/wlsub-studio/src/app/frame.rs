@@ -188,6 +188,28 @@ impl eframe::App for StudioApp {
             self.end_on_request(&ctx);
         }
         self.frame += 1;
+        // egui moves the keyboard focus (Tab, arrows) as the frame ends: the frame after it is
+        // drawn at once, or the focus ring stays on the widget before while Return and Space
+        // press the one after.
+        let moves_focus = ui.input(|i| {
+            i.events.iter().any(|e| {
+                matches!(
+                    e,
+                    egui::Event::Key {
+                        key: egui::Key::Tab
+                            | egui::Key::ArrowUp
+                            | egui::Key::ArrowDown
+                            | egui::Key::ArrowLeft
+                            | egui::Key::ArrowRight,
+                        pressed: true,
+                        ..
+                    }
+                )
+            })
+        });
+        if moves_focus {
+            ctx.request_repaint();
+        }
         if let Some(focus) = &mut self.bare_x {
             focus.frame(&ctx);
         }

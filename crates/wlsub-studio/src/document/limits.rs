@@ -32,6 +32,11 @@ pub const SCHEME_PALETTE: [Rgba; 6] = [
 /// The most refinement levels of a surface scheme.
 pub const MAX_SURFACE_LEVELS: u32 = 6;
 
+/// The widest surface window, `ν`: a fit over up to 17 × 17 points per new vertex. Wider fits
+/// took the editor seconds to minutes per change (ν = 32 on the cube: 38 s), on the thread
+/// that draws it.
+pub const MAX_SURFACE_NU: usize = 8;
+
 /// The most rows or columns of a control net.
 pub const MAX_NET_SIDE: usize = 1024;
 

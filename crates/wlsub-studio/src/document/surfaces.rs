@@ -5,7 +5,8 @@ use serde::{Deserialize, Serialize};
 use wlsub_core::{Combine, SchemeParams, SurfaceFit, SurfaceParams, SurfaceScheme, Weight};
 
 use super::limits::{
-    MAX_NET_SIDE, MAX_START_LEVEL, MAX_SURFACE_LEVELS, Rgba, SCHEME_PALETTE, coordinate_ok,
+    MAX_NET_SIDE, MAX_START_LEVEL, MAX_SURFACE_LEVELS, MAX_SURFACE_NU, Rgba, SCHEME_PALETTE,
+    coordinate_ok,
 };
 use super::meshes::MeshCage;
 
@@ -205,6 +206,14 @@ impl SurfaceDocument {
 pub fn check_surface_scheme(s: &ComparedSurfaceScheme, mesh: bool) -> Result<(), String> {
     if matches!(s.params.curve.weight, Weight::Custom(_)) {
         return Err("custom weight functions cannot be stored in a project".to_owned());
+    }
+    if s.params.curve.nu > MAX_SURFACE_NU {
+        return Err(format!(
+            "at most ν = {MAX_SURFACE_NU} for surfaces (a window of {0} × {0} points; wider fits \
+             take seconds each change), got {1}",
+            2 * MAX_SURFACE_NU + 1,
+            s.params.curve.nu
+        ));
     }
     if mesh {
         wlsub_core::mesh::MeshScheme::new(s.params.clone()).map_err(|e| e.to_string())?;

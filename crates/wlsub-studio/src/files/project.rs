@@ -420,8 +420,25 @@ fn not_text(bytes: &[u8]) -> String {
 /// Why text that does not parse as JSON is no project: empty, cut short, or where the JSON
 /// goes wrong.
 fn not_json(text: &str, e: &serde_json::Error) -> String {
+    // The first line that is not blank or a comment says what other file of ours this is.
+    let first = text
+        .lines()
+        .map(str::trim)
+        .find(|l| !l.is_empty() && !l.starts_with('#'));
+    let numbers = |l: &str| {
+        let fields: Vec<&str> = l.split(',').map(str::trim).collect();
+        (2..=3).contains(&fields.len()) && fields.iter().all(|f| f.parse::<f64>().is_ok())
+    };
     if text.trim().is_empty() {
         "the file is empty".to_owned()
+    } else if first.is_some_and(wlsub_core::io::looks_like_obj) {
+        "this is an OBJ file, not a project: File › Import mesh (OBJ) or Import net (OBJ quad \
+         grid) reads it"
+            .to_owned()
+    } else if first.is_some_and(numbers) {
+        "these are CSV points, not a project: File › Import points (CSV) or Import net (CSV) \
+         reads them"
+            .to_owned()
     } else if e.is_eof() {
         format!(
             "the file ends in the middle of its JSON (line {}): it was cut short",

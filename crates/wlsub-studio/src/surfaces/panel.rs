@@ -2,13 +2,13 @@
 //! their parameters, rules and analysis.
 
 use egui::{Color32, RichText, Ui};
-use wlsub_core::window::{MAX_ARITY, MAX_NU};
+use wlsub_core::window::MAX_ARITY;
 use wlsub_core::{Combine, SurfaceFit, WindowKind};
 
 use crate::action::Action;
 use crate::document::{
-    Command, ComparedSurfaceScheme, Document, MAX_START_LEVEL, MAX_SURFACE_LEVELS, MeshRecipe,
-    NetKind, check_surface_scheme,
+    Command, ComparedSurfaceScheme, Document, MAX_START_LEVEL, MAX_SURFACE_LEVELS, MAX_SURFACE_NU,
+    MeshRecipe, NetKind, check_surface_scheme,
 };
 use crate::surfaces::cache::{SurfaceCache, wire_stride};
 use crate::widgets::analysis_lines;
@@ -344,13 +344,13 @@ fn surface_params_ui(ui: &mut Ui, s: &mut ComparedSurfaceScheme, actions: &mut V
     let c = &mut p.curve;
     weight_ui(ui, "surface weight", &mut c.weight, actions);
     let r = labelled(ui, "surface ν", |ui| {
-        ui.add(
-            egui::DragValue::new(&mut c.nu)
-                .range(1..=MAX_NU)
-                .speed(0.05),
-        )
+        // No upper range, as for the levels: a value past the limit says why it is not applied.
+        ui.add(egui::DragValue::new(&mut c.nu).speed(0.05))
     })
-    .on_hover_text("Half width of the window along each axis: 2ν+1 (odd) or 2ν (even) nodes");
+    .on_hover_text(format!(
+        "Half width of the window along each axis: 2ν+1 (odd) or 2ν (even) nodes; 1 to \
+         {MAX_SURFACE_NU}"
+    ));
     track_gesture(&r, actions);
     ui.horizontal(|ui| {
         ui.label("window");
