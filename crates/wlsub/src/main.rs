@@ -355,7 +355,8 @@ fn main() -> ExitCode {
             mesh: true,
             face_sides,
             json,
-        }) => mesh::mesh_scheme(&scheme, &fit, &combine)
+        }) => mesh::check_mesh_study(&scheme)
+            .and_then(|()| mesh::mesh_scheme(&scheme, &fit, &combine))
             .and_then(|s| mesh::mask(&s, face_sides, level, json)),
         Some(Command::Mask {
             scheme,
@@ -462,7 +463,8 @@ fn main() -> ExitCode {
             combine,
             json,
             ..
-        }) => mesh::mesh_scheme(&scheme, &fit, &combine)
+        }) => mesh::check_mesh_study(&scheme)
+            .and_then(|()| mesh::mesh_scheme(&scheme, &fit, &combine))
             .and_then(|s| mesh::analyze(&s, face_sides, level, json)),
         Some(Command::Analyze {
             scheme,

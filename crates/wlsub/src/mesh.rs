@@ -106,6 +106,28 @@ pub fn refine_obj(
     })
 }
 
+/// Refuses what a mesh's mask or analysis has no use for: curve ends.
+pub fn check_mesh_study(scheme: &SchemeArgs) -> Result<()> {
+    if scheme.ends.is_some() {
+        bail!("--ends applies to curves; a mesh's boundaries fit the points there are");
+    }
+    Ok(())
+}
+
+/// What a robust scheme's mask or analysis is of (its fits are not linear), if it is one.
+fn linear_note(scheme: &MeshScheme) -> Option<&'static str> {
+    (scheme.params().curve.robust != wlsub_core::Robust::None)
+        .then_some("the robust mode is non-linear; these are the numbers of its linear scheme")
+}
+
+/// `value` with a `note` key where `note` is given.
+fn with_note(mut value: serde_json::Value, note: Option<&str>) -> serde_json::Value {
+    if let (serde_json::Value::Object(map), Some(note)) = (&mut value, note) {
+        map.insert("note".into(), note.into());
+    }
+    value
+}
+
 fn check_sides(n: Option<usize>) -> Result<usize> {
     match n {
         None => bail!("--mesh needs --face-sides N (the face the analysis is about, 3 to 64)"),
@@ -126,11 +148,14 @@ pub fn analyze(
     let leading = a.leading();
     let mut out = std::io::stdout().lock();
     if json_out {
-        let v = a.to_json(scheme, level);
+        let v = with_note(a.to_json(scheme, level), linear_note(scheme));
         writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
         return Ok(());
     }
     writeln!(out, "scheme: {}", scheme.params().describe())?;
+    if let Some(note) = linear_note(scheme) {
+        writeln!(out, "note: {note}")?;
+    }
     writeln!(
         out,
         "local subdivision matrix around a {n}-gon: {0}×{0}",
@@ -165,14 +190,14 @@ pub fn mask(scheme: &MeshScheme, n: Option<usize>, level: u32, json_out: bool) -
     let (labels, rows) = (&mask.vertices, &mask.stencils);
     let mut out = std::io::stdout().lock();
     if json_out {
-        writeln!(
-            out,
-            "{}",
-            serde_json::to_string_pretty(&mask.to_json(scheme, level))?
-        )?;
+        let v = with_note(mask.to_json(scheme, level), linear_note(scheme));
+        writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
         return Ok(());
     }
     writeln!(out, "scheme: {}", scheme.params().describe())?;
+    if let Some(note) = linear_note(scheme) {
+        writeln!(out, "note: {note}")?;
+    }
     writeln!(
         out,
         "new vertices of a {n}-gon (vertices [s, a, b]: quarter plane s, at (a+½, b+½)):"

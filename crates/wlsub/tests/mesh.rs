@@ -461,3 +461,41 @@ fn comments_after_statements_are_comments() {
     }
     assert_eq!(std::fs::read(&a).expect("a"), std::fs::read(&b).expect("b"));
 }
+
+#[test]
+fn mesh_masks_and_analyses_refuse_curve_ends_and_say_a_robust_scheme_is_its_linear_one() {
+    for sub in ["mask", "analyze"] {
+        let o = wlsub(&[sub, "--mesh", "--face-sides", "4", "--ends", "clamp"]);
+        assert_eq!(o.status.code(), Some(1));
+        assert!(
+            stderr(&o).contains("--ends applies to curves; a mesh's boundaries fit the points"),
+            "{}",
+            stderr(&o)
+        );
+        let o = wlsub(&[
+            sub,
+            "--mesh",
+            "--face-sides",
+            "5",
+            "--robust",
+            "l1",
+            "--json",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
+        assert_eq!(
+            v["note"],
+            "the robust mode is non-linear; these are the numbers of its linear scheme"
+        );
+        // The numbers are those of the linear scheme.
+        let plain = wlsub(&[sub, "--mesh", "--face-sides", "5", "--json"]);
+        let mut p: serde_json::Value = serde_json::from_slice(&plain.stdout).expect("json");
+        let key = if sub == "mask" {
+            "stencils"
+        } else {
+            "eigenvalues"
+        };
+        assert!(v[key].is_array(), "{v}");
+        assert_eq!(v[key], p[key].take());
+    }
+}
