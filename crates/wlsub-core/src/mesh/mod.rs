@@ -437,11 +437,12 @@ impl PolyMesh {
 
     /// Reverses the corner order of the faces `which` picks (whole connected pieces, or the
     /// windings stop agreeing).
-    pub(crate) fn reverse_faces(&mut self, which: impl Fn(usize) -> bool) {
+    pub(crate) fn reverse_faces(&mut self, which: impl Fn(&[u32]) -> bool) {
         for f in 0..self.face_count() {
-            if which(f) {
-                let r = self.face_range(f);
-                self.corners[r].reverse();
+            let r = self.face_range(f);
+            let face = &mut self.corners[r];
+            if which(face) {
+                face.reverse();
             }
         }
         // Built again when next asked for.

@@ -1,8 +1,8 @@
 //! Orientation of polygon meshes for export, piece by piece.
 //!
-//! A mesh's connected pieces (faces joined by edges) are oriented each on its own, by the rule
-//! of [`crate::orient`] for grids, with `A_t` the vector area of triangle `t` (faces split into
-//! fans) and `x_t` its centroid:
+//! A mesh's connected pieces are oriented each on its own, by the rule of [`crate::orient`]
+//! for grids, with `A_t` the vector area of triangle `t` (faces split into fans) and `x_t` its
+//! centroid:
 //!
 //! - a closed piece faces outward: the flux `Σ_t (x_t − m)·A_t` about its area centroid `m` is
 //!   `3V`, positive; a closed piece inside another one (a cavity) faces inward instead, and one
@@ -14,8 +14,12 @@
 //! - a flatter open piece (a sheet, a height field with bumps) faces up, as nets do: the total
 //!   vector area has `z > 0`, or its largest component positive for an upright sheet.
 //!
-//! The windings inside a piece already agree (the mesh's faces were made to agree when it was
-//! read), so a piece is turned over as a whole.
+//! Pieces are found through shared vertices (a mesh has no vertex of two fans, so they are the
+//! pieces its edges join), which needs no half-edges: a refined mesh's are left unbuilt, and
+//! building them to orient it would add a third to its memory. Which pieces are closed is read
+//! off the half-edges only for an open mesh of several pieces. The windings inside a piece
+//! already agree (the mesh's faces were made to agree when it was read), so a piece is turned
+//! over as a whole.
 
 use super::{NONE, PolyMesh};
 use crate::vec3::{cross, dot, sub};
@@ -24,161 +28,174 @@ use crate::vec3::{cross, dot, sub};
 /// 8% of its width), below which a sheet.
 pub const BOWL: f64 = 0.1;
 
-/// Each face's piece, and the number of pieces, numbered in the order of their first faces.
-fn pieces(mesh: &PolyMesh) -> (Vec<u32>, usize) {
-    let conn = mesh.connectivity();
-    let n = mesh.face_count();
-    let mut parent: Vec<u32> = (0..n as u32).collect();
-    fn root(parent: &mut [u32], mut x: u32) -> u32 {
-        while parent[x as usize] != x {
-            let up = parent[parent[x as usize] as usize];
-            parent[x as usize] = up;
-            x = up;
-        }
-        x
-    }
-    for (c, &t) in conn.twin.iter().enumerate() {
-        if t != NONE {
-            let a = root(&mut parent, conn.face_of[c]);
-            let b = root(&mut parent, conn.face_of[t as usize]);
-            if a != b {
-                parent[a.max(b) as usize] = a.min(b);
-            }
-        }
-    }
-    let mut label = vec![NONE; n];
-    let mut piece = vec![0u32; n];
-    let mut count = 0;
-    for (f, p) in piece.iter_mut().enumerate() {
-        let r = root(&mut parent, f as u32) as usize;
-        if label[r] == NONE {
-            label[r] = count;
-            count += 1;
-        }
-        *p = label[r];
-    }
-    (piece, count as usize)
+/// The pieces of a mesh: each vertex's, numbered in the order of their least vertices.
+struct Pieces {
+    of_vertex: Vec<u32>,
+    count: usize,
 }
 
-/// What the rule reads of one piece.
-#[derive(Clone, Debug)]
-struct Piece {
-    faces: Vec<u32>,
-    closed: bool,
-    area: f64,
-    centroid: [f64; 3],
-    lo: [f64; 3],
-    hi: [f64; 3],
+impl Pieces {
+    fn find(mesh: &PolyMesh) -> Pieces {
+        // Union-find in which a root is its set's least vertex, so that `parent[v] ≤ v`.
+        let mut parent: Vec<u32> = (0..mesh.vertices().len() as u32).collect();
+        fn root(parent: &mut [u32], mut x: u32) -> u32 {
+            while parent[x as usize] != x {
+                let up = parent[parent[x as usize] as usize];
+                parent[x as usize] = up;
+                x = up;
+            }
+            x
+        }
+        for face in mesh.faces() {
+            for &v in &face[1..] {
+                let (a, b) = (root(&mut parent, face[0]), root(&mut parent, v));
+                if a != b {
+                    parent[a.max(b) as usize] = a.min(b);
+                }
+            }
+        }
+        // In ascending order each vertex's parent is already its piece's number.
+        let mut count = 0;
+        for v in 0..parent.len() {
+            let up = parent[v] as usize;
+            parent[v] = if up == v {
+                count += 1;
+                count - 1
+            } else {
+                parent[up]
+            };
+        }
+        Pieces {
+            of_vertex: parent,
+            count: count as usize,
+        }
+    }
+
+    fn of_face(&self, mesh: &PolyMesh, f: usize) -> usize {
+        self.of_vertex[mesh.face(f)[0] as usize] as usize
+    }
 }
 
 /// The fan triangles of face `f` as corner positions.
-fn face_triangles(mesh: &PolyMesh, f: u32) -> impl Iterator<Item = [[f64; 3]; 3]> + '_ {
-    let face = mesh.face(f as usize);
+fn face_triangles(mesh: &PolyMesh, f: usize) -> impl Iterator<Item = [[f64; 3]; 3]> + '_ {
+    let face = mesh.face(f);
     let p = |v: u32| mesh.vertices()[v as usize];
     (1..face.len() - 1).map(move |k| [p(face[0]), p(face[k]), p(face[k + 1])])
 }
 
+/// What the rule reads of one piece, summed over its faces.
+#[derive(Clone, Debug)]
+struct Piece {
+    closed: bool,
+    area: f64,
+    /// `Σ w_t x_t` until [`describe`] divides it by the area.
+    centroid: [f64; 3],
+    flux: f64,
+    vector_area: [f64; 3],
+    lo: [f64; 3],
+    hi: [f64; 3],
+    first_face: usize,
+}
+
 impl Piece {
-    fn triangles<'a>(&'a self, mesh: &'a PolyMesh) -> impl Iterator<Item = [[f64; 3]; 3]> + 'a {
-        self.faces
-            .iter()
-            .flat_map(move |&f| face_triangles(mesh, f))
-    }
-
-    /// `Σ_t (x_t − m)·A_t` about the piece's area centroid.
-    fn flux(&self, mesh: &PolyMesh) -> f64 {
-        let m = self.centroid;
-        self.triangles(mesh)
-            .map(|[a, b, c]| {
-                let x: [f64; 3] = std::array::from_fn(|d| (a[d] + b[d] + c[d]) / 3.0 - m[d]);
-                0.5 * dot(x, cross(sub(b, a), sub(c, a)))
-            })
-            .sum()
-    }
-
-    fn vector_area(&self, mesh: &PolyMesh) -> [f64; 3] {
-        let mut n = [0.0; 3];
-        for [a, b, c] in self.triangles(mesh) {
-            let t = cross(sub(b, a), sub(c, a));
-            for d in 0..3 {
-                n[d] += 0.5 * t[d];
-            }
-        }
-        n
-    }
-
     /// Whether the piece faces outward (or up) as wound; `None` when it cannot tell.
-    fn faces_out(&self, mesh: &PolyMesh) -> Option<bool> {
-        let flux = self.flux(mesh);
-        if !flux.is_finite() {
+    fn faces_out(&self) -> Option<bool> {
+        if !self.flux.is_finite() {
             return None;
         }
-        if self.closed || flux.abs() > BOWL * self.area.powf(1.5) {
-            return (flux != 0.0).then_some(flux > 0.0);
+        if self.closed || self.flux.abs() > BOWL * self.area.powf(1.5) {
+            return (self.flux != 0.0).then_some(self.flux > 0.0);
         }
-        crate::orient::faces_up(self.vector_area(mesh))
+        crate::orient::faces_up(self.vector_area)
     }
 
-    /// Whether point `q` lies inside this closed piece: its generalised winding number (the
-    /// solid angles of its triangles seen from `q`, over 4π) is near ±1 inside, 0 outside.
-    fn contains(&self, mesh: &PolyMesh, q: [f64; 3]) -> bool {
-        if (0..3).any(|d| q[d] < self.lo[d] || q[d] > self.hi[d]) {
-            return false;
-        }
-        let angle: f64 = self
-            .triangles(mesh)
-            .map(|[a, b, c]| {
-                let (a, b, c) = (sub(a, q), sub(b, q), sub(c, q));
-                let (la, lb, lc) = (dot(a, a).sqrt(), dot(b, b).sqrt(), dot(c, c).sqrt());
-                let det = dot(a, cross(b, c));
-                let div = la * lb * lc + dot(a, b) * lc + dot(b, c) * la + dot(c, a) * lb;
-                2.0 * det.atan2(div)
-            })
-            .sum();
-        (angle / (4.0 * std::f64::consts::PI)).abs() > 0.5
+    fn holds(&self, q: [f64; 3]) -> bool {
+        (0..3).all(|d| q[d] >= self.lo[d] && q[d] <= self.hi[d])
     }
 }
 
-/// The pieces of `mesh` with their faces, closedness, areas, centroids and bounding boxes.
-fn describe(mesh: &PolyMesh) -> Vec<Piece> {
-    let (piece, count) = pieces(mesh);
+/// Whether point `q` lies inside the closed surface of `faces`: its generalised winding number
+/// (the solid angles of their triangles seen from `q`, over 4π) is near ±1 inside, 0 outside.
+fn encloses(mesh: &PolyMesh, faces: &[u32], q: [f64; 3]) -> bool {
+    let angle: f64 = faces
+        .iter()
+        .flat_map(|&f| face_triangles(mesh, f as usize))
+        .map(|[a, b, c]| {
+            let (a, b, c) = (sub(a, q), sub(b, q), sub(c, q));
+            let (la, lb, lc) = (dot(a, a).sqrt(), dot(b, b).sqrt(), dot(c, c).sqrt());
+            let det = dot(a, cross(b, c));
+            let div = la * lb * lc + dot(a, b) * lc + dot(b, c) * la + dot(c, a) * lb;
+            2.0 * det.atan2(div)
+        })
+        .sum();
+    (angle / (4.0 * std::f64::consts::PI)).abs() > 0.5
+}
+
+/// The pieces of `mesh` (each face's, and what the rule reads of each).
+fn describe(mesh: &PolyMesh) -> (Pieces, Vec<Piece>) {
+    let piece = Pieces::find(mesh);
+    let count = piece.count;
     let mut out = vec![
         Piece {
-            faces: Vec::new(),
-            closed: true,
+            closed: mesh.is_closed(),
             area: 0.0,
             centroid: [0.0; 3],
+            flux: 0.0,
+            vector_area: [0.0; 3],
             lo: [f64::INFINITY; 3],
             hi: [f64::NEG_INFINITY; 3],
+            first_face: usize::MAX,
         };
         count
     ];
-    let twin = &mesh.connectivity().twin;
-    for (f, &k) in piece.iter().enumerate() {
-        let p = &mut out[k as usize];
-        p.faces.push(f as u32);
-        p.closed &= mesh.face_range(f).all(|c| twin[c] != NONE);
+    // Only an open mesh of several pieces needs to know which of them are closed.
+    if !mesh.is_closed() && count > 1 {
+        let twin = &mesh.connectivity().twin;
+        for f in 0..mesh.face_count() {
+            out[piece.of_face(mesh, f)].closed &= mesh.face_range(f).all(|c| twin[c] != NONE);
+        }
+    }
+    for f in 0..mesh.face_count() {
+        let p = &mut out[piece.of_face(mesh, f)];
+        p.first_face = p.first_face.min(f);
         for &v in mesh.face(f) {
             let x = mesh.vertices()[v as usize];
             p.lo = std::array::from_fn(|d| p.lo[d].min(x[d]));
             p.hi = std::array::from_fn(|d| p.hi[d].max(x[d]));
         }
-    }
-    for p in &mut out {
-        let mut m = [0.0; 3];
-        let mut area = 0.0;
-        for [a, b, c] in p.triangles(mesh) {
+        for [a, b, c] in face_triangles(mesh, f) {
             let t = cross(sub(b, a), sub(c, a));
             let w = 0.5 * dot(t, t).sqrt();
-            area += w;
+            p.area += w;
             for d in 0..3 {
-                m[d] += w * (a[d] + b[d] + c[d]) / 3.0;
+                p.centroid[d] += w * (a[d] + b[d] + c[d]) / 3.0;
+                p.vector_area[d] += 0.5 * t[d];
             }
         }
-        if area > 0.0 && area.is_finite() {
-            p.centroid = m.map(|x| x / area);
+    }
+    for p in &mut out {
+        p.centroid = if p.area > 0.0 && p.area.is_finite() {
+            p.centroid.map(|x| x / p.area)
+        } else {
+            [0.0; 3]
+        };
+    }
+    for f in 0..mesh.face_count() {
+        let p = &mut out[piece.of_face(mesh, f)];
+        let m = p.centroid;
+        for [a, b, c] in face_triangles(mesh, f) {
+            let x: [f64; 3] = std::array::from_fn(|d| (a[d] + b[d] + c[d]) / 3.0 - m[d]);
+            p.flux += 0.5 * dot(x, cross(sub(b, a), sub(c, a)));
         }
-        p.area = area;
+    }
+    (piece, out)
+}
+
+/// The faces of each piece, ascending.
+fn faces_by_piece(mesh: &PolyMesh, piece: &Pieces) -> Vec<Vec<u32>> {
+    let mut out = vec![Vec::new(); piece.count];
+    for f in 0..mesh.face_count() {
+        out[piece.of_face(mesh, f)].push(f as u32);
     }
     out
 }
@@ -186,36 +203,36 @@ fn describe(mesh: &PolyMesh) -> Vec<Piece> {
 /// Turns each piece of `mesh` that faces the wrong way over (see the module documentation),
 /// then the whole mesh once more when `flip`; returns whether any face was turned.
 pub fn orient_mesh(mesh: &mut PolyMesh, flip: bool) -> bool {
-    let pieces = describe(mesh);
-    let closed: Vec<usize> = (0..pieces.len()).filter(|&k| pieces[k].closed).collect();
-    let mut turn = vec![false; mesh.face_count()];
-    for (k, piece) in pieces.iter().enumerate() {
-        let Some(out) = piece.faces_out(mesh) else {
-            continue;
-        };
-        // A closed piece within an odd number of closed pieces is a cavity: it faces inward.
-        let inside = if piece.closed {
-            let q = mesh.vertices()[mesh.face(piece.faces[0] as usize)[0] as usize];
-            closed
-                .iter()
-                .filter(|&&j| j != k && pieces[j].contains(mesh, q))
-                .count()
-        } else {
-            0
-        };
-        let want_out = inside % 2 == 0;
-        if out != want_out {
-            for &f in &piece.faces {
-                turn[f as usize] = true;
+    let (piece, pieces) = describe(mesh);
+    // (A vertex of no face is a piece of no faces, which is left alone.)
+    let closed: Vec<usize> = (0..pieces.len())
+        .filter(|&k| pieces[k].closed && pieces[k].first_face != usize::MAX)
+        .collect();
+    let mut by_piece: Option<Vec<Vec<u32>>> = None;
+    let turn_piece: Vec<bool> = (0..pieces.len())
+        .map(|k| {
+            let p = &pieces[k];
+            let Some(out) = p.faces_out() else {
+                return flip;
+            };
+            // A closed piece within an odd number of closed pieces is a cavity: it faces in.
+            let mut inside = 0;
+            if closed.len() > 1 && closed.contains(&k) {
+                let q = mesh.vertices()[mesh.face(p.first_face)[0] as usize];
+                for &j in &closed {
+                    if j != k && pieces[j].holds(q) {
+                        let faces = by_piece.get_or_insert_with(|| faces_by_piece(mesh, &piece));
+                        inside += usize::from(encloses(mesh, &faces[j], q));
+                    }
+                }
             }
-        }
-    }
-    if flip {
-        turn.iter_mut().for_each(|t| *t = !*t);
-    }
-    let turned = turn.contains(&true);
+            (out != (inside % 2 == 0)) != flip
+        })
+        .collect();
+    let turned = turn_piece.contains(&true);
     if turned {
-        mesh.reverse_faces(|f| turn[f]);
+        let Pieces { of_vertex, .. } = piece;
+        mesh.reverse_faces(|face| turn_piece[of_vertex[face[0] as usize] as usize]);
     }
     turned
 }

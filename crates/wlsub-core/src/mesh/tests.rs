@@ -1363,4 +1363,30 @@ fn pieces_are_oriented_each_on_its_own() {
         let out: f64 = (0..3).map(|d| (p[d] - centre[d]) * v[d]).sum();
         assert!(out > 0.0, "{p:?} {v:?}");
     }
+    // A closed cube beside that open box, both wound backwards, in one open mesh: the cube
+    // is told closed from its edges and faces outward, the box too.
+    let box_base = cube.vertices().len() as u32;
+    let mut vertices = cube.vertices().to_vec();
+    vertices.extend(open.vertices().iter().map(|p| [p[0] + 10.0, p[1], p[2]]));
+    let mut faces: Vec<Vec<u32>> = cube
+        .faces()
+        .map(|f| f.iter().rev().copied().collect())
+        .collect();
+    faces.extend(
+        open.faces()
+            .map(|f| f.iter().rev().map(|&v| v + box_base).collect::<Vec<u32>>()),
+    );
+    let mut both = PolyMesh::new(vertices, &faces).expect("cube and box");
+    assert!(orient_mesh(&mut both, false));
+    assert!((volume(&both, 0..box_base) - 8.0).abs() < 1e-12);
+    let normals = super::obj::vertex_normals(&both);
+    for (p, v) in both.vertices()[box_base as usize..]
+        .iter()
+        .zip(&normals[box_base as usize..])
+    {
+        let out: f64 = (0..3)
+            .map(|d| (p[d] - centre[d] - [10.0, 0.0, 0.0][d]) * v[d])
+            .sum();
+        assert!(out > 0.0, "{p:?} {v:?}");
+    }
 }
