@@ -152,6 +152,14 @@ mod tests {
                 assert!(r.error.is_none(), "{name} surface {si}: {:?}", r.error);
                 assert!(r.has_mesh());
             }
+            // Their names say their settings, so that they follow a change of them.
+            for s in &doc.surfaces.schemes {
+                assert_eq!(
+                    s.name,
+                    crate::document::surface_auto_name(&s.params),
+                    "{name}"
+                );
+            }
         }
         for name in [
             "fig5-surface",

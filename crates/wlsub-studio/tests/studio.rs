@@ -641,6 +641,53 @@ fn dragging_a_net_vertex_in_3d_follows_live_and_matches_a_full_refinement() {
 }
 
 #[test]
+fn a_surface_scheme_name_says_what_its_settings_are() {
+    let mut h = harness_with(StudioOptions {
+        preset: Some("height-field".to_owned()),
+        ..StudioOptions::default()
+    });
+    let name = |h: &Harness<'_, StudioApp>| h.state().document().surfaces.schemes[0].name.clone();
+    let shown = |h: &Harness<'_, StudioApp>, text: &str| {
+        h.query_all_by_label_contains(text).next().is_some()
+    };
+    assert_eq!(name(&h), "LS surface (uniform, 3×3, total degree 1)");
+    h.get_by_label("tensor product").click();
+    h.run();
+    assert_eq!(name(&h), "LS surface (uniform, 3×3, tensor degree 1)");
+    assert!(shown(&h, "LS surface (uniform, 3×3, tensor degree 1)"));
+    h.get_by_role_and_label(Role::SpinButton, "surface ν")
+        .set_value_accesskit(2.0);
+    h.run();
+    assert_eq!(name(&h), "LS surface (uniform, 5×5, tensor degree 1)");
+    h.get_by_label("even").click();
+    h.run();
+    assert_eq!(name(&h), "LS surface (uniform, 4×4, tensor degree 1)");
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(name(&h), "LS surface (uniform, 5×5, tensor degree 1)");
+    assert!(!shown(&h, "4×4"), "the undone name is still shown");
+    // The other scheme keeps its own name.
+    assert_eq!(
+        h.state().document().surfaces.schemes[1].name,
+        "WLS surface (inverse distance, 3×3, total degree 1)"
+    );
+    // A name of the project's own stays through changes of the settings.
+    let mut value = h.state().document().surfaces.schemes[0].clone();
+    value.name = "my fit".to_owned();
+    assert!(
+        h.state_mut()
+            .apply(wlsub_studio::Command::SetSurfaceScheme { scheme: 0, value })
+    );
+    h.get_by_label("total degree").click();
+    h.run();
+    assert_eq!(
+        h.state().document().surfaces.schemes[0].params.fit,
+        SurfaceFit::Total
+    );
+    assert_eq!(name(&h), "my fit");
+}
+
+#[test]
 fn switching_the_surface_scheme_changes_the_vertex_counts() {
     let mut h = harness_with(StudioOptions {
         preset: Some("height-field".to_owned()),

@@ -558,9 +558,7 @@ fn default_names_of_two_schemes_are_two_files() {
     names.sort();
     assert_eq!(names.len(), 2, "{names:?}");
     assert!(
-        names.contains(
-            &"pentagonal-prism-LS-mesh-uniform-2x2-face-window-total-degree-1.obj".into()
-        ),
+        names.contains(&"pentagonal-prism-LS-surface-uniform-2x2-total-degree-1.obj".into()),
         "{names:?}"
     );
     // Names too long to keep whole keep their first words and a hash of all of them.

@@ -411,6 +411,14 @@ impl Document {
                     .schemes
                     .get_mut(scheme)
                     .ok_or(CommandError::NoSuchScheme { scheme, count })?;
+                // A name that says what the parameters are follows them.
+                let mut value = value;
+                if value.name == s.name
+                    && value.params != s.params
+                    && s.name == surface_auto_name(&s.params)
+                {
+                    value.name = surface_auto_name(&value.params);
+                }
                 *s = value;
             }
             Command::SetSurfaceView(view) => self.surfaces.view = view,

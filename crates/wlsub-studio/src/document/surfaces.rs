@@ -2,7 +2,10 @@
 //! view options.
 
 use serde::{Deserialize, Serialize};
-use wlsub_core::{Combine, SchemeParams, SurfaceFit, SurfaceParams, SurfaceScheme, Weight};
+use wlsub_core::{
+    Basis, Combine, Robust, SchemeParams, SurfaceFit, SurfaceParams, SurfaceScheme, Weight,
+    WindowKind,
+};
 
 use super::limits::{
     MAX_NET_SIDE, MAX_START_LEVEL, MAX_SURFACE_LEVELS, MAX_SURFACE_NU, Rgba, SCHEME_PALETTE,
@@ -104,7 +107,7 @@ pub struct ComparedSurfaceScheme {
 impl Default for ComparedSurfaceScheme {
     fn default() -> Self {
         ComparedSurfaceScheme {
-            name: "LS surface".to_owned(),
+            name: surface_auto_name(&SurfaceParams::default()),
             params: SurfaceParams::default(),
             levels: 3,
             start_level: 0,
@@ -236,28 +239,70 @@ pub fn check_surface_scheme(s: &ComparedSurfaceScheme, mesh: bool) -> Result<(),
     Ok(())
 }
 
+/// The name a surface scheme has until it is given another one: "LS surface (uniform, 3×3,
+/// total degree 1)" for uniform weights, "WLS surface (inverse distance, …)" with the weight
+/// for the others, then the window (its size on a grid), the fit and whatever else differs
+/// from the usual.
+pub fn surface_auto_name(params: &SurfaceParams) -> String {
+    let c = &params.curve;
+    let weight = match c.weight {
+        Weight::Uniform => "uniform".to_owned(),
+        Weight::Inverse { power: 1.0 } => "inverse distance".to_owned(),
+        Weight::Inverse { power } => format!("inverse distance, power {power}"),
+        Weight::Exponential { .. } => "exponential".to_owned(),
+        Weight::Gaussian { .. } => "gaussian".to_owned(),
+        Weight::Tricube { .. } => "tricube".to_owned(),
+        Weight::Cosine => "cosine, non-stationary".to_owned(),
+        Weight::Custom(_) => "custom".to_owned(),
+    };
+    let side = match c.window {
+        WindowKind::Odd => 2 * c.nu + 1,
+        WindowKind::Even => 2 * c.nu,
+    };
+    let fit = match (params.fit, &c.basis) {
+        (SurfaceFit::Total, Basis::Polynomial { degree }) => format!("total degree {degree}"),
+        (SurfaceFit::Tensor, Basis::Polynomial { degree }) => format!("tensor degree {degree}"),
+        (_, Basis::Trig { .. } | Basis::TrigAuto) => "trigonometric".to_owned(),
+        (_, Basis::Hyperbolic { .. }) => "hyperbolic".to_owned(),
+    };
+    let mut parts = vec![weight, format!("{side}×{side}"), fit];
+    if params.fit == SurfaceFit::Total && params.combine == Combine::Radial {
+        parts.push("radial weights".to_owned());
+    }
+    if c.arity != 2 {
+        parts.push(format!("b = {}", c.arity));
+    }
+    let kind = if c.weight == Weight::Uniform {
+        "LS"
+    } else {
+        "WLS"
+    };
+    let robust = match c.robust {
+        Robust::None => "",
+        Robust::Bisquare => "robust (bisquare) ",
+        Robust::L1 => "robust (L1) ",
+    };
+    format!("{robust}{kind} surface ({})", parts.join(", "))
+}
+
 /// LS against WLS (inverse distance), total-degree fits of degree 1 over 3×3 windows.
 pub fn default_surface_schemes() -> Vec<ComparedSurfaceScheme> {
-    vec![
-        ComparedSurfaceScheme {
-            name: "LS surface (uniform, total degree 1)".to_owned(),
-            params: SurfaceParams {
-                curve: SchemeParams::default(),
-                fit: SurfaceFit::Total,
-                combine: Combine::Product,
-            },
-            color: SCHEME_PALETTE[0],
-            ..ComparedSurfaceScheme::default()
-        },
-        ComparedSurfaceScheme {
-            name: "WLS surface (inverse distance, total degree 1)".to_owned(),
-            params: SurfaceParams {
-                curve: SchemeParams::default().with_weight(Weight::Inverse { power: 1.0 }),
-                fit: SurfaceFit::Total,
-                combine: Combine::Product,
-            },
-            color: SCHEME_PALETTE[1],
-            ..ComparedSurfaceScheme::default()
-        },
+    [
+        (Weight::Uniform, SCHEME_PALETTE[0]),
+        (Weight::Inverse { power: 1.0 }, SCHEME_PALETTE[1]),
     ]
+    .map(|(weight, color)| {
+        let params = SurfaceParams {
+            curve: SchemeParams::default().with_weight(weight),
+            fit: SurfaceFit::Total,
+            combine: Combine::Product,
+        };
+        ComparedSurfaceScheme {
+            name: surface_auto_name(&params),
+            params,
+            color,
+            ..ComparedSurfaceScheme::default()
+        }
+    })
+    .into()
 }

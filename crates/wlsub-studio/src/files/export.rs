@@ -511,7 +511,9 @@ pub fn default_export_name(project: &str, scheme: Option<&str>, extension: &str)
     let mut words = Vec::new();
     for part in std::iter::once(project).chain(scheme) {
         words.extend(
-            part.split(|c: char| !c.is_alphanumeric())
+            // "3×3" is "3x3" in a file name.
+            part.replace('×', "x")
+                .split(|c: char| !c.is_alphanumeric())
                 .filter(|w| !w.is_empty())
                 .map(str::to_owned),
         );
