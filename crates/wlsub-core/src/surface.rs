@@ -125,7 +125,7 @@ impl SurfaceParams {
     pub fn validate(&self) -> Result<Window, SchemeError> {
         if self.curve.robust != Robust::None {
             return Err(SchemeError::InvalidParameter(
-                "the robust mode is available for curves only".to_owned(),
+                "the robust mode is available for curves and meshes, not for grid nets (refine the net as an OBJ mesh)".to_owned(),
             ));
         }
         if self.fit == SurfaceFit::Tensor && self.combine == Combine::Radial {

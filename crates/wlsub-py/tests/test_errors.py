@@ -99,7 +99,7 @@ def test_bad_nets():
         wlsub.refine_net(bad, s)
     with pytest.raises(ValueError, match="the net's rows direction has 2 points"):
         wlsub.refine_net(np.zeros((2, 4, 3)), s)
-    with pytest.raises(ValueError, match="the robust mode is available for curves only"):
+    with pytest.raises(ValueError, match="the robust mode is available for curves and meshes, not for grid nets"):
         wlsub.refine_net(np.zeros((4, 4, 3)), wlsub.Scheme(robust="l1"))
     with pytest.raises(TypeError):
         wlsub.refine_net(np.zeros((4, 4, 3), dtype=complex), s)

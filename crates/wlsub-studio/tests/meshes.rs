@@ -351,3 +351,45 @@ fn every_mesh_preset_loads_in_the_surface_workspace_and_refines() {
         );
     }
 }
+
+#[test]
+fn the_panel_picks_a_robust_fit_for_a_mesh_and_offers_none_for_a_net() {
+    let mut h = harness_with(StudioOptions {
+        preset: Some("cube".to_owned()),
+        ..StudioOptions::default()
+    });
+    assert!(h.query_by_label("surface robust levels").is_none());
+    h.get_by_role_and_label(Role::ComboBox, "robust").click();
+    h.run();
+    h.get_by_label("bisquare").click();
+    h.run();
+    let doc = h.state().document().clone();
+    let s = &doc.surfaces.schemes[0];
+    assert_eq!(s.params.curve.robust, wlsub_core::Robust::Bisquare);
+    assert_eq!(
+        s.name,
+        "robust (bisquare) LS surface (uniform, 2×2, total degree 1)"
+    );
+    assert!(h.query_by_label("surface robust levels").is_some());
+    let r = h.state().surface_cache().result(0).expect("result");
+    assert!(r.error.is_none(), "{:?}", r.error);
+    let m = r.mesh_surface().expect("mesh");
+    assert_eq!(
+        bits(m.refinement().finest().vertices()),
+        bits(fresh_refinement(&doc, 0).finest().vertices())
+    );
+    // One undo step takes it back.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(
+        h.state().document().surfaces.schemes[0].params.curve.robust,
+        wlsub_core::Robust::None
+    );
+
+    // A grid net has no robust fits, so the panel offers none.
+    let h = harness_with(StudioOptions {
+        preset: Some("height-field".to_owned()),
+        ..StudioOptions::default()
+    });
+    assert!(h.query_all_by_label("robust").next().is_none());
+}

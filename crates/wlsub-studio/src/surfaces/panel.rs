@@ -3,7 +3,7 @@
 
 use egui::{Color32, RichText, Ui};
 use wlsub_core::window::MAX_ARITY;
-use wlsub_core::{Combine, SurfaceFit, WindowKind};
+use wlsub_core::{Combine, Robust, SurfaceFit, WindowKind};
 
 use crate::action::Action;
 use crate::document::{
@@ -211,7 +211,7 @@ fn scheme_editor_ui(
     };
     let before = v.clone();
     ui.push_id(("surface editor", i), |ui| {
-        surface_params_ui(ui, &mut v, actions);
+        surface_params_ui(ui, &mut v, doc.surfaces.mesh.is_some(), actions);
     });
     if v != before {
         if v == *s {
@@ -320,7 +320,14 @@ fn surface_rules_ui(ui: &mut Ui, doc: &Document, cache: &SurfaceCache, scheme: u
     }
 }
 
-fn surface_params_ui(ui: &mut Ui, s: &mut ComparedSurfaceScheme, actions: &mut Vec<Action>) {
+/// The settings of one surface scheme; `mesh` when it refines a mesh (robust fits are for
+/// meshes, not for grid nets).
+fn surface_params_ui(
+    ui: &mut Ui,
+    s: &mut ComparedSurfaceScheme,
+    mesh: bool,
+    actions: &mut Vec<Action>,
+) {
     let p = &mut s.params;
     ui.horizontal(|ui| {
         ui.label("fit");
@@ -376,6 +383,34 @@ fn surface_params_ui(ui: &mut Ui, s: &mut ComparedSurfaceScheme, actions: &mut V
     track_gesture(&r, actions);
     if r.changed() {
         c.basis = wlsub_core::Basis::Polynomial { degree };
+    }
+    if mesh || c.robust != Robust::None {
+        ui.horizontal(|ui| {
+            let l = ui.label("robust");
+            egui::ComboBox::from_id_salt("surface robust mode")
+                .selected_text(c.robust.to_string())
+                .show_ui(ui, |ui| {
+                    for mode in [Robust::None, Robust::Bisquare, Robust::L1] {
+                        ui.selectable_value(&mut c.robust, mode, mode.to_string());
+                    }
+                })
+                .response
+                .labelled_by(l.id)
+                .on_hover_text(
+                    "Refit each neighbourhood with weights that discount outliers (noisy scans)",
+                );
+        });
+    }
+    if c.robust != Robust::None {
+        let r = labelled(ui, "surface robust levels", |ui| {
+            ui.add(
+                egui::DragValue::new(&mut c.robust_levels)
+                    .range(1..=MAX_SURFACE_LEVELS)
+                    .speed(0.05),
+            )
+        })
+        .on_hover_text("How many levels, from the first, refit with outlier-robust weights");
+        track_gesture(&r, actions);
     }
     let r = labelled(ui, "surface levels", |ui| {
         ui.add(
