@@ -1,8 +1,8 @@
 //! Widgets and colours shared by the panels of both workspaces.
 
 use egui::{Color32, Ui};
-use wlsub_core::Weight;
 use wlsub_core::analysis::Analysis;
+use wlsub_core::{Robust, Weight};
 
 use crate::action::Action;
 
@@ -84,7 +84,6 @@ fn weight_param_label(kind: &str) -> &'static str {
     }
 }
 
-/// The editor of one scheme's parameters; returns whether the draft changed.
 /// The weight function and its parameter; true if either changed. An out-of-range parameter
 /// is kept (in the caller's draft) and refused with the reason.
 pub fn weight_ui(
@@ -124,6 +123,45 @@ pub fn weight_ui(
         }
     }
     changed
+}
+
+/// The robust mode's drop-down, labelled "robust"; true if it changed.
+pub fn robust_ui(ui: &mut Ui, id_salt: &str, robust: &mut Robust, hover: Option<&str>) -> bool {
+    let mut changed = false;
+    ui.horizontal(|ui| {
+        let l = ui.label("robust");
+        let r = egui::ComboBox::from_id_salt(id_salt)
+            .selected_text(robust.to_string())
+            .show_ui(ui, |ui| {
+                for mode in [Robust::None, Robust::Bisquare, Robust::L1] {
+                    changed |= ui
+                        .selectable_value(robust, mode, mode.to_string())
+                        .changed();
+                }
+            })
+            .response
+            .labelled_by(l.id);
+        if let Some(text) = hover {
+            r.on_hover_text(text);
+        }
+    });
+    changed
+}
+
+/// How many levels, from the first, are refit robustly (1 to `max`); true if it changed.
+pub fn robust_levels_ui(
+    ui: &mut Ui,
+    label: &str,
+    levels: &mut u32,
+    max: u32,
+    actions: &mut Vec<Action>,
+) -> bool {
+    let r = labelled(ui, label, |ui| {
+        ui.add(egui::DragValue::new(levels).range(1..=max).speed(0.05))
+    })
+    .on_hover_text("How many levels, from the first, refit with outlier-robust weights");
+    track_gesture(&r, actions);
+    r.changed()
 }
 
 fn trim(v: f64) -> String {

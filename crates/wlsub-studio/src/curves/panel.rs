@@ -17,7 +17,8 @@ use crate::document::{
     NoiseSettings, SCHEME_PALETTE, TrueCurve, generate_samples,
 };
 use crate::widgets::{
-    ERROR_COLOR, WARNING_COLOR, display_text, labelled, track_gesture, weight_ui,
+    ERROR_COLOR, WARNING_COLOR, display_text, labelled, robust_levels_ui, robust_ui, track_gesture,
+    weight_ui,
 };
 
 /// A scheme setting being edited that does not (yet) make a valid scheme.
@@ -308,20 +309,7 @@ fn params_ui(ui: &mut Ui, p: &mut SchemeParams, open: bool, actions: &mut Vec<Ac
             ui.label(RichText::new("ω = 2π·b^k0 / N from the closed polygon of N points").weak());
         }
     }
-    ui.horizontal(|ui| {
-        let l = ui.label("robust");
-        egui::ComboBox::from_id_salt("robust mode")
-            .selected_text(p.robust.to_string())
-            .show_ui(ui, |ui| {
-                for mode in [Robust::None, Robust::Bisquare, Robust::L1] {
-                    changed |= ui
-                        .selectable_value(&mut p.robust, mode, mode.to_string())
-                        .changed();
-                }
-            })
-            .response
-            .labelled_by(l.id);
-    });
+    changed |= robust_ui(ui, "robust mode", &mut p.robust, None);
     // Only open curves have ends.
     if open || p.ends != Ends::Extrapolate {
         ui.horizontal(|ui| {
@@ -344,16 +332,13 @@ fn params_ui(ui: &mut Ui, p: &mut SchemeParams, open: bool, actions: &mut Vec<Ac
         });
     }
     if p.robust != Robust::None {
-        let r = labelled(ui, "robust levels", |ui| {
-            ui.add(
-                egui::DragValue::new(&mut p.robust_levels)
-                    .range(1..=MAX_LEVELS)
-                    .speed(0.05),
-            )
-        })
-        .on_hover_text("How many levels, from the first, refit with outlier-robust weights");
-        track_gesture(&r, actions);
-        changed |= r.changed();
+        changed |= robust_levels_ui(
+            ui,
+            "robust levels",
+            &mut p.robust_levels,
+            MAX_LEVELS,
+            actions,
+        );
     }
     changed
 }

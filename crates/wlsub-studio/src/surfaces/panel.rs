@@ -13,7 +13,8 @@ use crate::document::{
 use crate::surfaces::cache::{SurfaceCache, wire_stride};
 use crate::widgets::analysis_lines;
 use crate::widgets::{
-    ERROR_COLOR, WARNING_COLOR, display_text, labelled, track_gesture, weight_ui,
+    ERROR_COLOR, WARNING_COLOR, display_text, labelled, robust_levels_ui, robust_ui, track_gesture,
+    weight_ui,
 };
 
 /// Panel state of the surface editor.
@@ -385,32 +386,21 @@ fn surface_params_ui(
         c.basis = wlsub_core::Basis::Polynomial { degree };
     }
     if mesh || c.robust != Robust::None {
-        ui.horizontal(|ui| {
-            let l = ui.label("robust");
-            egui::ComboBox::from_id_salt("surface robust mode")
-                .selected_text(c.robust.to_string())
-                .show_ui(ui, |ui| {
-                    for mode in [Robust::None, Robust::Bisquare, Robust::L1] {
-                        ui.selectable_value(&mut c.robust, mode, mode.to_string());
-                    }
-                })
-                .response
-                .labelled_by(l.id)
-                .on_hover_text(
-                    "Refit each neighbourhood with weights that discount outliers (noisy scans)",
-                );
-        });
+        robust_ui(
+            ui,
+            "surface robust mode",
+            &mut c.robust,
+            Some("Refit each neighbourhood with weights that discount outliers (noisy scans)"),
+        );
     }
     if c.robust != Robust::None {
-        let r = labelled(ui, "surface robust levels", |ui| {
-            ui.add(
-                egui::DragValue::new(&mut c.robust_levels)
-                    .range(1..=MAX_SURFACE_LEVELS)
-                    .speed(0.05),
-            )
-        })
-        .on_hover_text("How many levels, from the first, refit with outlier-robust weights");
-        track_gesture(&r, actions);
+        robust_levels_ui(
+            ui,
+            "surface robust levels",
+            &mut c.robust_levels,
+            MAX_SURFACE_LEVELS,
+            actions,
+        );
     }
     let r = labelled(ui, "surface levels", |ui| {
         ui.add(
