@@ -18,7 +18,7 @@ use std::time::{Duration, Instant};
 
 use wlsub_core::local::{GridSpan, SurfaceRefinement};
 use wlsub_core::surface::{SurfaceMesh, grid_normals, surface_rules};
-use wlsub_core::{Scheme, SurfaceFit, SurfaceParams, SurfaceScheme};
+use wlsub_core::{Robust, Scheme, SchemeParams, SurfaceFit, SurfaceParams, SurfaceScheme};
 
 use crate::buffers::{
     AnalysisSlot, ChangeLog, format_offset, next_revision, single_difference, spawn_analysis,
@@ -388,6 +388,27 @@ fn split_common(text: &str) -> Option<(String, Vec<String>)> {
 
 /// The rules of `params` at `level` as text.
 pub fn surface_report(params: &SurfaceParams, level: u32) -> SurfaceReport {
+    // A robust scheme (meshes) refits each neighbourhood; its rules are its linear scheme's.
+    let linear;
+    let (params, note) = if params.curve.robust == Robust::None {
+        (params, None)
+    } else {
+        linear = SurfaceParams {
+            curve: SchemeParams {
+                robust: Robust::None,
+                ..params.curve.clone()
+            },
+            ..params.clone()
+        };
+        (
+            &linear,
+            Some(
+                "the robust mode is non-linear: these are the rules of its linear scheme, \
+                 which each neighbourhood's fit starts from"
+                    .to_owned(),
+            ),
+        )
+    };
     let rules = match surface_rules(params, level) {
         Ok(r) => r,
         Err(e) => {
@@ -426,7 +447,7 @@ pub fn surface_report(params: &SurfaceParams, level: u32) -> SurfaceReport {
             }
         })
         .collect();
-    let mut warnings: Vec<String> = Vec::new();
+    let mut warnings: Vec<String> = note.into_iter().collect();
     for w in &rules.warnings {
         let line = w.to_string();
         if !warnings.contains(&line) {

@@ -194,3 +194,38 @@ fn surface_rules_show_exact_fractions_with_a_common_factor() {
     assert!(report.rules[0].factor.is_empty());
     assert!(report.rules[0].cells[0][0].contains('.'));
 }
+
+#[test]
+fn a_robust_schemes_rules_are_its_linear_schemes_with_a_note() {
+    // The paper's 16-point LS rule at (1/4, 1/4): 1/80 (8 7 6 5; 7 6 5 4; 6 5 4 3; 5 4 3 2).
+    let params = SurfaceParams {
+        curve: SchemeParams {
+            robust: wlsub_core::Robust::Bisquare,
+            ..SchemeParams::default()
+                .with_window(WindowKind::Even)
+                .with_nu(2)
+        },
+        ..SurfaceParams::default()
+    };
+    let report = surface_report(&params, 0);
+    assert!(report.error.is_none(), "{:?}", report.error);
+    let r = &report.rules[0];
+    assert_eq!(
+        (r.offset.as_str(), r.factor.as_str()),
+        ("(x, y) = (1/4, 1/4)", "1/80")
+    );
+    assert_eq!(
+        r.cells,
+        [
+            ["8", "7", "6", "5"],
+            ["7", "6", "5", "4"],
+            ["6", "5", "4", "3"],
+            ["5", "4", "3", "2"]
+        ]
+    );
+    assert!(
+        report.warnings.iter().any(|w| w.contains("non-linear")),
+        "{:?}",
+        report.warnings
+    );
+}
