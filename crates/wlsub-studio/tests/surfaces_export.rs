@@ -120,5 +120,15 @@ fn the_studio_exports_what_wlsub_export_writes_flipped_or_not() {
     let plain = std::fs::read(dir.join("studio-0-false.obj")).expect("plain");
     let flipped = std::fs::read(dir.join("studio-0-true.obj")).expect("flipped");
     assert_ne!(plain, flipped);
+    // The surface object is named after its scheme, "3×3" as "3x3".
+    assert_eq!(
+        doc.surfaces.schemes[0].name,
+        "LS surface (uniform, 3×3, total degree 1)"
+    );
+    assert!(
+        String::from_utf8_lossy(&plain)
+            .lines()
+            .any(|l| l == "o LS_surface__uniform__3x3__total_degree_1_")
+    );
     let _ = std::fs::remove_dir_all(dir);
 }

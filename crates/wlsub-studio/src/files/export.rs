@@ -219,17 +219,14 @@ pub fn refine_document_mesh(
 }
 
 /// The name of surface scheme `scheme` ("surface" when there is no such scheme) and its OBJ
-/// object name (every character that is not a letter or digit as `_`).
+/// OBJ object name ([`obj_name`]).
 fn scheme_names(document: &Document, scheme: usize) -> (String, String) {
     let scheme_name = document
         .surfaces
         .schemes
         .get(scheme)
         .map_or_else(|| "surface".to_owned(), |s| s.name.clone());
-    let name = scheme_name
-        .chars()
-        .map(|c| if c.is_alphanumeric() { c } else { '_' })
-        .collect();
+    let name = obj_name(&scheme_name, "surface");
     (scheme_name, name)
 }
 
@@ -385,27 +382,28 @@ pub fn export_curve(
     }
     let points3: Vec<[f64; 3]> = c.points.iter().map(|p| [p[0], p[1], 0.0]).collect();
     write_atomic(path, |w| match format {
-        CurveFormat::Obj => core_io::write_curve_obj(w, &obj_name(c.name), &points3, c.closed),
+        CurveFormat::Obj => {
+            core_io::write_curve_obj(w, &obj_name(c.name, "curve"), &points3, c.closed)
+        }
         CurveFormat::Csv => core_io::write_points_csv(w, &points3, 2),
         CurveFormat::Svg => write_svg(w, c),
     })
     .map_err(io_err(path))
 }
 
-/// An OBJ object name: no spaces.
-fn obj_name(name: &str) -> String {
+/// An OBJ object name: no spaces (`×` as `x`, what is not a letter, digit, `-` or `.` as `_`),
+/// `fallback` for an empty name.
+fn obj_name(name: &str, fallback: &str) -> String {
     let cleaned: String = name
         .chars()
-        .map(|c| {
-            if c.is_alphanumeric() || c == '-' || c == '.' {
-                c
-            } else {
-                '_'
-            }
+        .map(|c| match c {
+            '×' => 'x',
+            c if c.is_alphanumeric() || c == '-' || c == '.' => c,
+            _ => '_',
         })
         .collect();
     if cleaned.is_empty() {
-        "curve".to_owned()
+        fallback.to_owned()
     } else {
         cleaned
     }
