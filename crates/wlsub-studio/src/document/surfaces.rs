@@ -285,6 +285,23 @@ pub fn surface_auto_name(params: &SurfaceParams) -> String {
     format!("{robust}{kind} surface ({})", parts.join(", "))
 }
 
+/// The names earlier releases gave surface schemes once, when their defaults and presets made
+/// them; a project that still has one of them gets the automatic name when it is read, so that
+/// its names follow the settings too.
+pub const EARLIER_SURFACE_NAMES: [&str; 11] = [
+    "LS surface",
+    "LS surface (uniform, total degree 1)",
+    "WLS surface (inverse distance, total degree 1)",
+    "LS 16-point (uniform, total degree 1)",
+    "WLS 16-point (1/d, total degree 1)",
+    "WLS surface (1/d, 3×3, total degree 1)",
+    "WLS surface (1/d, 5×5, total degree 1)",
+    "LS mesh (uniform, 2x2 face window, total degree 1)",
+    "WLS mesh (1/d, vertex ring, total degree 1)",
+    "WLS mesh (4x4 window, total degree 2)",
+    "robust WLS mesh (bisquare, 4x4 window, total degree 2)",
+];
+
 /// LS against WLS (inverse distance), total-degree fits of degree 1 over 3×3 windows.
 pub fn default_surface_schemes() -> Vec<ComparedSurfaceScheme> {
     [

@@ -10,9 +10,10 @@ use wlsub_core::error::{quote_limited, sanitize};
 use wlsub_core::io::{self as core_io, write_atomic};
 
 use crate::document::{
-    ComparedScheme, Curve, Document, DocumentError, FORMAT_VERSION, MAX_CONTROL_POINTS, MeshRecipe,
-    NetRecipe, NoiseSettings, SavedCamera2d, SavedOrbit, SurfaceDocument, ViewOptions, ViewState,
-    Workspace, auto_name, generate_samples,
+    ComparedScheme, Curve, Document, DocumentError, EARLIER_SURFACE_NAMES, FORMAT_VERSION,
+    MAX_CONTROL_POINTS, MeshRecipe, NetRecipe, NoiseSettings, SavedCamera2d, SavedOrbit,
+    SurfaceDocument, ViewOptions, ViewState, Workspace, auto_name, generate_samples,
+    surface_auto_name,
 };
 
 /// Project files larger than this are refused (a project is a few kilobytes to megabytes).
@@ -178,12 +179,18 @@ impl TryFrom<ProjectFile> for Project {
                 s.renamed = s.name != auto_name(&s.params);
             }
         }
+        let mut surfaces = f.surfaces;
+        for s in &mut surfaces.schemes {
+            if EARLIER_SURFACE_NAMES.contains(&s.name.as_str()) {
+                s.name = surface_auto_name(&s.params);
+            }
+        }
         let document = Document {
             curves: f.curves,
             schemes,
             noise: f.noise,
             view: f.view,
-            surfaces: f.surfaces,
+            surfaces,
         };
         document.validate().map_err(|e| match e {
             DocumentError::Invalid(m) | DocumentError::Parse(m) => m,
@@ -610,6 +617,20 @@ mod tests {
             );
         assert!(!json.contains("\"format\""), "{json}");
         assert_eq!(open_text(&json), "opened");
+    }
+
+    #[test]
+    fn surface_names_of_earlier_releases_become_names_that_follow_the_settings() {
+        let mut doc = Document::example();
+        doc.surfaces.schemes[1].name = "WLS surface (inverse distance, total degree 1)".to_owned();
+        doc.surfaces.schemes[0].name = "my fit".to_owned();
+        let json = Project::new(doc, Workspace::Surfaces).to_json();
+        let read = Project::from_json(&json).expect("parse").document;
+        assert_eq!(read.surfaces.schemes[0].name, "my fit");
+        assert_eq!(
+            read.surfaces.schemes[1].name,
+            "WLS surface (inverse distance, 3×3, total degree 1)"
+        );
     }
 
     #[test]
