@@ -205,9 +205,16 @@ fn faces_by_piece(mesh: &PolyMesh, piece: &Pieces) -> Vec<Vec<u32>> {
 pub fn orient_mesh(mesh: &mut PolyMesh, flip: bool) -> bool {
     let (piece, pieces) = describe(mesh);
     // (A vertex of no face is a piece of no faces, which is left alone.)
-    let closed: Vec<usize> = (0..pieces.len())
-        .filter(|&k| pieces[k].closed && pieces[k].first_face != usize::MAX)
-        .collect();
+    let is_closed = |k: usize| pieces[k].closed && pieces[k].first_face != usize::MAX;
+    // The closed pieces by the low end of their boxes along x, and the widest box: a piece
+    // around a point starts at most that far before it (so that many small pieces side by
+    // side are not each tested against all the others).
+    let mut closed: Vec<usize> = (0..pieces.len()).filter(|&k| is_closed(k)).collect();
+    closed.sort_by(|&a, &b| pieces[a].lo[0].total_cmp(&pieces[b].lo[0]));
+    let reach = closed
+        .iter()
+        .map(|&k| pieces[k].hi[0] - pieces[k].lo[0])
+        .fold(0.0f64, f64::max);
     let mut by_piece: Option<Vec<Vec<u32>>> = None;
     let turn_piece: Vec<bool> = (0..pieces.len())
         .map(|k| {
@@ -217,9 +224,11 @@ pub fn orient_mesh(mesh: &mut PolyMesh, flip: bool) -> bool {
             };
             // A closed piece within an odd number of closed pieces is a cavity: it faces in.
             let mut inside = 0;
-            if closed.len() > 1 && closed.contains(&k) {
+            if closed.len() > 1 && is_closed(k) {
                 let q = mesh.vertices()[mesh.face(p.first_face)[0] as usize];
-                for &j in &closed {
+                let start = closed.partition_point(|&j| pieces[j].lo[0] < q[0] - reach);
+                let end = closed.partition_point(|&j| pieces[j].lo[0] <= q[0]);
+                for &j in &closed[start..end.max(start)] {
                     if j != k && pieces[j].holds(q) {
                         let faces = by_piece.get_or_insert_with(|| faces_by_piece(mesh, &piece));
                         inside += usize::from(encloses(mesh, &faces[j], q));
