@@ -410,7 +410,7 @@ def test_obj_files_that_are_not_meshes(tmp_path):
     with pytest.raises(FileNotFoundError, match="cannot open"):
         wlsub.read_obj_mesh(tmp_path / "missing.obj")
     for text, message in [
-        ("", "no faces"),
+        ("", "the file is empty"),
         ("v 0 0 0\nv 1 0 0\nv 0 1 0\n", "no faces"),
         ("f 1 2 3\n", ""),
         ("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 5 5 5\nf 1 2 3\n", "isolated"),

@@ -105,7 +105,7 @@ fn an_obj_cage_imported_through_the_dialog_is_refined_and_a_bad_one_changes_noth
     assert!(doc.surfaces.mesh.is_some(), "redo");
 
     // Malformed: a face with an index past the vertices, an edge shared by three faces,
-    // and text that is no OBJ at all.
+    // text that is no OBJ at all, an empty file, a coordinate past the limit.
     for (name, text, says) in [
         ("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", ""),
         (
@@ -114,6 +114,13 @@ fn an_obj_cage_imported_through_the_dialog_is_refined_and_a_bad_one_changes_noth
             "",
         ),
         ("text.obj", "hello\n", "no faces"),
+        ("empty.obj", "", "the file is empty"),
+        // Past the editor's coordinate limit, named by the file's count and line.
+        (
+            "huge.obj",
+            "# a square\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 1e300\nf 1 2 3 4\n",
+            "vertex 4 (line 5) of the mesh",
+        ),
     ] {
         let bad = dir.join(name);
         std::fs::write(&bad, text).expect("write");
@@ -392,4 +399,29 @@ fn the_panel_picks_a_robust_fit_for_a_mesh_and_offers_none_for_a_net() {
         ..StudioOptions::default()
     });
     assert!(h.query_all_by_label("robust").next().is_none());
+}
+
+#[test]
+fn the_panel_warns_where_a_mesh_fit_had_to_use_a_lower_degree() {
+    let mut h = harness_with(StudioOptions {
+        preset: Some("open-box".to_owned()),
+        ..StudioOptions::default()
+    });
+    let warned = |h: &Harness<'_, StudioApp>| {
+        h.query_all_by_label_contains("fitted with a lower degree")
+            .next()
+            .is_some()
+    };
+    assert!(!warned(&h));
+    // The first scheme's even window to ν = 2 (4×4) and a quadric: the box's rim has too few
+    // points around it for six coefficients.
+    h.get_by_role_and_label(Role::SpinButton, "surface ν")
+        .set_value_accesskit(2.0);
+    h.run();
+    h.get_by_role_and_label(Role::SpinButton, "surface degree p")
+        .set_value_accesskit(2.0);
+    h.run();
+    let s = &h.state().document().surfaces.schemes[0].params.curve;
+    assert_eq!((s.nu, s.basis.degree()), (2, Some(2)));
+    assert!(warned(&h));
 }

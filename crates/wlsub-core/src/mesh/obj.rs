@@ -254,6 +254,11 @@ pub fn read_obj<R: Read>(reader: R) -> Result<PolyMesh, MeshReadError> {
             "the file is larger than {MAX_OBJ_BYTES} bytes, the limit of the OBJ reader"
         )));
     }
+    if bytes.iter().all(u8::is_ascii_whitespace) {
+        return Err(MeshReadError::Obj(
+            "the file is empty (an OBJ mesh has v and f lines)".to_owned(),
+        ));
+    }
     // A byte-order mark would make the first line unknown to `tobj` (and its vertex lost).
     if bytes.starts_with(b"\xEF\xBB\xBF") {
         bytes.drain(..3);
@@ -548,6 +553,17 @@ impl LocalNormals {
 }
 
 pub use super::orient::orient_mesh;
+
+/// The first line of a refined mesh's OBJ (`scheme` its settings, as
+/// [`crate::SurfaceParams::describe`] writes them), as `wlsub refine` and the editor's export
+/// write it.
+pub fn refined_mesh_header(mesh: &PolyMesh, scheme: &str) -> String {
+    format!(
+        "# wlsub refined mesh, {}, {}, {scheme}",
+        crate::error::counted(mesh.vertices().len() as u64, "vertex", "vertices"),
+        crate::error::counted(mesh.face_count() as u64, "face", "faces"),
+    )
+}
 
 /// Writes `mesh` as OBJ: `v` lines, one unit `vn` per vertex (from [`vertex_normals`]) and
 /// `f v//vn` faces as wound (orient first with [`orient_mesh`]).
