@@ -347,18 +347,13 @@ pub fn refine_mesh<'py>(
             let (windows, fallbacks) = scheme.robust_stats().take();
             Ok((
                 fine,
-                scheme.reduced_stencils(),
+                scheme.reduced_warning(),
                 wlsub_core::robust::fallback_warning(windows, fallbacks),
             ))
         })
         .map_err(value_error)?;
-    if reduced > 0 {
-        warn(
-            py,
-            &format!(
-                "{reduced} neighbourhood shapes had too few points for the basis and were fitted with a lower degree"
-            ),
-        )?;
+    if let Some(w) = reduced {
+        warn(py, &w)?;
     }
     if let Some(w) = robust {
         warn(py, &w)?;

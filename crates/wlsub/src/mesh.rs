@@ -7,7 +7,7 @@ use std::path::Path;
 use anyhow::{Context, Result, bail};
 use wlsub_core::error::quote_limited;
 use wlsub_core::mesh::analysis::{analyze_ngon, default_analysis_level, ngon_mask};
-use wlsub_core::mesh::obj::{orient_mesh, read_obj, write_mesh_obj};
+use wlsub_core::mesh::obj::{orient_mesh, read_obj, refined_mesh_header, write_mesh_obj};
 use wlsub_core::mesh::refine::check_finite_refinement;
 use wlsub_core::mesh::{MeshScheme, PolyMesh, refine_mesh};
 use wlsub_core::{Combine, RefineOptions, SurfaceFit, SurfaceParams, option_text};
@@ -84,11 +84,8 @@ pub fn refine_obj(
     let mut fine = refine_mesh(scheme, &mesh, opts)?;
     check_finite_refinement(&fine)?;
     orient_mesh(&mut fine, flip);
-    if scheme.reduced_stencils() > 0 {
-        eprintln!(
-            "warning: {} neighbourhood shapes had too few points for the basis and were fitted with a lower degree",
-            scheme.reduced_stencils()
-        );
+    if let Some(w) = scheme.reduced_warning() {
+        eprintln!("warning: {w}");
     }
     let (windows, fallbacks) = scheme.robust_stats().take();
     if let Some(w) = wlsub_core::robust::fallback_warning(windows, fallbacks) {
@@ -97,10 +94,8 @@ pub fn refine_obj(
     crate::commands::write_output(output, |w| {
         writeln!(
             w,
-            "# wlsub refined mesh, {}, {}, {}",
-            crate::commands::counted(fine.vertices().len(), "vertex", "vertices"),
-            crate::commands::counted(fine.face_count(), "face", "faces"),
-            scheme.params().describe()
+            "{}",
+            refined_mesh_header(&fine, &scheme.params().describe())
         )?;
         write_mesh_obj(w, "mesh", &fine)
     })

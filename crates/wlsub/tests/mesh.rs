@@ -499,3 +499,42 @@ fn mesh_masks_and_analyses_refuse_curve_ends_and_say_a_robust_scheme_is_its_line
         assert_eq!(v[key], p[key].take());
     }
 }
+
+/// A mesh project's export and `wlsub refine` of the same cage by the same scheme say what
+/// they are in the same first line: counts and settings.
+#[test]
+fn an_exported_mesh_names_its_settings_as_refine_does() {
+    let dir = TempDir::new("mesh-export-header");
+    let (exported, refined) = (dir.path("export.obj"), dir.path("refine.obj"));
+    let o = wlsub(&["export", "--preset", "cube", "-o", s(&exported)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The cube preset's first scheme: LS over each face's corners (even ν = 1), 3 levels.
+    let cube = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/meshes/cube.obj");
+    let o = wlsub(&[
+        "refine",
+        cube,
+        "-o",
+        s(&refined),
+        "--levels",
+        "3",
+        "--window",
+        "even",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let first = |p: &std::path::Path| {
+        std::fs::read_to_string(p)
+            .expect("read")
+            .lines()
+            .next()
+            .map(str::to_owned)
+    };
+    // 6 faces · 4 corners = 24 vertices after one level, × 4 per further level.
+    assert_eq!(
+        first(&exported).as_deref(),
+        Some(
+            "# wlsub refined mesh, 384 vertices, 386 faces, total surface fit (product weights), \
+             uniform, even window, ν = 1, b = 2, degree 1"
+        )
+    );
+    assert_eq!(first(&exported), first(&refined));
+}

@@ -112,6 +112,18 @@ impl MeshScheme {
         self.reduced.load(std::sync::atomic::Ordering::Relaxed)
     }
 
+    /// What to tell the user when [`MeshScheme::reduced_stencils`] is not 0 (the command
+    /// line, the Python API and the editor say it alike).
+    pub fn reduced_warning(&self) -> Option<String> {
+        let reduced = self.reduced_stencils();
+        (reduced > 0).then(|| {
+            format!(
+                "{reduced} neighbourhood shapes had too few points for the basis and were fitted \
+                 with a lower degree"
+            )
+        })
+    }
+
     /// The robust fits made and how many fell back.
     pub fn robust_stats(&self) -> &RobustStats {
         &self.robust_stats

@@ -14,7 +14,7 @@ use wlsub_core::local::{CurveRefinement, SurfaceRefinement};
 use wlsub_core::surface::SurfaceMesh;
 use wlsub_core::{RefineOptions, Scheme, SurfaceScheme};
 
-use wlsub_core::mesh::obj::{orient_mesh, write_mesh_obj};
+use wlsub_core::mesh::obj::{orient_mesh, refined_mesh_header, write_mesh_obj};
 use wlsub_core::mesh::{MeshRefinement, MeshScheme, PolyMesh};
 
 use crate::document::{ComparedSurfaceScheme, ControlNet, Document, MeshCage, Rgba};
@@ -242,12 +242,13 @@ pub fn write_mesh_export(
     let (scheme_name, name) = scheme_names(document, scheme);
     orient_mesh(&mut mesh, flip_normals);
     write_atomic(path, |w| {
-        writeln!(
-            w,
-            "# wlsub refined mesh: {} vertices, {} faces",
-            mesh.vertices().len(),
-            mesh.face_count()
-        )?;
+        let settings = document
+            .surfaces
+            .schemes
+            .get(scheme)
+            .map(|s| s.params.describe())
+            .unwrap_or_default();
+        writeln!(w, "{}", refined_mesh_header(&mesh, &settings))?;
         write_mesh_obj(&mut *w, &name, &mesh)
     })
     .map_err(io_err(path))?;

@@ -53,6 +53,8 @@ pub struct SurfaceResult {
     /// Why the current settings could not be refined (the surface shown, if any, is the last
     /// good one of the same control).
     pub error: Option<String>,
+    /// What the user should know about a refinement that was made (as `wlsub refine` warns).
+    pub warning: Option<String>,
 }
 
 /// The most grid lines a wireframe draws in each direction; finer grids show every k-th line
@@ -812,7 +814,10 @@ impl SurfaceCache {
         let result = self.refine_mesh(cage, s);
         let cell = &mut self.cells[i];
         match result {
-            Ok(r) => cell.result = SurfaceResult::from_mesh(r),
+            Ok((r, warning)) => {
+                cell.result = SurfaceResult::from_mesh(r);
+                cell.result.warning = warning;
+            }
             Err(e) => {
                 let same_cage = cell.mesh_key.as_ref().is_some_and(|k| k.same_cage(cage));
                 cell.result.fail(e, same_cage);
@@ -826,7 +831,7 @@ impl SurfaceCache {
         &mut self,
         cage: &MeshCage,
         s: &ComparedSurfaceScheme,
-    ) -> Result<wlsub_core::mesh::MeshRefinement, String> {
+    ) -> Result<(wlsub_core::mesh::MeshRefinement, Option<String>), String> {
         // The levels too: which chart of a shape comes first depends on them.
         let key = format!("{:?} {} {}", s.params, s.levels, s.start_level);
         let (faces, schemes) = &mut self.mesh_schemes;
@@ -842,7 +847,8 @@ impl SurfaceCache {
                 x
             }
         };
-        crate::files::refine_cage(&scheme, cage, s)
+        let refinement = crate::files::refine_cage(&scheme, cage, s)?;
+        Ok((refinement, scheme.reduced_warning()))
     }
 
     fn refine(

@@ -241,6 +241,9 @@ fn scheme_editor_ui(
         if let Some(e) = &r.error {
             ui.colored_label(ERROR_COLOR, format!("Cannot refine: {}", display_text(e)));
         }
+        if let Some(w) = &r.warning {
+            ui.colored_label(WARNING_COLOR, format!("Warning: {}", display_text(w)));
+        }
         if let Some((rows, cols)) = r.grid() {
             ui.label(format!(
                 "refined grid: {rows}×{cols} = {} vertices",

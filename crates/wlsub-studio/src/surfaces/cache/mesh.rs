@@ -536,6 +536,42 @@ mod tests {
     /// show; a cage that cannot be refined (a new one, or the old one moved) shows none: a
     /// surface of another cage would show what is not there.
     #[test]
+    fn a_fit_of_lower_degree_near_a_boundary_is_a_warning_as_on_the_command_line() {
+        let mut doc = Document::example();
+        doc.surfaces.schemes.truncate(1);
+        let params = &mut doc.surfaces.schemes[0].params.curve;
+        (params.window, params.nu, params.basis) = (
+            wlsub_core::WindowKind::Even,
+            2,
+            wlsub_core::Basis::Polynomial { degree: 2 },
+        );
+        let warning = |doc: &Document| {
+            let mut cache = SurfaceCache::default();
+            cache.update(doc, false);
+            let r = cache.result(0).expect("result");
+            assert!(r.error.is_none(), "{:?}", r.error);
+            r.warning.clone()
+        };
+        // The quad sphere's neighbourhoods all hold the 6 points a quadric needs; the open
+        // box's boundary corners do not.
+        doc.surfaces.mesh = Some(
+            MeshRecipe::NoisySphere {
+                n: 4,
+                sigma: 0.0,
+                outliers: 0,
+                outlier_scale: 1.0,
+                seed: 1,
+            }
+            .cage()
+            .expect("sphere"),
+        );
+        assert_eq!(warning(&doc), None);
+        doc.surfaces.mesh = Some(MeshRecipe::OpenBox.cage().expect("open box"));
+        let w = warning(&doc).expect("a warning");
+        assert!(w.contains("fitted with a lower degree"), "{w}");
+    }
+
+    #[test]
     fn failures_show_the_last_surface_of_the_same_cage_only() {
         let sphere = |n| {
             MeshRecipe::NoisySphere {
