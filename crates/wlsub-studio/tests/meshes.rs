@@ -425,3 +425,55 @@ fn the_panel_warns_where_a_mesh_fit_had_to_use_a_lower_degree() {
     assert_eq!((s.nu, s.basis.degree()), (2, Some(2)));
     assert!(warned(&h));
 }
+
+#[test]
+fn fit_to_view_frames_a_refined_surface_that_reaches_past_its_cage() {
+    // Wide, low views, where the height of the view frames the box's bounding sphere with the
+    // least room to spare.
+    let mut h = Harness::builder()
+        .with_size(Vec2::new(1800.0, 560.0))
+        .with_max_steps(40)
+        .build_eframe(|cc| {
+            let options = StudioOptions {
+                preset: Some("pentagonal-prism".to_owned()),
+                ..StudioOptions::default()
+            };
+            StudioApp::with_config(cc, options, common::config()).expect("app")
+        });
+    h.run();
+    // Quadrics over the 4×4 window of each face swell the prism to 1.56 times the radius of
+    // its cage.
+    h.get_by_role_and_label(Role::SpinButton, "surface ν")
+        .set_value_accesskit(2.0);
+    h.run();
+    h.get_by_role_and_label(Role::SpinButton, "surface degree p")
+        .set_value_accesskit(2.0);
+    h.run();
+    h.get_by_label("Fit to view").click();
+    h.run();
+    let doc = h.state().document().clone();
+    let cage = doc.surfaces.mesh.as_ref().expect("cage");
+    assert_eq!(cage.vertices.len(), 10);
+    let r = h.state().surface_cache().result(0).expect("result");
+    assert!(r.error.is_none(), "{:?}", r.error);
+    let fine = r
+        .mesh_surface()
+        .expect("mesh")
+        .refinement()
+        .finest()
+        .clone();
+    let rect = h.state().view3d_rect(0).expect("view");
+    let outside = |p: &[f64; 3]| {
+        h.state()
+            .world3_to_screen(0, *p)
+            .is_none_or(|s| !rect.contains(s))
+    };
+    assert!(!cage.vertices.iter().any(outside));
+    let out = fine.vertices().iter().filter(|p| outside(p)).count();
+    assert_eq!(
+        out,
+        0,
+        "{out} of {} vertices outside the view",
+        fine.vertices().len()
+    );
+}

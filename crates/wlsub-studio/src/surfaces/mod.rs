@@ -120,6 +120,24 @@ impl SurfacesWorkspace {
         self.views.get(view)?.rect
     }
 
+    /// The box the views frame: the control vertices and the refined surfaces shown (a
+    /// surface can reach past its control mesh).
+    fn framed_bounds(&self, document: &Document) -> (Vec3, Vec3) {
+        let (mut min, mut max) = view::point_bounds(document.surfaces.control_points());
+        for (i, s) in document.surfaces.schemes.iter().enumerate() {
+            let Some(r) = self.cache.result(i).filter(|_| s.visible) else {
+                continue;
+            };
+            for &p in r.gpu_positions() {
+                let p = Vec3::from_array(p);
+                if p.is_finite() {
+                    (min, max) = (min.min(p), max.max(p));
+                }
+            }
+        }
+        (min, max)
+    }
+
     /// The side panel of the workspace.
     pub fn panel_ui(&mut self, ui: &mut egui::Ui, document: &Document, actions: &mut Vec<Action>) {
         panel::surface_panel_ui(ui, document, &self.cache, &mut self.panel, actions);
@@ -160,7 +178,7 @@ impl SurfacesWorkspace {
         let linked = document.surfaces.view.link_cameras;
         if self.fit_pending {
             self.fit_pending = false;
-            let (min, max) = view::point_bounds(document.surfaces.control_points());
+            let (min, max) = self.framed_bounds(document);
             let aspect = width / rect.height().max(1.0);
             for c in &mut self.cameras {
                 c.fit_with_aspect(min, max, aspect);
