@@ -19,12 +19,16 @@ pub struct Editor {
     gesture: Option<Document>,
     revision: u64,
     saved_revision: u64,
+    /// The document as last saved or opened (None when it is not saved anywhere), so that
+    /// undoing back to it makes it saved again.
+    saved: Option<Document>,
 }
 
 impl Editor {
     /// An editor on `document`, with empty history.
     pub fn new(document: Document) -> Self {
         Editor {
+            saved: Some(document.clone()),
             document,
             undo: Vec::new(),
             redo: Vec::new(),
@@ -116,6 +120,7 @@ impl Editor {
                 let current = std::mem::replace(&mut self.document, previous);
                 self.redo.push(current);
                 self.revision += 1;
+                self.saved_again();
                 true
             }
             None => false,
@@ -130,9 +135,17 @@ impl Editor {
                 let current = std::mem::replace(&mut self.document, next);
                 self.push_undo(current);
                 self.revision += 1;
+                self.saved_again();
                 true
             }
             None => false,
+        }
+    }
+
+    /// Counts the document as saved when undo or redo brought back the saved one.
+    fn saved_again(&mut self) {
+        if self.saved.as_ref() == Some(&self.document) {
+            self.saved_revision = self.revision;
         }
     }
 
@@ -143,17 +156,19 @@ impl Editor {
         self.redo.clear();
         self.gesture = None;
         self.revision += 1;
-        self.saved_revision = self.revision;
+        self.mark_saved();
     }
 
     /// Marks the current document as saved.
     pub fn mark_saved(&mut self) {
         self.saved_revision = self.revision;
+        self.saved = Some(self.document.clone());
     }
 
     /// Marks the document as not saved anywhere (recovered work).
     pub fn mark_modified(&mut self) {
         self.saved_revision = 0;
+        self.saved = None;
     }
 
     /// Whether the document changed since it was last saved or opened.
@@ -185,6 +200,36 @@ mod tests {
         assert!(!e.undo());
         assert!(e.redo());
         assert!((e.document().curves[0].points[0][0] - 0.5).abs() < 1e-12);
+        assert!(e.is_modified());
+    }
+
+    #[test]
+    fn undoing_back_to_the_saved_document_makes_it_saved_again() {
+        let mut e = Editor::new(Document::example());
+        let step = |e: &mut Editor, dx: f64| {
+            e.apply(Command::MovePoints {
+                points: vec![(0, 0)],
+                delta: [dx, 0.0],
+            })
+            .expect("move");
+        };
+        step(&mut e, 0.1);
+        assert!(e.is_modified());
+        assert!(e.undo());
+        assert!(!e.is_modified(), "back to the opened document");
+        assert!(e.redo());
+        assert!(e.is_modified());
+        // Saved after two steps: one undo is unsaved, the redo back is saved.
+        step(&mut e, 0.1);
+        e.mark_saved();
+        assert!(e.undo());
+        assert!(e.is_modified());
+        assert!(e.redo());
+        assert!(!e.is_modified());
+        // Recovered work is saved nowhere, whatever undo brings back.
+        e.mark_modified();
+        assert!(e.undo());
+        assert!(e.redo());
         assert!(e.is_modified());
     }
 

@@ -837,3 +837,21 @@ fn select_all_and_delete_on_the_surfaces_tab_leave_the_hidden_curves() {
     assert_eq!(h.state().document().curves, curves);
     assert!(!h.state().editor().can_undo(), "nothing was done");
 }
+
+/// Undo back to the document as opened leaves nothing to save: New asks no question.
+#[test]
+fn undoing_every_change_leaves_nothing_to_save() {
+    let mut h = harness();
+    edit_nu(&mut h, 2.0);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(h.state().document(), &Document::example());
+    h.key_press_modifiers(Modifiers::COMMAND, Key::N);
+    h.run();
+    assert!(!h.state().asking_to_save());
+    // A change that is not undone still asks.
+    edit_nu(&mut h, 2.0);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::N);
+    h.run();
+    assert!(h.state().asking_to_save());
+}
