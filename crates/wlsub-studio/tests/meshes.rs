@@ -401,6 +401,16 @@ fn the_panel_picks_a_robust_fit_for_a_mesh_and_offers_none_for_a_net() {
     assert!(h.query_all_by_label("robust").next().is_none());
 }
 
+/// Sets the selected surface scheme's ν and degree in the panel.
+fn set_nu_and_degree(h: &mut Harness<'_, StudioApp>, nu: usize, degree: usize) {
+    h.get_by_role_and_label(Role::SpinButton, "surface ν")
+        .set_value_accesskit(nu as f64);
+    h.run();
+    h.get_by_role_and_label(Role::SpinButton, "surface degree p")
+        .set_value_accesskit(degree as f64);
+    h.run();
+}
+
 #[test]
 fn the_panel_warns_where_a_mesh_fit_had_to_use_a_lower_degree() {
     let mut h = harness_with(StudioOptions {
@@ -415,12 +425,7 @@ fn the_panel_warns_where_a_mesh_fit_had_to_use_a_lower_degree() {
     assert!(!warned(&h));
     // The first scheme's even window to ν = 2 (4×4) and a quadric: the box's rim has too few
     // points around it for six coefficients.
-    h.get_by_role_and_label(Role::SpinButton, "surface ν")
-        .set_value_accesskit(2.0);
-    h.run();
-    h.get_by_role_and_label(Role::SpinButton, "surface degree p")
-        .set_value_accesskit(2.0);
-    h.run();
+    set_nu_and_degree(&mut h, 2, 2);
     let s = &h.state().document().surfaces.schemes[0].params.curve;
     assert_eq!((s.nu, s.basis.degree()), (2, Some(2)));
     assert!(warned(&h));
@@ -428,7 +433,7 @@ fn the_panel_warns_where_a_mesh_fit_had_to_use_a_lower_degree() {
 
 #[test]
 fn fit_to_view_frames_a_refined_surface_that_reaches_past_its_cage() {
-    // Wide, low views, where the height of the view frames the box's bounding sphere with the
+    // Wide, low views, where the height of the view frames the cage's bounding sphere with the
     // least room to spare.
     let mut h = Harness::builder()
         .with_size(Vec2::new(1800.0, 560.0))
@@ -443,12 +448,7 @@ fn fit_to_view_frames_a_refined_surface_that_reaches_past_its_cage() {
     h.run();
     // Quadrics over the 4×4 window of each face swell the prism to 1.56 times the radius of
     // its cage.
-    h.get_by_role_and_label(Role::SpinButton, "surface ν")
-        .set_value_accesskit(2.0);
-    h.run();
-    h.get_by_role_and_label(Role::SpinButton, "surface degree p")
-        .set_value_accesskit(2.0);
-    h.run();
+    set_nu_and_degree(&mut h, 2, 2);
     h.get_by_label("Fit to view").click();
     h.run();
     let doc = h.state().document().clone();
