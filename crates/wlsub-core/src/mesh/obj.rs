@@ -244,6 +244,12 @@ impl FileLines {
 /// Reads an OBJ polygon mesh (module docs); points, lines, materials and texture coordinates
 /// are ignored. Objects of one file are joined where their vertices coincide.
 pub fn read_obj<R: Read>(reader: R) -> Result<PolyMesh, MeshReadError> {
+    read_obj_within(reader, f64::MAX)
+}
+
+/// [`read_obj`] for a caller whose coordinates must be at most `max_abs` in magnitude (the
+/// editor's): a vertex past it is refused, named by the file's numbers.
+pub fn read_obj_within<R: Read>(reader: R, max_abs: f64) -> Result<PolyMesh, MeshReadError> {
     let mut bytes = Vec::new();
     reader
         .take(MAX_OBJ_BYTES + 1)
@@ -354,6 +360,16 @@ pub fn read_obj<R: Read>(reader: R) -> Result<PolyMesh, MeshReadError> {
     };
     // The faces' own faults first: a degenerate face may be what leaves a vertex unused.
     let mesh = PolyMesh::new_named(vertices, &faces, names).map_err(MeshReadError::Mesh)?;
+    if let Some(v) = mesh
+        .vertices()
+        .iter()
+        .position(|p| p.iter().any(|c| c.abs() > max_abs))
+    {
+        return Err(MeshReadError::Mesh(SchemeError::InvalidInput(format!(
+            "vertex {} of the mesh: coordinates must be finite numbers within ±{max_abs:e}",
+            vertex_name(v as u32)
+        ))));
+    }
     // What no refinement takes is refused here, where the file's numbers name it.
     super::refine::check_neighbourhoods(&mesh, names).map_err(MeshReadError::Mesh)?;
     // Fewer vertices read than written: some no face uses, or vertices of several objects

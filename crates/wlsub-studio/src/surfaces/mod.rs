@@ -262,24 +262,11 @@ impl SurfacesWorkspace {
             )
         };
         let file = std::fs::File::open(path).map_err(|e| cannot(e.to_string()))?;
-        let core = wlsub_core::mesh::obj::read_obj(std::io::BufReader::new(file))
-            .map_err(|e| cannot(e.to_string()))?;
-        // The editor's coordinate limit, with the file's numbers as the reader's messages have.
-        if let Some(i) = core
-            .vertices()
-            .iter()
-            .position(|p| !p.iter().all(|&c| crate::document::coordinate_ok(c)))
-        {
-            let n = core.vertices().len();
-            let which = match vertex_line(path, i, n) {
-                Some(line) => format!("vertex {} (line {line})", i + 1),
-                None => format!("a vertex at {:?}", core.vertices()[i]),
-            };
-            return Err(cannot(format!(
-                "{which} of the mesh: {}",
-                crate::document::coordinate_message()
-            )));
-        }
+        let core = wlsub_core::mesh::obj::read_obj_within(
+            std::io::BufReader::new(file),
+            crate::document::MAX_COORDINATE,
+        )
+        .map_err(|e| cannot(e.to_string()))?;
         let name = path
             .file_stem()
             .map_or_else(|| "mesh".to_owned(), |s| s.to_string_lossy().into_owned());
@@ -404,22 +391,4 @@ impl SurfacesWorkspace {
             }
         }
     }
-}
-
-/// The line of the OBJ file at `path` that gives vertex `i` (counted from 0) of its mesh of
-/// `n` vertices, if it can be read and its vertices are the file's (objects whose vertices
-/// coincide are joined, and then the count no longer follows the file).
-fn vertex_line(path: &Path, i: usize, n: usize) -> Option<usize> {
-    use std::io::BufRead;
-    let file = std::fs::File::open(path).ok()?;
-    let lines: Vec<usize> = std::io::BufReader::new(file)
-        .split(b'\n')
-        .map_while(Result::ok)
-        .enumerate()
-        .filter(|(_, l)| {
-            l.trim_ascii_start().split(u8::is_ascii_whitespace).next() == Some(b"v".as_slice())
-        })
-        .map(|(n, _)| n + 1)
-        .collect();
-    (lines.len() == n).then(|| lines.get(i).copied()).flatten()
 }
