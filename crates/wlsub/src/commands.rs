@@ -479,11 +479,6 @@ fn parse_grid(s: &str) -> Result<(usize, usize)> {
     Ok((parse(r)?, parse(c)?))
 }
 
-/// `n` and the noun for it: "1 face", "2 faces".
-pub fn counted(n: usize, one: &str, many: &str) -> String {
-    wlsub_core::error::counted(n as u64, one, many)
-}
-
 /// Points read whatever the budget, so that a small input always gets the refusal that names
 /// the bytes its refinement needs (`--max-memory 1` asks for it).
 const ALWAYS_READ: u64 = 1 << 20;
@@ -876,7 +871,7 @@ pub fn conics(points: usize, levels: u32, json_out: bool) -> Result<()> {
         bail!(
             "{points} points refined {} make {out} points, more than the {cap} conics refines; \
              use fewer --points or --levels",
-            counted(levels as usize, "level", "levels")
+            wlsub_core::error::counted(levels, "level", "levels")
         );
     }
     let circle = TestCurve::Circle.sample(points);
