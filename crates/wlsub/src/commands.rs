@@ -8,6 +8,7 @@ use anyhow::{Context, Result, anyhow, bail};
 use num_bigint::BigInt;
 use num_traits::{One, Zero};
 use serde_json::{Value, json};
+use wlsub_core::curve::check_finite_refinement;
 use wlsub_core::ends::{EndRule, end_rules};
 use wlsub_core::error::{quote, quote_limited};
 use wlsub_core::exact::{self, Rational};
@@ -597,12 +598,12 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
                 })
             });
             if let Some(index) = overflow {
-                return Err(overflow_error(index, &net.points));
+                return Err(wlsub_core::curve::overflow_error(index, &net.points).into());
             }
             written?;
         } else {
             let mut mesh = refine_surface(&scheme, &net, &opts)?;
-            check_finite(&mesh.positions, &net.points)?;
+            check_finite_refinement(&mesh.positions, &net.points)?;
             if format == OutputFormat::Obj {
                 // Outward (closed), up (open sheets), or turned over with --flip-normals.
                 wlsub_core::orient::orient(&mut mesh, args.flip_normals);
@@ -692,7 +693,7 @@ fn refine_curve_output<const D: usize>(
     format: OutputFormat,
 ) -> Result<()> {
     let refined = refine_curve(scheme, points, opts)?;
-    check_finite(&refined, points)?;
+    check_finite_refinement(&refined, points)?;
     let description = scheme.params().describe();
     let curvature = args.curvature.then(|| curvature_of(&refined, args.closed));
     write_output(&args.output, |w| match (format, &curvature) {
@@ -716,20 +717,6 @@ fn refine_curve_output<const D: usize>(
 /// plane, unsigned in space.
 fn curvature_of<const D: usize>(points: &[[f64; D]], closed: bool) -> Vec<f64> {
     wlsub_core::curvature::curvature(points, closed)
-}
-
-/// Refuses a refined buffer with a non-finite coordinate: the arithmetic overflowed at the
-/// data's scale.
-fn check_finite<const D: usize, const E: usize>(
-    refined: &[[f64; D]],
-    input: &[[f64; E]],
-) -> Result<()> {
-    Ok(wlsub_core::curve::check_finite_refinement(refined, input)?)
-}
-
-/// The error of refined point `index` (from 0) not being finite.
-fn overflow_error<const E: usize>(index: usize, input: &[[f64; E]]) -> anyhow::Error {
-    wlsub_core::curve::overflow_error(index, input).into()
 }
 
 /// Writes the output file atomically with `write`.
