@@ -32,9 +32,13 @@ fn coordinate() -> impl Strategy<Value = f64> {
     ]
 }
 
-/// Up to 9 000 points: several blocks of 2 048 lines on a pool of any size.
+/// Up to 9 000 points: several blocks of 2 048 lines on a pool of any size, and often none to
+/// three, where a curve's polyline and its header's wording change.
 fn points() -> impl Strategy<Value = Vec<[f64; 3]>> {
-    prop::collection::vec(prop::array::uniform3(coordinate()), 0..9_000)
+    prop_oneof![
+        1 => prop::collection::vec(prop::array::uniform3(coordinate()), 0..4),
+        3 => prop::collection::vec(prop::array::uniform3(coordinate()), 0..9_000),
+    ]
 }
 
 fn pool(threads: usize) -> rayon::ThreadPool {
@@ -135,10 +139,15 @@ proptest! {
         closed in any::<bool>(),
         threads in 1usize..=4,
     ) {
-        let head = format!("# wlsub refined curve, {} points\no c\n", points.len());
+        let count = match points.len() {
+            1 => "1 point".to_string(),
+            n => format!("{n} points"),
+        };
+        let head = format!("# wlsub refined curve, {count}\no c\n");
         let vertex = |p: &[f64; 3]| format!("v {} {} {}\n", Num(p[0]), Num(p[1]), Num(p[2]));
         let mut want = by_lines(&head, &points, vertex);
-        if !points.is_empty() {
+        // A polyline joins two vertices at least: a single point is written as a vertex alone.
+        if points.len() > 1 {
             want += "l";
             for i in 1..=points.len() {
                 want += &format!(" {i}");
