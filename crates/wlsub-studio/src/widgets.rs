@@ -5,6 +5,7 @@ use wlsub_core::analysis::Analysis;
 use wlsub_core::{Robust, Weight};
 
 use crate::action::Action;
+use crate::document::MAX_NAME_CHARS;
 
 /// Pixel radius within which a pointer picks a control point.
 pub const PICK_RADIUS: f32 = 9.0;
@@ -49,6 +50,91 @@ pub fn display_text(s: &str) -> String {
         }
     }
     out
+}
+
+/// The characters of a name the scheme lists show before an ellipsis (the hover text and the
+/// editor's name field show it whole).
+const LIST_NAME_CHARS: usize = 72;
+
+/// `name` as the scheme lists show it: at most [`LIST_NAME_CHARS`] characters, so that a long
+/// name does not widen the panel.
+pub fn list_name(name: &str) -> String {
+    if name.chars().count() <= LIST_NAME_CHARS {
+        return name.to_owned();
+    }
+    let mut short: String = name.chars().take(LIST_NAME_CHARS - 1).collect();
+    short.push('…');
+    short
+}
+
+/// A scheme's name being typed in its editor's name field: not part of the document (nor of
+/// its undo history) until entered.
+#[derive(Clone, Debug, Default)]
+pub struct NameDraft {
+    /// The scheme the text belongs to, while its field has the focus.
+    scheme: Option<usize>,
+    /// The typed name.
+    text: String,
+}
+
+impl NameDraft {
+    /// The name the typed text gives scheme `scheme` when it is not entered yet (the field
+    /// still has the focus), if it differs from `name`: saving, exporting and quitting take it
+    /// with them, so a typed name is never dropped. An empty text gives the name `auto`.
+    pub fn pending(&self, scheme: usize, name: &str, auto: &str) -> Option<String> {
+        (self.scheme == Some(scheme))
+            .then(|| entered_name(&self.text, auto))
+            .filter(|n| n != name)
+    }
+}
+
+/// The name a typed text gives: the text without surrounding spaces, or `auto` if nothing is
+/// left.
+fn entered_name(text: &str, auto: &str) -> String {
+    let t = text.trim();
+    if t.is_empty() { auto } else { t }.to_owned()
+}
+
+/// The name field of scheme `scheme`, named `name` (`auto` being the name that follows its
+/// settings). Return or leaving the field gives the name typed (one undo step; an empty field
+/// gives back the automatic name), Escape drops it. Returns the name to give, if it changed.
+pub fn name_ui(
+    ui: &mut Ui,
+    scheme: usize,
+    name: &str,
+    auto: &str,
+    draft: &mut NameDraft,
+) -> Option<String> {
+    let id = ui.make_persistent_id(("scheme name", scheme));
+    let editing = ui.memory(|m| m.has_focus(id));
+    if !editing || draft.scheme != Some(scheme) {
+        draft.text = name.to_owned();
+    }
+    let r = labelled(ui, "name", |ui| {
+        let width = (ui.available_width() - 12.0).max(80.0);
+        ui.add(
+            egui::TextEdit::singleline(&mut draft.text)
+                .id(id)
+                .char_limit(MAX_NAME_CHARS)
+                .hint_text(auto)
+                .desired_width(width),
+        )
+    })
+    .on_hover_text("The scheme's name in the legend, captions and exports; leave it empty for the name its settings give");
+    if r.has_focus() {
+        draft.scheme = Some(scheme);
+    }
+    if !r.lost_focus() {
+        return None;
+    }
+    draft.scheme = None;
+    if ui.input(|i| i.key_pressed(egui::Key::Escape)) {
+        draft.text = name.to_owned();
+        return None;
+    }
+    let entered = entered_name(&draft.text, auto);
+    draft.text = entered.clone();
+    (entered != name).then_some(entered)
 }
 
 /// A labelled row: the label and, labelled by it, the widget.

@@ -239,6 +239,119 @@ fn a_scheme_name_follows_its_weight_until_renamed() {
     assert_eq!(h.state().document().schemes[1].name, "mine");
 }
 
+/// Types `text` over the whole of the selected scheme's name field (not entered).
+fn type_name(h: &mut Harness<'_, StudioApp>, text: &str) {
+    h.get_by_role_and_label(Role::TextInput, "name").focus();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.run();
+    if text.is_empty() {
+        h.key_press(Key::Backspace);
+    } else {
+        h.get_by_role_and_label(Role::TextInput, "name")
+            .type_text(text);
+    }
+    h.run();
+}
+
+#[test]
+fn schemes_are_renamed_in_their_name_field_in_one_undo_step() {
+    let mut h = harness();
+    h.state_mut().select_scheme(1);
+    h.run();
+    let before = h.state().document().clone();
+    type_name(&mut h, "  sharp corners ");
+    assert_eq!(
+        h.state().document(),
+        &before,
+        "nothing renamed before Return"
+    );
+    h.key_press(Key::Enter);
+    h.run();
+    let s = &h.state().document().schemes[1];
+    assert_eq!(s.name, "sharp corners", "the name without its spaces");
+    assert!(s.renamed);
+    // A renamed scheme keeps its name when its settings change.
+    let params = s
+        .params
+        .clone()
+        .with_weight(wlsub_core::Weight::Gaussian { sigma: 1.0 });
+    assert!(h.state_mut().apply(wlsub_studio::Command::SetSchemeParams {
+        scheme: 1,
+        params: params.clone(),
+    }));
+    assert_eq!(h.state().document().schemes[1].name, "sharp corners");
+    // Escape drops what was typed.
+    type_name(&mut h, "dropped");
+    h.key_press(Key::Escape);
+    h.run();
+    h.run();
+    assert_eq!(h.state().document().schemes[1].name, "sharp corners");
+    // An empty name gives back the name of the settings, which then follows them again.
+    type_name(&mut h, "");
+    h.key_press(Key::Enter);
+    h.run();
+    assert_eq!(h.state().document().schemes[1].name, "WLS (gaussian)");
+    assert!(h.state_mut().apply(wlsub_studio::Command::SetSchemeParams {
+        scheme: 1,
+        params: params.with_weight(wlsub_core::Weight::Uniform),
+    }));
+    assert_eq!(h.state().document().schemes[1].name, "LS (uniform)");
+    // The rename was one undo step: undo twice more (settings, then the empty name) and once
+    // for the settings before, and the typed name is back, then the original.
+    for want in [
+        "WLS (gaussian)",
+        "sharp corners",
+        "sharp corners",
+        "WLS (inverse distance)",
+    ] {
+        h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+        h.run();
+        assert_eq!(h.state().document().schemes[1].name, want);
+    }
+    assert_eq!(h.state().document(), &before);
+    // A name past the limit cannot be given, whatever sends it.
+    assert!(!h.state_mut().apply(wlsub_studio::Command::RenameScheme {
+        scheme: 1,
+        name: "x".repeat(wlsub_studio::document::MAX_NAME_CHARS + 1),
+    }));
+}
+
+#[test]
+fn a_typed_scheme_name_is_saved_and_surface_schemes_are_renamed_too() {
+    let dir = temp_dir("typed-name");
+    let path = dir.join("named.json");
+    let mut h = harness();
+    assert!(h.state_mut().save_to(&path));
+    type_name(&mut h, "reference");
+    // Saved while the field still has the focus: the typed name goes with it.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::S);
+    h.run();
+    h.run();
+    let saved = wlsub_studio::files::open_project(&path).expect("saved project");
+    assert_eq!(saved.document.schemes[0].name, "reference");
+    assert!(!h.state().editor().is_modified());
+    // The surface workspace's schemes have the same field.
+    h.get_by_label("Surfaces").click();
+    h.run();
+    h.run();
+    assert_eq!(h.state().workspace(), Workspace::Surfaces);
+    let auto = h.state().document().surfaces.schemes[0].name.clone();
+    type_name(&mut h, "smooth fit");
+    h.key_press(Key::Enter);
+    h.run();
+    assert_eq!(h.state().document().surfaces.schemes[0].name, "smooth fit");
+    assert!(
+        h.query_all_by_label_contains("smooth fit").count() >= 2,
+        "the new name is shown in the list and the view's caption"
+    );
+    type_name(&mut h, "");
+    h.key_press(Key::Enter);
+    h.run();
+    assert_eq!(h.state().document().surfaces.schemes[0].name, auto);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn the_click_that_closes_a_menu_adds_no_point_and_clicks_go_on_adding_points() {
     let mut h = harness();

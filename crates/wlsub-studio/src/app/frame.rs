@@ -165,13 +165,16 @@ impl StudioApp {
 
     /// Applies a point's typed, not yet entered coordinates (one undo step), so that a save,
     /// a quit or another menu action does not drop them.
-    fn apply_typed_coordinates(&mut self) {
-        if let Some(command) = self
-            .curves
-            .panel
-            .coordinates
-            .pending_move(self.editor.document())
-        {
+    /// Applies what the panels' fields hold but was not entered yet: the selected point's
+    /// typed coordinates and the typed names of the selected schemes.
+    fn apply_typed_fields(&mut self) {
+        let doc = self.editor.document();
+        let pending = [
+            self.curves.panel.coordinates.pending_move(doc),
+            self.curves.panel.pending_rename(doc),
+            self.surfaces.panel.pending_rename(doc),
+        ];
+        for command in pending.into_iter().flatten() {
             self.apply(command);
         }
     }
@@ -224,7 +227,7 @@ impl eframe::App for StudioApp {
 
         let closing = ui.input(|i| i.viewport().close_requested());
         if closing {
-            self.apply_typed_coordinates();
+            self.apply_typed_fields();
         }
         if closing && self.editor.is_modified() && !self.allow_close && !self.screenshot_mode {
             ctx.send_viewport_cmd(ViewportCommand::CancelClose);
@@ -300,7 +303,7 @@ impl eframe::App for StudioApp {
                         | MenuAction::ExportPng
                 )
         }) {
-            self.apply_typed_coordinates();
+            self.apply_typed_fields();
         }
         for action in std::mem::take(&mut self.menu_actions) {
             self.menu_action(&ctx, action);

@@ -14,11 +14,11 @@ use crate::curves::cache::RefineCache;
 use crate::curves::view::Selection;
 use crate::document::{
     Command, ComparedScheme, Curve, Document, Layout, MAX_LEVELS, MAX_SCHEMES, MAX_START_LEVEL,
-    NoiseSettings, SCHEME_PALETTE, TrueCurve, generate_samples,
+    NoiseSettings, SCHEME_PALETTE, TrueCurve, auto_name, generate_samples,
 };
 use crate::widgets::{
-    ERROR_COLOR, WARNING_COLOR, display_text, labelled, robust_levels_ui, robust_ui, track_gesture,
-    weight_ui,
+    ERROR_COLOR, NameDraft, WARNING_COLOR, display_text, labelled, list_name, name_ui,
+    robust_levels_ui, robust_ui, track_gesture, weight_ui,
 };
 
 /// A scheme setting being edited that does not (yet) make a valid scheme.
@@ -39,12 +39,22 @@ pub struct PanelState {
     pub refused: Option<String>,
     /// The typed coordinates of the selected point.
     pub coordinates: CoordinateDraft,
+    /// The typed name of the selected scheme.
+    pub name: NameDraft,
 }
 
 impl PanelState {
     /// The reason the current draft of scheme `scheme` is refused, if it is.
     pub fn draft_error(&self, scheme: usize) -> Option<&str> {
         self.drafts.get(&scheme).map(|d| d.error.as_str())
+    }
+
+    /// The rename the name field holds when it is not entered yet (it still has the focus).
+    pub fn pending_rename(&self, doc: &Document) -> Option<Command> {
+        let scheme = self.selected_scheme;
+        let s = doc.schemes.get(scheme)?;
+        let name = self.name.pending(scheme, &s.name, &auto_name(&s.params))?;
+        Some(Command::RenameScheme { scheme, name })
     }
 }
 
@@ -185,13 +195,13 @@ fn scheme_list_ui(
             }
             let failed = (0..doc.curves.len())
                 .any(|ci| cache.refined(ci, si).is_some_and(|r| r.error.is_some()));
-            let mut text = RichText::new(&s.name);
+            let mut text = RichText::new(list_name(&s.name));
             if failed {
                 text = text.color(ERROR_COLOR);
             }
             if ui
                 .selectable_label(state.selected_scheme == si, text)
-                .on_hover_text(s.params.describe())
+                .on_hover_text(format!("{}\n{}", s.name, s.params.describe()))
                 .clicked()
             {
                 state.selected_scheme = si;
@@ -206,10 +216,12 @@ fn scheme_list_ui(
                 .cloned()
                 .unwrap_or_default();
             let n = doc.schemes.len();
+            // Named by its settings, and following them until it is renamed.
             actions.push(Action::Apply(Command::AddScheme(ComparedScheme {
-                name: format!("scheme {}", n + 1),
+                name: auto_name(&base.params),
                 color: SCHEME_PALETTE[n % SCHEME_PALETTE.len()],
                 visible: true,
+                renamed: false,
                 ..base
             })));
             state.selected_scheme = n;
@@ -356,7 +368,10 @@ fn scheme_editor_ui(
         return;
     };
     ui.push_id(("scheme editor", si), |ui| {
-        ui.label(RichText::new(format!("Parameters of {}", s.name)).strong());
+        ui.label(RichText::new(format!("Parameters of {}", list_name(&s.name))).strong());
+        if let Some(name) = name_ui(ui, si, &s.name, &auto_name(&s.params), &mut state.name) {
+            actions.push(Action::Apply(Command::RenameScheme { scheme: si, name }));
+        }
         let mut draft = state
             .drafts
             .get(&si)
@@ -448,7 +463,7 @@ fn rules_ui(ui: &mut Ui, doc: &Document, cache: &RefineCache, state: &PanelState
     let Some(report) = cache.report_of(si) else {
         return;
     };
-    ui.label(RichText::new(format!("Rules of {}", s.name)).strong());
+    ui.label(RichText::new(format!("Rules of {}", list_name(&s.name))).strong());
     if let Some(e) = &report.error {
         ui.colored_label(WARNING_COLOR, display_text(e));
     }

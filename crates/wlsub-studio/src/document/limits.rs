@@ -16,6 +16,9 @@ pub const MAX_CONTROL_POINTS: usize = 100_000;
 /// The most schemes compared at once.
 pub const MAX_SCHEMES: usize = 6;
 
+/// The longest name (in characters) a scheme can be given in the editor.
+pub const MAX_NAME_CHARS: usize = 80;
+
 /// An sRGB colour with alpha, as egui's `Color32` stores it (unmultiplied).
 pub type Rgba = [u8; 4];
 

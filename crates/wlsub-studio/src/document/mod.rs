@@ -316,6 +316,7 @@ impl Document {
                 self.scheme_mut(scheme)?.visible = visible;
             }
             Command::RenameScheme { scheme, name } => {
+                let name = checked_name(&name)?;
                 let s = self.scheme_mut(scheme)?;
                 s.renamed = name != auto_name(&s.params);
                 s.name = name;
@@ -405,14 +406,18 @@ impl Document {
             Command::SetSurfaceScheme { scheme, value } => {
                 check_surface_scheme(&value, self.surfaces.mesh.is_some())
                     .map_err(CommandError::InvalidScheme)?;
+                let mut value = value;
                 let count = self.surfaces.schemes.len();
                 let s = self
                     .surfaces
                     .schemes
                     .get_mut(scheme)
                     .ok_or(CommandError::NoSuchScheme { scheme, count })?;
+                // The automatic name is always allowed (it can be longer than a typed one).
+                if value.name != s.name && value.name != surface_auto_name(&value.params) {
+                    value.name = checked_name(&value.name)?;
+                }
                 // A name that says what the parameters are follows them.
-                let mut value = value;
                 if value.name == s.name
                     && value.params != s.params
                     && s.name == surface_auto_name(&s.params)
@@ -430,6 +435,22 @@ impl Document {
         }
         Ok(())
     }
+}
+
+/// A name given to a scheme: without surrounding spaces, not empty, at most
+/// [`MAX_NAME_CHARS`] characters.
+fn checked_name(name: &str) -> Result<String, CommandError> {
+    let name = name.trim();
+    if name.is_empty() {
+        return Err(CommandError::Refused("a scheme needs a name".to_owned()));
+    }
+    let chars = name.chars().count();
+    if chars > MAX_NAME_CHARS {
+        return Err(CommandError::Refused(format!(
+            "a scheme's name can have at most {MAX_NAME_CHARS} characters, this one has {chars}"
+        )));
+    }
+    Ok(name.to_owned())
 }
 
 fn too_many_points(total: u128) -> String {

@@ -8,13 +8,13 @@ use wlsub_core::{Combine, Robust, SurfaceFit, WindowKind};
 use crate::action::Action;
 use crate::document::{
     Command, ComparedSurfaceScheme, Document, MAX_START_LEVEL, MAX_SURFACE_LEVELS, MAX_SURFACE_NU,
-    MeshRecipe, NetKind, check_surface_scheme,
+    MeshRecipe, NetKind, check_surface_scheme, surface_auto_name,
 };
 use crate::surfaces::cache::{SurfaceCache, wire_stride};
 use crate::widgets::analysis_lines;
 use crate::widgets::{
-    ERROR_COLOR, WARNING_COLOR, display_text, labelled, robust_levels_ui, robust_ui, track_gesture,
-    weight_ui,
+    ERROR_COLOR, NameDraft, WARNING_COLOR, display_text, labelled, list_name, name_ui,
+    robust_levels_ui, robust_ui, track_gesture, weight_ui,
 };
 
 /// Panel state of the surface editor.
@@ -27,6 +27,23 @@ pub struct SurfacePanelState {
     draft: Option<(usize, ComparedSurfaceScheme, ComparedSurfaceScheme, String)>,
     /// Turn exported surfaces over (an export option, not an edit).
     pub flip_normals: bool,
+    /// The typed name of the selected scheme.
+    pub name: NameDraft,
+}
+
+impl SurfacePanelState {
+    /// The rename the name field holds when it is not entered yet (it still has the focus).
+    pub fn pending_rename(&self, doc: &Document) -> Option<Command> {
+        let scheme = self.selected;
+        let s = doc.surfaces.schemes.get(scheme)?;
+        let name = self
+            .name
+            .pending(scheme, &s.name, &surface_auto_name(&s.params))?;
+        Some(Command::SetSurfaceScheme {
+            scheme,
+            value: ComparedSurfaceScheme { name, ..s.clone() },
+        })
+    }
 }
 
 /// The side panel of the surface workspace.
@@ -172,13 +189,13 @@ fn scheme_list_ui(
                 }));
             }
             let failed = cache.result(i).is_some_and(|r| r.error.is_some());
-            let mut t = RichText::new(&s.name);
+            let mut t = RichText::new(list_name(&s.name));
             if failed {
                 t = t.color(ERROR_COLOR);
             }
             if ui
                 .selectable_label(state.selected == i, t)
-                .on_hover_text(s.params.describe())
+                .on_hover_text(format!("{}\n{}", s.name, s.params.describe()))
                 .clicked()
             {
                 state.selected = i;
@@ -210,6 +227,13 @@ fn scheme_editor_ui(
         Some((_, _, draft, _)) => draft.clone(),
         None => s.clone(),
     };
+    let auto = surface_auto_name(&s.params);
+    if let Some(name) = name_ui(ui, i, &s.name, &auto, &mut state.name) {
+        actions.push(Action::Apply(Command::SetSurfaceScheme {
+            scheme: i,
+            value: ComparedSurfaceScheme { name, ..s.clone() },
+        }));
+    }
     let before = v.clone();
     ui.push_id(("surface editor", i), |ui| {
         surface_params_ui(ui, &mut v, doc.surfaces.mesh.is_some(), actions);
@@ -266,7 +290,7 @@ fn surface_rules_ui(ui: &mut Ui, doc: &Document, cache: &SurfaceCache, scheme: u
     let (Some(s), Some(report)) = (doc.surfaces.schemes.get(scheme), cache.report(scheme)) else {
         return;
     };
-    ui.label(RichText::new(format!("Rules of {}", s.name)).strong());
+    ui.label(RichText::new(format!("Rules of {}", list_name(&s.name))).strong());
     if let Some(e) = &report.error {
         ui.colored_label(WARNING_COLOR, display_text(e));
         return;
