@@ -347,12 +347,12 @@ pub fn refine_mesh<'py>(
             let (windows, fallbacks) = scheme.robust_stats().take();
             Ok((
                 fine,
-                scheme.reduced_warning(),
+                [scheme.reduced_warning(), scheme.whole_cage_warning(&mesh)],
                 wlsub_core::robust::fallback_warning(windows, fallbacks),
             ))
         })
         .map_err(value_error)?;
-    if let Some(w) = reduced {
+    for w in reduced.into_iter().flatten() {
         warn(py, &w)?;
     }
     if let Some(w) = robust {

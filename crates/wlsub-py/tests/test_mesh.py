@@ -26,8 +26,12 @@ SCHEMES = [
     dict(window="odd", degree=2, weight="inverse:1"),
 ]
 
-# Small cages have neighbourhoods too small for the wider fits (tested below).
-pytestmark = pytest.mark.filterwarnings("ignore:.*fitted with a lower degree:RuntimeWarning")
+# Small cages have neighbourhoods too small for the wider fits, or reached whole by them
+# (both tested below).
+pytestmark = [
+    pytest.mark.filterwarnings("ignore:.*fitted with a lower degree:RuntimeWarning"),
+    pytest.mark.filterwarnings("ignore:.*neighbourhoods reach all of its:RuntimeWarning"),
+]
 
 
 def faces_of(corners, starts):
@@ -331,6 +335,15 @@ def test_too_few_points_for_the_basis_warns():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         wlsub.refine_mesh(TETRA_V, TETRA_F, wlsub.Scheme(window="even"), levels=1)
+
+
+def test_a_window_as_large_as_the_cage_warns():
+    # About a vertex of the cube, two rings reach all 8 vertices; one ring reaches 7.
+    with pytest.warns(RuntimeWarning, match="8 of the cage's 8 vertex neighbourhoods reach all of its 8 vertices"):
+        wlsub.refine_mesh(CUBE_V, CUBE_F, wlsub.Scheme(window="odd", nu=2), levels=1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        wlsub.refine_mesh(CUBE_V, CUBE_F, wlsub.Scheme(window="odd"), levels=1)
 
 
 NON_MANIFOLD = [[0, 1, 2], [1, 0, 3], [0, 1, 4], [5, 6, 7]]

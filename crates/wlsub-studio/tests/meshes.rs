@@ -412,7 +412,7 @@ fn set_nu_and_degree(h: &mut Harness<'_, StudioApp>, nu: usize, degree: usize) {
 }
 
 #[test]
-fn the_panel_warns_where_a_mesh_fit_had_to_use_a_lower_degree() {
+fn the_panel_warns_where_a_mesh_fit_had_to_use_a_lower_degree_or_the_whole_cage() {
     let mut h = harness_with(StudioOptions {
         preset: Some("open-box".to_owned()),
         ..StudioOptions::default()
@@ -422,13 +422,21 @@ fn the_panel_warns_where_a_mesh_fit_had_to_use_a_lower_degree() {
             .next()
             .is_some()
     };
+    let whole = |h: &Harness<'_, StudioApp>| {
+        h.query_all_by_label_contains("5 face neighbourhoods reach all of its 8 vertices")
+            .next()
+            .is_some()
+    };
     assert!(!warned(&h));
+    assert!(!whole(&h));
     // The first scheme's even window to ν = 2 (4×4) and a quadric: the box's rim has too few
-    // points around it for six coefficients.
+    // points around it for six coefficients, and a face with the faces around it is the
+    // whole box.
     set_nu_and_degree(&mut h, 2, 2);
     let s = &h.state().document().surfaces.schemes[0].params.curve;
     assert_eq!((s.nu, s.basis.degree()), (2, Some(2)));
     assert!(warned(&h));
+    assert!(whole(&h));
 }
 
 #[test]

@@ -84,7 +84,10 @@ pub fn refine_obj(
     let mut fine = refine_mesh(scheme, &mesh, opts)?;
     check_finite_refinement(&fine)?;
     orient_mesh(&mut fine, flip);
-    if let Some(w) = scheme.reduced_warning() {
+    for w in [scheme.reduced_warning(), scheme.whole_cage_warning(&mesh)]
+        .into_iter()
+        .flatten()
+    {
         eprintln!("warning: {w}");
     }
     let (windows, fallbacks) = scheme.robust_stats().take();

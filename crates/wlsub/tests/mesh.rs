@@ -538,3 +538,35 @@ fn an_exported_mesh_names_its_settings_as_refine_does() {
     );
     assert_eq!(first(&exported), first(&refined));
 }
+
+#[test]
+fn a_window_as_large_as_the_cage_is_warned_about() {
+    let dir = TempDir::new("whole-cage");
+    let out = dir.path("out.obj");
+    let cube = shapes_cube_obj();
+    let run = |nu: &str| {
+        let o = wlsub(&[
+            "refine",
+            s(&cube),
+            "-o",
+            s(&out),
+            "--levels",
+            "2",
+            "--window",
+            "odd",
+            "--nu",
+            nu,
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        stderr(&o)
+    };
+    // ν = 2 about a vertex of the cube reaches all 8 vertices; ν = 1 reaches 7.
+    let wide = run("2");
+    assert!(
+        wide.contains(
+            "warning: 8 of the cage's 8 vertex neighbourhoods reach all of its 8 vertices"
+        ),
+        "{wide}"
+    );
+    assert!(!run("1").contains("neighbourhoods reach"));
+}

@@ -24,6 +24,9 @@ use regular::{
     vertex_windows,
 };
 
+/// The largest cage [`MeshScheme::whole_cage_warning`] looks at.
+pub const WHOLE_CAGE_CHECK: usize = 1024;
+
 /// The stencils of one chart shape: one per target, in the chart's target order.
 type Shape = Arc<Vec<Stencil>>;
 
@@ -120,6 +123,41 @@ impl MeshScheme {
             format!(
                 "{reduced} neighbourhood shapes had too few points for the basis and were fitted \
                  with a lower degree"
+            )
+        })
+    }
+
+    /// What to tell the user when a neighbourhood of the first step reaches every vertex of
+    /// `cage` (a window as large as the cage): those new vertices are fitted to the whole cage,
+    /// and the surface follows it loosely (plane fits shrink it towards its centre). Cages of more than [`WHOLE_CAGE_CHECK`]
+    /// vertices are not checked (no window of the editor's sizes reaches that far), nor
+    /// windows of `ν = 1`, the smallest (a face's corners, a vertex and its ring).
+    pub fn whole_cage_warning(&self, cage: &PolyMesh) -> Option<String> {
+        let n = cage.vertices().len();
+        if self.window.nu < 2 || n == 0 || n > WHOLE_CAGE_CHECK {
+            return None;
+        }
+        let seeds = self.seed_count(cage);
+        let mut builder = ChartBuilder::default();
+        let whole = (0..seeds as u32)
+            .filter(|&i| {
+                builder
+                    .build(cage, self.seed(i), self.window.nu - 1)
+                    .vertices
+                    .len()
+                    >= n
+            })
+            .count();
+        let kind = match self.window.kind {
+            WindowKind::Even => "face",
+            WindowKind::Odd => "vertex",
+        };
+        (whole > 0).then(|| {
+            format!(
+                "{whole} of the cage's {seeds} {kind} neighbourhoods reach all of its {n} \
+                 vertices: the first step fits their new vertices to the whole cage, not to \
+                 a part of it, and the surface follows the cage loosely (a plane fit shrinks \
+                 it); a smaller ν keeps the fit local"
             )
         })
     }

@@ -1390,3 +1390,52 @@ fn pieces_are_oriented_each_on_its_own() {
         assert!(out > 0.0, "{p:?} {v:?}");
     }
 }
+
+/// Mean distance of a mesh's vertices from the origin.
+fn mean_radius(mesh: &PolyMesh) -> f64 {
+    let v = mesh.vertices();
+    v.iter()
+        .map(|p| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt())
+        .sum::<f64>()
+        / v.len() as f64
+}
+
+#[test]
+fn windows_as_large_as_the_cage_are_named_and_shrink_it() {
+    // On the cube (8 vertices about the origin) a face with the faces around it, and a vertex
+    // with two rings, reach every vertex; ν = 1 windows reach 4 and 7.
+    let cube = shapes::cube();
+    let warning = |kind, nu| {
+        MeshScheme::new(params(kind, nu, 1))
+            .expect("scheme")
+            .whole_cage_warning(&cube)
+    };
+    assert_eq!(warning(WindowKind::Even, 1), None);
+    assert_eq!(warning(WindowKind::Odd, 1), None);
+    let even = warning(WindowKind::Even, 2).expect("warned");
+    assert!(
+        even.starts_with("6 of the cage's 6 face neighbourhoods reach all of its 8 vertices"),
+        "{even}"
+    );
+    let odd = warning(WindowKind::Odd, 2).expect("warned");
+    assert!(
+        odd.starts_with("8 of the cage's 8 vertex neighbourhoods reach all of its 8 vertices"),
+        "{odd}"
+    );
+    // A finer cage is local again.
+    let sphere = shapes::quad_sphere(6).expect("sphere");
+    assert_eq!(
+        MeshScheme::new(params(WindowKind::Even, 2, 1))
+            .expect("scheme")
+            .whole_cage_warning(&sphere),
+        None
+    );
+    // What the warning says: the whole-cage fit leaves a smaller surface than the local one.
+    let opts = RefineOptions::default().with_levels(3);
+    let radius = |nu| {
+        let scheme = MeshScheme::new(params(WindowKind::Odd, nu, 1)).expect("scheme");
+        mean_radius(&refine_mesh(&scheme, &cube, &opts).expect("refined"))
+    };
+    let (local, whole) = (radius(1), radius(2));
+    assert!(whole < 0.8 * local, "ν = 2: {whole}, ν = 1: {local}");
+}

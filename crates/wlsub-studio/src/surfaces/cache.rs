@@ -848,7 +848,18 @@ impl SurfaceCache {
             }
         };
         let refinement = crate::files::refine_cage(&scheme, cage, s)?;
-        Ok((refinement, scheme.reduced_warning()))
+        let whole = refinement
+            .levels()
+            .first()
+            .and_then(|c| scheme.whole_cage_warning(c));
+        let warnings: Vec<String> = [scheme.reduced_warning(), whole]
+            .into_iter()
+            .flatten()
+            .collect();
+        Ok((
+            refinement,
+            (!warnings.is_empty()).then(|| warnings.join("; ")),
+        ))
     }
 
     fn refine(
