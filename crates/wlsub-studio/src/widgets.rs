@@ -170,6 +170,15 @@ fn weight_param_label(kind: &str) -> &'static str {
     }
 }
 
+/// A weight kind as the drop-down shows it (the kinds are the command line's short names).
+fn weight_label(kind: &str) -> &str {
+    match kind {
+        "inverse" => "inverse distance",
+        "cosine" => "cosine (non-stationary)",
+        kind => kind,
+    }
+}
+
 /// The weight function and its parameter; true if either changed. An out-of-range parameter
 /// is kept (in the caller's draft) and refused with the reason.
 pub fn weight_ui(
@@ -183,10 +192,12 @@ pub fn weight_ui(
         let l = ui.label("weight");
         let current = weight.kind_name();
         egui::ComboBox::from_id_salt(id_salt)
-            .selected_text(current)
+            .selected_text(weight_label(current))
             .show_ui(ui, |ui| {
                 for &kind in Weight::kinds() {
-                    if ui.selectable_label(kind == current, kind).clicked()
+                    if ui
+                        .selectable_label(kind == current, weight_label(kind))
+                        .clicked()
                         && kind != current
                         && let Ok(w) = Weight::from_kind(kind, None)
                     {

@@ -259,6 +259,13 @@ fn schemes_are_renamed_in_their_name_field_in_one_undo_step() {
     let mut h = harness();
     h.state_mut().select_scheme(1);
     h.run();
+    // The weight drop-down names the weight as the scheme's name does.
+    h.get_by_role_and_label(Role::ComboBox, "weight").click();
+    h.run();
+    assert!(h.query_by_label("inverse distance").is_some());
+    assert!(h.query_by_label("cosine (non-stationary)").is_some());
+    h.key_press(Key::Escape);
+    h.run();
     let before = h.state().document().clone();
     type_name(&mut h, "  sharp corners ");
     assert_eq!(
