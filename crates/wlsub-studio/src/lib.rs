@@ -65,6 +65,9 @@ pub enum StudioError {
     /// The window or its graphics could not be created.
     #[error("the editor window failed: {0}")]
     Window(String),
+    /// The `--screenshot` PNG could not be written.
+    #[error("cannot write the screenshot: {0}")]
+    Screenshot(String),
 }
 
 /// Opens the editor window and runs until it is closed.
@@ -101,14 +104,20 @@ pub fn run(options: StudioOptions) -> Result<(), StudioError> {
         persist_window: !screenshot,
         ..eframe::NativeOptions::default()
     };
+    if let Some((path, _)) = &options.screenshot {
+        check_screenshot_folder(path)?;
+    }
     let error: std::sync::Arc<std::sync::Mutex<Option<StudioError>>> = Default::default();
     let error_slot = error.clone();
+    let shot_failure: std::sync::Arc<std::sync::Mutex<Option<String>>> = Default::default();
+    let shot_slot = shot_failure.clone();
     let result = eframe::run_native(
         "wlsub",
         native,
         Box::new(move |cc| match StudioApp::new(cc, options) {
-            Ok(app) => {
+            Ok(mut app) => {
                 end_on_signals(&app, &cc.egui_ctx);
+                app.report_screenshot_failure_to(shot_slot);
                 Ok(Box::new(app) as Box<dyn eframe::App>)
             }
             Err(e) => {
@@ -123,7 +132,11 @@ pub fn run(options: StudioOptions) -> Result<(), StudioError> {
     if let Some(e) = error.lock().ok().and_then(|mut e| e.take()) {
         return Err(e);
     }
-    result.map_err(|e| StudioError::Window(e.to_string()))
+    result.map_err(|e| StudioError::Window(e.to_string()))?;
+    match shot_failure.lock().ok().and_then(|mut f| f.take()) {
+        Some(e) => Err(StudioError::Screenshot(e)),
+        None => Ok(()),
+    }
 }
 
 /// On `SIGTERM`, `SIGHUP` or `SIGINT` the editor autosaves its unsaved work and closes (at its
@@ -153,6 +166,23 @@ fn end_on_signals(app: &StudioApp, ctx: &egui::Context) {
 
 #[cfg(not(unix))]
 fn end_on_signals(_: &StudioApp, _: &egui::Context) {}
+
+/// Refuses a `--screenshot` path whose folder is missing before a window opens (what else
+/// keeps the PNG from being written is reported when the window closes).
+fn check_screenshot_folder(path: &std::path::Path) -> Result<(), StudioError> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => std::path::Path::new("."),
+    };
+    if dir.is_dir() {
+        return Ok(());
+    }
+    Err(StudioError::Screenshot(format!(
+        "{}: the folder does not exist ({})",
+        path.display(),
+        dir.display()
+    )))
+}
 
 fn check_start(options: &StudioOptions) -> Result<(), StudioError> {
     if let Some(path) = &options.project {

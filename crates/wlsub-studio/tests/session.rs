@@ -813,6 +813,36 @@ fn the_panel_says_when_a_setting_makes_the_view_heavy() {
     );
 }
 
+#[test]
+fn a_setting_whose_curve_the_editor_cannot_refine_is_not_applied() {
+    let mut h = harness();
+    let before = h.state().document().clone();
+    // b = 16 at the default L = 5 on the 8-point example: 8·16^5 = 8 388 608 points, more
+    // than the 4 000 000 of one refinement.
+    h.get_by_role_and_label(Role::SpinButton, "arity b")
+        .set_value_accesskit(16.0);
+    h.run();
+    h.run();
+    assert_eq!(h.state().document(), &before, "the arity was applied");
+    assert!(
+        h.query_all_by_label_contains("L = 5, b = 16 would make 8388608 points of one curve")
+            .next()
+            .is_some(),
+        "no reason given"
+    );
+    assert!(h.query_by_label_contains("dragging may lag").is_none());
+    assert!(h.query_by_label_contains("Cannot refine").is_none());
+    // b = 16 with fewer levels is within the limit: 8·16^4 = 524 288 points.
+    assert!(h.state_mut().apply(wlsub_studio::Command::SetLevels {
+        scheme: 0,
+        levels: 4
+    }));
+    h.get_by_role_and_label(Role::SpinButton, "arity b")
+        .set_value_accesskit(16.0);
+    h.run();
+    assert_eq!(h.state().document().schemes[0].params.arity, 16);
+}
+
 /// A project opened from the command line makes the file dialogs start in its folder (they
 /// started in the working directory).
 #[test]

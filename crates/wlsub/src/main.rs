@@ -26,7 +26,8 @@ struct Cli {
     /// Open the editor on a preset (see `wlsub presets`).
     #[arg(long)]
     preset: Option<String>,
-    /// Save a PNG of the editor window after a few frames, then quit (for CI and docs).
+    /// Save a PNG of the editor window after a few frames, then quit (for CI and docs); exits
+    /// with an error if the PNG cannot be written.
     #[arg(long, value_name = "PNG")]
     screenshot: Option<PathBuf>,
 }

@@ -373,6 +373,12 @@ fn bad_arguments_say_so_in_one_line_and_write_nothing() {
     assert!(e.contains(".obj"), "{e}");
     let e = export_fails(&[s(&curves), "-o", s(&png)], &png);
     assert!(e.contains(".svg"), "{e}");
+    // A text file could be any format: named .csv, .obj or .svg, as `refine` asks.
+    for name in ["x.txt", "x.TXT"] {
+        let txt = dir.path(name);
+        let e = export_fails(&[s(&curves), "-o", s(&txt)], &txt);
+        assert!(e.contains("cannot tell the export format"), "{e}");
+    }
     let e = export_fails(&[s(&curves), "--curve", "99", "-o", s(&obj)], &obj);
     assert!(e.contains("no curve 99"), "{e}");
     let e = export_fails(&["--preset", "nonesuch", "-o", s(&obj)], &obj);
@@ -414,6 +420,36 @@ fn bad_arguments_say_so_in_one_line_and_write_nothing() {
     files::save_project(&big_path, &big).expect("save");
     let e = export_fails(&[s(&big_path), "--scheme", "0", "-o", s(&obj)], &obj);
     assert!(e.contains("cannot refine"), "{e}");
+
+    // A project whose second curve scheme is broken names it by the index `--scheme` takes
+    // (and the file's list has), not by a count from one.
+    let project = wlsub_studio::load_preset("default").expect("preset");
+    let wls = project.document.schemes[1].name.clone();
+    let broken_path = dir.path("broken.json");
+    files::save_project(&broken_path, &project).expect("save");
+    let mut json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&broken_path).expect("read")).expect("json");
+    json["schemes"][1]["params"]["arity"] = 0.into();
+    std::fs::write(&broken_path, json.to_string()).expect("write");
+    let e = export_fails(&[s(&broken_path), "--scheme", "1", "-o", s(&obj)], &obj);
+    assert!(e.contains(&format!("schemes[1] ('{wls}')")), "{e}");
+}
+
+#[test]
+fn a_screenshot_into_a_missing_folder_is_refused_before_a_window_opens() {
+    // No display is needed: the folder is checked first (what else keeps the PNG from being
+    // written, such as a full disk, is reported when the window closes; `.ci/run` checks it
+    // under Xvfb).
+    let dir = TempDir::new("shot");
+    let shot = dir.path("no such folder").join("shot.png");
+    let o = wlsub(&["--preset", "cube", "--screenshot", s(&shot)]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("cannot write the screenshot") && e.contains("the folder does not exist"),
+        "{e}"
+    );
+    assert!(!shot.exists());
 }
 
 proptest! {

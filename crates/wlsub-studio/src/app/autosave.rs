@@ -73,6 +73,15 @@ impl StudioApp {
         self.terminate.clone()
     }
 
+    /// Where the editor puts why its `--screenshot` PNG could not be written, to be read
+    /// once the window is closed.
+    pub fn report_screenshot_failure_to(
+        &mut self,
+        slot: std::sync::Arc<std::sync::Mutex<Option<String>>>,
+    ) {
+        self.screenshot_failure = slot;
+    }
+
     /// Whether the editor is closing without asking (it was asked to end).
     pub fn is_closing(&self) -> bool {
         self.allow_close

@@ -51,7 +51,13 @@ impl StudioApp {
                 ),
                 false,
             ),
-            Err(e) => self.set_status(format!("Could not save the PNG: {e}"), true),
+            Err(e) => {
+                let message = format!("Could not save the PNG: {e}");
+                if then_close && let Ok(mut slot) = self.screenshot_failure.lock() {
+                    *slot = Some(e.to_string());
+                }
+                self.set_status(message, true);
+            }
         }
         if then_close {
             self.allow_close = true;

@@ -122,6 +122,8 @@ pub struct StudioApp {
     told_no_native: bool,
     screenshot_after: Option<(PathBuf, u32)>,
     screenshot_mode: bool,
+    /// Why the `--screenshot` PNG could not be written, for [`crate::run`] to report.
+    screenshot_failure: std::sync::Arc<std::sync::Mutex<Option<String>>>,
     pending_shot: Option<PendingShot>,
     /// A PNG export to take at the next frame, drawn as a picture.
     pending_png: Option<PathBuf>,
@@ -213,6 +215,7 @@ impl StudioApp {
             told_no_native: false,
             screenshot_after: None,
             screenshot_mode: false,
+            screenshot_failure: Default::default(),
             pending_shot: None,
             pending_png: None,
             frame: 0,

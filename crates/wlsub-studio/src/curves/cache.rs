@@ -13,10 +13,8 @@ use wlsub_core::{RefineOptions, Scheme, SchemeParams};
 
 use crate::buffers::{AnalysisSlot, GpuPoints, format_offset, single_difference, spawn_analysis};
 use crate::curves::limit::basic_limit_function;
+pub use crate::document::MAX_REFINED_POINTS;
 use crate::document::{ComparedScheme, Curve, Document};
-
-/// The most points one refinement may make in the editor (more would stall the UI).
-pub const MAX_REFINED_POINTS: u64 = 4_000_000;
 
 /// How many points of a curve a view draws per pixel of its width, at most.
 pub const POINTS_PER_PIXEL: usize = 4;

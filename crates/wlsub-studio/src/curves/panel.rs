@@ -446,10 +446,12 @@ fn scheme_editor_ui(
         if let Some(r) = cache.refined(ci, si) {
             if let Some(err) = &r.error {
                 ui.colored_label(ERROR_COLOR, format!("Cannot refine: {}", display_text(err)));
-            }
-            let counts: Vec<String> = r.levels().iter().map(|l| l.len().to_string()).collect();
-            if !counts.is_empty() {
-                ui.label(format!("points per level: {}", counts.join(", ")));
+            } else {
+                let counts: Vec<String> =
+                    r.levels().iter().map(|l| l.len().to_string()).collect();
+                if !counts.is_empty() {
+                    ui.label(format!("points per level: {}", counts.join(", ")));
+                }
             }
         }
     });

@@ -53,6 +53,9 @@ pub const MAX_CURVES: usize = 256;
 /// level); a project past it would exhaust the memory of the editor.
 pub const MAX_DOCUMENT_POINTS: u128 = 12_000_000;
 
+/// The most points one refinement of a curve may make in the editor (more would stall the UI).
+pub const MAX_REFINED_POINTS: u64 = 4_000_000;
+
 /// The largest coordinate magnitude a document accepts: far beyond any drawing, and small
 /// enough that refinement, the views and `f32` GPU buffers stay finite.
 pub const MAX_COORDINATE: f64 = 1e15;

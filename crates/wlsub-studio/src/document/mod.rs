@@ -108,13 +108,12 @@ impl Document {
             )));
         }
         for (ci, c) in self.curves.iter().enumerate() {
-            check_points(&c.points).map_err(|m| {
-                DocumentError::Invalid(format!("curve {} ('{}'): {m}", ci + 1, c.name))
-            })?;
+            check_points(&c.points)
+                .map_err(|m| DocumentError::Invalid(format!("curves[{ci}] ('{}'): {m}", c.name)))?;
         }
         for (si, s) in self.schemes.iter().enumerate() {
             check_scheme(s).map_err(|m| {
-                DocumentError::Invalid(format!("scheme {} ('{}'): {m}", si + 1, s.name))
+                DocumentError::Invalid(format!("schemes[{si}] ('{}'): {m}", s.name))
             })?;
         }
         check_noise(&self.noise).map_err(DocumentError::Invalid)?;
@@ -164,8 +163,43 @@ impl Document {
         if total > MAX_DOCUMENT_POINTS && total > self.refined_points() {
             return Err(CommandError::Refused(too_many_points(total)));
         }
+        // One refinement past the editor's limit would be refused by the views: refuse the
+        // edit instead, so that a setting that cannot work is not applied.
+        let largest = next.largest_refinement();
+        if largest.0 > u128::from(MAX_REFINED_POINTS) && largest.0 > self.largest_refinement().0 {
+            let (points, levels, arity) = largest;
+            return Err(CommandError::Refused(format!(
+                "L = {levels}, b = {arity} would make {points} points of one curve, more than \
+                 the {MAX_REFINED_POINTS} the editor refines; use fewer levels, or `wlsub \
+                 refine` for more"
+            )));
+        }
         *self = next;
         Ok(())
+    }
+
+    /// The finest level of the largest refinement of a curve (its points), and the levels and
+    /// arity of its scheme.
+    fn largest_refinement(&self) -> (u128, u32, usize) {
+        let mut largest = (0, 0, 0);
+        for s in &self.schemes {
+            let Ok(window) = s.params.window() else {
+                continue;
+            };
+            for c in &self.curves {
+                let n = wlsub_core::curve::refined_len(
+                    window,
+                    s.params.arity,
+                    c.points.len(),
+                    c.closed,
+                    s.levels,
+                );
+                if n > largest.0 {
+                    largest = (n, s.levels, s.params.arity);
+                }
+            }
+        }
+        largest
     }
 
     fn curve_mut(&mut self, curve: usize) -> Result<&mut Curve, CommandError> {

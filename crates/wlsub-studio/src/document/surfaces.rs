@@ -181,7 +181,7 @@ impl SurfaceDocument {
         }
         for (i, s) in self.schemes.iter().enumerate() {
             check_surface_scheme(s, self.mesh.is_some())
-                .map_err(|e| format!("surface scheme {} ('{}'): {e}", i + 1, s.name))?;
+                .map_err(|e| format!("surfaces.schemes[{i}] ('{}'): {e}", s.name))?;
         }
         Ok(())
     }

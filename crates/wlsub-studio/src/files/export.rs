@@ -349,7 +349,7 @@ impl CurveFormat {
             .as_str()
         {
             "obj" => Some(CurveFormat::Obj),
-            "csv" | "txt" => Some(CurveFormat::Csv),
+            "csv" => Some(CurveFormat::Csv),
             "svg" => Some(CurveFormat::Svg),
             _ => None,
         }
