@@ -43,12 +43,17 @@ pub struct FitRule {
 /// Why the fit has no meaningful solution.
 #[derive(Clone, Debug, PartialEq)]
 pub enum FitFailure {
-    /// The weighted design matrix has no full rank (e.g. too many zero weights).
+    /// The weighted design matrix has no full rank (too many zero weights, or a basis that is
+    /// degenerate on the nodes).
     RankDeficient {
         /// The rank found.
         rank: usize,
         /// The number of basis functions.
         needed: usize,
+        /// The nodes whose weight is not zero.
+        weighted: usize,
+        /// The nodes of the window.
+        nodes: usize,
     },
     /// Negative weights cancel: `Vᵀ W V` is singular.
     IndefiniteSingular,
@@ -284,9 +289,15 @@ pub fn solve_fit(
     }
 
     if free.ncols() > 0 {
+        let weighted = weights
+            .iter()
+            .filter(|w| !matches!(w, WeightValue::Finite(v) if *v == 0.0))
+            .count();
         return Err(FitFailure::RankDeficient {
             rank: n - free.ncols(),
             needed: n,
+            weighted,
+            nodes: m,
         });
     }
     if condition.is_nan() || condition > MAX_CONDITION {

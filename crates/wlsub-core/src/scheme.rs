@@ -295,11 +295,31 @@ pub(crate) fn curve_fit_problem(
 /// Turns a fit failure into an error that names the parameters.
 pub(crate) fn fit_error(failure: FitFailure, context: String) -> SchemeError {
     match failure {
-        FitFailure::RankDeficient { rank, needed } => SchemeError::SingularFit {
+        FitFailure::RankDeficient {
+            rank,
+            needed,
+            weighted,
+            nodes,
+        } => SchemeError::SingularFit {
             context,
-            reason: format!(
-                "the weights leave only {rank} of the {needed} basis functions determined (too many zero weights for the window)"
-            ),
+            reason: if weighted < needed {
+                let functions = if needed == 1 {
+                    "the 1 basis function needs".to_owned()
+                } else {
+                    format!("the {needed} basis functions need")
+                };
+                format!(
+                    "only {weighted} of the window's {nodes} points have a weight that is not \
+                     zero, fewer than {functions} (widen the weight, or lower the degree)"
+                )
+            } else {
+                format!(
+                    "the window's points determine only {rank} of the {needed} basis \
+                     functions: the basis is degenerate on them (such as a trigonometric ω \
+                     near π) or the weights so uneven that the points are \
+                     numerically dependent"
+                )
+            },
         },
         FitFailure::IndefiniteSingular => SchemeError::SingularFit {
             context,

@@ -168,6 +168,40 @@ fn trig_auto_says_which_omega_it_took_and_why_it_fails() {
 }
 
 #[test]
+fn singular_fits_say_whether_weights_or_the_basis_are_short() {
+    let error = |p: SchemeParams| {
+        Scheme::new(p)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default()
+    };
+    // Tricube of half width 1/2 at x = -1/4 over the nodes -1, 0, 1: only node 0 (distance
+    // 1/4) has a weight, and a line needs two.
+    let narrow = error(
+        SchemeParams::default()
+            .with_weight(Weight::Tricube { h: 0.5 })
+            .with_degree(1),
+    );
+    assert!(
+        narrow.contains(
+            "only 1 of the window's 3 points have a weight that is not zero, fewer than the 2 \
+             basis functions need"
+        ),
+        "{narrow}"
+    );
+    // ω just under π (the largest allowed): sin(ω t) all but vanishes at the integer nodes,
+    // so with uniform weights 1 and cos are determined and sin is not.
+    let degenerate = error(SchemeParams::default().with_basis(Basis::Trig {
+        omega: std::f64::consts::PI - 3e-15,
+    }));
+    assert!(
+        degenerate.contains("the window's points determine only 2 of the 3 basis functions"),
+        "{degenerate}"
+    );
+    assert!(!degenerate.contains("zero"), "{degenerate}");
+}
+
+#[test]
 fn messages_print_tiny_numbers_short() {
     let p = SchemeParams::default().with_weight(Weight::Tricube { h: 1e-300 });
     let e = Scheme::new(p)

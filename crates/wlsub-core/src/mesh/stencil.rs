@@ -163,9 +163,15 @@ pub fn target_stencil(
         }
     }
     Err(crate::scheme::fit_error(
-        last.unwrap_or(fit::FitFailure::RankDeficient { rank: 0, needed: 1 }),
+        last.unwrap_or(fit::FitFailure::RankDeficient {
+            rank: 0,
+            needed: 1,
+            weighted: 0,
+            nodes: q.len(),
+        }),
         format!(
-            "{} at level {level}, a mesh neighbourhood of {} vertices",
+            "{} at level {level}, a mesh neighbourhood of {} vertices (fitted down to a \
+             constant)",
             params.describe(),
             q.len()
         ),
