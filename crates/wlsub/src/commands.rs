@@ -42,6 +42,7 @@ pub fn mask(
     combine: &str,
     json_out: bool,
 ) -> Result<()> {
+    let note = linear_note(scheme.params()?.robust);
     let text = if surface {
         let params = surface_params(scheme, fit, combine)?;
         let rules = surface_rules(&params, level)?;
@@ -68,6 +69,9 @@ pub fn mask(
                     v["end_rules_error"] = json!(e);
                 }
             }
+            if let Some(note) = note {
+                v["note"] = json!(note);
+            }
             serde_json::to_string_pretty(&v)?
         } else if scheme.ends.is_some() {
             let tail = match &ends {
@@ -81,7 +85,17 @@ pub fn mask(
     };
     let mut out = std::io::stdout().lock();
     writeln!(out, "{text}")?;
+    if let (Some(note), false) = (note, json_out) {
+        writeln!(out, "note: {note}")?;
+    }
     Ok(())
+}
+
+/// What the rules, mask or analysis of a robust scheme are: its fits are not linear, so they
+/// are the numbers of its linear scheme (the same weights without the refitting).
+pub(crate) fn linear_note(robust: wlsub_core::Robust) -> Option<&'static str> {
+    (robust != wlsub_core::Robust::None)
+        .then_some("the robust mode is non-linear; these are the numbers of its linear scheme")
 }
 
 /// The refinement steps whose end rules `wlsub mask` shows (the second shows how the end
@@ -556,6 +570,11 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
     if args.grid.is_none() && args.wrap.as_deref().is_some_and(|w| w != "none") {
         bail!("--wrap is for control nets (--grid ROWSxCOLS); a curve closes with --closed");
     }
+    if args.grid.is_none() && args.flip_normals {
+        bail!(
+            "--flip-normals turns surfaces over (--grid ROWSxCOLS or an OBJ mesh); a curve has no normals"
+        );
+    }
     if args.grid.is_none() && args.surface_options {
         bail!("--fit and --combine are for surfaces (--grid ROWSxCOLS or an OBJ mesh), not curves");
     }
@@ -747,6 +766,7 @@ pub fn analyze(
     use wlsub_core::analysis;
     use wlsub_core::scheme_analysis::{DISTANCE_LEVELS, analyze_scheme};
     let params = scheme.params()?;
+    let note = linear_note(params.robust);
     let non_stationary = params.is_non_stationary();
     let result = analyze_scheme(&params, level)?;
     let analysed = result.level;
@@ -763,10 +783,16 @@ pub fn analyze(
         if let (Value::Object(map), Some(s)) = (&mut v, &samples) {
             map.insert("limit_function".into(), json!(s));
         }
+        if let (Value::Object(map), Some(note)) = (&mut v, note) {
+            map.insert("note".into(), json!(note));
+        }
         writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
         return Ok(());
     }
     writeln!(out, "scheme: {}", params.describe())?;
+    if let Some(note) = note {
+        writeln!(out, "note: {note}")?;
+    }
     if non_stationary {
         writeln!(
             out,

@@ -114,8 +114,7 @@ pub fn check_mesh_study(scheme: &SchemeArgs) -> Result<()> {
 
 /// What a robust scheme's mask or analysis is of (its fits are not linear), if it is one.
 fn linear_note(scheme: &MeshScheme) -> Option<&'static str> {
-    (scheme.params().curve.robust != wlsub_core::Robust::None)
-        .then_some("the robust mode is non-linear; these are the numbers of its linear scheme")
+    crate::commands::linear_note(scheme.params().curve.robust)
 }
 
 /// `value` with a `note` key where `note` is given.

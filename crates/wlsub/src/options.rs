@@ -29,9 +29,9 @@ pub struct SchemeArgs {
     /// Outlier-robust refitting: none, bisquare or l1.
     #[arg(long, default_value = "none")]
     pub robust: String,
-    /// How many levels, from the first, use the robust fit.
-    #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<u32>, default_value_t = 1)]
-    pub robust_levels: u32,
+    /// How many levels, from the first, use the robust fit (with --robust) [default: 1].
+    #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<u32>)]
+    pub robust_levels: Option<u32>,
     /// How an open curve ends: extrapolate (half a span past the end points), clamp (inside
     /// the data) or interpolate (through the end points) [default: extrapolate].
     #[arg(long, value_name = "extrapolate|clamp|interpolate")]
@@ -41,6 +41,11 @@ pub struct SchemeArgs {
 impl SchemeArgs {
     /// The scheme parameters, or the reason they are wrong (parsed as the Python package does).
     pub fn params(&self) -> Result<SchemeParams> {
+        if self.robust_levels.is_some() && self.robust == "none" {
+            anyhow::bail!(
+                "--robust-levels applies to robust schemes: add --robust bisquare or l1, or drop it"
+            );
+        }
         let options = SchemeOptions {
             weight: self.weight.clone(),
             nu: self.nu,
@@ -49,7 +54,7 @@ impl SchemeArgs {
             window: self.window.clone(),
             basis: self.basis.clone(),
             robust: self.robust.clone(),
-            robust_levels: self.robust_levels,
+            robust_levels: self.robust_levels.unwrap_or(1),
             ends: self
                 .ends
                 .clone()

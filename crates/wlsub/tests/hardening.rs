@@ -35,6 +35,53 @@ fn fails(args: &[&str], needle: &str, output: &Path) -> String {
 const POINTS: &[u8] = b"0,0\n1,1\n2,0\n3,1\n4,0\n5,1\n6,0\n7,1\n";
 
 #[test]
+fn options_that_do_not_apply_are_refused_and_robust_studies_say_what_they_are() {
+    let dir = TempDir::new("inapplicable");
+    let input = dir.file("in.csv", POINTS);
+    let out = dir.path("out.csv");
+    fails(
+        &["refine", s(&input), "-o", s(&out), "--flip-normals"],
+        "--flip-normals turns surfaces over",
+        &out,
+    );
+    fails(
+        &["refine", s(&input), "-o", s(&out), "--robust-levels", "5"],
+        "--robust-levels applies to robust schemes",
+        &out,
+    );
+    fails(&["mask", "--robust-levels", "2"], "--robust-levels", &out);
+    let o = wlsub(&[
+        "refine",
+        s(&input),
+        "-o",
+        s(&out),
+        "--robust",
+        "bisquare",
+        "--robust-levels",
+        "2",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The analysis and mask of a robust scheme are of its linear scheme, and say so.
+    let note = "the robust mode is non-linear; these are the numbers of its linear scheme";
+    for args in [
+        &["analyze", "--robust", "bisquare"][..],
+        &["mask", "--robust", "l1"][..],
+    ] {
+        let o = wlsub(args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+        let text = String::from_utf8_lossy(&o.stdout).to_string();
+        assert!(text.contains(&format!("note: {note}")), "{args:?}: {text}");
+        let json_args: Vec<&str> = args.iter().copied().chain(["--json"]).collect();
+        let o = wlsub(&json_args);
+        let v: Value = serde_json::from_slice(&o.stdout).expect("json");
+        assert_eq!(v["note"], note, "{json_args:?}");
+    }
+    let o = wlsub(&["analyze", "--json"]);
+    let v: Value = serde_json::from_slice(&o.stdout).expect("json");
+    assert!(v.get("note").is_none(), "a linear scheme has no note");
+}
+
+#[test]
 fn csv_reader_errors_on_the_command_line() {
     let dir = TempDir::new("csv");
     let out = dir.path("out.csv");
