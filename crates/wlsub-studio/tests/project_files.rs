@@ -108,3 +108,34 @@ fn files_that_are_not_projects_say_what_they_are() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn saved_2d_cameras_outside_what_the_view_reaches_are_dropped() {
+    let dir = std::env::temp_dir().join(format!("wlsub-cameras-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let path = dir.join("camera.json");
+    let project = wlsub_studio::load_preset("default").expect("preset");
+    wlsub_studio::files::save_project(&path, &project).expect("save");
+    let text = std::fs::read_to_string(&path).expect("read");
+    let mut json: serde_json::Value = serde_json::from_str(&text).expect("json");
+    // The zooms a wheel reaches are 1e-6 to 1e9 points per unit; coordinates ±1e15.
+    let cases = [
+        ([0.0, 0.0], 1e308, false),
+        ([0.0, 0.0], 1e-9, false),
+        ([0.0, 0.0], 0.0, false),
+        ([2e15, 0.0], 100.0, false),
+        ([0.5, -0.25], 250.0, true),
+    ];
+    for (center, zoom, kept) in cases {
+        json["camera_2d"] = serde_json::json!({"center": center, "points_per_unit": zoom});
+        std::fs::write(&path, json.to_string()).expect("write");
+        let opened = open_project(&path).expect("the project opens");
+        assert_eq!(
+            opened.view.camera_2d.is_some(),
+            kept,
+            "{center:?} at {zoom}: {:?}",
+            opened.view.camera_2d
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

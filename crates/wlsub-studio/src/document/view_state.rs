@@ -43,11 +43,11 @@ pub struct ViewState {
 }
 
 impl SavedCamera2d {
-    /// Whether the numbers can be used (finite, a positive zoom).
+    /// Whether the numbers can be used: a centre within the editor's coordinates and a zoom
+    /// the view can reach (a file's other cameras are dropped for the one that fits the data).
     pub fn is_usable(&self) -> bool {
-        self.center.iter().all(|c| c.is_finite())
-            && self.points_per_unit.is_finite()
-            && self.points_per_unit > 0.0
+        self.center.iter().all(|&c| super::coordinate_ok(c))
+            && (super::ZOOM_RANGE.0..=super::ZOOM_RANGE.1).contains(&self.points_per_unit)
     }
 }
 

@@ -2,6 +2,7 @@
 //! zoom about the pointer, pan, fit to a box) and the frame, the part of the world plane a view
 //! shows and how many points of a curve it draws.
 
+use crate::document::ZOOM_RANGE;
 use egui::{Pos2, Rect, Vec2};
 use wlsub_render::View2d;
 
@@ -22,9 +23,6 @@ impl Default for Camera2d {
         }
     }
 }
-
-/// The most a view zooms in or out.
-const ZOOM_RANGE: (f64, f64) = (1e-6, 1e9);
 
 impl Camera2d {
     /// The screen position of world point `p` in a view occupying `rect`.
