@@ -115,6 +115,44 @@ fn save_reopen_and_export_through_the_in_app_dialog() {
 }
 
 #[test]
+fn the_dialogs_file_name_keeps_the_focus_after_return_into_a_folder() {
+    let dir = temp_dir("dialog-focus");
+    let inner = dir.join("inner");
+    std::fs::create_dir_all(&inner).expect("folder");
+    let mut h = harness();
+    edit_nu(&mut h, 2.0);
+    let edited = h.state().document().clone();
+    assert!(h.state_mut().save_to(&inner.join("kept.json")));
+    h.key_press_modifiers(Modifiers::COMMAND, Key::N);
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::O);
+    h.run();
+    assert!(h.state().file_dialog_open());
+    // Return on a folder goes into it; what is typed next goes on in the field, with no click.
+    type_file_name(&mut h, &inner.display().to_string());
+    h.key_press(Key::Enter);
+    h.run();
+    h.run();
+    assert!(h.state().file_dialog_open());
+    assert!(
+        h.get_by_role_and_label(Role::TextInput, "File name")
+            .is_focused(),
+        "the field lost the focus"
+    );
+    h.event(Event::Text("kept.json".to_owned()));
+    h.run();
+    h.key_press(Key::Enter);
+    h.run();
+    h.run();
+    assert!(
+        !h.state().file_dialog_open(),
+        "the typed name was not taken"
+    );
+    assert_eq!(h.state().document(), &edited);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn new_open_and_presets_ask_before_discarding_unsaved_work() {
     let mut h = harness();
     edit_nu(&mut h, 2.0);

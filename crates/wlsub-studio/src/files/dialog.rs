@@ -413,11 +413,12 @@ impl FileDialog {
                 self.focus_name = false;
                 r.request_focus();
             }
-            if r.lost_focus()
-                && ui.input(|i| i.key_pressed(Key::Enter))
-                && let Some(path) = self.accept()
-            {
-                *outcome = DialogOutcome::Chosen(path);
+            if r.lost_focus() && ui.input(|i| i.key_pressed(Key::Enter)) {
+                match self.accept() {
+                    Some(path) => *outcome = DialogOutcome::Chosen(path),
+                    // Into a folder, or refused with the reason: the typing goes on here.
+                    None => self.focus_name = true,
+                }
             }
         });
         // The filters side by side, not in a drop-down: a drop-down's list opens in a layer of
