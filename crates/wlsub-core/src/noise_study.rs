@@ -158,8 +158,18 @@ pub fn score(study: &NoiseStudy, params: &SchemeParams) -> Result<(f64, f64), Sc
     Ok((rmse / n, max / n))
 }
 
+/// The most draws [`run`] averages: about two minutes on one thread.
+pub const MAX_DRAWS: u32 = 1_000;
+
 /// Runs the whole table.
 pub fn run(study: &NoiseStudy) -> Result<StudyReport, SchemeError> {
+    if study.draws == 0 || study.draws > MAX_DRAWS {
+        return Err(SchemeError::InvalidParameter(format!(
+            "the number of draws must be from 1 to {MAX_DRAWS} (each draw refines every scheme \
+             and LOWESS, about a tenth of a second), got {}",
+            study.draws
+        )));
+    }
     let mut rows = Vec::new();
     for (family, params) in study_schemes() {
         let (rmse, max_error) = score(study, &params)?;

@@ -970,8 +970,11 @@ pub fn conics(points: usize, levels: u32, json_out: bool) -> Result<()> {
 /// `wlsub noise`.
 pub fn noise(draws: u32, seed: u64, json_out: bool) -> Result<()> {
     use wlsub_core::noise_study::{self, NoiseStudy};
-    if draws == 0 {
-        bail!("--draws must be at least 1");
+    if draws == 0 || draws > noise_study::MAX_DRAWS {
+        bail!(
+            "--draws must be from 1 to {} (each draw takes about a tenth of a second), got {draws}",
+            noise_study::MAX_DRAWS
+        );
     }
     let mut study = NoiseStudy {
         draws,

@@ -340,6 +340,17 @@ fn counts_and_subcommands_say_what_is_wrong_with_them() {
         &out,
     );
     fails(&["conics", "--points", "-3"], "must be 0 or more", &out);
+    // A count the run could not finish in years is refused at once.
+    fails(
+        &["noise", "--draws", "1000000000"],
+        "--draws must be from 1 to 1000",
+        &out,
+    );
+    fails(
+        &["noise", "--draws", "0"],
+        "--draws must be from 1 to 1000",
+        &out,
+    );
     fails(
         &["refine", input, "-o", "x.csv", "--max-points", "-5"],
         "must be 0 or more",
