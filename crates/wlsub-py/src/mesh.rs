@@ -345,9 +345,14 @@ pub fn refine_mesh<'py>(
             let fine = core_refine_mesh(&scheme, &mesh, &opts)?;
             check_finite_refinement(&fine)?;
             let (windows, fallbacks) = scheme.robust_stats().take();
+            let warnings = [
+                scheme.reduced_warning(),
+                scheme.whole_cage_warning(&mesh),
+                wlsub_core::mesh::obj::folded_warning(&fine),
+            ];
             Ok((
                 fine,
-                [scheme.reduced_warning(), scheme.whole_cage_warning(&mesh)],
+                warnings,
                 wlsub_core::robust::fallback_warning(windows, fallbacks),
             ))
         })

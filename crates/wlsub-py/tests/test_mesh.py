@@ -26,11 +26,12 @@ SCHEMES = [
     dict(window="odd", degree=2, weight="inverse:1"),
 ]
 
-# Small cages have neighbourhoods too small for the wider fits, or reached whole by them
-# (both tested below).
+# Small cages have neighbourhoods too small for the wider fits, or reached whole by them, and
+# fold at the first levels (all tested below).
 pytestmark = [
     pytest.mark.filterwarnings("ignore:.*fitted with a lower degree:RuntimeWarning"),
     pytest.mark.filterwarnings("ignore:.*neighbourhoods reach all of its:RuntimeWarning"),
+    pytest.mark.filterwarnings("ignore:.*faces are folded over:RuntimeWarning"),
 ]
 
 
@@ -341,8 +342,16 @@ def test_a_window_as_large_as_the_cage_warns():
     # About a vertex of the cube, two rings reach all 8 vertices; one ring reaches 7.
     with pytest.warns(RuntimeWarning, match="8 of the cage's 8 vertex neighbourhoods reach all of its 8 vertices"):
         wlsub.refine_mesh(CUBE_V, CUBE_F, wlsub.Scheme(window="odd", nu=2), levels=1)
+    # One ring, and three levels: no warning (the first levels fold the cube, the third has
+    # unfolded it).
     with warnings.catch_warnings():
         warnings.simplefilter("error")
+        wlsub.refine_mesh(CUBE_V, CUBE_F, wlsub.Scheme(window="odd"), levels=3)
+
+
+def test_folded_faces_warn():
+    # The odd plane fit folds the cube's 12 edge quads at the first level.
+    with pytest.warns(RuntimeWarning, match="12 of the 26 faces are folded over"):
         wlsub.refine_mesh(CUBE_V, CUBE_F, wlsub.Scheme(window="odd"), levels=1)
 
 

@@ -84,9 +84,14 @@ pub fn refine_obj(
     let mut fine = refine_mesh(scheme, &mesh, opts)?;
     check_finite_refinement(&fine)?;
     orient_mesh(&mut fine, flip);
-    for w in [scheme.reduced_warning(), scheme.whole_cage_warning(&mesh)]
-        .into_iter()
-        .flatten()
+    let folded = wlsub_core::mesh::obj::folded_warning(&fine);
+    for w in [
+        scheme.reduced_warning(),
+        scheme.whole_cage_warning(&mesh),
+        folded,
+    ]
+    .into_iter()
+    .flatten()
     {
         eprintln!("warning: {w}");
     }

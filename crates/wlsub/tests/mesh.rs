@@ -570,3 +570,23 @@ fn a_window_as_large_as_the_cage_is_warned_about() {
     );
     assert!(!run("1").contains("neighbourhoods reach"));
 }
+
+#[test]
+fn folded_faces_are_warned_about() {
+    let dir = TempDir::new("folded");
+    let out = dir.path("out.obj");
+    let cube = shapes_cube_obj();
+    let run = |levels: &str| {
+        let o = wlsub(&["refine", s(&cube), "-o", s(&out), "--levels", levels]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        stderr(&o)
+    };
+    // The default odd plane fit folds the cube's 12 edge quads at level 1; by level 3 they
+    // are unfolded.
+    let one = run("1");
+    assert!(
+        one.contains("warning: 12 of the 26 faces are folded over"),
+        "{one}"
+    );
+    assert_eq!(run("3"), "");
+}

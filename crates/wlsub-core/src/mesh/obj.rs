@@ -10,7 +10,7 @@ use thiserror::Error;
 use super::{Names, PolyMesh};
 use crate::error::SchemeError;
 use crate::output::{write_lines, write_vectors};
-use crate::vec3::{cross, sub};
+use crate::vec3::{cross, dot, sub};
 
 /// The largest OBJ file read, in bytes.
 pub const MAX_OBJ_BYTES: u64 = 1 << 30;
@@ -419,6 +419,33 @@ pub fn vertex_normals(mesh: &PolyMesh) -> Vec<[f64; 3]> {
         };
     }
     normals
+}
+
+/// The faces of `mesh` that are folded over: a corner's vertex normal ([`vertex_normals`])
+/// points against the face's area vector. A refined surface that crosses itself has them (the
+/// first levels of coarse cages can); a smooth one has none.
+pub fn folded_faces(mesh: &PolyMesh) -> usize {
+    let p = mesh.vertices();
+    let normals = vertex_normals(mesh);
+    mesh.faces()
+        .filter(|face| {
+            let a = face_area_vector(p, face);
+            face.iter().any(|&v| dot(a, normals[v as usize]) < 0.0)
+        })
+        .count()
+}
+
+/// What to tell the user when the refined `mesh` has [`folded_faces`].
+pub fn folded_warning(mesh: &PolyMesh) -> Option<String> {
+    let folded = folded_faces(mesh);
+    (folded > 0).then(|| {
+        format!(
+            "{folded} of the {} faces are folded over (their corners' normals point against \
+             them): the refined surface crosses itself there; on a coarse cage more levels, \
+             a smaller ν or the even window unfold it",
+            mesh.face_count()
+        )
+    })
 }
 
 /// The unit normal of the area vectors of `faces` when their plain sum has no direction: the

@@ -1439,3 +1439,42 @@ fn windows_as_large_as_the_cage_are_named_and_shrink_it() {
     let (local, whole) = (radius(1), radius(2));
     assert!(whole < 0.8 * local, "ν = 2: {whole}, ν = 1: {local}");
 }
+
+#[test]
+fn folded_faces_of_coarse_cages_are_counted_and_unfold_with_levels() {
+    use super::obj::{folded_faces, folded_warning};
+    // The default odd plane fit folds the cube's edge faces at level 1 (12 of the 6 + 12 + 8
+    // faces: the 12 edge quads) and has unfolded them by level 3.
+    let cube = shapes::cube();
+    let odd = MeshScheme::new(params(WindowKind::Odd, 1, 1)).expect("scheme");
+    let at = |scheme: &MeshScheme, mesh: &PolyMesh, levels| {
+        refine_mesh(scheme, mesh, &RefineOptions::default().with_levels(levels)).expect("refined")
+    };
+    let one = at(&odd, &cube, 1);
+    assert_eq!(one.face_count(), 26);
+    assert_eq!(folded_faces(&one), 12);
+    let w = folded_warning(&one).expect("warned");
+    assert!(w.starts_with("12 of the 26 faces are folded over"), "{w}");
+    assert_eq!(folded_faces(&at(&odd, &cube, 3)), 0);
+    assert_eq!(folded_warning(&at(&odd, &cube, 3)), None);
+    // The even window does not fold the cube, nor does any of them fold a finer cage.
+    let even = MeshScheme::new(params(WindowKind::Even, 1, 1)).expect("scheme");
+    assert_eq!(folded_faces(&at(&even, &cube, 2)), 0);
+    let sphere = shapes::quad_sphere(6).expect("sphere");
+    for scheme in [&odd, &even] {
+        assert_eq!(folded_faces(&at(scheme, &sphere, 2)), 0);
+    }
+    // A triangle folded back over its neighbour across their shared edge (wound
+    // consistently, so its area vector is −z where the larger one's is +z): one folded face.
+    let fold = PolyMesh::new(
+        vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.2, 0.2, 0.0],
+        ],
+        &[vec![0, 1, 2], vec![2, 1, 3]],
+    )
+    .expect("mesh");
+    assert_eq!(folded_faces(&fold), 1);
+}
