@@ -119,10 +119,15 @@ impl MeshScheme {
     /// line, the Python API and the editor say it alike).
     pub fn reduced_warning(&self) -> Option<String> {
         let reduced = self.reduced_stencils();
+        let lower = match self.params.curve.basis {
+            Basis::Polynomial { .. } => "with a lower degree",
+            // The fallbacks are total-degree polynomials (what a few points determine).
+            _ => "with a lower degree, by polynomials instead of the basis asked for",
+        };
         (reduced > 0).then(|| {
             format!(
                 "{reduced} neighbourhood shapes had too few points for the basis and were fitted \
-                 with a lower degree"
+                 {lower}"
             )
         })
     }

@@ -1478,3 +1478,27 @@ fn folded_faces_of_coarse_cages_are_counted_and_unfold_with_levels() {
     .expect("mesh");
     assert_eq!(folded_faces(&fold), 1);
 }
+
+#[test]
+fn a_basis_given_up_for_polynomials_is_named_in_the_warning() {
+    // A tensor fit of the trigonometric basis has 9 functions; the cube's corners (3 faces,
+    // 7 points) cannot determine them, so those fits fall back to polynomials.
+    let cube = shapes::cube();
+    let mut trig = params(WindowKind::Odd, 1, 2);
+    trig.curve = trig.curve.with_basis(crate::Basis::Trig { omega: 1.0 });
+    trig.fit = SurfaceFit::Tensor;
+    let scheme = MeshScheme::new(trig).expect("scheme");
+    refine_mesh(&scheme, &cube, &RefineOptions::default().with_levels(1)).expect("refined");
+    let w = scheme.reduced_warning().expect("warned");
+    assert!(
+        w.ends_with("by polynomials instead of the basis asked for"),
+        "{w}"
+    );
+    // A polynomial fit that drops its degree says only that.
+    let mut poly = params(WindowKind::Odd, 1, 2);
+    poly.fit = SurfaceFit::Tensor;
+    let scheme = MeshScheme::new(poly).expect("scheme");
+    refine_mesh(&scheme, &cube, &RefineOptions::default().with_levels(1)).expect("refined");
+    let w = scheme.reduced_warning().expect("warned");
+    assert!(w.ends_with("were fitted with a lower degree"), "{w}");
+}
