@@ -109,7 +109,10 @@ pub fn parse_path(text: &str) -> Result<SvgPolygon, SchemeError> {
     let mut started = false;
     for (index, segment) in svgtypes::PathParser::from(data).enumerate() {
         use svgtypes::PathSegment as S;
-        let segment = segment.map_err(|e| invalid(format!("not an SVG path: {e}")))?;
+        let segment = segment.map_err(|e| match e {
+            svgtypes::Error::InvalidNumber(pos) => invalid(number_error(data, pos)),
+            e => invalid(format!("not an SVG path: {e}")),
+        })?;
         let at = |abs: bool, x: f64, y: f64, from: [f64; 2]| {
             if abs {
                 [x, y]
@@ -243,6 +246,32 @@ fn reflect(previous: Option<[f64; 2]>, current: [f64; 2]) -> [f64; 2] {
     }
 }
 
+/// Why the number at character `pos` (from 1) of the path data could not be read: out of
+/// range (`1e400`), or not a number.
+fn number_error(data: &str, pos: usize) -> String {
+    let mut token = String::new();
+    for c in data.chars().skip(pos.saturating_sub(1)) {
+        let after_exponent = token.ends_with(['e', 'E']);
+        let sign_ok = token.is_empty() || after_exponent;
+        if c.is_ascii_digit()
+            || c == '.'
+            || matches!(c, 'e' | 'E')
+            || (matches!(c, '+' | '-') && sign_ok)
+        {
+            token.push(c);
+        } else {
+            break;
+        }
+    }
+    match token.parse::<f64>() {
+        Ok(v) if !v.is_finite() => format!(
+            "not an SVG path: the number {token} at position {pos} is beyond the range of \
+             numbers (±1.8e308)"
+        ),
+        _ => format!("not an SVG path: invalid number at position {pos}"),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -327,6 +356,16 @@ mod tests {
         assert!(msg("L 1 1 L 2 2").contains("does not start with M"));
         assert!(msg("M 1e308 0 l 1e308 0").contains("not a finite number"));
         assert!(msg("M 0 0 X 1").starts_with("not an SVG path"));
+        assert_eq!(
+            msg("M 0 0 L 1e400 0"),
+            "not an SVG path: the number 1e400 at position 9 is beyond the range of numbers \
+             (±1.8e308)"
+        );
+        assert_eq!(
+            msg("M 0 0 L -2E+999-1 0"),
+            "not an SVG path: the number -2E+999 at position 9 is beyond the range of numbers \
+             (±1.8e308)"
+        );
         assert!(msg("<svg><rect/></svg>").contains("no <path> element"));
         assert_eq!(
             msg(""),
