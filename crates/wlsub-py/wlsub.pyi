@@ -116,7 +116,7 @@ def refine_mesh(
     """Refine a polygon mesh of any topology `levels` times (dual split, b = 2); returns (vertices, corners, starts)."""
 
 def read_obj_mesh(path: _Path) -> _Mesh:
-    """The polygon mesh of an OBJ file as (vertices, corners, starts)."""
+    """The polygon mesh of an OBJ file as (vertices, corners, starts), vertices in the file's order."""
 
 def write_obj_mesh(
     path: _Path,

@@ -369,8 +369,9 @@ pub fn refine_mesh<'py>(
 /// Reads an OBJ polygon mesh; returns ``(vertices, corners, starts)`` as ``refine_mesh``.
 ///
 /// Faces of any size; points, lines, materials and texture coordinates are ignored; the objects
-/// of one file are joined where their vertices coincide; vertices are numbered as ``tobj``
-/// reads them (in the order the faces first use them). The mesh is checked as
+/// of one file are joined where their vertices coincide; vertex ``i`` is the file's ``i``-th
+/// ``v`` line (of vertices joined across objects, the first a face uses), so per-vertex data
+/// kept beside the file stays matched. The mesh is checked as
 /// ``refine_mesh`` checks it. Raises ``OSError`` if the file cannot be read and ``ValueError``
 /// if it is not a mesh wlsub can refine. Runs without the GIL.
 #[pyfunction]

@@ -516,3 +516,13 @@ def test_random_obj_text_never_crashes(tmp_path):
             assert "\n" not in str(e)
             continue
         assert v.shape[1] == 3 and st[-1] == len(c)
+
+
+def test_read_obj_mesh_keeps_the_files_vertex_order(tmp_path):
+    # The faces first use vertices 1, 2, 4, then 3: the arrays still follow the file.
+    path = tmp_path / "order.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 9 9 9\nv 0 1 0\nf 1 2 4\nf 2 3 4\n")
+    vertices, corners, starts = wlsub.read_obj_mesh(path)
+    assert vertices.tolist() == [[0, 0, 0], [1, 0, 0], [9, 9, 9], [0, 1, 0]]
+    assert corners.tolist() == [0, 1, 3, 1, 2, 3]
+    assert starts.tolist() == [0, 3, 6]

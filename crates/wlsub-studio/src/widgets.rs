@@ -75,6 +75,8 @@ pub struct NameDraft {
     scheme: Option<usize>,
     /// The typed name.
     text: String,
+    /// The pass the field was last drawn in.
+    drawn: u64,
 }
 
 impl NameDraft {
@@ -85,6 +87,14 @@ impl NameDraft {
         (self.scheme == Some(scheme))
             .then(|| entered_name(&self.text, auto))
             .filter(|n| n != name)
+    }
+
+    /// [`NameDraft::pending`], and the typing ends: for a click that takes the field away (the
+    /// list selecting another scheme, adding or removing one), which enters the name first.
+    pub fn take_pending(&mut self, scheme: usize, name: &str, auto: &str) -> Option<String> {
+        let pending = self.pending(scheme, name, auto);
+        self.scheme = None;
+        pending
     }
 }
 
@@ -107,6 +117,19 @@ pub fn name_ui(
 ) -> Option<String> {
     let id = ui.make_persistent_id(("scheme name", scheme));
     let editing = ui.memory(|m| m.has_focus(id));
+    let pass = ui.ctx().cumulative_pass_nr();
+    let hidden = pass > draft.drawn + 1;
+    draft.drawn = pass;
+    if draft.scheme == Some(scheme) && !editing && hidden {
+        // The focus went while the field was not drawn (the other workspace was shown): what
+        // was typed is entered now, as leaving the field would have.
+        draft.scheme = None;
+        let entered = entered_name(&draft.text, auto);
+        draft.text = name.to_owned();
+        if entered != name {
+            return Some(entered);
+        }
+    }
     if !editing || draft.scheme != Some(scheme) {
         draft.text = name.to_owned();
     }

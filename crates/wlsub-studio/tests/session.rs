@@ -355,6 +355,17 @@ fn schemes_are_renamed_in_their_name_field_in_one_undo_step() {
         assert_eq!(h.state().document().schemes[1].name, want);
     }
     assert_eq!(h.state().document(), &before);
+    // Typed and not entered, then another scheme picked in the list: the name is entered for
+    // the scheme it was typed for.
+    type_name(&mut h, "picked away");
+    h.get_by_label("LS (uniform)").click();
+    h.run();
+    h.run();
+    let doc = h.state().document();
+    assert_eq!(doc.schemes[1].name, "picked away");
+    assert_eq!(doc.schemes[0].name, "LS (uniform)");
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
     // A name past the limit cannot be given, whatever sends it.
     assert!(!h.state_mut().apply(wlsub_studio::Command::RenameScheme {
         scheme: 1,

@@ -157,15 +157,14 @@ impl FileLines {
                     let count = lines.vertex_lines.len() as i64;
                     let start = lines.face_vertices.len();
                     for w in words {
-                        match w.split('/').next().map(str::parse::<i64>) {
-                            Some(Ok(k)) if k > 0 => lines.face_vertices.push(k - 1),
-                            Some(Ok(k)) if k < 0 => {
-                                if count + k < 0 {
-                                    lines.before_first.get_or_insert((i + 1, k, count));
+                        match corner_number(w, count) {
+                            Some((k, written)) => {
+                                if k < 0 {
+                                    lines.before_first.get_or_insert((i + 1, written, count));
                                 }
-                                lines.face_vertices.push(count + k);
+                                lines.face_vertices.push(k);
                             }
-                            _ => {
+                            None => {
                                 lines.bad_line.get_or_insert((
                                     i + 1,
                                     "a face lists vertex numbers (from 1, or negative from the last)",
@@ -186,6 +185,50 @@ impl FileLines {
             }
         }
         lines
+    }
+
+    /// For each vertex of the mesh read, the file vertex it is (from 0): the one its first use
+    /// names; `None` unless the text's faces are the read ones, corner for corner. One pass
+    /// over the text that keeps only the answer (a file of millions of faces is not held
+    /// twice).
+    fn first_uses(text: &[u8], faces: &[Vec<u32>], vertex_count: usize) -> Option<Vec<usize>> {
+        let mut file = vec![usize::MAX; vertex_count];
+        let (mut count, mut f) = (0i64, 0usize);
+        let mut corners: Vec<i64> = Vec::new();
+        for line in text.split(|&b| b == b'\n') {
+            let Ok(line) = std::str::from_utf8(line) else {
+                continue;
+            };
+            let mut words = line.split_whitespace();
+            match words.next() {
+                Some("v") => count += 1,
+                Some("f") => {
+                    corners.clear();
+                    for w in words {
+                        match corner_number(w, count) {
+                            Some((k, _)) => corners.push(k),
+                            None => return None,
+                        }
+                    }
+                    if corners.len() < 3 {
+                        continue;
+                    }
+                    let read = faces.get(f)?;
+                    if read.len() != corners.len() {
+                        return None;
+                    }
+                    for (&k, &v) in corners.iter().zip(read) {
+                        let slot = file.get_mut(v as usize)?;
+                        if *slot == usize::MAX {
+                            *slot = usize::try_from(k).ok()?;
+                        }
+                    }
+                    f += 1;
+                }
+                _ => {}
+            }
+        }
+        (f == faces.len() && file.iter().all(|&k| k < count as usize)).then_some(file)
     }
 
     /// The file vertices face `f` names.
@@ -211,38 +254,26 @@ impl FileLines {
         }
     }
 
-    /// For each vertex of the mesh read, the file vertex it is (from 0): the one its first use
-    /// names; `None` unless these faces are the read ones, corner for corner.
-    fn file_vertices(&self, faces: &[Vec<u32>], vertex_count: usize) -> Option<Vec<usize>> {
-        if self.face_lines.len() != faces.len() {
-            return None;
-        }
-        let mut file = vec![usize::MAX; vertex_count];
-        for (f, read) in faces.iter().enumerate() {
-            let named = self.face(f);
-            if named.len() != read.len() {
-                return None;
-            }
-            for (&k, &v) in named.iter().zip(read) {
-                let slot = file.get_mut(v as usize)?;
-                if *slot == usize::MAX {
-                    *slot = usize::try_from(k).ok()?;
-                }
-            }
-        }
-        file.iter()
-            .all(|&k| k < self.vertex_lines.len())
-            .then_some(file)
-    }
-
     /// File vertex `k` (from 0) as a message names it.
     fn vertex_name(&self, k: usize) -> String {
         format!("{} (line {})", k + 1, self.vertex_lines[k])
     }
 }
 
+/// The file vertex (from 0) a face's word names, resolving a negative number against the
+/// `count` vertices before its line, and the number as written; `None` for a word that is not
+/// a vertex number. The vertex is negative where a number counts back past the first.
+fn corner_number(word: &str, count: i64) -> Option<(i64, i64)> {
+    match word.split('/').next().map(str::parse::<i64>) {
+        Some(Ok(k)) if k > 0 => Some((k - 1, k)),
+        Some(Ok(k)) if k < 0 => Some((count + k, k)),
+        _ => None,
+    }
+}
+
 /// Reads an OBJ polygon mesh (module docs); points, lines, materials and texture coordinates
-/// are ignored. Objects of one file are joined where their vertices coincide.
+/// are ignored. Objects of one file are joined where their vertices coincide. Vertex `i` of
+/// the mesh is the file's `i`-th `v` line (of vertices joined, the first a face uses).
 pub fn read_obj<R: Read>(reader: R) -> Result<PolyMesh, MeshReadError> {
     read_obj_within(reader, f64::MAX)
 }
@@ -340,12 +371,35 @@ pub fn read_obj_within<R: Read>(reader: R, max_abs: f64) -> Result<PolyMesh, Mes
             "the OBJ file has no faces (f lines)".to_owned(),
         ));
     }
-    // The file's lines are read for names only when a message needs them.
+    // The file's lines: where each vertex and face is written, for the vertex order and the
+    // messages.
     let vertex_count = vertices.len();
+    let file = FileLines::first_uses(&bytes, &faces, vertex_count);
+    // `tobj` numbers vertices in the order the faces first use them; the mesh numbers them as
+    // the file does (vertex i is the i-th `v` line; of vertices joined across objects, the
+    // first a face uses).
+    let (vertices, file) = match file {
+        Some(file) => {
+            let mut order: Vec<u32> = (0..vertex_count as u32).collect();
+            order.sort_by_key(|&v| file[v as usize]);
+            let mut renumbered = vec![u32::MAX; vertex_count];
+            for (k, &v) in order.iter().enumerate() {
+                renumbered[v as usize] = k as u32;
+            }
+            for v in faces.iter_mut().flatten() {
+                *v = renumbered.get(*v as usize).copied().unwrap_or(u32::MAX);
+            }
+            let read = vertices;
+            let vertices = order.iter().map(|&v| read[v as usize]).collect();
+            let by_file: Vec<usize> = order.iter().map(|&v| file[v as usize]).collect();
+            (vertices, Some(by_file))
+        }
+        None => (vertices, None),
+    };
+    // The rest of the file's lines are read for names only when a message needs them.
     let scanned = std::cell::OnceCell::new();
     let lines = || scanned.get_or_init(|| FileLines::scan(&bytes));
-    let located = std::cell::OnceCell::new();
-    let file = || located.get_or_init(|| lines().file_vertices(&faces, vertex_count));
+    let file = || &file;
     let face_name = |f: u32| match (lines().face_lines.get(f as usize), file()) {
         (Some(line), Some(_)) => format!("{} (line {line})", f + 1),
         _ => (u64::from(f) + 1).to_string(),

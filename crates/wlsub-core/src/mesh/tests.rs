@@ -586,7 +586,7 @@ fn bad_meshes_get_one_clear_line() {
 }
 
 /// An OBJ's faults are named by the file's own vertex numbers and lines, not by the order in
-/// which the faces first use the vertices (which is how the reader numbers them).
+/// which the faces first use the vertices (which is how `tobj` numbers them).
 #[test]
 fn obj_messages_name_the_files_vertices_and_lines() {
     let cases = [
@@ -595,10 +595,10 @@ fn obj_messages_name_the_files_vertices_and_lines() {
             "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 2 2 0\nf 4 2 3\nf 5 1 1\n",
             "face 2 (line 7) is degenerate: it uses vertex 1 (line 1) twice",
         ),
-        // Edge 3–4 is in three faces; the first face uses vertices 5, 4, 3.
+        // Edge 3–4 is in three faces, though the first face uses vertices 5, 4, 3.
         (
             "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 2 2 2\nf 5 4 3\nf 3 4 5\nf 4 3 2\n",
-            "the edge between vertices 4 (line 4) and 3 (line 3) is shared by 3 faces",
+            "the edge between vertices 3 (line 3) and 4 (line 4) is shared by 3 faces",
         ),
         // Faces that leave vertex 2 out, with comments and a blank line before the vertices.
         (
@@ -1249,8 +1249,8 @@ fn a_face_given_twice_or_a_vertex_inside_two_faces_is_refused() {
 
 #[test]
 fn an_obj_past_the_neighbourhood_limit_is_refused_by_its_own_numbers() {
-    // A fan of 300 triangles about its last vertex: the reader numbers vertices in the order
-    // the faces first use them, so the apex is its 3rd; the message names the file's 301st.
+    // A fan of 300 triangles about its last vertex: `tobj` numbers vertices in the order the
+    // faces first use them, so the apex is its 3rd; the message names the file's 301st.
     let n = 300;
     let mut obj = String::new();
     for i in 0..n {
@@ -1501,4 +1501,33 @@ fn a_basis_given_up_for_polynomials_is_named_in_the_warning() {
     refine_mesh(&scheme, &cube, &RefineOptions::default().with_levels(1)).expect("refined");
     let w = scheme.reduced_warning().expect("warned");
     assert!(w.ends_with("were fitted with a lower degree"), "{w}");
+}
+
+#[test]
+fn obj_vertices_keep_the_files_order() {
+    // The faces first use the file's vertices 1, 2, 4, then 3: the mesh still numbers them
+    // as the file writes them, so per-vertex data kept beside the file stays matched.
+    let text = "v 0 0 0\nv 1 0 0\nv 9 9 9\nv 0 1 0\nf 1 2 4\nf 2 3 4\n";
+    let mesh = read_obj(text.as_bytes()).expect("mesh");
+    assert_eq!(
+        mesh.vertices(),
+        &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [9.0, 9.0, 9.0], [0.0, 1.0, 0.0]]
+    );
+    let faces: Vec<Vec<u32>> = mesh.faces().map(<[u32]>::to_vec).collect();
+    assert_eq!(faces, vec![vec![0, 1, 3], vec![1, 2, 3]]);
+    // The cube asset, written in its own vertex order, reads back in that order.
+    let cube = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/meshes/cube.obj"
+    ))
+    .expect("cube");
+    let written: Vec<[f64; 3]> = cube
+        .lines()
+        .filter_map(|l| l.strip_prefix("v "))
+        .map(|l| {
+            let x: Vec<f64> = l.split_whitespace().map(|t| t.parse().expect("number")).collect();
+            [x[0], x[1], x[2]]
+        })
+        .collect();
+    assert_eq!(read_obj(cube.as_bytes()).expect("cube").vertices(), written.as_slice());
 }

@@ -56,6 +56,21 @@ impl PanelState {
         let name = self.name.pending(scheme, &s.name, &auto_name(&s.params))?;
         Some(Command::RenameScheme { scheme, name })
     }
+
+    /// Enters the name being typed before a click in the scheme list takes the field away
+    /// (its command goes first, so that it renames the scheme it was typed for).
+    fn enter_typed_name(&mut self, doc: &Document, actions: &mut Vec<Action>) {
+        let scheme = self.selected_scheme;
+        let Some(s) = doc.schemes.get(scheme) else {
+            return;
+        };
+        if let Some(name) = self
+            .name
+            .take_pending(scheme, &s.name, &auto_name(&s.params))
+        {
+            actions.push(Action::Apply(Command::RenameScheme { scheme, name }));
+        }
+    }
 }
 
 use crate::curves::curvature::curvature_ui;
@@ -204,12 +219,14 @@ fn scheme_list_ui(
                 .on_hover_text(format!("{}\n{}", s.name, s.params.describe()))
                 .clicked()
             {
+                state.enter_typed_name(doc, actions);
                 state.selected_scheme = si;
             }
         });
     }
     ui.horizontal(|ui| {
         if doc.schemes.len() < MAX_SCHEMES && ui.button("Add scheme").clicked() {
+            state.enter_typed_name(doc, actions);
             let base = doc
                 .schemes
                 .get(state.selected_scheme)
@@ -227,6 +244,7 @@ fn scheme_list_ui(
             state.selected_scheme = n;
         }
         if doc.schemes.len() > 1 && ui.button("Remove scheme").clicked() {
+            state.enter_typed_name(doc, actions);
             actions.push(Action::Apply(Command::RemoveScheme {
                 scheme: state.selected_scheme,
             }));

@@ -198,6 +198,10 @@ fn scheme_list_ui(
                 .on_hover_text(format!("{}\n{}", s.name, s.params.describe()))
                 .clicked()
             {
+                if let Some(c) = state.pending_rename(doc) {
+                    actions.push(Action::Apply(c));
+                }
+                state.name = NameDraft::default();
                 state.selected = i;
             }
         });
