@@ -79,17 +79,20 @@ pub fn step_len(window: Window, arity: usize, n: usize, closed: bool) -> usize {
     }
 }
 
-/// The number of points after `levels` steps from `n`, saturating.
+/// The number of points after `levels` steps from `n`, exact up to `u128::MAX`, which stands
+/// for any count past it.
 pub fn refined_len(window: Window, arity: usize, n: usize, closed: bool, levels: u32) -> u128 {
+    // Past 128 steps of at least ×2 a count above 0 is past `u128::MAX`.
+    const STEPS: u32 = 130;
     let mut len = n as u128;
-    for _ in 0..levels {
+    for _ in 0..levels.min(STEPS) {
         len = len.saturating_mul(arity as u128);
         if !closed && window.kind == WindowKind::Even && arity % 2 == 1 {
             len = len.saturating_add(1);
         }
-        if len > u64::MAX as u128 {
-            return len;
-        }
+    }
+    if levels > STEPS && len > 0 {
+        len = u128::MAX;
     }
     len
 }
@@ -401,6 +404,39 @@ mod tests {
         assert_eq!(open_layout_points(even, 2, 5).len(), 10);
         assert_eq!(open_layout_points(even, 3, 5).len(), 16);
         assert_eq!(refined_len(even, 3, 5, false, 2), 49);
+    }
+
+    #[test]
+    fn counts_past_64_bits_are_exact_and_past_128_saturate() {
+        let odd = Window::new(WindowKind::Odd, 1).expect("window");
+        // 9 · 16^20 = 9 · 2^80 and 7 · 2^100, far past u64 and still exact.
+        assert_eq!(refined_len(odd, 16, 9, true, 20), 9u128 << 80);
+        assert_eq!(refined_len(odd, 2, 7, true, 100), 7u128 << 100);
+        assert_eq!(refined_len(odd, 2, 7, true, 1_000_000), u128::MAX);
+        assert_eq!(refined_len(odd, 2, 0, true, u32::MAX), 0);
+        let e = check_points(
+            refined_len(odd, 16, 9, true, 20),
+            &RefineOptions::default()
+                .with_levels(20)
+                .with_max_points(100),
+        )
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+        assert!(
+            e.contains("would make 10880332376531662572355584 points"),
+            "{e}"
+        );
+        let e = check_points(
+            u128::MAX,
+            &RefineOptions::default()
+                .with_levels(1000)
+                .with_max_points(100),
+        )
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+        assert!(e.contains("would make more than 10^38 points"), "{e}");
     }
 
     #[test]

@@ -57,7 +57,7 @@ pub enum SchemeError {
     #[error(
         "{} would make {}, more than the limit of {}; use fewer levels or raise the limit",
         counted(*levels, "level", "levels"),
-        counted(*points, "point", "points"),
+        point_count(*points),
         counted(*limit, "point", "points")
     )]
     OutputTooLarge {
@@ -79,6 +79,16 @@ pub enum SchemeError {
     /// Input data is not usable (non-finite numbers, mixed dimensions, …).
     #[error("{0}")]
     InvalidInput(String),
+}
+
+/// A count of points that may stand for any count past `u128::MAX` (the saturated count of a
+/// refinement of hundreds of levels).
+pub fn point_count(points: u128) -> String {
+    if points == u128::MAX {
+        "more than 10^38 points".to_owned()
+    } else {
+        counted(points, "point", "points")
+    }
 }
 
 /// `n` and the noun for it: `1 point`, `2 points`.

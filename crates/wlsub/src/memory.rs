@@ -84,6 +84,10 @@ pub fn parse_bytes(text: &str) -> Result<u64> {
 /// A number of bytes with a readable size beside it: `2147483648 bytes (2.00 GiB)`.
 pub fn describe_bytes(bytes: u128) -> String {
     const UNITS: [&str; 6] = ["KiB", "MiB", "GiB", "TiB", "PiB", "EiB"];
+    // What a count past `u128::MAX` (hundreds of levels) saturates to.
+    if bytes == u128::MAX {
+        return "more than 10^38 bytes".to_owned();
+    }
     if bytes < 1024 {
         return format!("{bytes} bytes");
     }

@@ -1511,7 +1511,12 @@ fn obj_vertices_keep_the_files_order() {
     let mesh = read_obj(text.as_bytes()).expect("mesh");
     assert_eq!(
         mesh.vertices(),
-        &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [9.0, 9.0, 9.0], [0.0, 1.0, 0.0]]
+        &[
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [9.0, 9.0, 9.0],
+            [0.0, 1.0, 0.0]
+        ]
     );
     let faces: Vec<Vec<u32>> = mesh.faces().map(<[u32]>::to_vec).collect();
     assert_eq!(faces, vec![vec![0, 1, 3], vec![1, 2, 3]]);
@@ -1525,9 +1530,15 @@ fn obj_vertices_keep_the_files_order() {
         .lines()
         .filter_map(|l| l.strip_prefix("v "))
         .map(|l| {
-            let x: Vec<f64> = l.split_whitespace().map(|t| t.parse().expect("number")).collect();
+            let x: Vec<f64> = l
+                .split_whitespace()
+                .map(|t| t.parse().expect("number"))
+                .collect();
             [x[0], x[1], x[2]]
         })
         .collect();
-    assert_eq!(read_obj(cube.as_bytes()).expect("cube").vertices(), written.as_slice());
+    assert_eq!(
+        read_obj(cube.as_bytes()).expect("cube").vertices(),
+        written.as_slice()
+    );
 }
