@@ -393,6 +393,29 @@ fn the_panel_picks_a_robust_fit_for_a_mesh_and_offers_none_for_a_net() {
         wlsub_core::Robust::None
     );
 
+    // Back to the net from a mesh with a robust scheme: the net has no robust fits, so the
+    // scheme fits without (its automatic name follows), in one undo step.
+    h.get_by_role_and_label(Role::ComboBox, "robust").click();
+    h.run();
+    h.get_by_label("bisquare").click();
+    h.run();
+    h.get_by_label_contains("net instead").click();
+    h.run();
+    h.run();
+    let doc = h.state().document().clone();
+    assert!(doc.surfaces.mesh.is_none(), "the net is not back");
+    let s = &doc.surfaces.schemes[0];
+    assert_eq!(s.params.curve.robust, wlsub_core::Robust::None);
+    assert_eq!(s.name, "LS surface (uniform, 2×2, total degree 1)");
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    let doc = h.state().document();
+    assert!(doc.surfaces.mesh.is_some());
+    assert_eq!(
+        doc.surfaces.schemes[0].params.curve.robust,
+        wlsub_core::Robust::Bisquare
+    );
+
     // A grid net has no robust fits, so the panel offers none.
     let h = harness_with(StudioOptions {
         preset: Some("height-field".to_owned()),

@@ -405,6 +405,17 @@ impl Document {
                 net.validate().map_err(CommandError::Refused)?;
                 self.surfaces.net = net;
                 self.surfaces.mesh = None;
+                // Nets have no robust fits: schemes that had them (for a mesh) fit without,
+                // their names following if they were the automatic ones.
+                for s in &mut self.surfaces.schemes {
+                    if s.params.curve.robust != wlsub_core::Robust::None {
+                        let auto = s.name == surface_auto_name(&s.params);
+                        s.params.curve.robust = wlsub_core::Robust::None;
+                        if auto {
+                            s.name = surface_auto_name(&s.params);
+                        }
+                    }
+                }
                 self.surfaces
                     .validate()
                     .map_err(|e| CommandError::Refused(format!("not with this net: {e}")))?;
