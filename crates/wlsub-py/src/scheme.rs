@@ -45,6 +45,13 @@ impl PyScheme {
         robust_levels: i64,
         ends: &str,
     ) -> PyResult<Self> {
+        let robust_levels: u32 = whole("robust_levels", robust_levels)?;
+        if robust_levels != 1 && robust == "none" {
+            return Err(value_error(format!(
+                "robust_levels = {robust_levels} applies to robust schemes: give robust='bisquare' \
+                 or 'l1', or leave robust_levels at 1"
+            )));
+        }
         let options = SchemeOptions {
             weight: weight.to_owned(),
             nu: whole::<usize>("nu", nu)?,
@@ -53,7 +60,7 @@ impl PyScheme {
             window: window.to_owned(),
             basis: basis.to_owned(),
             robust: robust.to_owned(),
-            robust_levels: whole("robust_levels", robust_levels)?,
+            robust_levels,
             ends: ends.to_owned(),
         };
         let params = options.params().map_err(value_error)?;

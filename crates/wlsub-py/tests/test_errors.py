@@ -120,6 +120,13 @@ def test_negative_counts_raise_value_error(call, message):
     assert str(e.value) == message
 
 
+def test_robust_levels_without_a_robust_mode_raise_as_the_command_line_refuses():
+    with pytest.raises(ValueError, match="robust_levels = 3 applies to robust schemes"):
+        wlsub.Scheme(robust_levels=3)
+    assert wlsub.Scheme(robust="l1", robust_levels=3).robust_levels == 3
+    assert wlsub.Scheme(robust_levels=1).robust == "none"
+
+
 def random_text(rng, pool="abcdeginoprstuvwxy:0123456789.-+ \n\t\x00é∞", longest=14):
     return "".join(rng.choice(list(pool), size=rng.integers(0, longest + 1)))
 
