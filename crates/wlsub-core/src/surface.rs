@@ -142,7 +142,7 @@ impl SurfaceParams {
                 self.curve.weight.validate()?;
                 let Basis::Polynomial { degree } = self.curve.basis else {
                     return Err(SchemeError::InvalidParameter(
-                        "total-degree surface fits use polynomials; use --fit tensor for other bases"
+                        "total-degree surface fits use polynomials; a tensor fit (--fit tensor, fit=\"tensor\" in Python, the panel's tensor product) takes other bases"
                             .to_owned(),
                     ));
                 };

@@ -78,8 +78,8 @@ fn unread_fault(text: &[u8]) -> Option<(usize, String)> {
                 return Some((
                     i + 1,
                     "a polyline (l), which is not a face: a mesh is refined from its faces \
-                     (f lines); remove the polylines (an exported control net is one), or read \
-                     a curve from CSV or SVG"
+                     (f lines); remove the polylines (an exported control net is one), or give \
+                     a curve as CSV points (the editor also imports SVG paths)"
                         .to_owned(),
                 ));
             }
