@@ -13,6 +13,7 @@ mod surfaces;
 mod view_state;
 
 use thiserror::Error;
+use wlsub_core::window::Window;
 use wlsub_core::{Scheme, SchemeParams};
 
 pub use curves::{
@@ -130,29 +131,26 @@ impl Document {
     /// scheme, every level kept), saturating.
     pub fn refined_points(&self) -> u128 {
         let mut total: u128 = 0;
-        for s in &self.schemes {
-            let Ok(window) = s.params.window() else {
-                continue;
-            };
-            for c in &self.curves {
-                let mut n = c.points.len() as u128;
-                // Every level is kept for the views, so count each.
-                for level in 0..=s.levels {
-                    total = total.saturating_add(n);
-                    if level < s.levels {
-                        let from = usize::try_from(n).unwrap_or(usize::MAX);
-                        n = wlsub_core::curve::refined_len(
-                            window,
-                            s.params.arity,
-                            from,
-                            c.closed,
-                            1,
-                        );
-                    }
+        for (s, c, window) in self.refinements() {
+            let mut n = c.points.len() as u128;
+            // Every level is kept for the views, so count each.
+            for level in 0..=s.levels {
+                total = total.saturating_add(n);
+                if level < s.levels {
+                    let from = usize::try_from(n).unwrap_or(usize::MAX);
+                    n = wlsub_core::curve::refined_len(window, s.params.arity, from, c.closed, 1);
                 }
             }
         }
         total
+    }
+
+    /// Every curve with every scheme whose settings make a window, as the views refine them.
+    fn refinements(&self) -> impl Iterator<Item = (&ComparedScheme, &Curve, Window)> {
+        self.schemes
+            .iter()
+            .filter_map(|s| s.params.window().ok().map(|w| (s, w)))
+            .flat_map(move |(s, w)| self.curves.iter().map(move |c| (s, c, w)))
     }
 
     /// Applies one edit. On error the document is unchanged and the message says why.
@@ -181,25 +179,19 @@ impl Document {
     /// The finest level of the largest refinement of a curve (its points), and the levels and
     /// arity of its scheme.
     fn largest_refinement(&self) -> (u128, u32, usize) {
-        let mut largest = (0, 0, 0);
-        for s in &self.schemes {
-            let Ok(window) = s.params.window() else {
-                continue;
-            };
-            for c in &self.curves {
+        self.refinements()
+            .map(|(s, c, w)| {
                 let n = wlsub_core::curve::refined_len(
-                    window,
+                    w,
                     s.params.arity,
                     c.points.len(),
                     c.closed,
                     s.levels,
                 );
-                if n > largest.0 {
-                    largest = (n, s.levels, s.params.arity);
-                }
-            }
-        }
-        largest
+                (n, s.levels, s.params.arity)
+            })
+            .max_by_key(|r| r.0)
+            .unwrap_or((0, 0, 0))
     }
 
     fn curve_mut(&mut self, curve: usize) -> Result<&mut Curve, CommandError> {
