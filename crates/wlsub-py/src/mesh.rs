@@ -89,20 +89,22 @@ fn int_entries(array: &Bound<'_, PyUntypedArray>, name: &str) -> PyResult<Vec<i6
 }
 
 /// Vertex index `v` of face `f` (0-based) of a mesh of `n` vertices; messages count from 1,
-/// as the core's do.
+/// as the core's do, and give the index as passed too.
 fn vertex_index(v: i64, f: usize, n: usize) -> PyResult<u32> {
     if v < 0 {
         return Err(value_error(format!(
-            "face {} uses the negative vertex index {v}",
+            "face {} (index {f}) uses the negative vertex index {v}",
             f + 1
         )));
     }
     match u32::try_from(v) {
         Ok(i) if (i as usize) < n => Ok(i),
         _ => Err(value_error(format!(
-            "face {} uses vertex {}, but the mesh has {n} vertices",
+            "face {} (index {f}) uses vertex {} (index {v}), but the mesh has {n} vertices \
+             (indices 0 to {})",
             f + 1,
-            v as u64 + 1
+            v as u64 + 1,
+            n.saturating_sub(1)
         ))),
     }
 }

@@ -363,8 +363,8 @@ BOW_TIE_F = TETRA_F + [[0, 4, 5], [0, 6, 4], [0, 5, 6], [4, 6, 5]]
 @pytest.mark.parametrize("vertices, faces, kw, error, message", [
     (CUBE_V, NON_MANIFOLD, {}, ValueError, "non-manifold"),
     (BOW_TIE_V, BOW_TIE_F, {}, ValueError, "vertex 1"),
-    (CUBE_V, [[0, 1, 9]], {}, ValueError, "face 1 uses vertex 10, but the mesh has 8 vertices"),
-    (CUBE_V, CUBE_F + [[0, -1, 2]], {}, ValueError, "face 7 uses the negative vertex index -1"),
+    (CUBE_V, [[0, 1, 9]], {}, ValueError, "face 1 (index 0) uses vertex 10 (index 9), but the mesh has 8 vertices (indices 0 to 7)"),
+    (CUBE_V, CUBE_F + [[0, -1, 2]], {}, ValueError, "face 7 (index 6) uses the negative vertex index -1"),
     (CUBE_V, [[0, 1, 2 ** 40]], {}, ValueError, "but the mesh has 8 vertices"),
     (CUBE_V, [[0, 1, 2 ** 70]], {}, ValueError, "too large"),
     (CUBE_V, [[0, 1]], {}, ValueError, "face 1 has 2 corners; a face needs at least 3"),
