@@ -698,6 +698,38 @@ pub enum DocumentError {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// Any text as a scheme's name, curve or surface: refused with a reason (empty, too
+        /// long) and the document unchanged, or given trimmed; never a panic.
+        #[test]
+        fn any_text_renames_a_scheme_or_is_refused(
+            name in prop_oneof![any::<String>(), "[ a-zé\t]{0,200}", "\\s{0,5}"],
+            surface in any::<bool>(),
+        ) {
+            let mut d = Document::example();
+            let before = d.clone();
+            let result = if surface {
+                let value = ComparedSurfaceScheme { name: name.clone(), ..d.surfaces.schemes[0].clone() };
+                d.apply(Command::SetSurfaceScheme { scheme: 0, value })
+            } else {
+                d.apply(Command::RenameScheme { scheme: 0, name: name.clone() })
+            };
+            let given = if surface { &d.surfaces.schemes[0].name } else { &d.schemes[0].name };
+            let trimmed = name.trim();
+            match result {
+                Ok(()) => {
+                    prop_assert_eq!(given.as_str(), trimmed);
+                    prop_assert!(trimmed.chars().count() <= MAX_NAME_CHARS);
+                }
+                Err(e) => {
+                    prop_assert!(trimmed.is_empty() || trimmed.chars().count() > MAX_NAME_CHARS, "{e}");
+                    prop_assert_eq!(&d, &before);
+                }
+            }
+        }
+    }
 
     #[test]
     fn example_is_valid_and_round_trips() {
