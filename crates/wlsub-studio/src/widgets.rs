@@ -75,8 +75,6 @@ pub struct NameDraft {
     scheme: Option<usize>,
     /// The typed name.
     text: String,
-    /// The pass the field was last drawn in.
-    drawn: u64,
 }
 
 impl NameDraft {
@@ -117,19 +115,6 @@ pub fn name_ui(
 ) -> Option<String> {
     let id = ui.make_persistent_id(("scheme name", scheme));
     let editing = ui.memory(|m| m.has_focus(id));
-    let pass = ui.ctx().cumulative_pass_nr();
-    let hidden = pass > draft.drawn + 1;
-    draft.drawn = pass;
-    if draft.scheme == Some(scheme) && !editing && hidden {
-        // The focus went while the field was not drawn (the other workspace was shown): what
-        // was typed is entered now, as leaving the field would have.
-        draft.scheme = None;
-        let entered = entered_name(&draft.text, auto);
-        draft.text = name.to_owned();
-        if entered != name {
-            return Some(entered);
-        }
-    }
     if !editing || draft.scheme != Some(scheme) {
         draft.text = name.to_owned();
     }

@@ -366,6 +366,19 @@ fn schemes_are_renamed_in_their_name_field_in_one_undo_step() {
     assert_eq!(doc.schemes[0].name, "LS (uniform)");
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     h.run();
+    // Typed, then the other workspace shown and this one again: what was typed is entered.
+    h.state_mut().select_scheme(1);
+    h.run();
+    type_name(&mut h, "kept across tabs");
+    h.get_by_label("Surfaces").click();
+    h.run();
+    h.run();
+    h.get_by_label("Curves").click();
+    h.run();
+    h.run();
+    assert_eq!(h.state().document().schemes[1].name, "kept across tabs");
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
     // A name past the limit cannot be given, whatever sends it.
     assert!(!h.state_mut().apply(wlsub_studio::Command::RenameScheme {
         scheme: 1,
