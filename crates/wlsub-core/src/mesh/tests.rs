@@ -947,6 +947,35 @@ mod properties {
             }
         }
 
+        /// A grid of quads written with its vertices in any order: the mesh numbers them as the
+        /// file writes them.
+        #[test]
+        fn obj_vertices_come_back_in_the_files_order(
+            (rows, cols, order) in (2usize..6, 2usize..6).prop_flat_map(|(r, c)| {
+                (Just(r), Just(c), Just((0..r * c).collect::<Vec<usize>>()).prop_shuffle())
+            }),
+        ) {
+            // File line k writes grid vertex order[k].
+            let mut line_of = vec![0; rows * cols];
+            let mut text = String::new();
+            for (k, &g) in order.iter().enumerate() {
+                line_of[g] = k + 1;
+                text += &format!("v {} {} {}\n", g / cols, g % cols, (g * g) % 7);
+            }
+            for r in 0..rows - 1 {
+                for c in 0..cols - 1 {
+                    let at = |r: usize, c: usize| line_of[r * cols + c];
+                    text += &format!("f {} {} {} {}\n", at(r, c), at(r + 1, c), at(r + 1, c + 1), at(r, c + 1));
+                }
+            }
+            let mesh = read_obj(text.as_bytes()).expect("a grid");
+            let written: Vec<[f64; 3]> = order
+                .iter()
+                .map(|&g| [(g / cols) as f64, (g % cols) as f64, ((g * g) % 7) as f64])
+                .collect();
+            prop_assert_eq!(mesh.vertices(), written.as_slice());
+        }
+
         #[test]
         fn mesh_validator_never_panics(
             n in 0usize..10,
