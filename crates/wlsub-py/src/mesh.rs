@@ -82,7 +82,12 @@ fn int_entries(array: &Bound<'_, PyUntypedArray>, name: &str) -> PyResult<Vec<i6
             Ok(view.as_slice().map_err(value_error)?.to_vec())
         }
         _ => Err(PyTypeError::new_err(format!(
-            "{name} must hold integer vertex indices, got dtype {}",
+            "{name} must hold integer {}, got dtype {}",
+            if name == "face_starts" {
+                "corner offsets"
+            } else {
+                "vertex indices"
+            },
             dtype.str()?
         ))),
     }
@@ -262,10 +267,20 @@ fn type_name(obj: &Bound<'_, PyAny>) -> String {
 }
 
 fn face_type_error(f: usize, item: &Bound<'_, PyAny>) -> PyErr {
+    // A sequence whose entries are not integers is named by the first such entry's type.
+    let entry = item
+        .try_iter()
+        .ok()
+        .and_then(|mut it| it.find_map(|e| e.ok().filter(|e| e.extract::<i64>().is_err())));
+    let got = match entry {
+        Some(e) if !item.is_instance_of::<PyString>() => {
+            format!("a {} holding {}", type_name(item), type_name(&e))
+        }
+        _ => type_name(item),
+    };
     PyTypeError::new_err(format!(
-        "face {} must be a sequence of integer vertex indices, got {}",
-        f + 1,
-        type_name(item)
+        "face {} must be a sequence of integer vertex indices, got {got}",
+        f + 1
     ))
 }
 
