@@ -86,14 +86,6 @@ impl NameDraft {
             .then(|| entered_name(&self.text, auto))
             .filter(|n| n != name)
     }
-
-    /// [`NameDraft::pending`], and the typing ends: for a click that takes the field away (the
-    /// list selecting another scheme, adding or removing one), which enters the name first.
-    pub fn take_pending(&mut self, scheme: usize, name: &str, auto: &str) -> Option<String> {
-        let pending = self.pending(scheme, name, auto);
-        self.scheme = None;
-        pending
-    }
 }
 
 /// The name a typed text gives: the text without surrounding spaces, or `auto` if nothing is

@@ -134,9 +134,10 @@ impl MeshScheme {
 
     /// What to tell the user when a neighbourhood of the first step reaches every vertex of
     /// `cage` (a window as large as the cage): those new vertices are fitted to the whole cage,
-    /// and the surface follows it loosely (plane fits shrink it towards its centre). Cages of more than [`WHOLE_CAGE_CHECK`]
-    /// vertices are not checked (no window of the editor's sizes reaches that far), nor
-    /// windows of `ν = 1`, the smallest (a face's corners, a vertex and its ring).
+    /// and the surface follows it loosely (plane fits shrink it towards its centre). Cages of
+    /// more than [`WHOLE_CAGE_CHECK`] vertices are not checked (no window of the editor's sizes
+    /// reaches that far), nor windows of `ν = 1`, the smallest (a face's corners, a vertex and
+    /// its ring).
     pub fn whole_cage_warning(&self, cage: &PolyMesh) -> Option<String> {
         let n = cage.vertices().len();
         if self.window.nu < 2 || n == 0 || n > WHOLE_CAGE_CHECK {

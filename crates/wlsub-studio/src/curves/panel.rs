@@ -60,16 +60,10 @@ impl PanelState {
     /// Enters the name being typed before a click in the scheme list takes the field away
     /// (its command goes first, so that it renames the scheme it was typed for).
     fn enter_typed_name(&mut self, doc: &Document, actions: &mut Vec<Action>) {
-        let scheme = self.selected_scheme;
-        let Some(s) = doc.schemes.get(scheme) else {
-            return;
-        };
-        if let Some(name) = self
-            .name
-            .take_pending(scheme, &s.name, &auto_name(&s.params))
-        {
-            actions.push(Action::Apply(Command::RenameScheme { scheme, name }));
+        if let Some(c) = self.pending_rename(doc) {
+            actions.push(Action::Apply(c));
         }
+        self.name = NameDraft::default();
     }
 }
 
