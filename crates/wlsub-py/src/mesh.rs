@@ -365,7 +365,10 @@ pub fn refine_mesh<'py>(
             let warnings = [
                 scheme.reduced_warning(),
                 scheme.whole_cage_warning(&mesh),
-                wlsub_core::mesh::obj::folded_warning(&fine),
+                wlsub_core::mesh::obj::folded_warning(
+                    &fine,
+                    &wlsub_core::mesh::obj::vertex_normals(&fine),
+                ),
             ];
             Ok((
                 fine,

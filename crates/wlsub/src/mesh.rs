@@ -7,7 +7,10 @@ use std::path::Path;
 use anyhow::{Context, Result, bail};
 use wlsub_core::error::quote_limited;
 use wlsub_core::mesh::analysis::{analyze_ngon, default_analysis_level, ngon_mask};
-use wlsub_core::mesh::obj::{orient_mesh, read_obj, refined_mesh_header, write_mesh_obj};
+use wlsub_core::mesh::obj::{
+    folded_warning, orient_mesh, read_obj, refined_mesh_header, vertex_normals,
+    write_mesh_obj_with_normals,
+};
 use wlsub_core::mesh::refine::check_finite_refinement;
 use wlsub_core::mesh::{MeshScheme, PolyMesh, refine_mesh};
 use wlsub_core::{Combine, RefineOptions, SurfaceFit, SurfaceParams, option_text};
@@ -84,7 +87,9 @@ pub fn refine_obj(
     let mut fine = refine_mesh(scheme, &mesh, opts)?;
     check_finite_refinement(&fine)?;
     orient_mesh(&mut fine, flip);
-    let folded = wlsub_core::mesh::obj::folded_warning(&fine);
+    // The normals are written with the mesh, and read for the folded faces first.
+    let normals = vertex_normals(&fine);
+    let folded = folded_warning(&fine, &normals);
     for w in [
         scheme.reduced_warning(),
         scheme.whole_cage_warning(&mesh),
@@ -105,7 +110,7 @@ pub fn refine_obj(
             "{}",
             refined_mesh_header(&fine, &scheme.params().describe())
         )?;
-        write_mesh_obj(w, "mesh", &fine)
+        write_mesh_obj_with_normals(w, "mesh", &fine, &normals)
     })
 }
 

@@ -371,8 +371,7 @@ pub fn read_obj_within<R: Read>(reader: R, max_abs: f64) -> Result<PolyMesh, Mes
             "the OBJ file has no faces (f lines)".to_owned(),
         ));
     }
-    // The file's lines: where each vertex and face is written, for the vertex order and the
-    // messages.
+    // The file vertex each read vertex is, for the vertex order and the messages.
     let vertex_count = vertices.len();
     let file = FileLines::first_uses(&bytes, &faces, vertex_count);
     // `tobj` numbers vertices in the order the faces first use them; the mesh numbers them as
@@ -399,12 +398,11 @@ pub fn read_obj_within<R: Read>(reader: R, max_abs: f64) -> Result<PolyMesh, Mes
     // The rest of the file's lines are read for names only when a message needs them.
     let scanned = std::cell::OnceCell::new();
     let lines = || scanned.get_or_init(|| FileLines::scan(&bytes));
-    let file = || &file;
-    let face_name = |f: u32| match (lines().face_lines.get(f as usize), file()) {
+    let face_name = |f: u32| match (lines().face_lines.get(f as usize), &file) {
         (Some(line), Some(_)) => format!("{} (line {line})", f + 1),
         _ => (u64::from(f) + 1).to_string(),
     };
-    let vertex_name = |v: u32| match file() {
+    let vertex_name = |v: u32| match &file {
         Some(file) => lines().vertex_name(file[v as usize]),
         None => format!("{} (numbered in the order the faces first use them)", v + 1),
     };
@@ -475,12 +473,11 @@ pub fn vertex_normals(mesh: &PolyMesh) -> Vec<[f64; 3]> {
     normals
 }
 
-/// The faces of `mesh` that are folded over: a corner's vertex normal ([`vertex_normals`])
-/// points against the face's area vector. A refined surface that crosses itself has them (the
-/// first levels of coarse cages can); a smooth one has none.
-pub fn folded_faces(mesh: &PolyMesh) -> usize {
+/// The faces of `mesh` that are folded over: a corner's vertex normal (`normals`, its
+/// [`vertex_normals`]) points against the face's area vector. A refined surface that crosses
+/// itself has them (the first levels of coarse cages can); a smooth one has none.
+pub fn folded_faces(mesh: &PolyMesh, normals: &[[f64; 3]]) -> usize {
     let p = mesh.vertices();
-    let normals = vertex_normals(mesh);
     mesh.faces()
         .filter(|face| {
             let a = face_area_vector(p, face);
@@ -489,9 +486,9 @@ pub fn folded_faces(mesh: &PolyMesh) -> usize {
         .count()
 }
 
-/// What to tell the user when the refined `mesh` has [`folded_faces`].
-pub fn folded_warning(mesh: &PolyMesh) -> Option<String> {
-    let folded = folded_faces(mesh);
+/// What to tell the user when the refined `mesh` (with its `normals`) has [`folded_faces`].
+pub fn folded_warning(mesh: &PolyMesh, normals: &[[f64; 3]]) -> Option<String> {
+    let folded = folded_faces(mesh, normals);
     (folded > 0).then(|| {
         format!(
             "{folded} of the {} faces are folded over (their corners' normals point against \
@@ -664,8 +661,28 @@ pub fn refined_mesh_header(mesh: &PolyMesh, scheme: &str) -> String {
 
 /// Writes `mesh` as OBJ: `v` lines, one unit `vn` per vertex (from [`vertex_normals`]) and
 /// `f v//vn` faces as wound (orient first with [`orient_mesh`]).
-pub fn write_mesh_obj<W: Write>(mut w: W, name: &str, mesh: &PolyMesh) -> io::Result<()> {
-    let normals = vertex_normals(mesh);
+pub fn write_mesh_obj<W: Write>(w: W, name: &str, mesh: &PolyMesh) -> io::Result<()> {
+    write_mesh_obj_with_normals(w, name, mesh, &vertex_normals(mesh))
+}
+
+/// [`write_mesh_obj`] with the mesh's [`vertex_normals`] computed before (for a caller that
+/// also reads them).
+pub fn write_mesh_obj_with_normals<W: Write>(
+    mut w: W,
+    name: &str,
+    mesh: &PolyMesh,
+    normals: &[[f64; 3]],
+) -> io::Result<()> {
+    if normals.len() != mesh.vertices().len() {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!(
+                "{} normals for a mesh of {} vertices",
+                normals.len(),
+                mesh.vertices().len()
+            ),
+        ));
+    }
     writeln!(w, "o {name}")?;
     // The lines are formatted on the pool, in order (`write_lines`).
     let vertices = mesh.vertices();
@@ -685,7 +702,7 @@ pub fn write_mesh_obj<W: Write>(mut w: W, name: &str, mesh: &PolyMesh) -> io::Re
             crate::output::Num(p[2])
         )
     })?;
-    write_vectors(&mut w, "vn", &normals)?;
+    write_vectors(&mut w, "vn", normals)?;
     write_lines(&mut w, mesh.face_count(), |f, buf| {
         buf.push(b'f');
         for &v in mesh.face(f) {

@@ -1471,7 +1471,8 @@ fn windows_as_large_as_the_cage_are_named_and_shrink_it() {
 
 #[test]
 fn folded_faces_of_coarse_cages_are_counted_and_unfold_with_levels() {
-    use super::obj::{folded_faces, folded_warning};
+    use super::obj::{folded_warning, vertex_normals};
+    let folded_faces = |m: &PolyMesh| super::obj::folded_faces(m, &vertex_normals(m));
     // The default odd plane fit folds the cube's edge faces at level 1 (12 of the 6 + 12 + 8
     // faces: the 12 edge quads) and has unfolded them by level 3.
     let cube = shapes::cube();
@@ -1482,10 +1483,11 @@ fn folded_faces_of_coarse_cages_are_counted_and_unfold_with_levels() {
     let one = at(&odd, &cube, 1);
     assert_eq!(one.face_count(), 26);
     assert_eq!(folded_faces(&one), 12);
-    let w = folded_warning(&one).expect("warned");
+    let w = folded_warning(&one, &vertex_normals(&one)).expect("warned");
     assert!(w.starts_with("12 of the 26 faces are folded over"), "{w}");
     assert_eq!(folded_faces(&at(&odd, &cube, 3)), 0);
-    assert_eq!(folded_warning(&at(&odd, &cube, 3)), None);
+    let three = at(&odd, &cube, 3);
+    assert_eq!(folded_warning(&three, &vertex_normals(&three)), None);
     // The even window does not fold the cube, nor does any of them fold a finer cage.
     let even = MeshScheme::new(params(WindowKind::Even, 1, 1)).expect("scheme");
     assert_eq!(folded_faces(&at(&even, &cube, 2)), 0);
