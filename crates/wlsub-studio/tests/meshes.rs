@@ -508,3 +508,36 @@ fn fit_to_view_frames_a_refined_surface_that_reaches_past_its_cage() {
         fine.vertices().len()
     );
 }
+
+#[test]
+fn the_panel_warns_of_folded_faces_as_the_command_line_does() {
+    let mut h = harness_with(StudioOptions {
+        preset: Some("cube".to_owned()),
+        ..StudioOptions::default()
+    });
+    let folded = |h: &Harness<'_, StudioApp>| {
+        h.query_all_by_label_contains("faces are folded over")
+            .map(|n| n.value().unwrap_or_default())
+            .collect::<Vec<_>>()
+    };
+    let set_levels = |h: &mut Harness<'_, StudioApp>, levels: u32| {
+        h.get_by_role_and_label(Role::SpinButton, "surface levels")
+            .set_value_accesskit(f64::from(levels));
+        h.run();
+    };
+    // The plain plane fit of `wlsub refine cage.obj` (the odd window) folds the cube's 12 edge
+    // quads at level 1 (tests/mesh.rs checks the same count on the command line) and unfolds
+    // them by level 3.
+    assert_eq!(folded(&h), Vec::<String>::new());
+    h.get_by_label("odd").click();
+    h.run();
+    set_levels(&mut h, 1);
+    let s = &h.state().document().surfaces.schemes[0];
+    assert_eq!(s.levels, 1);
+    assert_eq!(s.params, wlsub_core::SurfaceParams::default());
+    let w = folded(&h);
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(w[0].contains("12 of the 26 faces are folded over"), "{w:?}");
+    set_levels(&mut h, 3);
+    assert_eq!(folded(&h), Vec::<String>::new());
+}

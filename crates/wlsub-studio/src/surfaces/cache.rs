@@ -55,6 +55,11 @@ pub struct SurfaceResult {
     pub error: Option<String>,
     /// What the user should know about a refinement that was made (as `wlsub refine` warns).
     pub warning: Option<String>,
+    /// The folded faces of a refined mesh (as `wlsub refine` counts them), counted when it is
+    /// refined, moved by a typed position, or let go after a drag (a drag does not recount).
+    pub folded: Option<String>,
+    /// A drag moved the refined mesh since its folded faces were counted.
+    folds_stale: bool,
 }
 
 /// The most grid lines a wireframe draws in each direction; finer grids show every k-th line
@@ -793,7 +798,11 @@ impl SurfaceCache {
     ) -> bool {
         let cell = &mut self.cells[i];
         if cell.mesh_key.as_ref().is_some_and(|k| k.is_for(cage, s)) {
-            return drag_budget.is_none() && cell.result.end_mesh_preview();
+            if drag_budget.is_some() {
+                return false;
+            }
+            let recounted = cell.result.recount_stale_folds();
+            return cell.result.end_mesh_preview() || recounted;
         }
         cell.key = None;
         let moved = cell

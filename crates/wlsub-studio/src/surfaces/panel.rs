@@ -269,7 +269,11 @@ fn scheme_editor_ui(
         if let Some(e) = &r.error {
             ui.colored_label(ERROR_COLOR, format!("Cannot refine: {}", display_text(e)));
         }
-        if let Some(w) = &r.warning {
+        for w in r
+            .warning
+            .iter()
+            .chain(r.folded.iter().filter(|_| r.has_mesh()))
+        {
             ui.colored_label(WARNING_COLOR, format!("Warning: {}", display_text(w)));
         }
         if let Some((rows, cols)) = r.grid() {

@@ -15,7 +15,7 @@
 use std::sync::Arc;
 
 use wlsub_core::SurfaceParams;
-use wlsub_core::mesh::obj::{LocalNormals, vertex_normals};
+use wlsub_core::mesh::obj::{LocalNormals, folded_warning, vertex_normals};
 use wlsub_core::mesh::{IndexMarks, MeshRefinement, PolyMesh};
 
 use super::{SurfaceResult, to_f32};
@@ -193,7 +193,27 @@ impl SurfaceResult {
             ..SurfaceResult::default()
         };
         result.draw_mesh_level(level);
+        result.count_folds();
         result
+    }
+
+    /// Counts the folded faces of the finest level (see [`SurfaceResult::folded`]).
+    fn count_folds(&mut self) {
+        self.folded = self
+            .mesh
+            .as_ref()
+            .and_then(|m| folded_warning(m.refinement.finest(), &m.normals));
+        self.folds_stale = false;
+    }
+
+    /// Counts the folded faces again if a drag moved the mesh since they were counted;
+    /// returns whether it did.
+    pub(super) fn recount_stale_folds(&mut self) -> bool {
+        let stale = self.folds_stale;
+        if stale {
+            self.count_folds();
+        }
+        stale
     }
 
     /// Makes every buffer again from level `level` of the refined mesh, under a fresh revision.
@@ -269,6 +289,14 @@ impl SurfaceResult {
         );
         let finest = surface.finest_level();
         let level = drag_budget.map_or(finest, |b| surface.drag_level(b));
+        if drag_budget.is_some() {
+            self.folds_stale = true;
+        } else {
+            self.count_folds();
+        }
+        let Some(surface) = self.mesh.as_mut() else {
+            return false;
+        };
         let n = surface.refinement.levels()[level].vertices().len();
         if level != surface.drawn.level || self.positions.len() != n || self.normals.len() != n {
             self.draw_mesh_level(level);
@@ -357,6 +385,46 @@ mod tests {
     /// (with the wireframe its edges count too), updated in place with only the changed
     /// vertices and segments logged; the end of the drag draws the finest level again, equal to
     /// a fresh cache's.
+    /// The panel warns of folded faces as `wlsub refine` does (the same count on the cube),
+    /// recounted after a typed move and when a drag lets go, not during the drag.
+    #[test]
+    fn folded_faces_are_counted_when_refined_and_when_a_drag_lets_go() {
+        let mut doc = Document::example();
+        doc.surfaces.mesh = Some(MeshRecipe::Cube.cage().expect("cube"));
+        doc.surfaces.schemes.truncate(1);
+        doc.surfaces.schemes[0].params = wlsub_core::SurfaceParams::default();
+        doc.surfaces.schemes[0].levels = 1;
+        let folded = |cache: &SurfaceCache| cache.result(0).expect("result").folded.clone();
+        let mut cache = SurfaceCache::default();
+        cache.update(&doc, false);
+        // The odd plane fit folds the cube's 12 edge quads at level 1 (6 + 12 + 8 faces).
+        let w = folded(&cache).expect("folded faces at level 1");
+        assert!(w.starts_with("12 of the 26 faces are folded over"), "{w}");
+        doc.surfaces.schemes[0].levels = 3;
+        cache.update(&doc, false);
+        assert_eq!(folded(&cache), None);
+        // A corner pulled through the cube folds the refined surface around it.
+        let pull = |doc: &mut Document, p: [f64; 3]| {
+            if let Some(m) = doc.surfaces.mesh.as_mut() {
+                m.vertices[0] = p;
+            }
+        };
+        let corner = doc.surfaces.mesh.as_ref().expect("cube").vertices[0];
+        pull(&mut doc, corner.map(|x| -3.0 * x));
+        assert!(cache.update(&doc, true));
+        assert_eq!(folded(&cache), None, "a drag does not recount");
+        assert!(cache.update(&doc, false), "letting go recounts");
+        let w = folded(&cache).expect("folded after the pull");
+        let mut fresh = SurfaceCache::default();
+        fresh.update(&doc, false);
+        assert_eq!(folded(&fresh).as_deref(), Some(w.as_str()));
+        // A typed move back unfolds it at once.
+        pull(&mut doc, corner);
+        assert!(cache.update(&doc, false));
+        assert_eq!(folded(&cache), None);
+        assert!(!cache.update(&doc, false), "nothing left to recount");
+    }
+
     #[test]
     fn a_drag_of_a_fine_cage_draws_a_coarser_level_and_logs_only_what_changed() {
         let mut doc = Document::example();
