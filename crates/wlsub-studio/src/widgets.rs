@@ -1,5 +1,8 @@
 //! Widgets and colours shared by the panels of both workspaces.
 
+use std::cell::Cell;
+use std::ops::RangeInclusive;
+
 use egui::{Color32, Ui};
 use wlsub_core::analysis::Analysis;
 use wlsub_core::{Robust, Weight};
@@ -245,18 +248,88 @@ pub fn robust_ui(ui: &mut Ui, id_salt: &str, robust: &mut Robust, hover: Option<
     changed
 }
 
+/// A number typed into a whole-number field (ν, b, p, levels) that the field did not take:
+/// outside the field's range, or not whole. egui would clamp it (a typed −3 levels became 0)
+/// or cut its fraction without a word; the field keeps its value instead, and the panel shows
+/// [`TypedCount::message`]. Dragging still stops at the range.
+#[derive(Debug, Default)]
+pub struct TypedCount(Cell<Option<Refused>>);
+
+/// A typed number [`TypedCount`] refused: the field's name and range, and the number.
+#[derive(Clone, Copy, Debug)]
+struct Refused {
+    name: &'static str,
+    min: f64,
+    max: f64,
+    typed: f64,
+}
+
+impl TypedCount {
+    /// A drag field for `value` within `range` that refuses other typed numbers (named `name`
+    /// in the message).
+    pub fn field<'a, T: egui::emath::Numeric>(
+        &'a self,
+        name: &'static str,
+        value: &'a mut T,
+        range: RangeInclusive<T>,
+    ) -> egui::DragValue<'a> {
+        let (min, max) = (range.start().to_f64(), range.end().to_f64());
+        egui::DragValue::new(value)
+            .range(range)
+            .speed(0.05)
+            .custom_parser(move |text| {
+                // What egui's own parser reads: blanks dropped, U+2212 as a minus.
+                let text: String = text
+                    .chars()
+                    .filter(|c| !c.is_whitespace())
+                    .map(|c| if c == '\u{2212}' { '-' } else { c })
+                    .collect();
+                let typed: f64 = text.parse().ok()?;
+                if typed.fract() == 0.0 && (min..=max).contains(&typed) {
+                    Some(typed)
+                } else {
+                    self.0.set(Some(Refused {
+                        name,
+                        min,
+                        max,
+                        typed,
+                    }));
+                    None
+                }
+            })
+    }
+
+    /// Why the last refused number was not taken, if one was typed this frame.
+    pub fn message(&self) -> Option<String> {
+        let Refused {
+            name,
+            min,
+            max,
+            typed,
+        } = self.0.get()?;
+        Some(if !typed.is_finite() || typed.fract() != 0.0 {
+            format!("{name} must be a whole number, got {typed}")
+        } else if typed < min && min == 0.0 {
+            format!("{name} cannot be negative, got {typed}")
+        } else if typed < min {
+            format!("{name} must be at least {min}, got {typed}")
+        } else {
+            format!("{name} must be at most {max}, got {typed}")
+        })
+    }
+}
+
 /// How many levels, from the first, are refit robustly (1 to `max`); true if it changed.
 pub fn robust_levels_ui(
     ui: &mut Ui,
-    label: &str,
+    label: &'static str,
     levels: &mut u32,
     max: u32,
+    typed: &TypedCount,
     actions: &mut Vec<Action>,
 ) -> bool {
-    let r = labelled(ui, label, |ui| {
-        ui.add(egui::DragValue::new(levels).range(1..=max).speed(0.05))
-    })
-    .on_hover_text("How many levels, from the first, refit with outlier-robust weights");
+    let r = labelled(ui, label, |ui| ui.add(typed.field(label, levels, 1..=max)))
+        .on_hover_text("How many levels, from the first, refit with outlier-robust weights");
     track_gesture(&r, actions);
     r.changed()
 }

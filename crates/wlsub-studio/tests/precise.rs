@@ -403,3 +403,60 @@ fn typed_coordinates_are_saved_and_asked_about_before_quitting() {
     assert_eq!(h.state().document().curves[0].points[2], [2.5, p[1]]);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Clicks the number field `label` (which edits it as text), types `text` over it and enters it.
+fn type_into_number(h: &mut Harness<'_, StudioApp>, label: &str, text: &str) {
+    h.get_by_role_and_label(Role::SpinButton, label).click();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.run();
+    h.event(egui::Event::Text(text.to_owned()));
+    h.run();
+    h.key_press(Key::Enter);
+    h.run();
+    h.run();
+}
+
+#[test]
+fn typed_counts_outside_their_range_are_refused_with_the_reason_not_clamped() {
+    let mut h = harness();
+    let scheme = |h: &Harness<'_, StudioApp>| h.state().document().schemes[0].clone();
+    let before = scheme(&h);
+    // A typed −3 levels used to become 0 levels without a word, a typed ν = 99 the largest ν.
+    for (label, text, reason) in [
+        ("levels L", "-3", "Not applied: the levels L cannot be negative, got -3"),
+        ("ν", "99", "Not applied: ν must be at most 32, got 99"),
+        ("ν", "0", "Not applied: ν must be at least 1, got 0"),
+        ("arity b", "2.5", "Not applied: the arity b must be a whole number, got 2.5"),
+        ("degree p", "\u{2212}1", "Not applied: the degree p cannot be negative, got -1"),
+    ] {
+        type_into_number(&mut h, label, text);
+        assert_eq!(scheme(&h), before, "{label} {text}");
+        assert_eq!(
+            h.query_all_by_label_contains(reason).count(),
+            1,
+            "{label} {text}: {reason}"
+        );
+    }
+    // A number in range is taken, and the message goes.
+    type_into_number(&mut h, "levels L", "2");
+    assert_eq!(scheme(&h).levels, 2);
+    assert!(h.query_by_label_contains("Not applied").is_none());
+
+    // The surface panel refuses them as its drafts do, with a way back.
+    h.get_by_label("Surfaces").click();
+    h.run();
+    let surface = |h: &Harness<'_, StudioApp>| h.state().document().surfaces.schemes[0].clone();
+    let before = surface(&h);
+    type_into_number(&mut h, "surface levels", "-2");
+    assert_eq!(surface(&h), before);
+    assert!(
+        h.query_by_label_contains("Not applied: the surface levels cannot be negative, got -2")
+            .is_some()
+    );
+    h.get_by_label("Revert to the last valid setting").click();
+    h.run();
+    assert!(h.query_by_label_contains("Not applied").is_none());
+    type_into_number(&mut h, "surface levels", "1");
+    assert_eq!(surface(&h).levels, 1);
+}

@@ -17,7 +17,7 @@ use crate::document::{
     NoiseSettings, SCHEME_PALETTE, TrueCurve, auto_name, generate_samples,
 };
 use crate::widgets::{
-    ERROR_COLOR, NameDraft, WARNING_COLOR, display_text, labelled, list_name, name_ui,
+    ERROR_COLOR, NameDraft, TypedCount, WARNING_COLOR, display_text, labelled, list_name, name_ui,
     robust_levels_ui, robust_ui, track_gesture, weight_ui,
 };
 
@@ -256,14 +256,16 @@ fn basis_kind(b: &Basis) -> &'static str {
     }
 }
 
-fn params_ui(ui: &mut Ui, p: &mut SchemeParams, open: bool, actions: &mut Vec<Action>) -> bool {
+fn params_ui(
+    ui: &mut Ui,
+    p: &mut SchemeParams,
+    open: bool,
+    typed: &TypedCount,
+    actions: &mut Vec<Action>,
+) -> bool {
     let mut changed = weight_ui(ui, "weight kind", &mut p.weight, actions);
     let r = labelled(ui, "ν", |ui| {
-        ui.add(
-            egui::DragValue::new(&mut p.nu)
-                .range(1..=MAX_NU)
-                .speed(0.05),
-        )
+        ui.add(typed.field("ν", &mut p.nu, 1..=MAX_NU))
     })
     .on_hover_text("Half width of the window: 2ν+1 points (odd) or 2ν points (even)");
     track_gesture(&r, actions);
@@ -278,11 +280,7 @@ fn params_ui(ui: &mut Ui, p: &mut SchemeParams, open: bool, actions: &mut Vec<Ac
             .changed();
     });
     let r = labelled(ui, "arity b", |ui| {
-        ui.add(
-            egui::DragValue::new(&mut p.arity)
-                .range(2..=MAX_ARITY)
-                .speed(0.05),
-        )
+        ui.add(typed.field("the arity b", &mut p.arity, 2..=MAX_ARITY))
     });
     track_gesture(&r, actions);
     changed |= r.changed();
@@ -312,11 +310,7 @@ fn params_ui(ui: &mut Ui, p: &mut SchemeParams, open: bool, actions: &mut Vec<Ac
     match &mut p.basis {
         Basis::Polynomial { degree } => {
             let r = labelled(ui, "degree p", |ui| {
-                ui.add(
-                    egui::DragValue::new(degree)
-                        .range(0..=wlsub_core::basis::MAX_DEGREE)
-                        .speed(0.05),
-                )
+                ui.add(typed.field("the degree p", degree, 0..=wlsub_core::basis::MAX_DEGREE))
             });
             track_gesture(&r, actions);
             changed |= r.changed();
@@ -361,6 +355,7 @@ fn params_ui(ui: &mut Ui, p: &mut SchemeParams, open: bool, actions: &mut Vec<Ac
             "robust levels",
             &mut p.robust_levels,
             MAX_LEVELS,
+            typed,
             actions,
         );
     }
@@ -390,7 +385,8 @@ fn scheme_editor_ui(
             .map(|d| d.params.clone())
             .unwrap_or_else(|| s.params.clone());
         let open = doc.curves.iter().any(|c| !c.closed);
-        if params_ui(ui, &mut draft, open, actions) {
+        let typed = TypedCount::default();
+        if params_ui(ui, &mut draft, open, &typed, actions) {
             if draft == s.params {
                 state.drafts.remove(&si);
             } else {
@@ -425,7 +421,7 @@ fn scheme_editor_ui(
         let r = labelled(ui, "levels L", |ui| {
             // No upper range: a value past the limit is refused with the reason, where a range
             // would clamp it without a word.
-            ui.add(egui::DragValue::new(&mut levels).speed(0.05))
+            ui.add(typed.field("the levels L", &mut levels, 0..=u32::MAX))
         });
         track_gesture(&r, actions);
         if r.changed() {
@@ -436,7 +432,7 @@ fn scheme_editor_ui(
         }
         let mut k0 = s.start_level;
         let r = labelled(ui, "start level k0", |ui| {
-            ui.add(egui::DragValue::new(&mut k0).range(0..=MAX_START_LEVEL).speed(0.05))
+            ui.add(typed.field("the start level k0", &mut k0, 0..=MAX_START_LEVEL))
         })
         .on_hover_text("The level of the first step; matters for non-stationary schemes (cosine weight, trig/hyperbolic bases)");
         track_gesture(&r, actions);
@@ -449,6 +445,9 @@ fn scheme_editor_ui(
         ui.label(RichText::new(s.params.describe()).weak());
         if s.params.is_non_stationary() {
             ui.label(RichText::new("non-stationary: the rules change with the level"));
+        }
+        if let Some(m) = typed.message() {
+            state.refused = Some(format!("Not applied: {m}"));
         }
         if let Some(msg) = &state.refused {
             ui.colored_label(ERROR_COLOR, msg);

@@ -13,7 +13,7 @@ use crate::document::{
 use crate::surfaces::cache::{SurfaceCache, wire_stride};
 use crate::widgets::analysis_lines;
 use crate::widgets::{
-    ERROR_COLOR, NameDraft, WARNING_COLOR, display_text, labelled, list_name, name_ui,
+    ERROR_COLOR, NameDraft, TypedCount, WARNING_COLOR, display_text, labelled, list_name, name_ui,
     robust_levels_ui, robust_ui, track_gesture, weight_ui,
 };
 
@@ -239,9 +239,13 @@ fn scheme_editor_ui(
         }));
     }
     let before = v.clone();
+    let typed = TypedCount::default();
     ui.push_id(("surface editor", i), |ui| {
-        surface_params_ui(ui, &mut v, doc.surfaces.mesh.is_some(), actions);
+        surface_params_ui(ui, &mut v, doc.surfaces.mesh.is_some(), &typed, actions);
     });
+    if let Some(m) = typed.message() {
+        state.draft = Some((i, s.clone(), v.clone(), m));
+    }
     if v != before {
         if v == *s {
             state.draft = None;
@@ -362,6 +366,7 @@ fn surface_params_ui(
     ui: &mut Ui,
     s: &mut ComparedSurfaceScheme,
     mesh: bool,
+    typed: &TypedCount,
     actions: &mut Vec<Action>,
 ) {
     let p = &mut s.params;
@@ -388,7 +393,7 @@ fn surface_params_ui(
     weight_ui(ui, "surface weight", &mut c.weight, actions);
     let r = labelled(ui, "surface ν", |ui| {
         // No upper range, as for the levels: a value past the limit says why it is not applied.
-        ui.add(egui::DragValue::new(&mut c.nu).speed(0.05))
+        ui.add(typed.field("ν", &mut c.nu, 0..=usize::MAX))
     })
     .on_hover_text(format!(
         "Half width of the window along each axis: 2ν+1 (odd) or 2ν (even) nodes; 1 to \
@@ -401,20 +406,16 @@ fn surface_params_ui(
         ui.radio_value(&mut c.window, WindowKind::Even, "even");
     });
     let r = labelled(ui, "surface arity b", |ui| {
-        ui.add(
-            egui::DragValue::new(&mut c.arity)
-                .range(2..=MAX_ARITY)
-                .speed(0.05),
-        )
+        ui.add(typed.field("the arity b", &mut c.arity, 2..=MAX_ARITY))
     });
     track_gesture(&r, actions);
     let mut degree = c.basis.degree().unwrap_or(1);
     let r = labelled(ui, "surface degree p", |ui| {
-        ui.add(
-            egui::DragValue::new(&mut degree)
-                .range(0..=wlsub_core::basis::MAX_DEGREE)
-                .speed(0.05),
-        )
+        ui.add(typed.field(
+            "the degree p",
+            &mut degree,
+            0..=wlsub_core::basis::MAX_DEGREE,
+        ))
     });
     track_gesture(&r, actions);
     if r.changed() {
@@ -434,22 +435,21 @@ fn surface_params_ui(
             "surface robust levels",
             &mut c.robust_levels,
             MAX_SURFACE_LEVELS,
+            typed,
             actions,
         );
     }
     let r = labelled(ui, "surface levels", |ui| {
-        ui.add(
-            // No upper range: a value past the limit becomes a draft that says why it is not
-            // applied, where a range would clamp it without a word.
-            egui::DragValue::new(&mut s.levels).speed(0.05),
-        )
+        // No upper range: a value past the limit becomes a draft that says why it is not
+        // applied, where a range would clamp it without a word.
+        ui.add(typed.field("the surface levels", &mut s.levels, 0..=u32::MAX))
     })
     .on_hover_text(format!(
         "0 to {MAX_SURFACE_LEVELS} levels; each makes 4 times the points"
     ));
     track_gesture(&r, actions);
     let r = labelled(ui, "surface start level k0", |ui| {
-        ui.add(egui::DragValue::new(&mut s.start_level).speed(0.05))
+        ui.add(typed.field("the start level k0", &mut s.start_level, 0..=u32::MAX))
     })
     .on_hover_text(format!(
         "The level of the first step, 0 to {MAX_START_LEVEL}; matters for non-stationary weights \
