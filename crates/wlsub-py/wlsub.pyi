@@ -89,8 +89,16 @@ def refine_net(
 def read_points(path: _Path) -> npt.NDArray[np.float64]:
     """The (N, 2) or (N, 3) points of a CSV file."""
 
-def write_obj(path: _Path, points: npt.ArrayLike, closed: bool = False, wrap: str = "none") -> None:
-    """Write a curve ((N, 2|3) array) or a surface ((R, C, 3) array) as OBJ, atomically."""
+def write_obj(
+    path: _Path,
+    points: npt.ArrayLike,
+    closed: bool = False,
+    wrap: str = "none",
+    flip_normals: bool = False,
+) -> None:
+    """Write a curve ((N, 2|3) array) or a surface ((R, C, 3) array) as OBJ, atomically; a
+    surface faces out (closed) or up (open), as `wlsub refine` writes it, or the other way with
+    `flip_normals`."""
 
 def write_csv(path: _Path, points: npt.ArrayLike) -> None:
     """Write (N, 2|3) points as CSV with full precision, atomically."""

@@ -266,18 +266,38 @@ fn shape_to_write(array: &Bound<'_, PyArrayDyn<f64>>, wrap: Wrap) -> PyResult<Sh
 ///
 /// An ``(N, 2)`` or ``(N, 3)`` array is a curve: its vertices (``z = 0`` for 2D) and one
 /// polyline ``l``, back to the first vertex if ``closed``. An ``(R, C, 3)`` array (as
-/// ``refine_net`` returns) is a surface: vertices row-major, unit normals and quads ``f v//vn``,
-/// closed along ``wrap`` (``"none"``, ``"u"``, ``"v"``, ``"uv"``).
+/// ``refine_net`` returns) is a surface: vertices, unit normals and quads ``f v//vn``, closed
+/// along ``wrap`` (``"none"``, ``"u"``, ``"v"``, ``"uv"``), oriented as ``wlsub refine`` writes
+/// it (closed surfaces and tubes outward, open sheets up; its rows' vertices in reverse order
+/// where that turns it), then turned over once more if ``flip_normals``.
 #[pyfunction]
-#[pyo3(signature = (path, points, closed = false, wrap = "none"))]
-fn write_obj(path: PathBuf, points: &Bound<'_, PyAny>, closed: bool, wrap: &str) -> PyResult<()> {
+#[pyo3(signature = (path, points, closed = false, wrap = "none", flip_normals = false))]
+fn write_obj(
+    path: PathBuf,
+    points: &Bound<'_, PyAny>,
+    closed: bool,
+    wrap: &str,
+    flip_normals: bool,
+) -> PyResult<()> {
     let wrap: Wrap = wrap.parse().map_err(value_error)?;
     let array = float_array(points, "points")?;
-    let shape = shape_to_write(&array, wrap)?;
+    let mut shape = shape_to_write(&array, wrap)?;
     if closed && matches!(shape, Shape::Surface(_)) {
         return Err(value_error(
             "closed is for curves; a surface closes with wrap=\"u\", \"v\" or \"uv\"".to_owned(),
         ));
+    }
+    match &mut shape {
+        Shape::Surface(mesh) => {
+            wlsub_core::orient::orient(mesh, flip_normals);
+        }
+        Shape::Curve(_) if flip_normals => {
+            return Err(value_error(
+                "flip_normals turns surfaces over ((R, C, 3) arrays); a curve has no normals"
+                    .to_owned(),
+            ));
+        }
+        Shape::Curve(_) => {}
     }
     wio::write_atomic(&path, |w| match &shape {
         Shape::Curve(points) => wio::write_curve_obj(w, "curve", points, closed),

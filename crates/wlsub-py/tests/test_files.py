@@ -66,6 +66,37 @@ def test_surface_obj_is_a_closed_outward_torus(tmp_path):
     assert 0 < volume < 2 * np.pi**2 * 3 * 1.0
 
 
+def signed_volume(path):
+    vs, _, _, faces = obj(path)
+    p = np.array(vs, dtype=float)
+    volume = 0.0
+    for f in faces:
+        i = [int(c.split("/")[0]) - 1 for c in f]
+        for a, b, c in [(i[0], i[1], i[2]), (i[0], i[2], i[3])]:
+            volume += np.dot(p[a], np.cross(p[b], p[c])) / 6
+    return volume
+
+
+def test_surfaces_face_out_whichever_way_the_net_runs_and_flip_on_request(tmp_path):
+    # The torus with its columns reversed: refined as it is, its normals point into the tube.
+    u, v = np.meshgrid(np.arange(8) * 2 * np.pi / 8, -np.arange(6) * 2 * np.pi / 6, indexing="ij")
+    torus = np.stack([(3 + np.cos(v)) * np.cos(u), (3 + np.cos(v)) * np.sin(u), np.sin(v)], axis=-1)
+    fine = wlsub.refine_net(torus, wlsub.Scheme(), levels=2, wrap="uv")
+    wlsub.write_obj(tmp_path / "t.obj", fine, wrap="uv")
+    wlsub.write_obj(tmp_path / "f.obj", fine, wrap="uv", flip_normals=True)
+    volume = signed_volume(tmp_path / "t.obj")
+    assert 0 < volume < 2 * np.pi**2 * 3 * 1.0
+    assert signed_volume(tmp_path / "f.obj") == pytest.approx(-volume, rel=1e-12)
+    # An open sheet faces up, its vertex normals with it.
+    x, y = np.meshgrid(np.arange(5.0), -np.arange(4.0), indexing="ij")
+    sheet = np.stack([x, y, 0.1 * np.sin(x) * np.cos(y)], axis=-1)
+    wlsub.write_obj(tmp_path / "s.obj", wlsub.refine_net(sheet, wlsub.Scheme(), levels=1))
+    _, vns, _, _ = obj(tmp_path / "s.obj")
+    assert np.array(vns, dtype=float)[:, 2].min() > 0.9
+    with pytest.raises(ValueError, match="a curve has no normals"):
+        wlsub.write_obj(tmp_path / "c.obj", np.zeros((3, 2)), flip_normals=True)
+
+
 def test_write_errors(tmp_path):
     with pytest.raises(OSError, match="cannot write"):
         wlsub.write_obj(tmp_path / "no" / "dir" / "c.obj", np.zeros((3, 2)))

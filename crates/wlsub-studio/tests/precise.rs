@@ -424,11 +424,23 @@ fn typed_counts_outside_their_range_are_refused_with_the_reason_not_clamped() {
     let before = scheme(&h);
     // A typed −3 levels used to become 0 levels without a word, a typed ν = 99 the largest ν.
     for (label, text, reason) in [
-        ("levels L", "-3", "Not applied: the levels L cannot be negative, got -3"),
+        (
+            "levels L",
+            "-3",
+            "Not applied: the levels L cannot be negative, got -3",
+        ),
         ("ν", "99", "Not applied: ν must be at most 32, got 99"),
         ("ν", "0", "Not applied: ν must be at least 1, got 0"),
-        ("arity b", "2.5", "Not applied: the arity b must be a whole number, got 2.5"),
-        ("degree p", "\u{2212}1", "Not applied: the degree p cannot be negative, got -1"),
+        (
+            "arity b",
+            "2.5",
+            "Not applied: the arity b must be a whole number, got 2.5",
+        ),
+        (
+            "degree p",
+            "\u{2212}1",
+            "Not applied: the degree p cannot be negative, got -1",
+        ),
     ] {
         type_into_number(&mut h, label, text);
         assert_eq!(scheme(&h), before, "{label} {text}");

@@ -578,6 +578,11 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
     if args.grid.is_none() && args.surface_options {
         bail!("--fit and --combine are for surfaces (--grid ROWSxCOLS or an OBJ mesh), not curves");
     }
+    if args.grid.is_some() && args.flip_normals && format == OutputFormat::Csv {
+        bail!(
+            "--flip-normals turns a surface's normals and faces over; CSV holds neither (write .obj or .json)"
+        );
+    }
     if args.grid.is_some() && args.closed {
         bail!("--closed is for curves; a control net closes with --wrap u, v or uv");
     }
@@ -623,10 +628,9 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
         } else {
             let mut mesh = refine_surface(&scheme, &net, &opts)?;
             check_finite_refinement(&mesh.positions, &net.points)?;
-            if format == OutputFormat::Obj {
-                // Outward (closed), up (open sheets), or turned over with --flip-normals.
-                wlsub_core::orient::orient(&mut mesh, args.flip_normals);
-            }
+            // Outward (closed), up (open sheets), or turned over with --flip-normals: OBJ and
+            // JSON alike, both having normals and faces.
+            wlsub_core::orient::orient(&mut mesh, args.flip_normals);
             write_output(&args.output, |w| match format {
                 OutputFormat::Obj => {
                     writeln!(
@@ -715,6 +719,16 @@ fn refine_curve_output<const D: usize>(
     check_finite_refinement(&refined, points)?;
     let description = scheme.params().describe();
     let curvature = args.curvature.then(|| curvature_of(&refined, args.closed));
+    if let Some(i) = curvature
+        .as_deref()
+        .and_then(|k| k.iter().position(|x| !x.is_finite()))
+    {
+        bail!(
+            "the curvature at refined point {} is past the range of f64 (one over a spacing \
+             of its neighbours near 1e-308 or below); nothing is written",
+            i + 1
+        );
+    }
     write_output(&args.output, |w| match (format, &curvature) {
         (OutputFormat::Csv, Some(k)) => output::write_csv_with_column(w, &refined, "curvature", k),
         (OutputFormat::Csv, None) => output::write_csv(w, &refined),

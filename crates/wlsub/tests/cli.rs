@@ -234,6 +234,128 @@ fn refine_surface_grid_to_obj_with_normals() {
     assert_eq!(models[0].mesh.face_arities.len(), 8 * 10);
 }
 
+/// `⅙ Σ a·(b × c)` over the quads of a refined surface's JSON (two triangles each), and the
+/// quads whose winding normal disagrees with a corner's normal.
+fn json_volume_and_disagreements(doc: &Value) -> (f64, usize) {
+    let points = |key: &str| -> Vec<[f64; 3]> {
+        doc[key]
+            .as_array()
+            .expect(key)
+            .iter()
+            .map(|p| {
+                let c = floats(p);
+                [c[0], c[1], c[2]]
+            })
+            .collect()
+    };
+    let (p, n) = (points("positions"), points("normals"));
+    let cross = |a: [f64; 3], b: [f64; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    let (mut volume, mut disagree) = (0.0, 0);
+    for q in doc["quads"].as_array().expect("quads") {
+        let q: Vec<usize> = floats(q).into_iter().map(|i| i as usize).collect();
+        for [a, b, c] in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
+            volume += dot(p[a], cross(p[b], p[c])) / 6.0;
+        }
+        let w = cross(sub(p[q[2]], p[q[0]]), sub(p[q[3]], p[q[1]]));
+        if q.iter().any(|&i| dot(w, n[i]) <= 0.0) {
+            disagree += 1;
+        }
+    }
+    (volume, disagree)
+}
+
+#[test]
+fn surfaces_written_as_json_face_out_as_obj_does_and_flip_with_it() {
+    let dir = TempDir::new("json-normals");
+    // An 8 × 12 torus net whose columns run clockwise about the tube: refined as it is, its
+    // normals point into the tube.
+    let mut csv = String::new();
+    for i in 0..8 {
+        for j in 0..12 {
+            let (u, v) = (
+                std::f64::consts::TAU * f64::from(i) / 8.0,
+                -std::f64::consts::TAU * f64::from(j) / 12.0,
+            );
+            let r = 2.0 + 0.7 * v.cos();
+            csv += &format!("{},{},{}\n", r * u.cos(), r * u.sin(), 0.7 * v.sin());
+        }
+    }
+    let input = dir.file("torus.csv", &csv);
+    let refine = |out: &Path, extra: &[&str]| {
+        let mut args = vec![
+            "refine",
+            s(&input),
+            "-o",
+            s(out),
+            "--grid",
+            "8x12",
+            "--wrap",
+            "uv",
+            "--levels",
+            "2",
+        ];
+        args.extend_from_slice(extra);
+        let o = wlsub(&args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    };
+    let read = |path: &Path| -> Value {
+        serde_json::from_slice(&std::fs::read(path).expect("json")).expect("JSON")
+    };
+    // The volume of the torus sampled, 2π² R r²: the plane fits shrink the coarse tube to
+    // about half of it.
+    let solid = 2.0 * std::f64::consts::PI.powi(2) * 2.0 * 0.7 * 0.7;
+    let (json, flipped) = (dir.path("t.json"), dir.path("flipped.json"));
+    refine(&json, &[]);
+    refine(&flipped, &["--flip-normals"]);
+    let (v, bad) = json_volume_and_disagreements(&read(&json));
+    assert!(v > 0.3 * solid && v < solid, "volume {v} against {solid}");
+    assert_eq!(bad, 0);
+    let (vf, bad) = json_volume_and_disagreements(&read(&flipped));
+    assert!((vf + v).abs() < 1e-9 * v, "{vf} against {v}");
+    assert_eq!(bad, 0);
+    // The OBJ of the same run: the same normals, vertex for vertex.
+    let obj = dir.path("t.obj");
+    refine(&obj, &[]);
+    let obj_normals: Vec<f64> = std::fs::read_to_string(&obj)
+        .expect("obj")
+        .lines()
+        .filter_map(|l| l.strip_prefix("vn "))
+        .flat_map(|l| l.split(' ').map(|x| x.parse::<f64>().expect("number")))
+        .collect();
+    let json_normals: Vec<f64> = read(&json)["normals"]
+        .as_array()
+        .expect("normals")
+        .iter()
+        .flat_map(floats)
+        .collect();
+    assert_eq!(obj_normals.len(), json_normals.len());
+    assert_eq!(obj_normals, json_normals);
+    // CSV has no normals to turn over.
+    let csv_out = dir.path("t.csv");
+    let o = wlsub(&[
+        "refine",
+        s(&input),
+        "-o",
+        s(&csv_out),
+        "--grid",
+        "8x12",
+        "--wrap",
+        "uv",
+        "--flip-normals",
+    ]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("CSV holds neither"), "{}", stderr(&o));
+    assert!(!csv_out.exists());
+}
+
 /// The refined net of the CSV input `input` as the core writes it: `write_points_csv` of
 /// `refine_net`, the bytes `wlsub refine` wrote before it streamed nets.
 fn refined_net_csv(

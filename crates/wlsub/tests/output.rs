@@ -350,6 +350,51 @@ fn a_result_that_overflows_is_an_error_not_an_output() {
         &["refined vertex 1 is not finite", "scale the data down"],
         &out,
     );
+    // Points 1e-320 apart refine to finite points whose curvature (about 1e320) is not:
+    // refused, as CSV and JSON, to a file or to standard output, before anything is written.
+    let tiny = dir.path().join("tiny.csv");
+    std::fs::write(&tiny, "0,0\n1e-320,1e-320\n2e-320,0\n3e-320,1e-320\n").expect("tiny");
+    for format in ["csv", "json"] {
+        let out = dir.path().join(format!("k.{format}"));
+        let args = [
+            "refine",
+            s(&tiny),
+            "-o",
+            s(&out),
+            "--levels",
+            "1",
+            "--with",
+            "curvature",
+        ];
+        refuses(
+            &args,
+            &["curvature at refined point", "past the range of f64"],
+            &out,
+        );
+        let o = wlsub(&[
+            "refine",
+            s(&tiny),
+            "-o",
+            "-",
+            "--format",
+            format,
+            "--levels",
+            "1",
+            "--with",
+            "curvature",
+        ]);
+        assert!(!o.status.success());
+        assert!(
+            o.stdout.is_empty(),
+            "{format}: {}",
+            String::from_utf8_lossy(&o.stdout)
+        );
+        assert!(
+            stderr(&o).contains("curvature at refined point"),
+            "{}",
+            stderr(&o)
+        );
+    }
 }
 
 /// A 16 × 16 net whose bottom rows are at ±1.7e308, refined 4 levels (ν = 2, degree 2) (256² points, two

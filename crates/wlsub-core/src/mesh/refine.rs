@@ -530,8 +530,8 @@ pub fn refined_vertex_count(mesh: &PolyMesh, levels: u32) -> u128 {
                 .saturating_add(edges.saturating_mul(4)),
             corners.saturating_mul(2),
         );
-        // Far past any cap: more levels only saturate.
-        if corners > u64::MAX as u128 {
+        // Saturated (past 10^38): more levels change nothing.
+        if corners == u128::MAX {
             break;
         }
     }

@@ -1573,3 +1573,29 @@ fn obj_vertices_keep_the_files_order() {
         written.as_slice()
     );
 }
+
+/// The cube's vertex count after `L ≥ 1` levels is `24 · 4^(L − 1)` (the 24 corners, then four
+/// corners per face, every face a quad or, about the cube's corners, a triangle: 96 after two
+/// levels), exact as far as `u128` holds it and saturated past it, without walking billions of
+/// levels.
+#[test]
+fn refined_vertex_counts_are_exact_up_to_u128_and_saturate_past_it() {
+    let cube = shapes::cube();
+    let scheme = MeshScheme::new(params(WindowKind::Even, 1, 1)).expect("scheme");
+    let two = refine_mesh(&scheme, &cube, &RefineOptions::default().with_levels(2)).expect("two");
+    assert_eq!(two.vertices().len(), 96);
+    for levels in [1, 2, 3, 20, 31, 32, 40, 62] {
+        assert_eq!(
+            refine::refined_vertex_count(&cube, levels),
+            24 * 4u128.pow(levels - 1),
+            "{levels} levels"
+        );
+    }
+    for levels in [63, 100, u32::MAX] {
+        assert_eq!(refine::refined_vertex_count(&cube, levels), u128::MAX);
+    }
+    let e = refine_mesh(&scheme, &cube, &RefineOptions::default().with_levels(40))
+        .expect_err("too many")
+        .to_string();
+    assert!(e.contains("7253554917687775048237056 points"), "{e}");
+}
