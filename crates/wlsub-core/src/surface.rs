@@ -135,6 +135,14 @@ impl SurfaceParams {
             ));
         }
         match self.fit {
+            SurfaceFit::Tensor if self.curve.basis == Basis::TrigAuto => {
+                Err(SchemeError::InvalidParameter(
+                    "trig:auto takes ω = 2π/N from a closed curve of N points, so it is for \
+                     curves; give a surface or a mesh trig:OMEGA (the frequency per spacing of \
+                     its control points)"
+                        .to_owned(),
+                ))
+            }
             SurfaceFit::Tensor => self.curve.validate(),
             SurfaceFit::Total => {
                 crate::window::validate_arity(self.curve.arity)?;
@@ -909,6 +917,30 @@ mod tests {
             })
             .collect();
         Net::new(rows, cols, pts, false, false).expect("net")
+    }
+
+    /// `trig:auto` takes its frequency from a closed curve's point count, which a net (closed
+    /// or not) and a mesh do not have: refused as such, with what to give instead.
+    #[test]
+    fn the_automatic_frequency_is_refused_for_surfaces_and_meshes() {
+        let params = SurfaceParams {
+            curve: SchemeParams::default().with_basis(Basis::TrigAuto),
+            fit: SurfaceFit::Tensor,
+            combine: Combine::Product,
+        };
+        let net = SurfaceScheme::new(params.clone())
+            .expect_err("net")
+            .to_string();
+        let mesh = crate::mesh::MeshScheme::new(params)
+            .expect_err("mesh")
+            .to_string();
+        for e in [net, mesh] {
+            assert!(
+                e.starts_with("trig:auto takes ω = 2π/N from a closed curve"),
+                "{e}"
+            );
+            assert!(e.contains("give a surface or a mesh trig:OMEGA"), "{e}");
+        }
     }
 
     #[test]

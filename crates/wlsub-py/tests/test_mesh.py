@@ -409,7 +409,7 @@ def test_bad_meshes_raise_one_clear_line(vertices, faces, kw, error, message):
 
 @pytest.mark.parametrize("options, fit, message", [
     (dict(arity=3), "total", "mesh subdivision is binary (b = 2, the Doo–Sabin split); got b = 3"),
-    (dict(basis="trig:auto"), "tensor", "the automatic trigonometric basis needs a closed polygon; give ω for meshes"),
+    (dict(basis="trig:auto"), "tensor", "trig:auto takes ω = 2π/N from a closed curve of N points, so it is for curves"),
     (dict(basis="trig:0.5"), "total", "total-degree surface fits use polynomials"),
 ])
 def test_schemes_a_mesh_cannot_use(options, fit, message):

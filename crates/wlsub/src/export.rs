@@ -13,12 +13,17 @@ pub struct ExportArgs {
     /// Export a built-in preset instead (see `wlsub presets`).
     #[arg(long)]
     pub preset: Option<String>,
-    /// The scheme: its exact name or its 0-based index (default: the first).
-    #[arg(long, value_name = "NAME|INDEX")]
+    /// The scheme: its exact name or its 0-based index, `#N` for index N only (default: the
+    /// first).
+    #[arg(long, value_name = "NAME|INDEX|#INDEX")]
     pub scheme: Option<String>,
-    /// The curve of a curve project, 0-based (default: the first).
-    #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<usize>, value_name = "N")]
+    /// The curve to export, 0-based (default: the first); exports the curves whichever
+    /// workspace the project was saved in.
+    #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<usize>, value_name = "N", conflicts_with = "surface")]
     pub curve: Option<usize>,
+    /// Export the surface, whichever workspace the project was saved in.
+    #[arg(long)]
+    pub surface: bool,
     /// Turn the exported surface over (it faces outward, or up for open sheets, by default).
     #[arg(long)]
     pub flip_normals: bool,
@@ -28,7 +33,9 @@ pub struct ExportArgs {
     pub output: PathBuf,
 }
 
-/// Which of `names` the `--scheme` argument means: an exact name, or else a 0-based index.
+/// Which of `names` the `--scheme` argument means: `#N` is index `N`; anything else is an exact
+/// name, or else a 0-based index. A name several schemes have, or a number that names one
+/// scheme and indexes another, is refused with the `#N` of each.
 pub fn resolve_scheme(names: &[&str], arg: Option<&str>, kind: &str) -> Result<usize> {
     let list = || {
         names
@@ -44,26 +51,50 @@ pub fn resolve_scheme(names: &[&str], arg: Option<&str>, kind: &str) -> Result<u
         }
         return Ok(0);
     };
+    let has = || {
+        if names.is_empty() {
+            "none".to_owned()
+        } else {
+            list()
+        }
+    };
+    if let Some(index) = arg.strip_prefix('#') {
+        return match index.parse::<usize>() {
+            Ok(i) if i < names.len() => Ok(i),
+            _ => bail!(
+                "no {kind} scheme '{}' (the project has {})",
+                one_line(arg),
+                has()
+            ),
+        };
+    }
     let by_name: Vec<usize> = (0..names.len()).filter(|&i| names[i] == arg).collect();
     let by_index = arg.parse::<usize>().ok().filter(|&i| i < names.len());
-    match (by_name.as_slice(), by_index) {
-        ([i], None) => Ok(*i),
-        ([i], Some(j)) if *i == j => Ok(*i),
-        ([], Some(j)) => Ok(j),
-        ([], None) => bail!(
+    let mut meant: Vec<usize> = by_name.iter().copied().chain(by_index).collect();
+    meant.sort_unstable();
+    meant.dedup();
+    match meant.as_slice() {
+        [i] => Ok(*i),
+        [] => bail!(
             "no {kind} scheme '{}' (the project has {})",
             one_line(arg),
-            if names.is_empty() {
-                "none".to_owned()
-            } else {
+            has()
+        ),
+        several => {
+            let choices: Vec<String> = several.iter().map(|i| format!("'#{i}'")).collect();
+            let (last, rest) = choices.split_last().unwrap_or((&choices[0], &[]));
+            bail!(
+                "--scheme '{}' could mean scheme {}: give {} or {last} ({})",
+                one_line(arg),
+                several
+                    .iter()
+                    .map(usize::to_string)
+                    .collect::<Vec<_>>()
+                    .join(" or "),
+                rest.join(", "),
                 list()
-            }
-        ),
-        _ => bail!(
-            "--scheme '{}' is ambiguous: give the index ({})",
-            one_line(arg),
-            list()
-        ),
+            )
+        }
     }
 }
 
@@ -95,7 +126,30 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         (None, None) => bail!("give a project file or --preset NAME"),
     };
     let doc = &project.document;
-    let surface = project.view.workspace == Workspace::Surfaces;
+    // The surface or a curve: as asked (`--surface`, `--curve`, `--flip-normals`, or an output
+    // only curves have, `.csv` or `.svg`), or else the workspace the project was saved in.
+    let curve_only = matches!(
+        CurveFormat::from_path(&args.output),
+        Some(CurveFormat::Csv | CurveFormat::Svg)
+    );
+    if args.surface && curve_only {
+        bail!(
+            "a surface exports as OBJ: name the output .obj, not {}",
+            one_line(&args.output.display().to_string())
+        );
+    }
+    let surface = args.surface
+        || (args.curve.is_none() && !curve_only && project.view.workspace == Workspace::Surfaces);
+    if args.flip_normals && !surface {
+        bail!(
+            "--flip-normals turns a surface over, and this exports a curve{}",
+            if curve_only || args.curve.is_some() {
+                ""
+            } else {
+                " (the project was saved on the Curves tab): add --surface for its surface"
+            }
+        );
+    }
     let (names, kind): (Vec<&str>, &str) = if surface {
         let names = doc.surfaces.schemes.iter().map(|s| s.name.as_str());
         (names.collect(), "surface")
@@ -126,9 +180,6 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         path.push(name);
     }
     let target = if surface {
-        if args.curve.is_some() {
-            bail!("--curve applies to curve projects; this is a surface project");
-        }
         let obj = path
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("obj"))
@@ -144,9 +195,6 @@ pub fn run(args: &ExportArgs) -> Result<()> {
             flip_normals: args.flip_normals,
         }
     } else {
-        if args.flip_normals {
-            bail!("--flip-normals applies to surface projects; this is a curve project");
-        }
         let Some(format) = CurveFormat::from_path(&path) else {
             bail!(
                 "cannot tell the export format of {}: use a .obj, .csv or .svg file name",
@@ -195,14 +243,18 @@ mod tests {
         assert_eq!(resolve_scheme(&names, None, "curve").ok(), Some(0));
         assert_eq!(resolve_scheme(&names, Some("WLS"), "curve").ok(), Some(1));
         assert_eq!(resolve_scheme(&names, Some("3"), "curve").ok(), Some(3));
-        // "1" names scheme 2 and indexes scheme 1; "LS" names two.
-        for arg in ["1", "LS"] {
+        // "1" names scheme 2 and indexes scheme 1; "LS" names two: refused with the `#N`
+        // that pick each.
+        for (arg, choices) in [("1", "give '#1' or '#2'"), ("LS", "give '#0' or '#3'")] {
             let e = resolve_scheme(&names, Some(arg), "curve").expect_err(arg);
-            assert!(e.to_string().contains("ambiguous"), "{e}");
+            assert!(e.to_string().contains(choices), "{e}");
+        }
+        for (arg, want) in [("#1", 1), ("#2", 2), ("#0", 0), ("#3", 3)] {
+            assert_eq!(resolve_scheme(&names, Some(arg), "curve").ok(), Some(want));
         }
         // "2" is the index of the scheme named "1": no clash.
         assert_eq!(resolve_scheme(&names, Some("2"), "curve").ok(), Some(2));
-        for arg in ["wls", "4", "-1", " WLS", ""] {
+        for arg in ["wls", "4", "-1", " WLS", "", "#4", "#", "#-1", "#x"] {
             let e = resolve_scheme(&names, Some(arg), "curve").expect_err(arg);
             assert!(e.to_string().starts_with("no curve scheme"), "{e}");
         }

@@ -394,18 +394,56 @@ fn bad_arguments_say_so_in_one_line_and_write_nothing() {
         e.contains("the file ends in the middle of its JSON (line 12): it was cut short"),
         "{e}"
     );
-    export_fails(&[s(&curves), "--flip-normals", "-o", s(&obj)], &obj);
+    let e = export_fails(&[s(&curves), "--flip-normals", "-o", s(&obj)], &obj);
+    assert!(e.contains("add --surface for its surface"), "{e}");
 
-    // Two schemes of one name: the name is ambiguous, the index is not.
+    // Two schemes of one name: the name could mean either, the index cannot.
     let mut project = wlsub_studio::load_preset("torus").expect("preset");
     let name = project.document.surfaces.schemes[0].name.clone();
     project.document.surfaces.schemes[1].name = name.clone();
     let twins = dir.path("twins.json");
     files::save_project(&twins, &project).expect("save");
     let e = export_fails(&[s(&twins), "--scheme", &name, "-o", s(&obj)], &obj);
-    assert!(e.contains("ambiguous"), "{e}");
+    assert!(e.contains("give '#0' or '#1'"), "{e}");
     export_ok(&[s(&twins), "--scheme", "1", "-o", s(&obj)]);
     std::fs::remove_file(&obj).expect("remove");
+    // A scheme named "1" as well: "1" could mean scheme 0 (its name) or 1 (its index); "#1"
+    // is the index.
+    project.document.surfaces.schemes[0].name = "1".to_owned();
+    files::save_project(&twins, &project).expect("save");
+    let e = export_fails(&[s(&twins), "--scheme", "1", "-o", s(&obj)], &obj);
+    assert!(
+        e.contains("could mean scheme 0 or 1: give '#0' or '#1'"),
+        "{e}"
+    );
+    export_ok(&[s(&twins), "--scheme", "#1", "-o", s(&obj)]);
+    std::fs::remove_file(&obj).expect("remove");
+
+    // The curves of a project saved on the Surfaces tab, and its surface from the Curves tab.
+    let mut saved_on_surfaces = files::open_project(&curves).expect("project");
+    saved_on_surfaces.view.workspace = Workspace::Surfaces;
+    let on_surfaces = dir.path("on-surfaces.json");
+    files::save_project(&on_surfaces, &saved_on_surfaces).expect("save");
+    let (a, b) = (dir.path("a.csv"), dir.path("b.csv"));
+    export_ok(&[s(&curves), "--curve", "0", "-o", s(&a)]);
+    export_ok(&[s(&on_surfaces), "--curve", "0", "-o", s(&b)]);
+    assert_eq!(std::fs::read(&a).expect("a"), std::fs::read(&b).expect("b"));
+    export_ok(&[s(&on_surfaces), "-o", s(&b)]);
+    export_ok(&[s(&curves), "-o", s(&a)]);
+    assert_eq!(std::fs::read(&a).expect("a"), std::fs::read(&b).expect("b"));
+    let (a, b) = (dir.path("a.obj"), dir.path("b.obj"));
+    export_ok(&[s(&on_surfaces), "-o", s(&a)]);
+    export_ok(&[s(&curves), "--surface", "-o", s(&b)]);
+    assert_eq!(std::fs::read(&a).expect("a"), std::fs::read(&b).expect("b"));
+    assert!(
+        std::fs::read_to_string(&a).expect("a").contains("\nf "),
+        "a surface"
+    );
+    let e = export_fails(
+        &[s(&curves), "--surface", "-o", s(&dir.path("s.csv"))],
+        &dir.path("s.csv"),
+    );
+    assert!(e.contains("a surface exports as OBJ"), "{e}");
 
     // A scheme that cannot refine: a 40×40 net at 6 binary levels is 6.5 M points.
     let mut big = wlsub_studio::load_preset("fig5-surface").expect("preset");

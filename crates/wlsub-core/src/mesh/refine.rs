@@ -60,12 +60,6 @@ impl MeshScheme {
             ..params.clone()
         };
         let window = plain.validate()?;
-        if matches!(params.curve.basis, Basis::TrigAuto) {
-            return Err(SchemeError::InvalidParameter(
-                "the automatic trigonometric basis needs a closed polygon; give ω for meshes"
-                    .to_owned(),
-            ));
-        }
         Ok(MeshScheme {
             params,
             window,
