@@ -454,9 +454,21 @@ where
         return write_in_place(path, write);
     }
     let path = &follow_links(path)?;
+    let folder = |what: &str| {
+        io::Error::new(
+            io::ErrorKind::IsADirectory,
+            format!("{what} a folder; name a file to write"),
+        )
+    };
+    if path.as_os_str().as_encoded_bytes().ends_with(b"/") {
+        return Err(folder("a name ending in / is"));
+    }
     if let Ok(meta) = fs::metadata(path) {
         if is_special(&meta) {
             return write_in_place(path, write);
+        }
+        if meta.is_dir() {
+            return Err(folder("that is"));
         }
         if meta.is_file() {
             check_writable(path, &meta)?;
@@ -896,6 +908,33 @@ mod tests {
                 .expect_err("procfs takes no files");
             assert!(!e.to_string().contains("does not exist"), "{e}");
         }
+    }
+
+    /// A folder as the output (named as one, or found to be one) is refused as such, not
+    /// with the rename's "Not a directory" or "Device or resource busy", and nothing is made.
+    #[test]
+    fn a_folder_as_the_output_is_refused_as_a_folder() {
+        let dir = tempfile::tempdir().expect("dir");
+        let sub = dir.path().join("sub");
+        fs::create_dir(&sub).expect("sub");
+        let slash = |p: &Path| PathBuf::from(format!("{}/", p.display()));
+        for (path, why) in [
+            (sub.clone(), "that is a folder; name a file to write"),
+            (sub.join("."), "that is a folder; name a file to write"),
+            (
+                slash(&sub),
+                "a name ending in / is a folder; name a file to write",
+            ),
+            (
+                slash(&dir.path().join("new")),
+                "a name ending in / is a folder; name a file to write",
+            ),
+        ] {
+            let e = write_atomic(&path, |w| w.write_all(b"x")).expect_err("a folder");
+            assert_eq!(e.to_string(), why, "{}", path.display());
+        }
+        assert_eq!(fs::read_dir(dir.path()).expect("list").count(), 1);
+        assert_eq!(fs::read_dir(&sub).expect("list").count(), 0);
     }
 
     #[test]

@@ -409,7 +409,15 @@ fn main() -> ExitCode {
                 .with_levels(levels)
                 .with_start_level(start_level)
                 .with_max_points(max_points.unwrap_or(u64::MAX));
-            mesh::refine_obj(&input, &output, &opts, &s, max_memory.as_deref(), flip_normals)?;
+            let format_obj = format.as_deref() == Some("obj");
+            mesh::refine_obj(
+                &input,
+                &output,
+                &opts,
+                &s,
+                max_memory.as_deref(),
+                (flip_normals, format_obj),
+            )?;
             commands::report_peak();
             Ok(())
         }),

@@ -47,14 +47,15 @@ pub fn mesh_need(mesh: &PolyMesh, levels: u32, scheme: &MeshScheme) -> Need {
 }
 
 /// `wlsub refine cage.obj -o out.obj`: reads, checks the memory budget, refines, orients
-/// (outward; `--flip-normals` turns it over) and writes atomically.
+/// (outward; `--flip-normals` turns it over) and writes atomically. The output is named `.obj`,
+/// or `format_obj` (`--format obj`) says OBJ whatever its name.
 pub fn refine_obj(
     input: &Path,
     output: &Path,
     opts: &RefineOptions,
     scheme: &MeshScheme,
     max_memory: Option<&str>,
-    flip: bool,
+    (flip, format_obj): (bool, bool),
 ) -> Result<()> {
     if output.is_dir() {
         bail!(
@@ -62,12 +63,13 @@ pub fn refine_obj(
             quote_limited(&output.display().to_string(), 200)
         );
     }
-    if !is_obj(output)
+    if !format_obj
+        && !is_obj(output)
         && !crate::commands::is_stdio(output)
         && !crate::commands::is_device_or_pipe(output)
     {
         bail!(
-            "a mesh refines to an OBJ file: name the output .obj, not {}",
+            "a mesh refines to an OBJ file: name the output .obj (or give --format obj), not {}",
             quote_limited(&output.display().to_string(), 200)
         );
     }

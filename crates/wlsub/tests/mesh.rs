@@ -590,3 +590,34 @@ fn folded_faces_are_warned_about() {
     );
     assert_eq!(run("3"), "");
 }
+
+#[test]
+fn format_obj_writes_a_mesh_under_any_name() {
+    let dir = TempDir::new("mesh-format");
+    let cube = shapes_cube_obj();
+    let (named, plain) = (dir.path("m.json"), dir.path("m.obj"));
+    let o = wlsub(&["refine", s(&cube), "-o", s(&named), "--levels", "2"]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("or give --format obj"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!named.exists());
+    for (out, extra) in [(&named, &["--format", "obj"][..]), (&plain, &[][..])] {
+        let mut args = vec!["refine", s(&cube), "-o", s(out), "--levels", "2"];
+        args.extend_from_slice(extra);
+        let o = wlsub(&args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    }
+    assert_eq!(
+        std::fs::read(&named).expect("named"),
+        std::fs::read(&plain).expect("plain")
+    );
+    let o = wlsub(&["refine", s(&cube), "-o", s(&named), "--format", "json"]);
+    assert!(
+        stderr(&o).contains("a mesh refines to OBJ"),
+        "{}",
+        stderr(&o)
+    );
+}
