@@ -60,6 +60,45 @@ fn without_trailing_comments(text: &[u8]) -> Vec<u8> {
     out
 }
 
+/// `text` with each vertex's position alone, line for line (the lines keep their numbers), or
+/// `None` if every vertex is a position alone: a vertex's fourth number (`w`, the weight of
+/// rational curves and surfaces, which `tobj` would divide the position by) and its colour
+/// (three more numbers, which `tobj` refuses unless every vertex has one) are dropped, as mesh
+/// tools read polygon vertices.
+fn positions_only(text: &[u8]) -> Option<Vec<u8>> {
+    let plain = |line: &[u8]| -> Option<Vec<u8>> {
+        let line = std::str::from_utf8(line).ok()?;
+        let mut words = line.split_whitespace();
+        match words.next()? {
+            "v" => {
+                let numbers: Vec<&str> = words.collect();
+                let extra = numbers.get(3..)?;
+                let all_numbers = extra.iter().all(|w| w.parse::<f64>().is_ok());
+                (all_numbers && (extra.len() == 1 || extra.len() == 3))
+                    .then(|| format!("v {}", numbers[..3].join(" ")).into_bytes())
+            }
+            _ => None,
+        }
+    };
+    if !text
+        .split(|&b| b == b'\n')
+        .any(|line| plain(line).is_some())
+    {
+        return None;
+    }
+    let mut out = Vec::with_capacity(text.len());
+    for (i, line) in text.split(|&b| b == b'\n').enumerate() {
+        if i > 0 {
+            out.push(b'\n');
+        }
+        match plain(line) {
+            Some(new) => out.extend_from_slice(&new),
+            None => out.extend_from_slice(line),
+        }
+    }
+    Some(out)
+}
+
 /// The first fault that `tobj` passes over or reports without its line, with its line (from
 /// 1): a polyline (which tobj takes for a face), a face of fewer than three vertices, a
 /// texture coordinate number with no `vt` line before it. One pass over the bytes, holding
@@ -311,6 +350,9 @@ pub fn read_obj_within<R: Read>(reader: R, max_abs: f64) -> Result<PolyMesh, Mes
     if has_trailing_comment(&bytes) {
         bytes = without_trailing_comments(&bytes);
     }
+    if let Some(plain) = positions_only(&bytes) {
+        bytes = plain;
+    }
     if let Some((line, why)) = unread_fault(&bytes) {
         return Err(MeshReadError::Obj(format!(
             "not a valid OBJ polygon mesh: line {line}: {why}"
@@ -337,13 +379,18 @@ pub fn read_obj_within<R: Read>(reader: R, max_abs: f64) -> Result<PolyMesh, Mes
     let mut vertices: Vec<[f64; 3]> = Vec::new();
     let mut faces: Vec<Vec<u32>> = Vec::new();
     let mut seen: std::collections::HashMap<[u64; 3], u32> = Default::default();
+    // Vertices of a later object where an earlier one has a vertex (see the message below).
+    let mut joined = 0usize;
     for (m, model) in models.iter().enumerate() {
         let mesh = &model.mesh;
         let mut local = Vec::with_capacity(mesh.positions.len() / 3);
         for p in mesh.positions.chunks_exact(3) {
             let key = [p[0].to_bits(), p[1].to_bits(), p[2].to_bits()];
             let index = match seen.get(&key) {
-                Some(&i) if m > 0 => i,
+                Some(&i) if m > 0 => {
+                    joined += 1;
+                    i
+                }
                 _ => {
                     vertices.push([p[0], p[1], p[2]]);
                     (vertices.len() - 1) as u32
@@ -411,7 +458,18 @@ pub fn read_obj_within<R: Read>(reader: R, max_abs: f64) -> Result<PolyMesh, Mes
         face: &face_name,
     };
     // The faces' own faults first: a degenerate face may be what leaves a vertex unused.
-    let mesh = PolyMesh::new_named(vertices, &faces, names).map_err(MeshReadError::Mesh)?;
+    let mesh = PolyMesh::new_named(vertices, &faces, names).map_err(|e| match e {
+        // Objects that only touch (two cubes at a corner) are joined there too, and may not
+        // be a surface where they meet.
+        SchemeError::InvalidInput(text) if joined > 0 && text.contains("non-manifold") => {
+            MeshReadError::Mesh(SchemeError::InvalidInput(format!(
+                "{text}; the file's objects (o, g) are one mesh, joined where their vertices \
+                 coincide ({} here): objects that only touch belong in files of their own",
+                crate::error::counted(joined as u64, "vertex", "vertices")
+            )))
+        }
+        e => MeshReadError::Mesh(e),
+    })?;
     if let Some(v) = mesh
         .vertices()
         .iter()

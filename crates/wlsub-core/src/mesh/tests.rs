@@ -1599,3 +1599,85 @@ fn refined_vertex_counts_are_exact_up_to_u128_and_saturate_past_it() {
         .to_string();
     assert!(e.contains("7253554917687775048237056 points"), "{e}");
 }
+
+/// Two cubes written as two objects that touch at a corner: joined there (as objects are, at
+/// coincident vertices), which is not a surface, and the message says why they were joined.
+#[test]
+fn objects_that_only_touch_are_refused_with_the_reason_they_were_joined() {
+    let cube = |name: &str, offset: f64, base: usize| {
+        let mut text = format!("o {name}\n");
+        for k in 0..8 {
+            let (x, y, z) = ((k & 1) as f64, ((k >> 1) & 1) as f64, (k >> 2) as f64);
+            text += &format!("v {} {} {}\n", x + offset, y + offset, z + offset);
+        }
+        for f in [
+            [1, 3, 4, 2],
+            [5, 6, 8, 7],
+            [1, 2, 6, 5],
+            [3, 7, 8, 4],
+            [1, 5, 7, 3],
+            [2, 4, 8, 6],
+        ] {
+            let f: Vec<String> = f.iter().map(|i| (i + base).to_string()).collect();
+            text += &format!("f {}\n", f.join(" "));
+        }
+        text
+    };
+    let one = read_obj(cube("a", 0.0, 0).as_bytes()).expect("one cube");
+    assert_eq!(one.vertices().len(), 8);
+    let text = cube("a", 0.0, 0) + &cube("b", 1.0, 8);
+    let e = read_obj(text.as_bytes()).expect_err("touching").to_string();
+    assert!(e.contains("non-manifold at vertex 8 (line 9)"), "{e}");
+    assert!(
+        e.contains("joined where their vertices coincide (1 vertex here)"),
+        "{e}"
+    );
+    // Apart, they are one mesh of two pieces.
+    let apart = cube("a", 0.0, 0) + &cube("b", 2.0, 8);
+    assert_eq!(
+        read_obj(apart.as_bytes()).expect("apart").vertices().len(),
+        16
+    );
+}
+
+/// A vertex's `w` (rational weight) and colour are not part of a polygon mesh's positions:
+/// the cube reads the same with them, whichever vertices carry a colour.
+#[test]
+fn vertex_weights_and_colours_are_ignored() {
+    let cube = shapes::cube();
+    let mut plain = Vec::new();
+    write_mesh_obj(&mut plain, "cube", &cube).expect("write");
+    let plain = String::from_utf8(plain).expect("utf-8");
+    let want = read_obj(plain.as_bytes()).expect("plain");
+    let mut k = 0;
+    let with = |extra: &dyn Fn(usize) -> &'static str| -> String {
+        let mut out = String::new();
+        let mut v = 0;
+        for line in plain.lines() {
+            out += line;
+            if line.starts_with("v ") {
+                out += extra(v);
+                v += 1;
+            }
+            out += "\n";
+        }
+        out
+    };
+    for text in [
+        with(&|_| " 0.5"),
+        with(&|_| " 0"),
+        with(&|v| if v % 2 == 0 { " 1 0 0" } else { "" }),
+        with(&|_| " 0.25 0.5 1"),
+    ] {
+        let got = read_obj(text.as_bytes()).expect("read");
+        assert_eq!(got.vertices(), want.vertices(), "{text}");
+        assert_eq!(got.faces().count(), want.faces().count());
+        k += 1;
+    }
+    assert_eq!(k, 4);
+    // Two extra numbers, or a word, are not a weight or a colour.
+    for extra in [" 1 0", " red"] {
+        let text = with(&|_| extra);
+        assert!(read_obj(text.as_bytes()).is_err(), "{extra}");
+    }
+}
