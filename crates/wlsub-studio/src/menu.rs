@@ -110,10 +110,13 @@ pub fn menu_bar_ui(ui: &mut egui::Ui, state: &MenuState<'_>) -> Vec<MenuAction> 
     egui::MenuBar::new().ui(ui, |ui| {
         ui.menu_button("File", |ui| {
             // In a short window the menu (and its presets) scroll rather than run off the
-            // screen.
+            // screen. At least `room` when scrolled: a popup's first (sizing) frame offers 400
+            // points, and a scroll area would keep that height and hide Quit in a window tall
+            // enough for the whole menu.
             let room = (ui.ctx().content_rect().height() - 48.0).max(120.0);
             egui::ScrollArea::vertical()
                 .max_height(room)
+                .min_scrolled_height(room)
                 .show(ui, |ui| {
                     if item(ui, "New", "Ctrl+N") {
                         out.push(MenuAction::New);
@@ -176,6 +179,7 @@ pub fn menu_bar_ui(ui: &mut egui::Ui, state: &MenuState<'_>) -> Vec<MenuAction> 
                     ui.menu_button("Presets", |ui| {
                         egui::ScrollArea::vertical()
                             .max_height(room)
+                            .min_scrolled_height(room)
                             .show(ui, |ui| {
                                 for name in presets::preset_names() {
                                     let r = ui.button(name);

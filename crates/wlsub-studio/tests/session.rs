@@ -1067,3 +1067,21 @@ fn undoing_every_change_leaves_nothing_to_save() {
     h.run();
     assert!(h.state().asking_to_save());
 }
+
+/// The whole File menu shows in a window tall enough for it: a pointer click on Quit, the
+/// last item, quits (a popup's first frame offered 400 points, and the menu's scroll area
+/// kept that height, with Quit below it).
+#[test]
+fn the_file_menu_reaches_quit_in_a_window_of_800_points() {
+    let mut h = harness();
+    assert_eq!(h.ctx.content_rect().height(), 800.0);
+    h.get_by_label("File").click();
+    h.run();
+    let quit = h.get_by_label_contains("Quit").rect();
+    assert!(quit.bottom() < 800.0, "{quit:?}");
+    common::click_at(&mut h, quit.center());
+    assert!(
+        h.state().is_closing(),
+        "Quit was not reached by the pointer"
+    );
+}

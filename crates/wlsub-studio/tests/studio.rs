@@ -1,6 +1,8 @@
 //! The editor driven as a person uses it: pointer drags in the view, widgets found by their
 //! labels, keyboard shortcuts; files in a temporary folder.
 
+use std::path::PathBuf;
+
 use egui::accesskit::Role;
 use egui::{Event, Key, Modifiers, PointerButton, Pos2, Vec2};
 use egui_kittest::kittest::Queryable;
@@ -939,6 +941,66 @@ fn autosave_is_written_and_offered_for_recovery() {
     assert!(!older_path.exists());
     let written = wlsub_studio::files::read_autosave(&ours).expect("written at once");
     assert_eq!(written.document.document.schemes[0].params.nu, 3);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A project opened by a relative name is kept by its absolute one (in the autosave too): a
+/// recovery started from another folder saves back to the file the work came from, not to a
+/// file of the same relative name there.
+#[test]
+fn a_project_opened_by_a_relative_name_autosaves_its_absolute_path() {
+    let dir = temp_dir("relative");
+    let project = dir.join("rel.json");
+    let saved = wlsub_studio::load_preset("default").expect("preset");
+    wlsub_studio::files::save_project(&project, &saved).expect("save");
+    // The same file named from the working folder (the crate's, in tests).
+    let cwd = std::env::current_dir().expect("cwd");
+    let up = "../".repeat(cwd.components().count().saturating_sub(1));
+    let relative = PathBuf::from(format!(
+        "{up}{}",
+        project
+            .strip_prefix("/")
+            .expect("absolute temp dir")
+            .display()
+    ));
+    assert!(relative.is_relative());
+    assert_eq!(
+        std::fs::canonicalize(&relative).expect("relative name"),
+        std::fs::canonicalize(&project).expect("project")
+    );
+    let cfg = AppConfig {
+        autosave_dir: Some(dir.join("state")),
+        ..config()
+    };
+    let mut h = Harness::builder()
+        .with_size(Vec2::new(1280.0, 800.0))
+        .with_max_steps(40)
+        .build_eframe(move |cc| {
+            StudioApp::with_config(
+                cc,
+                StudioOptions {
+                    project: Some(relative.clone()),
+                    ..StudioOptions::default()
+                },
+                cfg,
+            )
+            .expect("app")
+        });
+    h.run();
+    let path = h.state().project_path().expect("a project").to_path_buf();
+    assert!(path.is_absolute(), "{}", path.display());
+    assert_eq!(
+        std::fs::canonicalize(&path).expect("path"),
+        std::fs::canonicalize(&project).expect("project")
+    );
+    h.get_by_role_and_label(Role::SpinButton, "ν")
+        .set_value_accesskit(2.0);
+    h.run();
+    h.run_steps(130);
+    let autosave = h.state().autosave_path().expect("autosaves").to_path_buf();
+    let written = wlsub_studio::files::read_autosave(&autosave).expect("autosave written");
+    assert_eq!(written.project.as_deref(), Some(path.as_path()));
+    drop(h);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -402,6 +402,9 @@ impl StudioApp {
     }
 
     fn set_project_path(&mut self, path: Option<PathBuf>) {
+        // Absolute, as the working folder was when it was opened: the autosave keeps it, and a
+        // recovery started from another folder must save where the work came from.
+        let path = path.map(|p| std::path::absolute(&p).unwrap_or(p));
         let new_slot = self
             .config
             .autosave_dir
