@@ -472,3 +472,38 @@ fn typed_counts_outside_their_range_are_refused_with_the_reason_not_clamped() {
     type_into_number(&mut h, "surface levels", "1");
     assert_eq!(surface(&h).levels, 1);
 }
+
+/// A point typed at the edge of the editor's range (±1e15) shows in its field as typed (not
+/// the first nine of its sixteen digits) and fits in the view with the rest of the curve (a
+/// view that zooms out no further than 1e-6 points per unit shows a billion units at most).
+#[test]
+fn a_point_typed_at_1e15_shows_as_typed_and_fits_in_the_view() {
+    let mut h = harness();
+    let p = h.state().document().curves[0].points[2];
+    let at = h.state().world_to_screen(0, p).expect("on screen");
+    click_at(&mut h, at);
+    let field = h.get_by_role_and_label(Role::TextInput, "x");
+    field.focus();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.get_by_role_and_label(Role::TextInput, "x")
+        .type_text("1e15");
+    h.run();
+    h.key_press(Key::Enter);
+    h.run();
+    h.run();
+    assert_eq!(h.state().document().curves[0].points[2], [1e15, p[1]]);
+    assert_eq!(
+        h.get_by_role_and_label(Role::TextInput, "x")
+            .value()
+            .as_deref(),
+        Some("1e15")
+    );
+    h.get_by_label("Fit to view").click();
+    h.run();
+    let rect = h.state().view_rect(0).expect("view");
+    for q in h.state().document().curves[0].points.clone() {
+        let s = h.state().world_to_screen(0, q).expect("on screen");
+        assert!(rect.contains(s), "{q:?} at {s:?} outside {rect:?}");
+    }
+}

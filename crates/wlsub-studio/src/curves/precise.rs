@@ -49,6 +49,17 @@ impl CoordinateDraft {
     }
 }
 
+/// `v` in the shorter of its plain and its exponent form, each the shortest that reads back
+/// as `v`: `1e14` rather than fifteen digits, `0.25` rather than `2.5e-1`.
+pub fn short_number(v: f64) -> String {
+    let (plain, exponent) = (format!("{v}"), format!("{v:e}"));
+    if exponent.len() < plain.len() {
+        exponent
+    } else {
+        plain
+    }
+}
+
 /// The x/y fields of the selected point (one selected point only): Enter or leaving a field
 /// puts the point there, one undo step.
 pub fn coordinates_ui(
@@ -83,14 +94,14 @@ pub fn coordinates_ui(
             let id = ui.make_persistent_id(("point coordinate", axis));
             let editing = ui.memory(|m| m.has_focus(id));
             if fresh || !editing && draft.point.is_some() && draft.error.is_none() {
-                draft.text[axis] = format!("{}", p[axis]);
+                draft.text[axis] = short_number(p[axis]);
             }
             let l = ui.label(*name);
             let r = ui
                 .add(
                     egui::TextEdit::singleline(&mut draft.text[axis])
                         .id(id)
-                        .desired_width(80.0),
+                        .desired_width(112.0),
                 )
                 .labelled_by(l.id);
             if r.lost_focus() {
@@ -172,5 +183,25 @@ mod tests {
         assert_eq!(snap([0.24, 1.0], 0.5), [0.0, 1.0]);
         assert_eq!(snap([3.3, 2.0], 0.0), [3.3, 2.0]);
         assert_eq!(snap([3.3, 2.0], f64::NAN), [3.3, 2.0]);
+    }
+
+    #[test]
+    fn coordinates_show_short_and_read_back_exactly() {
+        for (v, shown) in [
+            (1e14, "1e14"),
+            (-1e15, "-1e15"),
+            (1.5e10, "1.5e10"),
+            (123456.0, "123456"),
+            (0.25, "0.25"),
+            (1e-7, "1e-7"),
+            (1.3267441860465117, "1.3267441860465117"),
+            (0.0, "0"),
+        ] {
+            assert_eq!(short_number(v), shown);
+            assert_eq!(shown.parse::<f64>(), Ok(v));
+        }
+        proptest::proptest!(|(v in -1e15f64..1e15)| {
+            proptest::prop_assert_eq!(short_number(v).parse::<f64>(), Ok(v));
+        });
     }
 }

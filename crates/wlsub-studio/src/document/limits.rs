@@ -16,8 +16,9 @@ pub const MAX_CONTROL_POINTS: usize = 100_000;
 /// The most schemes compared at once.
 pub const MAX_SCHEMES: usize = 6;
 
-/// The zoom of a 2D view (points per unit), at least and at most.
-pub const ZOOM_RANGE: (f64, f64) = (1e-6, 1e9);
+/// The zoom of a 2D view (points per unit), at least and at most: at the least, a view 40
+/// points wide shows the whole of ±[`MAX_COORDINATE`].
+pub const ZOOM_RANGE: (f64, f64) = (1e-14, 1e9);
 
 /// The longest name (in characters) a scheme can be given in the editor.
 pub const MAX_NAME_CHARS: usize = 80;
