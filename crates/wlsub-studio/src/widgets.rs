@@ -28,6 +28,18 @@ pub fn count(n: usize, one: &str, many: &str) -> String {
     }
 }
 
+/// `n` as an English ordinal: 1st, 2nd, 3rd, 4th, 11th, 12th, 13th, 21st, 102nd.
+pub fn ordinal(n: usize) -> String {
+    let suffix = match (n % 10, n % 100) {
+        (_, 11..=13) => "th",
+        (1, _) => "st",
+        (2, _) => "nd",
+        (3, _) => "rd",
+        _ => "th",
+    };
+    format!("{n}{suffix}")
+}
+
 /// Text from the core (messages, formulas) with the few symbols egui's default font lacks
 /// replaced by ASCII, so nothing shows as a missing glyph.
 pub fn display_text(s: &str) -> String {
@@ -424,5 +436,20 @@ mod tests {
         assert_eq!(super::count(1, "point", "points"), "1 point");
         assert_eq!(super::count(0, "face", "faces"), "0 faces");
         assert_eq!(super::count(8, "vertex", "vertices"), "8 vertices");
+    }
+
+    #[test]
+    fn ordinals_take_their_english_suffix() {
+        let got: Vec<String> = [1, 2, 3, 4, 11, 12, 13, 21, 22, 23, 101, 102, 111, 112]
+            .into_iter()
+            .map(super::ordinal)
+            .collect();
+        assert_eq!(
+            got,
+            [
+                "1st", "2nd", "3rd", "4th", "11th", "12th", "13th", "21st", "22nd", "23rd",
+                "101st", "102nd", "111th", "112th"
+            ]
+        );
     }
 }

@@ -125,17 +125,23 @@ impl StudioApp {
         self.report(r)
     }
 
-    /// Replaces the control net by an OBJ quad grid.
+    /// Replaces the control net by an OBJ quad grid, and shows it.
     pub fn import_net_obj(&mut self, path: &Path) -> bool {
         let r = self.surfaces.import_net_obj(&mut self.editor, path);
+        if r.is_ok() {
+            self.workspace = Workspace::Surfaces;
+        }
         self.report(r)
     }
 
-    /// Replaces the control net by CSV points (row-major) read as `rows` rows; a count that is
-    /// not a square asks for the rows.
+    /// Replaces the control net by CSV points (row-major) read as `rows` rows, and shows it; a
+    /// count that is not a square asks for the rows.
     pub fn import_net_csv(&mut self, path: &Path, rows: Option<usize>) -> bool {
         match self.surfaces.import_net_csv(&mut self.editor, path, rows) {
-            Ok(Some(m)) => self.report(Ok(m)),
+            Ok(Some(m)) => {
+                self.workspace = Workspace::Surfaces;
+                self.report(Ok(m))
+            }
             Ok(None) => false,
             Err(m) => self.report(Err(m)),
         }

@@ -290,6 +290,9 @@ impl eframe::App for StudioApp {
 
         self.dialogs_ui(&ctx);
         if let Some(result) = self.surfaces.net_csv_dialog_ui(&ctx, &mut self.editor) {
+            if result.is_ok() {
+                self.workspace = Workspace::Surfaces;
+            }
             self.report(result);
         }
 

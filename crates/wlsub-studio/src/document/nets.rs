@@ -258,8 +258,8 @@ pub fn tower(n: usize) -> ControlNet {
 }
 
 /// Reads a net from an OBJ quad grid as [`wlsub_core::io::write_surface_obj`] writes it (vertices
-/// row-major, quads `(r,c) (r+1,c) (r+1,c+1) (r,c+1)`, closing quads where it wraps); the first
-/// object only. Every face must be the grid's next quad: any other mesh (a cube, a scan) is
+/// row-major, quads `(r,c) (r+1,c) (r+1,c+1) (r,c+1)`, closing quads where it wraps), or with
+/// every quad wound the other way; the first object only. Every face must be the grid's next quad: any other mesh (a cube, a scan) is
 /// refused with a pointer to Import mesh, which takes meshes of any shape.
 pub fn net_from_obj(text: &str) -> Result<ControlNet, String> {
     const NOT_A_GRID: &str = "this OBJ is not a row-major quad grid as wlsub writes nets; File › \
@@ -307,26 +307,46 @@ pub fn net_from_obj(text: &str) -> Result<ControlNet, String> {
     let &(_, q) = quads
         .first()
         .ok_or("the OBJ has no quad faces to tell the grid's shape")?;
-    let cols = q[1]
-        .checked_sub(q[0])
-        .filter(|&c| c >= 1 && q[0] == 0)
-        .ok_or(format!(
-            "the quads are not ordered as a row-major grid (expected f (r,c) (r+1,c) (r+1,c+1) \
-         (r,c+1)); {NOT_A_GRID}"
-        ))?;
-    if !vertices.len().is_multiple_of(cols) {
-        return Err(format!(
-            "{} vertices do not make rows of {cols}; {NOT_A_GRID}",
-            vertices.len()
-        ));
-    }
-    let rows = vertices.len() / cols;
+    // The first quad is (0,0) (1,0) (1,1) (0,1) as wlsub writes it, its second vertex one row
+    // down; or wound the other way, (0,0) (0,1) (1,1) (1,0), its last vertex one row down.
     let faces = || quads.iter().map(|&(_, q)| q);
     let wraps = [(false, false), (true, false), (false, true), (true, true)];
-    let Some(&(wrap_u, wrap_v)) = wraps
-        .iter()
-        .find(|&&(u, v)| wlsub_core::output::grid_quads(rows, cols, u, v).eq(faces()))
-    else {
+    let found = [(q[1], false), (q[3], true)]
+        .into_iter()
+        .filter(|&(cols, _)| cols >= 1 && q[0] == 0 && vertices.len().is_multiple_of(cols))
+        .find_map(|(cols, reversed)| {
+            let rows = vertices.len() / cols;
+            let quad = move |g: [usize; 4]| {
+                if reversed {
+                    [g[0], g[3], g[2], g[1]]
+                } else {
+                    g
+                }
+            };
+            wraps
+                .iter()
+                .find(|&&(u, v)| {
+                    wlsub_core::output::grid_quads(rows, cols, u, v)
+                        .map(quad)
+                        .eq(faces())
+                })
+                .map(|&(u, v)| (rows, cols, u, v))
+        });
+    let Some((rows, cols, wrap_u, wrap_v)) = found else {
+        let cols = q[1]
+            .checked_sub(q[0])
+            .filter(|&c| c >= 1 && q[0] == 0)
+            .ok_or(format!(
+                "the quads are not ordered as a row-major grid (expected f (r,c) (r+1,c) \
+                 (r+1,c+1) (r,c+1), or wound the other way); {NOT_A_GRID}"
+            ))?;
+        if !vertices.len().is_multiple_of(cols) {
+            return Err(format!(
+                "{} vertices do not make rows of {cols}; {NOT_A_GRID}",
+                vertices.len()
+            ));
+        }
+        let rows = vertices.len() / cols;
         // Name the first face that is not the open grid's, or say how many there are.
         let odd = quads
             .iter()
@@ -397,6 +417,35 @@ mod tests {
         assert_eq!(back.points, net.points);
         assert!(!back.wrap_u && !back.wrap_v);
         assert!(net_from_obj("v 0 0 0\n").is_err());
+    }
+
+    /// A grid written by hand with its quads wound the other way, `(r,c) (r,c+1) (r+1,c+1)
+    /// (r+1,c)`, is the same net (the export orients it anyway), open or closed.
+    #[test]
+    fn obj_grids_wound_either_way_are_read() {
+        for (wrap_u, wrap_v) in [(false, false), (true, false), (false, true), (true, true)] {
+            let net = height_field(4, 5, 0.0, 1);
+            let mut text = String::new();
+            for p in &net.points {
+                text += &format!("v {} {} {}\n", p[0], p[1], p[2]);
+            }
+            for g in wlsub_core::output::grid_quads(4, 5, wrap_u, wrap_v) {
+                let [a, b, c, d] = g.map(|i| i + 1);
+                text += &format!("f {a} {d} {c} {b}\n");
+            }
+            let back = net_from_obj(&text).expect("the other winding");
+            assert_eq!((back.rows, back.cols), (4, 5));
+            assert_eq!((back.wrap_u, back.wrap_v), (wrap_u, wrap_v));
+            assert_eq!(back.points, net.points);
+        }
+        // The 3×3 grid of the hand-made file: f 1 2 5 4 and so on.
+        let mut text = String::new();
+        for k in 0..9 {
+            text += &format!("v {} {} 0\n", k / 3, k % 3);
+        }
+        text += "f 1 2 5 4\nf 2 3 6 5\nf 4 5 8 7\nf 5 6 9 8\n";
+        let back = net_from_obj(&text).expect("3×3");
+        assert_eq!((back.rows, back.cols), (3, 3));
     }
 
     proptest::proptest! {

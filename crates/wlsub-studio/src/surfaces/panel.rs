@@ -140,7 +140,10 @@ pub fn surface_panel_ui(
                 .and_then(|r| r.grid())
                 .map_or(1, |(r, c)| wire_stride(r, c));
             let wire = if stride > 1 {
-                format!("wireframe (every {stride}th grid line)")
+                format!(
+                    "wireframe (every {} grid line)",
+                    crate::widgets::ordinal(stride)
+                )
             } else {
                 "wireframe".to_owned()
             };
