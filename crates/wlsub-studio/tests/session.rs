@@ -1085,3 +1085,34 @@ fn the_file_menu_reaches_quit_in_a_window_of_800_points() {
         "Quit was not reached by the pointer"
     );
 }
+
+/// The proposed name comes with its stem selected, whatever the field held before: typing
+/// replaces the stem and keeps the extension (the cursor sat where the last text ended, in
+/// the middle of the new name).
+#[test]
+fn the_dialog_proposes_its_name_with_the_stem_selected() {
+    let dir = temp_dir("dialog-stem");
+    let mut h = harness();
+    assert!(h.state_mut().save_to(&dir.join("my-project.json")));
+    for round in 0..2 {
+        // A long typed path first, then a fresh export dialog.
+        h.key_press_modifiers(Modifiers::COMMAND, Key::O);
+        h.run();
+        type_file_name(&mut h, &"x".repeat(30 + round));
+        h.key_press(Key::Escape);
+        h.run();
+        assert!(!h.state().file_dialog_open());
+        h.key_press_modifiers(Modifiers::COMMAND, Key::E);
+        h.run();
+        let field = h.get_by_role_and_label(Role::TextInput, "File name");
+        assert_eq!(field.value().as_deref(), Some("my-project-LS-uniform.obj"));
+        assert!(field.is_focused());
+        h.event(Event::Text(format!("Z{round}")));
+        h.run();
+        let field = h.get_by_role_and_label(Role::TextInput, "File name");
+        assert_eq!(field.value(), Some(format!("Z{round}.obj")));
+        h.key_press(Key::Escape);
+        h.run();
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -412,6 +412,22 @@ impl FileDialog {
             if self.focus_name {
                 self.focus_name = false;
                 r.request_focus();
+                // The name's stem selected (typing replaces it, the extension stays), not a
+                // cursor where the last text the field held ended.
+                let chars = self.file_name.chars().count();
+                let stem = match self.file_name.rfind('.') {
+                    Some(dot) if dot > 0 => self.file_name[..dot].chars().count(),
+                    _ => chars,
+                };
+                let mut state =
+                    egui::text_edit::TextEditState::load(ui.ctx(), r.id).unwrap_or_default();
+                state
+                    .cursor
+                    .set_char_range(Some(egui::text::CCursorRange::two(
+                        egui::text::CCursor::new(0),
+                        egui::text::CCursor::new(stem),
+                    )));
+                state.store(ui.ctx(), r.id);
             }
             if r.lost_focus() && ui.input(|i| i.key_pressed(Key::Enter)) {
                 match self.accept() {
