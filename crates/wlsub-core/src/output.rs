@@ -594,6 +594,18 @@ where
 /// Refuses to replace a regular file that is marked read-only, or that this user may not
 /// write (probed by opening it for writing, which changes nothing): a rename in a writable
 /// folder would replace it where the shell's `>` is refused.
+/// Whether [`write_atomic`] would be refused for an existing file at `path` (after its links)
+/// because the file is read-only or not this user's to write: the reason, as the write gives
+/// it, so that a save dialog can say so before it asks to replace the file.
+pub fn replace_refused(path: &Path) -> Option<io::Error> {
+    let path = follow_links(path).ok()?;
+    let meta = fs::metadata(&path).ok()?;
+    if !meta.is_file() {
+        return None;
+    }
+    check_writable(&path, &meta).err()
+}
+
 fn check_writable(path: &Path, meta: &fs::Metadata) -> io::Result<()> {
     let refused = |why: &str| {
         io::Error::new(

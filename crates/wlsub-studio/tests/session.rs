@@ -1116,3 +1116,33 @@ fn the_dialog_proposes_its_name_with_the_stem_selected() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A read-only file is refused in the dialog, before the question whether to replace it (whose
+/// "Replace" could not be carried out), and the dialog stays for another name.
+#[test]
+fn a_read_only_file_is_refused_before_the_replace_question() {
+    let dir = temp_dir("dialog-read-only");
+    let kept = dir.join("kept.obj");
+    std::fs::write(&kept, "kept").expect("write");
+    let mut permissions = std::fs::metadata(&kept).expect("meta").permissions();
+    permissions.set_readonly(true);
+    std::fs::set_permissions(&kept, permissions).expect("read-only");
+    let mut h = harness();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::E);
+    h.run();
+    type_file_name(&mut h, &kept.display().to_string());
+    click_button(&mut h, "Save");
+    assert!(h.state().file_dialog_open());
+    assert!(h.query_by_label_contains("already exists").is_none());
+    assert!(
+        h.query_by_label_contains("the file is read-only").is_some(),
+        "no reason shown"
+    );
+    assert_eq!(std::fs::read_to_string(&kept).expect("read"), "kept");
+    // Another name goes through.
+    type_file_name(&mut h, &dir.join("new.obj").display().to_string());
+    click_button(&mut h, "Save");
+    assert!(!h.state().file_dialog_open());
+    assert!(dir.join("new.obj").is_file());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -267,6 +267,11 @@ impl FileDialog {
                             Some(format!("the folder {} does not exist", parent.display()));
                         None
                     }
+                    _ if let Some(e) = wlsub_core::output::replace_refused(&path) => {
+                        // Said here, before a question whose answer could not be carried out.
+                        self.error = Some(e.to_string());
+                        None
+                    }
                     _ if path.exists() => {
                         self.confirm_replace = Some(path);
                         None
