@@ -1146,3 +1146,35 @@ fn a_read_only_file_is_refused_before_the_replace_question() {
     assert!(dir.join("new.obj").is_file());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Each kind of file dialog starts in the folder its kind was last chosen in (exports where
+/// the last export went, projects where the project is), and offers the folders used last.
+#[test]
+fn dialogs_start_where_their_kind_of_file_went_last_and_offer_the_folders_used_last() {
+    let dir = temp_dir("dialog-folders");
+    let (projects, exports) = (dir.join("projects"), dir.join("exports"));
+    std::fs::create_dir_all(&projects).expect("projects");
+    std::fs::create_dir_all(&exports).expect("exports");
+    let mut h = harness();
+    assert!(h.state_mut().save_to(&projects.join("p.json")));
+    h.key_press_modifiers(Modifiers::COMMAND, Key::E);
+    h.run();
+    assert_eq!(h.state().file_dialog_folder(), Some(projects.as_path()));
+    type_file_name(&mut h, &exports.join("curve.obj").display().to_string());
+    click_button(&mut h, "Save");
+    assert!(exports.join("curve.obj").is_file());
+    // The next export starts where the last one went; opening a project, in the project's.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::E);
+    h.run();
+    assert_eq!(h.state().file_dialog_folder(), Some(exports.as_path()));
+    h.key_press(Key::Escape);
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::O);
+    h.run();
+    assert_eq!(h.state().file_dialog_folder(), Some(projects.as_path()));
+    // The other folder used is a button away.
+    h.get_by_label("exports").click();
+    h.run();
+    assert_eq!(h.state().file_dialog_folder(), Some(exports.as_path()));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -209,12 +209,17 @@ impl StudioApp {
         filters: Vec<FileFilter>,
         file_name: String,
     ) {
-        let directory = self
-            .project_path
-            .as_ref()
-            .and_then(|p| p.parent())
-            .filter(|d| !d.as_os_str().is_empty())
-            .map(Path::to_path_buf);
+        // The folder this kind of file was last chosen in, else the project's.
+        let directory = self.last_folders[purpose.folder_kind()]
+            .clone()
+            .filter(|d| d.is_dir())
+            .or_else(|| {
+                self.project_path
+                    .as_ref()
+                    .and_then(|p| p.parent())
+                    .filter(|d| !d.as_os_str().is_empty())
+                    .map(Path::to_path_buf)
+            });
         let request = FileRequest {
             kind,
             title: title.to_owned(),
@@ -253,6 +258,7 @@ impl StudioApp {
     pub(super) fn file_chosen(&mut self, ctx: &egui::Context, purpose: FilePurpose, path: PathBuf) {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             self.recent.push(dir);
+            self.last_folders[purpose.folder_kind()] = Some(dir.to_path_buf());
         }
         match purpose {
             FilePurpose::OpenProject => {

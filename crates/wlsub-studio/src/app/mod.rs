@@ -82,6 +82,24 @@ enum FilePurpose {
     ImportMeshObj,
 }
 
+impl FilePurpose {
+    /// Which of [`StudioApp`]'s last folders a dialog for this starts in: projects (0),
+    /// exports (1) or imports (2).
+    fn folder_kind(&self) -> usize {
+        match self {
+            FilePurpose::OpenProject | FilePurpose::SaveProject { .. } => 0,
+            FilePurpose::ExportCurve { .. }
+            | FilePurpose::ExportSurface(_)
+            | FilePurpose::ExportPng => 1,
+            FilePurpose::ImportCsv
+            | FilePurpose::ImportSvg
+            | FilePurpose::ImportNetObj
+            | FilePurpose::ImportNetCsv
+            | FilePurpose::ImportMeshObj => 2,
+        }
+    }
+}
+
 /// When a file was last modified, and its size.
 type DiskStamp = (Option<std::time::SystemTime>, u64);
 
@@ -116,6 +134,9 @@ pub struct StudioApp {
     recovery: Vec<Found>,
     dialog: Option<(FileDialog, FilePurpose)>,
     recent: RecentFolders,
+    /// The folder a file was last chosen in, for projects, exports and imports
+    /// ([`FilePurpose::folder_kind`]): their dialogs start there.
+    last_folders: [Option<PathBuf>; 3],
     /// An action waiting for Save / Discard / Cancel because there is unsaved work.
     confirm: Option<MenuAction>,
     /// Whether the terminal was told that there is no system file dialog.
@@ -211,6 +232,7 @@ impl StudioApp {
             recovery: Vec::new(),
             dialog: None,
             recent: RecentFolders::default(),
+            last_folders: Default::default(),
             confirm: None,
             told_no_native: false,
             screenshot_after: None,
@@ -361,6 +383,11 @@ impl StudioApp {
     /// Whether the in-app file dialog is open.
     pub fn file_dialog_open(&self) -> bool {
         self.dialog.is_some()
+    }
+
+    /// The folder the in-app file dialog shows, while it is open.
+    pub fn file_dialog_folder(&self) -> Option<&Path> {
+        self.dialog.as_ref().map(|(d, _)| d.directory())
     }
 
     /// Whether the editor is asking whether to save unsaved work.

@@ -128,6 +128,8 @@ pub struct FileDialog {
     confirm_replace: Option<PathBuf>,
     error: Option<String>,
     focus_name: bool,
+    /// The folders used last (most recent first), offered as buttons.
+    recent: Vec<PathBuf>,
 }
 
 impl FileDialog {
@@ -153,6 +155,7 @@ impl FileDialog {
             truncated: false,
             show_hidden: false,
             confirm_replace: None,
+            recent: recent.0.clone(),
             error: None,
             focus_name: true,
         };
@@ -309,6 +312,7 @@ impl FileDialog {
                 return;
             }
             self.folder_row_ui(ui);
+            self.recent_row_ui(ui);
             self.listing_ui(ui, size.y - 150.0, &mut outcome);
             self.name_row_ui(ui, &mut outcome);
         });
@@ -340,6 +344,38 @@ impl FileDialog {
                     self.change_dir(dir);
                 } else {
                     self.error = Some(format!("{} is not a folder", dir.display()));
+                }
+            }
+        });
+    }
+
+    /// The folders used last (other than the one shown) as buttons that go there.
+    fn recent_row_ui(&mut self, ui: &mut egui::Ui) {
+        let others: Vec<PathBuf> = self
+            .recent
+            .iter()
+            .filter(|d| **d != self.dir && d.is_dir())
+            .take(5)
+            .cloned()
+            .collect();
+        if others.is_empty() {
+            return;
+        }
+        ui.horizontal_wrapped(|ui| {
+            ui.label("Used last");
+            for dir in others {
+                let name = dir.file_name().map_or_else(
+                    || dir.display().to_string(),
+                    |n| n.to_string_lossy().into_owned(),
+                );
+                let shown = crate::widgets::list_name(&name);
+                if ui
+                    .button(shown)
+                    .on_hover_text(dir.display().to_string())
+                    .clicked()
+                {
+                    self.error = None;
+                    self.change_dir(dir);
                 }
             }
         });
