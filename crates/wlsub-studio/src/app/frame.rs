@@ -15,6 +15,10 @@ use crate::widgets::ERROR_COLOR;
 
 use super::{STATUS_SECONDS, StudioApp};
 
+/// The scheme panel's widest rows (the surface panel's), about: a panel held narrower than
+/// this scrolls sideways.
+const NARROW_PANEL: f32 = 440.0;
+
 /// The most lines a status message takes in the status bar (the rest shows on hover).
 const STATUS_ROWS: usize = 2;
 
@@ -89,7 +93,14 @@ impl StudioApp {
                 Some(a) => format!("GPU: {a}"),
                 None => "egui painter (no wgpu)".to_owned(),
             };
-            ui.label(RichText::new(renderer).weak());
+            // In at most a quarter of the bar (the whole name on hover): a narrow window
+            // shortens the adapter's name before the project's.
+            let quarter = (ui.available_width() / 4.0).max(60.0);
+            ui.scope(|ui| {
+                ui.set_max_width(quarter);
+                ui.add(egui::Label::new(RichText::new(renderer.as_str()).weak()).truncate())
+                    .on_hover_text(renderer.as_str());
+            });
             ui.separator();
             let refine = match self.workspace {
                 Workspace::Curves => self.curves.cache.last_update_time(),
@@ -265,10 +276,20 @@ impl eframe::App for StudioApp {
             .show(ui, |ui| self.status_bar_ui(ui));
         let surfaces = self.workspace == Workspace::Surfaces;
         let gpu = self.gpu.is_some();
+        // In a narrow window the panel takes at most half of it, and scrolls sideways where
+        // its rows are wider, leaving the views room; in a wide one it is as wide as its rows.
+        let half = (ui.available_width() * 0.5).max(200.0);
+        let narrow = half < NARROW_PANEL;
         egui::Panel::left("scheme panel")
-            .default_size(340.0)
+            .default_size(340.0_f32.min(half))
+            .max_size(half)
             .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| {
+                let scroll = if narrow {
+                    egui::ScrollArea::both()
+                } else {
+                    egui::ScrollArea::vertical()
+                };
+                scroll.show(ui, |ui| {
                     if surfaces {
                         self.surfaces
                             .panel_ui(ui, self.editor.document(), &mut actions);
