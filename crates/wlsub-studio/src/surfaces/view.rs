@@ -344,14 +344,26 @@ pub fn surface_view_ui(
     if state.picture {
         return;
     }
+    // The whole hint where it takes two lines at most, a short one where it would take more
+    // (a narrow view), none in a view too low to spare the room.
+    if rect.height() < 200.0 {
+        return;
+    }
     let hint = text.gamma_multiply(0.6);
-    let galley = painter.layout(
-        "drag: orbit · drag a vertex: move it (Shift: along the normal) · right-drag: pan · wheel: zoom · F: fit"
-            .to_owned(),
-        egui::FontId::proportional(12.5),
-        hint,
-        wrap,
+    let layout = |text: &str| {
+        painter.layout(
+            text.to_owned(),
+            egui::FontId::proportional(12.5),
+            hint,
+            wrap,
+        )
+    };
+    let mut galley = layout(
+        "drag: orbit · drag a vertex: move it (Shift: along the normal) · right-drag: pan · wheel: zoom · F: fit",
     );
+    if galley.rows.len() > 2 {
+        galley = layout("drag: orbit · right-drag: pan · wheel: zoom");
+    }
     let at = rect.left_bottom() + egui::vec2(8.0, -6.0 - galley.size().y);
     painter.galley(at, galley, hint);
 }
