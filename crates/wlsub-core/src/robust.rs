@@ -7,7 +7,10 @@
 //! - **Tukey bisquare** (as LOWESS): `ρ(u) = (1 - u²)²` for `|u| < 1`, else 0, with
 //!   `u = e / (6 s)` and `s` the median absolute residual of the window's current fit;
 //! - **ℓ1** (Mustafa, Li, Zhang, Deng, CAD 58, 2015): `ρ = 1 / max(|e|, ε s)`, whose fixed point
-//!   is the least absolute deviations fit.
+//!   is the least absolute deviations fit. IRLS approaches it slowly (linearly, from the smooth
+//!   side: `ε` bounds the weights of the nearly interpolated points), so it runs until the
+//!   objective settles, and the fit that interpolates the points with the smallest residuals
+//!   (a vertex of the problem, where its minimum lies) replaces the iterate where it does better.
 //!
 //! Residuals of points in the plane or in space are Euclidean norms, so all coordinates of a
 //! point share one residual weight. When the robust scale is zero (data on the fitted curve), the
@@ -31,8 +34,16 @@ use crate::error::{SchemeError, quote};
 use crate::fit::{self, FitFailure};
 use crate::weight::WeightValue;
 
-/// The number of reweighting iterations of a robust fit.
+/// The number of reweighting iterations of a bisquare fit.
 pub const ROBUST_ITERATIONS: usize = 6;
+
+/// The most reweighting iterations of an ℓ1 fit, which stops earlier once its objective
+/// settles ([`L1_SETTLED`]): IRLS converges to the least absolute deviations fit linearly, far
+/// slower than the bisquare's few steps.
+pub const L1_ITERATIONS: usize = 60;
+
+/// An ℓ1 iteration that lowers the objective by less than this fraction of it ends the loop.
+const L1_SETTLED: f64 = 1e-12;
 
 /// A robust scale below this fraction of the data's spread counts as zero.
 const ZERO_SCALE: f64 = 1e-11;
@@ -241,9 +252,16 @@ pub fn robust_value<const D: usize>(
         }
     }
     let mut rule = plain.to_vec();
+    let asked = mode;
     let mut mode = mode;
     let mut fell_back = false;
-    for iteration in 0..ROBUST_ITERATIONS {
+    let iterations = match mode {
+        Robust::L1 => L1_ITERATIONS,
+        _ => ROBUST_ITERATIONS,
+    };
+    let mut objective = f64::INFINITY;
+    let mut last_fit = None;
+    for iteration in 0..iterations {
         // Fitted values at the nodes: the coefficients of the current fit, then V c.
         let coef_rows = match reweighted_fit(design, kernel, &residual_weights) {
             Ok(c) => c,
@@ -281,13 +299,38 @@ pub fn robust_value<const D: usize>(
             })
             .collect();
         rule = (eval.transpose() * &coef_rows).iter().copied().collect();
+        last_fit = Some(coef_rows);
         let scale = median(&mut residuals.clone());
         if scale <= ZERO_SCALE * spread {
             break;
         }
+        if mode == Robust::L1 {
+            let now = weighted_sum(kernel, &residuals);
+            let settled = objective - now <= L1_SETTLED * now;
+            objective = objective.min(now);
+            if settled {
+                break;
+            }
+        }
         for (w, e) in residual_weights.iter_mut().zip(&residuals) {
             *w = residual_weight(mode, *e, scale);
         }
+    }
+    // IRLS approaches the ℓ1 fit from the smooth side (residuals below `1e-3 s` keep a
+    // bounded weight); the exact fit interpolates as many points as it has coefficients, so
+    // the fit through the points nearest the iterate is taken where it does better.
+    if asked == Robust::L1
+        && mode == Robust::L1
+        && !fell_back
+        && let Some(coef_rows) = &last_fit
+        && let Some(better) = l1_vertex(
+            design,
+            kernel,
+            data,
+            residual_norms(design, coef_rows, data),
+        )
+    {
+        rule = (eval.transpose() * &better).iter().copied().collect();
     }
     // The last reweighting's fit (or the plain one when the data were exact).
     let value = apply(&rule);
@@ -301,6 +344,92 @@ pub fn robust_value<const D: usize>(
     }
 }
 
+/// `Σ_l k_l e_l` of the kernel weights `k` (the finite ones; a singular node is interpolated
+/// by every fit, its residual zero) and residuals `e`.
+fn weighted_sum(kernel: &[WeightValue], residuals: &[f64]) -> f64 {
+    kernel
+        .iter()
+        .zip(residuals)
+        .map(|(k, e)| match k {
+            WeightValue::Finite(v) => v * e,
+            WeightValue::Singular { .. } => 0.0,
+        })
+        .sum()
+}
+
+/// The residual norms at the nodes of the fit whose coefficient rows are `coef_rows`.
+fn residual_norms<const D: usize>(
+    design: &DMatrix<f64>,
+    coef_rows: &DMatrix<f64>,
+    data: &[[f64; D]],
+) -> Vec<f64> {
+    let hat = design * coef_rows;
+    (0..data.len())
+        .map(|l| {
+            let mut fitted = [0.0; D];
+            for (q, p) in data.iter().enumerate() {
+                for (f, c) in fitted.iter_mut().zip(p) {
+                    *f += hat[(l, q)] * c;
+                }
+            }
+            fitted
+                .iter()
+                .zip(&data[l])
+                .map(|(f, c)| (c - f).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .collect()
+}
+
+/// The ℓ1 fit's vertex near an iterate whose residual norms are `residuals`: the fit that
+/// interpolates the `n` nodes (as many as the basis has functions) with the smallest residuals,
+/// taken, as its coefficient rows, if its kernel-weighted ℓ1 objective is lower; rounds repeat
+/// from the better fit while it improves (a handful at most). Windows with singular kernel
+/// weights keep the iterate.
+fn l1_vertex<const D: usize>(
+    design: &DMatrix<f64>,
+    kernel: &[WeightValue],
+    data: &[[f64; D]],
+    mut residuals: Vec<f64>,
+) -> Option<DMatrix<f64>> {
+    if kernel.iter().any(|k| !matches!(k, WeightValue::Finite(_))) {
+        return None;
+    }
+    let (m, n) = (design.nrows(), design.ncols());
+    if n == 0 || n >= m {
+        return None;
+    }
+    let mut best = weighted_sum(kernel, &residuals);
+    let mut found = None;
+    for _ in 0..4 {
+        let mut order: Vec<usize> = (0..m).collect();
+        order.sort_by(|&a, &b| residuals[a].total_cmp(&residuals[b]));
+        let nodes = &order[..n];
+        // Coefficients interpolating the nodes: V_S c = P_S, by SVD of the square V_S (a
+        // subset without full rank is no vertex).
+        let square = DMatrix::from_fn(n, n, |i, j| design[(nodes[i], j)]);
+        let select = DMatrix::from_fn(n, m, |i, q| if nodes[i] == q { 1.0 } else { 0.0 });
+        let svd = square.svd(true, true);
+        let largest = svd.singular_values.max();
+        if !(largest > 0.0) || svd.singular_values.min() <= 1e-12 * largest {
+            break;
+        }
+        let Ok(coef_rows) = svd.solve(&select, 0.0) else {
+            break;
+        };
+        let candidate = residual_norms(design, &coef_rows, data);
+        let objective = weighted_sum(kernel, &candidate);
+        if !(objective < best) {
+            break;
+        }
+        best = objective;
+        residuals = candidate;
+        found = Some(coef_rows);
+    }
+    found
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -310,6 +439,79 @@ mod tests {
         assert_eq!("bisquare".parse::<Robust>().ok(), Some(Robust::Bisquare));
         assert_eq!("L1".parse::<Robust>().ok(), Some(Robust::L1));
         assert!("median".parse::<Robust>().is_err());
+    }
+
+    /// The ℓ1 fit of each window is the least absolute deviations line, found here by trying
+    /// every line through two of the window's points (an ℓ1 line passes through two): the
+    /// refined points are that line's values, and an outlier of any size leaves exact linear
+    /// data exact.
+    #[test]
+    fn l1_windows_are_the_least_absolute_deviations_lines() {
+        use crate::curve::{RefineOptions, refine_curve};
+        use crate::scheme::{Scheme, SchemeParams};
+        use crate::weight::Weight;
+        let scheme = Scheme::new(
+            SchemeParams::default()
+                .with_nu(3)
+                .with_weight(Weight::Uniform)
+                .with_robust(Robust::L1),
+        )
+        .expect("scheme");
+        let opts = RefineOptions::default().with_levels(1);
+        let points: Vec<[f64; 2]> = (0..20)
+            .map(|x| [f64::from(x), (f64::from(x) / 3.0).sin()])
+            .collect();
+        let fine = refine_curve(&scheme, &points, &opts).expect("refine");
+        let lad = |nodes: &[[f64; 2]]| {
+            let cost = |a: f64, b: f64| {
+                nodes
+                    .iter()
+                    .map(|p| (p[1] - a - b * p[0]).abs())
+                    .sum::<f64>()
+            };
+            let mut best = (f64::INFINITY, 0.0, 0.0);
+            for (i, p) in nodes.iter().enumerate() {
+                for q in &nodes[i + 1..] {
+                    let b = (q[1] - p[1]) / (q[0] - p[0]);
+                    let a = p[1] - b * p[0];
+                    if cost(a, b) < best.0 {
+                        best = (cost(a, b), a, b);
+                    }
+                }
+            }
+            (best.1, best.2)
+        };
+        let mut checked = 0;
+        for centre in 3..17usize {
+            let (a, b) = lad(&points[centre - 3..=centre + 3]);
+            for (k, x) in [
+                (2 * centre, centre as f64 - 0.25),
+                (2 * centre + 1, centre as f64 + 0.25),
+            ] {
+                let got = fine[k];
+                assert!((got[0] - x).abs() < 1e-12, "{k}: {got:?}");
+                assert!(
+                    (got[1] - (a + b * x)).abs() < 1e-12,
+                    "{k}: {got:?} against {}",
+                    a + b * x
+                );
+                checked += 1;
+            }
+        }
+        assert_eq!(checked, 28);
+        // The window about node 3 as computed by a linear program elsewhere: 0.619538, 0.703065.
+        assert!((fine[6][1] - 0.619538).abs() < 1e-6 && (fine[7][1] - 0.703065).abs() < 1e-6);
+        for size in [1.0, 1e2, 1e4, 1e6] {
+            let mut line: Vec<[f64; 2]> = (0..20)
+                .map(|x| [f64::from(x), 0.5 * f64::from(x) - 1.0])
+                .collect();
+            line[10][1] += size;
+            let fine = refine_curve(&scheme, &line, &opts).expect("refine");
+            // Windows holding the outlier still fit the line exactly.
+            for p in &fine {
+                assert!((p[1] - (0.5 * p[0] - 1.0)).abs() < 1e-10, "{size}: {p:?}");
+            }
+        }
     }
 
     #[test]
