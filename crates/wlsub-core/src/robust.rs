@@ -412,7 +412,7 @@ fn l1_vertex<const D: usize>(
         let select = DMatrix::from_fn(n, m, |i, q| if nodes[i] == q { 1.0 } else { 0.0 });
         let svd = square.svd(true, true);
         let largest = svd.singular_values.max();
-        if !(largest > 0.0) || svd.singular_values.min() <= 1e-12 * largest {
+        if !largest.is_finite() || largest <= 0.0 || svd.singular_values.min() <= 1e-12 * largest {
             break;
         }
         let Ok(coef_rows) = svd.solve(&select, 0.0) else {
@@ -420,7 +420,7 @@ fn l1_vertex<const D: usize>(
         };
         let candidate = residual_norms(design, &coef_rows, data);
         let objective = weighted_sum(kernel, &candidate);
-        if !(objective < best) {
+        if objective.is_nan() || objective >= best {
             break;
         }
         best = objective;
