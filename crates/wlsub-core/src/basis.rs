@@ -17,6 +17,10 @@ use crate::error::{SchemeError, number, quote};
 /// The largest polynomial degree accepted.
 pub const MAX_DEGREE: usize = 16;
 
+/// The largest ω of the hyperbolic basis: `cosh(ω t)` over the widest window (ν = 32, `t` up to
+/// 32 spacings) stays within `f64` (`cosh 640 ≈ 10^277`).
+pub const MAX_HYPERBOLIC_OMEGA: f64 = 20.0;
+
 /// Below this `ω_k h` the exponential bases equal their polynomial limit to double precision.
 const LIMIT_FREQUENCY: f64 = 1e-30;
 
@@ -103,7 +107,9 @@ impl Basis {
         )))
     }
 
-    /// Checks the parameters.
+    /// Checks the parameters: a degree up to [`MAX_DEGREE`]; a trigonometric ω in `(0, π)`
+    /// (two points per half turn at least); a hyperbolic ω in `(0,`
+    /// [`MAX_HYPERBOLIC_OMEGA`]`]`, which has no such bound (cosh and sinh do not repeat).
     pub fn validate(&self) -> Result<(), SchemeError> {
         match self {
             Basis::Polynomial { degree } if *degree > MAX_DEGREE => {
@@ -111,11 +117,20 @@ impl Basis {
                     "the degree must be at most {MAX_DEGREE}, got {degree}"
                 )))
             }
-            Basis::Trig { omega } | Basis::Hyperbolic { omega }
+            Basis::Trig { omega }
                 if !(omega.is_finite() && *omega > 0.0 && *omega < std::f64::consts::PI) =>
             {
                 Err(SchemeError::InvalidParameter(format!(
                     "ω must be in (0, π) (radians per control-point spacing), got {}",
+                    number(*omega)
+                )))
+            }
+            Basis::Hyperbolic { omega }
+                if !(omega.is_finite() && *omega > 0.0 && *omega <= MAX_HYPERBOLIC_OMEGA) =>
+            {
+                Err(SchemeError::InvalidParameter(format!(
+                    "ω of the hyperbolic basis must be above 0 and at most \
+                     {MAX_HYPERBOLIC_OMEGA} (per control-point spacing), got {}",
                     number(*omega)
                 )))
             }
@@ -260,6 +275,72 @@ mod tests {
         let wh = 0.7 * 2.0;
         assert!((v[1] * wh - (0.7f64 * 1.3).sin()).abs() < 1e-15);
         assert!((v[2] * wh * wh - (1.0 - (0.7f64 * 1.3).cos())).abs() < 1e-14);
+    }
+
+    /// Past π the hyperbolic basis still fits (cosh and sinh do not repeat, as cos and sin do):
+    /// at ω = 3.5 the 3-point rule is the interpolant in {1, cosh ωt, sinh ωt} at t = -1/4,
+    /// solved here by Cramer's rule, and it reproduces the hyperbola x² - y² = 1.
+    #[test]
+    fn hyperbolic_frequencies_past_pi_fit_and_reproduce_hyperbolas() {
+        use crate::curve::{RefineOptions, refine_curve};
+        use crate::scheme::{Scheme, SchemeParams};
+        use crate::weight::Weight;
+        let omega = 3.5;
+        let params = SchemeParams::default()
+            .with_weight(Weight::Uniform)
+            .with_basis(Basis::Hyperbolic { omega });
+        let scheme = Scheme::new(params).expect("ω = 3.5 is a hyperbolic basis");
+        let rules = scheme.rules(0).expect("rules");
+        let f = |t: f64| [1.0, (omega * t).cosh(), (omega * t).sinh()];
+        let det = |m: [[f64; 3]; 3]| {
+            m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+                - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+                + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+        };
+        // Weights w_l with Σ_l w_l f_j(t_l) = f_j(x): columns of the nodes -1, 0, 1.
+        let nodes = [f(-1.0), f(0.0), f(1.0)];
+        let system =
+            |cols: [[f64; 3]; 3]| std::array::from_fn(|j| std::array::from_fn(|l| cols[l][j]));
+        let whole = det(system(nodes));
+        let want: Vec<f64> = (0..3)
+            .map(|l| {
+                let mut cols = nodes;
+                cols[l] = f(-0.25);
+                det(system(cols)) / whole
+            })
+            .collect();
+        let got = &rules.rules[0].weights;
+        for (g, w) in got.iter().zip(&want) {
+            assert!((g - w).abs() < 1e-12, "{got:?} against {want:?}");
+        }
+        assert!((want[0] - 0.04305).abs() < 1e-5 && (want[2] + 0.01686).abs() < 1e-5);
+        let hyperbola: Vec<[f64; 2]> = (-6..=6)
+            .map(|i| {
+                [
+                    (omega * f64::from(i) / 4.0).cosh(),
+                    (omega * f64::from(i) / 4.0).sinh(),
+                ]
+            })
+            .collect();
+        let fine = refine_curve(
+            &Scheme::new(
+                SchemeParams::default()
+                    .with_weight(Weight::Uniform)
+                    .with_basis(Basis::Hyperbolic { omega: omega / 4.0 }),
+            )
+            .expect("scheme"),
+            &hyperbola,
+            &RefineOptions::default().with_levels(3),
+        )
+        .expect("refine");
+        for p in &fine {
+            assert!(
+                (p[0] * p[0] - p[1] * p[1] - 1.0).abs() < 1e-9 * p[0] * p[0],
+                "{p:?}"
+            );
+        }
+        assert!(Basis::Hyperbolic { omega: 21.0 }.validate().is_err());
+        assert!(Basis::Trig { omega: 3.5 }.validate().is_err());
     }
 
     #[test]
