@@ -307,6 +307,7 @@ fn params_ui(
             .response
             .labelled_by(l.id);
     });
+    let trig = matches!(p.basis, Basis::Trig { .. });
     match &mut p.basis {
         Basis::Polynomial { degree } => {
             let r = labelled(ui, "degree p", |ui| {
@@ -316,10 +317,17 @@ fn params_ui(
             changed |= r.changed();
         }
         Basis::Trig { omega } | Basis::Hyperbolic { omega } => {
+            let range = if trig {
+                "in (0, π)"
+            } else {
+                "above 0, at most 20"
+            };
             let r = labelled(ui, "ω", |ui| {
                 ui.add(egui::DragValue::new(omega).speed(0.005).max_decimals(6))
             })
-            .on_hover_text("Frequency per control-point spacing at level 0, in (0, π)");
+            .on_hover_text(format!(
+                "Frequency per control-point spacing at level 0, {range}"
+            ));
             track_gesture(&r, actions);
             changed |= r.changed();
         }
