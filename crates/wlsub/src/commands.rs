@@ -586,7 +586,7 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
     if args.grid.is_some() && args.closed {
         bail!("--closed is for curves; a control net closes with --wrap u, v or uv");
     }
-    if args.grid.is_some() && args.scheme.ends.is_some() {
+    if args.grid.is_some() && args.scheme.ends_other_than_extrapolate() {
         bail!("--ends applies to curves; a control net's open sides always extrapolate");
     }
     if let Some(grid) = &args.grid {

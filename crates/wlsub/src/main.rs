@@ -394,7 +394,7 @@ fn main() -> ExitCode {
             if !with.is_empty() {
                 anyhow::bail!("--with curvature is for curves; a mesh refines to OBJ with normals");
             }
-            if scheme.ends.is_some() {
+            if scheme.ends_other_than_extrapolate() {
                 anyhow::bail!("--ends applies to curves; a mesh's boundaries fit the points there are");
             }
             if format.as_deref().is_some_and(|f| f != "obj") {

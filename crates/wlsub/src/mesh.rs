@@ -118,7 +118,7 @@ pub fn refine_obj(
 
 /// Refuses what a mesh's mask or analysis has no use for: curve ends.
 pub fn check_mesh_study(scheme: &SchemeArgs) -> Result<()> {
-    if scheme.ends.is_some() {
+    if scheme.ends_other_than_extrapolate() {
         bail!("--ends applies to curves; a mesh's boundaries fit the points there are");
     }
     Ok(())

@@ -39,9 +39,20 @@ pub struct SchemeArgs {
 }
 
 impl SchemeArgs {
+    /// Whether `--ends` asks for other ends than a net's or a mesh's, which always extrapolate
+    /// (`--ends extrapolate` is what they do, and is no mistake).
+    pub fn ends_other_than_extrapolate(&self) -> bool {
+        self.ends
+            .as_deref()
+            .is_some_and(|e| e.parse::<wlsub_core::Ends>() != Ok(wlsub_core::Ends::Extrapolate))
+    }
+
     /// The scheme parameters, or the reason they are wrong (parsed as the Python package does).
     pub fn params(&self) -> Result<SchemeParams> {
-        if self.robust_levels.is_some() && self.robust == "none" {
+        // The default (one level) said out loud is no mistake, as in Python.
+        if self.robust_levels.is_some_and(|l| l != 1)
+            && self.robust.trim().eq_ignore_ascii_case("none")
+        {
             anyhow::bail!(
                 "--robust-levels applies to robust schemes: add --robust bisquare or l1, or drop it"
             );

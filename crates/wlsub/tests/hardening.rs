@@ -50,6 +50,45 @@ fn options_that_do_not_apply_are_refused_and_robust_studies_say_what_they_are() 
         &out,
     );
     fails(&["mask", "--robust-levels", "2"], "--robust-levels", &out);
+    // The defaults said out loud are no mistake (as in Python): one robust level of no robust
+    // mode, and extrapolated ends for a net and a mesh, which always extrapolate.
+    for args in [
+        &["mask", "--robust", "none", "--robust-levels", "1"][..],
+        &[
+            "mask",
+            "--mesh",
+            "--face-sides",
+            "5",
+            "--ends",
+            "extrapolate",
+        ][..],
+        &[
+            "analyze",
+            "--mesh",
+            "--face-sides",
+            "5",
+            "--ends",
+            "Extrapolate",
+        ][..],
+    ] {
+        let o = wlsub(args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    }
+    let net = dir.file(
+        "net.csv",
+        "0,0,0\n1,0,0\n2,0,1\n0,1,0\n1,1,1\n2,1,0\n0,2,0\n1,2,0\n2,2,1\n",
+    );
+    let (plain, said) = (dir.path("plain.csv"), dir.path("said.csv"));
+    for (out, extra) in [(&plain, &[][..]), (&said, &["--ends", "extrapolate"][..])] {
+        let mut args = vec!["refine", s(&net), "-o", s(out), "--grid", "3x3"];
+        args.extend_from_slice(extra);
+        let o = wlsub(&args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    }
+    assert_eq!(
+        std::fs::read(&plain).expect("plain"),
+        std::fs::read(&said).expect("said")
+    );
     let o = wlsub(&[
         "refine",
         s(&input),
