@@ -60,10 +60,11 @@ pub fn analyze_scheme(
         .into());
     }
     let non_stationary = params.is_non_stationary();
+    // A stationary scheme's rules are every level's: the level asked for is the one named.
     let analysed = match (non_stationary, level) {
-        (true, Some(k)) => k,
+        (_, Some(k)) => k,
         (true, None) => LIMIT_LEVEL,
-        (false, _) => 0,
+        (false, None) => 0,
     };
     let rules = curve_rules(params, analysed)?;
     let report = analysis::analyze(&rules.mask, &AnalysisOptions::default())?;

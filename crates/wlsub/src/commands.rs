@@ -49,7 +49,7 @@ pub fn mask(
         if json_out {
             serde_json::to_string_pretty(&surface_json(&params, &rules, level))?
         } else {
-            surface_text(&params, &rules)
+            surface_text(&params, &rules, level)
         }
     } else {
         let params = scheme.params()?;
@@ -78,9 +78,9 @@ pub fn mask(
                 Ok(r) => end_rules_text(params.ends, r),
                 Err(e) => format!("end rules ({} ends): cannot be made: {e}", params.ends),
             };
-            curve_text(&params, &rules) + "\n" + &tail
+            curve_text(&params, &rules, level) + "\n" + &tail
         } else {
-            curve_text(&params, &rules)
+            curve_text(&params, &rules, level)
         }
     };
     let mut out = std::io::stdout().lock();
@@ -243,11 +243,13 @@ fn rule_expression(weights: &[f64], exact_rule: &Option<Vec<Rational>>, nodes: &
     format!("{prefix}({})", terms.join(" + ").replace("+ -", "- "))
 }
 
-fn curve_text(params: &SchemeParams, rules: &CurveRules) -> String {
+/// The rules as text, under the level asked for (a stationary scheme's rules, made once, are
+/// every level's).
+fn curve_text(params: &SchemeParams, rules: &CurveRules, level: u32) -> String {
     let mut s = format!(
         "scheme: {} (level {})\nwindow: {} nodes {:?}\n",
         params.describe(),
-        rules.level,
+        level,
         rules.window,
         rules.nodes
     );
@@ -337,12 +339,13 @@ fn surface_json(params: &SurfaceParams, rules: &SurfaceRules, level: u32) -> Val
     })
 }
 
-fn surface_text(params: &SurfaceParams, rules: &SurfaceRules) -> String {
+/// As [`curve_text`], for surfaces.
+fn surface_text(params: &SurfaceParams, rules: &SurfaceRules, level: u32) -> String {
     let m = rules.nodes.len();
     let mut s = format!(
         "scheme: {} (level {})\nwindow: {}×{} nodes {:?} along each axis (rows: λ, columns: δ)\n",
         params.describe(),
-        rules.level,
+        level,
         m,
         m,
         rules.nodes
