@@ -263,7 +263,8 @@ pub fn robust_ui(ui: &mut Ui, id_salt: &str, robust: &mut Robust, hover: Option<
 /// A number typed into a whole-number field (ν, b, p, levels) that the field did not take:
 /// outside the field's range, or not whole. egui would clamp it (a typed −3 levels became 0)
 /// or cut its fraction without a word; the field keeps its value instead, and the panel shows
-/// [`TypedCount::message`]. Dragging still stops at the range.
+/// [`TypedCount::message`]. Dragging still stops at the range. What is typed is read once,
+/// on Return or when the field loses the focus, never a digit at a time.
 #[derive(Debug, Default)]
 pub struct TypedCount(Cell<Option<Refused>>);
 
@@ -289,6 +290,9 @@ impl TypedCount {
         egui::DragValue::new(value)
             .range(range)
             .speed(0.05)
+            // A typed number is taken whole, on Return or leaving the field: "20" typed at a
+            // person's pace was applied as 2 first (a valid count), then refused as 20.
+            .update_while_editing(false)
             .custom_parser(move |text| {
                 // What egui's own parser reads: blanks dropped, U+2212 as a minus.
                 let text: String = text

@@ -507,3 +507,46 @@ fn a_point_typed_at_1e15_shows_as_typed_and_fits_in_the_view() {
         assert!(rect.contains(s), "{q:?} at {s:?} outside {rect:?}");
     }
 }
+
+/// A count typed at a person's pace, a digit per frame, is read whole on Return: "20" levels
+/// never passes through 2 levels, and is refused as 20; "3" then "0" levels of a surface
+/// likewise.
+#[test]
+fn typed_counts_are_read_whole_on_return_not_a_digit_at_a_time() {
+    let mut h = harness();
+    let levels = |h: &Harness<'_, StudioApp>| h.state().document().schemes[0].levels;
+    let before = levels(&h);
+    h.get_by_role_and_label(Role::SpinButton, "levels L")
+        .click();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.run();
+    for digit in ["2", "0"] {
+        h.event(egui::Event::Text(digit.to_owned()));
+        h.run();
+        assert_eq!(levels(&h), before, "applied while typing {digit}");
+    }
+    h.key_press(Key::Enter);
+    h.run();
+    h.run();
+    assert_eq!(levels(&h), before);
+    assert!(h.query_all_by_label_contains("got 20").count() >= 1);
+    // A valid count typed the same way is taken on Return, in one undo step.
+    h.get_by_role_and_label(Role::SpinButton, "levels L")
+        .click();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.run();
+    for digit in ["1", "1"] {
+        h.event(egui::Event::Text(digit.to_owned()));
+        h.run();
+    }
+    assert_eq!(levels(&h), before);
+    h.key_press(Key::Enter);
+    h.run();
+    h.run();
+    assert_eq!(levels(&h), 11);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(levels(&h), before);
+}
