@@ -550,3 +550,61 @@ fn typed_counts_are_read_whole_on_return_not_a_digit_at_a_time() {
     h.run();
     assert_eq!(levels(&h), before);
 }
+
+/// The fields follow the selected point when it moves under them (an undo, a drag), and a
+/// refusal of what was typed before goes with it: a later typed y never carries a stale x.
+#[test]
+fn coordinate_fields_follow_a_point_moved_under_them() {
+    let mut h = harness();
+    let p = h.state().document().curves[0].points[2];
+    let at = h.state().world_to_screen(0, p).expect("on screen");
+    click_at(&mut h, at);
+    let type_into = |h: &mut Harness<'_, StudioApp>, axis: &str, text: &str| {
+        h.get_by_role_and_label(Role::TextInput, axis).focus();
+        h.run();
+        h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+        h.get_by_role_and_label(Role::TextInput, axis)
+            .type_text(text);
+        h.run();
+        h.key_press(Key::Enter);
+        h.run();
+        h.run();
+    };
+    type_into(&mut h, "y", "abc");
+    assert!(
+        h.query_by_label_contains("is not a pair of numbers")
+            .is_some()
+    );
+    // The point moves by a command (as an undo or a drag would move it).
+    assert!(
+        h.state_mut()
+            .apply(wlsub_studio::document::Command::SetPoint {
+                curve: 0,
+                index: 2,
+                position: [0.5, 0.25],
+            })
+    );
+    h.run();
+    h.run();
+    assert!(
+        h.query_by_label_contains("is not a pair of numbers")
+            .is_none()
+    );
+    let field = |h: &Harness<'_, StudioApp>, axis: &str| {
+        h.get_by_role_and_label(Role::TextInput, axis)
+            .value()
+            .unwrap_or_default()
+    };
+    assert_eq!(
+        (field(&h, "x"), field(&h, "y")),
+        ("0.5".to_owned(), "0.25".to_owned())
+    );
+    type_into(&mut h, "y", "0.75");
+    assert_eq!(h.state().document().curves[0].points[2], [0.5, 0.75]);
+    // Undo brings the point back, and the fields with it.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    h.run();
+    assert_eq!(h.state().document().curves[0].points[2], [0.5, 0.25]);
+    assert_eq!(field(&h, "y"), "0.25");
+}

@@ -26,6 +26,9 @@ pub fn snap(p: [f64; 2], step: f64) -> [f64; 2] {
 pub struct CoordinateDraft {
     /// The point the texts belong to.
     point: Option<(usize, usize)>,
+    /// Where that point was when the texts were made from it: a point moved under them (an
+    /// undo, a drag, another point at the same index) gets them made again.
+    made_from: Option<[f64; 2]>,
     /// The typed x and y.
     text: [String; 2],
     /// Why the last entry was refused.
@@ -75,6 +78,7 @@ pub fn coordinates_ui(
     // Nothing to type without exactly one selected point (the view's hint line says how).
     let Some((curve, index)) = single else {
         draft.point = None;
+        draft.error = None;
         return;
     };
     let Some(p) = doc
@@ -85,13 +89,21 @@ pub fn coordinates_ui(
     else {
         return;
     };
-    let fresh = draft.point != Some((curve, index));
+    let ids = [0, 1].map(|axis| ui.make_persistent_id(("point coordinate", axis)));
+    let editing = ids.iter().any(|&id| ui.memory(|m| m.has_focus(id)));
+    // Another point, or this one moved under the texts (undo, drag): the texts are made
+    // again, and a refusal of what was typed before goes.
+    let fresh = draft.point != Some((curve, index)) || !editing && draft.made_from != Some(p);
+    if fresh {
+        draft.error = None;
+        draft.made_from = Some(p);
+    }
     let mut commit = false;
     ui.horizontal(|ui| {
         // Named as the view labels it (P0 is the first point).
         ui.label(format!("point P{index}"));
         for (axis, name) in ["x", "y"].iter().enumerate() {
-            let id = ui.make_persistent_id(("point coordinate", axis));
+            let id = ids[axis];
             let editing = ui.memory(|m| m.has_focus(id));
             if fresh || !editing && draft.point.is_some() && draft.error.is_none() {
                 draft.text[axis] = short_number(p[axis]);
