@@ -248,6 +248,105 @@ fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     ((p[0] - a[0] - t * dx).powi(2) + (p[1] - a[1] - t * dy).powi(2)).sqrt()
 }
 
+/// The segments of a polyline binned in a uniform grid of square cells, each segment in every
+/// cell its bounding box meets, for nearest-segment queries that look at a few cells instead
+/// of every segment.
+struct SegmentGrid {
+    segments: Vec<([f64; 2], [f64; 2])>,
+    origin: [f64; 2],
+    cell: f64,
+    dims: [usize; 2],
+    /// `cells[cy * dims[0] + cx]`: the segments meeting the cell.
+    cells: Vec<Vec<u32>>,
+}
+
+impl SegmentGrid {
+    fn new(segments: Vec<([f64; 2], [f64; 2])>) -> Option<Self> {
+        let mut lo = [f64::INFINITY; 2];
+        let mut hi = [f64::NEG_INFINITY; 2];
+        for &(a, b) in &segments {
+            for d in 0..2 {
+                lo[d] = lo[d].min(a[d]).min(b[d]);
+                hi[d] = hi[d].max(a[d]).max(b[d]);
+            }
+        }
+        let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+        if segments.is_empty() || !extent.is_finite() || extent <= 0.0 {
+            return None;
+        }
+        // About one segment per cell along the curve, at most 512 cells a side.
+        let side = (segments.len() as f64).sqrt().ceil().clamp(1.0, 512.0);
+        let cell = extent / side;
+        let count = |d: usize| (((hi[d] - lo[d]) / cell).floor() as usize + 1).min(513);
+        let dims = [count(0), count(1)];
+        let mut cells = vec![Vec::new(); dims[0] * dims[1]];
+        let index =
+            |x: f64, d: usize| (((x - lo[d]) / cell).floor().max(0.0) as usize).min(dims[d] - 1);
+        for (k, &(a, b)) in segments.iter().enumerate() {
+            let (x0, x1) = (index(a[0].min(b[0]), 0), index(a[0].max(b[0]), 0));
+            let (y0, y1) = (index(a[1].min(b[1]), 1), index(a[1].max(b[1]), 1));
+            for cy in y0..=y1 {
+                for cx in x0..=x1 {
+                    cells[cy * dims[0] + cx].push(k as u32);
+                }
+            }
+        }
+        Some(SegmentGrid {
+            segments,
+            origin: lo,
+            cell,
+            dims,
+            cells,
+        })
+    }
+
+    /// The distance from `p` to the nearest segment: the cells in rings about `p`'s cell (the
+    /// grid's nearest cell, for a point outside it), until the ring is farther than the best
+    /// distance found (a cell `k` rings out is at least `(k − 1)` cells, and as far as `p` is
+    /// outside the grid, away), so the result is the minimum over every segment, to the bit.
+    fn distance(&self, p: [f64; 2]) -> f64 {
+        let at = |d: usize| {
+            let c = ((p[d] - self.origin[d]) / self.cell).floor();
+            if c.is_nan() {
+                0
+            } else {
+                (c.max(0.0) as usize).min(self.dims[d] - 1)
+            }
+        };
+        let (px, py) = (at(0), at(1));
+        // How far outside the grid `p` is (0 inside): every cell is at least that far.
+        let outside = (0..2)
+            .map(|d| {
+                let lo = self.origin[d];
+                let hi = lo + self.cell * self.dims[d] as f64;
+                (lo - p[d]).max(p[d] - hi).max(0.0)
+            })
+            .fold(0.0f64, f64::max);
+        let mut best = f64::INFINITY;
+        let rings = self.dims[0].max(self.dims[1]);
+        for k in 0..=rings {
+            if best.is_finite() && best <= outside.max((k as f64 - 1.0).max(0.0) * self.cell) {
+                break;
+            }
+            let (x0, x1) = (px.saturating_sub(k), (px + k).min(self.dims[0] - 1));
+            let (y0, y1) = (py.saturating_sub(k), (py + k).min(self.dims[1] - 1));
+            for cy in y0..=y1 {
+                for cx in x0..=x1 {
+                    // The ring only: inner cells were looked at before.
+                    if cx.abs_diff(px).max(cy.abs_diff(py)) != k {
+                        continue;
+                    }
+                    for &s in &self.cells[cy * self.dims[0] + cx] {
+                        let (a, b) = self.segments[s as usize];
+                        best = best.min(segment_distance(p, a, b));
+                    }
+                }
+            }
+        }
+        best
+    }
+}
+
 /// The distance of each point to the polyline `truth` (closed or open).
 pub fn curve_error(points: &[[f64; 2]], truth: &[[f64; 2]], closed: bool) -> CurveError {
     let segments: Vec<([f64; 2], [f64; 2])> = truth
@@ -259,12 +358,15 @@ pub fn curve_error(points: &[[f64; 2]], truth: &[[f64; 2]], closed: bool) -> Cur
                 .filter(|_| truth.len() > 2),
         )
         .collect();
-    stats(points.iter().map(|&p| {
-        segments
-            .iter()
-            .map(|&(a, b)| segment_distance(p, a, b))
-            .fold(f64::INFINITY, f64::min)
-    }))
+    match SegmentGrid::new(segments.clone()) {
+        Some(grid) => stats(points.iter().map(|&p| grid.distance(p))),
+        None => stats(points.iter().map(|&p| {
+            segments
+                .iter()
+                .map(|&(a, b)| segment_distance(p, a, b))
+                .fold(f64::INFINITY, f64::min)
+        })),
+    }
 }
 
 /// The error of a refined curve against a test curve: `graph_error` over the interior
@@ -280,6 +382,36 @@ pub fn error_against(curve: TestCurve, points: &[[f64; 2]]) -> CurveError {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The grid's nearest segment is every segment's nearest, to the bit: points near the
+    /// curves, far off them, on them, and outside their boxes.
+    #[test]
+    fn grid_distances_are_the_distances_to_every_segment() {
+        let mut r = SplitMix64::new(11);
+        for curve in [TestCurve::Alpha, TestCurve::Star, TestCurve::Circle] {
+            let truth = curve.dense();
+            let segments: Vec<([f64; 2], [f64; 2])> = truth
+                .windows(2)
+                .map(|w| (w[0], w[1]))
+                .chain(curve.closed().then(|| (truth[truth.len() - 1], truth[0])))
+                .collect();
+            let grid = SegmentGrid::new(segments.clone()).expect("grid");
+            let mut points: Vec<[f64; 2]> = truth.iter().step_by(7).copied().collect();
+            for _ in 0..3000 {
+                let scale = [0.01, 0.3, 3.0, 300.0][(r.uniform() * 4.0) as usize % 4];
+                let k = (r.uniform() * truth.len() as f64) as usize % truth.len();
+                let q = truth[k];
+                points.push([q[0] + scale * r.normal(), q[1] + scale * r.normal()]);
+            }
+            for p in points {
+                let want = segments
+                    .iter()
+                    .map(|&(a, b)| segment_distance(p, a, b))
+                    .fold(f64::INFINITY, f64::min);
+                assert_eq!(grid.distance(p).to_bits(), want.to_bits(), "{p:?}");
+            }
+        }
+    }
 
     #[test]
     fn alpha_samples_match_dyn_et_al() {
