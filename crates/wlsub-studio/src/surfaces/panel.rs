@@ -283,7 +283,9 @@ fn scheme_editor_ui(
         {
             ui.colored_label(WARNING_COLOR, format!("Warning: {}", display_text(w)));
         }
-        if let Some((rows, cols)) = r.grid() {
+        // The grid of the surface on show, which is the last good one when this setting cannot
+        // refine: not this setting's.
+        if let Some((rows, cols)) = r.grid().filter(|_| r.error.is_none()) {
             ui.label(format!(
                 "refined grid: {rows}×{cols} = {} vertices",
                 rows * cols
