@@ -378,11 +378,26 @@ pub fn analysis_lines(a: &Analysis) -> Vec<String> {
         a.reproduction_degree
             .map_or("none".to_owned(), |d| d.to_string()),
     ));
-    lines.push(format!(
-        "support of φ: [{}, {}]",
-        trim(a.support[0]),
-        trim(a.support[1])
-    ));
+    // The plot draws φ about its control point, in the scheme's own parameter: the refinement
+    // equation's (the mask's indices, as `wlsub analyze` gives them) less the parameter shift.
+    let p = a.parameter_shift;
+    lines.push(if p == 0.0 {
+        format!(
+            "support of φ: [{}, {}]",
+            trim(a.support[0]),
+            trim(a.support[1])
+        )
+    } else {
+        format!(
+            "support of φ: [{}, {}] about its control point, as plotted ([{}, {}] in the mask's \
+             indices, shifted by {})",
+            trim(a.support[0] - p),
+            trim(a.support[1] - p),
+            trim(a.support[0]),
+            trim(a.support[1]),
+            trim(p)
+        )
+    });
     lines.push(format!(
         "noise variance factors per rule: {}",
         a.variance_factors

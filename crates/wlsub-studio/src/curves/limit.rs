@@ -58,6 +58,45 @@ pub fn basic_limit_function(
 mod tests {
     use super::*;
 
+    /// The plot's φ is not zero over the support the panel prints for it (to the few samples
+    /// at its ends where it is below 1e-9 of its peak): the analysis's support moved back by
+    /// its parameter shift, for primal and dual schemes.
+    #[test]
+    fn the_plotted_support_is_the_printed_one() {
+        use wlsub_core::analysis::{AnalysisOptions, analyze};
+        for params in [
+            SchemeParams::default(),
+            SchemeParams::default().with_nu(2),
+            SchemeParams::default().with_window(wlsub_core::WindowKind::Even),
+            SchemeParams::default()
+                .with_window(wlsub_core::WindowKind::Even)
+                .with_nu(2),
+        ] {
+            let pts = basic_limit_function(&params, 0).expect("blf");
+            let peak = pts.iter().map(|p| p[1].abs()).fold(0.0, f64::max);
+            let nonzero: Vec<f64> = pts
+                .iter()
+                .filter(|p| p[1].abs() > 1e-9 * peak)
+                .map(|p| p[0])
+                .collect();
+            let (lo, hi) = (nonzero[0], nonzero[nonzero.len() - 1]);
+            let rules = wlsub_core::curve_rules(&params, 0).expect("rules");
+            let a = analyze(&rules.mask, &AnalysisOptions::default()).expect("analysis");
+            let (s0, s1) = (
+                a.support[0] - a.parameter_shift,
+                a.support[1] - a.parameter_shift,
+            );
+            let spacing = 0.5f64.powi(BLF_LEVELS as i32);
+            assert!(
+                lo >= s0 - 1e-9
+                    && lo <= s0 + 8.0 * spacing
+                    && hi <= s1 + 1e-9
+                    && hi >= s1 - 8.0 * spacing,
+                "{params:?}: plotted [{lo}, {hi}], printed [{s0}, {s1}]"
+            );
+        }
+    }
+
     #[test]
     fn chaikin_basic_limit_function_is_the_quadratic_b_spline() {
         let p = SchemeParams::default().with_window(wlsub_core::WindowKind::Even);
