@@ -118,9 +118,11 @@ fn saved_2d_cameras_outside_what_the_view_reaches_are_dropped() {
     wlsub_studio::files::save_project(&path, &project).expect("save");
     let text = std::fs::read_to_string(&path).expect("read");
     let mut json: serde_json::Value = serde_json::from_str(&text).expect("json");
-    // The zooms a wheel reaches are 1e-14 to 1e9 points per unit; coordinates ±1e15.
+    // The zooms a wheel reaches are 1e-14 to 1e7 points per unit; coordinates ±1e15.
     let cases = [
         ([0.0, 0.0], 1e308, false),
+        ([0.0, 0.0], 1e8, false),
+        ([0.0, 0.0], 1e6, true),
         ([0.0, 0.0], 1e-15, false),
         ([0.0, 0.0], 1e-13, true),
         ([0.0, 0.0], 0.0, false),

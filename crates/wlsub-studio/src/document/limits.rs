@@ -17,8 +17,10 @@ pub const MAX_CONTROL_POINTS: usize = 100_000;
 pub const MAX_SCHEMES: usize = 6;
 
 /// The zoom of a 2D view (points per unit), at least and at most: at the least, a view 40
-/// points wide shows the whole of ±[`MAX_COORDINATE`].
-pub const ZOOM_RANGE: (f64, f64) = (1e-14, 1e9);
+/// points wide shows the whole of ±[`MAX_COORDINATE`]; at the most, a point of unit size is
+/// drawn within a pixel (the GPU holds positions in `f32`, whose step there is 6e-8: at 1e9
+/// points per unit a dot and its selection ring were 14 pixels apart).
+pub const ZOOM_RANGE: (f64, f64) = (1e-14, 1e7);
 
 /// The longest name (in characters) a scheme can be given in the editor.
 pub const MAX_NAME_CHARS: usize = 80;
