@@ -57,7 +57,8 @@ pub fn analysis_ui(ui: &mut Ui, doc: &Document, cache: &RefineCache, scheme: usi
                 Some(Ok(a)) => {
                     if s.params.is_non_stationary() {
                         ui.label(RichText::new(format!(
-                            "mask of level k0 = {}:",
+                            "the rules of level k0 = {} as a stationary scheme (wlsub analyze \
+                             gives the stationary limit's, and how the levels approach it):",
                             s.start_level
                         )));
                     }
