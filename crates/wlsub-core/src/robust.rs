@@ -145,6 +145,13 @@ impl RobustStats {
     }
 }
 
+/// What masks and analyses of a robust scheme say of themselves (`note` in JSON): they are the
+/// numbers of its linear scheme, the robust refit having none of its own.
+pub fn linear_note(mode: Robust) -> Option<&'static str> {
+    (mode != Robust::None)
+        .then_some("the robust mode is non-linear; these are the numbers of its linear scheme")
+}
+
 /// The message for `fallbacks` of `windows` robust windows that fell back, if any did.
 pub fn fallback_warning(windows: u64, fallbacks: u64) -> Option<String> {
     (fallbacks > 0).then(|| {

@@ -12,7 +12,6 @@ use thiserror::Error;
 use crate::analysis::{self, Analysis, AnalysisError, AnalysisOptions, NonStationaryReport};
 use crate::basis::Basis;
 use crate::error::SchemeError;
-use crate::robust::Robust;
 use crate::scheme::{SchemeParams, curve_rules};
 
 /// The level whose rules stand for the stationary limit of a non-stationary scheme: `cos(d/2^k)`
@@ -108,13 +107,8 @@ impl SchemeAnalysis {
                 );
                 map.insert("decay_rate".into(), json!(d.decay_rate));
             }
-            if params.robust != Robust::None {
-                map.insert(
-                    "note".into(),
-                    json!(
-                        "the robust mode is non-linear; this is the analysis of its linear scheme"
-                    ),
-                );
+            if let Some(note) = crate::robust::linear_note(params.robust) {
+                map.insert("note".into(), json!(note));
             }
         }
         v

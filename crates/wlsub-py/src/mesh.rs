@@ -480,6 +480,9 @@ pub fn analyze_mesh<'py>(
         .detach(|| analyze_ngon(&scheme, n, level))
         .map_err(value_error)?;
     let dict = json_to_py(py, &a.to_json(&scheme, level))?.cast_into::<PyDict>()?;
+    if let Some(note) = wlsub_core::robust::linear_note(scheme.params().curve.robust) {
+        dict.set_item("note", note)?;
+    }
     // nalgebra stores columns first: the transpose of the row-major buffer.
     let size = a.matrix.nrows();
     let rows = a.matrix.transpose().as_slice().to_vec();
@@ -513,5 +516,9 @@ pub fn mesh_mask<'py>(
             Ok(ngon_mask(&scheme, n, level)?.to_json(&scheme, level))
         })
         .map_err(value_error)?;
-    Ok(json_to_py(py, &json)?.cast_into::<PyDict>()?)
+    let dict = json_to_py(py, &json)?.cast_into::<PyDict>()?;
+    if let Some(note) = wlsub_core::robust::linear_note(scheme.params().curve.robust) {
+        dict.set_item("note", note)?;
+    }
+    Ok(dict)
 }

@@ -304,6 +304,16 @@ def test_non_stationary_mesh_schemes_are_analysed_at_their_limit():
     assert wlsub.analyze_mesh(4, s, level=1)["level"] == 1
 
 
+def test_robust_mesh_masks_and_analyses_say_they_are_the_linear_schemes_as_the_cli_does():
+    note = "the robust mode is non-linear; these are the numbers of its linear scheme"
+    robust = wlsub.Scheme(robust="bisquare")
+    assert wlsub.analyze_mesh(3, robust)["note"] == note
+    assert wlsub.mesh_mask(3, robust)["note"] == note
+    assert wlsub.Scheme(robust="l1").analyze()["note"] == note
+    assert "note" not in wlsub.analyze_mesh(3, wlsub.Scheme())
+    assert "note" not in wlsub.mesh_mask(3, wlsub.Scheme())
+
+
 @pytest.mark.parametrize("n", [3, 4, 5, 6])
 def test_the_face_plane_mask_is_its_closed_form(n):
     m = wlsub.mesh_mask(n, wlsub.Scheme(window="even"))

@@ -94,8 +94,7 @@ pub fn mask(
 /// What the rules, mask or analysis of a robust scheme are: its fits are not linear, so they
 /// are the numbers of its linear scheme (the same weights without the refitting).
 pub(crate) fn linear_note(robust: wlsub_core::Robust) -> Option<&'static str> {
-    (robust != wlsub_core::Robust::None)
-        .then_some("the robust mode is non-linear; these are the numbers of its linear scheme")
+    wlsub_core::robust::linear_note(robust)
 }
 
 /// The refinement steps whose end rules `wlsub mask` shows (the second shows how the end
