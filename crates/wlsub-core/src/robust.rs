@@ -287,24 +287,7 @@ pub fn robust_value<const D: usize>(
                 break;
             }
         };
-        // The hat matrix maps the data to the fitted values at the nodes.
-        let hat = design * &coef_rows;
-        let residuals: Vec<f64> = (0..m)
-            .map(|l| {
-                let mut fitted = [0.0; D];
-                for (q, p) in data.iter().enumerate() {
-                    for (f, c) in fitted.iter_mut().zip(p) {
-                        *f += hat[(l, q)] * c;
-                    }
-                }
-                fitted
-                    .iter()
-                    .zip(&data[l])
-                    .map(|(f, c)| (c - f).powi(2))
-                    .sum::<f64>()
-                    .sqrt()
-            })
-            .collect();
+        let residuals = residual_norms(design, &coef_rows, data);
         rule = (eval.transpose() * &coef_rows).iter().copied().collect();
         last_fit = Some(coef_rows);
         let scale = median(&mut residuals.clone());
@@ -364,7 +347,8 @@ fn weighted_sum(kernel: &[WeightValue], residuals: &[f64]) -> f64 {
         .sum()
 }
 
-/// The residual norms at the nodes of the fit whose coefficient rows are `coef_rows`.
+/// The residual norms at the nodes of the fit whose coefficient rows are `coef_rows` (the hat
+/// matrix `design · coef_rows` maps the data to the fitted values at the nodes).
 fn residual_norms<const D: usize>(
     design: &DMatrix<f64>,
     coef_rows: &DMatrix<f64>,
