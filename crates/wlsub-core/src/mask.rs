@@ -6,6 +6,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::exact::{self, Rational};
+
 /// The coefficients `a_j` of a b-ary scheme, `j = start, start + 1, …`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Mask {
@@ -70,6 +72,48 @@ impl Mask {
                 self.coeffs[f..=l].to_vec(),
             ),
             _ => Mask::new(self.arity, 0, Vec::new()),
+        }
+    }
+}
+
+/// A mask in exact fractions, `a_j = coeffs[j - start]`: the mask of rules with rational
+/// weights ([`crate::CurveRules::exact_mask`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExactMask {
+    /// The arity `b`.
+    pub arity: usize,
+    /// The index `j` of `coeffs[0]`.
+    pub start: i64,
+    /// The coefficients `a_start, a_{start+1}, …`.
+    pub coeffs: Vec<Rational>,
+}
+
+impl ExactMask {
+    /// The nearest `f64` of every coefficient.
+    pub fn to_mask(&self) -> Mask {
+        Mask::new(
+            self.arity,
+            self.start,
+            self.coeffs.iter().map(exact::to_f64).collect(),
+        )
+    }
+
+    /// The mask without its leading and trailing zero coefficients.
+    pub fn trimmed(&self) -> Self {
+        use num_traits::Zero;
+        let first = self.coeffs.iter().position(|c| !c.is_zero());
+        let last = self.coeffs.iter().rposition(|c| !c.is_zero());
+        match (first, last) {
+            (Some(f), Some(l)) => ExactMask {
+                arity: self.arity,
+                start: self.start + f as i64,
+                coeffs: self.coeffs[f..=l].to_vec(),
+            },
+            _ => ExactMask {
+                arity: self.arity,
+                start: 0,
+                coeffs: Vec::new(),
+            },
         }
     }
 }

@@ -11,6 +11,7 @@ use std::fmt;
 use std::sync::{Arc, Mutex};
 
 use nalgebra::{DMatrix, DVector};
+use num_traits::Zero as _;
 use serde::{Deserialize, Serialize};
 
 use crate::basis::Basis;
@@ -18,7 +19,7 @@ use crate::ends::Ends;
 use crate::error::SchemeError;
 use crate::exact::{self, Rational};
 use crate::fit::{self, FitFailure, FitRule};
-use crate::mask::Mask;
+use crate::mask::{ExactMask, Mask};
 use crate::robust::{Robust, RobustStats};
 use crate::weight::{Weight, WeightValue};
 use crate::window::{Window, WindowKind, validate_arity};
@@ -260,6 +261,25 @@ impl CurveRules {
     /// The rule weights as plain rows, `rows()[α][l]`.
     pub fn rows(&self) -> Vec<Vec<f64>> {
         self.rules.iter().map(|r| r.weights.clone()).collect()
+    }
+
+    /// The mask in exact fractions, over the same indices as [`CurveRules::mask`], if every
+    /// rule has its exact form.
+    pub fn exact_mask(&self) -> Option<ExactMask> {
+        let b = self.arity as i64;
+        let mut coeffs = vec![Rational::zero(); self.mask.coeffs.len()];
+        for (alpha, rule) in self.rules.iter().enumerate() {
+            let weights = rule.exact.as_ref()?;
+            for (&lambda, w) in self.nodes.iter().zip(weights) {
+                let j = usize::try_from(alpha as i64 - b * lambda - self.mask.start).ok()?;
+                *coeffs.get_mut(j)? += w;
+            }
+        }
+        Some(ExactMask {
+            arity: self.arity,
+            start: self.mask.start,
+            coeffs,
+        })
     }
 }
 

@@ -13,7 +13,7 @@ use crate::analysis::{self, Analysis, AnalysisError, AnalysisOptions, NonStation
 use crate::basis::Basis;
 use crate::error::SchemeError;
 use crate::robust::Robust;
-use crate::scheme::{SchemeParams, curve_rules};
+use crate::scheme::{CurveRules, SchemeParams, curve_rules};
 
 /// The level whose rules stand for the stationary limit of a non-stationary scheme: `cos(d/2^k)`
 /// is 1 and `ω/b^k` is 0 to double precision there.
@@ -66,7 +66,7 @@ pub fn analyze_scheme(
         (false, _) => 0,
     };
     let rules = curve_rules(params, analysed)?;
-    let report = analysis::analyze(&rules.mask, &AnalysisOptions::default())?;
+    let report = analyze_rules(&rules, &AnalysisOptions::default())?;
     let distances = if non_stationary {
         let limit = curve_rules(params, LIMIT_LEVEL)?.mask;
         let masks = (0..DISTANCE_LEVELS)
@@ -82,6 +82,19 @@ pub fn analyze_scheme(
         stationary_limit: non_stationary && level.is_none(),
         distances,
     })
+}
+
+/// The analysis of the mask of `rules`: its sum rules and reproduction degree decided exactly
+/// when every rule has exact fractions ([`analysis::analyze_exact`]), from the floating-point
+/// mask otherwise ([`analysis::analyze`]).
+pub fn analyze_rules(
+    rules: &CurveRules,
+    options: &AnalysisOptions,
+) -> Result<Analysis, AnalysisError> {
+    match rules.exact_mask() {
+        Some(exact) => analysis::analyze_exact(&exact, options),
+        None => analysis::analyze(&rules.mask, options),
+    }
 }
 
 impl SchemeAnalysis {
@@ -138,6 +151,75 @@ mod tests {
         let v = a.to_json(&p);
         assert_eq!(v["analysed"], "level 0");
         assert_eq!(v["sum_rules"], 5);
+    }
+
+    #[test]
+    fn high_degree_least_squares_schemes_have_all_their_sum_rules() {
+        // A polynomial fit reproduces the polynomials of its degree: the least squares scheme of
+        // degree p has p + 1 sum rules (p + 2 for odd p, b = 2) and reproduces degree p. These
+        // were counted 11 and 10 (ν = 12, p = 14), 12 and 11 (ν = 16, p = 16), 10 and 9
+        // (ν = 12, p = 16) from the growing terms Σ a_j j^r of their wide masks.
+        for (nu, p, sum_rules) in [
+            (10, 14, 15),
+            (12, 14, 15),
+            (16, 14, 15),
+            (12, 16, 17),
+            (16, 16, 17),
+        ] {
+            let params = SchemeParams::default().with_nu(nu).with_degree(p);
+            let a = analyze_scheme(&params, None).expect("analysis").report;
+            assert_eq!(a.sum_rules, sum_rules, "ν = {nu}, p = {p}");
+            assert_eq!(
+                a.generation_degree,
+                Some(sum_rules - 1),
+                "ν = {nu}, p = {p}"
+            );
+            assert_eq!(a.reproduction_degree, Some(p), "ν = {nu}, p = {p}");
+            assert!(a.exact_degrees && a.warnings.is_empty(), "{:?}", a.warnings);
+            // The exponent is about 3.1-3.9 for all of them: the bracket comes from an order
+            // just above it. At order s = 15 of ν = 16, p = 14 (difference masks of 10^9 against
+            // a spectral radius of 2500) products gave an upper end of 2.52, below the k-step
+            // norms' proven lower end 3.32.
+            assert!(a.difference_order < sum_rules, "ν = {nu}, p = {p}");
+            assert!(
+                3.0 < a.holder[0] && a.holder[0] <= a.holder[1] && a.holder[1] < 4.0,
+                "ν = {nu}, p = {p}: {:?}",
+                a.holder
+            );
+            assert_eq!(a.continuity, Some(3), "ν = {nu}, p = {p}");
+        }
+        let wide = SchemeParams::default().with_nu(16).with_degree(14);
+        assert!(analyze_scheme(&wide, None).expect("analysis").report.holder[1] > 3.3);
+    }
+
+    #[test]
+    fn what_is_not_reproduced_is_still_reported_lower() {
+        // The inverse distance line fit generates degree 4 (the quartic B-spline) but
+        // reproduces lines only.
+        let p = SchemeParams::default().with_weight(Weight::Inverse { power: 1.0 });
+        let a = analyze_scheme(&p, None).expect("analysis").report;
+        assert_eq!((a.sum_rules, a.reproduction_degree), (5, Some(1)));
+        // span{1, cos ωt, sin ωt} and span{1, cosh ωt, sinh ωt} hold no polynomial but the
+        // constants: at level 0 their rules have 1 sum rule and reproduce degree 0 (the
+        // moment of order 1 is 0.09, 0.15 and 0.03 of its terms in 50-digit arithmetic).
+        for (basis, nu) in [
+            (Basis::Trig { omega: 1.0 }, 1),
+            (Basis::Trig { omega: 1.0 }, 2),
+            (Basis::Hyperbolic { omega: 0.5 }, 2),
+        ] {
+            let p = SchemeParams::default().with_basis(basis).with_nu(nu);
+            let a = analyze_scheme(&p, Some(0)).expect("analysis").report;
+            assert_eq!(a.sum_rules, 1, "{basis:?}, ν = {nu}");
+            assert_eq!(a.reproduction_degree, Some(0), "{basis:?}, ν = {nu}");
+            assert!(
+                !a.exact_degrees && a.warnings.is_empty(),
+                "{:?}",
+                a.warnings
+            );
+            // Their stationary limit is the quadratic least squares fit.
+            let limit = analyze_scheme(&p, None).expect("analysis").report;
+            assert_eq!(limit.reproduction_degree, Some(2), "{basis:?}, ν = {nu}");
+        }
     }
 
     #[test]

@@ -236,7 +236,9 @@ impl PyScheme {
     ///
     /// ``sum_rules``, ``generation_degree``, ``reproduction_degree``, ``parameter_shift``,
     /// ``continuity`` (k of C^k, or None), ``holder`` ([lower, upper] Hölder exponent),
-    /// ``support``, ``variance_factors``, ``symbol``, ``mask``, ... and, for non-stationary
+    /// ``support``, ``variance_factors``, ``symbol``, ``mask``, ``exact_degrees`` (True where the
+    /// sum rules and reproduction were decided in exact fractions), ``warnings`` (what floating
+    /// point could not decide: the counts are then lower bounds), ... and, for non-stationary
     /// schemes (analysed at their stationary limit unless ``level`` is given),
     /// ``level_distances`` and ``asymptotically_similar``. ``budget_exhausted`` is True where
     /// the analysis ran past its 10-second safety limit: the bounds are then valid but looser

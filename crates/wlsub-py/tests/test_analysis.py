@@ -42,6 +42,13 @@ def test_a_degree_p_fit_reproduces_degree_p(degree, nu, window):
     assert a["sum_rules"] >= degree + 1
 
 
+@pytest.mark.parametrize("nu, degree, sum_rules", [(12, 14, 15), (16, 16, 17)])
+def test_high_degree_least_squares_fits_have_all_their_sum_rules(nu, degree, sum_rules):
+    a = wlsub.Scheme(nu=nu, degree=degree).analyze()
+    assert a["sum_rules"] == sum_rules and a["reproduction_degree"] == degree
+    assert a["exact_degrees"] is True and a["warnings"] == []
+
+
 def test_non_stationary_schemes_report_their_distance_to_the_limit():
     a = wlsub.Scheme(weight="cosine").analyze()
     assert a["analysed"] == "stationary limit"

@@ -6,8 +6,9 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use wlsub_core::analysis::{Analysis, AnalysisOptions, analyze};
+use wlsub_core::analysis::{Analysis, AnalysisOptions};
 use wlsub_core::local::ChangedSpan;
+use wlsub_core::scheme_analysis::analyze_rules;
 
 static REVISION: AtomicU64 = AtomicU64::new(1);
 
@@ -161,8 +162,9 @@ pub fn single_difference<T: PartialEq>(a: &[T], b: &[T]) -> Option<usize> {
 /// The analysis of a mask, computed on a background thread (it may take a few hundred ms).
 pub type AnalysisSlot = Arc<Mutex<Option<Result<Analysis, String>>>>;
 
-/// Starts the analysis of `mask` on a background thread.
-pub fn spawn_analysis(mask: wlsub_core::Mask) -> AnalysisSlot {
+/// Starts the analysis of the mask of `rules` on a background thread (its sum rules and
+/// reproduction decided exactly where the rules have exact fractions).
+pub fn spawn_analysis(rules: Arc<wlsub_core::CurveRules>) -> AnalysisSlot {
     let slot: AnalysisSlot = Arc::new(Mutex::new(None));
     let out = slot.clone();
     let work = move || {
@@ -170,7 +172,7 @@ pub fn spawn_analysis(mask: wlsub_core::Mask) -> AnalysisSlot {
             time_budget: Duration::from_millis(300),
             ..AnalysisOptions::default()
         };
-        let result = analyze(&mask, &options).map_err(|e| e.to_string());
+        let result = analyze_rules(&rules, &options).map_err(|e| e.to_string());
         if let Ok(mut s) = out.lock() {
             *s = Some(result);
         }

@@ -378,6 +378,9 @@ pub fn analysis_lines(a: &Analysis) -> Vec<String> {
     if a.budget_exhausted {
         lines.push("(time budget reached: the bounds are valid but loose)".to_owned());
     }
+    for w in &a.warnings {
+        lines.push(format!("warning: {w}"));
+    }
     lines
 }
 

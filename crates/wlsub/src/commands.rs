@@ -147,16 +147,7 @@ fn exact_strings(e: &Option<Vec<Rational>>) -> Value {
 
 /// The exact mask `a_j` from exact rules, if every rule is exact.
 fn exact_mask(rules: &CurveRules) -> Option<Vec<Rational>> {
-    let b = rules.arity as i64;
-    let mut entries = vec![Rational::zero(); rules.mask.coeffs.len()];
-    for (alpha, rule) in rules.rules.iter().enumerate() {
-        let e = rule.exact.as_ref()?;
-        for (&lambda, w) in rules.nodes.iter().zip(e) {
-            let j = alpha as i64 - b * lambda - rules.mask.start;
-            entries[j as usize] += w;
-        }
-    }
-    Some(entries)
+    rules.exact_mask().map(|m| m.coeffs)
 }
 
 fn curve_json(params: &SchemeParams, rules: &CurveRules, level: u32) -> Value {
@@ -814,6 +805,9 @@ pub fn analyze(
         degree(report.reproduction_degree),
         report.parameter_shift
     )?;
+    for w in &report.warnings {
+        writeln!(out, "warning: {w}")?;
+    }
     writeln!(
         out,
         "Hölder regularity: [{:.6}, {:.6}]{}",

@@ -564,6 +564,65 @@ fn analyze_json_reports_smoothness_from_closed_forms() {
 }
 
 #[test]
+fn analyze_counts_every_sum_rule_of_high_degree_fits() {
+    // A least squares fit of degree p reproduces degree p: ν = 12, p = 14 was reported with 11
+    // sum rules and reproduction degree 10.
+    for (nu, degree, sum_rules) in [("12", "14", 15), ("16", "16", 17), ("12", "16", 17)] {
+        let v = json(&["analyze", "--nu", nu, "--degree", degree, "--json"]);
+        assert_eq!(v["sum_rules"], sum_rules, "ν = {nu}, p = {degree}");
+        assert_eq!(v["reproduction_degree"], degree.parse::<u64>().expect("p"));
+        assert_eq!(v["exact_degrees"], true);
+        assert_eq!(v["warnings"], serde_json::json!([]));
+    }
+    let o = wlsub(&["analyze", "--nu", "12", "--degree", "14"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("sum rules: 15\n"), "{text}");
+    assert!(text.contains("reproduction degree: 14 "), "{text}");
+    assert!(!text.contains("warning"), "{text}");
+    // The trigonometric rules of level 0 reproduce the constants only.
+    let v = json(&["analyze", "--basis", "trig:1", "--level", "0", "--json"]);
+    assert_eq!(
+        (v["sum_rules"].as_u64(), v["reproduction_degree"].as_u64()),
+        (Some(1), Some(0))
+    );
+}
+
+#[test]
+fn analyze_warns_where_floating_point_cannot_decide() {
+    // Gaussian weights far narrower than the window: the 18th sum rule fails by 4e-10 of the
+    // size of its terms, within what floating-point rules can resolve.
+    let args = [
+        "analyze",
+        "--weight",
+        "gaussian:3",
+        "--nu",
+        "32",
+        "--degree",
+        "16",
+    ];
+    let o = wlsub(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("sum rules: 17\n"), "{text}");
+    assert!(
+        text.contains("warning: sum rules: whether there are more than 17 cannot be decided"),
+        "{text}"
+    );
+    let mut json_args = args.to_vec();
+    json_args.push("--json");
+    let v = json(&json_args);
+    assert_eq!(v["exact_degrees"], false);
+    let warnings = v["warnings"].as_array().expect("warnings");
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(
+        warnings[0]
+            .as_str()
+            .is_some_and(|w| w.contains("17 is a lower bound"))
+    );
+}
+
+#[test]
 fn analyze_text_and_errors() {
     let o = wlsub(&["analyze", "--weight", "inverse"]);
     assert!(o.status.success(), "{}", stderr(&o));

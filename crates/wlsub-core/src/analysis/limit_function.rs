@@ -2,7 +2,7 @@
 //! with the scheme's parameter shift.
 
 use super::symbol::snap;
-use super::{AnalysisError, MAX_SAMPLES, validate};
+use super::{AnalysisError, MAX_SAMPLES, TRIM_TOL, validate};
 use crate::mask::Mask;
 
 /// Samples `(t, φ(t))` of the basic limit function: the delta sequence refined `levels` times,
@@ -11,7 +11,7 @@ use crate::mask::Mask;
 /// units and the samples span [`Analysis::support`](super::Analysis::support). Since
 /// `Σ_n f^L_n = b^L`, the Riemann sum `Σ φ(t) b^{-L}` is 1.
 pub fn basic_limit_function(mask: &Mask, levels: u32) -> Result<Vec<[f64; 2]>, AnalysisError> {
-    let mask = validate(mask)?;
+    let mask = validate(mask, TRIM_TOL)?;
     let b = mask.arity;
     let n = mask.coeffs.len() - 1;
     // Output length N (b^L - 1)/(b - 1) + 1, checked before allocating.

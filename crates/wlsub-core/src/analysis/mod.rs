@@ -6,7 +6,12 @@
 //!
 //! * **Sum rules / generation.** `s` is the largest integer with `σ_b(z)^s | a(z)`, i.e. `a`
 //!   vanishes to order `s` at every non-trivial b-th root of unity. The scheme then generates
-//!   `Π_{s-1}` (the polynomials of degree `< s`).
+//!   `Π_{s-1}` (the polynomials of degree `< s`). Equivalently the rules `a_{α+bi}` (one per
+//!   `α`) have the same moments `Σ_i a_{α+bi} (α+bi-τ)^r` for every `r < s`, which is what is
+//!   checked: in exact arithmetic for an [`ExactMask`] ([`analyze_exact`]), and for a
+//!   floating-point mask in units of the mask's half length, each moment against the size of
+//!   its terms, with an undecided band between [`ZERO_MOMENT`] and [`NONZERO_MOMENT`] where
+//!   [`Analysis::warnings`] says that the count is a lower bound (`moments.rs`).
 //! * **Reproduction** (Conti & Hormann, *Polynomial reproduction for univariate subdivision
 //!   schemes of any arity*, J. Approx. Theory 163 (2011)). With `τ = a'(1)/b` and the
 //!   parametrisation `t^k_n = (n + p)/b^k`, `p = τ/(b-1)`, the scheme reproduces `Π_d` iff it
@@ -14,7 +19,8 @@
 //!   equivalent to the per-rule moment conditions `Σ_i a_{α+bi} (α + b i - τ)^r = δ_{r0}` for
 //!   every rule `α` and `r = 0..=d` (generation makes the moments of the rules equal, the
 //!   derivative conditions make the moments of the whole mask those of `b δ_τ`), which is what
-//!   is checked. It is the step-wise statement `f^k_n = π(t^k_n) ⇒ f^{k+1}_n = π(t^{k+1}_n)`,
+//!   is checked (and decided as the sum rules are). It is the step-wise statement
+//!   `f^k_n = π(t^k_n) ⇒ f^{k+1}_n = π(t^{k+1}_n)`,
 //!   derived here directly from the refinement rule, so `p` is the shift for this crate's
 //!   indexing `f^{k+1}_n = Σ_i a_{n-bi} f^k_i` (Chaikin `(1,3,3,1)/4` from `a_{-2}`: `p = -1/2`,
 //!   new points at `1/4` and `3/4`).
@@ -29,13 +35,18 @@
 //!   `ρ_m = max(1, ρ_{m+1}/b)`: the exponent `s - log_b ρ_s` is the critical one, and it is the
 //!   Hölder exponent of the basic limit function when its integer shifts are stable (the usual
 //!   non-degenerate case; for the B-spline of order `n`, `c_s = b` and the exponent is `n - 1`).
-//!   The bracket reported is `[max_m (m - log_b ρ̄_m), s - log_b ρ̲_s]` where `ρ̄` / `ρ̲` are
-//!   upper / lower JSR bounds, and `C^k` is claimed for the largest `k < max_m (m - log_b ρ̄_m)`
-//!   (an exponent of exactly 3, as for the cubic B-spline, gives `C^2`).
+//!   Every order `m` above the exponent gives it as `m - log_b ρ_m`, and the lowest one is the
+//!   best conditioned (`c_m` grows quickly with `m` for wide masks, and the spectral radii of
+//!   its products lose their digits): the critical order `m*` is the lowest `m ≤ s` at which a
+//!   single transition matrix of `c_m` has a spectral radius above 1 (so `ρ_m > 1`), or `s`.
+//!   The bracket reported is `[max_m (m - log_b ρ̄_m), m* - log_b ρ̲_{m*}]`, the maximum over
+//!   `m ≤ min(s, m* + 2)`, where `ρ̄` / `ρ̲` are upper / lower JSR bounds, and `C^k` is claimed
+//!   for the largest `k` below the lower end (an exponent of exactly 3, as for the cubic
+//!   B-spline, gives `C^2`).
 //! * **JSR bounds.** Lower: `max ρ(Π)^{1/L}` over all `b^L` products up to the length that fits
 //!   a fixed work budget (one word per rotation class), then a beam search extending the best
 //!   words to [`AnalysisOptions::max_product_length`]; since `c_m(1) = b`, `ρ_m ≥ 1` as well.
-//!   Upper: the k-step norms `‖S_{c_m}^L‖_∞^{1/L}` from the iterated masks (every `m ≤ s`), and
+//!   Upper: the k-step norms `‖S_{c_m}^L‖_∞^{1/L}` from the iterated masks, and
 //!   Guglielmi & Protasov's invariant polytope algorithm seeded with the best products: a
 //!   polytope `P` with `T_ε P ⊂ ρ* P` for all `ε` proves `JSR = ρ*` (`jsr_exact`), and with
 //!   `ρ*(1 + δ)`, `δ ∈ {5e-2, …, 1e-4}`, it gives `JSR ≤ ρ*(1 + δ)` when no exact polytope is
@@ -50,10 +61,11 @@ use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
-use crate::mask::Mask;
+use crate::mask::{ExactMask, Mask};
 
 mod jsr;
 mod limit_function;
+mod moments;
 mod non_stationary;
 mod polytope;
 mod products;
@@ -63,11 +75,13 @@ mod tests;
 
 use jsr::{ROUNDING, iterated_norm_bound, jsr_bracket};
 pub use limit_function::basic_limit_function;
+use moments::{Degrees, exact_degrees, float_degrees};
+pub use moments::{MAX_EXACT_WORK, NONZERO_MOMENT, ZERO_MOMENT};
 pub use non_stationary::{NonStationaryReport, level_distances};
 pub use products::transition_matrices;
-use symbol::{reproduction_degree, sigma_factorization, snap, symbol_string};
+use symbol::{sigma_quotients, snap, symbol_string};
 
-/// Relative tolerance for "is zero" decisions on the mask (sum, sum rules, moments).
+/// Relative tolerance of the check `Σ_j a_j = b`.
 const TOL: f64 = 1e-9;
 /// Coefficients below this times the largest one are trimmed from the ends of the mask.
 const TRIM_TOL: f64 = 1e-14;
@@ -115,7 +129,8 @@ impl Default for AnalysisOptions {
 pub struct Analysis {
     /// The arity `b`.
     pub arity: usize,
-    /// The analysed coefficients `a_j` (the input with negligible end coefficients trimmed).
+    /// The analysed coefficients `a_j` (the input with negligible end coefficients trimmed; an
+    /// exact mask keeps every coefficient that is not zero, rounded to `f64`).
     pub mask: Vec<f64>,
     /// The index `j` of `mask[0]`.
     pub mask_start: i64,
@@ -146,9 +161,12 @@ pub struct Analysis {
     /// `Σ_i a_{α+bi}^2` for each rule `α = 0..b-1`: the factor by which the rule scales the
     /// variance of independent, identically distributed noise on the coarse values.
     pub variance_factors: Vec<f64>,
-    /// The order `m` of the difference scheme `c_m = b^m a/σ_b^m` whose JSR is `jsr` (`= s`).
+    /// The order `m*` of the difference scheme `c_m = b^m a/σ_b^m` whose JSR is `jsr`: the lowest
+    /// order `≤ s` above the Hölder exponent that a single transition matrix shows (see the
+    /// module documentation), or `s`.
     pub difference_order: usize,
-    /// `[lower, upper]` bounds of the JSR `ρ_s` of the transition matrices of `c_s`.
+    /// `[lower, upper]` bounds of the JSR `ρ_{m*}` of the transition matrices of `c_{m*}`
+    /// (`m*` = [`Analysis::difference_order`]).
     pub jsr: [f64; 2],
     /// Whether `jsr[1]` was certified equal to `jsr[0]` (up to the relative outward rounding
     /// of `1e-9`), by the k-step norms or by an invariant polytope.
@@ -158,6 +176,14 @@ pub struct Analysis {
     pub product_length: usize,
     /// Whether the time budget cut the computation short.
     pub budget_exhausted: bool,
+    /// Whether the sum rules and the reproduction degree were decided in exact arithmetic
+    /// (from an [`ExactMask`]); otherwise from the floating-point moments.
+    pub exact_degrees: bool,
+    /// What floating point could not decide: a sum rule or a reproduced degree whose moment
+    /// condition fails by less than [`NONZERO_MOMENT`] and more than [`ZERO_MOMENT`] of the size
+    /// of its terms, so that the counts given are lower bounds. Empty when every figure is
+    /// decided.
+    pub warnings: Vec<String>,
 }
 
 /// Why a mask cannot be analysed.
@@ -212,8 +238,8 @@ pub enum AnalysisError {
     },
 }
 
-/// Checks the mask and trims negligible end coefficients.
-fn validate(mask: &Mask) -> Result<Mask, AnalysisError> {
+/// Checks the mask and trims end coefficients at most `trim` times the largest.
+fn validate(mask: &Mask, trim: f64) -> Result<Mask, AnalysisError> {
     let b = mask.arity;
     if b < 2 {
         return Err(AnalysisError::ArityTooSmall { arity: b });
@@ -238,7 +264,7 @@ fn validate(mask: &Mask) -> Result<Mask, AnalysisError> {
     if scale == 0.0 {
         return Err(AnalysisError::EmptyMask);
     }
-    let trimmed = mask.trimmed(TRIM_TOL * scale);
+    let trimmed = mask.trimmed(trim * scale);
     let sum: f64 = trimmed.coeffs.iter().sum();
     let abs_sum: f64 = trimmed.coeffs.iter().map(|c| c.abs()).sum();
     if (sum - b as f64).abs() > TOL * abs_sum.max(b as f64) {
@@ -250,47 +276,110 @@ fn validate(mask: &Mask) -> Result<Mask, AnalysisError> {
 /// Analyses the scheme with the given mask (see the module documentation for the maths).
 ///
 /// The mask must have arity `b ≥ 2`, finite coefficients, and `Σ_j a_j = b`; coefficients
-/// below `1e-14` times the largest are trimmed from its ends. A scheme that does not converge
-/// is not an error: it has `continuity = None`.
+/// below `1e-14` times the largest are trimmed from its ends for the smoothness and the support.
+/// A scheme that does not converge is not an error: it has `continuity = None`. The sum rules
+/// and the reproduction degree are decided from the floating-point moments of all the
+/// coefficients; where they cannot decide, [`Analysis::warnings`] says so. [`analyze_exact`]
+/// decides them exactly.
 pub fn analyze(mask: &Mask, options: &AnalysisOptions) -> Result<Analysis, AnalysisError> {
     let t0 = Instant::now();
+    // The moments need every coefficient: at high orders the small end ones weigh most.
+    let degrees = float_degrees(&validate(mask, 0.0)?);
+    let mask = validate(mask, TRIM_TOL)?;
+    let quotients = sigma_quotients(&mask.coeffs, mask.arity, degrees.sum_rules);
+    Ok(finish(mask, degrees, quotients, false, options, t0))
+}
+
+/// [`analyze`] of a mask in exact fractions: the sum rules and the reproduction degree are
+/// decided in exact arithmetic and the difference schemes `a/σ_b^m` divided exactly, then
+/// rounded; the smoothness is computed from them in floating point as by [`analyze`]. Only
+/// zero coefficients are trimmed from the ends. A mask whose exact moments would take more than
+/// [`MAX_EXACT_WORK`] (thousands of sum rules) is analysed as its rounded coefficients.
+pub fn analyze_exact(
+    mask: &ExactMask,
+    options: &AnalysisOptions,
+) -> Result<Analysis, AnalysisError> {
+    let t0 = Instant::now();
+    let exact = mask.trimmed();
+    let rounded = exact.to_mask();
+    let checked = validate(&rounded, 0.0)?;
+    if checked.start != exact.start || checked.coeffs.len() != exact.coeffs.len() {
+        // An end coefficient rounds to zero (below the range of f64): analyse the rounded mask.
+        return analyze(&rounded, options);
+    }
+    match exact_degrees(&exact) {
+        Some((degrees, quotients)) => Ok(finish(checked, degrees, quotients, true, options, t0)),
+        // Too many sum rules to decide exactly in reasonable time.
+        None => analyze(&rounded, options),
+    }
+}
+
+/// Below this above 1, the spectral radius of a transition matrix counts as 1 (rounding).
+const RADIUS_MARGIN: f64 = 1e-6;
+
+/// The order `m ≤ s` of the difference scheme whose JSR gives the Hölder bracket: the lowest
+/// one at which a single transition matrix of `c_m` has a spectral radius above 1, or `s`.
+///
+/// Since `ρ_m = max(1, ρ_{m+1}/b)`, every order `m` above the Hölder exponent `h` has
+/// `m - log_b ρ_m = h`, and a radius above 1 at order `m` shows `ρ_m > 1`, i.e. `m > h`. The
+/// lowest such order is the best conditioned: the difference masks `c_m` grow quickly with `m`
+/// for wide masks (`max |c_m|` about `10^9` at `m = 15` for the least squares scheme of `ν = 16`,
+/// degree 14, against `ρ_15 ≈ 2500`), and the spectral radii of their products lose all their
+/// digits there.
+fn critical_order(scaled_quotient: &dyn Fn(usize) -> Vec<f64>, b: usize, s: usize) -> usize {
+    (1..s)
+        .find(|&m| {
+            products::largest_single_radius(&scaled_quotient(m), b)
+                .is_some_and(|r| r > 1.0 + RADIUS_MARGIN)
+        })
+        .unwrap_or(s)
+}
+
+/// The smoothness, support and variance of a checked mask whose sum rules and reproduction
+/// are known, with `quotients[m] = a/σ_b^m` for `m = 0..=s`.
+fn finish(
+    mask: Mask,
+    degrees: Degrees,
+    quotients: Vec<Vec<f64>>,
+    exact_degrees: bool,
+    options: &AnalysisOptions,
+    t0: Instant,
+) -> Analysis {
     let deadline = t0
         .checked_add(options.time_budget)
         .or_else(|| t0.checked_add(Duration::from_secs(3600)))
         .unwrap_or(t0);
-    let mask = validate(mask)?;
     let b = mask.arity;
     let bf = b as f64;
-    let quotients = sigma_factorization(&mask.coeffs, b);
+    let Degrees {
+        sum_rules,
+        reproduction,
+        tau,
+        warnings,
+    } = degrees;
+    // The difference schemes there are (all of them, unless trimming the ends of a float mask
+    // left it too short for the last).
     let s = quotients.len() - 1;
-    let moment: f64 = mask
-        .coeffs
-        .iter()
-        .enumerate()
-        .map(|(i, &a)| (mask.start + i as i64) as f64 * a)
-        .sum();
-    let tau = moment / bf;
-    let reproduction = if s == 0 {
-        None
-    } else {
-        reproduction_degree(&mask, tau, s - 1)
-    };
     let scaled_quotient = |m: usize| -> Vec<f64> {
         let f = bf.powi(m as i32);
         quotients[m].iter().map(|x| x * f).collect()
     };
-    // JSR bracket at the critical order s (all of it is needed there).
+    let order = critical_order(&scaled_quotient, b, s);
+    // JSR bracket at the critical order (all of it is needed there).
     let (jsr, product_length, mut exhausted) =
-        jsr_bracket(&scaled_quotient(s), b, options, deadline);
+        jsr_bracket(&scaled_quotient(order), b, options, deadline);
     let log_b = |x: f64| x.ln() / bf.ln();
-    let mut lower = s as f64 - log_b(jsr.upper);
-    let upper = s as f64 - log_b(jsr.lower);
-    // Lower orders can only help the k-step norm bound (ρ_m = max(1, ρ_{m+1}/b) but the norms
-    // differ), and order m never gives more than m.
+    let mut lower = order as f64 - log_b(jsr.upper);
+    let upper = order as f64 - log_b(jsr.lower);
+    // Other orders can only help the k-step norm bound (ρ_m = max(1, ρ_{m+1}/b) but the norms
+    // differ): the lower ones, and the two above, past which the norms of the growing
+    // difference masks only loosen. Order m never gives more than m.
     if !jsr.exact {
-        for m in (1..s).rev() {
+        let top = s.min(order + 2);
+        let others = (order + 1..=top).chain((1..order).rev());
+        for m in others {
             if m as f64 <= lower {
-                break;
+                continue;
             }
             let (bound, out) = iterated_norm_bound(
                 &scaled_quotient(m),
@@ -317,11 +406,11 @@ pub fn analyze(mask: &Mask, options: &AnalysisOptions) -> Result<Analysis, Analy
                 .sum()
         })
         .collect();
-    Ok(Analysis {
+    Analysis {
         arity: b,
         symbol: symbol_string(mask.start, &mask.coeffs),
-        sum_rules: s,
-        generation_degree: s.checked_sub(1),
+        sum_rules,
+        generation_degree: sum_rules.checked_sub(1),
         reproduction_degree: reproduction,
         parameter_shift: snap(tau / denominator),
         continuity,
@@ -331,12 +420,14 @@ pub fn analyze(mask: &Mask, options: &AnalysisOptions) -> Result<Analysis, Analy
             mask.end() as f64 / denominator,
         ],
         variance_factors,
-        difference_order: s,
+        difference_order: order,
         jsr: [jsr.lower, jsr.upper],
         jsr_exact: jsr.exact,
         product_length,
         budget_exhausted: exhausted,
+        exact_degrees,
+        warnings,
         mask_start: mask.start,
         mask: mask.coeffs,
-    })
+    }
 }

@@ -64,6 +64,19 @@ fn inf_norm(m: &DMatrix<f64>) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The largest spectral radius of the single transition matrices of `coeffs` (a lower bound of
+/// their JSR), `None` where they are too large to form (see [`MAX_MATRIX_DIM`]) or a Schur
+/// form fails.
+pub(super) fn largest_single_radius(coeffs: &[f64], arity: usize) -> Option<f64> {
+    if arity < 2 || 1 + coeffs.len().saturating_sub(1).div_ceil(arity - 1) > MAX_MATRIX_DIM {
+        return None;
+    }
+    transition_matrices(coeffs, arity)
+        .iter()
+        .map(spectral_radius)
+        .try_fold(0.0_f64, |best, r| r.map(|r| best.max(r)))
+}
+
 /// Whether the word is a Lyndon word (strictly smaller than all its proper rotations), i.e. the
 /// canonical representative of a class of products with the same spectral radius.
 fn is_lyndon(w: &[usize]) -> bool {

@@ -1,11 +1,8 @@
-//! The mask as a Laurent polynomial: division by `σ_b(z) = 1 + z + … + z^{b-1}` (the sum
-//! rules and the difference schemes `q_m = a/σ_b^m`), the moment conditions of polynomial
-//! reproduction, the parameter shift snapped to a small fraction, and the symbol as text.
+//! The mask as a Laurent polynomial: division by `σ_b(z) = 1 + z + … + z^{b-1}` (the
+//! difference schemes `q_m = a/σ_b^m`), the parameter shift snapped to a small fraction, and
+//! the symbol as text.
 
 use std::fmt::Write as _;
-
-use super::TOL;
-use crate::mask::Mask;
 
 /// `x` rounded to a fraction `n/d`, `d ≤ 1024`, if one is within rounding error of it.
 pub(super) fn snap(x: f64) -> f64 {
@@ -17,82 +14,53 @@ pub(super) fn snap(x: f64) -> f64 {
         + 0.0
 }
 
-/// `|p(ζ)|` maximised over the non-trivial b-th roots of unity `ζ`.
-fn max_at_roots_of_unity(p: &[f64], b: usize) -> f64 {
-    (1..b)
-        .map(|k| {
-            let theta = std::f64::consts::TAU * k as f64 / b as f64;
-            // Horner in complex arithmetic, from the top coefficient.
-            let (c, s) = (theta.cos(), theta.sin());
-            let (mut re, mut im) = (0.0_f64, 0.0_f64);
-            for &x in p.iter().rev() {
-                let (r2, i2) = (re * c - im * s, re * s + im * c);
-                re = r2 + x;
-                im = i2;
-            }
-            re.hypot(im)
-        })
-        .fold(0.0, f64::max)
-}
-
-/// `p/σ_b` if `σ_b` divides `p` up to the relative tolerance, by long division from the top.
-fn divide_by_sigma(p: &[f64], b: usize) -> Option<Vec<f64>> {
-    if p.len() < b {
-        return None;
-    }
-    let scale: f64 = p.iter().map(|x| x.abs()).sum();
-    // The root test is well conditioned (|p(ζ)| ≤ Σ|p_j|), unlike the size of a remainder.
-    if max_at_roots_of_unity(p, b) > TOL * scale {
-        return None;
-    }
-    let mut r = p.to_vec();
-    let top = p.len() - 1;
-    let mut q = vec![0.0; top + 2 - b];
-    for i in (b - 1..=top).rev() {
-        let qi = r[i];
-        q[i + 1 - b] = qi;
-        for rt in &mut r[i + 1 - b..=i] {
+/// `p/σ_b` for a `p` that `σ_b` divides (up to rounding), whose remainder is dropped.
+///
+/// Long division from the top leaves the rounding of every coefficient in the ones below it,
+/// from the bottom in the ones above; repeated divisions multiply that reach (like binomial
+/// coefficients of the mask's length). The lower half of the quotient is therefore taken from
+/// the division from the bottom and the upper half from the division from the top, which halves
+/// the distance any rounding travels.
+fn divide_by_sigma(p: &[f64], b: usize) -> Vec<f64> {
+    let len = p.len() + 1 - b;
+    let mut from_top = vec![0.0; len];
+    let mut rest = p.to_vec();
+    for i in (b - 1..p.len()).rev() {
+        let qi = rest[i];
+        from_top[i + 1 - b] = qi;
+        for rt in &mut rest[i + 1 - b..=i] {
             *rt -= qi;
         }
     }
-    Some(q)
+    let mut from_bottom = vec![0.0; len];
+    let mut rest = p.to_vec();
+    for i in 0..len {
+        let qi = rest[i];
+        from_bottom[i] = qi;
+        for rt in &mut rest[i..i + b] {
+            *rt -= qi;
+        }
+    }
+    let half = len / 2;
+    from_bottom[..half]
+        .iter()
+        .chain(&from_top[half..])
+        .copied()
+        .collect()
 }
 
-/// The quotients `q_0 = a, q_1 = a/σ_b, …, q_s = a/σ_b^s` (coefficients from the lowest power).
-pub(super) fn sigma_factorization(coeffs: &[f64], b: usize) -> Vec<Vec<f64>> {
+/// The quotients `q_0 = a, q_1 = a/σ_b, …, q_s = a/σ_b^s` (coefficients from the lowest power)
+/// of a mask with `s` sum rules; `s (b-1)` must be below the number of coefficients.
+pub(super) fn sigma_quotients(coeffs: &[f64], b: usize, s: usize) -> Vec<Vec<f64>> {
     let mut qs = vec![coeffs.to_vec()];
-    while let Some(q) = qs.last().and_then(|p| divide_by_sigma(p, b)) {
-        qs.push(q);
+    for _ in 0..s {
+        let next = match qs.last() {
+            Some(p) if p.len() >= b => divide_by_sigma(p, b),
+            _ => break,
+        };
+        qs.push(next);
     }
     qs
-}
-
-/// The largest `d ≤ max_degree` with `Σ_i a_{α+bi}(α+bi-τ)^r = δ_{r0}` for all rules and
-/// `r ≤ d`, or `None` if already `r = 0` fails.
-pub(super) fn reproduction_degree(mask: &Mask, tau: f64, max_degree: usize) -> Option<usize> {
-    let b = mask.arity as i64;
-    let mut degree = None;
-    for r in 0..=max_degree {
-        let ok = (0..b).all(|alpha| {
-            let (mut moment, mut scale) = (0.0_f64, 0.0_f64);
-            for (i, &a) in mask.coeffs.iter().enumerate() {
-                let j = mask.start + i as i64;
-                if j.rem_euclid(b) == alpha {
-                    let x = (j as f64 - tau).powi(r as i32);
-                    moment += a * x;
-                    // Rounding in j - τ is relative to |j| + |τ|, not to |j - τ|.
-                    scale += (a * (j.unsigned_abs() as f64 + tau.abs()).powi(r as i32)).abs();
-                }
-            }
-            let target = if r == 0 { 1.0 } else { 0.0 };
-            (moment - target).abs() <= TOL * scale.max(f64::MIN_POSITIVE)
-        });
-        if !ok {
-            break;
-        }
-        degree = Some(r);
-    }
-    degree
 }
 
 /// A human-readable symbol, e.g. `(-z^-3 + 9 z^-1 + 16 + 9 z - z^3)/16`.

@@ -455,3 +455,278 @@ proptest! {
         }
     }
 }
+
+/// The mask of `params` from floating-point rules (as for windows too large for exact
+/// fractions), solved by QR of the weighted design matrix.
+fn float_rules_mask(params: &crate::SchemeParams) -> Option<Mask> {
+    let window = params.validate().ok()?;
+    let rows = (0..params.arity)
+        .map(|alpha| {
+            let x = window.offset(params.arity, alpha);
+            let (design, weights, eval) =
+                crate::scheme::curve_fit_problem(params, &params.basis, &window, x, 0);
+            crate::fit::solve_rule_qr(&design, &weights, &eval).map(|r| r.weights)
+        })
+        .collect::<Result<Vec<_>, _>>()
+        .ok()?;
+    Some(Mask::from_rules(params.arity, &window.nodes(), &rows))
+}
+
+fn float_decision(mask: &Mask) -> Degrees {
+    float_degrees(&validate(mask, TRIM_TOL).expect("valid mask"))
+}
+
+/// The sum rules of the least squares (uniform weight) scheme of degree `p`, as found by solving
+/// its normal equations and dividing its mask by `σ_b` in exact rational arithmetic
+/// (independently of this crate, with Python's `fractions`, for every `ν ≤ 32`, `p ≤ 16`,
+/// `b = 2, 3, 4` and both windows): `p + 1`, and `p + 2` for odd `p` when `b = 2`, where the
+/// two rules are mirror images, so their moments of the even order `p + 1` agree. Every one
+/// reproduces degree `p` and no more.
+fn least_squares_sum_rules(b: usize, p: usize) -> usize {
+    if b == 2 && p % 2 == 1 { p + 2 } else { p + 1 }
+}
+
+/// Every least squares scheme the options make, for `b = 2, 3, 4`, both windows, `ν` up to
+/// [`crate::window::MAX_NU`] and `p` up to [`crate::basis::MAX_DEGREE`].
+fn least_squares_schemes() -> Vec<crate::SchemeParams> {
+    use crate::WindowKind;
+    let mut out = Vec::new();
+    for b in 2..=4 {
+        for kind in [WindowKind::Odd, WindowKind::Even] {
+            for nu in 1..=crate::window::MAX_NU {
+                let points = if kind == WindowKind::Odd {
+                    2 * nu + 1
+                } else {
+                    2 * nu
+                };
+                for p in 0..=crate::basis::MAX_DEGREE.min(points - 1) {
+                    out.push(
+                        crate::SchemeParams::default()
+                            .with_arity(b)
+                            .with_window(kind)
+                            .with_nu(nu)
+                            .with_degree(p),
+                    );
+                }
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn floating_point_least_squares_masks_have_their_sum_rules_and_reproduce_their_degree() {
+    // Σ a_j j^r of a wide mask has terms like (2ν)^r and the quotients a/σ_b^k lose digits
+    // with every division: ν = 12, p = 14 was counted 11 sum rules (and reproduction 10).
+    let schemes = least_squares_schemes();
+    assert!(schemes.len() > 2500);
+    for params in &schemes {
+        let p = params.basis.degree().expect("polynomial");
+        let mask = float_rules_mask(params).expect("rules");
+        let d = float_decision(&mask);
+        let what = format!(
+            "b = {}, {:?} window, ν = {}, p = {p}",
+            params.arity, params.window, params.nu
+        );
+        assert_eq!(
+            d.sum_rules,
+            least_squares_sum_rules(params.arity, p),
+            "{what}"
+        );
+        assert_eq!(d.reproduction, Some(p), "{what}");
+        assert!(d.warnings.is_empty(), "{what}: {:?}", d.warnings);
+    }
+}
+
+#[test]
+fn exact_least_squares_masks_have_their_sum_rules_and_reproduce_their_degree() {
+    use crate::WindowKind;
+    let mut exact = 0;
+    for (b, kind) in [(2, WindowKind::Odd), (3, WindowKind::Even)] {
+        for nu in [1, 2, 3, 5, 8, 10, 12, 16] {
+            let points = if kind == WindowKind::Odd {
+                2 * nu + 1
+            } else {
+                2 * nu
+            };
+            for p in (0..=crate::basis::MAX_DEGREE.min(points - 1))
+                .step_by(2)
+                .chain([13, 15])
+            {
+                if p >= points {
+                    continue;
+                }
+                let params = crate::SchemeParams::default()
+                    .with_arity(b)
+                    .with_window(kind)
+                    .with_nu(nu)
+                    .with_degree(p);
+                let rules = crate::curve_rules(&params, 0).expect("rules");
+                let Some(mask) = rules.exact_mask() else {
+                    continue;
+                };
+                exact += 1;
+                let (d, quotients) = exact_degrees(&mask.trimmed()).expect("within the work");
+                let what = format!("b = {b}, {kind:?} window, ν = {nu}, p = {p}");
+                assert_eq!(d.sum_rules, least_squares_sum_rules(b, p), "{what}");
+                assert_eq!(d.reproduction, Some(p), "{what}");
+                assert_eq!(quotients.len(), d.sum_rules + 1, "{what}");
+            }
+        }
+    }
+    // ν = 12, p = 14 and ν = 16, p = 16 among them.
+    assert!(exact > 60, "{exact}");
+}
+
+/// `a_j` of `(1-ε) x + ε y` for masks given from the same start.
+fn mix(x: &[f64], y: &[f64], eps: f64) -> Vec<f64> {
+    let n = x.len().max(y.len());
+    (0..n)
+        .map(|i| {
+            (1.0 - eps) * x.get(i).copied().unwrap_or(0.0) + eps * y.get(i).copied().unwrap_or(0.0)
+        })
+        .collect()
+}
+
+#[test]
+fn a_sum_rule_broken_within_rounding_is_a_warned_lower_bound() {
+    // (1-ε) B5 + ε B4 = σ^4 ((1-ε) σ/16 + ε/8) z^-2: 5 sum rules for ε = 0, exactly 4 otherwise,
+    // the fifth moment condition off by about ε.
+    let quartic = scaled(&[1., 5., 10., 10., 5., 1.], 16.);
+    let cubic = scaled(&[1., 4., 6., 4., 1.], 8.);
+    for (eps, sum_rules, warned) in [(0.0, 5, false), (1e-9, 4, true), (1e-3, 4, false)] {
+        let a = run(&Mask::new(2, -2, mix(&quartic, &cubic, eps)));
+        assert_eq!(a.sum_rules, sum_rules, "ε = {eps}");
+        assert_eq!(
+            !a.warnings.is_empty(),
+            warned,
+            "ε = {eps}: {:?}",
+            a.warnings
+        );
+        assert!(!a.exact_degrees);
+    }
+    let a = run(&Mask::new(2, -2, mix(&quartic, &cubic, 1e-9)));
+    assert!(
+        a.warnings[0].starts_with("sum rules: whether there are more than 4 cannot be decided")
+            && a.warnings[0].contains("4 is a lower bound"),
+        "{:?}",
+        a.warnings
+    );
+}
+
+#[test]
+fn a_reproduced_degree_broken_within_rounding_is_a_warned_lower_bound() {
+    // The four-point scheme reproduces cubics, the cubic B-spline lines; both have 4 sum rules
+    // and τ = 0, so their mix reproduces lines and, for ε = 0 only, cubics.
+    let four = scaled(&[-1., 0., 9., 16., 9., 0., -1.], 16.);
+    let cubic = scaled(&[0., 1., 4., 6., 4., 1., 0.], 8.);
+    for (eps, degree, warned) in [(0.0, 3, false), (1e-9, 1, true), (1e-3, 1, false)] {
+        let a = run(&Mask::new(2, -3, mix(&four, &cubic, eps)));
+        assert_eq!(a.sum_rules, 4, "ε = {eps}");
+        assert_eq!(a.reproduction_degree, Some(degree), "ε = {eps}");
+        assert_eq!(
+            !a.warnings.is_empty(),
+            warned,
+            "ε = {eps}: {:?}",
+            a.warnings
+        );
+    }
+    let a = run(&Mask::new(2, -3, mix(&four, &cubic, 1e-9)));
+    assert!(
+        a.warnings[0].starts_with("reproduction: whether degree 2 is reproduced")
+            && a.warnings[0].contains("degree 1 is a lower bound"),
+        "{:?}",
+        a.warnings
+    );
+}
+
+fn exact_mask(arity: usize, start: i64, numerators: &[i64], denominator: i64) -> ExactMask {
+    ExactMask {
+        arity,
+        start,
+        coeffs: numerators
+            .iter()
+            .map(|&n| crate::exact::ratio(n, denominator))
+            .collect(),
+    }
+}
+
+#[test]
+fn exact_masks_give_the_closed_forms() {
+    // B-splines: σ_b^n exactly, Hölder n - 1; the four-point scheme: 4 sum rules, cubics.
+    let quartic = exact_mask(2, -2, &[1, 5, 10, 10, 5, 1], 16);
+    let a = analyze_exact(&quartic, &AnalysisOptions::default()).expect("valid");
+    assert!(a.exact_degrees && a.warnings.is_empty());
+    assert_eq!((a.sum_rules, a.reproduction_degree), (5, Some(1)));
+    assert_bracket(&a, 4.0, 1e-6);
+    assert_eq!(a.parameter_shift, 0.5);
+    let float = run(&quartic.to_mask());
+    assert_eq!(float.holder, a.holder);
+    assert_eq!(float.support, a.support);
+    let four = exact_mask(2, -3, &[-1, 0, 9, 16, 9, 0, -1], 16);
+    let a = analyze_exact(&four, &AnalysisOptions::default()).expect("valid");
+    assert_eq!((a.sum_rules, a.reproduction_degree), (4, Some(3)));
+    assert_bracket(&a, 2.0, 1e-6);
+    // Exact zeros at the ends are dropped, others kept however small.
+    let padded = exact_mask(3, -4, &[0, 1, 3, 6, 7, 6, 3, 1, 0], 9);
+    let a = analyze_exact(&padded, &AnalysisOptions::default()).expect("valid");
+    assert_eq!((a.mask_start, a.mask.len()), (-3, 7));
+    assert_eq!(a.sum_rules, 3);
+    let wrong = exact_mask(2, 0, &[1, 1], 4);
+    assert!(matches!(
+        analyze_exact(&wrong, &AnalysisOptions::default()),
+        Err(AnalysisError::WrongSum { .. })
+    ));
+}
+
+#[test]
+fn difference_masks_of_wide_float_masks_keep_their_digits() {
+    // a/σ^15 of the least squares mask of ν = 12, degree 14, from its correctly rounded
+    // coefficients, against exact division: dividing from the top alone left the rounding of
+    // 50 coefficients in the lowest ones (1e-9 of the largest).
+    let params = crate::SchemeParams::default().with_nu(12).with_degree(14);
+    let rules = crate::curve_rules(&params, 0).expect("rules");
+    let exact = rules.exact_mask().expect("exact rules");
+    let (d, exact_quotients) = exact_degrees(&exact).expect("within the work");
+    assert_eq!(d.sum_rules, 15);
+    let float = sigma_quotients(&rules.mask.coeffs, 2, 15);
+    let (q, e) = (&float[15], &exact_quotients[15]);
+    assert_eq!(q.len(), e.len());
+    let largest = e.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let error = q
+        .iter()
+        .zip(e)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    assert!(error <= 1e-11 * largest, "{error:e} of {largest:e}");
+}
+
+#[test]
+fn exact_moments_are_bounded_in_work() {
+    // σ_2^n / 2^(n-1): n sum rules. Deciding n = 40 exactly is cheap; n = 500 needs orders up
+    // to 500 of 500 numerators of 500 bits, past the bound, and is left to floating point.
+    let bspline = |n: usize| {
+        let mut row = vec![num_bigint::BigInt::from(1)];
+        for _ in 0..n {
+            let mut next = row.clone();
+            next.push(num_bigint::BigInt::from(0));
+            for i in 1..next.len() {
+                next[i] += &row[i - 1];
+            }
+            row = next;
+        }
+        let den = num_bigint::BigInt::from(1) << (n - 1);
+        ExactMask {
+            arity: 2,
+            start: 0,
+            coeffs: row
+                .into_iter()
+                .map(|c| crate::exact::Rational::new(c, den.clone()))
+                .collect(),
+        }
+    };
+    let (d, quotients) = exact_degrees(&bspline(40)).expect("within the work");
+    assert_eq!((d.sum_rules, d.reproduction), (40, Some(1)));
+    assert_eq!(quotients[40], vec![2f64.powi(-39)]);
+    assert!(exact_degrees(&bspline(500)).is_none());
+}

@@ -555,7 +555,7 @@ impl RefineCache {
             match scheme.rules(level) {
                 Ok(rules) => {
                     if report.mask.is_none() {
-                        report.analysis = spawn_analysis(rules.mask.clone());
+                        report.analysis = spawn_analysis(rules.clone());
                         report.mask = Some(rules.mask.clone());
                     }
                     report.rules.push(LevelRules {

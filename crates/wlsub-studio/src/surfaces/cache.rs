@@ -464,7 +464,7 @@ pub fn surface_report(params: &SurfaceParams, level: u32) -> SurfaceReport {
     let analysis = (params.fit == SurfaceFit::Tensor)
         .then(|| Scheme::new(params.curve.clone()).and_then(|s| s.rules(rules.level)))
         .and_then(Result::ok)
-        .map(|curve| spawn_analysis(curve.mask.clone()));
+        .map(spawn_analysis);
     SurfaceReport {
         level: rules.level,
         rules: texts,
