@@ -606,6 +606,80 @@ mod tests {
     }
 
     #[test]
+    fn inverse_power_nine_rules_are_exact() {
+        // w = 1/|x - λ|^9 on the nodes -1, 0, 1, line fit: the normal equations solved in
+        // exact fractions (Python's `fractions`) give these rules at x = -1/4 and 1/4.
+        let p = SchemeParams::default().with_weight(Weight::Inverse { power: 9.0 });
+        let r = curve_rules(&p, 0).expect("rules");
+        let expect = [
+            exact::ratio(651045, 2630416),
+            exact::ratio(992965, 1315208),
+            exact::ratio(-6559, 2630416),
+        ];
+        assert_eq!(r.rules[0].exact.as_deref(), Some(&expect[..]));
+        let mirrored: Vec<Rational> = expect.iter().rev().cloned().collect();
+        assert_eq!(r.rules[1].exact.as_deref(), Some(&mirrored[..]));
+        assert!(r.warnings.is_empty(), "{:?}", r.warnings);
+        let weights: Vec<f64> = expect.iter().map(exact::to_f64).collect();
+        assert_eq!(r.rules[0].weights, weights);
+        assert_eq!(
+            r.rules[0].paper_notation(),
+            "1/2630416 (651045, 1985930, -6559)"
+        );
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+
+        /// A rule of a rational weight (uniform, or 1/d^k for a whole k the weight accepts)
+        /// has its exact fractions, or its level warns that they were skipped.
+        #[test]
+        fn rational_rules_are_exact_or_say_why_not(
+            power in 0_u32..=16,
+            nu in 1_usize..=12,
+            degree in 0_usize..=16,
+            arity in 2_usize..=4,
+            even in proptest::bool::ANY,
+        ) {
+            let kind = if even { WindowKind::Even } else { WindowKind::Odd };
+            let weight = if power == 0 {
+                Weight::Uniform
+            } else {
+                Weight::Inverse { power: f64::from(power) }
+            };
+            let p = SchemeParams::default()
+                .with_weight(weight)
+                .with_nu(nu)
+                .with_degree(degree)
+                .with_arity(arity)
+                .with_window(kind);
+            // Windows too small for the degree, or fits too badly conditioned, make no rules.
+            let Ok(r) = curve_rules(&p, 0) else {
+                return Ok(());
+            };
+            let skipped = r.warnings.contains(&Warning::ExactSkipped { level: 0 });
+            for rule in &r.rules {
+                proptest::prop_assert!(rule.exact.is_some() || skipped, "{:?}", p);
+            }
+            proptest::prop_assert_eq!(r.exact_mask().is_some(), r.rules.iter().all(|x| x.exact.is_some()));
+        }
+    }
+
+    #[test]
+    fn every_whole_inverse_power_is_rational() {
+        for k in 0..=16_u32 {
+            let w = Weight::Inverse {
+                power: f64::from(k),
+            };
+            assert_eq!(w.rational_power(), Some(k));
+            let r = curve_rules(&SchemeParams::default().with_weight(w), 0).expect("rules");
+            assert!(r.exact_mask().is_some() && r.warnings.is_empty(), "1/d^{k}");
+        }
+        assert_eq!(Weight::Inverse { power: 2.5 }.rational_power(), None);
+        assert_eq!(Weight::Uniform.rational_power(), Some(0));
+    }
+
+    #[test]
     fn degree_too_high_is_refused_with_the_reason() {
         let p = SchemeParams::default().with_degree(4);
         let e = Scheme::new(p)

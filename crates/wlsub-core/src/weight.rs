@@ -94,6 +94,9 @@ pub enum WeightValue {
 /// Distances below this are treated as zero (the evaluation point is the node).
 pub const ZERO_DISTANCE: f64 = 1e-12;
 
+/// The largest power of the inverse distance weight `1/d^power`.
+pub const MAX_INVERSE_POWER: f64 = 16.0;
+
 impl Weight {
     /// The default weight of each kind, by its command-line name.
     pub fn kinds() -> &'static [&'static str] {
@@ -148,11 +151,16 @@ impl Weight {
         }
     }
 
-    /// Whether rules with this weight are rational numbers that can be computed exactly.
+    /// Whether rules with this weight are rational numbers that can be computed exactly: the
+    /// power `k` of a weight `1/d^k` (0 for the uniform weight), for every whole power the
+    /// weight accepts (up to [`MAX_INVERSE_POWER`]). How large the fractions may grow is bounded
+    /// by the exact solve ([`crate::exact`]), which skips them with a warning past its budget.
     pub fn rational_power(&self) -> Option<u32> {
         match self {
             Weight::Uniform => Some(0),
-            Weight::Inverse { power } if power.fract() == 0.0 && (0.0..=8.0).contains(power) => {
+            Weight::Inverse { power }
+                if power.fract() == 0.0 && (0.0..=MAX_INVERSE_POWER).contains(power) =>
+            {
                 Some(*power as u32)
             }
             _ => None,
@@ -170,7 +178,7 @@ impl Weight {
         };
         let ok = value.is_finite()
             && match self {
-                Weight::Inverse { .. } => (0.0..=16.0).contains(&value),
+                Weight::Inverse { .. } => (0.0..=MAX_INVERSE_POWER).contains(&value),
                 _ => value > 0.0,
             };
         if ok {

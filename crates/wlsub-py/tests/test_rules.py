@@ -35,6 +35,22 @@ def test_inverse_distance_nu2_2_7():
     np.testing.assert_allclose(weights[0], np.array([72, 147, 378, 63, 28]) / 688, rtol=1e-15)
 
 
+def test_whole_inverse_powers_are_exact():
+    # 1/d^9, ν = 1, line fit: the normal equations solved in fractions.
+    s = wlsub.Scheme(weight="inverse:9")
+    assert s.exact_rules() == [
+        (F(-1, 4), [F(651045, 2630416), F(992965, 1315208), F(-6559, 2630416)]),
+        (F(1, 4), [F(-6559, 2630416), F(992965, 1315208), F(651045, 2630416)]),
+    ]
+    assert s.warnings() == []
+    for k in range(17):
+        for nu in (1, 4, 12):
+            s = wlsub.Scheme(weight=f"inverse:{k}", nu=nu, degree=2)
+            exact = all(r is not None for _, r in s.exact_rules())
+            skipped = any("exact fractions were skipped" in w for w in s.warnings())
+            assert exact or skipped, (k, nu)
+
+
 def test_exponential_decimals_2_8():
     # The paper's ten printed digits are good to about 1e-8 (they sum to 0.9999999997).
     (_, r0), (_, r1) = wlsub.Scheme(weight="exponential:100").rules()

@@ -623,6 +623,47 @@ fn analyze_warns_where_floating_point_cannot_decide() {
 }
 
 #[test]
+fn whole_inverse_powers_have_exact_rules() {
+    // The rules of 1/d^9, ν = 1, line fit, solved exactly (Python's `fractions`).
+    let v = json(&["mask", "--weight", "inverse:9", "--json"]);
+    assert_eq!(
+        v["rules"][0]["exact"],
+        serde_json::json!(["651045/2630416", "992965/1315208", "-6559/2630416"])
+    );
+    assert_eq!(
+        v["rules"][1]["exact"],
+        serde_json::json!(["-6559/2630416", "992965/1315208", "651045/2630416"])
+    );
+    assert_eq!(v["warnings"], serde_json::json!([]));
+    let o = wlsub(&["mask", "--weight", "inverse:9"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("1/2630416 (651045 f[i-1] + 1985930 f[i] - 6559 f[i+1])"),
+        "{}",
+        stdout(&o)
+    );
+    // Every whole power up to 16 is exact or says why not.
+    for k in 10..=16 {
+        for nu in ["1", "3", "12"] {
+            let weight = format!("inverse:{k}");
+            let v = json(&[
+                "mask", "--weight", &weight, "--nu", nu, "--degree", "2", "--json",
+            ]);
+            let exact = v["rules"]
+                .as_array()
+                .expect("rules")
+                .iter()
+                .all(|r| !r["exact"].is_null());
+            let skipped = v["warnings"].as_array().expect("warnings").iter().any(|w| {
+                w.as_str()
+                    .is_some_and(|w| w.contains("exact fractions were skipped"))
+            });
+            assert!(exact || skipped, "{weight}, ν = {nu}: {v}");
+        }
+    }
+}
+
+#[test]
 fn analyze_text_and_errors() {
     let o = wlsub(&["analyze", "--weight", "inverse"]);
     assert!(o.status.success(), "{}", stderr(&o));
