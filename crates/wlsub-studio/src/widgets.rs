@@ -293,17 +293,9 @@ impl TypedCount {
             // A typed number is taken whole, on Return or leaving the field: "20" typed at a
             // person's pace was applied as 2 first (a valid count), then refused as 20.
             .update_while_editing(false)
-            .custom_parser(move |text| {
-                // What egui's own parser reads: blanks dropped, U+2212 as a minus.
-                let text: String = text
-                    .chars()
-                    .filter(|c| !c.is_whitespace())
-                    .map(|c| if c == '\u{2212}' { '-' } else { c })
-                    .collect();
-                let typed: f64 = text.parse().ok()?;
-                if typed.fract() == 0.0 && (min..=max).contains(&typed) {
-                    Some(typed)
-                } else {
+            .custom_parser(move |text| match parse_count(text, min, max)? {
+                Ok(count) => Some(count),
+                Err(typed) => {
                     self.0.set(Some(Refused {
                         name,
                         min,
@@ -333,6 +325,23 @@ impl TypedCount {
             format!("{name} must be at most {max}, got {typed}")
         })
     }
+}
+
+/// What a count field makes of `text`: `None` if it is no number (the field keeps its value
+/// silently, as egui's own fields do), else the count if it is whole and in `min..=max`, or the
+/// number to refuse. Read as egui reads numbers: blanks dropped, U+2212 as a minus.
+fn parse_count(text: &str, min: f64, max: f64) -> Option<Result<f64, f64>> {
+    let text: String = text
+        .chars()
+        .filter(|c| !c.is_whitespace())
+        .map(|c| if c == '\u{2212}' { '-' } else { c })
+        .collect();
+    let typed: f64 = text.parse().ok()?;
+    Some(if typed.fract() == 0.0 && (min..=max).contains(&typed) {
+        Ok(typed)
+    } else {
+        Err(typed)
+    })
 }
 
 /// How many levels, from the first, are refit robustly (1 to `max`); true if it changed.
@@ -458,6 +467,34 @@ mod tests {
         assert_eq!(super::count(1, "point", "points"), "1 point");
         assert_eq!(super::count(0, "face", "faces"), "0 faces");
         assert_eq!(super::count(8, "vertex", "vertices"), "8 vertices");
+    }
+
+    proptest::proptest! {
+        /// Any text in a count field is nothing, a whole count in range, or a number refused
+        /// with a message that names it: never a count outside the range, never a panic.
+        #[test]
+        fn count_fields_take_whole_counts_in_range_and_refuse_the_rest(
+            text in proptest::prop_oneof![
+                proptest::string::string_regex("[ \u{2212}+-]?[0-9]{0,25}(\\.[0-9]{0,4})?(e[+-]?[0-9]{1,3})?").expect("regex"),
+                proptest::prelude::any::<String>(),
+            ],
+            (min, span) in (0u32..5, 0u32..40),
+        ) {
+            let (min, max) = (f64::from(min), f64::from(min + span));
+            match super::parse_count(&text, min, max) {
+                None => {}
+                Some(Ok(count)) => {
+                    proptest::prop_assert!(count.fract() == 0.0 && count >= min && count <= max);
+                }
+                Some(Err(typed)) => {
+                    proptest::prop_assert!(typed.fract() != 0.0 || typed < min || typed > max || typed.is_nan());
+                    let field = super::TypedCount::default();
+                    field.0.set(Some(super::Refused { name: "ν", min, max, typed }));
+                    let message = field.message().expect("a message");
+                    proptest::prop_assert!(message.starts_with("ν "), "{}", message);
+                }
+            }
+        }
     }
 
     #[test]
