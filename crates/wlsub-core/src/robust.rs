@@ -267,7 +267,7 @@ pub fn robust_value<const D: usize>(
         _ => ROBUST_ITERATIONS,
     };
     let mut objective = f64::INFINITY;
-    let mut last_fit = None;
+    let mut last_residuals = None;
     for iteration in 0..iterations {
         // Fitted values at the nodes: the coefficients of the current fit, then V c.
         let coef_rows = match reweighted_fit(design, kernel, &residual_weights) {
@@ -287,22 +287,22 @@ pub fn robust_value<const D: usize>(
                 break;
             }
         };
-        let residuals = residual_norms(design, &coef_rows, data);
+        // Kept for the ℓ1 vertex after the loop.
+        let residuals = last_residuals.insert(residual_norms(design, &coef_rows, data));
         rule = (eval.transpose() * &coef_rows).iter().copied().collect();
-        last_fit = Some(coef_rows);
         let scale = median(&mut residuals.clone());
         if scale <= ZERO_SCALE * spread {
             break;
         }
         if mode == Robust::L1 {
-            let now = weighted_sum(kernel, &residuals);
+            let now = weighted_sum(kernel, residuals);
             let settled = objective - now <= L1_SETTLED * now;
             objective = objective.min(now);
             if settled {
                 break;
             }
         }
-        for (w, e) in residual_weights.iter_mut().zip(&residuals) {
+        for (w, e) in residual_weights.iter_mut().zip(residuals.iter()) {
             *w = residual_weight(mode, *e, scale);
         }
     }
@@ -312,13 +312,8 @@ pub fn robust_value<const D: usize>(
     if asked == Robust::L1
         && mode == Robust::L1
         && !fell_back
-        && let Some(coef_rows) = &last_fit
-        && let Some(better) = l1_vertex(
-            design,
-            kernel,
-            data,
-            residual_norms(design, coef_rows, data),
-        )
+        && let Some(residuals) = last_residuals
+        && let Some(better) = l1_vertex(design, kernel, data, residuals)
     {
         rule = (eval.transpose() * &better).iter().copied().collect();
     }
