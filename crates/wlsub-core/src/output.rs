@@ -8,6 +8,7 @@
 use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::{Mutex, MutexGuard, PoisonError};
 use std::time::Duration;
 
 use rayon::prelude::*;
@@ -498,6 +499,7 @@ where
         tmp.as_file().set_permissions(old.permissions())?;
     }
     remove_stale_temps(&dir, tmp.path());
+    let _live = LiveTemp::register(tmp.path());
     {
         let mut buffered = BufWriter::with_capacity(BUFFER_BYTES, tmp.as_file_mut());
         write(&mut buffered)?;
@@ -506,6 +508,42 @@ where
     tmp.as_file().sync_all()?;
     tmp.persist(path).map_err(|e| e.error)?;
     sync_dir(&dir)
+}
+
+/// The temporary files [`write_atomic`] is writing now, for [`remove_live_temps`].
+static LIVE_TEMPS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn live_temps() -> MutexGuard<'static, Vec<PathBuf>> {
+    LIVE_TEMPS.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// A temporary file listed in [`LIVE_TEMPS`] while it lives (until it is renamed into place
+/// or dropped).
+struct LiveTemp(PathBuf);
+
+impl LiveTemp {
+    fn register(path: &Path) -> Self {
+        live_temps().push(path.to_path_buf());
+        LiveTemp(path.to_path_buf())
+    }
+}
+
+impl Drop for LiveTemp {
+    fn drop(&mut self) {
+        let mut live = live_temps();
+        if let Some(i) = live.iter().position(|p| *p == self.0) {
+            live.swap_remove(i);
+        }
+    }
+}
+
+/// Removes the temporary files that [`write_atomic`] calls are writing at this moment and
+/// returns how many it removed: what a process about to end on a signal (Ctrl-C) calls, since
+/// ending skips the destructors that would remove them. The files being replaced are
+/// untouched; a write that has already put its file in place has nothing left to remove.
+pub fn remove_live_temps() -> usize {
+    let live = std::mem::take(&mut *live_temps());
+    live.iter().filter(|p| fs::remove_file(p).is_ok()).count()
 }
 
 /// Symbolic links followed from `path` to what they lead to (which need not exist yet), as

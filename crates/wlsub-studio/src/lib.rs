@@ -156,6 +156,7 @@ fn end_on_signals(app: &StudioApp, ctx: &egui::Context) {
                 flag.store(true, std::sync::atomic::Ordering::Relaxed);
                 ctx.request_repaint();
                 std::thread::sleep(std::time::Duration::from_secs(5));
+                wlsub_core::output::remove_live_temps();
                 std::process::exit(128 + signal);
             }
         });

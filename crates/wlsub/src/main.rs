@@ -325,6 +325,33 @@ fn start_thread_pool() -> anyhow::Result<()> {
     anyhow::bail!("cannot start the worker threads (a process or memory limit is too low)")
 }
 
+/// Ctrl-C, `SIGTERM` or `SIGHUP` during a headless command removes the temporary file of the
+/// write in progress, if any (the file it would have replaced stays as it was), and ends the
+/// process as the signal does, which skips the destructors that would have removed it.
+#[cfg(unix)]
+fn clean_up_on_signals() {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGTERM, SIGHUP, SIGINT]) else {
+        return;
+    };
+    let spawned = std::thread::Builder::new()
+        .name("wlsub signals".to_owned())
+        .spawn(move || {
+            if let Some(signal) = signals.forever().next() {
+                wlsub_core::output::remove_live_temps();
+                // Ended by the signal, as the shell expects (a loop stops on Ctrl-C).
+                let _ = signal_hook::low_level::emulate_default_handler(signal);
+                std::process::exit(128 + signal);
+            }
+        });
+    if spawned.is_err() {
+        eprintln!("wlsub: no thread for termination signals; they end the run at once");
+    }
+}
+
+#[cfg(not(unix))]
+fn clean_up_on_signals() {}
+
 fn main() -> ExitCode {
     if let Err(e) = start_thread_pool() {
         eprintln!("error: {e}");
@@ -346,6 +373,9 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    if cli.command.is_some() {
+        clean_up_on_signals();
+    }
     let result = match cli.command {
         Some(Command::Mask {
             scheme,

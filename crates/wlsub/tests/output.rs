@@ -600,6 +600,58 @@ fn a_run_killed_mid_write_leaves_the_old_file_and_the_next_run_cleans_up() {
     );
 }
 
+/// Ctrl-C or a `kill` (`SIGTERM`, `SIGHUP`) while a run writes its output: the old file is
+/// left as it was, no temporary file is left behind, and the run ends as killed by the signal.
+#[cfg(unix)]
+#[test]
+fn an_interrupted_write_leaves_the_old_file_and_no_temporary_file() {
+    use std::os::unix::process::ExitStatusExt;
+    let dir = tempfile::tempdir().expect("dir");
+    let input = dir.path().join("big.csv");
+    let text: String = (0..20_000)
+        .map(|i| format!("{},{}\n", i, (i as f64 * 0.37).sin()))
+        .collect();
+    std::fs::write(&input, text).expect("input");
+    let out = dir.path().join("out.csv");
+    for (name, number) in [("INT", 2), ("TERM", 15), ("HUP", 1)] {
+        std::fs::write(&out, "old content\n").expect("old");
+        let mut child = Command::new(env!("CARGO_BIN_EXE_wlsub"))
+            .args(["refine", s(&input), "-o", s(&out), "--levels", "8"])
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("spawn");
+        let start = Instant::now();
+        let mut writing = false;
+        while start.elapsed() < Duration::from_secs(120) {
+            if temps(dir.path())
+                .iter()
+                .any(|t| std::fs::metadata(t).is_ok_and(|m| m.len() > 1 << 20))
+            {
+                writing = true;
+                break;
+            }
+            if child.try_wait().expect("wait").is_some() {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        let sent = Command::new("kill")
+            .args([format!("-{name}"), child.id().to_string()])
+            .status()
+            .expect("kill");
+        assert!(sent.success());
+        let status = child.wait().expect("wait");
+        assert!(writing, "SIG{name} came while the run wrote its output");
+        assert_eq!(status.signal(), Some(number), "SIG{name}: {status:?}");
+        assert_eq!(
+            std::fs::read_to_string(&out).expect("old file"),
+            "old content\n",
+            "SIG{name}"
+        );
+        assert_eq!(temps(dir.path()), Vec::<PathBuf>::new(), "SIG{name}");
+    }
+}
+
 /// `--start-level` plus `--levels` past the last level: one line, no output, for curves, nets
 /// and meshes (a range that ends on the last level refines).
 #[test]
