@@ -165,6 +165,16 @@ pub fn analyze(
     if let Some(note) = linear_note(scheme) {
         writeln!(out, "note: {note}")?;
     }
+    if scheme.params().curve.is_non_stationary() {
+        if level == default_analysis_level(scheme) {
+            writeln!(
+                out,
+                "level: {level} (the stationary limit: cos(d/2^k) = 1 there; --level K for level K's rules)"
+            )?;
+        } else {
+            writeln!(out, "level: {level} (the rules of level {level})")?;
+        }
+    }
     writeln!(
         out,
         "local subdivision matrix around a {n}-gon: {0}×{0}",
@@ -206,6 +216,9 @@ pub fn mask(scheme: &MeshScheme, n: Option<usize>, level: u32, json_out: bool) -
     writeln!(out, "scheme: {}", scheme.params().describe())?;
     if let Some(note) = linear_note(scheme) {
         writeln!(out, "note: {note}")?;
+    }
+    if scheme.params().curve.is_non_stationary() {
+        writeln!(out, "level: {level} (the rules of level {level})")?;
     }
     writeln!(
         out,

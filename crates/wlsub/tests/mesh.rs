@@ -621,3 +621,69 @@ fn format_obj_writes_a_mesh_under_any_name() {
         stderr(&o)
     );
 }
+
+/// A non-stationary scheme's mesh analysis and mask say which level's rules they are of: by
+/// default the analysis is of the stationary limit (level 64), and `--level K` of level K,
+/// whose eigenvalues differ from the limit's.
+#[test]
+fn non_stationary_mesh_reports_name_their_level() {
+    let text = |args: &[&str]| {
+        let o = wlsub(args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        String::from_utf8(o.stdout).expect("utf-8")
+    };
+    let limit = text(&[
+        "analyze",
+        "--mesh",
+        "--face-sides",
+        "5",
+        "--weight",
+        "cosine",
+    ]);
+    assert!(limit.contains("level: 64 (the stationary limit"), "{limit}");
+    let early = text(&[
+        "analyze",
+        "--mesh",
+        "--face-sides",
+        "5",
+        "--weight",
+        "cosine",
+        "--level",
+        "1",
+    ]);
+    assert!(early.contains("level: 1 (the rules of level 1)"), "{early}");
+    let lambda1 = |t: &str| {
+        t.lines()
+            .find_map(|l| l.trim().strip_prefix("λ1 = "))
+            .and_then(|x| x.parse::<f64>().ok())
+            .expect("λ1")
+    };
+    assert!(lambda1(&early) != lambda1(&limit), "{early}\n{limit}");
+    let v = json(&[
+        "analyze",
+        "--mesh",
+        "--face-sides",
+        "5",
+        "--weight",
+        "cosine",
+        "--level",
+        "1",
+        "--json",
+    ]);
+    assert_eq!(v["level"], 1);
+    assert!((v["eigenvalues"][1].as_f64().expect("λ1") - lambda1(&early)).abs() < 1e-11);
+    let mask = text(&[
+        "mask",
+        "--mesh",
+        "--face-sides",
+        "3",
+        "--weight",
+        "cosine",
+        "--level",
+        "2",
+    ]);
+    assert!(mask.contains("level: 2 (the rules of level 2)"), "{mask}");
+    // Stationary schemes have one set of rules and say nothing of levels.
+    let plain = text(&["analyze", "--mesh", "--face-sides", "5"]);
+    assert!(!plain.contains("level:"), "{plain}");
+}
