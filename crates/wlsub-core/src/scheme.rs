@@ -330,7 +330,8 @@ pub(crate) fn fit_error(failure: FitFailure, context: String) -> SchemeError {
                 };
                 format!(
                     "only {weighted} of the window's {nodes} points have a weight that is not \
-                     zero, fewer than {functions} (widen the weight, or lower the degree)"
+                     zero (past a weight's support, or too small for f64), fewer than {functions} \
+                     (widen the weight, or lower the degree)"
                 )
             } else {
                 format!(
