@@ -192,6 +192,62 @@ fn cosine_at_level_zero_warns_of_negative_weights() {
     assert!(curve_rules(&p, 3).expect("rules").warnings.is_empty());
 }
 
+/// With negative weights the rule solves the stationary equations of (2.2); whether that is
+/// the residual's minimum, a saddle or its maximum is the inertia of `VᵀWV`, computed here
+/// from its entries: `Σw` for degree 0, and the 2×2 `[Σw, Σwt; Σwt, Σwt²]` for lines.
+#[test]
+fn negative_weight_warnings_name_what_the_rule_is_to_the_residual() {
+    let inertia = |nu: i32, degree: usize, level: u32| {
+        // The first rule of an odd window evaluates at x = −1/4 about node 0.
+        let x = -0.25;
+        let w: Vec<(f64, f64)> = (-nu..=nu)
+            .map(|l| {
+                let t = f64::from(l);
+                (((x - t).abs() / 2f64.powi(level as i32)).cos(), t)
+            })
+            .collect();
+        let (s0, s1, s2) = w.iter().fold((0.0, 0.0, 0.0), |(a, b, c), &(w, t)| {
+            (a + w, b + w * t, c + w * t * t)
+        });
+        let (det, trace) = if degree == 0 {
+            (s0, s0)
+        } else {
+            (s0 * s2 - s1 * s1, s0 + s2)
+        };
+        match (det > 0.0, trace > 0.0, degree) {
+            (true, _, 0) | (true, true, _) => "unique minimum",
+            (false, _, 0) | (true, false, _) => "the maximum",
+            _ => "saddle point",
+        }
+    };
+    let mut kinds = Vec::new();
+    for (nu, degree, level) in [(2, 1, 0), (2, 0, 0), (3, 1, 1), (3, 1, 0)] {
+        let p = SchemeParams::default()
+            .with_weight(Weight::Cosine)
+            .with_nu(nu as usize)
+            .with_degree(degree);
+        let warnings: Vec<String> = curve_rules(&p, level)
+            .expect("rules")
+            .warnings
+            .iter()
+            .map(ToString::to_string)
+            .filter(|w| w.contains("negative"))
+            .collect();
+        let want = inertia(nu, degree, level);
+        assert_eq!(
+            warnings.len(),
+            1,
+            "ν = {nu}, p = {degree}, k = {level}: {warnings:?}"
+        );
+        assert!(warnings[0].contains(want), "{want}: {}", warnings[0]);
+        kinds.push(want);
+    }
+    // The cases cover all three.
+    for kind in ["unique minimum", "saddle point", "the maximum"] {
+        assert!(kinds.contains(&kind), "{kinds:?}");
+    }
+}
+
 #[test]
 fn classical_schemes_are_special_cases() {
     // Chaikin: even window, ν = 1, p = 1.

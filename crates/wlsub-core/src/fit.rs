@@ -15,6 +15,7 @@
 //!   the fit interpolate it.
 
 use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
 
 use crate::weight::WeightValue;
 
@@ -27,6 +28,34 @@ pub const MAX_CONDITION: f64 = 1e11;
 /// Conditioning beyond this is reported as a warning.
 pub const WARN_CONDITION: f64 = 1e7;
 
+/// What the fit is to the weighted residual `Σ wᵢ (fᵢ − p(xᵢ))²` when some weights are
+/// negative, by the signs of the eigenvalues of its Hessian `Vᵀ W V` (those of the small
+/// `M = Uᵀ S U`, which is congruent to it): with positive weights it is always the minimum.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stationary {
+    /// `Vᵀ W V` is positive definite: still the residual's unique minimum.
+    Minimum,
+    /// `Vᵀ W V` has eigenvalues of both signs: a saddle point, not a minimum.
+    Saddle,
+    /// `Vᵀ W V` is negative definite: the residual's maximum.
+    Maximum,
+}
+
+impl Stationary {
+    /// By the eigenvalues of a symmetric matrix, none of them zero.
+    fn of_eigenvalues(eigenvalues: &DVector<f64>) -> Self {
+        let positive = eigenvalues.iter().filter(|&&e| e > 0.0).count();
+        if positive == eigenvalues.len() {
+            Stationary::Minimum
+        } else if positive == 0 {
+            Stationary::Maximum
+        } else {
+            Stationary::Saddle
+        }
+    }
+}
+
 /// A fitted rule.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FitRule {
@@ -34,8 +63,8 @@ pub struct FitRule {
     pub weights: Vec<f64>,
     /// The condition number of the weighted design matrix (times that of `M` for negative weights).
     pub condition: f64,
-    /// Whether some weights were negative.
-    pub negative_weights: bool,
+    /// Where some weights were negative, what the rule is to the weighted residual.
+    pub negative_weights: Option<Stationary>,
     /// Whether some weights were infinite (the fit interpolates those nodes).
     pub singular_weights: bool,
 }
@@ -70,8 +99,8 @@ pub struct FitSolution {
     pub coef: DMatrix<f64>,
     /// See [`FitRule::condition`].
     pub condition: f64,
-    /// Whether some weights were negative.
-    pub negative_weights: bool,
+    /// See [`FitRule::negative_weights`].
+    pub negative_weights: Option<Stationary>,
     /// Whether some weights were infinite.
     pub singular_weights: bool,
 }
@@ -148,7 +177,7 @@ pub fn solve_rule_qr(
     Ok(FitRule {
         weights,
         condition,
-        negative_weights: false,
+        negative_weights: None,
         singular_weights: false,
     })
 }
@@ -188,9 +217,7 @@ pub fn solve_fit(
     }
     strata.sort_by_key(|s| std::cmp::Reverse(s.0));
 
-    let negative_weights = weights
-        .iter()
-        .any(|w| matches!(*w, WeightValue::Finite(v) if v < 0.0));
+    let mut negative_weights = None;
     let singular_weights = strata.first().is_some_and(|s| s.0 > 0);
 
     // c = C f + N z: the coefficients fixed so far and the directions still free.
@@ -269,6 +296,9 @@ pub fn solve_fit(
                 return Err(FitFailure::IndefiniteSingular);
             }
             condition *= mmax / mmin;
+            negative_weights = Some(Stationary::of_eigenvalues(
+                &mmat.clone().symmetric_eigenvalues(),
+            ));
             match mmat.lu().solve(&projected) {
                 Some(x) => x,
                 None => return Err(FitFailure::IndefiniteSingular),
@@ -413,6 +443,29 @@ mod tests {
         for (a, b) in r.weights.iter().zip(direct.iter()) {
             assert_relative_eq!(*a, *b, epsilon = 1e-12);
         }
-        assert!(r.negative_weights);
+        // Σw = 2.2, Σwx = 0.3, Σwx² = −0.3: VᵀWV has determinant −0.75, a saddle.
+        assert_eq!(r.negative_weights, Some(Stationary::Saddle));
+    }
+
+    #[test]
+    fn negative_weights_are_named_by_the_signs_of_the_normal_matrix() {
+        // Symmetric weights on −2…2 make VᵀWV = diag(Σw, Σwx²) for a line.
+        let v = line_design(&[-2.0, -1.0, 0.0, 1.0, 2.0]);
+        let eval = DVector::from_vec(vec![1.0, 0.25]);
+        for (wv, kind) in [
+            // Σw = 2.8, Σwx² = 1.2.
+            ([-0.1, 1.0, 1.0, 1.0, -0.1], Stationary::Minimum),
+            // Σw = 0.8, Σwx² = −3.6.
+            ([-0.5, 0.1, 1.6, 0.1, -0.5], Stationary::Saddle),
+            // Σw = −1.7, Σwx² = −7.8.
+            ([-1.0, 0.1, 0.1, 0.1, -1.0], Stationary::Maximum),
+        ] {
+            let w: Vec<WeightValue> = wv.iter().map(|&x| WeightValue::Finite(x)).collect();
+            let r = solve_rule(&v, &w, &eval).expect("fit");
+            assert_eq!(r.negative_weights, Some(kind), "{wv:?}");
+        }
+        let positive = [WeightValue::Finite(1.0); 5];
+        let r = solve_rule(&v, &positive, &eval).expect("fit");
+        assert_eq!(r.negative_weights, None);
     }
 }

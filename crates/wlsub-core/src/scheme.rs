@@ -18,7 +18,7 @@ use crate::basis::Basis;
 use crate::ends::Ends;
 use crate::error::SchemeError;
 use crate::exact::{self, Rational};
-use crate::fit::{self, FitFailure, FitRule};
+use crate::fit::{self, FitFailure, FitRule, Stationary};
 use crate::mask::{ExactMask, Mask};
 use crate::robust::{Robust, RobustStats};
 use crate::weight::{Weight, WeightValue};
@@ -159,11 +159,13 @@ impl SchemeParams {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Warning {
-    /// Some weights are negative (the cosine weight at coarse levels): the fit is a stationary
-    /// point of (2.2), not a minimum.
+    /// Some weights are negative (the cosine weight at coarse levels): the fit solves the
+    /// stationary equations of (2.2), which make its minimum, a saddle point or its maximum.
     NegativeWeights {
         /// The level.
         level: u32,
+        /// What the rule is to the weighted residual.
+        fit: Stationary,
     },
     /// The evaluation point is a node with infinite weight: the fit interpolates it.
     Interpolates {
@@ -188,10 +190,20 @@ pub enum Warning {
 impl fmt::Display for Warning {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Warning::NegativeWeights { level } => write!(
-                f,
-                "level {level}: some weights are negative; the rule is a stationary point of the weighted residual, not a least squares minimum"
-            ),
+            Warning::NegativeWeights { level, fit } => match fit {
+                Stationary::Minimum => write!(
+                    f,
+                    "level {level}: some weights are negative; the weighted residual still has a unique minimum (VᵀWV is positive definite), which the rule gives"
+                ),
+                Stationary::Saddle => write!(
+                    f,
+                    "level {level}: some weights are negative; the rule is a saddle point of the weighted residual (VᵀWV is indefinite), not a least squares minimum"
+                ),
+                Stationary::Maximum => write!(
+                    f,
+                    "level {level}: some weights are negative; the rule is the maximum of the weighted residual (VᵀWV is negative definite), not a least squares minimum"
+                ),
+            },
             Warning::Interpolates { level } => write!(
                 f,
                 "level {level}: an evaluation point is a node with infinite weight; the rule interpolates it (the limit of the weights)"
@@ -382,8 +394,8 @@ pub fn curve_rule(
             warnings.push(w);
         }
     };
-    if negative_weights {
-        push(Warning::NegativeWeights { level });
+    if let Some(fit) = negative_weights {
+        push(Warning::NegativeWeights { level, fit });
     }
     if singular_weights {
         push(Warning::Interpolates { level });

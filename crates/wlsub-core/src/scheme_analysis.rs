@@ -12,7 +12,7 @@ use thiserror::Error;
 use crate::analysis::{self, Analysis, AnalysisError, AnalysisOptions, NonStationaryReport};
 use crate::basis::Basis;
 use crate::error::SchemeError;
-use crate::scheme::{CurveRules, SchemeParams, curve_rules};
+use crate::scheme::{CurveRules, SchemeParams, Warning, curve_rules};
 
 /// The level whose rules stand for the stationary limit of a non-stationary scheme: `cos(d/2^k)`
 /// is 1 and `ω/b^k` is 0 to double precision there.
@@ -66,7 +66,15 @@ pub fn analyze_scheme(
         (false, None) => 0,
     };
     let rules = curve_rules(params, analysed)?;
-    let report = analyze_rules(&rules, &AnalysisOptions::default())?;
+    let mut report = analyze_rules(&rules, &AnalysisOptions::default())?;
+    // What the analysed rules are when weights are negative, as `mask` says it.
+    report.warnings.extend(
+        rules
+            .warnings
+            .iter()
+            .filter(|w| matches!(w, Warning::NegativeWeights { .. }))
+            .map(ToString::to_string),
+    );
     let distances = if non_stationary {
         let limit = curve_rules(params, LIMIT_LEVEL)?.mask;
         let masks = (0..DISTANCE_LEVELS)

@@ -286,8 +286,8 @@ pub fn total_rule(
             warnings.push(w);
         }
     };
-    if fitted.negative_weights {
-        push(Warning::NegativeWeights { level });
+    if let Some(fit) = fitted.negative_weights {
+        push(Warning::NegativeWeights { level, fit });
     }
     if fitted.singular_weights {
         push(Warning::Interpolates { level });

@@ -663,21 +663,7 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
         } else {
             refine_curve_output(args, &scheme, &table.points, &opts, format)?;
         }
-        // What `mask` says about the rules applied (a badly conditioned fit above all), once
-        // each.
-        let mut said = Vec::new();
-        for level in opts.start_level..opts.start_level.saturating_add(opts.levels) {
-            let Ok(rules) = scheme.rules(level) else {
-                break;
-            };
-            for w in &rules.warnings {
-                let text = w.to_string();
-                if !said.contains(&text) && said.len() < 8 {
-                    eprintln!("warning: {text}");
-                    said.push(text);
-                }
-            }
-        }
+        print_rule_warnings(&scheme, opts.start_level, opts.levels);
         let (windows, fallbacks) = scheme.robust_stats().take();
         if let Some(w) = wlsub_core::robust::fallback_warning(windows, fallbacks) {
             eprintln!("warning: {w}");
@@ -685,6 +671,24 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
     }
     report_peak();
     Ok(())
+}
+
+/// What `mask` says about the rules of the levels `start…start + levels − 1` (a badly
+/// conditioned fit, negative weights), on stderr, once each and at most eight.
+pub fn print_rule_warnings(scheme: &Scheme, start: u32, levels: u32) {
+    let mut said = Vec::new();
+    for level in start..start.saturating_add(levels) {
+        let Ok(rules) = scheme.rules(level) else {
+            break;
+        };
+        for w in &rules.warnings {
+            let text = w.to_string();
+            if !said.contains(&text) && said.len() < 8 {
+                eprintln!("warning: {text}");
+                said.push(text);
+            }
+        }
+    }
 }
 
 /// Prints the peak resident memory on stderr when [`REPORT_PEAK_VAR`] is set.
@@ -831,13 +835,16 @@ pub fn analyze(
         report.holder[1],
         if report.jsr_exact { " (exact)" } else { "" }
     )?;
-    writeln!(
-        out,
-        "continuity: {}",
-        report
-            .continuity
-            .map_or("convergence not proven".to_owned(), |k| format!("C^{k}"))
-    )?;
+    let continuity = match report.continuity {
+        Some(k) => format!("C^{k}"),
+        // Hölder exponents below 0 mean a joint spectral radius of the difference rules above 1.
+        None if report.holder[1] < 0.0 => {
+            "none: the Hölder exponent is below 0, so the scheme does not converge to a continuous limit"
+                .to_owned()
+        }
+        None => "convergence not proven".to_owned(),
+    };
+    writeln!(out, "continuity: {continuity}")?;
     writeln!(
         out,
         "support of the basic limit function: [{}, {}]",

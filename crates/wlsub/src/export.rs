@@ -221,6 +221,13 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     // Written, not printed: a closed or full stdout is an error to report, not a panic.
     use std::io::Write;
     writeln!(std::io::stdout().lock(), "{summary}")?;
+    // What `refine` says of the rules it applied, for the curve's scheme.
+    if let ExportTarget::Curve { scheme, .. } = target
+        && let Some(s) = doc.schemes.get(scheme)
+        && let Ok(rules) = wlsub_core::Scheme::new(s.params.clone())
+    {
+        crate::commands::print_rule_warnings(&rules, s.start_level, s.levels);
+    }
     Ok(())
 }
 

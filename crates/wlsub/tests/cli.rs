@@ -795,6 +795,40 @@ fn analyze_text_and_errors() {
     assert!(stderr(&o).contains("trig:OMEGA"));
 }
 
+/// The cosine scheme's level 0 at ν = 3 has weights down to cos(3.25) < 0 and a difference
+/// scheme that expands: the analysis says its rules are the residual's maximum, and that a
+/// Hölder exponent below 0 rules convergence out, in text and JSON.
+#[test]
+fn analyze_says_what_negative_weights_make_and_when_a_scheme_diverges() {
+    let args = ["analyze", "--weight", "cosine", "--nu", "3", "--level", "0"];
+    let o = wlsub(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(
+        text.contains("warning: level 0: some weights are negative; the rule is the maximum"),
+        "{text}"
+    );
+    assert!(
+        text.contains("continuity: none: the Hölder exponent is below 0"),
+        "{text}"
+    );
+    let mut with_json = args.to_vec();
+    with_json.push("--json");
+    let v = json(&with_json);
+    assert!(v["holder"][1].as_f64().expect("upper bound") < 0.0, "{v}");
+    assert!(
+        v["warnings"]
+            .as_array()
+            .expect("warnings")
+            .iter()
+            .any(|w| w.as_str().is_some_and(|w| w.contains("negative"))),
+        "{v}"
+    );
+    // Stationary LS has no such warning.
+    let plain = json(&["analyze", "--json"]);
+    assert_eq!(plain["warnings"], serde_json::json!([]));
+}
+
 #[test]
 fn noise_benchmark_prints_its_table() {
     let v = json(&["noise", "--draws", "2", "--json"]);

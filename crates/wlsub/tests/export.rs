@@ -654,3 +654,28 @@ fn default_names_of_two_schemes_are_two_files() {
         "torus-WLS-inverse.obj"
     );
 }
+
+/// An export says what `refine` says of the rules it applies: the cosine preset's level 0 has
+/// negative weights.
+#[test]
+fn export_warns_of_its_rules_as_refine_does() {
+    let dir = TempDir::new("export-warnings");
+    let out = dir.0.join("cosine.csv");
+    let o = wlsub(&["export", "--preset", "fig4-nonstationary", "-o", s(&out)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("warning: level 0: some weights are negative"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(out.is_file());
+    let o = wlsub(&[
+        "export",
+        "--preset",
+        "default",
+        "-o",
+        s(&dir.0.join("ls.csv")),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stderr(&o), "");
+}
