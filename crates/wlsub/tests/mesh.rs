@@ -687,3 +687,48 @@ fn non_stationary_mesh_reports_name_their_level() {
     let plain = text(&["analyze", "--mesh", "--face-sides", "5"]);
     assert!(!plain.contains("level:"), "{plain}");
 }
+
+/// The signed volume of an OBJ's faces as a reader fans them, from each face's first corner.
+fn fan_volume(obj: &Obj) -> f64 {
+    let det = |a: [f64; 3], b: [f64; 3], c: [f64; 3]| {
+        a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+            + a[2] * (b[0] * c[1] - b[1] * c[0])
+    };
+    obj.f
+        .iter()
+        .flat_map(|f| (1..f.len() - 1).map(move |k| (f[0], f[k], f[k + 1])))
+        .map(|(a, b, c)| det(obj.v[a], obj.v[b], obj.v[c]) / 6.0)
+        .sum()
+}
+
+/// A closed surface faces out as a reader triangulates it, even where its faces are far from
+/// planar (the tetrahedron at level 2 of a wide quadratic fit, whose volume depends on the
+/// triangulation): a face turned over keeps its first corner, so its fan is the one the
+/// orientation was decided on, reversed.
+#[test]
+fn closed_meshes_face_out_as_readers_fan_their_faces() {
+    let dir = TempDir::new("mesh-fan-orientation");
+    let tetra = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../assets/meshes/tetrahedron.obj");
+    let wide = ["--window", "even", "--nu", "2", "--degree", "2"];
+    for levels in ["1", "2", "3"] {
+        let out = dir.path(&format!("tetra-{levels}.obj"));
+        let mut args = vec!["refine", s(&tetra), "-o", s(&out), "--levels", levels];
+        args.extend(wide);
+        let o = wlsub(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let obj = read_obj(&out);
+        let volume = fan_volume(&obj);
+        assert!(volume > 0.0, "level {levels}: volume {volume}");
+        let flipped = dir.path(&format!("tetra-{levels}-in.obj"));
+        args[3] = s(&flipped);
+        args.push("--flip-normals");
+        let o = wlsub(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let inward = fan_volume(&read_obj(&flipped));
+        assert!(
+            (inward + volume).abs() <= 1e-12 * volume.abs(),
+            "{inward} {volume}"
+        );
+    }
+}

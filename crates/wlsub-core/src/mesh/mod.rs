@@ -442,7 +442,9 @@ impl PolyMesh {
             let r = self.face_range(f);
             let face = &mut self.corners[r];
             if which(face) {
-                face.reverse();
+                // The first corner stays first: the fan from it, which the orientation was
+                // decided on and which most readers triangulate by, is turned over as it is.
+                face[1..].reverse();
             }
         }
         // Built again when next asked for.
