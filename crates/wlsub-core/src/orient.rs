@@ -3,8 +3,9 @@
 //!
 //! A [`SurfaceMesh`]'s quads run `p(r,c) → p(r+1,c) → p(r+1,c+1) → p(r,c+1)`, counter-clockwise
 //! seen from the side `∂u × ∂v` points to, which is the side its normals point to. [`flip`]
-//! reverses the column order of every row (so `∂v` changes sign) and negates the normals, so
-//! winding and normals turn over together.
+//! reverses the winding of every quad from the same first corner ([`SurfaceMesh::reversed`])
+//! and negates the normals, so winding and normals turn over together while the positions stay
+//! in grid order (point `(r, c)` is `positions[r · cols + c]` in every file).
 //!
 //! The rule [`orient`] applies, with `A_t` the vector area `½ (b − a) × (c − a)` of triangle `t`
 //! and `x_t` its centroid:
@@ -16,7 +17,7 @@
 //!   `N_z` below `10⁻⁹ |N|` (a vertical sheet) takes the largest component of `N` positive
 //!   instead.
 
-use crate::output::grid_quads;
+use crate::output::surface_quads;
 use crate::surface::SurfaceMesh;
 use crate::vec3::{cross, dot, sub};
 
@@ -39,7 +40,7 @@ fn corners<'a>(
 /// triangles to be oriented.
 fn grid_corners(mesh: &SurfaceMesh) -> impl Iterator<Item = [[f64; 3]; 3]> + Clone + '_ {
     let p = &mesh.positions;
-    grid_quads(mesh.rows, mesh.cols, mesh.wrap_u, mesh.wrap_v)
+    surface_quads(mesh)
         .filter(move |q| q.iter().all(|&i| i < p.len()))
         .flat_map(move |q| [[p[q[0]], p[q[1]], p[q[2]]], [p[q[0]], p[q[2]], p[q[3]]]])
 }
@@ -109,16 +110,10 @@ fn centroid_flux_of(corners: impl Iterator<Item = [[f64; 3]; 3]> + Clone) -> f64
         .sum()
 }
 
-/// Turns the mesh over: reverses the column order of every row and negates the normals, so the
-/// face winding and the normals both flip.
+/// Turns the mesh over: reverses the winding of its quads ([`SurfaceMesh::reversed`]) and
+/// negates the normals, so the face winding and the normals both flip; the positions stay.
 pub fn flip(mesh: &mut SurfaceMesh) {
-    let cols = mesh.cols.max(1);
-    for row in mesh.positions.chunks_mut(cols) {
-        row.reverse();
-    }
-    for row in mesh.normals.chunks_mut(cols) {
-        row.reverse();
-    }
+    mesh.reversed = !mesh.reversed;
     for n in &mut mesh.normals {
         *n = n.map(|x| -x);
     }

@@ -202,6 +202,19 @@ pub fn grid_quads(
     (0..count).map(quad)
 }
 
+/// The quads of a refined surface as [`SurfaceMesh::quads`] gives them (wound the other way
+/// where it is [`SurfaceMesh::reversed`]), one at a time.
+pub fn surface_quads(mesh: &SurfaceMesh) -> impl ExactSizeIterator<Item = [usize; 4]> + Clone {
+    let reversed = mesh.reversed;
+    grid_quads(mesh.rows, mesh.cols, mesh.wrap_u, mesh.wrap_v).map(move |q| {
+        if reversed {
+            [q[0], q[3], q[2], q[1]]
+        } else {
+            q
+        }
+    })
+}
+
 /// The number of quads of a `rows × cols` grid and quad `k` of [`grid_quads`].
 fn grid_quad(
     rows: usize,
@@ -237,8 +250,10 @@ pub fn write_surface_obj<W: Write>(
     write_vectors(&mut w, "v", &mesh.positions)?;
     write_vectors(&mut w, "vn", &mesh.normals)?;
     let (count, quad) = grid_quad(mesh.rows, mesh.cols, mesh.wrap_u, mesh.wrap_v);
+    let reversed = mesh.reversed;
     write_lines(&mut w, count, |k, buf| {
         let [a, b, c, d] = quad(k).map(|i| i + first_vertex);
+        let [b, d] = if reversed { [d, b] } else { [b, d] };
         writeln!(buf, "f {a}//{a} {b}//{b} {c}//{c} {d}//{d}")
     })
 }
@@ -328,8 +343,7 @@ struct JsonQuads<'a>(&'a SurfaceMesh);
 
 impl Serialize for JsonQuads<'_> {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let m = self.0;
-        s.collect_seq(grid_quads(m.rows, m.cols, m.wrap_u, m.wrap_v))
+        s.collect_seq(surface_quads(self.0))
     }
 }
 

@@ -481,6 +481,10 @@ pub struct SurfaceMesh {
     pub positions: Vec<[f64; 3]>,
     /// Unit normals, one per position.
     pub normals: Vec<[f64; 3]>,
+    /// The quads wind the other way, `[p(r,c), p(r,c+1), p(r+1,c+1), p(r+1,c)]`, and the
+    /// normals are `−(∂u × ∂v)`: a mesh turned over by [`crate::orient::flip`], its positions
+    /// still in grid order.
+    pub reversed: bool,
 }
 
 impl SurfaceMesh {
@@ -500,10 +504,12 @@ impl SurfaceMesh {
             wrap_v,
             positions,
             normals,
+            reversed: false,
         }
     }
 
-    /// The quads `[p(r,c), p(r+1,c), p(r+1,c+1), p(r,c+1)]`, counter-clockwise about the normal.
+    /// The quads `[p(r,c), p(r+1,c), p(r+1,c+1), p(r,c+1)]` (the other way round, from the same
+    /// first corner, where [`SurfaceMesh::reversed`]), counter-clockwise about the normal.
     pub fn quads(&self) -> Vec<[u32; 4]> {
         let (r_cells, c_cells) = (
             if self.wrap_u {
@@ -521,7 +527,12 @@ impl SurfaceMesh {
         let mut quads = Vec::with_capacity(r_cells * c_cells);
         for r in 0..r_cells {
             for c in 0..c_cells {
-                quads.push([idx(r, c), idx(r + 1, c), idx(r + 1, c + 1), idx(r, c + 1)]);
+                let q = [idx(r, c), idx(r + 1, c), idx(r + 1, c + 1), idx(r, c + 1)];
+                quads.push(if self.reversed {
+                    [q[0], q[3], q[2], q[1]]
+                } else {
+                    q
+                });
             }
         }
         quads
@@ -785,6 +796,7 @@ pub fn refine_surface(
         wrap_v: net.wrap_v,
         positions: grid.points,
         normals,
+        reversed: false,
     })
 }
 

@@ -268,8 +268,9 @@ fn shape_to_write(array: &Bound<'_, PyArrayDyn<f64>>, wrap: Wrap) -> PyResult<Sh
 /// polyline ``l``, back to the first vertex if ``closed``. An ``(R, C, 3)`` array (as
 /// ``refine_net`` returns) is a surface: vertices, unit normals and quads ``f v//vn``, closed
 /// along ``wrap`` (``"none"``, ``"u"``, ``"v"``, ``"uv"``), oriented as ``wlsub refine`` writes
-/// it (closed surfaces and tubes outward, open sheets up; its rows' vertices in reverse order
-/// where that turns it), then turned over once more if ``flip_normals``.
+/// it (closed surfaces and tubes outward, open sheets up; the vertices stay in grid order,
+/// ``points[r, c]`` the ``r·C + c + 1``-th, and the faces wind the other way where that turns
+/// it), then turned over once more if ``flip_normals``.
 #[pyfunction]
 #[pyo3(signature = (path, points, closed = false, wrap = "none", flip_normals = false))]
 fn write_obj(

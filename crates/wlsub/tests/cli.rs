@@ -338,6 +338,31 @@ fn surfaces_written_as_json_face_out_as_obj_does_and_flip_with_it() {
         .collect();
     assert_eq!(obj_normals.len(), json_normals.len());
     assert_eq!(obj_normals, json_normals);
+    // The positions stay in grid order, though the orientation turned this torus over: point
+    // (r, c) of the refined net is positions[r·cols + c] in the JSON and the OBJ, as in the CSV.
+    let grid_csv = dir.path("grid.csv");
+    refine(&grid_csv, &[]);
+    let grid: Vec<f64> = std::fs::read_to_string(&grid_csv)
+        .expect("csv")
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .flat_map(|l| l.split(',').map(|x| x.parse::<f64>().expect("number")))
+        .collect();
+    let json_points: Vec<f64> = read(&json)["positions"]
+        .as_array()
+        .expect("positions")
+        .iter()
+        .flat_map(floats)
+        .collect();
+    let obj_points: Vec<f64> = std::fs::read_to_string(&obj)
+        .expect("obj")
+        .lines()
+        .filter_map(|l| l.strip_prefix("v "))
+        .flat_map(|l| l.split(' ').map(|x| x.parse::<f64>().expect("number")))
+        .collect();
+    assert_eq!(grid.len(), 32 * 48 * 3);
+    assert_eq!(json_points, grid);
+    assert_eq!(obj_points, grid);
     // CSV has no normals to turn over.
     let csv_out = dir.path("t.csv");
     let o = wlsub(&[

@@ -179,6 +179,7 @@ impl SurfaceRefinement {
             wrap_v: f.wrap_v,
             positions: f.points.clone(),
             normals: self.normals.clone(),
+            reversed: false,
         }
     }
 

@@ -150,6 +150,7 @@ impl SurfaceResult {
             wrap_v: f.wrap_v,
             positions: Vec::new(),
             normals: Vec::new(),
+            reversed: false,
         };
         let positions = to_f32(&f.points);
         let normals = to_f32(drawn.normals());
