@@ -416,22 +416,56 @@ fn the_need_of_a_mesh_refinement_bounds_its_peak() {
 
 /// A polyline in a mesh file is refused at its line: tobj reads `l` as a face, so a curve
 /// came out a refined polygon (three points and `l 1 2 3` made a triangle, status 0).
+/// Polylines and points are left out of a mesh with the vertices only they use: a surface
+/// exported with its control net (an `o control_net` of `l` lines) refines again, to what the
+/// surface alone refines to; a file of polylines alone has no faces.
 #[test]
-fn polylines_in_a_mesh_file_are_refused_at_their_line() {
-    let dir = std::env::temp_dir().join(format!("wlsub-polyline-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("dir");
-    let input = dir.join("lines.obj");
-    std::fs::write(&input, "v 0 0 0\nv 1 0 0\nv 1 1 0\nl 1 2 3\n").expect("input");
-    let out = dir.join("out.obj");
-    let o = common::wlsub(&["refine", common::s(&input), "-o", common::s(&out)]);
-    let err = common::stderr(&o);
-    assert_eq!(o.status.code(), Some(1), "{err}");
+fn polylines_and_their_vertices_are_left_out_of_a_mesh() {
+    let dir = TempDir::new("polylines");
+    let exported = dir.path("torus.obj");
+    let o = wlsub(&[
+        "export",
+        "--preset",
+        "torus",
+        "--surface",
+        "-o",
+        s(&exported),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&exported).expect("export");
     assert!(
-        err.contains("line 4: a polyline (l), which is not a face"),
-        "{err}"
+        text.lines().any(|l| l.starts_with("l ")),
+        "the export has its net"
     );
+    // The surface alone: its `v` and `f` lines, before the control net's object.
+    let surface_only: String = text
+        .split("\no control_net")
+        .next()
+        .expect("surface")
+        .to_owned()
+        + "\n";
+    assert!(!surface_only.contains("\nl "));
+    let alone = dir.file("alone.obj", &surface_only);
+    let (a, b) = (dir.path("a.obj"), dir.path("b.obj"));
+    for (from, to) in [(&exported, &a), (&alone, &b)] {
+        let o = wlsub(&["refine", s(from), "-o", s(to), "--levels", "1"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let body = |p: &std::path::Path| {
+        let t = std::fs::read_to_string(p).expect("out");
+        t.lines()
+            .filter(|l| !l.starts_with('#'))
+            .map(str::to_owned)
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(body(&a), body(&b));
+    let input = dir.file("lines.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nl 1 2 3\n");
+    let out = dir.path("out.obj");
+    let o = wlsub(&["refine", s(&input), "-o", s(&out)]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("has no faces"), "{err}");
     assert!(!out.exists());
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// A comment after a statement (`f 1 3 4 2 # top`) is a comment: the cube with one after each

@@ -99,8 +99,58 @@ fn positions_only(text: &[u8]) -> Option<Vec<u8>> {
     Some(out)
 }
 
+/// Whether a line is a polyline (`l`) or points (`p`), which `tobj` would read as a face when
+/// it lists three vertices or more.
+fn is_polyline(line: &[u8]) -> bool {
+    let line = line.trim_ascii_start();
+    matches!(line.first(), Some(b'l' | b'p')) && line.get(1).is_none_or(|b| b.is_ascii_whitespace())
+}
+
+/// `text` with its polylines and points blanked (the lines keep their numbers), or `None` if
+/// it has none: a mesh is its faces, and a polyline is no face.
+fn without_polylines(text: &[u8]) -> Option<Vec<u8>> {
+    if !text.split(|&b| b == b'\n').any(is_polyline) {
+        return None;
+    }
+    let mut out = Vec::with_capacity(text.len());
+    for (i, line) in text.split(|&b| b == b'\n').enumerate() {
+        if i > 0 {
+            out.push(b'\n');
+        }
+        if !is_polyline(line) {
+            out.extend_from_slice(line);
+        }
+    }
+    Some(out)
+}
+
+/// The file vertices (from 0) that the polylines and points of `text` name: vertices the mesh
+/// leaves out (an exported control net's), which are not isolated though no face uses them.
+fn polyline_vertices(text: &[u8]) -> Vec<i64> {
+    let mut count = 0i64;
+    let mut named = Vec::new();
+    for line in text.split(|&b| b == b'\n') {
+        let Ok(line) = std::str::from_utf8(line) else {
+            continue;
+        };
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => count += 1,
+            Some("l" | "p") => {
+                named.extend(
+                    words
+                        .filter_map(|w| corner_number(w, count))
+                        .map(|(k, _)| k),
+                );
+            }
+            _ => {}
+        }
+    }
+    named
+}
+
 /// The first fault that `tobj` passes over or reports without its line, with its line (from
-/// 1): a polyline (which tobj takes for a face), a face of fewer than three vertices, a
+/// 1): a face of fewer than three vertices, a
 /// texture coordinate number with no `vt` line before it. One pass over the bytes, holding
 /// nothing.
 fn unread_fault(text: &[u8]) -> Option<(usize, String)> {
@@ -112,16 +162,6 @@ fn unread_fault(text: &[u8]) -> Option<(usize, String)> {
         let mut words = line.split_whitespace();
         match words.next() {
             Some("vt") => texture_coordinates += 1,
-            // tobj reads a polyline as a face: a curve in the file would come out a polygon.
-            Some("l") => {
-                return Some((
-                    i + 1,
-                    "a polyline (l), which is not a face: a mesh is refined from its faces \
-                     (f lines); remove the polylines (an exported control net is one), or give \
-                     a curve as CSV points (the editor also imports SVG paths)"
-                        .to_owned(),
-                ));
-            }
             Some("f") => {
                 let mut corners = 0;
                 for w in words {
@@ -310,9 +350,11 @@ fn corner_number(word: &str, count: i64) -> Option<(i64, i64)> {
     }
 }
 
-/// Reads an OBJ polygon mesh (module docs); points, lines, materials and texture coordinates
-/// are ignored. Objects of one file are joined where their vertices coincide. Vertex `i` of
-/// the mesh is the file's `i`-th `v` line (of vertices joined, the first a face uses).
+/// Reads an OBJ polygon mesh (module docs); points, polylines, materials and texture
+/// coordinates are ignored, and so are the vertices only points and polylines use (the control
+/// net of an exported surface). Objects of one file are joined where their vertices coincide.
+/// The mesh's vertices are the file's `v` lines that faces use, in file order (of vertices
+/// joined, the first a face uses).
 pub fn read_obj<R: Read>(reader: R) -> Result<PolyMesh, MeshReadError> {
     read_obj_within(reader, f64::MAX)
 }
@@ -352,6 +394,12 @@ pub fn read_obj_within<R: Read>(reader: R, max_abs: f64) -> Result<PolyMesh, Mes
     }
     if let Some(plain) = positions_only(&bytes) {
         bytes = plain;
+    }
+    // The polylines' vertices are read before the lines go (they are not isolated).
+    let mut line_vertices = Vec::new();
+    if let Some(faces_only) = without_polylines(&bytes) {
+        line_vertices = polyline_vertices(&bytes);
+        bytes = faces_only;
     }
     if let Some((line, why)) = unread_fault(&bytes) {
         return Err(MeshReadError::Obj(format!(
@@ -415,7 +463,8 @@ pub fn read_obj_within<R: Read>(reader: R, max_abs: f64) -> Result<PolyMesh, Mes
     }
     if faces.is_empty() {
         return Err(MeshReadError::Obj(
-            "the OBJ file has no faces (f lines)".to_owned(),
+            "the OBJ file has no faces (f lines; polylines and points are left out of a mesh)"
+                .to_owned(),
         ));
     }
     // The file vertex each read vertex is, for the vertex order and the messages.
@@ -487,7 +536,7 @@ pub fn read_obj_within<R: Read>(reader: R, max_abs: f64) -> Result<PolyMesh, Mes
     if vertex_lines(&bytes) > mesh.vertices().len() {
         let lines = lines();
         let mut used = vec![false; lines.vertex_lines.len()];
-        for &k in &lines.face_vertices {
+        for &k in lines.face_vertices.iter().chain(&line_vertices) {
             if let Some(u) = usize::try_from(k).ok().and_then(|k| used.get_mut(k)) {
                 *u = true;
             }
