@@ -428,6 +428,12 @@ pub fn is_device_or_pipe(path: &Path) -> bool {
 
 /// The output format: `--format` if given, else the output's extension; CSV on standard output.
 fn output_format(path: &Path, format: Option<&str>) -> Result<OutputFormat> {
+    if path.is_dir() {
+        bail!(
+            "cannot write {}: that is a folder; name a file to write (.csv, .obj or .json)",
+            shown(path)
+        );
+    }
     let by_name = if is_stdio(path) {
         Some("csv".to_owned())
     } else {

@@ -221,6 +221,13 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     // Written, not printed: a closed or full stdout is an error to report, not a panic.
     use std::io::Write;
     writeln!(std::io::stdout().lock(), "{summary}")?;
+    // A project saved on the Surfaces tab whose curve goes out because the name asks for one.
+    if !surface && args.curve.is_none() && project.view.workspace == Workspace::Surfaces {
+        eprintln!(
+            "note: the project was saved on its Surfaces tab; this is the curve of its Curves \
+             tab (name a .obj output, or add --surface, for its surface)"
+        );
+    }
     // What `refine` says of the rules it applied, for the curve's scheme.
     if let ExportTarget::Curve { scheme, .. } = target
         && let Some(s) = doc.schemes.get(scheme)

@@ -228,6 +228,8 @@ pub fn mask(scheme: &MeshScheme, n: Option<usize>, level: u32, json_out: bool) -
         writeln!(out, "corner {s}:")?;
         for (l, x) in labels.iter().zip(w) {
             if x.abs() > 0.0 {
+                // Rounding noise about an exact zero prints as 0, not -0.
+                let x = if x.abs() < 5e-13 { 0.0 } else { *x };
                 writeln!(out, "  [{}, {}, {}] {x:.12}", l[0], l[1], l[2])?;
             }
         }

@@ -976,3 +976,23 @@ fn bench_json_has_the_documented_shape() {
     assert_eq!(drag["surface"]["upload_limit"], 1600 * 900 / 4);
     assert_eq!(drag["mesh"]["upload_limit"], 1600 * 900 / 4);
 }
+
+/// A folder as `refine`'s output is named a folder, whatever its name or `--format` says.
+#[test]
+fn a_folder_as_the_output_is_called_a_folder() {
+    let dir = TempDir::new("refine-folder");
+    let input = dir.file("p.csv", "0,0\n1,0\n1,1\n0,1\n");
+    let folder = dir.path("out");
+    std::fs::create_dir_all(&folder).expect("folder");
+    for extra in [&[][..], &["--format", "csv"][..]] {
+        let mut args = vec!["refine", s(&input), "-o", s(&folder), "--closed"];
+        args.extend_from_slice(extra);
+        let o = wlsub(&args);
+        assert_eq!(o.status.code(), Some(1));
+        assert!(
+            stderr(&o).contains("that is a folder; name a file"),
+            "{}",
+            stderr(&o)
+        );
+    }
+}

@@ -678,4 +678,12 @@ fn export_warns_of_its_rules_as_refine_does() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(stderr(&o), "");
+    // A project saved on its Surfaces tab says whose curve a curve export is.
+    let o = wlsub(&["export", "--preset", "torus", "-o", s(&dir.0.join("t.svg"))]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("saved on its Surfaces tab; this is the curve of its Curves tab"),
+        "{}",
+        stderr(&o)
+    );
 }

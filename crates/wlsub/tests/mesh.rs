@@ -766,3 +766,23 @@ fn closed_meshes_face_out_as_readers_fan_their_faces() {
         );
     }
 }
+
+/// Small things a reader meets: a face naming vertex 0 is told numbers start at 1, and a
+/// stencil weight that is rounding noise about zero prints as 0, not -0.
+#[test]
+fn vertex_zero_and_negative_zero_read_as_they_should() {
+    let dir = TempDir::new("mesh-zero");
+    let input = dir.file("zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n");
+    let o = wlsub(&["refine", s(&input), "-o", s(&dir.path("out.obj"))]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("line 4: the face names vertex 0, but vertex numbers start at 1"),
+        "{}",
+        stderr(&o)
+    );
+    let o = wlsub(&["mask", "--mesh", "--face-sides", "4", "--window", "even"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(!text.contains("-0.000000000000\n"), "{text}");
+    assert!(text.contains(" 0.000000000000\n"), "{text}");
+}

@@ -244,9 +244,15 @@ impl FileLines {
                                 lines.face_vertices.push(k);
                             }
                             None => {
+                                let zero = w.split('/').next() == Some("0");
                                 lines.bad_line.get_or_insert((
                                     i + 1,
-                                    "a face lists vertex numbers (from 1, or negative from the last)",
+                                    if zero {
+                                        "the face names vertex 0, but vertex numbers start at 1 \
+                                         (or count back from -1, the last)"
+                                    } else {
+                                        "a face lists vertex numbers (from 1, or negative from the last)"
+                                    },
                                 ));
                                 lines.face_vertices.truncate(start);
                                 break;
