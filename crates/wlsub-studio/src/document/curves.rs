@@ -265,6 +265,13 @@ pub(super) fn check_noise(n: &NoiseSettings) -> Result<(), String> {
     Ok(())
 }
 
+/// [`generate_samples`] of settings that are first checked as a document checks them (a
+/// file's sample count of 10⁹ is refused before it is allocated).
+pub fn checked_samples(n: &NoiseSettings) -> Result<Vec<[f64; 2]>, String> {
+    check_noise(n)?;
+    Ok(generate_samples(n))
+}
+
 /// Noisy samples as the generator's settings describe them.
 pub fn generate_samples(n: &NoiseSettings) -> Vec<[f64; 2]> {
     let clean = n.curve.sample(n.count);

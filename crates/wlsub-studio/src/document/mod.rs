@@ -18,7 +18,7 @@ use wlsub_core::{Scheme, SchemeParams};
 
 pub use curves::{
     ComparedScheme, Curve, DEFAULT_COMB_SCALE, Layout, NoiseSettings, TrueCurve, ViewOptions,
-    auto_name, default_schemes, generate_samples,
+    auto_name, checked_samples, default_schemes, generate_samples,
 };
 pub use limits::*;
 pub use meshes::*;

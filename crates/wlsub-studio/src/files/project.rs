@@ -12,7 +12,7 @@ use wlsub_core::io::{self as core_io, write_atomic};
 use crate::document::{
     ComparedScheme, Curve, Document, DocumentError, EARLIER_SURFACE_NAMES, FORMAT_VERSION,
     MAX_CONTROL_POINTS, MeshRecipe, NetRecipe, NoiseSettings, SavedCamera2d, SavedOrbit,
-    SurfaceDocument, ViewOptions, ViewState, Workspace, auto_name, generate_samples,
+    SurfaceDocument, ViewOptions, ViewState, Workspace, auto_name, checked_samples,
     surface_auto_name,
 };
 
@@ -313,7 +313,7 @@ impl PresetFile {
                 .curves
                 .get_mut(ci)
                 .ok_or_else(|| format!("it has no curve {ci} (it has {curves})"))?;
-            curve.points = generate_samples(&file.noise);
+            curve.points = checked_samples(&file.noise)?;
         }
         if let Some(recipe) = &self.net {
             file.surfaces.net = recipe.net()?;
@@ -563,6 +563,29 @@ mod tests {
             let e = open_project(&path).expect_err("broken").to_string();
             assert!(
                 e.contains(want) && !e.contains("open it as a preset"),
+                "{e}"
+            );
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// A preset's sample count is checked before its samples are made: 10⁹ or 2⁶⁴ − 1 of them
+    /// would abort the editor (and its unsaved work) allocating them.
+    #[test]
+    fn a_preset_asking_for_absurd_sample_counts_is_refused_before_making_them() {
+        let dir = temp_dir("absurd-samples");
+        let preset = include_str!("../../../../assets/presets/fig2-noisy.json");
+        let count = "\"count\": 41";
+        assert!(preset.contains(count));
+        for absurd in ["1000000000", "18446744073709551615", "2"] {
+            let path = dir.join("many.json");
+            let text = preset.replacen(count, &format!("\"count\": {absurd}"), 1);
+            std::fs::write(&path, text).expect("write");
+            let e = open_project(&path).expect_err("refused").to_string();
+            assert!(
+                e.contains(&format!(
+                    "the sample count must be between 3 and 100000, got {absurd}"
+                )),
                 "{e}"
             );
         }
