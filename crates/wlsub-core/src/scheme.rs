@@ -341,9 +341,8 @@ pub(crate) fn fit_error(failure: FitFailure, context: String) -> SchemeError {
                     format!("the {needed} basis functions need")
                 };
                 format!(
-                    "only {weighted} of the window's {nodes} points have a weight that is not \
-                     zero (past a weight's support, or too small for f64), fewer than {functions} \
-                     (widen the weight, or lower the degree)"
+                    "only {weighted} of the window's {nodes} points have a nonzero weight (as f64), fewer \
+                     than {functions} (widen the weight, or lower the degree)"
                 )
             } else {
                 format!(

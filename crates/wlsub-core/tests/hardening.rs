@@ -184,8 +184,8 @@ fn singular_fits_say_whether_weights_or_the_basis_are_short() {
     );
     assert!(
         narrow.contains(
-            "only 1 of the window's 3 points have a weight that is not zero (past a weight's \
-             support, or too small for f64), fewer than the 2 basis functions need"
+            "only 1 of the window's 3 points have a nonzero weight (as f64), fewer than the 2 \
+             basis functions need"
         ),
         "{narrow}"
     );

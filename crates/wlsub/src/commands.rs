@@ -534,10 +534,11 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
                 } else {
                     anyhow!(
                         "line {line}: the input has more than {} points, more than the memory \
-                         budget of {} ({}) holds; refine fewer points or raise --max-memory",
+                         budget of {} ({}) holds; refine fewer points or {}",
                         limits.points,
                         memory::describe_bytes(budget.bytes as u128),
-                        budget.source
+                        budget.source,
+                        budget.raise_advice()
                     )
                 }
             }
@@ -687,7 +688,12 @@ pub fn print_rule_warnings(scheme: &Scheme, start: u32, levels: u32) {
         let Ok(rules) = scheme.rules(level) else {
             break;
         };
-        for w in &rules.warnings {
+        // Exact fractions are what `mask` prints; a refinement never uses them.
+        let applied = rules
+            .warnings
+            .iter()
+            .filter(|w| !matches!(w, wlsub_core::scheme::Warning::ExactSkipped { .. }));
+        for w in applied {
             let text = w.to_string();
             if !said.contains(&text) && said.len() < 8 {
                 eprintln!("warning: {text}");

@@ -173,10 +173,26 @@ pub fn within_address_space(budget: Budget, limits: Option<&str>, status: Option
     if room < budget.bytes {
         Budget {
             bytes: room,
-            source: "half the address space left under the process's limit (ulimit -v)".to_owned(),
+            source: ADDRESS_SPACE_SOURCE.to_owned(),
         }
     } else {
         budget
+    }
+}
+
+/// What the process's address-space limit makes a budget say of itself.
+const ADDRESS_SPACE_SOURCE: &str =
+    "half the address space left under the process's limit (ulimit -v)";
+
+impl Budget {
+    /// How a refusal against this budget can be lifted: `--max-memory`, or the process's
+    /// address-space limit where that is what holds the budget down.
+    pub fn raise_advice(&self) -> &'static str {
+        if self.source == ADDRESS_SPACE_SOURCE {
+            "raise the process's address-space limit (ulimit -v)"
+        } else {
+            "raise --max-memory"
+        }
     }
 }
 
@@ -216,8 +232,14 @@ impl Need {
     /// Refuses a need over the budget, with the bytes of each part.
     pub fn check(&self, budget: &Budget) -> Result<()> {
         if self.total() > budget.bytes as u128 {
+            // Past 2⁶⁴ bytes no budget can be raised far enough.
+            let advice = if self.total() > u128::from(u64::MAX) {
+                "more than any machine can address; use fewer levels".to_owned()
+            } else {
+                format!("use fewer levels or {}", budget.raise_advice())
+            };
             bail!(
-                "this refinement needs {} of memory (input {}, output {}, working {}), more than the budget of {} ({}); use fewer levels or raise --max-memory",
+                "this refinement needs {} of memory (input {}, output {}, working {}), more than the budget of {} ({}); {advice}",
                 describe_bytes(self.total()),
                 describe_bytes(self.input),
                 describe_bytes(self.output),
@@ -354,6 +376,19 @@ mod tests {
         let b = within_address_space(machine.clone(), Some(&limits("1073741824")), Some(status));
         assert_eq!(b.bytes, (1073741824 - 204800 * 1024) / 2);
         assert!(b.source.contains("ulimit -v"), "{}", b.source);
+        // What lifts a refusal is the limit, which --max-memory cannot raise.
+        assert!(b.raise_advice().contains("ulimit -v"));
+        assert_eq!(machine.raise_advice(), "raise --max-memory");
+        let need = Need {
+            input: 0,
+            output: u128::from(u64::MAX) + 1,
+            working: 0,
+        };
+        let e = need.check(&machine).expect_err("too much").to_string();
+        assert!(
+            e.ends_with("more than any machine can address; use fewer levels"),
+            "{e}"
+        );
         // No limit, a limit above the budget, or nothing to read: the budget as it was.
         for text in [
             Some(limits("unlimited")),

@@ -533,9 +533,10 @@ fn end_error(
             params.describe()
         ),
         reason: format!(
-            "only {reached} points have nonzero weight there and the fit needs {needed}, and no \
+            "only {} nonzero weight there and the fit needs {needed}, and no \
              window of the data reaches more; use {wider}, a smaller basis (lower degree), or a \
-             closed curve"
+             closed curve",
+            crate::error::counted(reached as u64, "point has", "points have")
         ),
     })
 }
