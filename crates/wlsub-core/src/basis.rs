@@ -224,7 +224,12 @@ impl FromStr for Basis {
             },
             ("trig" | "hyperbolic" | "hyp", None) => {
                 return Err(SchemeError::InvalidParameter(format!(
-                    "basis '{kind}' needs a frequency, e.g. {kind}:0.785"
+                    "basis '{kind}' needs a frequency, e.g. {kind}:0.785{}",
+                    if kind == "trig" {
+                        " (or trig:auto on a closed curve: ω = 2π/N)"
+                    } else {
+                        ""
+                    }
                 )));
             }
             (other, _) => {

@@ -168,8 +168,10 @@ impl PyScheme {
     /// ``weights`` is a list of ``Fraction`` where the rule is rational (polynomial bases with
     /// uniform or integer-power inverse-distance weights) and its fractions small enough to
     /// compute exactly (at most 2048 bits a number and 200 000 multiply-adds a system: a wide
-    /// window with a high power or degree, such as ``inverse:9`` and up at ν = 1, passes them),
-    /// else ``None``; ``rules()`` has the floating-point weights in every case.
+    /// window of a high degree, such as a surface of ν = 8 and degree 16, passes them; every
+    /// curve rule of ``inverse:0`` to ``inverse:16`` up to ν = 32 stays within them), else
+    /// ``None``, and ``warnings()`` says "exact fractions were skipped"; ``rules()`` has the
+    /// floating-point weights in every case.
     #[pyo3(signature = (level = 0))]
     fn exact_rules<'py>(&self, py: Python<'py>, level: i64) -> PyResult<Vec<ExactRule<'py>>> {
         let rules = self

@@ -789,7 +789,16 @@ pub fn analyze(
     use wlsub_core::analysis;
     use wlsub_core::scheme_analysis::{DISTANCE_LEVELS, analyze_scheme};
     let params = scheme.params()?;
-    let note = linear_note(params.robust);
+    // The analysis is of the rules inside a curve; `--ends` shapes only the ends of open ones.
+    let ends_note = (params.ends != wlsub_core::Ends::Extrapolate).then_some(
+        "--ends shapes only the ends of open curves; these are the numbers of the rules \
+         between them",
+    );
+    let note = match (linear_note(params.robust), ends_note) {
+        (Some(a), Some(b)) => Some(format!("{a}; {b}")),
+        (a, b) => a.or(b).map(str::to_owned),
+    };
+    let note = note.as_deref();
     let non_stationary = params.is_non_stationary();
     let result = analyze_scheme(&params, level)?;
     let analysed = result.level;

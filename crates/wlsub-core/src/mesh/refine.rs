@@ -130,11 +130,11 @@ impl MeshScheme {
     /// `cage` (a window as large as the cage): those new vertices are fitted to the whole cage,
     /// and the surface follows it loosely (plane fits shrink it towards its centre). Cages of
     /// more than [`WHOLE_CAGE_CHECK`] vertices are not checked (no window of the editor's sizes
-    /// reaches that far), nor windows of `ν = 1`, the smallest (a face's corners, a vertex and
-    /// its ring).
+    /// reaches that far). Even the smallest windows can (a vertex and its ring on the
+    /// tetrahedron), and then only a finer cage keeps the fit local.
     pub fn whole_cage_warning(&self, cage: &PolyMesh) -> Option<String> {
         let n = cage.vertices().len();
-        if self.window.nu < 2 || n == 0 || n > WHOLE_CAGE_CHECK {
+        if self.window.nu < 1 || n == 0 || n > WHOLE_CAGE_CHECK {
             return None;
         }
         let seeds = self.seed_count(cage);
@@ -152,12 +152,21 @@ impl MeshScheme {
             WindowKind::Even => "face",
             WindowKind::Odd => "vertex",
         };
+        let how = if self.params.curve.basis.degree() == Some(1) {
+            "(a plane fit shrinks it)"
+        } else {
+            "(it may shrink, swell or flatten)"
+        };
+        let local = if self.window.nu > 1 {
+            "a smaller ν keeps the fit local"
+        } else {
+            "only a cage of more vertices keeps the fit local"
+        };
         (whole > 0).then(|| {
             format!(
                 "{whole} of the cage's {seeds} {kind} neighbourhoods reach all of its {n} \
                  vertices: the first step fits their new vertices to the whole cage, not to \
-                 a part of it, and the surface follows the cage loosely (a plane fit shrinks \
-                 it); a smaller ν keeps the fit local"
+                 a part of it, and the surface follows the cage loosely {how}; {local}"
             )
         })
     }

@@ -1467,6 +1467,26 @@ fn windows_as_large_as_the_cage_are_named_and_shrink_it() {
     };
     let (local, whole) = (radius(1), radius(2));
     assert!(whole < 0.8 * local, "ν = 2: {whole}, ν = 1: {local}");
+    // On the tetrahedron a vertex and its ring are all four vertices: even ν = 1 is warned of,
+    // and only a finer cage helps. A quadratic fit is not said to shrink it.
+    let tetra = shapes::tetrahedron();
+    let odd = MeshScheme::new(params(WindowKind::Odd, 1, 1))
+        .expect("scheme")
+        .whole_cage_warning(&tetra)
+        .expect("warned");
+    assert!(
+        odd.starts_with("4 of the cage's 4 vertex neighbourhoods reach all of its 4 vertices")
+            && odd.contains("(a plane fit shrinks it); only a cage of more vertices"),
+        "{odd}"
+    );
+    let quadratic = MeshScheme::new(params(WindowKind::Even, 2, 2))
+        .expect("scheme")
+        .whole_cage_warning(&cube)
+        .expect("warned");
+    assert!(
+        quadratic.contains("(it may shrink, swell or flatten); a smaller ν"),
+        "{quadratic}"
+    );
 }
 
 #[test]

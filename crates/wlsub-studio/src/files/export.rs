@@ -98,6 +98,16 @@ pub fn export_document(
     }
 }
 
+/// How many `what`s there are and their numbers: "none", "1 curve, curve 0",
+/// "3 curves, 0 to 2".
+fn numbered(count: usize, what: &str) -> String {
+    match count {
+        0 => "none".to_owned(),
+        1 => format!("1 {what}, {what} 0"),
+        n => format!("{n} {what}s, 0 to {}", n - 1),
+    }
+}
+
 fn export_document_curve(
     document: &Document,
     curve: usize,
@@ -107,14 +117,14 @@ fn export_document_curve(
 ) -> Result<ExportSummary, FileError> {
     let c = document.curves.get(curve).ok_or_else(|| {
         FileError::Other(format!(
-            "there is no curve {curve} (the project has {})",
-            document.curves.len()
+            "there is no curve {curve}: curves are numbered from 0, and the project has {}",
+            numbered(document.curves.len(), "curve")
         ))
     })?;
     let s = document.schemes.get(scheme).ok_or_else(|| {
         FileError::Other(format!(
-            "there is no curve scheme {scheme} (the project has {})",
-            document.schemes.len()
+            "there is no curve scheme {scheme}: schemes are numbered from 0, and the project has {}",
+            numbered(document.schemes.len(), "scheme")
         ))
     })?;
     let cannot = |e: String| FileError::Other(format!("{} cannot refine {}: {e}", s.name, c.name));
