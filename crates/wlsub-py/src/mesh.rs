@@ -362,13 +362,12 @@ pub fn refine_mesh<'py>(
             let fine = core_refine_mesh(&scheme, &mesh, &opts)?;
             check_finite_refinement(&fine)?;
             let (windows, fallbacks) = scheme.robust_stats().take();
+            let (normals, undefined) = wlsub_core::mesh::obj::vertex_normals_counted(&fine);
             let warnings = [
                 scheme.reduced_warning(),
                 scheme.whole_cage_warning(&mesh),
-                wlsub_core::mesh::obj::folded_warning(
-                    &fine,
-                    &wlsub_core::mesh::obj::vertex_normals(&fine),
-                ),
+                wlsub_core::mesh::obj::folded_warning(&fine, &normals),
+                wlsub_core::mesh::obj::undefined_normals_warning(&fine, undefined),
             ];
             Ok((
                 fine,

@@ -365,6 +365,12 @@ def test_folded_faces_warn():
         wlsub.refine_mesh(CUBE_V, CUBE_F, wlsub.Scheme(window="odd"), levels=1)
 
 
+def test_vertices_without_a_normal_warn():
+    # A cube collapsed to a point has faces of no area: no normal anywhere.
+    with pytest.warns(RuntimeWarning, match="96 of the 96 vertices have no normal"):
+        wlsub.refine_mesh(np.zeros((8, 3)), CUBE_F, wlsub.Scheme(window="odd"), levels=2)
+
+
 NON_MANIFOLD = [[0, 1, 2], [1, 0, 3], [0, 1, 4], [5, 6, 7]]
 BOW_TIE_V = TETRA_V + [[3, 3, 3], [3, 1, 1], [1, 3, 1]]
 BOW_TIE_F = TETRA_F + [[0, 4, 5], [0, 6, 4], [0, 5, 6], [4, 6, 5]]

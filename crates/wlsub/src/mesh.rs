@@ -8,8 +8,8 @@ use anyhow::{Context, Result, bail};
 use wlsub_core::error::quote_limited;
 use wlsub_core::mesh::analysis::{analyze_ngon, default_analysis_level, ngon_mask};
 use wlsub_core::mesh::obj::{
-    folded_warning, orient_mesh, read_obj, refined_mesh_header, vertex_normals,
-    write_mesh_obj_with_normals,
+    folded_warning, orient_mesh, read_obj, refined_mesh_header, undefined_normals_warning,
+    vertex_normals_counted, write_mesh_obj_with_normals,
 };
 use wlsub_core::mesh::refine::check_finite_refinement;
 use wlsub_core::mesh::{MeshScheme, PolyMesh, refine_mesh};
@@ -90,12 +90,13 @@ pub fn refine_obj(
     check_finite_refinement(&fine)?;
     orient_mesh(&mut fine, flip);
     // The normals are written with the mesh, and read for the folded faces first.
-    let normals = vertex_normals(&fine);
+    let (normals, undefined) = vertex_normals_counted(&fine);
     let folded = folded_warning(&fine, &normals);
     for w in [
         scheme.reduced_warning(),
         scheme.whole_cage_warning(&mesh),
         folded,
+        undefined_normals_warning(&fine, undefined),
     ]
     .into_iter()
     .flatten()

@@ -786,3 +786,44 @@ fn vertex_zero_and_negative_zero_read_as_they_should() {
     assert!(!text.contains("-0.000000000000\n"), "{text}");
     assert!(text.contains(" 0.000000000000\n"), "{text}");
 }
+
+/// A cage whose faces have no area has no normals: the +z written for them is said to be no
+/// direction of the surface's, where a cage scaled to 1e-150 keeps its real normals.
+#[test]
+fn vertices_without_a_normal_are_warned_about() {
+    let dir = TempDir::new("mesh-no-normals");
+    let cube = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/meshes/cube.obj"
+    ))
+    .expect("cube");
+    let collapsed: String = cube
+        .lines()
+        .map(|l| {
+            if l.starts_with("v ") {
+                "v 0 0 0\n".to_owned()
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    let input = dir.file("point.obj", &collapsed);
+    let out = dir.path("out.obj");
+    let o = wlsub(&["refine", s(&input), "-o", s(&out), "--levels", "2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("96 of the 96 vertices have no normal"),
+        "{}",
+        stderr(&o)
+    );
+    let o = wlsub(&[
+        "refine",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/meshes/cube.obj"),
+        "-o",
+        s(&out),
+        "--levels",
+        "2",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("no normal"), "{}", stderr(&o));
+}

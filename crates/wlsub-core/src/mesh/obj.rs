@@ -562,6 +562,12 @@ pub fn read_obj_within<R: Read>(reader: R, max_abs: f64) -> Result<PolyMesh, Mes
 /// Unit vertex normals: the sum of the area vectors (Newell) of the faces around each vertex,
 /// normalised; `+z` where that sum vanishes.
 pub fn vertex_normals(mesh: &PolyMesh) -> Vec<[f64; 3]> {
+    vertex_normals_counted(mesh).0
+}
+
+/// [`vertex_normals`] and how many vertices have none (every face about them has no area, so
+/// the `+z` they get is no direction of the surface's).
+pub fn vertex_normals_counted(mesh: &PolyMesh) -> (Vec<[f64; 3]>, usize) {
     let p = mesh.vertices();
     let mut normals = vec![[0.0; 3]; p.len()];
     for face in mesh.faces() {
@@ -574,16 +580,32 @@ pub fn vertex_normals(mesh: &PolyMesh) -> Vec<[f64; 3]> {
     }
     // The faces about each vertex, read only if some sum has no direction.
     let mut about: Option<LocalNormals> = None;
+    let mut undefined = 0;
     for (v, n) in normals.iter_mut().enumerate() {
         *n = match crate::sweep::normalized(*n) {
             Some(u) => u,
             None => {
                 let about = about.get_or_insert_with(|| LocalNormals::new(mesh));
-                rescaled_normal(mesh, about.about(v as u32))
+                rescaled_normal(mesh, about.about(v as u32)).unwrap_or_else(|| {
+                    undefined += 1;
+                    [0.0, 0.0, 1.0]
+                })
             }
         };
     }
-    normals
+    (normals, undefined)
+}
+
+/// What to tell the user when `undefined` of the refined `mesh`'s vertices have no normal
+/// ([`vertex_normals_counted`]).
+pub fn undefined_normals_warning(mesh: &PolyMesh, undefined: usize) -> Option<String> {
+    (undefined > 0).then(|| {
+        format!(
+            "{undefined} of the {} vertices have no normal (every face about them has no \
+             area: the cage or its refinement is degenerate there); they are written as +z",
+            mesh.vertices().len()
+        )
+    })
 }
 
 /// The faces of `mesh` that are folded over: a corner's vertex normal (`normals`, its
@@ -615,8 +637,8 @@ pub fn folded_warning(mesh: &PolyMesh, normals: &[[f64; 3]]) -> Option<String> {
 /// The unit normal of the area vectors of `faces` when their plain sum has no direction: the
 /// faces' points over their largest coordinate, whose products stay in the range of `f64`
 /// where those of the points themselves overflow or fall below it (a mesh beyond 1e±150),
-/// have the same normal; `+z` where that sum vanishes too (a degenerate fan).
-fn rescaled_normal(mesh: &PolyMesh, faces: &[u32]) -> [f64; 3] {
+/// have the same normal; `None` where that sum vanishes too (a degenerate fan).
+fn rescaled_normal(mesh: &PolyMesh, faces: &[u32]) -> Option<[f64; 3]> {
     let p = mesh.vertices();
     let scale = faces
         .iter()
@@ -624,7 +646,7 @@ fn rescaled_normal(mesh: &PolyMesh, faces: &[u32]) -> [f64; 3] {
         .flat_map(|&v| p[v as usize])
         .fold(0.0f64, |m, x| m.max(x.abs()));
     if !(scale > 0.0 && scale.is_finite()) {
-        return [0.0, 0.0, 1.0];
+        return None;
     }
     let at = |v: u32| p[v as usize].map(|c| c / scale);
     let mut n = [0.0; 3];
@@ -638,7 +660,7 @@ fn rescaled_normal(mesh: &PolyMesh, faces: &[u32]) -> [f64; 3] {
             }
         }
     }
-    unit_or_up(n)
+    crate::sweep::normalized(n)
 }
 
 /// The area vector of a face, from the fan of triangles about its first corner.
@@ -652,10 +674,6 @@ fn face_area_vector(p: &[[f64; 3]], face: &[u32]) -> [f64; 3] {
         }
     }
     n
-}
-
-fn unit_or_up(n: [f64; 3]) -> [f64; 3] {
-    crate::sweep::normalized(n).unwrap_or([0.0, 0.0, 1.0])
 }
 
 /// The local update of a mesh's [`vertex_normals`]: the faces about every vertex, ascending
@@ -752,8 +770,9 @@ impl LocalNormals {
                     n[d] += a[d];
                 }
             }
-            normals[v as usize] =
-                crate::sweep::normalized(n).unwrap_or_else(|| rescaled_normal(mesh, faces));
+            normals[v as usize] = crate::sweep::normalized(n)
+                .or_else(|| rescaled_normal(mesh, faces))
+                .unwrap_or([0.0, 0.0, 1.0]);
         }
         reached
     }
