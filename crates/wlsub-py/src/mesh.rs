@@ -387,10 +387,12 @@ pub fn refine_mesh<'py>(
 
 /// Reads an OBJ polygon mesh; returns ``(vertices, corners, starts)`` as ``refine_mesh``.
 ///
-/// Faces of any size; points, lines, materials and texture coordinates are ignored; the objects
-/// of one file are joined where their vertices coincide; vertex ``i`` is the file's ``i``-th
-/// ``v`` line (of vertices joined across objects, the first a face uses), so per-vertex data
-/// kept beside the file stays matched. The mesh is checked as
+/// Faces of any size; points, polylines, materials and texture coordinates are ignored, and so
+/// are the vertices only points and polylines use (an exported surface's control net); the
+/// objects of one file are joined where their vertices coincide; the vertices are the file's
+/// ``v`` lines in order (of vertices joined across objects, the first a face uses), so
+/// per-vertex data kept beside a file of faces alone stays matched. Devices (``/dev/zero``) are
+/// refused before anything is read. The mesh is checked as
 /// ``refine_mesh`` checks it. Raises ``OSError`` if the file cannot be read and ``ValueError``
 /// if it is not a mesh wlsub can refine. Runs without the GIL.
 #[pyfunction]
@@ -398,6 +400,7 @@ pub fn read_obj_mesh(py: Python<'_>, path: PathBuf) -> PyResult<PyMesh<'_>> {
     let mesh = py
         .detach(|| {
             let file = File::open(&path).map_err(|e| (true, MeshReadError::Io(e)))?;
+            wlsub_core::mesh::obj::check_readable_file(&file).map_err(|e| (false, e))?;
             read_obj(std::io::BufReader::new(file)).map_err(|e| (false, e))
         })
         .map_err(|(open, e)| match e {

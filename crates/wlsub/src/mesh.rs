@@ -77,6 +77,7 @@ pub fn refine_obj(
     let budget = memory::budget(max_memory)?;
     let shown = quote_limited(&input.display().to_string(), 200);
     let file = File::open(input).with_context(|| format!("cannot open {shown}"))?;
+    wlsub_core::mesh::obj::check_readable_file(&file).with_context(|| shown.clone())?;
     if let Ok(meta) = file.metadata()
         && meta.len() > memory::ALWAYS_READ_OBJ
     {

@@ -827,3 +827,20 @@ fn vertices_without_a_normal_are_warned_about() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(!stderr(&o).contains("no normal"), "{}", stderr(&o));
 }
+
+/// A device named as a mesh is refused before it is read (`/dev/zero` would fill the reader's
+/// gigabyte first).
+#[cfg(unix)]
+#[test]
+fn a_device_is_no_mesh() {
+    let dir = TempDir::new("mesh-device");
+    let link = dir.path("zero.obj");
+    std::os::unix::fs::symlink("/dev/zero", &link).expect("link");
+    let o = wlsub(&["refine", s(&link), "-o", s(&dir.path("out.obj"))]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("a device or folder, not an OBJ file"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -365,6 +365,28 @@ pub fn read_obj<R: Read>(reader: R) -> Result<PolyMesh, MeshReadError> {
     read_obj_within(reader, f64::MAX)
 }
 
+/// Refuses a file opened as an OBJ mesh that is a device (`/dev/zero` would be read to the
+/// reader's limit of [`MAX_OBJ_BYTES`] before anything is said): a mesh is a regular file, or
+/// a pipe.
+pub fn check_readable_file(file: &std::fs::File) -> Result<(), MeshReadError> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if let Ok(meta) = file.metadata() {
+            let t = meta.file_type();
+            if t.is_char_device() || t.is_block_device() || t.is_dir() {
+                return Err(MeshReadError::Obj(
+                    "a device or folder, not an OBJ file (a mesh is read from a file or a pipe)"
+                        .to_owned(),
+                ));
+            }
+        }
+    }
+    #[cfg(not(unix))]
+    let _ = file;
+    Ok(())
+}
+
 /// [`read_obj`] for a caller whose coordinates must be at most `max_abs` in magnitude (the
 /// editor's): a vertex past it is refused, named by the file's numbers.
 pub fn read_obj_within<R: Read>(reader: R, max_abs: f64) -> Result<PolyMesh, MeshReadError> {

@@ -262,6 +262,7 @@ impl SurfacesWorkspace {
             )
         };
         let file = std::fs::File::open(path).map_err(|e| cannot(e.to_string()))?;
+        wlsub_core::mesh::obj::check_readable_file(&file).map_err(|e| cannot(e.to_string()))?;
         let core = wlsub_core::mesh::obj::read_obj_within(
             std::io::BufReader::new(file),
             crate::document::MAX_COORDINATE,
