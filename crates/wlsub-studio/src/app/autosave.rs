@@ -53,6 +53,20 @@ impl StudioApp {
         }
     }
 
+    /// Seconds on the editor's clock: egui's input time while the window is shown (so a test's
+    /// steps move it), carried on by the wall clock while egui's time stands still (the window
+    /// covered or minimised, when only [`eframe::App::logic`] runs).
+    pub(super) fn clock(&mut self, ctx: &egui::Context) -> f64 {
+        let input = ctx.input(|i| i.time);
+        match self.autosave.clock {
+            Some((last, at)) if last == input => last + at.elapsed().as_secs_f64(),
+            _ => {
+                self.autosave.clock = Some((input, std::time::Instant::now()));
+                input
+            }
+        }
+    }
+
     /// The system asked the editor to end (logout, shutdown, `kill`): unsaved work is
     /// autosaved now, whatever the interval, and the window closes without asking (nobody may
     /// be there to answer). The next start offers the work for recovery.

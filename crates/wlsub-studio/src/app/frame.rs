@@ -202,11 +202,19 @@ impl StudioApp {
 }
 
 impl eframe::App for StudioApp {
+    /// What must run whether or not the window is drawn (eframe calls this before each frame,
+    /// and alone while the window is covered or minimised): the end asked for by a signal and
+    /// the autosave, so that covered work is saved and a logout does not lose it.
+    fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
+        if self.terminate.load(std::sync::atomic::Ordering::Relaxed) && !self.allow_close {
+            self.end_on_request(ctx);
+        }
+        let now = self.clock(ctx);
+        self.autosave_tick(ctx, now);
+    }
+
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
-        if self.terminate.load(std::sync::atomic::Ordering::Relaxed) && !self.allow_close {
-            self.end_on_request(&ctx);
-        }
         self.frame += 1;
         // egui moves the keyboard focus (Tab, arrows) as the frame ends: the frame after it is
         // drawn at once, or the focus ring stays on the widget before while Return and Space
@@ -357,7 +365,8 @@ impl eframe::App for StudioApp {
         if self.analysis_pending() {
             ctx.request_repaint_after(Duration::from_millis(50));
         }
-        let now = ui.input(|i| i.time);
+        // Again after this frame's commands, so that an edit starts its autosave's wait now.
+        let now = self.clock(&ctx);
         self.autosave_tick(&ctx, now);
         self.update_title(&ctx);
 

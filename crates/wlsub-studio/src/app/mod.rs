@@ -112,8 +112,11 @@ fn disk_stamp(path: &std::path::Path) -> Option<DiskStamp> {
 struct Autosave {
     path: Option<PathBuf>,
     written_revision: u64,
-    /// When the document first differed from what the file holds (egui time).
+    /// When the document first differed from what the file holds ([`StudioApp::clock`]).
     dirty_since: Option<f64>,
+    /// egui's input time at the last frame it moved, and when that was: the clock goes on from
+    /// there while the window is hidden and egui's time stands still.
+    clock: Option<(f64, std::time::Instant)>,
     /// Held while the editor runs: its autosaves belong to a running editor.
     lock: Option<files::EditorLock>,
 }
@@ -216,6 +219,7 @@ impl StudioApp {
             path: None,
             written_revision: editor.revision(),
             dirty_since: None,
+            clock: None,
             lock: None,
         };
         let mut app = StudioApp {
