@@ -77,6 +77,12 @@ fn trim_number(v: f64) -> String {
     s.to_owned()
 }
 
+/// The radius of the ring about a selected point, in points.
+const SELECTION_RING_RADIUS: f32 = 7.5;
+
+/// The most selection rings drawn in one frame (more overlap into one blot at any zoom).
+pub(super) const MAX_SELECTION_RINGS: usize = 10_000;
+
 pub(super) fn paint_overlays(
     painter: &egui::Painter,
     rect: Rect,
@@ -95,10 +101,22 @@ pub(super) fn paint_overlays(
     };
     let hover = if input.picture { None } else { state.hover };
     let drag = if input.picture { None } else { state.drag };
-    for &(c, i) in &selection.points {
-        if let Some(p) = doc.curves.get(c).and_then(|curve| curve.points.get(i)) {
-            painter.circle_stroke(camera.to_screen(rect, *p), 7.5, Stroke::new(2.5, accent));
-        }
+    // The rings of selected points in view, at most MAX_SELECTION_RINGS of them spread evenly
+    // over the selection: a ring is tessellated by egui, and 300 000 of them overflow the GPU's
+    // largest buffer (where they would overlap into one blot anyway).
+    let in_view = rect.expand(SELECTION_RING_RADIUS + 2.0);
+    let rings: Vec<egui::Pos2> = selection
+        .points
+        .iter()
+        .filter_map(|&(c, i)| doc.curves.get(c).and_then(|curve| curve.points.get(i)))
+        .map(|p| camera.to_screen(rect, *p))
+        .filter(|s| in_view.contains(*s))
+        .collect();
+    for s in rings
+        .iter()
+        .step_by(rings.len().div_ceil(MAX_SELECTION_RINGS).max(1))
+    {
+        painter.circle_stroke(*s, SELECTION_RING_RADIUS, Stroke::new(2.5, accent));
     }
     match hover {
         Some(Hit::Point { curve, index }) => {
