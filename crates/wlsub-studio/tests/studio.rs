@@ -1350,3 +1350,33 @@ fn wgpu_harness(preset: Option<&str>) -> Harness<'static, StudioApp> {
         .wgpu()
         .build_eframe(move |cc| StudioApp::with_config(cc, options, config()).expect("app"))
 }
+
+/// The dialog that asks for a CSV net's shape is modal: Ctrl+A and Delete do not reach the
+/// curves behind it (they deleted every point of the active curve), nor F the view.
+#[test]
+fn the_net_shape_dialog_keeps_shortcuts_from_the_views_behind_it() {
+    let dir = temp_dir("net-shape-modal");
+    let csv = dir.join("thirty.csv");
+    let rows: Vec<String> = (0..30)
+        .map(|i| format!("{},{},{}", i % 5, i / 5, (i % 3) as f64 * 0.1))
+        .collect();
+    std::fs::write(&csv, rows.join("\n")).expect("write");
+    let mut h = harness();
+    h.run();
+    let before = h.state().document().curves.clone();
+    let revision = h.state().editor().revision();
+    // 30 points are no square: the editor asks for the rows.
+    assert!(!h.state_mut().import_net_csv(&csv, None));
+    h.run();
+    assert!(h.query_by_label("Shape of the control net").is_some());
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.run();
+    h.key_press(Key::Delete);
+    h.run();
+    h.key_press(Key::F);
+    h.run();
+    assert_eq!(h.state().document().curves, before);
+    assert_eq!(h.state().editor().revision(), revision);
+    assert!(h.query_by_label("Shape of the control net").is_some());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -197,7 +197,10 @@ impl StudioApp {
     }
 
     fn modal_open(&self) -> bool {
-        self.dialog.is_some() || self.confirm.is_some() || !self.recovery.is_empty()
+        self.dialog.is_some()
+            || self.confirm.is_some()
+            || !self.recovery.is_empty()
+            || self.surfaces.net_csv_dialog_open()
     }
 }
 

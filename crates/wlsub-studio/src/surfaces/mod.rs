@@ -347,6 +347,12 @@ impl SurfacesWorkspace {
         Ok(format!("Imported a {rows}×{} net", n / rows))
     }
 
+    /// Whether the dialog that asks for the rows of a CSV net is open (a modal: the shortcuts
+    /// of the views behind it wait).
+    pub fn net_csv_dialog_open(&self) -> bool {
+        self.pending_net_csv.is_some()
+    }
+
     /// The dialog that asks for the rows of a CSV net; the message of the import, if it ran.
     pub fn net_csv_dialog_ui(
         &mut self,
