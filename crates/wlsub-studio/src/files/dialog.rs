@@ -130,7 +130,14 @@ pub struct FileDialog {
     focus_name: bool,
     /// The folders used last (most recent first), offered as buttons.
     recent: Vec<PathBuf>,
+    /// When a click in the listing last entered a folder (egui time): the clicks that follow
+    /// within a double click's time finish that double click, and pick nothing in the new
+    /// listing.
+    entered_at: Option<f64>,
 }
+
+/// Clicks this soon (seconds) after a click entered a folder belong to that click.
+const AFTER_ENTERING: f64 = 0.5;
 
 impl FileDialog {
     /// A dialog for `request`, starting in its folder (or the most recent one).
@@ -158,6 +165,7 @@ impl FileDialog {
             recent: recent.0.clone(),
             error: None,
             focus_name: true,
+            entered_at: None,
         };
         dialog.change_dir(dir);
         dialog
@@ -384,6 +392,8 @@ impl FileDialog {
     fn listing_ui(&mut self, ui: &mut egui::Ui, height: f32, outcome: &mut DialogOutcome) {
         let mut go_into = None;
         let mut pick = None;
+        let now = ui.input(|i| i.time);
+        let settled = self.entered_at.is_none_or(|t| now - t > AFTER_ENTERING);
         egui::Frame::group(ui.style()).show(ui, |ui| {
             egui::ScrollArea::vertical()
                 .max_height(height.max(60.0))
@@ -407,7 +417,9 @@ impl FileDialog {
                             };
                             let selected = !entry.is_dir && self.file_name == entry.name;
                             let r = ui.selectable_label(selected, label);
-                            if r.double_clicked() {
+                            if !settled {
+                                // The second click of a double click on the folder entered.
+                            } else if r.double_clicked() {
                                 if entry.is_dir {
                                     go_into = Some(entry.name.clone());
                                 } else {
@@ -433,6 +445,7 @@ impl FileDialog {
         if let Some(name) = go_into {
             let dir = self.dir.join(name);
             self.change_dir(dir);
+            self.entered_at = Some(now);
         }
         if let Some((name, accept)) = pick {
             self.file_name = name;
