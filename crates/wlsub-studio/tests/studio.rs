@@ -1380,3 +1380,56 @@ fn the_net_shape_dialog_keeps_shortcuts_from_the_views_behind_it() {
     assert!(h.query_by_label("Shape of the control net").is_some());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Work recovered for a project file that someone changed after the work was done: the
+/// recovery says so, and the first save asks before it replaces their version (it replaced it
+/// in silence), as a save does in editing.
+#[test]
+fn a_recovery_over_a_file_changed_since_asks_before_saving_over_it() {
+    let dir = temp_dir("recovery-changed");
+    let autosaves = dir.join("state");
+    std::fs::create_dir_all(&autosaves).expect("state");
+    let project = dir.join("shared.json");
+    let mut ours = wlsub_studio::load_preset("default").expect("preset");
+    wlsub_studio::files::save_project(&project, &ours).expect("save");
+    let stamp = std::fs::metadata(&project).expect("meta");
+    let stamp = (stamp.modified().ok(), stamp.len());
+    // The crashed editor's work: ν = 2, autosaved with the file's stamp as it knew it.
+    ours.document.schemes[0].params.nu = 2;
+    let orphan = autosaves.join("shared-999999998.json");
+    wlsub_studio::files::write_autosave_stamped(&orphan, &ours, Some(&project), Some(stamp))
+        .expect("autosave");
+    // Then a colleague saves their version (ν = 3), longer than ours.
+    let mut theirs = wlsub_studio::load_preset("default").expect("preset");
+    theirs.document.schemes[0].params.nu = 3;
+    theirs.document.schemes[0].name = "theirs, saved after the crash".to_owned();
+    wlsub_studio::files::save_project(&project, &theirs).expect("theirs");
+    let theirs_bytes = std::fs::read(&project).expect("read");
+
+    let cfg = AppConfig {
+        autosave_dir: Some(autosaves.clone()),
+        offer_recovery: true,
+        ..config()
+    };
+    let mut h = harness_with_config(cfg);
+    h.run();
+    assert!(h.state().recovery_offered());
+    h.get_by_label("Recover").click();
+    h.run();
+    assert_eq!(h.state().document().schemes[0].params.nu, 2);
+    assert!(
+        h.state()
+            .status()
+            .is_some_and(|(s, _)| s.contains("changed on disk after that work was done")),
+        "{:?}",
+        h.state().status()
+    );
+    // The first save is refused and says why; their file is untouched.
+    assert!(!h.state_mut().save_to(&project));
+    assert_eq!(std::fs::read(&project).expect("read"), theirs_bytes);
+    // The second one overwrites, as asked.
+    assert!(h.state_mut().save_to(&project));
+    let saved = wlsub_studio::files::open_project(&project).expect("open");
+    assert_eq!(saved.document.schemes[0].params.nu, 2);
+    let _ = std::fs::remove_dir_all(&dir);
+}

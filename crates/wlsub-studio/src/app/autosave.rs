@@ -16,8 +16,13 @@ impl StudioApp {
             .path
             .clone()
             .ok_or_else(|| "this editor has no autosave folder".to_owned())?;
-        files::write_autosave(&path, &self.project(), self.project_path.as_deref())
-            .map_err(|e| e.to_string())?;
+        files::write_autosave_stamped(
+            &path,
+            &self.project(),
+            self.project_path.as_deref(),
+            self.disk,
+        )
+        .map_err(|e| e.to_string())?;
         self.autosave.written_revision = self.editor.revision();
         self.autosave.dirty_since = None;
         Ok(())

@@ -82,11 +82,37 @@ impl StudioApp {
         };
         self.recovery.remove(0);
         let autosave = *autosave;
+        // Whether the project file changed after the work was autosaved (or since the editor
+        // that wrote it opened the file): then the first save asks, as it does in editing.
+        let changed = autosave.project.as_deref().and_then(|p| {
+            let now = super::disk_stamp(p)?;
+            let since = match autosave.project_stamp {
+                Some(then) => now != then,
+                None => now.0.is_some_and(|m| {
+                    m > std::time::UNIX_EPOCH + std::time::Duration::from_secs(autosave.saved_at)
+                }),
+            };
+            since.then(|| p.display().to_string())
+        });
         self.replace_project(autosave.document, autosave.project);
+        if changed.is_some() {
+            // A stamp no file has: the first save of the project file warns.
+            self.disk = Some((None, u64::MAX));
+        }
         self.editor.mark_modified();
         let kept = self.write_autosave_now().err();
         if kept.is_none() && self.autosave.path.as_ref() != Some(&path) {
             files::remove_autosave(&path);
+        }
+        if let (Some(file), None) = (&changed, &kept) {
+            self.set_status(
+                format!(
+                    "Recovered the autosaved work (not saved yet); {file} changed on disk after \
+                     that work was done: the first save asks before it overwrites it"
+                ),
+                true,
+            );
+            return;
         }
         match kept {
             None => self.set_status("Recovered the autosaved work (not saved yet)", false),

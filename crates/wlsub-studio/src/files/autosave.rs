@@ -28,6 +28,10 @@ pub struct Autosave {
     pub pid: u32,
     /// The project file the work belongs to, if it had one.
     pub project: Option<PathBuf>,
+    /// That file's modification time and size when the editor last opened or saved it: a
+    /// file that differs from it at recovery was changed by someone else since.
+    #[serde(default)]
+    pub project_stamp: Option<(Option<std::time::SystemTime>, u64)>,
     /// The unsaved project.
     pub document: Project,
 }
@@ -87,6 +91,17 @@ pub fn write_autosave(
     project: &Project,
     project_path: Option<&Path>,
 ) -> Result<(), FileError> {
+    write_autosave_stamped(path, project, project_path, None)
+}
+
+/// [`write_autosave`] with the project file's stamp as the editor knew it
+/// ([`Autosave::project_stamp`]).
+pub fn write_autosave_stamped(
+    path: &Path,
+    project: &Project,
+    project_path: Option<&Path>,
+    project_stamp: Option<(Option<std::time::SystemTime>, u64)>,
+) -> Result<(), FileError> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(io_err(dir))?;
     }
@@ -94,6 +109,7 @@ pub fn write_autosave(
         saved_at: now_secs(),
         pid: std::process::id(),
         project: project_path.map(Path::to_path_buf),
+        project_stamp,
         document: project.clone(),
     };
     let json = serde_json::to_string(&data)
