@@ -16,8 +16,13 @@ use crate::document::{
     surface_auto_name,
 };
 
-/// Project files larger than this are refused (a project is a few kilobytes to megabytes).
-pub const MAX_PROJECT_BYTES: u64 = 64 * 1024 * 1024;
+/// Project files larger than this are refused (a project is a few kilobytes to megabytes; a
+/// net of the largest size, 1024 × 1024, is about 70 MiB): the editor writes none larger.
+pub const MAX_PROJECT_BYTES: u64 = 256 * 1024 * 1024;
+
+/// Projects whose indented JSON is larger than this are written compact, on one line (the
+/// indented form puts every coordinate on a line of its own, and is about twice the size).
+pub const MAX_INDENTED_BYTES: usize = 16 * 1024 * 1024;
 
 /// What every project file says it is.
 pub const PROJECT_FORMAT: &str = "wlsub project";
@@ -91,10 +96,15 @@ impl Project {
         Project::try_from(file).map_err(DocumentError::Invalid)
     }
 
-    /// The project as pretty-printed JSON.
+    /// The project as pretty-printed JSON, or compact where that is larger than
+    /// [`MAX_INDENTED_BYTES`].
     pub fn to_json(&self) -> String {
         // Plain data with string keys always serialises.
-        serde_json::to_string_pretty(self).unwrap_or_default()
+        let pretty = serde_json::to_string_pretty(self).unwrap_or_default();
+        if pretty.len() <= MAX_INDENTED_BYTES {
+            return pretty;
+        }
+        serde_json::to_string(self).unwrap_or_default()
     }
 }
 
@@ -477,6 +487,16 @@ fn is_preset_shaped(text: &str) -> bool {
 /// Writes a project file atomically.
 pub fn save_project(path: &Path, project: &Project) -> Result<(), FileError> {
     let json = project.to_json();
+    // What could not be opened again is not written (the work stays in the editor).
+    if json.len() as u64 > MAX_PROJECT_BYTES {
+        return Err(FileError::Other(format!(
+            "{}: the project is {} as JSON, more than the {} a project file may be; export \
+             its largest curves or net as CSV and remove them, then save",
+            path.display(),
+            size_text(json.len() as u64),
+            size_text(MAX_PROJECT_BYTES)
+        )));
+    }
     write_atomic(path, |w| w.write_all(json.as_bytes())).map_err(io_err(path))
 }
 
@@ -532,6 +552,45 @@ mod tests {
             .map(|e| e.to_string())
             .unwrap_or_default();
         assert!(e.contains("not a wlsub project"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// What the editor saves it opens again: a project of 300 000 points, whose indented JSON
+    /// would be about twice its compact form, is written compact and reads back the same.
+    #[test]
+    fn a_large_project_is_written_compact_and_opens_again() {
+        let dir = temp_dir("large");
+        let path = dir.join("large.json");
+        let mut document = Document::example();
+        let curve = document.curves[0].clone();
+        document.curves = (0..3)
+            .map(|k| {
+                let mut c = curve.clone();
+                c.points = (0..100_000)
+                    .map(|i| {
+                        let t = i as f64 * 0.000_062_831_853_071_795_86;
+                        [
+                            (1.0 + k as f64) * t.cos() / 3.0,
+                            (1.0 + k as f64) * t.sin() / 7.0,
+                        ]
+                    })
+                    .collect();
+                c
+            })
+            .collect();
+        for s in &mut document.schemes {
+            s.levels = 1;
+        }
+        let project = Project::new(document, Workspace::Curves);
+        let indented = serde_json::to_string_pretty(&project).expect("json").len();
+        assert!(indented > MAX_INDENTED_BYTES, "{indented}");
+        save_project(&path, &project).expect("save");
+        let written = std::fs::metadata(&path).expect("meta").len();
+        assert!(
+            written * 10 < indented as u64 * 6,
+            "{written} of {indented}"
+        );
+        assert_eq!(open_project(&path).expect("open"), project);
         let _ = std::fs::remove_dir_all(&dir);
     }
 
