@@ -92,7 +92,9 @@ impl Project {
     /// Reads a project from JSON and checks it; the message says what is wrong and where.
     pub fn from_json(text: &str) -> Result<Self, DocumentError> {
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let file: ProjectFile = serde_json::from_str(text).map_err(|e| explain(text, &e))?;
+        let file: ProjectFile = serde_json::from_str(text).map_err(|e| {
+            newer_version(text).map_or_else(|| explain(text, &e), DocumentError::Invalid)
+        })?;
         Project::try_from(file).map_err(DocumentError::Invalid)
     }
 
@@ -152,6 +154,27 @@ impl From<Project> for ProjectFile {
             camera_3d: p.view.camera_3d,
         }
     }
+}
+
+/// Why a file that is not this version's shape cannot be read, when the reason is that a newer
+/// wlsub wrote it: a newer format brings keys this one does not know, which would otherwise be
+/// reported first.
+fn newer_version(text: &str) -> Option<String> {
+    #[derive(Deserialize)]
+    struct Probe {
+        version: Option<u64>,
+        format: Option<String>,
+    }
+    let probe: Probe = serde_json::from_str(text).ok()?;
+    let version = probe.version?;
+    (version > u64::from(FORMAT_VERSION)
+        && probe.format.as_deref().is_none_or(|f| f == PROJECT_FORMAT))
+    .then(|| {
+        format!(
+            "it was written by a newer wlsub (format version {version}; this one reads up to \
+             {FORMAT_VERSION})"
+        )
+    })
 }
 
 impl TryFrom<ProjectFile> for Project {
@@ -676,6 +699,22 @@ mod tests {
             open_text(&newer).contains("newer wlsub"),
             "{}",
             open_text(&newer)
+        );
+        // A newer format with a key this one does not know is still told to be newer.
+        let with_key = newer.replacen('{', "{\n  \"new_feature\": [1, 2],", 1);
+        let e = open_text(&with_key);
+        assert!(
+            e.contains("written by a newer wlsub (format version 99"),
+            "{e}"
+        );
+        // The same key in this version's file is an unknown key.
+        let this = Project::new(Document::example(), Workspace::Curves)
+            .to_json()
+            .replacen('{', "{\n  \"new_feature\": [1, 2],", 1);
+        assert!(
+            open_text(&this).contains("unknown key `new_feature`"),
+            "{}",
+            open_text(&this)
         );
         let typo = Project::new(Document::example(), Workspace::Curves)
             .to_json()
