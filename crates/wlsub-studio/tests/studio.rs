@@ -1433,3 +1433,58 @@ fn a_recovery_over_a_file_changed_since_asks_before_saving_over_it() {
     assert_eq!(saved.document.schemes[0].params.nu, 2);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The recovery offer says what the work holds and which of several it is, can be put off
+/// (the autosave stays for the next start), and asks before it discards one for good.
+#[test]
+fn a_recovery_can_wait_and_is_discarded_only_when_confirmed() {
+    let dir = temp_dir("recovery-later");
+    let autosaves = dir.join("state");
+    std::fs::create_dir_all(&autosaves).expect("state");
+    let project = wlsub_studio::load_preset("default").expect("preset");
+    let points: usize = project.document.curves.iter().map(|c| c.points.len()).sum();
+    let orphans = [
+        autosaves.join("untitled-999999996.json"),
+        autosaves.join("untitled-999999997.json"),
+    ];
+    for o in &orphans {
+        wlsub_studio::files::write_autosave(o, &project, None).expect("autosave");
+    }
+    let cfg = AppConfig {
+        autosave_dir: Some(autosaves.clone()),
+        offer_recovery: true,
+        ..config()
+    };
+    let mut h = harness_with_config(cfg.clone());
+    h.run();
+    assert!(h.query_by_label("Recover unsaved work? (1 of 2)").is_some());
+    assert!(
+        h.query_by_label_contains(&format!("It holds 1 curve ({points} points)"))
+            .is_some()
+    );
+    // Later, twice: nothing is offered any more, and both files stay.
+    h.get_by_label("Later").click();
+    h.run();
+    assert!(h.query_by_label("Recover unsaved work?").is_some());
+    h.get_by_label("Later").click();
+    h.run();
+    assert!(!h.state().recovery_offered());
+    assert!(orphans.iter().all(|o| o.exists()));
+    drop(h);
+    // The next start offers them again; Discard asks, Back keeps the offer, Discard it goes.
+    let mut h = harness_with_config(cfg);
+    h.run();
+    assert!(h.state().recovery_offered());
+    h.get_by_label("Discard…").click();
+    h.run();
+    assert!(orphans.iter().all(|o| o.exists()));
+    h.get_by_label("Back").click();
+    h.run();
+    h.get_by_label("Discard…").click();
+    h.run();
+    h.get_by_label("Discard it").click();
+    h.run();
+    assert_eq!(orphans.iter().filter(|o| o.exists()).count(), 1);
+    assert!(h.query_by_label("Recover unsaved work?").is_some());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -128,56 +128,138 @@ impl StudioApp {
     }
 
     fn recovery_ui(&mut self, ctx: &egui::Context) {
-        let Some(found) = self.recovery.first().cloned() else {
+        // Autosaves that could not be read are reported together, each by name.
+        let unreadable: Vec<String> = self
+            .recovery
+            .iter()
+            .filter_map(|f| match f {
+                Found::KeptAside { kept, reason } => Some(format!("{} ({reason})", kept.display())),
+                Found::Usable { .. } => None,
+            })
+            .collect();
+        if !unreadable.is_empty() {
+            self.recovery.retain(|f| matches!(f, Found::Usable { .. }));
+            self.set_status(
+                if unreadable.len() == 1 {
+                    format!(
+                        "An autosave could not be read; it was kept as {}",
+                        unreadable[0]
+                    )
+                } else {
+                    format!(
+                        "{} autosaves could not be read; they were kept as {}",
+                        unreadable.len(),
+                        unreadable.join(", ")
+                    )
+                },
+                true,
+            );
+        }
+        let count = self.recovery.len();
+        let Some(Found::Usable { path, autosave }) = self.recovery.first().cloned() else {
             return;
         };
-        match found {
-            Found::KeptAside { kept, reason } => {
+        let when = files::age_of(autosave.saved_at);
+        let what = holds(&autosave.document.document);
+        let mut choice = None;
+        let discarding = self.recovery_discard;
+        egui::Modal::new(egui::Id::unique("recover autosave")).show(ctx, |ui| {
+            ui.heading(if count > 1 {
+                format!("Recover unsaved work? (1 of {count})")
+            } else {
+                "Recover unsaved work?".to_owned()
+            });
+            ui.label(format!(
+                "An editor ended without saving its work on {}; it was autosaved {when}. It \
+                 holds {what}.",
+                autosave
+                    .project
+                    .as_ref()
+                    .map(|p| format!("the project {}", p.display()))
+                    .unwrap_or_else(|| "an untitled project".to_owned())
+            ));
+            if discarding {
+                ui.label("Discard this work for good? It cannot be recovered afterwards.");
+                ui.horizontal(|ui| {
+                    if ui.button("Discard it").clicked() {
+                        choice = Some(Recovery::Discard);
+                    }
+                    if ui.button("Back").clicked() {
+                        choice = Some(Recovery::Back);
+                    }
+                });
+            } else {
+                ui.horizontal(|ui| {
+                    if ui.button("Recover").clicked() {
+                        choice = Some(Recovery::Recover);
+                    }
+                    if ui
+                        .button("Later")
+                        .on_hover_text("Keep it, and offer it again when the editor next starts")
+                        .clicked()
+                    {
+                        choice = Some(Recovery::Later);
+                    }
+                    if ui.button("Discard…").clicked() {
+                        choice = Some(Recovery::AskDiscard);
+                    }
+                });
+            }
+        });
+        match choice {
+            // Recovering replaces the document: unsaved work in it (another recovered one) is
+            // asked about first.
+            Some(Recovery::Recover) if self.editor.is_modified() => {
+                self.confirm = Some(MenuAction::RecoverAutosave);
+            }
+            Some(Recovery::Recover) => self.recover_first(),
+            Some(Recovery::Later) => {
                 self.recovery.remove(0);
                 self.set_status(
                     format!(
-                        "An autosave could not be read ({reason}); it was kept as {}",
-                        kept.display()
+                        "Kept the autosaved work for later: {} (offered again at the next start)",
+                        path.display()
                     ),
-                    true,
+                    false,
                 );
             }
-            Found::Usable { path, autosave } => {
-                let when = files::age_of(autosave.saved_at);
-                let mut choice = None;
-                egui::Modal::new(egui::Id::unique("recover autosave")).show(ctx, |ui| {
-                    ui.heading("Recover unsaved work?");
-                    ui.label(format!(
-                        "An editor ended without saving its work on {}; it was autosaved {when}.",
-                        autosave
-                            .project
-                            .as_ref()
-                            .map(|p| format!("the project {}", p.display()))
-                            .unwrap_or_else(|| "an untitled project".to_owned())
-                    ));
-                    ui.horizontal(|ui| {
-                        if ui.button("Recover").clicked() {
-                            choice = Some(true);
-                        }
-                        if ui.button("Discard").clicked() {
-                            choice = Some(false);
-                        }
-                    });
-                });
-                match choice {
-                    // Recovering replaces the document: unsaved work in it (another recovered
-                    // one) is asked about first.
-                    Some(true) if self.editor.is_modified() => {
-                        self.confirm = Some(MenuAction::RecoverAutosave);
-                    }
-                    Some(true) => self.recover_first(),
-                    Some(false) => {
-                        self.recovery.remove(0);
-                        files::remove_autosave(&path);
-                    }
-                    None => {}
-                }
+            Some(Recovery::AskDiscard) => self.recovery_discard = true,
+            Some(Recovery::Back) => self.recovery_discard = false,
+            Some(Recovery::Discard) => {
+                self.recovery_discard = false;
+                self.recovery.remove(0);
+                files::remove_autosave(&path);
             }
+            None => {}
         }
     }
+}
+
+/// What the recovery offer's buttons chose.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Recovery {
+    Recover,
+    Later,
+    AskDiscard,
+    Back,
+    Discard,
+}
+
+/// What an autosaved document holds, in a few words: "2 curves (120 points), 3 schemes and a
+/// 6×6 net".
+fn holds(d: &crate::document::Document) -> String {
+    let points: usize = d.curves.iter().map(|c| c.points.len()).sum();
+    let curves = match d.curves.len() {
+        1 => format!("1 curve ({points} points)"),
+        n => format!("{n} curves ({points} points)"),
+    };
+    let schemes = match d.schemes.len() {
+        1 => "1 scheme".to_owned(),
+        n => format!("{n} schemes"),
+    };
+    let surface = match &d.surfaces.mesh {
+        Some(m) => format!("a mesh of {} vertices", m.vertices.len()),
+        None => format!("a {}×{} net", d.surfaces.net.rows, d.surfaces.net.cols),
+    };
+    format!("{curves}, {schemes} and {surface}")
 }

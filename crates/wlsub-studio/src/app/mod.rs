@@ -135,6 +135,8 @@ pub struct StudioApp {
     config: AppConfig,
     autosave: Autosave,
     recovery: Vec<Found>,
+    /// The recovery offer's Discard was pressed once: it asks whether to discard for good.
+    recovery_discard: bool,
     dialog: Option<(FileDialog, FilePurpose)>,
     recent: RecentFolders,
     /// The folder a file was last chosen in, for projects, exports and imports
@@ -234,6 +236,7 @@ impl StudioApp {
             config,
             autosave,
             recovery: Vec::new(),
+            recovery_discard: false,
             dialog: None,
             recent: RecentFolders::default(),
             last_folders: Default::default(),
