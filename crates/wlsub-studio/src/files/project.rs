@@ -460,22 +460,35 @@ fn not_text(bytes: &[u8]) -> String {
 /// Why text that does not parse as JSON is no project: empty, cut short, or where the JSON
 /// goes wrong.
 fn not_json(text: &str, e: &serde_json::Error) -> String {
-    // The first line that is not blank or a comment says what other file of ours this is.
-    let first = text
+    // The first lines that are not blank or a comment say what other file of ours this is.
+    let mut lines = text
         .lines()
         .map(str::trim)
-        .find(|l| !l.is_empty() && !l.starts_with('#'));
+        .filter(|l| !l.is_empty() && !l.starts_with('#'));
+    let first = lines.next();
+    let second = lines.next();
+    let fields = |l: &str| -> Vec<String> { l.split(',').map(|f| f.trim().to_owned()).collect() };
     let numbers = |l: &str| {
-        let fields: Vec<&str> = l.split(',').map(str::trim).collect();
-        (2..=3).contains(&fields.len()) && fields.iter().all(|f| f.parse::<f64>().is_ok())
+        let f = fields(l);
+        (2..=3).contains(&f.len()) && f.iter().all(|f| f.parse::<f64>().is_ok())
     };
+    // A header of two or three names (`x,y`), then numbers.
+    let header = |l: &str| {
+        let f = fields(l);
+        (2..=3).contains(&f.len()) && f.iter().all(|f| !f.is_empty() && f.parse::<f64>().is_err())
+    };
+    let csv =
+        first.is_some_and(numbers) || (first.is_some_and(header) && second.is_some_and(numbers));
+    let svg = first.is_some_and(|l| l.starts_with("<?xml") || l.starts_with("<svg"));
     if text.trim().is_empty() {
         "the file is empty".to_owned()
     } else if first.is_some_and(wlsub_core::io::looks_like_obj) {
         "this is an OBJ file, not a project: File › Import mesh (OBJ) or Import net (OBJ quad \
-         grid) reads it"
+         grid) reads a mesh or a grid"
             .to_owned()
-    } else if first.is_some_and(numbers) {
+    } else if svg {
+        "this is an SVG file, not a project: File › Import SVG path reads its path".to_owned()
+    } else if csv {
         "these are CSV points, not a project: File › Import points (CSV) or Import net (CSV) \
          reads them"
             .to_owned()
@@ -677,6 +690,29 @@ mod tests {
     #[test]
     fn what_is_not_a_project_says_so() {
         assert!(open_text("[]").contains("an array"), "{}", open_text("[]"));
+        // The data files as they come, opened as projects: a comment, a header, then points;
+        // an SVG drawing.
+        let dir = temp_dir("not-projects");
+        let open_file = |name: &str, text: &str| {
+            let path = dir.join(name);
+            std::fs::write(&path, text).expect("write");
+            open_project(&path)
+                .err()
+                .map(|e| e.to_string())
+                .unwrap_or_default()
+        };
+        for csv in [
+            include_str!("../../../../assets/data/alpha30.csv"),
+            "x,y\n0,1\n2,3\n",
+            "0,1\n2,3\n",
+        ] {
+            let e = open_file("points.json", csv);
+            assert!(e.contains("these are CSV points"), "{e}");
+        }
+        let svg = "<?xml version=\"1.0\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\"></svg>\n";
+        let e = open_file("drawing.json", svg);
+        assert!(e.contains("this is an SVG file"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
         assert!(open_text("{}").contains("`version`"), "{}", open_text("{}"));
         let refined = r#"{"kind": "curve", "points": [[0, 0]]}"#;
         assert!(
