@@ -1178,3 +1178,20 @@ fn dialogs_start_where_their_kind_of_file_went_last_and_offer_the_folders_used_l
     assert_eq!(h.state().file_dialog_folder(), Some(exports.as_path()));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A preset's exports are named after the preset, as `wlsub export --preset` names them, until
+/// it is saved under a name of its own.
+#[test]
+fn exports_of_a_preset_are_named_after_it() {
+    let mut h = harness();
+    assert!(h.state_mut().load_preset("torus"));
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::E);
+    h.run();
+    assert!(h.state().file_dialog_open());
+    let name = h
+        .get_by_role_and_label(Role::TextInput, "File name")
+        .value()
+        .unwrap_or_default();
+    assert!(name.starts_with("torus-"), "{name}");
+}

@@ -23,6 +23,7 @@ impl StudioApp {
         self.curves.reset(self.editor.document(), view.camera_2d);
         self.surfaces.reset(view.camera_3d);
         self.set_project_path(path);
+        self.preset = None;
         self.autosave.written_revision = self.editor.revision();
         self.autosave.dirty_since = None;
     }
@@ -161,6 +162,7 @@ impl StudioApp {
         match presets::load_preset(name) {
             Ok(project) => {
                 self.replace_project(project, None);
+                self.preset = Some(name.to_owned());
                 self.set_status(format!("Loaded preset {name}"), false);
                 true
             }
@@ -178,6 +180,7 @@ impl StudioApp {
             .as_ref()
             .and_then(|p| p.file_stem())
             .map(|s| s.to_string_lossy().into_owned())
+            .or_else(|| self.preset.clone())
             .unwrap_or_else(|| "untitled".to_owned());
         files::default_export_name(&project, scheme, extension)
     }

@@ -132,6 +132,9 @@ pub struct StudioApp {
     render_state: Option<egui_wgpu::RenderState>,
     status: Option<Status>,
     project_path: Option<PathBuf>,
+    /// The preset the document was loaded from (until it is saved, or another replaces it):
+    /// what its default export names start with, as `wlsub export --preset` names them.
+    preset: Option<String>,
     config: AppConfig,
     autosave: Autosave,
     recovery: Vec<Found>,
@@ -188,6 +191,7 @@ impl StudioApp {
         let mut app = StudioApp::from_project(project, config, gpu);
         app.render_state = cc.wgpu_render_state.clone();
         app.set_project_path(project_path);
+        app.preset = options.preset.clone().filter(|_| options.project.is_none());
         app.screenshot_mode = options.screenshot.is_some();
         app.screenshot_after = options.screenshot;
         app.bare_x = Some(bare_x::BareXFocus::new(cc));
@@ -233,6 +237,7 @@ impl StudioApp {
             render_state: None,
             status: None,
             project_path: None,
+            preset: None,
             config,
             autosave,
             recovery: Vec::new(),
