@@ -48,8 +48,9 @@ fn fresh_refinement(doc: &Document, scheme: usize) -> MeshRefinement {
     MeshRefinement::new(&core, &mesh, &opts).expect("refine")
 }
 
-/// Opens File › Import mesh (OBJ)… and picks `path` in the in-app dialog.
-fn import_through_the_dialog(h: &mut Harness<'_, StudioApp>, path: &std::path::Path) {
+/// Opens File › Import mesh (OBJ)… and picks `path` in the in-app dialog; whether the dialog
+/// closed (a file that cannot be imported keeps it open, with the reason).
+fn import_through_the_dialog(h: &mut Harness<'_, StudioApp>, path: &std::path::Path) -> bool {
     h.get_by_label("File").click();
     h.run();
     h.get_by_role_and_label(Role::Button, "Import mesh (OBJ)…")
@@ -58,7 +59,7 @@ fn import_through_the_dialog(h: &mut Harness<'_, StudioApp>, path: &std::path::P
     assert!(h.state().file_dialog_open(), "the import opened no dialog");
     type_file_name(h, &path.display().to_string());
     click_button(h, "Open");
-    assert!(!h.state().file_dialog_open());
+    !h.state().file_dialog_open()
 }
 
 #[test]
@@ -69,7 +70,7 @@ fn an_obj_cage_imported_through_the_dialog_is_refined_and_a_bad_one_changes_noth
     assert_eq!(h.state().workspace(), Workspace::Curves);
     let obj = dir.join("pyramid.obj");
     std::fs::write(&obj, PYRAMID).expect("write");
-    import_through_the_dialog(&mut h, &obj);
+    assert!(import_through_the_dialog(&mut h, &obj));
     assert_eq!(h.state().workspace(), Workspace::Surfaces);
     let doc = h.state().document().clone();
     let cage = doc.surfaces.mesh.clone().expect("the mesh is the control");
@@ -124,13 +125,20 @@ fn an_obj_cage_imported_through_the_dialog_is_refined_and_a_bad_one_changes_noth
     ] {
         let bad = dir.join(name);
         std::fs::write(&bad, text).expect("write");
-        import_through_the_dialog(&mut h, &bad);
+        assert!(
+            !import_through_the_dialog(&mut h, &bad),
+            "{name}: the dialog closed"
+        );
         assert_eq!(h.state().document(), &doc, "{name} changed the document");
         let (msg, error) = h.state().status().expect("status");
         assert!(error, "{name}: {msg}");
         assert!(msg.starts_with("Could not import"), "{name}: {msg}");
         assert!(msg.contains(says), "{name}: {msg}");
         assert_eq!(msg.lines().count(), 1, "{msg:?}");
+        // The reason is in the dialog too; Cancel leaves it.
+        assert_eq!(h.query_all_by_label(&msg).count(), 2, "{name}");
+        click_button(&mut h, "Cancel");
+        assert!(!h.state().file_dialog_open());
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

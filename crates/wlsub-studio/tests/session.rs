@@ -1195,3 +1195,41 @@ fn exports_of_a_preset_are_named_after_it() {
         .unwrap_or_default();
     assert!(name.starts_with("torus-"), "{name}");
 }
+
+/// A save that fails as it writes (here a name longer than the file system takes) keeps the
+/// dialog open with the reason, for another name, and its folder is not remembered as one
+/// that worked.
+#[test]
+fn a_failed_save_keeps_the_dialog_open_with_the_reason() {
+    let dir = temp_dir("failed-save");
+    let mut h = harness();
+    edit_nu(&mut h, 2.0);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::S);
+    h.run();
+    assert!(h.state().file_dialog_open());
+    let long = dir.join(format!("{}.json", "a".repeat(300)));
+    type_file_name(&mut h, &long.display().to_string());
+    h.key_press(Key::Enter);
+    h.run();
+    h.run();
+    assert!(
+        h.state().file_dialog_open(),
+        "the dialog closed on a failed save"
+    );
+    // The reason, in the dialog as in the status bar.
+    assert_eq!(
+        h.query_all_by_label_contains("name too long").count(),
+        2,
+        "the reason is not in the dialog"
+    );
+    assert!(h.state().editor().is_modified());
+    // Another name saves, and the dialog closes.
+    type_file_name(&mut h, &dir.join("short.json").display().to_string());
+    h.key_press(Key::Enter);
+    h.run();
+    h.run();
+    assert!(!h.state().file_dialog_open());
+    assert!(!h.state().editor().is_modified());
+    assert!(dir.join("short.json").is_file());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -18,8 +18,15 @@ impl StudioApp {
                 DialogOutcome::Open => {}
                 DialogOutcome::Cancelled => self.dialog = None,
                 DialogOutcome::Chosen(path) => {
-                    if let Some((_, purpose)) = self.dialog.take() {
-                        self.file_chosen(ctx, purpose, path);
+                    if let Some((mut dialog, purpose)) = self.dialog.take()
+                        && !self.file_chosen(ctx, purpose.clone(), path)
+                    {
+                        // Not done: the dialog stays, with the reason, for another name.
+                        let why = self
+                            .status()
+                            .map_or_else(String::new, |(text, _)| text.to_owned());
+                        dialog.show_error(why);
+                        self.dialog = Some((dialog, purpose));
                     }
                 }
             }

@@ -258,46 +258,49 @@ impl StudioApp {
         self.dialog = Some((FileDialog::new(request, &self.recent), purpose));
     }
 
-    pub(super) fn file_chosen(&mut self, ctx: &egui::Context, purpose: FilePurpose, path: PathBuf) {
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            self.recent.push(dir);
-            self.last_folders[purpose.folder_kind()] = Some(dir.to_path_buf());
-        }
-        match purpose {
-            FilePurpose::OpenProject => {
-                self.open_path(&path);
-            }
+    /// Does what the file was chosen for; whether it was done (a file that could not be read
+    /// or written is not: the in-app dialog stays open on it, saying why). Only a folder that
+    /// worked is remembered for the next dialog.
+    pub(super) fn file_chosen(
+        &mut self,
+        ctx: &egui::Context,
+        purpose: FilePurpose,
+        path: PathBuf,
+    ) -> bool {
+        let kind = purpose.folder_kind();
+        let done = match purpose {
+            FilePurpose::OpenProject => self.open_path(&path),
             FilePurpose::SaveProject { then } => {
-                if self.save_to(&path)
-                    && let Some(action) = then
-                {
+                let saved = self.save_to(&path);
+                if saved && let Some(action) = then {
                     self.run_menu_action(ctx, action);
                 }
+                saved
             }
-            FilePurpose::ImportCsv => {
-                self.import_csv(&path);
-            }
-            FilePurpose::ImportSvg => {
-                self.import_svg(&path);
-            }
+            FilePurpose::ImportCsv => self.import_csv(&path),
+            FilePurpose::ImportSvg => self.import_svg(&path),
             FilePurpose::ExportCurve { scheme, format } => {
                 // The name's extension says the format (.svg, .csv, .txt, .obj).
                 let format = CurveFormat::from_path(&path).unwrap_or(format);
-                self.export_curve(&path, scheme, format);
+                self.export_curve(&path, scheme, format)
             }
-            FilePurpose::ExportSurface(scheme) => {
-                self.export_surface(&path, scheme);
+            FilePurpose::ExportSurface(scheme) => self.export_surface(&path, scheme),
+            FilePurpose::ExportPng => {
+                self.export_png(ctx, &path);
+                true
             }
-            FilePurpose::ExportPng => self.export_png(ctx, &path),
-            FilePurpose::ImportNetObj => {
-                self.import_net_obj(&path);
-            }
+            FilePurpose::ImportNetObj => self.import_net_obj(&path),
+            // A count that is no square asks for the rows next: that is done too.
             FilePurpose::ImportNetCsv => {
                 self.import_net_csv(&path, None);
+                true
             }
-            FilePurpose::ImportMeshObj => {
-                self.import_mesh_obj(&path);
-            }
+            FilePurpose::ImportMeshObj => self.import_mesh_obj(&path),
+        };
+        if done && let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            self.recent.push(dir);
+            self.last_folders[kind] = Some(dir.to_path_buf());
         }
+        done
     }
 }

@@ -236,6 +236,14 @@ impl FileDialog {
     }
 
     /// What "Open" or "Save" does with the name field.
+    /// Shows `message` in the dialog (what went wrong with the file it chose, which the caller
+    /// could not read or write), the dialog open for another choice.
+    pub fn show_error(&mut self, message: String) {
+        self.error = Some(message);
+        self.confirm_replace = None;
+        self.focus_name = true;
+    }
+
     fn accept(&mut self) -> Option<PathBuf> {
         self.error = None;
         let Some(mut path) = self.typed_path() else {
