@@ -589,6 +589,9 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
     if args.grid.is_some() && args.scheme.ends_other_than_extrapolate() {
         bail!("--ends applies to curves; a control net's open sides always extrapolate");
     }
+    if args.closed && args.scheme.ends_other_than_extrapolate() {
+        bail!("--ends shapes the ends of an open curve; a --closed curve has none");
+    }
     if let Some(grid) = &args.grid {
         let (rows, cols) = parse_grid(grid)?;
         let wrap: Wrap = args.wrap.as_deref().unwrap_or("none").parse()?;

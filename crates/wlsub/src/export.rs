@@ -15,7 +15,7 @@ pub struct ExportArgs {
     pub preset: Option<String>,
     /// The scheme: its exact name or its 0-based index, `#N` for index N only (default: the
     /// first).
-    #[arg(long, value_name = "NAME|INDEX|#INDEX")]
+    #[arg(long, value_name = "NAME|INDEX|#INDEX", allow_hyphen_values = true)]
     pub scheme: Option<String>,
     /// The curve to export, 0-based (default: the first); exports the curves whichever
     /// workspace the project was saved in.

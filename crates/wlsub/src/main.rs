@@ -51,7 +51,7 @@ enum Command {
         #[arg(long, default_value = "product")]
         combine: String,
         /// The stencils of the new vertices of an N-gon face of a mesh (with --face-sides).
-        #[arg(long)]
+        #[arg(long, conflicts_with = "surface")]
         mesh: bool,
         /// The number of sides N of the face (--mesh).
         #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<usize>, value_name = "N", requires = "mesh")]
@@ -83,7 +83,7 @@ enum Command {
         #[arg(long)]
         closed: bool,
         /// The input is a ROWSxCOLS control net, row-major.
-        #[arg(long, value_name = "ROWSxCOLS")]
+        #[arg(long, value_name = "ROWSxCOLS", allow_hyphen_values = true)]
         grid: Option<String>,
         /// Closed directions of the net: none, u (rows direction), v or uv [default: none].
         #[arg(long)]
@@ -172,7 +172,7 @@ enum Command {
         #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<u32>, default_value_t = 20)]
         draws: u32,
         /// Seed of the first draw.
-        #[arg(long, default_value_t = 2024)]
+        #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<u64>, default_value_t = 2024)]
         seed: u64,
         /// Print JSON.
         #[arg(long)]

@@ -996,3 +996,56 @@ fn a_folder_as_the_output_is_called_a_folder() {
         );
     }
 }
+
+/// Negative numbers and conflicting options get the reason, not "unexpected argument" or a
+/// silently dropped option.
+#[test]
+fn negative_numbers_and_conflicts_are_named() {
+    let dir = TempDir::new("negative-conflicts");
+    let input = dir.file("p.csv", "0,0\n1,0\n1,1\n0,1\n");
+    let out = dir.path("out.csv");
+    let cases: [(&[&str], &str); 5] = [
+        (
+            &["noise", "--seed", "-1"],
+            "'--seed <SEED>': must be 0 or more",
+        ),
+        (
+            &["refine", s(&input), "-o", s(&out), "--grid", "-6x-6"],
+            "--grid takes ROWSxCOLS",
+        ),
+        (
+            &[
+                "export",
+                "--preset",
+                "default",
+                "--scheme",
+                "-1",
+                "-o",
+                s(&out),
+            ],
+            "no curve scheme '-1'",
+        ),
+        (
+            &["mask", "--surface", "--mesh", "--face-sides", "4"],
+            "cannot be used with",
+        ),
+        (
+            &[
+                "refine",
+                s(&input),
+                "-o",
+                s(&out),
+                "--closed",
+                "--ends",
+                "clamp",
+            ],
+            "a --closed curve has none",
+        ),
+    ];
+    for (args, says) in cases {
+        let o = wlsub(args);
+        assert!(!o.status.success(), "{args:?}");
+        assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
+        assert!(!out.exists(), "{args:?}");
+    }
+}
