@@ -158,7 +158,7 @@ pub fn score(study: &NoiseStudy, params: &SchemeParams) -> Result<(f64, f64), Sc
     Ok((rmse / n, max / n))
 }
 
-/// The most draws [`run`] averages: about two minutes on one thread.
+/// The most draws [`run`] averages: five to eight minutes on one core.
 pub const MAX_DRAWS: u32 = 1_000;
 
 /// Runs the whole table.
@@ -166,7 +166,7 @@ pub fn run(study: &NoiseStudy) -> Result<StudyReport, SchemeError> {
     if study.draws == 0 || study.draws > MAX_DRAWS {
         return Err(SchemeError::InvalidParameter(format!(
             "the number of draws must be from 1 to {MAX_DRAWS} (each draw refines every scheme \
-             and LOWESS, about a tenth of a second), got {}",
+             and LOWESS, 0.3 to 0.5 s on one core), got {}",
             study.draws
         )));
     }

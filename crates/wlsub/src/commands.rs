@@ -552,6 +552,16 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
     } else {
         let file = File::open(&args.input)
             .with_context(|| format!("cannot open {}", shown(&args.input)))?;
+        // A file that says it is too large is refused before it is read.
+        if file
+            .metadata()
+            .is_ok_and(|m| m.is_file() && m.len() > limits.file_bytes)
+        {
+            return Err(anyhow::Error::from(wio::ReadError::TooLarge {
+                limit: limits.file_bytes,
+            })
+            .context(shown(&args.input)));
+        }
         wio::read_points_csv_with(file, &limits)
             .map_err(read)
             .with_context(|| shown(&args.input))?
@@ -1013,7 +1023,7 @@ pub fn noise(draws: u32, seed: u64, json_out: bool) -> Result<()> {
     use wlsub_core::noise_study::{self, NoiseStudy};
     if draws == 0 || draws > noise_study::MAX_DRAWS {
         bail!(
-            "--draws must be from 1 to {} (each draw takes about a tenth of a second), got {draws}",
+            "--draws must be from 1 to {} (each draw takes 0.3 to 0.5 s), got {draws}",
             noise_study::MAX_DRAWS
         );
     }

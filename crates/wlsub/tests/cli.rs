@@ -1049,3 +1049,23 @@ fn negative_numbers_and_conflicts_are_named() {
         assert!(!out.exists(), "{args:?}");
     }
 }
+
+/// A CSV file larger than the reader takes is refused at once, by its size, not after reading
+/// 256 MiB of it.
+#[test]
+fn an_oversized_csv_is_refused_by_its_size() {
+    let dir = TempDir::new("oversized-csv");
+    let big = dir.path("big.csv");
+    std::fs::File::create(&big)
+        .and_then(|f| f.set_len(300 << 20))
+        .expect("sparse file");
+    let out = dir.path("out.csv");
+    let o = wlsub(&["refine", s(&big), "-o", s(&out)]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("the file is larger than 268435456 bytes"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!out.exists());
+}
