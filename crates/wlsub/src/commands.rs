@@ -233,6 +233,31 @@ fn rule_expression(weights: &[f64], exact_rule: &Option<Vec<Rational>>, nodes: &
     format!("{prefix}({})", terms.join(" + ").replace("+ -", "- "))
 }
 
+/// An evaluation point `x_α = c + (2α − b + 1)/(2b)` as a reader writes it: a short decimal
+/// where it has one (`-0.25`), else its fraction (`-1/3`, not `-0.3333333333333333`).
+fn offset_text(x: f64, arity: usize) -> String {
+    let steps = 2 * arity as i64;
+    let k = (x * steps as f64).round();
+    if (x * steps as f64 - k).abs() > 1e-9 {
+        return x.to_string();
+    }
+    let k = k as i64;
+    let g = num_integer::gcd(k, steps);
+    let (n, den) = (k / g, steps / g);
+    // Decimals end where the denominator has no prime factor but 2 and 5.
+    let mut rest = den;
+    for p in [2, 5] {
+        while rest % p == 0 {
+            rest /= p;
+        }
+    }
+    if rest == 1 || n == 0 {
+        x.to_string()
+    } else {
+        format!("{n}/{den}")
+    }
+}
+
 /// The rules as text, under the level asked for (a stationary scheme's rules, made once, are
 /// every level's).
 fn curve_text(params: &SchemeParams, rules: &CurveRules, level: u32) -> String {
@@ -248,7 +273,7 @@ fn curve_text(params: &SchemeParams, rules: &CurveRules, level: u32) -> String {
             "{:<9} = {}    (x = {})\n",
             new_point_label(rules.arity, alpha),
             rule_expression(&r.weights, &r.exact, &rules.nodes),
-            r.offset
+            offset_text(r.offset, rules.arity)
         );
     }
     let mask = match exact_mask(rules) {

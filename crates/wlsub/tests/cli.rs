@@ -1069,3 +1069,27 @@ fn an_oversized_csv_is_refused_by_its_size() {
     );
     assert!(!out.exists());
 }
+
+/// `mask` writes a ternary rule's evaluation points as the fractions they are (x = ∓1/3), and
+/// a binary one's as its short decimals, as the README shows them.
+#[test]
+fn mask_writes_evaluation_points_as_readers_do() {
+    let text = |args: &[&str]| {
+        let o = wlsub(args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        stdout(&o)
+    };
+    let ternary = text(&["mask", "--arity", "3", "--weight", "inverse"]);
+    for x in ["(x = -1/3)", "(x = 0)", "(x = 1/3)"] {
+        assert!(ternary.contains(x), "{x}: {ternary}");
+    }
+    let even = text(&["mask", "--arity", "3", "--window", "even"]);
+    for x in ["(x = 1/6)", "(x = 0.5)", "(x = 5/6)"] {
+        assert!(even.contains(x), "{x}: {even}");
+    }
+    let binary = text(&["mask", "--weight", "inverse", "--nu", "2"]);
+    assert!(
+        binary.contains("(x = -0.25)") && binary.contains("(x = 0.25)"),
+        "{binary}"
+    );
+}
