@@ -7,7 +7,7 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant, SystemTime};
 
 use common::{need_bytes, peak_bytes, s, stderr, wlsub};
@@ -536,37 +536,48 @@ fn temps(dir: &Path) -> Vec<PathBuf> {
         .collect()
 }
 
-#[cfg(unix)]
-#[test]
-fn a_run_killed_mid_write_leaves_the_old_file_and_the_next_run_cleans_up() {
-    let dir = tempfile::tempdir().expect("dir");
-    let input = dir.path().join("big.csv");
+/// A 20 000-point curve in `dir`: refined 8 levels it is 5.1M points, seconds of writing.
+fn big_curve(dir: &Path) -> PathBuf {
+    let input = dir.join("big.csv");
     let text: String = (0..20_000)
         .map(|i| format!("{},{}\n", i, (i as f64 * 0.37).sin()))
         .collect();
     std::fs::write(&input, text).expect("input");
-    let out = dir.path().join("out.csv");
-    std::fs::write(&out, "old content\n").expect("old");
-    // 20 000 · 2^8 = 5.1M points: seconds of writing.
+    input
+}
+
+/// Starts `wlsub refine INPUT -o OUTPUT --levels 8` and waits until its temporary file in
+/// `dir` holds more than a megabyte; the child, and that file (`None` if the run ended first).
+fn refine_until_writing(input: &Path, output: &Path, dir: &Path) -> (Child, Option<PathBuf>) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_wlsub"))
-        .args(["refine", s(&input), "-o", s(&out), "--levels", "8"])
+        .args(["refine", s(input), "-o", s(output), "--levels", "8"])
         .stderr(Stdio::null())
         .spawn()
         .expect("spawn");
     let start = Instant::now();
-    let mut seen = None;
     while start.elapsed() < Duration::from_secs(120) {
-        if let Some(t) = temps(dir.path()).into_iter().next()
-            && std::fs::metadata(&t).is_ok_and(|m| m.len() > 1 << 20)
+        if let Some(t) = temps(dir)
+            .into_iter()
+            .find(|t| std::fs::metadata(t).is_ok_and(|m| m.len() > 1 << 20))
         {
-            seen = Some(t);
-            break;
+            return (child, Some(t));
         }
         if child.try_wait().expect("wait").is_some() {
             break;
         }
         std::thread::sleep(Duration::from_millis(2));
     }
+    (child, None)
+}
+
+#[cfg(unix)]
+#[test]
+fn a_run_killed_mid_write_leaves_the_old_file_and_the_next_run_cleans_up() {
+    let dir = tempfile::tempdir().expect("dir");
+    let input = big_curve(dir.path());
+    let out = dir.path().join("out.csv");
+    std::fs::write(&out, "old content\n").expect("old");
+    let (mut child, seen) = refine_until_writing(&input, &out, dir.path());
     child.kill().expect("SIGKILL");
     let status = child.wait().expect("wait");
     let temp = seen.expect("the run was killed while writing its temporary file");
@@ -607,34 +618,12 @@ fn a_run_killed_mid_write_leaves_the_old_file_and_the_next_run_cleans_up() {
 fn an_interrupted_write_leaves_the_old_file_and_no_temporary_file() {
     use std::os::unix::process::ExitStatusExt;
     let dir = tempfile::tempdir().expect("dir");
-    let input = dir.path().join("big.csv");
-    let text: String = (0..20_000)
-        .map(|i| format!("{},{}\n", i, (i as f64 * 0.37).sin()))
-        .collect();
-    std::fs::write(&input, text).expect("input");
+    let input = big_curve(dir.path());
     let out = dir.path().join("out.csv");
     for (name, number) in [("INT", 2), ("TERM", 15), ("HUP", 1)] {
         std::fs::write(&out, "old content\n").expect("old");
-        let mut child = Command::new(env!("CARGO_BIN_EXE_wlsub"))
-            .args(["refine", s(&input), "-o", s(&out), "--levels", "8"])
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("spawn");
-        let start = Instant::now();
-        let mut writing = false;
-        while start.elapsed() < Duration::from_secs(120) {
-            if temps(dir.path())
-                .iter()
-                .any(|t| std::fs::metadata(t).is_ok_and(|m| m.len() > 1 << 20))
-            {
-                writing = true;
-                break;
-            }
-            if child.try_wait().expect("wait").is_some() {
-                break;
-            }
-            std::thread::sleep(Duration::from_millis(2));
-        }
+        let (mut child, seen) = refine_until_writing(&input, &out, dir.path());
+        let writing = seen.is_some();
         let sent = Command::new("kill")
             .args([format!("-{name}"), child.id().to_string()])
             .status()
