@@ -200,6 +200,24 @@ pub fn analyze(
         "Reif's necessary conditions for C¹ (λ₀ = 1 simple, λ₁ = λ₂ real, |λ₃| < λ₁): {}",
         if a.c1_candidate() { "hold" } else { "fail" }
     )?;
+    match a.subdominant_frequency() {
+        Some(1) => writeln!(
+            out,
+            "λ₁'s eigenvectors turn once about the face (rotational frequency 1): the \
+             characteristic map can be regular"
+        )?,
+        Some(k) => writeln!(
+            out,
+            "λ₁'s eigenvectors have rotational frequency {k}: the characteristic map winds {k} \
+             times about the face's centre, so the limit is not C¹ there{}",
+            if a.c1_candidate() {
+                ", though Reif's conditions hold"
+            } else {
+                ""
+            }
+        )?,
+        None => {}
+    }
     Ok(())
 }
 

@@ -11,11 +11,19 @@
 //! with `M` the smallest size for which the new ones read only old ones of the set. Its
 //! eigenvalues, sorted by descending modulus, decide the limit at the face's centre: Reif's
 //! necessary conditions for C¹ are `λ₀ = 1` simple, `λ₁ = λ₂` real and `|λ₃| < λ₁`.
+//!
+//! Row `(s·M + a)·M + b` of `S` is vertex `(s, a, b)`: sector by sector, so that `S`, which
+//! commutes with the turn of the sectors, is block circulant, `S_{s,t} = C_{t−s}`. Its
+//! eigenvalues are those of the Fourier blocks `B_k = Σ_t C_t ω^{tk}`, `ω = e^{2πi/N}`, the
+//! eigenvectors of block `k` turning by `ω^k` from a sector to the next: the rotational
+//! frequency `k`. A regular characteristic map (Peters and Reif) needs the subdominant pair of
+//! frequency 1; of frequency `k > 1` the map winds `k` times about the centre and the limit is
+//! not C¹ there, though Reif's conditions hold.
 
 use std::collections::HashMap;
 
-use nalgebra::DMatrix;
 use nalgebra::linalg::Schur;
+use nalgebra::{Complex, DMatrix};
 
 use super::{MeshScheme, PolyMesh};
 use crate::error::SchemeError;
@@ -225,7 +233,39 @@ impl NgonAnalysis {
             "eigenvalues_imag": leading.iter().map(|e| e.1).collect::<Vec<_>>(),
             "moduli": leading.iter().map(|e| e.0.hypot(e.1)).collect::<Vec<_>>(),
             "c1_candidate": self.c1_candidate(),
+            "subdominant_frequency": self.subdominant_frequency(),
         })
+    }
+
+    /// The rotational frequency `k` (`0 ≤ k ≤ N/2`, `k` and `N − k` being one pair) of the
+    /// subdominant eigenvalue `λ₁` (module docs): the Fourier block `B_k` for which `λ₁` is an
+    /// eigenvalue, by the least singular value of `B_k − λ₁ I`. `None` when `λ₁` is not real or
+    /// no block has it to `1e-6`.
+    pub fn subdominant_frequency(&self) -> Option<usize> {
+        let &(lambda, im) = self.eigenvalues.get(1)?;
+        if im.abs() > EIGEN_TOLERANCE {
+            return None;
+        }
+        let (n, m) = (self.face_sides, self.size * self.size);
+        if n == 0 || self.matrix.nrows() != n * m {
+            return None;
+        }
+        let turn = std::f64::consts::TAU / n as f64;
+        let gap = |k: usize| {
+            let block = DMatrix::<Complex<f64>>::from_fn(m, m, |i, j| {
+                let mut sum = Complex::new(0.0, 0.0);
+                for t in 0..n {
+                    let w = Complex::from_polar(1.0, turn * (t * k) as f64);
+                    sum += w * self.matrix[(i, t * m + j)];
+                }
+                if i == j { sum - lambda } else { sum }
+            });
+            block.singular_values().min()
+        };
+        let (k, least) = (0..=n / 2)
+            .map(|k| (k, gap(k)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))?;
+        (least <= 1e-6 * (1.0 + lambda.abs())).then_some(k)
     }
 
     /// The [`LEADING_EIGENVALUES`] eigenvalues (all of them if there are fewer).

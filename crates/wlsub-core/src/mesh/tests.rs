@@ -1701,3 +1701,50 @@ fn vertex_weights_and_colours_are_ignored() {
         assert!(read_obj(text.as_bytes()).is_err(), "{extra}");
     }
 }
+
+/// The rotational frequency of the subdominant pair, checked against how its eigenvectors
+/// turn: the null space of `S − λ₁ I` (two right singular vectors), mapped by the turn `P` of
+/// the sectors, rotates by `2πk/N` (`VᵀPV` is that rotation). The paper's plane fit turns once;
+/// the even ν = 2 fit with `1/d²` weights about a pentagon twice (its characteristic map winds
+/// twice, so no C¹ limit, though Reif's conditions hold).
+#[test]
+fn the_subdominant_frequency_is_how_its_eigenvectors_turn() {
+    for (params, n, want) in [
+        (SurfaceParams::default(), 5, 1),
+        (SurfaceParams::default(), 3, 1),
+        (
+            SurfaceParams {
+                curve: crate::scheme::SchemeParams::default()
+                    .with_window(WindowKind::Even)
+                    .with_nu(2)
+                    .with_weight(Weight::Inverse { power: 2.0 }),
+                ..SurfaceParams::default()
+            },
+            5,
+            2,
+        ),
+    ] {
+        let scheme = MeshScheme::new(params).expect("scheme");
+        let a = analyze_ngon(&scheme, n, 0).expect("analysis");
+        assert!(a.c1_candidate());
+        let lambda = a.eigenvalues[1].0;
+        let dim = a.matrix.nrows();
+        let m = dim / n;
+        let shifted = &a.matrix - nalgebra::DMatrix::<f64>::identity(dim, dim) * lambda;
+        let svd = shifted.svd(false, true);
+        let vt = svd.v_t.expect("v");
+        let mut order: Vec<usize> = (0..dim).collect();
+        order.sort_by(|&i, &j| svd.singular_values[i].total_cmp(&svd.singular_values[j]));
+        let basis = nalgebra::DMatrix::from_fn(dim, 2, |r, c| vt[(order[c], r)]);
+        // (P x) at sector s + 1 is x at sector s.
+        let turned = nalgebra::DMatrix::from_fn(dim, 2, |r, c| {
+            let (s, rest) = (r / m, r % m);
+            basis[(((s + n - 1) % n) * m + rest, c)]
+        });
+        let rotation = basis.transpose() * turned;
+        let angle = rotation[(1, 0)].atan2(rotation[(0, 0)]).abs();
+        let k = (angle * n as f64 / std::f64::consts::TAU).round() as usize;
+        assert_eq!(k, want, "N = {n}: angle {angle}");
+        assert_eq!(a.subdominant_frequency(), Some(want), "N = {n}");
+    }
+}
