@@ -167,6 +167,9 @@ pub fn analyze(
     if let Some(note) = linear_note(scheme) {
         writeln!(out, "note: {note}")?;
     }
+    if let Some(w) = scheme.reduced_warning() {
+        writeln!(out, "warning: {w}")?;
+    }
     if scheme.params().curve.is_non_stationary() {
         if level == default_analysis_level(scheme) {
             writeln!(
@@ -236,6 +239,9 @@ pub fn mask(scheme: &MeshScheme, n: Option<usize>, level: u32, json_out: bool) -
     writeln!(out, "scheme: {}", scheme.params().describe())?;
     if let Some(note) = linear_note(scheme) {
         writeln!(out, "note: {note}")?;
+    }
+    if let Some(w) = scheme.reduced_warning() {
+        writeln!(out, "warning: {w}")?;
     }
     if scheme.params().curve.is_non_stationary() {
         writeln!(out, "level: {level} (the rules of level {level})")?;

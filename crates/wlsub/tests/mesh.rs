@@ -844,3 +844,40 @@ fn a_device_is_no_mesh() {
         stderr(&o)
     );
 }
+
+/// A tensor fit about a triangle has too few points and falls back to a lower degree: the mask
+/// and the analysis say so, as `refine` does, in text and JSON; a quad has no such warning.
+#[test]
+fn mesh_masks_and_analyses_say_when_they_fell_back_to_a_lower_degree() {
+    for sub in ["mask", "analyze"] {
+        let args = [
+            sub,
+            "--mesh",
+            "--face-sides",
+            "3",
+            "--fit",
+            "tensor",
+            "--window",
+            "even",
+        ];
+        let o = wlsub(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(
+            stdout(&o).contains("were fitted with a lower degree"),
+            "{}",
+            stdout(&o)
+        );
+        let mut with_json = args.to_vec();
+        with_json.push("--json");
+        let v = json(&with_json);
+        let warnings = v["warnings"].as_array().expect("warnings");
+        assert!(
+            warnings
+                .iter()
+                .any(|w| w.as_str().is_some_and(|w| w.contains("lower degree"))),
+            "{v}"
+        );
+        let quad = json(&[sub, "--mesh", "--face-sides", "4", "--json"]);
+        assert_eq!(quad["warnings"], serde_json::json!([]), "{sub}");
+    }
+}

@@ -68,6 +68,7 @@ impl NgonMask {
             "stencils": self.stencils.iter().enumerate()
                 .map(|(s, w)| serde_json::json!({"corner": s, "weights": w}))
                 .collect::<Vec<_>>(),
+            "warnings": scheme.reduced_warning().into_iter().collect::<Vec<_>>(),
         })
     }
 }
@@ -234,6 +235,7 @@ impl NgonAnalysis {
             "moduli": leading.iter().map(|e| e.0.hypot(e.1)).collect::<Vec<_>>(),
             "c1_candidate": self.c1_candidate(),
             "subdominant_frequency": self.subdominant_frequency(),
+            "warnings": scheme.reduced_warning().into_iter().collect::<Vec<_>>(),
         })
     }
 
