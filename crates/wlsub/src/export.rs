@@ -125,6 +125,12 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         ),
         (None, None) => bail!("give a project file or --preset NAME"),
     };
+    if args.output.as_os_str() == "-" {
+        bail!(
+            "export writes a file, as the editor's Export does: name one (or a folder); \
+             `wlsub refine` writes to standard output"
+        );
+    }
     let doc = &project.document;
     // The surface or a curve: as asked (`--surface`, `--curve`, `--flip-normals`, or an output
     // only curves have, `.csv` or `.svg`), or else the workspace the project was saved in.

@@ -687,3 +687,16 @@ fn export_warns_of_its_rules_as_refine_does() {
         stderr(&o)
     );
 }
+
+/// `-o -` is no file to export to: the message says so and where standard output is to be had.
+#[test]
+fn export_to_standard_output_is_pointed_to_refine() {
+    let o = wlsub(&["export", "--preset", "default", "-o", "-"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("`wlsub refine` writes to standard output"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(o.stdout.is_empty());
+}
