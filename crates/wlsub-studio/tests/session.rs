@@ -1194,6 +1194,18 @@ fn exports_of_a_preset_are_named_after_it() {
         .value()
         .unwrap_or_default();
     assert!(name.starts_with("torus-"), "{name}");
+    // And Save as proposes the preset's name.
+    h.key_press(Key::Escape);
+    h.run();
+    assert!(!h.state().file_dialog_open());
+    h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::S);
+    h.run();
+    assert!(h.state().file_dialog_open());
+    let name = h
+        .get_by_role_and_label(Role::TextInput, "File name")
+        .value()
+        .unwrap_or_default();
+    assert_eq!(name, "torus.json");
 }
 
 /// A save that fails as it writes (here a name longer than the file system takes) keeps the

@@ -650,7 +650,7 @@ pub fn folded_warning(mesh: &PolyMesh, normals: &[[f64; 3]]) -> Option<String> {
         format!(
             "{folded} of the {} faces are folded over (their corners' normals point against \
              them): the refined surface crosses itself there; on a coarse cage more levels, \
-             a smaller ν or the even window unfold it",
+             a smaller ν or the other window (odd or even) unfold it",
             mesh.face_count()
         )
     })

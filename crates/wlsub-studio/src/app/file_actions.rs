@@ -191,6 +191,7 @@ impl StudioApp {
             .as_ref()
             .and_then(|p| p.file_name())
             .map(|n| n.to_string_lossy().into_owned())
+            .or_else(|| self.preset.as_ref().map(|p| format!("{p}.json")))
             .unwrap_or_else(|| "untitled.json".to_owned());
         self.ask_file(
             ctx,

@@ -214,7 +214,10 @@ pub fn check_surface_scheme(s: &ComparedSurfaceScheme, mesh: bool) -> Result<(),
         return Err(format!(
             "at most ν = {MAX_SURFACE_NU} for surfaces (a window of {0} × {0} points; wider fits \
              take seconds each change), got {1}",
-            2 * MAX_SURFACE_NU + 1,
+            match s.params.curve.window {
+                wlsub_core::WindowKind::Odd => 2 * MAX_SURFACE_NU + 1,
+                wlsub_core::WindowKind::Even => 2 * MAX_SURFACE_NU,
+            },
             s.params.curve.nu
         ));
     }

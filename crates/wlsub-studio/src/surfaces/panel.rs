@@ -71,6 +71,10 @@ pub fn surface_panel_ui(
                 ));
                 if ui
                     .button(format!("use the {}x{} net instead", net.rows, net.cols))
+                    .on_hover_text(
+                        "Replaces the mesh by the net, and robust fits by plain ones (nets have \
+                         none); Ctrl+Z brings them back",
+                    )
                     .clicked()
                 {
                     actions.push(Action::Apply(Command::SetNet(net.clone())));
