@@ -136,7 +136,7 @@ fn an_obj_cage_imported_through_the_dialog_is_refined_and_a_bad_one_changes_noth
         assert!(msg.contains(says), "{name}: {msg}");
         assert_eq!(msg.lines().count(), 1, "{msg:?}");
         // The reason is in the dialog too; Cancel leaves it.
-        assert_eq!(h.query_all_by_label(&msg).count(), 2, "{name}");
+        assert_eq!(h.query_all_by_label(msg).count(), 2, "{name}");
         click_button(&mut h, "Cancel");
         assert!(!h.state().file_dialog_open());
     }
