@@ -159,7 +159,10 @@ pub fn analyze(
     let leading = a.leading();
     let mut out = std::io::stdout().lock();
     if json_out {
-        let v = with_note(a.to_json(scheme, level), linear_note(scheme));
+        let mut v = with_note(a.to_json(scheme, level), linear_note(scheme));
+        if let serde_json::Value::Object(map) = &mut v {
+            map.insert("matrix".into(), serde_json::json!(a.matrix_rows()));
+        }
         writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
         return Ok(());
     }

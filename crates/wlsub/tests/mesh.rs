@@ -881,3 +881,32 @@ fn mesh_masks_and_analyses_say_when_they_fell_back_to_a_lower_degree() {
         assert_eq!(quad["warnings"], serde_json::json!([]), "{sub}");
     }
 }
+
+/// `analyze --mesh --json` gives the local subdivision matrix itself, with the vertex of each
+/// row: an affine scheme's rows sum to 1, and row `(s·M + a)·M + b` is `[s, a, b]`.
+#[test]
+fn analyze_mesh_json_gives_the_matrix_and_its_rows_vertices() {
+    let v = json(&["analyze", "--mesh", "--face-sides", "5", "--json"]);
+    let size = v["matrix_size"].as_u64().expect("size") as usize;
+    let rows = v["matrix"].as_array().expect("matrix");
+    let labels = v["matrix_vertices"].as_array().expect("vertices");
+    assert_eq!((rows.len(), labels.len()), (size, size));
+    let side = ((size / 5) as f64).sqrt().round() as usize;
+    assert_eq!(5 * side * side, size);
+    for (r, (row, label)) in rows.iter().zip(labels).enumerate() {
+        let row = floats(row);
+        assert_eq!(row.len(), size);
+        assert!((row.iter().sum::<f64>() - 1.0).abs() < 1e-12, "row {r}");
+        let l: Vec<u64> = label
+            .as_array()
+            .expect("label")
+            .iter()
+            .map(|x| x.as_u64().expect("n"))
+            .collect();
+        assert_eq!(
+            l,
+            [r / (side * side), r / side % side, r % side].map(|x| x as u64)
+        );
+    }
+    assert_eq!(v["subdominant_frequency"], 1);
+}

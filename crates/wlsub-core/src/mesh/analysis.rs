@@ -66,7 +66,11 @@ impl NgonMask {
             "vertex_order": NGON_VERTEX_ORDER,
             "vertices": self.vertices,
             "stencils": self.stencils.iter().enumerate()
-                .map(|(s, w)| serde_json::json!({"corner": s, "weights": w}))
+                // `x + 0.0` writes an exact zero as 0, not -0.
+                .map(|(s, w)| {
+                    let w: Vec<f64> = w.iter().map(|x| x + 0.0).collect();
+                    serde_json::json!({"corner": s, "weights": w})
+                })
                 .collect::<Vec<_>>(),
             "warnings": scheme.reduced_warning().into_iter().collect::<Vec<_>>(),
         })
@@ -235,8 +239,25 @@ impl NgonAnalysis {
             "moduli": leading.iter().map(|e| e.0.hypot(e.1)).collect::<Vec<_>>(),
             "c1_candidate": self.c1_candidate(),
             "subdominant_frequency": self.subdominant_frequency(),
+            "matrix_vertices": self.matrix_vertices(),
             "warnings": scheme.reduced_warning().into_iter().collect::<Vec<_>>(),
         })
+    }
+
+    /// The vertex `[s, a, b]` (module docs) of each row and column of the matrix, in order.
+    pub fn matrix_vertices(&self) -> Vec<[usize; 3]> {
+        let side = self.size;
+        (0..self.matrix.nrows())
+            .map(|r| [r / (side * side), r / side % side, r % side])
+            .collect()
+    }
+
+    /// The matrix as rows, for JSON.
+    pub fn matrix_rows(&self) -> Vec<Vec<f64>> {
+        self.matrix
+            .row_iter()
+            .map(|r| r.iter().copied().collect())
+            .collect()
     }
 
     /// The rotational frequency `k` (`0 ≤ k ≤ N/2`, `k` and `N − k` being one pair) of the
