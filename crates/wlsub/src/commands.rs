@@ -1130,3 +1130,36 @@ pub fn studio(
         bail!("this wlsub was built without the editor (feature \"studio\"); see `wlsub --help`")
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::offset_text;
+
+    proptest::proptest! {
+        /// Every evaluation point `c + (2α − b + 1)/(2b)` is written as a number or fraction
+        /// that reads back as it, and as a fraction only where no short decimal ends it.
+        #[test]
+        fn evaluation_points_read_back_as_they_are(arity in 2usize..=16, alpha in 0usize..16, even in proptest::bool::ANY) {
+            let alpha = alpha % arity;
+            let c = if even { 0.5 } else { 0.0 };
+            let x = c + (2.0 * alpha as f64 - arity as f64 + 1.0) / (2.0 * arity as f64);
+            let text = offset_text(x, arity);
+            let back = match text.split_once('/') {
+                Some((n, d)) => {
+                    let (n, d): (f64, u64) = (n.parse().expect("n"), d.parse().expect("d"));
+                    // A fraction only where the decimal would not end: a prime other than 2, 5.
+                    let mut rest = d;
+                    for p in [2, 5] {
+                        while rest % p == 0 {
+                            rest /= p;
+                        }
+                    }
+                    proptest::prop_assert!(rest > 1, "{} for {}", text, x);
+                    n / d as f64
+                }
+                None => text.parse::<f64>().expect("number"),
+            };
+            proptest::prop_assert!((back - x).abs() < 1e-15, "{} for {}", text, x);
+        }
+    }
+}
