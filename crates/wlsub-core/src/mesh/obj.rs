@@ -80,10 +80,13 @@ fn positions_only(text: &[u8]) -> Option<Vec<u8>> {
             _ => None,
         }
     };
-    if !text
-        .split(|&b| b == b'\n')
-        .any(|line| plain(line).is_some())
-    {
+    rewrite_lines(text, plain)
+}
+
+/// `text` with each line that `new` gives a replacement for replaced by it, line for line (the
+/// lines keep their numbers), or `None` if `new` replaces none.
+fn rewrite_lines(text: &[u8], new: impl Fn(&[u8]) -> Option<Vec<u8>>) -> Option<Vec<u8>> {
+    if !text.split(|&b| b == b'\n').any(|line| new(line).is_some()) {
         return None;
     }
     let mut out = Vec::with_capacity(text.len());
@@ -91,8 +94,8 @@ fn positions_only(text: &[u8]) -> Option<Vec<u8>> {
         if i > 0 {
             out.push(b'\n');
         }
-        match plain(line) {
-            Some(new) => out.extend_from_slice(&new),
+        match new(line) {
+            Some(replaced) => out.extend_from_slice(&replaced),
             None => out.extend_from_slice(line),
         }
     }
@@ -109,19 +112,7 @@ fn is_polyline(line: &[u8]) -> bool {
 /// `text` with its polylines and points blanked (the lines keep their numbers), or `None` if
 /// it has none: a mesh is its faces, and a polyline is no face.
 fn without_polylines(text: &[u8]) -> Option<Vec<u8>> {
-    if !text.split(|&b| b == b'\n').any(is_polyline) {
-        return None;
-    }
-    let mut out = Vec::with_capacity(text.len());
-    for (i, line) in text.split(|&b| b == b'\n').enumerate() {
-        if i > 0 {
-            out.push(b'\n');
-        }
-        if !is_polyline(line) {
-            out.extend_from_slice(line);
-        }
-    }
-    Some(out)
+    rewrite_lines(text, |line| is_polyline(line).then(Vec::new))
 }
 
 /// The file vertices (from 0) that the polylines and points of `text` name: vertices the mesh
