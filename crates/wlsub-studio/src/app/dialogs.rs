@@ -256,17 +256,15 @@ enum Recovery {
 /// 6×6 net".
 fn holds(d: &crate::document::Document) -> String {
     let points: usize = d.curves.iter().map(|c| c.points.len()).sum();
-    let curves = match d.curves.len() {
-        1 => format!("1 curve ({points} points)"),
-        n => format!("{n} curves ({points} points)"),
-    };
-    let schemes = match d.schemes.len() {
-        1 => "1 scheme".to_owned(),
-        n => format!("{n} schemes"),
-    };
+    let curves = widgets::count(d.curves.len(), "curve", "curves");
+    let points = widgets::count(points, "point", "points");
+    let schemes = widgets::count(d.schemes.len(), "scheme", "schemes");
     let surface = match &d.surfaces.mesh {
-        Some(m) => format!("a mesh of {} vertices", m.vertices.len()),
+        Some(m) => format!(
+            "a mesh of {}",
+            widgets::count(m.vertices.len(), "vertex", "vertices")
+        ),
         None => format!("a {}×{} net", d.surfaces.net.rows, d.surfaces.net.cols),
     };
-    format!("{curves}, {schemes} and {surface}")
+    format!("{curves} ({points}), {schemes} and {surface}")
 }
