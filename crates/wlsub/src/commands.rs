@@ -233,28 +233,23 @@ fn rule_expression(weights: &[f64], exact_rule: &Option<Vec<Rational>>, nodes: &
     format!("{prefix}({})", terms.join(" + ").replace("+ -", "- "))
 }
 
-/// An evaluation point `x_α = c + (2α − b + 1)/(2b)` as a reader writes it: a short decimal
-/// where it has one (`-0.25`), else its fraction (`-1/3`, not `-0.3333333333333333`).
-fn offset_text(x: f64, arity: usize) -> String {
-    let steps = 2 * arity as i64;
-    let k = (x * steps as f64).round();
-    if (x * steps as f64 - k).abs() > 1e-9 {
-        return x.to_string();
-    }
-    let k = k as i64;
-    let g = num_integer::gcd(k, steps);
-    let (n, den) = (k / g, steps / g);
+/// An evaluation point `x` as a reader writes it, from its fraction `(num, den)`
+/// ([`wlsub_core::Window::offset_fraction`]): a short decimal where it has one (`-0.25`), else
+/// the fraction in lowest terms (`-1/3`, not `-0.3333333333333333`).
+fn offset_text(x: f64, (num, den): (i64, i64)) -> String {
+    let g = num_integer::gcd(num, den).max(1);
+    let (n, d) = (num / g, den / g);
     // Decimals end where the denominator has no prime factor but 2 and 5.
-    let mut rest = den;
+    let mut rest = d;
     for p in [2, 5] {
         while rest % p == 0 {
             rest /= p;
         }
     }
-    if rest == 1 || n == 0 {
+    if rest == 1 {
         x.to_string()
     } else {
-        format!("{n}/{den}")
+        format!("{n}/{d}")
     }
 }
 
@@ -273,7 +268,7 @@ fn curve_text(params: &SchemeParams, rules: &CurveRules, level: u32) -> String {
             "{:<9} = {}    (x = {})\n",
             new_point_label(rules.arity, alpha),
             rule_expression(&r.weights, &r.exact, &rules.nodes),
-            offset_text(r.offset, rules.arity)
+            offset_text(r.offset, rules.window.offset_fraction(rules.arity, alpha))
         );
     }
     let mask = match exact_mask(rules) {
@@ -1141,9 +1136,11 @@ mod tests {
         #[test]
         fn evaluation_points_read_back_as_they_are(arity in 2usize..=16, alpha in 0usize..16, even in proptest::bool::ANY) {
             let alpha = alpha % arity;
-            let c = if even { 0.5 } else { 0.0 };
-            let x = c + (2.0 * alpha as f64 - arity as f64 + 1.0) / (2.0 * arity as f64);
-            let text = offset_text(x, arity);
+            let kind = if even { wlsub_core::WindowKind::Even } else { wlsub_core::WindowKind::Odd };
+            let window = wlsub_core::Window::new(kind, 2).expect("window");
+            let x = (if even { 0.5 } else { 0.0 })
+                + (2.0 * alpha as f64 - arity as f64 + 1.0) / (2.0 * arity as f64);
+            let text = offset_text(x, window.offset_fraction(arity, alpha));
             let back = match text.split_once('/') {
                 Some((n, d)) => {
                     let (n, d): (f64, u64) = (n.parse().expect("n"), d.parse().expect("d"));
