@@ -205,14 +205,7 @@ pub fn grid_quads(
 /// The quads of a refined surface as [`SurfaceMesh::quads`] gives them (wound the other way
 /// where it is [`SurfaceMesh::reversed`]), one at a time.
 pub fn surface_quads(mesh: &SurfaceMesh) -> impl ExactSizeIterator<Item = [usize; 4]> + Clone {
-    let reversed = mesh.reversed;
-    grid_quads(mesh.rows, mesh.cols, mesh.wrap_u, mesh.wrap_v).map(move |q| {
-        if reversed {
-            [q[0], q[3], q[2], q[1]]
-        } else {
-            q
-        }
-    })
+    grid_quads(mesh.rows, mesh.cols, mesh.wrap_u, mesh.wrap_v).map(move |q| mesh.wound(q))
 }
 
 /// The number of quads of a `rows × cols` grid and quad `k` of [`grid_quads`].
@@ -250,10 +243,8 @@ pub fn write_surface_obj<W: Write>(
     write_vectors(&mut w, "v", &mesh.positions)?;
     write_vectors(&mut w, "vn", &mesh.normals)?;
     let (count, quad) = grid_quad(mesh.rows, mesh.cols, mesh.wrap_u, mesh.wrap_v);
-    let reversed = mesh.reversed;
     write_lines(&mut w, count, |k, buf| {
-        let [a, b, c, d] = quad(k).map(|i| i + first_vertex);
-        let [b, d] = if reversed { [d, b] } else { [b, d] };
+        let [a, b, c, d] = mesh.wound(quad(k).map(|i| i + first_vertex));
         writeln!(buf, "f {a}//{a} {b}//{b} {c}//{c} {d}//{d}")
     })
 }

@@ -527,15 +527,25 @@ impl SurfaceMesh {
         let mut quads = Vec::with_capacity(r_cells * c_cells);
         for r in 0..r_cells {
             for c in 0..c_cells {
-                let q = [idx(r, c), idx(r + 1, c), idx(r + 1, c + 1), idx(r, c + 1)];
-                quads.push(if self.reversed {
-                    [q[0], q[3], q[2], q[1]]
-                } else {
-                    q
-                });
+                quads.push(self.wound([
+                    idx(r, c),
+                    idx(r + 1, c),
+                    idx(r + 1, c + 1),
+                    idx(r, c + 1),
+                ]));
             }
         }
         quads
+    }
+
+    /// The grid quad `q` (`p(r,c), p(r+1,c), p(r+1,c+1), p(r,c+1)`) wound as the mesh's quads
+    /// are: reversed from the same first corner where [`SurfaceMesh::reversed`].
+    pub fn wound<T: Copy>(&self, q: [T; 4]) -> [T; 4] {
+        if self.reversed {
+            [q[0], q[3], q[2], q[1]]
+        } else {
+            q
+        }
     }
 
     /// Two triangles per quad.
