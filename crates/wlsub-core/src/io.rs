@@ -129,11 +129,7 @@ fn next_line<R: BufRead>(
     limits: &CsvLimits,
 ) -> Result<bool, ReadError> {
     buf.clear();
-    let n = reader
-        .by_ref()
-        .take(limits.line_bytes as u64 + 1)
-        .read_until(b'\n', buf)
-        .map_err(ReadError::Io)?;
+    let (n, ended) = read_line_any_ending(reader, buf, limits.line_bytes + 1)?;
     if n == 0 {
         return Ok(false);
     }
@@ -143,9 +139,7 @@ fn next_line<R: BufRead>(
             limit: limits.file_bytes,
         });
     }
-    if buf.last() == Some(&b'\n') {
-        buf.pop();
-    } else if n > limits.line_bytes {
+    if !ended && n > limits.line_bytes {
         return Err(ReadError::Malformed {
             line: line_no,
             message: format!(
@@ -154,10 +148,62 @@ fn next_line<R: BufRead>(
             ),
         });
     }
-    if buf.last() == Some(&b'\r') {
-        buf.pop();
-    }
     Ok(true)
+}
+
+/// Reads one line into `buf` without its ending, which may be `\n`, `\r\n` or a lone `\r`
+/// (files of old Mac spreadsheets), reading at most `max` bytes of the line. Returns the bytes
+/// consumed (the ending included) and whether the line ended within them.
+fn read_line_any_ending<R: BufRead>(
+    reader: &mut R,
+    buf: &mut Vec<u8>,
+    max: usize,
+) -> Result<(usize, bool), ReadError> {
+    let mut consumed = 0;
+    loop {
+        let chunk = match reader.fill_buf() {
+            Ok(chunk) => chunk,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(ReadError::Io(e)),
+        };
+        if chunk.is_empty() {
+            return Ok((consumed, false));
+        }
+        let room = max.saturating_sub(buf.len());
+        if room == 0 {
+            return Ok((consumed, false));
+        }
+        let chunk = &chunk[..chunk.len().min(room)];
+        match chunk.iter().position(|&b| b == b'\n' || b == b'\r') {
+            Some(i) => {
+                let cr = chunk[i] == b'\r';
+                buf.extend_from_slice(&chunk[..i]);
+                reader.consume(i + 1);
+                consumed += i + 1;
+                if cr {
+                    // `\r\n` is one ending.
+                    let next = loop {
+                        match reader.fill_buf() {
+                            Ok(next) => break next,
+                            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                            Err(e) => return Err(ReadError::Io(e)),
+                        }
+                    };
+                    if next.first() == Some(&b'\n') {
+                        reader.consume(1);
+                        consumed += 1;
+                    }
+                }
+                return Ok((consumed, true));
+            }
+            None => {
+                let len = chunk.len();
+                buf.extend_from_slice(chunk);
+                reader.consume(len);
+                consumed += len;
+            }
+        }
+    }
 }
 
 /// The size limits of the CSV reader.
@@ -354,6 +400,70 @@ mod tests {
                     "line 1: {field} holds several numbers: separate them with commas"
                 ))
             );
+        }
+    }
+
+    /// A reader that hands out its bytes `step` at a time, so that line endings fall across
+    /// the buffer's refills.
+    struct Trickle<'a> {
+        bytes: &'a [u8],
+        step: usize,
+    }
+
+    impl Read for Trickle<'_> {
+        fn read(&mut self, out: &mut [u8]) -> std::io::Result<usize> {
+            let n = self.step.min(out.len()).min(self.bytes.len());
+            out[..n].copy_from_slice(&self.bytes[..n]);
+            self.bytes = &self.bytes[n..];
+            Ok(n)
+        }
+    }
+
+    #[test]
+    fn lines_end_in_lf_crlf_or_a_lone_cr() {
+        let want = vec![[1.0, 2.0, 0.0], [3.0, 4.0, 0.0], [5.0, 6.5, 0.0]];
+        for csv in [
+            "x,y\n1,2\n3,4\n5,6.5\n",
+            "x,y\r\n1,2\r\n3,4\r\n5,6.5\r\n",
+            // Old Mac spreadsheets end lines in a lone CR.
+            "x,y\r1,2\r3,4\r5,6.5\r",
+            "x,y\r1,2\r\n3,4\n5,6.5",
+        ] {
+            let t = read_points_csv(csv.as_bytes()).expect("csv");
+            assert_eq!(t.points, want, "{csv:?}");
+            // A line number counts lone CRs as line ends.
+            let bad = csv.replace("3,4", "3,x");
+            let e = read_points_csv(bad.as_bytes()).err().map(|e| e.to_string());
+            assert_eq!(e.as_deref(), Some("line 3: 'x' is not a number"), "{csv:?}");
+        }
+    }
+
+    proptest::proptest! {
+        /// Any points, each line ended by LF, CRLF or CR at random and the bytes arriving in
+        /// any pieces, read back as written; a line over the limit is refused whatever ends it.
+        #[test]
+        fn any_line_endings_read_the_same_points(
+            points in proptest::collection::vec((-1e6f64..1e6, -1e6f64..1e6), 1..40),
+            endings in proptest::collection::vec(0usize..3, 40),
+            step in 1usize..9,
+            long in 0usize..3,
+        ) {
+            let mut text = String::new();
+            for (k, (x, y)) in points.iter().enumerate() {
+                text.push_str(&format!("{x},{y}"));
+                text.push_str(["\n", "\r\n", "\r"][endings[k]]);
+            }
+            let reader = Trickle { bytes: text.as_bytes(), step };
+            let t = read_points_csv(reader).expect("csv");
+            let want: Vec<[f64; 3]> = points.iter().map(|&(x, y)| [x, y, 0.0]).collect();
+            proptest::prop_assert_eq!(t.points, want);
+            let limits = CsvLimits { line_bytes: 16, ..CsvLimits::default() };
+            let line = format!("1,{}{}", "0".repeat(20), ["\n", "\r\n", "\r"][long]);
+            let e = read_points_csv_with(Trickle { bytes: line.as_bytes(), step }, &limits)
+                .err()
+                .map(|e| e.to_string())
+                .unwrap_or_default();
+            proptest::prop_assert!(e.contains("longer than 16 bytes"), "{}", e);
         }
     }
 }
