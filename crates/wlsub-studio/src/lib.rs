@@ -59,6 +59,9 @@ pub enum StudioError {
     /// The project given on the command line could not be opened.
     #[error("cannot open the project: {0}")]
     Open(String),
+    /// The OBJ, CSV or SVG file given on the command line could not be imported.
+    #[error("{0}")]
+    Start(String),
     /// The preset does not exist.
     #[error(transparent)]
     Preset(#[from] PresetError),
@@ -187,7 +190,12 @@ fn check_screenshot_folder(path: &std::path::Path) -> Result<(), StudioError> {
 
 fn check_start(options: &StudioOptions) -> Result<(), StudioError> {
     if let Some(path) = &options.project {
-        files::open_project(path).map_err(|e| StudioError::Open(e.to_string()))?;
+        match files::StartFile::of(path) {
+            Some(kind) => app::check_start_file(path, kind).map_err(StudioError::Start)?,
+            None => {
+                files::open_project(path).map_err(|e| StudioError::Open(e.to_string()))?;
+            }
+        }
     } else if let Some(name) = &options.preset {
         load_preset(name)?;
     }

@@ -21,7 +21,8 @@ use wlsub_core::error::{quote, quote_limited, sanitize};
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
-    /// A project file to open in the editor.
+    /// A project file to open in the editor, or an OBJ mesh, CSV points or an SVG path to start
+    /// a new project from (by the file's extension).
     project: Option<PathBuf>,
     /// Open the editor on a preset (see `wlsub presets`).
     #[arg(long)]

@@ -490,6 +490,25 @@ fn a_screenshot_into_a_missing_folder_is_refused_before_a_window_opens() {
     assert!(!shot.exists());
 }
 
+#[test]
+fn a_mesh_that_does_not_import_is_refused_before_the_editor_opens() {
+    // `wlsub cage.obj` starts a project from the mesh; one that cannot be read is an error
+    // on the terminal, before a window (no display is needed to see it).
+    let dir = TempDir::new("bad-cage");
+    let cage = dir.path("cage.obj");
+    std::fs::write(&cage, "v 0 0 0\nv 1 0 0\nf 1 2 7\n").expect("write");
+    let shot = dir.path("shot.png");
+    let o = wlsub(&[s(&cage), "--screenshot", s(&shot)]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("Could not import") && e.contains("cage.obj"),
+        "{e}"
+    );
+    assert!(!e.contains("not a wlsub project"), "{e}");
+    assert!(!shot.exists());
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
 

@@ -9,7 +9,7 @@ use crate::files::dialog::{
     DialogKind, FileDialog, FileFilter, FileRequest, NativeOutcome, native_dialog,
     native_dialog_expected,
 };
-use crate::files::{self, CurveFormat, Project};
+use crate::files::{self, CurveFormat, Project, StartFile};
 use crate::menu::MenuAction;
 use crate::presets;
 
@@ -23,7 +23,7 @@ impl StudioApp {
         self.curves.reset(self.editor.document(), view.camera_2d);
         self.surfaces.reset(view.camera_3d);
         self.set_project_path(path);
-        self.preset = None;
+        self.name_hint = None;
         self.autosave.written_revision = self.editor.revision();
         self.autosave.dirty_since = None;
     }
@@ -148,6 +148,49 @@ impl StudioApp {
         }
     }
 
+    /// Starts a new project from an OBJ mesh, CSV points or an SVG path (`wlsub FILE`): the
+    /// file imported into the built-in example as its menu item imports it, with no undo step
+    /// back to the example, unsaved (the file itself is unchanged), its default project and
+    /// export names taken from the file's. Three-column CSV is a control net, two-column a
+    /// curve. Fails with the import's reason.
+    pub(crate) fn start_from(&mut self, path: &Path, kind: StartFile) -> Result<(), String> {
+        let done = match kind {
+            StartFile::Obj => self.import_mesh_obj(path),
+            StartFile::Svg => self.import_svg(path),
+            StartFile::Csv => match files::csv_dimension(path) {
+                Ok(2) => self.import_csv(path),
+                Ok(_) => match self.surfaces.import_net_csv(&mut self.editor, path, None) {
+                    Ok(Some(m)) => {
+                        self.workspace = Workspace::Surfaces;
+                        self.report(Ok(m))
+                    }
+                    // Not a square: the shape is asked for, and imported when given.
+                    Ok(None) => {
+                        self.workspace = Workspace::Surfaces;
+                        true
+                    }
+                    Err(m) => self.report(Err(m)),
+                },
+                Err(e) => self.report(Err(format!("Could not import: {e}"))),
+            },
+        };
+        if !done {
+            return Err(self.status.as_ref().map_or_else(
+                || format!("{} could not be read", path.display()),
+                |s| s.text.clone(),
+            ));
+        }
+        let document = self.editor.document().clone();
+        self.editor.reset(document);
+        self.autosave.written_revision = self.editor.revision();
+        self.autosave.dirty_since = None;
+        self.name_hint = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .filter(|s| !s.is_empty());
+        Ok(())
+    }
+
     /// Asks for a PNG of the views, written to `path` once the next frame is rendered (as a
     /// picture: without the selection and hover marks).
     pub fn export_png(&mut self, ctx: &egui::Context, path: &Path) {
@@ -162,7 +205,7 @@ impl StudioApp {
         match presets::load_preset(name) {
             Ok(project) => {
                 self.replace_project(project, None);
-                self.preset = Some(name.to_owned());
+                self.name_hint = Some(name.to_owned());
                 self.set_status(format!("Loaded preset {name}"), false);
                 true
             }
@@ -180,7 +223,7 @@ impl StudioApp {
             .as_ref()
             .and_then(|p| p.file_stem())
             .map(|s| s.to_string_lossy().into_owned())
-            .or_else(|| self.preset.clone())
+            .or_else(|| self.name_hint.clone())
             .unwrap_or_else(|| "untitled".to_owned());
         files::default_export_name(&project, scheme, extension)
     }
@@ -191,7 +234,7 @@ impl StudioApp {
             .as_ref()
             .and_then(|p| p.file_name())
             .map(|n| n.to_string_lossy().into_owned())
-            .or_else(|| self.preset.as_ref().map(|p| format!("{p}.json")))
+            .or_else(|| self.name_hint.as_ref().map(|p| format!("{p}.json")))
             .unwrap_or_else(|| "untitled.json".to_owned());
         self.ask_file(
             ctx,

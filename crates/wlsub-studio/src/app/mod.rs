@@ -132,9 +132,10 @@ pub struct StudioApp {
     render_state: Option<egui_wgpu::RenderState>,
     status: Option<Status>,
     project_path: Option<PathBuf>,
-    /// The preset the document was loaded from (until it is saved, or another replaces it):
-    /// what its default export names start with, as `wlsub export --preset` names them.
-    preset: Option<String>,
+    /// The name of the preset or the file (an OBJ, CSV or SVG) that the unsaved document was
+    /// made from, until it is saved or another replaces it: what its default export and
+    /// project names start with, as `wlsub export --preset` names them.
+    name_hint: Option<String>,
     config: AppConfig,
     autosave: Autosave,
     recovery: Vec<Found>,
@@ -191,7 +192,7 @@ impl StudioApp {
         let mut app = StudioApp::from_project(project, config, gpu);
         app.render_state = cc.wgpu_render_state.clone();
         app.set_project_path(project_path);
-        app.preset = options.preset.clone().filter(|_| options.project.is_none());
+        app.name_hint = options.preset.clone().filter(|_| options.project.is_none());
         app.screenshot_mode = options.screenshot.is_some();
         app.screenshot_after = options.screenshot;
         app.bare_x = Some(bare_x::BareXFocus::new(cc));
@@ -203,7 +204,11 @@ impl StudioApp {
                 app.recovery = files::find_orphans(dir);
             }
         }
-        if let Some(message) = &options.startup_message {
+        if let Some(path) = &options.project
+            && let Some(kind) = files::StartFile::of(path)
+        {
+            app.start_from(path, kind).map_err(StudioError::Start)?;
+        } else if let Some(message) = &options.startup_message {
             app.set_status(message.clone(), true);
         } else if app.gpu.is_none() {
             app.set_status(
@@ -237,7 +242,7 @@ impl StudioApp {
             render_state: None,
             status: None,
             project_path: None,
-            preset: None,
+            name_hint: None,
             config,
             autosave,
             recovery: Vec::new(),
@@ -529,8 +534,25 @@ impl StudioApp {
     }
 }
 
+/// Whether the OBJ, CSV or SVG file `path` starts a project (see [`StudioApp::start_from`]), read
+/// in an app without a window, so that a bad one is reported before the window opens.
+pub(crate) fn check_start_file(path: &Path, kind: files::StartFile) -> Result<(), String> {
+    let config = AppConfig {
+        autosave_dir: None,
+        offer_recovery: false,
+        ..AppConfig::default()
+    };
+    let example = Project::new(Document::example(), Workspace::Curves);
+    StudioApp::from_project(example, config, None).start_from(path, kind)
+}
+
+/// The document the editor starts with and its file: the project asked for, the preset, or the
+/// built-in example (which an OBJ, CSV or SVG file asked for is then imported into, see
+/// [`StudioApp::start_from`]).
 fn initial_project(options: &StudioOptions) -> Result<(Project, Option<PathBuf>), StudioError> {
-    if let Some(path) = &options.project {
+    if let Some(path) = &options.project
+        && files::StartFile::of(path).is_none()
+    {
         let project = files::open_project(path).map_err(|e| StudioError::Open(e.to_string()))?;
         return Ok((project, Some(path.clone())));
     }

@@ -536,6 +536,40 @@ pub fn save_project(path: &Path, project: &Project) -> Result<(), FileError> {
     write_atomic(path, |w| w.write_all(json.as_bytes())).map_err(io_err(path))
 }
 
+/// The kinds of file besides projects that the editor starts a new project from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StartFile {
+    /// An OBJ polygon mesh: the surface workspace's control.
+    Obj,
+    /// CSV points: a curve's control polygon (two columns) or a control net (three).
+    Csv,
+    /// An SVG path: a curve's control polygon.
+    Svg,
+}
+
+impl StartFile {
+    /// The kind of `path` by its extension (any case), or `None` for a project.
+    pub fn of(path: &Path) -> Option<StartFile> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        match ext.as_str() {
+            "obj" => Some(StartFile::Obj),
+            "csv" => Some(StartFile::Csv),
+            "svg" => Some(StartFile::Svg),
+            _ => None,
+        }
+    }
+}
+
+/// The number of coordinates (2 or 3) of the points of a CSV file.
+pub fn csv_dimension(path: &Path) -> Result<usize, FileError> {
+    let file = std::fs::File::open(path).map_err(io_err(path))?;
+    let table = core_io::read_points_csv(file).map_err(|e| FileError::Csv {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    Ok(table.dimension)
+}
+
 /// Reads control points from CSV (2 or 3 numbers a line; `z` is dropped). Returns the points
 /// and a note when something was dropped.
 pub fn import_csv(path: &Path) -> Result<(Vec<[f64; 2]>, Option<String>), FileError> {

@@ -1,0 +1,130 @@
+//! `wlsub FILE` with a file that is not a project: an OBJ mesh, CSV points or an SVG path start
+//! a new, unsaved project from it (as File › Import would, with nothing to undo back to the
+//! built-in example), named after the file; a file that does not import is an error before any
+//! window opens.
+
+mod common;
+
+use egui::accesskit::Role;
+use egui::{Key, Modifiers};
+use egui_kittest::kittest::Queryable;
+use wlsub_studio::StudioOptions;
+use wlsub_studio::document::Workspace;
+
+use common::{harness_with, temp_dir};
+
+fn asset(path: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../assets")
+        .join(path)
+}
+
+/// The `v` and `f` lines of an OBJ text, counted as the file has them.
+fn obj_counts(text: &str) -> (usize, usize) {
+    let count = |key: &str| {
+        text.lines()
+            .filter(|l| l.split_whitespace().next() == Some(key))
+            .count()
+    };
+    (count("v"), count("f"))
+}
+
+/// The proposed file name of the dialog Save as opens.
+fn save_as_name(h: &mut egui_kittest::Harness<'static, wlsub_studio::StudioApp>) -> String {
+    h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::S);
+    h.run();
+    assert!(h.state().file_dialog_open());
+    let name = h
+        .get_by_role_and_label(Role::TextInput, "File name")
+        .value()
+        .unwrap_or_default();
+    h.key_press(Key::Escape);
+    h.run();
+    name
+}
+
+#[test]
+fn an_obj_mesh_on_the_command_line_opens_as_a_new_project_of_that_mesh() {
+    let path = asset("meshes/pentagonal-prism.obj");
+    let text = std::fs::read_to_string(&path).expect("asset");
+    let (vertices, faces) = obj_counts(&text);
+    let mut h = harness_with(StudioOptions {
+        project: Some(path),
+        ..StudioOptions::default()
+    });
+    assert_eq!(h.state().workspace(), Workspace::Surfaces);
+    let mesh = h
+        .state()
+        .document()
+        .surfaces
+        .mesh
+        .clone()
+        .expect("the mesh");
+    assert_eq!((mesh.vertices.len(), mesh.faces.len()), (vertices, faces));
+    // Two pentagons and five quads.
+    let mut sides: Vec<usize> = mesh.faces.iter().map(Vec::len).collect();
+    sides.sort_unstable();
+    assert_eq!(sides, [4, 4, 4, 4, 4, 5, 5]);
+    let (status, error) = h.state().status().expect("a status");
+    assert!(!error && status.contains("Imported a mesh"), "{status}");
+    // Nothing to undo back to, nothing unsaved, no file of its own: saving asks for a name,
+    // the mesh's.
+    assert!(!h.state().editor().can_undo());
+    assert!(!h.state().editor().is_modified());
+    assert_eq!(h.state().project_path(), None);
+    assert_eq!(save_as_name(&mut h), "pentagonal-prism.json");
+}
+
+#[test]
+fn csv_points_open_as_a_curve_and_three_columns_as_a_net() {
+    let circle = asset("data/circle8.csv");
+    let h = harness_with(StudioOptions {
+        project: Some(circle.clone()),
+        ..StudioOptions::default()
+    });
+    assert_eq!(h.state().workspace(), Workspace::Curves);
+    let curve = &h.state().document().curves[0];
+    assert_eq!(curve.points.len(), 8);
+    for p in &curve.points {
+        assert!(
+            ((p[0] * p[0] + p[1] * p[1]).sqrt() - 1.0).abs() < 1e-12,
+            "{p:?}"
+        );
+    }
+    assert!(!h.state().editor().can_undo());
+
+    let mut h = harness_with(StudioOptions {
+        project: Some(asset("data/heightfield6x6.csv")),
+        ..StudioOptions::default()
+    });
+    assert_eq!(h.state().workspace(), Workspace::Surfaces);
+    let net = &h.state().document().surfaces.net;
+    assert_eq!((net.rows, net.cols), (6, 6));
+    // The file's z = sin(0.9 x) cos(0.7 y) at each grid point.
+    for p in &net.points {
+        let z = (0.9 * p[0]).sin() * (0.7 * p[1]).cos();
+        assert!((p[2] - z).abs() < 1e-6, "{p:?}");
+    }
+    assert_eq!(save_as_name(&mut h), "heightfield6x6.json");
+}
+
+#[test]
+fn an_svg_path_opens_as_a_curve() {
+    let dir = temp_dir("start-svg");
+    let path = dir.join("triangle.svg");
+    std::fs::write(
+        &path,
+        r#"<svg xmlns="http://www.w3.org/2000/svg"><path d="M 0 0 L 10 0 L 5 8 Z"/></svg>"#,
+    )
+    .expect("write");
+    let h = harness_with(StudioOptions {
+        project: Some(path),
+        ..StudioOptions::default()
+    });
+    assert_eq!(h.state().workspace(), Workspace::Curves);
+    let curve = &h.state().document().curves[0];
+    assert_eq!(curve.points.len(), 3, "{:?}", curve.points);
+    assert!(curve.closed);
+    assert!(!h.state().editor().can_undo());
+    let _ = std::fs::remove_dir_all(&dir);
+}
