@@ -101,12 +101,37 @@ impl Project {
     /// The project as pretty-printed JSON, or compact where that is larger than
     /// [`MAX_INDENTED_BYTES`].
     pub fn to_json(&self) -> String {
-        // Plain data with string keys always serialises.
-        let pretty = serde_json::to_string_pretty(self).unwrap_or_default();
-        if pretty.len() <= MAX_INDENTED_BYTES {
-            return pretty;
+        // The indented form is written until it passes the limit, and no further.
+        let mut pretty = Capped {
+            bytes: Vec::new(),
+            cap: MAX_INDENTED_BYTES,
+        };
+        // Plain data with string keys always serialises: only the cap stops it.
+        if serde_json::to_writer_pretty(&mut pretty, self).is_ok() {
+            return String::from_utf8(pretty.bytes).unwrap_or_default();
         }
+        drop(pretty);
         serde_json::to_string(self).unwrap_or_default()
+    }
+}
+
+/// A buffer that refuses to grow past `cap` bytes.
+struct Capped {
+    bytes: Vec<u8>,
+    cap: usize,
+}
+
+impl io::Write for Capped {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        if self.bytes.len() + buf.len() > self.cap {
+            return Err(io::Error::other("over the cap"));
+        }
+        self.bytes.extend_from_slice(buf);
+        Ok(buf.len())
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
     }
 }
 
