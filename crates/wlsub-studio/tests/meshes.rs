@@ -367,6 +367,28 @@ fn every_mesh_preset_loads_in_the_surface_workspace_and_refines() {
     }
 }
 
+/// The panel says how large the refined mesh is: the cube's 8 vertices, 12 edges and 6 faces
+/// after 3 dual splits, each of which makes a vertex of every face corner (2E on a closed
+/// mesh), a face of every face, edge and vertex, and 4 edges of every new vertex's 4 halves.
+#[test]
+fn the_panel_counts_the_refined_mesh() {
+    let h = harness_with(StudioOptions {
+        preset: Some("cube".to_owned()),
+        ..StudioOptions::default()
+    });
+    let levels = h.state().document().surfaces.schemes[0].levels;
+    assert_eq!(levels, 3);
+    let (mut v, mut e, mut f) = (8usize, 12usize, 6usize);
+    for _ in 0..levels {
+        (v, e, f) = (2 * e, 4 * e, f + e + v);
+    }
+    let want = format!("refined mesh: {v} vertices, {f} faces");
+    assert!(
+        h.query_all_by_label_contains(&want).next().is_some(),
+        "no label {want:?}"
+    );
+}
+
 #[test]
 fn the_panel_picks_a_robust_fit_for_a_mesh_and_offers_none_for_a_net() {
     let mut h = harness_with(StudioOptions {

@@ -294,6 +294,13 @@ fn scheme_editor_ui(
                 "refined grid: {rows}×{cols} = {} vertices",
                 rows * cols
             ));
+        } else if let Some(m) = r.mesh_surface().filter(|_| r.error.is_none()) {
+            let fine = m.refinement().finest();
+            ui.label(format!(
+                "refined mesh: {}, {}",
+                crate::widgets::count(fine.vertices().len(), "vertex", "vertices"),
+                crate::widgets::count(fine.face_count(), "face", "faces")
+            ));
         }
     }
     ui.label(
