@@ -19,6 +19,7 @@
 pub mod action;
 pub mod app;
 pub mod buffers;
+pub mod coordinates;
 pub mod curves;
 pub mod document;
 pub mod drag_bench;

@@ -16,7 +16,7 @@ use wlsub_studio::document::{Document, SavedOrbit, Workspace};
 use wlsub_studio::files::{self, ExportTarget};
 use wlsub_studio::{StudioApp, StudioOptions};
 
-use common::{click_button, drag, harness, harness_with, temp_dir, type_file_name};
+use common::{click_at, click_button, drag, harness, harness_with, temp_dir, type_file_name};
 
 /// A square pyramid: a quad base and four triangles (5 vertices, 16 face corners).
 const PYRAMID: &str = "\
@@ -365,6 +365,85 @@ fn every_mesh_preset_loads_in_the_surface_workspace_and_refines() {
             "{name}: {first}"
         );
     }
+}
+
+/// Types `text` into the coordinate field labelled `axis` and enters it.
+fn type_coordinate(h: &mut Harness<'static, StudioApp>, axis: &str, text: &str) {
+    h.get_by_role_and_label(Role::TextInput, axis).focus();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.get_by_role_and_label(Role::TextInput, axis)
+        .type_text(text);
+    h.run();
+    h.key_press(Key::Enter);
+    h.run();
+    h.run();
+}
+
+/// A clicked cage vertex shows its coordinates in the panel; a typed z puts it exactly there
+/// (one undo step, refined through the local path, equal to a fresh refinement); text that is
+/// not a number is refused beside the fields; a click beside the cage deselects.
+#[test]
+fn a_clicked_cage_vertex_takes_typed_coordinates() {
+    let mut h = harness_with(StudioOptions {
+        preset: Some("cube".to_owned()),
+        ..StudioOptions::default()
+    });
+    h.run();
+    let (index, at) = visible_vertex(&h);
+    click_at(&mut h, at);
+    assert!(
+        h.query_by_label_contains(&format!("vertex {index}"))
+            .is_some(),
+        "the panel names the clicked vertex"
+    );
+    let before = h.state().document().surfaces.control_points()[index];
+    let shown = h
+        .get_by_role_and_label(Role::TextInput, "z")
+        .value()
+        .unwrap_or_default();
+    assert_eq!(shown.parse::<f64>(), Ok(before[2]));
+    let locals = h.state().surface_cache().local_updates();
+    type_coordinate(&mut h, "z", "0.3125");
+    let doc = h.state().document().clone();
+    assert_eq!(
+        doc.surfaces.control_points()[index],
+        [before[0], before[1], 0.3125]
+    );
+    let cache = h.state().surface_cache();
+    assert!(
+        cache.local_updates() > locals,
+        "refined through the local path"
+    );
+    for scheme in 0..doc.surfaces.schemes.len() {
+        let m = cache
+            .result(scheme)
+            .and_then(|r| r.mesh_surface())
+            .expect("mesh");
+        assert_eq!(
+            bits(m.refinement().finest().vertices()),
+            bits(fresh_refinement(&doc, scheme).finest().vertices())
+        );
+    }
+    type_coordinate(&mut h, "x", "two");
+    assert_eq!(
+        h.state().document().surfaces.control_points()[index],
+        [before[0], before[1], 0.3125]
+    );
+    assert!(h.query_by_label_contains("are not 3 numbers").is_some());
+    h.state_mut().undo();
+    h.run();
+    assert_eq!(
+        h.state().document().surfaces.control_points()[index],
+        before
+    );
+    // A click on the background: no vertex, no fields.
+    let rect = h.state().view3d_rect(0).expect("view");
+    click_at(
+        &mut h,
+        rect.left_top() + Vec2::new(12.0, rect.height() - 60.0),
+    );
+    assert!(h.query_by_role_and_label(Role::TextInput, "z").is_none());
 }
 
 /// The panel says how large the refined mesh is: the cube's 8 vertices, 12 edges and 6 faces

@@ -187,9 +187,10 @@ impl StudioApp {
     fn apply_typed_fields(&mut self) {
         let doc = self.editor.document();
         let pending = [
-            self.curves.panel.coordinates.pending_move(doc),
+            crate::curves::precise::pending_move(&self.curves.panel.coordinates, doc),
             self.curves.panel.pending_rename(doc),
             self.surfaces.panel.pending_rename(doc),
+            self.surfaces.panel.pending_vertex_move(doc),
         ];
         for command in pending.into_iter().flatten() {
             self.apply(command);

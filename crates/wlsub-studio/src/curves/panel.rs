@@ -38,7 +38,7 @@ pub struct PanelState {
     /// Message of the last refused command, shown under the scheme editor.
     pub refused: Option<String>,
     /// The typed coordinates of the selected point.
-    pub coordinates: CoordinateDraft,
+    pub coordinates: PointDraft,
     /// The typed name of the selected scheme.
     pub name: NameDraft,
 }
@@ -68,7 +68,7 @@ impl PanelState {
 }
 
 use crate::curves::curvature::curvature_ui;
-use crate::curves::precise::{CoordinateDraft, coordinates_ui};
+use crate::curves::precise::{PointDraft, coordinates_ui};
 
 /// Shows the whole side panel.
 pub fn side_panel_ui(

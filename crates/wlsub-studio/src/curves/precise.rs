@@ -6,8 +6,9 @@ use std::path::Path;
 use egui::Ui;
 
 use crate::action::Action;
+use crate::coordinates::{CoordinateDraft, coordinate_fields};
 use crate::curves::view::Selection;
-use crate::document::{Command, Document, coordinate_message, coordinate_ok};
+use crate::document::{Command, Document};
 use crate::editor::Editor;
 
 /// `p` on the nearest node of a grid of spacing `step` (unchanged if `step` is not positive).
@@ -21,46 +22,21 @@ pub fn snap(p: [f64; 2], step: f64) -> [f64; 2] {
     })
 }
 
-/// What the coordinate fields hold while being typed (not saved, not undone).
-#[derive(Clone, Debug, Default)]
-pub struct CoordinateDraft {
-    /// The point the texts belong to.
-    point: Option<(usize, usize)>,
-    /// Where that point was when the texts were made from it: a point moved under them (an
-    /// undo, a drag, another point at the same index) gets them made again.
-    made_from: Option<[f64; 2]>,
-    /// The typed x and y.
-    text: [String; 2],
-    /// Why the last entry was refused.
-    error: Option<String>,
-}
+/// The typed coordinates of the selected point.
+pub type PointDraft = CoordinateDraft<2>;
 
-impl CoordinateDraft {
-    /// The move the typed texts make when they are not entered yet (the field still has the
-    /// focus): both numbers, in range, other than where the point is. Saving, quitting and the
-    /// other menu actions apply it first, so a typed number is never dropped.
-    pub fn pending_move(&self, doc: &Document) -> Option<Command> {
-        let (curve, index) = self.point?;
-        let p = *doc.curves.get(curve)?.points.get(index)?;
-        let parse = |t: &str| t.trim().parse::<f64>().ok().filter(|&v| coordinate_ok(v));
-        let position = [parse(&self.text[0])?, parse(&self.text[1])?];
-        (position != p).then_some(Command::SetPoint {
-            curve,
-            index,
-            position,
-        })
-    }
-}
-
-/// `v` in the shorter of its plain and its exponent form, each the shortest that reads back
-/// as `v`: `1e14` rather than fifteen digits, `0.25` rather than `2.5e-1`.
-pub fn short_number(v: f64) -> String {
-    let (plain, exponent) = (format!("{v}"), format!("{v:e}"));
-    if exponent.len() < plain.len() {
-        exponent
-    } else {
-        plain
-    }
+/// The move the typed coordinates of the selected point make when they are not entered yet
+/// (the field still has the focus): saving, quitting and the other menu actions apply it
+/// first, so a typed number is never dropped.
+pub fn pending_move(draft: &PointDraft, doc: &Document) -> Option<Command> {
+    let (curve, index) = draft.point()?;
+    let p = *doc.curves.get(curve)?.points.get(index)?;
+    let position = draft.pending((curve, index), p)?;
+    Some(Command::SetPoint {
+        curve,
+        index,
+        position,
+    })
 }
 
 /// The x/y fields of the selected point (one selected point only): Enter or leaving a field
@@ -69,7 +45,7 @@ pub fn coordinates_ui(
     ui: &mut Ui,
     doc: &Document,
     selection: &Selection,
-    draft: &mut CoordinateDraft,
+    draft: &mut PointDraft,
     actions: &mut Vec<Action>,
 ) {
     let single = (selection.points.len() == 1)
@@ -77,8 +53,7 @@ pub fn coordinates_ui(
         .flatten();
     // Nothing to type without exactly one selected point (the view's hint line says how).
     let Some((curve, index)) = single else {
-        draft.point = None;
-        draft.error = None;
+        draft.clear();
         return;
     };
     let Some(p) = doc
@@ -89,73 +64,22 @@ pub fn coordinates_ui(
     else {
         return;
     };
-    let ids = [0, 1].map(|axis| ui.make_persistent_id(("point coordinate", axis)));
-    let editing = ids.iter().any(|&id| ui.memory(|m| m.has_focus(id)));
-    // Another point, or this one moved under the texts (undo, drag): the texts are made
-    // again, and a refusal of what was typed before goes.
-    let fresh = draft.point != Some((curve, index)) || !editing && draft.made_from != Some(p);
-    if fresh {
-        draft.error = None;
-        draft.made_from = Some(p);
-    }
-    let mut commit = false;
-    ui.horizontal(|ui| {
-        // Named as the view labels it (P0 is the first point).
-        ui.label(format!("point P{index}"));
-        for (axis, name) in ["x", "y"].iter().enumerate() {
-            let id = ids[axis];
-            let editing = ui.memory(|m| m.has_focus(id));
-            if fresh || !editing && draft.point.is_some() && draft.error.is_none() {
-                draft.text[axis] = short_number(p[axis]);
-            }
-            let l = ui.label(*name);
-            let r = ui
-                .add(
-                    egui::TextEdit::singleline(&mut draft.text[axis])
-                        .id(id)
-                        .desired_width(112.0),
-                )
-                .labelled_by(l.id);
-            if r.lost_focus() {
-                commit = true;
-            }
-        }
-    });
-    draft.point = Some((curve, index));
-    if commit {
-        let parse = |t: &str| t.trim().parse::<f64>().ok().filter(|v| v.is_finite());
-        match (parse(&draft.text[0]), parse(&draft.text[1])) {
-            // Refused here, beside the fields, rather than by the document (whose message
-            // shows under the scheme's settings, far from what was typed).
-            (Some(x), Some(y)) if !(coordinate_ok(x) && coordinate_ok(y)) => {
-                draft.error = Some(format!(
-                    "'{}', '{}': {}",
-                    draft.text[0].trim(),
-                    draft.text[1].trim(),
-                    coordinate_message()
-                ));
-            }
-            (Some(x), Some(y)) => {
-                draft.error = None;
-                if [x, y] != p {
-                    actions.push(Action::Apply(Command::SetPoint {
-                        curve,
-                        index,
-                        position: [x, y],
-                    }));
-                }
-            }
-            _ => {
-                draft.error = Some(format!(
-                    "'{}', '{}' is not a pair of numbers",
-                    draft.text[0].trim(),
-                    draft.text[1].trim()
-                ));
-            }
-        }
-    }
-    if let Some(e) = &draft.error {
-        ui.colored_label(ui.visuals().error_fg_color, e);
+    // Named as the view labels it (P0 is the first point).
+    let label = format!("point P{index}");
+    if let Some(position) = coordinate_fields(
+        ui,
+        "point coordinate",
+        &label,
+        ["x", "y"],
+        (curve, index),
+        p,
+        draft,
+    ) {
+        actions.push(Action::Apply(Command::SetPoint {
+            curve,
+            index,
+            position,
+        }));
     }
 }
 
@@ -195,25 +119,5 @@ mod tests {
         assert_eq!(snap([0.24, 1.0], 0.5), [0.0, 1.0]);
         assert_eq!(snap([3.3, 2.0], 0.0), [3.3, 2.0]);
         assert_eq!(snap([3.3, 2.0], f64::NAN), [3.3, 2.0]);
-    }
-
-    #[test]
-    fn coordinates_show_short_and_read_back_exactly() {
-        for (v, shown) in [
-            (1e14, "1e14"),
-            (-1e15, "-1e15"),
-            (1.5e10, "1.5e10"),
-            (123456.0, "123456"),
-            (0.25, "0.25"),
-            (1e-7, "1e-7"),
-            (1.3267441860465117, "1.3267441860465117"),
-            (0.0, "0"),
-        ] {
-            assert_eq!(short_number(v), shown);
-            assert_eq!(shown.parse::<f64>(), Ok(v));
-        }
-        proptest::proptest!(|(v in -1e15f64..1e15)| {
-            proptest::prop_assert_eq!(short_number(v).parse::<f64>(), Ok(v));
-        });
     }
 }

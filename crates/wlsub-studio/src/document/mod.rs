@@ -440,6 +440,20 @@ impl Document {
                     }
                 }
             }
+            Command::SetSurfacePoint { index, position } => {
+                if !position.iter().all(|&c| coordinate_ok(c)) {
+                    return Err(CommandError::Refused(coordinate_message()));
+                }
+                let points = match self.surfaces.mesh.as_mut() {
+                    Some(mesh) => &mut mesh.vertices,
+                    None => &mut self.surfaces.net.points,
+                };
+                let n = points.len();
+                let p = points.get_mut(index).ok_or(CommandError::Refused(format!(
+                    "there is no control vertex {index} (there are {n})"
+                )))?;
+                *p = position;
+            }
             Command::SetSurfaceScheme { scheme, value } => {
                 check_surface_scheme(&value, self.surfaces.mesh.is_some())
                     .map_err(CommandError::InvalidScheme)?;
@@ -632,6 +646,14 @@ pub enum Command {
         indices: Vec<usize>,
         /// The offset.
         delta: [f64; 3],
+    },
+    /// Puts control vertex `index` of the surface workspace at `position` (a vertex of the
+    /// control mesh when there is one, of the net otherwise).
+    SetSurfacePoint {
+        /// The vertex (of the mesh, or row-major of the net).
+        index: usize,
+        /// Where it goes.
+        position: [f64; 3],
     },
     /// Replaces a surface scheme (parameters, levels, colour, visibility); refused with the
     /// reason if the parameters make no scheme.

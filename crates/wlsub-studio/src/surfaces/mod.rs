@@ -191,6 +191,7 @@ impl SurfacesWorkspace {
             );
             let cam = if linked { 0 } else { i };
             self.views[i].picture = self.picture;
+            self.views[i].selected = self.panel.vertex;
             view::surface_view_ui(
                 ui,
                 r,
@@ -203,6 +204,7 @@ impl SurfacesWorkspace {
                 &mut self.views[i],
                 actions,
             );
+            self.panel.vertex = self.views[i].selected;
         }
         if linked {
             let c = self.cameras[0];

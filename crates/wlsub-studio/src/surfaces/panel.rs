@@ -6,6 +6,7 @@ use wlsub_core::window::MAX_ARITY;
 use wlsub_core::{Combine, Robust, SurfaceFit, WindowKind};
 
 use crate::action::Action;
+use crate::coordinates::{CoordinateDraft, coordinate_fields};
 use crate::document::{
     Command, ComparedSurfaceScheme, Document, MAX_START_LEVEL, MAX_SURFACE_LEVELS, MAX_SURFACE_NU,
     MeshRecipe, NetKind, check_surface_scheme, surface_auto_name,
@@ -29,9 +30,23 @@ pub struct SurfacePanelState {
     pub flip_normals: bool,
     /// The typed name of the selected scheme.
     pub name: NameDraft,
+    /// The selected control vertex (of the mesh when there is one, of the net otherwise),
+    /// whose coordinates the panel shows: clicked or dragged in a view.
+    pub vertex: Option<usize>,
+    /// The typed coordinates of the selected vertex.
+    pub coordinates: CoordinateDraft<3>,
 }
 
 impl SurfacePanelState {
+    /// The selected vertex's typed coordinates when they are not entered yet (a field still
+    /// has the focus): applied before a save, a quit or a menu action, as the curves' are.
+    pub fn pending_vertex_move(&self, doc: &Document) -> Option<Command> {
+        let index = self.vertex?;
+        let p = *doc.surfaces.control_points().get(index)?;
+        let position = self.coordinates.pending(vertex_key(doc, index), p)?;
+        Some(Command::SetSurfacePoint { index, position })
+    }
+
     /// The rename the name field holds when it is not entered yet (it still has the focus).
     pub fn pending_rename(&self, doc: &Document) -> Option<Command> {
         let scheme = self.selected;
@@ -43,6 +58,52 @@ impl SurfacePanelState {
             scheme,
             value: ComparedSurfaceScheme { name, ..s.clone() },
         })
+    }
+}
+
+/// What names the selected vertex's typed texts: whether it is a mesh's, and its index.
+fn vertex_key(doc: &Document, index: usize) -> (usize, usize) {
+    (usize::from(doc.surfaces.mesh.is_some()), index)
+}
+
+/// The x/y/z fields of the selected control vertex: Enter or leaving a field puts the vertex
+/// there, one undo step.
+fn vertex_coordinates_ui(
+    ui: &mut Ui,
+    doc: &Document,
+    state: &mut SurfacePanelState,
+    actions: &mut Vec<Action>,
+) {
+    let sd = &doc.surfaces;
+    let Some((index, p)) = state
+        .vertex
+        .and_then(|i| sd.control_points().get(i).map(|&p| (i, p)))
+    else {
+        state.vertex = None;
+        state.coordinates.clear();
+        ui.label(RichText::new("click a vertex in a view to type its position").weak());
+        return;
+    };
+    // Named by a net's row and column, or a mesh's vertex index (from 0).
+    let label = match &sd.mesh {
+        Some(_) => format!("vertex {index}"),
+        None => format!(
+            "vertex ({}, {})",
+            index / sd.net.cols.max(1),
+            index % sd.net.cols.max(1)
+        ),
+    };
+    let key = vertex_key(doc, index);
+    if let Some(position) = coordinate_fields(
+        ui,
+        "vertex coordinate",
+        &label,
+        ["x", "y", "z"],
+        key,
+        p,
+        &mut state.coordinates,
+    ) {
+        actions.push(Action::Apply(Command::SetSurfacePoint { index, position }));
     }
 }
 
@@ -83,6 +144,7 @@ pub fn surface_panel_ui(
             } else {
                 ui.label(format!("{} — {}×{} vertices", net.name, net.rows, net.cols));
             }
+            vertex_coordinates_ui(ui, doc, state, actions);
             ui.horizontal_wrapped(|ui| {
                 ui.label("mesh:");
                 for (recipe, label) in MeshRecipe::MENU {

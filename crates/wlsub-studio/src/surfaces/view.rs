@@ -27,6 +27,8 @@ pub struct View3dState {
     occlusion: Option<Occlusion>,
     /// Draw the picture only (no hover mark, no hint line), for a PNG export.
     pub picture: bool,
+    /// The selected control vertex (shared by the views: the workspace hands it in and out).
+    pub selected: Option<usize>,
 }
 
 /// The control vertices split by whether the shaded surface hides them, for one camera, net
@@ -201,8 +203,15 @@ pub fn surface_view_ui(
             .unwrap_or(rect.center());
         if let Some(i) = pick(camera, origin) {
             state.dragging = Some((i, ui.input(|i| i.modifiers.shift)));
+            state.selected = Some(i);
             actions.push(Action::BeginGesture);
         }
+    }
+    // A click selects the vertex under the pointer, or nothing.
+    if response.clicked_by(PointerButton::Primary) {
+        state.selected = response
+            .interact_pointer_pos()
+            .and_then(|p| pick(camera, p));
     }
     let delta = response.drag_delta();
     if response.dragged_by(PointerButton::Primary) {
@@ -264,7 +273,11 @@ pub fn surface_view_ui(
         let marked = if state.picture {
             None
         } else {
-            state.dragging.map(|d| d.0).or(state.hover)
+            state
+                .dragging
+                .map(|d| d.0)
+                .or(state.hover)
+                .or(state.selected)
         };
         let in_layer = |back: bool| {
             marked
@@ -309,6 +322,19 @@ pub fn surface_view_ui(
         ));
     } else {
         paint_lines_with_egui(&painter, rect, camera, &scene);
+    }
+    // The selected vertex keeps a ring while the pointer marks another.
+    if let Some(i) = state
+        .selected
+        .filter(|_| !state.picture && opts.control_net)
+        && state.hidden_vertices().get(i) != Some(&true)
+        && let Some(s) = points.get(i).and_then(|p| camera.project(vec3(*p), size))
+    {
+        painter.circle_stroke(
+            rect.min + egui::vec2(s.x, s.y),
+            7.0,
+            egui::Stroke::new(2.0, Color32::from_rgb(255, 196, 40)),
+        );
     }
     let text = if dark {
         Color32::from_gray(220)

@@ -1,0 +1,199 @@
+//! Typed coordinates of one point: the fields the curve panel (x, y of the selected point) and
+//! the surface panel (x, y, z of the selected control vertex) show. Enter or leaving a field
+//! enters the position; a field still being typed in is applied before a save or a quit (see
+//! [`CoordinateDraft::pending`]).
+
+use egui::Ui;
+
+use crate::document::{coordinate_message, coordinate_ok};
+
+/// What the coordinate fields hold while being typed (not saved, not undone).
+#[derive(Clone, Debug)]
+pub struct CoordinateDraft<const N: usize> {
+    /// The point the texts belong to (whatever pair of indices names it for the caller).
+    point: Option<(usize, usize)>,
+    /// Where that point was when the texts were made from it: a point moved under them (an
+    /// undo, a drag, another point at the same index) gets them made again.
+    made_from: Option<[f64; N]>,
+    /// The typed coordinates.
+    text: [String; N],
+    /// Why the last entry was refused.
+    error: Option<String>,
+}
+
+impl<const N: usize> Default for CoordinateDraft<N> {
+    fn default() -> Self {
+        CoordinateDraft {
+            point: None,
+            made_from: None,
+            text: std::array::from_fn(|_| String::new()),
+            error: None,
+        }
+    }
+}
+
+impl<const N: usize> CoordinateDraft<N> {
+    /// The position the typed texts make for `point`, now at `p`, when they are not entered
+    /// yet (a field still has the focus): all numbers, in range, other than `p`.
+    pub fn pending(&self, point: (usize, usize), p: [f64; N]) -> Option<[f64; N]> {
+        if self.point != Some(point) {
+            return None;
+        }
+        let mut position = [0.0; N];
+        for (v, t) in position.iter_mut().zip(&self.text) {
+            *v = t.trim().parse::<f64>().ok().filter(|&v| coordinate_ok(v))?;
+        }
+        (position != p).then_some(position)
+    }
+
+    /// The point the texts belong to.
+    pub fn point(&self) -> Option<(usize, usize)> {
+        self.point
+    }
+
+    /// No point: the fields are not shown.
+    pub fn clear(&mut self) {
+        self.point = None;
+        self.error = None;
+    }
+}
+
+/// `v` in the shorter of its plain and its exponent form, each the shortest that reads back
+/// as `v`: `1e14` rather than fifteen digits, `0.25` rather than `2.5e-1`.
+pub fn short_number(v: f64) -> String {
+    let (plain, exponent) = (format!("{v}"), format!("{v:e}"));
+    if exponent.len() < plain.len() {
+        exponent
+    } else {
+        plain
+    }
+}
+
+/// The fields of `point` (at `p`), labelled `label` and named `names`, keyed by `salt`:
+/// returns the position entered (Enter or leaving a field) when it differs from `p`. A
+/// refusal (not numbers, out of range) shows beside the fields and enters nothing.
+pub fn coordinate_fields<const N: usize>(
+    ui: &mut Ui,
+    salt: &str,
+    label: &str,
+    names: [&str; N],
+    point: (usize, usize),
+    p: [f64; N],
+    draft: &mut CoordinateDraft<N>,
+) -> Option<[f64; N]> {
+    let ids: [egui::Id; N] = std::array::from_fn(|axis| ui.make_persistent_id((salt, axis)));
+    let editing = ids.iter().any(|&id| ui.memory(|m| m.has_focus(id)));
+    // Another point, or this one moved under the texts (undo, drag): the texts are made
+    // again, and a refusal of what was typed before goes.
+    let fresh = draft.point != Some(point) || !editing && draft.made_from != Some(p);
+    if fresh {
+        draft.error = None;
+        draft.made_from = Some(p);
+    }
+    let mut commit = false;
+    ui.horizontal_wrapped(|ui| {
+        ui.label(label);
+        for (axis, name) in names.iter().enumerate() {
+            let id = ids[axis];
+            let editing = ui.memory(|m| m.has_focus(id));
+            if fresh || !editing && draft.point.is_some() && draft.error.is_none() {
+                draft.text[axis] = short_number(p[axis]);
+            }
+            let l = ui.label(*name);
+            let r = ui
+                .add(
+                    egui::TextEdit::singleline(&mut draft.text[axis])
+                        .id(id)
+                        .desired_width(if N > 2 { 84.0 } else { 112.0 }),
+                )
+                .labelled_by(l.id);
+            if r.lost_focus() {
+                commit = true;
+            }
+        }
+    });
+    draft.point = Some(point);
+    let mut entered = None;
+    if commit {
+        let typed = draft
+            .text
+            .iter()
+            .map(|t| format!("'{}'", t.trim()))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let parsed: Option<Vec<f64>> = draft
+            .text
+            .iter()
+            .map(|t| t.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
+            .collect();
+        match parsed {
+            // Refused here, beside the fields, rather than by the document (whose message
+            // shows under the scheme's settings, far from what was typed).
+            Some(v) if !v.iter().all(|&c| coordinate_ok(c)) => {
+                draft.error = Some(format!("{typed}: {}", coordinate_message()));
+            }
+            Some(v) => {
+                draft.error = None;
+                let mut position = [0.0; N];
+                position.copy_from_slice(&v);
+                if position != p {
+                    entered = Some(position);
+                }
+            }
+            None => {
+                draft.error = Some(if N == 2 {
+                    format!("{typed} is not a pair of numbers")
+                } else {
+                    format!("{typed} are not {N} numbers")
+                });
+            }
+        }
+    }
+    if let Some(e) = &draft.error {
+        ui.colored_label(ui.visuals().error_fg_color, e);
+    }
+    entered
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn coordinates_show_short_and_read_back_exactly() {
+        for (v, shown) in [
+            (1e14, "1e14"),
+            (-1e15, "-1e15"),
+            (1.5e10, "1.5e10"),
+            (123456.0, "123456"),
+            (0.25, "0.25"),
+            (1e-7, "1e-7"),
+            (1.3267441860465117, "1.3267441860465117"),
+            (0.0, "0"),
+        ] {
+            assert_eq!(short_number(v), shown);
+            assert_eq!(shown.parse::<f64>(), Ok(v));
+        }
+        proptest::proptest!(|(v in -1e15f64..1e15)| {
+            proptest::prop_assert_eq!(short_number(v).parse::<f64>(), Ok(v));
+        });
+    }
+
+    #[test]
+    fn a_pending_position_is_all_numbers_in_range_and_a_move() {
+        let mut d = CoordinateDraft::<3> {
+            point: Some((0, 4)),
+            made_from: Some([0.0; 3]),
+            text: ["1".into(), " 2.5 ".into(), "-3e2".into()],
+            error: None,
+        };
+        assert_eq!(d.pending((0, 4), [0.0; 3]), Some([1.0, 2.5, -300.0]));
+        // Another point, or the point is there already: nothing to apply.
+        assert_eq!(d.pending((0, 5), [0.0; 3]), None);
+        assert_eq!(d.pending((0, 4), [1.0, 2.5, -300.0]), None);
+        d.text[1] = "x".into();
+        assert_eq!(d.pending((0, 4), [0.0; 3]), None);
+        d.text[1] = "1e300".into();
+        assert_eq!(d.pending((0, 4), [0.0; 3]), None);
+    }
+}
