@@ -45,8 +45,19 @@ pub const L1_ITERATIONS: usize = 60;
 /// An ℓ1 iteration that lowers the objective by less than this fraction of it ends the loop.
 const L1_SETTLED: f64 = 1e-12;
 
-/// A robust scale below this fraction of the data's spread counts as zero.
+/// A robust scale below this fraction of the window's typical distance from its median point
+/// counts as zero.
 const ZERO_SCALE: f64 = 1e-11;
+
+/// The ℓ1 weight `1 / |e|` is capped at `1 / (L1_FLOOR · s)`, `s` the median residual.
+const L1_FLOOR: f64 = 1e-3;
+
+/// Weiszfeld steps of the geometric median, which stops earlier once a step moves it by less
+/// than [`MEDIAN_SETTLED`] of the points' median distance from it.
+const MEDIAN_ITERATIONS: usize = 200;
+
+/// See [`MEDIAN_ITERATIONS`].
+const MEDIAN_SETTLED: f64 = 1e-14;
 
 /// How a window's fit treats outliers.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -105,7 +116,7 @@ fn residual_weight(mode: Robust, e: f64, s: f64) -> f64 {
             let u = e / (6.0 * s);
             if u < 1.0 { (1.0 - u * u).powi(2) } else { 0.0 }
         }
-        Robust::L1 => s / e.max(1e-3 * s),
+        Robust::L1 => s / e.max(L1_FLOOR * s),
         Robust::None => 1.0,
     }
 }
@@ -219,43 +230,30 @@ pub fn robust_value<const D: usize>(
         };
     }
     let m = data.len();
-    let spread = {
-        let mut s: f64 = 0.0;
-        for p in data {
-            for (c, c0) in p.iter().zip(&data[0]) {
-                s = s.max((c - c0).abs());
-            }
-        }
-        s.max(f64::MIN_POSITIVE)
-    };
-    // A high-breakdown start: residuals from the coordinate-wise median of the window, so
-    // that one huge outlier cannot drag the first weighted fit (and hide among its residuals).
+    // A high-breakdown start: residuals from the window's geometric median, so that one huge
+    // outlier cannot drag the first weighted fit (and hide among its residuals). The median
+    // point moves with the data under translations and rotations, as the fits do.
+    let centre = geometric_median(data);
+    let residuals: Vec<f64> = data.iter().map(|p| distance(p, &centre)).collect();
+    let typical = median(&mut residuals.clone());
+    // What a residual is small against: the typical distance from the median point, which an
+    // outlier does not inflate (or, with more than half the points on one spot, the largest).
+    let reference = if typical > 0.0 {
+        typical
+    } else {
+        residuals.iter().fold(0.0f64, |a, &b| a.max(b))
+    }
+    .max(f64::MIN_POSITIVE);
     let mut residual_weights = vec![1.0; m];
     let mut l1_start = vec![1.0; m];
-    {
-        let mut centre = [0.0; D];
-        for (d, c) in centre.iter_mut().enumerate() {
-            *c = median(&mut data.iter().map(|p| p[d]).collect::<Vec<_>>());
-        }
-        let residuals: Vec<f64> = data
-            .iter()
-            .map(|p| {
-                (0..D)
-                    .map(|d| (p[d] - centre[d]).powi(2))
-                    .sum::<f64>()
-                    .sqrt()
-            })
-            .collect();
-        let scale = median(&mut residuals.clone());
-        if scale > ZERO_SCALE * spread {
-            for ((w, l1), e) in residual_weights
-                .iter_mut()
-                .zip(l1_start.iter_mut())
-                .zip(&residuals)
-            {
-                *w = residual_weight(mode, *e, scale);
-                *l1 = residual_weight(Robust::L1, *e, scale);
-            }
+    if typical > ZERO_SCALE * reference {
+        for ((w, l1), e) in residual_weights
+            .iter_mut()
+            .zip(l1_start.iter_mut())
+            .zip(&residuals)
+        {
+            *w = residual_weight(mode, *e, typical);
+            *l1 = residual_weight(Robust::L1, *e, typical);
         }
     }
     let mut rule = plain.to_vec();
@@ -291,7 +289,7 @@ pub fn robust_value<const D: usize>(
         let residuals = last_residuals.insert(residual_norms(design, &coef_rows, data));
         rule = (eval.transpose() * &coef_rows).iter().copied().collect();
         let scale = median(&mut residuals.clone());
-        if scale <= ZERO_SCALE * spread {
+        if scale <= ZERO_SCALE * reference {
             break;
         }
         if mode == Robust::L1 {
@@ -327,6 +325,56 @@ pub fn robust_value<const D: usize>(
             fell_back: true,
         }
     }
+}
+
+fn distance<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// The geometric (spatial) median of `points`, the point with the least sum of distances to
+/// them, by Weiszfeld's iteration from their centroid: it moves with the points under
+/// translations, rotations and scalings (the coordinate-wise median does not rotate with
+/// them), and half the points must move to move it far.
+fn geometric_median<const D: usize>(points: &[[f64; D]]) -> [f64; D] {
+    let n = points.len().max(1) as f64;
+    let mut y = [0.0; D];
+    for p in points {
+        for (c, x) in y.iter_mut().zip(p) {
+            *c += x / n;
+        }
+    }
+    let spread = points.iter().fold(0.0f64, |a, p| a.max(distance(p, &y)));
+    if !(spread > 0.0 && spread.is_finite()) {
+        return y;
+    }
+    // A point the iterate lands on counts at this distance (its weight stays finite).
+    let near = 1e-300f64.max(spread * 1e-18);
+    for _ in 0..MEDIAN_ITERATIONS {
+        let (mut sum, mut total) = ([0.0; D], 0.0);
+        for p in points {
+            let w = 1.0 / distance(p, &y).max(near);
+            for (s, x) in sum.iter_mut().zip(p) {
+                *s += w * x;
+            }
+            total += w;
+        }
+        let next = sum.map(|s| s / total);
+        if !next.iter().all(|c| c.is_finite()) {
+            break;
+        }
+        let step = distance(&next, &y);
+        y = next;
+        // Against the typical distance, which an outlier far off does not inflate.
+        let typical = median(&mut points.iter().map(|p| distance(p, &y)).collect::<Vec<_>>());
+        if step <= MEDIAN_SETTLED * typical {
+            break;
+        }
+    }
+    y
 }
 
 /// `Σ_l k_l e_l` of the kernel weights `k` (the finite ones; a singular node is interpolated
@@ -504,5 +552,98 @@ mod tests {
     fn median_of_even_and_odd() {
         assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
         assert_eq!(median(&mut [4.0, 1.0, 2.0, 3.0]), 2.5);
+    }
+
+    /// A plane curve's samples with noise, outliers inside and one at the end.
+    fn outlier_curve() -> Vec<[f64; 2]> {
+        (0..25)
+            .map(|k| {
+                let t = 5.0 * f64::from(k) / 24.0;
+                let noise = 0.05 * (f64::from(k) * 2.7).sin();
+                let outlier = match k {
+                    4 => -2.4,
+                    14 => 1.7,
+                    24 => -1.3,
+                    _ => 0.0,
+                };
+                [t, (1.3 * t).sin() + noise + outlier]
+            })
+            .collect()
+    }
+
+    /// Robust fits use Euclidean residuals and a rotation-equivariant start (the geometric
+    /// median), so the refined curve turns with its data: rotate, refine, rotate back gives the
+    /// curve refined as it was, for every robust mode and for rotations of any angle (the
+    /// coordinate-wise median this start replaces made an end outlier followed in one frame and
+    /// rejected in another, 1.7 apart).
+    #[test]
+    fn robust_curves_turn_with_their_data() {
+        use crate::curve::{RefineOptions, refine_curve};
+        use crate::scheme::{Scheme, SchemeParams};
+        let points = outlier_curve();
+        let opts = RefineOptions::default().with_levels(1);
+        for (nu, degree) in [(3, 2), (2, 1), (8, 3)] {
+            let scheme = Scheme::new(
+                SchemeParams::default()
+                    .with_nu(nu)
+                    .with_degree(degree)
+                    .with_robust(Robust::Bisquare),
+            )
+            .expect("scheme");
+            let base = refine_curve(&scheme, &points, &opts).expect("refine");
+            for angle in [0.5f64, std::f64::consts::FRAC_PI_4, 2.0, -1.1] {
+                let (c, s) = (angle.cos(), angle.sin());
+                let turned: Vec<[f64; 2]> = points
+                    .iter()
+                    .map(|p| [c * p[0] - s * p[1], s * p[0] + c * p[1]])
+                    .collect();
+                let fine = refine_curve(&scheme, &turned, &opts).expect("refine");
+                for (a, b) in base.iter().zip(&fine) {
+                    let back = [c * b[0] + s * b[1], -s * b[0] + c * b[1]];
+                    let d = ((a[0] - back[0]).powi(2) + (a[1] - back[1]).powi(2)).sqrt();
+                    assert!(
+                        d < 1e-9,
+                        "ν {nu}, p {degree}, angle {angle}: {a:?} against {back:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// The scale below which a window counts as exact is relative to its typical distance
+    /// from its median point, not to its largest spread: an outlier of 1e12 or 1e15 (the
+    /// sentinel values measured data carry) is rejected like one of 1e3, and exact linear data
+    /// stay on their line.
+    #[test]
+    fn outliers_of_any_size_are_rejected() {
+        use crate::curve::{RefineOptions, refine_curve};
+        use crate::scheme::{Scheme, SchemeParams};
+        let opts = RefineOptions::default().with_levels(1);
+        for (mode, nu, degree) in [
+            (Robust::Bisquare, 2, 1),
+            (Robust::Bisquare, 3, 2),
+            (Robust::L1, 2, 1),
+        ] {
+            let scheme = Scheme::new(
+                SchemeParams::default()
+                    .with_nu(nu)
+                    .with_degree(degree)
+                    .with_robust(mode),
+            )
+            .expect("scheme");
+            for size in [1e3, 1e9, 1e12, 1e15] {
+                let mut line: Vec<[f64; 2]> = (0..20)
+                    .map(|x| [f64::from(x), 0.5 * f64::from(x) - 1.0])
+                    .collect();
+                line[7][1] += size;
+                let fine = refine_curve(&scheme, &line, &opts).expect("refine");
+                for p in &fine {
+                    assert!(
+                        (p[1] - (0.5 * p[0] - 1.0)).abs() < 1e-9,
+                        "{mode} ν {nu} p {degree}, outlier {size:e}: {p:?}"
+                    );
+                }
+            }
+        }
     }
 }
