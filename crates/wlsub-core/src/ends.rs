@@ -34,8 +34,8 @@ use crate::basis::Basis;
 use crate::error::{SchemeError, quote};
 use crate::layout::{Axis, open_layout_range};
 use crate::robust::Robust;
-use crate::scheme::Scheme;
 use crate::scheme::SchemeParams;
+use crate::scheme::{Scheme, Warning};
 use crate::sweep::CurvePlan;
 use crate::weight::WeightValue;
 use crate::window::Window;
@@ -393,6 +393,54 @@ pub fn end_rules(scheme: &Scheme, level: u32, steps: u32) -> Result<Vec<EndRule>
     Ok(out)
 }
 
+/// What the end rules of the first `steps` refinement steps of an open polygon from `level`
+/// warn of: negative weights in a shifted or constrained end window, each level once (the
+/// interior rules' warnings are [`crate::scheme::CurveRules::warnings`]).
+pub fn end_warnings(scheme: &Scheme, level: u32, steps: u32) -> Result<Vec<Warning>, SchemeError> {
+    let window = scheme.window();
+    let params = scheme.params();
+    let mut n = 4 * window.len() + 4;
+    let mut state = EndState::start(params.ends);
+    let mut out = Vec::new();
+    let mut push = |w: Warning| {
+        if !out.contains(&w) {
+            out.push(w);
+        }
+    };
+    for step in 0..steps {
+        let Some(at) = level.checked_add(step) else {
+            break;
+        };
+        let (plan, next) = CurvePlan::with_ends(scheme, at, n, false, Robust::None, state)?;
+        let rules_level = scheme.rules(at)?.level;
+        let ax = &plan.axis;
+        for &(alpha, shift) in ax.classes.iter().filter(|c| c.1 != 0) {
+            let x = window.offset(ax.arity, alpha) + shift as f64;
+            let mut warnings = Vec::new();
+            crate::scheme::curve_rule(params, rules_level, x, None, &mut warnings)?;
+            for w in warnings {
+                if let Warning::NegativeWeights { level, fit } = w {
+                    push(Warning::NegativeEndWeights { level, fit });
+                }
+            }
+        }
+        for fit in ax.fits.iter().filter(|f| !f.is_copy()) {
+            let (design, kernel, eval) = end_fit_problem(params, &params.basis, fit, rules_level);
+            if let Ok(rule) = crate::fit::solve_rule(&design, &kernel, &eval)
+                && let Some(fit) = rule.negative_weights
+            {
+                push(Warning::NegativeEndWeights {
+                    level: rules_level,
+                    fit,
+                });
+            }
+        }
+        n = plan.out_len();
+        state = next;
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -640,5 +688,40 @@ mod tests {
             bits(&[out[0], out[out.len() - 1]]),
             bits(&[pts[0], pts[11]])
         );
+    }
+
+    /// The cosine weight of ν = 1 reaches past its first zero in the end windows (the node at
+    /// distance 1.75 of an interpolating end fit weighs cos 1.75 < 0): the end rules say so;
+    /// uniform and inverse-distance weights, positive everywhere, warn of nothing.
+    #[test]
+    fn end_rules_with_negative_weights_are_warned_of() {
+        let cosine = |ends| {
+            Scheme::new(
+                SchemeParams::default()
+                    .with_nu(1)
+                    .with_weight(Weight::Cosine)
+                    .with_ends(ends),
+            )
+            .expect("scheme")
+        };
+        let w = end_warnings(&cosine(Ends::Interpolate), 0, 1).expect("warnings");
+        assert!(
+            w.iter()
+                .any(|w| matches!(w, Warning::NegativeEndWeights { level: 0, .. })),
+            "{w:?}"
+        );
+        assert!(w.iter().all(|w| w.to_string().contains("end rules")));
+        for ends in Ends::ALL {
+            for weight in [Weight::Uniform, Weight::Inverse { power: 1.0 }] {
+                let s = Scheme::new(
+                    SchemeParams::default()
+                        .with_nu(2)
+                        .with_weight(weight)
+                        .with_ends(ends),
+                )
+                .expect("scheme");
+                assert_eq!(end_warnings(&s, 0, 3).expect("warnings"), vec![], "{ends}");
+            }
+        }
     }
 }

@@ -167,6 +167,14 @@ pub enum Warning {
         /// What the rule is to the weighted residual.
         fit: Stationary,
     },
+    /// Some weights of an end rule of an open curve are negative (a cosine weight reaching
+    /// past its first zero in a shifted or constrained end window).
+    NegativeEndWeights {
+        /// The level.
+        level: u32,
+        /// What the end rule is to its weighted residual.
+        fit: Stationary,
+    },
     /// The evaluation point is a node with infinite weight: the fit interpolates it.
     Interpolates {
         /// The level.
@@ -202,6 +210,21 @@ impl fmt::Display for Warning {
                 Stationary::Maximum => write!(
                     f,
                     "level {level}: some weights are negative; the rule is the maximum of the weighted residual (VᵀWV is negative definite), not a least squares minimum"
+                ),
+            },
+            Warning::NegativeEndWeights { level, fit } => match fit {
+                Stationary::Minimum => write!(
+                    f,
+                    "level {level}: some weights of the open curve's end rules are negative; their weighted residual still has a unique minimum, but the end rules can weigh the points far more than 1 and the curve may overshoot near its ends (other ends, or a larger ν, avoid it)"
+                ),
+                Stationary::Saddle | Stationary::Maximum => write!(
+                    f,
+                    "level {level}: some weights of the open curve's end rules are negative; an end rule is a {} of its weighted residual, not a least squares fit, and the curve may overshoot near its ends (other ends, or a larger ν, avoid it)",
+                    if *fit == Stationary::Saddle {
+                        "saddle point"
+                    } else {
+                        "maximum"
+                    }
                 ),
             },
             Warning::Interpolates { level } => write!(

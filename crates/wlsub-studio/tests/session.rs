@@ -1245,3 +1245,36 @@ fn a_failed_save_keeps_the_dialog_open_with_the_reason() {
     assert!(dir.join("short.json").is_file());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The panel warns of an open curve's end rules whose cosine weights turn negative (ν = 1,
+/// interpolating ends), as `wlsub refine` does; closing the curve (no end rules) ends it.
+#[test]
+fn the_panel_warns_of_negative_end_weights_of_open_curves() {
+    let mut h = harness();
+    let doc = h.state().document().clone();
+    let params = doc.schemes[0]
+        .params
+        .clone()
+        .with_nu(1)
+        .with_weight(wlsub_core::Weight::Cosine)
+        .with_ends(wlsub_core::Ends::Interpolate);
+    let set = wlsub_studio::Command::SetSchemeParams { scheme: 0, params };
+    assert!(h.state_mut().apply(set));
+    h.run();
+    let warned = |h: &Harness<'_, StudioApp>| {
+        h.query_all_by_label_contains("end rules are negative")
+            .next()
+            .is_some()
+    };
+    let close = |h: &mut Harness<'_, StudioApp>, closed: bool| {
+        for curve in 0..h.state().document().curves.len() {
+            let command = wlsub_studio::Command::SetClosed { curve, closed };
+            assert!(h.state_mut().apply(command));
+        }
+        h.run();
+    };
+    close(&mut h, true);
+    assert!(!warned(&h));
+    close(&mut h, false);
+    assert!(warned(&h));
+}

@@ -56,11 +56,24 @@ pub fn mask(
         let rules = curve_rules(&params, level)?;
         // End rules that cannot be made (a weight that does not reach far enough at the
         // ends) are reported beside the rules, which stand on their own.
-        let ends = Scheme::new(params.clone())
-            .and_then(|s| end_rules(&s, level, END_RULE_STEPS))
+        let built = Scheme::new(params.clone());
+        let ends = built
+            .as_ref()
+            .map_err(|e| e.clone())
+            .and_then(|s| end_rules(s, level, END_RULE_STEPS))
             .map_err(|e| e.to_string());
+        let end_warnings: Vec<String> = built
+            .ok()
+            .and_then(|s| wlsub_core::ends::end_warnings(&s, level, END_RULE_STEPS).ok())
+            .unwrap_or_default()
+            .iter()
+            .map(|w| w.to_string())
+            .collect();
         if json_out {
             let mut v = curve_json(&params, &rules, level);
+            if let Some(list) = v["warnings"].as_array_mut() {
+                list.extend(end_warnings.iter().map(|w| json!(w)));
+            }
             v["ends"] = json!(params.ends.name());
             match &ends {
                 Ok(r) => v["end_rules"] = end_rules_json(r),
@@ -74,10 +87,13 @@ pub fn mask(
             }
             serde_json::to_string_pretty(&v)?
         } else if scheme.ends.is_some() {
-            let tail = match &ends {
+            let mut tail = match &ends {
                 Ok(r) => end_rules_text(params.ends, r),
                 Err(e) => format!("end rules ({} ends): cannot be made: {e}", params.ends),
             };
+            for w in &end_warnings {
+                tail.push_str(&format!("\nwarning: {w}"));
+            }
             curve_text(&params, &rules, level) + "\n" + &tail
         } else {
             curve_text(&params, &rules, level)
@@ -703,7 +719,7 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
         } else {
             refine_curve_output(args, &scheme, &table.points, &opts, format)?;
         }
-        print_rule_warnings(&scheme, opts.start_level, opts.levels);
+        print_rule_warnings(&scheme, opts.start_level, opts.levels, !args.closed);
         let (windows, fallbacks) = scheme.robust_stats().take();
         if let Some(w) = wlsub_core::robust::fallback_warning(windows, fallbacks) {
             eprintln!("warning: {w}");
@@ -715,8 +731,14 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
 
 /// What `mask` says about the rules of the levels `start…start + levels − 1` (a badly
 /// conditioned fit, negative weights), on stderr, once each and at most eight.
-pub fn print_rule_warnings(scheme: &Scheme, start: u32, levels: u32) {
+pub fn print_rule_warnings(scheme: &Scheme, start: u32, levels: u32, open: bool) {
     let mut said = Vec::new();
+    // An open curve's end rules too: their windows reach where the interior ones do not.
+    let ends = if open {
+        wlsub_core::ends::end_warnings(scheme, start, levels).unwrap_or_default()
+    } else {
+        Vec::new()
+    };
     for level in start..start.saturating_add(levels) {
         let Ok(rules) = scheme.rules(level) else {
             break;
@@ -725,6 +747,9 @@ pub fn print_rule_warnings(scheme: &Scheme, start: u32, levels: u32) {
         let applied = rules
             .warnings
             .iter()
+            .chain(ends.iter().filter(|w| {
+                matches!(w, wlsub_core::scheme::Warning::NegativeEndWeights { level: l, .. } if *l == rules.level)
+            }))
             .filter(|w| !matches!(w, wlsub_core::scheme::Warning::ExactSkipped { .. }));
         for w in applied {
             let text = w.to_string();

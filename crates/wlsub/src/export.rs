@@ -235,11 +235,12 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         );
     }
     // What `refine` says of the rules it applied, for the curve's scheme.
-    if let ExportTarget::Curve { scheme, .. } = target
+    if let ExportTarget::Curve { curve, scheme, .. } = target
         && let Some(s) = doc.schemes.get(scheme)
         && let Ok(rules) = wlsub_core::Scheme::new(s.params.clone())
     {
-        crate::commands::print_rule_warnings(&rules, s.start_level, s.levels);
+        let open = doc.curves.get(curve).is_some_and(|c| !c.closed);
+        crate::commands::print_rule_warnings(&rules, s.start_level, s.levels, open);
     }
     Ok(())
 }

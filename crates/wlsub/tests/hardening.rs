@@ -157,7 +157,8 @@ fn csv_reader_errors_on_the_command_line() {
         "line 1: the line is longer than 65536 bytes",
         &out,
     );
-    let token = format!("1,{}\n", "x\r\u{1d}".repeat(20_000));
+    // (No CR: a lone CR ends a line.)
+    let token = format!("1,{}\n", "x\u{7}\u{1d}".repeat(20_000));
     let long = dir.file("long.csv", token.as_bytes());
     fails(&["refine", s(&long), "-o", o], "characters)", &out);
 }

@@ -85,3 +85,68 @@ fn a_weight_that_reaches_fits_the_ends_and_reproduces_the_parabola() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The cosine weight of ν = 1 is negative at the far nodes of the end windows: `refine` and
+/// `mask` (text and JSON) say so for an open polygon, and the curve's overshoot past its data is
+/// what the warning is about; a closed polygon has no end rules and no such warning.
+#[test]
+fn end_rules_with_negative_weights_are_warned_of() {
+    let dir = polygon("cosine-ends");
+    let zig: String = (0..6).map(|i| format!("{i},{}\n", i % 2)).collect();
+    let input = dir.join("zig.csv");
+    std::fs::write(&input, zig).expect("write");
+    let output = dir.join("zig-out.csv");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "refine",
+            input.to_str().expect("utf-8"),
+            "-o",
+            output.to_str().expect("utf-8"),
+            "--levels",
+            "5",
+            "--weight",
+            "cosine",
+        ];
+        args.extend_from_slice(extra);
+        wlsub(&args)
+    };
+    let o = run(&["--ends", "interpolate"]);
+    assert!(o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(
+        e.contains("end rules are negative") && e.contains("overshoot"),
+        "{e}"
+    );
+    // What it warns of: the zig-zag between y = 0 and 1 leaves that band.
+    let text = std::fs::read_to_string(&output).expect("output");
+    let low = text
+        .lines()
+        .filter_map(|l| l.split(',').nth(1)?.trim().parse::<f64>().ok())
+        .fold(f64::INFINITY, f64::min);
+    assert!(low < -0.5, "{low}");
+    let o = run(&["--closed"]);
+    let e = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(o.status.success() && !e.contains("end rules"), "{e}");
+    let o = wlsub(&[
+        "mask",
+        "--weight",
+        "cosine",
+        "--ends",
+        "interpolate",
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
+    let warnings = v["warnings"].as_array().expect("warnings");
+    assert!(
+        warnings.iter().any(|w| w
+            .as_str()
+            .is_some_and(|w| w.contains("end rules are negative"))),
+        "{warnings:?}"
+    );
+    let o = wlsub(&["mask", "--weight", "cosine", "--ends", "interpolate"]);
+    assert!(
+        String::from_utf8_lossy(&o.stdout)
+            .contains("warning: level 0: some weights of the open curve's end rules")
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -265,7 +265,7 @@ struct SchemeEntry {
 }
 
 struct ReportEntry {
-    key: (SchemeParams, u32, u32, Option<usize>),
+    key: (SchemeParams, u32, u32, Option<usize>, bool),
     report: SchemeReport,
 }
 
@@ -483,15 +483,17 @@ impl RefineCache {
             .iter()
             .find(|c| c.closed && !c.points.is_empty())
             .map(|c| c.points.len());
+        // Open curves have end rules, whose warnings the reports add.
+        let any_open = doc.curves.iter().any(|c| !c.closed && !c.points.is_empty());
         for (si, s) in doc.schemes.iter().enumerate() {
             let n = (s.params.basis == wlsub_core::Basis::TrigAuto)
                 .then_some(closed_n)
                 .flatten();
-            let key = (s.params.clone(), s.levels, s.start_level, n);
+            let key = (s.params.clone(), s.levels, s.start_level, n, any_open);
             if self.reports.get(si).is_some_and(|r| r.key == key) {
                 continue;
             }
-            let report = self.report(s, n);
+            let report = self.report(s, n, any_open);
             let entry = ReportEntry { key, report };
             if si < self.reports.len() {
                 self.reports[si] = entry;
@@ -501,7 +503,7 @@ impl RefineCache {
         }
     }
 
-    fn report(&mut self, s: &ComparedScheme, closed_n: Option<usize>) -> SchemeReport {
+    fn report(&mut self, s: &ComparedScheme, closed_n: Option<usize>, open: bool) -> SchemeReport {
         let scheme = match self.scheme(&s.params) {
             Ok(scheme) => scheme,
             Err(e) => {
@@ -578,6 +580,15 @@ impl RefineCache {
                 Err(e) => {
                     report.error = Some(e.to_string());
                     break;
+                }
+            }
+        }
+        if open && report.error.is_none() {
+            let ends = wlsub_core::ends::end_warnings(scheme, s.start_level, s.levels.clamp(1, 4));
+            for w in ends.unwrap_or_default() {
+                let line = w.to_string();
+                if !report.warnings.contains(&line) {
+                    report.warnings.push(line);
                 }
             }
         }
