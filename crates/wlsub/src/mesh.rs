@@ -8,7 +8,7 @@ use anyhow::{Context, Result, bail};
 use wlsub_core::error::quote_limited;
 use wlsub_core::mesh::analysis::{analyze_ngon, default_analysis_level, ngon_mask};
 use wlsub_core::mesh::obj::{
-    folded_warning, orient_mesh, read_obj, refined_mesh_header, undefined_normals_warning,
+    folded_warning, orient_refined, read_obj, refined_mesh_header, undefined_normals_warning,
     vertex_normals_counted, write_mesh_obj_with_normals,
 };
 use wlsub_core::mesh::refine::check_finite_refinement;
@@ -89,7 +89,7 @@ pub fn refine_obj(
     mesh_need(&mesh, opts.levels, scheme).check(&budget)?;
     let mut fine = refine_mesh(scheme, &mesh, opts)?;
     check_finite_refinement(&fine)?;
-    orient_mesh(&mut fine, flip);
+    orient_refined(&mut fine, &mesh, flip);
     // The normals are written with the mesh, and read for the folded faces first.
     let (normals, undefined) = vertex_normals_counted(&fine);
     let folded = folded_warning(&fine, &normals);

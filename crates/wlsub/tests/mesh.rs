@@ -910,3 +910,60 @@ fn analyze_mesh_json_gives_the_matrix_and_its_rows_vertices() {
     }
     assert_eq!(v["subdominant_frequency"], 1);
 }
+
+/// An open box faces outward at every level, however the scheme flares it: the even ν = 2,
+/// degree 2 scheme spreads it into a dish as wide as four times its depth, which on its own
+/// shape would count as a sheet and be turned up, into the box. The outward normal at the
+/// lowest point of a box open at the top points down, and each face's winding agrees with
+/// its vertices' normals.
+#[test]
+fn an_open_box_faces_outward_at_every_level() {
+    let dir = TempDir::new("open-box-levels");
+    let cage = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/meshes/open-box.obj"
+    );
+    for levels in ["1", "2", "3"] {
+        let out = dir.path(&format!("box-{levels}.obj"));
+        let o = wlsub(&[
+            "refine",
+            cage,
+            "-o",
+            s(&out),
+            "--levels",
+            levels,
+            "--window",
+            "even",
+            "--nu",
+            "2",
+            "--degree",
+            "2",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let obj = read_obj(&out);
+        let lowest = (0..obj.v.len())
+            .min_by(|&a, &b| obj.v[a][2].total_cmp(&obj.v[b][2]))
+            .expect("vertices");
+        assert!(
+            obj.vn[lowest][2] < -0.5,
+            "level {levels}: {:?}",
+            obj.vn[lowest]
+        );
+        // Winding and normals agree: each face's fan normal points as its vertices' do.
+        for f in &obj.f {
+            let (a, b, c) = (obj.v[f[0]], obj.v[f[1]], obj.v[f[2]]);
+            let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+            let w = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+            let n = [
+                u[1] * w[2] - u[2] * w[1],
+                u[2] * w[0] - u[0] * w[2],
+                u[0] * w[1] - u[1] * w[0],
+            ];
+            let vn = obj.vn[f[0]];
+            assert!(
+                n[0] * vn[0] + n[1] * vn[1] + n[2] * vn[2] > 0.0,
+                "level {levels}"
+            );
+        }
+    }
+}

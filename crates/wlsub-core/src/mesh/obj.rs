@@ -791,7 +791,7 @@ impl LocalNormals {
     }
 }
 
-pub use super::orient::orient_mesh;
+pub use super::orient::{orient_mesh, orient_refined};
 
 /// The first line of a refined mesh's OBJ (`scheme` its settings, as
 /// [`crate::SurfaceParams::describe`] writes them), as `wlsub refine` and the editor's export

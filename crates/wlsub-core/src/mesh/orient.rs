@@ -203,6 +203,40 @@ fn faces_by_piece(mesh: &PolyMesh, piece: &Pieces) -> Vec<Vec<u32>> {
 /// Turns each piece of `mesh` that faces the wrong way over (see the module documentation),
 /// then the whole mesh once more when `flip`; returns whether any face was turned.
 pub fn orient_mesh(mesh: &mut PolyMesh, flip: bool) -> bool {
+    let (piece, turn_piece) = turns(mesh, flip);
+    let turned = turn_piece.contains(&true);
+    if turned {
+        let Pieces { of_vertex, .. } = piece;
+        mesh.reverse_faces(|face| turn_piece[of_vertex[face[0] as usize] as usize]);
+    }
+    turned
+}
+
+/// Orients `fine`, a refinement of `cage`, as the rule orients the cage (then turns it over
+/// once more when `flip`); returns whether any face was turned.
+///
+/// A refinement step winds each new face as the old face, edge or vertex it comes from, so a
+/// cage that faces outward refines to a surface that does, whatever shape the scheme gives it:
+/// deciding on the cage keeps the levels of one cage facing the same way (an open box that a
+/// scheme flares into a wide dish stays outward, where the dish alone would count as a sheet
+/// and face up). A cage whose pieces turn differently leaves each piece of `fine` to be
+/// decided on its own shape.
+pub fn orient_refined(fine: &mut PolyMesh, cage: &PolyMesh, flip: bool) -> bool {
+    let (_, cage_turns) = turns(cage, false);
+    match cage_turns.split_first() {
+        Some((&first, rest)) if rest.iter().all(|&t| t == first) => {
+            let turn = first != flip;
+            if turn {
+                fine.reverse_faces(|_| true);
+            }
+            turn
+        }
+        _ => orient_mesh(fine, flip),
+    }
+}
+
+/// The pieces of `mesh` and whether each is to be turned over (see [`orient_mesh`]).
+fn turns(mesh: &PolyMesh, flip: bool) -> (Pieces, Vec<bool>) {
     let (piece, pieces) = describe(mesh);
     // (A vertex of no face is a piece of no faces, which is left alone.)
     let is_closed = |k: usize| pieces[k].closed && pieces[k].first_face != usize::MAX;
@@ -238,10 +272,5 @@ pub fn orient_mesh(mesh: &mut PolyMesh, flip: bool) -> bool {
             (out != (inside % 2 == 0)) != flip
         })
         .collect();
-    let turned = turn_piece.contains(&true);
-    if turned {
-        let Pieces { of_vertex, .. } = piece;
-        mesh.reverse_faces(|face| turn_piece[of_vertex[face[0] as usize] as usize]);
-    }
-    turned
+    (piece, turn_piece)
 }

@@ -14,7 +14,7 @@ use wlsub_core::local::{CurveRefinement, SurfaceRefinement};
 use wlsub_core::surface::SurfaceMesh;
 use wlsub_core::{RefineOptions, Scheme, SurfaceScheme};
 
-use wlsub_core::mesh::obj::{orient_mesh, refined_mesh_header, write_mesh_obj};
+use wlsub_core::mesh::obj::{orient_mesh, orient_refined, refined_mesh_header, write_mesh_obj};
 use wlsub_core::mesh::{MeshRefinement, MeshScheme, PolyMesh};
 
 use crate::document::{ComparedSurfaceScheme, ControlNet, Document, MeshCage, Rgba};
@@ -250,7 +250,15 @@ pub fn write_mesh_export(
     path: &Path,
 ) -> Result<ExportSummary, FileError> {
     let (scheme_name, name) = scheme_names(document, scheme);
-    orient_mesh(&mut mesh, flip_normals);
+    // Decided on the cage, so that every level of it faces the same way.
+    match document.surfaces.mesh.as_ref().map(|c| c.to_core()) {
+        Some(Ok(cage)) => {
+            orient_refined(&mut mesh, &cage, flip_normals);
+        }
+        _ => {
+            orient_mesh(&mut mesh, flip_normals);
+        }
+    }
     write_atomic(path, |w| {
         let settings = document
             .surfaces
