@@ -349,7 +349,8 @@ fn corner_number(word: &str, count: i64) -> Option<(i64, i64)> {
 
 /// Reads an OBJ polygon mesh (module docs); points, polylines, materials and texture
 /// coordinates are ignored, and so are the vertices only points and polylines use (the control
-/// net of an exported surface). Objects of one file are joined where their vertices coincide.
+/// net of an exported surface). Vertices that coincide are joined, within an object and
+/// across the file's objects.
 /// The mesh's vertices are the file's `v` lines that faces use, in file order (of vertices
 /// joined, the first a face uses).
 pub fn read_obj<R: Read>(reader: R) -> Result<PolyMesh, MeshReadError> {
@@ -446,15 +447,18 @@ pub fn read_obj_within<R: Read>(reader: R, max_abs: f64) -> Result<PolyMesh, Mes
     let mut vertices: Vec<[f64; 3]> = Vec::new();
     let mut faces: Vec<Vec<u32>> = Vec::new();
     let mut seen: std::collections::HashMap<[u64; 3], u32> = Default::default();
-    // Vertices of a later object where an earlier one has a vertex (see the message below).
+    // Vertices where an earlier one is (see the message below): a file of faces with vertices
+    // of their own (flat-shaded or UV-split exports, converted STL) is one surface, as its
+    // objects are.
     let mut joined = 0usize;
-    for (m, model) in models.iter().enumerate() {
+    for model in &models {
         let mesh = &model.mesh;
         let mut local = Vec::with_capacity(mesh.positions.len() / 3);
         for p in mesh.positions.chunks_exact(3) {
-            let key = [p[0].to_bits(), p[1].to_bits(), p[2].to_bits()];
+            // `+0.0` and `-0.0` are one place.
+            let key = [p[0] + 0.0, p[1] + 0.0, p[2] + 0.0].map(f64::to_bits);
             let index = match seen.get(&key) {
-                Some(&i) if m > 0 => {
+                Some(&i) => {
                     joined += 1;
                     i
                 }
@@ -531,8 +535,8 @@ pub fn read_obj_within<R: Read>(reader: R, max_abs: f64) -> Result<PolyMesh, Mes
         // be a surface where they meet.
         SchemeError::InvalidInput(text) if joined > 0 && text.contains("non-manifold") => {
             MeshReadError::Mesh(SchemeError::InvalidInput(format!(
-                "{text}; the file's objects (o, g) are one mesh, joined where their vertices \
-                 coincide ({} here): objects that only touch belong in files of their own",
+                "{text}; vertices that coincide are joined ({} here), so surfaces that \
+                 only touch belong in files of their own",
                 crate::error::counted(joined as u64, "vertex", "vertices")
             )))
         }

@@ -633,6 +633,47 @@ fn obj_messages_name_the_files_vertices_and_lines() {
     }
 }
 
+/// A cube written as six faces with vertices of their own, in one object (as flat-shaded and
+/// UV-split exports and converted STL files write it), is the cube: 8 vertices, closed, Euler
+/// characteristic 2, as when each face is a group of its own; `-0` and `0` are one place.
+#[test]
+fn faces_with_vertices_of_their_own_are_joined_where_they_coincide() {
+    let corners = |x: i32, y: i32, z: i32| {
+        let c = |v: i32| if v == 0 { "-0.0" } else { "1" };
+        format!("v {} {} {}\n", c(x), c(y), c(z))
+    };
+    let quads = [
+        [(0, 0, 0), (0, 1, 0), (1, 1, 0), (1, 0, 0)],
+        [(0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1)],
+        [(0, 0, 0), (1, 0, 0), (1, 0, 1), (0, 0, 1)],
+        [(0, 1, 0), (0, 1, 1), (1, 1, 1), (1, 1, 0)],
+        [(0, 0, 0), (0, 0, 1), (0, 1, 1), (0, 1, 0)],
+        [(1, 0, 0), (1, 1, 0), (1, 1, 1), (1, 0, 1)],
+    ];
+    for grouped in [false, true] {
+        let mut text = String::from("o soup\n");
+        for (k, q) in quads.iter().enumerate() {
+            if grouped {
+                text += &format!("g face{k}\n");
+            }
+            for &(x, y, z) in q {
+                text += &corners(x, y, z);
+            }
+            let b = 4 * k + 1;
+            text += &format!("f {} {} {} {}\n", b, b + 1, b + 2, b + 3);
+        }
+        let mesh = read_obj(text.as_bytes()).expect("cube");
+        assert_eq!(
+            (mesh.vertices().len(), mesh.face_count()),
+            (8, 6),
+            "grouped {grouped}"
+        );
+        assert!(mesh.is_closed());
+        let edges = mesh.corner_count() / 2;
+        assert_eq!(8 - edges as i64 + 6, 2);
+    }
+}
+
 /// Objects of one file are joined where their vertices coincide: two triangles written as two
 /// objects with their own vertex lines make one mesh of four vertices, not two unused ones.
 #[test]
@@ -1649,7 +1690,7 @@ fn objects_that_only_touch_are_refused_with_the_reason_they_were_joined() {
     let e = read_obj(text.as_bytes()).expect_err("touching").to_string();
     assert!(e.contains("non-manifold at vertex 8 (line 9)"), "{e}");
     assert!(
-        e.contains("joined where their vertices coincide (1 vertex here)"),
+        e.contains("vertices that coincide are joined (1 vertex here)"),
         "{e}"
     );
     // Apart, they are one mesh of two pieces.
