@@ -797,11 +797,14 @@ fn vertices_without_a_normal_are_warned_about() {
         "/../../assets/meshes/cube.obj"
     ))
     .expect("cube");
+    // Every vertex on one line, each at a place of its own (coincident ones would be joined).
+    let mut k = 0;
     let collapsed: String = cube
         .lines()
         .map(|l| {
             if l.starts_with("v ") {
-                "v 0 0 0\n".to_owned()
+                k += 1;
+                format!("v {k} 0 0\n")
             } else {
                 format!("{l}\n")
             }

@@ -215,13 +215,17 @@ pub fn orient_mesh(mesh: &mut PolyMesh, flip: bool) -> bool {
 /// Orients `fine`, a refinement of `cage`, as the rule orients the cage (then turns it over
 /// once more when `flip`); returns whether any face was turned.
 ///
-/// A refinement step winds each new face as the old face, edge or vertex it comes from, so a
-/// cage that faces outward refines to a surface that does, whatever shape the scheme gives it:
-/// deciding on the cage keeps the levels of one cage facing the same way (an open box that a
-/// scheme flares into a wide dish stays outward, where the dish alone would count as a sheet
-/// and face up). A cage whose pieces turn differently leaves each piece of `fine` to be
-/// decided on its own shape.
+/// A closed surface's outside is its own (a positive volume), and a scheme may turn a small
+/// cage inside out (the tetrahedron under a wide quadratic fit), so a closed cage's refinement
+/// is decided on its own shape ([`orient_mesh`]). An open one is decided on the cage: a
+/// refinement step winds each new face as the old face, edge or vertex it comes from, so the
+/// levels of one open cage face the same way (an open box that a scheme flares into a wide
+/// dish stays outward, where the dish alone would count as a sheet and face up). An open cage
+/// whose pieces turn differently leaves each piece of `fine` to its own shape too.
 pub fn orient_refined(fine: &mut PolyMesh, cage: &PolyMesh, flip: bool) -> bool {
+    if cage.is_closed() {
+        return orient_mesh(fine, flip);
+    }
     let (_, cage_turns) = turns(cage, false);
     match cage_turns.split_first() {
         Some((&first, rest)) if rest.iter().all(|&t| t == first) => {
