@@ -16,7 +16,9 @@ use wlsub_studio::document::{Document, SavedOrbit, Workspace};
 use wlsub_studio::files::{self, ExportTarget};
 use wlsub_studio::{StudioApp, StudioOptions};
 
-use common::{click_at, click_button, drag, harness, harness_with, temp_dir, type_file_name};
+use common::{
+    click_at, click_button, drag, harness, harness_with, temp_dir, type_and_enter, type_file_name,
+};
 
 /// A square pyramid: a quad base and four triangles (5 vertices, 16 face corners).
 const PYRAMID: &str = "\
@@ -367,19 +369,6 @@ fn every_mesh_preset_loads_in_the_surface_workspace_and_refines() {
     }
 }
 
-/// Types `text` into the coordinate field labelled `axis` and enters it.
-fn type_coordinate(h: &mut Harness<'static, StudioApp>, axis: &str, text: &str) {
-    h.get_by_role_and_label(Role::TextInput, axis).focus();
-    h.run();
-    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
-    h.get_by_role_and_label(Role::TextInput, axis)
-        .type_text(text);
-    h.run();
-    h.key_press(Key::Enter);
-    h.run();
-    h.run();
-}
-
 /// A clicked cage vertex shows its coordinates in the panel; a typed z puts it exactly there
 /// (one undo step, refined through the local path, equal to a fresh refinement); text that is
 /// not a number is refused beside the fields; a click beside the cage deselects.
@@ -404,7 +393,7 @@ fn a_clicked_cage_vertex_takes_typed_coordinates() {
         .unwrap_or_default();
     assert_eq!(shown.parse::<f64>(), Ok(before[2]));
     let locals = h.state().surface_cache().local_updates();
-    type_coordinate(&mut h, "z", "0.3125");
+    type_and_enter(&mut h, "z", "0.3125");
     let doc = h.state().document().clone();
     assert_eq!(
         doc.surfaces.control_points()[index],
@@ -425,7 +414,7 @@ fn a_clicked_cage_vertex_takes_typed_coordinates() {
             bits(fresh_refinement(&doc, scheme).finest().vertices())
         );
     }
-    type_coordinate(&mut h, "x", "two");
+    type_and_enter(&mut h, "x", "two");
     assert_eq!(
         h.state().document().surfaces.control_points()[index],
         [before[0], before[1], 0.3125]

@@ -559,17 +559,7 @@ fn coordinate_fields_follow_a_point_moved_under_them() {
     let p = h.state().document().curves[0].points[2];
     let at = h.state().world_to_screen(0, p).expect("on screen");
     click_at(&mut h, at);
-    let type_into = |h: &mut Harness<'_, StudioApp>, axis: &str, text: &str| {
-        h.get_by_role_and_label(Role::TextInput, axis).focus();
-        h.run();
-        h.key_press_modifiers(Modifiers::COMMAND, Key::A);
-        h.get_by_role_and_label(Role::TextInput, axis)
-            .type_text(text);
-        h.run();
-        h.key_press(Key::Enter);
-        h.run();
-        h.run();
-    };
+    let type_into = common::type_and_enter;
     type_into(&mut h, "y", "abc");
     assert!(
         h.query_by_label_contains("is not a pair of numbers")

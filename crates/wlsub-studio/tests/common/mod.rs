@@ -123,3 +123,17 @@ pub fn click_button(h: &mut Harness<'_, StudioApp>, label: &str) {
     h.get_by_role_and_label(Role::Button, label).click();
     h.run();
 }
+
+/// Types `text` over the whole of the text field labelled `label`, enters it (Return) and
+/// lets the frames after it run.
+pub fn type_and_enter(h: &mut Harness<'_, StudioApp>, label: &str, text: &str) {
+    h.get_by_role_and_label(Role::TextInput, label).focus();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.get_by_role_and_label(Role::TextInput, label)
+        .type_text(text);
+    h.run();
+    h.key_press(Key::Enter);
+    h.run();
+    h.run();
+}
