@@ -1186,25 +1186,10 @@ fn exports_of_a_preset_are_named_after_it() {
     let mut h = harness();
     assert!(h.state_mut().load_preset("torus"));
     h.run();
-    h.key_press_modifiers(Modifiers::COMMAND, Key::E);
-    h.run();
-    assert!(h.state().file_dialog_open());
-    let name = h
-        .get_by_role_and_label(Role::TextInput, "File name")
-        .value()
-        .unwrap_or_default();
+    let name = common::proposed_name(&mut h, Modifiers::COMMAND, Key::E);
     assert!(name.starts_with("torus-"), "{name}");
     // And Save as proposes the preset's name.
-    h.key_press(Key::Escape);
-    h.run();
-    assert!(!h.state().file_dialog_open());
-    h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::S);
-    h.run();
-    assert!(h.state().file_dialog_open());
-    let name = h
-        .get_by_role_and_label(Role::TextInput, "File name")
-        .value()
-        .unwrap_or_default();
+    let name = common::proposed_name(&mut h, Modifiers::COMMAND | Modifiers::SHIFT, Key::S);
     assert_eq!(name, "torus.json");
 }
 

@@ -5,9 +5,7 @@
 
 mod common;
 
-use egui::accesskit::Role;
 use egui::{Key, Modifiers};
-use egui_kittest::kittest::Queryable;
 use wlsub_studio::StudioOptions;
 use wlsub_studio::document::Workspace;
 
@@ -27,20 +25,6 @@ fn obj_counts(text: &str) -> (usize, usize) {
             .count()
     };
     (count("v"), count("f"))
-}
-
-/// The proposed file name of the dialog Save as opens.
-fn save_as_name(h: &mut egui_kittest::Harness<'static, wlsub_studio::StudioApp>) -> String {
-    h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::S);
-    h.run();
-    assert!(h.state().file_dialog_open());
-    let name = h
-        .get_by_role_and_label(Role::TextInput, "File name")
-        .value()
-        .unwrap_or_default();
-    h.key_press(Key::Escape);
-    h.run();
-    name
 }
 
 #[test]
@@ -72,7 +56,10 @@ fn an_obj_mesh_on_the_command_line_opens_as_a_new_project_of_that_mesh() {
     assert!(!h.state().editor().can_undo());
     assert!(!h.state().editor().is_modified());
     assert_eq!(h.state().project_path(), None);
-    assert_eq!(save_as_name(&mut h), "pentagonal-prism.json");
+    assert_eq!(
+        common::proposed_name(&mut h, Modifiers::COMMAND | Modifiers::SHIFT, Key::S),
+        "pentagonal-prism.json"
+    );
 }
 
 #[test]
@@ -105,7 +92,10 @@ fn csv_points_open_as_a_curve_and_three_columns_as_a_net() {
         let z = (0.9 * p[0]).sin() * (0.7 * p[1]).cos();
         assert!((p[2] - z).abs() < 1e-6, "{p:?}");
     }
-    assert_eq!(save_as_name(&mut h), "heightfield6x6.json");
+    assert_eq!(
+        common::proposed_name(&mut h, Modifiers::COMMAND | Modifiers::SHIFT, Key::S),
+        "heightfield6x6.json"
+    );
 }
 
 #[test]

@@ -137,3 +137,19 @@ pub fn type_and_enter(h: &mut Harness<'_, StudioApp>, label: &str, text: &str) {
     h.run();
     h.run();
 }
+
+/// The file name that the dialog a shortcut (`modifiers` + `key`) opens proposes; the dialog
+/// is closed again (Escape).
+pub fn proposed_name(h: &mut Harness<'_, StudioApp>, modifiers: Modifiers, key: Key) -> String {
+    h.key_press_modifiers(modifiers, key);
+    h.run();
+    assert!(h.state().file_dialog_open());
+    let name = h
+        .get_by_role_and_label(Role::TextInput, "File name")
+        .value()
+        .unwrap_or_default();
+    h.key_press(Key::Escape);
+    h.run();
+    assert!(!h.state().file_dialog_open());
+    name
+}
