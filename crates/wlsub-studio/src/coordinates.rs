@@ -115,37 +115,40 @@ pub fn coordinate_fields<const N: usize>(
     draft.point = Some(point);
     let mut entered = None;
     if commit {
-        let typed = draft
-            .text
-            .iter()
-            .map(|t| format!("'{}'", t.trim()))
-            .collect::<Vec<_>>()
-            .join(", ");
-        let parsed: Option<Vec<f64>> = draft
+        let parsed: Vec<Option<f64>> = draft
             .text
             .iter()
             .map(|t| t.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
             .collect();
-        match parsed {
-            // Refused here, beside the fields, rather than by the document (whose message
-            // shows under the scheme's settings, far from what was typed).
-            Some(v) if !v.iter().all(|&c| coordinate_ok(c)) => {
-                draft.error = Some(format!("{typed}: {}", coordinate_message()));
-            }
-            Some(v) => {
-                draft.error = None;
-                let mut position = [0.0; N];
-                position.copy_from_slice(&v);
-                if position != p {
-                    entered = Some(position);
-                }
-            }
-            None => {
-                draft.error = Some(if N == 2 {
-                    format!("{typed} is not a pair of numbers")
-                } else {
-                    format!("{typed} are not {N} numbers")
-                });
+        // Each field that is refused is named, with what it holds.
+        let named = |pick: &dyn Fn(Option<f64>) -> bool| -> Vec<String> {
+            (0..N)
+                .filter(|&a| pick(parsed[a]))
+                .map(|a| format!("{}: '{}'", names[a], draft.text[a].trim()))
+                .collect()
+        };
+        let not_numbers = named(&|v| v.is_none());
+        let out_of_range = named(&|v| v.is_some_and(|v| !coordinate_ok(v)));
+        // Refused here, beside the fields, rather than by the document (whose message shows
+        // under the scheme's settings, far from what was typed).
+        if !not_numbers.is_empty() {
+            let verb = if not_numbers.len() == 1 {
+                "is not a number"
+            } else {
+                "are not numbers"
+            };
+            draft.error = Some(format!("{} {verb}", not_numbers.join(", ")));
+        } else if !out_of_range.is_empty() {
+            draft.error = Some(format!(
+                "{}: {}",
+                out_of_range.join(", "),
+                coordinate_message()
+            ));
+        } else {
+            draft.error = None;
+            let position: [f64; N] = std::array::from_fn(|a| parsed[a].unwrap_or(p[a]));
+            if position != p {
+                entered = Some(position);
             }
         }
     }

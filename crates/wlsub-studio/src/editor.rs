@@ -22,6 +22,36 @@ pub struct Editor {
     /// The document as last saved or opened (None when it is not saved anywhere), so that
     /// undoing back to it makes it saved again.
     saved: Option<Document>,
+    /// What the last undo step was, when a command of the same kind joins it (see
+    /// [`Merge`]).
+    last: Option<Merge>,
+}
+
+/// Commands that a run of the same one joins into one undo step: a colour picked by dragging
+/// in the colour square sets the colour at every frame of the drag, and the run is one choice.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Merge {
+    /// The colour of curve scheme `0`.
+    CurveColor(usize),
+    /// The colour of surface scheme `0` (a surface scheme's setting that changes it alone).
+    SurfaceColor(usize),
+}
+
+impl Merge {
+    fn of(command: &Command, document: &Document) -> Option<Merge> {
+        match command {
+            Command::SetSchemeColor { scheme, .. } => Some(Merge::CurveColor(*scheme)),
+            Command::SetSurfaceScheme { scheme, value } => {
+                let now = document.surfaces.schemes.get(*scheme)?;
+                let colour_only = crate::document::ComparedSurfaceScheme {
+                    color: value.color,
+                    ..now.clone()
+                } == *value;
+                colour_only.then_some(Merge::SurfaceColor(*scheme))
+            }
+            _ => None,
+        }
+    }
 }
 
 impl Editor {
@@ -29,6 +59,7 @@ impl Editor {
     pub fn new(document: Document) -> Self {
         Editor {
             saved: Some(document.clone()),
+            last: None,
             document,
             undo: Vec::new(),
             redo: Vec::new(),
@@ -51,13 +82,18 @@ impl Editor {
     /// Applies a command. Outside a gesture it is one undo step; inside, it joins the gesture.
     /// A refused command changes nothing.
     pub fn apply(&mut self, command: Command) -> Result<(), CommandError> {
+        let merge = Merge::of(&command, &self.document);
         let before = self.document.clone();
         self.document.apply(command)?;
         if self.document == before {
             return Ok(());
         }
         if self.gesture.is_none() {
-            self.push_undo(before);
+            // A colour chosen over several frames is one step (the first one's).
+            if merge.is_none() || merge != self.last || self.undo.is_empty() {
+                self.push_undo(before);
+            }
+            self.last = merge;
         }
         self.redo.clear();
         self.revision += 1;
@@ -66,6 +102,7 @@ impl Editor {
 
     /// Starts a gesture: the commands until [`Editor::end_gesture`] make one undo step.
     pub fn begin_gesture(&mut self) {
+        self.last = None;
         if self.gesture.is_none() {
             self.gesture = Some(self.document.clone());
         }
@@ -96,6 +133,7 @@ impl Editor {
     }
 
     fn push_undo(&mut self, before: Document) {
+        self.last = None;
         self.undo.push(before);
         if self.undo.len() > UNDO_LIMIT {
             self.undo.remove(0);
@@ -114,6 +152,7 @@ impl Editor {
 
     /// Undoes the last step (ending any gesture first). Returns whether anything changed.
     pub fn undo(&mut self) -> bool {
+        self.last = None;
         self.end_gesture();
         match self.undo.pop() {
             Some(previous) => {
@@ -129,6 +168,7 @@ impl Editor {
 
     /// Redoes the last undone step. Returns whether anything changed.
     pub fn redo(&mut self) -> bool {
+        self.last = None;
         self.end_gesture();
         match self.redo.pop() {
             Some(next) => {
@@ -151,6 +191,7 @@ impl Editor {
 
     /// Replaces the document and forgets the history (File → New / Open).
     pub fn reset(&mut self, document: Document) {
+        self.last = None;
         self.document = document;
         self.undo.clear();
         self.redo.clear();
@@ -161,6 +202,7 @@ impl Editor {
 
     /// Marks the current document as saved.
     pub fn mark_saved(&mut self) {
+        self.last = None;
         self.saved_revision = self.revision;
         self.saved = Some(self.document.clone());
     }
@@ -245,5 +287,59 @@ mod tests {
         );
         assert!(!e.can_undo());
         assert!(!e.is_modified());
+    }
+
+    /// A colour chosen by dragging in the colour square sets it at every frame: the run is one
+    /// undo step back to the colour before it; another edit between two colours keeps them
+    /// two steps; a surface scheme's colour likewise, but not its other settings.
+    #[test]
+    fn a_run_of_colours_is_one_undo_step() {
+        let mut e = Editor::new(Document::example());
+        let first = e.document().schemes[0].color;
+        for c in [[10, 20, 30, 255], [11, 21, 31, 255], [12, 22, 32, 255]] {
+            e.apply(Command::SetSchemeColor {
+                scheme: 0,
+                color: c,
+            })
+            .expect("colour");
+        }
+        assert!(e.undo());
+        assert_eq!(e.document().schemes[0].color, first);
+        assert!(!e.can_undo());
+        // Colour, another edit, colour: three steps.
+        let colour = |e: &mut Editor, c: u8| {
+            e.apply(Command::SetSchemeColor {
+                scheme: 0,
+                color: [c, c, c, 255],
+            })
+            .expect("colour");
+        };
+        colour(&mut e, 40);
+        e.apply(Command::SetClosed {
+            curve: 0,
+            closed: !e.document().curves[0].closed,
+        })
+        .expect("closed");
+        colour(&mut e, 50);
+        assert!(e.undo() && e.undo() && e.undo());
+        assert!(!e.can_undo());
+        // Surface scheme: its colour merges, its levels do not.
+        let mut s = e.document().surfaces.schemes[0].clone();
+        for c in [70, 80] {
+            s.color = [c, c, c, 255];
+            e.apply(Command::SetSurfaceScheme {
+                scheme: 0,
+                value: s.clone(),
+            })
+            .expect("colour");
+        }
+        s.levels = 1;
+        e.apply(Command::SetSurfaceScheme {
+            scheme: 0,
+            value: s.clone(),
+        })
+        .expect("levels");
+        assert!(e.undo() && e.undo());
+        assert!(!e.can_undo());
     }
 }

@@ -275,6 +275,8 @@ struct Refused {
     min: f64,
     max: f64,
     typed: f64,
+    /// Whether the field takes whole numbers only.
+    whole: bool,
 }
 
 impl TypedCount {
@@ -286,14 +288,33 @@ impl TypedCount {
         value: &'a mut T,
         range: RangeInclusive<T>,
     ) -> egui::DragValue<'a> {
+        self.checked(name, value, range, true).speed(0.05)
+    }
+
+    /// A drag field for a real `value` within `range` that refuses typed numbers outside it.
+    pub fn real_field<'a, T: egui::emath::Numeric>(
+        &'a self,
+        name: &'static str,
+        value: &'a mut T,
+        range: RangeInclusive<T>,
+    ) -> egui::DragValue<'a> {
+        self.checked(name, value, range, false)
+    }
+
+    fn checked<'a, T: egui::emath::Numeric>(
+        &'a self,
+        name: &'static str,
+        value: &'a mut T,
+        range: RangeInclusive<T>,
+        whole: bool,
+    ) -> egui::DragValue<'a> {
         let (min, max) = (range.start().to_f64(), range.end().to_f64());
         egui::DragValue::new(value)
             .range(range)
-            .speed(0.05)
             // A typed number is taken whole, on Return or leaving the field: "20" typed at a
             // person's pace was applied as 2 first (a valid count), then refused as 20.
             .update_while_editing(false)
-            .custom_parser(move |text| match parse_count(text, min, max)? {
+            .custom_parser(move |text| match parse_count(text, min, max, whole)? {
                 Ok(count) => Some(count),
                 Err(typed) => {
                     self.0.set(Some(Refused {
@@ -301,6 +322,7 @@ impl TypedCount {
                         min,
                         max,
                         typed,
+                        whole,
                     }));
                     None
                 }
@@ -314,8 +336,11 @@ impl TypedCount {
             min,
             max,
             typed,
+            whole,
         } = self.0.get()?;
-        Some(if !typed.is_finite() || typed.fract() != 0.0 {
+        Some(if !typed.is_finite() {
+            format!("{name} must be a finite number, got {typed}")
+        } else if whole && typed.fract() != 0.0 {
             format!("{name} must be a whole number, got {typed}")
         } else if typed < min && min == 0.0 {
             format!("{name} cannot be negative, got {typed}")
@@ -330,18 +355,20 @@ impl TypedCount {
 /// What a count field makes of `text`: `None` if it is no number (the field keeps its value
 /// silently, as egui's own fields do), else the count if it is whole and in `min..=max`, or the
 /// number to refuse. Read as egui reads numbers: blanks dropped, U+2212 as a minus.
-fn parse_count(text: &str, min: f64, max: f64) -> Option<Result<f64, f64>> {
+fn parse_count(text: &str, min: f64, max: f64, whole: bool) -> Option<Result<f64, f64>> {
     let text: String = text
         .chars()
         .filter(|c| !c.is_whitespace())
         .map(|c| if c == '\u{2212}' { '-' } else { c })
         .collect();
     let typed: f64 = text.parse().ok()?;
-    Some(if typed.fract() == 0.0 && (min..=max).contains(&typed) {
-        Ok(typed)
-    } else {
-        Err(typed)
-    })
+    Some(
+        if (!whole || typed.fract() == 0.0) && (min..=max).contains(&typed) {
+            Ok(typed)
+        } else {
+            Err(typed)
+        },
+    )
 }
 
 /// How many levels, from the first, are refit robustly (1 to `max`); true if it changed.
@@ -479,17 +506,18 @@ mod tests {
                 proptest::prelude::any::<String>(),
             ],
             (min, span) in (0u32..5, 0u32..40),
+            whole in proptest::bool::ANY,
         ) {
             let (min, max) = (f64::from(min), f64::from(min + span));
-            match super::parse_count(&text, min, max) {
+            match super::parse_count(&text, min, max, whole) {
                 None => {}
                 Some(Ok(count)) => {
-                    proptest::prop_assert!(count.fract() == 0.0 && count >= min && count <= max);
+                    proptest::prop_assert!((!whole || count.fract() == 0.0) && count >= min && count <= max);
                 }
                 Some(Err(typed)) => {
-                    proptest::prop_assert!(typed.fract() != 0.0 || typed < min || typed > max || typed.is_nan());
+                    proptest::prop_assert!(whole && typed.fract() != 0.0 || typed < min || typed > max || typed.is_nan());
                     let field = super::TypedCount::default();
-                    field.0.set(Some(super::Refused { name: "ν", min, max, typed }));
+                    field.0.set(Some(super::Refused { name: "ν", min, max, typed, whole }));
                     let message = field.message().expect("a message");
                     proptest::prop_assert!(message.starts_with("ν "), "{}", message);
                 }

@@ -419,7 +419,10 @@ fn a_clicked_cage_vertex_takes_typed_coordinates() {
         h.state().document().surfaces.control_points()[index],
         [before[0], before[1], 0.3125]
     );
-    assert!(h.query_by_label_contains("are not 3 numbers").is_some());
+    assert!(
+        h.query_by_label_contains("x: 'two' is not a number")
+            .is_some()
+    );
     h.state_mut().undo();
     h.run();
     assert_eq!(

@@ -177,7 +177,7 @@ fn typed_coordinates_move_the_selected_point_in_one_undo_step() {
     h.run();
     assert_eq!(h.state().document().curves[0].points[2], [1.25, p[1]]);
     assert!(
-        h.query_by_label_contains("is not a pair of numbers")
+        h.query_by_label_contains("y: 'abc' is not a number")
             .is_some()
     );
     // A number past the editor's range: refused beside the fields, not under the scheme's
@@ -198,11 +198,11 @@ fn typed_coordinates_move_the_selected_point_in_one_undo_step() {
         1
     );
     assert!(
-        h.query_by_label_contains("'1.25', '1e308': coordinates must be")
+        h.query_by_label_contains("y: '1e308': coordinates must be")
             .is_some()
     );
     assert!(
-        h.query_by_label_contains("is not a pair of numbers")
+        h.query_by_label_contains("y: 'abc' is not a number")
             .is_none()
     );
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
@@ -562,7 +562,7 @@ fn coordinate_fields_follow_a_point_moved_under_them() {
     let type_into = common::type_and_enter;
     type_into(&mut h, "y", "abc");
     assert!(
-        h.query_by_label_contains("is not a pair of numbers")
+        h.query_by_label_contains("y: 'abc' is not a number")
             .is_some()
     );
     // The point moves by a command (as an undo or a drag would move it).
@@ -577,7 +577,7 @@ fn coordinate_fields_follow_a_point_moved_under_them() {
     h.run();
     h.run();
     assert!(
-        h.query_by_label_contains("is not a pair of numbers")
+        h.query_by_label_contains("y: 'abc' is not a number")
             .is_none()
     );
     let field = |h: &Harness<'_, StudioApp>, axis: &str| {
@@ -597,4 +597,44 @@ fn coordinate_fields_follow_a_point_moved_under_them() {
     h.run();
     assert_eq!(h.state().document().curves[0].points[2], [0.5, 0.25]);
     assert_eq!(field(&h, "y"), "0.25");
+}
+
+/// The noisy-data fields read a typed number whole, as the scheme fields do: "25" for σ (past
+/// its range of 10) is refused with the reason rather than clamped, a million samples likewise,
+/// and a number typed a digit at a time ("0.35") is one undo step back, not one per digit.
+#[test]
+fn noisy_data_fields_refuse_typed_numbers_out_of_range_and_make_one_step() {
+    let mut h = harness();
+    h.get_by_label("Noisy data").click();
+    h.run();
+    let noise = |h: &Harness<'_, StudioApp>| h.state().document().noise.clone();
+    let before = noise(&h);
+    type_into_number(&mut h, "noise σ", "25");
+    assert_eq!(noise(&h), before);
+    assert!(
+        h.query_by_label_contains("Not applied: noise σ must be at most 10, got 25")
+            .is_some()
+    );
+    type_into_number(&mut h, "samples", "1000000");
+    assert_eq!(noise(&h), before);
+    assert!(
+        h.query_by_label_contains("the samples must be at most 5000, got 1000000")
+            .is_some()
+    );
+    // Typed at a person's pace, a character a frame.
+    h.get_by_role_and_label(Role::SpinButton, "noise σ").click();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.run();
+    for c in ["0", ".", "3", "5"] {
+        h.event(egui::Event::Text(c.to_owned()));
+        h.run();
+    }
+    h.key_press(Key::Enter);
+    h.run();
+    assert_eq!(noise(&h).sigma, 0.35);
+    assert!(h.query_by_label_contains("Not applied").is_none());
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(noise(&h), before, "one undo step");
 }

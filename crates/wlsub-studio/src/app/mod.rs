@@ -485,7 +485,7 @@ impl StudioApp {
             }
             Err(e) => {
                 let text = widgets::display_text(&e.to_string());
-                self.curves.panel.refused = Some(text.clone());
+                self.curves.panel.refused = Some(format!("Not applied: {text}"));
                 self.set_status(text, true);
                 false
             }
@@ -495,6 +495,8 @@ impl StudioApp {
     /// Undoes the last edit.
     pub fn undo(&mut self) {
         let before = self.surface_shape();
+        // A refusal under the scheme editor was of the setting the undo leaves.
+        self.curves.panel.refused = None;
         if self.editor.undo() {
             self.set_status("Undone", false);
         } else {
@@ -525,6 +527,7 @@ impl StudioApp {
     /// Redoes the last undone edit.
     pub fn redo(&mut self) {
         let before = self.surface_shape();
+        self.curves.panel.refused = None;
         if self.editor.redo() {
             self.set_status("Redone", false);
         } else {

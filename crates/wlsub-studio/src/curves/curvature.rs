@@ -111,11 +111,16 @@ pub fn curvature_ui(
     ui.checkbox(&mut v.curvature_comb, "curvature comb");
     ui.horizontal(|ui| {
         ui.label("comb scale");
-        ui.add_enabled(
-            v.curvature_comb,
-            egui::Slider::new(&mut v.comb_scale, 0.001..=10.0).logarithmic(true),
-        )
-        .on_hover_text("Teeth are scale x curvature long, normal to the curve, outside each bend");
+        let r = ui
+            .add_enabled(
+                v.curvature_comb,
+                egui::Slider::new(&mut v.comb_scale, 0.001..=10.0).logarithmic(true),
+            )
+            .on_hover_text(
+                "Teeth are scale x curvature long, normal to the curve, outside each bend",
+            );
+        // One drag of the slider is one undo step.
+        crate::widgets::track_gesture(&r, actions);
     });
     ui.checkbox(&mut v.curvature_plot, "curvature plot");
     if v != doc.view {

@@ -41,6 +41,8 @@ pub struct PanelState {
     pub coordinates: PointDraft,
     /// The typed name of the selected scheme.
     pub name: NameDraft,
+    /// Why the last number typed into the noisy-data fields was not taken.
+    noise_refused: Option<String>,
 }
 
 impl PanelState {
@@ -112,7 +114,9 @@ pub fn side_panel_ui(
         .show(ui, |ui| rules_ui(ui, doc, cache, state));
     egui::CollapsingHeader::new("Noisy data")
         .default_open(false)
-        .show(ui, |ui| noise_ui(ui, doc, cache, selection, actions));
+        .show(ui, |ui| {
+            noise_ui(ui, doc, cache, selection, &mut state.noise_refused, actions);
+        });
     egui::CollapsingHeader::new("View")
         .default_open(false)
         .show(ui, |ui| view_options_ui(ui, doc, actions));
@@ -432,7 +436,11 @@ fn scheme_editor_ui(
             ui.add(typed.field("the levels L", &mut levels, 0..=u32::MAX))
         });
         track_gesture(&r, actions);
-        if r.changed() {
+        // A drag stops at the editor's limit (only typed numbers go past it, to be refused).
+        if r.dragged() {
+            levels = levels.min(crate::document::MAX_LEVELS);
+        }
+        if r.changed() && levels != s.levels {
             actions.push(Action::Apply(Command::SetLevels { scheme: si, levels }));
         }
         if let Some(text) = heavy_view_note(doc, s) {
@@ -517,10 +525,13 @@ fn noise_ui(
     doc: &Document,
     cache: &RefineCache,
     selection: &Selection,
+    refused: &mut Option<String>,
     actions: &mut Vec<Action>,
 ) {
     let mut n: NoiseSettings = doc.noise.clone();
     let mut changed = false;
+    // Typed numbers outside a field's range are refused with the reason, not clamped.
+    let typed = TypedCount::default();
     ui.horizontal(|ui| {
         let l = ui.label("function");
         egui::ComboBox::from_id_salt("sample curve")
@@ -535,8 +546,8 @@ fn noise_ui(
     });
     let r = labelled(ui, "samples", |ui| {
         ui.add(
-            egui::DragValue::new(&mut n.count)
-                .range(3..=5000)
+            typed
+                .field("the samples", &mut n.count, 3..=5000)
                 .speed(0.2),
         )
     });
@@ -544,8 +555,8 @@ fn noise_ui(
     changed |= r.changed();
     let r = labelled(ui, "noise σ", |ui| {
         ui.add(
-            egui::DragValue::new(&mut n.sigma)
-                .range(0.0..=10.0)
+            typed
+                .real_field("noise σ", &mut n.sigma, 0.0..=10.0)
                 .speed(0.002)
                 .max_decimals(4),
         )
@@ -554,8 +565,8 @@ fn noise_ui(
     changed |= r.changed();
     let r = labelled(ui, "outlier fraction", |ui| {
         ui.add(
-            egui::DragValue::new(&mut n.outlier_fraction)
-                .range(0.0..=1.0)
+            typed
+                .real_field("the outlier fraction", &mut n.outlier_fraction, 0.0..=1.0)
                 .speed(0.002)
                 .max_decimals(3),
         )
@@ -564,8 +575,8 @@ fn noise_ui(
     changed |= r.changed();
     let r = labelled(ui, "outlier size", |ui| {
         ui.add(
-            egui::DragValue::new(&mut n.outlier_size)
-                .range(0.0..=100.0)
+            typed
+                .real_field("the outlier size", &mut n.outlier_size, 0.0..=100.0)
                 .speed(0.01)
                 .max_decimals(3),
         )
@@ -573,12 +584,23 @@ fn noise_ui(
     track_gesture(&r, actions);
     changed |= r.changed();
     let r = labelled(ui, "seed", |ui| {
-        ui.add(egui::DragValue::new(&mut n.seed).speed(0.1))
+        ui.add(
+            egui::DragValue::new(&mut n.seed)
+                .speed(0.1)
+                .update_while_editing(false),
+        )
     });
     track_gesture(&r, actions);
     changed |= r.changed();
     if changed {
+        *refused = None;
         actions.push(Action::Apply(Command::SetNoise(n.clone())));
+    }
+    if let Some(m) = typed.message() {
+        *refused = Some(format!("Not applied: {m}"));
+    }
+    if let Some(m) = refused {
+        ui.colored_label(ERROR_COLOR, m.as_str());
     }
     let ci = selection
         .active_curve
