@@ -8,7 +8,9 @@
 //! second subpath are refused with the reason.
 //!
 //! The input may be the path data itself or a whole SVG file, whose first `<path>` element's
-//! `d` attribute is read.
+//! `d` attribute is read, placed by the `transform` attributes of that element and of the
+//! elements around it (an affine map takes control points to the control points of the mapped
+//! curve, so the polygon is mapped point by point).
 
 use crate::error::{SchemeError, sanitize};
 
@@ -44,21 +46,100 @@ fn invalid(msg: String) -> SchemeError {
 /// The path data of `text`: the `d` attribute of the first `<path>` element of an SVG file, or
 /// `text` itself when it is not markup.
 pub fn path_data(text: &str) -> Result<&str, SchemeError> {
+    placed_path(text).map(|(d, _)| d)
+}
+
+/// An affine map of the plane as SVG writes it, `[a, b, c, d, e, f]`:
+/// `(x, y) ↦ (a x + c y + e, b x + d y + f)`.
+type Affine = [f64; 6];
+
+const IDENTITY: Affine = [1.0, 0.0, 0.0, 1.0, 0.0, 0.0];
+
+/// `outer ∘ inner`.
+fn compose(outer: Affine, inner: Affine) -> Affine {
+    let [a, b, c, d, e, f] = outer;
+    let [p, q, r, s, t, u] = inner;
+    [
+        a * p + c * q,
+        b * p + d * q,
+        a * r + c * s,
+        b * r + d * s,
+        a * t + c * u + e,
+        b * t + d * u + f,
+    ]
+}
+
+fn apply(m: Affine, p: [f64; 2]) -> [f64; 2] {
+    [
+        m[0] * p[0] + m[2] * p[1] + m[4],
+        m[1] * p[0] + m[3] * p[1] + m[5],
+    ]
+}
+
+/// The `transform` attribute of a tag's attributes (the identity without one).
+fn transform_of(attrs: &str) -> Result<Affine, SchemeError> {
+    let Some(text) = attribute(attrs, "transform") else {
+        return Ok(IDENTITY);
+    };
+    let t: svgtypes::Transform = text.parse().map_err(|e| {
+        invalid(format!(
+            "the transform \"{}\" cannot be read: {e}",
+            sanitize(text, 60)
+        ))
+    })?;
+    Ok([t.a, t.b, t.c, t.d, t.e, t.f])
+}
+
+/// The path data of `text` and where it is drawn: for an SVG file, the `d` attribute of its
+/// first `<path>` element and the transforms of that element and of the elements around it
+/// (an Inkscape layer's `translate`, a group's `scale` or `rotate`), composed; for bare path
+/// data, the data and the identity.
+fn placed_path(text: &str) -> Result<(&str, Affine), SchemeError> {
     let t = text.trim_start_matches('\u{feff}').trim();
     if !t.starts_with('<') {
-        return Ok(t);
+        return Ok((t, IDENTITY));
     }
+    // The transforms of the elements open at this point, outermost first.
+    let mut open: Vec<Affine> = Vec::new();
     let mut rest = t;
-    while let Some(at) = rest.find("<path") {
-        let tag = &rest[at + 5..];
+    while let Some(at) = rest.find('<') {
+        let tag = &rest[at + 1..];
+        // Comments, declarations and processing instructions hold no elements.
+        let skip_to = |end: &str| tag.find(end).map_or(tag.len(), |e| e + end.len());
+        if tag.starts_with("!--") {
+            rest = &tag[skip_to("-->")..];
+            continue;
+        }
+        if tag.starts_with("![CDATA[") {
+            rest = &tag[skip_to("]]>")..];
+            continue;
+        }
         let end = tag.find('>').unwrap_or(tag.len());
-        let attrs = &tag[..end];
-        if attrs.starts_with(|c: char| c.is_whitespace() || c == '/')
+        let body = &tag[..end];
+        rest = &tag[(end + 1).min(tag.len())..];
+        if body.starts_with(['?', '!']) {
+            continue;
+        }
+        if body.starts_with('/') {
+            open.pop();
+            continue;
+        }
+        let name_end = body
+            .find(|c: char| c.is_whitespace() || c == '/')
+            .unwrap_or(body.len());
+        let (name, attrs) = body.split_at(name_end);
+        if name == "path"
             && let Some(d) = attribute(attrs, "d")
         {
-            return Ok(d);
+            let placed = open
+                .iter()
+                .chain(std::iter::once(&transform_of(attrs)?))
+                .fold(IDENTITY, |m, &inner| compose(m, inner));
+            return Ok((d, placed));
         }
-        rest = &tag[end.min(tag.len())..];
+        if !body.ends_with('/') {
+            open.push(transform_of(attrs)?);
+        }
     }
     Err(invalid(
         "the SVG file has no <path> element with a d attribute".to_owned(),
@@ -94,8 +175,13 @@ pub fn parse_path(text: &str) -> Result<SvgPolygon, SchemeError> {
             text.len()
         )));
     }
-    let data = path_data(text)?;
+    let (data, placed) = placed_path(text)?;
     let lead = data.trim_start_matches(|c: char| c.is_ascii_whitespace());
+    if lead.is_empty() {
+        return Err(invalid(
+            "there is no path data (the file is empty, or its path's d attribute is)".to_owned(),
+        ));
+    }
     if !lead.is_empty() && !lead.starts_with(['M', 'm']) {
         return Err(invalid("the SVG path does not start with M".to_owned()));
     }
@@ -224,6 +310,17 @@ pub fn parse_path(text: &str) -> Result<SvgPolygon, SchemeError> {
             }
         }
     }
+    if placed != IDENTITY {
+        for p in &mut points {
+            *p = apply(placed, *p);
+            if !p.iter().all(|c| c.is_finite()) {
+                return Err(invalid(
+                    "the SVG path's transform takes it past the range of f64".to_owned(),
+                ));
+            }
+        }
+        points.dedup();
+    }
     if closed && points.len() > 1 && points.first() == points.last() {
         points.pop();
     }
@@ -342,6 +439,41 @@ mod tests {
         assert_eq!(up.points, vec![[1.0, -2.0], [3.0, -4.0]]);
     }
 
+    /// A path is placed where a browser draws it: its own transform inside those of the groups
+    /// around it (the outer applied last), and not those of groups closed before it; a
+    /// comment that mentions a path is no element. The points are those a browser's
+    /// `getCTM` gives, worked out by hand.
+    #[test]
+    fn transforms_of_the_path_and_its_groups_place_it() {
+        let svg = r#"<svg xmlns="http://www.w3.org/2000/svg">
+  <!-- <path d="M 9 9 L 8 8"/> -->
+  <g transform="rotate(90)"><rect width="1" height="1"/></g>
+  <g transform="scale(2)"><path transform="translate(100,0)" d="M0 0 L10 0 L10 10"/></g>
+</svg>"#;
+        let (p, closed) = points(svg);
+        assert!(!closed);
+        assert_eq!(p, vec![[200.0, 0.0], [220.0, 0.0], [220.0, 20.0]]);
+        // A rotation by 90° about (1, 0), in a layer moved by (0, 5): (x, y) ↦ (1 - y, x - 1 + 5).
+        let svg = r#"<svg><g transform="translate(0 5)"><g transform="rotate(90 1 0)">
+  <path d="M 1 0 L 3 0 L 3 2"/></g></g></svg>"#;
+        let (p, _) = points(svg);
+        let want = [[1.0, 5.0], [1.0, 7.0], [-1.0, 7.0]];
+        for (a, b) in p.iter().zip(want) {
+            assert!(
+                (a[0] - b[0]).abs() < 1e-12 && (a[1] - b[1]).abs() < 1e-12,
+                "{p:?}"
+            );
+        }
+        assert_eq!(p.len(), 3);
+        let e = parse_path(r#"<svg><path transform="twist(3)" d="M 0 0 L 1 1"/></svg>"#)
+            .expect_err("bad transform")
+            .to_string();
+        assert!(
+            e.contains("the transform \"twist(3)\" cannot be read"),
+            "{e}"
+        );
+    }
+
     #[test]
     fn what_cannot_be_read_says_why() {
         let msg = |t: &str| {
@@ -369,7 +501,11 @@ mod tests {
         assert!(msg("<svg><rect/></svg>").contains("no <path> element"));
         assert_eq!(
             msg(""),
-            "the SVG path has 0 distinct points; a control polygon needs at least 2"
+            "there is no path data (the file is empty, or its path's d attribute is)"
+        );
+        assert_eq!(
+            msg("M 1 1"),
+            "the SVG path has 1 distinct point; a control polygon needs at least 2"
         );
     }
 
