@@ -30,7 +30,7 @@ SCHEMES = [
 # fold at the first levels (all tested below).
 pytestmark = [
     pytest.mark.filterwarnings("ignore:.*fitted with a lower degree:RuntimeWarning"),
-    pytest.mark.filterwarnings("ignore:.*neighbourhoods reach all of its:RuntimeWarning"),
+    pytest.mark.filterwarnings("ignore:.*neighbourhoods reach:RuntimeWarning"),
     pytest.mark.filterwarnings("ignore:.*faces are folded over:RuntimeWarning"),
 ]
 

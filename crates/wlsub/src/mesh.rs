@@ -206,6 +206,17 @@ pub fn analyze(
         "Reif's necessary conditions for C¹ (λ₀ = 1 simple, λ₁ = λ₂ real, |λ₃| < λ₁): {}",
         if a.c1_candidate() { "hold" } else { "fail" }
     )?;
+    // Above 1, the face grows at every level: that, not the winding of the eigenvalue 1 of
+    // the constants, is what fails.
+    let lead = a.eigenvalues.first().map_or(0.0, |&(re, im)| re.hypot(im));
+    if lead > 1.0 + 1e-9 {
+        writeln!(
+            out,
+            "the leading eigenvalue {lead:.6} is above 1: the refinement grows about a {n}-gon \
+             at every level, so it diverges there"
+        )?;
+        return Ok(());
+    }
     match a.subdominant_frequency() {
         Some(1) => writeln!(
             out,

@@ -970,3 +970,25 @@ fn an_open_box_faces_outward_at_every_level() {
         }
     }
 }
+
+/// Where the leading eigenvalue passes 1 (the even ν = 2, degree 2 scheme about a 31-gon, as
+/// the README says), the analysis says the refinement diverges there, not what the eigenvalue 1
+/// of the constants winds about; a 5-gon, below 1, keeps the frequency line.
+#[test]
+fn analyze_mesh_says_a_leading_eigenvalue_above_one_diverges() {
+    let wide = ["--window", "even", "--nu", "2", "--degree", "2"];
+    let mut args = vec!["analyze", "--mesh", "--face-sides", "31"];
+    args.extend(wide);
+    let o = wlsub(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("the leading eigenvalue 1.015"), "{text}");
+    assert!(text.contains("diverges"), "{text}");
+    assert!(!text.contains("rotational frequency"), "{text}");
+    args[3] = "5";
+    let text = stdout(&wlsub(&args));
+    assert!(
+        text.contains("rotational frequency") && !text.contains("diverges"),
+        "{text}"
+    );
+}

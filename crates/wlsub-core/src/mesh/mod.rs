@@ -634,6 +634,26 @@ fn orient_faces(
                 format!("the edge between vertices {a} and {b}")
             };
             if group.len() > 2 {
+                // A face given twice (a duplicate left in place) is named as that: on a closed
+                // mesh its edges are the ones shared three times.
+                let sorted = |f: u32| {
+                    let mut c = corners
+                        [face_start[f as usize] as usize..face_start[f as usize + 1] as usize]
+                        .to_vec();
+                    c.sort_unstable();
+                    c
+                };
+                let faces: Vec<u32> = group.iter().map(|&c| face_of[c as usize]).collect();
+                for (i, &f) in faces.iter().enumerate() {
+                    if let Some(&g) = faces[i + 1..].iter().find(|&&g| sorted(g) == sorted(f)) {
+                        let (f, g) = (f.min(g), f.max(g));
+                        return Err(invalid(format!(
+                            "faces {} and {} have the same corners: a mesh has each face once",
+                            (names.face)(f),
+                            (names.face)(g)
+                        )));
+                    }
+                }
                 return Err(invalid(format!(
                     "the mesh is non-manifold: {} is shared by {} faces (at most 2)",
                     edge(),

@@ -47,6 +47,37 @@ fn has_trailing_comment(text: &[u8]) -> bool {
     })
 }
 
+/// `text` with each statement continued over several lines by a `\` at their ends (as the
+/// OBJ format allows for long faces) on its first line, and the lines it took after it left
+/// empty, so that every line keeps its number; `None` if no line is continued.
+fn joined_continuations(text: &[u8]) -> Option<Vec<u8>> {
+    let continued = |line: &[u8]| line.trim_ascii_end().ends_with(b"\\");
+    if !text.split(|&b| b == b'\n').any(continued) {
+        return None;
+    }
+    let mut out = Vec::with_capacity(text.len());
+    let mut owed = 0;
+    let lines: Vec<&[u8]> = text.split(|&b| b == b'\n').collect();
+    for (i, line) in lines.iter().enumerate() {
+        if continued(line) {
+            let body = line.trim_ascii_end();
+            out.extend_from_slice(&body[..body.len() - 1]);
+            out.push(b' ');
+            owed += 1;
+            continue;
+        }
+        out.extend_from_slice(line);
+        for _ in 0..owed {
+            out.push(b'\n');
+        }
+        owed = 0;
+        if i + 1 < lines.len() {
+            out.push(b'\n');
+        }
+    }
+    Some(out)
+}
+
 /// `text` with every line cut at its first `#` (whole comment lines become empty).
 fn without_trailing_comments(text: &[u8]) -> Vec<u8> {
     let mut out = Vec::with_capacity(text.len());
@@ -411,6 +442,9 @@ pub fn read_obj_within<R: Read>(reader: R, max_abs: f64) -> Result<PolyMesh, Mes
     // `#` as a number; cut it off, keeping the lines (and so their numbers).
     if has_trailing_comment(&bytes) {
         bytes = without_trailing_comments(&bytes);
+    }
+    if let Some(joined) = joined_continuations(&bytes) {
+        bytes = joined;
     }
     if let Some(plain) = positions_only(&bytes) {
         bytes = plain;

@@ -28,6 +28,17 @@ use crate::vec3::{cross, dot, sub};
 /// 8% of its width), below which a sheet.
 pub const BOWL: f64 = 0.1;
 
+/// Each vertex's connected piece (numbered in the order of their least vertices), and how
+/// many vertices each piece has.
+pub(super) fn piece_sizes(mesh: &PolyMesh) -> (Vec<u32>, Vec<usize>) {
+    let pieces = Pieces::find(mesh);
+    let mut sizes = vec![0; pieces.count];
+    for &p in &pieces.of_vertex {
+        sizes[p as usize] += 1;
+    }
+    (pieces.of_vertex, sizes)
+}
+
 /// The pieces of a mesh: each vertex's, numbered in the order of their least vertices.
 struct Pieces {
     of_vertex: Vec<u32>,

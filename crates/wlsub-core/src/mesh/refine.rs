@@ -138,14 +138,16 @@ impl MeshScheme {
             return None;
         }
         let seeds = self.seed_count(cage);
+        // A cage of several pieces: each neighbourhood against its own piece.
+        let (piece, sizes) = super::orient::piece_sizes(cage);
         let mut builder = ChartBuilder::default();
         let whole = (0..seeds as u32)
             .filter(|&i| {
-                builder
-                    .build(cage, self.seed(i), self.window.nu - 1)
+                let chart = builder.build(cage, self.seed(i), self.window.nu - 1);
+                chart
                     .vertices
-                    .len()
-                    >= n
+                    .first()
+                    .is_some_and(|&v| chart.vertices.len() >= sizes[piece[v as usize] as usize])
             })
             .count();
         let kind = match self.window.kind {
@@ -162,11 +164,21 @@ impl MeshScheme {
         } else {
             "only a cage of more vertices keeps the fit local"
         };
+        let reach = if sizes.len() > 1 {
+            format!(
+                "the whole of their piece (the cage's {} pieces have {} to {} vertices)",
+                sizes.len(),
+                sizes.iter().min().unwrap_or(&0),
+                sizes.iter().max().unwrap_or(&0)
+            )
+        } else {
+            format!("all of its {n} vertices")
+        };
         (whole > 0).then(|| {
             format!(
-                "{whole} of the cage's {seeds} {kind} neighbourhoods reach all of its {n} \
-                 vertices: the first step fits their new vertices to the whole cage, not to \
-                 a part of it, and the surface follows the cage loosely {how}; {local}"
+                "{whole} of the cage's {seeds} {kind} neighbourhoods reach {reach}: the first \
+                 step fits their new vertices to the whole cage, not to a part of it, and the \
+                 surface follows the cage loosely {how}; {local}"
             )
         })
     }

@@ -633,6 +633,41 @@ fn obj_messages_name_the_files_vertices_and_lines() {
     }
 }
 
+/// A face continued over lines by a `\` at their ends (the OBJ format's line continuation)
+/// is one face, with LF or CRLF endings, and the lines after it keep their numbers.
+#[test]
+fn continued_lines_make_one_statement() {
+    let square = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 \\\n  3 4\n";
+    for text in [square.to_owned(), square.replace('\n', "\r\n")] {
+        let mesh = read_obj(text.as_bytes()).expect("a square");
+        assert_eq!((mesh.vertices().len(), mesh.face_count()), (4, 1));
+        assert_eq!(mesh.face(0).len(), 4);
+    }
+    let bad = format!("{square}v 0 0 x\n");
+    let e = read_obj(bad.as_bytes())
+        .expect_err("bad vertex")
+        .to_string();
+    assert!(e.contains("line 7"), "{e}");
+}
+
+/// A face given twice on a closed mesh (a duplicate left in place) is named as that, not as
+/// the edges it shares three times.
+#[test]
+fn a_face_given_twice_on_a_closed_mesh_is_named() {
+    let cube = super::shapes::cube();
+    let mut faces: Vec<Vec<u32>> = (0..cube.face_count())
+        .map(|f| cube.face(f).to_vec())
+        .collect();
+    faces.push(faces[2].clone());
+    let e = PolyMesh::new(cube.vertices().to_vec(), &faces)
+        .expect_err("duplicate")
+        .to_string();
+    assert_eq!(
+        e,
+        "faces 3 and 7 have the same corners: a mesh has each face once"
+    );
+}
+
 /// A cube written as six faces with vertices of their own, in one object (as flat-shaded and
 /// UV-split exports and converted STL files write it), is the cube: 8 vertices, closed, Euler
 /// characteristic 2, as when each face is a group of its own; `-0` and `0` are one place.
@@ -1468,6 +1503,31 @@ fn mean_radius(mesh: &PolyMesh) -> f64 {
         .map(|p| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt())
         .sum::<f64>()
         / v.len() as f64
+}
+
+/// Two cubes apart in one cage shrink as one cube does, and are warned of as one: each
+/// neighbourhood is held against its own piece, not the whole file.
+#[test]
+fn windows_as_large_as_their_piece_are_named() {
+    let cube = shapes::cube();
+    let mut vertices = cube.vertices().to_vec();
+    vertices.extend(cube.vertices().iter().map(|p| [p[0] + 10.0, p[1], p[2]]));
+    let mut faces: Vec<Vec<u32>> = (0..cube.face_count())
+        .map(|f| cube.face(f).to_vec())
+        .collect();
+    faces.extend((0..cube.face_count()).map(|f| cube.face(f).iter().map(|v| v + 8).collect()));
+    let two = PolyMesh::new(vertices, &faces).expect("two cubes");
+    let w = MeshScheme::new(params(WindowKind::Even, 2, 1))
+        .expect("scheme")
+        .whole_cage_warning(&two)
+        .expect("warned");
+    assert!(
+        w.starts_with(
+            "12 of the cage's 12 face neighbourhoods reach the whole of their piece (the cage's 2 \
+             pieces have 8 to 8 vertices)"
+        ),
+        "{w}"
+    );
 }
 
 #[test]
