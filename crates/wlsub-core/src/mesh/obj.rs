@@ -67,9 +67,7 @@ fn joined_continuations(text: &[u8]) -> Option<Vec<u8>> {
             continue;
         }
         out.extend_from_slice(line);
-        for _ in 0..owed {
-            out.push(b'\n');
-        }
+        out.extend(std::iter::repeat_n(b'\n', owed));
         owed = 0;
         if i + 1 < lines.len() {
             out.push(b'\n');
