@@ -393,6 +393,39 @@ pub fn end_rules(scheme: &Scheme, level: u32, steps: u32) -> Result<Vec<EndRule>
     Ok(out)
 }
 
+/// What a refinement of `levels` steps from `start` says of the rules it applies, once each
+/// and at most eight, in the order of the levels: badly conditioned fits, negative weights (of
+/// an open polygon's end rules too), interpolated nodes; the exact fractions that `mask`
+/// prints and a refinement never uses are left out.
+pub fn applied_warnings(scheme: &Scheme, start: u32, levels: u32, open: bool) -> Vec<String> {
+    // An open curve's end rules too: their windows reach where the interior ones do not.
+    let ends = if open {
+        end_warnings(scheme, start, levels).unwrap_or_default()
+    } else {
+        Vec::new()
+    };
+    let mut said = Vec::new();
+    for level in start..start.saturating_add(levels) {
+        let Ok(rules) = scheme.rules(level) else {
+            break;
+        };
+        let applied = rules
+            .warnings
+            .iter()
+            .chain(ends.iter().filter(
+                |w| matches!(w, Warning::NegativeEndWeights { level: l, .. } if *l == rules.level),
+            ))
+            .filter(|w| !matches!(w, Warning::ExactSkipped { .. }));
+        for w in applied {
+            let text = w.to_string();
+            if !said.contains(&text) && said.len() < 8 {
+                said.push(text);
+            }
+        }
+    }
+    said
+}
+
 /// What the end rules of the first `steps` refinement steps of an open polygon from `level`
 /// warn of: negative weights in a shifted or constrained end window, each level once (the
 /// interior rules' warnings are [`crate::scheme::CurveRules::warnings`]).

@@ -15,6 +15,60 @@ use pyo3::types::{PyDict, PyList};
 use serde_json::Value;
 use wlsub_core::exact::Rational;
 
+/// Runs `work` on a thread of its own while this one waits for it without the GIL, looking
+/// for Ctrl-C (Python's signal handlers) ten times a second: a `KeyboardInterrupt` ends the
+/// call at once, in a notebook as in a script, where a call into the core would otherwise hold
+/// it for as long as it runs (a robust ℓ1 refinement, minutes). The interrupted work is left
+/// to end on its own thread, and what it makes is dropped.
+pub fn interruptible<T: Send + 'static>(
+    py: Python<'_>,
+    work: impl FnOnce() -> T + Send + 'static,
+) -> PyResult<T> {
+    use std::sync::{Arc, Condvar, Mutex};
+    // The result (or `None` while the work runs, `Some(None)` if it ended without one).
+    type Slot<T> = (Mutex<Option<Option<T>>>, Condvar);
+    let slot: Arc<Slot<T>> = Arc::new((Mutex::new(None), Condvar::new()));
+    let theirs = slot.clone();
+    std::thread::Builder::new()
+        .name("wlsub".to_owned())
+        .spawn(move || {
+            // Set when the work ends, whether it returns or unwinds.
+            struct Done<T>(Arc<Slot<T>>, Option<T>);
+            impl<T> Drop for Done<T> {
+                fn drop(&mut self) {
+                    let (lock, ready) = &*self.0;
+                    let mut slot = lock.lock().unwrap_or_else(|e| e.into_inner());
+                    *slot = Some(self.1.take());
+                    ready.notify_all();
+                }
+            }
+            let mut done = Done(theirs, None);
+            done.1 = Some(work());
+        })
+        .map_err(|e| PyOSError::new_err(format!("no thread for the work: {e}")))?;
+    loop {
+        let taken = py.detach(|| {
+            let (lock, ready) = &*slot;
+            let guard = lock.lock().unwrap_or_else(|e| e.into_inner());
+            let (mut guard, _) = ready
+                .wait_timeout_while(guard, std::time::Duration::from_millis(100), |s| {
+                    s.is_none()
+                })
+                .unwrap_or_else(|e| e.into_inner());
+            guard.take()
+        });
+        match taken {
+            Some(Some(done)) => return Ok(done),
+            Some(None) => {
+                return Err(pyo3::exceptions::PyRuntimeError::new_err(
+                    "the refinement ended without a result",
+                ));
+            }
+            None => py.check_signals()?,
+        }
+    }
+}
+
 /// A core error as the `ValueError` the command line would print as `error: …`.
 pub fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())

@@ -50,7 +50,9 @@ fn polygon<'a>(view: &'a numpy::PyReadonlyArrayDyn<'_, f64>) -> PyResult<(&'a [f
 /// ``ends`` in the README). ``closed=True`` treats it as cyclic. ``start_level`` is the level ``k0`` of the
 /// first step (non-stationary schemes). Raises ``ValueError`` for bad data (non-finite
 /// values, too few points for the window, more than ``max_points`` output points) and
-/// ``TypeError`` for arrays that are not numbers. Runs without the GIL.
+/// ``TypeError`` for arrays that are not numbers. Warns (``RuntimeWarning``) where the command
+/// line warns: rules with negative weights or badly conditioned fits, robust fits that fell
+/// back. Runs without the GIL.
 #[pyfunction]
 #[pyo3(
     signature = (points, scheme, levels = 5, closed = false, start_level = 0, max_points = DEFAULT_MAX_POINTS as i64),
@@ -68,27 +70,39 @@ fn refine<'py>(
     let array = float_array(points, "points")?;
     let view = array.try_readonly()?;
     let (flat, dim) = polygon(&view)?;
-    let scheme = &scheme.get().scheme;
+    let scheme = scheme.get().scheme.clone();
     let opts = RefineOptions::default()
         .with_levels(whole("levels", levels)?)
         .with_start_level(whole("start_level", start_level)?)
         .with_closed(closed)
         .with_max_points(whole("max_points", max_points)?);
-    let refined = py
-        .detach(|| -> Result<Vec<f64>, SchemeError> {
-            Ok(if dim == 2 {
-                let input = flat.as_chunks::<2>().0;
-                let refined = refine_curve(scheme, input, &opts)?;
-                check_finite_refinement(&refined, input)?;
-                refined.into_flattened()
-            } else {
-                let input = flat.as_chunks::<3>().0;
-                let refined = refine_curve(scheme, input, &opts)?;
-                check_finite_refinement(&refined, input)?;
-                refined.into_flattened()
-            })
+    // The points go to the work's thread (which an interrupt leaves running).
+    let flat = flat.to_vec();
+    drop(view);
+    let work = scheme.clone();
+    let refined = convert::interruptible(py, move || -> Result<Vec<f64>, SchemeError> {
+        Ok(if dim == 2 {
+            let input = flat.as_chunks::<2>().0;
+            let refined = refine_curve(&work, input, &opts)?;
+            check_finite_refinement(&refined, input)?;
+            refined.into_flattened()
+        } else {
+            let input = flat.as_chunks::<3>().0;
+            let refined = refine_curve(&work, input, &opts)?;
+            check_finite_refinement(&refined, input)?;
+            refined.into_flattened()
         })
-        .map_err(value_error)?;
+    })?
+    .map_err(value_error)?;
+    let scheme = &*scheme;
+    // What the command line prints as `warning: …`: the rules' own, and the robust fallbacks.
+    for text in wlsub_core::ends::applied_warnings(scheme, opts.start_level, opts.levels, !closed) {
+        mesh::warn(py, &text)?;
+    }
+    let (windows, fallbacks) = scheme.robust_stats().take();
+    if let Some(text) = wlsub_core::robust::fallback_warning(windows, fallbacks) {
+        mesh::warn(py, &text)?;
+    }
     owned_array(py, &[refined.len() / dim, dim], refined)
 }
 

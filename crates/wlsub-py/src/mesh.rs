@@ -304,7 +304,7 @@ fn mesh_out(py: Python<'_>, mesh: PolyMesh) -> PyResult<PyMesh<'_>> {
 }
 
 /// Issues `message` as a `RuntimeWarning` (what the command line prints as `warning: …`).
-fn warn(py: Python<'_>, message: &str) -> PyResult<()> {
+pub(crate) fn warn(py: Python<'_>, message: &str) -> PyResult<()> {
     let text = CString::new(message.replace('\0', " ")).map_err(value_error)?;
     PyErr::warn(py, &py.get_type::<PyRuntimeWarning>(), &text, 1)
 }
@@ -356,8 +356,8 @@ pub fn refine_mesh<'py>(
         .with_levels(whole("levels", levels)?)
         .with_start_level(whole("start_level", start_level)?)
         .with_max_points(whole("max_points", max_points)?);
-    let (fine, reduced, robust) = py
-        .detach(|| -> Result<_, SchemeError> {
+    let (fine, reduced, robust) =
+        crate::convert::interruptible(py, move || -> Result<_, SchemeError> {
             let mesh = PolyMesh::from_flat(vertices, starts, corners)?;
             let fine = core_refine_mesh(&scheme, &mesh, &opts)?;
             check_finite_refinement(&fine)?;
@@ -374,7 +374,7 @@ pub fn refine_mesh<'py>(
                 warnings,
                 wlsub_core::robust::fallback_warning(windows, fallbacks),
             ))
-        })
+        })?
         .map_err(value_error)?;
     for w in reduced.into_iter().flatten() {
         warn(py, &w)?;

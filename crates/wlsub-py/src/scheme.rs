@@ -23,7 +23,8 @@ use crate::convert::{fraction, json_to_py, owned_array, value_error, whole};
 /// e.g. ``Scheme(nu=1, degree=5)``.
 #[pyclass(name = "Scheme", module = "wlsub", frozen)]
 pub struct PyScheme {
-    pub(crate) scheme: Scheme,
+    /// Shared with the refinements it runs (which may outlive an interrupted call).
+    pub(crate) scheme: std::sync::Arc<Scheme>,
 }
 
 /// An exact rule for Python: `(Fraction offset, [Fraction weights] or None)`.
@@ -65,7 +66,9 @@ impl PyScheme {
         };
         let params = options.params().map_err(value_error)?;
         let scheme = Scheme::new(params).map_err(value_error)?;
-        Ok(PyScheme { scheme })
+        Ok(PyScheme {
+            scheme: std::sync::Arc::new(scheme),
+        })
     }
 
     /// The weight, e.g. ``"inverse:1"``.
@@ -168,8 +171,9 @@ impl PyScheme {
     /// ``weights`` is a list of ``Fraction`` where the rule is rational (polynomial bases with
     /// uniform or integer-power inverse-distance weights) and its fractions small enough to
     /// compute exactly (at most 2048 bits a number and 200 000 multiply-adds a system: a wide
-    /// window of a high degree, such as a surface of ν = 8 and degree 16, passes them; every
-    /// curve rule of ``inverse:0`` to ``inverse:16`` up to ν = 32 stays within them), else
+    /// window of a high degree, such as a surface of ν = 8 and degree 16, passes them; the
+    /// curve rules of ``uniform`` and ``inverse:1`` weights stay within them up to ν = 32 and
+    /// degree 3, while higher powers pass them sooner, ``inverse:16`` already at ν = 8), else
     /// ``None``, and ``warnings()`` says "exact fractions were skipped"; ``rules()`` has the
     /// floating-point weights in every case.
     #[pyo3(signature = (level = 0))]
@@ -259,6 +263,39 @@ impl PyScheme {
     /// A one-line description: ``"inverse:1, odd window, ν = 2, b = 2, degree 1"``.
     fn describe(&self) -> String {
         self.scheme.params().describe()
+    }
+
+    /// The arguments that make this scheme again (for ``pickle``, ``copy`` and process pools).
+    fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<((), Bound<'py, PyDict>)> {
+        let p = self.scheme.params();
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("weight", p.weight.to_string())?;
+        kwargs.set_item("nu", p.nu)?;
+        kwargs.set_item("arity", p.arity)?;
+        match p.basis {
+            Basis::Polynomial { degree } => {
+                kwargs.set_item("degree", degree)?;
+                kwargs.set_item("basis", "poly")?;
+            }
+            b => kwargs.set_item("basis", b.to_string())?,
+        }
+        kwargs.set_item("window", self.window())?;
+        kwargs.set_item("robust", p.robust.to_string())?;
+        kwargs.set_item("robust_levels", p.robust_levels)?;
+        kwargs.set_item("ends", p.ends.to_string())?;
+        Ok(((), kwargs))
+    }
+
+    /// Schemes of the same parameters are equal (and hash alike).
+    fn __eq__(&self, other: PyRef<'_, PyScheme>) -> bool {
+        self.scheme.params() == other.scheme.params()
+    }
+
+    fn __hash__(&self) -> u64 {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        self.__repr__().hash(&mut h);
+        h.finish()
     }
 
     fn __repr__(&self) -> String {

@@ -41,3 +41,4 @@ def test_help_shows_signatures_and_docs():
         assert doc and len(doc.splitlines()[0]) > 10, name
     assert "ValueError" in wlsub.Scheme.__doc__
     assert wlsub.Scheme.rules.__doc__.startswith("``rules(level=0)``")
+

@@ -161,3 +161,63 @@ def test_refinement_releases_the_gil():
     ]
     total = sum(hi - lo for lo, hi in calls)
     assert middle, f"no Python ran during {len(calls)} refinements of {total:.3f} s in all"
+
+
+def test_schemes_pickle_copy_and_compare_by_their_parameters():
+    import copy
+    import pickle
+
+    schemes = [
+        wlsub.Scheme(),
+        wlsub.Scheme(weight="inverse:2", nu=2, degree=2, robust="bisquare", robust_levels=2),
+        wlsub.Scheme(basis="trig:auto", ends="interpolate"),
+        wlsub.Scheme(weight="cosine", nu=3, window="even", arity=3),
+    ]
+    points = np.c_[np.arange(12.0), np.sin(np.arange(12.0))]
+    for s in schemes:
+        for back in (pickle.loads(pickle.dumps(s)), copy.copy(s), copy.deepcopy(s)):
+            assert back == s and hash(back) == hash(s) and repr(back) == repr(s)
+            # The same scheme: the same refinement, bit for bit.
+            a = wlsub.refine(points, back, levels=2, closed=True)
+            assert np.array_equal(a, wlsub.refine(points, s, levels=2, closed=True))
+    assert wlsub.Scheme(nu=2) != wlsub.Scheme(nu=3)
+    assert len({wlsub.Scheme(), wlsub.Scheme(), wlsub.Scheme(nu=2)}) == 2
+    assert wlsub.Scheme() != "Scheme()"
+
+
+def test_refine_warns_where_the_command_line_does():
+    zig = np.c_[np.arange(12.0), np.arange(12) % 2]
+    with pytest.warns(RuntimeWarning, match="end rules are negative"):
+        wlsub.refine(zig, wlsub.Scheme(weight="cosine", ends="interpolate"), levels=3)
+    with pytest.warns(RuntimeWarning, match="some weights are negative"):
+        wlsub.refine(zig, wlsub.Scheme(weight="cosine", nu=3), levels=1, closed=True)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        wlsub.refine(zig, wlsub.Scheme(), levels=3)
+
+
+def test_ctrl_c_interrupts_a_long_refinement():
+    # A robust l1 refinement of 40 000 points takes seconds; SIGINT a fraction of a second in
+    # raises KeyboardInterrupt while it runs, rather than after it returns.
+    import os
+    import signal
+    import threading
+    import time
+
+    t = np.linspace(0.0, 400.0, 40_000)
+    points = np.c_[t, np.sin(t)]
+    scheme = wlsub.Scheme(nu=8, degree=3, robust="l1")
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    refined = None
+    start = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        refined = wlsub.refine(points, scheme, levels=1)
+        # Where the call ends only when the work does, the interrupt lands here instead.
+        time.sleep(30)
+    timer.join()
+    assert refined is None
+    # Well before the work could have ended (it takes several seconds on any machine).
+    assert time.monotonic() - start < 3.0

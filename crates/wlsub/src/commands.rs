@@ -732,32 +732,8 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
 /// What `mask` says about the rules of the levels `start…start + levels − 1` (a badly
 /// conditioned fit, negative weights), on stderr, once each and at most eight.
 pub fn print_rule_warnings(scheme: &Scheme, start: u32, levels: u32, open: bool) {
-    let mut said = Vec::new();
-    // An open curve's end rules too: their windows reach where the interior ones do not.
-    let ends = if open {
-        wlsub_core::ends::end_warnings(scheme, start, levels).unwrap_or_default()
-    } else {
-        Vec::new()
-    };
-    for level in start..start.saturating_add(levels) {
-        let Ok(rules) = scheme.rules(level) else {
-            break;
-        };
-        // Exact fractions are what `mask` prints; a refinement never uses them.
-        let applied = rules
-            .warnings
-            .iter()
-            .chain(ends.iter().filter(|w| {
-                matches!(w, wlsub_core::scheme::Warning::NegativeEndWeights { level: l, .. } if *l == rules.level)
-            }))
-            .filter(|w| !matches!(w, wlsub_core::scheme::Warning::ExactSkipped { .. }));
-        for w in applied {
-            let text = w.to_string();
-            if !said.contains(&text) && said.len() < 8 {
-                eprintln!("warning: {text}");
-                said.push(text);
-            }
-        }
+    for text in wlsub_core::ends::applied_warnings(scheme, start, levels, open) {
+        eprintln!("warning: {text}");
     }
 }
 
