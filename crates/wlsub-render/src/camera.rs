@@ -7,9 +7,9 @@ use glam::{Mat4, Vec2, Vec3, Vec4Swizzles};
 /// Largest |pitch| in radians (89°): the camera never looks straight up or down.
 const MAX_PITCH: f32 = FRAC_PI_2 - PI / 180.0;
 /// Smallest orbit distance.
-const MIN_DISTANCE: f32 = 1e-4;
+const MIN_DISTANCE: f32 = 1e-20;
 /// Largest orbit distance.
-const MAX_DISTANCE: f32 = 1e7;
+const MAX_DISTANCE: f32 = 1e20;
 /// Near plane distance as a fraction of the orbit distance.
 const NEAR_FRACTION: f32 = 1e-2;
 /// Orbit speed in radians per dragged pixel.
@@ -29,7 +29,8 @@ const FIT_MARGIN: f32 = 1.05;
 pub struct OrbitCamera {
     /// The point orbited around and looked at.
     pub target: Vec3,
-    /// Distance from the eye to `target` (clamped to `1e-4..=1e7`).
+    /// Distance from the eye to `target` (clamped to `1e-20..=1e20`: the near plane is a share of it, so a
+    /// cage of any size that `f32` holds can be framed).
     pub distance: f32,
     /// Rotation about world +z, radians.
     pub yaw: f32,
@@ -202,7 +203,7 @@ impl OrbitCamera {
     }
 
     /// Zooms in by `factor` (> 1 moves closer, < 1 further away); the distance
-    /// stays within `1e-4..=1e7`. Non-positive or non-finite factors are ignored.
+    /// stays within `1e-20..=1e20`. Non-positive or non-finite factors are ignored.
     pub fn zoom(&mut self, factor: f32) {
         if factor.is_finite() && factor > 0.0 {
             self.distance = (self.distance_() / factor).clamp(MIN_DISTANCE, MAX_DISTANCE);
@@ -245,6 +246,22 @@ impl OrbitCamera {
         to_px: Vec2,
         size_px: [f32; 2],
     ) -> Vec3 {
+        let moved = p_world + self.drag_delta_in_view_plane(p_world, from_px, to_px, size_px);
+        if moved.is_finite() { moved } else { p_world }
+    }
+
+    /// How far [`OrbitCamera::drag_in_view_plane`] moves `p_world`: the difference of the two
+    /// rays' points at its depth, taken between their directions (both rays leave the eye), so
+    /// that the move keeps its own digits where the point is far from the origin (a vertex at
+    /// 1e6 moved by a pixel's worth, where the points themselves hold 1/16 there). Zero where
+    /// the point is behind the eye or the input is not finite.
+    pub fn drag_delta_in_view_plane(
+        &self,
+        p_world: Vec3,
+        from_px: Vec2,
+        to_px: Vec2,
+        size_px: [f32; 2],
+    ) -> Vec3 {
         let f = self.frame();
         let depth = f.forward.dot(p_world - f.eye);
         if sane_size(size_px).is_none()
@@ -252,14 +269,14 @@ impl OrbitCamera {
             || depth <= 0.0
             || !(from_px.is_finite() && to_px.is_finite())
         {
-            return p_world;
+            return Vec3::ZERO;
         }
-        let hit = |px: Vec2| {
-            let (origin, dir) = self.ray(px, size_px);
-            origin + dir * (depth / f.forward.dot(dir))
+        let reach = |px: Vec2| {
+            let (_, dir) = self.ray(px, size_px);
+            dir * (depth / f.forward.dot(dir))
         };
-        let moved = p_world + (hit(to_px) - hit(from_px));
-        if moved.is_finite() { moved } else { p_world }
+        let delta = reach(to_px) - reach(from_px);
+        if delta.is_finite() { delta } else { Vec3::ZERO }
     }
 }
 

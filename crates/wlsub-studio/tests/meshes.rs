@@ -438,6 +438,90 @@ fn a_clicked_cage_vertex_takes_typed_coordinates() {
     assert!(h.query_by_role_and_label(Role::TextInput, "z").is_none());
 }
 
+/// A cage far from the origin (a georeferenced scan at x = y = 10⁶) moves by the drag's own
+/// amount, as the same cage about the origin does: the move is not rounded to the grid `f32`
+/// has there (1/16), where the points are drawn.
+#[test]
+fn a_dragged_vertex_far_from_the_origin_keeps_its_digits() {
+    let dir = temp_dir("mesh-far");
+    let moved_by = |offset: f64| {
+        let mut project = wlsub_studio::load_preset("cube").expect("preset");
+        if let Some(mesh) = &mut project.document.surfaces.mesh {
+            for v in &mut mesh.vertices {
+                v[0] += offset;
+                v[1] += offset;
+            }
+        }
+        project.view.camera_3d = Some(SavedOrbit {
+            target: [offset as f32, offset as f32, 0.0],
+            distance: 9.0,
+            yaw: 0.5,
+            pitch: 0.4,
+        });
+        let saved = dir.join(format!("cube-{offset}.json"));
+        files::save_project(&saved, &project).expect("save");
+        let mut h = harness_with(StudioOptions {
+            project: Some(saved),
+            ..StudioOptions::default()
+        });
+        h.run();
+        let (index, from) = visible_vertex(&h);
+        let before = h.state().document().surfaces.control_points()[index];
+        drag(&mut h, from, from + Vec2::new(23.0, -17.0));
+        let after = h.state().document().surfaces.control_points()[index];
+        (index, [0, 1, 2].map(|d| after[d] - before[d]))
+    };
+    let (i0, near) = moved_by(0.0);
+    let (i1, far) = moved_by(1e6);
+    assert_eq!(i0, i1);
+    let size = near.iter().map(|d| d * d).sum::<f64>().sqrt();
+    assert!(size > 0.1, "{near:?}");
+    for d in 0..3 {
+        assert!(
+            (far[d] - near[d]).abs() < 0.01 * size,
+            "{far:?} against {near:?}"
+        );
+    }
+    // Not a multiple of 1/16, as a move made of `f32` points at 10⁶ is.
+    assert!(far.iter().any(|d| (d * 16.0).fract() != 0.0), "{far:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A cage a micrometre across (or a picometre) is framed as a metre-sized one is: Fit to
+/// view brings it to fill the view, where the camera could come no closer than 1e-4.
+#[test]
+fn a_tiny_cage_is_framed() {
+    let dir = temp_dir("mesh-tiny");
+    for scale in [1.0, 1e-6, 1e-12] {
+        let mut project = wlsub_studio::load_preset("cube").expect("preset");
+        if let Some(mesh) = &mut project.document.surfaces.mesh {
+            for v in &mut mesh.vertices {
+                *v = v.map(|c| c * scale);
+            }
+        }
+        project.view.camera_3d = None;
+        let saved = dir.join(format!("cube-{scale}.json"));
+        files::save_project(&saved, &project).expect("save");
+        let mut h = harness_with(StudioOptions {
+            project: Some(saved),
+            ..StudioOptions::default()
+        });
+        h.get_by_label("Fit to view").click();
+        h.run();
+        let n = h.state().document().surfaces.control_points().len();
+        let shown: Vec<Pos2> = (0..n)
+            .filter_map(|i| h.state().net_vertex_to_screen(0, i))
+            .collect();
+        assert_eq!(shown.len(), n, "scale {scale}");
+        let spread = shown
+            .iter()
+            .flat_map(|a| shown.iter().map(move |b| (*a - *b).length()))
+            .fold(0.0f32, f32::max);
+        assert!(spread > 150.0, "scale {scale}: the cage spans {spread} px");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// The panel says how large the refined mesh is: the cube's 8 vertices, 12 edges and 6 faces
 /// after 3 dual splits, each of which makes a vertex of every face corner (2E on a closed
 /// mesh), a face of every face, edge and vertex, and 4 edges of every new vertex's 4 halves.

@@ -230,11 +230,13 @@ pub fn surface_view_ui(
                             p[2] + n[2] * amount,
                         ]
                     } else {
-                        let q = camera.drag_in_view_plane(vec3(*p), from, to, size);
+                        // The move itself, not the moved point in `f32`: far from the
+                        // origin the latter would snap the vertex to `f32`'s grid there.
+                        let d = camera.drag_delta_in_view_plane(vec3(*p), from, to, size);
                         [
-                            p[0] + f64::from(q.x - p[0] as f32),
-                            p[1] + f64::from(q.y - p[1] as f32),
-                            p[2] + f64::from(q.z - p[2] as f32),
+                            p[0] + f64::from(d.x),
+                            p[1] + f64::from(d.y),
+                            p[2] + f64::from(d.z),
                         ]
                     };
                     let d = [moved[0] - p[0], moved[1] - p[1], moved[2] - p[2]];
