@@ -454,7 +454,8 @@ def test_obj_files_that_are_not_meshes(tmp_path):
         ("v 0 0 0\nv 1 0 0\nv 0 1 0\n", "no faces"),
         ("f 1 2 3\n", ""),
         ("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 5 5 5\nf 1 2 3\n", "isolated"),
-        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 1 4\nf 1 2 4\n", "non-manifold"),
+        # Faces 2 and 3 are one face twice (reversed), whose edge 1-2 three faces share.
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 1 4\nf 1 2 4\n", "have the same corners"),
     ]:
         path = tmp_path / "bad.obj"
         path.write_text(text)

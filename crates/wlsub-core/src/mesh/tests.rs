@@ -597,8 +597,13 @@ fn obj_messages_name_the_files_vertices_and_lines() {
         ),
         // Edge 3–4 is in three faces, though the first face uses vertices 5, 4, 3.
         (
-            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 2 2 2\nf 5 4 3\nf 3 4 5\nf 4 3 2\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 2 2 2\nf 5 4 3\nf 4 3 2\nf 4 3 1\n",
             "the edge between vertices 3 (line 3) and 4 (line 4) is shared by 3 faces",
+        ),
+        (
+            // The same with the first face given twice (reversed): named as that.
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 2 2 2\nf 5 4 3\nf 3 4 5\nf 4 3 2\n",
+            "faces 1 (line 6) and 2 (line 7) have the same corners",
         ),
         // Faces that leave vertex 2 out, with comments and a blank line before the vertices.
         (
