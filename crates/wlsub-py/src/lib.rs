@@ -213,18 +213,22 @@ fn refine_net<'py>(
 /// ``ValueError`` (with the line number) if it is malformed.
 #[pyfunction]
 fn read_points<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let file = File::open(&path).map_err(|e| os_error("open", &path, &e))?;
-    let table = wio::read_points_csv(file).map_err(|e| match e {
-        ReadError::Io(io) => os_error("read", &path, &io),
-        other => value_error(format!("{}: {other}", path.display())),
+    // Read and parsed without the GIL (2M points take a second).
+    let (count, dim, values) = py.detach(|| {
+        let file = File::open(&path).map_err(|e| os_error("open", &path, &e))?;
+        let table = wio::read_points_csv(file).map_err(|e| match e {
+            ReadError::Io(io) => os_error("read", &path, &io),
+            other => value_error(format!("{}: {other}", path.display())),
+        })?;
+        let dim = table.dimension;
+        let values: Vec<f64> = table
+            .points
+            .iter()
+            .flat_map(|p| p[..dim].iter().copied())
+            .collect();
+        PyResult::Ok((table.points.len(), dim, values))
     })?;
-    let dim = table.dimension;
-    let values: Vec<f64> = table
-        .points
-        .iter()
-        .flat_map(|p| p[..dim].iter().copied())
-        .collect();
-    owned_array(py, &[table.points.len(), dim], values)
+    owned_array(py, &[count, dim], values)
 }
 
 /// The points of a curve or the grid of a surface, padded to 3D.
@@ -288,6 +292,7 @@ fn shape_to_write(array: &Bound<'_, PyArrayDyn<f64>>, wrap: Wrap) -> PyResult<Sh
 #[pyfunction]
 #[pyo3(signature = (path, points, closed = false, wrap = "none", flip_normals = false))]
 fn write_obj(
+    py: Python<'_>,
     path: PathBuf,
     points: &Bound<'_, PyAny>,
     closed: bool,
@@ -314,16 +319,18 @@ fn write_obj(
         }
         Shape::Curve(_) => {}
     }
-    wio::write_atomic(&path, |w| match &shape {
-        Shape::Curve(points) => wio::write_curve_obj(w, "curve", points, closed),
-        Shape::Surface(mesh) => {
-            writeln!(
-                w,
-                "# wlsub refined surface, {}x{} grid",
-                mesh.rows, mesh.cols
-            )?;
-            wio::write_surface_obj(w, "surface", mesh, 1)
-        }
+    py.detach(|| {
+        wio::write_atomic(&path, |w| match &shape {
+            Shape::Curve(points) => wio::write_curve_obj(w, "curve", points, closed),
+            Shape::Surface(mesh) => {
+                writeln!(
+                    w,
+                    "# wlsub refined surface, {}x{} grid",
+                    mesh.rows, mesh.cols
+                )?;
+                wio::write_surface_obj(w, "surface", mesh, 1)
+            }
+        })
     })
     .map_err(|e| os_error("write", &path, &e))
 }
@@ -331,7 +338,7 @@ fn write_obj(
 /// Writes ``(N, 2)`` or ``(N, 3)`` points as CSV with full precision (the format
 /// ``read_points`` and ``wlsub refine`` read), atomically.
 #[pyfunction]
-fn write_csv(path: PathBuf, points: &Bound<'_, PyAny>) -> PyResult<()> {
+fn write_csv(py: Python<'_>, path: PathBuf, points: &Bound<'_, PyAny>) -> PyResult<()> {
     let array = float_array(points, "points")?;
     let Shape::Curve(points) = shape_to_write(&array, Wrap::default())? else {
         return Err(value_error(format!(
@@ -340,7 +347,7 @@ fn write_csv(path: PathBuf, points: &Bound<'_, PyAny>) -> PyResult<()> {
         )));
     };
     let dim = array.shape()[1];
-    wio::write_atomic(&path, |w| wio::write_points_csv(w, &points, dim))
+    py.detach(|| wio::write_atomic(&path, |w| wio::write_points_csv(w, &points, dim)))
         .map_err(|e| os_error("write", &path, &e))
 }
 

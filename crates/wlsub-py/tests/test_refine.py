@@ -163,6 +163,36 @@ def test_refinement_releases_the_gil():
     assert middle, f"no Python ran during {len(calls)} refinements of {total:.3f} s in all"
 
 
+def test_file_reading_and_writing_release_the_gil(tmp_path):
+    # As refinements do: another Python thread runs while a large file is read or written.
+    points = np.random.default_rng(2).random((300_000, 2))
+    path = tmp_path / "big.csv"
+    calls = {"write_csv": [], "read_points": [], "write_obj": []}
+    stamps = []
+
+    def work():
+        for _ in range(3):
+            for name, call in [
+                ("write_csv", lambda: wlsub.write_csv(path, points)),
+                ("read_points", lambda: wlsub.read_points(path)),
+                ("write_obj", lambda: wlsub.write_obj(tmp_path / "big.obj", points)),
+            ]:
+                start = time.perf_counter()
+                call()
+                calls[name].append((start, time.perf_counter()))
+
+    worker = threading.Thread(target=work)
+    worker.start()
+    while worker.is_alive():
+        stamps.append(time.perf_counter())
+    worker.join()
+    for name, spans in calls.items():
+        middle = [
+            t for lo, hi in spans for t in stamps if lo + 0.25 * (hi - lo) < t < hi - 0.25 * (hi - lo)
+        ]
+        assert middle, f"no Python ran during {name}"
+
+
 def test_schemes_pickle_copy_and_compare_by_their_parameters():
     import copy
     import pickle

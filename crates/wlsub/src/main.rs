@@ -55,7 +55,7 @@ enum Command {
         #[arg(long, conflicts_with = "surface")]
         mesh: bool,
         /// The number of sides N of the face (--mesh).
-        #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<usize>, value_name = "N", requires = "mesh")]
+        #[arg(long, allow_negative_numbers = true, value_parser = crate::options::face_sides, value_name = "N", requires = "mesh")]
         face_sides: Option<usize>,
         /// Print JSON.
         #[arg(long)]
@@ -126,7 +126,7 @@ enum Command {
         #[arg(long)]
         mesh: bool,
         /// The number of sides N of the face (--mesh).
-        #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<usize>, value_name = "N", requires = "mesh")]
+        #[arg(long, allow_negative_numbers = true, value_parser = crate::options::face_sides, value_name = "N", requires = "mesh")]
         face_sides: Option<usize>,
         /// Surface fit of the mesh scheme (--mesh): total degree or tensor product.
         #[arg(long, default_value = "total")]
@@ -134,8 +134,9 @@ enum Command {
         /// Surface weights of the mesh scheme (--mesh): product or radial.
         #[arg(long, default_value = "product")]
         combine: String,
-        /// Samples of the basic limit function to print (JSON only), after this many levels.
-        #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<u32>, default_value_t = 0)]
+        /// Samples of the basic limit function to print (JSON only), after this many levels
+        /// (curve schemes: a mesh scheme's analysis has no limit function).
+        #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<u32>, default_value_t = 0, conflicts_with = "mesh")]
         limit_levels: u32,
         /// Print JSON.
         #[arg(long)]

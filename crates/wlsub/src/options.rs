@@ -75,6 +75,11 @@ impl SchemeArgs {
     }
 }
 
+/// The sides of a face (`--face-sides`): a count, whose refusal says the range faces have.
+pub fn face_sides(text: &str) -> Result<usize, String> {
+    count::<usize>(text).map_err(|e| format!("{e}; a face has 3 to 64 sides"))
+}
+
 /// Parses a count (a level, ν, a number of points…): a whole number from 0 to the largest `T`
 /// holds, written in digits, with a message saying which of those the text is not (clap's
 /// would say "invalid digit found in string" for `-1` and `1.5` alike).

@@ -992,3 +992,28 @@ fn analyze_mesh_says_a_leading_eigenvalue_above_one_diverges() {
         "{text}"
     );
 }
+
+/// `--face-sides` refuses a negative count with the range faces have, and `--limit-levels`
+/// (a curve scheme's limit function) is refused beside `--mesh` rather than ignored.
+#[test]
+fn mesh_analysis_options_say_what_they_take() {
+    let o = wlsub(&["analyze", "--mesh", "--face-sides", "-1"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("a face has 3 to 64 sides"),
+        "{}",
+        stderr(&o)
+    );
+    let o = wlsub(&[
+        "analyze",
+        "--mesh",
+        "--face-sides",
+        "4",
+        "--json",
+        "--limit-levels",
+        "2",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--limit-levels"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--mesh"), "{}", stderr(&o));
+}
