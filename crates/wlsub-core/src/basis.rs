@@ -102,7 +102,7 @@ impl Basis {
             return Ok(omega);
         }
         Err(SchemeError::InvalidParameter(format!(
-            "trig:auto takes ω = 2π·{arity}^{start_level}/{n} = {} from the {n} points and the start level {start_level}, but ω must be below π (fewer than two points per half turn): use more points, a lower --start-level, or trig:OMEGA",
+            "trig:auto takes ω = 2π·{arity}^{start_level}/{n} = {} from the {n} points and the start level {start_level}, but ω must be below π (fewer than two points per half turn): use more points, a lower start level, or trig:OMEGA",
             number(omega)
         )))
     }

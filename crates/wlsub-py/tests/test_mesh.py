@@ -394,7 +394,7 @@ BOW_TIE_F = TETRA_F + [[0, 4, 5], [0, 6, 4], [0, 5, 6], [4, 6, 5]]
     (CUBE_V * 1.7e308, CUBE_F, dict(scheme=dict(window="odd", degree=2)), ValueError,
      "the refinement overflows: refined vertex 1 is not finite; scale the data down"),
     (CUBE_V, np.ravel(CUBE_F), {}, ValueError, "faces as an array must be (F, K)"),
-    (CUBE_V, np.ravel(CUBE_F), dict(face_starts=[0, 4, 8]), ValueError, "the face list does not cover the corner list"),
+    (CUBE_V, np.ravel(CUBE_F), dict(face_starts=[0, 4, 8]), ValueError, "must run from 0 to the number of corners (24), one more than there are faces: got 3 starts from 0 to 8"),
     (CUBE_V, np.ravel(CUBE_F), dict(face_starts=[0, 4, 99]), ValueError, "face_starts holds 99, outside the 24 corners"),
     (CUBE_V, np.ravel(CUBE_F), dict(face_starts=[[0, 24]]), ValueError, "face_starts must be a 1-D array"),
     (CUBE_V, np.ravel(CUBE_F) - 1, dict(face_starts=range(0, 25, 4)), ValueError, "negative vertex index -1"),

@@ -1263,3 +1263,17 @@ fn the_panel_warns_of_negative_end_weights_of_open_curves() {
     close(&mut h, false);
     assert!(warned(&h));
 }
+
+/// Ctrl+E on a curve with no points says so at once, as it does for a curve its scheme cannot
+/// refine, rather than after a file name is chosen.
+#[test]
+fn exporting_an_empty_curve_is_refused_before_the_dialog() {
+    let mut h = harness();
+    h.get_by_label("New curve").click();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::E);
+    h.run();
+    assert!(!h.state().file_dialog_open());
+    let (status, error) = h.state().status().expect("a status");
+    assert!(error && status.contains("has no points"), "{status}");
+}

@@ -481,18 +481,26 @@ fn validate_faces(
     if face_start.first() != Some(&0)
         || face_start.last().map(|&l| l as usize) != Some(corners.len())
     {
-        return Err(invalid(
-            "the face list does not cover the corner list".to_owned(),
-        ));
+        return Err(invalid(format!(
+            "the face starts must run from 0 to the number of corners ({}), one more than there \
+             are faces: got {} starts from {} to {}",
+            corners.len(),
+            face_start.len(),
+            face_start.first().copied().unwrap_or(0),
+            face_start.last().copied().unwrap_or(0)
+        )));
     }
     // The last face that used each vertex (NONE: none yet), which finds a vertex used twice by
     // one face in one pass, however many corners the face has.
     let mut last_face = vec![NONE; vertices.len()];
     for (f, w) in face_start.windows(2).enumerate() {
         if w[1] < w[0] {
-            return Err(invalid(
-                "the face list does not cover the corner list".to_owned(),
-            ));
+            return Err(invalid(format!(
+                "the face starts must not decrease: face {} starts at {} after {}",
+                f + 2,
+                w[1],
+                w[0]
+            )));
         }
         let face = &corners[w[0] as usize..w[1] as usize];
         if face.len() < 3 {

@@ -76,6 +76,26 @@ fn joined_continuations(text: &[u8]) -> Option<Vec<u8>> {
     Some(out)
 }
 
+/// `text` with each `fo` statement (the OBJ format's old name of `f`) written as `f`, line for
+/// line.
+fn old_face_keywords(text: &[u8]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(text.len());
+    for (i, line) in text.split(|&b| b == b'\n').enumerate() {
+        if i > 0 {
+            out.push(b'\n');
+        }
+        let lead = line.len() - line.trim_ascii_start().len();
+        if line[lead..].starts_with(b"fo ") {
+            out.extend_from_slice(&line[..lead]);
+            out.extend_from_slice(b"f ");
+            out.extend_from_slice(&line[lead + 3..]);
+        } else {
+            out.extend_from_slice(line);
+        }
+    }
+    out
+}
+
 /// `text` with every line cut at its first `#` (whole comment lines become empty).
 fn without_trailing_comments(text: &[u8]) -> Vec<u8> {
     let mut out = Vec::with_capacity(text.len());
@@ -429,6 +449,22 @@ pub fn read_obj_within<R: Read>(reader: R, max_abs: f64) -> Result<PolyMesh, Mes
     // A byte-order mark would make the first line unknown to `tobj` (and its vertex lost).
     if bytes.starts_with(b"\xEF\xBB\xBF") {
         bytes.drain(..3);
+    }
+    // OBJ is text: NUL bytes are UTF-16 (as some Windows tools save) or a binary file.
+    if bytes.contains(&0) {
+        let utf16 = bytes.starts_with(b"\xFF\xFE") || bytes.starts_with(b"\xFE\xFF");
+        return Err(MeshReadError::Obj(if utf16 {
+            "the file is UTF-16 text; an OBJ file is ASCII (or UTF-8): save it as UTF-8".to_owned()
+        } else {
+            "the file holds NUL bytes: it is not a text OBJ file".to_owned()
+        }));
+    }
+    // `fo` is the format's old name of `f`.
+    if bytes
+        .split(|&b| b == b'\n')
+        .any(|l| l.trim_ascii_start().starts_with(b"fo "))
+    {
+        bytes = old_face_keywords(&bytes);
     }
     // Bytes that are not UTF-8 (a comment in Latin-1) stop `tobj` with "read error"; as
     // replacement characters they are harmless in a comment and a fault with its line in a

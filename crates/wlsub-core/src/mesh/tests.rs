@@ -655,6 +655,25 @@ fn continued_lines_make_one_statement() {
     assert!(e.contains("line 7"), "{e}");
 }
 
+/// `fo` (the format's old `f`) reads as a face; UTF-16 and binary files are said to be so,
+/// not to have no faces.
+#[test]
+fn old_face_keywords_and_files_that_are_not_text() {
+    let square = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nfo 1 2 3 4\n";
+    let mesh = read_obj(square.as_bytes()).expect("a square");
+    assert_eq!(mesh.face_count(), 1);
+    let mut utf16 = vec![0xFF, 0xFE];
+    for u in square.encode_utf16() {
+        utf16.extend_from_slice(&u.to_le_bytes());
+    }
+    let e = read_obj(utf16.as_slice()).expect_err("utf-16").to_string();
+    assert!(e.contains("UTF-16"), "{e}");
+    let e = read_obj(&b"\x7fELF\x02\x01\x00\x00v 1 2 3"[..])
+        .expect_err("binary")
+        .to_string();
+    assert!(e.contains("NUL bytes"), "{e}");
+}
+
 /// A face given twice on a closed mesh (a duplicate left in place) is named as that, not as
 /// the edges it shares three times.
 #[test]

@@ -105,6 +105,22 @@ impl StudioApp {
                     self.set_status(format!("Could not export: {e}"), true);
                     return;
                 }
+                if let Some(c) = self
+                    .editor
+                    .document()
+                    .curves
+                    .get(curve)
+                    .filter(|c| c.points.is_empty())
+                {
+                    self.set_status(
+                        format!(
+                            "Could not export: {} has no points (click in the view to add some)",
+                            c.name
+                        ),
+                        true,
+                    );
+                    return;
+                }
                 let name = self.export_name(
                     self.editor
                         .document()
