@@ -130,11 +130,23 @@ pub fn curvature_ui(
         return;
     }
     ui.label("Curvature against arc length (active curve)");
+    // As wide as the panel shows (its content may be wider than its visible width), so that
+    // the arc length's ticks and the legend are not cut off at its edge.
+    let width = (ui.clip_rect().right() - ui.cursor().min.x - 6.0)
+        .clamp(120.0, ui.available_width().max(120.0));
     Plot::new(("curvature plot", curve))
         .height(170.0)
+        .width(width)
         .allow_scroll(false)
         .allow_drag(false)
-        .legend(Legend::default())
+        .x_axis_label("arc length")
+        .y_axis_label("κ")
+        // Below the curves, seen through: curvature plots put their peaks at the top.
+        .legend(
+            Legend::default()
+                .position(egui_plot::Corner::RightBottom)
+                .background_alpha(0.5),
+        )
         .show(ui, |plot_ui| {
             for (si, s) in doc.schemes.iter().enumerate() {
                 if !s.visible {
