@@ -1277,3 +1277,27 @@ fn exporting_an_empty_curve_is_refused_before_the_dialog() {
     let (status, error) = h.state().status().expect("a status");
     assert!(error && status.contains("has no points"), "{status}");
 }
+
+/// Undo after Remove scheme brings the scheme back and shows it, as it was shown when it was
+/// removed.
+#[test]
+fn undoing_a_removed_scheme_selects_it_again() {
+    let mut h = harness();
+    let names: Vec<String> = h
+        .state()
+        .document()
+        .schemes
+        .iter()
+        .map(|s| s.name.clone())
+        .collect();
+    assert!(names.len() >= 2);
+    h.state_mut().select_scheme(1);
+    h.run();
+    h.get_by_label("Remove scheme").click();
+    h.run();
+    assert_eq!(h.state().document().schemes.len(), names.len() - 1);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(h.state().document().schemes.len(), names.len());
+    assert_eq!(h.state().selected_scheme(), 1);
+}

@@ -495,6 +495,7 @@ impl StudioApp {
     /// Undoes the last edit.
     pub fn undo(&mut self) {
         let before = self.surface_shape();
+        let schemes = self.editor.document().schemes.clone();
         // A refusal under the scheme editor was of the setting the undo leaves.
         self.curves.panel.refused = None;
         if self.editor.undo() {
@@ -503,6 +504,19 @@ impl StudioApp {
             self.set_status("Nothing to undo", false);
         }
         self.fit_if_surface_replaced(before);
+        self.select_scheme_brought_back(&schemes);
+    }
+
+    /// After an undo or redo that brings a removed curve scheme back, that scheme is the one
+    /// the panel shows (as it was when it was removed).
+    fn select_scheme_brought_back(&mut self, before: &[crate::document::ComparedScheme]) {
+        let now = &self.editor.document().schemes;
+        if now.len() == before.len() + 1 {
+            let back = (0..before.len())
+                .find(|&i| now[i] != before[i])
+                .unwrap_or(before.len());
+            self.curves.panel.selected_scheme = back;
+        }
     }
 
     /// What the surface workspace's control is, as far as its framing goes: a mesh (its vertex
@@ -527,6 +541,7 @@ impl StudioApp {
     /// Redoes the last undone edit.
     pub fn redo(&mut self) {
         let before = self.surface_shape();
+        let schemes = self.editor.document().schemes.clone();
         self.curves.panel.refused = None;
         if self.editor.redo() {
             self.set_status("Redone", false);
@@ -534,6 +549,7 @@ impl StudioApp {
             self.set_status("Nothing to redo", false);
         }
         self.fit_if_surface_replaced(before);
+        self.select_scheme_brought_back(&schemes);
     }
 }
 
