@@ -115,8 +115,30 @@ pub fn float_array<'py>(
             e.value(obj.py())
         ))
     })?;
-    let dtype = array.getattr("dtype")?;
-    let kind: String = dtype.getattr("kind")?.extract()?;
+    if array.getattr("ndim")?.extract::<usize>()? == 0 {
+        return Err(PyValueError::new_err(format!(
+            "{name} must be an array of points, got a single number"
+        )));
+    }
+    let mut array = array;
+    let mut dtype = array.getattr("dtype")?;
+    let mut kind: String = dtype.getattr("kind")?.extract()?;
+    // Python numbers numpy keeps as objects (`Fraction`, `Decimal`, ints past 64 bits) that
+    // convert to float64 are taken as float64.
+    // (`None`, which numpy would make NaN, is no number.)
+    let holds_none = || -> PyResult<bool> {
+        np.call_method1("equal", (&array, obj.py().None()))?
+            .call_method0("any")?
+            .extract()
+    };
+    if kind == "O"
+        && !holds_none()?
+        && let Ok(floats) = np.call_method1("asarray", (&array, np.getattr("float64")?))
+    {
+        array = floats;
+        dtype = array.getattr("dtype")?;
+        kind = dtype.getattr("kind")?.extract()?;
+    }
     if !matches!(kind.as_str(), "b" | "i" | "u" | "f") {
         return Err(PyTypeError::new_err(format!(
             "{name} must be an array of numbers that convert to float64, got dtype {}",

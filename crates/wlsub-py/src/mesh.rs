@@ -397,6 +397,12 @@ pub fn refine_mesh<'py>(
 /// if it is not a mesh wlsub can refine. Runs without the GIL.
 #[pyfunction]
 pub fn read_obj_mesh(py: Python<'_>, path: PathBuf) -> PyResult<PyMesh<'_>> {
+    if path.is_dir() {
+        return Err(pyo3::exceptions::PyIsADirectoryError::new_err(format!(
+            "cannot read {}: it is a folder, not an OBJ file",
+            path.display()
+        )));
+    }
     let mesh = py
         .detach(|| {
             let file = File::open(&path).map_err(|e| (true, MeshReadError::Io(e)))?;

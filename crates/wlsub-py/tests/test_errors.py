@@ -179,3 +179,27 @@ def test_a_mesh_refinement_past_the_machine_is_refused_before_it_starts():
     # 20 levels of a cube: 6.6e12 vertices, about 1e15 bytes, past any address space.
     with pytest.raises(ValueError, match="bytes of memory, more than can be allocated"):
         wlsub.refine_mesh(cube_v, cube_f, wlsub.Scheme(window="even"), levels=20, max_points=2**62)
+
+
+def test_python_numbers_that_convert_to_float64_are_points():
+    # Fractions (from exact_rules), Decimals and ints past 64 bits are numbers numpy keeps as
+    # objects; they convert to float64 and refine as the floats do.
+    from decimal import Decimal
+    from fractions import Fraction
+
+    floats = wlsub.refine(LINE, wlsub.Scheme(), levels=2)
+    for convert in (Fraction, Decimal, lambda v: int(v) * 2**70 // 2**70):
+        data = [[convert(int(x)), convert(int(y))] for x, y in LINE]
+        assert np.array_equal(wlsub.refine(data, wlsub.Scheme(), levels=2), floats)
+    big = [[2**64, 0], [2**64 + 2**20, 1], [2**64 + 2**21, 0]]
+    assert wlsub.refine(big, wlsub.Scheme(), levels=1).shape == (6, 2)
+
+
+def test_a_single_number_is_no_polygon():
+    with pytest.raises(ValueError, match="got a single number"):
+        wlsub.refine(3.0, wlsub.Scheme())
+
+
+def test_a_folder_is_no_obj_file(tmp_path):
+    with pytest.raises(IsADirectoryError, match="it is a folder"):
+        wlsub.read_obj_mesh(tmp_path)
