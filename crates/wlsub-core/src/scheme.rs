@@ -215,11 +215,11 @@ impl fmt::Display for Warning {
             Warning::NegativeEndWeights { level, fit } => match fit {
                 Stationary::Minimum => write!(
                     f,
-                    "level {level}: some weights of the open curve's end rules are negative; their weighted residual still has a unique minimum, but the end rules can weigh the points far more than 1 and the curve may overshoot near its ends (other ends, or a larger ν, avoid it)"
+                    "level {level}: some weights of the open curve's end rules are negative; their weighted residual still has a unique minimum, but the end rules can weigh the points far more than 1 and the curve may overshoot near its ends (other ends can avoid it)"
                 ),
                 Stationary::Saddle | Stationary::Maximum => write!(
                     f,
-                    "level {level}: some weights of the open curve's end rules are negative; an end rule is a {} of its weighted residual, not a least squares fit, and the curve may overshoot near its ends (other ends, or a larger ν, avoid it)",
+                    "level {level}: some weights of the open curve's end rules are negative; an end rule is a {} of its weighted residual, not a least squares fit, and the curve may overshoot near its ends (other ends can avoid it)",
                     if *fit == Stationary::Saddle {
                         "saddle point"
                     } else {

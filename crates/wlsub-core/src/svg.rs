@@ -99,8 +99,11 @@ fn placed_path(text: &str) -> Result<(&str, Affine), SchemeError> {
     if !t.starts_with('<') {
         return Ok((t, IDENTITY));
     }
-    // The transforms of the elements open at this point, outermost first.
-    let mut open: Vec<Affine> = Vec::new();
+    // The elements open at this point, outermost first: their transforms, and whether they
+    // are drawn (what is inside `<defs>` or a `<symbol>`, `<clipPath>`, `<mask>`, `<pattern>`
+    // or `<marker>` is not drawn where it stands).
+    let mut open: Vec<(Affine, bool)> = Vec::new();
+    const UNDRAWN: [&str; 6] = ["defs", "symbol", "clipPath", "mask", "pattern", "marker"];
     let mut rest = t;
     while let Some(at) = rest.find('<') {
         let tag = &rest[at + 1..];
@@ -128,17 +131,22 @@ fn placed_path(text: &str) -> Result<(&str, Affine), SchemeError> {
             .find(|c: char| c.is_whitespace() || c == '/')
             .unwrap_or(body.len());
         let (name, attrs) = body.split_at(name_end);
-        if name == "path"
+        // `svg:path` as `path` (files that write the SVG namespace with a prefix).
+        let local = name.rsplit_once(':').map_or(name, |(_, l)| l);
+        let drawn = open.last().is_none_or(|&(_, d)| d) && !UNDRAWN.contains(&local);
+        if local == "path"
+            && drawn
             && let Some(d) = attribute(attrs, "d")
         {
             let placed = open
                 .iter()
-                .chain(std::iter::once(&transform_of(attrs)?))
-                .fold(IDENTITY, |m, &inner| compose(m, inner));
+                .map(|&(m, _)| m)
+                .chain(std::iter::once(transform_of(attrs)?))
+                .fold(IDENTITY, compose);
             return Ok((d, placed));
         }
         if !body.ends_with('/') {
-            open.push(transform_of(attrs)?);
+            open.push((transform_of(attrs)?, drawn));
         }
     }
     Err(invalid(
@@ -465,6 +473,11 @@ mod tests {
             );
         }
         assert_eq!(p.len(), 3);
+        // A path in <defs> is not drawn there: the first drawn path is read; a prefixed
+        // namespace reads as the plain one.
+        let svg = r#"<svg:svg xmlns:svg="http://www.w3.org/2000/svg"><svg:defs>
+  <svg:path id="p" d="M 50 50 L 60 60"/></svg:defs><svg:path d="M 1 2 L 3 4"/></svg:svg>"#;
+        assert_eq!(points(svg).0, vec![[1.0, 2.0], [3.0, 4.0]]);
         let e = parse_path(r#"<svg><path transform="twist(3)" d="M 0 0 L 1 1"/></svg>"#)
             .expect_err("bad transform")
             .to_string();

@@ -115,10 +115,11 @@ pub fn coordinate_fields<const N: usize>(
     draft.point = Some(point);
     let mut entered = None;
     if commit {
+        // A number past `f64` (1e400) reads as infinite: out of range, not "not a number".
         let parsed: Vec<Option<f64>> = draft
             .text
             .iter()
-            .map(|t| t.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
+            .map(|t| t.trim().parse::<f64>().ok().filter(|v| !v.is_nan()))
             .collect();
         // Each field that is refused is named, with what it holds.
         let named = |pick: &dyn Fn(Option<f64>) -> bool| -> Vec<String> {

@@ -423,6 +423,12 @@ fn a_clicked_cage_vertex_takes_typed_coordinates() {
         h.query_by_label_contains("x: 'two' is not a number")
             .is_some()
     );
+    // Past f64's range: out of range, not "not a number".
+    type_and_enter(&mut h, "x", "1e400");
+    assert!(
+        h.query_by_label_contains("x: '1e400': coordinates must be finite numbers within")
+            .is_some()
+    );
     h.state_mut().undo();
     h.run();
     assert_eq!(
@@ -436,6 +442,44 @@ fn a_clicked_cage_vertex_takes_typed_coordinates() {
         rect.left_top() + Vec2::new(12.0, rect.height() - 60.0),
     );
     assert!(h.query_by_role_and_label(Role::TextInput, "z").is_none());
+}
+
+/// A coordinate typed for a cage vertex and left by clicking "use the net instead" goes to
+/// that cage vertex, before the net replaces the cage: the net's vertex of the same number is
+/// untouched.
+#[test]
+fn a_typed_coordinate_left_for_another_control_stays_with_its_vertex() {
+    let mut h = harness_with(StudioOptions {
+        preset: Some("cube".to_owned()),
+        ..StudioOptions::default()
+    });
+    h.run();
+    let net_before = h.state().document().surfaces.net.points.clone();
+    let (index, at) = visible_vertex(&h);
+    click_at(&mut h, at);
+    h.get_by_role_and_label(Role::TextInput, "x").focus();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.get_by_role_and_label(Role::TextInput, "x")
+        .type_text("0.75");
+    h.run();
+    h.get_by_label_contains("net instead").click();
+    h.run();
+    h.run();
+    let doc = h.state().document().clone();
+    assert!(doc.surfaces.mesh.is_none(), "the net is the control");
+    assert_eq!(doc.surfaces.net.points, net_before, "the net is untouched");
+    // Undoing the switch brings the cage back with the typed x on its vertex.
+    h.state_mut().undo();
+    h.run();
+    let cage = h
+        .state()
+        .document()
+        .surfaces
+        .mesh
+        .clone()
+        .expect("the cage");
+    assert_eq!(cage.vertices[index][0], 0.75);
 }
 
 /// A cage far from the origin (a georeferenced scan at x = y = 10⁶) moves by the drag's own

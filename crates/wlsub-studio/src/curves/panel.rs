@@ -585,9 +585,9 @@ fn noise_ui(
     changed |= r.changed();
     let r = labelled(ui, "seed", |ui| {
         ui.add(
-            egui::DragValue::new(&mut n.seed)
-                .speed(0.1)
-                .update_while_editing(false),
+            typed
+                .field("the seed", &mut n.seed, 0..=u64::MAX)
+                .speed(0.1),
         )
     });
     track_gesture(&r, actions);

@@ -440,9 +440,19 @@ impl Document {
                     }
                 }
             }
-            Command::SetSurfacePoint { index, position } => {
+            Command::SetSurfacePoint {
+                index,
+                position,
+                mesh,
+            } => {
                 if !position.iter().all(|&c| coordinate_ok(c)) {
                     return Err(CommandError::Refused(coordinate_message()));
+                }
+                if mesh != self.surfaces.mesh.is_some() {
+                    return Err(CommandError::Refused(format!(
+                        "vertex {index} was the {}'s, which is no longer the control",
+                        if mesh { "mesh" } else { "net" }
+                    )));
                 }
                 let points = match self.surfaces.mesh.as_mut() {
                     Some(mesh) => &mut mesh.vertices,
@@ -654,6 +664,9 @@ pub enum Command {
         index: usize,
         /// Where it goes.
         position: [f64; 3],
+        /// Whether it is a vertex of the mesh (else of the net): refused if the control is no
+        /// longer what it was typed for.
+        mesh: bool,
     },
     /// Replaces a surface scheme (parameters, levels, colour, visibility); refused with the
     /// reason if the parameters make no scheme.

@@ -44,7 +44,11 @@ impl SurfacePanelState {
         let index = self.vertex?;
         let p = *doc.surfaces.control_points().get(index)?;
         let position = self.coordinates.pending(vertex_key(doc, index), p)?;
-        Some(Command::SetSurfacePoint { index, position })
+        Some(Command::SetSurfacePoint {
+            index,
+            position,
+            mesh: doc.surfaces.mesh.is_some(),
+        })
     }
 
     /// The rename the name field holds when it is not entered yet (it still has the focus).
@@ -103,7 +107,11 @@ fn vertex_coordinates_ui(
         p,
         &mut state.coordinates,
     ) {
-        actions.push(Action::Apply(Command::SetSurfacePoint { index, position }));
+        actions.push(Action::Apply(Command::SetSurfacePoint {
+            index,
+            position,
+            mesh: sd.mesh.is_some(),
+        }));
     }
 }
 
@@ -130,6 +138,9 @@ pub fn surface_panel_ui(
                     crate::widgets::count(mesh.vertices.len(), "vertex", "vertices"),
                     crate::widgets::count(mesh.faces.len(), "face", "faces")
                 ));
+                // Above the buttons that replace the control: a field left by clicking one
+                // enters its number into the vertex it was typed for, before the replacement.
+                vertex_coordinates_ui(ui, doc, state, actions);
                 if ui
                     .button(format!("use the {}x{} net instead", net.rows, net.cols))
                     .on_hover_text(
@@ -143,8 +154,8 @@ pub fn surface_panel_ui(
                 }
             } else {
                 ui.label(format!("{} — {}×{} vertices", net.name, net.rows, net.cols));
+                vertex_coordinates_ui(ui, doc, state, actions);
             }
-            vertex_coordinates_ui(ui, doc, state, actions);
             ui.horizontal_wrapped(|ui| {
                 ui.label("mesh:");
                 for (recipe, label) in MeshRecipe::MENU {
