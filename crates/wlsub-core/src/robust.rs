@@ -126,9 +126,22 @@ fn residual_weight(mode: Robust, e: f64, s: f64) -> f64 {
 pub struct RobustStats {
     windows: AtomicU64,
     fallbacks: AtomicU64,
+    cancelled: std::sync::atomic::AtomicBool,
 }
 
 impl RobustStats {
+    /// Tells the refinements running with these stats (with their scheme) that their result is
+    /// no longer wanted: their remaining windows take the plain rules (a caller interrupted,
+    /// whose work would otherwise run on for minutes). For good: the scheme is the call's own.
+    pub fn cancel(&self) {
+        self.cancelled.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether [`RobustStats::cancel`] was called.
+    pub fn cancelled(&self) -> bool {
+        self.cancelled.load(Ordering::Relaxed)
+    }
+
     /// Counts one window's fit.
     pub fn record(&self, fell_back: bool) {
         self.windows.fetch_add(1, Ordering::Relaxed);

@@ -18,11 +18,13 @@ use wlsub_core::exact::Rational;
 /// Runs `work` on a thread of its own while this one waits for it without the GIL, looking
 /// for Ctrl-C (Python's signal handlers) ten times a second: a `KeyboardInterrupt` ends the
 /// call at once, in a notebook as in a script, where a call into the core would otherwise hold
-/// it for as long as it runs (a robust ℓ1 refinement, minutes). The interrupted work is left
-/// to end on its own thread, and what it makes is dropped.
+/// it for as long as it runs (a robust ℓ1 refinement, minutes). `on_interrupt` tells the work
+/// to wind up (a robust curve refinement finishes on its plain rules), which then ends on its
+/// own thread, and what it makes is dropped.
 pub fn interruptible<T: Send + 'static>(
     py: Python<'_>,
     work: impl FnOnce() -> T + Send + 'static,
+    on_interrupt: impl FnOnce(),
 ) -> PyResult<T> {
     use std::sync::{Arc, Condvar, Mutex};
     // The result (or `None` while the work runs, `Some(None)` if it ended without one).
@@ -64,7 +66,12 @@ pub fn interruptible<T: Send + 'static>(
                     "the refinement ended without a result",
                 ));
             }
-            None => py.check_signals()?,
+            None => {
+                if let Err(e) = py.check_signals() {
+                    on_interrupt();
+                    return Err(e);
+                }
+            }
         }
     }
 }

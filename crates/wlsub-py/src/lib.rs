@@ -79,20 +79,29 @@ fn refine<'py>(
     // The points go to the work's thread (which an interrupt leaves running).
     let flat = flat.to_vec();
     drop(view);
+    // A scheme of the call's own (its rules are computed again, a few small fits a level), so
+    // that an interrupt winds up this refinement and no other of the same `Scheme`.
+    let scheme =
+        std::sync::Arc::new(wlsub_core::Scheme::new(scheme.params().clone()).map_err(value_error)?);
     let work = scheme.clone();
-    let refined = convert::interruptible(py, move || -> Result<Vec<f64>, SchemeError> {
-        Ok(if dim == 2 {
-            let input = flat.as_chunks::<2>().0;
-            let refined = refine_curve(&work, input, &opts)?;
-            check_finite_refinement(&refined, input)?;
-            refined.into_flattened()
-        } else {
-            let input = flat.as_chunks::<3>().0;
-            let refined = refine_curve(&work, input, &opts)?;
-            check_finite_refinement(&refined, input)?;
-            refined.into_flattened()
-        })
-    })?
+    let stats = scheme.robust_stats();
+    let refined = convert::interruptible(
+        py,
+        move || -> Result<Vec<f64>, SchemeError> {
+            Ok(if dim == 2 {
+                let input = flat.as_chunks::<2>().0;
+                let refined = refine_curve(&work, input, &opts)?;
+                check_finite_refinement(&refined, input)?;
+                refined.into_flattened()
+            } else {
+                let input = flat.as_chunks::<3>().0;
+                let refined = refine_curve(&work, input, &opts)?;
+                check_finite_refinement(&refined, input)?;
+                refined.into_flattened()
+            })
+        },
+        || stats.cancel(),
+    )?
     .map_err(value_error)?;
     let scheme = &*scheme;
     // What the command line prints as `warning: …`: the rules' own, and the robust fallbacks.

@@ -356,8 +356,9 @@ pub fn refine_mesh<'py>(
         .with_levels(whole("levels", levels)?)
         .with_start_level(whole("start_level", start_level)?)
         .with_max_points(whole("max_points", max_points)?);
-    let (fine, reduced, robust) =
-        crate::convert::interruptible(py, move || -> Result<_, SchemeError> {
+    let (fine, reduced, robust) = crate::convert::interruptible(
+        py,
+        move || -> Result<_, SchemeError> {
             let mesh = PolyMesh::from_flat(vertices, starts, corners)?;
             let fine = core_refine_mesh(&scheme, &mesh, &opts)?;
             check_finite_refinement(&fine)?;
@@ -374,8 +375,10 @@ pub fn refine_mesh<'py>(
                 warnings,
                 wlsub_core::robust::fallback_warning(windows, fallbacks),
             ))
-        })?
-        .map_err(value_error)?;
+        },
+        || {},
+    )?
+    .map_err(value_error)?;
     for w in reduced.into_iter().flatten() {
         warn(py, &w)?;
     }

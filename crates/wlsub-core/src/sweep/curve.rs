@@ -425,6 +425,10 @@ impl CurvePlan {
         let Some(p) = &rp.problems[c] else {
             return Ok(wrapped_dot(win, 0, self.rule(c)));
         };
+        // A refinement its caller gave up on (Ctrl-C in Python) runs out on the plain rules.
+        if rp.stats.cancelled() {
+            return Ok(wrapped_dot(win, 0, self.rule(c)));
+        }
         let r = robust::robust_value(rp.mode, &p.design, &p.kernel, &p.eval, self.rule(c), win);
         rp.stats.record(r.fell_back);
         Ok(r.value)
