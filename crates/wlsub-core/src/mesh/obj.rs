@@ -77,23 +77,17 @@ fn joined_continuations(text: &[u8]) -> Option<Vec<u8>> {
 }
 
 /// `text` with each `fo` statement (the OBJ format's old name of `f`) written as `f`, line for
-/// line.
-fn old_face_keywords(text: &[u8]) -> Vec<u8> {
-    let mut out = Vec::with_capacity(text.len());
-    for (i, line) in text.split(|&b| b == b'\n').enumerate() {
-        if i > 0 {
-            out.push(b'\n');
-        }
+/// line, or `None` if it has none.
+fn old_face_keywords(text: &[u8]) -> Option<Vec<u8>> {
+    rewrite_lines(text, |line| {
         let lead = line.len() - line.trim_ascii_start().len();
-        if line[lead..].starts_with(b"fo ") {
-            out.extend_from_slice(&line[..lead]);
+        line[lead..].starts_with(b"fo ").then(|| {
+            let mut out = line[..lead].to_vec();
             out.extend_from_slice(b"f ");
             out.extend_from_slice(&line[lead + 3..]);
-        } else {
-            out.extend_from_slice(line);
-        }
-    }
-    out
+            out
+        })
+    })
 }
 
 /// `text` with every line cut at its first `#` (whole comment lines become empty).
@@ -460,11 +454,8 @@ pub fn read_obj_within<R: Read>(reader: R, max_abs: f64) -> Result<PolyMesh, Mes
         }));
     }
     // `fo` is the format's old name of `f`.
-    if bytes
-        .split(|&b| b == b'\n')
-        .any(|l| l.trim_ascii_start().starts_with(b"fo "))
-    {
-        bytes = old_face_keywords(&bytes);
+    if let Some(renamed) = old_face_keywords(&bytes) {
+        bytes = renamed;
     }
     // Bytes that are not UTF-8 (a comment in Latin-1) stop `tobj` with "read error"; as
     // replacement characters they are harmless in a comment and a fault with its line in a
