@@ -17,7 +17,8 @@ use wlsub_studio::files::{self, ExportTarget};
 use wlsub_studio::{StudioApp, StudioOptions};
 
 use common::{
-    click_at, click_button, drag, harness, harness_with, temp_dir, type_and_enter, type_file_name,
+    click_at, click_button, drag, harness, harness_with, settle, temp_dir, type_and_enter,
+    type_file_name,
 };
 
 /// A square pyramid: a quad base and four triangles (5 vertices, 16 face corners).
@@ -528,6 +529,100 @@ fn a_dragged_vertex_far_from_the_origin_keeps_its_digits() {
     }
     // Not a multiple of 1/16, as a move made of `f32` points at 10⁶ is.
     assert!(far.iter().any(|d| (d * 16.0).fract() != 0.0), "{far:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A cage far from the origin (a scan in map coordinates, at 10⁸) is drawn as the same cage
+/// about the origin: the views draw offsets from the cage, so the refined surface keeps its
+/// shape (in `f32` at 10⁸ the points are 8 apart and the unit cube drew nothing), its control
+/// vertices land where they do for the cage at the origin, and the picture is the same.
+#[test]
+fn a_cage_far_from_the_origin_is_drawn_as_it_is_about_the_origin() {
+    let dir = temp_dir("mesh-far-drawn");
+    let drawn = |offset: f64| {
+        let mut project = wlsub_studio::load_preset("cube").expect("preset");
+        if let Some(mesh) = &mut project.document.surfaces.mesh {
+            for v in &mut mesh.vertices {
+                v[0] += offset;
+                v[1] -= offset;
+            }
+        }
+        project.view.camera_3d = None;
+        let saved = dir.join(format!("cube-{offset}.json"));
+        files::save_project(&saved, &project).expect("save");
+        let mut h = Harness::builder()
+            .with_size(Vec2::new(1100.0, 700.0))
+            .with_theme(egui::Theme::Light)
+            .with_max_steps(40)
+            .wgpu()
+            .build_eframe(move |cc| {
+                StudioApp::with_config(
+                    cc,
+                    StudioOptions {
+                        project: Some(saved.clone()),
+                        ..StudioOptions::default()
+                    },
+                    common::config(),
+                )
+                .expect("app")
+            });
+        h.get_by_label("Fit to view").click();
+        settle(&mut h);
+        let n = h.state().document().surfaces.control_points().len();
+        let shown: Vec<Pos2> = (0..n)
+            .map(|i| h.state().net_vertex_to_screen(0, i).expect("on screen"))
+            .collect();
+        let surface = h
+            .state()
+            .surface_cache()
+            .result(0)
+            .expect("refined")
+            .gpu_positions()
+            .to_vec();
+        let origin = h.state().surface_cache().origin();
+        let rect = h.state().view3d_rect(0).expect("view");
+        let image = h.render().expect("render");
+        let ppp = h.ctx.pixels_per_point();
+        let pixels: Vec<[u8; 4]> = ((rect.min.y * ppp) as u32..(rect.max.y * ppp) as u32)
+            .flat_map(|y| {
+                ((rect.min.x * ppp) as u32..(rect.max.x * ppp) as u32).map(move |x| (x, y))
+            })
+            .map(|(x, y)| image.get_pixel(x, y).0)
+            .collect();
+        (shown, surface, origin, pixels)
+    };
+    let (near, near_surface, near_origin, near_pixels) = drawn(0.0);
+    let (far, far_surface, far_origin, far_pixels) = drawn(1e8);
+    // The preset about the origin is drawn as it always was.
+    assert_eq!(near_origin, [0.0; 3]);
+    assert_eq!(far_origin, [1e8, -1e8, 0.0]);
+    for (a, b) in near.iter().zip(&far) {
+        assert!(a.distance(*b) < 0.5, "{a:?} against {b:?}");
+    }
+    assert_eq!(near_surface.len(), far_surface.len());
+    for (a, b) in near_surface.iter().zip(&far_surface) {
+        for d in 0..3 {
+            assert!((a[d] - b[d]).abs() < 1e-5, "{a:?} against {b:?}");
+        }
+    }
+    // The same picture, pixel for pixel but for rounding at the edges.
+    assert_eq!(near_pixels.len(), far_pixels.len());
+    let differ = near_pixels
+        .iter()
+        .zip(&far_pixels)
+        .filter(|(a, b)| (0..3).any(|k| a[k].abs_diff(b[k]) > 24))
+        .count();
+    let background = near_pixels.iter().filter(|p| **p == near_pixels[0]).count();
+    assert!(
+        background < near_pixels.len() * 9 / 10,
+        "the cube covers little of the view: {background} of {}",
+        near_pixels.len()
+    );
+    assert!(
+        differ < near_pixels.len() / 200,
+        "{differ} of {} pixels differ",
+        near_pixels.len()
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -60,6 +60,8 @@ pub struct SurfaceResult {
     pub folded: Option<String>,
     /// A drag moved the refined mesh since its folded faces were counted.
     folds_stale: bool,
+    /// What the drawn positions are offsets from (see [`display_origin`]).
+    pub(crate) origin: [f64; 3],
 }
 
 /// The most grid lines a wireframe draws in each direction; finer grids show every k-th line
@@ -106,14 +108,62 @@ pub(crate) fn grid_segments(
     segs
 }
 
+/// Directions (normals) as drawn: `f32`.
 pub(crate) fn to_f32(v: &[[f64; 3]]) -> Arc<Vec<[f32; 3]>> {
     Arc::new(v.iter().map(|p| p.map(|c| c as f32)).collect())
 }
 
+/// Positions as drawn: `f32` offsets from the views' `origin` (see [`display_origin`]).
+pub(crate) fn to_display(v: &[[f64; 3]], origin: [f64; 3]) -> Arc<Vec<[f32; 3]>> {
+    Arc::new(v.iter().map(|&p| displayed(p, origin)).collect())
+}
+
+/// Position `p` as drawn: its offset from `origin`, in `f32`.
+#[inline]
+pub(crate) fn displayed(p: [f64; 3], origin: [f64; 3]) -> [f32; 3] {
+    [
+        (p[0] - origin[0]) as f32,
+        (p[1] - origin[1]) as f32,
+        (p[2] - origin[2]) as f32,
+    ]
+}
+
+/// How many of its own extents a control may lie from the views' origin before the origin
+/// moves to it: `f32` offsets of up to this many extents keep 2⁻¹⁸ of the extent, far below a
+/// pixel.
+pub const ORIGIN_REACH: f64 = 64.0;
+
+/// The point the views measure their `f32` coordinates from, for control `points`: `current`
+/// while the points' box lies within [`ORIGIN_REACH`] of its extents of it (so the origin of a
+/// control about `0` stays `0`, and a drag does not move it), else the box's centre. A cage at
+/// 10⁶ (a georeferenced scan) is drawn in offsets from its centre, with the digits a cage at
+/// `0` has: `f32` coordinates of 10⁶ itself are 1/16 apart.
+pub fn display_origin(current: [f64; 3], points: &[[f64; 3]]) -> [f64; 3] {
+    let (mut min, mut max) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for p in points.iter().filter(|p| p.iter().all(|c| c.is_finite())) {
+        for d in 0..3 {
+            min[d] = min[d].min(p[d]);
+            max[d] = max[d].max(p[d]);
+        }
+    }
+    if min[0] > max[0] {
+        return current;
+    }
+    let centre: [f64; 3] = std::array::from_fn(|d| min[d] + 0.5 * (max[d] - min[d]));
+    let extent = (0..3).map(|d| max[d] - min[d]).fold(0.0f64, f64::max);
+    let far = (0..3).any(|d| {
+        let off = (centre[d] - current[d]).abs();
+        // A single point (no extent) is far when `f32` would lose its digits' last part.
+        off > ORIGIN_REACH * extent && off > 1e-7 * centre[d].abs().max(current[d].abs())
+    });
+    if far { centre } else { current }
+}
+
 impl SurfaceResult {
-    fn from_refinement(refinement: SurfaceRefinement) -> Self {
+    fn from_refinement(refinement: SurfaceRefinement, origin: [f64; 3]) -> Self {
         let mut result = SurfaceResult {
             refinement: Some(refinement),
+            origin,
             ..SurfaceResult::default()
         };
         result.rebuild_buffers();
@@ -152,7 +202,7 @@ impl SurfaceResult {
             normals: Vec::new(),
             reversed: false,
         };
-        let positions = to_f32(&f.points);
+        let positions = to_display(&f.points, self.origin);
         let normals = to_f32(drawn.normals());
         let triangles = Arc::new(mesh.triangles().into_iter().flatten().collect());
         let wire = Arc::new(grid_segments(
@@ -256,9 +306,15 @@ impl SurfaceResult {
             return true;
         }
         let positions = Arc::make_mut(&mut self.positions);
-        copy_rect(&f.points, positions, f.cols, change.finest());
+        copy_rect(&f.points, positions, f.cols, change.finest(), self.origin);
         let normals = Arc::make_mut(&mut self.normals);
-        copy_rect(refinement.normals(), normals, f.cols, &change.normals);
+        copy_rect(
+            refinement.normals(),
+            normals,
+            f.cols,
+            &change.normals,
+            [0.0; 3],
+        );
         let mut dirty: Option<std::ops::Range<usize>> = None;
         for range in change
             .finest()
@@ -311,14 +367,21 @@ fn preview_levels(levels: &[wlsub_core::surface::Net], budget: usize) -> Option<
         .find(|&k| levels[k].rows * levels[k].cols <= budget)
 }
 
-/// Converts the points of `span` of a grid `cols` wide from `src` into `dst`.
-fn copy_rect(src: &[[f64; 3]], dst: &mut [[f32; 3]], cols: usize, span: &GridSpan) {
+/// Converts the points of `span` of a grid `cols` wide from `src` into `dst`, as offsets from
+/// `origin`.
+fn copy_rect(
+    src: &[[f64; 3]],
+    dst: &mut [[f32; 3]],
+    cols: usize,
+    span: &GridSpan,
+    origin: [f64; 3],
+) {
     for r in span.rows.indices() {
         for c in span.cols.ranges() {
             let (a, b) = (r * cols + c.start, r * cols + c.end);
             if let (Some(s), Some(d)) = (src.get(a..b), dst.get_mut(a..b)) {
-                for (d, s) in d.iter_mut().zip(s) {
-                    *d = s.map(|x| x as f32);
+                for (d, &s) in d.iter_mut().zip(s) {
+                    *d = displayed(s, origin);
                 }
             }
         }
@@ -528,6 +591,8 @@ pub(crate) struct NetBuffers {
     pub(crate) positions: Arc<Vec<[f32; 3]>>,
     pub(crate) segments: Arc<Vec<[u32; 2]>>,
     pub(crate) revision: u64,
+    /// What the positions are offsets from.
+    origin: [f64; 3],
     normals: Vec<[f64; 3]>,
     /// The cage as a core mesh (its connectivity), for moves of one vertex.
     core: Option<wlsub_core::mesh::PolyMesh>,
@@ -536,17 +601,18 @@ pub(crate) struct NetBuffers {
 }
 
 impl NetBuffers {
-    /// The buffers of `net`, or of `cage` when there is one.
-    fn new(net: &ControlNet, cage: Option<&MeshCage>) -> Self {
+    /// The buffers of `net`, or of `cage` when there is one, drawn as offsets from `origin`.
+    fn new(net: &ControlNet, cage: Option<&MeshCage>, origin: [f64; 3]) -> Self {
         match cage {
             Some(cage) => {
                 let core = cage.to_core().ok();
                 NetBuffers {
                     net: net.clone(),
                     cage: Some(cage.clone()),
-                    positions: to_f32(&cage.vertices),
+                    positions: to_display(&cage.vertices, origin),
                     segments: Arc::new(cage.edges()),
                     revision: next_revision(),
+                    origin,
                     normals: core
                         .as_ref()
                         .map(wlsub_core::mesh::obj::vertex_normals)
@@ -558,9 +624,10 @@ impl NetBuffers {
             None => NetBuffers {
                 net: net.clone(),
                 cage: None,
-                positions: to_f32(&net.points),
+                positions: to_display(&net.points, origin),
                 segments: Arc::new(grid_segments(net.rows, net.cols, net.wrap_u, net.wrap_v, 1)),
                 revision: next_revision(),
+                origin,
                 normals: grid_normals(net.rows, net.cols, &net.points, net.wrap_u, net.wrap_v),
                 core: None,
                 local_normals: Default::default(),
@@ -590,7 +657,7 @@ impl NetBuffers {
         if core.set_vertex(v, p).is_err() {
             return false;
         }
-        *slot = p.map(|x| x as f32);
+        *slot = displayed(p, self.origin);
         self.local_normals
             .update(core, &mut self.normals, &[v as u32]);
         if let Some(q) = self.cage.as_mut().and_then(|c| c.vertices.get_mut(v)) {
@@ -621,6 +688,7 @@ pub struct SurfaceCache {
     last_update: Duration,
     local_updates: u64,
     view_area_px: f64,
+    origin: [f64; 3],
 }
 
 impl Default for SurfaceCache {
@@ -633,6 +701,7 @@ impl Default for SurfaceCache {
             last_update: Duration::ZERO,
             local_updates: 0,
             view_area_px: 1600.0 * 900.0,
+            origin: [0.0; 3],
         }
     }
 }
@@ -657,13 +726,38 @@ impl SurfaceCache {
         (self.view_area_px / DRAG_PIXELS_PER_POINT) as usize
     }
 
+    /// What the drawn positions are offsets from: the views' cameras live in these
+    /// coordinates (see [`display_origin`]).
+    pub fn origin(&self) -> [f64; 3] {
+        self.origin
+    }
+
+    /// Moves the origin of the drawn positions as [`display_origin`] says for the document's
+    /// control, drawing every buffer again from its refinement if it moved (nothing is
+    /// refined again); returns whether it did.
+    pub fn follow_origin(&mut self, doc: &Document) -> bool {
+        let origin = display_origin(self.origin, doc.surfaces.control_points());
+        if origin == self.origin {
+            return false;
+        }
+        self.origin = origin;
+        if let Some(n) = &self.net {
+            self.net = Some(NetBuffers::new(&n.net, n.cage.as_ref(), origin));
+        }
+        for cell in &mut self.cells {
+            cell.result.origin = origin;
+            cell.result.redraw();
+        }
+        true
+    }
+
     /// Brings the cache up to date; returns whether anything was recomputed. `live` (during a
     /// drag) previews surfaces finer than [`SurfaceCache::drag_budget`] at a coarser level;
     /// the first update after the drag brings the full refinement up to date.
     pub fn update(&mut self, doc: &Document, live: bool) -> bool {
         let sd = &doc.surfaces;
         let start = Instant::now();
-        let mut changed = false;
+        let mut changed = self.follow_origin(doc);
         let current = self
             .net
             .as_ref()
@@ -674,7 +768,7 @@ impl SurfaceCache {
                 .as_mut()
                 .is_some_and(|n| n.follow_cage_move(&sd.net, sd.mesh.as_ref()));
             if !moved {
-                self.net = Some(NetBuffers::new(&sd.net, sd.mesh.as_ref()));
+                self.net = Some(NetBuffers::new(&sd.net, sd.mesh.as_ref(), self.origin));
             }
             changed = true;
         }
@@ -773,7 +867,7 @@ impl SurfaceCache {
             let result = self.refine(&sd.net, s);
             let cell = &mut self.cells[i];
             match result {
-                Ok(r) => cell.result = SurfaceResult::from_refinement(r),
+                Ok(r) => cell.result = SurfaceResult::from_refinement(r, self.origin),
                 Err(e) => {
                     let same_net = cell.key.as_ref().is_some_and(|k| k.net == sd.net);
                     cell.result.fail(e, same_net);
@@ -825,7 +919,7 @@ impl SurfaceCache {
         let cell = &mut self.cells[i];
         match result {
             Ok((r, warning)) => {
-                cell.result = SurfaceResult::from_mesh(r);
+                cell.result = SurfaceResult::from_mesh(r, self.origin);
                 cell.result.warning = warning;
             }
             Err(e) => {

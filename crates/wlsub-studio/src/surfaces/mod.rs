@@ -36,6 +36,8 @@ pub struct SurfacesWorkspace {
     pending_net_csv: Option<(Vec<[f64; 3]>, usize)>,
     /// Draw the pictures only (no hover marks or hint lines), for a PNG export.
     pub picture: bool,
+    /// The origin the cameras' coordinates are offsets from: the cache's, as last followed.
+    camera_origin: [f64; 3],
 }
 
 impl Default for SurfacesWorkspace {
@@ -49,6 +51,7 @@ impl Default for SurfacesWorkspace {
             rect: None,
             pending_net_csv: None,
             picture: false,
+            camera_origin: [0.0; 3],
         }
     }
 }
@@ -68,8 +71,11 @@ impl SurfacesWorkspace {
         self.pending_net_csv = None;
         match camera {
             Some(c) => {
+                let o = self.camera_origin;
                 self.cameras = vec![OrbitCamera {
-                    target: Vec3::from_array(c.target),
+                    target: Vec3::from_array(std::array::from_fn(|d| {
+                        (f64::from(c.target[d]) - o[d]) as f32
+                    })),
                     distance: c.distance,
                     yaw: c.yaw,
                     pitch: c.pitch,
@@ -83,8 +89,9 @@ impl SurfacesWorkspace {
 
     /// The first view's camera, as saved with a project.
     pub fn saved_camera(&self) -> Option<SavedOrbit> {
+        let o = self.camera_origin;
         self.cameras.first().map(|c| SavedOrbit {
-            target: c.target.to_array(),
+            target: std::array::from_fn(|d| (f64::from(c.target[d]) + o[d]) as f32),
             distance: c.distance,
             yaw: c.yaw,
             pitch: c.pitch,
@@ -102,7 +109,7 @@ impl SurfacesWorkspace {
         let linked = document.surfaces.view.link_cameras;
         let cam = self.cameras.get(if linked { 0 } else { view })?;
         let s = cam.project(
-            Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32),
+            Vec3::from_array(cache::displayed(p, self.camera_origin)),
             [rect.width(), rect.height()],
         )?;
         Some(egui::Pos2::new(rect.min.x + s.x, rect.min.y + s.y))
@@ -120,10 +127,25 @@ impl SurfacesWorkspace {
         self.views.get(view)?.rect
     }
 
+    /// Moves the cache's origin to the document's control if it went far from it, and the
+    /// cameras with it (they look at the same points of the world).
+    fn follow_origin(&mut self, document: &Document) {
+        self.cache.follow_origin(document);
+        let (old, new) = (self.camera_origin, self.cache.origin());
+        if old != new {
+            let shift = Vec3::from_array(std::array::from_fn(|d| (old[d] - new[d]) as f32));
+            for c in &mut self.cameras {
+                c.target += shift;
+            }
+            self.camera_origin = new;
+        }
+    }
+
     /// The box the views frame: the control vertices and the refined surfaces shown (a
     /// surface can reach past its control mesh).
     fn framed_bounds(&self, document: &Document) -> (Vec3, Vec3) {
-        let (mut min, mut max) = view::point_bounds(document.surfaces.control_points());
+        let (mut min, mut max) =
+            view::point_bounds(document.surfaces.control_points(), self.cache.origin());
         for (i, s) in document.surfaces.schemes.iter().enumerate() {
             let Some(r) = self.cache.result(i).filter(|_| s.visible) else {
                 continue;
@@ -154,6 +176,7 @@ impl SurfacesWorkspace {
         let rect = ui.available_rect_before_wrap();
         ui.allocate_rect(rect, egui::Sense::hover());
         self.rect = Some(rect);
+        self.follow_origin(document);
         let mut shown: Vec<Option<usize>> = document
             .surfaces
             .schemes

@@ -175,12 +175,11 @@ impl Occluder {
         }
     }
 
-    /// The occluder of a polygon mesh (its faces fanned into triangles).
-    pub fn from_mesh(mesh: &wlsub_core::mesh::PolyMesh) -> Self {
-        let at = |i: u32| {
-            let p = mesh.vertices()[i as usize];
-            Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32)
-        };
+    /// The occluder of a polygon mesh (its faces fanned into triangles), in offsets from
+    /// `origin` (as the views draw it).
+    pub fn from_mesh(mesh: &wlsub_core::mesh::PolyMesh, origin: [f64; 3]) -> Self {
+        let at =
+            |i: u32| Vec3::from_array(super::cache::displayed(mesh.vertices()[i as usize], origin));
         let triangles: Vec<[Vec3; 3]> = mesh
             .triangles()
             .into_iter()
@@ -304,7 +303,7 @@ mod tests {
         assert!(!o.hides(eye, Vec3::new(1.0, 0.0, 0.0)));
         // A refined cube (as a mesh) hides what is behind it too.
         let cube = wlsub_core::mesh::shapes::cube();
-        let m = Occluder::from_mesh(&cube);
+        let m = Occluder::from_mesh(&cube, [0.0; 3]);
         assert_eq!(m.triangles.len(), 12);
         assert!(m.hides(eye, Vec3::new(-1.5, 0.0, 0.0)));
         assert!(!m.hides(eye, Vec3::new(1.5, 0.0, 0.0)));

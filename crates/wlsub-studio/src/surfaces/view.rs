@@ -11,7 +11,7 @@ use wlsub_render::{LineLayer3d, MeshLayer, OrbitCamera, PointLayer3d, SurfaceSce
 
 use crate::action::Action;
 use crate::buffers::{ChangeLog, next_revision};
-use crate::document::{ControlNet, Document};
+use crate::document::Document;
 use crate::gpu::SurfaceCallback;
 use crate::surfaces::cache::{SurfaceCache, SurfaceResult};
 use crate::surfaces::occlusion::Occluder;
@@ -86,7 +86,8 @@ impl View3dState {
             let mesh = surface.and_then(|r| r.mesh_surface());
             match surface.zip(surface.and_then(|r| r.drawn_levels()?.last())) {
                 _ if mesh.is_some() => mesh.map_or_else(Vec::new, |m| {
-                    Occluder::from_mesh(m.occluder_level()).hidden(camera.eye(), &net.positions)
+                    Occluder::from_mesh(m.occluder_level(), cache.origin())
+                        .hidden(camera.eye(), &net.positions)
                 }),
                 Some((r, finest)) => Occluder::new(
                     finest.rows,
@@ -124,22 +125,23 @@ pub(crate) fn marker_radius(area: f32, visible: usize) -> f32 {
     (0.3 * spacing).clamp(1.5, 4.0)
 }
 
-fn vec3(p: [f64; 3]) -> Vec3 {
-    Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32)
+/// Point `p` where the views draw it: its offset from `origin` (the cache's).
+fn vec3(p: [f64; 3], origin: [f64; 3]) -> Vec3 {
+    Vec3::from_array(super::cache::displayed(p, origin))
 }
 
-/// The bounding box of the net.
-pub fn net_bounds(net: &ControlNet) -> (Vec3, Vec3) {
-    point_bounds(&net.points)
+/// Direction `n` in the views' `f32`.
+fn vec3_dir(n: [f64; 3]) -> Vec3 {
+    Vec3::new(n[0] as f32, n[1] as f32, n[2] as f32)
 }
 
-/// The bounding box of control vertices.
-pub fn point_bounds(points: &[[f64; 3]]) -> (Vec3, Vec3) {
+/// The bounding box of control vertices, as offsets from `origin`.
+pub fn point_bounds(points: &[[f64; 3]], origin: [f64; 3]) -> (Vec3, Vec3) {
     let mut min = Vec3::splat(f32::INFINITY);
     let mut max = Vec3::splat(f32::NEG_INFINITY);
     for p in points {
-        min = min.min(vec3(*p));
-        max = max.max(vec3(*p));
+        min = min.min(vec3(*p, origin));
+        max = max.max(vec3(*p, origin));
     }
     (min, max)
 }
@@ -164,6 +166,8 @@ pub fn surface_view_ui(
     let size = [rect.width(), rect.height()];
     let local = |p: Pos2| Vec2::new(p.x - rect.min.x, p.y - rect.min.y);
     let points = doc.surfaces.control_points();
+    let origin = cache.origin();
+    let vec3 = |p: [f64; 3]| vec3(p, origin);
     let opts = &doc.surfaces.view;
     let result = scheme.and_then(|s| cache.result(s));
     // As drawn in the last frame: what the pointer was over.
@@ -222,8 +226,13 @@ pub fn surface_view_ui(
                     let to = local(pos);
                     let moved = if along_normal {
                         let n = cache.net_normal(i).unwrap_or([0.0, 0.0, 1.0]);
-                        let amount =
-                            f64::from(normal_drag_amount(camera, vec3(*p), vec3(n), delta, size));
+                        let amount = f64::from(normal_drag_amount(
+                            camera,
+                            vec3(*p),
+                            vec3_dir(n),
+                            delta,
+                            size,
+                        ));
                         [
                             p[0] + n[0] * amount,
                             p[1] + n[1] * amount,

@@ -18,7 +18,7 @@ use wlsub_core::SurfaceParams;
 use wlsub_core::mesh::obj::{LocalNormals, folded_warning, vertex_normals};
 use wlsub_core::mesh::{IndexMarks, MeshRefinement, PolyMesh};
 
-use super::{SurfaceResult, to_f32};
+use super::{SurfaceResult, displayed, to_display, to_f32};
 use crate::buffers::{ChangeLog, index_ranges, next_revision, single_difference};
 use crate::document::{ComparedSurfaceScheme, MeshCage};
 
@@ -174,7 +174,7 @@ impl MeshKey {
 
 impl SurfaceResult {
     /// The buffers of a refined mesh, drawing its finest level.
-    pub(super) fn from_mesh(refinement: MeshRefinement) -> Self {
+    pub(super) fn from_mesh(refinement: MeshRefinement, origin: [f64; 3]) -> Self {
         let normals = vertex_normals(refinement.finest());
         let level = refinement.levels().len() - 1;
         let edge_counts = refinement
@@ -190,6 +190,7 @@ impl SurfaceResult {
                 edge_counts,
                 drawn: Drawn::default(),
             }),
+            origin,
             ..SurfaceResult::default()
         };
         result.draw_mesh_level(level);
@@ -214,6 +215,15 @@ impl SurfaceResult {
             self.count_folds();
         }
         stale
+    }
+
+    /// Makes every buffer again from what it draws (the level of a mesh drawn, the drag
+    /// preview of a net), under a fresh revision: after the origin moved.
+    pub(super) fn redraw(&mut self) {
+        match self.mesh.as_ref().map(|m| m.drawn.level) {
+            Some(level) => self.draw_mesh_level(level),
+            None => self.rebuild_buffers(),
+        }
     }
 
     /// Makes every buffer again from level `level` of the refined mesh, under a fresh revision.
@@ -253,7 +263,7 @@ impl SurfaceResult {
         surface.drawn.segment_start = start;
         surface.drawn.segments = of_vertex;
         let mesh = &surface.refinement.levels()[level];
-        self.positions = to_f32(mesh.vertices());
+        self.positions = to_display(mesh.vertices(), self.origin);
         self.normals = to_f32(surface.drawn_normals());
         self.triangles = Arc::new(mesh.triangles().into_iter().flatten().collect());
         self.wire = Arc::new(wire);
@@ -313,8 +323,8 @@ impl SurfaceResult {
         let positions = Arc::make_mut(&mut self.positions);
         for &i in moved {
             let i = i as usize;
-            if let (Some(d), Some(s)) = (positions.get_mut(i), mesh.vertices().get(i)) {
-                *d = s.map(|x| x as f32);
+            if let (Some(d), Some(&s)) = (positions.get_mut(i), mesh.vertices().get(i)) {
+                *d = displayed(s, self.origin);
             }
         }
         let normals = Arc::make_mut(&mut self.normals);
@@ -476,7 +486,10 @@ mod tests {
                     .and_then(|r| r.mesh_surface())
                     .expect("fresh");
                 let want = &f.refinement().levels()[level];
-                assert_eq!(r.gpu_positions(), to_f32(want.vertices()).as_slice());
+                assert_eq!(
+                    r.gpu_positions(),
+                    super::to_display(want.vertices(), [0.0; 3]).as_slice()
+                );
                 assert_eq!(r.gpu_normals(), to_f32(&vertex_normals(want)).as_slice());
                 assert_eq!(*r.wire, want.edges());
                 assert_eq!(*r.triangles, want.triangles().concat());

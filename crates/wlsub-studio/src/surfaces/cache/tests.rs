@@ -229,3 +229,31 @@ fn a_robust_schemes_rules_are_its_linear_schemes_with_a_note() {
         report.warnings
     );
 }
+
+/// The views' origin stays at `0` for a control about it, moves to a control far from it,
+/// and stays put while a vertex is dragged about (a moved origin draws every buffer again).
+#[test]
+fn the_display_origin_moves_only_to_a_far_control() {
+    let cube: Vec<[f64; 3]> = (0..8)
+        .map(|i| [i & 1, (i >> 1) & 1, i >> 2].map(|c| 2.0 * f64::from(c) - 1.0))
+        .collect();
+    assert_eq!(display_origin([0.0; 3], &cube), [0.0; 3]);
+    // A cube of side 2 still within 64 sides of the origin.
+    let near: Vec<[f64; 3]> = cube.iter().map(|p| [p[0] + 100.0, p[1], p[2]]).collect();
+    assert_eq!(display_origin([0.0; 3], &near), [0.0; 3]);
+    let far: Vec<[f64; 3]> = cube.iter().map(|p| [p[0] + 5e5, p[1] - 4e6, p[2]]).collect();
+    let origin = display_origin([0.0; 3], &far);
+    assert_eq!(origin, [5e5, -4e6, 0.0]);
+    // Dragging a vertex two sides away keeps it.
+    let mut dragged = far.clone();
+    dragged[3][2] += 4.0;
+    assert_eq!(display_origin(origin, &dragged), origin);
+    // Drawn in offsets from it, the far cube has the near cube's `f32` points exactly.
+    let drawn = to_display(&far, origin);
+    assert_eq!(*drawn, *to_display(&cube, [0.0; 3]));
+    // Nothing finite to go by: the origin stays.
+    assert_eq!(display_origin(origin, &[[f64::NAN; 3]]), origin);
+    assert_eq!(display_origin(origin, &[]), origin);
+    // A single point far away.
+    assert_eq!(display_origin([0.0; 3], &[[3e7, 0.0, 0.0]]), [3e7, 0.0, 0.0]);
+}
