@@ -2,7 +2,7 @@
 //! length in the panel, per scheme in its colour ([`wlsub_core::curvature`] has the formula).
 
 use egui::{Color32, Pos2, Rect, Shape, Stroke, Ui};
-use egui_plot::{Legend, Line, Plot, PlotPoints};
+use egui_plot::{AxisHints, GridInput, Legend, Line, Plot, PlotPoints, uniform_grid_spacer};
 use wlsub_core::curvature::{arc_lengths, comb_2d, curvature_2d};
 
 use crate::action::Action;
@@ -139,7 +139,13 @@ pub fn curvature_ui(
         .width(width)
         .allow_scroll(false)
         .allow_drag(false)
-        .x_axis_label("arc length")
+        // Labels a plot's width of ticks apart, not a button's (the default hid all but "0").
+        .custom_x_axes(vec![
+            AxisHints::new_x()
+                .label("arc length")
+                .label_spacing(28.0..=40.0),
+        ])
+        .x_grid_spacer(uniform_grid_spacer(arc_length_steps))
         .y_axis_label("κ")
         // Below the curves, seen through: curvature plots put their peaks at the top.
         .legend(
@@ -159,4 +165,66 @@ pub fn curvature_ui(
                 }
             }
         });
+}
+
+/// Major grid steps about a quarter of the visible arc length apart (1, 2 or 5 times a power
+/// of ten), with minor lines a fifth of that apart and heavy ones five steps apart: the
+/// default steps are powers of ten, which left a panel-wide plot of a curve 6 long with one
+/// labelled tick, "0".
+pub fn arc_length_steps(input: GridInput) -> [f64; 3] {
+    let span = (input.bounds.1 - input.bounds.0).abs();
+    let base = input.base_step_size.abs();
+    let step = nice_step(span / 4.0).max(base);
+    if !(step.is_finite() && step > 0.0) {
+        return [1.0, 5.0, 25.0];
+    }
+    [step / 5.0, step, step * 5.0]
+}
+
+/// `x` rounded to 1, 2 or 5 times a power of ten (0 for what is not positive and finite).
+fn nice_step(x: f64) -> f64 {
+    if !(x.is_finite() && x > 0.0) {
+        return 0.0;
+    }
+    let p = 10f64.powf(x.log10().floor());
+    let m = x / p;
+    let nice = if m < 1.5 {
+        1.0
+    } else if m < 3.5 {
+        2.0
+    } else if m < 7.5 {
+        5.0
+    } else {
+        10.0
+    };
+    nice * p
+}
+
+#[cfg(test)]
+mod grid_tests {
+    use super::*;
+
+    /// Three to seven labelled ticks over any visible arc length, at round numbers.
+    #[test]
+    fn arc_length_ticks_are_round_and_a_few() {
+        for (span, want) in [(6.5, 2.0), (1.0, 0.2), (0.013, 0.002), (1234.0, 200.0)] {
+            let [minor, major, heavy] = arc_length_steps(GridInput {
+                bounds: (-0.02 * span, 1.02 * span),
+                base_step_size: span / 300.0,
+            });
+            assert_eq!(major, want, "span {span}");
+            assert!((minor * 5.0 - major).abs() < 1e-12 * major);
+            assert!((heavy - 5.0 * major).abs() < 1e-12 * major);
+            let ticks = (1.04 * span / major).floor() as usize + 1;
+            assert!((3..=7).contains(&ticks), "span {span}: {ticks} ticks");
+        }
+        // A point-sized curve, or no curve: steps still positive.
+        for bounds in [(0.0, 0.0), (f64::NAN, 1.0)] {
+            let steps = arc_length_steps(GridInput {
+                bounds,
+                base_step_size: 0.0,
+            });
+            assert!(steps.iter().all(|s| s.is_finite() && *s > 0.0), "{steps:?}");
+        }
+    }
 }

@@ -241,7 +241,10 @@ fn the_display_origin_moves_only_to_a_far_control() {
     // A cube of side 2 still within 64 sides of the origin.
     let near: Vec<[f64; 3]> = cube.iter().map(|p| [p[0] + 100.0, p[1], p[2]]).collect();
     assert_eq!(display_origin([0.0; 3], &near), [0.0; 3]);
-    let far: Vec<[f64; 3]> = cube.iter().map(|p| [p[0] + 5e5, p[1] - 4e6, p[2]]).collect();
+    let far: Vec<[f64; 3]> = cube
+        .iter()
+        .map(|p| [p[0] + 5e5, p[1] - 4e6, p[2]])
+        .collect();
     let origin = display_origin([0.0; 3], &far);
     assert_eq!(origin, [5e5, -4e6, 0.0]);
     // Dragging a vertex two sides away keeps it.
@@ -255,5 +258,8 @@ fn the_display_origin_moves_only_to_a_far_control() {
     assert_eq!(display_origin(origin, &[[f64::NAN; 3]]), origin);
     assert_eq!(display_origin(origin, &[]), origin);
     // A single point far away.
-    assert_eq!(display_origin([0.0; 3], &[[3e7, 0.0, 0.0]]), [3e7, 0.0, 0.0]);
+    assert_eq!(
+        display_origin([0.0; 3], &[[3e7, 0.0, 0.0]]),
+        [3e7, 0.0, 0.0]
+    );
 }
