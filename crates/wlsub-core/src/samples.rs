@@ -370,13 +370,36 @@ pub fn curve_error(points: &[[f64; 2]], truth: &[[f64; 2]], closed: bool) -> Cur
 }
 
 /// The error of a refined curve against a test curve: `graph_error` over the interior
-/// `x ∈ [0.1, 0.9]` for the sine mix, the distance to the curve otherwise.
-pub fn error_against(curve: TestCurve, points: &[[f64; 2]]) -> CurveError {
+/// `x ∈ [0.1, 0.9]` for the sine mix, the distance to the curve otherwise. `between`, for an
+/// open refinement, is each refined point's parameter in sample units (as
+/// [`crate::curve::open_parameters`] gives them) and the number of samples: only the points
+/// between the first sample and the last are measured. The end rules carry an open curve
+/// past its end samples, where the true curve has ended; their distance to its end point
+/// measures the end rule, not the fit (for the alpha curve it was most of the RMSE).
+pub fn error_against(
+    curve: TestCurve,
+    points: &[[f64; 2]],
+    between: Option<(&[f64], usize)>,
+) -> CurveError {
     if curve.is_graph() {
-        graph_error(points, sine_mix, 0.1, 0.9)
-    } else {
-        curve_error(points, &curve.dense(), curve.closed())
+        return graph_error(points, sine_mix, 0.1, 0.9);
     }
+    let inside: Vec<[f64; 2]>;
+    let measured = match between {
+        Some((params, samples)) if params.len() == points.len() && samples > 1 => {
+            let last = (samples - 1) as f64;
+            let slack = 1e-9 * last;
+            inside = points
+                .iter()
+                .zip(params)
+                .filter(|&(_, &t)| t >= -slack && t <= last + slack)
+                .map(|(&p, _)| p)
+                .collect();
+            &inside[..]
+        }
+        _ => points,
+    };
+    curve_error(measured, &curve.dense(), curve.closed())
 }
 
 #[cfg(test)]

@@ -342,6 +342,74 @@ fn presets_load_from_the_command_line_options() {
     assert!(cosine > 10.0 * trig, "cosine {cosine}, trig {trig}");
 }
 
+/// The error of an open curve against its true curve is measured between the first and the
+/// last sample: the alpha curve's end rules run past its ends, where the distance to the
+/// curve's end point measured the end rule (max 1.63 on noise-free samples, at the first
+/// point). Checked against the distances to the alpha curve itself, `(3t⁴ + t² + 1, t⁵ − 2t)`
+/// for `t ∈ [−1.4, 1.4]`, of the points whose nearest curve point is not an end.
+#[test]
+fn open_curve_errors_leave_the_extrapolated_ends_out() {
+    let h = harness_with(StudioOptions {
+        preset: Some("fig4-nonstationary".to_owned()),
+        ..StudioOptions::default()
+    });
+    let alpha = |t: f64| [3.0 * t.powi(4) + t * t + 1.0, t.powi(5) - 2.0 * t];
+    let n = 20_000;
+    let truth: Vec<[f64; 2]> = (0..=n)
+        .map(|i| alpha(-1.4 + 2.8 * i as f64 / n as f64))
+        .collect();
+    assert!(!h.state().document().curves[0].closed);
+    for scheme in 0..h.state().document().schemes.len() {
+        let refined = h
+            .state()
+            .cache()
+            .refined(0, scheme)
+            .and_then(|r| r.finest())
+            .expect("refined")
+            .to_vec();
+        let mut interior = Vec::new();
+        let mut ends = 0;
+        for p in &refined {
+            let (k, d) = truth
+                .iter()
+                .map(|q| (q[0] - p[0]).hypot(q[1] - p[1]))
+                .enumerate()
+                .fold(
+                    (0, f64::INFINITY),
+                    |b, (k, d)| if d < b.1 { (k, d) } else { b },
+                );
+            if k == 0 || k == n {
+                ends += 1;
+            } else {
+                interior.push(d);
+            }
+        }
+        assert!(ends > 0, "scheme {scheme}: the ends reach past the curve");
+        let rmse = (interior.iter().map(|d| d * d).sum::<f64>() / interior.len() as f64).sqrt();
+        let max = interior.iter().copied().fold(0.0, f64::max);
+        let e = h.state().cache().error_of(0, scheme).expect("error");
+        assert!(
+            e.count < refined.len(),
+            "scheme {scheme}: {} measured",
+            e.count
+        );
+        assert!(
+            (e.rmse - rmse).abs() < 0.05 * rmse && (e.max - max).abs() < 0.05 * max,
+            "scheme {scheme}: the panel's {e:?}, between the ends rmse {rmse} max {max} of {} points",
+            interior.len()
+        );
+    }
+    let mut h = h;
+    h.get_by_label("Noisy data").scroll_to_me();
+    h.run();
+    h.get_by_label("Noisy data").click();
+    settle(&mut h);
+    assert!(
+        h.query_by_label_contains("between the first and the last sample")
+            .is_some()
+    );
+}
+
 fn snapshot_options() -> SnapshotOptions {
     SnapshotOptions::new()
         .threshold(1.5)

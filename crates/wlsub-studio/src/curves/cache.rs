@@ -7,6 +7,7 @@
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use wlsub_core::curve::open_parameters;
 use wlsub_core::local::{ChangedSpan, CurveRefinement};
 use wlsub_core::samples::{CurveError, TestCurve, error_against};
 use wlsub_core::{RefineOptions, Scheme, SchemeParams};
@@ -600,7 +601,7 @@ impl RefineCache {
             let Some(row) = self.cells.get_mut(ci) else {
                 continue;
             };
-            for cell in row.iter_mut() {
+            for (si, cell) in row.iter_mut().enumerate() {
                 let (Some(truth), Some(finest), Some(gpu)) = (
                     curve.truth.as_ref(),
                     cell.refined.finest(),
@@ -613,10 +614,17 @@ impl RefineCache {
                     .error
                     .is_some_and(|(rev, c, _)| rev == gpu.revision && c == truth.curve);
                 if !fresh {
+                    // An open curve is measured between its end samples (see `error_against`).
+                    let between = doc.schemes.get(si).filter(|_| !curve.closed).and_then(|s| {
+                        let window = s.params.window().ok()?;
+                        let n = curve.points.len();
+                        Some(open_parameters(window, s.params.arity, n, s.levels))
+                    });
+                    let between = between.as_deref().map(|t| (t, curve.points.len()));
                     cell.error = Some((
                         gpu.revision,
                         truth.curve,
-                        error_against(truth.curve, finest),
+                        error_against(truth.curve, finest, between),
                     ));
                 }
             }

@@ -661,7 +661,13 @@ fn noise_ui(
     if truth.curve.is_graph() {
         ui.label(RichText::new("measured as |y − g(x)| for x in [0.1, 0.9]").weak());
     } else {
-        ui.label(RichText::new("measured as the distance to the true curve").weak());
+        let ends = if curve.closed {
+            ""
+        } else {
+            ", between the first and the last sample (the end rules carry the curve past them, \
+             where the true curve has ended)"
+        };
+        ui.label(RichText::new(format!("measured as the distance to the true curve{ends}")).weak());
     }
 }
 
