@@ -180,6 +180,20 @@ impl<const D: usize> CurveRefinement<D> {
         &self.levels
     }
 
+    /// How many of the robust windows of the up-to-date levels fall back, as
+    /// `(windows, fallbacks)`: counted afresh on the levels as they are, so after any moves it
+    /// is what refining the current control points from scratch records (the scheme's
+    /// statistics count the windows each call fits, a move's few included). `(0, 0)` without
+    /// robust steps; as costly as the robust steps themselves.
+    pub fn robust_fallbacks(&self) -> (u64, u64) {
+        self.plans
+            .iter()
+            .zip(&self.levels)
+            .take(self.current)
+            .map(|(plan, src)| plan.count_fallbacks(src))
+            .fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
+    }
+
     /// Level `k` (0: the control points), if there is one.
     pub fn level(&self, k: usize) -> Option<&[[f64; D]]> {
         self.levels.get(k).map(Vec::as_slice)
@@ -465,6 +479,41 @@ mod tests {
                 check_curve::<2>(&scheme, closed, 3, &mut rng);
             }
         }
+    }
+
+    /// The fallbacks counted on a refinement's levels are the ones a refinement from scratch
+    /// records, before and after moves (which record only the windows they refit).
+    #[test]
+    fn robust_fallbacks_count_the_current_levels_as_a_fresh_refinement() {
+        use crate::samples::{Noise, TestCurve, add_noise};
+        let params = SchemeParams {
+            robust: Robust::Bisquare,
+            ..SchemeParams::default().with_nu(4).with_degree(7)
+        };
+        let noise = Noise {
+            sigma: 0.05,
+            outlier_fraction: 0.1,
+            outlier_size: 2.0,
+            seed: 1,
+        };
+        let mut points = add_noise(&TestCurve::SineMix.sample(41), &noise, true);
+        let opts = RefineOptions::default().with_levels(5);
+        let fresh = |points: &[[f64; 2]]| {
+            let scheme = Scheme::new(params.clone()).expect("scheme");
+            let r = CurveRefinement::new(&scheme, points, &opts).expect("refinement");
+            (r, scheme.robust_stats().take())
+        };
+        let (mut r, recorded) = fresh(&points);
+        assert!(recorded.1 > 0 && recorded.1 < recorded.0, "{recorded:?}");
+        assert_eq!(r.robust_fallbacks(), recorded);
+        for (i, y) in [(20, 3.0), (21, -3.0), (5, 0.4)] {
+            points[i][1] = y;
+            r.move_point(i, points[i]).expect("move");
+            assert_eq!(r.robust_fallbacks(), fresh(&points).1, "after moving {i}");
+        }
+        let linear = Scheme::new(SchemeParams::default()).expect("scheme");
+        let plain = CurveRefinement::new(&linear, &points, &opts).expect("refinement");
+        assert_eq!(plain.robust_fallbacks(), (0, 0));
     }
 
     #[test]

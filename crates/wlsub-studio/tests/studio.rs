@@ -1556,3 +1556,65 @@ fn a_recovery_can_wait_and_is_discarded_only_when_confirmed() {
     assert!(h.query_by_label("Recover unsaved work?").is_some());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The Rules section says when a curve's robust fits fell back, with the counts a refinement
+/// from scratch records (`wlsub refine` warns of the same), and counts again after a move.
+#[test]
+fn robust_fits_that_fell_back_are_warned_of_in_the_rules() {
+    use wlsub_core::samples::{Noise, TestCurve, add_noise};
+    let dir = temp_dir("robust-fallbacks");
+    let noise = Noise {
+        sigma: 0.05,
+        outlier_fraction: 0.1,
+        outlier_size: 2.0,
+        seed: 1,
+    };
+    let mut points = add_noise(&TestCurve::SineMix.sample(41), &noise, true);
+    let params = wlsub_core::SchemeParams {
+        robust: wlsub_core::Robust::Bisquare,
+        ..wlsub_core::SchemeParams::default()
+            .with_nu(4)
+            .with_degree(7)
+    };
+    let mut doc = Document::example();
+    doc.curves.truncate(1);
+    doc.curves[0].points = points.clone();
+    doc.curves[0].closed = false;
+    doc.schemes.truncate(1);
+    doc.schemes[0].params = params.clone();
+    doc.schemes[0].levels = 5;
+    let path = dir.join("robust.json");
+    let project = wlsub_studio::files::Project::new(doc, wlsub_studio::document::Workspace::Curves);
+    wlsub_studio::files::save_project(&path, &project).expect("save");
+    let fresh = |points: &[[f64; 2]]| {
+        let scheme = Scheme::new(params.clone()).expect("scheme");
+        let opts = wlsub_core::RefineOptions::default().with_levels(5);
+        wlsub_core::local::CurveRefinement::new(&scheme, points, &opts).expect("refine");
+        let (windows, fallbacks) = scheme.robust_stats().take();
+        assert!(fallbacks > 0, "{fallbacks} of {windows}");
+        format!("the robust fit fell back in {fallbacks} of {windows} windows")
+    };
+    let mut h = harness_with(StudioOptions {
+        project: Some(path),
+        ..StudioOptions::default()
+    });
+    settle(&mut h);
+    let want = fresh(&points);
+    assert!(h.query_by_label_contains(&want).is_some(), "no \"{want}\"");
+    // A typed move goes through the local path; the counts follow the moved curve.
+    points[20][1] = 3.0;
+    h.state_mut().apply(wlsub_studio::Command::SetPoint {
+        curve: 0,
+        index: 20,
+        position: points[20],
+    });
+    settle(&mut h);
+    assert_eq!(h.state().document().curves[0].points, points);
+    let moved = fresh(&points);
+    assert_ne!(want, moved, "the move changes what falls back");
+    assert!(
+        h.query_by_label_contains(&moved).is_some(),
+        "no \"{moved}\""
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

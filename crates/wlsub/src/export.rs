@@ -227,6 +227,9 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     // Written, not printed: a closed or full stdout is an error to report, not a panic.
     use std::io::Write;
     writeln!(std::io::stdout().lock(), "{summary}")?;
+    for w in &summary.warnings {
+        eprintln!("warning: {w}");
+    }
     // A project saved on the Surfaces tab whose curve goes out because the name asks for one.
     if !surface && args.curve.is_none() && project.view.workspace == Workspace::Surfaces {
         eprintln!(

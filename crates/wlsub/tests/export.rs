@@ -719,3 +719,74 @@ fn export_to_standard_output_is_pointed_to_refine() {
     );
     assert!(o.stdout.is_empty());
 }
+
+/// A robust scheme whose fits fall back (bisquare, ν = 4, degree 7, on noisy samples with
+/// outliers) is warned of by `export` as by `refine` of the same points, and both write the
+/// same file.
+#[test]
+fn export_warns_of_robust_fits_that_fell_back_as_refine_does() {
+    use wlsub_core::samples::{Noise, TestCurve, add_noise};
+    let dir = TempDir::new("export-fallbacks");
+    let noise = Noise {
+        sigma: 0.05,
+        outlier_fraction: 0.1,
+        outlier_size: 2.0,
+        seed: 1,
+    };
+    let points = add_noise(&TestCurve::SineMix.sample(41), &noise, true);
+    let mut doc = wlsub_studio::Document::example();
+    doc.curves.truncate(1);
+    doc.curves[0].points = points.clone();
+    doc.curves[0].closed = false;
+    doc.schemes.truncate(1);
+    doc.schemes[0].params = wlsub_core::SchemeParams {
+        robust: wlsub_core::Robust::Bisquare,
+        ..wlsub_core::SchemeParams::default()
+            .with_nu(4)
+            .with_degree(7)
+    };
+    doc.schemes[0].levels = 5;
+    doc.schemes[0].start_level = 0;
+    let project = Project::new(doc, Workspace::Curves);
+    let path = dir.path("robust.json");
+    files::save_project(&path, &project).expect("save");
+    let csv = dir.path("points.csv");
+    let rows: Vec<String> = points
+        .iter()
+        .map(|p| format!("{:?},{:?}", p[0], p[1]))
+        .collect();
+    std::fs::write(&csv, rows.join("\n") + "\n").expect("write");
+    let refined = dir.path("refined.csv");
+    let o = wlsub(&[
+        "refine",
+        s(&csv),
+        "--levels",
+        "5",
+        "--nu",
+        "4",
+        "--degree",
+        "7",
+        "--robust",
+        "bisquare",
+        "-o",
+        s(&refined),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let warning = stderr(&o)
+        .lines()
+        .find(|l| l.contains("the robust fit fell back in"))
+        .map(str::to_owned)
+        .unwrap_or_else(|| panic!("refine: {}", stderr(&o)));
+    let exported = dir.path("exported.csv");
+    let o = wlsub(&["export", s(&path), "-o", s(&exported)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).lines().any(|l| l == warning),
+        "export: {}, refine: {warning}",
+        stderr(&o)
+    );
+    assert_eq!(
+        std::fs::read(&exported).expect("exported"),
+        std::fs::read(&refined).expect("refined")
+    );
+}

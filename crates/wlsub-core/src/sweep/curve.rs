@@ -408,9 +408,64 @@ impl CurvePlan {
     /// New point `k`, by the robust fit where the plan has one.
     fn value<const D: usize>(&self, src: &[[f64; D]], k: usize) -> Result<[f64; D], SchemeError> {
         let (s, c) = self.axis.point(k);
-        let Some(rp) = &self.robust else {
+        if self.robust.is_none() {
             return Ok(wrapped_dot(src, s, self.rule(c)));
+        }
+        Ok(self.robust_value(src, k, true))
+    }
+
+    /// How many of the step's robust windows fall back on `src`, as `(windows, fallbacks)`,
+    /// counted afresh (not recorded in the scheme's statistics); `(0, 0)` for a linear step.
+    /// The windows are those [`CurvePlan::run`] fits, so after local updates this is what a
+    /// refinement from scratch would count.
+    pub fn count_fallbacks<const D: usize>(&self, src: &[[f64; D]]) -> (u64, u64) {
+        use rayon::prelude::*;
+        let Some(rp) = &self.robust else {
+            return (0, 0);
         };
+        let (windows, fallbacks) = (0..self.out_len())
+            .into_par_iter()
+            .with_min_len(64)
+            .filter(|&k| rp.problems[self.axis.point(k).1].is_some())
+            .map(|k| {
+                let fell_back = self.robust_fit(src, k).is_some_and(|r| r.fell_back);
+                (1u64, u64::from(fell_back))
+            })
+            .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+        (windows, fallbacks)
+    }
+
+    /// New point `k` of a robust plan, its fit recorded in the statistics if `record`.
+    fn robust_value<const D: usize>(&self, src: &[[f64; D]], k: usize, record: bool) -> [f64; D] {
+        let (_, c) = self.axis.point(k);
+        let fit = self.robust_fit(src, k);
+        if record && let (Some(rp), Some(r)) = (&self.robust, &fit) {
+            rp.stats.record(r.fell_back);
+        }
+        match fit {
+            Some(r) => r.value,
+            None => {
+                let (s, _) = self.axis.point(k);
+                let m = self.axis.width;
+                let n = src.len() as i64;
+                let mut win = [[0.0; D]; MAX_WINDOW];
+                for (l, g) in win[..m].iter_mut().enumerate() {
+                    *g = src[(s + l as i64).rem_euclid(n) as usize];
+                }
+                wrapped_dot(&win[..m], 0, self.rule(c))
+            }
+        }
+    }
+
+    /// The robust fit of new point `k`, or `None` where the plan keeps the plain rule (no
+    /// robust problem for its class, a linear plan, or a cancelled refinement).
+    fn robust_fit<const D: usize>(
+        &self,
+        src: &[[f64; D]],
+        k: usize,
+    ) -> Option<robust::RobustValue<D>> {
+        let (s, c) = self.axis.point(k);
+        let rp = self.robust.as_ref()?;
         let m = self.axis.width;
         let mut gathered = [[0.0; D]; MAX_WINDOW];
         let n = src.len() as i64;
@@ -422,16 +477,19 @@ impl CurvePlan {
             }
             &gathered[..m]
         };
-        let Some(p) = &rp.problems[c] else {
-            return Ok(wrapped_dot(win, 0, self.rule(c)));
-        };
+        let p = rp.problems[c].as_ref()?;
         // A refinement its caller gave up on (Ctrl-C in Python) runs out on the plain rules.
         if rp.stats.cancelled() {
-            return Ok(wrapped_dot(win, 0, self.rule(c)));
+            return None;
         }
-        let r = robust::robust_value(rp.mode, &p.design, &p.kernel, &p.eval, self.rule(c), win);
-        rp.stats.record(r.fell_back);
-        Ok(r.value)
+        Some(robust::robust_value(
+            rp.mode,
+            &p.design,
+            &p.kernel,
+            &p.eval,
+            self.rule(c),
+            win,
+        ))
     }
 
     /// New points `k0, k0 + 1, …` into `out`, robust or not.

@@ -102,6 +102,11 @@ pub struct Refined {
     pub error: Option<String>,
     /// Whether the curve was closed when refined.
     pub closed: bool,
+    /// The robust windows of the refinement and how many fell back, `(windows, fallbacks)`:
+    /// `None` for a linear scheme, and while a drag's moves have not been counted again.
+    fallbacks: Option<(u64, u64)>,
+    /// The scheme refits robustly (its fallbacks are worth counting).
+    robust: bool,
 }
 
 impl Refined {
@@ -163,6 +168,24 @@ impl Refined {
         chosen
     }
 
+    /// What `wlsub refine` warns of this refinement's robust fits, if any fell back.
+    pub fn fallback_warning(&self) -> Option<String> {
+        let (windows, fallbacks) = self.fallbacks?;
+        wlsub_core::robust::fallback_warning(windows, fallbacks)
+    }
+
+    /// Counts the robust windows that fall back again after moves (a move records only the
+    /// windows it refits), once every level is up to date.
+    fn recount_fallbacks(&mut self) {
+        if let Levels::Local(r) = &self.store
+            && self.robust
+            && self.fallbacks.is_none()
+            && r.is_current()
+        {
+            self.fallbacks = Some(r.robust_fallbacks());
+        }
+    }
+
     /// The GPU copy of level `k`.
     pub fn gpu_level(&self, k: usize) -> Option<&GpuPoints> {
         self.gpu_levels.get(k)
@@ -180,6 +203,9 @@ impl Refined {
         let Ok(change) = r.move_point_to_level(i, p, depth) else {
             return false;
         };
+        if self.robust {
+            self.fallbacks = None;
+        }
         for (k, ((gpu, level), span)) in self
             .gpu_levels
             .iter_mut()
@@ -397,8 +423,11 @@ impl RefineCache {
                         && k.start_level == s.start_level
                 });
                 if up_to_date {
-                    if !live && cell.refined.catch_up() {
-                        changed = true;
+                    if !live {
+                        if cell.refined.catch_up() {
+                            changed = true;
+                        }
+                        cell.refined.recount_fallbacks();
                     }
                     continue;
                 }
@@ -417,11 +446,14 @@ impl RefineCache {
                     key.points[i] = curve.points[i];
                     cell.ok_key = Some(key.clone());
                     self.local_updates += 1;
+                    if !live {
+                        cell.refined.recount_fallbacks();
+                    }
                     continue;
                 }
                 let key = Key::of(curve, s);
                 match self.refine(curve, s) {
-                    Ok(store) => {
+                    Ok((store, fallbacks)) => {
                         let levels = match &store {
                             Levels::Plain(l) => l.as_slice(),
                             Levels::Local(r) => r.levels(),
@@ -431,6 +463,9 @@ impl RefineCache {
                             store,
                             error: None,
                             closed: curve.closed,
+                            robust: s.params.robust != wlsub_core::Robust::None,
+                            fallbacks: (s.params.robust != wlsub_core::Robust::None)
+                                .then_some(fallbacks),
                         };
                         cell.ok_key = Some(key.clone());
                     }
@@ -462,19 +497,27 @@ impl RefineCache {
         changed
     }
 
-    fn refine(&mut self, curve: &Curve, s: &ComparedScheme) -> Result<Levels, String> {
+    /// Refines `curve` by `s`, with the robust windows fitted and how many fell back (the
+    /// scheme's statistics, read and reset around the refinement).
+    fn refine(
+        &mut self,
+        curve: &Curve,
+        s: &ComparedScheme,
+    ) -> Result<(Levels, (u64, u64)), String> {
         let scheme = self.scheme(&s.params)?;
         if curve.points.is_empty() {
-            return Ok(Levels::Plain(vec![Vec::new()]));
+            return Ok((Levels::Plain(vec![Vec::new()]), (0, 0)));
         }
         let opts = RefineOptions::default()
             .with_levels(s.levels)
             .with_start_level(s.start_level)
             .with_closed(curve.closed)
             .with_max_points(MAX_REFINED_POINTS);
-        CurveRefinement::new(&scheme, &curve.points, &opts)
+        let _ = scheme.robust_stats().take();
+        let refined = CurveRefinement::new(&scheme, &curve.points, &opts)
             .map(|r| Levels::Local(Box::new(r)))
-            .map_err(crate::files::refine_error)
+            .map_err(crate::files::refine_error)?;
+        Ok((refined, scheme.robust_stats().take()))
     }
 
     fn update_reports(&mut self, doc: &Document) {

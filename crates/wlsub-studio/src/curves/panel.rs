@@ -518,6 +518,17 @@ fn rules_ui(ui: &mut Ui, doc: &Document, cache: &RefineCache, state: &PanelState
     for w in &report.warnings {
         ui.colored_label(WARNING_COLOR, format!("Warning: {}", display_text(w)));
     }
+    // What the robust fits of each curve's refinement did (as `wlsub refine` warns).
+    for (ci, c) in doc.curves.iter().enumerate() {
+        if let Some(w) = cache.refined(ci, si).and_then(|r| r.fallback_warning()) {
+            let on = if doc.curves.len() > 1 {
+                format!(" on {}", list_name(&c.name))
+            } else {
+                String::new()
+            };
+            ui.colored_label(WARNING_COLOR, format!("Warning{on}: {}", display_text(&w)));
+        }
+    }
 }
 
 fn noise_ui(

@@ -58,6 +58,9 @@ pub struct ExportSummary {
     pub scheme: String,
     /// The file.
     pub path: PathBuf,
+    /// What `wlsub refine` would warn of the refinement written (robust fits that fell
+    /// back), one sentence each.
+    pub warnings: Vec<String>,
 }
 
 impl fmt::Display for ExportSummary {
@@ -89,8 +92,12 @@ pub fn export_document(
             scheme,
             flip_normals,
         } => {
-            if let Some(mesh) = refine_document_mesh(document, scheme)? {
-                return write_mesh_export(document, scheme, mesh, flip_normals, path);
+            if let Some((mesh, warnings)) = refine_document_mesh(document, scheme)? {
+                let summary = write_mesh_export(document, scheme, mesh, flip_normals, path)?;
+                return Ok(ExportSummary {
+                    warnings,
+                    ..summary
+                });
             }
             let mesh = refine_document_surface(document, scheme)?;
             write_surface_export(document, scheme, mesh, flip_normals, path)
@@ -128,7 +135,7 @@ fn export_document_curve(
         ))
     })?;
     let cannot = |e: String| FileError::Other(format!("{} cannot refine {}: {e}", s.name, c.name));
-    let refined = Scheme::new(s.params.clone())
+    let (refined, (windows, fallbacks)) = Scheme::new(s.params.clone())
         .map_err(|e| e.to_string())
         .and_then(|scheme| {
             let opts = RefineOptions::default()
@@ -136,7 +143,8 @@ fn export_document_curve(
                 .with_start_level(s.start_level)
                 .with_closed(c.closed)
                 .with_max_points(MAX_EXPORT_CURVE_POINTS);
-            CurveRefinement::new(&scheme, &c.points, &opts).map_err(refine_error)
+            let r = CurveRefinement::new(&scheme, &c.points, &opts).map_err(refine_error)?;
+            Ok((r, scheme.robust_stats().take()))
         })
         .map_err(cannot)?;
     let points = refined.finest();
@@ -157,6 +165,9 @@ fn export_document_curve(
         unit: "points",
         scheme: s.name.clone(),
         path: path.to_path_buf(),
+        warnings: wlsub_core::robust::fallback_warning(windows, fallbacks)
+            .into_iter()
+            .collect(),
     })
 }
 
@@ -205,12 +216,12 @@ pub fn refine_cage(
     MeshRefinement::new(scheme, &mesh, &workspace_options(s)).map_err(refine_error)
 }
 
-/// The document's control mesh refined by surface scheme `scheme` (its finest level), or None
-/// when the document's control is a net.
+/// The document's control mesh refined by surface scheme `scheme` (its finest level) with what
+/// `wlsub refine` warns of it, or None when the document's control is a net.
 pub fn refine_document_mesh(
     document: &Document,
     scheme: usize,
-) -> Result<Option<PolyMesh>, FileError> {
+) -> Result<Option<(PolyMesh, Vec<String>)>, FileError> {
     let Some(cage) = &document.surfaces.mesh else {
         return Ok(None);
     };
@@ -223,8 +234,18 @@ pub fn refine_document_mesh(
     })?;
     MeshScheme::new(s.params.clone())
         .map_err(|e| e.to_string())
-        .and_then(|x| refine_cage(&x, cage, s))
-        .map(|r| Some(r.finest().clone()))
+        .and_then(|x| {
+            let r = refine_cage(&x, cage, s)?;
+            let (windows, fallbacks) = x.robust_stats().take();
+            let warnings = [
+                x.reduced_warning(),
+                wlsub_core::robust::fallback_warning(windows, fallbacks),
+            ];
+            Ok(Some((
+                r.finest().clone(),
+                warnings.into_iter().flatten().collect(),
+            )))
+        })
         .map_err(|e| FileError::Other(format!("{} cannot refine the mesh: {e}", s.name)))
 }
 
@@ -275,6 +296,7 @@ pub fn write_mesh_export(
         unit: "vertices",
         scheme: scheme_name,
         path: path.to_path_buf(),
+        warnings: Vec::new(),
     })
 }
 
@@ -314,6 +336,7 @@ pub fn write_surface_export(
         unit: "vertices",
         scheme: scheme_name,
         path: path.to_path_buf(),
+        warnings: Vec::new(),
     })
 }
 

@@ -951,12 +951,15 @@ impl SurfaceCache {
                 x
             }
         };
+        let _ = scheme.robust_stats().take();
         let refinement = crate::files::refine_cage(&scheme, cage, s)?;
+        let (windows, fallbacks) = scheme.robust_stats().take();
         let whole = refinement
             .levels()
             .first()
             .and_then(|c| scheme.whole_cage_warning(c));
-        let warnings: Vec<String> = [scheme.reduced_warning(), whole]
+        let fell_back = wlsub_core::robust::fallback_warning(windows, fallbacks);
+        let warnings: Vec<String> = [scheme.reduced_warning(), whole, fell_back]
             .into_iter()
             .flatten()
             .collect();
