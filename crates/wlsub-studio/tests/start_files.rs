@@ -72,6 +72,8 @@ fn csv_points_open_as_a_curve_and_three_columns_as_a_net() {
     assert_eq!(h.state().workspace(), Workspace::Curves);
     let curve = &h.state().document().curves[0];
     assert_eq!(curve.points.len(), 8);
+    // An open polygon, as `wlsub refine` reads the file (the example's curve was closed).
+    assert!(!curve.closed);
     for p in &curve.points {
         assert!(
             ((p[0] * p[0] + p[1] * p[1]).sqrt() - 1.0).abs() < 1e-12,

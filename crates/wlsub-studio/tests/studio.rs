@@ -288,8 +288,17 @@ fn import_csv_replaces_the_points_and_export_obj_reads_back() {
         doc.curves[0].points,
         vec![[0.0, 0.0], [1.0, 2.0], [2.0, 1.0], [3.0, 3.0], [4.0, 0.0]]
     );
-    // Closed polygon of 5 points, 5 levels.
-    assert_eq!(finest_len(&h, 1), 5 * 32);
+    // An open polygon (the example's curve it replaced was closed), refined as `wlsub refine`
+    // refines the file.
+    assert!(!doc.curves[0].closed);
+    let s = &doc.schemes[1];
+    let scheme = Scheme::new(s.params.clone()).expect("scheme");
+    let opts = wlsub_core::RefineOptions::default().with_levels(s.levels);
+    let want = wlsub_core::refine_curve(&scheme, &doc.curves[0].points, &opts).expect("refine");
+    assert_eq!(
+        h.state().cache().refined(0, 1).and_then(|r| r.finest()),
+        Some(want.as_slice())
+    );
 
     let obj = dir.join("curve.obj");
     assert!(h.state_mut().export_curve(&obj, 1, CurveFormat::Obj));

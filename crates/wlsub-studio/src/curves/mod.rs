@@ -240,11 +240,9 @@ impl CurvesWorkspace {
         let (points, note) =
             files::import_csv(path).map_err(|e| format!("Could not import: {e}"))?;
         let curve = self.selection.active_curve;
-        let closed = editor
-            .document()
-            .curves
-            .get(curve)
-            .is_some_and(|c| c.closed);
+        // An open polygon, as `wlsub refine` reads a CSV: the curve it replaces may be closed,
+        // but a list of points says nothing of joining its last to its first.
+        let closed = false;
         let n = points.len();
         editor
             .apply(Command::SetCurvePoints {
@@ -257,7 +255,7 @@ impl CurvesWorkspace {
         self.selection.points.clear();
         self.fit_pending = true;
         let mut text = format!(
-            "Imported {} from {}",
+            "Imported {} from {} as an open polygon",
             crate::widgets::count(n, "point", "points"),
             path.display()
         );
