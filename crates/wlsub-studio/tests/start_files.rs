@@ -98,6 +98,21 @@ fn csv_points_open_as_a_curve_and_three_columns_as_a_net() {
         common::proposed_name(&mut h, Modifiers::COMMAND | Modifiers::SHIFT, Key::S),
         "heightfield6x6.json"
     );
+    // Beside the file it was made from.
+    h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::S);
+    h.run();
+    let folder = h
+        .state()
+        .file_dialog_folder()
+        .map(std::path::Path::to_path_buf);
+    let want = asset("data/heightfield6x6.csv");
+    let canonical = |p: &std::path::Path| std::fs::canonicalize(p).expect("folder");
+    assert_eq!(
+        folder.as_deref().map(canonical),
+        want.parent().map(canonical)
+    );
+    h.key_press(Key::Escape);
+    h.run();
 }
 
 #[test]

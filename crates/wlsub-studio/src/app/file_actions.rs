@@ -24,6 +24,7 @@ impl StudioApp {
         self.surfaces.reset(view.camera_3d);
         self.set_project_path(path);
         self.name_hint = None;
+        self.hint_folder = None;
         self.autosave.written_revision = self.editor.revision();
         self.autosave.dirty_since = None;
     }
@@ -188,6 +189,10 @@ impl StudioApp {
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .filter(|s| !s.is_empty());
+        self.hint_folder = path
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .map(Path::to_path_buf);
         Ok(())
     }
 
@@ -266,7 +271,8 @@ impl StudioApp {
                     .and_then(|p| p.parent())
                     .filter(|d| !d.as_os_str().is_empty())
                     .map(Path::to_path_buf)
-            });
+            })
+            .or_else(|| self.hint_folder.clone().filter(|d| d.is_dir()));
         let request = FileRequest {
             kind,
             title: title.to_owned(),

@@ -136,6 +136,9 @@ pub struct StudioApp {
     /// made from, until it is saved or another replaces it: what its default export and
     /// project names start with, as `wlsub export --preset` names them.
     name_hint: Option<String>,
+    /// The folder of the file the unsaved document was made from: where its Save proposes
+    /// to write it.
+    hint_folder: Option<PathBuf>,
     config: AppConfig,
     autosave: Autosave,
     recovery: Vec<Found>,
@@ -243,6 +246,7 @@ impl StudioApp {
             status: None,
             project_path: None,
             name_hint: None,
+            hint_folder: None,
             config,
             autosave,
             recovery: Vec::new(),
