@@ -555,7 +555,8 @@ fn a_long_path_never_makes_the_status_bar_tall() {
 }
 
 /// A project file changed on disk by someone else since it was opened is not overwritten by
-/// the next save: that save warns, the one after overwrites.
+/// a save: the editor asks, and only "Overwrite" replaces the file ("Cancel" and further saves
+/// leave it, "Save as…" offers another name).
 #[test]
 fn a_file_changed_on_disk_is_not_overwritten_without_a_word() {
     let dir = temp_dir("changed-on-disk");
@@ -569,19 +570,53 @@ fn a_file_changed_on_disk_is_not_overwritten_without_a_word() {
     let theirs = std::fs::read_to_string(&path).expect("read") + "\n\n";
     std::fs::write(&path, &theirs).expect("write");
     edit_nu(&mut h, 2.0);
-    assert!(!h.state_mut().save_to(&path), "the first save warns");
+    assert!(!h.state_mut().save_to(&path), "the save asks first");
     h.run();
     let (msg, error) = h.state().status().expect("status");
     assert!(error && msg.contains("changed on disk"), "{msg}");
+    assert!(h.state().asking_about_a_changed_file());
+    assert!(h.query_by_label("Overwrite").is_some());
+    h.get_by_label("Cancel").click();
+    h.run();
+    assert!(!h.state().asking_about_a_changed_file());
     assert_eq!(std::fs::read_to_string(&path).expect("read"), theirs);
     assert!(h.state().editor().is_modified());
-    assert!(h.state_mut().save_to(&path), "the second overwrites");
+    // A second save asks again: nothing is overwritten because a question was missed.
+    assert!(!h.state_mut().save_to(&path), "the second save asks again");
     h.run();
+    assert_eq!(std::fs::read_to_string(&path).expect("read"), theirs);
+    // "Save as…" offers another name (Escape keeps the file as it is).
+    h.get_by_label("Save as…").click();
+    h.run();
+    assert!(h.state().file_dialog_open());
+    h.key_press(egui::Key::Escape);
+    h.run();
+    assert_eq!(std::fs::read_to_string(&path).expect("read"), theirs);
+    assert!(!h.state_mut().save_to(&path));
+    h.run();
+    h.get_by_label("Overwrite").click();
+    h.run();
+    assert!(!h.state().asking_about_a_changed_file());
     assert_ne!(std::fs::read_to_string(&path).expect("read"), theirs);
     assert!(!h.state().editor().is_modified());
     // Saved here, the file is as this editor left it: the next save goes through at once.
     edit_nu(&mut h, 3.0);
     assert!(h.state_mut().save_to(&path));
+    // The quit question's Save asks too, and quitting waits for the answer.
+    let theirs = std::fs::read_to_string(&path).expect("read") + "\n";
+    std::fs::write(&path, &theirs).expect("write");
+    edit_nu(&mut h, 4.0);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Q);
+    h.run();
+    assert!(h.state().asking_to_save());
+    h.get_by_label("Save").click();
+    h.run();
+    assert!(h.state().asking_about_a_changed_file());
+    assert_eq!(std::fs::read_to_string(&path).expect("read"), theirs);
+    h.get_by_label("Overwrite").click();
+    h.run();
+    assert_ne!(std::fs::read_to_string(&path).expect("read"), theirs);
+    assert!(!h.state().editor().is_modified());
     let _ = std::fs::remove_dir_all(&dir);
 }
 

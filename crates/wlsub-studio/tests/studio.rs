@@ -1501,11 +1501,14 @@ fn a_recovery_over_a_file_changed_since_asks_before_saving_over_it() {
         "{:?}",
         h.state().status()
     );
-    // The first save is refused and says why; their file is untouched.
+    // The save is refused and asks; their file is untouched.
     assert!(!h.state_mut().save_to(&project));
+    h.run();
+    assert!(h.state().asking_about_a_changed_file());
     assert_eq!(std::fs::read(&project).expect("read"), theirs_bytes);
-    // The second one overwrites, as asked.
-    assert!(h.state_mut().save_to(&project));
+    // "Overwrite" overwrites, as asked.
+    h.get_by_label("Overwrite").click();
+    h.run();
     let saved = wlsub_studio::files::open_project(&project).expect("open");
     assert_eq!(saved.document.schemes[0].params.nu, 2);
     let _ = std::fs::remove_dir_all(&dir);

@@ -32,11 +32,70 @@ impl StudioApp {
             }
             return;
         }
+        if self.disk_conflict.is_some() {
+            self.disk_conflict_ui(ctx);
+            return;
+        }
         if let Some(action) = self.confirm.clone() {
             self.confirm_ui(ctx, action);
             return;
         }
         self.recovery_ui(ctx);
+    }
+
+    /// The question after a save was refused because the project file changed on disk:
+    /// overwrite it with this work, save this work under another name, or cancel (Escape).
+    /// What was to follow the save (quitting, opening another project) follows it still.
+    fn disk_conflict_ui(&mut self, ctx: &egui::Context) {
+        let Some((path, then)) = self.disk_conflict.clone() else {
+            return;
+        };
+        let name = path.file_name().map_or_else(
+            || path.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        let mut choice = None;
+        let modal = egui::Modal::new(egui::Id::unique("file changed on disk")).show(ctx, |ui| {
+            ui.heading(format!("{name} changed on disk"));
+            ui.label(format!(
+                "{} was written by another program or editor since it was opened or saved \
+                 here. Overwriting it replaces that work with this one.",
+                path.display()
+            ));
+            ui.horizontal(|ui| {
+                for (label, c) in [
+                    ("Overwrite", Some(true)),
+                    ("Save as…", Some(false)),
+                    ("Cancel", None),
+                ] {
+                    if ui.button(label).clicked() {
+                        choice = Some(c);
+                    }
+                }
+            });
+        });
+        if choice.is_none() && modal.should_close() {
+            choice = Some(None);
+        }
+        let Some(choice) = choice else {
+            return;
+        };
+        self.disk_conflict = None;
+        match choice {
+            Some(true) => {
+                self.overwrite_changed = true;
+                if self.save_to(&path)
+                    && let Some(action) = then
+                {
+                    self.run_menu_action(ctx, action);
+                }
+            }
+            Some(false) => self.ask_save_as(ctx, then),
+            None => self.set_status(
+                format!("Not saved: {} was left as it is", path.display()),
+                false,
+            ),
+        }
     }
 
     fn confirm_ui(&mut self, ctx: &egui::Context, action: MenuAction) {
@@ -61,6 +120,9 @@ impl StudioApp {
                     Some(path) => {
                         if self.save_to(&path) {
                             self.run_menu_action(ctx, action);
+                        } else if let Some((_, follow)) = &mut self.disk_conflict {
+                            // Asked what to do about the changed file; the action waits.
+                            *follow = Some(action);
                         }
                     }
                     None => self.ask_save_as(ctx, Some(action)),

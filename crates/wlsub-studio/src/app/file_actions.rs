@@ -47,7 +47,8 @@ impl StudioApp {
 
     /// Saves the project to `path` (atomically) and makes it the project's file. If the
     /// project's own file changed on disk since it was opened or saved here (another program,
-    /// another editor), the first save is refused with a warning and the next one overwrites.
+    /// another editor), the save is refused and the editor asks whether to overwrite it, save
+    /// under another name, or cancel ([`StudioApp::asking_about_a_changed_file`]).
     pub fn save_to(&mut self, path: &Path) -> bool {
         let own_file = self.project_path.as_deref() == Some(path);
         if own_file
@@ -55,11 +56,10 @@ impl StudioApp {
             && let Some(then) = self.disk
             && super::disk_stamp(path).is_some_and(|now| now != then)
         {
-            self.overwrite_changed = true;
+            self.disk_conflict = Some((path.to_path_buf(), None));
             self.set_status(
                 format!(
-                    "{} changed on disk since it was opened or saved here: save again to \
-                     overwrite it, or Save as to keep both",
+                    "Not saved: {} changed on disk since it was opened or saved here",
                     path.display()
                 ),
                 true,
@@ -324,6 +324,12 @@ impl StudioApp {
                 let saved = self.save_to(&path);
                 if saved && let Some(action) = then {
                     self.run_menu_action(ctx, action);
+                } else if let Some((asked, follow)) = &mut self.disk_conflict
+                    && *asked == path
+                {
+                    // Asked about the changed file: the dialog's work is done.
+                    *follow = then;
+                    return true;
                 }
                 saved
             }

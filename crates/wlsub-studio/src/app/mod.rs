@@ -165,8 +165,12 @@ pub struct StudioApp {
     allow_close: bool,
     /// The project file as it was when it was opened or saved here (time and size).
     disk: Option<DiskStamp>,
-    /// A save was refused because the file changed on disk: the next one overwrites it.
+    /// The user chose to overwrite a project file that changed on disk (the next save of it
+    /// goes through).
     overwrite_changed: bool,
+    /// A save was refused because the project file changed on disk: the question of what to
+    /// do (overwrite, save as, cancel), with what was to follow the save.
+    disk_conflict: Option<(PathBuf, Option<MenuAction>)>,
     /// Set when the system asks the editor to end (`SIGTERM`, `SIGHUP`, `SIGINT`): the next frame
     /// autosaves unsaved work at once and closes without asking.
     terminate: std::sync::Arc<std::sync::atomic::AtomicBool>,
@@ -266,6 +270,7 @@ impl StudioApp {
             allow_close: false,
             disk: None,
             overwrite_changed: false,
+            disk_conflict: None,
             terminate: Default::default(),
             menu_actions: Vec::new(),
             bare_x: None,
@@ -414,6 +419,12 @@ impl StudioApp {
     /// Whether the editor is asking whether to save unsaved work.
     pub fn asking_to_save(&self) -> bool {
         self.confirm.is_some()
+    }
+
+    /// Whether the editor asks what to do about a project file that changed on disk since it
+    /// was opened or saved here.
+    pub fn asking_about_a_changed_file(&self) -> bool {
+        self.disk_conflict.is_some()
     }
 
     /// The project as it would be saved now: the document and the view state.
