@@ -99,7 +99,7 @@ pub fn mask(
             curve_text(&params, &rules, level)
         }
     };
-    let mut out = std::io::stdout().lock();
+    let mut out = stdout();
     writeln!(out, "{text}")?;
     if let (Some(note), false) = (note, json_out) {
         writeln!(out, "note: {note}")?;
@@ -482,7 +482,8 @@ fn output_format(path: &Path, format: Option<&str>) -> Result<OutputFormat> {
         Some("obj") => Ok(OutputFormat::Obj),
         Some("json") => Ok(OutputFormat::Json),
         _ => bail!(
-            "cannot tell the output format of {}: use a .csv, .obj or .json file name",
+            "cannot tell the output format of {}: use a .csv, .obj or .json file name, or give \
+             --format csv, obj or json",
             shown(path)
         ),
     }
@@ -526,7 +527,11 @@ fn parse_grid(s: &str) -> Result<(usize, usize)> {
     let bad = || anyhow!("--grid takes ROWSxCOLS, e.g. 8x12, got {}", quote(s));
     let (r, c) = s.split_once(['x', 'X', '×']).ok_or_else(bad)?;
     let parse = |v: &str| v.trim().parse::<usize>().map_err(|_| bad());
-    Ok((parse(r)?, parse(c)?))
+    let (rows, cols) = (parse(r)?, parse(c)?);
+    if rows == 0 || cols == 0 {
+        bail!("--grid needs at least 1 row and 1 column, got {}", quote(s));
+    }
+    Ok((rows, cols))
 }
 
 /// Points read whatever the budget, so that a small input always gets the refusal that names
@@ -813,6 +818,29 @@ pub fn write_output(
     }
 }
 
+/// Standard output, whose write errors say that it was standard output that failed (a full
+/// disk, a closed terminal), keeping their kind (a broken pipe is still no failure).
+pub struct Stdout(std::io::StdoutLock<'static>);
+
+/// Standard output for a command's text ([`Stdout`]).
+pub fn stdout() -> Stdout {
+    Stdout(std::io::stdout().lock())
+}
+
+fn stdout_error(e: std::io::Error) -> std::io::Error {
+    std::io::Error::new(e.kind(), format!("cannot write to standard output: {e}"))
+}
+
+impl Write for Stdout {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.0.write(buf).map_err(stdout_error)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.0.flush().map_err(stdout_error)
+    }
+}
+
 /// `wlsub analyze`.
 pub fn analyze(
     scheme: &SchemeArgs,
@@ -843,7 +871,7 @@ pub fn analyze(
         None
     };
     let (report, distances) = (&result.report, &result.distances);
-    let mut out = std::io::stdout().lock();
+    let mut out = stdout();
     if json_out {
         let mut v = result.to_json(&params);
         if let (Value::Object(map), Some(s)) = (&mut v, &samples) {
@@ -1006,7 +1034,7 @@ pub fn conics(points: usize, levels: u32, json_out: bool) -> Result<()> {
             "max_radius_error": (lo - 1.0).abs().max((hi - 1.0).abs()),
         }));
     }
-    let mut out = std::io::stdout().lock();
+    let mut out = stdout();
     if json_out {
         writeln!(
             out,
@@ -1054,7 +1082,7 @@ pub fn noise(draws: u32, seed: u64, json_out: bool) -> Result<()> {
     };
     study.noise.seed = seed;
     let report = noise_study::run(&study)?;
-    let mut out = std::io::stdout().lock();
+    let mut out = stdout();
     if json_out {
         writeln!(out, "{}", serde_json::to_string_pretty(&report)?)?;
         return Ok(());
@@ -1094,7 +1122,7 @@ pub fn noise(draws: u32, seed: u64, json_out: bool) -> Result<()> {
 pub fn presets() -> Result<()> {
     #[cfg(feature = "studio")]
     {
-        let mut out = std::io::stdout().lock();
+        let mut out = stdout();
         for name in wlsub_studio::preset_names() {
             writeln!(out, "{name}")?;
         }

@@ -226,7 +226,7 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         .map_err(|e| anyhow::anyhow!(one_line(&e.to_string())))?;
     // Written, not printed: a closed or full stdout is an error to report, not a panic.
     use std::io::Write;
-    writeln!(std::io::stdout().lock(), "{summary}")?;
+    writeln!(crate::commands::stdout(), "{summary}")?;
     for w in &summary.warnings {
         eprintln!("warning: {w}");
     }

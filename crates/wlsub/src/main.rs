@@ -354,7 +354,41 @@ fn clean_up_on_signals() {
 #[cfg(not(unix))]
 fn clean_up_on_signals() {}
 
+/// Under an address-space limit (`ulimit -v`) glibc's allocator reserves 64 MiB of address
+/// space for each thread that allocates (its arenas), which the memory budget, half the room
+/// left, must count as used: on 2 cores a 250 MB limit left a budget of 9 MiB, on 32 cores a
+/// 1 GB limit left 1 MiB. The process starts itself again with one arena
+/// (`MALLOC_ARENA_MAX=1`, which glibc reads only at start) unless the variable is set; if that
+/// cannot be done it goes on as it is.
+#[cfg(target_os = "linux")]
+fn one_arena_under_an_address_space_limit() {
+    use std::os::unix::process::CommandExt;
+    if std::env::var_os("MALLOC_ARENA_MAX").is_some() {
+        return;
+    }
+    let limited = std::fs::read_to_string("/proc/self/limits")
+        .ok()
+        .is_some_and(|t| memory::address_space_limit(&t).is_some());
+    if !limited {
+        return;
+    }
+    let Ok(exe) = std::env::current_exe() else {
+        return;
+    };
+    let mut args = std::env::args_os();
+    let mut command = std::process::Command::new(exe);
+    if let Some(name) = args.next() {
+        command.arg0(name);
+    }
+    // Returns only if the process could not be started again.
+    let _ = command.args(args).env("MALLOC_ARENA_MAX", "1").exec();
+}
+
+#[cfg(not(target_os = "linux"))]
+fn one_arena_under_an_address_space_limit() {}
+
 fn main() -> ExitCode {
+    one_arena_under_an_address_space_limit();
     if let Err(e) = start_thread_pool() {
         eprintln!("error: {e}");
         return ExitCode::FAILURE;
@@ -369,7 +403,22 @@ fn main() -> ExitCode {
                     | ErrorKind::DisplayVersion
                     | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
             ) {
-                e.exit();
+                if e.use_stderr() {
+                    e.exit();
+                }
+                // Help and version go to standard output, whose failure (a full disk) is an
+                // error as any command's output is; a reader that has gone is none.
+                use std::io::Write;
+                let text = e.render().to_string();
+                let mut out = commands::stdout();
+                return match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+                    Ok(()) => ExitCode::SUCCESS,
+                    Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
+                    Err(e) => {
+                        eprintln!("error: {e}");
+                        ExitCode::FAILURE
+                    }
+                };
             }
             eprintln!("error: {}", usage_error(&e));
             return ExitCode::from(2);

@@ -91,6 +91,10 @@ pub fn describe_bytes(bytes: u128) -> String {
     if bytes < 1024 {
         return format!("{bytes} bytes");
     }
+    // Past a thousand exbibytes the digits say nothing a power of ten does not.
+    if bytes >= 10u128.pow(21) {
+        return format!("about {:.1e} bytes", bytes as f64);
+    }
     let mut value = bytes as f64 / 1024.0;
     let mut unit = 0;
     while value >= 1024.0 && unit + 1 < UNITS.len() {
@@ -157,15 +161,7 @@ pub fn budget(max_memory: Option<&str>) -> Result<Budget> {
 /// `budget`, or half the address space left under the soft limit of `/proc/self/limits`-style
 /// `limits` (the process using `VmSize` of `/proc/self/status`-style `status`) if that is less.
 pub fn within_address_space(budget: Budget, limits: Option<&str>, status: Option<&str>) -> Budget {
-    let limit = limits.and_then(|text| {
-        let line = text.lines().find(|l| l.starts_with("Max address space"))?;
-        line["Max address space".len()..]
-            .split_whitespace()
-            .next()?
-            .parse::<u64>()
-            .ok()
-    });
-    let Some(limit) = limit else {
+    let Some(limit) = limits.and_then(address_space_limit) else {
         return budget;
     };
     let used = status.and_then(|s| meminfo_bytes(s, "VmSize")).unwrap_or(0);
@@ -178,6 +174,19 @@ pub fn within_address_space(budget: Budget, limits: Option<&str>, status: Option
     } else {
         budget
     }
+}
+
+/// The soft address-space limit in `/proc/self/limits`-style `limits`, in bytes (None when
+/// unlimited or not there).
+pub fn address_space_limit(limits: &str) -> Option<u64> {
+    let line = limits
+        .lines()
+        .find(|l| l.starts_with("Max address space"))?;
+    line["Max address space".len()..]
+        .split_whitespace()
+        .next()?
+        .parse::<u64>()
+        .ok()
 }
 
 /// What the process's address-space limit makes a budget say of itself.

@@ -157,7 +157,7 @@ pub fn analyze(
     let level = level.unwrap_or_else(|| default_analysis_level(scheme));
     let a = analyze_ngon(scheme, n, level)?;
     let leading = a.leading();
-    let mut out = std::io::stdout().lock();
+    let mut out = crate::commands::stdout();
     if json_out {
         let mut v = with_note(a.to_json(scheme, level), linear_note(scheme));
         if let serde_json::Value::Object(map) = &mut v {
@@ -244,7 +244,7 @@ pub fn mask(scheme: &MeshScheme, n: Option<usize>, level: u32, json_out: bool) -
     let n = check_sides(n)?;
     let mask = ngon_mask(scheme, n, level)?;
     let (labels, rows) = (&mask.vertices, &mask.stencils);
-    let mut out = std::io::stdout().lock();
+    let mut out = crate::commands::stdout();
     if json_out {
         let v = with_note(mask.to_json(scheme, level), linear_note(scheme));
         writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;

@@ -1093,3 +1093,64 @@ fn mask_writes_evaluation_points_as_readers_do() {
         "{binary}"
     );
 }
+
+/// Help and version written to a full disk fail as any output does (they said nothing and
+/// ended with 0), and every command's failed standard output says it was standard output.
+#[test]
+fn help_and_output_to_a_full_disk_are_errors_that_say_so() {
+    let full = || std::fs::OpenOptions::new().write(true).open("/dev/full");
+    let Ok(_) = full() else {
+        return;
+    };
+    for args in [
+        &["--help"][..],
+        &["--version"],
+        &["mask", "--help"],
+        &["mask"],
+        &["analyze"],
+        &["presets"],
+    ] {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_wlsub"))
+            .args(args)
+            .stdout(full().expect("/dev/full"))
+            .output()
+            .expect("run");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(
+            err.starts_with("error: cannot write to standard output: "),
+            "{args:?}: {err}"
+        );
+    }
+}
+
+/// A grid of no rows, and an output whose name says no format, are refused with the way out.
+#[test]
+fn empty_grids_and_nameless_outputs_say_what_to_give() {
+    let dir = TempDir::new("grid-format");
+    let csv = dir.path("net.csv");
+    let rows: Vec<String> = (0..9).map(|i| format!("{},{},0", i / 3, i % 3)).collect();
+    std::fs::write(&csv, rows.join("\n")).expect("write");
+    let out = dir.path("net.obj");
+    let o = wlsub(&["refine", s(&csv), "-o", s(&out), "--grid", "0x4"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("--grid needs at least 1 row and 1 column"),
+        "{}",
+        stderr(&o)
+    );
+    let o = wlsub(&["refine", s(&csv), "-o", "/dev/null", "--grid", "3x3"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("or give --format"), "{}", stderr(&o));
+    let o = wlsub(&[
+        "refine",
+        s(&csv),
+        "-o",
+        "/dev/null",
+        "--grid",
+        "3x3",
+        "--format",
+        "csv",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}

@@ -1001,3 +1001,47 @@ fn an_address_space_limit_is_a_budget_not_an_abort() {
     assert!(err.contains(&format!("input {} bytes", bytes * 3)), "{err}");
     assert!(!out.exists());
 }
+
+/// Under an address-space limit the worker threads do not eat the budget: glibc reserved
+/// 64 MiB of address space per thread for its allocator, which left a 250 MB limit a budget of
+/// 9 MiB on 2 cores (a 16 MiB refinement was refused while a 150 MB limit let it run) and a
+/// 1 GB limit 1 MiB on 32. Each run's output is the one without a limit.
+#[test]
+fn an_address_space_limit_is_not_spent_on_the_threads() {
+    let dir = TempDir::new("address-space-threads");
+    let circle = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/data/circle8.csv");
+    let free = dir.path("free.csv");
+    let o = wlsub(&[
+        "refine",
+        circle,
+        "-o",
+        s(&free),
+        "--closed",
+        "--levels",
+        "17",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for (limit_kb, threads) in [(250_000, "2"), (150_000, "2"), (1_000_000, "32")] {
+        let out = dir.path(&format!("limited-{limit_kb}-{threads}.csv"));
+        let o = std::process::Command::new("bash")
+            .arg("-c")
+            .arg(format!(
+                "ulimit -v {limit_kb} && exec \"$0\" refine {circle} -o {} --closed --levels 17",
+                s(&out)
+            ))
+            .arg(env!("CARGO_BIN_EXE_wlsub"))
+            .env("RAYON_NUM_THREADS", threads)
+            .env_remove("MALLOC_ARENA_MAX")
+            .output()
+            .expect("run");
+        assert!(
+            o.status.success(),
+            "ulimit -v {limit_kb}, {threads} threads: {}",
+            stderr(&o)
+        );
+        assert_eq!(
+            std::fs::read(&out).expect("limited"),
+            std::fs::read(&free).expect("free")
+        );
+    }
+}
