@@ -52,6 +52,10 @@ const ZERO_SCALE: f64 = 1e-11;
 /// The ℓ1 weight `1 / |e|` is capped at `1 / (L1_FLOOR · s)`, `s` the median residual.
 const L1_FLOOR: f64 = 1e-3;
 
+/// A residual past this many typical distances (from the window's median point) is a gross
+/// outlier of an ℓ1 fit: see [`robust_value`]'s tie-break.
+const L1_GROSS: f64 = 1e6;
+
 /// Weiszfeld steps of the geometric median, which stops earlier once a step moves it by less
 /// than [`MEDIAN_SETTLED`] of the points' median distance from it.
 const MEDIAN_ITERATIONS: usize = 200;
@@ -227,6 +231,20 @@ pub fn robust_value<const D: usize>(
     plain: &[f64],
     data: &[[f64; D]],
 ) -> RobustValue<D> {
+    robust_fit(mode, design, kernel, eval, plain, data, true).0
+}
+
+/// [`robust_value`], with the coefficient rows of the fit taken (None: the plain rule's);
+/// `tie_break` looks for a better ℓ1 fit without the gross outliers.
+fn robust_fit<const D: usize>(
+    mode: Robust,
+    design: &DMatrix<f64>,
+    kernel: &[WeightValue],
+    eval: &DVector<f64>,
+    plain: &[f64],
+    data: &[[f64; D]],
+    tie_break: bool,
+) -> (RobustValue<D>, Option<DMatrix<f64>>) {
     let apply = |rule: &[f64]| {
         let mut out = [0.0; D];
         for (w, p) in rule.iter().zip(data) {
@@ -237,10 +255,11 @@ pub fn robust_value<const D: usize>(
         out
     };
     if mode == Robust::None {
-        return RobustValue {
+        let plain_value = RobustValue {
             value: apply(plain),
             fell_back: false,
         };
+        return (plain_value, None);
     }
     let m = data.len();
     // A high-breakdown start: residuals from the window's geometric median, so that one huge
@@ -279,6 +298,8 @@ pub fn robust_value<const D: usize>(
     };
     let mut objective = f64::INFINITY;
     let mut last_residuals = None;
+    // The coefficient rows of the fit `rule` evaluates (None: the plain rule's).
+    let mut chosen: Option<DMatrix<f64>> = None;
     for iteration in 0..iterations {
         // Fitted values at the nodes: the coefficients of the current fit, then V c.
         let coef_rows = match reweighted_fit(design, kernel, &residual_weights) {
@@ -301,6 +322,7 @@ pub fn robust_value<const D: usize>(
         // Kept for the ℓ1 vertex after the loop.
         let residuals = last_residuals.insert(residual_norms(design, &coef_rows, data));
         rule = (eval.transpose() * &coef_rows).iter().copied().collect();
+        chosen = Some(coef_rows);
         let scale = median(&mut residuals.clone());
         if scale <= ZERO_SCALE * reference {
             break;
@@ -327,17 +349,79 @@ pub fn robust_value<const D: usize>(
         && let Some(better) = l1_vertex(design, kernel, data, residuals)
     {
         rule = (eval.transpose() * &better).iter().copied().collect();
+        chosen = Some(better);
+    }
+    // ℓ1 fits with a gross outlier often make a family of equal objective (a fit bent
+    // towards the outlier gains on it what it loses on the others), and past about 1e11 times
+    // the data's scale f64 cannot tell its members apart, so IRLS drifts among them: an
+    // outlier of 1e12 bent a line's refinement by 12.7. The fit of the other points is taken
+    // where its objective over all points is as low, to rounding: the member of the family
+    // that fits the data the outlier is not part of.
+    if tie_break
+        && asked == Robust::L1
+        && mode == Robust::L1
+        && !fell_back
+        && let Some(coef) = &chosen
+        && let Some(better) =
+            without_gross_outliers(design, kernel, eval, plain, data, coef, reference)
+    {
+        rule = (eval.transpose() * &better).iter().copied().collect();
+        chosen = Some(better);
     }
     // The last reweighting's fit (or the plain one when the data were exact).
     let value = apply(&rule);
     if value.iter().all(|v| v.is_finite()) {
-        RobustValue { value, fell_back }
+        (RobustValue { value, fell_back }, chosen)
     } else {
-        RobustValue {
+        let plain_value = RobustValue {
             value: apply(plain),
             fell_back: true,
-        }
+        };
+        (plain_value, None)
     }
+}
+
+/// The coefficient rows of the ℓ1 fit of `data` without its gross outliers (residuals under
+/// `coef` past [`L1_GROSS`] times `reference`), if there are any, the other points determine
+/// it, and its ℓ1 objective over all points is no higher than that of `coef` but for rounding.
+fn without_gross_outliers<const D: usize>(
+    design: &DMatrix<f64>,
+    kernel: &[WeightValue],
+    eval: &DVector<f64>,
+    plain: &[f64],
+    data: &[[f64; D]],
+    coef: &DMatrix<f64>,
+    reference: f64,
+) -> Option<DMatrix<f64>> {
+    let residuals = residual_norms(design, coef, data);
+    let gross: Vec<bool> = residuals
+        .iter()
+        .map(|&e| e > L1_GROSS * reference)
+        .collect();
+    if !gross.contains(&true) {
+        return None;
+    }
+    let others: Vec<WeightValue> = kernel
+        .iter()
+        .zip(&gross)
+        .map(|(&k, &g)| if g { WeightValue::Finite(0.0) } else { k })
+        .collect();
+    let (fit, coef_rows) = robust_fit(Robust::L1, design, &others, eval, plain, data, false);
+    // Exact on the other points (scale zero), the fit is the first weighted one.
+    let coef_rows = match coef_rows {
+        Some(c) => c,
+        None => reweighted_fit(design, &others, &vec![1.0; data.len()]).ok()?,
+    };
+    if fit.fell_back {
+        return None;
+    }
+    let candidate = residual_norms(design, &coef_rows, data);
+    let (now, then) = (
+        weighted_sum(kernel, &residuals),
+        weighted_sum(kernel, &candidate),
+    );
+    let rounding = 64.0 * data.len() as f64 * f64::EPSILON * now;
+    (then.is_finite() && then <= now + rounding).then_some(coef_rows)
 }
 
 fn distance<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
@@ -636,6 +720,8 @@ mod tests {
             (Robust::Bisquare, 2, 1),
             (Robust::Bisquare, 3, 2),
             (Robust::L1, 2, 1),
+            // Quadratic ℓ1 fits tie with a fit bent towards an outlier at a window's edge.
+            (Robust::L1, 3, 2),
         ] {
             let scheme = Scheme::new(
                 SchemeParams::default()
@@ -644,16 +730,19 @@ mod tests {
                     .with_robust(mode),
             )
             .expect("scheme");
-            for size in [1e3, 1e9, 1e12, 1e15] {
+            for (size, at) in [1e3, 1e9, 1e12, 1e13, 1e15]
+                .into_iter()
+                .flat_map(|s| [(s, 7), (s, 9), (s, 19)])
+            {
                 let mut line: Vec<[f64; 2]> = (0..20)
                     .map(|x| [f64::from(x), 0.5 * f64::from(x) - 1.0])
                     .collect();
-                line[7][1] += size;
+                line[at][1] += size;
                 let fine = refine_curve(&scheme, &line, &opts).expect("refine");
                 for p in &fine {
                     assert!(
                         (p[1] - (0.5 * p[0] - 1.0)).abs() < 1e-9,
-                        "{mode} ν {nu} p {degree}, outlier {size:e}: {p:?}"
+                        "{mode} ν {nu} p {degree}, outlier {size:e} at {at}: {p:?}"
                     );
                 }
             }
