@@ -346,6 +346,12 @@ fn presets_load_from_the_command_line_options() {
     let doc = h.state().document();
     assert_eq!(doc.curves[0].points.len(), 8);
     assert_eq!(finest_len(&h, 1), 8 * 32);
+    // The status bar says what the preset shows (its description, also in File › Presets).
+    let mut h = wgpu_harness(Some("conics"));
+    h.run();
+    let (status, error) = h.state().status().expect("status");
+    let description = wlsub_studio::preset_description("conics").expect("description");
+    assert!(!error && status.contains(&description), "{status}");
     let cosine = h.state().cache().error_of(0, 0).expect("error").max;
     let trig = h.state().cache().error_of(0, 1).expect("error").max;
     assert!(cosine > 10.0 * trig, "cosine {cosine}, trig {trig}");

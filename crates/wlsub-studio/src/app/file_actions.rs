@@ -211,7 +211,7 @@ impl StudioApp {
             Ok(project) => {
                 self.replace_project(project, None);
                 self.name_hint = Some(name.to_owned());
-                self.set_status(format!("Loaded preset {name}"), false);
+                self.preset_loaded(name);
                 true
             }
             Err(e) => {

@@ -73,11 +73,11 @@ impl StudioApp {
         let now = ui.input(|i| i.time);
         if let Some(s) = &mut self.status {
             let shown_at = *s.shown_at.get_or_insert(now);
-            let life = if s.error {
+            let life = s.life.unwrap_or(if s.error {
                 2.0 * STATUS_SECONDS
             } else {
                 STATUS_SECONDS
-            };
+            });
             let left = shown_at + life - now;
             if left <= 0.0 {
                 self.status = None;

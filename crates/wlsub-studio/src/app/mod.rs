@@ -65,6 +65,8 @@ struct Status {
     error: bool,
     /// When it was shown (egui time), set at the first frame that draws it.
     shown_at: Option<f64>,
+    /// How long it stays, if not the usual [`STATUS_SECONDS`].
+    life: Option<f64>,
 }
 
 /// What a chosen file is for.
@@ -200,6 +202,10 @@ impl StudioApp {
         app.render_state = cc.wgpu_render_state.clone();
         app.set_project_path(project_path);
         app.name_hint = options.preset.clone().filter(|_| options.project.is_none());
+        if let Some(name) = &app.name_hint {
+            let name = name.clone();
+            app.preset_loaded(&name);
+        }
         app.screenshot_mode = options.screenshot.is_some();
         app.screenshot_after = options.screenshot;
         app.bare_x = Some(bare_x::BareXFocus::new(cc));
@@ -444,7 +450,18 @@ impl StudioApp {
             text: widgets::display_text(&text.into()),
             error,
             shown_at: None,
+            life: None,
         });
+    }
+
+    /// A preset's name and what it shows, in the status bar long enough to be read.
+    fn preset_loaded(&mut self, name: &str) {
+        let text = presets::loaded_message(name);
+        let reading = (text.chars().count() as f64 / 12.0).clamp(STATUS_SECONDS, 40.0);
+        self.set_status(text, false);
+        if let Some(s) = &mut self.status {
+            s.life = Some(reading);
+        }
     }
 
     fn report(&mut self, result: Result<String, String>) -> bool {

@@ -195,7 +195,7 @@ impl CurvesWorkspace {
                     schemes
                         .first()
                         .and_then(|&s| document.schemes.get(s))
-                        .map(|s| s.params.describe())
+                        .map(view_caption)
                         .unwrap_or_default()
                 })
             });
@@ -281,5 +281,39 @@ impl CurvesWorkspace {
         files::export_document(document, &target, path)
             .map(|summary| summary.to_string())
             .map_err(|e| format!("Could not export: {e}"))
+    }
+}
+
+/// The caption of a side-by-side view of scheme `s`: its settings, with the start level (when
+/// not 0) and the levels, which tell two views of one scheme apart (the non-stationary preset
+/// shows one at k₀ = 0 and one at k₀ = 2).
+pub fn view_caption(s: &crate::document::ComparedScheme) -> String {
+    let mut text = s.params.describe();
+    if s.start_level > 0 {
+        text.push_str(&format!(", k₀ = {}", s.start_level));
+    }
+    text.push_str(&format!(", {} levels", s.levels));
+    text
+}
+
+#[cfg(test)]
+mod caption_tests {
+    use super::*;
+
+    #[test]
+    fn captions_tell_start_levels_apart() {
+        let mut s = crate::document::ComparedScheme {
+            levels: 5,
+            ..Default::default()
+        };
+        let at_zero = view_caption(&s);
+        assert!(
+            at_zero.ends_with(", 5 levels") && !at_zero.contains("k₀"),
+            "{at_zero}"
+        );
+        s.start_level = 2;
+        let at_two = view_caption(&s);
+        assert!(at_two.contains(", k₀ = 2, 5 levels"), "{at_two}");
+        assert_ne!(at_zero, at_two);
     }
 }

@@ -151,14 +151,16 @@ pub(super) fn paint_overlays(
     // Legend (or caption) in the top-left corner.
     let mut y = rect.top() + 8.0;
     if let Some(caption) = &input.caption {
-        painter.text(
-            Pos2::new(rect.left() + 10.0, y),
-            Align2::LEFT_TOP,
-            caption,
+        // Wrapped to the view's width: a narrow view shows all of it on more lines.
+        let galley = painter.layout(
+            caption.clone(),
             FontId::proportional(14.0),
             pal.text,
+            (rect.width() - 20.0).max(40.0),
         );
-        y += 20.0;
+        let height = galley.size().y;
+        painter.galley(Pos2::new(rect.left() + 10.0, y), galley, pal.text);
+        y += height + 4.0;
     }
     for &si in &input.schemes {
         let Some(s) = doc.schemes.get(si) else {
