@@ -120,15 +120,6 @@ pub fn preset_description(name: &str) -> Option<String> {
     parse(name).ok().map(|p| p.description)
 }
 
-/// What the status bar says when preset `name` is loaded: its name and what it shows (the
-/// description the File › Presets menu gives on hover).
-pub fn loaded_message(name: &str) -> String {
-    match preset_description(name).filter(|d| !d.is_empty()) {
-        Some(d) => format!("Loaded preset {name}: {d}"),
-        None => format!("Loaded preset {name}"),
-    }
-}
-
 /// The project of preset `name`: its document and the workspace it opens in.
 pub fn load_preset(name: &str) -> Result<Project, PresetError> {
     parse(name)?

@@ -346,15 +346,20 @@ fn presets_load_from_the_command_line_options() {
     let doc = h.state().document();
     assert_eq!(doc.curves[0].points.len(), 8);
     assert_eq!(finest_len(&h, 1), 8 * 32);
-    // The status bar says what the preset shows (its description, also in File › Presets).
-    let mut h = wgpu_harness(Some("conics"));
-    h.run();
-    let (status, error) = h.state().status().expect("status");
-    let description = wlsub_studio::preset_description("conics").expect("description");
-    assert!(!error && status.contains(&description), "{status}");
     let cosine = h.state().cache().error_of(0, 0).expect("error").max;
     let trig = h.state().cache().error_of(0, 1).expect("error").max;
     assert!(cosine > 10.0 * trig, "cosine {cosine}, trig {trig}");
+    // The panel says what the preset shows (its description, also in File › Presets), until
+    // another project replaces it.
+    let description = wlsub_studio::preset_description("conics").expect("description");
+    assert!(h.query_by_label("About this preset").is_some());
+    assert!(h.query_by_label(&description).is_some());
+    let mut h = h;
+    h.state_mut().load_preset("default");
+    h.run();
+    assert!(h.query_by_label(&description).is_none());
+    let other = wlsub_studio::preset_description("default").expect("description");
+    assert!(h.query_by_label(&other).is_some());
 }
 
 /// The error of an open curve against its true curve is measured between the first and the
@@ -1363,6 +1368,8 @@ fn noisy_data_panel_shows_errors_and_regenerates() {
         .set_value_accesskit(0.3);
     h.run();
     let before = h.state().document().curves[0].points.clone();
+    h.get_by_label("Generate samples").scroll_to_me();
+    h.run();
     h.get_by_label("Generate samples").click();
     h.run();
     assert_ne!(h.state().document().curves[0].points, before);

@@ -25,6 +25,7 @@ impl StudioApp {
         self.set_project_path(path);
         self.name_hint = None;
         self.hint_folder = None;
+        self.preset_about = None;
         self.autosave.written_revision = self.editor.revision();
         self.autosave.dirty_since = None;
     }

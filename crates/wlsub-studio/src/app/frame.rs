@@ -73,11 +73,11 @@ impl StudioApp {
         let now = ui.input(|i| i.time);
         if let Some(s) = &mut self.status {
             let shown_at = *s.shown_at.get_or_insert(now);
-            let life = s.life.unwrap_or(if s.error {
+            let life = if s.error {
                 2.0 * STATUS_SECONDS
             } else {
                 STATUS_SECONDS
-            });
+            };
             let left = shown_at + life - now;
             if left <= 0.0 {
                 self.status = None;
@@ -302,6 +302,14 @@ impl eframe::App for StudioApp {
                     egui::ScrollArea::vertical()
                 };
                 scroll.show(ui, |ui| {
+                    // What the preset shows, as File › Presets says on hover.
+                    if let Some(about) = &self.preset_about {
+                        egui::CollapsingHeader::new("About this preset")
+                            .default_open(true)
+                            .show(ui, |ui| {
+                                ui.label(RichText::new(about).weak());
+                            });
+                    }
                     if surfaces {
                         self.surfaces
                             .panel_ui(ui, self.editor.document(), &mut actions);

@@ -65,8 +65,6 @@ struct Status {
     error: bool,
     /// When it was shown (egui time), set at the first frame that draws it.
     shown_at: Option<f64>,
-    /// How long it stays, if not the usual [`STATUS_SECONDS`].
-    life: Option<f64>,
 }
 
 /// What a chosen file is for.
@@ -141,6 +139,9 @@ pub struct StudioApp {
     /// The folder of the file the unsaved document was made from: where its Save proposes
     /// to write it.
     hint_folder: Option<PathBuf>,
+    /// What the preset the document was loaded from shows (its description), for the side
+    /// panel, until another project replaces it.
+    preset_about: Option<String>,
     config: AppConfig,
     autosave: Autosave,
     recovery: Vec<Found>,
@@ -257,6 +258,7 @@ impl StudioApp {
             project_path: None,
             name_hint: None,
             hint_folder: None,
+            preset_about: None,
             config,
             autosave,
             recovery: Vec::new(),
@@ -450,18 +452,14 @@ impl StudioApp {
             text: widgets::display_text(&text.into()),
             error,
             shown_at: None,
-            life: None,
         });
     }
 
-    /// A preset's name and what it shows, in the status bar long enough to be read.
+    /// Preset `name` was loaded: the status bar says so, and the side panel says what it
+    /// shows until another project replaces it.
     fn preset_loaded(&mut self, name: &str) {
-        let text = presets::loaded_message(name);
-        let reading = (text.chars().count() as f64 / 12.0).clamp(STATUS_SECONDS, 40.0);
-        self.set_status(text, false);
-        if let Some(s) = &mut self.status {
-            s.life = Some(reading);
-        }
+        self.set_status(format!("Loaded preset {name}"), false);
+        self.preset_about = presets::preset_description(name).filter(|d| !d.is_empty());
     }
 
     fn report(&mut self, result: Result<String, String>) -> bool {

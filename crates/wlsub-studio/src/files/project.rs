@@ -277,6 +277,14 @@ fn explain(text: &str, e: &serde_json::Error) -> DocumentError {
             e.column()
         ));
     }
+    if e.is_syntax() && e.to_string().starts_with("number out of range") && valid_json() {
+        // Valid JSON whose number does not fit its key (an angle of 1e300 in single precision).
+        return DocumentError::Invalid(format!(
+            "the number at line {} column {} is out of range for its key",
+            e.line(),
+            e.column()
+        ));
+    }
     if e.is_syntax() || e.is_eof() || e.is_io() {
         return DocumentError::Parse(format!("not valid JSON ({e})"));
     }
@@ -324,6 +332,26 @@ fn explain(text: &str, e: &serde_json::Error) -> DocumentError {
         first.to_owned()
     };
     let short = sanitize(&short, 200);
+    // A value out of its range in a file of the right shape (a negative count): a project,
+    // with a value to mend (in words, not Rust's type names).
+    if first.starts_with("invalid value") {
+        let words = [
+            ("expected u32", "expected a whole number, 0 or more"),
+            ("expected u64", "expected a whole number, 0 or more"),
+            ("expected usize", "expected a whole number, 0 or more"),
+            ("expected u8", "expected a whole number from 0 to 255"),
+            ("expected f32", "expected a number"),
+            ("expected f64", "expected a number"),
+        ];
+        let said = words
+            .iter()
+            .fold(short.clone(), |t, (rust, plain)| t.replace(rust, plain));
+        return DocumentError::Invalid(if line > 0 {
+            format!("{said} at line {line}")
+        } else {
+            said
+        });
+    }
     if line > 0 {
         DocumentError::Parse(format!("{short} at line {line}"))
     } else {
@@ -648,6 +676,39 @@ mod tests {
             .unwrap_or_default();
         assert!(e.contains("not a wlsub project"), "{e}");
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// A value that does not fit its key in a file that is a project is named as such, not
+    /// as "not valid JSON" or "not a wlsub project": an angle past single precision, a
+    /// negative count.
+    #[test]
+    fn values_out_of_range_are_a_project_to_mend() {
+        let project = Project::new(Document::example(), Workspace::Surfaces);
+        let mut v: serde_json::Value = serde_json::from_str(&project.to_json()).expect("json");
+        v["camera_3d"] = serde_json::json!({
+            "target": [0.0, 0.0, 0.0], "distance": 5.0, "yaw": 1e300, "pitch": 0.3
+        });
+        let text = serde_json::to_string_pretty(&v).expect("json");
+        let e = Project::from_json(&text)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(
+            e.starts_with("the project cannot be used: the number at line")
+                && e.ends_with("is out of range for its key"),
+            "{e}"
+        );
+        let mut v: serde_json::Value = serde_json::from_str(&project.to_json()).expect("json");
+        v["schemes"][0]["levels"] = serde_json::json!(-1);
+        let text = serde_json::to_string_pretty(&v).expect("json");
+        let e = Project::from_json(&text)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(
+            e.starts_with("the project cannot be used: invalid value: integer `-1`, expected a whole number, 0 or more at line"),
+            "{e}"
+        );
     }
 
     /// What the editor saves it opens again: a project of 300 000 points, whose indented JSON
