@@ -118,7 +118,8 @@ fn distance<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
 
 fn ratio(twice_area: f64, sides: f64) -> f64 {
     if sides > 0.0 && sides.is_finite() && twice_area.is_finite() {
-        2.0 * twice_area / sides
+        // `+ 0.0`: a straight run is 0, not −0 (which a CSV would print).
+        2.0 * twice_area / sides + 0.0
     } else {
         0.0
     }
@@ -174,7 +175,18 @@ fn menger_3d(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
     scaled(a, b, c, menger_3d_plain)
 }
 
+/// The curvature where the polygon turns straight back (its neighbours `a` and `c` on one
+/// spot, `b` elsewhere): the circles through the three points shrink to the one with `ab` as
+/// diameter, `2 / |ab|`, the sharpest turn there is (the Menger formula gives 0 / 0).
+fn hairpin<const D: usize>(a: &[f64; D], b: &[f64; D], c: &[f64; D]) -> Option<f64> {
+    let ab = distance(a, b);
+    (a == c && ab > 0.0 && ab.is_finite()).then(|| 2.0 / ab)
+}
+
 fn menger_2d_plain(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
+    if let Some(k) = hairpin(&a, &b, &c) {
+        return k;
+    }
     let (u, v) = ([b[0] - a[0], b[1] - a[1]], [c[0] - b[0], c[1] - b[1]]);
     let cross = u[0] * v[1] - u[1] * v[0];
     ratio(
@@ -184,6 +196,9 @@ fn menger_2d_plain(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
 }
 
 fn menger_3d_plain(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
+    if let Some(k) = hairpin(&a, &b, &c) {
+        return k;
+    }
     let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
     let v = [c[0] - b[0], c[1] - b[1], c[2] - b[2]];
     let cross = [
@@ -202,6 +217,23 @@ fn menger_3d_plain(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
 mod tests {
     use super::*;
     use std::f64::consts::TAU;
+
+    /// A polygon that turns straight back has the sharpest curvature there (the circle with the
+    /// step as diameter), not 0; a straight run is 0, not −0.
+    #[test]
+    fn hairpins_are_sharp_and_straight_runs_are_zero() {
+        let back = [[0.0, 0.0], [1.0, 0.0], [3.0, 0.0], [1.0, 0.0]];
+        let k = curvature_2d(&back, true);
+        assert_eq!(k[2], 1.0, "{k:?}");
+        let k3 = curvature_3d(&[[0.0, 0.0, 0.0], [0.0, 0.0, 4.0], [0.0, 0.0, 0.0]], false);
+        assert_eq!(k3[1], 0.5, "{k3:?}");
+        let line = [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0]];
+        for k in curvature_2d(&line, false) {
+            assert!(k == 0.0 && k.is_sign_positive(), "{k}");
+        }
+        let down = [[0.0, 0.0], [1.0, -1e-300], [2.0, 0.0]];
+        assert!(curvature_2d(&down, false).iter().all(|k| !k.is_nan()));
+    }
 
     /// Curvature scales as one over length, at any scale f64 holds: the circle of radius `r`
     /// has curvature `1/r` from `r = 1e-150` to `1e150`, in the plane and in space.

@@ -634,10 +634,16 @@ fn studio_drag(events: usize) -> anyhow::Result<Value> {
     }))
 }
 
+/// The most runs per measurement `wlsub bench` takes: 1000 already take hours.
+pub const MAX_RUNS: usize = 1000;
+
 /// Measures the refinement sweeps and local updates and prints the figures, as JSON when
 /// `json`, else as a table; each measurement is the median of `runs` runs.
 pub fn run(json: bool, runs: usize) -> anyhow::Result<()> {
-    anyhow::ensure!(runs >= 1, "--runs must be at least 1");
+    anyhow::ensure!(
+        (1..=MAX_RUNS).contains(&runs),
+        "--runs must be between 1 and {MAX_RUNS} (a run of every measurement takes seconds), got {runs}"
+    );
     let (cli_curve, cli_net, baseline) = cli_memory().context("command-line memory")?;
     let report = json!({
         "cli_memory": cli_curve,

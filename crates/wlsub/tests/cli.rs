@@ -1154,3 +1154,17 @@ fn empty_grids_and_nameless_outputs_say_what_to_give() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+/// `bench --runs` past its bound is refused at once (it ran for days).
+#[test]
+fn bench_runs_are_bounded() {
+    for runs in ["0", "1001", "100000000"] {
+        let o = wlsub(&["bench", "--runs", runs]);
+        assert_eq!(o.status.code(), Some(1), "{runs}");
+        assert!(
+            stderr(&o).contains("--runs must be between 1 and 1000"),
+            "{}",
+            stderr(&o)
+        );
+    }
+}
