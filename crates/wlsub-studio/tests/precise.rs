@@ -450,6 +450,18 @@ fn typed_counts_outside_their_range_are_refused_with_the_reason_not_clamped() {
             "{label} {text}: {reason}"
         );
     }
+    // A setting refused by the scheme itself replaces the typed refusal: one message, the
+    // one that holds now.
+    type_into_number(&mut h, "degree p", "9");
+    assert_eq!(scheme(&h), before);
+    assert_eq!(h.query_all_by_label_contains("Not applied").count(), 1);
+    assert!(
+        h.query_by_label_contains("must be a whole number")
+            .is_none()
+    );
+    h.get_by_label("Revert to the last valid setting").click();
+    h.run();
+    assert!(h.query_by_label_contains("Not applied").is_none());
     // A number in range is taken, and the message goes.
     type_into_number(&mut h, "levels L", "2");
     assert_eq!(scheme(&h).levels, 2);

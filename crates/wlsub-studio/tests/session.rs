@@ -1336,3 +1336,26 @@ fn undoing_a_removed_scheme_selects_it_again() {
     assert_eq!(h.state().document().schemes.len(), names.len());
     assert_eq!(h.state().selected_scheme(), 1);
 }
+
+/// A failed save's message goes when the file dialog it came from is closed: the status bar
+/// does not go on saying it as if it were the last thing done.
+#[test]
+fn a_failure_shown_with_a_dialog_goes_with_it() {
+    let dir = temp_dir("stale-status");
+    let mut h = harness();
+    h.run();
+    assert!(!h.state_mut().save_to(&dir.join("missing").join("p.json")));
+    h.run();
+    assert!(h.state().status().is_some_and(|(_, error)| error));
+    h.key_press_modifiers(
+        egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
+        egui::Key::S,
+    );
+    h.run();
+    assert!(h.state().file_dialog_open());
+    h.key_press(egui::Key::Escape);
+    h.run();
+    assert!(!h.state().file_dialog_open());
+    assert!(h.state().status().is_none(), "{:?}", h.state().status());
+    let _ = std::fs::remove_dir_all(&dir);
+}

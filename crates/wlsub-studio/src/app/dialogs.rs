@@ -16,7 +16,14 @@ impl StudioApp {
         if let Some((dialog, _)) = &mut self.dialog {
             match dialog.show(ctx) {
                 DialogOutcome::Open => {}
-                DialogOutcome::Cancelled => self.dialog = None,
+                DialogOutcome::Cancelled => {
+                    self.dialog = None;
+                    // A failure the dialog showed (a folder without permission) is over with
+                    // it: the bar does not go on saying it as if it were the last thing done.
+                    if self.status.as_ref().is_some_and(|s| s.error) {
+                        self.status = None;
+                    }
+                }
                 DialogOutcome::Chosen(path) => {
                     if let Some((mut dialog, purpose)) = self.dialog.take()
                         && !self.file_chosen(ctx, purpose.clone(), path)

@@ -411,6 +411,8 @@ fn scheme_editor_ui(
                         }));
                     }
                     Err(e) => {
+                        // This refusal is the one to read now: an older one goes.
+                        state.refused = None;
                         state.drafts.insert(
                             si,
                             Draft {
