@@ -159,31 +159,78 @@ pub fn single_difference<T: PartialEq>(a: &[T], b: &[T]) -> Option<usize> {
     found
 }
 
-/// The analysis of a mask, computed on a background thread (it may take a few hundred ms).
-pub type AnalysisSlot = Arc<Mutex<Option<Result<Analysis, String>>>>;
+/// The analysis of a mask, computed on a background thread: a first answer within 300 ms
+/// (its Hölder bounds may be loose), then, where the search was cut short, the one
+/// `wlsub analyze` gives (its own time budget), so the panel ends with the command line's
+/// numbers.
+#[derive(Clone, Debug, Default)]
+pub struct AnalysisSlot {
+    result: Arc<Mutex<Option<Result<Analysis, String>>>>,
+    /// The second pass is still running.
+    refining: Arc<std::sync::atomic::AtomicBool>,
+}
 
-/// Starts the analysis of the mask of `rules` on a background thread (its sum rules and
-/// reproduction decided exactly where the rules have exact fractions).
-pub fn spawn_analysis(rules: Arc<wlsub_core::CurveRules>) -> AnalysisSlot {
-    let slot: AnalysisSlot = Arc::new(Mutex::new(None));
-    let out = slot.clone();
-    let work = move || {
-        let options = AnalysisOptions {
-            time_budget: Duration::from_millis(300),
-            ..AnalysisOptions::default()
-        };
-        let result = analyze_rules(&rules, &options).map_err(|e| e.to_string());
-        if let Ok(mut s) = out.lock() {
+impl AnalysisSlot {
+    /// The analysis so far (None until the first answer).
+    pub fn get(&self) -> Option<Result<Analysis, String>> {
+        self.result.lock().ok().and_then(|a| a.clone())
+    }
+
+    /// Whether an answer is still to come (the first, or the tighter second).
+    pub fn pending(&self) -> bool {
+        self.refining.load(std::sync::atomic::Ordering::Relaxed)
+            || self.result.lock().map(|a| a.is_none()).unwrap_or(false)
+    }
+
+    /// Whether the answer shown is the first and a tighter one is being computed.
+    pub fn refining(&self) -> bool {
+        self.refining.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    fn set(&self, result: Result<Analysis, String>) {
+        if let Ok(mut s) = self.result.lock() {
             *s = Some(result);
         }
+    }
+}
+
+/// How long the first answer of [`spawn_analysis`] may take.
+pub const FIRST_ANALYSIS_BUDGET: Duration = Duration::from_millis(300);
+
+/// Starts the analysis of the mask of `rules` on a background thread (its sum rules and
+/// reproduction decided exactly where the rules have exact fractions): see [`AnalysisSlot`].
+pub fn spawn_analysis(rules: Arc<wlsub_core::CurveRules>) -> AnalysisSlot {
+    use std::sync::atomic::Ordering;
+    let slot = AnalysisSlot::default();
+    slot.refining.store(true, Ordering::Relaxed);
+    let out = slot.clone();
+    let work = move || {
+        let quick = AnalysisOptions {
+            time_budget: FIRST_ANALYSIS_BUDGET,
+            ..AnalysisOptions::default()
+        };
+        let first = analyze_rules(&rules, &quick).map_err(|e| e.to_string());
+        let cut_short = first.as_ref().is_ok_and(|a| a.budget_exhausted);
+        out.set(first);
+        // Not when the panel has moved on (another setting's analysis holds the panel): the
+        // slot's only other holder is gone.
+        if cut_short && Arc::strong_count(&out.result) > 1 {
+            // As `wlsub analyze` runs it.
+            let full =
+                analyze_rules(&rules, &AnalysisOptions::default()).map_err(|e| e.to_string());
+            if full.is_ok() {
+                out.set(full);
+            }
+        }
+        out.refining.store(false, Ordering::Relaxed);
     };
     if std::thread::Builder::new()
         .name("wlsub analysis".to_owned())
         .spawn(work)
         .is_err()
-        && let Ok(mut s) = slot.lock()
     {
-        *s = Some(Err("could not start the analysis thread".to_owned()));
+        slot.set(Err("could not start the analysis thread".to_owned()));
+        slot.refining.store(false, Ordering::Relaxed);
     }
     slot
 }

@@ -487,6 +487,9 @@ pub fn save_discard_cancel_ui(ctx: &egui::Context, name: &str, what: &str) -> Op
     choice
 }
 
+/// What the analysis says while the tighter second answer is being computed.
+pub const REFINING: &str = "tightening the Hölder bounds as `wlsub analyze` does…";
+
 #[cfg(test)]
 mod tests {
     #[test]

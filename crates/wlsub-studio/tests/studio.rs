@@ -1643,3 +1643,36 @@ fn robust_fits_that_fell_back_are_warned_of_in_the_rules() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The Analysis section ends with the numbers `wlsub analyze` prints: where the first,
+/// quick search is cut short, a second one in the background tightens the Hölder bounds as the
+/// command line does (the panel showed [2.723, 2.737] where it gives [2.7355, 2.7370]).
+#[test]
+fn the_analysis_section_ends_with_the_command_lines_numbers() {
+    let mut h = harness_with(StudioOptions {
+        preset: Some("fig2-noisy".to_owned()),
+        ..StudioOptions::default()
+    });
+    let params = h.state().document().schemes[0].params.clone();
+    let rules = wlsub_core::curve_rules(&params, 0).expect("rules");
+    let want = wlsub_core::scheme_analysis::analyze_rules(
+        &rules,
+        &wlsub_core::analysis::AnalysisOptions::default(),
+    )
+    .expect("analysis");
+    assert!(!want.budget_exhausted);
+    let start = std::time::Instant::now();
+    while h.state().analysis_pending() && start.elapsed() < std::time::Duration::from_secs(60) {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        h.run();
+    }
+    h.run();
+    assert!(!h.state().analysis_pending());
+    for line in wlsub_studio::widgets::analysis_lines(&want) {
+        assert!(
+            h.query_by_label(&line).is_some(),
+            "the panel does not say {line:?}"
+        );
+    }
+    assert!(h.query_by_label_contains("time budget reached").is_none());
+}

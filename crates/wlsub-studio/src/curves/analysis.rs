@@ -52,7 +52,7 @@ pub fn analysis_ui(ui: &mut Ui, doc: &Document, cache: &RefineCache, scheme: usi
                 }
                 None => {}
             }
-            let analysis = report.analysis.lock().ok().and_then(|a| a.clone());
+            let analysis = report.analysis.get();
             match analysis {
                 Some(Ok(a)) => {
                     if s.params.is_non_stationary() {
@@ -64,6 +64,9 @@ pub fn analysis_ui(ui: &mut Ui, doc: &Document, cache: &RefineCache, scheme: usi
                     }
                     for line in analysis_lines(&a) {
                         ui.label(line);
+                    }
+                    if report.analysis.refining() {
+                        ui.label(RichText::new(crate::widgets::REFINING).weak());
                     }
                 }
                 Some(Err(e)) => {

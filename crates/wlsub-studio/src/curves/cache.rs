@@ -282,7 +282,7 @@ pub struct SchemeReport {
 impl SchemeReport {
     /// Whether the analysis is still being computed.
     pub fn analysis_pending(&self) -> bool {
-        self.mask.is_some() && self.analysis.lock().map(|a| a.is_none()).unwrap_or(false)
+        self.mask.is_some() && self.analysis.pending()
     }
 }
 

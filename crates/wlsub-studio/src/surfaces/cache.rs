@@ -442,9 +442,7 @@ pub struct SurfaceReport {
 impl SurfaceReport {
     /// Whether the analysis is still being computed.
     pub fn analysis_pending(&self) -> bool {
-        self.analysis
-            .as_ref()
-            .is_some_and(|a| a.lock().map(|a| a.is_none()).unwrap_or(false))
+        self.analysis.as_ref().is_some_and(AnalysisSlot::pending)
     }
 }
 

@@ -12,11 +12,11 @@ use crate::document::{
     MeshRecipe, NetKind, check_surface_scheme, surface_auto_name,
 };
 use crate::surfaces::cache::{SurfaceCache, wire_stride};
-use crate::widgets::analysis_lines;
 use crate::widgets::{
     ERROR_COLOR, NameDraft, TypedCount, WARNING_COLOR, display_text, labelled, list_name, name_ui,
     robust_levels_ui, robust_ui, track_gesture, weight_ui,
 };
+use crate::widgets::{REFINING, analysis_lines};
 
 /// Panel state of the surface editor.
 #[derive(Clone, Debug, Default)]
@@ -422,7 +422,7 @@ fn surface_rules_ui(ui: &mut Ui, doc: &Document, cache: &SurfaceCache, scheme: u
     }
     match &report.analysis {
         Some(slot) => {
-            let result = slot.lock().ok().and_then(|a| a.clone());
+            let result = slot.get();
             ui.label(RichText::new("The curve rule of each direction:").strong());
             match result {
                 None => {
@@ -431,6 +431,9 @@ fn surface_rules_ui(ui: &mut Ui, doc: &Document, cache: &SurfaceCache, scheme: u
                 Some(Ok(a)) => {
                     for line in analysis_lines(&a) {
                         ui.label(RichText::new(display_text(&line)));
+                    }
+                    if slot.refining() {
+                        ui.label(RichText::new(REFINING).weak());
                     }
                 }
                 Some(Err(e)) => {
