@@ -1676,3 +1676,41 @@ fn the_analysis_section_ends_with_the_command_lines_numbers() {
     }
     assert!(h.query_by_label_contains("time budget reached").is_none());
 }
+
+/// A non-stationary scheme's analysis leads with its stationary limit, the smoothness of the
+/// curve drawn (C² for the cosine scheme, as `wlsub analyze` says), before the rules of its
+/// first level taken alone (C¹).
+#[test]
+fn a_non_stationary_analysis_leads_with_its_limit() {
+    let mut h = harness_with(StudioOptions {
+        preset: Some("fig4-nonstationary".to_owned()),
+        ..StudioOptions::default()
+    });
+    let params = h.state().document().schemes[0].params.clone();
+    assert!(params.is_non_stationary());
+    let want = wlsub_core::scheme_analysis::analyze_scheme(&params, None).expect("analysis");
+    assert!(want.stationary_limit);
+    let start = std::time::Instant::now();
+    while h.state().analysis_pending() && start.elapsed() < std::time::Duration::from_secs(60) {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        h.run();
+    }
+    h.run();
+    let heading = h
+        .get_by_label("The limit curve (the stationary limit the levels approach):")
+        .rect();
+    let first_level = h
+        .get_by_label("The rules of level k0 = 0 alone, as a stationary scheme:")
+        .rect();
+    assert!(heading.top() < first_level.top());
+    for line in wlsub_studio::widgets::analysis_lines(&want.report) {
+        let at = h
+            .get_all_by_label(&line)
+            .map(|n| n.rect().top())
+            .fold(f32::MAX, f32::min);
+        assert!(
+            at < first_level.top(),
+            "{line:?} is not under the limit's heading"
+        );
+    }
+}

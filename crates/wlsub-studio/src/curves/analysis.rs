@@ -52,15 +52,41 @@ pub fn analysis_ui(ui: &mut Ui, doc: &Document, cache: &RefineCache, scheme: usi
                 }
                 None => {}
             }
+            // A non-stationary scheme's curve has the smoothness of its stationary limit,
+            // which the levels approach: that first, as `wlsub analyze` gives it.
+            if let Some(limit) = &report.limit_analysis {
+                ui.label(
+                    RichText::new("The limit curve (the stationary limit the levels approach):")
+                        .strong(),
+                );
+                match limit.get() {
+                    Some(Ok(a)) => {
+                        for line in analysis_lines(&a) {
+                            ui.label(line);
+                        }
+                        if limit.refining() {
+                            ui.label(RichText::new(crate::widgets::REFINING).weak());
+                        }
+                    }
+                    Some(Err(e)) => {
+                        ui.colored_label(WARNING_COLOR, display_text(&e));
+                    }
+                    None => {
+                        ui.label(RichText::new("analysing…").weak());
+                    }
+                }
+            }
             let analysis = report.analysis.get();
             match analysis {
                 Some(Ok(a)) => {
                     if s.params.is_non_stationary() {
-                        ui.label(RichText::new(format!(
-                            "the rules of level k0 = {} as a stationary scheme (wlsub analyze \
-                             gives the stationary limit's, and how the levels approach it):",
-                            s.start_level
-                        )));
+                        ui.label(
+                            RichText::new(format!(
+                                "The rules of level k0 = {} alone, as a stationary scheme:",
+                                s.start_level
+                            ))
+                            .strong(),
+                        );
                     }
                     for line in analysis_lines(&a) {
                         ui.label(line);

@@ -277,12 +277,20 @@ pub struct SchemeReport {
     pub basic_limit: Option<Result<Vec<[f64; 2]>, String>>,
     /// Smoothness, sum rules, support… of the first level's mask, once computed.
     pub analysis: AnalysisSlot,
+    /// For a non-stationary scheme, the analysis of its stationary limit (the rules the levels
+    /// approach, as `wlsub analyze` gives it): the smoothness of the curve drawn.
+    pub limit_analysis: Option<AnalysisSlot>,
 }
 
 impl SchemeReport {
     /// Whether the analysis is still being computed.
     pub fn analysis_pending(&self) -> bool {
-        self.mask.is_some() && self.analysis.pending()
+        self.mask.is_some()
+            && (self.analysis.pending()
+                || self
+                    .limit_analysis
+                    .as_ref()
+                    .is_some_and(AnalysisSlot::pending))
     }
 }
 
@@ -603,6 +611,11 @@ impl RefineCache {
                     if report.mask.is_none() {
                         report.analysis = spawn_analysis(rules.clone());
                         report.mask = Some(rules.mask.clone());
+                        if s.params.is_non_stationary() {
+                            let limit = wlsub_core::scheme_analysis::LIMIT_LEVEL;
+                            report.limit_analysis =
+                                scheme.rules(limit).ok().map(|r| spawn_analysis(r.clone()));
+                        }
                     }
                     report.rules.push(LevelRules {
                         level,
