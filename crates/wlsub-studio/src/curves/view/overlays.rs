@@ -190,4 +190,20 @@ pub(super) fn paint_overlays(
         );
         y += 18.0;
     }
+    // The true curve of sampled data, drawn in a colour no scheme has, named too.
+    if doc.view.true_curve && doc.curves.iter().any(|c| c.truth.is_some()) {
+        let x = rect.left() + 10.0;
+        let t = pal.truth;
+        painter.line_segment(
+            [Pos2::new(x, y + 7.0), Pos2::new(x + 22.0, y + 7.0)],
+            Stroke::new(1.5, Color32::from_rgba_unmultiplied(t[0], t[1], t[2], t[3])),
+        );
+        painter.text(
+            Pos2::new(x + 28.0, y),
+            Align2::LEFT_TOP,
+            "true curve",
+            FontId::proportional(13.0),
+            pal.text,
+        );
+    }
 }

@@ -32,7 +32,8 @@ pub(crate) fn palette(dark: bool) -> Palette {
             axis: Color32::from_rgb(70, 70, 80),
             polygon: [150, 150, 160, 255],
             control_points: [235, 235, 235, 255],
-            truth: [120, 200, 120, 200],
+            // Brown: no scheme's colour (the palette's third is green).
+            truth: [196, 156, 148, 220],
             text: Color32::from_rgb(220, 220, 220),
         }
     } else {
@@ -42,7 +43,7 @@ pub(crate) fn palette(dark: bool) -> Palette {
             axis: Color32::from_rgb(200, 200, 196),
             polygon: [120, 120, 120, 255],
             control_points: [255, 255, 255, 255],
-            truth: [60, 150, 60, 200],
+            truth: [140, 86, 75, 220],
             text: Color32::from_rgb(40, 40, 40),
         }
     }
