@@ -91,8 +91,14 @@ pub fn coordinate_fields<const N: usize>(
         draft.made_from = Some(p);
     }
     let mut commit = false;
+    // Space coordinates one per line, wide enough for their digits (three in a row of a
+    // panel's width cut "-2.35619449…" off); plane ones side by side.
+    let stacked = N > 2;
     ui.horizontal_wrapped(|ui| {
         ui.label(label);
+        if stacked {
+            ui.end_row();
+        }
         for (axis, name) in names.iter().enumerate() {
             let id = ids[axis];
             let editing = ui.memory(|m| m.has_focus(id));
@@ -104,11 +110,14 @@ pub fn coordinate_fields<const N: usize>(
                 .add(
                     egui::TextEdit::singleline(&mut draft.text[axis])
                         .id(id)
-                        .desired_width(if N > 2 { 84.0 } else { 112.0 }),
+                        .desired_width(if stacked { 180.0 } else { 112.0 }),
                 )
                 .labelled_by(l.id);
             if r.lost_focus() {
                 commit = true;
+            }
+            if stacked {
+                ui.end_row();
             }
         }
     });
