@@ -57,9 +57,10 @@ fn save_reopen_and_export_through_the_in_app_dialog() {
     assert!(h.state().file_dialog_open());
     let field = h.get_by_role_and_label(Role::TextInput, "File name");
     let proposed = field.value().unwrap_or_default();
-    assert_eq!(proposed, "my-curve-LS-uniform.obj");
+    // The scheme's name follows its settings: ν = 2 is in it.
+    assert_eq!(proposed, "my-curve-LS-uniform-nu-2.obj");
     click_button(&mut h, "Save");
-    let obj = dir.join("my-curve-LS-uniform.obj");
+    let obj = dir.join("my-curve-LS-uniform-nu-2.obj");
     let (models, _) = tobj::load_obj(&obj, &tobj::LoadOptions::default()).expect("obj reads");
     assert!(!models.is_empty());
 

@@ -285,10 +285,14 @@ pub fn generate_samples(n: &NoiseSettings) -> Vec<[f64; 2]> {
 }
 
 /// The name a scheme has until the user renames it: "LS (uniform)" for uniform weights (the
-/// least squares schemes), "WLS (…)" with the weight for the others.
+/// least squares schemes), "WLS (…)" with the weight for the others, each with the settings
+/// that differ from the defaults (`ν = 4`, `p = 3`, an even window, `b = 3`, the basis) and
+/// "robust (…)" before it when it refits robustly: a robust copy of "LS (uniform)" is not
+/// called that too.
 pub fn auto_name(params: &SchemeParams) -> String {
+    let default = SchemeParams::default();
     let weight = match params.weight {
-        Weight::Uniform => return "LS (uniform)".to_owned(),
+        Weight::Uniform => "uniform",
         Weight::Inverse { .. } => "inverse distance",
         Weight::Exponential { .. } => "exponential",
         Weight::Gaussian { .. } => "gaussian",
@@ -296,5 +300,54 @@ pub fn auto_name(params: &SchemeParams) -> String {
         Weight::Cosine => "cosine, non-stationary",
         Weight::Custom(_) => "custom",
     };
-    format!("WLS ({weight})")
+    let mut parts = vec![weight.to_owned()];
+    if params.window != default.window {
+        parts.push(match params.window {
+            wlsub_core::WindowKind::Even => "even window".to_owned(),
+            wlsub_core::WindowKind::Odd => "odd window".to_owned(),
+        });
+    }
+    if params.nu != default.nu {
+        parts.push(format!("ν = {}", params.nu));
+    }
+    if params.arity != default.arity {
+        parts.push(format!("b = {}", params.arity));
+    }
+    match (params.basis.degree(), default.basis.degree()) {
+        (Some(p), Some(d)) if p == d => {}
+        (Some(p), _) => parts.push(format!("p = {p}")),
+        (None, _) => parts.push(params.basis.to_string()),
+    }
+    let kind = if params.weight == Weight::Uniform {
+        "LS"
+    } else {
+        "WLS"
+    };
+    let name = format!("{kind} ({})", parts.join(", "));
+    match params.robust {
+        wlsub_core::Robust::None => name,
+        mode => format!("robust ({mode}) {name}"),
+    }
+}
+
+#[cfg(test)]
+mod name_tests {
+    use super::*;
+
+    /// Names follow the settings that differ from the defaults, so that two schemes of
+    /// different settings are not named alike.
+    #[test]
+    fn auto_names_say_the_settings_that_differ() {
+        assert_eq!(auto_name(&SchemeParams::default()), "LS (uniform)");
+        let inverse = SchemeParams::default().with_weight(Weight::Inverse { power: 1.0 });
+        assert_eq!(auto_name(&inverse), "WLS (inverse distance)");
+        let robust = SchemeParams {
+            robust: wlsub_core::Robust::Bisquare,
+            ..SchemeParams::default().with_nu(8).with_degree(3)
+        };
+        assert_eq!(
+            auto_name(&robust),
+            "robust (bisquare) LS (uniform, ν = 8, p = 3)"
+        );
+    }
 }

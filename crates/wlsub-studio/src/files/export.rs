@@ -551,8 +551,9 @@ pub fn default_export_name(project: &str, scheme: Option<&str>, extension: &str)
     let mut words = Vec::new();
     for part in std::iter::once(project).chain(scheme) {
         words.extend(
-            // "3×3" is "3x3" in a file name.
+            // "3×3" is "3x3" in a file name, "ν = 2" "nu-2".
             part.replace('×', "x")
+                .replace('ν', "nu")
                 .split(|c: char| !c.is_alphanumeric())
                 .filter(|w| !w.is_empty())
                 .map(str::to_owned),
