@@ -350,6 +350,11 @@ pub struct EndRule {
     pub parameter: f64,
     /// The coarse points it reads, from the first.
     pub window: Vec<usize>,
+    /// The parameters of those points, in the units of `parameter` (from the window's first
+    /// point). Evenly spaced `0, 1, 2, …` but where an end condition placed points unevenly:
+    /// an interpolating end keeps its end point and adds one a quarter step in, so the second
+    /// step's end windows sit at `0, ½, 3/2, …`.
+    pub nodes: Vec<f64>,
     /// Their weights.
     pub weights: Vec<f64>,
 }
@@ -372,18 +377,27 @@ pub fn end_rules(scheme: &Scheme, level: u32, steps: u32) -> Result<Vec<EndRule>
         for k in 0..ax.fast_start {
             let (start, class) = ax.point(k);
             let start = start.max(0) as usize;
-            let parameter = if class < ax.classes.len() {
+            let (parameter, nodes) = if class < ax.classes.len() {
                 let (alpha, shift) = ax.classes[class];
-                (start as i64 - window.first() + shift) as f64 + window.offset(ax.arity, alpha)
+                let parameter =
+                    (start as i64 - window.first() + shift) as f64 + window.offset(ax.arity, alpha);
+                (parameter, (0..m).map(|j| (start + j) as f64).collect())
             } else {
                 let fit = &ax.fits[class - ax.classes.len()];
-                (fit.at - fit.positions[0]) as f64 / q
+                let first = fit.positions[0];
+                let nodes = fit
+                    .positions
+                    .iter()
+                    .map(|&x| (x - first) as f64 / q)
+                    .collect();
+                ((fit.at - first) as f64 / q, nodes)
             };
             out.push(EndRule {
                 step: step + 1,
                 point: k,
                 parameter,
                 window: (start..start + m).collect(),
+                nodes,
                 weights: plan.rule(class).to_vec(),
             });
         }

@@ -126,6 +126,7 @@ fn end_rules_json(rules: &[EndRule]) -> Value {
                 "point": r.point,
                 "parameter": r.parameter,
                 "window": r.window,
+                "nodes": r.nodes,
                 "weights": r.weights,
             })
         })

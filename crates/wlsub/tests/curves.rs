@@ -219,3 +219,54 @@ fn curvature_is_refused_where_it_has_no_place() {
         "invalid value 'torsion' for '--with <COLUMN>'",
     );
 }
+
+/// Each end rule `mask` prints reproduces the polynomials of its degree at its `nodes`: the
+/// points' parameters, which an interpolating end spaces unevenly from the second step on
+/// (`0, ½, 3/2, …`), where the window's indices would not.
+#[test]
+fn end_rules_reproduce_polynomials_at_their_nodes() {
+    for (ends, nu, degree, window) in [
+        ("interpolate", "2", 2, "odd"),
+        ("interpolate", "1", 1, "odd"),
+        ("interpolate", "2", 3, "even"),
+        ("clamp", "2", 2, "odd"),
+        ("extrapolate", "2", 3, "odd"),
+    ] {
+        let p = degree.to_string();
+        let o = wlsub(&[
+            "mask", "--ends", ends, "--nu", nu, "--degree", &p, "--window", window, "--json",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: Value = serde_json::from_slice(&o.stdout).expect("JSON");
+        let rules = v["end_rules"].as_array().expect("end_rules");
+        assert!(!rules.is_empty());
+        let mut uneven = false;
+        for r in rules {
+            let nums = |key: &str| -> Vec<f64> {
+                r[key]
+                    .as_array()
+                    .expect(key)
+                    .iter()
+                    .map(|x| x.as_f64().expect("number"))
+                    .collect()
+            };
+            let (w, x) = (nums("weights"), nums("nodes"));
+            let t = r["parameter"].as_f64().expect("parameter");
+            assert_eq!(w.len(), x.len());
+            uneven |= x.iter().any(|v| v.fract() != 0.0);
+            for k in 0..=degree {
+                let got: f64 = w.iter().zip(&x).map(|(w, x)| w * x.powi(k)).sum();
+                let want = t.powi(k);
+                assert!(
+                    (got - want).abs() < 1e-9 * want.abs().max(1.0),
+                    "{ends} ν {nu} p {degree}: step {} point {}: Σ w x^{k} = {got}, t^{k} = {want}",
+                    r["step"],
+                    r["point"]
+                );
+            }
+        }
+        if ends == "interpolate" && degree == 2 {
+            assert!(uneven, "the second step's interpolating end is uneven");
+        }
+    }
+}
