@@ -52,8 +52,8 @@ const ZERO_SCALE: f64 = 1e-11;
 /// The ℓ1 weight `1 / |e|` is capped at `1 / (L1_FLOOR · s)`, `s` the median residual.
 const L1_FLOOR: f64 = 1e-3;
 
-/// A residual past this many typical distances (from the window's median point) is a gross
-/// outlier of an ℓ1 fit: see [`robust_value`]'s tie-break.
+/// A point past this many typical distances from the window's median point is a gross outlier,
+/// left out of an ℓ1 fit (see [`robust_value`]).
 const L1_GROSS: f64 = 1e6;
 
 /// Weiszfeld steps of the geometric median, which stops earlier once a step moves it by less
@@ -268,6 +268,7 @@ fn robust_fit<const D: usize>(
     let centre = geometric_median(data);
     let residuals: Vec<f64> = data.iter().map(|p| distance(p, &centre)).collect();
     let typical = median(&mut residuals.clone());
+    let from_median = residuals.clone();
     // What a residual is small against: the typical distance from the median point, which an
     // outlier does not inflate (or, with more than half the points on one spot, the largest).
     let reference = if typical > 0.0 {
@@ -351,19 +352,18 @@ fn robust_fit<const D: usize>(
         rule = (eval.transpose() * &better).iter().copied().collect();
         chosen = Some(better);
     }
-    // ℓ1 fits with a gross outlier often make a family of equal objective (a fit bent
-    // towards the outlier gains on it what it loses on the others), and past about 1e11 times
-    // the data's scale f64 cannot tell its members apart, so IRLS drifts among them: an
-    // outlier of 1e12 bent a line's refinement by 12.7. The fit of the other points is taken
-    // where its objective over all points is as low, to rounding: the member of the family
-    // that fits the data the outlier is not part of.
+    // A gross outlier (past `L1_GROSS` typical distances from the window's median point) is
+    // left out of the ℓ1 fit. With few points per coefficient the least absolute deviations
+    // fit can pass through it (a line through the outlier and one point of three costs less
+    // than the line through the other two), and where its fits tie, past about 1e11 times the
+    // data's scale f64 cannot tell them apart, so IRLS drifts among them: an outlier of 1e12
+    // bent a line's refinement by 12.7, or by 6e11 on a 3-point window.
     if tie_break
         && asked == Robust::L1
         && mode == Robust::L1
         && !fell_back
-        && let Some(coef) = &chosen
         && let Some(better) =
-            without_gross_outliers(design, kernel, eval, plain, data, coef, reference)
+            without_gross_outliers(design, kernel, eval, plain, data, &from_median, reference)
     {
         rule = (eval.transpose() * &better).iter().copied().collect();
         chosen = Some(better);
@@ -381,20 +381,19 @@ fn robust_fit<const D: usize>(
     }
 }
 
-/// The coefficient rows of the ℓ1 fit of `data` without its gross outliers (residuals under
-/// `coef` past [`L1_GROSS`] times `reference`), if there are any, the other points determine
-/// it, and its ℓ1 objective over all points is no higher than that of `coef` but for rounding.
+/// The coefficient rows of the ℓ1 fit of `data` without its gross outliers (points whose
+/// distance from the window's geometric median, `from_median`, is past [`L1_GROSS`] times
+/// `reference`), if there are any and the other points determine it.
 fn without_gross_outliers<const D: usize>(
     design: &DMatrix<f64>,
     kernel: &[WeightValue],
     eval: &DVector<f64>,
     plain: &[f64],
     data: &[[f64; D]],
-    coef: &DMatrix<f64>,
+    from_median: &[f64],
     reference: f64,
 ) -> Option<DMatrix<f64>> {
-    let residuals = residual_norms(design, coef, data);
-    let gross: Vec<bool> = residuals
+    let gross: Vec<bool> = from_median
         .iter()
         .map(|&e| e > L1_GROSS * reference)
         .collect();
@@ -412,16 +411,7 @@ fn without_gross_outliers<const D: usize>(
         Some(c) => c,
         None => reweighted_fit(design, &others, &vec![1.0; data.len()]).ok()?,
     };
-    if fit.fell_back {
-        return None;
-    }
-    let candidate = residual_norms(design, &coef_rows, data);
-    let (now, then) = (
-        weighted_sum(kernel, &residuals),
-        weighted_sum(kernel, &candidate),
-    );
-    let rounding = 64.0 * data.len() as f64 * f64::EPSILON * now;
-    (then.is_finite() && then <= now + rounding).then_some(coef_rows)
+    (!fit.fell_back).then_some(coef_rows)
 }
 
 fn distance<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
@@ -722,7 +712,16 @@ mod tests {
             (Robust::L1, 2, 1),
             // Quadratic ℓ1 fits tie with a fit bent towards an outlier at a window's edge.
             (Robust::L1, 3, 2),
+            // Windows of few points per coefficient, whose least absolute deviations fit can
+            // pass through an outlier (a line through it and one point of three): gross ones
+            // are left out.
+            (Robust::L1, 1, 1),
+            (Robust::L1, 2, 2),
+            (Robust::L1, 2, 3),
+            (Robust::L1, 3, 3),
         ] {
+            let few =
+                mode == Robust::L1 && matches!((nu, degree), (1, 1) | (2, 2) | (2, 3) | (3, 3));
             let scheme = Scheme::new(
                 SchemeParams::default()
                     .with_nu(nu)
@@ -732,6 +731,7 @@ mod tests {
             .expect("scheme");
             for (size, at) in [1e3, 1e9, 1e12, 1e13, 1e15]
                 .into_iter()
+                .filter(|&s| !few || s >= 1e9)
                 .flat_map(|s| [(s, 7), (s, 9), (s, 19)])
             {
                 let mut line: Vec<[f64; 2]> = (0..20)
