@@ -6,6 +6,7 @@
 mod common;
 
 use egui::{Key, Modifiers};
+use egui_kittest::kittest::Queryable;
 use wlsub_studio::StudioOptions;
 use wlsub_studio::document::Workspace;
 
@@ -86,6 +87,11 @@ fn csv_points_open_as_a_curve_and_three_columns_as_a_net() {
         project: Some(asset("data/heightfield6x6.csv")),
         ..StudioOptions::default()
     });
+    // The shape is asked, the one the points show proposed.
+    h.run();
+    assert!(h.query_by_label("× 6 columns").is_some());
+    h.get_by_label("Import").click();
+    h.run();
     assert_eq!(h.state().workspace(), Workspace::Surfaces);
     let net = &h.state().document().surfaces.net;
     assert_eq!((net.rows, net.cols), (6, 6));

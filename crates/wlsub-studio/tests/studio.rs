@@ -930,17 +930,27 @@ fn surface_export_obj_reads_back_with_unit_normals_and_no_degenerate_faces() {
         assert_eq!(models[1].mesh.positions.len() / 3, net.points.len());
     }
 
-    // A net from CSV whose count is a square is read as a square grid.
+    // A net from CSV: the editor asks its rows, proposing the shape the points show (a
+    // square count need not be a square net: 36 points sampled row by row as 4 × 9).
     let mut h = harness();
-    let csv = dir.join("net.csv");
-    let rows: Vec<String> = (0..16)
-        .map(|i| format!("{},{},{}", i % 4, i / 4, (i % 3) as f64 * 0.1))
-        .collect();
-    std::fs::write(&csv, rows.join("\n")).expect("write");
-    assert!(h.state_mut().import_net_csv(&csv, None));
-    h.run();
-    let net = &h.state().document().surfaces.net;
-    assert_eq!((net.rows, net.cols), (4, 4));
+    for (rows, cols) in [(4, 4), (4, 9), (9, 4)] {
+        let csv = dir.join(format!("net-{rows}x{cols}.csv"));
+        let lines: Vec<String> = (0..rows * cols)
+            .map(|i| format!("{},{},{}", i % cols, i / cols, (i % 3) as f64 * 0.1))
+            .collect();
+        std::fs::write(&csv, lines.join("\n")).expect("write");
+        assert!(!h.state_mut().import_net_csv(&csv, None));
+        h.run();
+        assert!(h.query_by_label("Shape of the control net").is_some());
+        assert!(
+            h.query_by_label(&format!("× {cols} columns")).is_some(),
+            "{rows}×{cols} proposed"
+        );
+        h.get_by_label("Import").click();
+        h.run();
+        let net = &h.state().document().surfaces.net;
+        assert_eq!((net.rows, net.cols), (rows, cols));
+    }
     // And an OBJ quad grid (the exported surface) as its grid.
     let obj = dir.join("torus.obj");
     assert!(h.state_mut().import_net_obj(&obj));
@@ -1455,7 +1465,7 @@ fn the_net_shape_dialog_keeps_shortcuts_from_the_views_behind_it() {
     h.run();
     let before = h.state().document().curves.clone();
     let revision = h.state().editor().revision();
-    // 30 points are no square: the editor asks for the rows.
+    // The editor asks for the rows.
     assert!(!h.state_mut().import_net_csv(&csv, None));
     h.run();
     assert!(h.query_by_label("Shape of the control net").is_some());

@@ -325,7 +325,9 @@ impl SurfacesWorkspace {
     }
 
     /// Replaces the control net by CSV points (row-major) read as `rows` rows; without `rows`
-    /// a square net is taken as one, and any other count asks for the rows. `Ok(None)`: asked.
+    /// the rows are asked for, the dialog proposing the shape the points show
+    /// ([`grid_rows_guess`]): a count that is a square need not be a square net (36 points
+    /// may be 4 × 9). `Ok(None)`: asked.
     pub fn import_net_csv(
         &mut self,
         editor: &mut Editor,
@@ -336,12 +338,11 @@ impl SurfacesWorkspace {
             .map_err(|e| e.to_string())
             .and_then(|f| wlsub_core::io::read_points_csv(f).map_err(|e| e.to_string()))
             .map_err(|e| format!("Could not import {}: {e}", path.display()))?;
-        let n = table.points.len();
-        let guess = (n as f64).sqrt().round() as usize;
-        match rows.or((guess * guess == n).then_some(guess)) {
+        match rows {
             Some(rows) => self.apply_net_points(editor, table.points, rows).map(Some),
             None => {
-                self.pending_net_csv = Some((table.points, guess.max(1)));
+                let guess = grid_rows_guess(&table.points);
+                self.pending_net_csv = Some((table.points, guess));
                 Ok(None)
             }
         }
@@ -422,5 +423,81 @@ impl SurfacesWorkspace {
                 None
             }
         }
+    }
+}
+
+/// The rows a net's points (row-major) show: the first row length `c` (a divisor of their
+/// count) such that one coordinate is the same along each run of `c` points and changes from
+/// run to run (a grid sampled row by row, `(x_j, y_i, z)`), else the side of a square count,
+/// else the divisor nearest it. At least 1.
+pub fn grid_rows_guess(points: &[[f64; 3]]) -> usize {
+    let n = points.len();
+    if n == 0 {
+        return 1;
+    }
+    let same = |a: f64, b: f64| a == b || (a - b).abs() <= 1e-12 * a.abs().max(b.abs());
+    for c in 2..=n / 2 {
+        if !n.is_multiple_of(c) {
+            continue;
+        }
+        let rows: Vec<&[[f64; 3]]> = points.chunks(c).collect();
+        let shows = (0..3).any(|k| {
+            rows.iter()
+                .all(|row| row.iter().all(|p| same(p[k], row[0][k])))
+                && rows.windows(2).all(|w| !same(w[0][0][k], w[1][0][k]))
+        });
+        if shows {
+            return n / c;
+        }
+    }
+    let side = (n as f64).sqrt().round() as usize;
+    if side * side == n {
+        return side;
+    }
+    (1..=n)
+        .filter(|r| n.is_multiple_of(*r))
+        .min_by_key(|&r| r.abs_diff(side))
+        .unwrap_or(1)
+}
+
+#[cfg(test)]
+mod grid_guess_tests {
+    use super::grid_rows_guess;
+
+    /// The rows of points sampled row by row are read off their coordinates, whether the count
+    /// is a square or not; points without such a pattern get the square (or the nearest
+    /// divisor).
+    #[test]
+    fn grid_rows_are_read_off_the_points() {
+        let grid = |rows: usize, cols: usize, swap: bool| -> Vec<[f64; 3]> {
+            (0..rows * cols)
+                .map(|i| {
+                    let (r, c) = ((i / cols) as f64, (i % cols) as f64);
+                    if swap {
+                        [r, c, (r * c).sin()]
+                    } else {
+                        [c, r, (r + c).cos()]
+                    }
+                })
+                .collect()
+        };
+        for (rows, cols) in [(4, 9), (9, 4), (6, 6), (2, 8), (5, 7)] {
+            for swap in [false, true] {
+                assert_eq!(
+                    grid_rows_guess(&grid(rows, cols, swap)),
+                    rows,
+                    "{rows}×{cols}"
+                );
+            }
+        }
+        let scattered: Vec<[f64; 3]> = (0..36)
+            .map(|i| [f64::from(i).sin(), f64::from(i).cos(), 0.0])
+            .collect();
+        assert_eq!(grid_rows_guess(&scattered), 6);
+        let thirty: Vec<[f64; 3]> = (0..30)
+            .map(|i| [f64::from(i).sin(), f64::from(i).cos(), 0.0])
+            .collect();
+        assert_eq!(grid_rows_guess(&thirty), 5);
+        assert_eq!(grid_rows_guess(&[]), 1);
     }
 }
