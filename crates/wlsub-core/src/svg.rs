@@ -45,7 +45,7 @@ fn invalid(msg: String) -> SchemeError {
 
 /// The path data of `text`: the `d` attribute of the first `<path>` element of an SVG file, or
 /// `text` itself when it is not markup.
-pub fn path_data(text: &str) -> Result<&str, SchemeError> {
+pub fn path_data(text: &str) -> Result<std::borrow::Cow<'_, str>, SchemeError> {
     placed_path(text).map(|(d, _)| d)
 }
 
@@ -90,14 +90,64 @@ fn transform_of(attrs: &str) -> Result<Affine, SchemeError> {
     Ok([t.a, t.b, t.c, t.d, t.e, t.f])
 }
 
+/// Where the tag whose text starts `tag` (after its `<`) ends: its `>`, not one inside a
+/// quoted attribute value (`data-note="a > b"`).
+fn tag_end(tag: &str) -> usize {
+    let mut quote = None;
+    for (i, c) in tag.char_indices() {
+        match (quote, c) {
+            (None, '"' | '\'') => quote = Some(c),
+            (Some(q), c) if c == q => quote = None,
+            (None, '>') => return i,
+            _ => {}
+        }
+    }
+    tag.len()
+}
+
+/// Whether a tag's attributes hide it and what it holds: `display="none"`,
+/// `visibility="hidden"` (or `collapse`), as attributes or in its `style` (a hidden Inkscape
+/// layer is a group with `style="display:none"`).
+fn hidden(attrs: &str) -> bool {
+    let says = |key: &str, values: &[&str]| {
+        let direct = attribute(attrs, key).map(str::trim);
+        let styled = attribute(attrs, "style").and_then(|style| {
+            style.split(';').find_map(|decl| {
+                let (k, v) = decl.split_once(':')?;
+                (k.trim() == key).then(|| v.trim())
+            })
+        });
+        [direct, styled]
+            .into_iter()
+            .flatten()
+            .any(|v| values.iter().any(|w| v.eq_ignore_ascii_case(w)))
+    };
+    says("display", &["none"]) || says("visibility", &["hidden", "collapse"])
+}
+
+/// The path data of a `<polyline>` or `<polygon>`'s `points`: `M x0 y0 L x1 y1 …`, closed for
+/// a polygon.
+fn points_path(points: &str, closed: bool) -> String {
+    let mut out = String::from("M ");
+    out.push_str(points.trim());
+    // After the first pair, lines: a second number pair with no command is a line in SVG.
+    if closed {
+        out.push_str(" Z");
+    }
+    out
+}
+
 /// The path data of `text` and where it is drawn: for an SVG file, the `d` attribute of its
-/// first `<path>` element and the transforms of that element and of the elements around it
-/// (an Inkscape layer's `translate`, a group's `scale` or `rotate`), composed; for bare path
-/// data, the data and the identity.
-fn placed_path(text: &str) -> Result<(&str, Affine), SchemeError> {
+/// first drawn `<path>` (or the points of a `<polyline>` or `<polygon>`) and the transforms of
+/// that element and of the elements around it (an Inkscape layer's `translate`, a group's
+/// `scale` or `rotate`), composed; for bare path data, the data and the identity. Elements
+/// that are not drawn are passed over: inside `<defs>` and the like, or hidden
+/// (`display:none`, a hidden layer).
+fn placed_path(text: &str) -> Result<(std::borrow::Cow<'_, str>, Affine), SchemeError> {
+    use std::borrow::Cow;
     let t = text.trim_start_matches('\u{feff}').trim();
     if !t.starts_with('<') {
-        return Ok((t, IDENTITY));
+        return Ok((Cow::Borrowed(t), IDENTITY));
     }
     // The elements open at this point, outermost first: their transforms, and whether they
     // are drawn (what is inside `<defs>` or a `<symbol>`, `<clipPath>`, `<mask>`, `<pattern>`
@@ -117,7 +167,7 @@ fn placed_path(text: &str) -> Result<(&str, Affine), SchemeError> {
             rest = &tag[skip_to("]]>")..];
             continue;
         }
-        let end = tag.find('>').unwrap_or(tag.len());
+        let end = tag_end(tag);
         let body = &tag[..end];
         rest = &tag[(end + 1).min(tag.len())..];
         if body.starts_with(['?', '!']) {
@@ -133,11 +183,16 @@ fn placed_path(text: &str) -> Result<(&str, Affine), SchemeError> {
         let (name, attrs) = body.split_at(name_end);
         // `svg:path` as `path` (files that write the SVG namespace with a prefix).
         let local = name.rsplit_once(':').map_or(name, |(_, l)| l);
-        let drawn = open.last().is_none_or(|&(_, d)| d) && !UNDRAWN.contains(&local);
-        if local == "path"
-            && drawn
-            && let Some(d) = attribute(attrs, "d")
-        {
+        let drawn =
+            open.last().is_none_or(|&(_, d)| d) && !UNDRAWN.contains(&local) && !hidden(attrs);
+        let data = match local {
+            "path" => attribute(attrs, "d").map(Cow::Borrowed),
+            "polyline" | "polygon" => {
+                attribute(attrs, "points").map(|p| Cow::Owned(points_path(p, local == "polygon")))
+            }
+            _ => None,
+        };
+        if drawn && let Some(d) = data {
             let placed = open
                 .iter()
                 .map(|&(m, _)| m)
@@ -150,7 +205,9 @@ fn placed_path(text: &str) -> Result<(&str, Affine), SchemeError> {
         }
     }
     Err(invalid(
-        "the SVG file has no <path> element with a d attribute".to_owned(),
+        "the SVG file has no drawn <path>, <polyline> or <polygon> (shapes inside <defs>, \
+         hidden ones and <use> copies are not read)"
+            .to_owned(),
     ))
 }
 
@@ -184,6 +241,7 @@ pub fn parse_path(text: &str) -> Result<SvgPolygon, SchemeError> {
         )));
     }
     let (data, placed) = placed_path(text)?;
+    let data: &str = &data;
     let lead = data.trim_start_matches(|c: char| c.is_ascii_whitespace());
     if lead.is_empty() {
         return Err(invalid(
@@ -488,6 +546,31 @@ mod tests {
     }
 
     #[test]
+    fn hidden_shapes_are_passed_over_and_polylines_read() {
+        // A hidden layer (Inkscape's group with display:none), a hidden path, an invisible
+        // one: the drawn path after them is read.
+        let svg = r#"<svg xmlns="http://www.w3.org/2000/svg">
+  <g inkscape:groupmode="layer" style="display:none"><path d="M 9 9 L 8 8"/></g>
+  <path style="fill:none; display : none" d="M 7 7 L 6 6"/>
+  <path visibility="hidden" d="M 5 5 L 4 4"/>
+  <path data-note="a > b" d="M 1 2 L 3 4"/></svg>"#;
+        let p = parse_path(svg).expect("path");
+        assert_eq!(p.points, vec![[1.0, 2.0], [3.0, 4.0]]);
+        // A `>` in an attribute value does not end the tag.
+        let quoted = r#"<svg><path id="x>y" d="M 0 0 L 1 0 L 1 1"/></svg>"#;
+        assert_eq!(parse_path(quoted).expect("path").points.len(), 3);
+        // Straight-segment shapes as Illustrator writes them.
+        let line = r#"<svg><polyline points="0,0 10,0 10,5" fill="none"/></svg>"#;
+        let p = parse_path(line).expect("polyline");
+        assert_eq!(p.points, vec![[0.0, 0.0], [10.0, 0.0], [10.0, 5.0]]);
+        assert!(!p.closed);
+        let gon = r#"<svg><g transform="translate(1 1)"><polygon points="0 0 2 0 1 2"/></g></svg>"#;
+        let p = parse_path(gon).expect("polygon");
+        assert_eq!(p.points, vec![[1.0, 1.0], [3.0, 1.0], [2.0, 3.0]]);
+        assert!(p.closed);
+    }
+
+    #[test]
     fn what_cannot_be_read_says_why() {
         let msg = |t: &str| {
             parse_path(t)
@@ -511,7 +594,7 @@ mod tests {
             "not an SVG path: the number -2E+999 at position 9 is beyond the range of numbers \
              (±1.8e308)"
         );
-        assert!(msg("<svg><rect/></svg>").contains("no <path> element"));
+        assert!(msg("<svg><rect/></svg>").contains("no drawn <path>"));
         assert_eq!(
             msg(""),
             "there is no path data (the file is empty, or its path's d attribute is)"

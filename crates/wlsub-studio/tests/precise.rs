@@ -650,3 +650,40 @@ fn noisy_data_fields_refuse_typed_numbers_out_of_range_and_make_one_step() {
     h.run();
     assert_eq!(noise(&h), before, "one undo step");
 }
+
+/// An exported SVG imports back as the control polygon it was made from, to the last digit:
+/// the paths are written in the curve's own coordinates (the viewBox frames them), not fitted
+/// to 800 pixels with three decimals (a round trip came back 220 times larger and shifted).
+#[test]
+fn an_exported_svg_imports_back_as_its_control_polygon() {
+    let dir = temp_dir("svg-round-trip");
+    let mut h = harness();
+    h.run();
+    let before = h.state().document().curves[0].clone();
+    assert!(before.points.len() > 2);
+    let path = dir.join("curve.svg");
+    assert!(
+        h.state_mut()
+            .export_curve(&path, 0, wlsub_studio::files::CurveFormat::Svg)
+    );
+    let text = std::fs::read_to_string(&path).expect("svg");
+    // Every path point lies inside the viewBox.
+    let view: Vec<f64> = text
+        .split("viewBox=\"")
+        .nth(1)
+        .and_then(|t| t.split('"').next())
+        .expect("viewBox")
+        .split_whitespace()
+        .map(|v| v.parse().expect("number"))
+        .collect();
+    for p in &before.points {
+        let (x, y) = (p[0], -p[1]);
+        assert!(x > view[0] && x < view[0] + view[2] && y > view[1] && y < view[1] + view[3]);
+    }
+    assert!(h.state_mut().import_svg(&path));
+    h.run();
+    let after = &h.state().document().curves[0];
+    assert_eq!(after.points, before.points);
+    assert_eq!(after.closed, before.closed);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -458,6 +458,10 @@ fn xml_escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
+/// The SVG of a curve export: its paths in the curve's own coordinates at full precision (`y`
+/// negated, as SVG's y points down), framed by the `viewBox` and drawn 800 pixels across, so
+/// that Import SVG path gives the control polygon back exactly (the first path), and other
+/// tools read the curve's numbers.
 fn write_svg(w: &mut dyn Write, c: &CurveExport<'_>) -> io::Result<()> {
     let mut min = [f64::INFINITY; 2];
     let mut max = [f64::NEG_INFINITY; 2];
@@ -467,22 +471,32 @@ fn write_svg(w: &mut dyn Write, c: &CurveExport<'_>) -> io::Result<()> {
             max[d] = max[d].max(p[d]);
         }
     }
-    let span = (max[0] - min[0]).max(max[1] - min[1]).max(1e-9);
-    let margin = 0.05 * span;
-    let scale = 800.0 / (span + 2.0 * margin);
-    let width = ((max[0] - min[0] + 2.0 * margin) * scale).max(1.0);
-    let height = ((max[1] - min[1] + 2.0 * margin) * scale).max(1.0);
-    let map = |p: &[f64; 2]| {
-        (
-            (p[0] - min[0] + margin) * scale,
-            (max[1] - p[1] + margin) * scale,
-        )
+    let span = (max[0] - min[0]).max(max[1] - min[1]);
+    // A curve of one point (or none of extent) is framed as a unit square about it.
+    let span = if span > 0.0 && span.is_finite() {
+        span
+    } else {
+        1.0
     };
+    let margin = 0.05 * span;
+    let (view_w, view_h) = (
+        max[0] - min[0] + 2.0 * margin,
+        max[1] - min[1] + 2.0 * margin,
+    );
+    let pixels = 800.0 / (span + 2.0 * margin);
+    let (width, height) = ((view_w * pixels).max(1.0), (view_h * pixels).max(1.0));
+    // SVG's y points down: the curve's y is negated, which Import SVG path turns back.
+    let (x0, y0) = (min[0] - margin, -max[1] - margin);
     let path = |pts: &[[f64; 2]], closed: bool| {
         let mut d = String::new();
         for (i, p) in pts.iter().enumerate() {
-            let (x, y) = map(p);
-            d.push_str(&format!("{}{x:.3},{y:.3} ", if i == 0 { "M" } else { "L" }));
+            let y = -p[1] + 0.0;
+            d.push_str(&format!(
+                "{}{},{} ",
+                if i == 0 { "M" } else { "L" },
+                p[0],
+                y
+            ));
         }
         if closed {
             d.push('Z');
@@ -491,26 +505,29 @@ fn write_svg(w: &mut dyn Write, c: &CurveExport<'_>) -> io::Result<()> {
     };
     writeln!(
         w,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.3} {height:.3}">"#
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="{x0} {y0} {view_w} {view_h}">"#
     )?;
     writeln!(w, "  <title>{}</title>", xml_escape(c.name))?;
+    // Strokes and dots in pixels whatever the curve's units.
+    let radius = 3.0 / pixels;
     if !c.control.is_empty() {
         writeln!(
             w,
-            r##"  <path id="control-polygon" d="{}" fill="none" stroke="#888888" stroke-width="1"/>"##,
+            r##"  <path id="control-polygon" d="{}" fill="none" stroke="#888888" stroke-width="1" vector-effect="non-scaling-stroke"/>"##,
             path(c.control, c.closed)
         )?;
         for p in c.control {
-            let (x, y) = map(p);
             writeln!(
                 w,
-                r##"  <circle cx="{x:.3}" cy="{y:.3}" r="3" fill="#ffffff" stroke="#333333"/>"##
+                r##"  <circle cx="{}" cy="{}" r="{radius}" fill="#ffffff" stroke="#333333" stroke-width="1" vector-effect="non-scaling-stroke"/>"##,
+                p[0],
+                -p[1] + 0.0
             )?;
         }
     }
     writeln!(
         w,
-        r##"  <path id="refined-curve" d="{}" fill="none" stroke="#{:02x}{:02x}{:02x}" stroke-width="2" stroke-linejoin="round"/>"##,
+        r##"  <path id="refined-curve" d="{}" fill="none" stroke="#{:02x}{:02x}{:02x}" stroke-width="2" stroke-linejoin="round" vector-effect="non-scaling-stroke"/>"##,
         path(c.points, c.closed),
         c.color[0],
         c.color[1],
