@@ -106,6 +106,27 @@ fn parse_field(field: &str) -> Result<f64, String> {
     }
 }
 
+/// Why a line of numbers separated by semicolons with decimal commas (`1,5;2,25`, a
+/// spreadsheet's regional CSV) cannot be read, if it is one.
+fn regional_numbers(content: &str) -> Option<String> {
+    if !(content.contains(';') && content.contains(',')) {
+        return None;
+    }
+    let fields: Vec<&str> = content.split(';').map(str::trim).collect();
+    let regional = fields.len() > 1
+        && fields
+            .iter()
+            .all(|f| f.contains(',') || f.parse::<f64>().is_ok())
+        && fields
+            .iter()
+            .all(|f| f.replacen(',', ".", 1).parse::<f64>().is_ok());
+    regional.then(|| {
+        "the numbers have decimal commas and are separated by semicolons (a spreadsheet's \
+         regional CSV): save them with decimal points, separated by commas"
+            .to_owned()
+    })
+}
+
 /// Whether a field is two or more numbers separated by spaces, tabs or semicolons (another
 /// program's separator, not ours).
 fn several_numbers(field: &str) -> bool {
@@ -283,7 +304,27 @@ pub fn read_points_csv_with<R: Read>(
                     .to_owned(),
             ));
         }
-        let fields: Vec<&str> = content.split(',').map(str::trim).collect();
+        if let Some(message) = regional_numbers(content) {
+            return Err(malformed(message));
+        }
+        let mut fields: Vec<&str> = content.split(',').map(str::trim).collect();
+        // Empty columns at the end of every line, as spreadsheets write them (`x,y,,`).
+        while fields.len() > 1 && fields.last() == Some(&"") {
+            fields.pop();
+        }
+        if first_content
+            && fields.len() > 2
+            && fields[0].is_empty()
+            && fields[1..]
+                .iter()
+                .all(|f| !f.is_empty() && f.parse::<f64>().is_err())
+        {
+            return Err(malformed(
+                "the first column has no name: an index column (as pandas writes one with \
+                 to_csv), not a coordinate; write the file without it (index=False)"
+                    .to_owned(),
+            ));
+        }
         let parsed: Vec<Result<f64, String>> = fields.iter().map(|f| parse_field(f)).collect();
         // A header has no numeric field (nor one of space-separated numbers).
         let header = first_content
@@ -339,6 +380,29 @@ pub fn read_points_csv_with<R: Read>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn spreadsheet_csv_is_read_or_named() {
+        let read = |text: &str| read_points_csv(text.as_bytes()).map_err(|e| e.to_string());
+        // Empty columns at the end, as spreadsheets write them.
+        let t = read("x,y,,\n1,2,,\n3,4,,\n").expect("trailing empty columns");
+        assert_eq!(
+            (t.dimension, t.points_2d()),
+            (2, vec![[1.0, 2.0], [3.0, 4.0]])
+        );
+        // Regional CSV: semicolons between numbers with decimal commas.
+        let e = read("1,5;2,25\n3;4,5\n").expect_err("regional");
+        assert!(
+            e.contains("decimal commas") && e.starts_with("line 1"),
+            "{e}"
+        );
+        // pandas' index column.
+        let e = read(",x,y\n0,1.5,2\n1,2.5,3\n").expect_err("index column");
+        assert!(e.contains("index column"), "{e}");
+        // A missing coordinate inside a line is still a missing field.
+        let e = read("1,,2\n").expect_err("empty field");
+        assert!(e.contains("a field is empty"), "{e}");
+    }
 
     #[test]
     fn a_curvature_column_is_not_read_as_a_coordinate() {
