@@ -175,12 +175,22 @@ fn menger_3d(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
     scaled(a, b, c, menger_3d_plain)
 }
 
-/// The curvature where the polygon turns straight back (its neighbours `a` and `c` on one
-/// spot, `b` elsewhere): the circles through the three points shrink to the one with `ab` as
-/// diameter, `2 / |ab|`, the sharpest turn there is (the Menger formula gives 0 / 0).
+/// The curvature where the polygon turns straight back at `b` (its neighbours on one line
+/// with it and on the same side: on one spot, or the tip of a refined hairpin between them):
+/// no circle goes through the three, and the Menger formula gives 0, "straight", at the
+/// sharpest turn there is; it is the circle with the longer step as diameter, `2 / max(|ab|,
+/// |bc|)` (`2 / |ab|` where `a` and `c` coincide). Repeated points (`a = b` or `b = c`) say
+/// nothing of a turn.
 fn hairpin<const D: usize>(a: &[f64; D], b: &[f64; D], c: &[f64; D]) -> Option<f64> {
-    let ab = distance(a, b);
-    (a == c && ab > 0.0 && ab.is_finite()).then(|| 2.0 / ab)
+    let (ab, bc) = (distance(a, b), distance(b, c));
+    if !(ab > 0.0 && bc > 0.0 && ab.is_finite() && bc.is_finite()) {
+        return None;
+    }
+    let u: [f64; D] = std::array::from_fn(|k| (b[k] - a[k]) / ab);
+    let v: [f64; D] = std::array::from_fn(|k| (c[k] - b[k]) / bc);
+    // Straight back: the unit steps opposite, to rounding.
+    let back = (0..D).map(|k| (u[k] + v[k]).powi(2)).sum::<f64>() <= 1e-24;
+    back.then(|| 2.0 / ab.max(bc))
 }
 
 fn menger_2d_plain(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
@@ -227,6 +237,12 @@ mod tests {
         assert_eq!(k[2], 1.0, "{k:?}");
         let k3 = curvature_3d(&[[0.0, 0.0, 0.0], [0.0, 0.0, 4.0], [0.0, 0.0, 0.0]], false);
         assert_eq!(k3[1], 0.5, "{k3:?}");
+        // The tip of a refined hairpin: out along the axis to 2.0, back to 1.5.
+        let tip = [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [1.5, 0.0], [0.5, 0.0]];
+        assert_eq!(curvature_2d(&tip, false)[2], 2.0);
+        // Repeated points are no turn.
+        let twice = [[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [2.0, 0.0]];
+        assert!(curvature_2d(&twice, false).iter().all(|&k| k == 0.0));
         let line = [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0]];
         for k in curvature_2d(&line, false) {
             assert!(k == 0.0 && k.is_sign_positive(), "{k}");

@@ -289,7 +289,8 @@ impl CurvesWorkspace {
 /// shows one at k₀ = 0 and one at k₀ = 2).
 pub fn view_caption(s: &crate::document::ComparedScheme) -> String {
     let mut text = s.params.describe();
-    if s.start_level > 0 {
+    // A non-stationary scheme's start level matters even at 0 (its neighbour may be at 2).
+    if s.start_level > 0 || s.params.is_non_stationary() {
         text.push_str(&format!(", k₀ = {}", s.start_level));
     }
     text.push_str(&format!(", {} levels", s.levels));
@@ -311,6 +312,11 @@ mod caption_tests {
             at_zero.ends_with(", 5 levels") && !at_zero.contains("k₀"),
             "{at_zero}"
         );
+        let cosine = crate::document::ComparedScheme {
+            params: wlsub_core::SchemeParams::default().with_weight(wlsub_core::Weight::Cosine),
+            ..s.clone()
+        };
+        assert!(view_caption(&cosine).contains(", k₀ = 0, 5 levels"));
         s.start_level = 2;
         let at_two = view_caption(&s);
         assert!(at_two.contains(", k₀ = 2, 5 levels"), "{at_two}");
