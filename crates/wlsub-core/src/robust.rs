@@ -235,7 +235,7 @@ pub fn robust_value<const D: usize>(
 }
 
 /// [`robust_value`], with the coefficient rows of the fit taken (None: the plain rule's);
-/// `tie_break` looks for a better ℓ1 fit without the gross outliers.
+/// `drop_gross` leaves gross outliers out of an ℓ1 fit (the fit without them does not).
 fn robust_fit<const D: usize>(
     mode: Robust,
     design: &DMatrix<f64>,
@@ -243,7 +243,7 @@ fn robust_fit<const D: usize>(
     eval: &DVector<f64>,
     plain: &[f64],
     data: &[[f64; D]],
-    tie_break: bool,
+    drop_gross: bool,
 ) -> (RobustValue<D>, Option<DMatrix<f64>>) {
     let apply = |rule: &[f64]| {
         let mut out = [0.0; D];
@@ -358,7 +358,7 @@ fn robust_fit<const D: usize>(
     // than the line through the other two), and where its fits tie, past about 1e11 times the
     // data's scale f64 cannot tell them apart, so IRLS drifts among them: an outlier of 1e12
     // bent a line's refinement by 12.7, or by 6e11 on a 3-point window.
-    if tie_break
+    if drop_gross
         && asked == Robust::L1
         && mode == Robust::L1
         && !fell_back

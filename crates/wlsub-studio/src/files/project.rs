@@ -684,27 +684,35 @@ mod tests {
     #[test]
     fn values_out_of_range_are_a_project_to_mend() {
         let project = Project::new(Document::example(), Workspace::Surfaces);
-        let mut v: serde_json::Value = serde_json::from_str(&project.to_json()).expect("json");
-        v["camera_3d"] = serde_json::json!({
-            "target": [0.0, 0.0, 0.0], "distance": 5.0, "yaw": 1e300, "pitch": 0.3
-        });
-        let text = serde_json::to_string_pretty(&v).expect("json");
-        let e = Project::from_json(&text)
-            .err()
-            .map(|e| e.to_string())
-            .unwrap_or_default();
+        // The refusal of the example's project with `key` of its JSON set to `value`.
+        let refusal = |key: &[&str], value: serde_json::Value| {
+            let mut v: serde_json::Value = serde_json::from_str(&project.to_json()).expect("json");
+            let mut at = &mut v;
+            for k in key {
+                at = match k.parse::<usize>() {
+                    Ok(i) => &mut at[i],
+                    Err(_) => &mut at[*k],
+                };
+            }
+            *at = value;
+            let text = serde_json::to_string_pretty(&v).expect("json");
+            Project::from_json(&text)
+                .err()
+                .map(|e| e.to_string())
+                .unwrap_or_default()
+        };
+        let e = refusal(
+            &["camera_3d"],
+            serde_json::json!({
+                "target": [0.0, 0.0, 0.0], "distance": 5.0, "yaw": 1e300, "pitch": 0.3
+            }),
+        );
         assert!(
             e.starts_with("the project cannot be used: the number at line")
                 && e.ends_with("is out of range for its key"),
             "{e}"
         );
-        let mut v: serde_json::Value = serde_json::from_str(&project.to_json()).expect("json");
-        v["schemes"][0]["levels"] = serde_json::json!(-1);
-        let text = serde_json::to_string_pretty(&v).expect("json");
-        let e = Project::from_json(&text)
-            .err()
-            .map(|e| e.to_string())
-            .unwrap_or_default();
+        let e = refusal(&["schemes", "0", "levels"], serde_json::json!(-1));
         assert!(
             e.starts_with("the project cannot be used: invalid value: integer `-1`, expected a whole number, 0 or more at line"),
             "{e}"
