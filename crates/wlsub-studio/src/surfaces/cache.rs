@@ -149,7 +149,8 @@ pub fn display_origin(current: [f64; 3], points: &[[f64; 3]]) -> [f64; 3] {
     if min[0] > max[0] {
         return current;
     }
-    let centre: [f64; 3] = std::array::from_fn(|d| min[d] + 0.5 * (max[d] - min[d]));
+    // Halves first: points at ±1e308 have a centre, if no finite extent.
+    let centre: [f64; 3] = std::array::from_fn(|d| 0.5 * min[d] + 0.5 * max[d]);
     let extent = (0..3).map(|d| max[d] - min[d]).fold(0.0f64, f64::max);
     let far = (0..3).any(|d| {
         let off = (centre[d] - current[d]).abs();

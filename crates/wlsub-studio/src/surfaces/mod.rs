@@ -500,4 +500,20 @@ mod grid_guess_tests {
         assert_eq!(grid_rows_guess(&thirty), 5);
         assert_eq!(grid_rows_guess(&[]), 1);
     }
+
+    proptest::proptest! {
+        /// Any points, of any values (NaN and infinities too), get rows that divide their
+        /// count: a shape the dialog can import as it stands.
+        #[test]
+        fn any_points_get_rows_that_divide_their_count(
+            points in proptest::collection::vec(
+                proptest::array::uniform3(proptest::num::f64::ANY),
+                0..200,
+            ),
+        ) {
+            let rows = grid_rows_guess(&points);
+            proptest::prop_assert!(rows >= 1);
+            proptest::prop_assert!(points.is_empty() || points.len() % rows == 0);
+        }
+    }
 }

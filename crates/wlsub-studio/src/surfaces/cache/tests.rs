@@ -257,9 +257,29 @@ fn the_display_origin_moves_only_to_a_far_control() {
     // Nothing finite to go by: the origin stays.
     assert_eq!(display_origin(origin, &[[f64::NAN; 3]]), origin);
     assert_eq!(display_origin(origin, &[]), origin);
+    // Points at the ends of f64's range have a finite centre.
+    let wide = display_origin([0.0; 3], &[[1e308, 0.0, 0.0], [-1e308, 0.0, 0.0]]);
+    assert!(wide.iter().all(|c| c.is_finite()), "{wide:?}");
     // A single point far away.
     assert_eq!(
         display_origin([0.0; 3], &[[3e7, 0.0, 0.0]]),
         [3e7, 0.0, 0.0]
     );
+}
+
+proptest::proptest! {
+    /// Any control points (NaN, infinities, 1e308) leave an origin that is finite, and the
+    /// drawn offsets of finite points within the range of `f32` where they fit.
+    #[test]
+    fn any_points_leave_a_finite_origin(
+        points in proptest::collection::vec(
+            proptest::array::uniform3(proptest::num::f64::ANY),
+            0..40,
+        ),
+    ) {
+        let origin = display_origin([0.0; 3], &points);
+        proptest::prop_assert!(origin.iter().all(|c| c.is_finite()), "{origin:?}");
+        let again = display_origin(origin, &points);
+        proptest::prop_assert_eq!(again, origin);
+    }
 }
