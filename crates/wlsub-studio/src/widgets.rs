@@ -462,6 +462,19 @@ pub enum SaveChoice {
     Cancel,
 }
 
+/// Keeps the keyboard focus on one of a question's `buttons`, giving it to button `safe` (the
+/// one that changes nothing) when none has it: Tab and Return then start from the same button
+/// whatever had the focus before (after one dialog closed, Tab Tab Return meant Discard in one
+/// question and Save in the next).
+pub fn keep_focus_in(ui: &egui::Ui, buttons: &[&egui::Response], safe: usize) {
+    let focused = ui.memory(|m| m.focused());
+    if !buttons.iter().any(|r| Some(r.id) == focused)
+        && let Some(r) = buttons.get(safe)
+    {
+        r.request_focus();
+    }
+}
+
 /// The question asked before unsaved work of `name` is replaced by `what` ("quitting").
 pub fn save_discard_cancel_ui(ctx: &egui::Context, name: &str, what: &str) -> Option<SaveChoice> {
     let mut choice = None;
@@ -469,12 +482,17 @@ pub fn save_discard_cancel_ui(ctx: &egui::Context, name: &str, what: &str) -> Op
         ui.heading(format!("Save changes to {name} before {what}?"));
         ui.label("Your changes will be lost if you don't save them.");
         ui.horizontal(|ui| {
-            for (label, c) in [
+            let buttons: Vec<(egui::Response, SaveChoice)> = [
                 ("Save", SaveChoice::Save),
                 ("Discard", SaveChoice::Discard),
                 ("Cancel", SaveChoice::Cancel),
-            ] {
-                if ui.button(label).clicked() {
+            ]
+            .into_iter()
+            .map(|(label, c)| (ui.button(label), c))
+            .collect();
+            keep_focus_in(ui, &buttons.iter().map(|(r, _)| r).collect::<Vec<_>>(), 2);
+            for (r, c) in buttons {
+                if r.clicked() {
                     choice = Some(c);
                 }
             }

@@ -1360,3 +1360,30 @@ fn a_failure_shown_with_a_dialog_goes_with_it() {
     assert!(h.state().status().is_none(), "{:?}", h.state().status());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The quit question starts with the keyboard on Cancel whatever had the focus before (after a
+/// closed file dialog, Tab Tab Return meant Save where it had meant Discard): Return keeps the
+/// work and the window.
+#[test]
+fn the_quit_question_starts_on_cancel() {
+    let mut h = harness();
+    edit_nu(&mut h, 2.0);
+    for before in [None, Some(egui::Key::S)] {
+        if let Some(key) = before {
+            // A file dialog (Save as) opened and closed with Escape first.
+            h.key_press_modifiers(egui::Modifiers::COMMAND | egui::Modifiers::SHIFT, key);
+            h.run();
+            assert!(h.state().file_dialog_open());
+            h.key_press(egui::Key::Escape);
+            h.run();
+        }
+        h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Q);
+        h.run();
+        h.run();
+        assert!(h.state().asking_to_save());
+        h.key_press(egui::Key::Enter);
+        h.run();
+        assert!(!h.state().asking_to_save(), "{before:?}");
+        assert!(h.state().editor().is_modified());
+    }
+}

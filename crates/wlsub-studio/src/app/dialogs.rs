@@ -70,12 +70,17 @@ impl StudioApp {
                 path.display()
             ));
             ui.horizontal(|ui| {
-                for (label, c) in [
+                let buttons: Vec<(egui::Response, Option<bool>)> = [
                     ("Overwrite", Some(true)),
                     ("Save as…", Some(false)),
                     ("Cancel", None),
-                ] {
-                    if ui.button(label).clicked() {
+                ]
+                .into_iter()
+                .map(|(label, c)| (ui.button(label), c))
+                .collect();
+                widgets::keep_focus_in(ui, &buttons.iter().map(|(r, _)| r).collect::<Vec<_>>(), 2);
+                for (r, c) in buttons {
+                    if r.clicked() {
                         choice = Some(c);
                     }
                 }
