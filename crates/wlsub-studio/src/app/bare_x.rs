@@ -4,10 +4,13 @@
 //! Xvfb, a kiosk, a minimal remote session) the X server's focus stays `PointerRoot`, and winit
 //! hands keys only to a window that was given the focus, so every shortcut and every text field
 //! (the built-in file dialog's name field among them) would be dead. When the pointer is over the
-//! editor's unfocused window and the X focus belongs to no window at all, the editor takes it,
-//! as a window manager would, and gives it back (to `PointerRoot`) when the pointer leaves, so
-//! that the other windows of such a session get their keys as before. With a window manager the
-//! focus always belongs to some window, so the editor never takes it from anyone.
+//! editor's unfocused window (the top one under it, not one it covers) and the X focus belongs
+//! to no window at all, or no window manager runs and another window has it, the editor takes
+//! it, as a window manager would, and gives it back (to `PointerRoot`) when the pointer leaves or
+//! another window covers it, so that the other windows of such a session get their keys as
+//! before: the keys follow the pointer (an editor covered by another kept them, and Ctrl+A,
+//! Delete deleted its points unseen). With a window manager (one that names itself on the root
+//! window) the editor never takes the focus from anyone.
 
 use std::time::{Duration, Instant};
 
@@ -48,16 +51,42 @@ impl BareXFocus {
             )
         });
         #[cfg(target_os = "linux")]
-        if self.taken && !hovered {
-            self.taken = false;
-            if let Some(x) = &self.x
-                && x.give_back().is_err()
-            {
-                self.x = None;
+        if self.taken {
+            // Given back when the pointer has left, or when another window covers this one
+            // under it (no window manager raises or lowers: egui still sees the pointer over a
+            // covered window, whose keys Ctrl+A and Delete would then go to unseen).
+            let covered = || {
+                self.last_try.is_none_or(|t| t.elapsed() >= RETRY)
+                    && self
+                        .x
+                        .as_ref()
+                        .is_some_and(|x| x.pointer_is_over().is_ok_and(|over| !over))
+            };
+            if !hovered || covered() {
+                self.taken = false;
+                if let Some(x) = &self.x
+                    && x.give_back().is_err()
+                {
+                    self.x = None;
+                }
+                return;
             }
+            if self.last_try.is_none_or(|t| t.elapsed() >= RETRY) {
+                self.last_try = Some(Instant::now());
+            }
+            // Frames to look again, even idle and covered (a covered window gets no events).
+            ctx.request_repaint_after(RETRY);
             return;
         }
-        if !(unfocused && hovered) || self.last_try.is_some_and(|t| t.elapsed() < RETRY) {
+        if !(unfocused && hovered) {
+            return;
+        }
+        // Asked again until the focus is free (another editor gives it back when covered).
+        #[cfg(target_os = "linux")]
+        if self.x.is_some() {
+            ctx.request_repaint_after(RETRY);
+        }
+        if self.last_try.is_some_and(|t| t.elapsed() < RETRY) {
             return;
         }
         self.last_try = Some(Instant::now());
@@ -76,7 +105,7 @@ impl BareXFocus {
 mod linux {
     use raw_window_handle::{HasWindowHandle, RawWindowHandle};
     use x11rb::connection::Connection;
-    use x11rb::protocol::xproto::{ConnectionExt, InputFocus};
+    use x11rb::protocol::xproto::{AtomEnum, ConnectionExt, InputFocus};
     use x11rb::rust_connection::RustConnection;
 
     /// The focus value `PointerRoot` (keys go to the window under the pointer).
@@ -85,6 +114,7 @@ mod linux {
     pub(super) struct XWindow {
         conn: RustConnection,
         window: u32,
+        root: u32,
     }
 
     impl XWindow {
@@ -95,14 +125,47 @@ mod linux {
                 RawWindowHandle::Xcb(h) => h.window.get(),
                 _ => return None,
             };
-            let (conn, _) = x11rb::connect(None).ok()?;
-            Some(XWindow { conn, window })
+            let (conn, screen) = x11rb::connect(None).ok()?;
+            let root = conn.setup().roots.get(screen)?.root;
+            Some(XWindow { conn, window, root })
         }
 
-        /// Gives the window the focus if no window has it; `Ok(true)` if it did.
+        /// Whether the top-level window under the pointer is this one (not one that covers it).
+        pub(super) fn pointer_is_over(&self) -> Result<bool, Box<dyn std::error::Error>> {
+            let reply = self.conn.query_pointer(self.root)?.reply()?;
+            Ok(reply.child == self.window)
+        }
+
+        /// Whether a window manager runs (it names itself on the root window, EWMH's
+        /// `_NET_SUPPORTING_WM_CHECK`).
+        fn window_manager(&self) -> Result<bool, Box<dyn std::error::Error>> {
+            let atom = self
+                .conn
+                .intern_atom(true, b"_NET_SUPPORTING_WM_CHECK")?
+                .reply()?
+                .atom;
+            if atom == x11rb::NONE {
+                return Ok(false);
+            }
+            let value = self
+                .conn
+                .get_property(false, self.root, atom, AtomEnum::WINDOW, 0, 1)?
+                .reply()?;
+            Ok(value.value_len > 0)
+        }
+
+        /// Gives the window the focus if it is the window under the pointer and no window has
+        /// the focus, or (no window manager running) another window has it: without a window
+        /// manager the keys follow the pointer, as X's `PointerRoot` has them, and an editor
+        /// covered by this one must not keep them (Ctrl+A and Delete went to it unseen).
+        /// `Ok(true)` if it took it.
         pub(super) fn take_if_unowned(&self) -> Result<bool, Box<dyn std::error::Error>> {
             let focus = self.conn.get_input_focus()?.reply()?.focus;
-            if focus != x11rb::NONE && focus != POINTER_ROOT {
+            if !self.pointer_is_over()? {
+                return Ok(false);
+            }
+            let free = focus == x11rb::NONE || focus == POINTER_ROOT;
+            if !free && (focus == self.window || self.window_manager()?) {
                 return Ok(false);
             }
             self.conn
