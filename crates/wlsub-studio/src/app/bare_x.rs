@@ -75,7 +75,9 @@ impl BareXFocus {
                 self.last_try = Some(Instant::now());
             }
             // Frames to look again, even idle and covered (a covered window gets no events).
-            ctx.request_repaint_after(RETRY);
+            if self.x.as_ref().is_some_and(|x| !x.managed) {
+                ctx.request_repaint_after(RETRY);
+            }
             return;
         }
         if !(unfocused && hovered) {
@@ -83,7 +85,7 @@ impl BareXFocus {
         }
         // Asked again until the focus is free (another editor gives it back when covered).
         #[cfg(target_os = "linux")]
-        if self.x.is_some() {
+        if self.x.as_ref().is_some_and(|x| !x.managed) {
             ctx.request_repaint_after(RETRY);
         }
         if self.last_try.is_some_and(|t| t.elapsed() < RETRY) {
@@ -115,6 +117,27 @@ mod linux {
         conn: RustConnection,
         window: u32,
         root: u32,
+        /// A window manager runs (read once: it manages the session's focus).
+        pub(super) managed: bool,
+    }
+
+    /// Whether a window manager runs on the display of `conn` (it names itself on the root
+    /// window, EWMH's `_NET_SUPPORTING_WM_CHECK`).
+    fn window_manager(
+        conn: &RustConnection,
+        root: u32,
+    ) -> Result<bool, Box<dyn std::error::Error>> {
+        let atom = conn
+            .intern_atom(true, b"_NET_SUPPORTING_WM_CHECK")?
+            .reply()?
+            .atom;
+        if atom == x11rb::NONE {
+            return Ok(false);
+        }
+        let value = conn
+            .get_property(false, root, atom, AtomEnum::WINDOW, 0, 1)?
+            .reply()?;
+        Ok(value.value_len > 0)
     }
 
     impl XWindow {
@@ -127,31 +150,19 @@ mod linux {
             };
             let (conn, screen) = x11rb::connect(None).ok()?;
             let root = conn.setup().roots.get(screen)?.root;
-            Some(XWindow { conn, window, root })
+            let managed = window_manager(&conn, root).unwrap_or(true);
+            Some(XWindow {
+                conn,
+                window,
+                root,
+                managed,
+            })
         }
 
         /// Whether the top-level window under the pointer is this one (not one that covers it).
         pub(super) fn pointer_is_over(&self) -> Result<bool, Box<dyn std::error::Error>> {
             let reply = self.conn.query_pointer(self.root)?.reply()?;
             Ok(reply.child == self.window)
-        }
-
-        /// Whether a window manager runs (it names itself on the root window, EWMH's
-        /// `_NET_SUPPORTING_WM_CHECK`).
-        fn window_manager(&self) -> Result<bool, Box<dyn std::error::Error>> {
-            let atom = self
-                .conn
-                .intern_atom(true, b"_NET_SUPPORTING_WM_CHECK")?
-                .reply()?
-                .atom;
-            if atom == x11rb::NONE {
-                return Ok(false);
-            }
-            let value = self
-                .conn
-                .get_property(false, self.root, atom, AtomEnum::WINDOW, 0, 1)?
-                .reply()?;
-            Ok(value.value_len > 0)
         }
 
         /// Gives the window the focus if it is the window under the pointer and no window has
@@ -165,7 +176,7 @@ mod linux {
                 return Ok(false);
             }
             let free = focus == x11rb::NONE || focus == POINTER_ROOT;
-            if !free && (focus == self.window || self.window_manager()?) {
+            if !free && (focus == self.window || self.managed) {
                 return Ok(false);
             }
             self.conn
