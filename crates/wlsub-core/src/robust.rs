@@ -268,7 +268,6 @@ fn robust_fit<const D: usize>(
     let centre = geometric_median(data);
     let residuals: Vec<f64> = data.iter().map(|p| distance(p, &centre)).collect();
     let typical = median(&mut residuals.clone());
-    let from_median = residuals.clone();
     // What a residual is small against: the typical distance from the median point, which an
     // outlier does not inflate (or, with more than half the points on one spot, the largest).
     let reference = if typical > 0.0 {
@@ -363,7 +362,7 @@ fn robust_fit<const D: usize>(
         && mode == Robust::L1
         && !fell_back
         && let Some(better) =
-            without_gross_outliers(design, kernel, eval, plain, data, &from_median, reference)
+            without_gross_outliers(design, kernel, eval, plain, data, &residuals, reference)
     {
         rule = (eval.transpose() * &better).iter().copied().collect();
         chosen = Some(better);

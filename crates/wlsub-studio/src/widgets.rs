@@ -508,6 +508,39 @@ pub fn save_discard_cancel_ui(ctx: &egui::Context, name: &str, what: &str) -> Op
 /// What the analysis says while the tighter second answer is being computed.
 pub const REFINING: &str = "tightening the Hölder bounds as `wlsub analyze` does…";
 
+/// Shows what an analysis slot holds: `heading` (if any) and its lines, each through `text`,
+/// with a note while the tighter answer is computed; its error; or `waiting` (if any) before
+/// the first answer.
+pub fn analysis_slot_ui(
+    ui: &mut egui::Ui,
+    slot: &crate::buffers::AnalysisSlot,
+    heading: Option<egui::RichText>,
+    waiting: Option<&str>,
+    text: impl Fn(String) -> String,
+) {
+    match slot.get() {
+        Some(Ok(a)) => {
+            if let Some(h) = heading {
+                ui.label(h);
+            }
+            for line in analysis_lines(&a) {
+                ui.label(text(line));
+            }
+            if slot.refining() {
+                ui.label(egui::RichText::new(REFINING).weak());
+            }
+        }
+        Some(Err(e)) => {
+            ui.colored_label(WARNING_COLOR, display_text(&e));
+        }
+        None => {
+            if let Some(w) = waiting {
+                ui.label(egui::RichText::new(w).weak());
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     #[test]

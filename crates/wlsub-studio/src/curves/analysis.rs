@@ -7,7 +7,7 @@ use wlsub_core::Robust;
 
 use crate::curves::cache::RefineCache;
 use crate::document::Document;
-use crate::widgets::{WARNING_COLOR, analysis_lines, display_text};
+use crate::widgets::{WARNING_COLOR, analysis_slot_ui, display_text};
 
 /// Shows the analysis of scheme `scheme`.
 pub fn analysis_ui(ui: &mut Ui, doc: &Document, cache: &RefineCache, scheme: usize) {
@@ -59,49 +59,16 @@ pub fn analysis_ui(ui: &mut Ui, doc: &Document, cache: &RefineCache, scheme: usi
                     RichText::new("The limit curve (the stationary limit the levels approach):")
                         .strong(),
                 );
-                match limit.get() {
-                    Some(Ok(a)) => {
-                        for line in analysis_lines(&a) {
-                            ui.label(line);
-                        }
-                        if limit.refining() {
-                            ui.label(RichText::new(crate::widgets::REFINING).weak());
-                        }
-                    }
-                    Some(Err(e)) => {
-                        ui.colored_label(WARNING_COLOR, display_text(&e));
-                    }
-                    None => {
-                        ui.label(RichText::new("analysing…").weak());
-                    }
-                }
+                analysis_slot_ui(ui, limit, None, Some("analysing…"), |l| l);
             }
-            let analysis = report.analysis.get();
-            match analysis {
-                Some(Ok(a)) => {
-                    if s.params.is_non_stationary() {
-                        ui.label(
-                            RichText::new(format!(
-                                "The rules of level k0 = {} alone, as a stationary scheme:",
-                                s.start_level
-                            ))
-                            .strong(),
-                        );
-                    }
-                    for line in analysis_lines(&a) {
-                        ui.label(line);
-                    }
-                    if report.analysis.refining() {
-                        ui.label(RichText::new(crate::widgets::REFINING).weak());
-                    }
-                }
-                Some(Err(e)) => {
-                    ui.colored_label(WARNING_COLOR, display_text(&e));
-                }
-                None if report.mask.is_some() => {
-                    ui.label(RichText::new("analysing the mask…").weak());
-                }
-                None => {}
-            }
+            let heading = s.params.is_non_stationary().then(|| {
+                RichText::new(format!(
+                    "The rules of level k0 = {} alone, as a stationary scheme:",
+                    s.start_level
+                ))
+                .strong()
+            });
+            let waiting = report.mask.is_some().then_some("analysing the mask…");
+            analysis_slot_ui(ui, &report.analysis, heading, waiting, |l| l);
         });
 }

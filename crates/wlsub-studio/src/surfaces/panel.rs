@@ -12,11 +12,11 @@ use crate::document::{
     MeshRecipe, NetKind, check_surface_scheme, surface_auto_name,
 };
 use crate::surfaces::cache::{SurfaceCache, wire_stride};
+use crate::widgets::analysis_slot_ui;
 use crate::widgets::{
     ERROR_COLOR, NameDraft, TypedCount, WARNING_COLOR, display_text, labelled, list_name, name_ui,
     robust_levels_ui, robust_ui, track_gesture, weight_ui,
 };
-use crate::widgets::{REFINING, analysis_lines};
 
 /// Panel state of the surface editor.
 #[derive(Clone, Debug, Default)]
@@ -422,24 +422,8 @@ fn surface_rules_ui(ui: &mut Ui, doc: &Document, cache: &SurfaceCache, scheme: u
     }
     match &report.analysis {
         Some(slot) => {
-            let result = slot.get();
             ui.label(RichText::new("The curve rule of each direction:").strong());
-            match result {
-                None => {
-                    ui.label(RichText::new("analysing…").weak());
-                }
-                Some(Ok(a)) => {
-                    for line in analysis_lines(&a) {
-                        ui.label(RichText::new(display_text(&line)));
-                    }
-                    if slot.refining() {
-                        ui.label(RichText::new(REFINING).weak());
-                    }
-                }
-                Some(Err(e)) => {
-                    ui.colored_label(WARNING_COLOR, display_text(&e));
-                }
-            }
+            analysis_slot_ui(ui, slot, None, Some("analysing…"), |l| display_text(&l));
         }
         None => {
             ui.label(
