@@ -130,8 +130,9 @@ pub fn solve_rule(
 }
 
 /// The rule of [`solve_rule`], by Householder QR of `W^{1/2} V` where every weight is finite and
-/// positive: `W^{1/2} V = Q R` gives `r = (Q R^{-T} v(x))ᵀ W^{1/2}`. Other weights (zero,
-/// negative, infinite) and rank-deficient designs go to [`solve_rule`].
+/// positive or zero: `W^{1/2} V = Q R` (the rows of zero weight left out) gives
+/// `r = (Q R^{-T} v(x))ᵀ W^{1/2}`. Other weights (negative, infinite) and rank-deficient
+/// designs go to [`solve_rule`].
 ///
 /// For square and nearly square systems (a 4×4 tensor window fitting 16 functions) this keeps
 /// the rule within rounding of the exact one where the SVD path can lose several digits.
@@ -140,21 +141,25 @@ pub fn solve_rule_qr(
     weights: &[WeightValue],
     eval: &DVector<f64>,
 ) -> Result<FitRule, FitFailure> {
-    let (m, n) = design.shape();
+    let n = design.ncols();
     let positive: Option<Vec<f64>> = weights
         .iter()
         .map(|w| match *w {
-            WeightValue::Finite(v) if v > 0.0 && v.is_finite() => Some(v.sqrt()),
+            WeightValue::Finite(v) if v >= 0.0 && v.is_finite() => Some(v.sqrt()),
             _ => None,
         })
         .collect();
     let Some(scale) = positive else {
         return solve_rule(design, weights, eval);
     };
+    // Nodes of zero weight play no part in the fit (their rule weights are 0): the QR is of
+    // the others' rows.
+    let rows: Vec<usize> = (0..scale.len()).filter(|&i| scale[i] > 0.0).collect();
+    let m = rows.len();
     if m < n || eval.len() != n || design.iter().chain(eval.iter()).any(|v| !v.is_finite()) {
         return solve_rule(design, weights, eval);
     }
-    let a = DMatrix::from_fn(m, n, |i, j| scale[i] * design[(i, j)]);
+    let a = DMatrix::from_fn(m, n, |i, j| scale[rows[i]] * design[(rows[i], j)]);
     let qr = a.qr();
     let r = qr.r();
     let singular = r.singular_values();
@@ -170,7 +175,10 @@ pub fn solve_rule_qr(
         return solve_rule(design, weights, eval);
     };
     let qy = qr.q() * y;
-    let weights: Vec<f64> = qy.iter().zip(&scale).map(|(v, s)| v * s).collect();
+    let mut weights = vec![0.0; scale.len()];
+    for (&i, v) in rows.iter().zip(qy.iter()) {
+        weights[i] = v * scale[i];
+    }
     if weights.iter().any(|w| !w.is_finite()) {
         return Err(FitFailure::NonFinite);
     }

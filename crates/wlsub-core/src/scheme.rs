@@ -409,7 +409,7 @@ pub fn curve_rule(
         condition,
         negative_weights,
         singular_weights,
-    } = fit::solve_rule(&design, &weights, &eval)
+    } = fit::solve_rule_qr(&design, &weights, &eval)
         .map_err(|f| fit_error(f, context(params, level, x)))?;
     let mut push = |w: Warning| {
         if !warnings.contains(&w) {

@@ -272,7 +272,7 @@ pub fn total_rule(
         exps.len(),
         exps.iter().map(|&e| mono((x - c) / h, (y - c) / h, e)),
     );
-    let fitted = fit::solve_rule(&design, &weights, &eval).map_err(|f| {
+    let fitted = fit::solve_rule_qr(&design, &weights, &eval).map_err(|f| {
         scheme::fit_error(
             f,
             format!(

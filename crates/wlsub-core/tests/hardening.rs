@@ -537,3 +537,59 @@ proptest! {
         }
     }
 }
+
+/// The rules of odd arity, whose middle rule evaluates at the window's centre, are as accurate
+/// as the fit's conditioning allows with every weight: each rule reproduces the polynomials of
+/// degree ≤ p at its point (`Σ_l w_l ((λ_l − x)/h)^k = δ_k0`, the defining property of a fit
+/// that contains them), the middle one is its own mirror image, and the masks have the p + 1
+/// sum rules that reproducing degree p gives. (Solved by SVD, the middle rules of these schemes
+/// were off by up to 3e-2, and `analyze` read one sum rule and C⁰ off schemes that are C⁴.)
+#[test]
+fn middle_rules_of_odd_arities_are_accurate_with_any_weight() {
+    use wlsub_core::analysis::{AnalysisOptions, analyze};
+    let cases = [
+        (Weight::Gaussian { sigma: 1.0 }, WindowKind::Odd, 7, 3, 6),
+        (Weight::Gaussian { sigma: 1.0 }, WindowKind::Even, 5, 3, 7),
+        (Weight::Gaussian { sigma: 0.7 }, WindowKind::Even, 6, 3, 10),
+        (Weight::Exponential { scale: 1.0 }, WindowKind::Odd, 6, 5, 7),
+        (Weight::Inverse { power: 2.0 }, WindowKind::Odd, 5, 3, 6),
+    ];
+    for (weight, window, nu, arity, degree) in cases {
+        let params = SchemeParams::default()
+            .with_weight(weight)
+            .with_window(window)
+            .with_nu(nu)
+            .with_arity(arity)
+            .with_degree(degree);
+        let what = params.describe();
+        let rules = curve_rules(&params, 0).expect("rules");
+        let h = nu as f64;
+        for rule in &rules.rules {
+            let x = rule.offset;
+            for k in 0..=degree as i32 {
+                let moment: f64 = rules
+                    .nodes
+                    .iter()
+                    .zip(&rule.weights)
+                    .map(|(&l, w)| w * ((l as f64 - x) / h).powi(k))
+                    .sum();
+                let want = if k == 0 { 1.0 } else { 0.0 };
+                assert!(
+                    (moment - want).abs() < 1e-10,
+                    "{what}: rule at {x}, moment {k} = {moment:e}"
+                );
+            }
+        }
+        let middle = &rules.rules[arity / 2];
+        let m = middle.weights.len();
+        for l in 0..m {
+            let (a, b) = (middle.weights[l], middle.weights[m - 1 - l]);
+            assert!(
+                (a - b).abs() < 1e-12,
+                "{what}: middle rule {l}: {a} against {b}"
+            );
+        }
+        let analysis = analyze(&rules.mask, &AnalysisOptions::default()).expect("analysis");
+        assert_eq!(analysis.sum_rules, degree + 1, "{what}");
+    }
+}

@@ -222,7 +222,7 @@ impl CurvePlan {
                 continue;
             }
             let (design, kernel, eval) = ends::end_fit_problem(params, basis, fit, rules.level);
-            let rule = fit::solve_rule(&design, &kernel, &eval).map_err(|f| {
+            let rule = fit::solve_rule_qr(&design, &kernel, &eval).map_err(|f| {
                 scheme::fit_error(
                     f,
                     format!(
