@@ -435,7 +435,8 @@ pub fn write_surface_json<W: Write + ?Sized>(w: &mut W, mesh: &SurfaceMesh) -> i
 ///
 /// The temporary file is created exclusively under a random name ([`TEMP_PREFIX`], at most
 /// 32 bytes of the target's name, random characters, [`TEMP_SUFFIX`]), so a file or symlink
-/// planted at any name is never opened. A replaced regular file keeps its permissions; a new
+/// planted at any name is never opened. A replaced regular file keeps its permissions and, as
+/// far as this user may give them, its owner and group; a new
 /// one gets the usual `0666` less the umask. Temporary files of ours left by killed runs in the
 /// same directory (unchanged for [`STALE_AFTER`]) are removed.
 ///
@@ -501,6 +502,7 @@ where
     if let Ok(old) = fs::symlink_metadata(path)
         && old.is_file()
     {
+        keep_owner(tmp.as_file(), &old);
         tmp.as_file().set_permissions(old.permissions())?;
     }
     remove_stale_temps(&dir, tmp.path());
@@ -514,6 +516,25 @@ where
     tmp.persist(path).map_err(|e| e.error)?;
     sync_dir(&dir)
 }
+
+/// Gives the new file the owner and group of the file it replaces, as far as this user may
+/// (any user may give a file of theirs to a group they are in, only the superuser to another
+/// user): a project shared with a group stays readable by it after a save. Set before the
+/// permissions, which a change of owner may clear the set-id bits of.
+#[cfg(unix)]
+fn keep_owner(new: &fs::File, old: &fs::Metadata) {
+    use std::os::unix::fs::MetadataExt;
+    let Ok(now) = new.metadata() else { return };
+    if (now.uid(), now.gid()) == (old.uid(), old.gid()) {
+        return;
+    }
+    if std::os::unix::fs::fchown(new, Some(old.uid()), Some(old.gid())).is_err() {
+        let _ = std::os::unix::fs::fchown(new, None, Some(old.gid()));
+    }
+}
+
+#[cfg(not(unix))]
+fn keep_owner(_: &fs::File, _: &fs::Metadata) {}
 
 /// The temporary files [`write_atomic`] is writing now, for [`remove_live_temps`].
 static LIVE_TEMPS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());

@@ -163,6 +163,32 @@ fn permissions_are_kept_and_new_files_get_the_usual_ones() {
     assert_eq!(mode_of(&fresh), mode_of(&plain));
 }
 
+/// A file shared with a group (or, saved by the superuser, owned by another user) keeps its
+/// owner and group when it is replaced. Other users may only give their files to groups they
+/// are in, so without the rights to set up another owner the test has nothing to check.
+#[cfg(unix)]
+#[test]
+fn owner_and_group_are_kept() {
+    use std::os::unix::fs::MetadataExt;
+    let dir = tempfile::tempdir().expect("dir");
+    let path = dir.path().join("team.json");
+    fs::write(&path, "old").expect("seed");
+    let (uid, gid) = (65534, 65534);
+    if std::os::unix::fs::chown(&path, Some(uid), Some(gid)).is_err() {
+        eprintln!("not allowed to give a file to another owner here; nothing to check");
+        return;
+    }
+    write_atomic(&path, |w| w.write_all(b"new")).expect("write");
+    let meta = fs::metadata(&path).expect("meta");
+    assert_eq!(fs::read_to_string(&path).expect("read"), "new");
+    assert_eq!((meta.uid(), meta.gid()), (uid, gid));
+    // A new file is this process's.
+    let fresh = dir.path().join("fresh.json");
+    write_atomic(&fresh, |w| w.write_all(b"x")).expect("write");
+    let mine = fs::metadata(dir.path()).expect("dir meta");
+    assert_eq!(fs::metadata(&fresh).expect("meta").uid(), mine.uid());
+}
+
 #[test]
 fn a_250_character_name_works() {
     let dir = tempfile::tempdir().expect("dir");
