@@ -829,7 +829,7 @@ fn coordinates_far_from_the_origin_draw_in_bounded_time() {
 }
 
 #[test]
-fn autosave_waits_for_the_interval_writes_only_changes_and_keeps_unreadable_files() {
+fn autosave_follows_a_rest_or_the_interval_writes_only_changes_and_keeps_unreadable_files() {
     let dir = temp_dir("autosave-session");
     let autosaves = dir.join("autosave");
     let cfg = AppConfig {
@@ -859,18 +859,45 @@ fn autosave_waits_for_the_interval_writes_only_changes_and_keeps_unreadable_file
     );
 
     let path = h.state().autosave_path().expect("autosave").to_path_buf();
-    edit_nu(&mut h, 2.0);
-    // Idle: nothing is written before the interval has passed...
-    for _ in 0..40 {
-        h.step();
+    let nu_saved = |path: &std::path::Path| {
+        wlsub_studio::files::read_autosave(path)
+            .ok()
+            .map(|a| a.document.document.schemes[0].params.nu)
+    };
+    let now = |h: &Harness<'_, StudioApp>| h.ctx.input(|i| i.time);
+    let wait = |h: &mut Harness<'_, StudioApp>, until: f64| {
+        while now(h) < until {
+            h.step();
+        }
+    };
+    // While changes come every 2 s the work waits for the interval (30 s from the first)...
+    let first = now(&h);
+    let mut changes = 0;
+    let mut change = |h: &mut Harness<'_, StudioApp>| {
+        edit_nu(h, if changes % 2 == 0 { 2.0 } else { 3.0 });
+        changes += 1;
+        let t = now(h);
+        wait(h, t + 2.0);
+    };
+    while now(&h) < first + 27.0 {
+        change(&mut h);
     }
-    assert!(!path.exists(), "written before 30 s");
-    // ... and the frame that writes it is scheduled, not left to chance.
-    for _ in 0..100 {
-        h.step();
+    assert!(!path.exists(), "written before 30 s while changes went on");
+    while now(&h) < first + 31.0 {
+        change(&mut h);
     }
-    let saved = wlsub_studio::files::read_autosave(&path).expect("autosave");
-    assert_eq!(saved.document.document.schemes[0].params.nu, 2);
+    assert!(
+        nu_saved(&path).is_some(),
+        "not written after 30 s of changes"
+    );
+    // ... and once they rest for 3 s it is written (the frame that writes it is scheduled,
+    // not left to chance).
+    edit_nu(&mut h, 4.0);
+    let t = now(&h);
+    wait(&mut h, t + 2.0);
+    assert_ne!(nu_saved(&path), Some(4), "written before the work rested");
+    wait(&mut h, t + 4.0);
+    assert_eq!(nu_saved(&path), Some(4), "not written after a rest of 4 s");
     let written = std::fs::metadata(&path)
         .and_then(|m| m.modified())
         .expect("mtime");
@@ -1386,4 +1413,41 @@ fn the_quit_question_starts_on_cancel() {
         assert!(!h.state().asking_to_save(), "{before:?}");
         assert!(h.state().editor().is_modified());
     }
+}
+
+/// An editor that ends in a panic (the window system's event loop panics when the display's
+/// connection or the window is lost under it) autosaves its unsaved work as it unwinds, at
+/// once, and the next start offers it.
+#[test]
+fn a_panic_autosaves_the_unsaved_work() {
+    let dir = temp_dir("autosave-panic");
+    let autosaves = dir.join("autosave");
+    let cfg = AppConfig {
+        autosave_dir: Some(autosaves.clone()),
+        offer_recovery: true,
+        ..config()
+    };
+    let c = cfg.clone();
+    let ended = std::panic::catch_unwind(std::panic::AssertUnwindSafe(move || {
+        let mut h = Harness::builder()
+            .with_size(Vec2::new(1280.0, 800.0))
+            .with_max_steps(40)
+            .build_eframe(move |cc| {
+                StudioApp::with_config(cc, StudioOptions::default(), c).expect("app")
+            });
+        h.run();
+        edit_nu(&mut h, 3.0);
+        let path = h.state().autosave_path().expect("autosave").to_path_buf();
+        assert!(!path.exists(), "autosaved before the panic");
+        std::panic::panic_any(path);
+    }));
+    let path = match ended {
+        Err(payload) => *payload
+            .downcast::<std::path::PathBuf>()
+            .expect("the test's panic"),
+        Ok(()) => panic!("no panic"),
+    };
+    let saved = wlsub_studio::files::read_autosave(&path).expect("autosaved as it unwound");
+    assert_eq!(saved.document.document.schemes[0].params.nu, 3);
+    let _ = std::fs::remove_dir_all(&dir);
 }

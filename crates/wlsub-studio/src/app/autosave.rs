@@ -1,5 +1,6 @@
-//! The autosave of unsaved work: written once the document has differed from the file for the
-//! configured interval, removed when the work is saved or undone back to the saved state.
+//! The autosave of unsaved work: written once the changes have rested a few seconds (or, while
+//! they go on, once the document has differed from the file for the configured interval),
+//! removed when the work is saved or undone back to the saved state.
 
 use std::time::Duration;
 
@@ -28,8 +29,8 @@ impl StudioApp {
         Ok(())
     }
 
-    /// Writes unsaved work to the autosave file once it has waited the interval, and schedules
-    /// the frame that will do it.
+    /// Writes unsaved work to the autosave file once it has rested [`super::AUTOSAVE_QUIET`] or
+    /// waited the interval, and schedules the frame that will do it.
     pub(super) fn autosave_tick(&mut self, ctx: &egui::Context, now: f64) {
         let Some(path) = self.autosave.path.clone() else {
             return;
@@ -47,7 +48,15 @@ impl StudioApp {
             return;
         }
         let since = *self.autosave.dirty_since.get_or_insert(now);
-        let due = since + self.config.autosave_interval.as_secs_f64();
+        let changed = match self.autosave.last_change {
+            Some((r, at)) if r == revision => at,
+            _ => {
+                self.autosave.last_change = Some((revision, now));
+                now
+            }
+        };
+        let due = (since + self.config.autosave_interval.as_secs_f64())
+            .min(changed + self.config.autosave_quiet.as_secs_f64());
         if now < due {
             ctx.request_repaint_after(Duration::from_secs_f64(due - now));
             return;
@@ -104,5 +113,34 @@ impl StudioApp {
     /// Whether the editor is closing without asking (it was asked to end).
     pub fn is_closing(&self) -> bool {
         self.allow_close
+    }
+}
+
+impl Drop for StudioApp {
+    /// A panic that ends the editor (the display's connection lost under the window system's
+    /// event loop, or a bug) unwinds through here: the unsaved work is autosaved then, whatever
+    /// the interval, so that the next start offers it.
+    fn drop(&mut self) {
+        if !std::thread::panicking()
+            || !self.editor.is_modified()
+            || self.autosave.written_revision == self.editor.revision()
+        {
+            return;
+        }
+        let Some(path) = self.autosave.path.clone() else {
+            eprintln!("wlsub: the editor stopped unexpectedly, and it has no autosave folder");
+            return;
+        };
+        match self.write_autosave_now() {
+            Ok(()) => eprintln!(
+                "wlsub: the editor stopped unexpectedly; its unsaved work is autosaved in {} \
+                 and will be offered at the next start",
+                path.display()
+            ),
+            Err(e) => eprintln!(
+                "wlsub: the editor stopped unexpectedly, and its unsaved work could not be \
+                 autosaved: {e}"
+            ),
+        }
     }
 }

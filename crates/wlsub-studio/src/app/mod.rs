@@ -29,8 +29,13 @@ mod dialogs;
 mod file_actions;
 mod frame;
 
-/// How often unsaved work is written to the recovery file.
+/// The longest unsaved work waits for the recovery file while changes go on.
 pub const AUTOSAVE_INTERVAL: Duration = Duration::from_secs(30);
+
+/// Unsaved work is written to the recovery file once it has rested this long (or after
+/// [`AUTOSAVE_INTERVAL`], whichever comes first): a display that goes away ends the editor
+/// without a signal or a chance to write anything, and loses at most the last few seconds.
+pub const AUTOSAVE_QUIET: Duration = Duration::from_secs(3);
 
 /// How long a status message stays (errors twice as long).
 pub const STATUS_SECONDS: f64 = 8.0;
@@ -44,8 +49,10 @@ pub struct AppConfig {
     pub offer_recovery: bool,
     /// Use the in-app file dialog even where the system's can be shown.
     pub prefer_builtin_dialog: bool,
-    /// How long unsaved work waits before it is autosaved.
+    /// The longest unsaved work waits to be autosaved while changes go on.
     pub autosave_interval: Duration,
+    /// How long unsaved work rests before it is autosaved.
+    pub autosave_quiet: Duration,
 }
 
 impl Default for AppConfig {
@@ -55,6 +62,7 @@ impl Default for AppConfig {
             offer_recovery: true,
             prefer_builtin_dialog: false,
             autosave_interval: AUTOSAVE_INTERVAL,
+            autosave_quiet: AUTOSAVE_QUIET,
         }
     }
 }
@@ -114,6 +122,8 @@ struct Autosave {
     written_revision: u64,
     /// When the document first differed from what the file holds ([`StudioApp::clock`]).
     dirty_since: Option<f64>,
+    /// The revision of the last change seen, and when it was seen.
+    last_change: Option<(u64, f64)>,
     /// egui's input time at the last frame it moved, and when that was: the clock goes on from
     /// there while the window is hidden and egui's time stands still.
     clock: Option<(f64, std::time::Instant)>,
@@ -244,6 +254,7 @@ impl StudioApp {
             path: None,
             written_revision: editor.revision(),
             dirty_since: None,
+            last_change: None,
             clock: None,
             lock: None,
         };

@@ -224,6 +224,38 @@ fn process_running(pid: u32) -> bool {
     !matches!(state, Some('Z' | 'X') | None)
 }
 
+/// Removes the lock files that no running editor holds and no autosave belongs to (left by
+/// editors that were killed before they autosaved anything); a lock with an autosave of its
+/// editor stays, to say that the editor is gone.
+fn remove_stale_locks(dir: &Path) {
+    let Ok(read) = std::fs::read_dir(dir) else {
+        return;
+    };
+    let (mut locks, mut autosaved) = (Vec::new(), std::collections::HashSet::new());
+    for entry in read.flatten() {
+        let path = entry.path();
+        let name = entry.file_name();
+        let lock = name.to_str().and_then(|n| {
+            n.strip_prefix("editor-")?
+                .strip_suffix(".lock")?
+                .parse()
+                .ok()
+        });
+        match lock {
+            Some(pid) => locks.push(pid),
+            None => {
+                if let Some(pid) = pid_of(&path) {
+                    autosaved.insert(pid);
+                }
+            }
+        }
+    }
+    for pid in locks.into_iter().filter(|p| !autosaved.contains(p)) {
+        // Removes the file when nobody holds the lock.
+        editor_running(dir, pid);
+    }
+}
+
 /// The pid in an autosave file name (`…-<pid>.json`).
 fn pid_of(path: &Path) -> Option<u32> {
     path.file_stem()?.to_str()?.rsplit('-').next()?.parse().ok()
@@ -267,6 +299,7 @@ pub fn find_orphans(dir: &Path) -> Vec<Found> {
         Found::KeptAside { .. } => std::cmp::Reverse(0),
     });
     aside.extend(usable);
+    remove_stale_locks(dir);
     aside
 }
 
@@ -391,6 +424,24 @@ mod tests {
         assert!(lock_editor(&dir).is_none(), "held");
         drop(mine);
         assert!(!lock_path(&dir, std::process::id()).exists());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// Lock files of editors that died before they autosaved anything go at the next start;
+    /// held ones stay.
+    #[test]
+    fn lock_files_nobody_holds_are_removed_at_start() {
+        let dir = temp_dir("stale-locks");
+        std::fs::create_dir_all(&dir).expect("dir");
+        let dead = lock_path(&dir, 999_999_999);
+        std::fs::File::create(&dead).expect("dead lock");
+        let live = lock_path(&dir, 1);
+        let held = std::fs::File::create(&live).expect("live lock");
+        held.lock().expect("lock");
+        assert!(find_orphans(&dir).is_empty());
+        assert!(!dead.exists(), "the lock nobody holds is still there");
+        assert!(live.exists(), "a held lock was removed");
+        drop(held);
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
