@@ -1,10 +1,15 @@
-//! The local weighted least squares fit, solved by SVD of the weighted design matrix.
+//! The local weighted least squares fit, solved by Householder QR or SVD of the weighted design
+//! matrix.
 //!
 //! A rule is the row vector `r = v(x)^T (V^T W V)^{-1} V^T W` (NOTES.md), `V` the design matrix
 //! (basis functions at the window nodes), `W` the weights and `v(x)` the basis at the evaluation
 //! point: the fitted value at `x` is `r · f`. We never form `V^T W V`. Instead:
 //!
-//! - **Positive weights**: the SVD `W^{1/2} V = U Σ Qᵀ` gives `c = Q Σ⁻¹ Uᵀ W^{1/2} f`.
+//! - **Positive (or zero) weights**, the rules of every scheme but those below
+//!   ([`solve_rule_qr`]): `W^{1/2} V = Q R` gives `r = (Q R^{-T} v(x))ᵀ W^{1/2}`, within rounding
+//!   (times the condition number) of the exact rule. The SVD `W^{1/2} V = U Σ Qᵀ`, which gives
+//!   `c = Q Σ⁻¹ Uᵀ W^{1/2} f` and the coefficient maps of robust fits ([`solve_fit`]), lost up
+//!   to 7 digits of rules that evaluate at a window's centre.
 //! - **Negative weights** (the cosine weight of the non-stationary schemes for `|d| > π/2·2^k`):
 //!   with `S = sign(W)`, the stationary point of (2.2) solves `Vᵀ|W|^{1/2} S |W|^{1/2} V c = …`;
 //!   with the SVD of `|W|^{1/2} V` this is `c = Q Σ⁻¹ M⁻¹ Uᵀ S |W|^{1/2} f`, `M = Uᵀ S U`
