@@ -6,9 +6,11 @@
 //! the grid). Node `i` at `q_i` gets the scheme's kernel weight of the distance to `e`,
 //! `w(|q_x|) w(|q_y|)` or `w(|q|)` ([`crate::surface::Combine`]), the basis is the total-degree
 //! polynomials (or the tensor product of the curve basis) in `q`, and the stencil is the fit's
-//! value at the origin: `r = v(0)ᵀ (VᵀWV)⁻¹ VᵀW`, solved by [`crate::fit`] (SVD of `W^{1/2} V`).
-//! Where a neighbourhood has too few points for the basis (a triangle, the boundary) the fit
-//! drops to the highest total degree it determines.
+//! value at the origin: `r = v(0)ᵀ (VᵀWV)⁻¹ VᵀW`, solved by [`crate::fit`] (Householder QR of
+//! `W^{1/2} V`). Where a neighbourhood has too few points for the basis (a triangle, the
+//! boundary) the fit drops to the highest total degree it determines, down to a plane; where
+//! not even a plane is determined (a weight so narrow that fewer than three points count) the
+//! scheme is refused.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -118,9 +120,12 @@ pub fn target_stencil(
         .map(|p| combine_weights(params, -p[0], -p[1], level))
         .collect();
     let degree = params.curve.basis.degree().unwrap_or(2);
-    // The asked space first, then total degrees downwards.
+    // The asked space first, then total degrees downwards, to planes: a neighbourhood with too
+    // few points for the basis (at a boundary) still gets a linear fit, but a weight so narrow
+    // that fewer than three points count is refused, as for curves and nets, rather than
+    // fitted by a constant (which puts every new vertex on an old one).
     let mut spaces = vec![(params.fit, degree)];
-    for d in (0..=degree).rev() {
+    for d in (degree.min(1)..=degree).rev() {
         if (SurfaceFit::Total, d) != spaces[0] {
             spaces.push((SurfaceFit::Total, d));
         }
@@ -171,7 +176,7 @@ pub fn target_stencil(
         }),
         format!(
             "{} at level {level}, a mesh neighbourhood of {} vertices (fitted down to a \
-             constant)",
+             plane)",
             params.describe(),
             q.len()
         ),

@@ -1873,3 +1873,37 @@ fn the_subdominant_frequency_is_how_its_eigenvectors_turn() {
         assert_eq!(a.subdominant_frequency(), Some(want), "N = {n}");
     }
 }
+
+/// A weight so narrow that fewer than three points of a neighbourhood count is refused, naming
+/// the weight, as curves and nets refuse it: fitted by a constant instead, every new vertex of
+/// a cube landed on one of its 8 corners (a surface of no area, written without an error).
+/// A narrow weight that still leaves a plane's points is fitted.
+#[test]
+fn weights_too_narrow_for_a_plane_are_refused() {
+    let cube = shapes::cube();
+    let opts = RefineOptions::default().with_levels(2);
+    for weight in [Weight::Gaussian { sigma: 0.01 }, Weight::Tricube { h: 0.5 }] {
+        let mut p = params(WindowKind::Odd, 1, 1);
+        p.curve = p.curve.with_weight(weight);
+        let scheme = MeshScheme::new(p).expect("scheme");
+        let e = refine_mesh(&scheme, &cube, &opts).expect_err("refused");
+        let m = e.to_string();
+        assert!(
+            m.contains("mesh neighbourhood") && m.contains("widen the weight"),
+            "{m}"
+        );
+        assert!(analyze_ngon(&scheme, 4, 0).is_err(), "{m}");
+    }
+    let mut p = params(WindowKind::Odd, 1, 1);
+    p.curve = p.curve.with_weight(Weight::Tricube { h: 1.0 });
+    let scheme = MeshScheme::new(p).expect("scheme");
+    let fine = refine_mesh(&scheme, &cube, &opts).expect("refined");
+    let mut distinct: Vec<[u64; 3]> = fine
+        .vertices()
+        .iter()
+        .map(|v| v.map(f64::to_bits))
+        .collect();
+    distinct.sort_unstable();
+    distinct.dedup();
+    assert_eq!(distinct.len(), fine.vertices().len());
+}
