@@ -543,6 +543,25 @@ mod tests {
         assert_eq!(local.map(|e| e.to_string()), Some(e));
         // Closed, every window is centred on its point and reaches 4 points.
         assert!(refine_curve(&tricube(2.0), &pts, &opts.with_closed(true)).is_ok());
+        // Clamped ends put the first new point on point 0 (b = 3) or a quarter spacing inside
+        // (b = 2): the message says so, not "-0 before" or "-0.25 before" it.
+        for (arity, nu, place) in [
+            (3, 2, "(parameter 0, at the first point)"),
+            (2, 3, "(parameter 0.25, 0.25 after the first point)"),
+        ] {
+            let mut p = SchemeParams::default()
+                .with_weight(Weight::Tricube { h: 3.0 })
+                .with_nu(nu)
+                .with_arity(arity)
+                .with_degree(4);
+            p.ends = crate::Ends::Clamp;
+            let quartic: Vec<[f64; 2]> = (0..8).map(|i| [i as f64, (i as f64).powi(4)]).collect();
+            let e = refine_curve(&Scheme::new(p).expect("scheme"), &quartic, &opts)
+                .err()
+                .map(|e| e.to_string())
+                .unwrap_or_default();
+            assert!(e.contains(place), "{e}");
+        }
     }
 
     #[test]

@@ -1451,3 +1451,24 @@ fn a_panic_autosaves_the_unsaved_work() {
     assert_eq!(saved.document.document.schemes[0].params.nu, 3);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A project file replaced by a folder is not "changed on disk" (nothing to overwrite): the
+/// save fails at once and says the path is a folder, and the work stays unsaved.
+#[test]
+fn a_project_file_that_became_a_folder_is_named_as_one() {
+    let dir = temp_dir("became-folder");
+    std::fs::create_dir_all(&dir).expect("dir");
+    let path = dir.join("a.json");
+    let mut h = harness();
+    edit_nu(&mut h, 2.0);
+    assert!(h.state_mut().save_to(&path));
+    std::fs::remove_file(&path).expect("remove");
+    std::fs::create_dir(&path).expect("folder");
+    edit_nu(&mut h, 3.0);
+    assert!(!h.state_mut().save_to(&path));
+    assert!(!h.state().asking_about_a_changed_file());
+    let (msg, error) = h.state().status().expect("status");
+    assert!(error && msg.contains("folder"), "{msg}");
+    assert!(h.state().editor().is_modified());
+    let _ = std::fs::remove_dir_all(&dir);
+}

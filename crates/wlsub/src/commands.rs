@@ -242,12 +242,22 @@ fn rule_expression(weights: &[f64], exact_rule: &Option<Vec<Rational>>, nodes: &
         }
         None => {
             for (w, &l) in weights.iter().zip(nodes) {
-                terms.push(format!("{w:.10} {}", node_label(l)));
+                terms.push(format!("{} {}", decimal(*w), node_label(l)));
             }
             String::new()
         }
     };
     format!("{prefix}({})", terms.join(" + ").replace("+ -", "- "))
+}
+
+/// `x` with 10 decimals, without the sign of a value that rounds to zero (the rounding residue
+/// `-1e-17` of an interpolating rule reads `0.0000000000`, not `-0.0000000000`).
+fn decimal(x: f64) -> String {
+    let s = format!("{x:.10}");
+    match s.strip_prefix('-') {
+        Some(digits) if digits.bytes().all(|b| b == b'0' || b == b'.') => digits.to_owned(),
+        _ => s,
+    }
 }
 
 /// An evaluation point `x` as a reader writes it, from its fraction `(num, den)`
@@ -296,7 +306,7 @@ fn curve_text(params: &SchemeParams, rules: &CurveRules, level: u32) -> String {
                 .mask
                 .coeffs
                 .iter()
-                .map(|c| format!("{c:.10}"))
+                .map(|c| decimal(*c))
                 .collect::<Vec<_>>()
                 .join(", ")
         ),
@@ -1158,7 +1168,18 @@ pub fn studio(
 
 #[cfg(test)]
 mod tests {
-    use super::offset_text;
+    use super::{decimal, offset_text};
+
+    /// Rule weights are written with 10 decimals; a residue that rounds to zero has no sign.
+    #[test]
+    fn decimals_of_zero_have_no_sign() {
+        assert_eq!(decimal(-1e-17), "0.0000000000");
+        assert_eq!(decimal(-0.0), "0.0000000000");
+        assert_eq!(decimal(-0.25), "-0.2500000000");
+        assert_eq!(decimal(-4e-11), "-0.0000000000".trim_start_matches('-'));
+        assert_eq!(decimal(-6e-11), "-0.0000000001");
+        assert_eq!(decimal(1.0), "1.0000000000");
+    }
 
     proptest::proptest! {
         /// Every evaluation point `c + (2α − b + 1)/(2b)` is written as a number or fraction

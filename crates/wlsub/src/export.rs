@@ -41,7 +41,7 @@ pub fn resolve_scheme(names: &[&str], arg: Option<&str>, kind: &str) -> Result<u
         names
             .iter()
             .enumerate()
-            .map(|(i, n)| format!("{i}: {n}"))
+            .map(|(i, n)| format!("#{i} = {n}"))
             .collect::<Vec<_>>()
             .join(", ")
     };
@@ -55,7 +55,7 @@ pub fn resolve_scheme(names: &[&str], arg: Option<&str>, kind: &str) -> Result<u
         if names.is_empty() {
             "none".to_owned()
         } else {
-            list()
+            format!("{} {kind} schemes: {}", names.len(), list())
         }
     };
     if let Some(index) = arg.strip_prefix('#') {

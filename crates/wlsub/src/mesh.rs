@@ -170,7 +170,7 @@ pub fn analyze(
     if let Some(note) = linear_note(scheme) {
         writeln!(out, "note: {note}")?;
     }
-    if let Some(w) = scheme.reduced_warning() {
+    if let Some(w) = a.warning(scheme) {
         writeln!(out, "warning: {w}")?;
     }
     if scheme.params().curve.is_non_stationary() {
@@ -254,7 +254,7 @@ pub fn mask(scheme: &MeshScheme, n: Option<usize>, level: u32, json_out: bool) -
     if let Some(note) = linear_note(scheme) {
         writeln!(out, "note: {note}")?;
     }
-    if let Some(w) = scheme.reduced_warning() {
+    if let Some(w) = mask.warning(scheme) {
         writeln!(out, "warning: {w}")?;
     }
     if scheme.params().curve.is_non_stationary() {

@@ -1023,7 +1023,7 @@ fn negative_numbers_and_conflicts_are_named() {
                 "-o",
                 s(&out),
             ],
-            "no curve scheme '-1'",
+            "no curve scheme '-1' (the project has 2 curve schemes: #0 = LS (uniform), #1 = WLS (inverse distance))",
         ),
         (
             &["mask", "--surface", "--mesh", "--face-sides", "4"],

@@ -50,6 +50,8 @@ pub struct NgonMask {
     pub vertices: Vec<[usize; 3]>,
     /// Per corner `s` of the `N`-gon, the weight of each of `vertices` in its new vertex.
     pub stencils: Vec<Vec<f64>>,
+    /// How many of the stencils were fitted with a lower degree than asked.
+    pub reduced: usize,
 }
 
 /// How [`NgonMask::vertices`] are labelled (the text `wlsub mask --mesh --json` prints).
@@ -72,8 +74,14 @@ impl NgonMask {
                     serde_json::json!({"corner": s, "weights": w})
                 })
                 .collect::<Vec<_>>(),
-            "warnings": scheme.reduced_warning().into_iter().collect::<Vec<_>>(),
+            "warnings": self.warning(scheme).into_iter().collect::<Vec<_>>(),
         })
+    }
+
+    /// What to tell the user about these stencils: how many were fitted with a lower degree
+    /// (the shapes at the edge of the cage they are read off do not count).
+    pub fn warning(&self, scheme: &MeshScheme) -> Option<String> {
+        scheme.reduced_warning_of(self.reduced as u64)
     }
 }
 
@@ -130,6 +138,7 @@ pub fn ngon_mask(scheme: &MeshScheme, n: usize, level: u32) -> Result<NgonMask, 
     Ok(NgonMask {
         vertices,
         stencils: weights,
+        reduced: (0..n).filter(|&c| stencils.is_reduced(c)).count(),
     })
 }
 
@@ -205,6 +214,8 @@ pub struct NgonAnalysis {
     pub matrix: DMatrix<f64>,
     /// All eigenvalues `(re, im)`, descending modulus (ties: larger real part first).
     pub eigenvalues: Vec<(f64, f64)>,
+    /// How many of the matrix's rows come from stencils fitted with a lower degree than asked.
+    pub reduced: usize,
 }
 
 /// The tolerance of the eigenvalue tests (equal, real, one).
@@ -240,8 +251,14 @@ impl NgonAnalysis {
             "c1_candidate": self.c1_candidate(),
             "subdominant_frequency": self.subdominant_frequency(),
             "matrix_vertices": self.matrix_vertices(),
-            "warnings": scheme.reduced_warning().into_iter().collect::<Vec<_>>(),
+            "warnings": self.warning(scheme).into_iter().collect::<Vec<_>>(),
         })
+    }
+
+    /// What to tell the user about the matrix: how many of its rows' stencils were fitted with
+    /// a lower degree (the shapes at the edge of the cage it is read off do not count).
+    pub fn warning(&self, scheme: &MeshScheme) -> Option<String> {
+        scheme.reduced_warning_of(self.reduced as u64)
     }
 
     /// The vertex `[s, a, b]` (module docs) of each row and column of the matrix, in order.
@@ -342,7 +359,7 @@ pub fn analyze_ngon(
             .collect();
         let mut matrix = DMatrix::zeros(dim, dim);
         let mut closed = true;
-        let mut filled = 0;
+        let (mut filled, mut reduced) = (0, 0);
         for c in 0..cage.mesh.corner_count() {
             let v = cage.mesh.vertex_of(c as u32) as usize;
             let (s, a, b) = cage.labels[v];
@@ -351,6 +368,7 @@ pub fn analyze_ngon(
                 continue;
             };
             filled += 1;
+            reduced += usize::from(stencils.is_reduced(c));
             let (idx, w) = stencils.stencil(c);
             for (&old, &w) in idx.iter().zip(w) {
                 match row_of.get(&cage.labels[old as usize]) {
@@ -369,6 +387,7 @@ pub fn analyze_ngon(
             size,
             matrix,
             eigenvalues,
+            reduced,
         });
     }
     Err(SchemeError::InvalidParameter(format!(

@@ -112,7 +112,12 @@ impl MeshScheme {
     /// What to tell the user when [`MeshScheme::reduced_stencils`] is not 0 (the command
     /// line, the Python API and the editor say it alike).
     pub fn reduced_warning(&self) -> Option<String> {
-        let reduced = self.reduced_stencils();
+        self.reduced_warning_of(self.reduced_stencils())
+    }
+
+    /// [`MeshScheme::reduced_warning`] for `reduced` stencils (those of a mask or matrix that
+    /// were fitted with a lower degree).
+    pub fn reduced_warning_of(&self, reduced: u64) -> Option<String> {
         let lower = match self.params.curve.basis {
             Basis::Polynomial { .. } => "with a lower degree",
             // The fallbacks are total-degree polynomials (what a few points determine).
@@ -476,6 +481,18 @@ impl LevelStencils {
     /// No new vertices.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
+    }
+
+    /// Whether the stencil of new vertex `c` was fitted with a lower degree than asked (too few
+    /// points around it).
+    pub fn is_reduced(&self, c: usize) -> bool {
+        let Some(&(chart, k)) = self.slot.get(c) else {
+            return false;
+        };
+        self.shapes
+            .get(chart as usize)
+            .and_then(|s| s.get(k as usize))
+            .is_some_and(|s| s.reduced)
     }
 
     /// New vertex `c` from `old` (robustly refitted when `robust` is not `None`).

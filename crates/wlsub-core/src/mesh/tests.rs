@@ -1,4 +1,4 @@
-use super::analysis::{analyze_ngon, ngon_cage};
+use super::analysis::{analyze_ngon, ngon_cage, ngon_mask};
 use super::chart::{ChartBuilder, Seed};
 use super::obj::{orient_mesh, read_obj, write_mesh_obj};
 use super::refine::refine_step;
@@ -1906,4 +1906,27 @@ fn weights_too_narrow_for_a_plane_are_refused() {
     distinct.sort_unstable();
     distinct.dedup();
     assert_eq!(distinct.len(), fine.vertices().len());
+}
+
+/// The mask and matrix about an N-gon warn of lower-degree fits only when their own stencils
+/// had them: the shapes at the edge of the finite cage they are read off (fitted with a lower
+/// degree for lack of points there) are no part of either. On a regular quad the matrix is
+/// the grid's, whose stencils all have their 3×3 window.
+#[test]
+fn ngon_analyses_warn_only_of_their_own_reduced_stencils() {
+    for n in [3, 4, 5, 6] {
+        let scheme = MeshScheme::new(params(WindowKind::Odd, 1, 2)).expect("scheme");
+        let a = analyze_ngon(&scheme, n, 0).expect("analysis");
+        assert_eq!(a.reduced, 0, "{n}-gon");
+        assert_eq!(a.warning(&scheme), None, "{n}-gon");
+        assert!(
+            a.to_json(&scheme, 0)["warnings"]
+                .as_array()
+                .is_some_and(Vec::is_empty)
+        );
+        let m = ngon_mask(&scheme, n, 0).expect("mask");
+        assert_eq!((m.reduced, m.warning(&scheme)), (0, None), "{n}-gon");
+        // The cage's edge had them, and the scheme counted those.
+        assert!(scheme.reduced_stencils() > 0, "{n}-gon");
+    }
 }

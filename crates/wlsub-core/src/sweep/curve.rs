@@ -573,13 +573,22 @@ fn end_error(
     }
     // The parameter in the polygon's own units: node 0 of the window is point `-first` (head)
     // or `n - m - first` (tail).
-    let (start, which, side, end) = if shift < 0 {
-        (0.0, "first", "before", "first")
+    let (start, which, outside, inside) = if shift < 0 {
+        (0.0, "first", "before", "after")
     } else {
-        ((n - window.len()) as f64, "last", "after", "last")
+        ((n - window.len()) as f64, "last", "after", "before")
     };
     let t = x + start - window.first() as f64;
     let past = if shift < 0 { -t } else { t - (n - 1) as f64 };
+    // Where the point is: past the end point, on it, or inside the polygon.
+    let place = if past > 0.0 {
+        format!("{past} {outside} the {which} point")
+    } else if past < 0.0 {
+        format!("{} {inside} the {which} point", -past)
+    } else {
+        format!("at the {which} point")
+    };
+    let t = t + 0.0;
     // How far a weight must reach to see `needed` points.
     let mut distances: Vec<f64> = (0..n).map(|j| (t - j as f64).abs()).collect();
     distances.sort_by(f64::total_cmp);
@@ -590,8 +599,8 @@ fn end_error(
     };
     Some(SchemeError::SingularFit {
         context: format!(
-            "the {which} new point of the open polygon at level {level} (parameter {t}, {past} \
-             {side} the {end} point) with {}",
+            "the {which} new point of the open polygon at level {level} (parameter {t}, \
+             {place}) with {}",
             params.describe()
         ),
         reason: format!(

@@ -52,7 +52,11 @@ impl StudioApp {
     /// under another name, or cancel ([`StudioApp::asking_about_a_changed_file`]).
     pub fn save_to(&mut self, path: &Path) -> bool {
         let own_file = self.project_path.as_deref() == Some(path);
+        // A file replaced by a folder (or anything else) is no conflict to overwrite: the save
+        // below fails and says what the path is now.
+        let is_file = std::fs::metadata(path).is_ok_and(|m| m.is_file());
         if own_file
+            && is_file
             && !self.overwrite_changed
             && let Some(then) = self.disk
             && super::disk_stamp(path).is_some_and(|now| now != then)
