@@ -47,6 +47,21 @@ fn has_trailing_comment(text: &[u8]) -> bool {
     })
 }
 
+/// `text` with every carriage return that no line feed follows turned into a line feed (the
+/// line ends of CR-only files; `\r\n` stays as it is).
+fn lone_carriage_returns_as_newlines(text: &[u8]) -> Vec<u8> {
+    text.iter()
+        .enumerate()
+        .map(|(i, &b)| {
+            if b == b'\r' && text.get(i + 1) != Some(&b'\n') {
+                b'\n'
+            } else {
+                b
+            }
+        })
+        .collect()
+}
+
 /// `text` with each statement continued over several lines by a `\` at their ends (as the
 /// OBJ format allows for long faces) on its first line, and the lines it took after it left
 /// empty, so that every line keeps its number; `None` if no line is continued.
@@ -196,9 +211,43 @@ fn unread_fault(text: &[u8]) -> Option<(usize, String)> {
         let mut words = line.split_whitespace();
         match words.next() {
             Some("vt") => texture_coordinates += 1,
+            Some("v") => {
+                let numbers: Vec<&str> = words.collect();
+                if numbers.len() == 3
+                    && numbers.iter().any(|w| w.contains(','))
+                    && numbers
+                        .iter()
+                        .all(|w| w.replace(',', ".").parse::<f64>().is_ok())
+                {
+                    return Some((
+                        i + 1,
+                        "the vertex is written with decimal commas; OBJ numbers use a point \
+                         (1.5, not 1,5)"
+                            .to_owned(),
+                    ));
+                }
+                if !matches!(numbers.len(), 3 | 4 | 6) && numbers.len() >= 3 {
+                    return Some((
+                        i + 1,
+                        format!(
+                            "a vertex has {} numbers; OBJ takes x y z, x y z w or x y z r g b",
+                            numbers.len()
+                        ),
+                    ));
+                }
+            }
             Some("f") => {
                 let mut corners = 0;
                 for w in words {
+                    if w.contains(',') {
+                        return Some((
+                            i + 1,
+                            format!(
+                                "'{w}' is not a vertex number: the vertices of a face are \
+                                 separated by spaces (f 1 2 3), not commas"
+                            ),
+                        ));
+                    }
                     corners += 1;
                     let texture = w.split('/').nth(1).filter(|t| !t.is_empty());
                     if let Some(Ok(t)) = texture.map(str::parse::<i64>)
@@ -453,6 +502,14 @@ pub fn read_obj_within<R: Read>(reader: R, max_abs: f64) -> Result<PolyMesh, Mes
             "the file holds NUL bytes: it is not a text OBJ file".to_owned()
         }));
     }
+    // Lines ended by a carriage return alone (classic Mac OS, some exporters) are lines.
+    if bytes
+        .iter()
+        .enumerate()
+        .any(|(i, &b)| b == b'\r' && bytes.get(i + 1) != Some(&b'\n'))
+    {
+        bytes = lone_carriage_returns_as_newlines(&bytes);
+    }
     // `fo` is the format's old name of `f`.
     if let Some(renamed) = old_face_keywords(&bytes) {
         bytes = renamed;
@@ -544,6 +601,23 @@ pub fn read_obj_within<R: Read>(reader: R, max_abs: f64) -> Result<PolyMesh, Mes
         }
     }
     if faces.is_empty() {
+        // Numbers separated by commas on every line are CSV points under an OBJ name.
+        let text = String::from_utf8_lossy(&bytes);
+        let mut lines = text.lines().map(str::trim).filter(|l| !l.is_empty());
+        let csv = lines.clone().next().is_some()
+            && lines.all(|l| {
+                l.contains(',')
+                    && l.split(',')
+                        .all(|w| w.trim().parse::<f64>().is_ok() || w.trim().is_empty())
+                    || l.chars().any(char::is_alphabetic) && !l.starts_with(['v', 'f', '#'])
+            });
+        if csv {
+            return Err(MeshReadError::Obj(
+                "the file holds CSV points (numbers separated by commas), not an OBJ mesh: name \
+                 it .csv to read it as a polygon"
+                    .to_owned(),
+            ));
+        }
         return Err(MeshReadError::Obj(
             "the OBJ file has no faces (f lines; polylines and points are left out of a mesh)"
                 .to_owned(),

@@ -590,6 +590,21 @@ fn bad_meshes_get_one_clear_line() {
 #[test]
 fn obj_messages_name_the_files_vertices_and_lines() {
     let cases = [
+        // Seven numbers on a vertex line (not a colour of tobj's kinds), decimal commas, commas
+        // between a face's vertices, CSV points under an OBJ name.
+        (
+            "v 0 0 0\nv 1 0 0 1 0 0 1\nv 0 1 0\nf 1 2 3\n",
+            "line 2: a vertex has 7 numbers; OBJ takes x y z, x y z w or x y z r g b",
+        ),
+        (
+            "v 0 0 0\nv 1,5 0 0\nv 0 1 0\nf 1 2 3\n",
+            "line 2: the vertex is written with decimal commas",
+        ),
+        (
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1,2,3\n",
+            "line 4: '1,2,3' is not a vertex number",
+        ),
+        ("x,y\n1,2\n3,4\n5,7\n", "the file holds CSV points"),
         // Vertex 1 is used first by face 2, whose corners repeat it.
         (
             "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 2 2 0\nf 4 2 3\nf 5 1 1\n",
@@ -1929,4 +1944,20 @@ fn ngon_analyses_warn_only_of_their_own_reduced_stencils() {
         // The cage's edge had them, and the scheme counted those.
         assert!(scheme.reduced_stencils() > 0, "{n}-gon");
     }
+}
+
+/// A file whose lines end in a carriage return alone (classic Mac OS) reads as the same file
+/// with line feeds, its messages numbering the same lines.
+#[test]
+fn lines_ended_by_carriage_returns_alone_are_lines() {
+    let unix = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n";
+    let mac = unix.replace('\n', "\r");
+    let a = read_obj(unix.as_bytes()).expect("unix");
+    let b = read_obj(mac.as_bytes()).expect("classic Mac OS");
+    assert_eq!(a, b);
+    let bad = "v 0 0 0\rv 1 0 0\rv 0 1 0\rf 1 2 2\r";
+    let e = read_obj(bad.as_bytes())
+        .expect_err("degenerate")
+        .to_string();
+    assert!(e.contains("line 4"), "{e}");
 }
