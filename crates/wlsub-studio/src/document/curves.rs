@@ -241,8 +241,12 @@ pub(super) fn check_scheme(s: &ComparedScheme) -> Result<(), String> {
 }
 
 pub(super) fn check_noise(n: &NoiseSettings) -> Result<(), String> {
-    if !(n.sigma.is_finite() && n.sigma >= 0.0) {
-        return Err(format!("the noise σ must be ≥ 0, got {}", n.sigma));
+    // The panel's ranges: a file holds no other values than the panel can set.
+    if !(0.0..=10.0).contains(&n.sigma) {
+        return Err(format!(
+            "the noise σ must be between 0 and 10, got {}",
+            n.sigma
+        ));
     }
     if !(n.outlier_fraction.is_finite() && (0.0..=1.0).contains(&n.outlier_fraction)) {
         return Err(format!(
@@ -250,9 +254,9 @@ pub(super) fn check_noise(n: &NoiseSettings) -> Result<(), String> {
             n.outlier_fraction
         ));
     }
-    if !(n.outlier_size.is_finite() && n.outlier_size >= 0.0) {
+    if !(0.0..=100.0).contains(&n.outlier_size) {
         return Err(format!(
-            "the outlier size must be ≥ 0, got {}",
+            "the outlier size must be between 0 and 100, got {}",
             n.outlier_size
         ));
     }

@@ -332,24 +332,18 @@ fn explain(text: &str, e: &serde_json::Error) -> DocumentError {
         first.to_owned()
     };
     let short = sanitize(&short, 200);
-    // A value out of its range in a file of the right shape (a negative count): a project,
-    // with a value to mend (in words, not Rust's type names).
-    if first.starts_with("invalid value") {
-        let words = [
-            ("expected u32", "expected a whole number, 0 or more"),
-            ("expected u64", "expected a whole number, 0 or more"),
-            ("expected usize", "expected a whole number, 0 or more"),
-            ("expected u8", "expected a whole number from 0 to 255"),
-            ("expected f32", "expected a number"),
-            ("expected f64", "expected a number"),
-        ];
-        let said = words
-            .iter()
-            .fold(short.clone(), |t, (rust, plain)| t.replace(rust, plain));
+    // A value out of its range or of the wrong type in a file of the right shape (a negative
+    // count, `3.0` for a count, a number written as text): a project, with a value to mend,
+    // named by its key and place (in words, not Rust's type names).
+    if first.starts_with("invalid value") || first.starts_with("invalid type") {
+        let said = plain_type_words(&short);
+        let key = key_before(text, line, e.column())
+            .map(|k| format!("`{k}`: "))
+            .unwrap_or_default();
         return DocumentError::Invalid(if line > 0 {
-            format!("{said} at line {line}")
+            format!("{key}{said} at line {line}, column {}", e.column())
         } else {
-            said
+            format!("{key}{said}")
         });
     }
     if line > 0 {
@@ -357,6 +351,71 @@ fn explain(text: &str, e: &serde_json::Error) -> DocumentError {
     } else {
         DocumentError::Invalid(short)
     }
+}
+
+/// serde's words for what a value should have been, as a user says them.
+fn plain_type_words(message: &str) -> String {
+    let words = [
+        ("expected u32", "expected a whole number, 0 or more"),
+        ("expected u64", "expected a whole number, 0 or more"),
+        ("expected usize", "expected a whole number, 0 or more"),
+        ("expected u8", "expected a whole number from 0 to 255"),
+        ("expected i32", "expected a whole number"),
+        ("expected i64", "expected a whole number"),
+        ("expected f32", "expected a number"),
+        ("expected f64", "expected a number"),
+        ("floating point", "the number"),
+        ("expected a sequence", "expected a list [ … ]"),
+        ("expected a map", "expected an object { … }"),
+    ];
+    let mut said = words.iter().fold(message.to_owned(), |t, (rust, plain)| {
+        t.replace(rust, plain)
+    });
+    // `expected internally tagged enum Weight`, `expected struct TrueCurve`, `expected
+    // variant identifier`: Rust's names of the file's objects.
+    for rust in [
+        "expected internally tagged enum ",
+        "expected struct ",
+        "expected enum ",
+    ] {
+        if let Some(at) = said.find(rust) {
+            let rest = &said[at + rust.len()..];
+            let name_end = rest
+                .find(|c: char| !c.is_alphanumeric())
+                .unwrap_or(rest.len());
+            said = format!(
+                "{}expected an object {{ … }} as a saved project has there{}",
+                &said[..at],
+                &rest[name_end..]
+            );
+        }
+    }
+    said.replace(
+        "expected variant identifier",
+        "expected one of the names a saved project uses",
+    )
+}
+
+/// The key whose value ends at `line`, `column` (1-based, as serde_json counts) of `text`:
+/// the last `"key":` before that place, on its line or the lines before it.
+fn key_before(text: &str, line: usize, column: usize) -> Option<String> {
+    let mut offset = 0usize;
+    for (i, l) in text.split('\n').enumerate() {
+        if i + 1 == line {
+            offset += column.min(l.len());
+            break;
+        }
+        offset += l.len() + 1;
+    }
+    let before = text.get(..offset.min(text.len()))?;
+    // Back from the place: the last colon outside the value, the quoted key before it.
+    let colon = before.rfind(':')?;
+    let head = before[..colon].trim_end();
+    let head = head.strip_suffix('"')?;
+    let open = head.rfind('"')?;
+    let key = &head[open + 1..];
+    (!key.is_empty() && key.len() <= 64 && !key.contains(['{', '}', ',', ':']))
+        .then(|| key.to_owned())
 }
 
 /// A preset file: a description, the project, and recipes for generated data. A preset of the
@@ -714,9 +773,25 @@ mod tests {
         );
         let e = refusal(&["schemes", "0", "levels"], serde_json::json!(-1));
         assert!(
-            e.starts_with("the project cannot be used: invalid value: integer `-1`, expected a whole number, 0 or more at line"),
+            e.starts_with("the project cannot be used: `levels`: invalid value: integer `-1`, expected a whole number, 0 or more at line"),
             "{e}"
         );
+        // Values of the wrong type (what scripts writing JSON from floats or text produce):
+        // named by their key, in words, with the line and column.
+        let e = refusal(&["schemes", "0", "levels"], serde_json::json!(3.0));
+        assert!(
+            e.starts_with("the project cannot be used: `levels`: invalid type: the number `3.0`, expected a whole number, 0 or more at line")
+                && e.contains(", column "),
+            "{e}"
+        );
+        let e = refusal(&["schemes", "0", "params", "nu"], serde_json::json!("2"));
+        assert!(
+            e.starts_with("the project cannot be used: `nu`: invalid type: string \"2\", expected a whole number, 0 or more"),
+            "{e}"
+        );
+        for rust in ["usize", "u32", "enum", "struct"] {
+            assert!(!e.contains(rust), "{e}");
+        }
     }
 
     /// What the editor saves it opens again: a project of 300 000 points, whose indented JSON
