@@ -383,9 +383,9 @@ fn a_clicked_cage_vertex_takes_typed_coordinates() {
     let (index, at) = visible_vertex(&h);
     click_at(&mut h, at);
     assert!(
-        h.query_by_label_contains(&format!("vertex {index}"))
+        h.query_by_label_contains(&format!("vertex {}", index + 1))
             .is_some(),
-        "the panel names the clicked vertex"
+        "the panel names the clicked vertex as the OBJ file counts it"
     );
     let before = h.state().document().surfaces.control_points()[index];
     let shown = h
@@ -864,4 +864,86 @@ fn the_panel_warns_of_folded_faces_as_the_command_line_does() {
     assert!(w[0].contains("12 of the 26 faces are folded over"), "{w:?}");
     set_levels(&mut h, 3);
     assert_eq!(folded(&h), Vec::<String>::new());
+}
+
+/// "About this preset" describes what the preset loaded: once the control mesh is replaced by
+/// a net (or another mesh), it goes, and the panel no longer tells of outliers that are not
+/// there.
+#[test]
+fn the_preset_description_goes_when_the_control_is_replaced() {
+    let mut h = harness_with(StudioOptions {
+        preset: Some("noisy-sphere".to_owned()),
+        ..StudioOptions::default()
+    });
+    h.run();
+    assert!(h.query_by_label("About this preset").is_some());
+    h.get_by_label_contains("net instead").click();
+    h.run();
+    assert!(h.state().document().surfaces.mesh.is_none());
+    assert!(h.query_by_label("About this preset").is_none());
+}
+
+/// A scheme whose refinement is over the editor's budget shows the control mesh alone (the
+/// surface of the settings before is not drawn under the refusal), and exporting it is
+/// refused before a file name is asked for.
+#[test]
+fn a_refusal_over_the_budget_shows_the_cage_alone_and_export_says_so_first() {
+    // A quad sphere of 600 faces: 6 levels make 2 457 600 vertices, past the 2 000 000.
+    let dir = temp_dir("over-budget");
+    std::fs::create_dir_all(&dir).expect("dir");
+    let path = dir.join("sphere.obj");
+    let sphere = wlsub_core::mesh::shapes::quad_sphere(10).expect("sphere");
+    let file = std::fs::File::create(&path).expect("create");
+    wlsub_core::mesh::obj::write_mesh_obj(file, "sphere", &sphere).expect("write");
+    let mut h = harness_with(StudioOptions {
+        preset: Some("cube".to_owned()),
+        ..StudioOptions::default()
+    });
+    h.run();
+    assert!(import_through_the_dialog(&mut h, &path));
+    h.run();
+    let drawn = |h: &Harness<'_, StudioApp>| {
+        let (scene, _) = wlsub_studio::surfaces::view::build_scene(
+            h.state().document(),
+            h.state().surface_cache(),
+            Some(0),
+            [0, 0, 0, 255],
+            true,
+        );
+        (
+            scene
+                .meshes
+                .iter()
+                .any(|m| m.visible && !m.triangles.is_empty()),
+            scene.lines.len(),
+        )
+    };
+    assert!(drawn(&h).0, "the surface is drawn");
+    let mut value = h.state().document().surfaces.schemes[0].clone();
+    value.levels = 6;
+    assert!(
+        h.state_mut()
+            .apply(wlsub_studio::Command::SetSurfaceScheme { scheme: 0, value })
+    );
+    h.run();
+    let refused = h
+        .state()
+        .surface_cache()
+        .result(0)
+        .and_then(|r| r.error.clone());
+    assert!(
+        refused.as_deref().is_some_and(|e| e.contains("points")),
+        "{refused:?}"
+    );
+    let (surface, lines) = drawn(&h);
+    assert!(!surface, "the surface of 3 levels is still drawn");
+    assert!(lines >= 2, "the cage is drawn");
+    let ctx = h.ctx.clone();
+    h.state_mut()
+        .menu_action(&ctx, wlsub_studio::menu::MenuAction::ExportSurface(0));
+    h.run();
+    assert!(!h.state().file_dialog_open(), "a file name was asked for");
+    let (msg, error) = h.state().status().expect("status");
+    assert!(error && msg.starts_with("Could not export:"), "{msg}");
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -165,6 +165,10 @@ impl StudioApp {
                 self.load_preset(name);
             }
             MenuAction::ExportSurface(scheme) => {
+                if let Some(why) = self.surfaces.export_refusal(self.editor.document(), scheme) {
+                    self.set_status(why, true);
+                    return;
+                }
                 let name = self.export_name(
                     self.editor
                         .document()

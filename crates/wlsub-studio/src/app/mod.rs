@@ -519,9 +519,14 @@ impl StudioApp {
 
     /// Applies a command as the UI would (one undo step), reporting a refusal in the status bar.
     pub fn apply(&mut self, command: Command) -> bool {
+        // A new control net or mesh is no longer what the preset's description describes.
+        let replaces = matches!(command, Command::SetNet(_) | Command::SetMesh(_));
         match self.editor.apply(command) {
             Ok(()) => {
                 self.curves.panel.refused = None;
+                if replaces {
+                    self.preset_about = None;
+                }
                 true
             }
             Err(e) => {

@@ -235,6 +235,14 @@ impl SurfacesWorkspace {
         }
     }
 
+    /// Why the refined surface of scheme `scheme` cannot be exported now (its refinement was
+    /// refused: over the budget, a singular fit), asked before a file name is.
+    pub fn export_refusal(&mut self, document: &Document, scheme: usize) -> Option<String> {
+        self.cache.update(document, false);
+        let r = self.cache.result(scheme)?;
+        r.error.as_ref().map(|e| format!("Could not export: {e}"))
+    }
+
     /// Exports the refined surface of scheme `scheme` and the control net as OBJ, oriented
     /// (closed surfaces outward, open sheets up) and turned over when the panel's "flip
     /// normals" is set. The cached refinement is the one `wlsub export` makes, bit for bit.

@@ -88,9 +88,10 @@ fn vertex_coordinates_ui(
         ui.label(RichText::new("click a vertex in a view to type its position").weak());
         return;
     };
-    // Named by a net's row and column, or a mesh's vertex index (from 0).
+    // Named by a net's row and column, or a mesh's vertex number as the OBJ file and the
+    // messages count it (from 1).
     let label = match &sd.mesh {
-        Some(_) => format!("vertex {index}"),
+        Some(_) => format!("vertex {}", index + 1),
         None => format!(
             "vertex ({}, {})",
             index / sd.net.cols.max(1),
