@@ -18,7 +18,7 @@ use std::time::Instant;
 use anyhow::Context;
 use serde_json::{Value, json};
 use wlsub_core::curve::refined_len;
-use wlsub_core::local::{CurveRefinement, SurfaceRefinement};
+use wlsub_core::local::{CurveRefinement, GridSpan, SurfaceRefinement};
 use wlsub_core::surface::{Net, refine_net, refine_surface};
 use wlsub_core::sweep::{curve_buffer_points, net_buffer_points};
 use wlsub_core::{
@@ -316,6 +316,7 @@ fn surface_local_update(
         }
         Ok(())
     })? / moves as f64;
+    let floor = memory_floor(&mut refinement, &net, size, moves, runs)?;
     let figures = json!({
         "full_seconds": full,
         "local_seconds": local,
@@ -324,8 +325,60 @@ fn surface_local_update(
         "changed_points": changed,
         "same_vertex_seconds": same,
         "same_vertex_speedup": full / same,
+        "memory_floor_seconds": floor,
+        "memory_floor_speedup": full / floor,
     });
     Ok((figures, changed))
+}
+
+/// The time per move of only writing what the moves all over the net of
+/// [`surface_local_update`] change (each level's rectangle and the normals', in buffers as
+/// large as the refinement's, no arithmetic): what a move costs at the least with the grids
+/// stored row by row, as every consumer reads them, however fast its sums.
+fn memory_floor(
+    refinement: &mut SurfaceRefinement,
+    net: &Net,
+    size: usize,
+    moves: usize,
+    runs: usize,
+) -> anyhow::Result<f64> {
+    let mut v = 0usize;
+    let mut changes = Vec::with_capacity(moves);
+    for _ in 0..moves {
+        v = (v + 977) % net.points.len();
+        let p = net.points[v];
+        changes.push(refinement.move_vertex(v / size, v % size, [p[0], p[1], p[2] + 1e-3])?);
+    }
+    let widths: Vec<usize> = refinement.levels().iter().map(|l| l.cols).collect();
+    let mut levels: Vec<Vec<[f64; 3]>> = refinement
+        .levels()
+        .iter()
+        .map(|l| vec![[0.0; 3]; l.points.len()])
+        .collect();
+    let finest = widths.len() - 1;
+    let mut normals = vec![[0.0; 3]; levels[finest].len()];
+    let mut stamp = 0.0;
+    let write = |points: &mut [[f64; 3]], width: usize, span: &GridSpan, x: f64| {
+        for rows in span.rows.ranges() {
+            for r in rows {
+                for cols in span.cols.ranges() {
+                    points[r * width + cols.start..r * width + cols.end].fill([x; 3]);
+                }
+            }
+        }
+    };
+    let seconds = median_seconds(runs, || {
+        for change in &changes {
+            stamp += 1.0;
+            for (k, span) in change.levels.iter().enumerate().skip(1) {
+                write(&mut levels[k], widths[k], span, stamp);
+            }
+            write(&mut normals, widths[finest], &change.normals, stamp);
+        }
+        Ok(())
+    })? / moves as f64;
+    black_box((&levels, &normals));
+    Ok(seconds)
 }
 
 /// One moved vertex of the 64 × 64 and 128 × 128 nets refined by the total-degree fit, as
@@ -353,6 +406,11 @@ fn print_summary(report: &Value) {
         number(&tensor["surface_128"], "speedup"),
         number(&total["surface_64"], "speedup"),
         number(&total["surface_128"], "speedup"),
+    );
+    println!(
+        "  at most, writing only what a move changes: 64² {:.0}×, 128² {:.0}×",
+        number(&tensor["surface_64"], "memory_floor_speedup"),
+        number(&tensor["surface_128"], "memory_floor_speedup"),
     );
 }
 

@@ -918,9 +918,23 @@ fn bench_json_has_the_documented_shape() {
     for size in ["surface_64", "surface_128"] {
         let s = &v["local_update"][size];
         assert_eq!(s["changed_points"], 76 * 76, "{size}");
-        for field in ["full_seconds", "local_seconds", "same_vertex_seconds"] {
+        for field in [
+            "full_seconds",
+            "local_seconds",
+            "same_vertex_seconds",
+            "memory_floor_seconds",
+        ] {
             assert!(s[field].as_f64().is_some_and(|x| x > 0.0), "{size}.{field}");
         }
+        let floor = s["memory_floor_speedup"]
+            .as_f64()
+            .expect("memory_floor_speedup");
+        let want = s["full_seconds"].as_f64().unwrap_or(0.0)
+            / s["memory_floor_seconds"].as_f64().unwrap_or(1.0);
+        assert!(
+            (floor - want).abs() <= 1e-9 * want,
+            "{size}: {floor} against {want}"
+        );
     }
     assert!(v["threads"].as_u64().is_some_and(|t| t >= 1));
     // Real `refine` runs: each holds at least its output (8 bytes per coordinate), except a
