@@ -335,16 +335,37 @@ fn explain(text: &str, e: &serde_json::Error) -> DocumentError {
     // A value out of its range or of the wrong type in a file of the right shape (a negative
     // count, `3.0` for a count, a number written as text): a project, with a value to mend,
     // named by its key and place (in words, not Rust's type names).
-    if first.starts_with("invalid value") || first.starts_with("invalid type") {
-        let said = plain_type_words(&short);
-        let key = key_before(text, line, e.column())
+    let key = || {
+        key_before(text, line, e.column())
             .map(|k| format!("`{k}`: "))
-            .unwrap_or_default();
+            .unwrap_or_default()
+    };
+    let scalar = [
+        "expected u",
+        "expected i",
+        "expected f",
+        "expected a string",
+    ]
+    .iter()
+    .any(|k| first.contains(k));
+    if first.starts_with("invalid value") || first.starts_with("invalid type") && scalar {
+        let said = plain_type_words(&short);
+        let key = key();
         return DocumentError::Invalid(if line > 0 {
             format!("{key}{said} at line {line}, column {}", e.column())
         } else {
             format!("{key}{said}")
         });
+    }
+    if first.starts_with("invalid type") && line > 0 {
+        // A list or an object where the project has another kind of value: not a project
+        // (as far as can be told), with the key and the words of a person.
+        return DocumentError::Parse(format!(
+            "{}{} at line {line}, column {}",
+            key(),
+            plain_type_words(&short),
+            e.column()
+        ));
     }
     if line > 0 {
         DocumentError::Parse(format!("{short} at line {line}"))
