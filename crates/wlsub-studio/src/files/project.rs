@@ -341,9 +341,14 @@ fn explain(text: &str, e: &serde_json::Error) -> DocumentError {
             .unwrap_or_default()
     };
     let scalar = [
-        "expected u",
-        "expected i",
-        "expected f",
+        "expected u8",
+        "expected u32",
+        "expected u64",
+        "expected usize",
+        "expected i32",
+        "expected i64",
+        "expected f32",
+        "expected f64",
         "expected a string",
     ]
     .iter()
