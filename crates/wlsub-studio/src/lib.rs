@@ -148,7 +148,11 @@ pub fn run(options: StudioOptions) -> Result<(), StudioError> {
 /// computation holds it), the process ends with the signal's status anyway.
 #[cfg(unix)]
 fn end_on_signals(app: &StudioApp, ctx: &egui::Context) {
-    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM, SIGXFSZ};
+    // A save past the file size limit (`ulimit -f`) fails with "File too large" and the work
+    // stays, instead of the signal ending the editor and losing it.
+    let ignored = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let _ = signal_hook::flag::register(SIGXFSZ, ignored);
     let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGTERM, SIGHUP, SIGINT]) else {
         return;
     };

@@ -332,7 +332,12 @@ fn start_thread_pool() -> anyhow::Result<()> {
 /// process as the signal does, which skips the destructors that would have removed it.
 #[cfg(unix)]
 fn clean_up_on_signals() {
-    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM, SIGXFSZ};
+    // A write past the file size limit (`ulimit -f`) then fails with "File too large", which
+    // is reported and cleaned up as any failed write, instead of ending the process without a
+    // word and leaving its temporary file.
+    let ignored = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let _ = signal_hook::flag::register(SIGXFSZ, ignored);
     let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGTERM, SIGHUP, SIGINT]) else {
         return;
     };

@@ -728,3 +728,33 @@ fn meshes_and_curves_write_to_devices_and_pipes_whatever_their_names() {
         stderr(&o)
     );
 }
+
+/// Past the file size limit (`ulimit -f`) the write fails with a message and an error status,
+/// as any failed write does: the old output stays, and no temporary file is left (the limit's
+/// signal used to end the process without a word, status 153, its temporary file behind).
+#[cfg(unix)]
+#[test]
+fn a_write_past_the_file_size_limit_fails_with_a_message() {
+    let dir = tempfile::tempdir().expect("dir");
+    let out = dir.path().join("out.csv");
+    std::fs::write(&out, "old\n").expect("seed");
+    let script = format!(
+        "ulimit -f 100; exec '{}' refine '{}' -o '{}' --levels 10",
+        env!("CARGO_BIN_EXE_wlsub"),
+        golden("curve2.csv").display(),
+        out.display()
+    );
+    let o = Command::new("sh")
+        .args(["-c", &script])
+        .output()
+        .expect("sh");
+    assert_eq!(o.status.code(), Some(1), "{:?}: {}", o.status, stderr(&o));
+    assert!(stderr(&o).contains("File too large"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&out).expect("old"), "old\n");
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .expect("dir")
+        .flatten()
+        .map(|e| e.file_name())
+        .collect();
+    assert_eq!(left.len(), 1, "{left:?}");
+}
