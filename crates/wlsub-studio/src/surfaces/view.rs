@@ -277,6 +277,15 @@ pub fn surface_view_ui(
         Color32::from_rgba_unmultiplied(background[0], background[1], background[2], 255),
     );
     let (mut scene, changes) = build_scene(doc, cache, scheme, background, dark);
+    // A refined mesh's wireframe is every edge of it: thinned by transparency as its edges
+    // come closer than a few pixels, so that the shaded surface keeps its colour (a grid's
+    // wireframe draws every k-th line instead).
+    if let Some(r) = result.and_then(|r| r.mesh_surface().map(|_| r))
+        && let Some(wire) = scene.lines.first_mut()
+    {
+        let factor = wire_fade(rect.width() * rect.height(), r.triangles.len() / 3);
+        wire.color[3] = (f32::from(wire.color[3]) * factor).round() as u8;
+    }
     // The camera may have moved this frame.
     let live = state.dragging.is_some();
     state.update_occlusion(camera, cache, result, opts.shaded, live);
@@ -413,6 +422,21 @@ pub struct SceneChanges {
     pub meshes: Vec<ChangeLog>,
     /// Parallel to the scene's line layers.
     pub lines: Vec<ChangeLog>,
+}
+
+/// Spacing in pixels between a refined mesh's edges below which its wireframe fades.
+const WIRE_FADE_SPACING: f32 = 6.0;
+
+/// The opacity factor of the wireframe of a refined mesh of `triangles` in a view of `area`
+/// square pixels: 1 while its edges lie [`WIRE_FADE_SPACING`] pixels apart or more (the
+/// spacing estimated as the view's side over the triangles' side count), down to 0.15 as they
+/// crowd together (hundreds of thousands of faces wash a surface out to the wire's colour).
+pub fn wire_fade(area: f32, triangles: usize) -> f32 {
+    if triangles == 0 || area.is_nan() || area <= 0.0 {
+        return 1.0;
+    }
+    let spacing = (area / triangles as f32).sqrt();
+    (spacing / WIRE_FADE_SPACING).clamp(0.15, 1.0)
 }
 
 /// The refined surface of `scheme` and the control net as layers (shaded mesh, wireframe,
@@ -554,6 +578,20 @@ fn paint_lines_with_egui(
 
 #[cfg(test)]
 mod tests {
+    /// The wireframe of a cage refined a few levels is drawn as it is; one of hundreds of
+    /// thousands of faces in a 430 × 750 view (edges about a pixel apart) fades to 0.15, so
+    /// that the surface's colour shows; between them it fades with the edges' spacing.
+    #[test]
+    fn dense_mesh_wireframes_fade() {
+        let area = 430.0 * 750.0;
+        assert_eq!(super::wire_fade(area, 772), 1.0);
+        assert_eq!(super::wire_fade(area, 1_228_800), 0.15);
+        let mid = super::wire_fade(area, 27_648);
+        assert!(mid > 0.5 && mid < 0.6, "{mid}");
+        assert_eq!(super::wire_fade(0.0, 100), 1.0);
+        assert_eq!(super::wire_fade(area, 0), 1.0);
+    }
+
     use super::marker_radius;
 
     /// A cube's eight dots keep their size; the 49 000 visible vertices of a scanned cage in a
