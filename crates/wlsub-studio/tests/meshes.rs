@@ -937,7 +937,7 @@ fn a_refusal_over_the_budget_shows_the_cage_alone_and_export_says_so_first() {
     );
     let (surface, lines) = drawn(&h);
     assert!(!surface, "the surface of 3 levels is still drawn");
-    assert!(lines >= 2, "the cage is drawn");
+    assert!(lines >= 1, "the cage is drawn");
     let ctx = h.ctx.clone();
     h.state_mut()
         .menu_action(&ctx, wlsub_studio::menu::MenuAction::ExportSurface(0));

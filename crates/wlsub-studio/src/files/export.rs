@@ -181,6 +181,9 @@ pub fn refine_net(
     SurfaceRefinement::new(scheme, &core, &workspace_options(s)).map_err(refine_error)
 }
 
+/// The words of [`refine_error`] that say a refinement is past the editor's size limit.
+pub(crate) const EDITOR_LIMIT: &str = "the editor refines";
+
 /// A refinement's error as the editor and `wlsub export` say it: their size limits are fixed
 /// (a larger curve or surface would stall the editor), so the way out is fewer levels or the
 /// command line's `wlsub refine`, which has none.
@@ -191,7 +194,7 @@ pub(crate) fn refine_error(e: wlsub_core::SchemeError) -> String {
             points,
             limit,
         } => format!(
-            "{levels} levels would make {points} points, more than the {limit} the editor refines; use fewer levels, or `wlsub refine` for more"
+            "{levels} levels would make {points} points, more than the {limit} {EDITOR_LIMIT}; use fewer levels, or `wlsub refine` for more"
         ),
         e => e.to_string(),
     }

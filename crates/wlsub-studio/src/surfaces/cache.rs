@@ -179,8 +179,9 @@ impl SurfaceResult {
     /// The refinement failed with `error`. The last good surface stays on show only if it was
     /// made from the same control net or cage (a scheme setting is what fails, and the old
     /// surface says "unchanged"); a surface of another control would show what is not there.
+    /// Past the editor's size limit the view shows the control alone, as the refusal says.
     fn fail(&mut self, error: String, same_control: bool) {
-        if !same_control {
+        if !same_control || error.contains(crate::files::export::EDITOR_LIMIT) {
             *self = SurfaceResult::default();
         }
         self.end_preview();

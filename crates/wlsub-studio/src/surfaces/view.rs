@@ -462,9 +462,6 @@ pub fn build_scene(
     if let Some(r) = result
         && r.has_mesh()
     {
-        // A refinement that was refused (over the budget) leaves the control mesh alone in the
-        // view, as the view's caption says, not the surface of the settings before.
-        let usable = r.error.is_none();
         changes.meshes.push(r.changes.clone());
         changes.lines.push(r.wire_changes.clone());
         scene.meshes.push(MeshLayer {
@@ -474,7 +471,7 @@ pub fn build_scene(
             color,
             revision: r.revision,
             dirty: None,
-            visible: opts.shaded && usable,
+            visible: opts.shaded,
         });
         scene.lines.push(LineLayer3d {
             positions: r.positions.clone(),
@@ -487,7 +484,7 @@ pub fn build_scene(
             width_px: 1.0,
             revision: r.revision,
             dirty: None,
-            visible: opts.wireframe && usable,
+            visible: opts.wireframe,
         });
     }
     if let Some(net) = &cache.net {

@@ -674,22 +674,39 @@ mod tests {
         let shown = |cache: &SurfaceCache| cache.result(0).expect("result").has_mesh();
         let error = |cache: &SurfaceCache| cache.result(0).expect("result").error.clone();
         assert!(shown(&cache) && error(&cache).is_none());
-        // 9 600 corners · 4^5 vertices at 6 levels: more than the editor refines.
-        doc.surfaces.schemes[0].levels = 6;
+        // A weight too narrow for the cage's neighbourhoods: the setting fails and the
+        // sphere's last surface stays, as the refusal says "unchanged".
+        let good = doc.surfaces.schemes[0].params.clone();
+        let mut narrow = good.clone();
+        narrow.curve.weight = wlsub_core::Weight::Gaussian { sigma: 0.01 };
+        doc.surfaces.schemes[0].params = narrow.clone();
         cache.update(&doc, false);
-        let e = error(&cache).expect("too many points");
-        assert!(e.contains("use fewer levels, or `wlsub refine`"), "{e}");
+        let e = error(&cache).expect("too narrow");
+        assert!(e.contains("widen the weight"), "{e}");
         assert!(shown(&cache), "the sphere's last surface stays");
         // Another cage at the same setting: nothing of the first one's surface is left.
         doc.surfaces.mesh = Some(sphere(21));
         cache.update(&doc, false);
         assert!(error(&cache).is_some() && !shown(&cache));
-        // Back to a level that refines: the new cage's own surface.
+        // Back to a setting that refines: the new cage's own surface.
+        doc.surfaces.schemes[0].params = good.clone();
+        cache.update(&doc, false);
+        assert!(error(&cache).is_none() && shown(&cache));
+        // 9 600 corners · 4^5 vertices at 6 levels: more than the editor refines, and the view
+        // shows the cage alone, as the refusal says.
+        doc.surfaces.schemes[0].levels = 6;
+        cache.update(&doc, false);
+        let e = error(&cache).expect("too many points");
+        assert!(e.contains("use fewer levels, or `wlsub refine`"), "{e}");
+        assert!(
+            !shown(&cache),
+            "a surface of other settings is shown past the limit"
+        );
         doc.surfaces.schemes[0].levels = 2;
         cache.update(&doc, false);
         assert!(error(&cache).is_none() && shown(&cache));
         // The cage moved while the setting fails: its old surface would be out of date.
-        doc.surfaces.schemes[0].levels = 6;
+        doc.surfaces.schemes[0].params = narrow;
         cache.update(&doc, false);
         assert!(shown(&cache));
         if let Some(m) = doc.surfaces.mesh.as_mut() {
