@@ -193,7 +193,20 @@ pub enum Warning {
         /// The level.
         level: u32,
     },
+    /// A rule weighs the points far more than 1: `Σ c²` (what it multiplies the variance of
+    /// independent noise by) exceeds [`NOISE_WARN`], as for a basis nearly degenerate on the
+    /// window (`trig:ω` with `ω` near π on 3 points).
+    NoiseAmplified {
+        /// The level.
+        level: u32,
+        /// The largest `Σ c²` of the level's rules.
+        factor: f64,
+    },
 }
+
+/// Rules whose `Σ c²` exceeds this are warned of ([`Warning::NoiseAmplified`]): least squares
+/// rules have `Σ c² ≤ 1`, interpolating ones of high degree a few.
+pub const NOISE_WARN: f64 = 100.0;
 
 impl fmt::Display for Warning {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -238,6 +251,10 @@ impl fmt::Display for Warning {
             Warning::ExactSkipped { level } => write!(
                 f,
                 "level {level}: exact fractions were skipped (the window and degree make them too large to compute quickly); the rules are the floating-point ones"
+            ),
+            Warning::NoiseAmplified { level, factor } => write!(
+                f,
+                "level {level}: the rules weigh the points far more than 1 (Σc² up to {factor:.2e}), so noise in the data grows that many times in variance; a wider window, a lower degree or another basis avoids it"
             ),
         }
     }
@@ -484,6 +501,13 @@ pub fn curve_rules(params: &SchemeParams, level: u32) -> Result<CurveRules, Sche
     }
     let nodes = window.nodes();
     let rows: Vec<Vec<f64>> = rules.iter().map(|r| r.weights.clone()).collect();
+    let factor = rows
+        .iter()
+        .map(|w| w.iter().map(|c| c * c).sum::<f64>())
+        .fold(0.0, f64::max);
+    if factor > NOISE_WARN {
+        warnings.push(Warning::NoiseAmplified { level, factor });
+    }
     let mask = Mask::from_rules(params.arity, &nodes, &rows);
     Ok(CurveRules {
         level,

@@ -593,3 +593,53 @@ fn middle_rules_of_odd_arities_are_accurate_with_any_weight() {
         assert_eq!(analysis.sum_rules, degree + 1, "{what}");
     }
 }
+
+/// A basis nearly degenerate on the window (1, cos ωt, sin ωt with ω near π on 3 points: the
+/// rule interpolates, its weights about 1.3e5) is warned of by how much it amplifies noise;
+/// least squares rules, which weigh the points at most 1 in all (Σc² ≤ 1), are not.
+#[test]
+fn rules_that_amplify_noise_are_warned_of() {
+    // ω a little under π, as a user types it (3.14159).
+    let omega = std::f64::consts::PI - 2.65e-6;
+    let mut p = SchemeParams::default().with_nu(1);
+    p.basis = Basis::Trig { omega };
+    let rules = curve_rules(&p, 0).expect("rules");
+    let sum_sq = |w: &[f64]| w.iter().map(|c| c * c).sum::<f64>();
+    let worst = rules
+        .rules
+        .iter()
+        .map(|r| sum_sq(&r.weights))
+        .fold(0.0, f64::max);
+    assert!(worst > 1e9, "{worst}");
+    // The rule interpolates the three functions at its point (3 nodes, 3 functions).
+    for r in &rules.rules {
+        let x = r.offset;
+        let f = |t: f64| [1.0, (omega * t).cos(), (omega * t).sin()];
+        for k in 0..3 {
+            let got: f64 = rules
+                .nodes
+                .iter()
+                .zip(&r.weights)
+                .map(|(&l, w)| w * f(l as f64)[k])
+                .sum();
+            assert!((got - f(x)[k]).abs() < 1e-6 * worst.sqrt(), "{k}: {got}");
+        }
+    }
+    assert!(rules.warnings.iter().any(|w| matches!(
+        w,
+        Warning::NoiseAmplified { level: 0, factor } if (factor - worst).abs() <= 1e-9 * worst
+    )));
+    for nu in 1..=4 {
+        for degree in 0..=2 * nu {
+            let p = SchemeParams::default().with_nu(nu).with_degree(degree);
+            let rules = curve_rules(&p, 0).expect("rules");
+            assert!(
+                !rules
+                    .warnings
+                    .iter()
+                    .any(|w| matches!(w, Warning::NoiseAmplified { .. })),
+                "ν = {nu}, p = {degree}"
+            );
+        }
+    }
+}
