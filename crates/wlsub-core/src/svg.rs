@@ -232,6 +232,40 @@ fn attribute<'a>(attrs: &'a str, name: &str) -> Option<&'a str> {
     None
 }
 
+/// Reads the control polygon of an SVG file's bytes, as [`parse_path`] reads its text, saying
+/// what the file is where it is not UTF-8 text: compressed (`.svgz`), UTF-16; and that entities
+/// (`<!ENTITY …>` in a document type) are not expanded where the path data uses one.
+pub fn parse_svg_bytes(bytes: &[u8]) -> Result<SvgPolygon, SchemeError> {
+    if bytes.starts_with(&[0x1f, 0x8b]) {
+        return Err(invalid(
+            "the file is gzip-compressed (an .svgz): decompress it (gunzip) and import the .svg"
+                .to_owned(),
+        ));
+    }
+    if bytes.starts_with(b"\xFF\xFE") || bytes.starts_with(b"\xFE\xFF") || bytes.contains(&0) {
+        return Err(invalid(
+            "the file is UTF-16 text (or binary); an SVG file to import is UTF-8: save it as UTF-8"
+                .to_owned(),
+        ));
+    }
+    let text = String::from_utf8_lossy(bytes);
+    let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
+    parse_path(text).map_err(|e| {
+        let uses_entity = placed_path(text)
+            .map(|(d, _)| d.contains('&'))
+            .unwrap_or(false);
+        if text.contains("<!ENTITY") && uses_entity {
+            invalid(
+                "the path data uses an entity (&name;) of the file's document type, and entities \
+                 are not expanded: write the path data out in the d attribute"
+                    .to_owned(),
+            )
+        } else {
+            e
+        }
+    })
+}
+
 /// Reads the control polygon of an SVG path (path data or a whole SVG file).
 pub fn parse_path(text: &str) -> Result<SvgPolygon, SchemeError> {
     if text.len() > MAX_SVG_BYTES {
@@ -619,6 +653,14 @@ mod tests {
         }
 
         #[test]
+        fn any_bytes_give_a_polygon_or_one_line(bytes in proptest::collection::vec(any::<u8>(), 0..300)) {
+            if let Err(e) = parse_svg_bytes(&bytes) {
+                let m = e.to_string();
+                prop_assert!(!m.is_empty() && !m.contains('\n'), "{m:?}");
+            }
+        }
+
+        #[test]
         fn path_like_text_gives_a_polygon_or_one_line(
             text in "[MmLlHhVvCcSsQqTtAaZz0-9 ,.eE+-]{0,80}",
         ) {
@@ -627,5 +669,41 @@ mod tests {
                 prop_assert!(!m.is_empty() && !m.contains('\n'), "{m:?}");
             }
         }
+    }
+
+    /// Files that are not UTF-8 text say what they are; a path written with an entity says
+    /// that entities are not expanded (and none is: no "billion laughs").
+    #[test]
+    fn svg_files_that_are_not_plain_text_say_what_they_are() {
+        let svg = r#"<svg xmlns="http://www.w3.org/2000/svg"><path d="M 0 0 L 1 0 L 1 1"/></svg>"#;
+        assert_eq!(
+            parse_svg_bytes(svg.as_bytes()).expect("svg").points.len(),
+            3
+        );
+        let msg = |b: &[u8]| {
+            parse_svg_bytes(b)
+                .err()
+                .map(|e| e.to_string())
+                .unwrap_or_default()
+        };
+        assert!(msg(&[0x1f, 0x8b, 8, 0, 0]).contains("gzip-compressed"));
+        let utf16: Vec<u8> = [0xFF, 0xFE]
+            .into_iter()
+            .chain(svg.encode_utf16().flat_map(u16::to_le_bytes))
+            .collect();
+        assert!(msg(&utf16).contains("UTF-16"));
+        let entity = r#"<?xml version="1.0"?><!DOCTYPE svg [<!ENTITY p "M 0 0 L 1 1">]><svg><path d="&p;"/></svg>"#;
+        assert!(
+            msg(entity.as_bytes()).contains("entities are not expanded"),
+            "{}",
+            msg(entity.as_bytes())
+        );
+        // A byte-order mark is no fault.
+        let bom: Vec<u8> = b"\xEF\xBB\xBF"
+            .iter()
+            .chain(svg.as_bytes())
+            .copied()
+            .collect();
+        assert!(parse_svg_bytes(&bom).is_ok());
     }
 }

@@ -251,7 +251,7 @@ impl CurvesWorkspace {
                 closed,
                 truth: None,
             })
-            .map_err(|e| e.to_string())?;
+            .map_err(|e| format!("Could not import {}: {e}", path.display()))?;
         self.selection.points.clear();
         self.fit_pending = true;
         let mut text = format!(

@@ -88,8 +88,7 @@ pub fn coordinates_ui(
 pub fn import_svg(editor: &mut Editor, curve: usize, path: &Path) -> Result<String, String> {
     let text = std::fs::read(path)
         .map_err(|e| format!("Could not import: cannot read {}: {e}", path.display()))?;
-    let text = String::from_utf8_lossy(&text);
-    let polygon = wlsub_core::svg::parse_path(&text)
+    let polygon = wlsub_core::svg::parse_svg_bytes(&text)
         .map_err(|e| format!("Could not import {}: {e}", path.display()))?
         .y_up();
     let n = polygon.points.len();
@@ -101,7 +100,7 @@ pub fn import_svg(editor: &mut Editor, curve: usize, path: &Path) -> Result<Stri
             closed,
             truth: None,
         })
-        .map_err(|e| format!("Could not import: {e}"))?;
+        .map_err(|e| format!("Could not import {}: {e}", path.display()))?;
     Ok(format!(
         "Imported {n} control points ({}) from {}",
         if closed { "closed" } else { "open" },
