@@ -398,9 +398,15 @@ pub fn analyze_ngon(
 
 /// The eigenvalues of `m`, descending modulus.
 pub fn eigenvalues(m: &DMatrix<f64>) -> Result<Vec<(f64, f64)>, SchemeError> {
-    let schur = Schur::try_new(m.clone(), 1e-14, 100_000).ok_or_else(|| {
-        SchemeError::InvalidInput("the eigenvalue iteration did not converge".to_owned())
-    })?;
+    // The iteration stops where a subdiagonal entry falls below the tolerance; matrices of
+    // regular neighbourhoods have eigenvalues of high multiplicity (products of a curve's),
+    // where 1e-14 can be out of reach of rounding: looser tolerances are tried in turn.
+    let schur = [1e-14, 1e-12, 1e-10]
+        .into_iter()
+        .find_map(|eps| Schur::try_new(m.clone(), eps, 100_000))
+        .ok_or_else(|| {
+            SchemeError::InvalidInput("the eigenvalue iteration did not converge".to_owned())
+        })?;
     let mut e: Vec<(f64, f64)> = schur
         .complex_eigenvalues()
         .iter()

@@ -1961,3 +1961,23 @@ fn lines_ended_by_carriage_returns_alone_are_lines() {
         .to_string();
     assert!(e.contains("line 4"), "{e}");
 }
+
+/// The matrix about a regular quad for wide odd windows of high degree (ν = 2, p = 4; ν = 3,
+/// p = 6) has eigenvalues of high multiplicity, where the Schur iteration at its strictest
+/// tolerance did not converge: they are found, and are those of polynomial reproduction
+/// (2^-k, k + 1 times, for the monomials of degree k ≤ 2 the fit reproduces).
+#[test]
+fn regular_quads_of_wide_high_degree_windows_are_analysed() {
+    for (nu, degree) in [(2, 4), (3, 6)] {
+        let scheme = MeshScheme::new(params(WindowKind::Odd, nu, degree)).expect("scheme");
+        let a = analyze_ngon(&scheme, 4, 0).expect("analysis");
+        let e = &a.eigenvalues;
+        for (i, want) in [1.0, 0.5, 0.5, 0.25, 0.25, 0.25].into_iter().enumerate() {
+            assert!(
+                (e[i].0 - want).abs() < 1e-9 && e[i].1.abs() < 1e-9,
+                "ν = {nu}, p = {degree}: λ{i} = {:?}",
+                e[i]
+            );
+        }
+    }
+}
