@@ -283,7 +283,10 @@ pub fn surface_view_ui(
     if let Some(r) = result.and_then(|r| r.mesh_surface().map(|_| r))
         && let Some(wire) = scene.lines.first_mut()
     {
-        let factor = wire_fade(rect.width() * rect.height(), r.triangles.len() / 3);
+        // The surface lies within its control's box: the pixels that box covers in the view,
+        // where about half of the triangles face the eye.
+        let covered = covered_pixels(camera, size, points.iter().map(|p| vec3(*p)));
+        let factor = wire_fade(covered, r.triangles.len() / 6);
         wire.color[3] = (f32::from(wire.color[3]) * factor).round() as u8;
     }
     // The camera may have moved this frame.
@@ -424,19 +427,57 @@ pub struct SceneChanges {
     pub lines: Vec<ChangeLog>,
 }
 
+/// The pixels of a view of `size` that the box of `points` covers as the camera sees it (the
+/// box's eight corners projected; the whole view when a corner is behind the eye).
+fn covered_pixels(
+    camera: &OrbitCamera,
+    size: [f32; 2],
+    points: impl Iterator<Item = glam::Vec3>,
+) -> f32 {
+    let view = size[0] * size[1];
+    let (lo, hi) = points.fold(
+        (
+            glam::Vec3::splat(f32::INFINITY),
+            glam::Vec3::splat(f32::NEG_INFINITY),
+        ),
+        |(lo, hi), p| (lo.min(p), hi.max(p)),
+    );
+    if !(lo.is_finite() && hi.is_finite()) {
+        return view;
+    }
+    let mut min = glam::Vec2::splat(f32::INFINITY);
+    let mut max = glam::Vec2::splat(f32::NEG_INFINITY);
+    for k in 0..8 {
+        let corner = glam::Vec3::new(
+            if k & 1 == 0 { lo.x } else { hi.x },
+            if k & 2 == 0 { lo.y } else { hi.y },
+            if k & 4 == 0 { lo.z } else { hi.z },
+        );
+        let Some(s) = camera.project(corner, size) else {
+            return view;
+        };
+        (min, max) = (min.min(s), max.max(s));
+    }
+    let min = min.max(glam::Vec2::ZERO);
+    let max = max.min(glam::Vec2::new(size[0], size[1]));
+    let d = (max - min).max(glam::Vec2::ZERO);
+    (d.x * d.y).clamp(1.0, view.max(1.0))
+}
+
 /// Spacing in pixels between a refined mesh's edges below which its wireframe fades.
 const WIRE_FADE_SPACING: f32 = 6.0;
 
-/// The opacity factor of the wireframe of a refined mesh of `triangles` in a view of `area`
-/// square pixels: 1 while its edges lie [`WIRE_FADE_SPACING`] pixels apart or more (the
-/// spacing estimated as the view's side over the triangles' side count), down to 0.15 as they
-/// crowd together (hundreds of thousands of faces wash a surface out to the wire's colour).
+/// The opacity factor of the wireframe of `triangles` seen over `area` square pixels: 1 while
+/// its edges lie [`WIRE_FADE_SPACING`] pixels apart or more (the spacing estimated as the
+/// area's side over the triangles' side count), falling to 0 as they come within a pixel of
+/// each other, where they draw no lines but a veil (hundreds of thousands of faces wash a
+/// surface out to the wire's colour).
 pub fn wire_fade(area: f32, triangles: usize) -> f32 {
     if triangles == 0 || area.is_nan() || area <= 0.0 {
         return 1.0;
     }
     let spacing = (area / triangles as f32).sqrt();
-    (spacing / WIRE_FADE_SPACING).clamp(0.15, 1.0)
+    ((spacing - 1.0) / (WIRE_FADE_SPACING - 1.0)).clamp(0.0, 1.0)
 }
 
 /// The refined surface of `scheme` and the control net as layers (shaded mesh, wireframe,
@@ -576,15 +617,16 @@ fn paint_lines_with_egui(
 #[cfg(test)]
 mod tests {
     /// The wireframe of a cage refined a few levels is drawn as it is; one of hundreds of
-    /// thousands of faces in a 430 × 750 view (edges about a pixel apart) fades to 0.15, so
+    /// thousands of faces over 430 × 750 pixels (edges under a pixel apart) is not drawn, so
     /// that the surface's colour shows; between them it fades with the edges' spacing.
     #[test]
     fn dense_mesh_wireframes_fade() {
         let area = 430.0 * 750.0;
         assert_eq!(super::wire_fade(area, 772), 1.0);
-        assert_eq!(super::wire_fade(area, 1_228_800), 0.15);
+        assert_eq!(super::wire_fade(area, 1_228_800), 0.0);
+        // Edges 3.4 pixels apart: half way.
         let mid = super::wire_fade(area, 27_648);
-        assert!(mid > 0.5 && mid < 0.6, "{mid}");
+        assert!(mid > 0.45 && mid < 0.5, "{mid}");
         assert_eq!(super::wire_fade(0.0, 100), 1.0);
         assert_eq!(super::wire_fade(area, 0), 1.0);
     }
