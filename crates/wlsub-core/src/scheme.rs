@@ -24,9 +24,10 @@ use crate::robust::{Robust, RobustStats};
 use crate::weight::{Weight, WeightValue};
 use crate::window::{Window, WindowKind, validate_arity};
 
-/// Everything that defines a curve scheme. The CLI and the studio build the same struct.
+/// Everything that defines a curve scheme. The CLI and the studio build the same struct. A key
+/// it does not know (a misspelt `"nuu"`) is refused rather than left for the default.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct SchemeParams {
     /// The weight function (default uniform: least squares).
     pub weight: Weight,

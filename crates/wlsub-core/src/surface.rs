@@ -110,7 +110,7 @@ impl fmt::Display for Combine {
 
 /// A surface scheme's parameters: the curve parameters plus how to go bivariate.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct SurfaceParams {
     /// Weight, window, ν, b, basis (the degree is the total degree for [`SurfaceFit::Total`]).
     pub curve: SchemeParams,

@@ -818,6 +818,14 @@ mod tests {
         for rust in ["usize", "u32", "enum", "struct"] {
             assert!(!e.contains(rust), "{e}");
         }
+        // A misspelt key of a scheme's parameters is refused, not left for its default.
+        let e = refusal(&["schemes", "0", "params", "nuu"], serde_json::json!(2));
+        assert!(e.contains("unknown key `nuu`"), "{e}");
+        let e = refusal(
+            &["surfaces", "schemes", "0", "params", "curve", "degre"],
+            serde_json::json!(2),
+        );
+        assert!(e.contains("unknown key `degre`"), "{e}");
     }
 
     /// What the editor saves it opens again: a project of 300 000 points, whose indented JSON
