@@ -2,7 +2,7 @@
 //! made (golden files written by the binary before streaming; the total-degree case rewritten
 //! when its `b = 2` rules moved to the mirror basis, every number within one unit in the last
 //! place of the earlier file, and all of them when rules came to be solved by QR instead of
-//! SVD, every number within 1.4e-16 of the largest coordinate of the earlier file), the
+//! SVD, every number within 4e-16 of the largest coordinate of the earlier file), the
 //! memory budget, sizes refused before allocation, non-finite
 //! results refused, and atomic writes under a killed run.
 
