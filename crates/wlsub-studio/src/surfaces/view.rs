@@ -285,7 +285,7 @@ pub fn surface_view_ui(
     {
         // The surface lies within its control's box: the pixels that box covers in the view,
         // where about half of the triangles face the eye.
-        let covered = covered_pixels(camera, size, points.iter().map(|p| vec3(*p)));
+        let covered = covered_pixels(camera, size, point_bounds(points, origin));
         let factor = wire_fade(covered, r.triangles.len() / 6);
         wire.color[3] = (f32::from(wire.color[3]) * factor).round() as u8;
     }
@@ -427,28 +427,17 @@ pub struct SceneChanges {
     pub lines: Vec<ChangeLog>,
 }
 
-/// The pixels of a view of `size` that the box of `points` covers as the camera sees it (the
+/// The pixels of a view of `size` that the box `(lo, hi)` covers as the camera sees it (the
 /// box's eight corners projected; the whole view when a corner is behind the eye).
-fn covered_pixels(
-    camera: &OrbitCamera,
-    size: [f32; 2],
-    points: impl Iterator<Item = glam::Vec3>,
-) -> f32 {
+fn covered_pixels(camera: &OrbitCamera, size: [f32; 2], (lo, hi): (Vec3, Vec3)) -> f32 {
     let view = size[0] * size[1];
-    let (lo, hi) = points.fold(
-        (
-            glam::Vec3::splat(f32::INFINITY),
-            glam::Vec3::splat(f32::NEG_INFINITY),
-        ),
-        |(lo, hi), p| (lo.min(p), hi.max(p)),
-    );
     if !(lo.is_finite() && hi.is_finite()) {
         return view;
     }
     let mut min = glam::Vec2::splat(f32::INFINITY);
     let mut max = glam::Vec2::splat(f32::NEG_INFINITY);
     for k in 0..8 {
-        let corner = glam::Vec3::new(
+        let corner = Vec3::new(
             if k & 1 == 0 { lo.x } else { hi.x },
             if k & 2 == 0 { lo.y } else { hi.y },
             if k & 4 == 0 { lo.z } else { hi.z },
