@@ -224,38 +224,6 @@ fn process_running(pid: u32) -> bool {
     !matches!(state, Some('Z' | 'X') | None)
 }
 
-/// Removes the lock files that no running editor holds and no autosave belongs to (left by
-/// editors that were killed before they autosaved anything); a lock with an autosave of its
-/// editor stays, to say that the editor is gone.
-fn remove_stale_locks(dir: &Path) {
-    let Ok(read) = std::fs::read_dir(dir) else {
-        return;
-    };
-    let (mut locks, mut autosaved) = (Vec::new(), std::collections::HashSet::new());
-    for entry in read.flatten() {
-        let path = entry.path();
-        let name = entry.file_name();
-        let lock = name.to_str().and_then(|n| {
-            n.strip_prefix("editor-")?
-                .strip_suffix(".lock")?
-                .parse()
-                .ok()
-        });
-        match lock {
-            Some(pid) => locks.push(pid),
-            None => {
-                if let Some(pid) = pid_of(&path) {
-                    autosaved.insert(pid);
-                }
-            }
-        }
-    }
-    for pid in locks.into_iter().filter(|p| !autosaved.contains(p)) {
-        // Removes the file when nobody holds the lock.
-        editor_running(dir, pid);
-    }
-}
-
 /// The pid in an autosave file name (`…-<pid>.json`).
 fn pid_of(path: &Path) -> Option<u32> {
     path.file_stem()?.to_str()?.rsplit('-').next()?.parse().ok()
@@ -269,12 +237,26 @@ pub fn find_orphans(dir: &Path) -> Vec<Found> {
     };
     let mut usable = Vec::new();
     let mut aside = Vec::new();
+    // The lock files, and the editors that left autosaves.
+    let (mut locks, mut autosaved) = (Vec::new(), std::collections::HashSet::new());
     for entry in read.flatten() {
         let path = entry.path();
+        let lock = entry.file_name().to_str().and_then(|n| {
+            n.strip_prefix("editor-")?
+                .strip_suffix(".lock")?
+                .parse::<u32>()
+                .ok()
+        });
+        if let Some(pid) = lock {
+            locks.push(pid);
+            continue;
+        }
         if path.extension().and_then(|e| e.to_str()) != Some("json") {
             continue;
         }
-        if pid_of(&path).is_some_and(|pid| editor_running(dir, pid)) {
+        let pid = pid_of(&path);
+        autosaved.extend(pid);
+        if pid.is_some_and(|pid| editor_running(dir, pid)) {
             continue;
         }
         match read_autosave(&path) {
@@ -299,7 +281,13 @@ pub fn find_orphans(dir: &Path) -> Vec<Found> {
         Found::KeptAside { .. } => std::cmp::Reverse(0),
     });
     aside.extend(usable);
-    remove_stale_locks(dir);
+    // Locks that no running editor holds and no autosave belongs to (editors killed before
+    // they autosaved anything) go; a lock with an autosave of its editor stays, to say that
+    // the editor is gone (and `editor_running` above removed those nobody holds).
+    for pid in locks.into_iter().filter(|p| !autosaved.contains(p)) {
+        // Removes the file when nobody holds the lock.
+        editor_running(dir, pid);
+    }
     aside
 }
 
