@@ -601,24 +601,8 @@ pub fn read_obj_within<R: Read>(reader: R, max_abs: f64) -> Result<PolyMesh, Mes
         }
     }
     if faces.is_empty() {
-        // Numbers separated by commas on every line are CSV points under an OBJ name.
-        let text = String::from_utf8_lossy(&bytes);
-        let numbers = |l: &str| {
-            l.contains(',')
-                && l.split(',')
-                    .all(|w| w.trim().parse::<f64>().is_ok() || w.trim().is_empty())
-        };
-        let lines: Vec<&str> = text
-            .lines()
-            .map(str::trim)
-            .filter(|l| !l.is_empty())
-            .collect();
-        // Rows of numbers, maybe under a header of names (`x,y`).
-        let rows = match lines.first() {
-            Some(h) if !numbers(h) && h.contains(',') => &lines[1..],
-            _ => &lines[..],
-        };
-        let csv = !rows.is_empty() && rows.iter().all(|l| numbers(l));
+        // What the CSV reader takes as points is CSV under an OBJ name.
+        let csv = crate::io::read_points_csv(&bytes[..]).is_ok();
         if csv {
             return Err(MeshReadError::Obj(
                 "the file holds CSV points (numbers separated by commas), not an OBJ mesh: name \
