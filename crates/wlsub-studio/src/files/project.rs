@@ -267,67 +267,103 @@ impl TryFrom<ProjectFile> for Project {
 /// A serde error as one sentence a user can act on: what the file is if it is not a project,
 /// else which key is wrong and on which line.
 fn explain(text: &str, e: &serde_json::Error) -> DocumentError {
+    syntax_fault(text, e)
+        .or_else(|| what_else(text))
+        .unwrap_or_else(|| explain_value(text, e))
+}
+
+/// A serde error of a preset file (JSON with a description and a document), as [`explain`]
+/// says it of a project.
+fn explain_preset(text: &str, e: &serde_json::Error) -> DocumentError {
+    match syntax_fault(text, e).unwrap_or_else(|| explain_value(text, e)) {
+        DocumentError::Parse(m) => DocumentError::Parse(format!("as a preset file, {m}")),
+        DocumentError::Invalid(m) => DocumentError::Invalid(format!("as a preset file, {m}")),
+    }
+}
+
+/// The faults of the JSON text itself, or of a list's length or a number's range.
+fn syntax_fault(text: &str, e: &serde_json::Error) -> Option<DocumentError> {
     let valid_json = || serde_json::from_str::<serde_json::Value>(text).is_ok();
     if e.is_syntax() && e.to_string().starts_with("trailing characters") && valid_json() {
         // A fixed-length list (a point's coordinates) with more entries than it takes.
-        return DocumentError::Parse(format!(
+        return Some(DocumentError::Parse(format!(
             "a list has more entries than it takes (a point has 2 coordinates, a mesh vertex 3) \
              at line {} column {}",
             e.line(),
             e.column()
-        ));
+        )));
     }
     if e.is_syntax() && e.to_string().starts_with("number out of range") && valid_json() {
         // Valid JSON whose number does not fit its key (an angle of 1e300 in single precision).
-        return DocumentError::Invalid(format!(
+        return Some(DocumentError::Invalid(format!(
             "the number at line {} column {} is out of range for its key",
             e.line(),
             e.column()
-        ));
+        )));
     }
-    if e.is_syntax() || e.is_eof() || e.is_io() {
-        return DocumentError::Parse(format!("not valid JSON ({e})"));
-    }
-    let line = e.line();
-    let message = e.to_string();
-    // What kind of JSON is it, if it is not a project?
-    if let Ok(value) = serde_json::from_str::<serde_json::Value>(text) {
-        match &value {
-            serde_json::Value::Object(map) => {
-                if map.contains_key("points") || map.contains_key("positions") {
-                    return DocumentError::Parse(
-                        "this looks like refined points (a `wlsub refine` output), not a project; import points from CSV instead".to_owned(),
-                    );
-                }
-                if !map.contains_key("version") {
-                    return DocumentError::Parse(
-                        "the key `version` is missing (a wlsub project says its format and version)".to_owned(),
-                    );
-                }
-            }
-            other => {
-                let kind = match other {
-                    serde_json::Value::Array(_) => "an array",
-                    serde_json::Value::String(_) => "a string",
-                    serde_json::Value::Number(_) => "a number",
-                    serde_json::Value::Bool(_) => "a boolean",
-                    _ => "null",
-                };
-                return DocumentError::Parse(format!(
-                    "the file holds {kind}, not a JSON object with the keys of a project"
+    (e.is_syntax() || e.is_eof() || e.is_io())
+        .then(|| DocumentError::Parse(format!("not valid JSON ({e})")))
+}
+
+/// What JSON text that does not read as a project is instead, if that can be told from its
+/// top level: refined points, another kind of value, an object without a version.
+fn what_else(text: &str) -> Option<DocumentError> {
+    let value = serde_json::from_str::<serde_json::Value>(text).ok()?;
+    let kind = match &value {
+        serde_json::Value::Object(map) => {
+            if map.contains_key("points") || map.contains_key("positions") {
+                return Some(DocumentError::Parse(
+                    "this looks like refined points (a `wlsub refine` output), not a project; import points from CSV instead".to_owned(),
                 ));
             }
+            if !map.contains_key("version") {
+                return Some(DocumentError::Parse(
+                    "the key `version` is missing (a wlsub project says its format and version)"
+                        .to_owned(),
+                ));
+            }
+            return None;
         }
-    }
+        serde_json::Value::Array(_) => "an array",
+        serde_json::Value::String(_) => "a string",
+        serde_json::Value::Number(_) => "a number",
+        serde_json::Value::Bool(_) => "a boolean",
+        serde_json::Value::Null => "null",
+    };
+    Some(DocumentError::Parse(format!(
+        "the file holds {kind}, not a JSON object with the keys of a project"
+    )))
+}
+
+/// A serde error of JSON whose top level is a project's (or a preset's), as one sentence:
+/// which key is wrong, what it should be, and on which line.
+fn explain_value(text: &str, e: &serde_json::Error) -> DocumentError {
+    let line = e.line();
+    let message = e.to_string();
     let first = message.split(" at line ").next().unwrap_or(&message);
+    // A misspelt value names the key and the values it takes: a project to mend.
+    if let Some(rest) = first.strip_prefix("unknown variant ") {
+        let (value, expected) = rest.split_once(", ").unwrap_or((rest, ""));
+        let key = key_before(text, line, e.column())
+            .map(|k| format!("`{k}`: "))
+            .unwrap_or_default();
+        let expected = if expected.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", expected.replace("expected one of", "one of"))
+        };
+        let said = sanitize(&format!("{key}unknown value {value}{expected}"), 300);
+        return DocumentError::Invalid(if line > 0 {
+            format!("{said} at line {line}, column {}", e.column())
+        } else {
+            said
+        });
+    }
     let short = if let Some(rest) = first.strip_prefix("unknown field ") {
         let key = rest.split(',').next().unwrap_or(rest);
         format!("unknown key {key}")
     } else if let Some(rest) = first.strip_prefix("missing field ") {
         format!("missing key {rest}")
-    } else if let Some(rest) = first.strip_prefix("unknown variant ") {
-        let value = rest.split(',').next().unwrap_or(rest);
-        format!("unknown value {value}")
     } else {
         first.to_owned()
     };
@@ -433,7 +469,16 @@ fn key_before(text: &str, line: usize, column: usize) -> Option<String> {
         }
         offset += l.len() + 1;
     }
-    let before = text.get(..offset.min(text.len()))?;
+    let mut before = text.get(..offset.min(text.len()))?.trim_end();
+    // A string value may hold colons and quotes of its own: back over it first.
+    if let Some(value) = before.strip_suffix('"') {
+        let bytes = value.as_bytes();
+        let open = (0..bytes.len()).rev().find(|&i| {
+            let escapes = bytes[..i].iter().rev().take_while(|&&b| b == b'\\').count();
+            bytes[i] == b'"' && escapes % 2 == 0
+        })?;
+        before = value[..open].trim_end();
+    }
     // Back from the place: the last colon outside the value, the quoted key before it.
     let colon = before.rfind(':')?;
     let head = before[..colon].trim_end();
@@ -467,7 +512,11 @@ pub struct PresetFile {
 impl PresetFile {
     /// Parses a preset file.
     pub fn from_json(text: &str) -> Result<Self, String> {
-        serde_json::from_str(text).map_err(|e| e.to_string())
+        Self::parse(text).map_err(|e| e.to_string())
+    }
+
+    fn parse(text: &str) -> Result<Self, serde_json::Error> {
+        serde_json::from_str(text)
     }
 
     /// The project it describes, with its data generated and checked.
@@ -553,18 +602,15 @@ pub fn open_project(path: &Path) -> Result<Project, FileError> {
     let text = String::from_utf8(bytes)
         .map_err(|e| document_error(DocumentError::Parse(not_text(e.as_bytes()))))?;
     let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
-    match PresetFile::from_json(text) {
+    match PresetFile::parse(text) {
         Ok(preset) => {
             return preset
                 .into_project()
                 .map_err(|m| document_error(DocumentError::Invalid(m)));
         }
         // A preset file that does not read: its own fault, not a project's.
-        Err(why) if is_preset_shaped(text) => {
-            return Err(document_error(DocumentError::Parse(format!(
-                "a preset file that cannot be read: {}",
-                sanitize(&why, 300)
-            ))));
+        Err(e) if is_preset_shaped(text) => {
+            return Err(document_error(explain_preset(text, &e)));
         }
         Err(_) => {}
     }
@@ -818,6 +864,24 @@ mod tests {
         for rust in ["usize", "u32", "enum", "struct"] {
             assert!(!e.contains(rust), "{e}");
         }
+        // A string value with colons of its own is passed over to find its key.
+        let e = refusal(
+            &["schemes", "0", "params", "weight"],
+            serde_json::json!("gaussian: 1"),
+        );
+        assert!(
+            e.contains("`weight`: invalid type: string \"gaussian: 1\", expected an object"),
+            "{e}"
+        );
+        // A misspelt value names its key and the values it may take.
+        let e = refusal(
+            &["schemes", "0", "params", "window"],
+            serde_json::json!("odds"),
+        );
+        assert!(
+            e.starts_with("the project cannot be used: `window`: unknown value `odds` (expected `odd` or `even`) at line"),
+            "{e}"
+        );
         // A misspelt key of a scheme's parameters is refused, not left for its default.
         let e = refusal(&["schemes", "0", "params", "nuu"], serde_json::json!(2));
         assert!(e.contains("unknown key `nuu`"), "{e}");
@@ -867,6 +931,21 @@ mod tests {
         let _ = std::fs::remove_dir_all(&dir);
     }
 
+    proptest::proptest! {
+        /// Finding the key of a faulty value reads any text at any place without a panic,
+        /// and names only what was quoted before a colon.
+        #[test]
+        fn the_key_before_any_place_of_any_text(
+            text in "[\"a-z:\\\\ ,{}\n]{0,60}",
+            line in 0usize..6,
+            column in 0usize..80,
+        ) {
+            if let Some(key) = key_before(&text, line, column) {
+                proptest::prop_assert!(text.contains(&format!("\"{key}\"")), "{key}");
+            }
+        }
+    }
+
     /// A preset file with a fault names the fault, whichever key it is in.
     #[test]
     fn broken_preset_files_say_what_is_wrong() {
@@ -876,7 +955,7 @@ mod tests {
             (
                 "\"kind\": \"cube\"",
                 "\"kind\": \"sphere\"",
-                "unknown variant `sphere`",
+                "`kind`: unknown value `sphere` (one of `cube`, `tetrahedron`,",
             ),
             (
                 "\"levels\": 3",
@@ -886,7 +965,12 @@ mod tests {
             (
                 "\"visible\": true",
                 "\"visibel\": true",
-                "unknown field `visibel`",
+                "unknown key `visibel` at line",
+            ),
+            (
+                "\"kind\": \"uniform\"",
+                "\"kind\": \"gaussian\", \"sigma\": \"1\"",
+                "`sigma`: invalid type: string \"1\", expected a number at line",
             ),
         ] {
             assert!(cube.contains(from), "{from}");
@@ -897,6 +981,9 @@ mod tests {
                 e.contains(want) && !e.contains("open it as a preset"),
                 "{e}"
             );
+            for rust in ["variant", "field", "f64", "u32", "enum"] {
+                assert!(!e.contains(rust), "{e}");
+            }
         }
         let _ = std::fs::remove_dir_all(&dir);
     }
