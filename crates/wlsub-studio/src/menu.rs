@@ -1,10 +1,12 @@
 //! The menu bar and the keyboard shortcuts. Both only say what the user asked for, as
 //! [`MenuAction`]s; the app carries them out after the frame's UI.
 
+use std::path::PathBuf;
+
 use egui::{Key, KeyboardShortcut, Modifiers};
 
 use crate::document::{Document, Workspace};
-use crate::files::CurveFormat;
+use crate::files::{self, CurveFormat};
 use crate::presets;
 
 /// What the menus and shortcuts ask for.
@@ -14,6 +16,10 @@ pub enum MenuAction {
     New,
     /// File › Open.
     Open,
+    /// File › Open recent: this project.
+    OpenRecent(PathBuf),
+    /// File › Open recent › Clear the list.
+    ClearRecent,
     /// File › Save (Save as on an untitled project).
     Save,
     /// File › Save as.
@@ -96,6 +102,8 @@ pub struct MenuState<'a> {
     pub has_selection: bool,
     /// Whether the in-app file dialog is preferred.
     pub prefer_builtin_dialog: bool,
+    /// The projects opened or saved last, most recent first.
+    pub recent_files: &'a [PathBuf],
 }
 
 fn item(ui: &mut egui::Ui, label: &str, shortcut: &str) -> bool {
@@ -124,6 +132,7 @@ pub fn menu_bar_ui(ui: &mut egui::Ui, state: &MenuState<'_>) -> Vec<MenuAction> 
                     if item(ui, "Open…", "Ctrl+O") {
                         out.push(MenuAction::Open);
                     }
+                    recent_menu_ui(ui, state.recent_files, &mut out);
                     if item(ui, "Save", "Ctrl+S") {
                         out.push(MenuAction::Save);
                     }
@@ -290,6 +299,28 @@ pub fn menu_bar_ui(ui: &mut egui::Ui, state: &MenuState<'_>) -> Vec<MenuAction> 
         }
     });
     out
+}
+
+/// File › Open recent: the projects opened or saved last (their folders shown, and the whole
+/// path on hover), and a way to clear the list; greyed out while it is empty.
+fn recent_menu_ui(ui: &mut egui::Ui, recent: &[PathBuf], out: &mut Vec<MenuAction>) {
+    ui.add_enabled_ui(!recent.is_empty(), |ui| {
+        ui.menu_button("Open recent", |ui| {
+            for path in recent {
+                if ui
+                    .button(files::recent_label(path))
+                    .on_hover_text(path.display().to_string())
+                    .clicked()
+                {
+                    out.push(MenuAction::OpenRecent(path.clone()));
+                }
+            }
+            ui.separator();
+            if ui.button("Clear the list").clicked() {
+                out.push(MenuAction::ClearRecent);
+            }
+        });
+    });
 }
 
 /// The shortcuts pressed this frame. Text fields keep their keys (Ctrl+Z there undoes the

@@ -36,7 +36,11 @@ impl StudioApp {
     pub(super) fn replaces_document(action: &MenuAction) -> bool {
         matches!(
             action,
-            MenuAction::New | MenuAction::Open | MenuAction::Preset(_) | MenuAction::Quit
+            MenuAction::New
+                | MenuAction::Open
+                | MenuAction::OpenRecent(_)
+                | MenuAction::Preset(_)
+                | MenuAction::Quit
         )
     }
 
@@ -70,6 +74,10 @@ impl StudioApp {
                 vec![FileFilter::new("wlsub project", &["json"])],
                 String::new(),
             ),
+            MenuAction::OpenRecent(path) => {
+                self.open_recent(&path);
+            }
+            MenuAction::ClearRecent => self.clear_recent(),
             MenuAction::Save => match self.project_path.clone() {
                 Some(path) => {
                     self.save_to(&path);

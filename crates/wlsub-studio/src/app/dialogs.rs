@@ -114,7 +114,7 @@ impl StudioApp {
         let what = match &action {
             MenuAction::Quit => "quitting",
             MenuAction::New => "starting a new project",
-            MenuAction::Open => "opening another project",
+            MenuAction::Open | MenuAction::OpenRecent(_) => "opening another project",
             MenuAction::Preset(_) => "loading the preset",
             MenuAction::RecoverAutosave => "recovering the other autosaved work",
             _ => "going on",

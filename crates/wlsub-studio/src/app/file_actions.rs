@@ -46,6 +46,49 @@ impl StudioApp {
         }
     }
 
+    /// Opens a project of File › Open recent; one that is no longer there is taken off the
+    /// list, saying so.
+    pub fn open_recent(&mut self, path: &Path) -> bool {
+        if path.exists() {
+            return self.open_path(path);
+        }
+        if let Some(list) = &self.config.recent_files {
+            match files::forget_recent(list, path) {
+                Ok(left) => self.recent_files = left,
+                Err(e) => {
+                    eprintln!(
+                        "wlsub: the list of recent projects ({}): {e}",
+                        list.display()
+                    );
+                    self.recent_files.retain(|f| f != path);
+                }
+            }
+        }
+        self.set_status(
+            format!(
+                "Could not open {}: it is no longer there (moved or deleted); it is off the recent list now",
+                path.display()
+            ),
+            true,
+        );
+        false
+    }
+
+    /// Empties File › Open recent.
+    pub fn clear_recent(&mut self) {
+        if let Some(list) = &self.config.recent_files
+            && let Err(e) = files::clear_recent(list)
+        {
+            self.set_status(
+                format!("Could not clear the recent list {}: {e}", list.display()),
+                true,
+            );
+            return;
+        }
+        self.recent_files.clear();
+        self.set_status("The list of recent projects is empty", false);
+    }
+
     /// Saves the project to `path` (atomically) and makes it the project's file. If the
     /// project's own file changed on disk since it was opened or saved here (another program,
     /// another editor), the save is refused and the editor asks whether to overwrite it, save

@@ -277,6 +277,7 @@ impl eframe::App for StudioApp {
                 can_redo: self.editor.can_redo(),
                 has_selection: !self.curves.selection.points.is_empty(),
                 prefer_builtin_dialog: self.config.prefer_builtin_dialog,
+                recent_files: &self.recent_files,
             };
             let chosen = menu::menu_bar_ui(ui, &state);
             self.menu_actions.extend(chosen);

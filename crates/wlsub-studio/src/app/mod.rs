@@ -53,6 +53,8 @@ pub struct AppConfig {
     pub autosave_interval: Duration,
     /// How long unsaved work rests before it is autosaved.
     pub autosave_quiet: Duration,
+    /// The list of recent projects (None: none is kept).
+    pub recent_files: Option<PathBuf>,
 }
 
 impl Default for AppConfig {
@@ -63,6 +65,7 @@ impl Default for AppConfig {
             prefer_builtin_dialog: false,
             autosave_interval: AUTOSAVE_INTERVAL,
             autosave_quiet: AUTOSAVE_QUIET,
+            recent_files: files::default_recent_path(),
         }
     }
 }
@@ -159,6 +162,8 @@ pub struct StudioApp {
     recovery_discard: bool,
     dialog: Option<(FileDialog, FilePurpose)>,
     recent: RecentFolders,
+    /// The projects opened or saved last, most recent first (File › Open recent).
+    recent_files: Vec<PathBuf>,
     /// The folder a file was last chosen in, for projects, exports and imports
     /// ([`FilePurpose::folder_kind`]): their dialogs start there.
     last_folders: [Option<PathBuf>; 3],
@@ -211,13 +216,13 @@ impl StudioApp {
         let gpu = cc.wgpu_render_state.as_ref().map(crate::gpu::register);
         let mut app = StudioApp::from_project(project, config, gpu);
         app.render_state = cc.wgpu_render_state.clone();
+        app.screenshot_mode = options.screenshot.is_some();
         app.set_project_path(project_path);
         app.name_hint = options.preset.clone().filter(|_| options.project.is_none());
         if let Some(name) = &app.name_hint {
             let name = name.clone();
             app.preset_loaded(&name);
         }
-        app.screenshot_mode = options.screenshot.is_some();
         app.screenshot_after = options.screenshot;
         app.bare_x = Some(bare_x::BareXFocus::new(cc));
         if app.screenshot_mode {
@@ -276,6 +281,7 @@ impl StudioApp {
             recovery_discard: false,
             dialog: None,
             recent: RecentFolders::default(),
+            recent_files: Vec::new(),
             last_folders: Default::default(),
             confirm: None,
             told_no_native: false,
@@ -294,6 +300,13 @@ impl StudioApp {
             menu_actions: Vec::new(),
             bare_x: None,
         };
+        if let Some(list) = &app.config.recent_files {
+            app.recent_files = files::read_recent(list);
+            // The in-app dialog offers their folders among those used last.
+            for dir in app.recent_files.iter().rev().filter_map(|p| p.parent()) {
+                app.recent.push(dir);
+            }
+        }
         app.set_project_path(None);
         app
     }
@@ -514,7 +527,39 @@ impl StudioApp {
         {
             self.recent.push(dir);
         }
+        if let Some(p) = path.as_deref() {
+            self.remember_recent(p);
+        }
         self.project_path = path;
+    }
+
+    /// Puts the project file `path` first in the list of recent projects (a screenshot run
+    /// leaves the list alone). The list is a convenience: a failure to write it is said in
+    /// the terminal, and the list shown keeps the project.
+    fn remember_recent(&mut self, path: &Path) {
+        let Some(list) = self.config.recent_files.clone() else {
+            return;
+        };
+        if self.screenshot_mode || !path.is_file() {
+            return;
+        }
+        match files::remember_recent(&list, path) {
+            Ok(files) => self.recent_files = files,
+            Err(e) => {
+                eprintln!(
+                    "wlsub: the list of recent projects ({}): {e}",
+                    list.display()
+                );
+                self.recent_files.retain(|f| f != path);
+                self.recent_files.insert(0, path.to_path_buf());
+                self.recent_files.truncate(files::MAX_RECENT_FILES);
+            }
+        }
+    }
+
+    /// The projects opened or saved last, most recent first.
+    pub fn recent_files(&self) -> &[PathBuf] {
+        &self.recent_files
     }
 
     /// Applies a command as the UI would (one undo step), reporting a refusal in the status bar.
@@ -605,6 +650,7 @@ pub(crate) fn check_start_file(path: &Path, kind: files::StartFile) -> Result<()
     let config = AppConfig {
         autosave_dir: None,
         offer_recovery: false,
+        recent_files: None,
         ..AppConfig::default()
     };
     let example = Project::new(Document::example(), Workspace::Curves);

@@ -39,6 +39,12 @@ pub struct Autosave {
 /// The folder of autosave files: `$XDG_STATE_HOME/wlsub/autosave`, else
 /// `~/.local/state/wlsub/autosave` (on Windows `%LOCALAPPDATA%\wlsub\autosave`).
 pub fn default_autosave_dir() -> Option<PathBuf> {
+    Some(state_dir()?.join("autosave"))
+}
+
+/// The editor's folder in the user's state folder (`$XDG_STATE_HOME/wlsub`, else
+/// `~/.local/state/wlsub`): its autosaves and its list of recent projects.
+pub fn state_dir() -> Option<PathBuf> {
     let non_empty = |k: &str| {
         std::env::var_os(k)
             .filter(|v| !v.is_empty())
@@ -47,7 +53,7 @@ pub fn default_autosave_dir() -> Option<PathBuf> {
     let dir = non_empty("XDG_STATE_HOME")
         .or_else(|| non_empty("HOME").map(|h| h.join(".local").join("state")))
         .or_else(|| non_empty("LOCALAPPDATA"))?;
-    Some(dir.join("wlsub").join("autosave"))
+    Some(dir.join("wlsub"))
 }
 
 /// The autosave file of this process for `project` (None: an untitled project) in `dir`.

@@ -5,7 +5,9 @@ pub mod autosave;
 pub mod dialog;
 pub mod export;
 pub mod project;
+pub mod recent;
 
 pub use autosave::*;
 pub use export::*;
 pub use project::*;
+pub use recent::*;

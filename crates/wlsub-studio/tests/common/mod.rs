@@ -16,6 +16,7 @@ pub fn config() -> AppConfig {
         autosave_dir: None,
         offer_recovery: false,
         prefer_builtin_dialog: true,
+        recent_files: None,
         ..AppConfig::default()
     }
 }

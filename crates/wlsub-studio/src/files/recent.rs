@@ -1,0 +1,195 @@
+//! The projects opened or saved last (File › Open recent): a short list in the user's state
+//! folder beside the autosaves, shared by the user's editors. Each change reads the list on
+//! disk first and writes it back atomically, so two editors add to one list instead of
+//! overwriting each other's; a list that cannot be read is an empty one (it holds nothing
+//! that is not elsewhere), never a reason to refuse to start.
+
+use std::io;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use wlsub_core::io::write_atomic;
+
+/// The most projects the list keeps.
+pub const MAX_RECENT_FILES: usize = 10;
+
+/// The largest list file read (ten paths take a few KiB): anything larger is not the list.
+const MAX_LIST_BYTES: u64 = 256 * 1024;
+
+/// The list's file in the user's state folder (`$XDG_STATE_HOME/wlsub/recent.json`).
+pub fn default_recent_path() -> Option<PathBuf> {
+    Some(super::autosave::state_dir()?.join("recent.json"))
+}
+
+#[derive(Serialize, Deserialize)]
+struct ListFile {
+    version: u32,
+    files: Vec<PathBuf>,
+}
+
+/// The projects of the list at `list`, most recent first: absolute paths, each once, at most
+/// [`MAX_RECENT_FILES`]; empty if there is no list or it cannot be read.
+pub fn read_recent(list: &Path) -> Vec<PathBuf> {
+    let Ok(file) = std::fs::File::open(list) else {
+        return Vec::new();
+    };
+    let mut bytes = Vec::new();
+    if io::Read::read_to_end(&mut io::Read::take(file, MAX_LIST_BYTES + 1), &mut bytes).is_err()
+        || bytes.len() as u64 > MAX_LIST_BYTES
+    {
+        return Vec::new();
+    }
+    let Ok(read) = serde_json::from_slice::<ListFile>(&bytes) else {
+        return Vec::new();
+    };
+    let mut files: Vec<PathBuf> = Vec::new();
+    for f in read.files {
+        if f.is_absolute() && !files.contains(&f) && files.len() < MAX_RECENT_FILES {
+            files.push(f);
+        }
+    }
+    files
+}
+
+fn write_list(list: &Path, files: &[PathBuf]) -> io::Result<()> {
+    if let Some(dir) = list.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)?;
+    }
+    let json = serde_json::to_string_pretty(&ListFile {
+        version: 1,
+        files: files.to_vec(),
+    })
+    .map_err(io::Error::other)?;
+    write_atomic(list, |w| w.write_all(json.as_bytes()))
+}
+
+/// Puts `project` first in the list at `list` (made absolute; a path that is not valid
+/// Unicode is not kept, as JSON cannot hold it) and returns the list.
+pub fn remember_recent(list: &Path, project: &Path) -> io::Result<Vec<PathBuf>> {
+    let project = std::path::absolute(project)?;
+    let mut files = read_recent(list);
+    if project.to_str().is_none() {
+        return Ok(files);
+    }
+    files.retain(|f| *f != project);
+    files.insert(0, project);
+    files.truncate(MAX_RECENT_FILES);
+    write_list(list, &files)?;
+    Ok(files)
+}
+
+/// Takes `project` off the list at `list` and returns the list.
+pub fn forget_recent(list: &Path, project: &Path) -> io::Result<Vec<PathBuf>> {
+    let mut files = read_recent(list);
+    files.retain(|f| f != project);
+    write_list(list, &files)?;
+    Ok(files)
+}
+
+/// Empties the list at `list`.
+pub fn clear_recent(list: &Path) -> io::Result<()> {
+    write_list(list, &[])
+}
+
+/// How the menu names a project of the list: its file name, and its folder (with the home
+/// folder as `~`) so that two projects of one name in two folders can be told apart.
+pub fn recent_label(project: &Path) -> String {
+    let name = project
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| project.display().to_string());
+    let Some(folder) = project.parent().filter(|d| !d.as_os_str().is_empty()) else {
+        return name;
+    };
+    let home = std::env::var_os("HOME")
+        .filter(|h| !h.is_empty())
+        .map(PathBuf::from);
+    let folder = match home.as_deref().and_then(|h| folder.strip_prefix(h).ok()) {
+        Some(rest) if rest.as_os_str().is_empty() => "~".to_owned(),
+        Some(rest) => format!("~/{}", rest.display()),
+        None => folder.display().to_string(),
+    };
+    format!("{name} — {folder}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn temp_dir(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("wlsub-recent-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        dir
+    }
+
+    #[test]
+    fn the_list_keeps_the_last_ten_projects_most_recent_first_each_once() {
+        let dir = temp_dir("order");
+        // In a folder that does not exist yet, as on a first start.
+        let list = dir.join("state").join("wlsub").join("recent.json");
+        assert!(read_recent(&list).is_empty());
+        for i in 0..12 {
+            remember_recent(&list, &dir.join(format!("p{i}.json"))).expect("remember");
+        }
+        let again = remember_recent(&list, &dir.join("p5.json")).expect("remember");
+        let names: Vec<String> = read_recent(&list)
+            .iter()
+            .map(|p| {
+                p.file_name()
+                    .unwrap_or_default()
+                    .to_string_lossy()
+                    .into_owned()
+            })
+            .collect();
+        assert_eq!(
+            names,
+            ["p5", "p11", "p10", "p9", "p8", "p7", "p6", "p4", "p3", "p2"]
+                .map(|n| format!("{n}.json"))
+        );
+        assert_eq!(again, read_recent(&list));
+        let left = forget_recent(&list, &dir.join("p11.json")).expect("forget");
+        assert_eq!(left.len(), 9);
+        assert!(!left.contains(&dir.join("p11.json")));
+        clear_recent(&list).expect("clear");
+        assert!(read_recent(&list).is_empty());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_relative_path_is_kept_absolute() {
+        let dir = temp_dir("relative");
+        let list = dir.join("recent.json");
+        let files = remember_recent(&list, Path::new("some/where.json")).expect("remember");
+        assert_eq!(files.len(), 1);
+        assert!(files[0].is_absolute() && files[0].ends_with("some/where.json"));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn two_projects_of_one_name_are_told_apart_by_their_folders() {
+        let a = recent_label(Path::new("/data/a/fit.json"));
+        let b = recent_label(Path::new("/data/b/fit.json"));
+        assert_eq!(a, "fit.json — /data/a");
+        assert_ne!(a, b);
+    }
+
+    proptest! {
+        /// Whatever the list's file holds, reading it gives at most ten absolute paths, each
+        /// once, and a new project can still be remembered over it.
+        #[test]
+        fn any_bytes_read_as_a_list(bytes in proptest::collection::vec(any::<u8>(), 0..300)) {
+            let dir = std::env::temp_dir().join(format!("wlsub-recent-any-{}", std::process::id()));
+            let _ = std::fs::create_dir_all(&dir);
+            let list = dir.join("recent.json");
+            std::fs::write(&list, &bytes).expect("write");
+            let files = read_recent(&list);
+            prop_assert!(files.len() <= MAX_RECENT_FILES);
+            prop_assert!(files.iter().all(|f| f.is_absolute()));
+            let files = remember_recent(&list, &dir.join("p.json")).expect("remember");
+            prop_assert_eq!(files.first(), Some(&dir.join("p.json")));
+        }
+
+    }
+}

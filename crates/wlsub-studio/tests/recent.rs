@@ -1,0 +1,122 @@
+//! File › Open recent as a user has it: the projects opened and saved last, kept between
+//! starts, asking before unsaved work is replaced, and a project that went away taken off
+//! the list with a word.
+
+mod common;
+
+use egui::Vec2;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use wlsub_studio::files::{read_recent, recent_label};
+use wlsub_studio::{AppConfig, StudioApp, StudioOptions};
+
+use common::{click_button, config, temp_dir};
+
+fn harness_keeping(list: &std::path::Path) -> Harness<'static, StudioApp> {
+    let cfg = AppConfig {
+        recent_files: Some(list.to_path_buf()),
+        ..config()
+    };
+    let mut h = Harness::builder()
+        .with_size(Vec2::new(1280.0, 800.0))
+        .with_max_steps(40)
+        .build_eframe(move |cc| {
+            StudioApp::with_config(cc, StudioOptions::default(), cfg).expect("app")
+        });
+    h.run();
+    h
+}
+
+/// File › Open recent › `label`.
+fn open_recent(h: &mut Harness<'_, StudioApp>, label: &str) {
+    h.get_by_label("File").click();
+    h.run();
+    h.get_by_label("Open recent").click();
+    h.run();
+    h.get_by_label(label).click();
+    h.run();
+}
+
+fn set_nu(h: &mut Harness<'_, StudioApp>, nu: f64) {
+    h.get_by_role_and_label(egui::accesskit::Role::SpinButton, "ν")
+        .set_value_accesskit(nu);
+    h.run();
+}
+
+#[test]
+fn recent_projects_reopen_from_the_file_menu_across_starts() {
+    let dir = temp_dir("recent");
+    let list = dir.join("state").join("recent.json");
+    let (a, b) = (dir.join("a.json"), dir.join("b").join("a.json"));
+    std::fs::create_dir_all(dir.join("b")).expect("folder");
+    let mut h = harness_keeping(&list);
+    // Nothing yet: the submenu is there, greyed out.
+    assert!(h.state().recent_files().is_empty());
+    set_nu(&mut h, 2.0);
+    assert!(h.state_mut().save_to(&a));
+    let with_a = h.state().document().clone();
+    set_nu(&mut h, 3.0);
+    assert!(h.state_mut().save_to(&b));
+    let with_b = h.state().document().clone();
+    // Most recent first, two projects of one name told apart by their folders.
+    assert_eq!(h.state().recent_files(), [b.clone(), a.clone()]);
+    assert_eq!(read_recent(&list), [b.clone(), a.clone()]);
+    assert_ne!(recent_label(&a), recent_label(&b));
+
+    // The next start offers them; choosing one opens it.
+    drop(h);
+    let mut h = harness_keeping(&list);
+    assert_eq!(h.state().recent_files(), [b.clone(), a.clone()]);
+    open_recent(&mut h, &recent_label(&a));
+    assert_eq!(h.state().document(), &with_a);
+    assert_eq!(h.state().project_path(), Some(a.as_path()));
+    // Opened, it is the most recent now.
+    assert_eq!(read_recent(&list), [a.clone(), b.clone()]);
+
+    // Unsaved work is asked about first: Cancel keeps it.
+    set_nu(&mut h, 4.0);
+    let edited = h.state().document().clone();
+    open_recent(&mut h, &recent_label(&b));
+    assert!(h.state().asking_to_save());
+    click_button(&mut h, "Cancel");
+    assert_eq!(h.state().document(), &edited);
+    // Discard opens it.
+    open_recent(&mut h, &recent_label(&b));
+    click_button(&mut h, "Discard");
+    assert_eq!(h.state().document(), &with_b);
+
+    // A project that went away is said to be gone and taken off the list; the document stays.
+    std::fs::remove_file(&a).expect("remove");
+    open_recent(&mut h, &recent_label(&a));
+    let (text, error) = h.state().status().expect("a message");
+    assert!(error && text.contains("no longer there"), "{text}");
+    assert_eq!(h.state().document(), &with_b);
+    assert_eq!(h.state().recent_files(), std::slice::from_ref(&b));
+    assert_eq!(read_recent(&list), [b]);
+
+    // Clearing the list empties it, on disk too.
+    h.get_by_label("File").click();
+    h.run();
+    h.get_by_label("Open recent").click();
+    h.run();
+    h.get_by_label("Clear the list").click();
+    h.run();
+    assert!(h.state().recent_files().is_empty());
+    assert!(read_recent(&list).is_empty());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A list file that is not a list (cut short, or anything else) is an empty list: the editor
+/// starts, and the next save writes a good one over it.
+#[test]
+fn an_unreadable_list_is_an_empty_one() {
+    let dir = temp_dir("recent-bad");
+    let list = dir.join("recent.json");
+    std::fs::write(&list, "{\"version\": 1, \"files\": [\"/x").expect("write");
+    let mut h = harness_keeping(&list);
+    assert!(h.state().recent_files().is_empty());
+    let p = dir.join("p.json");
+    assert!(h.state_mut().save_to(&p));
+    assert_eq!(read_recent(&list), [p]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
