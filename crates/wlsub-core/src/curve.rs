@@ -344,13 +344,15 @@ pub(crate) fn refine_curve_with<const D: usize>(
 }
 
 /// The parameters (in level-0 units) of the points of an open polygon of `n` points after
-/// `levels` steps, matching [`refine_curve`]'s order.
+/// `levels` steps, matching [`refine_curve`]'s order (none for an empty polygon).
 pub fn open_parameters(window: Window, arity: usize, n: usize, levels: u32) -> Vec<f64> {
     let mut params: Vec<f64> = (0..n).map(|i| i as f64).collect();
     let mut spacing = 1.0;
     for _ in 0..levels {
+        let Some(&origin) = params.first() else {
+            break;
+        };
         let layout = open_layout_points(window, arity, params.len());
-        let origin = params[0];
         let next: Vec<f64> = layout
             .iter()
             .map(|&(i, alpha)| origin + spacing * (i as f64 + window.offset(arity, alpha)))
@@ -487,6 +489,34 @@ mod tests {
             assert!((p[0] - t).abs() < 1e-12 && (p[1] - (2.0 * t + 1.0)).abs() < 1e-12);
         }
         assert!(out[0][0] < 0.0 && out[55][0] > 6.0);
+    }
+
+    /// Every polygon has parameters, as many as its refinement has points where it refines:
+    /// an empty or too short one too (an editor whose points were all deleted asks for them).
+    #[test]
+    fn parameters_of_polygons_of_any_length() {
+        for window in [WindowKind::Odd, WindowKind::Even] {
+            for arity in [2, 3] {
+                let params = SchemeParams {
+                    arity,
+                    ..SchemeParams::default().with_window(window).with_nu(2)
+                };
+                let s = Scheme::new(params).expect("scheme");
+                for n in 0..9 {
+                    let pts: Vec<[f64; 2]> = (0..n).map(|i| [i as f64, 0.0]).collect();
+                    for levels in 0..4 {
+                        let t = open_parameters(s.window(), arity, n, levels);
+                        let opts = RefineOptions::default().with_levels(levels);
+                        if let Ok(out) = refine_curve(&s, &pts, &opts) {
+                            assert_eq!(t.len(), out.len(), "{window:?} {arity} {n} {levels}");
+                        }
+                        if n == 0 {
+                            assert!(t.is_empty());
+                        }
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -658,10 +658,13 @@ impl RefineCache {
                 continue;
             };
             for (si, cell) in row.iter_mut().enumerate() {
-                let (Some(truth), Some(finest), Some(gpu)) = (
+                // A refinement that failed shows an older curve: no error is measured of it
+                // (its points need not match the current control's parameters).
+                let (Some(truth), Some(finest), Some(gpu), None) = (
                     curve.truth.as_ref(),
                     cell.refined.finest(),
                     cell.refined.finest_gpu(),
+                    cell.refined.error.as_ref(),
                 ) else {
                     cell.error = None;
                     continue;
@@ -772,6 +775,45 @@ mod tests {
         let r = cache.refined(0, 0).expect("refined");
         assert!(r.error.is_some());
         assert!(r.levels().is_empty());
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+        /// Any polygon a user can leave a curve with a true curve at (none, too few, many
+        /// points; open or closed), with any scheme and levels, is refined or refused and
+        /// its errors measured without a panic, finite where measured.
+        #[test]
+        fn curves_of_any_length_with_a_true_curve(
+            n in 0usize..9,
+            closed in proptest::bool::ANY,
+            truth in 0usize..4,
+            nu in 1usize..4,
+            levels in 0u32..6,
+        ) {
+            let mut doc = Document::example();
+            let curve = &mut doc.curves[0];
+            curve.points = (0..n)
+                .map(|i| {
+                    let t = i as f64 * 0.7;
+                    [t.cos(), t.sin()]
+                })
+                .collect();
+            curve.closed = closed;
+            curve.truth = Some(crate::document::TrueCurve {
+                curve: wlsub_core::samples::TestCurve::ALL[truth],
+            });
+            for s in &mut doc.schemes {
+                s.params.nu = nu;
+                s.levels = levels;
+            }
+            let mut cache = RefineCache::new();
+            cache.update(&doc, false);
+            for si in 0..doc.schemes.len() {
+                if let Some(e) = cache.error_of(0, si) {
+                    proptest::prop_assert!(e.rmse.is_finite() && e.max.is_finite(), "{e:?}");
+                }
+            }
+        }
     }
 
     fn bits(levels: &[Vec<[f64; 2]>]) -> Vec<Vec<[u64; 2]>> {

@@ -659,9 +659,21 @@ fn noise_ui(
         for (si, s) in doc.schemes.iter().enumerate() {
             ui.label(&s.name);
             match cache.error_of(ci, si) {
+                // No refined point to measure (a curve without points).
+                Some(e) if e.count == 0 => {
+                    ui.label("—").on_hover_text("no refined point to measure");
+                    ui.label("—");
+                }
                 Some(e) => {
                     ui.label(format!("{:.5}", e.rmse));
                     ui.label(format!("{:.5}", e.max));
+                }
+                // A setting the curve cannot be refined with has no error (its reason is
+                // beside the scheme's settings); else it is being measured.
+                None if cache.refined(ci, si).is_some_and(|r| r.error.is_some()) => {
+                    ui.label("—")
+                        .on_hover_text("this scheme cannot refine the curve as it is");
+                    ui.label("—");
                 }
                 None => {
                     ui.label("…");
