@@ -165,8 +165,16 @@ pub fn solve_rule_qr(
         return solve_rule(design, weights, eval);
     }
     let a = DMatrix::from_fn(m, n, |i, j| scale[rows[i]] * design[(rows[i], j)]);
+    // Finite values whose products overflow (a hyperbolic basis of large ω·ν) make no rule;
+    // nalgebra's SVD never ends on them.
+    if !all_finite(&a) {
+        return Err(FitFailure::NonFinite);
+    }
     let qr = a.qr();
     let r = qr.r();
+    if !all_finite(&r) {
+        return Err(FitFailure::NonFinite);
+    }
     let singular = r.singular_values();
     let (smax, smin) = (singular.max(), singular.min());
     if smin.is_nan() || smin <= RANK_TOLERANCE * smax {
@@ -193,6 +201,12 @@ pub fn solve_rule_qr(
         negative_weights: None,
         singular_weights: false,
     })
+}
+
+/// Whether every entry of `m` is finite: what nalgebra's SVD and eigenvalue iterations need to
+/// end (on an infinity or a NaN they run for ever).
+pub(crate) fn all_finite(m: &DMatrix<f64>) -> bool {
+    m.iter().all(|v| v.is_finite())
 }
 
 /// The coefficient map of the fit (see [`solve_fit`]).
@@ -258,6 +272,9 @@ pub fn solve_fit(
         }
         signs.resize(rows, 1.0);
         let b = &a * &free;
+        if !all_finite(&b) {
+            return Err(FitFailure::NonFinite);
+        }
         let q = b.ncols();
         let svd = b.svd(true, true);
         let (Some(u), Some(vt)) = (svd.u, svd.v_t) else {
@@ -364,6 +381,33 @@ mod tests {
 
     fn line_design(nodes: &[f64]) -> DMatrix<f64> {
         DMatrix::from_fn(nodes.len(), 2, |i, j| nodes[i].powi(j as i32))
+    }
+
+    /// Finite basis values whose weighted products overflow (cosh(ων)² past f64 for the
+    /// hyperbolic basis with ω = 19, ν = 20) are refused at once: the SVD of the overflowed
+    /// matrix never ended (the command line and Python hung, uninterruptibly).
+    #[test]
+    fn fits_that_overflow_are_refused_not_run_for_ever() {
+        let big = 1e200;
+        let v = DMatrix::from_row_slice(3, 2, &[1.0, big, 1.0, 0.0, 1.0, -big]);
+        let eval = DVector::from_vec(vec![1.0, 0.0]);
+        for w in [1.0, 1e250] {
+            let weights = vec![WeightValue::Finite(w); 3];
+            assert_eq!(
+                solve_rule_qr(&v, &weights, &eval).err(),
+                Some(FitFailure::NonFinite),
+                "{w}"
+            );
+        }
+        let params = crate::SchemeParams {
+            basis: crate::Basis::Hyperbolic { omega: 19.0 },
+            ..crate::SchemeParams::default().with_nu(20)
+        };
+        let e = crate::Scheme::new(params).err().map(|e| e.to_string());
+        assert!(
+            e.as_deref().is_some_and(|e| e.contains("not finite")),
+            "{e:?}"
+        );
     }
 
     #[test]

@@ -529,6 +529,9 @@ fn l1_vertex<const D: usize>(
         // Coefficients interpolating the nodes: V_S c = P_S, by SVD of the square V_S (a
         // subset without full rank is no vertex).
         let square = DMatrix::from_fn(n, n, |i, j| design[(nodes[i], j)]);
+        if !crate::fit::all_finite(&square) {
+            break;
+        }
         let select = DMatrix::from_fn(n, m, |i, q| if nodes[i] == q { 1.0 } else { 0.0 });
         let svd = square.svd(true, true);
         let largest = svd.singular_values.max();

@@ -401,7 +401,10 @@ pub(crate) fn fit_error(failure: FitFailure, context: String) -> SchemeError {
         FitFailure::IllConditioned(condition) => SchemeError::IllConditioned { context, condition },
         FitFailure::NonFinite => SchemeError::SingularFit {
             context,
-            reason: "a weight or basis value is not finite".to_owned(),
+            reason: "a weight or basis value, or a product of them in the fit, is not finite \
+                     (past the range of f64: a hyperbolic basis of this large ω·ν, or weights \
+                     this extreme)"
+                .to_owned(),
         },
     }
 }

@@ -92,7 +92,8 @@ enum Command {
         /// Surface fit (nets and meshes): total degree or tensor product [default: total].
         #[arg(long)]
         fit: Option<String>,
-        /// Surface weights (nets and meshes): product or radial [default: product].
+        /// Surface weights (nets and meshes): product or radial [default: product]; about mesh
+        /// faces that are not quads (and vertices not of four quads) product weights are radial.
         #[arg(long)]
         combine: Option<String>,
         /// Refuse to make more points than this (by default only the memory budget limits).
@@ -131,7 +132,8 @@ enum Command {
         /// Surface fit of the mesh scheme (--mesh): total degree or tensor product.
         #[arg(long, default_value = "total")]
         fit: String,
-        /// Surface weights of the mesh scheme (--mesh): product or radial.
+        /// Surface weights of the mesh scheme (--mesh): product or radial (about faces that are
+        /// not quads, and vertices not of four quads, product weights are radial).
         #[arg(long, default_value = "product")]
         combine: String,
         /// Samples of the basic limit function to print (JSON only), after this many levels

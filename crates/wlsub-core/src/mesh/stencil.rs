@@ -4,7 +4,13 @@
 //! so that the evaluation point `e = (p_v + c_f)/2` is the origin and turned so that `c_f − p_v`
 //! points along the diagonal `(1, 1)` (on a grid: the identity, or a quarter turn, a symmetry of
 //! the grid). Node `i` at `q_i` gets the scheme's kernel weight of the distance to `e`,
-//! `w(|q_x|) w(|q_y|)` or `w(|q|)` ([`crate::surface::Combine`]), the basis is the total-degree
+//! `w(|q_x|) w(|q_y|)` or `w(|q|)` ([`crate::surface::Combine`]). The product is the paper's
+//! weight of grids, whose axes are the grid lines; a chart that is not a grid (about a face
+//! that is not a quad, or a vertex not of four quads) has no such axes, and a product taken
+//! along any pair depends on how the chart is turned and is singular for inverse-distance
+//! weights wherever a node comes near an axis (each corner of a triangle got one third, so
+//! every triangle collapsed to its centroid). Such charts take `w(|q|)`, which depends on the
+//! distance alone (for Gaussian weights the two are the same). The basis is the total-degree
 //! polynomials (or the tensor product of the curve basis) in `q`, and the stencil is the fit's
 //! value at the origin: `r = v(0)ᵀ (VᵀWV)⁻¹ VᵀW`, solved by [`crate::fit`] (Householder QR of
 //! `W^{1/2} V`). Where a neighbourhood has too few points for the basis (a triangle, the
@@ -17,7 +23,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::basis::{Basis, total_degree_exponents};
 use crate::error::SchemeError;
 use crate::fit;
-use crate::surface::{SurfaceFit, SurfaceParams, combine_weights};
+use crate::surface::{Combine, SurfaceFit, SurfaceParams, combine_weights};
 use crate::weight::WeightValue;
 
 use super::chart::{Chart, Target};
@@ -68,6 +74,20 @@ pub fn target_frame(chart: &Chart, target: &Target) -> Vec<[f64; 2]> {
         .collect()
 }
 
+/// Whether the vertices of `chart` sit on an integer grid: the chart of a neighbourhood of
+/// quads about vertices of four quads (or a part of one, at a boundary), whose axes are the
+/// grid's, so that product weights `w(|q_x|) w(|q_y|)` mean what they mean on a control net.
+fn is_grid(chart: &Chart) -> bool {
+    let Some(&o) = chart.positions.first() else {
+        return true;
+    };
+    let integral = |x: f64| (x - x.round()).abs() < 1e-9;
+    chart
+        .positions
+        .iter()
+        .all(|p| integral(p[0] - o[0]) && integral(p[1] - o[1]))
+}
+
 /// The fitting space of one stencil: total degree `degree`, or the tensor product of the curve
 /// basis, in coordinates scaled by `h`.
 struct Space<'a> {
@@ -115,9 +135,19 @@ pub fn target_stencil(
         .map(|p| p[0].abs().max(p[1].abs()))
         .fold(0.0, f64::max)
         .max(1e-300);
+    let radial;
+    let weights = if params.combine == Combine::Product && !is_grid(chart) {
+        radial = SurfaceParams {
+            combine: Combine::Radial,
+            ..params.clone()
+        };
+        &radial
+    } else {
+        params
+    };
     let kernel: Vec<WeightValue> = q
         .iter()
-        .map(|p| combine_weights(params, -p[0], -p[1], level))
+        .map(|p| combine_weights(weights, -p[0], -p[1], level))
         .collect();
     let degree = params.curve.basis.degree().unwrap_or(2);
     // The asked space first, then total degrees downwards, to planes: a neighbourhood with too

@@ -1842,31 +1842,42 @@ fn vertex_weights_and_colours_are_ignored() {
     }
 }
 
-/// The rotational frequency of the subdominant pair, checked against how its eigenvectors
-/// turn: the null space of `S − λ₁ I` (two right singular vectors), mapped by the turn `P` of
-/// the sectors, rotates by `2πk/N` (`VᵀPV` is that rotation). The paper's plane fit turns once;
-/// the even ν = 2 fit with `1/d²` weights about a pentagon twice (its characteristic map winds
-/// twice, so no C¹ limit, though Reif's conditions hold).
+/// The rotational frequency of the subdominant eigenvalue, checked against how its
+/// eigenvectors turn: the null space of `S − λ₁ I` (its right singular vectors of zero
+/// singular value), mapped by the turn `P` of the sectors, turns by `2πk/N` (`VᵀPV` is that
+/// rotation for a pair, `±1` for a single vector). The paper's plane fit turns once, as does
+/// the even ν = 2 fit with `1/d²` weights about a pentagon (with product weights taken along
+/// the axes of its chart it turned twice: no C¹ limit, though Reif's conditions held); the odd
+/// ν = 2 cubic Gaussian fit about a heptagon has a simple λ₁ that does not turn.
 #[test]
 fn the_subdominant_frequency_is_how_its_eigenvectors_turn() {
-    for (params, n, want) in [
-        (SurfaceParams::default(), 5, 1),
-        (SurfaceParams::default(), 3, 1),
+    let with = |window, nu, degree, weight| SurfaceParams {
+        curve: crate::scheme::SchemeParams::default()
+            .with_window(window)
+            .with_nu(nu)
+            .with_degree(degree)
+            .with_weight(weight),
+        ..SurfaceParams::default()
+    };
+    for (params, n, want, c1) in [
+        (SurfaceParams::default(), 5, 1, true),
+        (SurfaceParams::default(), 3, 1, true),
         (
-            SurfaceParams {
-                curve: crate::scheme::SchemeParams::default()
-                    .with_window(WindowKind::Even)
-                    .with_nu(2)
-                    .with_weight(Weight::Inverse { power: 2.0 }),
-                ..SurfaceParams::default()
-            },
+            with(WindowKind::Even, 2, 2, Weight::Inverse { power: 2.0 }),
             5,
-            2,
+            1,
+            true,
+        ),
+        (
+            with(WindowKind::Odd, 2, 3, Weight::Gaussian { sigma: 1.0 }),
+            7,
+            0,
+            false,
         ),
     ] {
         let scheme = MeshScheme::new(params).expect("scheme");
         let a = analyze_ngon(&scheme, n, 0).expect("analysis");
-        assert!(a.c1_candidate());
+        assert_eq!(a.c1_candidate(), c1, "N = {n}");
         let lambda = a.eigenvalues[1].0;
         let dim = a.matrix.nrows();
         let m = dim / n;
@@ -1875,14 +1886,23 @@ fn the_subdominant_frequency_is_how_its_eigenvectors_turn() {
         let vt = svd.v_t.expect("v");
         let mut order: Vec<usize> = (0..dim).collect();
         order.sort_by(|&i, &j| svd.singular_values[i].total_cmp(&svd.singular_values[j]));
-        let basis = nalgebra::DMatrix::from_fn(dim, 2, |r, c| vt[(order[c], r)]);
+        let null = order
+            .iter()
+            .take_while(|&&i| svd.singular_values[i] < 1e-8)
+            .count();
+        assert!((1..=2).contains(&null), "N = {n}: {null}");
+        let basis = nalgebra::DMatrix::from_fn(dim, null, |r, c| vt[(order[c], r)]);
         // (P x) at sector s + 1 is x at sector s.
-        let turned = nalgebra::DMatrix::from_fn(dim, 2, |r, c| {
+        let turned = nalgebra::DMatrix::from_fn(dim, null, |r, c| {
             let (s, rest) = (r / m, r % m);
             basis[(((s + n - 1) % n) * m + rest, c)]
         });
         let rotation = basis.transpose() * turned;
-        let angle = rotation[(1, 0)].atan2(rotation[(0, 0)]).abs();
+        let angle = if null == 2 {
+            rotation[(1, 0)].atan2(rotation[(0, 0)]).abs()
+        } else {
+            rotation[(0, 0)].acos()
+        };
         let k = (angle * n as f64 / std::f64::consts::TAU).round() as usize;
         assert_eq!(k, want, "N = {n}: angle {angle}");
         assert_eq!(a.subdominant_frequency(), Some(want), "N = {n}");
@@ -1979,5 +1999,70 @@ fn regular_quads_of_wide_high_degree_windows_are_analysed() {
                 e[i]
             );
         }
+    }
+}
+
+/// Product weights `w(|x|) w(|y|)` are the paper's on grids; about a face that is not a quad
+/// they were taken along axes no face defines, and inverse-distance weights put every corner
+/// of a triangle at one third (each triangle of a cage collapsed to its centroid, a hexagon to
+/// 6 % of its size). Those neighbourhoods take the radial weight: the product scheme equals
+/// the radial one about every N-gon but the quad, where it stays the grid's (9, 3, 3, 1)/16,
+/// each corner's own weight is the largest, and a tetrahedron refined once keeps triangles of
+/// area.
+#[test]
+fn product_weights_about_faces_that_are_not_quads_are_radial() {
+    let with = |combine| {
+        MeshScheme::new(SurfaceParams {
+            curve: crate::scheme::SchemeParams::default()
+                .with_window(WindowKind::Even)
+                .with_degree(0)
+                .with_weight(Weight::Inverse { power: 1.0 }),
+            combine,
+            ..SurfaceParams::default()
+        })
+        .expect("scheme")
+    };
+    let (product, radial) = (with(Combine::Product), with(Combine::Radial));
+    for n in 3..=8 {
+        let p = ngon_mask(&product, n, 0).expect("mask");
+        let r = ngon_mask(&radial, n, 0).expect("mask");
+        let own = &p.stencils[0];
+        if n == 4 {
+            // Corner 0 at [0, 0, 0]; the others by their grid distance.
+            let mut sorted = own.clone();
+            sorted.sort_by(|a, b| b.total_cmp(a));
+            for (got, want) in sorted.iter().zip([9.0, 3.0, 3.0, 1.0]) {
+                assert!((got - want / 16.0).abs() < 1e-15, "{own:?}");
+            }
+        } else {
+            assert_eq!(p.stencils, r.stencils, "N = {n}");
+        }
+        let corner = p
+            .vertices
+            .iter()
+            .position(|v| *v == [0, 0, 0])
+            .expect("corner 0");
+        let largest = own.iter().cloned().fold(f64::MIN, f64::max);
+        assert_eq!(own[corner], largest, "N = {n}: {own:?}");
+        assert!(own[corner] > 0.2, "N = {n}: {own:?}");
+    }
+    let fine = refine_mesh(
+        &product,
+        &shapes::tetrahedron(),
+        &RefineOptions::default().with_levels(1),
+    )
+    .expect("refine");
+    // The four new triangles (the face-faces) have area: each corner's new vertex 0.354 of the
+    // way from the centroid (1/2 for Doo–Sabin), so an eighth of the old area (it was none).
+    let area = |m: &PolyMesh, f: usize| {
+        let face = m.face(f);
+        let p = |i: usize| m.vertices()[face[i] as usize];
+        let (a, b) = (crate::vec3::sub(p(1), p(0)), crate::vec3::sub(p(2), p(0)));
+        let n = crate::vec3::cross(a, b);
+        0.5 * crate::vec3::dot(n, n).sqrt()
+    };
+    let old = area(&shapes::tetrahedron(), 0);
+    for f in 0..4 {
+        assert!(area(&fine, f) > old / 10.0, "{} of {old}", area(&fine, f));
     }
 }
