@@ -414,6 +414,33 @@ pub fn surface_rules(params: &SurfaceParams, level: u32) -> Result<SurfaceRules,
     })
 }
 
+/// What the rules of the levels `start…start + levels − 1` of `params` warn of (negative
+/// weights, a badly conditioned fit, noise amplified), each once and at most eight: what
+/// `wlsub mask --surface` says, for the command line and Python to say when they refine a net
+/// (or a mesh, whose regular neighbourhoods are these rules).
+pub fn applied_surface_warnings(params: &SurfaceParams, start: u32, levels: u32) -> Vec<String> {
+    let mut said = Vec::new();
+    // A stationary scheme has one set of rules.
+    let last = if params.curve.is_non_stationary() {
+        start.saturating_add(levels)
+    } else {
+        start.saturating_add(levels.min(1))
+    };
+    for level in start..last {
+        let Ok(rules) = surface_rules(params, level) else {
+            break;
+        };
+        for w in &rules.warnings {
+            let text = w.to_string();
+            if !matches!(w, Warning::ExactSkipped { .. }) && !said.contains(&text) && said.len() < 8
+            {
+                said.push(text);
+            }
+        }
+    }
+    said
+}
+
 /// A control net: `rows × cols` points, row-major, each direction open or closed.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Net {

@@ -167,7 +167,8 @@ fn surface_params(
 /// ``fit`` is ``"total"`` (the bivariate fit of total degree ``scheme.degree``) or
 /// ``"tensor"`` (the tensor product of the curve scheme); ``combine`` is ``"product"``
 /// (``w(dx) w(dy)``) or ``"radial"`` (``w(√(dx² + dy²))``) for total-degree fits. Errors as
-/// for ``refine``. Runs without the GIL.
+/// for ``refine``; warns (``RuntimeWarning``) of what the rules warn of (negative weights, a
+/// badly conditioned fit), as ``wlsub refine --grid`` does. Runs without the GIL.
 #[pyfunction]
 #[pyo3(
     signature = (net, scheme, levels = 3, wrap = "none", fit = "total", combine = "product", start_level = 0, max_points = DEFAULT_MAX_POINTS as i64),
@@ -198,16 +199,24 @@ fn refine_net<'py>(
         .with_levels(whole("levels", levels)?)
         .with_start_level(whole("start_level", start_level)?)
         .with_max_points(whole("max_points", max_points)?);
-    let refined = py
-        .detach(|| -> Result<Net, SchemeError> {
+    let (refined, warnings) = py
+        .detach(|| -> Result<(Net, Vec<String>), SchemeError> {
             params.validate()?;
             let surface = SurfaceScheme::new(params)?;
             let net = Net::new(rows, cols, points, wrap.u, wrap.v)?;
             let refined = core_refine_net(&surface, &net, &opts)?;
             check_finite_refinement(&refined.points, &net.points)?;
-            Ok(refined)
+            let warnings = wlsub_core::surface::applied_surface_warnings(
+                surface.params(),
+                opts.start_level,
+                opts.levels,
+            );
+            Ok((refined, warnings))
         })
         .map_err(value_error)?;
+    for w in &warnings {
+        crate::mesh::warn(py, w)?;
+    }
     owned_array(
         py,
         &[refined.rows, refined.cols, 3],

@@ -364,12 +364,16 @@ pub fn refine_mesh<'py>(
             check_finite_refinement(&fine)?;
             let (windows, fallbacks) = scheme.robust_stats().take();
             let (normals, undefined) = wlsub_core::mesh::obj::vertex_normals_counted(&fine);
-            let warnings = [
+            let warnings: Vec<String> = [
                 scheme.reduced_warning(),
                 scheme.whole_cage_warning(&mesh),
                 wlsub_core::mesh::obj::folded_warning(&fine, &normals),
                 wlsub_core::mesh::obj::undefined_normals_warning(&fine, undefined),
-            ];
+            ]
+            .into_iter()
+            .flatten()
+            .chain(scheme.rule_warnings(opts.start_level, opts.levels))
+            .collect();
             Ok((
                 fine,
                 warnings,
@@ -379,8 +383,8 @@ pub fn refine_mesh<'py>(
         || {},
     )?
     .map_err(value_error)?;
-    for w in reduced.into_iter().flatten() {
-        warn(py, &w)?;
+    for w in &reduced {
+        warn(py, w)?;
     }
     if let Some(w) = robust {
         warn(py, &w)?;

@@ -1,5 +1,7 @@
 """Control nets: shapes, wraps and exact reproduction of planes and quadrics."""
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -41,3 +43,14 @@ def test_nets_of_any_layout_and_int_dtype():
     expected = wlsub.refine_net(net.astype(float), s, levels=1)
     for data in [net, np.asfortranarray(net), net.transpose(1, 0, 2).copy().transpose(1, 0, 2), net.tolist()]:
         np.testing.assert_array_equal(wlsub.refine_net(data, s, levels=1), expected)
+
+
+def test_negative_weights_are_warned_of_as_for_curves():
+    # The cosine scheme's level 0 at ν = 2 has weights cos(2.25) < 0: the fit is a saddle
+    # point, which refine() and `wlsub refine --grid` say; refine_net() says it too.
+    net = net_of(lambda x, y: np.sin(x) * np.cos(y), 7, 9)
+    with pytest.warns(RuntimeWarning, match="some weights are negative"):
+        wlsub.refine_net(net, wlsub.Scheme(weight="cosine", nu=2), levels=1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        wlsub.refine_net(net, wlsub.Scheme(weight="inverse:1", nu=2), levels=1)

@@ -708,6 +708,14 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
                 _ => output::write_surface_json(w, &mesh),
             })?;
         }
+        let said = wlsub_core::surface::applied_surface_warnings(
+            scheme.params(),
+            opts.start_level,
+            opts.levels,
+        );
+        for w in said {
+            eprintln!("warning: {w}");
+        }
     } else {
         let scheme = Scheme::new(args.scheme.params()?)?;
         let robust = scheme.params().robust != wlsub_core::Robust::None;

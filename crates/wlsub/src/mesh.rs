@@ -101,6 +101,7 @@ pub fn refine_obj(
     ]
     .into_iter()
     .flatten()
+    .chain(scheme.rule_warnings(opts.start_level, opts.levels))
     {
         eprintln!("warning: {w}");
     }
@@ -170,7 +171,7 @@ pub fn analyze(
     if let Some(note) = linear_note(scheme) {
         writeln!(out, "note: {note}")?;
     }
-    if let Some(w) = a.warning(scheme) {
+    for w in a.warnings(scheme, level) {
         writeln!(out, "warning: {w}")?;
     }
     if scheme.params().curve.is_non_stationary() {
@@ -254,7 +255,7 @@ pub fn mask(scheme: &MeshScheme, n: Option<usize>, level: u32, json_out: bool) -
     if let Some(note) = linear_note(scheme) {
         writeln!(out, "note: {note}")?;
     }
-    if let Some(w) = mask.warning(scheme) {
+    for w in mask.warnings(scheme, level) {
         writeln!(out, "warning: {w}")?;
     }
     if scheme.params().curve.is_non_stationary() {

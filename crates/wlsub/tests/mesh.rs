@@ -1017,3 +1017,61 @@ fn mesh_analysis_options_say_what_they_take() {
     assert!(stderr(&o).contains("--limit-levels"), "{}", stderr(&o));
     assert!(stderr(&o).contains("--mesh"), "{}", stderr(&o));
 }
+
+/// Negative weights (the cosine scheme's level 0 at ν = 2: cos(2.25) < 0) make the fit a
+/// saddle point, which NOTES.md says a user must be told: `mask --surface` said so, refining a
+/// net or a mesh with the same scheme did not. Both say it now, and the mesh mask too; a
+/// scheme of positive weights says nothing of the kind.
+#[test]
+fn nets_and_meshes_say_when_their_rules_have_negative_weights() {
+    let dir = TempDir::new("negative-weights");
+    let mut net = String::new();
+    for r in 0..7 {
+        for c in 0..9 {
+            net.push_str(&format!("{r},{c},{}\n", ((r * 3 + c * 5) % 7) as f64 / 7.0));
+        }
+    }
+    let net = dir.file("net.csv", net);
+    let cube = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/meshes/cube.obj");
+    let said = "warning: level 0: some weights are negative; the rule is a saddle point";
+    for (input, extra, out) in [
+        (s(&net), &["--grid", "7x9"][..], "n.obj"),
+        (s(&net), &["--grid", "7x9"][..], "n.csv"),
+        (cube, &[][..], "c.obj"),
+    ] {
+        for (weight, warned) in [("cosine", true), ("inverse:1", false)] {
+            let out = dir.path(out);
+            let mut args = vec!["refine", input, "-o", s(&out), "--levels", "1", "--nu", "2"];
+            args.extend(["--weight", weight]);
+            args.extend(extra);
+            let o = wlsub(&args);
+            assert!(o.status.success(), "{}", stderr(&o));
+            assert_eq!(
+                stderr(&o).contains(said),
+                warned,
+                "{args:?}: {}",
+                stderr(&o)
+            );
+        }
+    }
+    let o = wlsub(&[
+        "mask",
+        "--mesh",
+        "--face-sides",
+        "5",
+        "--weight",
+        "cosine",
+        "--nu",
+        "2",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_str(&stdout(&o)).expect("json");
+    let warnings = v["warnings"].as_array().expect("warnings");
+    assert!(
+        warnings.iter().any(|w| w
+            .as_str()
+            .is_some_and(|w| w.contains("some weights are negative"))),
+        "{warnings:?}"
+    );
+}

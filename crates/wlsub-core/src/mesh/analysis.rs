@@ -74,14 +74,20 @@ impl NgonMask {
                     serde_json::json!({"corner": s, "weights": w})
                 })
                 .collect::<Vec<_>>(),
-            "warnings": self.warning(scheme).into_iter().collect::<Vec<_>>(),
+            "warnings": self.warnings(scheme, level),
         })
     }
 
     /// What to tell the user about these stencils: how many were fitted with a lower degree
-    /// (the shapes at the edge of the cage they are read off do not count).
-    pub fn warning(&self, scheme: &MeshScheme) -> Option<String> {
-        scheme.reduced_warning_of(self.reduced as u64)
+    /// (the shapes at the edge of the cage they are read off do not count), and what the
+    /// rules of regular neighbourhoods at `level` warn of (negative weights, conditioning).
+    pub fn warnings(&self, scheme: &MeshScheme, level: u32) -> Vec<String> {
+        let mut out: Vec<String> = scheme
+            .reduced_warning_of(self.reduced as u64)
+            .into_iter()
+            .collect();
+        out.extend(scheme.rule_warnings(level, 1));
+        out
     }
 }
 
@@ -251,14 +257,20 @@ impl NgonAnalysis {
             "c1_candidate": self.c1_candidate(),
             "subdominant_frequency": self.subdominant_frequency(),
             "matrix_vertices": self.matrix_vertices(),
-            "warnings": self.warning(scheme).into_iter().collect::<Vec<_>>(),
+            "warnings": self.warnings(scheme, level),
         })
     }
 
     /// What to tell the user about the matrix: how many of its rows' stencils were fitted with
-    /// a lower degree (the shapes at the edge of the cage it is read off do not count).
-    pub fn warning(&self, scheme: &MeshScheme) -> Option<String> {
-        scheme.reduced_warning_of(self.reduced as u64)
+    /// a lower degree (the shapes at the edge of the cage it is read off do not count), and
+    /// what the rules of regular neighbourhoods at `level` warn of.
+    pub fn warnings(&self, scheme: &MeshScheme, level: u32) -> Vec<String> {
+        let mut out: Vec<String> = scheme
+            .reduced_warning_of(self.reduced as u64)
+            .into_iter()
+            .collect();
+        out.extend(scheme.rule_warnings(level, 1));
+        out
     }
 
     /// The vertex `[s, a, b]` (module docs) of each row and column of the matrix, in order.

@@ -188,6 +188,13 @@ impl MeshScheme {
         })
     }
 
+    /// What the rules of regular neighbourhoods (the grid rules of these parameters) at the
+    /// levels `start…start + levels − 1` warn of: negative weights, a badly conditioned fit,
+    /// noise amplified (see [`crate::surface::applied_surface_warnings`]).
+    pub fn rule_warnings(&self, start: u32, levels: u32) -> Vec<String> {
+        crate::surface::applied_surface_warnings(&self.params, start, levels)
+    }
+
     /// The robust fits made and how many fell back.
     pub fn robust_stats(&self) -> &RobustStats {
         &self.robust_stats

@@ -1953,14 +1953,15 @@ fn ngon_analyses_warn_only_of_their_own_reduced_stencils() {
         let scheme = MeshScheme::new(params(WindowKind::Odd, 1, 2)).expect("scheme");
         let a = analyze_ngon(&scheme, n, 0).expect("analysis");
         assert_eq!(a.reduced, 0, "{n}-gon");
-        assert_eq!(a.warning(&scheme), None, "{n}-gon");
+        assert!(a.warnings(&scheme, 0).is_empty(), "{n}-gon");
         assert!(
             a.to_json(&scheme, 0)["warnings"]
                 .as_array()
                 .is_some_and(Vec::is_empty)
         );
         let m = ngon_mask(&scheme, n, 0).expect("mask");
-        assert_eq!((m.reduced, m.warning(&scheme)), (0, None), "{n}-gon");
+        assert_eq!(m.reduced, 0, "{n}-gon");
+        assert!(m.warnings(&scheme, 0).is_empty(), "{n}-gon");
         // The cage's edge had them, and the scheme counted those.
         assert!(scheme.reduced_stencils() > 0, "{n}-gon");
     }
