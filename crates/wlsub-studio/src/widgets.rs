@@ -462,22 +462,53 @@ pub enum SaveChoice {
     Cancel,
 }
 
+/// Takes this frame's Tab presses away from egui's focus order, as steps (+1 per Tab, −1 per
+/// Shift+Tab) for [`keep_focus_in`] to take among a question's own buttons. Called before the
+/// buttons are made. egui's order runs past a question's last button to the widgets behind
+/// it and back to its first, so from Cancel one Tab gave Save and the next Cancel again:
+/// Discard could not be reached from the keyboard.
+pub fn take_tabs(ctx: &egui::Context) -> i32 {
+    let (back, on) = ctx.input_mut(|i| {
+        // Shift+Tab first: a plain Tab's pattern would take it too.
+        let back = i.count_and_consume_key(egui::Modifiers::SHIFT, egui::Key::Tab);
+        let on = i.count_and_consume_key(egui::Modifiers::NONE, egui::Key::Tab);
+        (back, on)
+    });
+    let steps = on as i32 - back as i32;
+    if on + back > 0 {
+        // egui read the presses before this frame's widgets: they move nothing now.
+        ctx.memory_mut(|m| m.move_focus(egui::FocusDirection::None));
+    }
+    steps
+}
+
 /// Keeps the keyboard focus on one of a question's `buttons`, giving it to button `safe` (the
-/// one that changes nothing) when none has it: Tab and Return then start from the same button
-/// whatever had the focus before (after one dialog closed, Tab Tab Return meant Discard in one
-/// question and Save in the next).
-pub fn keep_focus_in(ui: &egui::Ui, buttons: &[&egui::Response], safe: usize) {
+/// one that changes nothing) when none has it, and moves it `tabs` buttons on ([`take_tabs`]),
+/// round from the last to the first: Tab and Return then start from the same button whatever
+/// had the focus before (after one dialog closed, Tab Tab Return meant Discard in one question
+/// and Save in the next), and every button is a Tab away.
+pub fn keep_focus_in(ui: &egui::Ui, buttons: &[&egui::Response], safe: usize, tabs: i32) {
     let focused = ui.memory(|m| m.focused());
-    if !buttons.iter().any(|r| Some(r.id) == focused)
-        && let Some(r) = buttons.get(safe)
-    {
-        r.request_focus();
+    match buttons.iter().position(|r| Some(r.id) == focused) {
+        Some(at) if tabs != 0 => {
+            let n = buttons.len() as i32;
+            if let Some(r) = buttons.get((at as i32 + tabs).rem_euclid(n) as usize) {
+                r.request_focus();
+            }
+        }
+        Some(_) => {}
+        None => {
+            if let Some(r) = buttons.get(safe) {
+                r.request_focus();
+            }
+        }
     }
 }
 
 /// The question asked before unsaved work of `name` is replaced by `what` ("quitting").
 pub fn save_discard_cancel_ui(ctx: &egui::Context, name: &str, what: &str) -> Option<SaveChoice> {
     let mut choice = None;
+    let tabs = take_tabs(ctx);
     let modal = egui::Modal::new(egui::Id::unique("confirm discard")).show(ctx, |ui| {
         ui.heading(format!("Save changes to {name} before {what}?"));
         ui.label("Your changes will be lost if you don't save them.");
@@ -490,7 +521,12 @@ pub fn save_discard_cancel_ui(ctx: &egui::Context, name: &str, what: &str) -> Op
             .into_iter()
             .map(|(label, c)| (ui.button(label), c))
             .collect();
-            keep_focus_in(ui, &buttons.iter().map(|(r, _)| r).collect::<Vec<_>>(), 2);
+            keep_focus_in(
+                ui,
+                &buttons.iter().map(|(r, _)| r).collect::<Vec<_>>(),
+                2,
+                tabs,
+            );
             for (r, c) in buttons {
                 if r.clicked() {
                     choice = Some(c);

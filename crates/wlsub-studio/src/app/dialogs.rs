@@ -62,6 +62,7 @@ impl StudioApp {
             |n| n.to_string_lossy().into_owned(),
         );
         let mut choice = None;
+        let tabs = widgets::take_tabs(ctx);
         let modal = egui::Modal::new(egui::Id::unique("file changed on disk")).show(ctx, |ui| {
             ui.heading(format!("{name} changed on disk"));
             ui.label(format!(
@@ -78,7 +79,12 @@ impl StudioApp {
                 .into_iter()
                 .map(|(label, c)| (ui.button(label), c))
                 .collect();
-                widgets::keep_focus_in(ui, &buttons.iter().map(|(r, _)| r).collect::<Vec<_>>(), 2);
+                widgets::keep_focus_in(
+                    ui,
+                    &buttons.iter().map(|(r, _)| r).collect::<Vec<_>>(),
+                    2,
+                    tabs,
+                );
                 for (r, c) in buttons {
                     if r.clicked() {
                         choice = Some(c);
