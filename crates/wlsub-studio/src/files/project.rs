@@ -541,7 +541,14 @@ impl PresetFile {
         if let Some(recipe) = &self.mesh {
             file.surfaces.mesh = Some(recipe.cage()?);
         }
-        Project::try_from(file)
+        let mut project = Project::try_from(file)?;
+        // A preset names its schemes by their settings ("M3 (WLS 1/d, 3-point, p = 1)"): a name
+        // that no longer says them once they change (the legend, the exports' names) follows
+        // them, as an automatic one does, until the user types one.
+        for s in &mut project.document.schemes {
+            s.renamed = false;
+        }
+        Ok(project)
     }
 }
 
