@@ -123,6 +123,15 @@ pub fn float_array<'py>(
         ))
     })?;
     if array.getattr("ndim")?.extract::<usize>()? == 0 {
+        // A string, a dict or another object numpy holds as one value is no array at all; a
+        // number is one point's coordinate at most.
+        let kind: String = array.getattr("dtype")?.getattr("kind")?.extract()?;
+        if !matches!(kind.as_str(), "b" | "i" | "u" | "f") {
+            return Err(PyTypeError::new_err(format!(
+                "{name} must be an array of numbers, got {}",
+                obj.get_type().name()?
+            )));
+        }
         return Err(PyValueError::new_err(format!(
             "{name} must be an array of points, got a single number"
         )));

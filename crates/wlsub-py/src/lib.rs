@@ -49,8 +49,9 @@ fn polygon<'a>(view: &'a numpy::PyReadonlyArrayDyn<'_, f64>) -> PyResult<(&'a [f
 /// points at ``±1/2`` and reaches ``1/(2(b-1))`` further at each end in the limit (see
 /// ``ends`` in the README). ``closed=True`` treats it as cyclic. ``start_level`` is the level ``k0`` of the
 /// first step (non-stationary schemes). Raises ``ValueError`` for bad data (non-finite
-/// values, too few points for the window, more than ``max_points`` output points) and
-/// ``TypeError`` for arrays that are not numbers. Warns (``RuntimeWarning``) where the command
+/// values, too few points for the window, more than ``max_points`` output points, a scheme
+/// with other ``ends`` than the default for a closed curve), ``TypeError`` for arrays that are
+/// not numbers and ``OverflowError`` for integers past 64 bits. Warns (``RuntimeWarning``) where the command
 /// line warns: rules with negative weights or badly conditioned fits, robust fits that fell
 /// back. Runs without the GIL.
 #[pyfunction]
@@ -71,6 +72,15 @@ fn refine<'py>(
     let view = array.try_readonly()?;
     let (flat, dim) = polygon(&view)?;
     let scheme = scheme.get().scheme.clone();
+    let ends = scheme.params().ends;
+    if closed && ends != wlsub_core::Ends::Extrapolate {
+        // As `wlsub refine --closed --ends …` refuses it: the setting would do nothing.
+        return Err(value_error(format!(
+            "ends shapes the ends of an open curve; a closed one (closed=True) has none (got \
+             ends={:?}, leave it at the default)",
+            ends.to_string()
+        )));
+    }
     let opts = RefineOptions::default()
         .with_levels(whole("levels", levels)?)
         .with_start_level(whole("start_level", start_level)?)

@@ -200,6 +200,22 @@ def test_a_single_number_is_no_polygon():
         wlsub.refine(3.0, wlsub.Scheme())
 
 
+@pytest.mark.parametrize("data, kind", [("abc", "str"), ({}, "dict"), (None, "NoneType")])
+def test_a_string_or_a_dict_is_no_array(data, kind):
+    # numpy holds each as one object; it is named as what it is, not as "a single number".
+    with pytest.raises(TypeError, match=f"points must be an array of numbers, got {kind}"):
+        wlsub.refine(data, wlsub.Scheme())
+
+
+@pytest.mark.parametrize("ends", ["clamp", "interpolate"])
+def test_curve_ends_on_a_closed_curve_are_refused_as_the_command_line_refuses_them(ends):
+    circle = np.array([[np.cos(t), np.sin(t)] for t in np.linspace(0, 2 * np.pi, 8, endpoint=False)])
+    with pytest.raises(ValueError, match="ends shapes the ends of an open curve; a closed one"):
+        wlsub.refine(circle, wlsub.Scheme(ends=ends), levels=1, closed=True)
+    # Open, the same points refine with those ends.
+    assert wlsub.refine(circle, wlsub.Scheme(ends=ends), levels=1).shape[0] > 8
+
+
 def test_a_folder_is_no_obj_file(tmp_path):
     with pytest.raises(IsADirectoryError, match="it is a folder"):
         wlsub.read_obj_mesh(tmp_path)

@@ -198,18 +198,19 @@ def test_schemes_pickle_copy_and_compare_by_their_parameters():
     import pickle
 
     schemes = [
-        wlsub.Scheme(),
-        wlsub.Scheme(weight="inverse:2", nu=2, degree=2, robust="bisquare", robust_levels=2),
-        wlsub.Scheme(basis="trig:auto", ends="interpolate"),
-        wlsub.Scheme(weight="cosine", nu=3, window="even", arity=3),
+        (wlsub.Scheme(), True),
+        (wlsub.Scheme(weight="inverse:2", nu=2, degree=2, robust="bisquare", robust_levels=2), True),
+        (wlsub.Scheme(basis="trig:auto", nu=2), True),
+        (wlsub.Scheme(degree=2, nu=2, ends="interpolate"), False),
+        (wlsub.Scheme(weight="cosine", nu=3, window="even", arity=3), True),
     ]
     points = np.c_[np.arange(12.0), np.sin(np.arange(12.0))]
-    for s in schemes:
+    for s, closed in schemes:
         for back in (pickle.loads(pickle.dumps(s)), copy.copy(s), copy.deepcopy(s)):
             assert back == s and hash(back) == hash(s) and repr(back) == repr(s)
             # The same scheme: the same refinement, bit for bit.
-            a = wlsub.refine(points, back, levels=2, closed=True)
-            assert np.array_equal(a, wlsub.refine(points, s, levels=2, closed=True))
+            a = wlsub.refine(points, back, levels=2, closed=closed)
+            assert np.array_equal(a, wlsub.refine(points, s, levels=2, closed=closed))
     assert wlsub.Scheme(nu=2) != wlsub.Scheme(nu=3)
     assert len({wlsub.Scheme(), wlsub.Scheme(), wlsub.Scheme(nu=2)}) == 2
     assert wlsub.Scheme() != "Scheme()"
