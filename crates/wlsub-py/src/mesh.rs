@@ -350,7 +350,9 @@ pub fn refine_mesh<'py>(
     max_points: i64,
     face_starts: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<PyMesh<'py>> {
-    let scheme = mesh_scheme(scheme, fit, combine)?;
+    // Shared with the work's thread, so that an interrupt winds up this refinement.
+    let scheme = std::sync::Arc::new(mesh_scheme(scheme, fit, combine)?);
+    let work = scheme.clone();
     let (vertices, starts, corners) = flat_mesh(vertices, faces, face_starts)?;
     let opts = RefineOptions::default()
         .with_levels(whole("levels", levels)?)
@@ -360,19 +362,19 @@ pub fn refine_mesh<'py>(
         py,
         move || -> Result<_, SchemeError> {
             let mesh = PolyMesh::from_flat(vertices, starts, corners)?;
-            let fine = core_refine_mesh(&scheme, &mesh, &opts)?;
+            let fine = core_refine_mesh(&work, &mesh, &opts)?;
             check_finite_refinement(&fine)?;
-            let (windows, fallbacks) = scheme.robust_stats().take();
+            let (windows, fallbacks) = work.robust_stats().take();
             let (normals, undefined) = wlsub_core::mesh::obj::vertex_normals_counted(&fine);
             let warnings: Vec<String> = [
-                scheme.reduced_warning(),
-                scheme.whole_cage_warning(&mesh),
+                work.reduced_warning(),
+                work.whole_cage_warning(&mesh),
                 wlsub_core::mesh::obj::folded_warning(&fine, &normals),
                 wlsub_core::mesh::obj::undefined_normals_warning(&fine, undefined),
             ]
             .into_iter()
             .flatten()
-            .chain(scheme.rule_warnings(opts.start_level, opts.levels))
+            .chain(work.rule_warnings(opts.start_level, opts.levels))
             .collect();
             Ok((
                 fine,
@@ -380,7 +382,7 @@ pub fn refine_mesh<'py>(
                 wlsub_core::robust::fallback_warning(windows, fallbacks),
             ))
         },
-        || {},
+        || scheme.robust_stats().cancel(),
     )?
     .map_err(value_error)?;
     for w in &reduced {

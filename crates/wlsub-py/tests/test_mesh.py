@@ -545,3 +545,34 @@ def test_read_obj_mesh_keeps_the_files_vertex_order(tmp_path):
     assert vertices.tolist() == [[0, 0, 0], [1, 0, 0], [9, 9, 9], [0, 1, 0]]
     assert corners.tolist() == [0, 1, 3, 1, 2, 3]
     assert starts.tolist() == [0, 3, 6]
+
+
+def test_ctrl_c_stops_a_long_robust_mesh_refinement():
+    # A robust l1 refinement of a 60 × 60 grid of quads takes seconds. SIGINT a fraction of a
+    # second in raises KeyboardInterrupt at once, and the work stops too: it used to run on in
+    # the background for as long as the refinement would have taken, holding a core.
+    import os
+    import signal
+    import threading
+    import time
+
+    n = 60
+    xs, ys = np.meshgrid(np.arange(n + 1.0), np.arange(n + 1.0), indexing="ij")
+    v = np.c_[xs.ravel(), ys.ravel(), np.sin(xs.ravel() / 5) * np.cos(ys.ravel() / 7)]
+    f = [[i * (n + 1) + j, (i + 1) * (n + 1) + j, (i + 1) * (n + 1) + j + 1, i * (n + 1) + j + 1]
+         for i in range(n) for j in range(n)]
+    scheme = wlsub.Scheme(window="even", nu=2, degree=2, robust="l1", robust_levels=2)
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    start = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        wlsub.refine_mesh(v, f, scheme, levels=2)
+        time.sleep(60)
+    timer.join()
+    assert time.monotonic() - start < 5.0
+    # The work winds up on its plain stencils and makes no further level: a second later the
+    # process computes no more (it took a full core for seconds).
+    time.sleep(1.0)
+    cpu = time.process_time()
+    time.sleep(1.5)
+    assert time.process_time() - cpu < 0.5

@@ -340,6 +340,11 @@ impl MeshScheme {
         let charts: Vec<Result<Entry, SchemeError>> = (0..seeds as u32)
             .into_par_iter()
             .map_init(ChartBuilder::default, |b, i| {
+                if self.robust_stats.cancelled() {
+                    return Err(SchemeError::InvalidInput(
+                        "the refinement was cancelled".to_owned(),
+                    ));
+                }
                 match rule {
                     Some(RegularRule::Quad(_)) => {
                         if let Some(cells) = regular_window(mesh, i as usize) {
@@ -505,7 +510,8 @@ impl LevelStencils {
     /// New vertex `c` from `old` (robustly refitted when `robust` is not `None`).
     fn value(&self, c: usize, old: &[[f64; 3]], robust: Robust, stats: &RobustStats) -> [f64; 3] {
         let (idx, w) = self.stencil(c);
-        if robust == Robust::None {
+        // A refinement its caller gave up on (Ctrl-C in Python) runs out on the plain stencils.
+        if robust == Robust::None || stats.cancelled() {
             return regular::stencil_sum(old, idx, w);
         }
         let (chart, k) = self.slot[c];
@@ -657,6 +663,12 @@ pub fn refine_mesh(
     check_levels(scheme, mesh, opts)?;
     let mut current: Option<PolyMesh> = None;
     for step in 0..opts.levels {
+        // Given up on by its caller (Ctrl-C in Python): no further level is made.
+        if scheme.robust_stats.cancelled() {
+            return Err(SchemeError::InvalidInput(
+                "the refinement was cancelled".to_owned(),
+            ));
+        }
         let from = current.as_ref().unwrap_or(mesh);
         // The finest level's half-edges are left to be built if asked for.
         let connect = step + 1 < opts.levels;

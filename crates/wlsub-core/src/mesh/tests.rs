@@ -2067,3 +2067,28 @@ fn product_weights_about_faces_that_are_not_quads_are_radial() {
         assert!(area(&fine, f) > old / 10.0, "{} of {old}", area(&fine, f));
     }
 }
+
+/// A refinement whose caller gave up on it (Ctrl-C in Python) makes no further level, and the
+/// robust fits of the level under way run out on the plain stencils.
+#[test]
+fn a_cancelled_mesh_refinement_stops() {
+    let mut params = params(WindowKind::Even, 1, 1);
+    params.curve.robust = Robust::L1;
+    let scheme = MeshScheme::new(params).expect("scheme");
+    let cube = shapes::cube();
+    let opts = RefineOptions::default().with_levels(2);
+    assert!(refine_mesh(&scheme, &cube, &opts).is_ok());
+    scheme.robust_stats().cancel();
+    let e = refine_mesh(&scheme, &cube, &opts)
+        .err()
+        .map(|e| e.to_string());
+    assert!(
+        e.as_deref().is_some_and(|e| e.contains("cancelled")),
+        "{e:?}"
+    );
+    let stencils = scheme.level_stencils(&cube, 0);
+    assert!(
+        stencils.is_err(),
+        "the charts of a cancelled refinement are not fitted"
+    );
+}
