@@ -489,19 +489,19 @@ pub fn take_tabs(ctx: &egui::Context) -> i32 {
 /// and Save in the next), and every button is a Tab away.
 pub fn keep_focus_in(ui: &egui::Ui, buttons: &[&egui::Response], safe: usize, tabs: i32) {
     let focused = ui.memory(|m| m.focused());
-    match buttons.iter().position(|r| Some(r.id) == focused) {
+    let to = match buttons.iter().position(|r| Some(r.id) == focused) {
         Some(at) if tabs != 0 => {
             let n = buttons.len() as i32;
-            if let Some(r) = buttons.get((at as i32 + tabs).rem_euclid(n) as usize) {
-                r.request_focus();
-            }
+            buttons.get((at as i32 + tabs).rem_euclid(n) as usize)
         }
-        Some(_) => {}
-        None => {
-            if let Some(r) = buttons.get(safe) {
-                r.request_focus();
-            }
-        }
+        Some(_) => None,
+        None => buttons.get(safe),
+    };
+    if let Some(r) = to {
+        r.request_focus();
+        // The buttons are drawn already: the next frame rings the one that has the focus now
+        // (it showed the old one until the pointer moved, while Return pressed the new one).
+        ui.ctx().request_repaint();
     }
 }
 

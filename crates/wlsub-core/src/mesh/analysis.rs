@@ -350,14 +350,25 @@ pub fn analyze_ngon(
 ) -> Result<NgonAnalysis, SchemeError> {
     check_analysis_nu(scheme, "analysis")?;
     let nu = scheme.window().nu;
+    let too_large = || {
+        SchemeError::InvalidParameter(format!(
+            "the subdivision matrix about a {n}-gon for ν = {nu} would have more than \
+             {MAX_ANALYSIS_DIM} rows (its eigenvalues would take minutes): use fewer face \
+             sides or a smaller ν"
+        ))
+    };
+    // The `size × size` vertices of each quarter plane that a step maps into themselves are
+    // 2ν of them (odd windows) or 2ν − 1 (even) wherever every weight counts: refused before
+    // any stencil is fitted (a 32-gon at ν = 4 took 18 s to be refused at size 6).
+    let even = scheme.window().kind == crate::window::WindowKind::Even;
+    let least = (2 * nu).saturating_sub(usize::from(even)).max(2);
+    if n.saturating_mul(least * least) > MAX_ANALYSIS_DIM {
+        return Err(too_large());
+    }
     for size in 2..=4 * nu + 8 {
         let dim = n * size * size;
         if dim > MAX_ANALYSIS_DIM {
-            return Err(SchemeError::InvalidParameter(format!(
-                "the subdivision matrix about a {n}-gon for ν = {nu} would have more than \
-                 {MAX_ANALYSIS_DIM} rows (its eigenvalues would take minutes): use fewer face \
-                 sides or a smaller ν"
-            )));
+            return Err(too_large());
         }
         let k = 2 * size + 2 * nu + 4;
         let cage = ngon_cage(n, k)?;

@@ -1228,6 +1228,20 @@ fn mesh_masks_and_analyses_refuse_wide_windows() {
     }
     let cube = shapes::cube();
     refine_mesh(&scheme, &cube, &RefineOptions::default().with_levels(1)).expect("refines");
+    // A matrix too large for its eigenvalues is refused before any stencil is fitted: the
+    // 2ν × 2ν vertices of each of 32 quarter planes at ν = 4 are 2048 rows.
+    for window in [WindowKind::Odd, WindowKind::Even] {
+        let params = SurfaceParams {
+            curve: SchemeParams::default().with_window(window).with_nu(4),
+            ..SurfaceParams::default()
+        };
+        let scheme = MeshScheme::new(params).expect("scheme");
+        let e = analyze_ngon(&scheme, 32, 0)
+            .expect_err("too large")
+            .to_string();
+        assert!(e.contains("more than 1024 rows"), "{e}");
+        assert_eq!(scheme.cached_shapes(), 0, "{window:?}");
+    }
 }
 
 /// What `tobj` passes over or cannot place: a byte-order mark (its first vertex kept), a face

@@ -267,7 +267,7 @@ impl TryFrom<ProjectFile> for Project {
 /// A serde error as one sentence a user can act on: what the file is if it is not a project,
 /// else which key is wrong and on which line.
 fn explain(text: &str, e: &serde_json::Error) -> DocumentError {
-    syntax_fault(text, e)
+    syntax_fault(text, e, &|t| serde_json::from_str::<ProjectFile>(t).err())
         .or_else(|| what_else(text))
         .unwrap_or_else(|| explain_value(text, e))
 }
@@ -275,14 +275,21 @@ fn explain(text: &str, e: &serde_json::Error) -> DocumentError {
 /// A serde error of a preset file (JSON with a description and a document), as [`explain`]
 /// says it of a project.
 fn explain_preset(text: &str, e: &serde_json::Error) -> DocumentError {
-    match syntax_fault(text, e).unwrap_or_else(|| explain_value(text, e)) {
+    match syntax_fault(text, e, &|t| PresetFile::parse(t).err())
+        .unwrap_or_else(|| explain_value(text, e))
+    {
         DocumentError::Parse(m) => DocumentError::Parse(format!("as a preset file, {m}")),
         DocumentError::Invalid(m) => DocumentError::Invalid(format!("as a preset file, {m}")),
     }
 }
 
-/// The faults of the JSON text itself, or of a list's length or a number's range.
-fn syntax_fault(text: &str, e: &serde_json::Error) -> Option<DocumentError> {
+/// The faults of the JSON text itself, or of a list's length or a number's range, or a value
+/// of another kind where a name is expected (`reparse` reads the text as the file's type).
+fn syntax_fault(
+    text: &str,
+    e: &serde_json::Error,
+    reparse: &dyn Fn(&str) -> Option<serde_json::Error>,
+) -> Option<DocumentError> {
     let valid_json = || serde_json::from_str::<serde_json::Value>(text).is_ok();
     if e.is_syntax() && e.to_string().starts_with("trailing characters") && valid_json() {
         // A fixed-length list (a point's coordinates) with more entries than it takes.
@@ -301,8 +308,86 @@ fn syntax_fault(text: &str, e: &serde_json::Error) -> Option<DocumentError> {
             e.column()
         )));
     }
+    if e.is_syntax() && e.to_string().starts_with("expected value") && valid_json() {
+        // Valid JSON that serde calls "expected value": a number, null, a list or an object
+        // where a name (`"odd"`, `"uniform"`) goes.
+        return Some(DocumentError::Invalid(wrong_kind_of_name(text, e, reparse)));
+    }
     (e.is_syntax() || e.is_eof() || e.is_io())
         .then(|| DocumentError::Parse(format!("not valid JSON ({e})")))
+}
+
+/// The byte offset of `line`, `column` (1-based, as serde_json counts) in `text`.
+fn offset_of(text: &str, line: usize, column: usize) -> usize {
+    let mut offset = 0usize;
+    for (i, l) in text.split('\n').enumerate() {
+        if i + 1 == line {
+            return offset + column.saturating_sub(1).min(l.len());
+        }
+        offset += l.len() + 1;
+    }
+    text.len()
+}
+
+/// What is wrong with the value that starts at the place of `e`, where the file has a name:
+/// its key, what it is, and the names the key takes (found by reading the file again with an
+/// unknown name in its place).
+fn wrong_kind_of_name(
+    text: &str,
+    e: &serde_json::Error,
+    reparse: &dyn Fn(&str) -> Option<serde_json::Error>,
+) -> String {
+    let (line, column) = (e.line(), e.column());
+    let at = offset_of(text, line, column);
+    let key = text
+        .get(..at)
+        .and_then(|before| key_before(before, usize::MAX, 0))
+        .map(|k| format!("`{k}`: "))
+        .unwrap_or_default();
+    let mut values = text
+        .get(at..)
+        .map(|rest| serde_json::Deserializer::from_str(rest).into_iter::<serde_json::Value>())
+        .into_iter()
+        .flatten();
+    let (found, names) = match values.next() {
+        Some(Ok(value)) => {
+            let found = match value {
+                serde_json::Value::Null => "null",
+                serde_json::Value::Bool(_) => "true or false",
+                serde_json::Value::Number(_) => "a number",
+                serde_json::Value::String(_) => "a string",
+                serde_json::Value::Array(_) => "a list",
+                serde_json::Value::Object(_) => "an object",
+            };
+            (found, names_taken(text, at, reparse))
+        }
+        _ => ("a value", None),
+    };
+    let names = names.map(|n| format!(" ({n})")).unwrap_or_default();
+    sanitize(
+        &format!("{key}{found} where a name in quotes goes{names} at line {line}, column {column}"),
+        300,
+    )
+}
+
+/// The names the value at byte `at` of `text` may take, as serde lists them when it meets an
+/// unknown one: the value replaced by `"?"` and the text read again.
+fn names_taken(
+    text: &str,
+    at: usize,
+    reparse: &dyn Fn(&str) -> Option<serde_json::Error>,
+) -> Option<String> {
+    let rest = text.get(at..)?;
+    let mut stream = serde_json::Deserializer::from_str(rest).into_iter::<serde::de::IgnoredAny>();
+    stream.next()?.ok()?;
+    let end = at + stream.byte_offset();
+    let replaced = format!("{}\"?\"{}", &text[..at], text.get(end..)?);
+    let message = reparse(&replaced)?.to_string();
+    let expected = message
+        .strip_prefix("unknown variant `?`, ")?
+        .split(" at line ")
+        .next()?;
+    Some(expected.replace("expected one of", "one of"))
 }
 
 /// What JSON text that does not read as a project is instead, if that can be told from its
@@ -889,6 +974,22 @@ mod tests {
             e.starts_with("the project cannot be used: `window`: unknown value `odds` (expected `odd` or `even`) at line"),
             "{e}"
         );
+        // Another kind of value where a name goes (serde says "expected value" of valid JSON):
+        // its key, what it is, and the names the key takes.
+        for (value, what) in [
+            (serde_json::json!(3), "a number"),
+            (serde_json::Value::Null, "null"),
+            (serde_json::json!(["odd"]), "a list"),
+        ] {
+            let e = refusal(&["schemes", "0", "params", "window"], value);
+            assert!(
+                e.starts_with(&format!(
+                    "the project cannot be used: `window`: {what} where a name in quotes goes \
+                     (expected `odd` or `even`) at line"
+                )),
+                "{e}"
+            );
+        }
         // A misspelt key of a scheme's parameters is refused, not left for its default.
         let e = refusal(&["schemes", "0", "params", "nuu"], serde_json::json!(2));
         assert!(e.contains("unknown key `nuu`"), "{e}");
