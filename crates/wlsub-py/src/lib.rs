@@ -209,8 +209,10 @@ fn refine_net<'py>(
         .with_levels(whole("levels", levels)?)
         .with_start_level(whole("start_level", start_level)?)
         .with_max_points(whole("max_points", max_points)?);
-    let (refined, warnings) = py
-        .detach(|| -> Result<(Net, Vec<String>), SchemeError> {
+    // Ctrl-C ends the call at once; the sweep ends on its own thread.
+    let (refined, warnings) = convert::interruptible(
+        py,
+        move || -> Result<(Net, Vec<String>), SchemeError> {
             params.validate()?;
             let surface = SurfaceScheme::new(params)?;
             let net = Net::new(rows, cols, points, wrap.u, wrap.v)?;
@@ -222,8 +224,10 @@ fn refine_net<'py>(
                 opts.levels,
             );
             Ok((refined, warnings))
-        })
-        .map_err(value_error)?;
+        },
+        || {},
+    )?
+    .map_err(value_error)?;
     for w in &warnings {
         crate::mesh::warn(py, w)?;
     }
@@ -387,6 +391,9 @@ fn write_csv(py: Python<'_>, path: PathBuf, points: &Bound<'_, PyAny>) -> PyResu
 /// ``write_csv``, ``write_obj`` and ``write_obj_mesh`` read and write the command line's files.
 #[pymodule]
 fn wlsub(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // numpy's C API is loaded now, at import: loaded by the first array a call returns, it
+    // failed (and the numpy crate panicked) when a Ctrl-C was pending then.
+    numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
     m.add_class::<PyScheme>()?;
     m.add_function(wrap_pyfunction!(refine, m)?)?;
     m.add_function(wrap_pyfunction!(refine_net, m)?)?;

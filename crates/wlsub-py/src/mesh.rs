@@ -490,11 +490,12 @@ pub fn analyze_mesh<'py>(
     combine: &str,
     level: Option<i64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let scheme = mesh_scheme(scheme, fit, combine)?;
+    let scheme = std::sync::Arc::new(mesh_scheme(scheme, fit, combine)?);
     let n: usize = whole("face_sides", face_sides)?;
     let level = analysis_level(&scheme, level)?;
-    let a = py
-        .detach(|| analyze_ngon(&scheme, n, level))
+    // Ctrl-C ends the call at once (an analysis takes up to tens of seconds).
+    let work = scheme.clone();
+    let a = crate::convert::interruptible(py, move || analyze_ngon(&work, n, level), || {})?
         .map_err(value_error)?;
     let dict = json_to_py(py, &a.to_json(&scheme, level))?.cast_into::<PyDict>()?;
     if let Some(note) = wlsub_core::robust::linear_note(scheme.params().curve.robust) {
@@ -525,14 +526,16 @@ pub fn mesh_mask<'py>(
     combine: &str,
     level: i64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let scheme = mesh_scheme(scheme, fit, combine)?;
+    let scheme = std::sync::Arc::new(mesh_scheme(scheme, fit, combine)?);
     let n: usize = whole("face_sides", face_sides)?;
     let level: u32 = whole("level", level)?;
-    let json = py
-        .detach(|| -> Result<_, SchemeError> {
-            Ok(ngon_mask(&scheme, n, level)?.to_json(&scheme, level))
-        })
-        .map_err(value_error)?;
+    let work = scheme.clone();
+    let json = crate::convert::interruptible(
+        py,
+        move || -> Result<_, SchemeError> { Ok(ngon_mask(&work, n, level)?.to_json(&work, level)) },
+        || {},
+    )?
+    .map_err(value_error)?;
     let dict = json_to_py(py, &json)?.cast_into::<PyDict>()?;
     if let Some(note) = wlsub_core::robust::linear_note(scheme.params().curve.robust) {
         dict.set_item("note", note)?;

@@ -576,3 +576,29 @@ def test_ctrl_c_stops_a_long_robust_mesh_refinement():
     cpu = time.process_time()
     time.sleep(1.5)
     assert time.process_time() - cpu < 0.5
+
+
+def test_ctrl_c_interrupts_a_long_mesh_analysis_in_a_fresh_process():
+    # analyze_mesh took seconds with no way out, and in a process that had made no array yet
+    # the interrupt pending when it returned made numpy's first array fail: a Rust panic
+    # (PanicException, which `except Exception` misses) instead of KeyboardInterrupt.
+    import subprocess
+    import sys
+
+    code = """
+import os, signal, threading, time
+import wlsub
+signal.signal(signal.SIGINT, signal.default_int_handler)
+threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+start = time.monotonic()
+try:
+    wlsub.analyze_mesh(16, wlsub.Scheme(nu=4, degree=2))
+    print("returned")
+except KeyboardInterrupt:
+    print("interrupted", time.monotonic() - start)
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    words = out.stdout.split()
+    assert words[0] == "interrupted", out.stdout + out.stderr
+    assert float(words[1]) < 3.0
