@@ -414,11 +414,26 @@ fn without_gross_outliers<const D: usize>(
 }
 
 fn distance<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).powi(2))
-        .sum::<f64>()
-        .sqrt()
+    norm::<D>(std::array::from_fn(|d| a[d] - b[d]))
+}
+
+/// `√(Σ v_d²)` without overflow or underflow of the squares: the components are scaled by the
+/// power of two at or below the largest `|v_d|`, which is exact, so the result has the bits of
+/// the plain sum wherever that neither overflows nor underflows. The plain sum overflowed
+/// past about 1.3e154 (and vanished below 1e-154): the robust weights saw every residual as
+/// infinite (or zero), and the robust fit gave up for the plain one without a word.
+fn norm<const D: usize>(v: [f64; D]) -> f64 {
+    let largest = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    if largest == 0.0 || !largest.is_finite() {
+        return if v.iter().any(|x| x.is_nan()) {
+            f64::NAN
+        } else {
+            largest
+        };
+    }
+    // 2^⌊log₂ largest⌋ (for a subnormal largest, the least normal power).
+    let scale = f64::from_bits(largest.to_bits() & 0x7ff0_0000_0000_0000).max(f64::MIN_POSITIVE);
+    v.iter().map(|x| (x / scale).powi(2)).sum::<f64>().sqrt() * scale
 }
 
 /// The geometric (spatial) median of `points`, the point with the least sum of distances to
@@ -438,7 +453,7 @@ fn geometric_median<const D: usize>(points: &[[f64; D]]) -> [f64; D] {
         return y;
     }
     // A point the iterate lands on counts at this distance (its weight stays finite).
-    let near = 1e-300f64.max(spread * 1e-18);
+    let near = (spread * 1e-18).max(f64::MIN_POSITIVE);
     for _ in 0..MEDIAN_ITERATIONS {
         let (mut sum, mut total) = ([0.0; D], 0.0);
         for p in points {
@@ -492,12 +507,7 @@ fn residual_norms<const D: usize>(
                     *f += hat[(l, q)] * c;
                 }
             }
-            fitted
-                .iter()
-                .zip(&data[l])
-                .map(|(f, c)| (c - f).powi(2))
-                .sum::<f64>()
-                .sqrt()
+            norm::<D>(std::array::from_fn(|d| data[l][d] - fitted[d]))
         })
         .collect()
 }
@@ -556,6 +566,46 @@ fn l1_vertex<const D: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Robust fits are the same at every scale of f64: data scaled by 2^±510 (exact) refine
+    /// to the scaled refinement bit for bit, and an outlier of 1e155 is still rejected. The
+    /// squared distances overflowed past about 1.3e154 (and vanished below 1e-154), and the
+    /// fits fell back to the plain ones without a word.
+    #[test]
+    fn robust_fits_hold_at_the_edges_of_f64() {
+        use crate::curve::{RefineOptions, refine_curve};
+        use crate::scheme::{Scheme, SchemeParams};
+        for mode in [Robust::Bisquare, Robust::L1] {
+            let scheme = Scheme::new(SchemeParams {
+                robust: mode,
+                ..SchemeParams::default().with_nu(3)
+            })
+            .expect("scheme");
+            let opts = RefineOptions::default().with_levels(2);
+            let mut points: Vec<[f64; 2]> = (0..24)
+                .map(|i| {
+                    let t = f64::from(i) * 0.3;
+                    [t, t.sin()]
+                })
+                .collect();
+            points[11][1] += 5.0;
+            let base = refine_curve(&scheme, &points, &opts).expect("refine");
+            for k in [510, -510] {
+                let s = 2f64.powi(k);
+                let scaled: Vec<[f64; 2]> = points.iter().map(|p| [p[0] * s, p[1] * s]).collect();
+                let fine = refine_curve(&scheme, &scaled, &opts).expect("refine");
+                for (a, b) in fine.iter().zip(&base) {
+                    assert_eq!([a[0] / s, a[1] / s], *b, "{mode:?} 2^{k}");
+                }
+            }
+            // An outlier of 1e155 is left out as one of 5 is: the curve keeps to the others.
+            let mut huge = points.clone();
+            huge[11][1] = 1e155;
+            let fine = refine_curve(&scheme, &huge, &opts).expect("refine");
+            let largest = fine.iter().fold(0.0f64, |a, p| a.max(p[1].abs()));
+            assert!(largest < 10.0, "{mode:?}: {largest}");
+        }
+    }
 
     #[test]
     fn parses_modes() {
