@@ -790,3 +790,47 @@ fn export_warns_of_robust_fits_that_fell_back_as_refine_does() {
         std::fs::read(&refined).expect("refined")
     );
 }
+
+/// A curve of any scale f64 holds exports as an SVG that readers take: a curve 1e-308 across
+/// was written `width="inf"` with dots of radius 0, one 1e-300 across with some 300 zeros a
+/// number. The sizes are finite pixels, the dots have a radius, small numbers are written
+/// with exponents, and the control polygon reads back exactly.
+#[test]
+fn svg_exports_of_tiny_and_huge_curves_are_valid_and_read_back() {
+    let dir = TempDir::new("svg-scales");
+    for scale in [1e-308, 1e-300, 1e-12, 1e12] {
+        let mut doc = wlsub_studio::Document::example();
+        for p in &mut doc.curves[0].points {
+            *p = [p[0] * scale, p[1] * scale];
+        }
+        let control = doc.curves[0].points.clone();
+        let out = dir.path("tiny.svg");
+        let target = ExportTarget::Curve {
+            curve: 0,
+            scheme: 0,
+            format: CurveFormat::Svg,
+        };
+        files::export_document(&doc, &target, &out).expect("export");
+        let text = std::fs::read_to_string(&out).expect("read");
+        let attr = |name: &str| -> f64 {
+            let at = text.find(&format!(" {name}=\"")).expect(name) + name.len() + 3;
+            let end = text[at..].find('"').expect("quote") + at;
+            text[at..end].parse().expect("a number")
+        };
+        for name in ["width", "height"] {
+            let v = attr(name);
+            assert!(
+                v.is_finite() && (1.0..=800.0).contains(&v),
+                "{scale}: {name} = {v}"
+            );
+        }
+        let r = attr("r");
+        assert!(r > 0.0 && r.is_finite(), "{scale}: r = {r}");
+        assert!(!text.contains("inf") && !text.contains("NaN"), "{scale}");
+        assert!(text.len() < 40_000, "{scale}: {} bytes", text.len());
+        let back = wlsub_core::svg::parse_svg_bytes(text.as_bytes())
+            .expect("reads back")
+            .y_up();
+        assert_eq!(back.points, control, "{scale}");
+    }
+}

@@ -486,8 +486,13 @@ fn write_svg(w: &mut dyn Write, c: &CurveExport<'_>) -> io::Result<()> {
         max[0] - min[0] + 2.0 * margin,
         max[1] - min[1] + 2.0 * margin,
     );
-    let pixels = 800.0 / (span + 2.0 * margin);
-    let (width, height) = ((view_w * pixels).max(1.0), (view_h * pixels).max(1.0));
+    // Pixels from ratios of the view's sides (≤ 1), and the dots' radius from the view's
+    // size: 800 / span overflowed for a curve 1e-308 across (`width="inf"`, dots of radius 0).
+    let across = span + 2.0 * margin;
+    let (width, height) = (
+        (800.0 * (view_w / across)).max(1.0),
+        (800.0 * (view_h / across)).max(1.0),
+    );
     // SVG's y points down: the curve's y is negated, which Import SVG path turns back.
     let (x0, y0) = (min[0] - margin, -max[1] - margin);
     let path = |pts: &[[f64; 2]], closed: bool| {
@@ -497,8 +502,8 @@ fn write_svg(w: &mut dyn Write, c: &CurveExport<'_>) -> io::Result<()> {
             d.push_str(&format!(
                 "{}{},{} ",
                 if i == 0 { "M" } else { "L" },
-                p[0],
-                y
+                svg_number(p[0]),
+                svg_number(y)
             ));
         }
         if closed {
@@ -508,11 +513,15 @@ fn write_svg(w: &mut dyn Write, c: &CurveExport<'_>) -> io::Result<()> {
     };
     writeln!(
         w,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="{x0} {y0} {view_w} {view_h}">"#
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="{} {} {} {}">"#,
+        svg_number(x0),
+        svg_number(y0),
+        svg_number(view_w),
+        svg_number(view_h)
     )?;
     writeln!(w, "  <title>{}</title>", xml_escape(c.name))?;
     // Strokes and dots in pixels whatever the curve's units.
-    let radius = 3.0 / pixels;
+    let radius = svg_number(3.0 * (across / 800.0));
     if !c.control.is_empty() {
         writeln!(
             w,
@@ -523,8 +532,8 @@ fn write_svg(w: &mut dyn Write, c: &CurveExport<'_>) -> io::Result<()> {
             writeln!(
                 w,
                 r##"  <circle cx="{}" cy="{}" r="{radius}" fill="#ffffff" stroke="#333333" stroke-width="1" vector-effect="non-scaling-stroke"/>"##,
-                p[0],
-                -p[1] + 0.0
+                svg_number(p[0]),
+                svg_number(-p[1] + 0.0)
             )?;
         }
     }
@@ -537,6 +546,17 @@ fn write_svg(w: &mut dyn Write, c: &CurveExport<'_>) -> io::Result<()> {
         c.color[2]
     )?;
     writeln!(w, "</svg>")
+}
+
+/// A coordinate as an SVG export writes it: the shortest decimal that reads back as the same
+/// f64, in exponent form outside `1e-5 ≤ |x| < 1e16` (a curve 1e-300 across was written with
+/// some 300 zeros a number, and SVG readers take `1e-300`).
+fn svg_number(x: f64) -> String {
+    if x == 0.0 || (1e-5..1e16).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
 }
 
 /// Writes an RGBA image as PNG.
