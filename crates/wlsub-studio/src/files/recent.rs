@@ -71,7 +71,9 @@ pub fn remember_recent(list: &Path, project: &Path) -> io::Result<Vec<PathBuf>> 
     if project.to_str().is_none() {
         return Ok(files);
     }
-    files.retain(|f| *f != project);
+    // One file under two names (a link to it) is listed once, under the name used last.
+    let real = std::fs::canonicalize(&project).ok();
+    files.retain(|f| *f != project && (real.is_none() || std::fs::canonicalize(f).ok() != real));
     files.insert(0, project);
     files.truncate(MAX_RECENT_FILES);
     write_list(list, &files)?;
@@ -154,6 +156,20 @@ mod tests {
         assert!(!left.contains(&dir.join("p11.json")));
         clear_recent(&list).expect("clear");
         assert!(read_recent(&list).is_empty());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_project_and_a_link_to_it_are_listed_once() {
+        let dir = temp_dir("link");
+        let list = dir.join("recent.json");
+        let (file, link) = (dir.join("p.json"), dir.join("link.json"));
+        std::fs::write(&file, "{}").expect("write");
+        std::os::unix::fs::symlink(&file, &link).expect("link");
+        remember_recent(&list, &file).expect("remember");
+        let files = remember_recent(&list, &link).expect("remember");
+        assert_eq!(files, [link]);
         let _ = std::fs::remove_dir_all(&dir);
     }
 
