@@ -82,13 +82,19 @@ impl NgonMask {
     /// (the shapes at the edge of the cage they are read off do not count), and what the
     /// rules of regular neighbourhoods at `level` warn of (negative weights, conditioning).
     pub fn warnings(&self, scheme: &MeshScheme, level: u32) -> Vec<String> {
-        let mut out: Vec<String> = scheme
-            .reduced_warning_of(self.reduced as u64)
-            .into_iter()
-            .collect();
-        out.extend(scheme.rule_warnings(level, 1));
-        out
+        ngon_warnings(scheme, self.reduced, level)
     }
+}
+
+/// What the mask and the analysis about an `N`-gon say: how many of their own stencils were
+/// fitted with a lower degree, and what the rules of regular neighbourhoods at `level` warn of.
+fn ngon_warnings(scheme: &MeshScheme, reduced: usize, level: u32) -> Vec<String> {
+    let mut out: Vec<String> = scheme
+        .reduced_warning_of(reduced as u64)
+        .into_iter()
+        .collect();
+    out.extend(scheme.rule_warnings(level, 1));
+    out
 }
 
 /// The largest `ν` the mask and the analysis about an `N`-gon take: their neighbourhood grows
@@ -265,12 +271,7 @@ impl NgonAnalysis {
     /// a lower degree (the shapes at the edge of the cage it is read off do not count), and
     /// what the rules of regular neighbourhoods at `level` warn of.
     pub fn warnings(&self, scheme: &MeshScheme, level: u32) -> Vec<String> {
-        let mut out: Vec<String> = scheme
-            .reduced_warning_of(self.reduced as u64)
-            .into_iter()
-            .collect();
-        out.extend(scheme.rule_warnings(level, 1));
-        out
+        ngon_warnings(scheme, self.reduced, level)
     }
 
     /// The vertex `[s, a, b]` (module docs) of each row and column of the matrix, in order.
