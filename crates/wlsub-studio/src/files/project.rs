@@ -341,16 +341,15 @@ fn wrong_kind_of_name(
     let at = offset_of(text, line, column);
     let key = text
         .get(..at)
-        .and_then(|before| key_before(before, usize::MAX, 0))
+        .and_then(key_ending)
         .map(|k| format!("`{k}`: "))
         .unwrap_or_default();
     let mut values = text
         .get(at..)
-        .map(|rest| serde_json::Deserializer::from_str(rest).into_iter::<serde_json::Value>())
-        .into_iter()
-        .flatten();
-    let (found, names) = match values.next() {
-        Some(Ok(value)) => {
+        .map(|rest| serde_json::Deserializer::from_str(rest).into_iter::<serde_json::Value>());
+    let value = values.as_mut().and_then(Iterator::next);
+    let (found, names) = match (value, values) {
+        (Some(Ok(value)), Some(values)) => {
             let found = match value {
                 serde_json::Value::Null => "null",
                 serde_json::Value::Bool(_) => "true or false",
@@ -359,7 +358,8 @@ fn wrong_kind_of_name(
                 serde_json::Value::Array(_) => "a list",
                 serde_json::Value::Object(_) => "an object",
             };
-            (found, names_taken(text, at, reparse))
+            let end = at + values.byte_offset();
+            (found, names_taken(text, at..end, reparse))
         }
         _ => ("a value", None),
     };
@@ -370,18 +370,18 @@ fn wrong_kind_of_name(
     )
 }
 
-/// The names the value at byte `at` of `text` may take, as serde lists them when it meets an
-/// unknown one: the value replaced by `"?"` and the text read again.
+/// The names the value at bytes `value` of `text` may take, as serde lists them when it meets
+/// an unknown one: the value replaced by `"?"` and the text read again.
 fn names_taken(
     text: &str,
-    at: usize,
+    value: std::ops::Range<usize>,
     reparse: &dyn Fn(&str) -> Option<serde_json::Error>,
 ) -> Option<String> {
-    let rest = text.get(at..)?;
-    let mut stream = serde_json::Deserializer::from_str(rest).into_iter::<serde::de::IgnoredAny>();
-    stream.next()?.ok()?;
-    let end = at + stream.byte_offset();
-    let replaced = format!("{}\"?\"{}", &text[..at], text.get(end..)?);
+    let replaced = format!(
+        "{}\"?\"{}",
+        text.get(..value.start)?,
+        text.get(value.end..)?
+    );
     let message = reparse(&replaced)?.to_string();
     let expected = message
         .strip_prefix("unknown variant `?`, ")?
@@ -546,15 +546,14 @@ fn plain_type_words(message: &str) -> String {
 /// The key whose value ends at `line`, `column` (1-based, as serde_json counts) of `text`:
 /// the last `"key":` before that place, on its line or the lines before it.
 fn key_before(text: &str, line: usize, column: usize) -> Option<String> {
-    let mut offset = 0usize;
-    for (i, l) in text.split('\n').enumerate() {
-        if i + 1 == line {
-            offset += column.min(l.len());
-            break;
-        }
-        offset += l.len() + 1;
-    }
-    let mut before = text.get(..offset.min(text.len()))?.trim_end();
+    // Up to and with the character at the place.
+    key_ending(text.get(..offset_of(text, line, column.saturating_add(1)))?)
+}
+
+/// The key of the value `before` ends with (or of the value that follows it, when it ends
+/// with the colon): the last `"key":` of `before`.
+fn key_ending(before: &str) -> Option<String> {
+    let mut before = before.trim_end();
     // A string value may hold colons and quotes of its own: back over it first.
     if let Some(value) = before.strip_suffix('"') {
         let bytes = value.as_bytes();
