@@ -423,21 +423,26 @@ pub fn applied_warnings(scheme: &Scheme, start: u32, levels: u32, open: bool) ->
         let Ok(rules) = scheme.rules(level) else {
             break;
         };
-        let applied = rules
-            .warnings
-            .iter()
-            .chain(ends.iter().filter(
-                |w| matches!(w, Warning::NegativeEndWeights { level: l, .. } if *l == rules.level),
-            ))
-            .filter(|w| !matches!(w, Warning::ExactSkipped { .. }));
+        let applied = rules.warnings.iter().chain(ends.iter().filter(
+            |w| matches!(w, Warning::NegativeEndWeights { level: l, .. } if *l == rules.level),
+        ));
         for w in applied {
-            let text = w.to_string();
-            if !said.contains(&text) && said.len() < 8 {
-                said.push(text);
-            }
+            say_applied(&mut said, w);
         }
     }
     said
+}
+
+/// Adds what `w` says to `said` as a refinement says it: once, at most eight in all, and not
+/// the exact fractions that `mask` prints and a refinement never uses.
+pub(crate) fn say_applied(said: &mut Vec<String>, w: &Warning) {
+    if matches!(w, Warning::ExactSkipped { .. }) || said.len() >= 8 {
+        return;
+    }
+    let text = w.to_string();
+    if !said.contains(&text) {
+        said.push(text);
+    }
 }
 
 /// What the end rules of the first `steps` refinement steps of an open polygon from `level`

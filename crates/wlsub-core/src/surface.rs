@@ -431,11 +431,7 @@ pub fn applied_surface_warnings(params: &SurfaceParams, start: u32, levels: u32)
             break;
         };
         for w in &rules.warnings {
-            let text = w.to_string();
-            if !matches!(w, Warning::ExactSkipped { .. }) && !said.contains(&text) && said.len() < 8
-            {
-                said.push(text);
-            }
+            crate::ends::say_applied(&mut said, w);
         }
     }
     said

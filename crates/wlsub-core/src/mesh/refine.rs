@@ -341,9 +341,7 @@ impl MeshScheme {
             .into_par_iter()
             .map_init(ChartBuilder::default, |b, i| {
                 if self.robust_stats.cancelled() {
-                    return Err(SchemeError::InvalidInput(
-                        "the refinement was cancelled".to_owned(),
-                    ));
+                    return Err(cancelled());
                 }
                 match rule {
                     Some(RegularRule::Quad(_)) => {
@@ -654,6 +652,11 @@ pub fn check_finite_refinement(mesh: &PolyMesh) -> Result<(), SchemeError> {
     }
 }
 
+/// The end of a refinement its caller gave up on (Ctrl-C in Python; the error is dropped).
+fn cancelled() -> SchemeError {
+    SchemeError::InvalidInput("the refinement was cancelled".to_owned())
+}
+
 /// Refines `mesh` `opts.levels` times.
 pub fn refine_mesh(
     scheme: &MeshScheme,
@@ -665,9 +668,7 @@ pub fn refine_mesh(
     for step in 0..opts.levels {
         // Given up on by its caller (Ctrl-C in Python): no further level is made.
         if scheme.robust_stats.cancelled() {
-            return Err(SchemeError::InvalidInput(
-                "the refinement was cancelled".to_owned(),
-            ));
+            return Err(cancelled());
         }
         let from = current.as_ref().unwrap_or(mesh);
         // The finest level's half-edges are left to be built if asked for.

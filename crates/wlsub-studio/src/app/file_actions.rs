@@ -56,10 +56,7 @@ impl StudioApp {
             match files::forget_recent(list, path) {
                 Ok(left) => self.recent_files = left,
                 Err(e) => {
-                    eprintln!(
-                        "wlsub: the list of recent projects ({}): {e}",
-                        list.display()
-                    );
+                    super::recent_list_failed(list, &e);
                     self.recent_files.retain(|f| f != path);
                 }
             }

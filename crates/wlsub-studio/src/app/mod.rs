@@ -546,10 +546,7 @@ impl StudioApp {
         match files::remember_recent(&list, path) {
             Ok(files) => self.recent_files = files,
             Err(e) => {
-                eprintln!(
-                    "wlsub: the list of recent projects ({}): {e}",
-                    list.display()
-                );
+                recent_list_failed(&list, &e);
                 self.recent_files.retain(|f| f != path);
                 self.recent_files.insert(0, path.to_path_buf());
                 self.recent_files.truncate(files::MAX_RECENT_FILES);
@@ -642,6 +639,15 @@ impl StudioApp {
         self.fit_if_surface_replaced(before);
         self.select_scheme_brought_back(&schemes);
     }
+}
+
+/// Says in the terminal that the list of recent projects at `list` could not be written: a
+/// convenience, whose failure costs no work (the menu keeps what it shows).
+pub(super) fn recent_list_failed(list: &Path, e: &std::io::Error) {
+    eprintln!(
+        "wlsub: the list of recent projects ({}): {e}",
+        list.display()
+    );
 }
 
 /// Whether the OBJ, CSV or SVG file `path` starts a project (see [`StudioApp::start_from`]), read
