@@ -4,25 +4,18 @@
 
 mod common;
 
-use egui::Vec2;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use wlsub_studio::files::{read_recent, recent_label};
-use wlsub_studio::{AppConfig, StudioApp, StudioOptions};
+use wlsub_studio::{AppConfig, StudioApp};
 
-use common::{click_button, config, temp_dir};
+use common::{click_button, config, harness_with_config, temp_dir};
 
 fn harness_keeping(list: &std::path::Path) -> Harness<'static, StudioApp> {
-    let cfg = AppConfig {
+    let mut h = harness_with_config(AppConfig {
         recent_files: Some(list.to_path_buf()),
         ..config()
-    };
-    let mut h = Harness::builder()
-        .with_size(Vec2::new(1280.0, 800.0))
-        .with_max_steps(40)
-        .build_eframe(move |cc| {
-            StudioApp::with_config(cc, StudioOptions::default(), cfg).expect("app")
-        });
+    });
     h.run();
     h
 }

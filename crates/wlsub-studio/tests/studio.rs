@@ -13,7 +13,9 @@ use wlsub_studio::{AppConfig, Document, StudioApp, StudioOptions};
 
 mod common;
 
-use common::{config, drag, drag_holding, harness, harness_with, press, settle, temp_dir};
+use common::{
+    config, drag, drag_holding, harness, harness_with, harness_with_config, press, settle, temp_dir,
+};
 
 fn finest_len(h: &Harness<'_, StudioApp>, scheme: usize) -> usize {
     h.state()
@@ -962,16 +964,6 @@ fn surface_export_obj_reads_back_with_unit_normals_and_no_degenerate_faces() {
         "the torus comes back closed both ways"
     );
     let _ = std::fs::remove_dir_all(&dir);
-}
-
-/// The editor on the example with `cfg` (autosave folder, recovery).
-fn harness_with_config(cfg: AppConfig) -> Harness<'static, StudioApp> {
-    Harness::builder()
-        .with_size(Vec2::new(1280.0, 800.0))
-        .with_max_steps(40)
-        .build_eframe(move |cc| {
-            StudioApp::with_config(cc, StudioOptions::default(), cfg).expect("app")
-        })
 }
 
 #[test]

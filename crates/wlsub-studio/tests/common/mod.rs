@@ -22,12 +22,22 @@ pub fn config() -> AppConfig {
 }
 
 pub fn harness_with(options: StudioOptions) -> Harness<'static, StudioApp> {
-    let mut h = Harness::builder()
-        .with_size(Vec2::new(1280.0, 800.0))
-        .with_max_steps(40)
-        .build_eframe(move |cc| StudioApp::with_config(cc, options, config()).expect("app"));
+    let mut h = harness_of(options, config());
     h.run();
     h
+}
+
+/// The editor on the example with `cfg` (autosave folder, recovery, list of recent
+/// projects), before its first frame.
+pub fn harness_with_config(cfg: AppConfig) -> Harness<'static, StudioApp> {
+    harness_of(StudioOptions::default(), cfg)
+}
+
+fn harness_of(options: StudioOptions, cfg: AppConfig) -> Harness<'static, StudioApp> {
+    Harness::builder()
+        .with_size(Vec2::new(1280.0, 800.0))
+        .with_max_steps(40)
+        .build_eframe(move |cc| StudioApp::with_config(cc, options, cfg).expect("app"))
 }
 
 /// Runs frames until the background analysis is done (snapshots must not catch it half-way).
