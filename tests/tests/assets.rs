@@ -28,3 +28,20 @@ fn sample_data_reads_and_refines() {
         assert_eq!(out.len(), 4 * count);
     }
 }
+
+/// The citation README gives names the version being built.
+#[test]
+fn readme_cites_this_version() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../README.md");
+    let readme = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("README.md: {e}"));
+    let software = readme
+        .split("@software{wlsub,")
+        .nth(1)
+        .and_then(|entry| entry.split('}').find(|l| l.contains("version")))
+        .unwrap_or_else(|| panic!("README.md has no @software entry with a version"));
+    assert_eq!(
+        software.split('{').nth(1),
+        Some(env!("CARGO_PKG_VERSION")),
+        "{software}"
+    );
+}

@@ -72,6 +72,19 @@ pub enum MenuAction {
     PreferBuiltinDialog(bool),
 }
 
+/// What the Help menu says of the program under its shortcuts: the version, the licence and
+/// the paper to cite (README's "Licence and citing").
+pub const ABOUT: &[&str] = &[
+    concat!(
+        "wlsub ",
+        env!("CARGO_PKG_VERSION"),
+        ", ",
+        env!("CARGO_PKG_LICENSE")
+    ),
+    "Weighted least squares subdivision after Asghar, Mustafa, Khan, Mustafa,",
+    "Punjab Univ. J. Math. 56(8), 447-462, 2024, doi:10.52280/pujm.2024.56(8)03",
+];
+
 /// The shortcuts, as the menus show them.
 pub const SHORTCUTS: &[(&str, &str)] = &[
     ("New", "Ctrl+N"),
@@ -273,6 +286,10 @@ pub fn menu_bar_ui(ui: &mut egui::Ui, state: &MenuState<'_>) -> Vec<MenuAction> 
                     ui.end_row();
                 }
             });
+            ui.separator();
+            for line in ABOUT {
+                ui.label(*line);
+            }
         });
         ui.separator();
         for (w, label) in [

@@ -23,16 +23,16 @@ const PRESETS: &[(&str, &str)] = &[
         include_str!("../../../assets/presets/fig1-noise-free.json"),
     ),
     (
-        "fig2-noisy",
-        include_str!("../../../assets/presets/fig2-noisy.json"),
+        "fig2a-noisy",
+        include_str!("../../../assets/presets/fig2a-noisy.json"),
     ),
     (
-        "fig3-outliers",
-        include_str!("../../../assets/presets/fig3-outliers.json"),
+        "fig2b-outliers",
+        include_str!("../../../assets/presets/fig2b-outliers.json"),
     ),
     (
-        "fig4-nonstationary",
-        include_str!("../../../assets/presets/fig4-nonstationary.json"),
+        "fig3-nonstationary",
+        include_str!("../../../assets/presets/fig3-nonstationary.json"),
     ),
     (
         "conics",
@@ -74,14 +74,24 @@ const PRESETS: &[(&str, &str)] = &[
     ),
 ];
 
+/// Names the presets had before they were named after the paper's figures (Figure 2 (a) and
+/// (b), Figure 3), still read so that scripts using them keep working.
+const FORMER_NAMES: &[(&str, &str)] = &[
+    ("fig2-noisy", "fig2a-noisy"),
+    ("fig3-outliers", "fig2b-outliers"),
+    ("fig4-nonstationary", "fig3-nonstationary"),
+];
+
 /// Why a preset could not be loaded.
 #[derive(Debug, Error, PartialEq)]
 pub enum PresetError {
     /// No preset has this name.
-    #[error("there is no preset '{name}' (the presets are: {known})")]
+    #[error("there is no preset '{name}'{hint} (the presets are: {known})")]
     Unknown {
         /// The name asked for.
         name: String,
+        /// ", did you mean '…'?" when one preset's name is close to it, else empty.
+        hint: String,
         /// The names there are, comma-separated.
         known: String,
     },
@@ -100,13 +110,76 @@ pub fn preset_names() -> Vec<&'static str> {
     PRESETS.iter().map(|(n, _)| *n).collect()
 }
 
-fn parse(name: &str) -> Result<PresetFile, PresetError> {
-    let text = PRESETS
+/// The preset `name` names: its own name or a former one.
+fn canonical(name: &str) -> Option<&'static str> {
+    PRESETS
         .iter()
-        .find(|(n, _)| *n == name)
+        .map(|(n, _)| *n)
+        .find(|n| *n == name)
+        .or_else(|| {
+            FORMER_NAMES
+                .iter()
+                .find(|(o, _)| *o == name)
+                .map(|(_, n)| *n)
+        })
+}
+
+/// The one preset whose name starts with `name` or is at most two edits (an insertion,
+/// deletion, change or swap of neighbours) from it, if there is exactly one.
+fn suggestion(name: &str) -> Option<&'static str> {
+    let name = name.trim().to_lowercase();
+    let names = preset_names();
+    let unique = |found: Vec<&'static str>| (found.len() == 1).then(|| found[0]);
+    if name.is_empty() {
+        return None;
+    }
+    let prefixed = names
+        .iter()
+        .copied()
+        .filter(|n| n.starts_with(&name))
+        .collect();
+    unique(prefixed).or_else(|| {
+        let near = |limit: usize| {
+            names
+                .iter()
+                .copied()
+                .filter(|n| edit_distance(&name, n) <= limit)
+                .collect()
+        };
+        unique(near(1)).or_else(|| unique(near(2)))
+    })
+}
+
+/// The optimal string alignment distance of `a` and `b` (Levenshtein's, with a swap of two
+/// neighbouring characters as one edit), by characters.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
+    // Rows i − 2, i − 1 and i of the distance table.
+    let mut before: Vec<usize> = Vec::new();
+    let mut last: Vec<usize> = (0..=b.len()).collect();
+    for i in 1..=a.len() {
+        let mut row = vec![i; b.len() + 1];
+        for j in 1..=b.len() {
+            let change = usize::from(a[i - 1] != b[j - 1]);
+            row[j] = (last[j] + 1).min(row[j - 1] + 1).min(last[j - 1] + change);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                row[j] = row[j].min(before[j - 2] + 1);
+            }
+        }
+        before = std::mem::replace(&mut last, row);
+    }
+    last[b.len()]
+}
+
+fn parse(name: &str) -> Result<PresetFile, PresetError> {
+    let text = canonical(name)
+        .and_then(|n| PRESETS.iter().find(|(p, _)| *p == n))
         .map(|(_, t)| *t)
         .ok_or_else(|| PresetError::Unknown {
             name: name.to_owned(),
+            hint: suggestion(name)
+                .map(|n| format!(", did you mean '{n}'?"))
+                .unwrap_or_default(),
             known: preset_names().join(", "),
         })?;
     PresetFile::from_json(text).map_err(|message| PresetError::Broken {
@@ -194,6 +267,55 @@ mod tests {
             load_preset("nope"),
             Err(PresetError::Unknown { .. })
         ));
+    }
+
+    #[test]
+    fn presets_follow_the_papers_figures_and_keep_their_former_names() {
+        // The paper's Figure 2 (a) and (b) and Figure 3, and the names they had.
+        for (former, name, figure) in [
+            ("fig2-noisy", "fig2a-noisy", "Figure 2(a)"),
+            ("fig3-outliers", "fig2b-outliers", "Figure 2(b)"),
+            ("fig4-nonstationary", "fig3-nonstationary", "Figure 3"),
+        ] {
+            assert!(preset_names().contains(&name));
+            assert!(!preset_names().contains(&former));
+            assert_eq!(load_preset(former), load_preset(name));
+            let description = preset_description(name).expect(name);
+            assert!(description.contains(figure), "{name}: {description}");
+        }
+    }
+
+    #[test]
+    fn a_mistyped_preset_name_is_told_the_one_it_is_near() {
+        let message = |name: &str| match load_preset(name) {
+            Err(e) => e.to_string(),
+            Ok(_) => panic!("{name} loaded"),
+        };
+        for (typed, meant) in [
+            ("fig1", "fig1-noise-free"),
+            ("tours", "torus"),
+            ("Torus", "torus"),
+            ("cub", "cube"),
+            ("tetrahedon", "tetrahedron"),
+            ("open_box", "open-box"),
+            ("noisy-spehre", "noisy-sphere"),
+        ] {
+            let m = message(typed);
+            assert!(
+                m.starts_with(&format!(
+                    "there is no preset '{typed}', did you mean '{meant}'? (the presets are: default,"
+                )),
+                "{m}"
+            );
+        }
+        // Nothing near, or more than one as near: no guess.
+        for typed in ["fig", "zzzzzz", "", "fig7-surface"] {
+            let m = message(typed);
+            assert!(
+                m.starts_with(&format!("there is no preset '{typed}' (the presets are:")),
+                "{m}"
+            );
+        }
     }
 
     #[test]

@@ -68,3 +68,27 @@ fn tabs_go_round(dragged: bool, key: Key) {
     assert_ne!(h.state().document(), &edited);
     assert!(!h.state().editor().is_modified());
 }
+
+/// Help lists every shortcut with its keys, and under them the version, the licence and the
+/// paper to cite.
+#[test]
+fn help_lists_the_shortcuts_the_version_and_the_paper() {
+    let mut h = harness();
+    h.get_by_label("Help").click();
+    h.run();
+    for (what, keys) in [
+        ("Save", "Ctrl+S"),
+        ("Undo", "Ctrl+Z"),
+        ("Clear the selection", "Esc"),
+        ("Quit", "Ctrl+Q"),
+    ] {
+        assert!(h.query_all_by_label(what).next().is_some(), "{what}");
+        assert!(h.query_all_by_label(keys).next().is_some(), "{keys}");
+    }
+    let version = format!("wlsub {}, MIT OR Apache-2.0", env!("CARGO_PKG_VERSION"));
+    assert!(h.query_by_label(&version).is_some(), "{version}");
+    assert!(
+        h.query_by_label_contains("doi:10.52280/pujm.2024.56(8)03")
+            .is_some()
+    );
+}

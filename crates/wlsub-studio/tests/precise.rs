@@ -483,6 +483,26 @@ fn typed_counts_outside_their_range_are_refused_with_the_reason_not_clamped() {
     assert!(h.query_by_label_contains("Not applied").is_none());
     type_into_number(&mut h, "surface levels", "1");
     assert_eq!(surface(&h).levels, 1);
+
+    // A second refused setting typed while the first is still refused says its own reason
+    // beside the first one's; reverting drops both.
+    let before = surface(&h);
+    type_into_number(&mut h, "surface ν", "9");
+    type_into_number(&mut h, "surface levels", "7");
+    assert_eq!(surface(&h), before);
+    assert_eq!(h.query_all_by_label_contains("Not applied").count(), 1);
+    assert!(
+        h.query_by_label_contains(
+            "Not applied: at most ν = 8 for surfaces (a window of 17 × 17 points; wider fits take \
+             seconds each change), got 9; at most 6 surface levels (each level makes 4 times the \
+             points), got 7"
+        )
+        .is_some()
+    );
+    h.get_by_label("Revert to the last valid setting").click();
+    h.run();
+    assert!(h.query_by_label_contains("Not applied").is_none());
+    assert_eq!(surface(&h), before);
 }
 
 /// A point typed at the edge of the editor's range (±1e15) shows in its field as typed (not

@@ -372,7 +372,7 @@ fn presets_load_from_the_command_line_options() {
 #[test]
 fn open_curve_errors_leave_the_extrapolated_ends_out() {
     let h = harness_with(StudioOptions {
-        preset: Some("fig4-nonstationary".to_owned()),
+        preset: Some("fig3-nonstationary".to_owned()),
         ..StudioOptions::default()
     });
     let alpha = |t: f64| [3.0 * t.powi(4) + t * t + 1.0, t.powi(5) - 2.0 * t];
@@ -451,7 +451,7 @@ fn default_view_snapshot() {
 
 #[test]
 fn side_by_side_snapshot_of_the_nonstationary_preset() {
-    let mut h = wgpu_harness(Some("fig4-nonstationary"));
+    let mut h = wgpu_harness(Some("fig3-nonstationary"));
     settle(&mut h);
     h.snapshot_options("fig4_side_by_side", &snapshot_options());
 }
@@ -1128,7 +1128,7 @@ fn an_end_asked_by_the_system_autosaves_at_once() {
 fn png_export_of_the_view_and_surface_snapshot() {
     let dir = temp_dir("png");
     let png = dir.join("view.png");
-    let mut h = wgpu_harness(Some("fig3-outliers"));
+    let mut h = wgpu_harness(Some("fig2b-outliers"));
     settle(&mut h);
     let ctx = h.ctx.clone();
     h.state_mut().export_png(&ctx, &png);
@@ -1345,7 +1345,7 @@ fn noisy_data_panel_shows_errors_and_regenerates() {
             StudioApp::with_config(
                 cc,
                 StudioOptions {
-                    preset: Some("fig2-noisy".to_owned()),
+                    preset: Some("fig2a-noisy".to_owned()),
                     ..StudioOptions::default()
                 },
                 config(),
@@ -1652,7 +1652,7 @@ fn robust_fits_that_fell_back_are_warned_of_in_the_rules() {
 #[test]
 fn the_analysis_section_ends_with_the_command_lines_numbers() {
     let mut h = harness_with(StudioOptions {
-        preset: Some("fig2-noisy".to_owned()),
+        preset: Some("fig2a-noisy".to_owned()),
         ..StudioOptions::default()
     });
     let params = h.state().document().schemes[0].params.clone();
@@ -1685,7 +1685,7 @@ fn the_analysis_section_ends_with_the_command_lines_numbers() {
 #[test]
 fn a_non_stationary_analysis_leads_with_its_limit() {
     let mut h = harness_with(StudioOptions {
-        preset: Some("fig4-nonstationary".to_owned()),
+        preset: Some("fig3-nonstationary".to_owned()),
         ..StudioOptions::default()
     });
     let params = h.state().document().schemes[0].params.clone();

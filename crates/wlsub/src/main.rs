@@ -67,8 +67,8 @@ enum Command {
         /// Input: CSV, one point per line, 2 or 3 numbers; or an OBJ polygon mesh (named .obj);
         /// `-` reads CSV from standard input.
         input: PathBuf,
-        /// Output file: .csv, .obj or .json; `-` writes to standard output (CSV, or the
-        /// --format; OBJ for a mesh).
+        /// Output file: .csv, .obj or .json (a mesh: .obj only); `-` writes to standard
+        /// output (CSV, or the --format; OBJ for a mesh).
         #[arg(short, long)]
         output: PathBuf,
         /// The output format, whatever the output's name says (for `-o -`).

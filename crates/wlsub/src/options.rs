@@ -11,14 +11,15 @@ pub struct SchemeArgs {
     /// Weight: uniform, inverse:POWER, exponential:SCALE, gaussian:SIGMA, tricube:H, cosine.
     #[arg(long, default_value = "uniform")]
     pub weight: String,
-    /// Half width ν of the window (2ν+1 or 2ν points).
-    #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<usize>, default_value_t = 1)]
+    /// Half width ν of the window (2ν+1 or 2ν points), 1 to 32.
+    #[arg(long, allow_negative_numbers = true, value_parser = crate::options::nu, default_value_t = 1)]
     pub nu: usize,
-    /// Arity b: new points per coarse point.
-    #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<usize>, default_value_t = 2)]
+    /// Arity b: new points per coarse point, 2 to 16.
+    #[arg(long, allow_negative_numbers = true, value_parser = crate::options::arity, default_value_t = 2)]
     pub arity: usize,
-    /// Degree p of the fitted polynomial [default: 1].
-    #[arg(long, allow_negative_numbers = true, value_parser = crate::options::count::<usize>)]
+    /// Degree p of the fitted polynomial, 0 to 16 and below the window's number of points
+    /// [default: 1].
+    #[arg(long, allow_negative_numbers = true, value_parser = crate::options::degree)]
     pub degree: Option<usize>,
     /// Window: odd (2ν+1 points) or even (2ν points).
     #[arg(long, default_value = "odd")]
@@ -80,6 +81,38 @@ pub fn face_sides(text: &str) -> Result<usize, String> {
     count::<usize>(text).map_err(|e| format!("{e}; a face has 3 to 64 sides"))
 }
 
+/// `--nu`: a count whose refusal says the range of ν (the range itself is checked with the
+/// other parameters, in the words the Python package uses).
+pub fn nu(text: &str) -> Result<usize, String> {
+    ranged(text, "ν", 1, wlsub_core::window::MAX_NU)
+}
+
+/// `--arity`: a count whose refusal says the range of b.
+pub fn arity(text: &str) -> Result<usize, String> {
+    ranged(text, "the arity b", 2, wlsub_core::window::MAX_ARITY)
+}
+
+/// `--degree`: a count whose refusal says the range of p.
+pub fn degree(text: &str) -> Result<usize, String> {
+    ranged(text, "the degree", 0, wlsub_core::basis::MAX_DEGREE)
+}
+
+/// [`count`] of a parameter `what` from `low` to `high`: a negative number is told the range
+/// (not "0 or more", which the range may not start at), and every other refusal ends with it.
+fn ranged(text: &str, what: &str, low: usize, high: usize) -> Result<usize, String> {
+    let range = format!("{what} must be between {low} and {high}");
+    count::<usize>(text).map_err(|e| {
+        if e == NEGATIVE {
+            range
+        } else {
+            format!("{e}; {range}")
+        }
+    })
+}
+
+/// [`count`]'s refusal of a negative number.
+const NEGATIVE: &str = "must be 0 or more";
+
 /// Parses a count (a level, ν, a number of points…): a whole number from 0 to the largest `T`
 /// holds, written in digits, with a message saying which of those the text is not (clap's
 /// would say "invalid digit found in string" for `-1` and `1.5` alike).
@@ -101,7 +134,7 @@ where
         return Err("has spaces around it: give the number alone".to_owned());
     }
     match text.parse::<f64>() {
-        Ok(v) if v < 0.0 || text.starts_with('-') => Err("must be 0 or more".to_owned()),
+        Ok(v) if v < 0.0 || text.starts_with('-') => Err(NEGATIVE.to_owned()),
         Ok(v) if v.is_finite() && v.fract() == 0.0 => {
             Err("must be written in digits only (no sign, point or exponent)".to_owned())
         }
@@ -128,6 +161,7 @@ mod tests {
         fn negative_numbers_are_refused(n in i64::MIN..0, fraction in any::<bool>()) {
             let text = if fraction { format!("{n}.5") } else { n.to_string() };
             prop_assert_eq!(count::<u32>(&text), Err("must be 0 or more".to_owned()));
+            prop_assert_eq!(super::nu(&text), Err("ν must be between 1 and 32".to_owned()));
         }
 
         /// Any text is read or refused with a message, never a panic; only digits are read.

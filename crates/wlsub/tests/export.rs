@@ -554,7 +554,7 @@ fn an_export_into_a_missing_folder_names_the_folder() {
     let dir = TempDir::new("missing-folder");
     let folder = dir.path("out");
     let slashed = format!("{}/", folder.display());
-    for preset in ["torus", "fig3-outliers"] {
+    for preset in ["torus", "fig2b-outliers"] {
         let e = export_fails(&["--preset", preset, "-o", &slashed], &folder);
         assert!(
             e.contains("the folder") && e.contains("does not exist"),
@@ -680,7 +680,7 @@ fn default_names_of_two_schemes_are_two_files() {
 fn export_warns_of_its_rules_as_refine_does() {
     let dir = TempDir::new("export-warnings");
     let out = dir.0.join("cosine.csv");
-    let o = wlsub(&["export", "--preset", "fig4-nonstationary", "-o", s(&out)]);
+    let o = wlsub(&["export", "--preset", "fig3-nonstationary", "-o", s(&out)]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("warning: level 0: some weights are negative"),

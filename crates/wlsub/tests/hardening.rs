@@ -376,7 +376,18 @@ fn counts_and_subcommands_say_what_is_wrong_with_them() {
     refine(" 2", "has spaces around it");
     fails(
         &["mask", "--nu", "-2"],
-        "'--nu <NU>': must be 0 or more",
+        "'--nu <NU>': ν must be between 1 and 32",
+        &out,
+    );
+    // The other refusals of a parameter with a range end with it.
+    fails(
+        &["mask", "--degree", "2.5"],
+        "'--degree <DEGREE>': must be a whole number; the degree must be between 0 and 16",
+        &out,
+    );
+    fails(
+        &["mask", "--arity", "-3"],
+        "'--arity <ARITY>': the arity b must be between 2 and 16",
         &out,
     );
     fails(&["conics", "--points", "-3"], "must be 0 or more", &out);

@@ -210,8 +210,11 @@ pub fn check_surface_scheme(s: &ComparedSurfaceScheme, mesh: bool) -> Result<(),
     if matches!(s.params.curve.weight, Weight::Custom(_)) {
         return Err("custom weight functions cannot be stored in a project".to_owned());
     }
+    // Every setting that is refused says why: a second one typed while the first is still
+    // refused is named beside it.
+    let mut refused = Vec::new();
     if s.params.curve.nu > MAX_SURFACE_NU {
-        return Err(format!(
+        refused.push(format!(
             "at most ν = {MAX_SURFACE_NU} for surfaces (a window of {0} × {0} points; wider fits \
              take seconds each change), got {1}",
             match s.params.curve.window {
@@ -220,26 +223,34 @@ pub fn check_surface_scheme(s: &ComparedSurfaceScheme, mesh: bool) -> Result<(),
             },
             s.params.curve.nu
         ));
-    }
-    if mesh {
-        wlsub_core::mesh::MeshScheme::new(s.params.clone()).map_err(|e| e.to_string())?;
     } else {
-        SurfaceScheme::new(s.params.clone()).map_err(|e| e.to_string())?;
+        let scheme = if mesh {
+            wlsub_core::mesh::MeshScheme::new(s.params.clone()).map(drop)
+        } else {
+            SurfaceScheme::new(s.params.clone()).map(drop)
+        };
+        if let Err(e) = scheme {
+            refused.push(e.to_string());
+        }
     }
     if s.levels > MAX_SURFACE_LEVELS {
-        return Err(format!(
+        refused.push(format!(
             "at most {MAX_SURFACE_LEVELS} surface levels (each level makes 4 times the points), \
              got {}",
             s.levels
         ));
     }
     if s.start_level > MAX_START_LEVEL {
-        return Err(format!(
+        refused.push(format!(
             "the start level k0 must be at most {MAX_START_LEVEL}, got {}",
             s.start_level
         ));
     }
-    Ok(())
+    if refused.is_empty() {
+        Ok(())
+    } else {
+        Err(refused.join("; "))
+    }
 }
 
 /// The name a surface scheme has until it is given another one: "LS surface (uniform, 3×3,

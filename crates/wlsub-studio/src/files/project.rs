@@ -1100,7 +1100,7 @@ mod tests {
     #[test]
     fn a_preset_asking_for_absurd_sample_counts_is_refused_before_making_them() {
         let dir = temp_dir("absurd-samples");
-        let preset = include_str!("../../../../assets/presets/fig2-noisy.json");
+        let preset = include_str!("../../../../assets/presets/fig2a-noisy.json");
         let count = "\"count\": 41";
         assert!(preset.contains(count));
         for absurd in ["1000000000", "18446744073709551615", "2"] {
