@@ -373,6 +373,48 @@ fn every_mesh_preset_loads_in_the_surface_workspace_and_refines() {
 /// A clicked cage vertex shows its coordinates in the panel; a typed z puts it exactly there
 /// (one undo step, refined through the local path, equal to a fresh refinement); text that is
 /// not a number is refused beside the fields; a click beside the cage deselects.
+/// A mesh imported into an untitled project started from another file: the clicked vertex
+/// (whose number names another vertex of the new mesh) is forgotten, and Save and Export
+/// propose the new mesh's name.
+#[test]
+fn an_imported_mesh_forgets_the_clicked_vertex_and_names_the_project() {
+    let dir = temp_dir("mesh-reimport");
+    let first = dir.join("house.obj");
+    std::fs::write(&first, PYRAMID).expect("write");
+    let second = dir.join("cube-cage.obj");
+    std::fs::copy(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/meshes/cube.obj"),
+        &second,
+    )
+    .expect("copy");
+    let mut h = harness_with(StudioOptions {
+        project: Some(first),
+        ..StudioOptions::default()
+    });
+    h.run();
+    let (index, at) = visible_vertex(&h);
+    click_at(&mut h, at);
+    let label = format!("vertex {}", index + 1);
+    assert!(h.query_by_label(&label).is_some());
+    assert!(import_through_the_dialog(&mut h, &second));
+    h.run();
+    assert!(
+        h.query_by_label(&label).is_none(),
+        "{label} is still selected"
+    );
+    assert!(
+        h.query_by_label_contains("click a vertex in a view")
+            .is_some()
+    );
+    assert_eq!(
+        common::proposed_name(&mut h, Modifiers::COMMAND | Modifiers::SHIFT, Key::S),
+        "cube-cage.json"
+    );
+    let export = common::proposed_name(&mut h, Modifiers::COMMAND, Key::E);
+    assert!(export.starts_with("cube-cage-"), "{export}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn a_clicked_cage_vertex_takes_typed_coordinates() {
     let mut h = harness_with(StudioOptions {

@@ -153,6 +153,41 @@ fn the_dialogs_file_name_keeps_the_focus_after_return_into_a_folder() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A file whose name is not UTF-8 is listed with those bytes written out (`\xE9`), and
+/// clicking it opens that file (the shown name has no such file).
+#[cfg(unix)]
+#[test]
+fn a_file_whose_name_is_not_utf8_opens_from_the_dialogs_listing() {
+    use std::os::unix::ffi::OsStrExt;
+    let dir = temp_dir("dialog-bytes");
+    let file = dir.join(std::ffi::OsStr::from_bytes(b"caf\xe9.csv"));
+    std::fs::write(&file, "0,0\n1,2\n2,0\n3,1\n").expect("write");
+    let mut h = harness();
+    h.get_by_label("File").click();
+    h.run();
+    h.get_by_role_and_label(Role::Button, "Import points (CSV)…")
+        .click();
+    h.run();
+    assert!(h.state().file_dialog_open());
+    type_file_name(&mut h, &dir.display().to_string());
+    h.key_press(Key::Enter);
+    h.run();
+    h.run();
+    h.get_by_label("caf\\xE9.csv").click();
+    h.run();
+    click_button(&mut h, "Open");
+    assert!(!h.state().file_dialog_open(), "{:?}", h.state().status());
+    let doc = h.state().document();
+    assert!(
+        doc.curves
+            .iter()
+            .any(|c| c.points == [[0.0, 0.0], [1.0, 2.0], [2.0, 0.0], [3.0, 1.0]]),
+        "{:?}",
+        h.state().status()
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn new_open_and_presets_ask_before_discarding_unsaved_work() {
     let mut h = harness();
@@ -825,6 +860,42 @@ fn coordinates_far_from_the_origin_draw_in_bounded_time() {
         h.step();
     }
     h.run();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A failed autosave says so in the status bar and keeps trying; once it works again the
+/// failure is not left up (it said "Autosave failed" for seconds after the work was safe).
+#[test]
+fn an_autosave_that_works_again_takes_its_failure_off_the_status_bar() {
+    let dir = temp_dir("autosave-again");
+    // The autosave folder's place is taken by a file: no autosave can be written.
+    let autosaves = dir.join("autosave");
+    std::fs::write(&autosaves, "not a folder").expect("write");
+    let cfg = AppConfig {
+        autosave_dir: Some(autosaves.clone()),
+        ..config()
+    };
+    let mut h = common::harness_with_config(cfg);
+    h.run();
+    let now = |h: &Harness<'_, StudioApp>| h.ctx.input(|i| i.time);
+    let rest = |h: &mut Harness<'_, StudioApp>| {
+        let t = now(h);
+        while now(h) < t + 4.0 {
+            h.step();
+        }
+    };
+    edit_nu(&mut h, 2.0);
+    rest(&mut h);
+    let (msg, error) = h.state().status().expect("status");
+    assert!(error && msg.starts_with("Autosave failed"), "{msg}");
+    std::fs::remove_file(&autosaves).expect("remove");
+    std::fs::create_dir_all(&autosaves).expect("folder");
+    edit_nu(&mut h, 3.0);
+    rest(&mut h);
+    let path = h.state().autosave_path().expect("autosave").to_path_buf();
+    assert!(path.is_file(), "{path:?}");
+    let (msg, error) = h.state().status().expect("status");
+    assert!(!error && msg == "Autosave works again", "{msg}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -828,7 +828,7 @@ pub fn write_output(
 ) -> Result<()> {
     if !is_stdio(path) {
         return wio::write_atomic(path, write)
-            .with_context(|| format!("cannot write {}", path.display()));
+            .with_context(|| format!("cannot write {}", shown(path)));
     }
     let mut out = std::io::BufWriter::with_capacity(1 << 16, std::io::stdout().lock());
     match write(&mut out).and_then(|()| out.flush()) {

@@ -583,7 +583,9 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            // One line whatever a file name holds (a newline in a folder's name).
+            let message = wlsub_core::error::sanitize(&format!("{e:#}"), usize::MAX);
+            eprintln!("error: {message}");
             ExitCode::FAILURE
         }
     }

@@ -571,11 +571,21 @@ fn bad_input_gets_one_clear_line_and_no_output() {
     fails(
         &["refine", s(&ok), "-o", s(&nowhere)],
         &format!(
-            "cannot write {}: the folder does not exist ({})",
+            "cannot write '{}': the folder does not exist ({})",
             nowhere.display(),
             dir.path("no such folder").display()
         ),
         &nowhere,
+    );
+    // A newline in a name is written as `\n`: the message stays one line.
+    let strange = dir.path("d\nir").join("out.csv");
+    let run = wlsub(&["refine", s(&ok), "-o", s(&strange)]);
+    assert_eq!(run.status.code(), Some(1));
+    let e = stderr(&run);
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(
+        e.contains("d\\nir/out.csv': the folder does not exist ("),
+        "{e}"
     );
     // Refining a file into itself, by its name or by a link to it, would lose the input.
     let before = std::fs::read(&ok).expect("input");

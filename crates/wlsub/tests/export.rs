@@ -509,6 +509,51 @@ fn a_mesh_that_does_not_import_is_refused_before_the_editor_opens() {
     assert!(!shot.exists());
 }
 
+#[cfg(unix)]
+#[test]
+fn a_named_pipe_to_start_from_is_refused_not_waited_on() {
+    // Opening a pipe that has no writer blocks until one comes: `wlsub pipe.csv` waited for
+    // ever before any window, where `wlsub pipe.json` was refused at once.
+    let dir = TempDir::new("pipes");
+    for name in ["pipe.csv", "pipe.svg", "pipe.obj", "pipe.json"] {
+        let pipe = dir.path(name);
+        let made = std::process::Command::new("mkfifo").arg(&pipe).status();
+        if !made.is_ok_and(|s| s.success()) {
+            return;
+        }
+        let shot = dir.path("shot.png");
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_wlsub"))
+            .args([s(&pipe), "--screenshot", s(&shot)])
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("run wlsub");
+        let start = std::time::Instant::now();
+        let status = loop {
+            if let Some(status) = child.try_wait().expect("wait") {
+                break status;
+            }
+            if start.elapsed() > std::time::Duration::from_secs(60) {
+                let _ = child.kill();
+                let _ = child.wait();
+                panic!("wlsub {name} waited on the pipe");
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        };
+        let mut e = String::new();
+        if let Some(mut err) = child.stderr.take() {
+            std::io::Read::read_to_string(&mut err, &mut e).expect("stderr");
+        }
+        assert_eq!(status.code(), Some(1), "{name}: {e}");
+        assert!(
+            e.contains(&format!(
+                "{name} is not a regular file (a device, pipe or socket)"
+            )),
+            "{e}"
+        );
+        assert!(!shot.exists());
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
 

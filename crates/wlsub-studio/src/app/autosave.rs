@@ -61,9 +61,21 @@ impl StudioApp {
             ctx.request_repaint_after(Duration::from_secs_f64(due - now));
             return;
         }
-        if let Err(e) = self.write_autosave_now() {
-            self.set_status(format!("Autosave failed: {e}"), true);
-            self.autosave.dirty_since = Some(now);
+        match self.write_autosave_now() {
+            Err(e) => {
+                self.set_status(format!("Autosave failed: {e}"), true);
+                self.autosave.dirty_since = Some(now);
+            }
+            // A failure still shown is over: say so rather than leave it up.
+            Ok(()) => {
+                if self
+                    .status
+                    .as_ref()
+                    .is_some_and(|s| s.error && s.text.starts_with("Autosave failed"))
+                {
+                    self.set_status("Autosave works again", false);
+                }
+            }
         }
     }
 
@@ -135,7 +147,7 @@ impl Drop for StudioApp {
             Ok(()) => eprintln!(
                 "wlsub: the editor stopped unexpectedly; its unsaved work is autosaved in {} \
                  and will be offered at the next start",
-                path.display()
+                crate::files::shown_path(&path)
             ),
             Err(e) => eprintln!(
                 "wlsub: the editor stopped unexpectedly, and its unsaved work could not be \

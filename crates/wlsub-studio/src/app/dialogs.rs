@@ -58,7 +58,7 @@ impl StudioApp {
             return;
         };
         let name = path.file_name().map_or_else(
-            || path.display().to_string(),
+            || crate::files::shown_path(&path).to_string(),
             |n| n.to_string_lossy().into_owned(),
         );
         let mut choice = None;
@@ -68,7 +68,7 @@ impl StudioApp {
             ui.label(format!(
                 "{} was written by another program or editor since it was opened or saved \
                  here. Overwriting it replaces that work with this one.",
-                path.display()
+                crate::files::shown_path(&path)
             ));
             ui.horizontal(|ui| {
                 let buttons: Vec<(egui::Response, Option<bool>)> = [
@@ -110,7 +110,10 @@ impl StudioApp {
             }
             Some(false) => self.ask_save_as(ctx, then),
             None => self.set_status(
-                format!("Not saved: {} was left as it is", path.display()),
+                format!(
+                    "Not saved: {} was left as it is",
+                    crate::files::shown_path(&path)
+                ),
                 false,
             ),
         }
@@ -179,7 +182,7 @@ impl StudioApp {
                     m > std::time::UNIX_EPOCH + std::time::Duration::from_secs(autosave.saved_at)
                 }),
             };
-            since.then(|| p.display().to_string())
+            since.then(|| crate::files::shown_path(p).to_string())
         });
         self.replace_project(autosave.document, autosave.project);
         if changed.is_some() {
@@ -207,7 +210,7 @@ impl StudioApp {
                 format!(
                     "Recovered the autosaved work (not saved yet); its autosave {} is kept, as \
                      a new one could not be written ({why})",
-                    path.display()
+                    crate::files::shown_path(&path)
                 ),
                 true,
             ),
@@ -220,7 +223,9 @@ impl StudioApp {
             .recovery
             .iter()
             .filter_map(|f| match f {
-                Found::KeptAside { kept, reason } => Some(format!("{} ({reason})", kept.display())),
+                Found::KeptAside { kept, reason } => {
+                    Some(format!("{} ({reason})", crate::files::shown_path(kept)))
+                }
                 Found::Usable { .. } => None,
             })
             .collect();
@@ -262,7 +267,7 @@ impl StudioApp {
                 autosave
                     .project
                     .as_ref()
-                    .map(|p| format!("the project {}", p.display()))
+                    .map(|p| format!("the project {}", crate::files::shown_path(p)))
                     .unwrap_or_else(|| "an untitled project".to_owned())
             ));
             if discarding {
@@ -305,7 +310,7 @@ impl StudioApp {
                 self.set_status(
                     format!(
                         "Kept the autosaved work for later: {} (offered again at the next start)",
-                        path.display()
+                        crate::files::shown_path(&path)
                     ),
                     false,
                 );

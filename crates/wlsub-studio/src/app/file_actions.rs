@@ -36,7 +36,7 @@ impl StudioApp {
         match files::open_project(path) {
             Ok(project) => {
                 self.replace_project(project, Some(path.to_path_buf()));
-                self.set_status(format!("Opened {}", path.display()), false);
+                self.set_status(format!("Opened {}", crate::files::shown_path(path)), false);
                 true
             }
             Err(e) => {
@@ -64,7 +64,7 @@ impl StudioApp {
         self.set_status(
             format!(
                 "Could not open {}: it is no longer there (moved or deleted); it is off the recent list now",
-                path.display()
+                crate::files::shown_path(path)
             ),
             true,
         );
@@ -77,7 +77,10 @@ impl StudioApp {
             && let Err(e) = files::clear_recent(list)
         {
             self.set_status(
-                format!("Could not clear the recent list {}: {e}", list.display()),
+                format!(
+                    "Could not clear the recent list {}: {e}",
+                    crate::files::shown_path(list)
+                ),
                 true,
             );
             return;
@@ -105,7 +108,7 @@ impl StudioApp {
             self.set_status(
                 format!(
                     "Not saved: {} changed on disk since it was opened or saved here",
-                    path.display()
+                    crate::files::shown_path(path)
                 ),
                 true,
             );
@@ -120,7 +123,7 @@ impl StudioApp {
                 }
                 self.autosave.written_revision = self.editor.revision();
                 self.autosave.dirty_since = None;
-                self.set_status(format!("Saved {}", path.display()), false);
+                self.set_status(format!("Saved {}", crate::files::shown_path(path)), false);
                 true
             }
             Err(e) => {
@@ -168,6 +171,8 @@ impl StudioApp {
         let r = self.surfaces.import_mesh_obj(&mut self.editor, path);
         if r.is_ok() {
             self.workspace = Workspace::Surfaces;
+            self.surfaces.forget_vertex();
+            self.name_after(path);
         }
         self.report(r)
     }
@@ -177,8 +182,26 @@ impl StudioApp {
         let r = self.surfaces.import_net_obj(&mut self.editor, path);
         if r.is_ok() {
             self.workspace = Workspace::Surfaces;
+            self.surfaces.forget_vertex();
+            self.name_after(path);
         }
         self.report(r)
+    }
+
+    /// An untitled project takes the name and folder of the file imported into it, for Save
+    /// and the exports to propose (a project with a file keeps its own).
+    fn name_after(&mut self, path: &Path) {
+        if self.project_path.is_some() {
+            return;
+        }
+        self.name_hint = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .filter(|s| !s.is_empty());
+        // `wlsub points.csv` names a file in the current folder: its folder is that one.
+        self.hint_folder = std::path::absolute(path)
+            .ok()
+            .and_then(|p| p.parent().map(Path::to_path_buf));
     }
 
     /// Replaces the control net by CSV points (row-major) read as `rows` rows, and shows it; a
@@ -187,6 +210,8 @@ impl StudioApp {
         match self.surfaces.import_net_csv(&mut self.editor, path, rows) {
             Ok(Some(m)) => {
                 self.workspace = Workspace::Surfaces;
+                self.surfaces.forget_vertex();
+                self.name_after(path);
                 self.report(Ok(m))
             }
             Ok(None) => false,
@@ -200,6 +225,11 @@ impl StudioApp {
     /// export names taken from the file's. Three-column CSV is a control net, two-column a
     /// curve. Fails with the import's reason.
     pub(crate) fn start_from(&mut self, path: &Path, kind: StartFile) -> Result<(), String> {
+        // A named pipe would block its opening before the window ever shows.
+        if let Some(why) = files::not_a_file(path) {
+            self.set_status(format!("Could not import: {why}"), true);
+            return Err(format!("cannot import: {why}"));
+        }
         let done = match kind {
             StartFile::Obj => self.import_mesh_obj(path),
             StartFile::Svg => self.import_svg(path),
@@ -222,7 +252,7 @@ impl StudioApp {
         };
         if !done {
             return Err(self.status.as_ref().map_or_else(
-                || format!("{} could not be read", path.display()),
+                || format!("{} could not be read", crate::files::shown_path(path)),
                 |s| s.text.clone(),
             ));
         }
@@ -230,14 +260,7 @@ impl StudioApp {
         self.editor.reset(document);
         self.autosave.written_revision = self.editor.revision();
         self.autosave.dirty_since = None;
-        self.name_hint = path
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .filter(|s| !s.is_empty());
-        self.hint_folder = path
-            .parent()
-            .filter(|d| !d.as_os_str().is_empty())
-            .map(Path::to_path_buf);
+        self.name_after(path);
         Ok(())
     }
 
@@ -306,9 +329,15 @@ impl StudioApp {
         filters: Vec<FileFilter>,
         file_name: String,
     ) {
-        // The folder this kind of file was last chosen in, else the project's.
-        let directory = self.last_folders[purpose.folder_kind()]
-            .clone()
+        // An untitled project saved for the first time goes beside the file it was started
+        // from; else the folder this kind of file was last chosen in, else the project's.
+        let source = self.hint_folder.clone().filter(|d| {
+            self.project_path.is_none()
+                && matches!(purpose, FilePurpose::SaveProject { .. })
+                && d.is_dir()
+        });
+        let directory = source
+            .or_else(|| self.last_folders[purpose.folder_kind()].clone())
             .filter(|d| d.is_dir())
             .or_else(|| {
                 self.project_path

@@ -51,7 +51,7 @@ impl StudioApp {
                     "Saved {}×{} PNG to {}",
                     image.size[0],
                     image.size[1],
-                    path.display()
+                    crate::files::shown_path(&path)
                 ),
                 false,
             ),
@@ -112,10 +112,10 @@ impl StudioApp {
             let (file, path) = match &self.project_path {
                 Some(p) => (
                     p.file_name().map_or_else(
-                        || p.display().to_string(),
+                        || crate::files::shown_path(p).to_string(),
                         |n| n.to_string_lossy().into_owned(),
                     ),
-                    Some(p.display().to_string()),
+                    Some(crate::files::shown_path(p).to_string()),
                 ),
                 None => ("unsaved project".to_owned(), None),
             };

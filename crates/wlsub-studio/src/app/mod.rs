@@ -646,7 +646,7 @@ impl StudioApp {
 pub(super) fn recent_list_failed(list: &Path, e: &std::io::Error) {
     eprintln!(
         "wlsub: the list of recent projects ({}): {e}",
-        list.display()
+        crate::files::shown_path(list)
     );
 }
 

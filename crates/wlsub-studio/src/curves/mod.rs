@@ -251,13 +251,13 @@ impl CurvesWorkspace {
                 closed,
                 truth: None,
             })
-            .map_err(|e| format!("Could not import {}: {e}", path.display()))?;
+            .map_err(|e| format!("Could not import {}: {e}", crate::files::shown_path(path)))?;
         self.selection.points.clear();
         self.fit_pending = true;
         let mut text = format!(
             "Imported {} from {} as an open polygon",
             crate::widgets::count(n, "point", "points"),
-            path.display()
+            crate::files::shown_path(path)
         );
         if let Some(note) = note {
             text.push_str(&format!(" ({note})"));

@@ -98,7 +98,10 @@ impl RecentFolders {
 
 #[derive(Clone, Debug, PartialEq)]
 struct Entry {
+    /// The name as shown (invalid UTF-8 replaced).
     name: String,
+    /// The name itself, which opens the file whatever its bytes.
+    os_name: std::ffi::OsString,
     is_dir: bool,
 }
 
@@ -122,6 +125,10 @@ pub struct FileDialog {
     dir: PathBuf,
     dir_text: String,
     file_name: String,
+    /// The entry last picked from the listing, shown in the name field as its display name:
+    /// while the field still shows it, the entry's own name is the one opened (a name that is
+    /// not UTF-8 has no exact text).
+    picked: Option<(String, std::ffi::OsString)>,
     listing: Result<Vec<Entry>, String>,
     truncated: bool,
     show_hidden: bool,
@@ -153,6 +160,7 @@ impl FileDialog {
         filters.push(FileFilter::new("All files", &[]));
         let mut dialog = FileDialog {
             file_name: request.file_name.clone(),
+            picked: None,
             request,
             filters,
             filter: 0,
@@ -183,6 +191,7 @@ impl FileDialog {
 
     fn change_dir(&mut self, dir: PathBuf) {
         let dir = std::fs::canonicalize(&dir).unwrap_or(dir);
+        self.picked = None;
         self.dir_text = dir.display().to_string();
         self.dir = dir;
         self.refresh();
@@ -198,13 +207,18 @@ impl FileDialog {
                         self.truncated = true;
                         break;
                     }
-                    let name = item.file_name().to_string_lossy().into_owned();
+                    let os_name = item.file_name();
+                    let name = super::shown_path(std::path::Path::new(&os_name));
                     if !self.show_hidden && name.starts_with('.') {
                         continue;
                     }
                     // Follow symlinks so a link to a folder lists as a folder.
                     let is_dir = std::fs::metadata(item.path()).is_ok_and(|m| m.is_dir());
-                    entries.push(Entry { name, is_dir });
+                    entries.push(Entry {
+                        name,
+                        os_name,
+                        is_dir,
+                    });
                 }
                 entries.sort_by(|a, b| {
                     b.is_dir
@@ -226,6 +240,11 @@ impl FileDialog {
         let name = self.file_name.trim();
         if name.is_empty() {
             return None;
+        }
+        if let Some((shown, os_name)) = &self.picked
+            && shown == name
+        {
+            return Some(self.dir.join(os_name));
         }
         let typed = PathBuf::from(expand_home(name));
         Some(if typed.is_absolute() {
@@ -259,11 +278,8 @@ impl FileDialog {
             DialogKind::Open => {
                 if path.is_file() {
                     Some(path)
-                } else if path.exists() {
-                    self.error = Some(format!(
-                        "{} is not a regular file (a device, pipe or socket)",
-                        path.display()
-                    ));
+                } else if let Some(why) = super::not_a_file(&path) {
+                    self.error = Some(why);
                     None
                 } else {
                     self.error = Some(format!("{} does not exist", path.display()));
@@ -429,15 +445,15 @@ impl FileDialog {
                                 // The second click of a double click on the folder entered.
                             } else if r.double_clicked() {
                                 if entry.is_dir {
-                                    go_into = Some(entry.name.clone());
+                                    go_into = Some(entry.os_name.clone());
                                 } else {
-                                    pick = Some((entry.name.clone(), true));
+                                    pick = Some((entry.clone(), true));
                                 }
                             } else if r.clicked() {
                                 if entry.is_dir {
-                                    go_into = Some(entry.name.clone());
+                                    go_into = Some(entry.os_name.clone());
                                 } else {
-                                    pick = Some((entry.name.clone(), false));
+                                    pick = Some((entry.clone(), false));
                                 }
                             }
                         }
@@ -455,8 +471,9 @@ impl FileDialog {
             self.change_dir(dir);
             self.entered_at = Some(now);
         }
-        if let Some((name, accept)) = pick {
-            self.file_name = name;
+        if let Some((entry, accept)) = pick {
+            self.file_name = entry.name.clone();
+            self.picked = Some((entry.name, entry.os_name));
             if accept && let Some(path) = self.accept() {
                 *outcome = DialogOutcome::Chosen(path);
             }

@@ -71,7 +71,7 @@ impl fmt::Display for ExportSummary {
             self.count,
             self.unit,
             self.scheme,
-            self.path.display()
+            crate::files::shown_path(&self.path)
         )
     }
 }
@@ -574,7 +574,12 @@ pub fn save_png(path: &Path, image: &egui::ColorImage) -> Result<(), FileError> 
     let mut encoded = Vec::new();
     buffer
         .write_to(&mut io::Cursor::new(&mut encoded), image::ImageFormat::Png)
-        .map_err(|e| FileError::Other(format!("{}: cannot encode PNG: {e}", path.display())))?;
+        .map_err(|e| {
+            FileError::Other(format!(
+                "{}: cannot encode PNG: {e}",
+                crate::files::shown_path(path)
+            ))
+        })?;
     write_atomic(path, |w| w.write_all(&encoded)).map_err(io_err(path))
 }
 

@@ -649,23 +649,34 @@ fn size_text(bytes: u64) -> String {
     }
 }
 
+/// Why `path` cannot be read as a file, if it cannot: a folder, or a device or named pipe,
+/// which reports no size and may never end (/dev/zero) or never start (a pipe without a
+/// writer blocks the open itself). `None` for a regular file (or one that does not exist,
+/// which opening it says).
+pub fn not_a_file(path: &Path) -> Option<String> {
+    let meta = std::fs::metadata(path).ok()?;
+    if meta.is_dir() {
+        Some(format!("{} is a folder", crate::files::shown_path(path)))
+    } else if !meta.is_file() {
+        Some(format!(
+            "{} is not a regular file (a device, pipe or socket)",
+            crate::files::shown_path(path)
+        ))
+    } else {
+        None
+    }
+}
+
 /// Reads a project file, or a preset file as the preset it describes.
 pub fn open_project(path: &Path) -> Result<Project, FileError> {
     let meta = std::fs::metadata(path).map_err(io_err(path))?;
-    if meta.is_dir() {
-        return Err(FileError::Other(format!("{} is a folder", path.display())));
-    }
-    // A device or named pipe reports no size and may never end (/dev/zero), or never start.
-    if !meta.is_file() {
-        return Err(FileError::Other(format!(
-            "{} is not a regular file (a device, pipe or socket)",
-            path.display()
-        )));
+    if let Some(why) = not_a_file(path) {
+        return Err(FileError::Other(why));
     }
     let too_large = |len: u64| {
         FileError::Other(format!(
             "{}: {} is too large for a project file (the limit is {})",
-            path.display(),
+            crate::files::shown_path(path),
             size_text(len),
             size_text(MAX_PROJECT_BYTES),
         ))
@@ -803,7 +814,7 @@ pub fn save_project(path: &Path, project: &Project) -> Result<(), FileError> {
         return Err(FileError::Other(format!(
             "{}: the project is {} as JSON, more than the {} a project file may be; export \
              its largest curves or net as CSV and remove them, then save",
-            path.display(),
+            crate::files::shown_path(path),
             size_text(json.len() as u64),
             size_text(MAX_PROJECT_BYTES)
         )));

@@ -99,7 +99,7 @@ pub fn recent_label(project: &Path) -> String {
     let name = project
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| project.display().to_string());
+        .unwrap_or_else(|| crate::files::shown_path(project).to_string());
     let Some(folder) = project.parent().filter(|d| !d.as_os_str().is_empty()) else {
         return name;
     };
@@ -108,8 +108,8 @@ pub fn recent_label(project: &Path) -> String {
         .map(PathBuf::from);
     let folder = match home.as_deref().and_then(|h| folder.strip_prefix(h).ok()) {
         Some(rest) if rest.as_os_str().is_empty() => "~".to_owned(),
-        Some(rest) => format!("~/{}", rest.display()),
-        None => folder.display().to_string(),
+        Some(rest) => format!("~/{}", crate::files::shown_path(rest)),
+        None => crate::files::shown_path(folder).to_string(),
     };
     format!("{name} — {folder}")
 }

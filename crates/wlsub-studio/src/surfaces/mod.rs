@@ -62,6 +62,16 @@ impl SurfacesWorkspace {
         self.views.iter().any(View3dState::is_moving_points)
     }
 
+    /// Forgets the selected control vertex (its number names another vertex, or none, of a
+    /// control that replaced the one it was picked on).
+    pub fn forget_vertex(&mut self) {
+        self.panel.vertex = None;
+        self.panel.coordinates.clear();
+        for v in &mut self.views {
+            v.selected = None;
+        }
+    }
+
     /// Forgets the panel's drafts after the document was replaced, and places the camera as
     /// saved (or fits it).
     pub fn reset(&mut self, camera: Option<SavedOrbit>) {
@@ -290,7 +300,7 @@ impl SurfacesWorkspace {
         let cannot = |e: String| {
             format!(
                 "Could not import {}: {}",
-                path.display(),
+                crate::files::shown_path(path),
                 wlsub_core::error::sanitize(&e, 300)
             )
         };
@@ -314,7 +324,7 @@ impl SurfacesWorkspace {
             "Imported a mesh of {} and {} from {}",
             crate::widgets::count(v, "vertex", "vertices"),
             crate::widgets::count(f, "face", "faces"),
-            path.display()
+            crate::files::shown_path(path)
         ))
     }
 
@@ -323,13 +333,16 @@ impl SurfacesWorkspace {
         let net = std::fs::read_to_string(path)
             .map_err(|e| e.to_string())
             .and_then(|t| crate::document::net_from_obj(&t))
-            .map_err(|e| format!("Could not import {}: {e}", path.display()))?;
+            .map_err(|e| format!("Could not import {}: {e}", crate::files::shown_path(path)))?;
         let (r, c) = (net.rows, net.cols);
         editor
             .apply(Command::SetNet(net))
             .map_err(|e| e.to_string())?;
         self.fit_pending = true;
-        Ok(format!("Imported a {r}×{c} net from {}", path.display()))
+        Ok(format!(
+            "Imported a {r}×{c} net from {}",
+            crate::files::shown_path(path)
+        ))
     }
 
     /// Replaces the control net by CSV points (row-major) read as `rows` rows; without `rows`
@@ -345,7 +358,7 @@ impl SurfacesWorkspace {
         let table = std::fs::File::open(path)
             .map_err(|e| e.to_string())
             .and_then(|f| wlsub_core::io::read_points_csv(f).map_err(|e| e.to_string()))
-            .map_err(|e| format!("Could not import {}: {e}", path.display()))?;
+            .map_err(|e| format!("Could not import {}: {e}", crate::files::shown_path(path)))?;
         match rows {
             Some(rows) => self.apply_net_points(editor, table.points, rows).map(Some),
             None => {
