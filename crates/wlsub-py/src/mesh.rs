@@ -370,6 +370,7 @@ pub fn refine_mesh<'py>(
                 work.reduced_warning(),
                 work.whole_cage_warning(&mesh),
                 wlsub_core::mesh::obj::folded_warning(&fine, &normals),
+                wlsub_core::mesh::obj::size_warning(&mesh, &fine, work.params()),
                 wlsub_core::mesh::obj::undefined_normals_warning(&fine, undefined),
             ]
             .into_iter()

@@ -32,6 +32,7 @@ pytestmark = [
     pytest.mark.filterwarnings("ignore:.*fitted with a lower degree:RuntimeWarning"),
     pytest.mark.filterwarnings("ignore:.*neighbourhoods reach:RuntimeWarning"),
     pytest.mark.filterwarnings("ignore:.*faces are folded over:RuntimeWarning"),
+    pytest.mark.filterwarnings("ignore:the refined surface is:RuntimeWarning"),
 ]
 
 
@@ -352,11 +353,13 @@ def test_a_window_as_large_as_the_cage_warns():
     # About a vertex of the cube, two rings reach all 8 vertices; one ring reaches 7.
     with pytest.warns(RuntimeWarning, match="8 of the cage's 8 vertex neighbourhoods reach all of its 8 vertices"):
         wlsub.refine_mesh(CUBE_V, CUBE_F, wlsub.Scheme(window="odd", nu=2), levels=1)
-    # One ring, and three levels: no warning (the first levels fold the cube, the third has
-    # unfolded it).
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
+    # One ring, and three levels: the cube is unfolded then, and shrunk to about a quarter of
+    # its size, which is the only warning.
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
         wlsub.refine_mesh(CUBE_V, CUBE_F, wlsub.Scheme(window="odd"), levels=3)
+    said = [str(w.message) for w in caught]
+    assert len(said) == 1 and said[0].startswith("the refined surface is 26% of the size of its cage"), said
 
 
 def test_folded_faces_warn():

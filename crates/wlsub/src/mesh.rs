@@ -97,6 +97,7 @@ pub fn refine_obj(
         scheme.reduced_warning(),
         scheme.whole_cage_warning(&mesh),
         folded,
+        wlsub_core::mesh::obj::size_warning(&mesh, &fine, scheme.params()),
         undefined_normals_warning(&fine, undefined),
     ]
     .into_iter()

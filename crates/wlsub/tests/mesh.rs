@@ -622,7 +622,13 @@ fn folded_faces_are_warned_about() {
         one.contains("warning: 12 of the 26 faces are folded over"),
         "{one}"
     );
-    assert_eq!(run("3"), "");
+    // They have shrunk the cube to about a quarter of its size then, which is said in numbers.
+    let three = run("3");
+    assert!(
+        three.starts_with("warning: the refined surface is 26% of the size of its cage")
+            && three.lines().count() == 1,
+        "{three}"
+    );
 }
 
 #[test]

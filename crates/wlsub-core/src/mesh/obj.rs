@@ -200,10 +200,10 @@ fn polyline_vertices(text: &[u8]) -> Vec<i64> {
 
 /// The first fault that `tobj` passes over or reports without its line, with its line (from
 /// 1): a face of fewer than three vertices, a
-/// texture coordinate number with no `vt` line before it. One pass over the bytes, holding
-/// nothing.
+/// texture coordinate or normal number with no `vt` or `vn` line before it. One pass over the
+/// bytes, holding nothing.
 fn unread_fault(text: &[u8]) -> Option<(usize, String)> {
-    let mut texture_coordinates = 0u64;
+    let (mut texture_coordinates, mut normals) = (0u64, 0u64);
     for (i, line) in text.split(|&b| b == b'\n').enumerate() {
         let Ok(line) = std::str::from_utf8(line) else {
             continue;
@@ -211,6 +211,7 @@ fn unread_fault(text: &[u8]) -> Option<(usize, String)> {
         let mut words = line.split_whitespace();
         match words.next() {
             Some("vt") => texture_coordinates += 1,
+            Some("vn") => normals += 1,
             Some("v") => {
                 let numbers: Vec<&str> = words.collect();
                 if numbers.len() == 3
@@ -259,6 +260,15 @@ fn unread_fault(text: &[u8]) -> Option<(usize, String)> {
                                 "the face names texture coordinate {t}, but \
                                  {texture_coordinates} come before it"
                             ),
+                        ));
+                    }
+                    let normal = w.split('/').nth(2).filter(|n| !n.is_empty());
+                    if let Some(Ok(n)) = normal.map(str::parse::<i64>)
+                        && (n == 0 || n.unsigned_abs() > normals)
+                    {
+                        return Some((
+                            i + 1,
+                            format!("the face names normal {n}, but {normals} come before it"),
                         ));
                     }
                 }
@@ -774,6 +784,102 @@ pub fn folded_warning(mesh: &PolyMesh, normals: &[[f64; 3]]) -> Option<String> {
             mesh.face_count()
         )
     })
+}
+
+/// Past this ratio of the diagonals of their bounding boxes a refined surface has grown away
+/// from its cage (a smooth one stays inside it, or near it).
+const GROWN: f64 = 2.0;
+/// Below this ratio the refined surface has shrunk to a small part of its cage.
+const SHRUNK: f64 = 0.5;
+/// Below this share of the cage's extent along an axis (one that the cage spans at least a
+/// hundredth of its diagonal along) the refined surface is flat along it.
+const FLAT: f64 = 0.01;
+
+/// What to tell the user when the refined surface `fine` of `cage` (by a scheme of `params`)
+/// is far from the cage's size, which a user sees as a small ball inside the cage, a spike
+/// far outside it, or a closed cage pressed flat, and which nothing else says in numbers: its
+/// bounding box's diagonal is more than [`GROWN`] or less than [`SHRUNK`] times the cage's,
+/// or it is flat along an axis the cage spans. `None` for a surface of the cage's size (and
+/// for an empty or non-finite one).
+pub fn size_warning(
+    cage: &PolyMesh,
+    fine: &PolyMesh,
+    params: &crate::SurfaceParams,
+) -> Option<String> {
+    let (cage_extent, fine_extent) = (extent(cage.vertices())?, extent(fine.vertices())?);
+    // Scaled by the largest side, so that a cage past 1e154 has a diagonal.
+    let diagonal = |e: [f64; 3]| {
+        let m = e.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        if m > 0.0 {
+            m * e.iter().map(|x| (x / m) * (x / m)).sum::<f64>().sqrt()
+        } else {
+            0.0
+        }
+    };
+    let (cage_diagonal, fine_diagonal) = (diagonal(cage_extent), diagonal(fine_extent));
+    if !(cage_diagonal > 0.0 && cage_diagonal.is_finite() && fine_diagonal.is_finite()) {
+        return None;
+    }
+    let ratio = fine_diagonal / cage_diagonal;
+    let curve = &params.curve;
+    let box_ratio = "(the diagonals of their bounding boxes)";
+    if ratio > GROWN {
+        let hint = match curve.basis.degree() {
+            Some(p) if p >= 2 => format!(
+                ": its degree-{p} fits extrapolate about faces of many sides; degree 1, or \
+                 such faces split, keep it near the cage"
+            ),
+            _ => ": its fits extrapolate; a smaller ν or degree keeps it near the cage".to_owned(),
+        };
+        return Some(format!(
+            "the refined surface is {} times the size of its cage {box_ratio}{hint}",
+            crate::error::number((ratio * 10.0).round() / 10.0)
+        ));
+    }
+    for (axis, name) in ["x", "y", "z"].into_iter().enumerate() {
+        let (was, is) = (cage_extent[axis], fine_extent[axis]);
+        if was >= FLAT * cage_diagonal && is < FLAT * was {
+            let hint = if curve.robust == crate::Robust::None {
+                ""
+            } else {
+                ": the robust fit took the only points of a feature there for outliers; the \
+                 plain fit keeps it"
+            };
+            return Some(format!(
+                "the refined surface is flat along {name}: it spans {} there, its cage {}{hint}",
+                crate::error::number(is),
+                crate::error::number(was)
+            ));
+        }
+    }
+    if ratio < SHRUNK {
+        let hint = if curve.window == crate::WindowKind::Odd {
+            "; an even window follows a cage more closely"
+        } else {
+            "; a smaller ν follows the cage more closely"
+        };
+        return Some(format!(
+            "the refined surface is {}% of the size of its cage {box_ratio}: this scheme \
+             shrinks it{hint}",
+            (ratio * 100.0).round()
+        ));
+    }
+    None
+}
+
+/// The sides of the bounding box of `points` (`None` for no point or a coordinate that is not
+/// finite).
+fn extent(points: &[[f64; 3]]) -> Option<[f64; 3]> {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let e = sub(hi, lo);
+    e.iter().all(|x| x.is_finite()).then_some(e)
 }
 
 /// The unit normal of the area vectors of `faces` when their plain sum has no direction: the

@@ -170,11 +170,26 @@ impl MeshScheme {
             "only a cage of more vertices keeps the fit local"
         };
         let reach = if sizes.len() > 1 {
-            format!(
-                "the whole of their piece (the cage's {} pieces have {} to {} vertices)",
-                sizes.len(),
+            let (least, most) = (
                 sizes.iter().min().unwrap_or(&0),
-                sizes.iter().max().unwrap_or(&0)
+                sizes.iter().max().unwrap_or(&0),
+            );
+            let counts = if least == most {
+                format!("{least} vertices each")
+            } else {
+                format!("{least} to {most} vertices")
+            };
+            // A face soup (as STL converters write): neighbouring faces whose shared corners
+            // differ in their last digits are not joined.
+            let soup = if sizes.len() == cage.face_count() {
+                "; every piece is one face: corners of neighbouring faces are joined only where \
+                 they are exactly equal, so weld the cage's nearly equal vertices first"
+            } else {
+                ""
+            };
+            format!(
+                "the whole of their piece (the cage's {} pieces have {counts}{soup})",
+                sizes.len(),
             )
         } else {
             format!("all of its {n} vertices")

@@ -1245,7 +1245,7 @@ fn mesh_masks_and_analyses_refuse_wide_windows() {
 }
 
 /// What `tobj` passes over or cannot place: a byte-order mark (its first vertex kept), a face
-/// of two vertices, a texture coordinate that is not there, bytes that are not UTF-8 in a vertex
+/// of two vertices, a texture coordinate or normal that is not there, bytes that are not UTF-8 in a vertex
 /// (its line named) and in a comment (harmless).
 #[test]
 fn obj_faults_tobj_misses_are_named_by_line() {
@@ -1263,6 +1263,15 @@ fn obj_faults_tobj_misses_are_named_by_line() {
         (
             b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/5 2/5 3/5\n",
             "line 5: the face names texture coordinate 5, but 1 come before it",
+        ),
+        // tobj said only "face normal index out of bounds".
+        (
+            b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//7\n",
+            "line 5: the face names normal 7, but 1 come before it",
+        ),
+        (
+            b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1/1 2/1/1 3/1/1\n",
+            "line 5: the face names normal 1, but 0 come before it",
         ),
         (
             b"v 0 0 0\nv 1 \xFF 0\nv 0 1 0\nf 1 2 3\n",
@@ -1577,7 +1586,38 @@ fn windows_as_large_as_their_piece_are_named() {
     assert!(
         w.starts_with(
             "12 of the cage's 12 face neighbourhoods reach the whole of their piece (the cage's 2 \
-             pieces have 8 to 8 vertices)"
+             pieces have 8 vertices each)"
+        ),
+        "{w}"
+    );
+    // A soup of the cube's triangles, each with corners of its own (as STL converters write
+    // them): every piece is one face, and the warning says to weld the cage first.
+    let mut soup_vertices = Vec::new();
+    let mut soup_faces = Vec::new();
+    for f in 0..cube.face_count() {
+        let face = cube.face(f);
+        for t in 1..face.len() - 1 {
+            let first = soup_vertices.len() as u32;
+            for &v in [face[0], face[t], face[t + 1]].iter() {
+                soup_vertices.push(cube.vertices()[v as usize]);
+            }
+            soup_faces.push(vec![first, first + 1, first + 2]);
+        }
+    }
+    // Nearly equal copies: exactly equal ones would be joined.
+    for (i, p) in soup_vertices.iter_mut().enumerate() {
+        p[0] += 1e-9 * i as f64;
+    }
+    let soup = PolyMesh::new(soup_vertices, &soup_faces).expect("soup");
+    let w = MeshScheme::new(params(WindowKind::Odd, 1, 1))
+        .expect("scheme")
+        .whole_cage_warning(&soup)
+        .expect("warned");
+    assert!(
+        w.contains(
+            "(the cage's 12 pieces have 3 vertices each; every piece is one face: corners of \
+             neighbouring faces are joined only where they are exactly equal, so weld the \
+             cage's nearly equal vertices first)"
         ),
         "{w}"
     );
@@ -1682,6 +1722,99 @@ fn folded_faces_of_coarse_cages_are_counted_and_unfold_with_levels() {
     )
     .expect("mesh");
     assert_eq!(folded_faces(&fold), 1);
+}
+
+/// A cone of `n` triangles about an apex at height 1 over the unit circle, closed by its
+/// `n`-gon base.
+fn cone(n: usize) -> PolyMesh {
+    let mut points: Vec<[f64; 3]> = (0..n)
+        .map(|i| {
+            let t = std::f64::consts::TAU * i as f64 / n as f64;
+            [t.cos(), t.sin(), 0.0]
+        })
+        .collect();
+    points.push([0.0, 0.0, 1.0]);
+    let apex = n as u32;
+    let mut faces: Vec<Vec<u32>> = (0..n as u32)
+        .map(|i| vec![i, (i + 1) % apex, apex])
+        .collect();
+    faces.push((0..apex).rev().collect());
+    PolyMesh::new(points, &faces).expect("cone")
+}
+
+/// The diagonal of the bounding box of `points`, as a user's tool measures it.
+fn box_diagonal(points: &[[f64; 3]]) -> f64 {
+    (0..3)
+        .map(|k| {
+            let lo = points.iter().map(|p| p[k]).fold(f64::INFINITY, f64::min);
+            let hi = points
+                .iter()
+                .map(|p| p[k])
+                .fold(f64::NEG_INFINITY, f64::max);
+            (hi - lo) * (hi - lo)
+        })
+        .sum::<f64>()
+        .sqrt()
+}
+
+#[test]
+fn a_refined_surface_far_from_its_cages_size_is_told_in_numbers() {
+    use super::obj::size_warning;
+    let at = |p: &SurfaceParams, mesh: &PolyMesh, levels| {
+        let scheme = MeshScheme::new(p.clone()).expect("scheme");
+        refine_mesh(&scheme, mesh, &RefineOptions::default().with_levels(levels)).expect("refined")
+    };
+    // The odd plane fit shrinks the cube to about a quarter of its size by level 3; the even
+    // one keeps most of it and says nothing.
+    let cube = shapes::cube();
+    let odd = params(WindowKind::Odd, 1, 1);
+    let small = at(&odd, &cube, 3);
+    let ratio = box_diagonal(small.vertices()) / box_diagonal(cube.vertices());
+    assert!(ratio < 0.3, "{ratio}");
+    let w = size_warning(&cube, &small, &odd).expect("warned");
+    assert_eq!(
+        w,
+        format!(
+            "the refined surface is {}% of the size of its cage (the diagonals of their \
+             bounding boxes): this scheme shrinks it; an even window follows a cage more closely",
+            (ratio * 100.0).round()
+        )
+    );
+    let even = params(WindowKind::Even, 1, 1);
+    let kept = at(&even, &cube, 3);
+    assert!(box_diagonal(kept.vertices()) / box_diagonal(cube.vertices()) > 0.8);
+    assert_eq!(size_warning(&cube, &kept, &even), None);
+    // Degree 2 about the 40-gon base of a cone extrapolates far outside it.
+    let cone = cone(40);
+    let quadratic = params(WindowKind::Odd, 1, 2);
+    let spike = at(&quadratic, &cone, 3);
+    let grown = box_diagonal(spike.vertices()) / box_diagonal(cone.vertices());
+    assert!(grown > 10.0, "{grown}");
+    let w = size_warning(&cone, &spike, &quadratic).expect("warned");
+    assert!(
+        w.starts_with(&format!(
+            "the refined surface is {} times the size of its cage",
+            crate::error::number((grown * 10.0).round() / 10.0)
+        )) && w.contains("degree-2 fits extrapolate about faces of many sides"),
+        "{w}"
+    );
+    // Bisquare takes the apex, the only point above the base in its 41-point neighbourhood,
+    // for an outlier: the closed cone is pressed flat.
+    let mut robust = params(WindowKind::Odd, 1, 1);
+    robust.curve.robust = Robust::Bisquare;
+    let flat = at(&robust, &cone, 1);
+    assert!(flat.vertices().iter().all(|p| p[2].abs() < 1e-12));
+    let w = size_warning(&cone, &flat, &robust).expect("warned");
+    assert!(
+        w.starts_with("the refined surface is flat along z: it spans ")
+            && w.contains("there, its cage 1: the robust fit took the only points"),
+        "{w}"
+    );
+    // A fine sphere keeps its size whatever the window.
+    let sphere = shapes::quad_sphere(8).expect("sphere");
+    for p in [&odd, &even, &quadratic] {
+        assert_eq!(size_warning(&sphere, &at(p, &sphere, 2), p), None);
+    }
 }
 
 #[test]

@@ -58,6 +58,9 @@ pub struct SurfaceResult {
     /// The folded faces of a refined mesh (as `wlsub refine` counts them), counted when it is
     /// refined, moved by a typed position, or let go after a drag (a drag does not recount).
     pub folded: Option<String>,
+    /// How far the refined mesh is from its cage's size, if far (as `wlsub refine` warns),
+    /// measured when its folded faces are counted.
+    pub size: Option<String>,
     /// A drag moved the refined mesh since its folded faces were counted.
     folds_stale: bool,
     /// What the drawn positions are offsets from (see [`display_origin`]).
@@ -919,7 +922,7 @@ impl SurfaceCache {
         let cell = &mut self.cells[i];
         match result {
             Ok((r, warning)) => {
-                cell.result = SurfaceResult::from_mesh(r, self.origin);
+                cell.result = SurfaceResult::from_mesh(r, s.params.clone(), self.origin);
                 cell.result.warning = warning;
             }
             Err(e) => {

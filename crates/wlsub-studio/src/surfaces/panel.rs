@@ -357,7 +357,7 @@ fn scheme_editor_ui(
         for w in r
             .warning
             .iter()
-            .chain(r.folded.iter().filter(|_| r.has_mesh()))
+            .chain(r.folded.iter().chain(&r.size).filter(|_| r.has_mesh()))
         {
             ui.colored_label(WARNING_COLOR, format!("Warning: {}", display_text(w)));
         }

@@ -15,7 +15,7 @@
 use std::sync::Arc;
 
 use wlsub_core::SurfaceParams;
-use wlsub_core::mesh::obj::{LocalNormals, folded_warning, vertex_normals};
+use wlsub_core::mesh::obj::{LocalNormals, folded_warning, size_warning, vertex_normals};
 use wlsub_core::mesh::{IndexMarks, MeshRefinement, PolyMesh};
 
 use super::{SurfaceResult, displayed, to_display, to_f32};
@@ -35,6 +35,8 @@ pub struct MeshSurface {
     /// The edges of each level.
     edge_counts: Vec<usize>,
     drawn: Drawn,
+    /// The scheme's parameters, which its size warning names.
+    params: SurfaceParams,
 }
 
 /// The level the buffers draw: its index, its normals when it is not the finest, and for each
@@ -174,7 +176,11 @@ impl MeshKey {
 
 impl SurfaceResult {
     /// The buffers of a refined mesh, drawing its finest level.
-    pub(super) fn from_mesh(refinement: MeshRefinement, origin: [f64; 3]) -> Self {
+    pub(super) fn from_mesh(
+        refinement: MeshRefinement,
+        params: SurfaceParams,
+        origin: [f64; 3],
+    ) -> Self {
         let normals = vertex_normals(refinement.finest());
         let level = refinement.levels().len() - 1;
         let edge_counts = refinement
@@ -189,6 +195,7 @@ impl SurfaceResult {
                 local_normals: LocalNormals::default(),
                 edge_counts,
                 drawn: Drawn::default(),
+                params,
             }),
             origin,
             ..SurfaceResult::default()
@@ -204,6 +211,9 @@ impl SurfaceResult {
             .mesh
             .as_ref()
             .and_then(|m| folded_warning(m.refinement.finest(), &m.normals));
+        self.size = self.mesh.as_ref().and_then(|m| {
+            size_warning(&m.refinement.levels()[0], m.refinement.finest(), &m.params)
+        });
         self.folds_stale = false;
     }
 
@@ -413,6 +423,15 @@ mod tests {
         doc.surfaces.schemes[0].levels = 3;
         cache.update(&doc, false);
         assert_eq!(folded(&cache), None);
+        // By then it has shrunk the cube to about a quarter of its size, which the panel says
+        // as `wlsub refine` does.
+        let size = cache.result(0).expect("result").size.clone();
+        assert!(
+            size.as_deref().is_some_and(
+                |w| w.starts_with("the refined surface is 26% of the size of its cage")
+            ),
+            "{size:?}"
+        );
         // A corner pulled through the cube folds the refined surface around it.
         let pull = |doc: &mut Document, p: [f64; 3]| {
             if let Some(m) = doc.surfaces.mesh.as_mut() {
