@@ -113,3 +113,36 @@ fn an_unreadable_list_is_an_empty_one() {
     assert_eq!(read_recent(&list), [p]);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A list that cannot be read is kept aside with a word, and a new one is started: the editor
+/// starts as usual.
+#[test]
+fn an_unreadable_list_is_kept_aside_and_said() {
+    let dir = temp_dir("recent-unreadable");
+    let list = dir.join("state").join("recent.json");
+    std::fs::create_dir_all(list.parent().expect("folder")).expect("folder");
+    std::fs::write(&list, r#"{"version": 1, "files": [garbage"#).expect("write");
+    let mut h = harness_keeping(&list);
+    h.run();
+    let (msg, error) = h.state().status().expect("status");
+    assert!(
+        error && msg.contains("The list of recent projects could not be read; it was kept as"),
+        "{msg}"
+    );
+    let kept = dir.join("state").join("recent.json.unreadable");
+    assert_eq!(
+        std::fs::read_to_string(&kept).expect("kept"),
+        r#"{"version": 1, "files": [garbage"#
+    );
+    assert!(!list.exists());
+    // A list that reads, or none at all, says nothing.
+    drop(h);
+    let mut h = harness_keeping(&list);
+    h.run();
+    assert!(
+        h.state()
+            .status()
+            .is_none_or(|(m, _)| !m.contains("recent"))
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

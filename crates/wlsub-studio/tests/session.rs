@@ -656,6 +656,43 @@ fn a_file_changed_on_disk_is_not_overwritten_without_a_word() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A project file moved or deleted while it is open is not written again at its old place
+/// without a word: the save asks (Save there again, Save as…, Cancel).
+#[test]
+fn a_project_moved_away_is_not_made_again_without_asking() {
+    let dir = temp_dir("moved-away");
+    let path = dir.join("p1.json");
+    let moved = dir.join("p1.moved.json");
+    let mut h = harness();
+    assert!(h.state_mut().save_to(&path));
+    h.run();
+    edit_nu(&mut h, 2.0);
+    std::fs::rename(&path, &moved).expect("move");
+    assert!(!h.state_mut().save_to(&path), "the save asks first");
+    h.run();
+    let (msg, error) = h.state().status().expect("status");
+    assert!(
+        error && msg.contains("was moved or deleted since it was opened or saved here"),
+        "{msg}"
+    );
+    assert!(h.query_by_label("p1.json is no longer there").is_some());
+    h.get_by_label("Cancel").click();
+    h.run();
+    assert!(!path.exists(), "Cancel made the file again");
+    assert!(h.state().editor().is_modified());
+    assert!(!h.state_mut().save_to(&path));
+    h.run();
+    h.get_by_label("Save there again").click();
+    h.run();
+    assert!(path.is_file());
+    assert!(moved.is_file(), "the moved file is left as it is");
+    assert!(!h.state().editor().is_modified());
+    // Saved again, the next save goes through at once.
+    edit_nu(&mut h, 3.0);
+    assert!(h.state_mut().save_to(&path));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// Faults in a project file that is valid JSON say what is wrong in the file's own terms: a
 /// point with three numbers is not "invalid JSON", and mesh faces are counted from 0 as the
 /// file counts them.

@@ -966,6 +966,46 @@ fn surface_export_obj_reads_back_with_unit_normals_and_no_degenerate_faces() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Two editors started while a dead editor's work waits: only one offers it, and when that
+/// one has answered (here: Later), an editor started next offers it again. Both had offered
+/// it, and two Recovers made two copies of the work that went their own ways.
+#[test]
+fn an_autosave_is_offered_by_one_editor_at_a_time() {
+    let dir = temp_dir("autosave-claim");
+    let autosaves = dir.join("state");
+    std::fs::create_dir_all(&autosaves).expect("folder");
+    let mut work = Document::example();
+    work.schemes[0].params.nu = 3;
+    let project =
+        wlsub_studio::files::Project::new(work, wlsub_studio::document::Workspace::Curves);
+    let orphan = autosaves.join("untitled-999999999.json");
+    wlsub_studio::files::write_autosave(&orphan, &project, None).expect("autosave");
+    let cfg = AppConfig {
+        autosave_dir: Some(autosaves.clone()),
+        offer_recovery: true,
+        ..config()
+    };
+    let mut first = harness_with_config(cfg.clone());
+    first.run();
+    let mut second = harness_with_config(cfg.clone());
+    second.run();
+    assert!(first.state().recovery_offered());
+    assert!(
+        !second.state().recovery_offered(),
+        "the second editor offered the work the first one offers"
+    );
+    drop(second);
+    first.get_by_label("Later").click();
+    first.run();
+    assert!(!first.state().recovery_offered());
+    assert!(orphan.exists(), "Later keeps the autosave");
+    let mut third = harness_with_config(cfg);
+    third.run();
+    assert!(third.state().recovery_offered());
+    drop((first, third));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn autosave_is_written_and_offered_for_recovery() {
     let dir = temp_dir("autosave");

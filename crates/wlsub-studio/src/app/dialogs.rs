@@ -48,6 +48,7 @@ impl StudioApp {
             return;
         }
         self.recovery_ui(ctx);
+        self.recovery_claims.keep_only(&self.recovery);
     }
 
     /// The question after a save was refused because the project file changed on disk:
@@ -63,16 +64,34 @@ impl StudioApp {
         );
         let mut choice = None;
         let tabs = widgets::take_tabs(ctx);
+        // Moved or deleted rather than changed: saving writes it there again.
+        let gone = !path.exists();
         let modal = egui::Modal::new(egui::Id::unique("file changed on disk")).show(ctx, |ui| {
-            ui.heading(format!("{name} changed on disk"));
-            ui.label(format!(
-                "{} was written by another program or editor since it was opened or saved \
-                 here. Overwriting it replaces that work with this one.",
-                crate::files::shown_path(&path)
-            ));
+            if gone {
+                ui.heading(format!("{name} is no longer there"));
+                ui.label(format!(
+                    "{} was moved or deleted since it was opened or saved here. Saving there \
+                     again makes a new file of this work; a moved file keeps the work it had.",
+                    crate::files::shown_path(&path)
+                ));
+            } else {
+                ui.heading(format!("{name} changed on disk"));
+                ui.label(format!(
+                    "{} was written by another program or editor since it was opened or saved \
+                     here. Overwriting it replaces that work with this one.",
+                    crate::files::shown_path(&path)
+                ));
+            }
             ui.horizontal(|ui| {
                 let buttons: Vec<(egui::Response, Option<bool>)> = [
-                    ("Overwrite", Some(true)),
+                    (
+                        if gone {
+                            "Save there again"
+                        } else {
+                            "Overwrite"
+                        },
+                        Some(true),
+                    ),
                     ("Save as…", Some(false)),
                     ("Cancel", None),
                 ]

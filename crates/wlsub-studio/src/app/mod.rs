@@ -158,6 +158,8 @@ pub struct StudioApp {
     config: AppConfig,
     autosave: Autosave,
     recovery: Vec<Found>,
+    /// This editor's claims on the autosaves it offers, let go of as they are answered.
+    recovery_claims: files::Claims,
     /// The recovery offer's Discard was pressed once: it asks whether to discard for good.
     recovery_discard: bool,
     dialog: Option<(FileDialog, FilePurpose)>,
@@ -230,7 +232,7 @@ impl StudioApp {
         } else if let Some(dir) = &app.config.autosave_dir {
             app.autosave.lock = files::lock_editor(dir);
             if app.config.offer_recovery {
-                app.recovery = files::find_orphans(dir);
+                (app.recovery, app.recovery_claims) = files::find_orphans_claimed(dir);
             }
         }
         if let Some(path) = &options.project
@@ -239,7 +241,8 @@ impl StudioApp {
             app.start_from(path, kind).map_err(StudioError::Start)?;
         } else if let Some(message) = &options.startup_message {
             app.set_status(message.clone(), true);
-        } else if app.gpu.is_none() {
+        } else if app.gpu.is_none() && !app.status.as_ref().is_some_and(|s| s.error) {
+            // A note that gives way to what went wrong at the start (an unreadable list).
             app.set_status(
                 "No wgpu render state: the views are drawn with egui's painter (slower for large curves)",
                 false,
@@ -278,6 +281,7 @@ impl StudioApp {
             config,
             autosave,
             recovery: Vec::new(),
+            recovery_claims: files::Claims::default(),
             recovery_discard: false,
             dialog: None,
             recent: RecentFolders::default(),
@@ -301,7 +305,11 @@ impl StudioApp {
             bare_x: None,
         };
         if let Some(list) = &app.config.recent_files {
-            app.recent_files = files::read_recent(list);
+            let (recent, unreadable) = files::read_recent_at_start(list);
+            app.recent_files = recent;
+            if let Some(message) = unreadable {
+                app.set_status(message, true);
+            }
             // The in-app dialog offers their folders among those used last.
             for dir in app.recent_files.iter().rev().filter_map(|p| p.parent()) {
                 app.recent.push(dir);

@@ -238,8 +238,71 @@ fn pid_of(path: &Path) -> Option<u32> {
 /// The autosave files in `dir` left by editors that are no longer running, newest first; the
 /// unreadable ones are renamed aside (`….unreadable`) and reported.
 pub fn find_orphans(dir: &Path) -> Vec<Found> {
+    find_orphans_claimed(dir).0
+}
+
+/// The claims an editor holds on the autosaves it offers for recovery, by autosave file: a
+/// lock beside each (`claim-<file>.lock`), so that another editor started meanwhile does not
+/// offer the same work too (two Recovers made two copies of it that went their own ways).
+/// The system releases a claim when its editor ends, however it ends.
+#[derive(Debug, Default)]
+pub struct Claims(Vec<(PathBuf, EditorLock)>);
+
+impl Claims {
+    /// Lets go of the claims on every autosave but those in `offered` (the ones answered:
+    /// recovered, discarded, or left for later).
+    pub fn keep_only(&mut self, offered: &[Found]) {
+        self.0.retain(|(path, _)| {
+            offered
+                .iter()
+                .any(|f| matches!(f, Found::Usable { path: p, .. } if p == path))
+        });
+    }
+
+    /// How many autosaves are claimed.
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    /// No autosave is claimed.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+}
+
+fn claim_path(autosave: &Path) -> Option<PathBuf> {
+    let name = autosave.file_name()?.to_str()?;
+    Some(autosave.with_file_name(format!("claim-{name}.lock")))
+}
+
+/// The claim on `autosave`: `Ok(None)` where no claim can be made (a folder that cannot be
+/// written: the autosave is offered unclaimed, as before claims), `Err` when another running
+/// editor holds it.
+fn claim(autosave: &Path) -> Result<Option<EditorLock>, ()> {
+    let Some(path) = claim_path(autosave) else {
+        return Ok(None);
+    };
+    let Ok(file) = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+    else {
+        return Ok(None);
+    };
+    match file.try_lock() {
+        Ok(()) => Ok(Some(EditorLock { _file: file, path })),
+        Err(std::fs::TryLockError::WouldBlock) => Err(()),
+        Err(std::fs::TryLockError::Error(_)) => Ok(None),
+    }
+}
+
+/// [`find_orphans`], each usable autosave claimed for this editor (see [`Claims`]); the ones
+/// another running editor claimed are left to it.
+pub fn find_orphans_claimed(dir: &Path) -> (Vec<Found>, Claims) {
+    let mut claims = Claims::default();
     let Ok(read) = std::fs::read_dir(dir) else {
-        return Vec::new();
+        return (Vec::new(), claims);
     };
     let mut usable = Vec::new();
     let mut aside = Vec::new();
@@ -257,6 +320,17 @@ pub fn find_orphans(dir: &Path) -> Vec<Found> {
             locks.push(pid);
             continue;
         }
+        // A claim of an autosave that is gone, held by nobody, goes.
+        if let Some(target) = entry
+            .file_name()
+            .to_str()
+            .and_then(|n| n.strip_prefix("claim-")?.strip_suffix(".lock"))
+        {
+            if !dir.join(target).exists() {
+                drop(claim(&dir.join(target)));
+            }
+            continue;
+        }
         if path.extension().and_then(|e| e.to_str()) != Some("json") {
             continue;
         }
@@ -266,10 +340,18 @@ pub fn find_orphans(dir: &Path) -> Vec<Found> {
             continue;
         }
         match read_autosave(&path) {
-            Ok(autosave) => usable.push(Found::Usable {
-                path,
-                autosave: Box::new(autosave),
-            }),
+            Ok(autosave) => match claim(&path) {
+                Err(()) => {}
+                Ok(held) => {
+                    if let Some(lock) = held {
+                        claims.0.push((path.clone(), lock));
+                    }
+                    usable.push(Found::Usable {
+                        path,
+                        autosave: Box::new(autosave),
+                    });
+                }
+            },
             Err(reason) => {
                 let mut kept = path.clone().into_os_string();
                 kept.push(".unreadable");
@@ -294,7 +376,7 @@ pub fn find_orphans(dir: &Path) -> Vec<Found> {
         // Removes the file when nobody holds the lock.
         editor_running(dir, pid);
     }
-    aside
+    (aside, claims)
 }
 
 /// Removes an autosave file (after a save, or when the user discards it).

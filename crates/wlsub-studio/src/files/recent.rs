@@ -2,7 +2,8 @@
 //! folder beside the autosaves, shared by the user's editors. Each change reads the list on
 //! disk first and writes it back atomically, so two editors add to one list instead of
 //! overwriting each other's; a list that cannot be read is an empty one (it holds nothing
-//! that is not elsewhere), never a reason to refuse to start.
+//! that is not elsewhere), never a reason to refuse to start, and is kept aside
+//! (`recent.json.unreadable`) with a word, as unreadable autosaves are.
 
 use std::io;
 use std::path::{Path, PathBuf};
@@ -49,6 +50,37 @@ pub fn read_recent(list: &Path) -> Vec<PathBuf> {
         }
     }
     files
+}
+
+/// [`read_recent`] at the editor's start: a list file that is there but cannot be read (not
+/// JSON, not the list, too large) is renamed aside to `….unreadable`, and the message says so.
+pub fn read_recent_at_start(list: &Path) -> (Vec<PathBuf>, Option<String>) {
+    let files = read_recent(list);
+    let readable = || -> Option<()> {
+        let file = std::fs::File::open(list).ok()?;
+        let mut bytes = Vec::new();
+        io::Read::read_to_end(&mut io::Read::take(file, MAX_LIST_BYTES + 1), &mut bytes).ok()?;
+        (bytes.len() as u64 <= MAX_LIST_BYTES).then_some(())?;
+        serde_json::from_slice::<ListFile>(&bytes).ok().map(drop)
+    };
+    if !files.is_empty() || !list.is_file() || readable().is_some() {
+        return (files, None);
+    }
+    let mut kept = list.as_os_str().to_owned();
+    kept.push(".unreadable");
+    let kept = PathBuf::from(kept);
+    let message = match std::fs::rename(list, &kept) {
+        Ok(()) => format!(
+            "The list of recent projects could not be read; it was kept as {} and a new one \
+             is started",
+            super::shown_path(&kept)
+        ),
+        Err(e) => format!(
+            "The list of recent projects {} could not be read (nor renamed aside: {e})",
+            super::shown_path(list)
+        ),
+    };
+    (files, Some(message))
 }
 
 fn write_list(list: &Path, files: &[PathBuf]) -> io::Result<()> {
