@@ -675,6 +675,14 @@ pub fn read_obj_within<R: Read>(reader: R, max_abs: f64) -> Result<PolyMesh, Mes
                 crate::error::counted(joined as u64, "vertex", "vertices")
             )))
         }
+        // Faces whose corners differ in the file can be one face once they are joined.
+        SchemeError::InvalidInput(text) if joined > 0 && text.contains("the same corners") => {
+            MeshReadError::Mesh(SchemeError::InvalidInput(format!(
+                "{text}; vertices that coincide are joined ({} here), which can make two faces \
+                 of the file one",
+                crate::error::counted(joined as u64, "vertex", "vertices")
+            )))
+        }
         e => MeshReadError::Mesh(e),
     })?;
     if let Some(v) = mesh

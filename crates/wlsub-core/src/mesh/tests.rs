@@ -1945,6 +1945,21 @@ fn objects_that_only_touch_are_refused_with_the_reason_they_were_joined() {
         read_obj(apart.as_bytes()).expect("apart").vertices().len(),
         16
     );
+    // A closed flat square of two fans whose centres are 0.0 and -0.0 (equal numbers):
+    // joined, faces `1 2 5` and `2 1 6` of the file become one face twice over.
+    let flat = "v 0 0 0\nv 2 0 0\nv 2 2 0\nv 0 2 0\nv 1 1 0.0\nv 1 1 -0.0\n\
+                f 1 2 5\nf 2 3 5\nf 3 4 5\nf 4 1 5\nf 2 1 6\nf 3 2 6\nf 4 3 6\nf 1 4 6\n";
+    let e = read_obj(flat.as_bytes())
+        .expect_err("one face twice")
+        .to_string();
+    assert!(
+        e.contains("have the same corners")
+            && e.contains(
+                "vertices that coincide are joined (1 vertex here), which can make two faces of \
+                 the file one"
+            ),
+        "{e}"
+    );
 }
 
 /// A vertex's `w` (rational weight) and colour are not part of a polygon mesh's positions:

@@ -25,7 +25,46 @@ pub fn default_recent_path() -> Option<PathBuf> {
 #[derive(Serialize, Deserialize)]
 struct ListFile {
     version: u32,
-    files: Vec<PathBuf>,
+    files: Vec<Entry>,
+}
+
+/// A project of the list as JSON holds it: its path as text, or (a path that is not UTF-8,
+/// which JSON text cannot hold) its bytes.
+#[derive(Serialize, Deserialize)]
+#[serde(untagged)]
+enum Entry {
+    Text(PathBuf),
+    Bytes { bytes: Vec<u8> },
+}
+
+impl Entry {
+    fn of(path: &Path) -> Option<Entry> {
+        if path.to_str().is_some() {
+            return Some(Entry::Text(path.to_path_buf()));
+        }
+        #[cfg(unix)]
+        {
+            use std::os::unix::ffi::OsStrExt;
+            Some(Entry::Bytes {
+                bytes: path.as_os_str().as_bytes().to_vec(),
+            })
+        }
+        #[cfg(not(unix))]
+        None
+    }
+
+    fn path(self) -> Option<PathBuf> {
+        match self {
+            Entry::Text(p) => Some(p),
+            #[cfg(unix)]
+            Entry::Bytes { bytes } => {
+                use std::os::unix::ffi::OsStrExt;
+                Some(PathBuf::from(std::ffi::OsStr::from_bytes(&bytes)))
+            }
+            #[cfg(not(unix))]
+            Entry::Bytes { .. } => None,
+        }
+    }
 }
 
 /// The projects of the list at `list`, most recent first: absolute paths, each once, at most
@@ -44,7 +83,7 @@ pub fn read_recent(list: &Path) -> Vec<PathBuf> {
         return Vec::new();
     };
     let mut files: Vec<PathBuf> = Vec::new();
-    for f in read.files {
+    for f in read.files.into_iter().filter_map(Entry::path) {
         if f.is_absolute() && !files.contains(&f) && files.len() < MAX_RECENT_FILES {
             files.push(f);
         }
@@ -89,18 +128,18 @@ fn write_list(list: &Path, files: &[PathBuf]) -> io::Result<()> {
     }
     let json = serde_json::to_string_pretty(&ListFile {
         version: 1,
-        files: files.to_vec(),
+        files: files.iter().filter_map(|f| Entry::of(f)).collect(),
     })
     .map_err(io::Error::other)?;
     write_atomic(list, |w| w.write_all(json.as_bytes()))
 }
 
 /// Puts `project` first in the list at `list` (made absolute; a path that is not valid
-/// Unicode is not kept, as JSON cannot hold it) and returns the list.
+/// Unicode is kept as its bytes, which JSON text cannot hold) and returns the list.
 pub fn remember_recent(list: &Path, project: &Path) -> io::Result<Vec<PathBuf>> {
     let project = std::path::absolute(project)?;
     let mut files = read_recent(list);
-    if project.to_str().is_none() {
+    if Entry::of(&project).is_none() {
         return Ok(files);
     }
     // One file under two names (a link to it) is listed once, under the name used last.
@@ -128,10 +167,10 @@ pub fn clear_recent(list: &Path) -> io::Result<()> {
 /// How the menu names a project of the list: its file name, and its folder (with the home
 /// folder as `~`) so that two projects of one name in two folders can be told apart.
 pub fn recent_label(project: &Path) -> String {
-    let name = project
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| crate::files::shown_path(project).to_string());
+    let name = project.file_name().map_or_else(
+        || crate::files::shown_path(project),
+        |n| crate::files::shown_path(Path::new(n)),
+    );
     let Some(folder) = project.parent().filter(|d| !d.as_os_str().is_empty()) else {
         return name;
     };
@@ -141,7 +180,7 @@ pub fn recent_label(project: &Path) -> String {
     let folder = match home.as_deref().and_then(|h| folder.strip_prefix(h).ok()) {
         Some(rest) if rest.as_os_str().is_empty() => "~".to_owned(),
         Some(rest) => format!("~/{}", crate::files::shown_path(rest)),
-        None => crate::files::shown_path(folder).to_string(),
+        None => crate::files::shown_path(folder),
     };
     format!("{name} — {folder}")
 }
@@ -188,6 +227,30 @@ mod tests {
         assert!(!left.contains(&dir.join("p11.json")));
         clear_recent(&list).expect("clear");
         assert!(read_recent(&list).is_empty());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// A project whose name is not UTF-8 is listed as its bytes, beside the others, and comes
+    /// back as the same path (it was left off the list without a word).
+    #[cfg(unix)]
+    #[test]
+    fn a_project_whose_name_is_not_utf8_is_listed() {
+        use std::os::unix::ffi::OsStrExt;
+        let dir = temp_dir("bytes");
+        let list = dir.join("recent.json");
+        let odd = dir.join(std::ffi::OsStr::from_bytes(b"caf\xe9.json"));
+        let plain = dir.join("plain.json");
+        remember_recent(&list, &plain).expect("remember");
+        let files = remember_recent(&list, &odd).expect("remember");
+        assert_eq!(files, [odd.clone(), plain.clone()]);
+        assert_eq!(read_recent(&list), [odd.clone(), plain.clone()]);
+        // The text file holds the plain path as text and the other as its bytes.
+        let text = std::fs::read_to_string(&list).expect("JSON text");
+        assert!(
+            text.contains("plain.json") && text.contains("\"bytes\""),
+            "{text}"
+        );
+        assert_eq!(forget_recent(&list, &odd).expect("forget"), [plain]);
         let _ = std::fs::remove_dir_all(&dir);
     }
 
