@@ -39,7 +39,7 @@ use thiserror::Error;
 pub use app::{AppConfig, StudioApp};
 pub use document::{Command, CommandError, ComparedScheme, Curve, Document, DocumentError};
 pub use editor::Editor;
-pub use presets::{PresetError, load_preset, preset_description, preset_names};
+pub use presets::{PresetError, load_preset, preset_description, preset_name, preset_names};
 
 /// How the editor starts.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -101,8 +101,10 @@ pub fn run(options: StudioOptions) -> Result<(), StudioError> {
         viewport: egui::ViewportBuilder::default()
             .with_title("wlsub")
             .with_inner_size([1280.0, 800.0])
-            .with_min_inner_size([640.0, 400.0]),
+            .with_min_inner_size([640.0, 400.0])
+            .with_max_inner_size([MAX_WINDOW_SIDE, MAX_WINDOW_SIDE]),
         renderer: eframe::Renderer::Wgpu,
+        wgpu_options: wgpu_options(),
         multisampling: 0,
         depth_buffer: 0,
         persist_window: !screenshot,
@@ -140,6 +142,33 @@ pub fn run(options: StudioOptions) -> Result<(), StudioError> {
     match shot_failure.lock().ok().and_then(|mut f| f.take()) {
         Some(e) => Err(StudioError::Screenshot(e)),
         None => Ok(()),
+    }
+}
+
+/// The widest and tallest window asked for, in points: 8192, the largest surface egui's
+/// device draws on every adapter (window managers keep to it; a bare X server does not, and
+/// [`wgpu_options`] covers that).
+const MAX_WINDOW_SIDE: f32 = 8192.0;
+
+/// eframe's wgpu setup with the device's texture size limit raised to the adapter's own: egui
+/// asks for 8192 pixels a side, and a window wider than that (across several monitors, or made
+/// so on an X server without a window manager) ended the editor in a panic when its surface
+/// was configured.
+fn wgpu_options() -> eframe::egui_wgpu::WgpuConfiguration {
+    use eframe::egui_wgpu::{WgpuConfiguration, WgpuSetup, WgpuSetupCreateNew};
+    let mut setup = WgpuSetupCreateNew::without_display_handle();
+    let base = setup.device_descriptor.clone();
+    setup.device_descriptor = std::sync::Arc::new(move |adapter| {
+        let mut descriptor = base(adapter);
+        let limits = &mut descriptor.required_limits;
+        limits.max_texture_dimension_2d = limits
+            .max_texture_dimension_2d
+            .max(adapter.limits().max_texture_dimension_2d);
+        descriptor
+    });
+    WgpuConfiguration {
+        wgpu_setup: WgpuSetup::CreateNew(setup),
+        ..WgpuConfiguration::default()
     }
 }
 

@@ -110,8 +110,8 @@ pub fn preset_names() -> Vec<&'static str> {
     PRESETS.iter().map(|(n, _)| *n).collect()
 }
 
-/// The preset `name` names: its own name or a former one.
-fn canonical(name: &str) -> Option<&'static str> {
+/// The preset `name` names, by its own name: `name` itself, or the name a former one has now.
+pub fn preset_name(name: &str) -> Option<&'static str> {
     PRESETS
         .iter()
         .map(|(n, _)| *n)
@@ -124,30 +124,52 @@ fn canonical(name: &str) -> Option<&'static str> {
         })
 }
 
-/// The one preset whose name starts with `name` or is at most two edits (an insertion,
-/// deletion, change or swap of neighbours) from it, if there is exactly one.
-fn suggestion(name: &str) -> Option<&'static str> {
+/// The presets `name` may have meant (by their own names, at most three): those whose name,
+/// or former name, starts with it, else those at the fewest edits (an insertion, deletion,
+/// change or swap of neighbours; two at most) from one.
+fn suggestions(name: &str) -> Vec<&'static str> {
     let name = name.trim().to_lowercase();
-    let names = preset_names();
-    let unique = |found: Vec<&'static str>| (found.len() == 1).then(|| found[0]);
     if name.is_empty() {
-        return None;
+        return Vec::new();
     }
-    let prefixed = names
+    // Every name a preset answers to, with the preset's own.
+    let names: Vec<(&str, &'static str)> = PRESETS
         .iter()
-        .copied()
-        .filter(|n| n.starts_with(&name))
+        .map(|(n, _)| (*n, *n))
+        .chain(FORMER_NAMES.iter().copied())
         .collect();
-    unique(prefixed).or_else(|| {
-        let near = |limit: usize| {
-            names
-                .iter()
-                .copied()
-                .filter(|n| edit_distance(&name, n) <= limit)
-                .collect()
-        };
-        unique(near(1)).or_else(|| unique(near(2)))
-    })
+    let add = |found: &mut Vec<&'static str>, n: &'static str| {
+        if !found.contains(&n) {
+            found.push(n);
+        }
+    };
+    let mut found: Vec<&'static str> = Vec::new();
+    for (said, own) in &names {
+        if said.starts_with(&name) {
+            add(&mut found, own);
+        }
+    }
+    if found.is_empty() {
+        let distances: Vec<usize> = names.iter().map(|(n, _)| edit_distance(&name, n)).collect();
+        if let Some(&least) = distances.iter().min().filter(|&&d| d <= 2) {
+            for ((_, own), d) in names.iter().zip(&distances) {
+                if *d == least {
+                    add(&mut found, own);
+                }
+            }
+        }
+    }
+    if found.len() > 3 { Vec::new() } else { found }
+}
+
+/// ", did you mean 'a'?" or ", did you mean 'a' or 'b'?" for [`suggestions`], else empty.
+fn did_you_mean(name: &str) -> String {
+    let quoted: Vec<String> = suggestions(name).iter().map(|n| format!("'{n}'")).collect();
+    match quoted.split_last() {
+        None => String::new(),
+        Some((last, [])) => format!(", did you mean {last}?"),
+        Some((last, rest)) => format!(", did you mean {} or {last}?", rest.join(", ")),
+    }
 }
 
 /// The optimal string alignment distance of `a` and `b` (Levenshtein's, with a swap of two
@@ -172,14 +194,12 @@ fn edit_distance(a: &str, b: &str) -> usize {
 }
 
 fn parse(name: &str) -> Result<PresetFile, PresetError> {
-    let text = canonical(name)
+    let text = preset_name(name)
         .and_then(|n| PRESETS.iter().find(|(p, _)| *p == n))
         .map(|(_, t)| *t)
         .ok_or_else(|| PresetError::Unknown {
             name: name.to_owned(),
-            hint: suggestion(name)
-                .map(|n| format!(", did you mean '{n}'?"))
-                .unwrap_or_default(),
+            hint: did_you_mean(name),
             known: preset_names().join(", "),
         })?;
     PresetFile::from_json(text).map_err(|message| PresetError::Broken {
@@ -308,8 +328,23 @@ mod tests {
                 "{m}"
             );
         }
-        // Nothing near, or more than one as near: no guess.
-        for typed in ["fig", "zzzzzz", "", "fig7-surface"] {
+        // Former names are near too, and several as near are all named.
+        for (typed, meant) in [
+            ("fig3-outlier", "'fig2b-outliers'"),
+            ("fig2", "'fig2a-noisy' or 'fig2b-outliers'"),
+            ("noisy", "'noisy-height-field' or 'noisy-sphere'"),
+            ("fig7-surface", "'fig5-surface' or 'fig6-surface'"),
+        ] {
+            let m = message(typed);
+            assert!(
+                m.starts_with(&format!(
+                    "there is no preset '{typed}', did you mean {meant}? ("
+                )),
+                "{m}"
+            );
+        }
+        // Nothing near, or too many: no guess.
+        for typed in ["fig", "zzzzzz", ""] {
             let m = message(typed);
             assert!(
                 m.starts_with(&format!("there is no preset '{typed}' (the presets are:")),

@@ -499,6 +499,19 @@ fn typed_counts_outside_their_range_are_refused_with_the_reason_not_clamped() {
         )
         .is_some()
     );
+    // A third, refused for its range as it is typed, says its reason before the others.
+    type_into_number(&mut h, "surface degree p", "17");
+    assert_eq!(h.query_all_by_label_contains("Not applied").count(), 1);
+    assert!(
+        h.query_by_label_contains(
+            "Not applied: the degree p must be at most 16, got 17; at most ν = 8 for surfaces"
+        )
+        .is_some()
+    );
+    assert!(
+        h.query_by_label_contains("got 9; at most 6 surface levels")
+            .is_some()
+    );
     h.get_by_label("Revert to the last valid setting").click();
     h.run();
     assert!(h.query_by_label_contains("Not applied").is_none());

@@ -121,7 +121,8 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         (None, Some(name)) => (
             wlsub_studio::load_preset(name)
                 .map_err(|e| anyhow::anyhow!(one_line(&e.to_string())))?,
-            name.clone(),
+            // A former name gives the files the preset's name.
+            wlsub_studio::preset_name(name).unwrap_or(name).to_owned(),
         ),
         (None, None) => bail!("give a project file or --preset NAME"),
     };

@@ -719,6 +719,22 @@ fn default_names_of_two_schemes_are_two_files() {
     );
 }
 
+/// A preset exported by its former name is named as the preset is now.
+#[test]
+fn a_former_preset_name_exports_under_the_presets_name() {
+    let dir = TempDir::new("export-former");
+    let folder = format!("{}/", dir.0.display());
+    let o = wlsub(&["export", "--preset", "fig2-noisy", "-o", &folder]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let names: Vec<String> = std::fs::read_dir(&dir.0)
+        .expect("folder")
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names.len(), 1, "{names:?}");
+    assert!(names[0].starts_with("fig2a-noisy-"), "{names:?}");
+}
+
 /// An export says what `refine` says of the rules it applies: the cosine preset's level 0 has
 /// negative weights.
 #[test]

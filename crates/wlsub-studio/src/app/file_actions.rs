@@ -295,6 +295,7 @@ impl StudioApp {
         match presets::load_preset(name) {
             Ok(project) => {
                 self.replace_project(project, None);
+                let name = presets::preset_name(name).unwrap_or(name);
                 self.name_hint = Some(name.to_owned());
                 self.preset_loaded(name);
                 true

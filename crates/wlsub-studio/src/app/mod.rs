@@ -220,7 +220,11 @@ impl StudioApp {
         app.render_state = cc.wgpu_render_state.clone();
         app.screenshot_mode = options.screenshot.is_some();
         app.set_project_path(project_path);
-        app.name_hint = options.preset.clone().filter(|_| options.project.is_none());
+        app.name_hint = options
+            .preset
+            .as_deref()
+            .filter(|_| options.project.is_none())
+            .map(|n| presets::preset_name(n).unwrap_or(n).to_owned());
         if let Some(name) = &app.name_hint {
             let name = name.clone();
             app.preset_loaded(&name);

@@ -325,6 +325,11 @@ fn scheme_editor_ui(
         surface_params_ui(ui, &mut v, doc.surfaces.mesh.is_some(), &typed, actions);
     });
     if let Some(m) = typed.message() {
+        // With the reasons of the settings the draft still holds refused.
+        let m = match check_surface_scheme(&v, doc.surfaces.mesh.is_some()) {
+            Err(others) if v != *s => format!("{m}; {others}"),
+            _ => m,
+        };
         state.draft = Some((i, s.clone(), v.clone(), m));
     }
     if v != before {
