@@ -53,6 +53,21 @@ impl PyScheme {
                  or 'l1', or leave robust_levels at 1"
             )));
         }
+        // A negative ν, b or p is told the range, as the command line tells it (and as 0 or
+        // too large a value are told by the checks of the parameters).
+        let ranged = |value: i64, what: &str, low: usize, high: usize| -> PyResult<()> {
+            if value < 0 {
+                return Err(value_error(format!(
+                    "{what} must be between {low} and {high}, got {value}"
+                )));
+            }
+            Ok(())
+        };
+        ranged(nu, "ν", 1, wlsub_core::window::MAX_NU)?;
+        ranged(arity, "the arity b", 2, wlsub_core::window::MAX_ARITY)?;
+        if let Some(p) = degree {
+            ranged(p, "the degree", 0, wlsub_core::basis::MAX_DEGREE)?;
+        }
         let options = SchemeOptions {
             weight: weight.to_owned(),
             nu: whole::<usize>("nu", nu)?,

@@ -11,7 +11,9 @@ LINE = np.stack([np.arange(6.0), np.arange(6.0)], axis=1)
 @pytest.mark.parametrize("options, message", [
     (dict(nu=1, degree=5), "degree 5 needs at least 6 points in the window, but the 3-point window (ν = 1, odd) has 3"),
     (dict(nu=0), "ν must be between 1 and 32, got 0"),
-    (dict(nu=-1), "nu = -1 is negative"),
+    (dict(nu=-1), "ν must be between 1 and 32, got -1"),
+    (dict(arity=-2), "the arity b must be between 2 and 16, got -2"),
+    (dict(degree=-1), "the degree must be between 0 and 16, got -1"),
     (dict(arity=1), "arity"),
     (dict(weight="banana"), "unknown weight 'banana'"),
     (dict(weight="gaussian:-1"), "gaussian"),

@@ -135,6 +135,19 @@ fn an_unreadable_list_is_kept_aside_and_said() {
         r#"{"version": 1, "files": [garbage"#
     );
     assert!(!list.exists());
+    // A second one is kept beside the first, which stays.
+    drop(h);
+    std::fs::write(&list, "SECOND garbage").expect("write");
+    let h = harness_keeping(&list);
+    let second = dir.join("state").join("recent.json.unreadable.2");
+    assert_eq!(
+        std::fs::read_to_string(&second).expect("kept"),
+        "SECOND garbage"
+    );
+    assert_eq!(
+        std::fs::read_to_string(&kept).expect("kept"),
+        r#"{"version": 1, "files": [garbage"#
+    );
     // A list that reads, or none at all, says nothing.
     drop(h);
     let mut h = harness_keeping(&list);

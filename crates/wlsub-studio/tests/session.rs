@@ -690,6 +690,22 @@ fn a_project_moved_away_is_not_made_again_without_asking() {
     // Saved again, the next save goes through at once.
     edit_nu(&mut h, 3.0);
     assert!(h.state_mut().save_to(&path));
+    // Its folder gone too, there is nowhere to save it again: only Save as… and Cancel.
+    let inner = dir.join("inner");
+    std::fs::create_dir_all(&inner).expect("folder");
+    let deep = inner.join("p2.json");
+    assert!(h.state_mut().save_to(&deep));
+    std::fs::remove_dir_all(&inner).expect("remove");
+    edit_nu(&mut h, 2.0);
+    assert!(!h.state_mut().save_to(&deep));
+    h.run();
+    assert!(h.query_by_label("p2.json is no longer there").is_some());
+    assert!(h.query_by_label("Save there again").is_none());
+    assert!(h.query_by_label("Save as…").is_some());
+    h.get_by_label("Cancel").click();
+    h.run();
+    let (msg, _) = h.state().status().expect("status");
+    assert_eq!(msg, "Not saved");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

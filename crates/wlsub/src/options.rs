@@ -97,12 +97,14 @@ pub fn degree(text: &str) -> Result<usize, String> {
     ranged(text, "the degree", 0, wlsub_core::basis::MAX_DEGREE)
 }
 
-/// [`count`] of a parameter `what` from `low` to `high`: a negative number is told the range
-/// (not "0 or more", which the range may not start at), and every other refusal ends with it.
+/// [`count`] of a parameter `what` from `low` to `high`: a negative number, or one past what
+/// any count holds, is told the range (not "0 or more", which the range may not start at),
+/// and every other refusal ends with it.
 fn ranged(text: &str, what: &str, low: usize, high: usize) -> Result<usize, String> {
     let range = format!("{what} must be between {low} and {high}");
     count::<usize>(text).map_err(|e| {
-        if e == NEGATIVE {
+        // A number past the type's range is past this one too: one limit is said.
+        if e == NEGATIVE || e.starts_with("must be at most") {
             range
         } else {
             format!("{e}; {range}")

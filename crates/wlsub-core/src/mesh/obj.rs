@@ -257,8 +257,8 @@ fn unread_fault(text: &[u8]) -> Option<(usize, String)> {
                         return Some((
                             i + 1,
                             format!(
-                                "the face names texture coordinate {t}, but \
-                                 {texture_coordinates} come before it"
+                                "the face names texture coordinate {t}, but {}",
+                                come_before(texture_coordinates)
                             ),
                         ));
                     }
@@ -268,7 +268,7 @@ fn unread_fault(text: &[u8]) -> Option<(usize, String)> {
                     {
                         return Some((
                             i + 1,
-                            format!("the face names normal {n}, but {normals} come before it"),
+                            format!("the face names normal {n}, but {}", come_before(normals)),
                         ));
                     }
                 }
@@ -283,6 +283,15 @@ fn unread_fault(text: &[u8]) -> Option<(usize, String)> {
         }
     }
     None
+}
+
+/// "none come before it", "only 1 comes before it", "only 3 come before it".
+fn come_before(count: u64) -> String {
+    match count {
+        0 => "none come before it".to_owned(),
+        1 => "only 1 comes before it".to_owned(),
+        n => format!("only {n} come before it"),
+    }
 }
 
 /// Where an OBJ text writes its vertices and faces, read off its lines for messages (the mesh
@@ -799,9 +808,13 @@ pub fn folded_warning(mesh: &PolyMesh, normals: &[[f64; 3]]) -> Option<String> {
 const GROWN: f64 = 2.0;
 /// Below this ratio the refined surface has shrunk to a small part of its cage.
 const SHRUNK: f64 = 0.5;
-/// Below this share of the cage's extent along an axis (one that the cage spans at least a
-/// hundredth of its diagonal along) the refined surface is flat along it.
-const FLAT: f64 = 0.01;
+/// Below this share of its shrinking as a whole, the refined surface's shrinking along one of
+/// the cage's main directions (one the cage spans a tenth of its diagonal along,
+/// [`FLAT_SPAN`]) presses it flat there.
+const FLAT: f64 = 0.2;
+/// What a cage spans at least along a direction it can be pressed flat along, over its
+/// diagonal.
+const FLAT_SPAN: f64 = 0.1;
 
 /// What to tell the user when the refined surface `fine` of `cage` (by a scheme of `params`)
 /// is far from the cage's size, which a user sees as a small ball inside the cage, a spike
@@ -831,22 +844,25 @@ pub fn size_warning(
     let ratio = fine_diagonal / cage_diagonal;
     let curve = &params.curve;
     let box_ratio = "(the diagonals of their bounding boxes)";
+    let nu = params.curve.nu;
     if ratio > GROWN {
         let hint = match curve.basis.degree() {
             Some(p) if p >= 2 => format!(
                 ": its degree-{p} fits extrapolate about faces of many sides; degree 1, or \
                  such faces split, keep it near the cage"
             ),
-            _ => ": its fits extrapolate; a smaller ν or degree keeps it near the cage".to_owned(),
+            _ if nu > 1 => ": its fits extrapolate; a smaller ν keeps it near the cage".to_owned(),
+            _ => ": its fits extrapolate".to_owned(),
         };
         return Some(format!(
             "the refined surface is {} times the size of its cage {box_ratio}{hint}",
             crate::error::number((ratio * 10.0).round() / 10.0)
         ));
     }
-    for (axis, name) in ["x", "y", "z"].into_iter().enumerate() {
-        let (was, is) = (cage_extent[axis], fine_extent[axis]);
-        if was >= FLAT * cage_diagonal && is < FLAT * was {
+    // Along the cage's own main directions, which need not be the coordinate axes (a cone
+    // turned 45° is pressed flat along its axis all the same).
+    for (axis, was, is) in principal_extents(cage.vertices(), fine.vertices()) {
+        if was >= FLAT_SPAN * cage_diagonal && is < FLAT * ratio * was {
             let hint = if curve.robust == crate::Robust::None {
                 ""
             } else {
@@ -854,17 +870,20 @@ pub fn size_warning(
                  plain fit keeps it"
             };
             return Some(format!(
-                "the refined surface is flat along {name}: it spans {} there, its cage {}{hint}",
-                crate::error::number(is),
-                crate::error::number(was)
+                "the refined surface is flat along {}: it spans {} there, its cage {}{hint}",
+                direction_name(axis),
+                crate::error::number(round_to_digits(is, 3)),
+                crate::error::number(round_to_digits(was, 3))
             ));
         }
     }
     if ratio < SHRUNK {
-        let hint = if curve.window == crate::WindowKind::Odd {
+        let hint = if nu > 1 {
+            "; a smaller ν follows the cage more closely"
+        } else if curve.window == crate::WindowKind::Odd {
             "; an even window follows a cage more closely"
         } else {
-            "; a smaller ν follows the cage more closely"
+            ""
         };
         return Some(format!(
             "the refined surface is {}% of the size of its cage {box_ratio}: this scheme \
@@ -873,6 +892,65 @@ pub fn size_warning(
         ));
     }
     None
+}
+
+/// `x` to `digits` significant digits (0 stays 0), for a message.
+fn round_to_digits(x: f64, digits: i32) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let scale = 10f64.powi(digits - 1 - x.abs().log10().floor() as i32);
+    if scale.is_finite() && scale > 0.0 {
+        (x * scale).round() / scale
+    } else {
+        x
+    }
+}
+
+/// The main directions of `cage` (the eigenvectors of its vertices' covariance), each with the
+/// extent of `cage` and of `fine` along it.
+fn principal_extents(cage: &[[f64; 3]], fine: &[[f64; 3]]) -> Vec<([f64; 3], f64, f64)> {
+    let n = cage.len() as f64;
+    let mean = cage.iter().fold([0.0; 3], |m, p| {
+        [m[0] + p[0] / n, m[1] + p[1] / n, m[2] + p[2] / n]
+    });
+    let mut cov = nalgebra::Matrix3::<f64>::zeros();
+    for p in cage {
+        let d = nalgebra::Vector3::new(p[0] - mean[0], p[1] - mean[1], p[2] - mean[2]);
+        cov += d * d.transpose();
+    }
+    if !cov.iter().all(|x| x.is_finite()) {
+        return Vec::new();
+    }
+    let eigen = nalgebra::SymmetricEigen::new(cov);
+    let span = |points: &[[f64; 3]], axis: [f64; 3]| {
+        let (lo, hi) = points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                let t = dot(*p, axis);
+                (lo.min(t), hi.max(t))
+            });
+        hi - lo
+    };
+    eigen
+        .eigenvectors
+        .column_iter()
+        .map(|c| {
+            let axis = [c[0], c[1], c[2]];
+            (axis, span(cage, axis), span(fine, axis))
+        })
+        .filter(|(_, was, is)| was.is_finite() && is.is_finite())
+        .collect()
+}
+
+/// A direction for a message: "z" for one along an axis, else its unit vector.
+fn direction_name(axis: [f64; 3]) -> String {
+    for (k, name) in ["x", "y", "z"].into_iter().enumerate() {
+        if axis[k].abs() > 0.999 {
+            return name.to_owned();
+        }
+    }
+    format!("({:.2}, {:.2}, {:.2})", axis[0], axis[1], axis[2])
 }
 
 /// The sides of the bounding box of `points` (`None` for no point or a coordinate that is not

@@ -139,12 +139,25 @@ impl MeshScheme {
     /// tetrahedron), and then only a finer cage keeps the fit local.
     pub fn whole_cage_warning(&self, cage: &PolyMesh) -> Option<String> {
         let n = cage.vertices().len();
-        if self.window.nu < 1 || n == 0 || n > WHOLE_CAGE_CHECK {
+        if n == 0 {
+            return None;
+        }
+        // A cage of several pieces: each neighbourhood against its own piece.
+        let (piece, sizes) = super::orient::piece_sizes(cage);
+        // A face soup (as STL converters write): neighbouring faces whose shared corners
+        // differ in their last digits are not joined, and that, not the window, is the fault.
+        if sizes.len() > 1 && sizes.len() == cage.face_count() {
+            return Some(format!(
+                "every face of the cage is a piece of its own ({} faces; no two share a vertex): \
+                 corners are joined only where they are exactly equal, so weld the cage's \
+                 nearly equal vertices first; refined, each face shrinks on its own",
+                sizes.len()
+            ));
+        }
+        if self.window.nu < 1 || n > WHOLE_CAGE_CHECK {
             return None;
         }
         let seeds = self.seed_count(cage);
-        // A cage of several pieces: each neighbourhood against its own piece.
-        let (piece, sizes) = super::orient::piece_sizes(cage);
         let mut builder = ChartBuilder::default();
         let whole = (0..seeds as u32)
             .filter(|&i| {
@@ -179,16 +192,8 @@ impl MeshScheme {
             } else {
                 format!("{least} to {most} vertices")
             };
-            // A face soup (as STL converters write): neighbouring faces whose shared corners
-            // differ in their last digits are not joined.
-            let soup = if sizes.len() == cage.face_count() {
-                "; every piece is one face: corners of neighbouring faces are joined only where \
-                 they are exactly equal, so weld the cage's nearly equal vertices first"
-            } else {
-                ""
-            };
             format!(
-                "the whole of their piece (the cage's {} pieces have {counts}{soup})",
+                "the whole of their piece (the cage's {} pieces have {counts})",
                 sizes.len(),
             )
         } else {

@@ -1262,16 +1262,16 @@ fn obj_faults_tobj_misses_are_named_by_line() {
         ),
         (
             b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/5 2/5 3/5\n",
-            "line 5: the face names texture coordinate 5, but 1 come before it",
+            "line 5: the face names texture coordinate 5, but only 1 comes before it",
         ),
         // tobj said only "face normal index out of bounds".
         (
             b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//7\n",
-            "line 5: the face names normal 7, but 1 come before it",
+            "line 5: the face names normal 7, but only 1 comes before it",
         ),
         (
             b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1/1 2/1/1 3/1/1\n",
-            "line 5: the face names normal 1, but 0 come before it",
+            "line 5: the face names normal 1, but none come before it",
         ),
         (
             b"v 0 0 0\nv 1 \xFF 0\nv 0 1 0\nf 1 2 3\n",
@@ -1613,13 +1613,11 @@ fn windows_as_large_as_their_piece_are_named() {
         .expect("scheme")
         .whole_cage_warning(&soup)
         .expect("warned");
-    assert!(
-        w.contains(
-            "(the cage's 12 pieces have 3 vertices each; every piece is one face: corners of \
-             neighbouring faces are joined only where they are exactly equal, so weld the \
-             cage's nearly equal vertices first)"
-        ),
-        "{w}"
+    assert_eq!(
+        w,
+        "every face of the cage is a piece of its own (12 faces; no two share a vertex): \
+         corners are joined only where they are exactly equal, so weld the cage's nearly equal \
+         vertices first; refined, each face shrinks on its own"
     );
 }
 
@@ -1808,6 +1806,35 @@ fn a_refined_surface_far_from_its_cages_size_is_told_in_numbers() {
     assert!(
         w.starts_with("the refined surface is flat along z: it spans ")
             && w.contains("there, its cage 1: the robust fit took the only points"),
+        "{w}"
+    );
+    // Turned 45° about x, the cone is pressed flat along its own axis all the same.
+    let (c, sn) = (
+        std::f64::consts::FRAC_1_SQRT_2,
+        std::f64::consts::FRAC_1_SQRT_2,
+    );
+    let turned = PolyMesh::new(
+        cone.vertices()
+            .iter()
+            .map(|p| [p[0], c * p[1] - sn * p[2], sn * p[1] + c * p[2]])
+            .collect(),
+        &(0..cone.face_count())
+            .map(|f| cone.face(f).to_vec())
+            .collect::<Vec<_>>(),
+    )
+    .expect("turned cone");
+    let flat = at(&robust, &turned, 1);
+    let w = size_warning(&turned, &flat, &robust).expect("warned");
+    assert!(
+        w.starts_with("the refined surface is flat along (0.00, ")
+            && w.contains("the robust fit took the only points"),
+        "{w}"
+    );
+    // Wider windows shrink the cube further; the hint is the smaller ν, not the other window.
+    let wide = params(WindowKind::Odd, 2, 1);
+    let w = size_warning(&cube, &at(&wide, &cube, 3), &wide).expect("warned");
+    assert!(
+        w.ends_with("this scheme shrinks it; a smaller ν follows the cage more closely"),
         "{w}"
     );
     // A fine sphere keeps its size whatever the window.

@@ -60,14 +60,26 @@ impl StudioApp {
         };
         let name = path.file_name().map_or_else(
             || crate::files::shown_path(&path).to_string(),
-            |n| n.to_string_lossy().into_owned(),
+            |n| crate::files::shown_path(std::path::Path::new(n)),
         );
         let mut choice = None;
         let tabs = widgets::take_tabs(ctx);
-        // Moved or deleted rather than changed: saving writes it there again.
+        // Moved or deleted rather than changed: saving writes it there again, where its
+        // folder is still there.
         let gone = !path.exists();
+        let folder_gone = gone
+            && path
+                .parent()
+                .is_some_and(|d| !d.as_os_str().is_empty() && !d.is_dir());
         let modal = egui::Modal::new(egui::Id::unique("file changed on disk")).show(ctx, |ui| {
-            if gone {
+            if folder_gone {
+                ui.heading(format!("{name} is no longer there"));
+                ui.label(format!(
+                    "{} was moved or deleted since it was opened or saved here, with its \
+                     folder: Save as… keeps this work somewhere else.",
+                    crate::files::shown_path(&path)
+                ));
+            } else if gone {
                 ui.heading(format!("{name} is no longer there"));
                 ui.label(format!(
                     "{} was moved or deleted since it was opened or saved here. Saving there \
@@ -96,12 +108,14 @@ impl StudioApp {
                     ("Cancel", None),
                 ]
                 .into_iter()
+                // Nowhere to save it again when its folder went too.
+                .filter(|(_, c)| !(folder_gone && *c == Some(true)))
                 .map(|(label, c)| (ui.button(label), c))
                 .collect();
                 widgets::keep_focus_in(
                     ui,
                     &buttons.iter().map(|(r, _)| r).collect::<Vec<_>>(),
-                    2,
+                    buttons.len() - 1,
                     tabs,
                 );
                 for (r, c) in buttons {
@@ -128,6 +142,7 @@ impl StudioApp {
                 }
             }
             Some(false) => self.ask_save_as(ctx, then),
+            None if !path.exists() => self.set_status("Not saved", false),
             None => self.set_status(
                 format!(
                     "Not saved: {} was left as it is",
@@ -151,7 +166,7 @@ impl StudioApp {
             .project_path
             .as_ref()
             .and_then(|p| p.file_name())
-            .map(|n| n.to_string_lossy().into_owned())
+            .map(|n| crate::files::shown_path(std::path::Path::new(n)))
             .unwrap_or_else(|| "the untitled project".to_owned());
         match widgets::save_discard_cancel_ui(ctx, &name, what) {
             Some(SaveChoice::Save) => {

@@ -245,7 +245,7 @@ impl StudioApp {
         // A named pipe would block its opening before the window ever shows.
         if let Some(why) = files::not_a_file(path) {
             self.set_status(format!("Could not import: {why}"), true);
-            return Err(format!("cannot import: {why}"));
+            return Err(format!("Could not import: {why}"));
         }
         let done = match kind {
             StartFile::Obj => self.import_mesh_obj(path),

@@ -113,7 +113,7 @@ impl StudioApp {
                 Some(p) => (
                     p.file_name().map_or_else(
                         || crate::files::shown_path(p).to_string(),
-                        |n| n.to_string_lossy().into_owned(),
+                        |n| crate::files::shown_path(std::path::Path::new(n)),
                     ),
                     Some(crate::files::shown_path(p).to_string()),
                 ),
@@ -166,7 +166,7 @@ impl StudioApp {
             .project_path
             .as_ref()
             .and_then(|p| p.file_name())
-            .map(|n| n.to_string_lossy().into_owned())
+            .map(|n| crate::files::shown_path(std::path::Path::new(n)))
             .unwrap_or_else(|| "untitled".to_owned());
         let modified = if self.editor.is_modified() {
             " •"

@@ -330,7 +330,7 @@ impl FileDialog {
             ui.set_width(size.x);
             ui.heading(&self.request.title);
             if let Some(path) = self.confirm_replace.clone() {
-                ui.label(format!("{} already exists.", path.display()));
+                ui.label(format!("{} already exists.", super::shown_path(&path)));
                 ui.label("Replace it? Its contents will be lost.");
                 ui.horizontal(|ui| {
                     if ui.button("Replace").clicked() {
@@ -398,7 +398,7 @@ impl FileDialog {
             for dir in others {
                 let name = dir.file_name().map_or_else(
                     || dir.display().to_string(),
-                    |n| n.to_string_lossy().into_owned(),
+                    |n| crate::files::shown_path(std::path::Path::new(n)),
                 );
                 let shown = crate::widgets::list_name(&name);
                 if ui

@@ -14,7 +14,7 @@ pub use recent::*;
 
 /// `path` for a message or a menu: its control characters escaped (`\n`) and, on Unix, its
 /// bytes that are not UTF-8 written as `\xE9` (which every font draws, and which tells such
-/// names apart, where a replacement character would not).
+/// names apart, where a replacement character would not) and its backslashes doubled.
 pub fn shown_path(path: &std::path::Path) -> String {
     fn push(shown: &mut String, text: &str) {
         for c in text.chars() {
@@ -30,7 +30,9 @@ pub fn shown_path(path: &std::path::Path) -> String {
     {
         use std::os::unix::ffi::OsStrExt;
         for chunk in path.as_os_str().as_bytes().utf8_chunks() {
-            push(&mut shown, chunk.valid());
+            // A backslash of the name itself is doubled, so that `caf\xE9` (written so) and
+            // the name with that byte never look alike.
+            push(&mut shown, &chunk.valid().replace('\\', "\\\\"));
             for b in chunk.invalid() {
                 shown.push_str(&format!("\\x{b:02X}"));
             }
@@ -39,4 +41,23 @@ pub fn shown_path(path: &std::path::Path) -> String {
     #[cfg(not(unix))]
     push(&mut shown, &path.to_string_lossy());
     shown
+}
+
+#[cfg(test)]
+mod tests {
+    /// Names are shown on one line, each as itself: a byte that is not UTF-8 as `\xE9`, a
+    /// backslash of the name doubled (so the two never look alike), a newline as `\n`.
+    #[cfg(unix)]
+    #[test]
+    fn names_show_each_as_itself_on_one_line() {
+        use std::os::unix::ffi::OsStrExt;
+        use std::path::Path;
+        let bytes = Path::new(std::ffi::OsStr::from_bytes(b"/tmp/caf\xe9.json"));
+        assert_eq!(super::shown_path(bytes), "/tmp/caf\\xE9.json");
+        assert_eq!(
+            super::shown_path(Path::new("/tmp/caf\\xE9.json")),
+            "/tmp/caf\\\\xE9.json"
+        );
+        assert_eq!(super::shown_path(Path::new("d\nir/é.csv")), "d\\nir/é.csv");
+    }
 }

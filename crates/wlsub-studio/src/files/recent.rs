@@ -105,9 +105,19 @@ pub fn read_recent_at_start(list: &Path) -> (Vec<PathBuf>, Option<String>) {
     if !files.is_empty() || !list.is_file() || readable().is_some() {
         return (files, None);
     }
-    let mut kept = list.as_os_str().to_owned();
-    kept.push(".unreadable");
-    let kept = PathBuf::from(kept);
+    // `….unreadable`, or `….unreadable.2`, `.3`… beside earlier ones, which stay.
+    let aside = |k: usize| {
+        let mut kept = list.as_os_str().to_owned();
+        kept.push(".unreadable");
+        if k > 1 {
+            kept.push(format!(".{k}"));
+        }
+        PathBuf::from(kept)
+    };
+    let kept = (1..1000)
+        .map(aside)
+        .find(|p| std::fs::symlink_metadata(p).is_err())
+        .unwrap_or_else(|| aside(1000));
     let message = match std::fs::rename(list, &kept) {
         Ok(()) => format!(
             "The list of recent projects could not be read; it was kept as {} and a new one \
