@@ -277,6 +277,8 @@ struct Refused {
     typed: f64,
     /// Whether the field takes whole numbers only.
     whole: bool,
+    /// What was typed is no number at all (`typed` is then NaN).
+    not_a_number: bool,
 }
 
 impl TypedCount {
@@ -314,17 +316,24 @@ impl TypedCount {
             // A typed number is taken whole, on Return or leaving the field: "20" typed at a
             // person's pace was applied as 2 first (a valid count), then refused as 20.
             .update_while_editing(false)
-            .custom_parser(move |text| match parse_count(text, min, max, whole)? {
-                Ok(count) => Some(count),
-                Err(typed) => {
+            .custom_parser(move |text| {
+                let refuse = |typed: f64, not_a_number: bool| {
                     self.0.set(Some(Refused {
                         name,
                         min,
                         max,
                         typed,
                         whole,
+                        not_a_number,
                     }));
                     None
+                };
+                match parse_count(text, min, max, whole) {
+                    Some(Ok(count)) => Some(count),
+                    Some(Err(typed)) => refuse(typed, false),
+                    // Text that is no number is refused as such (it was dropped without a
+                    // word, leaving an older message up).
+                    None => refuse(f64::NAN, true),
                 }
             })
     }
@@ -337,17 +346,26 @@ impl TypedCount {
             max,
             typed,
             whole,
+            not_a_number,
         } = self.0.get()?;
-        Some(if !typed.is_finite() {
-            format!("{name} must be a finite number, got {typed}")
+        // Numbers as a reader writes them: 1e308, not 309 digits.
+        let n = wlsub_core::error::number;
+        let (got, min_text, max_text) = (n(typed), n(min), n(max));
+        Some(if not_a_number {
+            format!("{name} must be a number")
+        } else if !typed.is_finite() {
+            format!("{name} must be a finite number, got {got}")
         } else if whole && typed.fract() != 0.0 {
-            format!("{name} must be a whole number, got {typed}")
+            format!("{name} must be a whole number, got {got}")
         } else if typed < min && min == 0.0 {
-            format!("{name} cannot be negative, got {typed}")
+            format!("{name} cannot be negative, got {got}")
         } else if typed < min {
-            format!("{name} must be at least {min}, got {typed}")
+            format!("{name} must be at least {min_text}, got {got}")
+        } else if max >= f64::from(u32::MAX) {
+            // A field without an upper range of its own: its limit is said where it applies.
+            format!("{name} is too large, got {got}")
         } else {
-            format!("{name} must be at most {max}, got {typed}")
+            format!("{name} must be at most {max_text}, got {got}")
         })
     }
 }

@@ -441,6 +441,18 @@ fn typed_counts_outside_their_range_are_refused_with_the_reason_not_clamped() {
             "\u{2212}1",
             "Not applied: the degree p cannot be negative, got -1",
         ),
+        // Numbers as a reader writes them, not 309 digits; text that is no number is said.
+        ("ν", "1e308", "Not applied: ν must be at most 32, got 1e308"),
+        (
+            "ν",
+            "1e-320",
+            "Not applied: ν must be a whole number, got 1e-320",
+        ),
+        (
+            "levels L",
+            "3abc",
+            "Not applied: the levels L must be a number",
+        ),
     ] {
         type_into_number(&mut h, label, text);
         assert_eq!(scheme(&h), before, "{label} {text}");
@@ -483,6 +495,14 @@ fn typed_counts_outside_their_range_are_refused_with_the_reason_not_clamped() {
     assert!(h.query_by_label_contains("Not applied").is_none());
     type_into_number(&mut h, "surface levels", "1");
     assert_eq!(surface(&h).levels, 1);
+    // A field whose limit the scheme checks says a number past any count is too large.
+    type_into_number(&mut h, "surface levels", "1e10");
+    assert!(
+        h.query_by_label_contains("Not applied: the surface levels is too large, got 10000000000")
+            .is_some()
+    );
+    h.get_by_label("Revert to the last valid setting").click();
+    h.run();
 
     // A second refused setting typed while the first is still refused says its own reason
     // beside the first one's; reverting drops both.

@@ -1510,6 +1510,27 @@ fn the_net_shape_dialog_keeps_shortcuts_from_the_views_behind_it() {
     assert_eq!(h.state().document().curves, before);
     assert_eq!(h.state().editor().revision(), revision);
     assert!(h.query_by_label("Shape of the control net").is_some());
+    // A typed 0, 1.5 or text is refused with its reason (0 became 1 row, NaN all of them).
+    for (text, reason) in [
+        ("0", "Not taken: the rows must be at least 1, got 0"),
+        ("1.5", "Not taken: the rows must be a whole number, got 1.5"),
+        (
+            "NaN",
+            "Not taken: the rows must be a finite number, got NaN",
+        ),
+    ] {
+        h.get_by_role_and_label(Role::SpinButton, "rows").click();
+        h.run();
+        h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+        h.run();
+        h.event(Event::Text(text.to_owned()));
+        h.run();
+        h.key_press(Key::Enter);
+        h.run();
+        h.run();
+        assert!(h.query_by_label(reason).is_some(), "{text}");
+        assert!(h.query_by_label("Shape of the control net").is_some());
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -213,7 +213,11 @@ pub fn check_surface_scheme(s: &ComparedSurfaceScheme, mesh: bool) -> Result<(),
     // Every setting that is refused says why: a second one typed while the first is still
     // refused is named beside it.
     let mut refused = Vec::new();
-    if s.params.curve.nu > MAX_SURFACE_NU {
+    if s.params.curve.nu == 0 {
+        refused.push(format!(
+            "ν must be between 1 and {MAX_SURFACE_NU} for surfaces, got 0"
+        ));
+    } else if s.params.curve.nu > MAX_SURFACE_NU {
         refused.push(format!(
             "at most ν = {MAX_SURFACE_NU} for surfaces (a window of {0} × {0} points; wider fits \
              take seconds each change), got {1}",

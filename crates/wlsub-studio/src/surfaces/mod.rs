@@ -34,6 +34,8 @@ pub struct SurfacesWorkspace {
     pub rect: Option<Rect>,
     /// A CSV net waiting for its number of rows.
     pending_net_csv: Option<(Vec<[f64; 3]>, usize)>,
+    /// Why the rows last typed into its question were not taken.
+    net_csv_refused: Option<String>,
     /// Draw the pictures only (no hover marks or hint lines), for a PNG export.
     pub picture: bool,
     /// The origin the cameras' coordinates are offsets from: the cache's, as last followed.
@@ -50,6 +52,7 @@ impl Default for SurfacesWorkspace {
             fit_pending: true,
             rect: None,
             pending_net_csv: None,
+            net_csv_refused: None,
             picture: false,
             camera_origin: [0.0; 3],
         }
@@ -412,16 +415,29 @@ impl SurfacesWorkspace {
         egui::Modal::new(egui::Id::unique("net csv shape")).show(ctx, |ui| {
             ui.heading("Shape of the control net");
             ui.label(format!("The file has {n} points, read row by row."));
+            let typed = crate::widgets::TypedCount::default();
             ui.horizontal(|ui| {
                 let l = ui.label("rows");
-                ui.add(egui::DragValue::new(rows).range(1..=n.max(1)))
-                    .labelled_by(l.id);
+                // A typed 0, 1.5 or NaN is refused with its reason, not clamped to a shape.
+                if ui
+                    .add(typed.field("the rows", rows, 1..=n.max(1)))
+                    .labelled_by(l.id)
+                    .changed()
+                {
+                    self.net_csv_refused = None;
+                }
                 if n % (*rows).max(1) == 0 {
                     ui.label(format!("× {} columns", n / (*rows).max(1)));
                 } else {
                     ui.colored_label(ERROR_COLOR, format!("{n} is not a multiple of {rows}"));
                 }
             });
+            if let Some(m) = typed.message() {
+                self.net_csv_refused = Some(m);
+            }
+            if let Some(m) = &self.net_csv_refused {
+                ui.colored_label(ERROR_COLOR, format!("Not taken: {m}"));
+            }
             ui.horizontal(|ui| {
                 if ui
                     .add_enabled(n % (*rows).max(1) == 0, egui::Button::new("Import"))
@@ -434,7 +450,9 @@ impl SurfacesWorkspace {
                 }
             });
         });
-        match choice? {
+        let choice = choice?;
+        self.net_csv_refused = None;
+        match choice {
             true => {
                 let (points, rows) = self.pending_net_csv.take()?;
                 Some(self.apply_net_points(editor, points, rows))
