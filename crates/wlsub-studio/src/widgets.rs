@@ -625,7 +625,7 @@ mod tests {
                 Some(Err(typed)) => {
                     proptest::prop_assert!(whole && typed.fract() != 0.0 || typed < min || typed > max || typed.is_nan());
                     let field = super::TypedCount::default();
-                    field.0.set(Some(super::Refused { name: "ν", min, max, typed, whole }));
+                    field.0.set(Some(super::Refused { name: "ν", min, max, typed, whole, not_a_number: false }));
                     let message = field.message().expect("a message");
                     proptest::prop_assert!(message.starts_with("ν "), "{}", message);
                 }
