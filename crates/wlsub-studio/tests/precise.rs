@@ -13,7 +13,7 @@ use wlsub_studio::curves::curvature::comb_teeth;
 use wlsub_studio::curves::view::grid_step;
 use wlsub_studio::{StudioApp, StudioOptions};
 
-use common::{click_at, drag, drag_holding, harness, harness_with, temp_dir};
+use common::{click_at, drag, drag_holding, harness, harness_with, temp_dir, type_into_number};
 
 /// Opens the panel's "View" section (the menu bar has a "View" too).
 fn open_view_section(h: &mut Harness<'_, StudioApp>) {
@@ -402,19 +402,6 @@ fn typed_coordinates_are_saved_and_asked_about_before_quitting() {
     );
     assert_eq!(h.state().document().curves[0].points[2], [2.5, p[1]]);
     let _ = std::fs::remove_dir_all(&dir);
-}
-
-/// Clicks the number field `label` (which edits it as text), types `text` over it and enters it.
-fn type_into_number(h: &mut Harness<'_, StudioApp>, label: &str, text: &str) {
-    h.get_by_role_and_label(Role::SpinButton, label).click();
-    h.run();
-    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
-    h.run();
-    h.event(egui::Event::Text(text.to_owned()));
-    h.run();
-    h.key_press(Key::Enter);
-    h.run();
-    h.run();
 }
 
 #[test]

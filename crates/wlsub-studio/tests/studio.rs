@@ -1519,15 +1519,7 @@ fn the_net_shape_dialog_keeps_shortcuts_from_the_views_behind_it() {
             "Not taken: the rows must be a finite number, got NaN",
         ),
     ] {
-        h.get_by_role_and_label(Role::SpinButton, "rows").click();
-        h.run();
-        h.key_press_modifiers(Modifiers::COMMAND, Key::A);
-        h.run();
-        h.event(Event::Text(text.to_owned()));
-        h.run();
-        h.key_press(Key::Enter);
-        h.run();
-        h.run();
+        common::type_into_number(&mut h, "rows", text);
         assert!(h.query_by_label(reason).is_some(), "{text}");
         assert!(h.query_by_label("Shape of the control net").is_some());
     }

@@ -129,6 +129,19 @@ pub fn type_file_name(h: &mut Harness<'_, StudioApp>, text: &str) {
     h.run();
 }
 
+/// Clicks the number field `label` (which edits it as text), types `text` over it and enters it.
+pub fn type_into_number(h: &mut Harness<'_, StudioApp>, label: &str, text: &str) {
+    h.get_by_role_and_label(Role::SpinButton, label).click();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.run();
+    h.event(Event::Text(text.to_owned()));
+    h.run();
+    h.key_press(Key::Enter);
+    h.run();
+    h.run();
+}
+
 /// Clicks the button labelled `label` and lets the frame settle.
 pub fn click_button(h: &mut Harness<'_, StudioApp>, label: &str) {
     h.get_by_role_and_label(Role::Button, label).click();
