@@ -98,33 +98,31 @@ impl StudioApp {
         // A file replaced by a folder (or anything else) is no conflict to overwrite: the save
         // below fails and says what the path is now.
         let is_file = std::fs::metadata(path).is_ok_and(|m| m.is_file());
-        // The file it was opened from or saved to is gone (moved or deleted meanwhile): asked
-        // too, not written there again without a word.
+        // The file it was opened from or saved to is gone (moved or deleted meanwhile), or
+        // someone else wrote it: asked, not written there (again) without a word.
         let gone = matches!(
             std::fs::symlink_metadata(path),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound
         );
-        if own_file && gone && !self.overwrite_changed && self.disk.is_some() {
-            self.disk_conflict = Some((path.to_path_buf(), None));
-            self.set_status(
-                format!(
-                    "Not saved: {} was moved or deleted since it was opened or saved here",
-                    crate::files::shown_path(path)
-                ),
-                true,
-            );
-            return false;
-        }
+        let changed = is_file
+            && self
+                .disk
+                .is_some_and(|then| super::disk_stamp(path).is_some_and(|now| now != then));
+        let conflict = if gone && self.disk.is_some() {
+            Some("was moved or deleted")
+        } else if changed {
+            Some("changed on disk")
+        } else {
+            None
+        };
         if own_file
-            && is_file
             && !self.overwrite_changed
-            && let Some(then) = self.disk
-            && super::disk_stamp(path).is_some_and(|now| now != then)
+            && let Some(what) = conflict
         {
             self.disk_conflict = Some((path.to_path_buf(), None));
             self.set_status(
                 format!(
-                    "Not saved: {} changed on disk since it was opened or saved here",
+                    "Not saved: {} {what} since it was opened or saved here",
                     crate::files::shown_path(path)
                 ),
                 true,
