@@ -21,6 +21,10 @@ use crate::widgets::{
     robust_levels_ui, robust_ui, track_gesture, weight_ui,
 };
 
+/// The largest seed the noise panel takes as typed: the field reads numbers as f64, which
+/// holds every whole number below 2^53 (…993 typed past it was kept as …992).
+const MAX_TYPED_SEED: u64 = (1 << 53) - 1;
+
 /// A scheme setting being edited that does not (yet) make a valid scheme.
 #[derive(Clone, Debug, PartialEq)]
 struct Draft {
@@ -599,7 +603,7 @@ fn noise_ui(
     let r = labelled(ui, "seed", |ui| {
         ui.add(
             typed
-                .field("the seed", &mut n.seed, 0..=u64::MAX)
+                .field("the seed", &mut n.seed, 0..=MAX_TYPED_SEED)
                 .speed(0.1),
         )
     });
