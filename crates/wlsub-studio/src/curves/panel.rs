@@ -604,6 +604,8 @@ fn noise_ui(
         ui.add(
             typed
                 .field("the seed", &mut n.seed, 0..=MAX_TYPED_SEED)
+                // A larger seed read from a project is left as it is until one is typed.
+                .clamp_existing_to_range(false)
                 .speed(0.1),
         )
     });
