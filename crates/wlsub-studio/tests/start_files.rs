@@ -141,3 +141,62 @@ fn an_svg_path_opens_as_a_curve() {
     assert!(!h.state().editor().can_undo());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Work started from a file and recovered after a crash keeps the file's name: Save proposes
+/// `points.json`, not `untitled.json`.
+#[test]
+fn recovered_work_keeps_the_name_of_the_file_it_came_from() {
+    let dir = temp_dir("recover-named");
+    let csv = dir.join("points.csv");
+    std::fs::write(&csv, "0,0\n1,2\n2,0\n3,1\n").expect("write");
+    let autosaves = dir.join("autosave");
+    let cfg = wlsub_studio::AppConfig {
+        autosave_dir: Some(autosaves.clone()),
+        offer_recovery: true,
+        ..common::config()
+    };
+    let mut h = common::harness_of(
+        StudioOptions {
+            project: Some(csv),
+            ..StudioOptions::default()
+        },
+        cfg.clone(),
+    );
+    h.run();
+    h.get_by_role_and_label(egui::accesskit::Role::SpinButton, "ν")
+        .set_value_accesskit(2.0);
+    h.run();
+    let path = h.state().autosave_path().expect("autosave").to_path_buf();
+    let t = h.ctx.input(|i| i.time);
+    while h.ctx.input(|i| i.time) < t + 4.0 {
+        h.step();
+    }
+    assert!(path.is_file(), "not autosaved");
+    // As if the editor had been killed: the file belongs to no running editor.
+    std::fs::rename(&path, autosaves.join("untitled-0.json")).expect("rename");
+    drop(h);
+    let mut h = common::harness_with_config(cfg);
+    h.run();
+    assert!(h.state().recovery_offered());
+    h.get_by_label("Recover").click();
+    h.run();
+    assert_eq!(h.state().document().schemes[0].params.nu, 2);
+    // In the file's folder (the dialog is asked for before the name is read).
+    h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::S);
+    h.run();
+    let folder = h
+        .state()
+        .file_dialog_folder()
+        .map(std::path::Path::to_path_buf);
+    assert_eq!(
+        folder.and_then(|f| std::fs::canonicalize(f).ok()),
+        std::fs::canonicalize(&dir).ok()
+    );
+    h.key_press(Key::Escape);
+    h.run();
+    assert_eq!(
+        common::proposed_name(&mut h, Modifiers::COMMAND | Modifiers::SHIFT, Key::S),
+        "points.json"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

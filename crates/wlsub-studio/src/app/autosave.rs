@@ -17,11 +17,24 @@ impl StudioApp {
             .path
             .clone()
             .ok_or_else(|| "this editor has no autosave folder".to_owned())?;
-        files::write_autosave_stamped(
+        let named_after = self
+            .name_hint
+            .clone()
+            .filter(|_| self.project_path.is_none())
+            .map(|name| files::NamedAfter {
+                name,
+                folder: self
+                    .hint_folder
+                    .as_deref()
+                    .and_then(std::path::Path::to_str)
+                    .map(str::to_owned),
+            });
+        files::write_autosave_named(
             &path,
             &self.project(),
             self.project_path.as_deref(),
             self.disk,
+            named_after,
         )
         .map_err(|e| e.to_string())?;
         self.autosave.written_revision = self.editor.revision();

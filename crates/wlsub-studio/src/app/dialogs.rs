@@ -218,7 +218,13 @@ impl StudioApp {
             };
             since.then(|| crate::files::shown_path(p).to_string())
         });
+        let untitled = autosave.project.is_none();
         self.replace_project(autosave.document, autosave.project);
+        // An untitled project keeps the name and folder its file gave it.
+        if let Some(named) = autosave.named_after.filter(|_| untitled) {
+            self.name_hint = Some(named.name);
+            self.hint_folder = named.folder.map(std::path::PathBuf::from);
+        }
         if changed.is_some() {
             // A stamp no file has: the first save of the project file warns.
             self.disk = Some((None, u64::MAX));

@@ -34,6 +34,22 @@ pub struct Autosave {
     pub project_stamp: Option<(Option<std::time::SystemTime>, u64)>,
     /// The unsaved project.
     pub document: Project,
+    /// What an untitled project is named after (the file it was started from or imported):
+    /// its name and folder, for Save and the exports to propose after a recovery. Left out of
+    /// the file when there is none, so that such autosaves read as before.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub named_after: Option<NamedAfter>,
+}
+
+/// The name and folder an untitled project takes from the file it came from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NamedAfter {
+    /// The file's stem.
+    pub name: String,
+    /// Its folder, if it is text (JSON holds no other).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub folder: Option<String>,
 }
 
 /// The folder of autosave files: `$XDG_STATE_HOME/wlsub/autosave`, else
@@ -108,6 +124,18 @@ pub fn write_autosave_stamped(
     project_path: Option<&Path>,
     project_stamp: Option<(Option<std::time::SystemTime>, u64)>,
 ) -> Result<(), FileError> {
+    write_autosave_named(path, project, project_path, project_stamp, None)
+}
+
+/// [`write_autosave_stamped`] of an untitled project named after a file
+/// ([`Autosave::named_after`]).
+pub fn write_autosave_named(
+    path: &Path,
+    project: &Project,
+    project_path: Option<&Path>,
+    project_stamp: Option<(Option<std::time::SystemTime>, u64)>,
+    named_after: Option<NamedAfter>,
+) -> Result<(), FileError> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(io_err(dir))?;
     }
@@ -117,6 +145,7 @@ pub fn write_autosave_stamped(
         project: project_path.map(Path::to_path_buf),
         project_stamp,
         document: project.clone(),
+        named_after,
     };
     let json = serde_json::to_string(&data)
         .map_err(|e| FileError::Other(format!("cannot encode the autosave: {e}")))?;

@@ -33,7 +33,7 @@ pub fn harness_with_config(cfg: AppConfig) -> Harness<'static, StudioApp> {
     harness_of(StudioOptions::default(), cfg)
 }
 
-fn harness_of(options: StudioOptions, cfg: AppConfig) -> Harness<'static, StudioApp> {
+pub fn harness_of(options: StudioOptions, cfg: AppConfig) -> Harness<'static, StudioApp> {
     Harness::builder()
         .with_size(Vec2::new(1280.0, 800.0))
         .with_max_steps(40)
