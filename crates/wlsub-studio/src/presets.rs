@@ -305,6 +305,22 @@ mod tests {
         }
     }
 
+    proptest::proptest! {
+        /// Any name, of any characters and length, opens its preset or is refused with a
+        /// message naming it (the guess is made by characters, never by bytes: no panic).
+        #[test]
+        fn any_name_opens_a_preset_or_is_refused_naming_it(name in ".{0,40}") {
+            match load_preset(&name) {
+                Ok(_) => proptest::prop_assert!(preset_name(&name).is_some()),
+                Err(e) => {
+                    let text = e.to_string();
+                    let start = format!("there is no preset '{name}'");
+                    proptest::prop_assert!(text.starts_with(&start), "{}", text);
+                }
+            }
+        }
+    }
+
     #[test]
     fn a_mistyped_preset_name_is_told_the_one_it_is_near() {
         let message = |name: &str| match load_preset(name) {
