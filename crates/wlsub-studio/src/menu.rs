@@ -341,8 +341,10 @@ fn recent_menu_ui(ui: &mut egui::Ui, recent: &[PathBuf], out: &mut Vec<MenuActio
 }
 
 /// The shortcuts pressed this frame. Text fields keep their keys (Ctrl+Z there undoes the
-/// text, not the document); the file shortcuts work everywhere.
-pub fn shortcuts(ctx: &egui::Context) -> Vec<MenuAction> {
+/// text, not the document); the file shortcuts work everywhere. `text_had_focus`: a text
+/// field had the keyboard at the end of the last frame (an Escape then left the field, which
+/// egui has already done, and clears no selection).
+pub fn shortcuts(ctx: &egui::Context, text_had_focus: bool) -> Vec<MenuAction> {
     let shortcut = |m, k| KeyboardShortcut::new(m, k);
     let ctrl = Modifiers::COMMAND;
     let ctrl_shift = Modifiers::COMMAND | Modifiers::SHIFT;
@@ -386,7 +388,7 @@ pub fn shortcuts(ctx: &egui::Context) -> Vec<MenuAction> {
         if plain && i.key_pressed(Key::F) {
             out.push(MenuAction::FitViews);
         }
-        if i.key_pressed(Key::Escape) {
+        if i.key_pressed(Key::Escape) && !text_had_focus {
             out.push(MenuAction::ClearSelection);
         }
     });

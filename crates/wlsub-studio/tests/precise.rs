@@ -149,6 +149,10 @@ fn the_conics_comb_is_flat_for_the_trig_scheme_only_and_is_drawn_with_a_plot() {
 
 #[test]
 fn typed_coordinates_move_the_selected_point_in_one_undo_step() {
+    let at_after = |h: &Harness<'_, StudioApp>, i: usize| {
+        let p = h.state().document().curves[0].points[i];
+        h.state().world_to_screen(0, p).expect("on screen")
+    };
     let mut h = harness();
     let p = h.state().document().curves[0].points[2];
     let at = h.state().world_to_screen(0, p).expect("on screen");
@@ -165,6 +169,29 @@ fn typed_coordinates_move_the_selected_point_in_one_undo_step() {
     h.run();
     h.run();
     assert_eq!(h.state().document().curves[0].points[2], [1.25, p[1]]);
+    // Escape drops what is typed and leaves the field; the point stays selected (it was
+    // deselected too, as Escape outside a field does).
+    h.get_by_role_and_label(Role::TextInput, "x").focus();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.get_by_role_and_label(Role::TextInput, "x").type_text("7");
+    h.run();
+    h.key_press(Key::Escape);
+    h.run();
+    h.run();
+    assert_eq!(h.state().document().curves[0].points[2], [1.25, p[1]]);
+    assert_eq!(
+        h.state().selection().points.len(),
+        1,
+        "Escape deselected the point"
+    );
+    // Escape outside a field clears the selection, as before.
+    h.key_press(Key::Escape);
+    h.run();
+    assert!(h.state().selection().points.is_empty());
+    let again = at_after(&h, 2);
+    click_at(&mut h, again);
+    assert_eq!(h.state().selection().points.len(), 1);
     // Not a number: refused with the reason, the point stays.
     let field = h.get_by_role_and_label(Role::TextInput, "y");
     field.focus();

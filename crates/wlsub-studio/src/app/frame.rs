@@ -264,7 +264,7 @@ impl eframe::App for StudioApp {
         }
 
         if !self.modal_open() {
-            let keys = menu::shortcuts(&ctx);
+            let keys = menu::shortcuts(&ctx, self.text_had_focus);
             self.menu_actions.extend(keys);
         }
         let mut actions = Vec::new();
@@ -382,6 +382,9 @@ impl eframe::App for StudioApp {
         let now = self.clock(&ctx);
         self.autosave_tick(&ctx, now);
         self.update_title(&ctx);
+        // egui lets go of a text field's focus on Escape before the next frame's shortcuts
+        // are read: that Escape dropped the typing, and is no shortcut.
+        self.text_had_focus = ctx.egui_wants_keyboard_input();
 
         if let Some((path, frames)) = self.screenshot_after.clone() {
             if self.pending_shot.is_none() && self.frame >= u64::from(frames.max(1)) {

@@ -197,6 +197,9 @@ pub struct StudioApp {
     menu_actions: Vec<MenuAction>,
     /// Takes the keyboard on an X server that has no window manager to give it.
     bare_x: Option<bare_x::BareXFocus>,
+    /// A text field had the keyboard at the end of the last frame (see
+    /// [`crate::menu::shortcuts`]).
+    text_had_focus: bool,
 }
 
 impl StudioApp {
@@ -307,6 +310,7 @@ impl StudioApp {
             terminate: Default::default(),
             menu_actions: Vec::new(),
             bare_x: None,
+            text_had_focus: false,
         };
         if let Some(list) = &app.config.recent_files {
             let (recent, unreadable) = files::read_recent_at_start(list);
