@@ -100,25 +100,15 @@ fn csv_points_open_as_a_curve_and_three_columns_as_a_net() {
         let z = (0.9 * p[0]).sin() * (0.7 * p[1]).cos();
         assert!((p[2] - z).abs() < 1e-6, "{p:?}");
     }
-    assert_eq!(
-        common::proposed_name(&mut h, Modifiers::COMMAND | Modifiers::SHIFT, Key::S),
-        "heightfield6x6.json"
-    );
-    // Beside the file it was made from.
-    h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::S);
-    h.run();
-    let folder = h
-        .state()
-        .file_dialog_folder()
-        .map(std::path::Path::to_path_buf);
+    // Named after the file it was made from, and beside it.
+    let (name, folder) =
+        common::proposed_file(&mut h, Modifiers::COMMAND | Modifiers::SHIFT, Key::S);
+    assert_eq!(name, "heightfield6x6.json");
     let want = asset("data/heightfield6x6.csv");
-    let canonical = |p: &std::path::Path| std::fs::canonicalize(p).expect("folder");
     assert_eq!(
-        folder.as_deref().map(canonical),
-        want.parent().map(canonical)
+        folder,
+        want.parent().and_then(|d| std::fs::canonicalize(d).ok())
     );
-    h.key_press(Key::Escape);
-    h.run();
 }
 
 #[test]
@@ -181,22 +171,10 @@ fn recovered_work_keeps_the_name_of_the_file_it_came_from() {
     h.get_by_label("Recover").click();
     h.run();
     assert_eq!(h.state().document().schemes[0].params.nu, 2);
-    // In the file's folder (the dialog is asked for before the name is read).
-    h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::S);
-    h.run();
-    let folder = h
-        .state()
-        .file_dialog_folder()
-        .map(std::path::Path::to_path_buf);
-    assert_eq!(
-        folder.and_then(|f| std::fs::canonicalize(f).ok()),
-        std::fs::canonicalize(&dir).ok()
-    );
-    h.key_press(Key::Escape);
-    h.run();
-    assert_eq!(
-        common::proposed_name(&mut h, Modifiers::COMMAND | Modifiers::SHIFT, Key::S),
-        "points.json"
-    );
+    // Named after the file it came from, and beside it.
+    let (name, folder) =
+        common::proposed_file(&mut h, Modifiers::COMMAND | Modifiers::SHIFT, Key::S);
+    assert_eq!(name, "points.json");
+    assert_eq!(folder, std::fs::canonicalize(&dir).ok());
     let _ = std::fs::remove_dir_all(&dir);
 }

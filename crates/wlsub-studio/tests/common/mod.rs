@@ -165,6 +165,16 @@ pub fn type_and_enter(h: &mut Harness<'_, StudioApp>, label: &str, text: &str) {
 /// The file name that the dialog a shortcut (`modifiers` + `key`) opens proposes; the dialog
 /// is closed again (Escape).
 pub fn proposed_name(h: &mut Harness<'_, StudioApp>, modifiers: Modifiers, key: Key) -> String {
+    proposed_file(h, modifiers, key).0
+}
+
+/// The file name and the folder (canonical) that the dialog a shortcut opens proposes; the
+/// dialog is closed again (Escape).
+pub fn proposed_file(
+    h: &mut Harness<'_, StudioApp>,
+    modifiers: Modifiers,
+    key: Key,
+) -> (String, Option<PathBuf>) {
     h.key_press_modifiers(modifiers, key);
     h.run();
     assert!(h.state().file_dialog_open());
@@ -172,8 +182,12 @@ pub fn proposed_name(h: &mut Harness<'_, StudioApp>, modifiers: Modifiers, key: 
         .get_by_role_and_label(Role::TextInput, "File name")
         .value()
         .unwrap_or_default();
+    let folder = h
+        .state()
+        .file_dialog_folder()
+        .and_then(|f| std::fs::canonicalize(f).ok());
     h.key_press(Key::Escape);
     h.run();
     assert!(!h.state().file_dialog_open());
-    name
+    (name, folder)
 }
