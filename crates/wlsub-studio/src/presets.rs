@@ -90,7 +90,7 @@ pub enum PresetError {
     Unknown {
         /// The name asked for.
         name: String,
-        /// ", did you mean '…'?" when one preset's name is close to it, else empty.
+        /// ", did you mean '…'?" naming the presets close to it (at most three), else empty.
         hint: String,
         /// The names there are, comma-separated.
         known: String,
@@ -112,16 +112,16 @@ pub fn preset_names() -> Vec<&'static str> {
 
 /// The preset `name` names, by its own name: `name` itself, or the name a former one has now.
 pub fn preset_name(name: &str) -> Option<&'static str> {
-    PRESETS
+    preset(name).map(|(n, _)| *n)
+}
+
+/// The preset `name` names (its own name or a former one): its name and its file.
+fn preset(name: &str) -> Option<&'static (&'static str, &'static str)> {
+    let own = FORMER_NAMES
         .iter()
-        .map(|(n, _)| *n)
-        .find(|n| *n == name)
-        .or_else(|| {
-            FORMER_NAMES
-                .iter()
-                .find(|(o, _)| *o == name)
-                .map(|(_, n)| *n)
-        })
+        .find(|(former, _)| *former == name)
+        .map_or(name, |(_, now)| *now);
+    PRESETS.iter().find(|(n, _)| *n == own)
 }
 
 /// The presets `name` may have meant (by their own names, at most three): those whose name,
@@ -194,8 +194,7 @@ fn edit_distance(a: &str, b: &str) -> usize {
 }
 
 fn parse(name: &str) -> Result<PresetFile, PresetError> {
-    let text = preset_name(name)
-        .and_then(|n| PRESETS.iter().find(|(p, _)| *p == n))
+    let text = preset(name)
         .map(|(_, t)| *t)
         .ok_or_else(|| PresetError::Unknown {
             name: name.to_owned(),

@@ -16,15 +16,10 @@ pub use recent::*;
 /// bytes that are not UTF-8 written as `\xE9` (which every font draws, and which tells such
 /// names apart, where a replacement character would not) and its backslashes doubled.
 pub fn shown_path(path: &std::path::Path) -> String {
-    fn push(shown: &mut String, text: &str) {
-        for c in text.chars() {
-            if c.is_control() {
-                shown.extend(c.escape_default());
-            } else {
-                shown.push(c);
-            }
-        }
-    }
+    // Control characters as the command line's messages escape them.
+    let push = |shown: &mut String, text: &str| {
+        shown.push_str(&wlsub_core::error::sanitize(text, usize::MAX));
+    };
     let mut shown = String::new();
     #[cfg(unix)]
     {

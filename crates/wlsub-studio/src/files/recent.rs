@@ -67,21 +67,19 @@ impl Entry {
     }
 }
 
-/// The projects of the list at `list`, most recent first: absolute paths, each once, at most
-/// [`MAX_RECENT_FILES`]; empty if there is no list or it cannot be read.
-pub fn read_recent(list: &Path) -> Vec<PathBuf> {
-    let Ok(file) = std::fs::File::open(list) else {
-        return Vec::new();
-    };
+/// The list file at `list`, if there is one that reads (not too large, JSON, the list).
+fn read_list(list: &Path) -> Option<ListFile> {
+    let file = std::fs::File::open(list).ok()?;
     let mut bytes = Vec::new();
-    if io::Read::read_to_end(&mut io::Read::take(file, MAX_LIST_BYTES + 1), &mut bytes).is_err()
-        || bytes.len() as u64 > MAX_LIST_BYTES
-    {
-        return Vec::new();
+    io::Read::read_to_end(&mut io::Read::take(file, MAX_LIST_BYTES + 1), &mut bytes).ok()?;
+    if bytes.len() as u64 > MAX_LIST_BYTES {
+        return None;
     }
-    let Ok(read) = serde_json::from_slice::<ListFile>(&bytes) else {
-        return Vec::new();
-    };
+    serde_json::from_slice::<ListFile>(&bytes).ok()
+}
+
+/// The projects of a list file: absolute paths, each once, at most [`MAX_RECENT_FILES`].
+fn files_of(read: ListFile) -> Vec<PathBuf> {
     let mut files: Vec<PathBuf> = Vec::new();
     for f in read.files.into_iter().filter_map(Entry::path) {
         if f.is_absolute() && !files.contains(&f) && files.len() < MAX_RECENT_FILES {
@@ -91,19 +89,20 @@ pub fn read_recent(list: &Path) -> Vec<PathBuf> {
     files
 }
 
+/// The projects of the list at `list`, most recent first: absolute paths, each once, at most
+/// [`MAX_RECENT_FILES`]; empty if there is no list or it cannot be read.
+pub fn read_recent(list: &Path) -> Vec<PathBuf> {
+    read_list(list).map(files_of).unwrap_or_default()
+}
+
 /// [`read_recent`] at the editor's start: a list file that is there but cannot be read (not
 /// JSON, not the list, too large) is renamed aside to `….unreadable`, and the message says so.
 pub fn read_recent_at_start(list: &Path) -> (Vec<PathBuf>, Option<String>) {
-    let files = read_recent(list);
-    let readable = || -> Option<()> {
-        let file = std::fs::File::open(list).ok()?;
-        let mut bytes = Vec::new();
-        io::Read::read_to_end(&mut io::Read::take(file, MAX_LIST_BYTES + 1), &mut bytes).ok()?;
-        (bytes.len() as u64 <= MAX_LIST_BYTES).then_some(())?;
-        serde_json::from_slice::<ListFile>(&bytes).ok().map(drop)
-    };
-    if !files.is_empty() || !list.is_file() || readable().is_some() {
-        return (files, None);
+    if let Some(read) = read_list(list) {
+        return (files_of(read), None);
+    }
+    if !list.is_file() {
+        return (Vec::new(), None);
     }
     // `….unreadable`, or `….unreadable.2`, `.3`… beside earlier ones, which stay.
     let aside = |k: usize| {
@@ -129,7 +128,7 @@ pub fn read_recent_at_start(list: &Path) -> (Vec<PathBuf>, Option<String>) {
             super::shown_path(list)
         ),
     };
-    (files, Some(message))
+    (Vec::new(), Some(message))
 }
 
 fn write_list(list: &Path, files: &[PathBuf]) -> io::Result<()> {
