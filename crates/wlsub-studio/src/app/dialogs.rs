@@ -58,10 +58,7 @@ impl StudioApp {
         let Some((path, then)) = self.disk_conflict.clone() else {
             return;
         };
-        let name = path.file_name().map_or_else(
-            || crate::files::shown_path(&path).to_string(),
-            |n| crate::files::shown_path(std::path::Path::new(n)),
-        );
+        let name = crate::files::shown_file_name(&path);
         let mut choice = None;
         let tabs = widgets::take_tabs(ctx);
         // Moved or deleted rather than changed: saving writes it there again, where its
@@ -165,8 +162,7 @@ impl StudioApp {
         let name = self
             .project_path
             .as_ref()
-            .and_then(|p| p.file_name())
-            .map(|n| crate::files::shown_path(std::path::Path::new(n)))
+            .map(|p| crate::files::shown_file_name(p))
             .unwrap_or_else(|| "the untitled project".to_owned());
         match widgets::save_discard_cancel_ui(ctx, &name, what) {
             Some(SaveChoice::Save) => {
@@ -216,7 +212,7 @@ impl StudioApp {
                     m > std::time::UNIX_EPOCH + std::time::Duration::from_secs(autosave.saved_at)
                 }),
             };
-            since.then(|| crate::files::shown_path(p).to_string())
+            since.then(|| crate::files::shown_path(p))
         });
         let untitled = autosave.project.is_none();
         self.replace_project(autosave.document, autosave.project);

@@ -111,11 +111,8 @@ impl StudioApp {
             // The project's file name (its whole path on hover), in at most a third of the bar.
             let (file, path) = match &self.project_path {
                 Some(p) => (
-                    p.file_name().map_or_else(
-                        || crate::files::shown_path(p).to_string(),
-                        |n| crate::files::shown_path(std::path::Path::new(n)),
-                    ),
-                    Some(crate::files::shown_path(p).to_string()),
+                    crate::files::shown_file_name(p),
+                    Some(crate::files::shown_path(p)),
                 ),
                 None => ("unsaved project".to_owned(), None),
             };
@@ -165,8 +162,7 @@ impl StudioApp {
         let name = self
             .project_path
             .as_ref()
-            .and_then(|p| p.file_name())
-            .map(|n| crate::files::shown_path(std::path::Path::new(n)))
+            .map(|p| crate::files::shown_file_name(p))
             .unwrap_or_else(|| "untitled".to_owned());
         let modified = if self.editor.is_modified() {
             " •"

@@ -209,15 +209,19 @@ fn lock_path(dir: &Path, pid: u32) -> PathBuf {
 /// process number alone says that the editor runs.
 pub fn lock_editor(dir: &Path) -> Option<EditorLock> {
     std::fs::create_dir_all(dir).ok()?;
-    let path = lock_path(dir, std::process::id());
+    hold(lock_path(dir, std::process::id()))?.ok()
+}
+
+/// The lock file `path` (made if need be) held by this process: `None` if it cannot be
+/// opened, the lock error if it cannot be held (another process holds it: `WouldBlock`).
+fn hold(path: PathBuf) -> Option<Result<EditorLock, std::fs::TryLockError>> {
     let file = std::fs::OpenOptions::new()
         .create(true)
         .truncate(false)
         .write(true)
         .open(&path)
         .ok()?;
-    file.try_lock().ok()?;
-    Some(EditorLock { _file: file, path })
+    Some(file.try_lock().map(|()| EditorLock { _file: file, path }))
 }
 
 /// Whether the editor of process `pid` that wrote autosaves into `dir` still runs: its lock is
@@ -287,16 +291,6 @@ impl Claims {
                 .any(|f| matches!(f, Found::Usable { path: p, .. } if p == path))
         });
     }
-
-    /// How many autosaves are claimed.
-    pub fn len(&self) -> usize {
-        self.0.len()
-    }
-
-    /// No autosave is claimed.
-    pub fn is_empty(&self) -> bool {
-        self.0.is_empty()
-    }
 }
 
 fn claim_path(autosave: &Path) -> Option<PathBuf> {
@@ -308,21 +302,10 @@ fn claim_path(autosave: &Path) -> Option<PathBuf> {
 /// written: the autosave is offered unclaimed, as before claims), `Err` when another running
 /// editor holds it.
 fn claim(autosave: &Path) -> Result<Option<EditorLock>, ()> {
-    let Some(path) = claim_path(autosave) else {
-        return Ok(None);
-    };
-    let Ok(file) = std::fs::OpenOptions::new()
-        .create(true)
-        .truncate(false)
-        .write(true)
-        .open(&path)
-    else {
-        return Ok(None);
-    };
-    match file.try_lock() {
-        Ok(()) => Ok(Some(EditorLock { _file: file, path })),
-        Err(std::fs::TryLockError::WouldBlock) => Err(()),
-        Err(std::fs::TryLockError::Error(_)) => Ok(None),
+    match claim_path(autosave).and_then(hold) {
+        Some(Ok(lock)) => Ok(Some(lock)),
+        Some(Err(std::fs::TryLockError::WouldBlock)) => Err(()),
+        Some(Err(std::fs::TryLockError::Error(_))) | None => Ok(None),
     }
 }
 

@@ -396,10 +396,7 @@ impl FileDialog {
         ui.horizontal_wrapped(|ui| {
             ui.label("Used last");
             for dir in others {
-                let name = dir.file_name().map_or_else(
-                    || dir.display().to_string(),
-                    |n| crate::files::shown_path(std::path::Path::new(n)),
-                );
+                let name = super::shown_file_name(&dir);
                 let shown = crate::widgets::list_name(&name);
                 if ui
                     .button(shown)

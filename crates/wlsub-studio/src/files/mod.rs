@@ -38,6 +38,13 @@ pub fn shown_path(path: &std::path::Path) -> String {
     shown
 }
 
+/// The file name of `path` as [`shown_path`] shows it (the whole path where it has none, as
+/// `/` or `..`).
+pub fn shown_file_name(path: &std::path::Path) -> String {
+    path.file_name()
+        .map_or_else(|| shown_path(path), |n| shown_path(std::path::Path::new(n)))
+}
+
 #[cfg(test)]
 mod tests {
     /// Names are shown on one line, each as itself: a byte that is not UTF-8 as `\xE9`, a

@@ -176,10 +176,7 @@ pub fn clear_recent(list: &Path) -> io::Result<()> {
 /// How the menu names a project of the list: its file name, and its folder (with the home
 /// folder as `~`) so that two projects of one name in two folders can be told apart.
 pub fn recent_label(project: &Path) -> String {
-    let name = project.file_name().map_or_else(
-        || crate::files::shown_path(project),
-        |n| crate::files::shown_path(Path::new(n)),
-    );
+    let name = super::shown_file_name(project);
     let Some(folder) = project.parent().filter(|d| !d.as_os_str().is_empty()) else {
         return name;
     };
