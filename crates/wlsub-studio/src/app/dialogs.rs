@@ -69,28 +69,28 @@ impl StudioApp {
                 .parent()
                 .is_some_and(|d| !d.as_os_str().is_empty() && !d.is_dir());
         let modal = egui::Modal::new(egui::Id::unique("file changed on disk")).show(ctx, |ui| {
-            if folder_gone {
+            let shown = crate::files::shown_path(&path);
+            if gone {
                 ui.heading(format!("{name} is no longer there"));
-                ui.label(format!(
-                    "{} was moved or deleted since it was opened or saved here, with its \
-                     folder: Save as… keeps this work somewhere else.",
-                    crate::files::shown_path(&path)
-                ));
-            } else if gone {
-                ui.heading(format!("{name} is no longer there"));
-                ui.label(format!(
-                    "{} was moved or deleted since it was opened or saved here. Saving there \
-                     again makes a new file of this work; a moved file keeps the work it had.",
-                    crate::files::shown_path(&path)
-                ));
             } else {
                 ui.heading(format!("{name} changed on disk"));
-                ui.label(format!(
-                    "{} was written by another program or editor since it was opened or saved \
-                     here. Overwriting it replaces that work with this one.",
-                    crate::files::shown_path(&path)
-                ));
             }
+            ui.label(if folder_gone {
+                format!(
+                    "{shown} was moved or deleted since it was opened or saved here, with its \
+                     folder: Save as… keeps this work somewhere else."
+                )
+            } else if gone {
+                format!(
+                    "{shown} was moved or deleted since it was opened or saved here. Saving there \
+                     again makes a new file of this work; a moved file keeps the work it had."
+                )
+            } else {
+                format!(
+                    "{shown} was written by another program or editor since it was opened or \
+                     saved here. Overwriting it replaces that work with this one."
+                )
+            });
             ui.horizontal(|ui| {
                 let buttons: Vec<(egui::Response, Option<bool>)> = [
                     (
