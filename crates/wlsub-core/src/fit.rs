@@ -134,6 +134,77 @@ pub fn solve_rule(
     })
 }
 
+/// The Householder QR factors of `W^{1/2} V` over the nodes of positive weight.
+struct WeightedQr {
+    /// The nodes of positive weight, whose rows the factors are of.
+    rows: Vec<usize>,
+    /// `w^{1/2}` of every node.
+    scale: Vec<f64>,
+    /// The thin `Q` (`rows × n`).
+    q: DMatrix<f64>,
+    /// `R` (`n × n`).
+    r: DMatrix<f64>,
+}
+
+/// The QR factors of the weighted design where every weight is finite and positive or zero and
+/// there are enough nodes of positive weight; None where the SVD of [`solve_fit`] decides
+/// (negative or infinite weights, too few weighted nodes), an error where products overflow.
+fn weighted_qr(
+    design: &DMatrix<f64>,
+    weights: &[WeightValue],
+) -> Option<Result<WeightedQr, FitFailure>> {
+    let n = design.ncols();
+    let scale: Vec<f64> = weights
+        .iter()
+        .map(|w| match *w {
+            WeightValue::Finite(v) if v >= 0.0 && v.is_finite() => Some(v.sqrt()),
+            _ => None,
+        })
+        .collect::<Option<_>>()?;
+    // Nodes of zero weight play no part in the fit (their rule weights are 0): the QR is of
+    // the others' rows.
+    let rows: Vec<usize> = (0..scale.len()).filter(|&i| scale[i] > 0.0).collect();
+    let m = rows.len();
+    if m < n || design.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let a = DMatrix::from_fn(m, n, |i, j| scale[rows[i]] * design[(rows[i], j)]);
+    // Finite values whose products overflow (a hyperbolic basis of large ω·ν) make no rule;
+    // nalgebra's SVD never ends on them.
+    if !all_finite(&a) {
+        return Some(Err(FitFailure::NonFinite));
+    }
+    let qr = a.qr();
+    let r = qr.r();
+    if !all_finite(&r) {
+        return Some(Err(FitFailure::NonFinite));
+    }
+    Some(Ok(WeightedQr {
+        rows,
+        scale,
+        q: qr.q(),
+        r,
+    }))
+}
+
+/// The condition number of `R` (that of the weighted design), by its singular values; None
+/// where its rank is below full (the SVD of [`solve_fit`] decides), an error past
+/// [`MAX_CONDITION`].
+fn qr_condition(r: &DMatrix<f64>) -> Option<Result<f64, FitFailure>> {
+    let Some(singular) = crate::svd::singular_values(r.clone()) else {
+        return Some(Err(FitFailure::NonFinite));
+    };
+    let (smax, smin) = (singular.max(), singular.min());
+    if smin.is_nan() || smin <= RANK_TOLERANCE * smax {
+        return None;
+    }
+    let condition = smax / smin;
+    if condition > MAX_CONDITION {
+        return Some(Err(FitFailure::IllConditioned(condition)));
+    }
+    Some(Ok(condition))
+}
+
 /// The rule of [`solve_rule`], by Householder QR of `W^{1/2} V` where every weight is finite and
 /// positive or zero: `W^{1/2} V = Q R` (the rows of zero weight left out) gives
 /// `r = (Q R^{-T} v(x))ᵀ W^{1/2}`. Other weights (negative, infinite) and rank-deficient
@@ -146,51 +217,24 @@ pub fn solve_rule_qr(
     weights: &[WeightValue],
     eval: &DVector<f64>,
 ) -> Result<FitRule, FitFailure> {
-    let n = design.ncols();
-    let positive: Option<Vec<f64>> = weights
-        .iter()
-        .map(|w| match *w {
-            WeightValue::Finite(v) if v >= 0.0 && v.is_finite() => Some(v.sqrt()),
-            _ => None,
-        })
-        .collect();
-    let Some(scale) = positive else {
+    if eval.len() != design.ncols() || eval.iter().any(|v| !v.is_finite()) {
+        return solve_rule(design, weights, eval);
+    }
+    let f = match weighted_qr(design, weights) {
+        None => return solve_rule(design, weights, eval),
+        Some(f) => f?,
+    };
+    let condition = match qr_condition(&f.r) {
+        None => return solve_rule(design, weights, eval),
+        Some(c) => c?,
+    };
+    let Some(y) = f.r.transpose().solve_lower_triangular(eval) else {
         return solve_rule(design, weights, eval);
     };
-    // Nodes of zero weight play no part in the fit (their rule weights are 0): the QR is of
-    // the others' rows.
-    let rows: Vec<usize> = (0..scale.len()).filter(|&i| scale[i] > 0.0).collect();
-    let m = rows.len();
-    if m < n || eval.len() != n || design.iter().chain(eval.iter()).any(|v| !v.is_finite()) {
-        return solve_rule(design, weights, eval);
-    }
-    let a = DMatrix::from_fn(m, n, |i, j| scale[rows[i]] * design[(rows[i], j)]);
-    // Finite values whose products overflow (a hyperbolic basis of large ω·ν) make no rule;
-    // nalgebra's SVD never ends on them.
-    if !all_finite(&a) {
-        return Err(FitFailure::NonFinite);
-    }
-    let qr = a.qr();
-    let r = qr.r();
-    if !all_finite(&r) {
-        return Err(FitFailure::NonFinite);
-    }
-    let singular = r.singular_values();
-    let (smax, smin) = (singular.max(), singular.min());
-    if smin.is_nan() || smin <= RANK_TOLERANCE * smax {
-        return solve_rule(design, weights, eval);
-    }
-    let condition = smax / smin;
-    if condition > MAX_CONDITION {
-        return Err(FitFailure::IllConditioned(condition));
-    }
-    let Some(y) = r.transpose().solve_lower_triangular(eval) else {
-        return solve_rule(design, weights, eval);
-    };
-    let qy = qr.q() * y;
-    let mut weights = vec![0.0; scale.len()];
-    for (&i, v) in rows.iter().zip(qy.iter()) {
-        weights[i] = v * scale[i];
+    let qy = f.q * y;
+    let mut weights = vec![0.0; f.scale.len()];
+    for (&i, v) in f.rows.iter().zip(qy.iter()) {
+        weights[i] = v * f.scale[i];
     }
     if weights.iter().any(|w| !w.is_finite()) {
         return Err(FitFailure::NonFinite);
@@ -201,6 +245,43 @@ pub fn solve_rule_qr(
         negative_weights: None,
         singular_weights: false,
     })
+}
+
+/// The coefficient map of [`solve_coefficients`], by the same QR as [`solve_rule_qr`]:
+/// `coef = R^{-1} Qᵀ W^{1/2}` (the columns of zero weight zero), with the same fallback to the
+/// SVD. A fraction of the SVD's cost, for the fits that are solved many times over (a robust
+/// window is refitted at every reweighting).
+///
+/// The condition number is bounded first by `‖R‖_F ‖R^{-1}‖_F ≥ ‖R‖₂ ‖R^{-1}‖₂`, where
+/// `‖R^{-1}‖_F = ‖R^{-1} Qᵀ‖_F` (the rows of `Qᵀ` are orthonormal) comes with the solution:
+/// only a fit whose bound passes [`MAX_CONDITION`] takes the singular values of `R`.
+pub fn solve_coefficients_qr(
+    design: &DMatrix<f64>,
+    weights: &[WeightValue],
+) -> Result<DMatrix<f64>, FitFailure> {
+    let f = match weighted_qr(design, weights) {
+        None => return solve_coefficients(design, weights),
+        Some(f) => f?,
+    };
+    let x = f.r.solve_upper_triangular(&f.q.transpose());
+    let bound = x.as_ref().map_or(f64::INFINITY, |x| f.r.norm() * x.norm());
+    if bound.is_nan() || bound > MAX_CONDITION {
+        match qr_condition(&f.r) {
+            None => return solve_coefficients(design, weights),
+            Some(c) => c?,
+        };
+    }
+    let Some(x) = x else {
+        return solve_coefficients(design, weights);
+    };
+    let mut coef = DMatrix::zeros(design.ncols(), f.scale.len());
+    for (k, &i) in f.rows.iter().enumerate() {
+        coef.column_mut(i).axpy(f.scale[i], &x.column(k), 0.0);
+    }
+    if coef.iter().any(|c| !c.is_finite()) {
+        return Err(FitFailure::NonFinite);
+    }
+    Ok(coef)
 }
 
 /// Whether every entry of `m` is finite: what nalgebra's SVD and eigenvalue iterations need to
@@ -276,7 +357,9 @@ pub fn solve_fit(
             return Err(FitFailure::NonFinite);
         }
         let q = b.ncols();
-        let svd = b.svd(true, true);
+        let Some(svd) = crate::svd::svd(b) else {
+            return Err(FitFailure::NonFinite);
+        };
         let (Some(u), Some(vt)) = (svd.u, svd.v_t) else {
             return Err(FitFailure::NonFinite);
         };
@@ -319,9 +402,10 @@ pub fn solve_fit(
         }
         let rhs = if signs.iter().any(|s| *s < 0.0) {
             let mmat = u_r.transpose() * su;
-            let msvd = mmat.clone().svd(false, false);
-            let mmax = msvd.singular_values.max();
-            let mmin = msvd.singular_values.min();
+            let Some(singular) = crate::svd::singular_values(mmat.clone()) else {
+                return Err(FitFailure::NonFinite);
+            };
+            let (mmax, mmin) = (singular.max(), singular.min());
             if mmin.is_nan() || mmin <= RANK_TOLERANCE * mmax {
                 return Err(FitFailure::IndefiniteSingular);
             }
@@ -420,6 +504,65 @@ mod tests {
         for (a, b) in r.weights.iter().zip(expect) {
             assert_relative_eq!(*a, b, epsilon = 1e-14);
         }
+    }
+
+    /// The QR coefficient map is the weighted least squares line's closed form: with weights
+    /// `w` at nodes `x`, `c₁ = Σ w (x − x̄) f / Σ w (x − x̄)²` and `c₀ = x̄_f − c₁ x̄` (`x̄` the
+    /// weighted means); a node of zero weight gets a zero column, and weights that leave one
+    /// node fall to the SVD path's rank deficiency.
+    #[test]
+    fn qr_coefficients_are_the_weighted_line_fit() {
+        let x = [-2.0, -0.5, 0.0, 1.0, 3.0];
+        let v = line_design(&x);
+        let w = [0.5, 2.0, 0.0, 1.0, 0.25];
+        let weights: Vec<WeightValue> = w.iter().map(|&v| WeightValue::Finite(v)).collect();
+        let coef = solve_coefficients_qr(&v, &weights).expect("fit");
+        let total: f64 = w.iter().sum();
+        let mean = x.iter().zip(&w).map(|(x, w)| x * w).sum::<f64>() / total;
+        let spread: f64 = x.iter().zip(&w).map(|(x, w)| w * (x - mean).powi(2)).sum();
+        for l in 0..x.len() {
+            let slope = w[l] * (x[l] - mean) / spread;
+            let intercept = w[l] / total - slope * mean;
+            assert_relative_eq!(coef[(1, l)], slope, epsilon = 1e-14);
+            assert_relative_eq!(coef[(0, l)], intercept, epsilon = 1e-14);
+        }
+        assert_eq!([coef[(0, 2)], coef[(1, 2)]], [0.0, 0.0]);
+        let one = [0.0, 0.0, 1.0, 0.0, 0.0].map(WeightValue::Finite);
+        assert!(matches!(
+            solve_coefficients_qr(&v, &one),
+            Err(FitFailure::RankDeficient {
+                rank: 1,
+                needed: 2,
+                ..
+            })
+        ));
+        // Near-parallel columns `1` and `1 + εx` (condition about 1.8/ε on these nodes): fine,
+        // ill-conditioned past MAX_CONDITION, and below the rank tolerance, as the SVD finds.
+        let nodes = [-1.0, 0.0, 1.0, 2.0];
+        let ones = vec![WeightValue::Finite(1.0); nodes.len()];
+        for (eps, expect) in [(1e-3, "ok"), (3.6e-12, "ill"), (1e-14, "rank")] {
+            let v = DMatrix::from_fn(4, 2, |i, j| if j == 0 { 1.0 } else { 1.0 + eps * nodes[i] });
+            let kind = |r: &Result<DMatrix<f64>, FitFailure>| match r {
+                Ok(_) => "ok",
+                Err(FitFailure::IllConditioned(c)) if *c > MAX_CONDITION => "ill",
+                Err(FitFailure::RankDeficient { .. }) => "rank",
+                Err(_) => "other",
+            };
+            let (qr, svd) = (
+                solve_coefficients_qr(&v, &ones),
+                solve_coefficients(&v, &ones),
+            );
+            assert_eq!((kind(&qr), kind(&svd)), (expect, expect), "ε {eps}");
+            if let (Ok(a), Ok(b)) = (qr, svd) {
+                assert_relative_eq!(a, b, max_relative = 1e-9);
+            }
+        }
+        // Negative weights take the SVD path, and agree with it.
+        let signed = [1.0, -0.25, 1.0, 1.0, 1.0].map(WeightValue::Finite);
+        assert_eq!(
+            solve_coefficients_qr(&v, &signed),
+            solve_coefficients(&v, &signed)
+        );
     }
 
     #[test]

@@ -30,6 +30,7 @@ pub mod samples;
 pub mod scheme;
 pub mod scheme_analysis;
 pub mod surface;
+mod svd;
 pub mod svg;
 pub mod sweep;
 mod vec3;

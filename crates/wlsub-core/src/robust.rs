@@ -63,6 +63,11 @@ const MEDIAN_ITERATIONS: usize = 200;
 /// See [`MEDIAN_ITERATIONS`].
 const MEDIAN_SETTLED: f64 = 1e-14;
 
+/// The range of the largest component (`2^±450`) in which [`norm`] sums the plain squares.
+const PLAIN_NORM_LOW: f64 = f64::from_bits((1023 - 450) << 52);
+/// See [`PLAIN_NORM_LOW`].
+const PLAIN_NORM_HIGH: f64 = f64::from_bits((1023 + 450) << 52);
+
 /// How a window's fit treats outliers.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -101,15 +106,22 @@ impl fmt::Display for Robust {
     }
 }
 
+/// The median of `values` (reordered), by selection.
 fn median(values: &mut [f64]) -> f64 {
-    values.sort_by(f64::total_cmp);
     let n = values.len();
     if n == 0 {
-        0.0
-    } else if n % 2 == 1 {
-        values[n / 2]
+        return 0.0;
+    }
+    let (below, &mut middle, _) = values.select_nth_unstable_by(n / 2, f64::total_cmp);
+    if n % 2 == 1 {
+        middle
     } else {
-        0.5 * (values[n / 2 - 1] + values[n / 2])
+        let before = below
+            .iter()
+            .copied()
+            .max_by(f64::total_cmp)
+            .unwrap_or(middle);
+        0.5 * (before + middle)
     }
 }
 
@@ -215,7 +227,7 @@ fn reweighted_fit(
             },
         })
         .collect();
-    fit::solve_coefficients(design, &weights)
+    fit::solve_coefficients_qr(design, &weights)
 }
 
 /// The robust fitted value of one window at the evaluation point.
@@ -424,6 +436,12 @@ fn distance<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
 /// infinite (or zero), and the robust fit gave up for the plain one without a word.
 fn norm<const D: usize>(v: [f64; D]) -> f64 {
     let largest = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    // Where the largest square is far from both ends of f64, the plain sum is the scaled
+    // one, bit for bit: a square the scaling would round differently (or flush to zero) is
+    // below half an ulp of the largest and vanishes in the sum either way.
+    if (PLAIN_NORM_LOW..=PLAIN_NORM_HIGH).contains(&largest) {
+        return v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    }
     if largest == 0.0 || !largest.is_finite() {
         return if v.iter().any(|x| x.is_nan()) {
             f64::NAN
@@ -454,26 +472,35 @@ fn geometric_median<const D: usize>(points: &[[f64; D]]) -> [f64; D] {
     }
     // A point the iterate lands on counts at this distance (its weight stays finite).
     let near = (spread * 1e-18).max(f64::MIN_POSITIVE);
+    // The distances from the iterate, which weigh the next step and measure the last one.
+    let mut distances = vec![0.0; points.len()];
+    let mut step = None;
     for _ in 0..MEDIAN_ITERATIONS {
-        let (mut sum, mut total) = ([0.0; D], 0.0);
-        for p in points {
-            let w = 1.0 / distance(p, &y).max(near);
+        let (mut sum, mut total, mut farthest) = ([0.0; D], 0.0, 0.0f64);
+        for (p, e) in points.iter().zip(distances.iter_mut()) {
+            *e = distance(p, &y);
+            farthest = farthest.max(*e);
+            let w = 1.0 / e.max(near);
             for (s, x) in sum.iter_mut().zip(p) {
                 *s += w * x;
             }
             total += w;
         }
+        // The last step against the typical distance from where it led, which an outlier far
+        // off does not inflate (a step past the farthest distance's share is not settled
+        // either, and needs no median).
+        if let Some(step) = step
+            && step <= MEDIAN_SETTLED * farthest
+            && step <= MEDIAN_SETTLED * median(&mut distances)
+        {
+            break;
+        }
         let next = sum.map(|s| s / total);
         if !next.iter().all(|c| c.is_finite()) {
             break;
         }
-        let step = distance(&next, &y);
+        step = Some(distance(&next, &y));
         y = next;
-        // Against the typical distance, which an outlier far off does not inflate.
-        let typical = median(&mut points.iter().map(|p| distance(p, &y)).collect::<Vec<_>>());
-        if step <= MEDIAN_SETTLED * typical {
-            break;
-        }
     }
     y
 }
@@ -491,23 +518,34 @@ fn weighted_sum(kernel: &[WeightValue], residuals: &[f64]) -> f64 {
         .sum()
 }
 
-/// The residual norms at the nodes of the fit whose coefficient rows are `coef_rows` (the hat
-/// matrix `design · coef_rows` maps the data to the fitted values at the nodes).
+/// The residual norms at the nodes of the fit whose coefficient rows are `coef_rows`: the
+/// fitted values at the nodes are `design · (coef_rows · data)`.
 fn residual_norms<const D: usize>(
     design: &DMatrix<f64>,
     coef_rows: &DMatrix<f64>,
     data: &[[f64; D]],
 ) -> Vec<f64> {
-    let hat = design * coef_rows;
-    (0..data.len())
-        .map(|l| {
-            let mut fitted = [0.0; D];
+    let coefficients: Vec<[f64; D]> = (0..coef_rows.nrows())
+        .map(|j| {
+            let mut c = [0.0; D];
             for (q, p) in data.iter().enumerate() {
-                for (f, c) in fitted.iter_mut().zip(p) {
-                    *f += hat[(l, q)] * c;
+                for (c, x) in c.iter_mut().zip(p) {
+                    *c += coef_rows[(j, q)] * x;
                 }
             }
-            norm::<D>(std::array::from_fn(|d| data[l][d] - fitted[d]))
+            c
+        })
+        .collect();
+    data.iter()
+        .enumerate()
+        .map(|(l, p)| {
+            let mut fitted = [0.0; D];
+            for (j, c) in coefficients.iter().enumerate() {
+                for (f, x) in fitted.iter_mut().zip(c) {
+                    *f += design[(l, j)] * x;
+                }
+            }
+            norm::<D>(std::array::from_fn(|d| p[d] - fitted[d]))
         })
         .collect()
 }
@@ -543,7 +581,9 @@ fn l1_vertex<const D: usize>(
             break;
         }
         let select = DMatrix::from_fn(n, m, |i, q| if nodes[i] == q { 1.0 } else { 0.0 });
-        let svd = square.svd(true, true);
+        let Some(svd) = crate::svd::svd(square) else {
+            break;
+        };
         let largest = svd.singular_values.max();
         if !largest.is_finite() || largest <= 0.0 || svd.singular_values.min() <= 1e-12 * largest {
             break;

@@ -386,7 +386,7 @@ fn factor(weights: &[f64], nu: usize, nv: usize, m: usize) -> Option<Factors> {
             weights[(cu * nv + q / m) * m2 + i * m + q % m]
         });
         // As the right factor of the tall transpose: row `q` of `Vᵀ` is column `q` of `U`.
-        let svd = a.transpose().svd(false, true);
+        let svd = crate::svd::svd(a.transpose())?;
         let u = svd.v_t?.transpose();
         let top = svd.singular_values.max();
         let r = svd
