@@ -570,6 +570,18 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
     if args.grid.is_some() && crate::mesh::is_obj(&args.input) {
         bail!("--grid is for control nets in CSV; an .obj file is refined as a mesh: drop --grid");
     }
+    if args
+        .input
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("svg"))
+    {
+        bail!(
+            "{}: refine reads control points from CSV and meshes from OBJ; an SVG path opens in \
+             the editor (wlsub FILE.svg), whose File › Export writes the refined curve as CSV, \
+             SVG or OBJ",
+            shown(&args.input)
+        );
+    }
     let format = output_format(&args.output, args.format.as_deref())?;
     check_not_input(&args.input, &args.output)?;
     let budget = memory::budget(args.max_memory.as_deref())?;
@@ -770,8 +782,8 @@ pub fn report_peak() {
     }
 }
 
-/// Set in the environment, `wlsub refine` prints its peak resident memory (`VmHWM`) on stderr
-/// when it is done (for `wlsub bench`).
+/// Set in the environment, `wlsub refine` and `wlsub export` print their peak resident memory
+/// (`VmHWM`) on stderr when they are done (for `wlsub bench` and the tests).
 pub const REPORT_PEAK_VAR: &str = "WLSUB_REPORT_PEAK";
 
 /// Refines a curve of `D`-dimensional points and streams it to the output file.

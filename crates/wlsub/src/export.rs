@@ -31,6 +31,10 @@ pub struct ExportArgs {
     /// name (project-scheme.ext).
     #[arg(short, long)]
     pub output: PathBuf,
+    /// Refuse a mesh export that would hold more memory than this: bytes, or with a K, M, G or
+    /// T suffix (e.g. 4G) [default: 3/4 of the available memory].
+    #[arg(long, value_name = "BYTES", allow_hyphen_values = true)]
+    pub max_memory: Option<String>,
 }
 
 /// Which of `names` the `--scheme` argument means: `#N` is index `N`; anything else is an exact
@@ -222,6 +226,17 @@ pub fn run(args: &ExportArgs) -> Result<()> {
                 one_line(&path.display().to_string())
             )
         })?;
+    }
+    // A mesh refinement is checked against the memory budget first, as `wlsub refine` checks
+    // it: past it, one clear refusal rather than an allocation that aborts.
+    let budget = crate::memory::budget(args.max_memory.as_deref())?;
+    if surface
+        && let Some(cage) = &doc.surfaces.mesh
+        && let Some(s) = doc.surfaces.schemes.get(scheme)
+        && let Ok(mesh) = cage.to_core()
+        && let Ok(rules) = wlsub_core::mesh::MeshScheme::new(s.params.clone())
+    {
+        crate::mesh::mesh_need(&mesh, s.levels, &rules).check(&budget)?;
     }
     let summary = files::export_document(doc, &target, &path)
         .map_err(|e| anyhow::anyhow!(one_line(&e.to_string())))?;

@@ -544,7 +544,7 @@ fn main() -> ExitCode {
             curvature: with.iter().any(|c| c == "curvature"),
         }),
         Some(Command::Presets) => commands::presets(),
-        Some(Command::Export(args)) => export::run(&args),
+        Some(Command::Export(args)) => export::run(&args).map(|()| commands::report_peak()),
         Some(Command::Bench { json, runs }) => bench::run(json, runs),
         Some(Command::Conics {
             points,

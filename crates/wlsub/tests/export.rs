@@ -13,7 +13,7 @@ use proptest::prelude::*;
 use wlsub_studio::document::Workspace;
 use wlsub_studio::files::{self, CurveFormat, ExportTarget, Project};
 
-use common::{TempDir, s, stderr, wlsub};
+use common::{TempDir, need_bytes, peak_bytes, s, stderr, wlsub};
 
 /// Runs `wlsub export ARGS` and expects success.
 fn export_ok(args: &[&str]) -> String {
@@ -295,6 +295,71 @@ fn mesh_presets_export_outward_as_the_studio_writes_them() {
             assert_eq!(m.winding_disagreements(), 0, "{name} {scheme}");
         }
     }
+}
+
+/// A mesh export holds about what `wlsub refine` holds for it, its need (the cage, the finest
+/// level, the working buffers), and a budget below the need is refused in one line, naming
+/// both: the export kept every level of the editor's refinement and its stencils (520 MB for
+/// the noisy sphere's 884 736 vertices, against 80 MB), and past the memory a process could
+/// have it aborted on a failed allocation instead of refusing.
+#[test]
+fn a_mesh_export_holds_its_need_and_refuses_past_its_budget() {
+    const ALLOWANCE: u64 = 4 << 20;
+    let dir = TempDir::new("export-need");
+    let mut project = wlsub_studio::load_preset("noisy-sphere").expect("preset");
+    for scheme in &mut project.document.surfaces.schemes {
+        scheme.levels = 6;
+    }
+    let path = dir.path("sphere.json");
+    files::save_project(&path, &project).expect("save");
+    let out = dir.path("sphere.obj");
+    let args = [
+        "export",
+        s(&path),
+        "--surface",
+        "--scheme",
+        "0",
+        "-o",
+        s(&out),
+    ];
+    let need = need_bytes(&args);
+    let small = dir.path("cube.obj");
+    let baseline = peak_bytes(&["export", "--preset", "cube", "-o", s(&small)]);
+    let held = peak_bytes(&args).saturating_sub(baseline);
+    // 884 736 vertices of 24 bytes are in the output alone.
+    assert!(held > 884_736 * 24, "held {held}");
+    assert!(
+        held <= need + ALLOWANCE,
+        "held {held} bytes beyond the process, need {need}"
+    );
+    std::fs::remove_file(&out).expect("remove");
+    let e = export_fails(&[&args[1..], &["--max-memory", "20M"]].concat(), &out);
+    assert!(
+        e.contains(&format!("needs {need} bytes")) && e.contains("--max-memory"),
+        "{e}"
+    );
+}
+
+/// `wlsub refine` of an SVG says where SVG paths are read rather than failing on its first
+/// line as a CSV number.
+#[test]
+fn refine_points_an_svg_to_the_editor() {
+    let dir = TempDir::new("refine-svg");
+    let svg = dir.path("path.svg");
+    std::fs::write(
+        &svg,
+        "<svg xmlns=\"http://www.w3.org/2000/svg\"><path d=\"M 0 0 L 1 0 L 1 1\"/></svg>\n",
+    )
+    .expect("write");
+    let out = dir.path("out.csv");
+    let o = wlsub(&["refine", s(&svg), "-o", s(&out)]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("editor") && e.contains("CSV") && !e.contains("not a number"),
+        "{e}"
+    );
+    assert!(!out.exists());
 }
 
 /// A saved curve project: the built-in example, saved as `my-curves.json`.

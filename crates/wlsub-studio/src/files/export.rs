@@ -238,16 +238,17 @@ pub fn refine_document_mesh(
     MeshScheme::new(s.params.clone())
         .map_err(|e| e.to_string())
         .and_then(|x| {
-            let r = refine_cage(&x, cage, s)?;
+            // The finest level alone, as `wlsub refine` makes it (the workspace's refinement,
+            // bit for bit the same, also keeps every level and its stencils for local updates).
+            let mesh = cage.to_core()?;
+            let finest = wlsub_core::mesh::refine_mesh(&x, &mesh, &workspace_options(s))
+                .map_err(refine_error)?;
             let (windows, fallbacks) = x.robust_stats().take();
             let warnings = [
                 x.reduced_warning(),
                 wlsub_core::robust::fallback_warning(windows, fallbacks),
             ];
-            Ok(Some((
-                r.finest().clone(),
-                warnings.into_iter().flatten().collect(),
-            )))
+            Ok(Some((finest, warnings.into_iter().flatten().collect())))
         })
         .map_err(|e| FileError::Other(format!("{} cannot refine the mesh: {e}", s.name)))
 }
