@@ -70,6 +70,25 @@ fn dragging_a_control_point_moves_it_and_the_refined_curve_follows() {
     assert!(!h.state().editor().can_undo());
 }
 
+/// A straight vertical drag keeps the point's x bit for bit, and its y reads as the
+/// decimals a pointer can set: the x of 3.4 came back as 3.3999999999999995 (the world
+/// position under the pointer was taken again each frame while the panel beside the view
+/// changed), and y as 1.2999999999999998.
+#[test]
+fn a_vertical_drag_keeps_x_and_lands_y_on_short_decimals() {
+    let mut h = harness();
+    let p0 = h.state().document().curves[0].points[0];
+    let from = h.state().world_to_screen(0, p0).expect("on screen");
+    drag(&mut h, from, from + Vec2::new(0.0, 37.0));
+    let p = h.state().document().curves[0].points[0];
+    assert_eq!(p[0].to_bits(), p0[0].to_bits(), "{p0:?} to {p:?}");
+    assert!(p[1] < p0[1], "{p0:?} to {p:?}");
+    // Shortest decimals: printed with at most a handful of digits after the point.
+    let shown = format!("{}", p[1]);
+    let digits = shown.split('.').nth(1).map_or(0, str::len);
+    assert!(digits <= 6, "y = {shown}");
+}
+
 #[test]
 fn clicking_adds_a_point_and_shift_box_selects_several_to_move_together() {
     let mut h = harness();

@@ -22,6 +22,37 @@ pub fn snap(p: [f64; 2], step: f64) -> [f64; 2] {
     })
 }
 
+/// Where a point that was at `origin` goes when the pointer has moved by `moved` screen points
+/// (x right, y down) at `points_per_unit`: an axis the pointer did not move keeps its value
+/// exactly, and a moved one lands on the shortest decimals finer than a tenth of a screen
+/// point (down 120 points from y = 2.5 at 100 points per unit is 1.3, not 1.2999999999999998).
+pub fn dragged(origin: [f64; 2], moved: [f64; 2], points_per_unit: f64) -> [f64; 2] {
+    if !(points_per_unit.is_finite() && points_per_unit > 0.0) {
+        return origin;
+    }
+    // Decimal places of a step at or below a tenth of a point: 10^-places ≤ 1 / (10 ppu).
+    let places = (points_per_unit * 10.0).log10().ceil().clamp(-300.0, 15.0) as i32;
+    let on_decimals = |v: f64| {
+        let rounded = if places >= 0 {
+            let k = 10f64.powi(places);
+            (v * k).round() / k
+        } else {
+            let k = 10f64.powi(-places);
+            (v / k).round() * k
+        };
+        if rounded.is_finite() { rounded } else { v }
+    };
+    let along = [moved[0], -moved[1]];
+    std::array::from_fn(|d| {
+        // Sub-point jitter of the pointer is no move.
+        if along[d].abs() < 1e-3 {
+            origin[d]
+        } else {
+            on_decimals(origin[d] + along[d] / points_per_unit)
+        }
+    })
+}
+
 /// The typed coordinates of the selected point.
 pub type PointDraft = CoordinateDraft<2>;
 
@@ -118,5 +149,36 @@ mod tests {
         assert_eq!(snap([0.24, 1.0], 0.5), [0.0, 1.0]);
         assert_eq!(snap([3.3, 2.0], 0.0), [3.3, 2.0]);
         assert_eq!(snap([3.3, 2.0], f64::NAN), [3.3, 2.0]);
+    }
+
+    /// A drag along one axis leaves the other as it was, bit for bit (an imported 1.23456789
+    /// too), and a moved axis reads as the decimals the view shows; the point stays within a
+    /// twentieth of a screen point of the pointer at any zoom.
+    #[test]
+    fn drags_keep_unmoved_axes_and_land_on_short_decimals() {
+        assert_eq!(dragged([3.4, -2.5], [0.0, 50.0], 100.0), [3.4, -3.0]);
+        assert_eq!(dragged([0.0, 2.5], [0.0, 120.0], 100.0), [0.0, 1.3]);
+        assert_eq!(
+            dragged([1.23456789, 1.0], [0.0, 10.0], 100.0),
+            [1.23456789, 0.9]
+        );
+        assert_eq!(dragged([0.0, 0.0], [55.5, 0.0], 37.0), [1.5, 0.0]);
+        assert_eq!(dragged([0.0, 0.0], [1.0, 0.0], 0.01), [100.0, 0.0]);
+        assert_eq!(dragged([1.0, 2.0], [5.0, 5.0], f64::NAN), [1.0, 2.0]);
+        for ppu in [0.003, 0.7, 37.0, 100.0, 2.5e4, 1e9] {
+            for k in 1..200 {
+                let moved = [f64::from(k) * 0.37 - 30.0, f64::from(k) * 1.3 - 100.0];
+                let origin = [0.123456789 * f64::from(k), -7.5];
+                let p = dragged(origin, moved, ppu);
+                let exact = [origin[0] + moved[0] / ppu, origin[1] - moved[1] / ppu];
+                for d in 0..2 {
+                    let off = (p[d] - exact[d]).abs() * ppu;
+                    assert!(
+                        off <= 0.05 + 1e-9 * exact[d].abs() * ppu,
+                        "{ppu} {k}: {p:?} against {exact:?}"
+                    );
+                }
+            }
+        }
     }
 }

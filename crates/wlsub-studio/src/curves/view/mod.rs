@@ -68,12 +68,12 @@ impl Selection {
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Drag {
-    /// Moving the selection with point `grabbed`, which was at `origin` when the pointer was at
-    /// `anchor` (world units).
+    /// Moving the selection with point `grabbed`, which was at `origin` (world units) when the
+    /// pointer was pressed at `press` (screen points).
     Move {
         grabbed: (usize, usize),
         origin: [f64; 2],
-        anchor: [f64; 2],
+        press: Pos2,
     },
     Box {
         start: Pos2,
@@ -205,7 +205,7 @@ pub fn curve_view_ui(
                         .and_then(|c| c.points.get(index))
                         .copied()
                         .unwrap_or_else(|| camera.to_world(rect, origin)),
-                    anchor: camera.to_world(rect, origin),
+                    press: origin,
                 });
                 actions.push(Action::BeginGesture);
             }
@@ -223,7 +223,7 @@ pub fn curve_view_ui(
             Some(Drag::Move {
                 grabbed,
                 origin,
-                anchor,
+                press,
             }),
             Some(pos),
         ) = (state.drag, response.interact_pointer_pos())
@@ -232,16 +232,17 @@ pub fn curve_view_ui(
             .get(grabbed.0)
             .and_then(|c| c.points.get(grabbed.1))
     {
-        // The grabbed point follows the pointer (onto the grid when snapping); the other
-        // selected points move with it.
-        let now = camera.to_world(rect, pos);
-        let mut target = [
-            origin[0] + now[0] - anchor[0],
-            origin[1] + now[1] - anchor[1],
-        ];
-        if snapping {
-            target = precise::snap(target, grid_step(camera.points_per_unit));
-        }
+        // The grabbed point follows the pointer (onto the grid when snapping, else onto the
+        // shortest decimals the pointer can tell apart); the other selected points move with it.
+        let moved = [f64::from(pos.x - press.x), f64::from(pos.y - press.y)];
+        let target = if snapping {
+            precise::snap(
+                precise::dragged(origin, moved, camera.points_per_unit),
+                grid_step(camera.points_per_unit),
+            )
+        } else {
+            precise::dragged(origin, moved, camera.points_per_unit)
+        };
         let delta = [target[0] - at[0], target[1] - at[1]];
         if delta != [0.0, 0.0] && !selection.points.is_empty() {
             actions.push(Action::Apply(Command::MovePoints {
