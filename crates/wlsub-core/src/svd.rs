@@ -46,7 +46,10 @@ fn factors_hold(a: &DMatrix<f64>, s: &SVD<f64, Dyn, Dyn>) -> bool {
         return false;
     };
     let sigma = &s.singular_values;
-    if !(all_finite(u) && all_finite(v_t) && sigma.iter().all(|v| v.is_finite() && *v >= 0.0)) {
+    if !(crate::fit::all_finite(u)
+        && crate::fit::all_finite(v_t)
+        && sigma.iter().all(|v| v.is_finite() && *v >= 0.0))
+    {
         return false;
     }
     let (m, n) = a.shape();
@@ -75,10 +78,6 @@ fn factors_hold(a: &DMatrix<f64>, s: &SVD<f64, Dyn, Dyn>) -> bool {
         (g - DMatrix::<f64>::identity(k, k)).amax() <= tolerance
     };
     orthonormal(u_kept.transpose() * &u_kept) && orthonormal(v_t * v_t.transpose())
-}
-
-fn all_finite(m: &DMatrix<f64>) -> bool {
-    crate::fit::all_finite(m)
 }
 
 /// `2^-⌊log₂ max |a_ij|⌋` (1 for a zero matrix): `a` times it has its largest entry in

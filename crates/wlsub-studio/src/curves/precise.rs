@@ -181,4 +181,30 @@ mod tests {
             }
         }
     }
+
+    proptest::proptest! {
+        /// Any pointer move at any zoom: finite coordinates stay finite, an unmoved axis keeps
+        /// its bits, and the point stays within a twentieth of a point of the pointer.
+        #[test]
+        fn any_drag_is_finite_and_follows_the_pointer(
+            x in -1e12f64..1e12,
+            y in -1e12f64..1e12,
+            dx in -5e3f64..5e3,
+            dy in -5e3f64..5e3,
+            ppu in 1e-6f64..1e9,
+            still in 0usize..3,
+        ) {
+            let moved = match still { 0 => [0.0, dy], 1 => [dx, 0.0], _ => [dx, dy] };
+            let p = dragged([x, y], moved, ppu);
+            proptest::prop_assert!(p.iter().all(|c| c.is_finite()));
+            let exact = [x + moved[0] / ppu, y - moved[1] / ppu];
+            for d in 0..2 {
+                if moved[d] == 0.0 {
+                    proptest::prop_assert_eq!(p[d].to_bits(), [x, y][d].to_bits());
+                }
+                let off = (p[d] - exact[d]).abs() * ppu;
+                proptest::prop_assert!(off <= 0.05 + 1e-12 * exact[d].abs() * ppu, "{:?} against {:?}", p, exact);
+            }
+        }
+    }
 }
