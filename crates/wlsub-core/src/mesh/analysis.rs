@@ -304,16 +304,27 @@ impl NgonAnalysis {
             return None;
         }
         let turn = std::f64::consts::TAU / n as f64;
+        // `B_k − λ₁ I = A + iB` as the real `[[A, −B], [B, A]]`, whose singular values are
+        // those of the complex block, each twice (and so get the checked SVD).
         let gap = |k: usize| {
-            let block = DMatrix::<Complex<f64>>::from_fn(m, m, |i, j| {
-                let mut sum = Complex::new(0.0, 0.0);
-                for t in 0..n {
-                    let w = Complex::from_polar(1.0, turn * (t * k) as f64);
-                    sum += w * self.matrix[(i, t * m + j)];
+            let mut real = DMatrix::<f64>::zeros(2 * m, 2 * m);
+            for i in 0..m {
+                for j in 0..m {
+                    let mut sum = Complex::new(0.0, 0.0);
+                    for t in 0..n {
+                        let w = Complex::from_polar(1.0, turn * (t * k) as f64);
+                        sum += w * self.matrix[(i, t * m + j)];
+                    }
+                    if i == j {
+                        sum -= lambda;
+                    }
+                    real[(i, j)] = sum.re;
+                    real[(i + m, j + m)] = sum.re;
+                    real[(i, j + m)] = -sum.im;
+                    real[(i + m, j)] = sum.im;
                 }
-                if i == j { sum - lambda } else { sum }
-            });
-            block.singular_values().min()
+            }
+            crate::svd::singular_values(real).map_or(f64::INFINITY, |s| s.min())
         };
         let (k, least) = (0..=n / 2)
             .map(|k| (k, gap(k)))
