@@ -284,6 +284,12 @@ pub fn solve_coefficients_qr(
     Ok(coef)
 }
 
+/// `2^⌊log₂ x⌋` for a positive finite `x` (for a subnormal `x`, the least normal power of
+/// two): a scale that divides exactly, bringing `x` into `[1, 2)`.
+pub(crate) fn power_of_two_floor(x: f64) -> f64 {
+    f64::from_bits(x.to_bits() & 0x7ff0_0000_0000_0000).max(f64::MIN_POSITIVE)
+}
+
 /// Whether every entry of `m` is finite: what nalgebra's SVD and eigenvalue iterations need to
 /// end (on an infinity or a NaN they run for ever).
 pub(crate) fn all_finite(m: &DMatrix<f64>) -> bool {

@@ -449,8 +449,7 @@ fn norm<const D: usize>(v: [f64; D]) -> f64 {
             largest
         };
     }
-    // 2^⌊log₂ largest⌋ (for a subnormal largest, the least normal power).
-    let scale = f64::from_bits(largest.to_bits() & 0x7ff0_0000_0000_0000).max(f64::MIN_POSITIVE);
+    let scale = fit::power_of_two_floor(largest);
     v.iter().map(|x| (x / scale).powi(2)).sum::<f64>().sqrt() * scale
 }
 

@@ -85,7 +85,7 @@ fn factors_hold(a: &DMatrix<f64>, s: &SVD<f64, Dyn, Dyn>) -> bool {
 fn unit_scale(a: &DMatrix<f64>) -> f64 {
     let largest = a.amax();
     if largest > 0.0 {
-        1.0 / f64::from_bits(largest.to_bits() & 0x7ff0_0000_0000_0000).max(f64::MIN_POSITIVE)
+        1.0 / crate::fit::power_of_two_floor(largest)
     } else {
         1.0
     }
