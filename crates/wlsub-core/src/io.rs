@@ -2,8 +2,11 @@
 //! `Write` (the writers live in [`crate::output`] and are re-exported here); [`write_atomic`]
 //! puts a file in place only when it is complete.
 //!
-//! CSV: one point per line, 2 or 3 comma-separated numbers; `#` starts a comment; one header
-//! line (a first line with no numeric field) is allowed, and a UTF-8 byte order mark is skipped.
+//! CSV: one point per line, 2 or 3 numbers separated by commas (fields may be quoted, as RFC
+//! 4180 says), semicolons or tabs (where decimal commas are read as decimal points, as regional
+//! spreadsheets write them) or spaces (`numpy.savetxt`, `.xyz` files), one separator per file
+//! (see [`fields`]); `#` starts a comment; one header line (a first line with no number in it)
+//! is allowed, and a UTF-8 byte order mark is skipped.
 //! Lines are at most [`MAX_LINE_BYTES`] bytes and files at most [`MAX_FILE_BYTES`]. A surface is
 //! its grid, row-major.
 
@@ -11,7 +14,9 @@ use std::io::{self, BufRead, BufReader, Read};
 
 use thiserror::Error;
 
-use crate::error::quote;
+mod fields;
+use fields::Separator;
+
 pub use crate::output::{
     write_atomic, write_curve_obj, write_net_obj, write_points_csv, write_surface_obj,
 };
@@ -72,73 +77,6 @@ impl PointTable {
     pub fn points_2d(&self) -> Vec<[f64; 2]> {
         self.points.iter().map(|p| [p[0], p[1]]).collect()
     }
-}
-
-/// One CSV field as a number, or why it is not one.
-fn parse_field(field: &str) -> Result<f64, String> {
-    if field.is_empty() {
-        return Err("a field is empty".to_owned());
-    }
-    match field.parse::<f64>() {
-        Ok(v) if v.is_finite() => Ok(v),
-        Ok(v) => {
-            let word = field.trim_start_matches(['+', '-']).to_ascii_lowercase();
-            if v.is_nan() || word.starts_with("inf") {
-                Err(format!("{} is not a finite number", quote(field)))
-            } else {
-                Err(format!(
-                    "{} is out of the range of f64 numbers (magnitude at most {:e})",
-                    quote(field),
-                    f64::MAX
-                ))
-            }
-        }
-        Err(_) => {
-            if several_numbers(field) {
-                Err(format!(
-                    "{} holds several numbers: separate them with commas",
-                    quote(field)
-                ))
-            } else {
-                Err(format!("{} is not a number", quote(field)))
-            }
-        }
-    }
-}
-
-/// Why a line of numbers separated by semicolons with decimal commas (`1,5;2,25`, a
-/// spreadsheet's regional CSV) cannot be read, if it is one.
-fn regional_numbers(content: &str) -> Option<String> {
-    if !(content.contains(';') && content.contains(',')) {
-        return None;
-    }
-    let fields: Vec<&str> = content.split(';').map(str::trim).collect();
-    let regional = fields.len() > 1
-        && fields
-            .iter()
-            .all(|f| f.contains(',') || f.parse::<f64>().is_ok())
-        && fields
-            .iter()
-            .all(|f| f.replacen(',', ".", 1).parse::<f64>().is_ok());
-    regional.then(|| {
-        "the numbers have decimal commas and are separated by semicolons (a spreadsheet's \
-         regional CSV): save them with decimal points, separated by commas"
-            .to_owned()
-    })
-}
-
-/// Whether a field is two or more numbers separated by spaces, tabs or semicolons (another
-/// program's separator, not ours).
-fn several_numbers(field: &str) -> bool {
-    let mut words = field
-        .split(|c: char| c.is_whitespace() || c == ';')
-        .filter(|w| !w.is_empty());
-    let mut count = 0;
-    let numbers = words.all(|w| {
-        count += 1;
-        w.parse::<f64>().is_ok()
-    });
-    numbers && count > 1
 }
 
 /// Reads the next line into `buf` (without its line end); `Ok(false)` at the end of the input.
@@ -274,6 +212,8 @@ pub fn read_points_csv_with<R: Read>(
     let mut points = Vec::new();
     let mut dimension = None;
     let mut first_content = true;
+    // Fixed by the first line of numbers (a header may use another).
+    let mut separator: Option<Separator> = None;
     let mut buf = Vec::new();
     let mut total = 0u64;
     let mut line_no = 0;
@@ -304,13 +244,18 @@ pub fn read_points_csv_with<R: Read>(
                     .to_owned(),
             ));
         }
-        if let Some(message) = regional_numbers(content) {
-            return Err(malformed(message));
-        }
-        let mut fields: Vec<&str> = content.split(',').map(str::trim).collect();
+        let header = first_content && fields::is_header(content);
+        let sep = match separator {
+            Some(sep) => sep,
+            None if header => Separator::of_header(content),
+            None => Separator::of_numbers(content).unwrap_or(Separator::Comma),
+        };
+        let mut fields = fields::split(content, sep).map_err(malformed)?;
         // Empty columns at the end of every line, as spreadsheets write them (`x,y,,`).
-        while fields.len() > 1 && fields.last() == Some(&"") {
+        let mut dropped = false;
+        while fields.len() > 1 && fields.last().is_some_and(|f| f.is_empty()) {
             fields.pop();
+            dropped = true;
         }
         if first_content
             && fields.len() > 2
@@ -325,12 +270,6 @@ pub fn read_points_csv_with<R: Read>(
                     .to_owned(),
             ));
         }
-        let parsed: Vec<Result<f64, String>> = fields.iter().map(|f| parse_field(f)).collect();
-        // A header has no numeric field (nor one of space-separated numbers).
-        let header = first_content
-            && fields
-                .iter()
-                .all(|f| !f.is_empty() && f.parse::<f64>().is_err() && !several_numbers(f));
         first_content = false;
         if header {
             // The header `--with curvature` writes: its last column is no coordinate.
@@ -343,13 +282,20 @@ pub fn read_points_csv_with<R: Read>(
             }
             continue;
         }
-        let values = parsed
-            .into_iter()
+        separator = Some(sep);
+        let values = fields
+            .iter()
+            .map(|f| fields::number(f, sep))
             .collect::<Result<Vec<f64>, String>>()
             .map_err(malformed)?;
         if !(2..=3).contains(&values.len()) {
+            let empty = if dropped && values.len() < 2 {
+                ", then an empty field"
+            } else {
+                ""
+            };
             return Err(malformed(format!(
-                "expected 2 or 3 numbers, found {}",
+                "expected 2 or 3 numbers, found {}{empty}",
                 values.len()
             )));
         }
@@ -391,11 +337,8 @@ mod tests {
             (2, vec![[1.0, 2.0], [3.0, 4.0]])
         );
         // Regional CSV: semicolons between numbers with decimal commas.
-        let e = read("1,5;2,25\n3;4,5\n").expect_err("regional");
-        assert!(
-            e.contains("decimal commas") && e.starts_with("line 1"),
-            "{e}"
-        );
+        let t = read("x;y\n1,5;2,25\n3;-4,5e1\n").expect("regional");
+        assert_eq!(t.points_2d(), vec![[1.5, 2.25], [3.0, -45.0]]);
         // pandas' index column.
         let e = read(",x,y\n0,1.5,2\n1,2.5,3\n").expect_err("index column");
         assert!(e.contains("index column"), "{e}");
@@ -455,16 +398,59 @@ mod tests {
             Err(ReadError::Empty)
         ));
         assert!(read_points_csv("a,b\nc,d\n".as_bytes()).is_err());
-        // Another program's separators: the first line is data, not a header to skip.
-        for (csv, field) in [("0;0\n1;1\n", "'0;0'"), ("0\t1\n", "'0\\t1'")] {
-            let e = read_points_csv(csv.as_bytes()).err().map(|e| e.to_string());
-            assert_eq!(
-                e,
-                Some(format!(
-                    "line 1: {field} holds several numbers: separate them with commas"
-                ))
-            );
+        // A line in another separator than the file's first line of numbers.
+        let e = read_points_csv("0,0\n1;1\n".as_bytes())
+            .err()
+            .map(|e| e.to_string());
+        assert_eq!(
+            e.as_deref(),
+            Some("line 2: '1;1' holds several numbers: the file's numbers are separated by commas")
+        );
+    }
+
+    /// The dialects other programs write, each with the points a reader of the file sees.
+    #[test]
+    fn semicolons_tabs_spaces_and_quotes_are_read() {
+        let read = |text: &str| read_points_csv(text.as_bytes()).map_err(|e| e.to_string());
+        let want = vec![[1.5, -2.0], [3.0, 4.25]];
+        for text in [
+            // RFC 4180, every field quoted (pandas' QUOTE_ALL).
+            "\"x\",\"y\"\n\"1.5\",\"-2\"\n\"3\", \"4.25\"\n",
+            // Semicolons with decimal points, and with decimal commas.
+            "1.5;-2\n3;4.25\n",
+            "x;y\n1,5;-2\n3;4,25\n",
+            // Tabs (a spreadsheet's text export), with decimal commas too.
+            "x\ty\n1.5\t-2\n3\t4,25\n",
+            // Runs of spaces (numpy.savetxt, gnuplot), with a header.
+            "# x y\n   1.500000e+00  -2.000000e+00\n3 4.25\n",
+            "x y\n1.5 -2\n3    4.25\n",
+            // Commas with spaces or tabs after them.
+            "1.5,\t-2\n3, 4.25\n",
+        ] {
+            let t = read(text).unwrap_or_else(|e| panic!("{text:?}: {e}"));
+            assert_eq!(t.points_2d(), want, "{text:?}");
         }
+        // A quoted field may hold the separator and doubled quotes; only a number is read.
+        let e = read("\"1,5\",2\n").expect_err("decimal comma between commas");
+        assert!(
+            e.contains("decimal comma in a file separated by commas"),
+            "{e}"
+        );
+        let e = read("\"1.5,2\n").expect_err("open quote");
+        assert!(e.contains("not closed"), "{e}");
+        let e = read("\"1.5\"x,2\n").expect_err("text after the quote");
+        assert!(e.contains("after its closing quote"), "{e}");
+        // An empty cell at the end of a line is named.
+        let e = read("1,2\n3,\n").expect_err("empty cell");
+        assert_eq!(
+            e,
+            "line 2: expected 2 or 3 numbers, found 1, then an empty field"
+        );
+        // A decimal comma needs digits on both sides; thousands groups are not numbers.
+        let e = read("1;2\n1,;2\n").expect_err("bare comma");
+        assert_eq!(e, "line 2: '1,' is not a number");
+        let e = read("1;2\n1,000,5;2\n").expect_err("groups");
+        assert_eq!(e, "line 2: '1,000,5' is not a number");
     }
 
     /// A reader that hands out its bytes `step` at a time, so that line endings fall across

@@ -239,7 +239,10 @@ fn csv_header_bom_and_malformed_first_lines() {
     // Only the first line can be a header.
     assert_eq!(csv_error(b"x,y\n1,2\nx,y\n"), "line 3: 'x' is not a number");
     assert_eq!(csv_error(b"1,,2\n"), "line 1: a field is empty");
-    assert!(csv_error(b"1 2\n").contains("separate them with commas"));
+    // Space-separated numbers are a point (numpy.savetxt); a line of another separator than
+    // the file's is named.
+    assert!(csv_error(b"1 2\n3 4\n").is_empty());
+    assert!(csv_error(b"1,2\n3 4\n").contains("separated by commas"));
     assert!(csv_error(b"\r\n1,2\r\n3,4\r").is_empty());
 }
 
@@ -490,6 +493,41 @@ proptest! {
         if let Err(e) = read_points_csv(text.as_bytes()) {
             assert_one_clear_line(&e.to_string());
         }
+    }
+
+    /// Any points written as another program writes them (commas, quoted or not; semicolons
+    /// or tabs, with decimal points or commas; runs of spaces; a header or none) read back
+    /// as the numbers written.
+    #[test]
+    fn csv_dialects_read_back_the_points_written(
+        rows in proptest::collection::vec((-1e9f64..1e9, -1e9f64..1e9), 1..12),
+        dialect in 0usize..4,
+        quoted in any::<bool>(),
+        decimal_comma in any::<bool>(),
+        header in any::<bool>(),
+        pad in "[ ]{0,3}",
+    ) {
+        let sep = [",", ";", "\t", " "][dialect];
+        let comma = decimal_comma && (sep == ";" || sep == "\t");
+        let quote = quoted && sep != " ";
+        let field = |v: f64| {
+            let mut t = format!("{v}");
+            if comma {
+                t = t.replacen('.', ",", 1);
+            }
+            if quote { format!("\"{t}\"") } else { t }
+        };
+        let mut text = String::new();
+        if header {
+            text += &format!("x{sep}y\n");
+        }
+        for (x, y) in &rows {
+            let gap = if sep == " " { format!("{sep}{pad}") } else { format!("{pad}{sep}{pad}") };
+            text += &format!("{pad}{}{gap}{}\n", field(*x), field(*y));
+        }
+        let t = read_points_csv(text.as_bytes()).map_err(|e| TestCaseError::fail(format!("{text:?}: {e}")))?;
+        let want: Vec<[f64; 3]> = rows.iter().map(|&(x, y)| [x, y, 0.0]).collect();
+        prop_assert_eq!(t.points, want);
     }
 
     #[test]

@@ -240,8 +240,9 @@ fn refine_net<'py>(
 
 /// The ``(N, 2)`` or ``(N, 3)`` points of a CSV file.
 ///
-/// One point per line, 2 or 3 comma-separated numbers, ``#`` comments and one optional header
-/// line (the format ``wlsub refine`` reads). Raises ``OSError`` if the file cannot be read and
+/// One point per line, 2 or 3 numbers separated by commas (fields may be quoted), semicolons or
+/// tabs (where ``1,5`` is 1.5) or spaces, ``#`` comments and one optional header line (the
+/// format ``wlsub refine`` reads). Raises ``OSError`` if the file cannot be read and
 /// ``ValueError`` (with the line number) if it is malformed.
 #[pyfunction]
 fn read_points<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {

@@ -151,6 +151,45 @@ fn refine_closed_chaikin_to_csv_matches_the_classical_rule() {
     }
 }
 
+/// The square of the Chaikin test as a spreadsheet's regional export, a tab-separated file, a
+/// `numpy.savetxt` file and quoted CSV: each refines to the bytes of the plain CSV's output.
+#[test]
+fn refine_reads_the_separators_other_programs_write() {
+    let dir = TempDir::new("dialects");
+    let refine = |name: &str, text: &str| {
+        let input = dir.file(name, text);
+        let o = wlsub(&[
+            "refine",
+            s(&input),
+            "-o",
+            "-",
+            "--levels",
+            "2",
+            "--closed",
+            "--window",
+            "even",
+        ]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        o.stdout
+    };
+    let want = refine("square.csv", "x,y\n0,0\n1,0.5\n1,1\n0,1\n");
+    assert_eq!(want.iter().filter(|&&b| b == b'\n').count(), 16);
+    for (name, text) in [
+        ("regional.csv", "x;y\n0;0\n1;0,5\n1;1\n0;1\n"),
+        ("tabs.tsv", "x\ty\n0\t0\n1\t0.5\n1\t1\n0\t1\n"),
+        (
+            "savetxt.txt",
+            "0.000000000000000000e+00 0.000000000000000000e+00\n1.0 5.0e-01\n1 1\n0 1\n",
+        ),
+        (
+            "quoted.csv",
+            "\"x\",\"y\"\n\"0\",\"0\"\n\"1\",\"0.5\"\n\"1\",\"1\"\n\"0\",\"1\"\n",
+        ),
+    ] {
+        assert_eq!(refine(name, text), want, "{name}");
+    }
+}
+
 #[test]
 fn refine_to_obj_and_json() {
     let dir = TempDir::new("obj");

@@ -7,7 +7,7 @@ use egui::ViewportCommand;
 use crate::action::Action;
 use crate::document::{Command, Document, Workspace};
 use crate::files::dialog::{DialogKind, FileFilter};
-use crate::files::{CurveFormat, Project};
+use crate::files::{CurveFormat, POINT_FILES, Project};
 use crate::menu::MenuAction;
 
 use super::{FilePurpose, StudioApp};
@@ -90,7 +90,7 @@ impl StudioApp {
                 FilePurpose::ImportCsv,
                 DialogKind::Open,
                 "Import points (CSV)",
-                vec![FileFilter::new("points (CSV)", &["csv", "txt"])],
+                vec![FileFilter::new("points (CSV)", POINT_FILES)],
                 String::new(),
             ),
             MenuAction::ImportSvg => self.ask_file(
@@ -216,7 +216,7 @@ impl StudioApp {
                 FilePurpose::ImportNetCsv,
                 DialogKind::Open,
                 "Import a control net (CSV, row-major)",
-                vec![FileFilter::new("net points (CSV)", &["csv", "txt"])],
+                vec![FileFilter::new("net points (CSV)", POINT_FILES)],
                 String::new(),
             ),
             MenuAction::Undo => self.undo(),

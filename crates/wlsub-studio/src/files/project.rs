@@ -833,13 +833,17 @@ pub enum StartFile {
     Svg,
 }
 
+/// The extensions of point files: CSV, and the same points by other names (tab-separated,
+/// gnuplot's and `numpy.savetxt`'s text, point clouds), whose separators the CSV reader takes.
+pub const POINT_FILES: &[&str] = &["csv", "tsv", "txt", "dat", "xyz"];
+
 impl StartFile {
     /// The kind of `path` by its extension (any case), or `None` for a project.
     pub fn of(path: &Path) -> Option<StartFile> {
         let ext = path.extension()?.to_str()?.to_ascii_lowercase();
         match ext.as_str() {
             "obj" => Some(StartFile::Obj),
-            "csv" => Some(StartFile::Csv),
+            e if POINT_FILES.contains(&e) => Some(StartFile::Csv),
             "svg" => Some(StartFile::Svg),
             _ => None,
         }
@@ -893,6 +897,20 @@ mod tests {
             Ok(_) => "opened".to_owned(),
             Err(e) => e.to_string(),
         }
+    }
+
+    #[test]
+    fn point_files_by_any_of_their_names_start_a_curve_or_net() {
+        for name in ["a.csv", "b.TSV", "c.txt", "d.dat", "e.xyz"] {
+            assert_eq!(
+                StartFile::of(Path::new(name)),
+                Some(StartFile::Csv),
+                "{name}"
+            );
+        }
+        assert_eq!(StartFile::of(Path::new("m.Obj")), Some(StartFile::Obj));
+        assert_eq!(StartFile::of(Path::new("p.svg")), Some(StartFile::Svg));
+        assert_eq!(StartFile::of(Path::new("project.json")), None);
     }
 
     #[test]
