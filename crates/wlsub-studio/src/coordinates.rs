@@ -69,6 +69,72 @@ pub fn short_number(v: f64) -> String {
     }
 }
 
+/// The widest field of a plane coordinate (two side by side), of a space one (one per line),
+/// and the width of the label before plane fields.
+const PLANE_FIELD: f32 = 112.0;
+const SPACE_FIELD: f32 = 180.0;
+const PLANE_LABEL: f32 = 76.0;
+
+/// Lays out `label` and each name with its field (`field(ui, axis, width, name's id)` adds
+/// it), the same rows whatever the label says and whether a point is selected or not, so the
+/// panel below the fields never moves as points are selected: plane coordinates in one row
+/// (the label in a column of its own, the fields as wide as the row leaves them), space ones
+/// one per line (three in a row of a panel's width cut "-2.35619449…" off).
+fn layout_fields<const N: usize>(
+    ui: &mut Ui,
+    label: &str,
+    names: [&str; N],
+    mut field: impl FnMut(&mut Ui, usize, f32, egui::Id),
+) {
+    if N > 2 {
+        ui.label(label);
+        for (axis, name) in names.iter().enumerate() {
+            ui.horizontal(|ui| {
+                let l = ui.label(*name);
+                field(ui, axis, SPACE_FIELD, l.id);
+            });
+        }
+        return;
+    }
+    ui.horizontal(|ui| {
+        let gap = ui.spacing().item_spacing.x;
+        let height = ui.spacing().interact_size.y;
+        // What the names and the gaps around them take (a name is one letter).
+        let names_width = N as f32 * (2.0 * gap + 0.8 * height);
+        let width = ((ui.available_width() - PLANE_LABEL - gap - names_width) / N as f32)
+            .clamp(40.0, PLANE_FIELD);
+        ui.allocate_ui_with_layout(
+            egui::vec2(PLANE_LABEL, height),
+            egui::Layout::left_to_right(egui::Align::Center),
+            |ui| {
+                ui.set_min_width(PLANE_LABEL);
+                ui.add(egui::Label::new(label).truncate());
+            },
+        );
+        for (axis, name) in names.iter().enumerate() {
+            let l = ui.label(*name);
+            field(ui, axis, width, l.id);
+        }
+    });
+}
+
+/// The fields of [`coordinate_fields`] with no point: empty and disabled, in the same place,
+/// `hint` on hover saying how to pick one.
+pub fn empty_fields<const N: usize>(ui: &mut Ui, label: &str, names: [&str; N], hint: &str) {
+    ui.add_enabled_ui(false, |ui| {
+        layout_fields(ui, label, names, |ui, _, width, name| {
+            let mut nothing = String::new();
+            ui.add(
+                egui::TextEdit::singleline(&mut nothing)
+                    .hint_text("—")
+                    .desired_width(width),
+            )
+            .labelled_by(name)
+            .on_disabled_hover_text(hint);
+        });
+    });
+}
+
 /// The fields of `point` (at `p`), labelled `label` and named `names`, keyed by `salt`:
 /// returns the position entered (Enter or leaving a field) when it differs from `p`. A
 /// refusal (not numbers, out of range) shows beside the fields and enters nothing.
@@ -91,34 +157,21 @@ pub fn coordinate_fields<const N: usize>(
         draft.made_from = Some(p);
     }
     let mut commit = false;
-    // Space coordinates one per line, wide enough for their digits (three in a row of a
-    // panel's width cut "-2.35619449…" off); plane ones side by side.
-    let stacked = N > 2;
-    ui.horizontal_wrapped(|ui| {
-        ui.label(label);
-        if stacked {
-            ui.end_row();
+    layout_fields(ui, label, names, |ui, axis, width, name| {
+        let id = ids[axis];
+        let editing = ui.memory(|m| m.has_focus(id));
+        if fresh || !editing && draft.point.is_some() && draft.error.is_none() {
+            draft.text[axis] = short_number(p[axis]);
         }
-        for (axis, name) in names.iter().enumerate() {
-            let id = ids[axis];
-            let editing = ui.memory(|m| m.has_focus(id));
-            if fresh || !editing && draft.point.is_some() && draft.error.is_none() {
-                draft.text[axis] = short_number(p[axis]);
-            }
-            let l = ui.label(*name);
-            let r = ui
-                .add(
-                    egui::TextEdit::singleline(&mut draft.text[axis])
-                        .id(id)
-                        .desired_width(if stacked { 180.0 } else { 112.0 }),
-                )
-                .labelled_by(l.id);
-            if r.lost_focus() {
-                commit = true;
-            }
-            if stacked {
-                ui.end_row();
-            }
+        let r = ui
+            .add(
+                egui::TextEdit::singleline(&mut draft.text[axis])
+                    .id(id)
+                    .desired_width(width),
+            )
+            .labelled_by(name);
+        if r.lost_focus() {
+            commit = true;
         }
     });
     draft.point = Some(point);

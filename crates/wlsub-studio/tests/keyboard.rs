@@ -92,3 +92,27 @@ fn help_lists_the_shortcuts_the_version_and_the_paper() {
             .is_some()
     );
 }
+
+/// A scheme's colour picker opens on a click and closes on Escape, leaving the colour (and the
+/// selection) as they were.
+#[test]
+fn escape_closes_the_colour_picker() {
+    let mut h = harness();
+    let before = h.state().document().clone();
+    let swatch = h
+        .get_all_by_role(Role::ColorWell)
+        .next()
+        .expect("a scheme's colour swatch")
+        .rect()
+        .center();
+    common::click_at(&mut h, swatch);
+    h.run();
+    assert!(egui::Popup::is_any_open(&h.ctx), "the picker opens");
+    h.key_press(Key::Escape);
+    h.run();
+    assert!(
+        !egui::Popup::is_any_open(&h.ctx),
+        "Escape closes the picker"
+    );
+    assert_eq!(*h.state().document(), before);
+}

@@ -8,7 +8,7 @@ mod common;
 use egui::accesskit::Role;
 use egui::{Key, Modifiers, Pos2, Vec2};
 use egui_kittest::Harness;
-use egui_kittest::kittest::Queryable;
+use egui_kittest::kittest::{NodeT, Queryable};
 use wlsub_core::RefineOptions;
 use wlsub_core::mesh::obj::vertex_normals;
 use wlsub_core::mesh::{MeshRefinement, MeshScheme, PolyMesh};
@@ -478,13 +478,14 @@ fn a_clicked_cage_vertex_takes_typed_coordinates() {
         h.state().document().surfaces.control_points()[index],
         before
     );
-    // A click on the background: no vertex, no fields.
+    // A click on the background: no vertex; the fields stay in their place, disabled.
     let rect = h.state().view3d_rect(0).expect("view");
     click_at(
         &mut h,
         rect.left_top() + Vec2::new(12.0, rect.height() - 60.0),
     );
-    assert!(h.query_by_role_and_label(Role::TextInput, "z").is_none());
+    let z = h.get_by_role_and_label(Role::TextInput, "z");
+    assert!(z.accesskit_node().is_disabled());
 }
 
 /// A coordinate typed for a cage vertex and left by clicking "use the net instead" goes to

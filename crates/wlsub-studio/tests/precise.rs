@@ -754,3 +754,52 @@ fn an_exported_svg_imports_back_as_its_control_polygon() {
     assert_eq!(after.closed, before.closed);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The panel keeps its width and its rows their places as the user works: a scheme renamed
+/// to a long name, and a point selected and deselected, move neither the view beside the panel
+/// nor the scheme list under the pointer (they used to shift by 23 to 76 points, and clicks
+/// meant for one control landed on another).
+#[test]
+fn long_names_and_the_selection_leave_the_panel_as_it_is() {
+    let mut h = harness();
+    let view = |h: &Harness<'_, StudioApp>| h.state().view_rect(0).expect("view");
+    let add =
+        |h: &Harness<'_, StudioApp>| h.get_by_role_and_label(Role::Button, "Add scheme").rect();
+    let (view0, add0) = (view(&h), add(&h));
+    common::type_and_enter(
+        &mut h,
+        "name",
+        "WLS (exponential, even window, ν = 3, b = 3, p = 2), a name longer than the panel",
+    );
+    assert!(
+        h.state().document().schemes[0]
+            .name
+            .starts_with("WLS (exponential")
+    );
+    assert_eq!(view(&h), view0, "a long name widened the panel");
+    assert_eq!(add(&h), add0);
+    // Select one point (its fields fill in), then none (they empty in place).
+    let p = h.state().document().curves[0].points[3];
+    let at = h.state().world_to_screen(0, p).expect("on screen");
+    click_at(&mut h, at);
+    assert_eq!(h.state().selection().points.len(), 1);
+    assert_eq!(
+        h.get_by_role_and_label(Role::TextInput, "x")
+            .value()
+            .as_deref(),
+        Some(wlsub_studio::coordinates::short_number(p[0]).as_str())
+    );
+    assert_eq!(
+        (view(&h), add(&h)),
+        (view0, add0),
+        "selecting a point moved the panel"
+    );
+    h.key_press(Key::Escape);
+    h.run();
+    assert!(h.state().selection().points.is_empty());
+    assert_eq!(
+        (view(&h), add(&h)),
+        (view0, add0),
+        "deselecting moved the panel"
+    );
+}

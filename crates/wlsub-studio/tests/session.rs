@@ -1596,3 +1596,37 @@ fn a_project_file_that_became_a_folder_is_named_as_one() {
     assert!(h.state().editor().is_modified());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The question before a file is replaced is drawn where it stays from its first frame, so the
+/// first click on its buttons lands; and the file dialog after it is where it stays too.
+#[test]
+fn the_replace_question_does_not_move_under_the_pointer() {
+    let dir = temp_dir("replace-place");
+    let file = dir.join("taken.json");
+    std::fs::write(&file, "{}").expect("write");
+    let mut h = harness();
+    let place = |h: &Harness<'_, StudioApp>, label: &str| {
+        h.get_by_role_and_label(Role::Button, label).rect()
+    };
+    for _ in 0..2 {
+        h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::S);
+        h.run();
+        type_file_name(&mut h, &file.display().to_string());
+        h.key_press(Key::Enter);
+        h.run();
+        let first = place(&h, "Keep it");
+        for _ in 0..3 {
+            h.step();
+        }
+        assert_eq!(place(&h, "Keep it"), first, "the question moved");
+        click_button(&mut h, "Keep it");
+        let listing = place(&h, "Cancel");
+        for _ in 0..3 {
+            h.step();
+        }
+        assert_eq!(place(&h, "Cancel"), listing, "the dialog moved");
+        click_button(&mut h, "Cancel");
+    }
+    assert_eq!(std::fs::read_to_string(&file).expect("read"), "{}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

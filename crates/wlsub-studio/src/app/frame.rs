@@ -285,20 +285,25 @@ impl eframe::App for StudioApp {
             .show(ui, |ui| self.status_bar_ui(ui));
         let surfaces = self.workspace == Workspace::Surfaces;
         let gpu = self.gpu.is_some();
-        // In a narrow window the panel takes at most half of it, and scrolls sideways where
-        // its rows are wider, leaving the views room; in a wide one it is as wide as its rows.
+        // The panel opens at most half the window wide and may be dragged wider, leaving the
+        // views 240 points. Its text wraps (and names are cut) at its width, so selecting a
+        // point or a scheme of a long name does not widen it; in a narrow window it scrolls
+        // sideways where a row cannot wrap.
         let half = (ui.available_width() * 0.5).max(200.0);
+        let widest = (ui.available_width() - 240.0).max(half);
         let narrow = half < NARROW_PANEL;
         egui::Panel::left("scheme panel")
             .default_size(340.0_f32.min(half))
-            .max_size(half)
+            .max_size(widest)
             .show(ui, |ui| {
                 let scroll = if narrow {
                     egui::ScrollArea::both()
                 } else {
                     egui::ScrollArea::vertical()
                 };
+                let width = ui.available_width();
                 scroll.show(ui, |ui| {
+                    ui.set_max_width(ui.available_width().min(width));
                     // What the preset shows, as File › Presets says on hover.
                     if let Some(about) = &self.preset_about {
                         egui::CollapsingHeader::new("About this preset")

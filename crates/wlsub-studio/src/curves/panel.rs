@@ -135,9 +135,13 @@ fn curves_ui(ui: &mut Ui, doc: &Document, selection: &mut Selection, actions: &m
                 crate::widgets::count(c.points.len(), "point", "points"),
                 if c.closed { "closed" } else { "open" }
             );
+            // Cut to the row (the full name on hover), so a long one does not widen the panel.
             if ui
-                .selectable_label(selection.active_curve == ci, label)
-                .on_hover_text("Clicks in the view add points to the active curve")
+                .add(egui::Button::selectable(selection.active_curve == ci, label).truncate())
+                .on_hover_text(format!(
+                    "{}\nClicks in the view add points to the active curve",
+                    c.name
+                ))
                 .clicked()
             {
                 selection.active_curve = ci;
@@ -217,7 +221,7 @@ fn scheme_list_ui(
                 text = text.color(ERROR_COLOR);
             }
             if ui
-                .selectable_label(state.selected_scheme == si, text)
+                .add(egui::Button::selectable(state.selected_scheme == si, text).truncate())
                 .on_hover_text(format!("{}\n{}", s.name, s.params.describe()))
                 .clicked()
             {

@@ -6,7 +6,7 @@ use std::path::Path;
 use egui::Ui;
 
 use crate::action::Action;
-use crate::coordinates::{CoordinateDraft, coordinate_fields};
+use crate::coordinates::{CoordinateDraft, coordinate_fields, empty_fields};
 use crate::curves::view::Selection;
 use crate::document::{Command, Document};
 use crate::editor::Editor;
@@ -82,9 +82,16 @@ pub fn coordinates_ui(
     let single = (selection.points.len() == 1)
         .then(|| selection.points.iter().next().copied())
         .flatten();
-    // Nothing to type without exactly one selected point (the view's hint line says how).
+    // Nothing to type without exactly one selected point: the fields stand empty in their
+    // place (the view's hint line says how to select one).
     let Some((curve, index)) = single else {
         draft.clear();
+        empty_fields(
+            ui,
+            "point",
+            ["x", "y"],
+            "Select one point in a view to type its coordinates",
+        );
         return;
     };
     let Some(p) = doc

@@ -320,7 +320,14 @@ impl FileDialog {
     /// Draws the dialog; returns what the user did.
     pub fn show(&mut self, ctx: &egui::Context) -> DialogOutcome {
         let mut outcome = DialogOutcome::Open;
-        let id = egui::Id::unique("wlsub file dialog");
+        // The question and the listing are windows of their own: one window changing between
+        // them kept the other's size for a frame, so it was first drawn off its place and moved
+        // under the pointer at the next event (the first click on its buttons missed).
+        let id = egui::Id::unique(if self.confirm_replace.is_some() {
+            "wlsub file dialog: replace?"
+        } else {
+            "wlsub file dialog"
+        });
         let screen = ctx.content_rect();
         let size = egui::vec2(
             (screen.width() - 40.0).clamp(200.0, 640.0),

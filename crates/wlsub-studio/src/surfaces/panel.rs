@@ -6,7 +6,7 @@ use wlsub_core::window::MAX_ARITY;
 use wlsub_core::{Combine, Robust, SurfaceFit, WindowKind};
 
 use crate::action::Action;
-use crate::coordinates::{CoordinateDraft, coordinate_fields};
+use crate::coordinates::{CoordinateDraft, coordinate_fields, empty_fields};
 use crate::document::{
     Command, ComparedSurfaceScheme, Document, MAX_START_LEVEL, MAX_SURFACE_LEVELS, MAX_SURFACE_NU,
     MeshRecipe, NetKind, check_surface_scheme, surface_auto_name,
@@ -85,7 +85,13 @@ fn vertex_coordinates_ui(
     else {
         state.vertex = None;
         state.coordinates.clear();
-        ui.label(RichText::new("click a vertex in a view to type its position").weak());
+        // The label line says how to pick one, over the fields in their place.
+        empty_fields(
+            ui,
+            "click a vertex in a view to type its position",
+            ["x", "y", "z"],
+            "Click a vertex in a view to type its position",
+        );
         return;
     };
     // Named by a net's row and column, or a mesh's vertex number as the OBJ file and the
@@ -275,7 +281,7 @@ fn scheme_list_ui(
                 t = t.color(ERROR_COLOR);
             }
             if ui
-                .selectable_label(state.selected == i, t)
+                .add(egui::Button::selectable(state.selected == i, t).truncate())
                 .on_hover_text(format!("{}\n{}", s.name, s.params.describe()))
                 .clicked()
             {

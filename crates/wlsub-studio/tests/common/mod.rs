@@ -129,8 +129,12 @@ pub fn type_file_name(h: &mut Harness<'_, StudioApp>, text: &str) {
     h.run();
 }
 
-/// Clicks the number field `label` (which edits it as text), types `text` over it and enters it.
+/// Scrolls the number field `label` into view, clicks it (which edits it as text), types
+/// `text` over it and enters it.
 pub fn type_into_number(h: &mut Harness<'_, StudioApp>, label: &str, text: &str) {
+    h.get_by_role_and_label(Role::SpinButton, label)
+        .scroll_to_me();
+    h.run();
     h.get_by_role_and_label(Role::SpinButton, label).click();
     h.run();
     h.key_press_modifiers(Modifiers::COMMAND, Key::A);
