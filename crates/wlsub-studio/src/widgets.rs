@@ -82,6 +82,24 @@ pub fn list_name(name: &str) -> String {
     short
 }
 
+/// The paper's ν: a math italic nu (`assets/fonts/wlsub-nu.ttf`, one glyph, with the line
+/// metrics of egui's text font) put before the text font, whose ν reads as the letter v
+/// ("2v+1", "v = 3"). Every other character comes from egui's own fonts.
+pub fn install_fonts(ctx: &egui::Context) {
+    const NU: &str = "wlsub-nu";
+    let mut fonts = egui::FontDefinitions::default();
+    fonts.font_data.insert(
+        NU.to_owned(),
+        std::sync::Arc::new(egui::FontData::from_static(include_bytes!(
+            "../../../assets/fonts/wlsub-nu.ttf"
+        ))),
+    );
+    if let Some(family) = fonts.families.get_mut(&egui::FontFamily::Proportional) {
+        family.insert(0, NU.to_owned());
+    }
+    ctx.set_fonts(fonts);
+}
+
 /// A scheme's name being typed in its editor's name field: not part of the document (nor of
 /// its undo history) until entered.
 #[derive(Clone, Debug, Default)]

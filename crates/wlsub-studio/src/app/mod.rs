@@ -218,6 +218,7 @@ impl StudioApp {
         config: AppConfig,
     ) -> Result<Self, StudioError> {
         let (project, project_path) = initial_project(&options)?;
+        crate::widgets::install_fonts(&cc.egui_ctx);
         let gpu = cc.wgpu_render_state.as_ref().map(crate::gpu::register);
         let mut app = StudioApp::from_project(project, config, gpu);
         app.render_state = cc.wgpu_render_state.clone();
