@@ -338,8 +338,8 @@ fn an_svg_path_becomes_the_control_polygon_and_a_bad_one_says_why() {
     h.run();
     assert_eq!(h.state().document().curves[0].points.len(), 8);
 
-    let bad = dir.join("arc.svg");
-    std::fs::write(&bad, "M 0 0 A 5 5 0 0 1 10 0").expect("write");
+    let bad = dir.join("two.svg");
+    std::fs::write(&bad, "M 0 0 L 1 1 M 5 5 L 6 6").expect("write");
     import_svg_through_the_menu(&mut h, &bad);
     let (text, error) = h
         .state()
@@ -347,10 +347,29 @@ fn an_svg_path_becomes_the_control_polygon_and_a_bad_one_says_why() {
         .map(|(t, e)| (t.to_owned(), e))
         .expect("status");
     assert!(
-        error && text.contains("is an arc (A)") && !text.contains('\n'),
+        error && text.contains("more than one subpath") && !text.contains('\n'),
         "{text}"
     );
     assert_eq!(h.state().document().curves[0].points.len(), 8);
+
+    // A circle (as Inkscape draws one) is four quarter arcs: 12 control points on and about
+    // it, closed, y up.
+    let circle = dir.join("circle.svg");
+    std::fs::write(
+        &circle,
+        r#"<svg xmlns="http://www.w3.org/2000/svg"><circle cx="10" cy="20" r="5"/></svg>"#,
+    )
+    .expect("write");
+    // The dialog stays open after a file it could not import, for another choice.
+    assert!(h.state().file_dialog_open());
+    h.get_by_role_and_label(Role::Button, "Cancel").click();
+    h.run();
+    import_svg_through_the_menu(&mut h, &circle);
+    let c = &h.state().document().curves[0];
+    assert_eq!(c.points.len(), 12);
+    assert!(c.closed);
+    assert_eq!(c.points[0], [15.0, -20.0]);
+    assert_eq!(c.points[3], [10.0, -25.0]);
 }
 
 #[test]
