@@ -346,17 +346,25 @@ fn attribute_value() -> impl Strategy<Value = String> {
     ]
 }
 
+/// A polygon of at least two finite points, or a one-line error: what any input must give.
+fn polygon_or_one_line(read: Result<SvgPolygon, SchemeError>) -> Result<(), TestCaseError> {
+    match read {
+        Ok(p) => prop_assert!(
+            p.points.len() >= 2 && p.points.iter().all(|q| q.iter().all(|c| c.is_finite()))
+        ),
+        Err(e) => {
+            let m = e.to_string();
+            prop_assert!(!m.is_empty() && !m.contains('\n'), "{m:?}");
+        }
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(512))]
     #[test]
     fn any_text_gives_a_polygon_or_one_line(text in any::<String>()) {
-        match parse_path(&text) {
-            Ok(p) => prop_assert!(p.points.len() >= 2 && p.points.iter().all(|q| q.iter().all(|c| c.is_finite()))),
-            Err(e) => {
-                let m = e.to_string();
-                prop_assert!(!m.is_empty() && !m.contains('\n'), "{m:?}");
-            }
-        }
+        polygon_or_one_line(parse_path(&text))?;
     }
 
     #[test]
@@ -397,13 +405,7 @@ proptest! {
             num(radii.0), num(radii.1), num(rotation), u8::from(flags.0), u8::from(flags.1),
             num(end.0), num(end.1)
         );
-        match parse_path(&text) {
-            Ok(p) => prop_assert!(p.points.len() >= 2 && p.points.iter().all(|q| q.iter().all(|c| c.is_finite()))),
-            Err(e) => {
-                let m = e.to_string();
-                prop_assert!(!m.is_empty() && !m.contains('\n'), "{m:?}");
-            }
-        }
+        polygon_or_one_line(parse_path(&text))?;
     }
 
     /// The arc conversion itself on any floats, NaN and infinities too: no panic, at most
@@ -472,13 +474,7 @@ proptest! {
             attrs = format!(" points=\"{points}\"");
         }
         let svg = format!("<svg><g transform=\"{group}\"><{shape}{attrs}/></g></svg>");
-        match parse_svg_bytes(svg.as_bytes()) {
-            Ok(p) => prop_assert!(p.points.len() >= 2 && p.points.iter().all(|q| q.iter().all(|c| c.is_finite()))),
-            Err(e) => {
-                let m = e.to_string();
-                prop_assert!(!m.is_empty() && !m.contains('\n'), "{m:?}");
-            }
-        }
+        polygon_or_one_line(parse_svg_bytes(svg.as_bytes()))?;
     }
 }
 

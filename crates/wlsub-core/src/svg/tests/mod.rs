@@ -262,26 +262,23 @@ fn a_rotated_ellipse_arc_keeps_its_points_on_the_ellipse() {
     .0;
     assert_near(&small, &pieces(0.0, 67.5, 2), 1e-12);
     assert_eq!(small[6], b);
-    for i in [0, 3, 6] {
-        assert!(
-            (on_ellipse(small[i]) - 1.0).abs() < 1e-12,
-            "{i}: {}",
-            on_ellipse(small[i])
-        );
-    }
+    let on_curve = |points: &[[f64; 2]]| {
+        for (i, p) in points.iter().enumerate().step_by(3) {
+            assert!(
+                (on_ellipse(*p) - 1.0).abs() < 1e-12,
+                "{i}: {}",
+                on_ellipse(*p)
+            );
+        }
+    };
+    on_curve(&small);
     let large = points(&format!(
         "M {} {} A 20 10 30 1 0 {} {}",
         a[0], a[1], b[0], b[1]
     ))
     .0;
     assert_near(&large, &pieces(0.0, -75.0, 3), 1e-12);
-    for i in [0, 3, 6, 9] {
-        assert!(
-            (on_ellipse(large[i]) - 1.0).abs() < 1e-12,
-            "{i}: {}",
-            on_ellipse(large[i])
-        );
-    }
+    on_curve(&large);
     // The rotation counts modulo 360°, either way.
     let turned = points(&format!(
         "M {} {} A 20 10 -330 0 1 {} {}",
