@@ -24,7 +24,9 @@
 //! treat the faces of a fan alike, so a neighbourhood with a rotation or reflection symmetry
 //! gets a chart with that symmetry.
 
+use std::collections::HashMap;
 use std::f64::consts::{PI, TAU};
+use std::hash::{BuildHasherDefault, Hasher};
 
 use super::PolyMesh;
 
@@ -67,14 +69,66 @@ fn regular_angle(m: usize) -> f64 {
     PI - TAU / m as f64
 }
 
+/// Lists longer than this are looked up in a hash map instead of scanned: a chart of `ν ≤ 2`
+/// has 16 vertices or fewer, one of `ν = 8` some 300, where scanning took three quarters of a
+/// refinement's time.
+const SCAN_LIMIT: usize = 32;
+
+/// A hash of vertex and face numbers: one multiplication (Fibonacci hashing), its high bits
+/// spread over the table.
+#[derive(Debug, Default)]
+struct IndexHasher(u64);
+
+impl Hasher for IndexHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0.rotate_left(8) ^ u64::from(b)).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        }
+    }
+
+    fn write_u32(&mut self, n: u32) {
+        self.0 = (self.0 ^ u64::from(n)).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    }
+}
+
+/// Where each entry of a list of distinct numbers is, once the list is past [`SCAN_LIMIT`].
+#[derive(Debug, Default)]
+struct ListIndex(HashMap<u32, u32, BuildHasherDefault<IndexHasher>>);
+
+impl ListIndex {
+    /// The position of `x` in `list` (whose entries are distinct and were indexed in order).
+    fn find(&mut self, list: &[u32], x: u32) -> Option<u32> {
+        if list.len() <= SCAN_LIMIT {
+            return list.iter().position(|&y| y == x).map(|i| i as u32);
+        }
+        // The entries added since the last look-up (all of them the first time past the limit).
+        for (i, &y) in list.iter().enumerate().skip(self.0.len()) {
+            self.0.insert(y, i as u32);
+        }
+        self.0.get(&x).copied()
+    }
+
+    fn clear(&mut self) {
+        self.0.clear();
+    }
+}
+
 /// Reusable buffers for building charts (one per thread).
 #[derive(Debug, Default)]
 pub struct ChartBuilder {
     chart: Chart,
+    /// Where each mesh vertex is in `chart.vertices`, for long charts.
+    vertex_index: ListIndex,
     placed: Vec<bool>,
     sum: Vec<[f64; 2]>,
     count: Vec<u32>,
+    /// The faces laid out (in the order they were), and where each is, for long charts.
     faces: Vec<u32>,
+    face_index: ListIndex,
     new_faces: Vec<u32>,
     fan: Vec<u32>,
     edges: Vec<u32>,
@@ -96,6 +150,8 @@ impl ChartBuilder {
         self.sum.clear();
         self.count.clear();
         self.faces.clear();
+        self.vertex_index.clear();
+        self.face_index.clear();
         match seed {
             Seed::Face(f) => {
                 let face = mesh.face(f as usize);
@@ -134,8 +190,8 @@ impl ChartBuilder {
 
     /// The chart vertex of mesh vertex `v`, added if new.
     fn local(&mut self, v: u32) -> u32 {
-        if let Some(i) = self.chart.vertices.iter().position(|&x| x == v) {
-            return i as u32;
+        if let Some(i) = self.vertex_index.find(&self.chart.vertices, v) {
+            return i;
         }
         self.chart.vertices.push(v);
         self.chart.positions.push([0.0; 2]);
@@ -143,6 +199,11 @@ impl ChartBuilder {
         self.sum.push([0.0; 2]);
         self.count.push(0);
         (self.chart.vertices.len() - 1) as u32
+    }
+
+    /// Whether face `f` is laid out.
+    fn has_face(&mut self, f: u32) -> bool {
+        self.face_index.find(&self.faces, f).is_some()
     }
 
     fn commit_position(&mut self, l: u32, p: [f64; 2]) {
@@ -169,7 +230,7 @@ impl ChartBuilder {
         }
         let mut new_faces = std::mem::take(&mut self.new_faces);
         for f in new_faces.drain(..) {
-            if !self.faces.contains(&f) {
+            if !self.has_face(f) {
                 self.faces.push(f);
             }
         }
@@ -182,10 +243,7 @@ impl ChartBuilder {
         let boundary = mesh.fan(w, &mut fan);
         let k = fan.len();
         let face_of = &mesh.connectivity().face_of;
-        if fan
-            .iter()
-            .all(|&h| self.faces.contains(&face_of[h as usize]))
-        {
+        if fan.iter().all(|&h| self.has_face(face_of[h as usize])) {
             self.fan = fan;
             return;
         }
@@ -208,7 +266,7 @@ impl ChartBuilder {
         for &h in &fan {
             let f = face_of[h as usize];
             let range = mesh.face_range(f as usize);
-            let placed = self.faces.contains(&f);
+            let placed = self.has_face(f);
             self.chart
                 .key
                 .extend([range.len() as u32, u32::from(placed)]);
@@ -328,7 +386,7 @@ impl ChartBuilder {
         }
         for (j, &h) in fan.iter().enumerate() {
             let f = face_of[h as usize];
-            if self.faces.contains(&f) {
+            if self.has_face(f) {
                 continue;
             }
             let m = mesh.face_range(f as usize).len();
@@ -413,5 +471,33 @@ fn face_map(e1: [f64; 2], e2: [f64; 2], m: usize) -> [f64; 4] {
         [e1[0], c1[0], e1[1], c1[1]]
     } else {
         [e1[0], -e1[1], e1[1], e1[0]]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    proptest::proptest! {
+        /// Look-ups in a growing list of distinct numbers, past the scan limit and back after
+        /// a clear, find what a scan of the list finds.
+        #[test]
+        fn the_list_index_finds_what_a_scan_finds(
+            entries in proptest::collection::hash_set(0u32..500, 0..120),
+            probes in proptest::collection::vec(0u32..500, 1..200),
+        ) {
+            let entries: Vec<u32> = entries.into_iter().collect();
+            let mut index = ListIndex::default();
+            for round in 0..2 {
+                let mut list = Vec::new();
+                for (i, &x) in entries.iter().enumerate() {
+                    list.push(x);
+                    let p = probes[(i + round) % probes.len()];
+                    let scan = list.iter().position(|&y| y == p).map(|i| i as u32);
+                    proptest::prop_assert_eq!(index.find(&list, p), scan);
+                }
+                index.clear();
+            }
+        }
     }
 }
