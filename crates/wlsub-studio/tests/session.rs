@@ -1630,3 +1630,31 @@ fn the_replace_question_does_not_move_under_the_pointer() {
     assert_eq!(std::fs::read_to_string(&file).expect("read"), "{}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A status message of two lines makes the bar taller and the view shorter; the drawing keeps
+/// its place on the screen (it used to move by half the change under the pointer).
+#[test]
+fn a_two_line_message_leaves_the_drawing_in_place() {
+    let dir = temp_dir("message-place");
+    let mut h = harness();
+    let p = h.state().document().curves[0].points[2];
+    let before = h.state().world_to_screen(0, p).expect("on screen");
+    let height = h.state().view_rect(0).expect("view").height();
+    let text = include_str!("../../../assets/presets/cube.json").replacen(
+        "\"levels\": 3",
+        "\"levels\": 60",
+        1,
+    );
+    let path = dir.join(format!("{}.json", "a-rather-long-project-name".repeat(6)));
+    std::fs::write(&path, text).expect("write");
+    assert!(!h.state_mut().open_path(&path));
+    h.run();
+    // The bar grows to its two lines over the frames after the message.
+    for _ in 0..4 {
+        h.step();
+    }
+    assert!(h.state().view_rect(0).expect("view").height() < height - 5.0);
+    let after = h.state().world_to_screen(0, p).expect("on screen");
+    assert!((after - before).length() < 0.01, "{before:?} -> {after:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -81,6 +81,10 @@ impl StudioApp {
             let left = shown_at + life - now;
             if left <= 0.0 {
                 self.status = None;
+            } else if now - shown_at < 0.25 {
+                // The bar takes a few frames to grow to a message of two lines: they are
+                // drawn now, not at the next input event.
+                ui.ctx().request_repaint_after(Duration::from_millis(40));
             } else {
                 ui.ctx()
                     .request_repaint_after(Duration::from_secs_f64(left));

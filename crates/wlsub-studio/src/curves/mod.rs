@@ -171,6 +171,20 @@ impl CurvesWorkspace {
             let c = self.cameras[0];
             self.cameras.push(c);
         }
+        // A view that only changed height (a status message of two lines came or went, the
+        // window's bottom edge moved) keeps what is at its top in place, rather than move the
+        // drawing under the pointer by half the change.
+        for (i, r) in rects.iter().enumerate() {
+            let old = self.views[i].rect;
+            if let (Some(old), Some(camera)) = (old, self.cameras.get_mut(i))
+                && old.min == r.min
+                && old.width() == r.width()
+                && old.height() != r.height()
+            {
+                camera.center[1] +=
+                    f64::from(old.height() - r.height()) / 2.0 / camera.points_per_unit;
+            }
+        }
         let linked = document.view.link_cameras || n == 1;
         if self.fit_pending {
             self.fit_pending = false;

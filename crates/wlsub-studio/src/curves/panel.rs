@@ -188,6 +188,38 @@ fn scheme_list_ui(
     state: &mut PanelState,
     actions: &mut Vec<Action>,
 ) {
+    // The buttons above the list, which grows and shrinks below them: a second click in
+    // the same place adds (or removes) again rather than select a scheme.
+    ui.horizontal(|ui| {
+        if doc.schemes.len() < MAX_SCHEMES && ui.button("Add scheme").clicked() {
+            state.enter_typed_name(doc, actions);
+            let base = doc
+                .schemes
+                .get(state.selected_scheme)
+                .cloned()
+                .unwrap_or_default();
+            let n = doc.schemes.len();
+            // Named by its settings, and following them until it is renamed.
+            actions.push(Action::Apply(Command::AddScheme(ComparedScheme {
+                name: auto_name(&base.params),
+                color: SCHEME_PALETTE[n % SCHEME_PALETTE.len()],
+                visible: true,
+                renamed: false,
+                ..base
+            })));
+            state.selected_scheme = n;
+        }
+        if doc.schemes.len() > 1 && ui.button("Remove scheme").clicked() {
+            state.enter_typed_name(doc, actions);
+            actions.push(Action::Apply(Command::RemoveScheme {
+                scheme: state.selected_scheme,
+            }));
+            // The one that takes its place, or the one before it when it was the last.
+            state.selected_scheme = state
+                .selected_scheme
+                .min(doc.schemes.len().saturating_sub(2));
+        }
+    });
     for (si, s) in doc.schemes.iter().enumerate() {
         ui.horizontal(|ui| {
             let mut visible = s.visible;
@@ -230,33 +262,6 @@ fn scheme_list_ui(
             }
         });
     }
-    ui.horizontal(|ui| {
-        if doc.schemes.len() < MAX_SCHEMES && ui.button("Add scheme").clicked() {
-            state.enter_typed_name(doc, actions);
-            let base = doc
-                .schemes
-                .get(state.selected_scheme)
-                .cloned()
-                .unwrap_or_default();
-            let n = doc.schemes.len();
-            // Named by its settings, and following them until it is renamed.
-            actions.push(Action::Apply(Command::AddScheme(ComparedScheme {
-                name: auto_name(&base.params),
-                color: SCHEME_PALETTE[n % SCHEME_PALETTE.len()],
-                visible: true,
-                renamed: false,
-                ..base
-            })));
-            state.selected_scheme = n;
-        }
-        if doc.schemes.len() > 1 && ui.button("Remove scheme").clicked() {
-            state.enter_typed_name(doc, actions);
-            actions.push(Action::Apply(Command::RemoveScheme {
-                scheme: state.selected_scheme,
-            }));
-            state.selected_scheme = 0;
-        }
-    });
 }
 
 fn basis_kind(b: &Basis) -> &'static str {
@@ -348,8 +353,9 @@ fn params_ui(
         }
     }
     changed |= robust_ui(ui, "robust mode", &mut p.robust, None);
-    // Only open curves have ends.
-    if open || p.ends != Ends::Extrapolate {
+    // Only open curves have ends: for closed ones the row stands disabled in its place (so
+    // toggling "closed polygon" moves nothing below it), unless it holds another choice.
+    ui.add_enabled_ui(open || p.ends != Ends::Extrapolate, |ui| {
         ui.horizontal(|ui| {
             let l = ui.label("ends");
             egui::ComboBox::from_id_salt("end condition")
@@ -366,9 +372,10 @@ fn params_ui(
                 .on_hover_text(
                     "How open curves end: extrapolate (half a span past the end points), clamp \
                      (inside the data) or interpolate (through the end points)",
-                );
+                )
+                .on_disabled_hover_text("A closed curve has no ends");
         });
-    }
+    });
     if p.robust != Robust::None {
         changed |= robust_levels_ui(
             ui,
@@ -395,7 +402,12 @@ fn scheme_editor_ui(
         return;
     };
     ui.push_id(("scheme editor", si), |ui| {
-        ui.label(RichText::new(format!("Parameters of {}", list_name(&s.name))).strong());
+        // Cut to one line (the whole name in the list's hover): a long name does not push
+        // the rows below down.
+        ui.add(
+            egui::Label::new(RichText::new(format!("Parameters of {}", list_name(&s.name))).strong())
+                .truncate(),
+        );
         if let Some(name) = name_ui(ui, si, &s.name, &auto_name(&s.params), &mut state.name) {
             actions.push(Action::Apply(Command::RenameScheme { scheme: si, name }));
         }
@@ -502,7 +514,10 @@ fn rules_ui(ui: &mut Ui, doc: &Document, cache: &RefineCache, state: &PanelState
     let Some(report) = cache.report_of(si) else {
         return;
     };
-    ui.label(RichText::new(format!("Rules of {}", list_name(&s.name))).strong());
+    ui.add(
+        egui::Label::new(RichText::new(format!("Rules of {}", list_name(&s.name))).strong())
+            .truncate(),
+    );
     if let Some(e) = &report.error {
         ui.colored_label(WARNING_COLOR, display_text(e));
     }

@@ -403,7 +403,10 @@ fn surface_rules_ui(ui: &mut Ui, doc: &Document, cache: &SurfaceCache, scheme: u
     let (Some(s), Some(report)) = (doc.surfaces.schemes.get(scheme), cache.report(scheme)) else {
         return;
     };
-    ui.label(RichText::new(format!("Rules of {}", list_name(&s.name))).strong());
+    ui.add(
+        egui::Label::new(RichText::new(format!("Rules of {}", list_name(&s.name))).strong())
+            .truncate(),
+    );
     if let Some(e) = &report.error {
         ui.colored_label(WARNING_COLOR, display_text(e));
         return;
