@@ -153,9 +153,16 @@ pub fn name_ui(
                 .desired_width(width),
         )
     })
-    .on_hover_text("The scheme's name in the legend, captions and exports; leave it empty for the name its settings give");
+    .on_hover_text(format!("The scheme's name in the legend, captions and exports, at most {MAX_NAME_CHARS} characters; leave it empty for the name its settings give"));
     if r.has_focus() {
         draft.scheme = Some(scheme);
+        // The field takes no more: say so, rather than drop what is typed without a word.
+        if draft.text.chars().count() >= MAX_NAME_CHARS {
+            ui.label(
+                egui::RichText::new(format!("a name is at most {MAX_NAME_CHARS} characters"))
+                    .weak(),
+            );
+        }
     }
     if !r.lost_focus() {
         return None;

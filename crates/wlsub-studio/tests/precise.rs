@@ -822,3 +822,22 @@ fn long_names_and_the_selection_leave_the_panel_as_it_is() {
         "deselecting moved the panel"
     );
 }
+
+/// A name typed past the limit stops at it, and the panel says why while the field is typed in.
+#[test]
+fn a_name_typed_past_the_limit_says_so() {
+    let mut h = harness();
+    let limit = wlsub_studio::document::MAX_NAME_CHARS;
+    h.get_by_role_and_label(Role::TextInput, "name").focus();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.get_by_role_and_label(Role::TextInput, "name")
+        .type_text(&"n".repeat(limit + 10));
+    h.run();
+    let note = format!("a name is at most {limit} characters");
+    assert!(h.query_by_label(&note).is_some());
+    h.key_press(Key::Enter);
+    h.run();
+    assert_eq!(h.state().document().schemes[0].name, "n".repeat(limit));
+    assert!(h.query_by_label(&note).is_none());
+}

@@ -298,6 +298,8 @@ impl eframe::App for StudioApp {
         let narrow = half < NARROW_PANEL;
         egui::Panel::left("scheme panel")
             .default_size(340.0_f32.min(half))
+            // Narrower, the rows of fields and buttons no longer fit beside their labels.
+            .min_size(200.0)
             .max_size(widest)
             .show(ui, |ui| {
                 let scroll = if narrow {
