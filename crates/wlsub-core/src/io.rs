@@ -6,13 +6,21 @@
 //! 4180 says), semicolons or tabs (where decimal commas are read as decimal points, as regional
 //! spreadsheets write them) or spaces (`numpy.savetxt`, `.xyz` files), one separator per file
 //! (see [`fields`]); `#` starts a comment; one header line (a first line with no number in it)
-//! is allowed, and a UTF-8 byte order mark is skipped.
+//! is allowed, and a UTF-8 byte order mark is skipped. Excel's separator line (`sep=;`) before
+//! it sets the separator; a header in another encoding than UTF-8 (Windows-1252, as Excel on
+//! Windows saves one) is skipped as well, but every other line is UTF-8.
+//! What is no point file is named, not read as numbers: UTF-16 text, NUL bytes, gzip, XML,
+//! OBJ, JSON, an index column (`,x,y` or `id,x,y`, as pandas' `to_csv` writes one) and pandas'
+//! column labels `0,1` over rows of fractions.
 //! Lines are at most [`MAX_LINE_BYTES`] bytes and files at most [`MAX_FILE_BYTES`]. A surface is
 //! its grid, row-major.
 
+use std::borrow::Cow;
 use std::io::{self, BufRead, BufReader, Read};
 
 use thiserror::Error;
+
+use crate::error::quote;
 
 mod fields;
 use fields::Separator;
@@ -203,17 +211,104 @@ pub fn read_points_csv<R: Read>(reader: R) -> Result<PointTable, ReadError> {
     read_points_csv_with(reader, &CsvLimits::default())
 }
 
+/// What a file's first bytes say it is where that is no text to read as CSV: compressed or
+/// UTF-16 (which a line-by-line reading would take for bytes and NULs).
+fn not_text(head: &[u8]) -> Option<String> {
+    const SAVE_AS_UTF8: &str = "save it as UTF-8 (e.g. Excel's \"CSV UTF-8\")";
+    if head.starts_with(&[0x1f, 0x8b]) {
+        Some(
+            "the file is compressed (gzip): decompress it first (an .svgz is an SVG file: gunzip \
+             it and open the .svg in the editor)"
+                .to_owned(),
+        )
+    } else if head.starts_with(&[0xff, 0xfe]) {
+        Some(format!(
+            "this is UTF-16 text, as Excel's \"Unicode Text\" saves it (line 1 begins with the \
+             byte order mark FF FE): {SAVE_AS_UTF8}"
+        ))
+    } else if head.starts_with(&[0xfe, 0xff]) {
+        Some(format!(
+            "this is UTF-16 text (line 1 begins with the byte order mark FE FF): {SAVE_AS_UTF8}"
+        ))
+    } else {
+        None
+    }
+}
+
+/// Reads the first bytes of `reader` into `head`, as many as it has up to its length.
+fn read_head<R: Read>(reader: &mut R, head: &mut [u8]) -> Result<usize, ReadError> {
+    let mut n = 0;
+    while n < head.len() {
+        match reader.read(&mut head[n..]) {
+            Ok(0) => break,
+            Ok(k) => n = (n + k).min(head.len()),
+            Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(ReadError::Io(e)),
+        }
+    }
+    Ok(n)
+}
+
+/// Why a header of more than two fields names an index column, not a coordinate: the first
+/// name is empty (pandas' `to_csv` with an unnamed index) or an index's name (`index`, `id`,
+/// `idx`, or `Unnamed: 0` as pandas names an unnamed index it has read back).
+fn index_column(fields: &[Cow<'_, str>]) -> Option<String> {
+    let names = fields.len() > 2
+        && fields[1..]
+            .iter()
+            .all(|f| !f.is_empty() && f.parse::<f64>().is_err());
+    if !names {
+        return None;
+    }
+    let first = fields[0].as_ref();
+    let lower = first.to_ascii_lowercase();
+    if first.is_empty() {
+        Some(
+            "the first column has no name: an index column (as pandas writes one with to_csv), \
+             not a coordinate; write the file without it (index=False)"
+                .to_owned(),
+        )
+    } else if ["index", "id", "idx"].contains(&lower.as_str()) || lower.starts_with("unnamed:") {
+        Some(format!(
+            "{} is a row index (as pandas writes one with to_csv), not a coordinate; write the \
+             file without it (index=False) or drop the column",
+            quote(first)
+        ))
+    } else {
+        None
+    }
+}
+
+/// Whether a first line is the column labels pandas writes for a DataFrame without names:
+/// `0,1` or `0,1,2`, as integers.
+fn pandas_labels(fields: &[Cow<'_, str>]) -> bool {
+    (2..=3).contains(&fields.len())
+        && fields
+            .iter()
+            .zip(["0", "1", "2"])
+            .all(|(f, label)| f.as_ref() == label)
+}
+
 /// Reads point CSV within `limits`.
 pub fn read_points_csv_with<R: Read>(
     reader: R,
     limits: &CsvLimits,
 ) -> Result<PointTable, ReadError> {
-    let mut reader = BufReader::new(reader);
+    let mut reader = reader;
+    let mut head = [0u8; 2];
+    let head_len = read_head(&mut reader, &mut head)?;
+    if let Some(why) = not_text(&head[..head_len]) {
+        return Err(ReadError::NotCsv(why));
+    }
+    let mut reader = BufReader::new((&head[..head_len]).chain(reader));
     let mut points = Vec::new();
     let mut dimension = None;
     let mut first_content = true;
-    // Fixed by the first line of numbers (a header may use another).
+    // Fixed by a separator line or the first line of numbers (a header may use another).
     let mut separator: Option<Separator> = None;
+    // A first line `0,1` that may be pandas' column labels: its line and the message if the
+    // next line has fractions.
+    let mut labels: Option<(usize, String)> = None;
     let mut buf = Vec::new();
     let mut total = 0u64;
     let mut line_no = 0;
@@ -223,13 +318,45 @@ pub fn read_points_csv_with<R: Read>(
             line: line_no,
             message,
         };
-        let mut line =
-            std::str::from_utf8(&buf).map_err(|_| malformed("not valid UTF-8 text".to_owned()))?;
+        // Text holds no NUL; UTF-16 without a byte order mark holds one in every ASCII
+        // character.
+        if buf.contains(&0) {
+            return Err(malformed(
+                "the file holds NUL bytes, so it is not a text file (perhaps UTF-16: save it as \
+                 UTF-8)"
+                    .to_owned(),
+            ));
+        }
+        let not_utf8 = || {
+            malformed(
+                "not valid UTF-8 text: save the file as UTF-8 (e.g. Excel's \"CSV UTF-8\")"
+                    .to_owned(),
+            )
+        };
+        // Up to the first line of content a line in another encoding (a header as Excel on
+        // Windows writes it) may be a header, to skip.
+        let (text, valid) = match std::str::from_utf8(&buf) {
+            Ok(text) => (Cow::Borrowed(text), true),
+            Err(_) if first_content => (String::from_utf8_lossy(&buf), false),
+            Err(_) => return Err(not_utf8()),
+        };
+        let mut line: &str = &text;
         if line_no == 1 {
             line = line.strip_prefix('\u{feff}').unwrap_or(line);
         }
         let content = line.split('#').next().unwrap_or("").trim();
         if content.is_empty() {
+            continue;
+        }
+        if first_content && !valid && !fields::is_header(content) {
+            return Err(not_utf8());
+        }
+        if first_content
+            && separator.is_none()
+            && let Some(named) = Separator::of_directive(line)
+        {
+            // Excel's `sep=;`: no header, but the separator of the file.
+            separator = Some(named.map_err(malformed)?);
             continue;
         }
         if first_content && looks_like_obj(content) {
@@ -244,7 +371,16 @@ pub fn read_points_csv_with<R: Read>(
                     .to_owned(),
             ));
         }
-        let header = first_content && fields::is_header(content);
+        if first_content && content.starts_with('<') {
+            return Err(ReadError::NotCsv(
+                "this is XML/SVG, not CSV: SVG paths open in the editor (wlsub FILE.svg), whose \
+                 File › Export writes the refined curve"
+                    .to_owned(),
+            ));
+        }
+        let first = first_content;
+        first_content = false;
+        let header = first && fields::is_header(content);
         let sep = match separator {
             Some(sep) => sep,
             None if header => Separator::of_header(content),
@@ -257,20 +393,9 @@ pub fn read_points_csv_with<R: Read>(
             fields.pop();
             dropped = true;
         }
-        if first_content
-            && fields.len() > 2
-            && fields[0].is_empty()
-            && fields[1..]
-                .iter()
-                .all(|f| !f.is_empty() && f.parse::<f64>().is_err())
-        {
-            return Err(malformed(
-                "the first column has no name: an index column (as pandas writes one with \
-                 to_csv), not a coordinate; write the file without it (index=False)"
-                    .to_owned(),
-            ));
+        if first && let Some(message) = index_column(&fields) {
+            return Err(malformed(message));
         }
-        first_content = false;
         if header {
             // The header `--with curvature` writes: its last column is no coordinate.
             if fields.len() > 2 && fields[fields.len() - 1].eq_ignore_ascii_case("curvature") {
@@ -287,7 +412,38 @@ pub fn read_points_csv_with<R: Read>(
             .iter()
             .map(|f| fields::number(f, sep))
             .collect::<Result<Vec<f64>, String>>()
-            .map_err(malformed)?;
+            .map_err(|why| {
+                // A line of names that a number in one of them kept from being a header.
+                let names = content.chars().any(char::is_alphabetic)
+                    && fields.iter().all(|f| fields::number(f, sep).is_err());
+                match fields::number_word(content) {
+                    Some(word) if first && names => malformed(format!(
+                        "{why} (a first line is skipped as a header only when no word in it is \
+                         a number, and {} is one)",
+                        quote(word)
+                    )),
+                    _ => malformed(why),
+                }
+            })?;
+        if first && pandas_labels(&fields) {
+            let point = ["0.0", "1.0", "2.0"][..fields.len()].join(&sep.char().to_string());
+            labels = Some((
+                line_no,
+                format!(
+                    "{} looks like the column labels pandas writes for an unnamed DataFrame \
+                     (to_csv(index=False)), not a point: write the file with header=False, or, \
+                     if it is a point, write it as {}",
+                    quote(content),
+                    point
+                ),
+            ));
+        } else if let Some((line, message)) = labels.take()
+            && !fields.iter().any(|f| fields::plain_integer(f))
+        {
+            // The next line is all fractions, as pandas writes a float array (`3.0,0.0`): its
+            // labels. A point with an integer in it (`0,1` then `0.5,2`) keeps `0,1` a point.
+            return Err(ReadError::Malformed { line, message });
+        }
         if !(2..=3).contains(&values.len()) {
             let empty = if dropped && values.len() < 2 {
                 ", then an empty field"
@@ -451,6 +607,252 @@ mod tests {
         assert_eq!(e, "line 2: '1,' is not a number");
         let e = read("1;2\n1,000,5;2\n").expect_err("groups");
         assert_eq!(e, "line 2: '1,000,5' is not a number");
+    }
+
+    /// The error a file gets, as the user reads it, or the points read.
+    fn read_bytes(bytes: &[u8]) -> Result<Vec<[f64; 3]>, String> {
+        read_points_csv(bytes)
+            .map(|t| t.points)
+            .map_err(|e| e.to_string())
+    }
+
+    /// `text` as UTF-16, little- or big-endian, without a byte order mark.
+    fn utf16(text: &str, little: bool) -> Vec<u8> {
+        text.encode_utf16()
+            .flat_map(|u| {
+                if little {
+                    u.to_le_bytes()
+                } else {
+                    u.to_be_bytes()
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn utf16_text_and_nul_bytes_are_named_without_escapes() {
+        const NUL: &str = "the file holds NUL bytes, so it is not a text file (perhaps UTF-16: \
+                           save it as UTF-8)";
+        // Excel's "Unicode Text": UTF-16LE with a byte order mark, tab-separated.
+        let mut excel = vec![0xff, 0xfe];
+        excel.extend(utf16("x\ty\r\n1,5\t-2\r\n3\t4\r\n", true));
+        match read_points_csv(excel.as_slice()) {
+            Err(ReadError::NotCsv(message)) => assert_eq!(
+                message,
+                "this is UTF-16 text, as Excel's \"Unicode Text\" saves it (line 1 begins with \
+                 the byte order mark FF FE): save it as UTF-8 (e.g. Excel's \"CSV UTF-8\")"
+            ),
+            other => panic!("{other:?}"),
+        }
+        let mut big = vec![0xfe, 0xff];
+        big.extend(utf16("1,2\n3,4\n", false));
+        match read_points_csv(big.as_slice()) {
+            Err(ReadError::NotCsv(message)) => assert_eq!(
+                message,
+                "this is UTF-16 text (line 1 begins with the byte order mark FE FF): save it as \
+                 UTF-8 (e.g. Excel's \"CSV UTF-8\")"
+            ),
+            other => panic!("{other:?}"),
+        }
+        // The mark is found however the bytes arrive.
+        let trickled = read_points_csv(Trickle {
+            bytes: &excel,
+            step: 1,
+        });
+        assert!(
+            matches!(trickled, Err(ReadError::NotCsv(_))),
+            "{trickled:?}"
+        );
+        // UTF-16LE without a mark: its first line is no header but NULs.
+        let e = read_bytes(&utf16("x,y\n3,0\n2.12,1.41\n", true)).expect_err("UTF-16LE");
+        assert_eq!(e, format!("line 1: {NUL}"));
+        // A NUL in a later line is named at its line, before its bytes are read as UTF-8.
+        let e = read_bytes(b"1,2\n3,4\n\n\0\0\0-2.12,1\n").expect_err("NUL");
+        assert_eq!(e, format!("line 4: {NUL}"));
+        let e = read_bytes(b"1,2\n\xe9\0,3\n").expect_err("NUL and Latin-1");
+        assert_eq!(e, format!("line 2: {NUL}"));
+    }
+
+    #[test]
+    fn a_gzip_file_is_named_compressed() {
+        // The first bytes of `gzip` output (an Inkscape .svgz).
+        let svgz = [
+            0x1f, 0x8b, 0x08, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x03, b'\n', 0xed,
+        ];
+        let want = "the file is compressed (gzip): decompress it first (an .svgz is an SVG \
+                    file: gunzip it and open the .svg in the editor)";
+        for step in [1, 64] {
+            match read_points_csv(Trickle { bytes: &svgz, step }) {
+                Err(ReadError::NotCsv(message)) => assert_eq!(message, want),
+                other => panic!("{other:?}"),
+            }
+        }
+        // Two bytes of a text file that are no magic are read as ever.
+        assert_eq!(read_bytes(b"1,2"), Ok(vec![[1.0, 2.0, 0.0]]));
+    }
+
+    #[test]
+    fn xml_and_svg_are_named_not_csv() {
+        let want = "this is XML/SVG, not CSV: SVG paths open in the editor (wlsub FILE.svg), \
+                    whose File › Export writes the refined curve";
+        for svg in [
+            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<!-- Inkscape -->\n<svg>\n</svg>\n",
+            "\u{feff}# piped\n\n  <svg xmlns=\"http://www.w3.org/2000/svg\"><path d=\"M 0,0 L 1,1\"/></svg>",
+        ] {
+            match read_points_csv(svg.as_bytes()) {
+                Err(ReadError::NotCsv(message)) => assert_eq!(message, want, "{svg:?}"),
+                other => panic!("{svg:?}: {other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn an_excel_separator_line_sets_the_separator() {
+        let want = vec![[1.5, 2.0, 0.0], [3.0, 4.25, 0.0]];
+        for text in [
+            // Excel's hint, then a header in the separator it names.
+            "sep=;\nX;Y\n1,5;2\n3;4,25\n",
+            "sep=;\r\n1.5;2\r\n3;4.25\r\n",
+            "SEP=,\n\"x\",\"y\"\n1.5,2\n3,4.25\n",
+            "\u{feff}Sep=\t\nx\ty\n1,5\t2\n3\t4,25\n",
+            "sep= \nx y\n1.5 2\n3  4.25\n",
+            // Empty cells after it, as a spreadsheet saves the line again.
+            "sep=;;\nx;y\n1,5;2\n3;4,25\n",
+        ] {
+            assert_eq!(read_bytes(text.as_bytes()), Ok(want.clone()), "{text:?}");
+        }
+        // The separator is the one named, not the one the numbers suggest.
+        let e = read_bytes(b"sep=,\n1;2\n").expect_err("another separator");
+        assert_eq!(
+            e,
+            "line 2: '1;2' holds several numbers: the file's numbers are separated by commas"
+        );
+        let e = read_bytes(b"sep=|\n1|2\n").expect_err("unknown separator");
+        assert_eq!(
+            e,
+            "line 1: 'sep=|' is a separator line (as Excel reads one) naming no separator this \
+             reader knows: write sep=, or sep=; or sep= and a tab or a space"
+        );
+    }
+
+    #[test]
+    fn a_header_in_another_encoding_is_skipped_and_other_lines_say_how_to_fix_them() {
+        let fix = "not valid UTF-8 text: save the file as UTF-8 (e.g. Excel's \"CSV UTF-8\")";
+        // `Längé,Höhe` in Windows-1252, as Excel on Windows saves it, after a comment in it.
+        let latin1 = b"# H\xf6hen\nL\xe4ng\xe9,H\xf6he\r\n1,2\r\n3,4.5\r\n";
+        assert_eq!(
+            read_bytes(latin1),
+            Ok(vec![[1.0, 2.0, 0.0], [3.0, 4.5, 0.0]])
+        );
+        // A first line with a number is no header, so its bytes are an error.
+        let e = read_bytes(b"L\xe4nge 1,H\xf6he\n1,2\n").expect_err("not a header");
+        assert_eq!(e, format!("line 1: {fix}"));
+        // Past the first line of content, every line is UTF-8.
+        let e = read_bytes(b"x,y\n1,2\n# H\xf6he\n3,4\n").expect_err("comment");
+        assert_eq!(e, format!("line 3: {fix}"));
+    }
+
+    #[test]
+    fn a_first_line_of_names_with_a_number_says_why_it_is_no_header() {
+        let e = read_bytes(b"col 1,col 2\n1,2\n3,4\n").expect_err("names with numbers");
+        assert_eq!(
+            e,
+            "line 1: 'col 1' is not a number (a first line is skipped as a header only when no \
+             word in it is a number, and '1' is one)"
+        );
+        let e = read_bytes(b"# exported\n\"point x\";\"Y 2\"\n1;2\n").expect_err("quoted");
+        assert_eq!(
+            e,
+            "line 2: 'point x' is not a number (a first line is skipped as a header only when no \
+             word in it is a number, and '2' is one)"
+        );
+        // A line of numbers with a typo is no header either, and says only the typo.
+        assert_eq!(
+            read_bytes(b"1,2,x\n3,4\n"),
+            Err("line 1: 'x' is not a number".to_owned())
+        );
+        assert_eq!(
+            read_bytes(b"x,2\n3,4\n"),
+            Err("line 1: 'x' is not a number".to_owned())
+        );
+        // Names without a number are a header; names after the first line are no header.
+        assert_eq!(read_bytes(b"x1,y1\n1,2\n"), Ok(vec![[1.0, 2.0, 0.0]]));
+        assert_eq!(
+            read_bytes(b"1,2\ncol 1,col 2\n"),
+            Err("line 2: 'col 1' is not a number".to_owned())
+        );
+    }
+
+    #[test]
+    fn a_named_index_column_is_refused() {
+        // `df.to_csv(index_label='id')`.
+        let e = read_bytes(b"id,x,y\n0,3.0,0.0\n1,2.12,1.41\n2,0.0,3.0\n").expect_err("id");
+        assert_eq!(
+            e,
+            "line 1: 'id' is a row index (as pandas writes one with to_csv), not a coordinate; \
+             write the file without it (index=False) or drop the column"
+        );
+        // pandas' name for an unnamed index read back, and other spellings and separators.
+        for (text, name) in [
+            ("Unnamed: 0,x,y\n0,3.0,0.0\n", "'Unnamed: 0'"),
+            ("\"INDEX\";\"x\";\"y\";\"z\"\n0;3,0;0,0;1\n", "'INDEX'"),
+            ("idx x y\n0 3.0 0.0\n", "'idx'"),
+        ] {
+            let e = read_bytes(text.as_bytes()).expect_err(text);
+            assert!(
+                e.starts_with(&format!("line 1: {name} is a row index")),
+                "{text:?}: {e}"
+            );
+        }
+        // Two columns are a curve whatever they are named; another first name is a coordinate.
+        assert_eq!(
+            read_bytes(b"index,value\n0,1.5\n1,2.5\n"),
+            Ok(vec![[0.0, 1.5, 0.0], [1.0, 2.5, 0.0]])
+        );
+        assert_eq!(read_bytes(b"t,x,y\n0,3,0\n"), Ok(vec![[0.0, 3.0, 0.0]]));
+    }
+
+    #[test]
+    fn pandas_integer_column_labels_are_not_a_point() {
+        // `pd.DataFrame(arr).to_csv(index=False)` over floats.
+        let e = read_bytes(b"0,1\n3.0,0.0\n2.12,1.41\n").expect_err("labels");
+        assert_eq!(
+            e,
+            "line 1: '0,1' looks like the column labels pandas writes for an unnamed DataFrame \
+             (to_csv(index=False)), not a point: write the file with header=False, or, if it is \
+             a point, write it as 0.0,1.0"
+        );
+        let e = read_bytes(b"# pandas\n0,1,2\n3.0,0.0,1e-3\n").expect_err("3-D labels");
+        assert!(
+            e.starts_with("line 2: '0,1,2' looks like the column labels")
+                && e.ends_with("write it as 0.0,1.0,2.0"),
+            "{e}"
+        );
+        // Decimal commas are fractions too; the suggestion is in the file's separator.
+        let e = read_bytes(b"0;1\n3,5;0,25\n").expect_err("decimal comma");
+        assert!(e.ends_with("write it as 0.0;1.0"), "{e}");
+        // Integers after it (all or some), a single line, a written 0.0, or a later line: points.
+        assert_eq!(
+            read_bytes(b"0,1\n2,3\n-4,5\n"),
+            Ok(vec![[0.0, 1.0, 0.0], [2.0, 3.0, 0.0], [-4.0, 5.0, 0.0]])
+        );
+        assert_eq!(read_bytes(b"0,1\n"), Ok(vec![[0.0, 1.0, 0.0]]));
+        assert_eq!(
+            read_bytes(b"0,1\n0.5,2\n"),
+            Ok(vec![[0.0, 1.0, 0.0], [0.5, 2.0, 0.0]])
+        );
+        assert_eq!(
+            read_bytes(b"0.0,1.0\n0.5,2\n"),
+            Ok(vec![[0.0, 1.0, 0.0], [0.5, 2.0, 0.0]])
+        );
+        assert_eq!(
+            read_bytes(b"x,y\n0,1\n0.5,2\n"),
+            Ok(vec![[0.0, 1.0, 0.0], [0.5, 2.0, 0.0]])
+        );
+        assert_eq!(
+            read_bytes(b"1,0\n0.5,2\n"),
+            Ok(vec![[1.0, 0.0, 0.0], [0.5, 2.0, 0.0]])
+        );
     }
 
     /// A reader that hands out its bytes `step` at a time, so that line endings fall across

@@ -4,7 +4,7 @@
 //!
 //! A file has one separator, taken from its first line of numbers: the first of `;`, tab, `,`
 //! and spaces that splits that line into numbers only (or, if none does, the first that occurs
-//! in it, for the error message).
+//! in it, for the error message), unless an Excel separator line (`sep=;`) before it names it.
 
 use std::borrow::Cow;
 
@@ -73,6 +73,48 @@ impl Separator {
             .into_iter()
             .find(|s| s.occurs_in(content))
             .unwrap_or(Separator::Spaces)
+    }
+
+    /// The separator an Excel separator line names (`sep=;`, `sep=,`, `sep=` and a tab or a
+    /// space; `SEP=` in any case), or `None` if `line` (untrimmed, without its line end) is
+    /// no such line. A line naming another separator is an error.
+    pub(super) fn of_directive(line: &str) -> Option<Result<Separator, String>> {
+        let line = line.trim_start_matches(|c: char| c.is_whitespace() && c != '\t');
+        let key = line
+            .get(..4)
+            .filter(|key| key.eq_ignore_ascii_case("sep="))?;
+        let rest = &line[key.len()..];
+        let named = rest.chars().next().and_then(|c| {
+            let sep = match c {
+                ',' => Separator::Comma,
+                ';' => Separator::Semicolon,
+                '\t' => Separator::Tab,
+                ' ' => Separator::Spaces,
+                _ => return None,
+            };
+            // Trailing spaces, or the separator repeated (empty cells after the line).
+            rest[1..]
+                .chars()
+                .all(|t| t == c || t.is_whitespace())
+                .then_some(sep)
+        });
+        Some(named.ok_or_else(|| {
+            format!(
+                "{} is a separator line (as Excel reads one) naming no separator this reader \
+                 knows: write sep=, or sep=; or sep= and a tab or a space",
+                quote(line.trim_end())
+            )
+        }))
+    }
+
+    /// The separator as one character, as a line written with it holds it.
+    pub(super) fn char(self) -> char {
+        match self {
+            Separator::Comma => ',',
+            Separator::Semicolon => ';',
+            Separator::Tab => '\t',
+            Separator::Spaces => ' ',
+        }
     }
 
     /// Whether a decimal comma is read as a decimal point.
@@ -239,8 +281,21 @@ fn several_numbers(field: &str) -> bool {
 
 /// Whether a first line is a header: no piece of it, split at any separator, is a number.
 pub(super) fn is_header(content: &str) -> bool {
-    !content
+    number_word(content).is_none()
+}
+
+/// The first piece of `content`, split at any separator (`,`, `;`, spaces), that is a number:
+/// what keeps a line from being a header.
+pub(super) fn number_word(content: &str) -> Option<&str> {
+    content
         .split(|c: char| c == ',' || c == ';' || c.is_whitespace())
         .map(|w| w.trim_matches('"'))
-        .any(|w| !w.is_empty() && w.parse::<f64>().is_ok())
+        .find(|w| !w.is_empty() && w.parse::<f64>().is_ok())
+}
+
+/// Whether `field` is an integer as written: digits after an optional sign, no decimal point
+/// or comma and no exponent.
+pub(super) fn plain_integer(field: &str) -> bool {
+    let digits = field.strip_prefix(['+', '-']).unwrap_or(field);
+    !digits.is_empty() && digits.bytes().all(|b| b.is_ascii_digit())
 }
