@@ -644,7 +644,8 @@ fn an_interrupted_write_leaves_the_old_file_and_no_temporary_file() {
 }
 
 /// `--start-level` plus `--levels` past the last level: one line, no output, for curves, nets
-/// and meshes (a range that ends on the last level refines).
+/// and meshes (a range that ends on the last level refines); `--levels 4294967295` is refused
+/// for its memory.
 #[test]
 fn level_ranges_past_the_last_level_are_one_line() {
     let dir = tempfile::tempdir().expect("dir");
@@ -679,6 +680,10 @@ fn level_ranges_past_the_last_level_are_one_line() {
         assert!(o.status.success(), "{ending:?}: {}", stderr(&o));
         assert!(out.exists());
         std::fs::remove_file(&out).expect("remove");
+        // The most levels a number can say: refused as more than memory holds.
+        let mut most = vec!["refine", s(input), "-o", s(&out), "--levels", last.as_str()];
+        most.extend_from_slice(extra);
+        refuses(&most, &["any machine can address"], &out);
     }
 }
 

@@ -53,7 +53,7 @@ pub fn mesh_need(mesh: &PolyMesh, levels: u32, scheme: &MeshScheme) -> MeshNeed 
     }
     let vertices = |l: u32| refined_vertex_count(mesh, l);
     let (v_before, v_out) = (vertices(levels - 1), vertices(levels));
-    let (c_before, c_out) = (v_out, vertices(levels + 1));
+    let (c_before, c_out) = (v_out, vertices(levels.saturating_add(1)));
     let stencils = if scheme.holds_stencils(levels - 1) {
         let window = (2 * scheme.window().nu + 1).pow(2) as u128;
         v_out.saturating_mul(window.saturating_mul(12).saturating_add(24 + CHART_BYTES))

@@ -346,12 +346,19 @@ impl FileLines {
                                 lines.face_vertices.push(k);
                             }
                             None => {
-                                let zero = w.split('/').next() == Some("0");
+                                let first = w.split('/').next().unwrap_or("");
+                                let digits = first.strip_prefix('-').unwrap_or(first);
+                                // Digits alone that are no corner: past what any file holds.
+                                let huge = digits.len() >= 19
+                                    && digits.bytes().all(|b| b.is_ascii_digit());
                                 lines.bad_line.get_or_insert((
                                     i + 1,
-                                    if zero {
+                                    if first == "0" {
                                         "the face names vertex 0, but vertex numbers start at 1 \
                                          (or count back from -1, the last)"
+                                    } else if huge {
+                                        "the face names a vertex number larger than any file \
+                                         holds"
                                     } else {
                                         "a face lists vertex numbers (from 1, or negative from the last)"
                                     },
@@ -779,12 +786,27 @@ pub fn undefined_normals_warning(mesh: &PolyMesh, undefined: usize) -> Option<St
 
 /// The faces of `mesh` that are folded over: a corner's vertex normal (`normals`, its
 /// [`vertex_normals`]) points against the face's area vector. A refined surface that crosses
-/// itself has them (the first levels of coarse cages can); a smooth one has none.
+/// itself has them (the first levels of coarse cages can); a smooth one has none. Each face is
+/// taken at the scale of its coordinates (divided by a power of two), so that the count is the
+/// same for a cage of any size: the area vector of a face far past 10^154 overflows, one
+/// below 10^-154 underflows.
 pub fn folded_faces(mesh: &PolyMesh, normals: &[[f64; 3]]) -> usize {
     let p = mesh.vertices();
     mesh.faces()
         .filter(|face| {
-            let a = face_area_vector(p, face);
+            let scale = face
+                .iter()
+                .flat_map(|&v| p[v as usize])
+                .fold(0.0f64, |m, x| m.max(x.abs()));
+            let unit = crate::fit::power_of_two_floor(scale);
+            let at = |k: usize| p[face[k] as usize].map(|c| c / unit);
+            let (o, mut a) = (at(0), [0.0; 3]);
+            for k in 1..face.len() - 1 {
+                let t = cross(sub(at(k), o), sub(at(k + 1), o));
+                for d in 0..3 {
+                    a[d] += t[d];
+                }
+            }
             face.iter().any(|&v| dot(a, normals[v as usize]) < 0.0)
         })
         .count()

@@ -199,9 +199,10 @@ impl MeshScheme {
         } else {
             format!("all of its {n} vertices")
         };
+        let verb = if whole == 1 { "reaches" } else { "reach" };
         (whole > 0).then(|| {
             format!(
-                "{whole} of the cage's {seeds} {kind} neighbourhoods reach {reach}: the first \
+                "{whole} of the cage's {seeds} {kind} neighbourhoods {verb} {reach}: the first \
                  step fits their new vertices to the whole cage, not to a part of it, and the \
                  surface follows the cage loosely {how}; {local}"
             )

@@ -646,6 +646,10 @@ fn obj_messages_name_the_files_vertices_and_lines() {
             "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 c\n",
             "line 4: a face lists vertex numbers",
         ),
+        (
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 100000000000000000000\n",
+            "line 4: the face names a vertex number larger than any file holds",
+        ),
     ];
     for (text, want) in cases {
         let e = read_obj(text.as_bytes()).expect_err(text).to_string();
@@ -1697,6 +1701,16 @@ fn folded_faces_of_coarse_cages_are_counted_and_unfold_with_levels() {
     assert_eq!(folded_faces(&one), 12);
     let w = folded_warning(&one, &vertex_normals(&one)).expect("warned");
     assert!(w.starts_with("12 of the 26 faces are folded over"), "{w}");
+    // The same refined cube at any scale, past where its area vectors would overflow (10^160)
+    // or underflow (10^-200), folds the same faces.
+    for scale in [1e160, 1e300, 1e-200, 1e-300] {
+        let mut big = one.clone();
+        for v in 0..big.vertices().len() {
+            let p = big.vertices()[v].map(|c| c * scale);
+            big.set_vertex(v, p).expect("finite");
+        }
+        assert_eq!(folded_faces(&big), 12, "scale {scale:e}");
+    }
     assert_eq!(folded_faces(&at(&odd, &cube, 3)), 0);
     let three = at(&odd, &cube, 3);
     assert_eq!(folded_warning(&three, &vertex_normals(&three)), None);
@@ -1932,6 +1946,18 @@ fn refined_vertex_counts_are_exact_up_to_u128_and_saturate_past_it() {
         .expect_err("too many")
         .to_string();
     assert!(e.contains("7253554917687775048237056 points"), "{e}");
+    // The most levels a count can ask for: the estimate saturates, the run is refused.
+    for levels in [u32::MAX - 1, u32::MAX] {
+        let need = super::memory::mesh_need(&cube, levels, &scheme);
+        assert_eq!(need.total(), u128::MAX, "{levels} levels");
+        let e = refine_mesh(
+            &scheme,
+            &cube,
+            &RefineOptions::default().with_levels(levels),
+        )
+        .expect_err("too many");
+        assert!(e.to_string().contains("more than"), "{levels} levels: {e}");
+    }
 }
 
 /// Two cubes written as two objects that touch at a corner: joined there (as objects are, at
