@@ -357,7 +357,7 @@ fn an_svg_path_becomes_the_control_polygon_and_a_bad_one_says_why() {
     let circle = dir.join("circle.svg");
     std::fs::write(
         &circle,
-        r#"<svg xmlns="http://www.w3.org/2000/svg"><circle cx="10" cy="20" r="5"/></svg>"#,
+        r#"<svg xmlns="http://www.w3.org/2000/svg"><circle cx="10" cy="20" r="5"/><defs><rect width="1" height="1"/></defs><ellipse rx="2" ry="1"/><line x2="3" y2="4"/></svg>"#,
     )
     .expect("write");
     // The dialog stays open after a file it could not import, for another choice.
@@ -370,6 +370,13 @@ fn an_svg_path_becomes_the_control_polygon_and_a_bad_one_says_why() {
     assert!(c.closed);
     assert_eq!(c.points[0], [15.0, -20.0]);
     assert_eq!(c.points[3], [10.0, -25.0]);
+    // The shapes it did not read are named: the ellipse and the line (not the rect in <defs>).
+    let status = h
+        .state()
+        .status()
+        .map(|(t, _)| t.to_owned())
+        .unwrap_or_default();
+    assert!(status.ends_with(", the first of its 3 shapes"), "{status}");
 }
 
 #[test]

@@ -334,29 +334,91 @@ fn shape_data<'a>(name: &str, attrs: &'a str) -> Result<Option<Cow<'a, str>>, Sc
 /// composed; for bare path data, the data and the identity. Elements that are not drawn are
 /// passed over: inside `<defs>` and the like, or hidden (`display:none`, a hidden layer).
 pub(super) fn placed_path(text: &str) -> Result<(Cow<'_, str>, Affine), SchemeError> {
+    let mut first = None;
+    drawn_shapes(text, |d, placed| {
+        first = Some((d, placed));
+        false
+    })?;
+    first.ok_or_else(|| {
+        invalid(
+            "the SVG file has no drawn shape (<path>, <polygon>, <polyline>, <line>, <rect>, \
+             <circle> or <ellipse>; shapes inside <defs>, hidden ones and <use> copies are not \
+             read)"
+                .to_owned(),
+        )
+    })
+}
+
+/// How many shapes [`placed_path`] could have read: the drawn shapes of an SVG file in
+/// document order, up to the first it cannot read (1 for bare path data, 0 for none).
+pub(super) fn drawn_shape_count(text: &str) -> usize {
+    let mut count = 0;
+    let _ = drawn_shapes(text, |_, _| {
+        count += 1;
+        true
+    });
+    count
+}
+
+/// Calls `found` with the path data of each drawn shape of `text` and where it is drawn, in
+/// document order, while it returns `true` (bare path data is one shape, drawn as it is).
+fn drawn_shapes<'a>(
+    text: &'a str,
+    mut found: impl FnMut(Cow<'a, str>, Affine) -> bool,
+) -> Result<(), SchemeError> {
     let t = text.trim_start_matches('\u{feff}').trim();
     if !t.starts_with('<') {
-        return Ok((Cow::Borrowed(t), IDENTITY));
+        found(Cow::Borrowed(t), IDENTITY);
+        return Ok(());
     }
     // The elements open at this point, outermost first: their transforms, and whether they
     // are drawn (what is inside `<defs>` or a `<symbol>`, `<clipPath>`, `<mask>`, `<pattern>`
     // or `<marker>` is not drawn where it stands).
     let mut open: Vec<(Affine, bool)> = Vec::new();
     const UNDRAWN: [&str; 6] = ["defs", "symbol", "clipPath", "mask", "pattern", "marker"];
+    // The line of a place in `t` (a suffix of it), counted in `text`, for messages.
+    let lead = text.len() - text.trim_start_matches('\u{feff}').trim_start().len();
+    let line_of = |suffix: &str| {
+        let at = lead + (t.len() - suffix.len());
+        text[..at.min(text.len())].matches('\n').count() + 1
+    };
+    let cut_short = |what: String, suffix: &str| {
+        invalid(format!(
+            "the SVG file is cut short: {what} at line {} does not end",
+            line_of(suffix)
+        ))
+    };
     let mut rest = t;
     while let Some(at) = rest.find('<') {
         let tag = &rest[at + 1..];
         // Comments, declarations and processing instructions hold no elements.
-        let skip_to = |end: &str| tag.find(end).map_or(tag.len(), |e| e + end.len());
+        let skip_to = |end: &str| tag.find(end).map(|e| e + end.len());
         if tag.starts_with("!--") {
-            rest = &tag[skip_to("-->")..];
+            let Some(to) = skip_to("-->") else {
+                return Err(cut_short("a comment (<!--)".to_owned(), tag));
+            };
+            rest = &tag[to..];
             continue;
         }
         if tag.starts_with("![CDATA[") {
-            rest = &tag[skip_to("]]>")..];
+            let Some(to) = skip_to("]]>") else {
+                return Err(cut_short("a <![CDATA[ section".to_owned(), tag));
+            };
+            rest = &tag[to..];
             continue;
         }
         let end = tag_end(tag);
+        if end == tag.len() {
+            let name: String = tag
+                .chars()
+                .take_while(|c| !c.is_whitespace() && *c != '/' && *c != '>')
+                .take(40)
+                .collect();
+            return Err(cut_short(
+                format!("the tag <{}> (no closing '>')", sanitize(&name, 40)),
+                tag,
+            ));
+        }
         let body = &tag[..end];
         rest = &tag[(end + 1).min(tag.len())..];
         if body.starts_with(['?', '!']) {
@@ -386,17 +448,15 @@ pub(super) fn placed_path(text: &str) -> Result<(Cow<'_, str>, Affine), SchemeEr
                 .map(|&(m, _)| m)
                 .chain(std::iter::once(transform_of(attrs)?))
                 .fold(IDENTITY, compose);
-            return Ok((d, placed));
+            if !found(d, placed) {
+                return Ok(());
+            }
         }
         if !body.ends_with('/') {
             open.push((transform_of(attrs)?, drawn));
         }
     }
-    Err(invalid(
-        "the SVG file has no drawn shape (<path>, <polygon>, <polyline>, <line>, <rect>, \
-         <circle> or <ellipse>; shapes inside <defs>, hidden ones and <use> copies are not read)"
-            .to_owned(),
-    ))
+    Ok(())
 }
 
 /// The value of attribute `name` in the text of a tag after its name. The attributes are read

@@ -89,7 +89,7 @@ mod markup;
 mod tests;
 
 use arc::arc_points;
-use markup::{IDENTITY, apply, placed_path};
+use markup::{IDENTITY, apply, drawn_shape_count, placed_path};
 
 /// Reads the control polygon of an SVG file's bytes, as [`parse_path`] reads its text, saying
 /// what the file is where it is not UTF-8 text: compressed (`.svgz`), UTF-16; and that entities
@@ -123,6 +123,13 @@ pub fn parse_svg_bytes(bytes: &[u8]) -> Result<SvgPolygon, SchemeError> {
             e
         }
     })
+}
+
+/// How many drawn shapes an SVG file (as [`parse_svg_bytes`] takes it) holds, of which the
+/// import reads the first: counted in document order up to one that cannot be read.
+pub fn drawn_shapes_in_bytes(bytes: &[u8]) -> usize {
+    let text = String::from_utf8_lossy(bytes);
+    drawn_shape_count(text.strip_prefix('\u{feff}').unwrap_or(&text))
 }
 
 /// Reads the control polygon of an SVG path (path data, or a whole SVG file: its first drawn
@@ -184,7 +191,7 @@ pub fn parse_path(text: &str) -> Result<SvgPolygon, SchemeError> {
         match pending_move.take() {
             Some(m) if drawing => {
                 return Err(invalid(format!(
-                    "the path has more than one subpath (a second M at segment {}); import one at a time",
+                    "the path has more than one subpath (a second M at segment {}); import one at a time (in Inkscape, Path › Break Apart splits them)",
                     m + 1
                 )));
             }

@@ -139,8 +139,15 @@ pub fn import_svg(editor: &mut Editor, curve: usize, path: &Path) -> Result<Stri
             truth: None,
         })
         .map_err(|e| format!("Could not import {}: {e}", path.display()))?;
+    // The import reads the first drawn shape; the others are named, not passed over silently.
+    let shapes = wlsub_core::svg::drawn_shapes_in_bytes(&text);
+    let others = if shapes > 1 {
+        format!(", the first of its {shapes} shapes")
+    } else {
+        String::new()
+    };
     Ok(format!(
-        "Imported {n} control points ({}) from {}",
+        "Imported {n} control points ({}) from {}{others}",
         if closed { "closed" } else { "open" },
         path.display()
     ))

@@ -266,6 +266,19 @@ fn shape_lengths_and_their_faults() {
     assert!(m(r#"<rect width="1e400" height="1"/>"#).contains("cannot be read"));
     assert!(m(r#"<line x1="3" y1="3" x2="3" y2="3"/>"#).contains("1 distinct point"));
     assert!(m("<text>hi</text>").contains("no drawn shape"));
+    // A file cut short inside a tag, a comment or a CDATA section says where, not that it
+    // has no shape.
+    assert_eq!(
+        msg("<svg viewBox=\"0 0 9 9\">\n\n<path d=\"M10 10 L 20"),
+        "the SVG file is cut short: the tag <path> (no closing '>') at line 3 does not end"
+    );
+    assert_eq!(
+        msg("\n<svg>\n<!-- a note"),
+        "the SVG file is cut short: a comment (<!--) at line 3 does not end"
+    );
+    assert!(msg("<svg><![CDATA[ x").contains("a <![CDATA[ section at line 1 does not end"));
+    // Cut after the first shape: the shape is read.
+    assert!(parse_svg_bytes(b"<svg><path d=\"M0 0 L1 1\"/><path d=\"M0").is_ok());
     let entity = r#"<?xml version="1.0"?><!DOCTYPE svg [<!ENTITY w "4">]><svg><rect width="&w;" height="1"/></svg>"#;
     assert!(
         msg(entity).contains("uses an entity (&name;), and entities are not expanded"),
@@ -512,4 +525,29 @@ fn svg_files_that_are_not_plain_text_say_what_they_are() {
         .copied()
         .collect();
     assert!(parse_svg_bytes(&bom).is_ok());
+}
+
+/// The drawn shapes are counted as the import reads them: in document order, passing over
+/// what is not drawn, bare path data as one, up to one that cannot be read.
+#[test]
+fn drawn_shapes_are_counted_as_the_import_reads_them() {
+    let count = |text: &str| drawn_shapes_in_bytes(text.as_bytes());
+    assert_eq!(count("M 0 0 L 1 1"), 1);
+    assert_eq!(count("<svg><desc/></svg>"), 0);
+    assert_eq!(
+        count(
+            r#"<svg><g style="display:none"><path d="M0 0 L1 1"/></g><defs><circle r="1"/></defs>
+               <path d="M0 0 L1 1"/><g><rect width="1" height="2"/></g><polygon points="0 0 1 0 1 1"/></svg>"#
+        ),
+        3
+    );
+    // A third shape that cannot be read ends the count at two.
+    assert_eq!(
+        count(
+            r#"<svg><circle r="1"/><line x2="1"/><rect width="x" height="1"/><circle r="2"/></svg>"#
+        ),
+        2
+    );
+    // A file with a BOM counts as it reads.
+    assert_eq!(count("\u{feff}<svg><circle r=\"1\"/></svg>"), 1);
 }

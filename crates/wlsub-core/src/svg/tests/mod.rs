@@ -400,7 +400,7 @@ fn a_moveto_that_draws_nothing_is_passed_over() {
     );
     assert_eq!(
         msg("M 10,10 L 30,10 Z M 50,50 L 60 60"),
-        "the path has more than one subpath (a second M at segment 4); import one at a time"
+        "the path has more than one subpath (a second M at segment 4); import one at a time (in Inkscape, Path › Break Apart splits them)"
     );
     assert!(msg("M 0 0 L 1 1 M 5 5 Z").contains("more than one subpath"));
     assert!(msg("M 0 0 L 1 1 M 5 5 M 6 6 L 7 7").contains("a second M at segment 4"));
