@@ -142,3 +142,26 @@ fn saved_2d_cameras_outside_what_the_view_reaches_are_dropped() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A project of the Surfaces tab alone (no `curves`, no `schemes`, as a preset may be written)
+/// opens with the built-in example's Curves tab; one saved on the Curves tab without curves is
+/// refused.
+#[test]
+fn a_project_of_the_surface_alone_opens_with_the_example_curves() {
+    let example = Document::example();
+    let full = Project::new(example.clone(), Workspace::Surfaces).to_json();
+    let mut value: serde_json::Value = serde_json::from_str(&full).expect("json");
+    let object = value.as_object_mut().expect("an object");
+    object.remove("curves").expect("curves");
+    object.remove("schemes").expect("schemes");
+    let surface_only = serde_json::to_string(&value).expect("text");
+    let opened = Project::from_json(&surface_only).expect("opens");
+    assert_eq!(opened.document, example);
+    assert_eq!(opened.view.workspace, Workspace::Surfaces);
+    value["workspace"] = serde_json::Value::from("curves");
+    let curves_tab = serde_json::to_string(&value).expect("text");
+    let e = Project::from_json(&curves_tab)
+        .expect_err("no curve")
+        .to_string();
+    assert!(e.contains("the project has no curve"), "{e}");
+}

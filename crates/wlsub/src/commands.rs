@@ -1169,6 +1169,16 @@ pub fn studio(
     preset: Option<String>,
     screenshot: Option<PathBuf>,
 ) -> Result<()> {
+    // The image is a PNG whatever the name: a name of another format would mislabel it.
+    if let Some(path) = &screenshot
+        && let Some(ext) = path.extension()
+        && !ext.eq_ignore_ascii_case("png")
+    {
+        bail!(
+            "--screenshot writes a PNG image: name it .png, not {}",
+            wlsub_core::error::quote_limited(&path.display().to_string(), 200)
+        );
+    }
     #[cfg(feature = "studio")]
     {
         wlsub_studio::run(wlsub_studio::StudioOptions {

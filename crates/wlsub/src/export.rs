@@ -242,9 +242,14 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         .map_err(|e| anyhow::anyhow!(one_line(&e.to_string())))?;
     // Written, not printed: a closed or full stdout is an error to report, not a panic.
     use std::io::Write;
-    writeln!(crate::commands::stdout(), "{summary}")?;
+    // The names in it are the project's, which may hold control characters.
+    writeln!(
+        crate::commands::stdout(),
+        "{}",
+        one_line(&summary.to_string())
+    )?;
     for w in &summary.warnings {
-        eprintln!("warning: {w}");
+        eprintln!("warning: {}", one_line(w));
     }
     // A project saved on the Surfaces tab whose curve goes out because the name asks for one.
     if !surface && args.curve.is_none() && project.view.workspace == Workspace::Surfaces {

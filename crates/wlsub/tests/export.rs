@@ -362,6 +362,34 @@ fn refine_points_an_svg_to_the_editor() {
     assert!(!out.exists());
 }
 
+/// Control characters in a project's names (a file from anyone): the SVG holds only what XML
+/// 1.0 allows, so every XML reader takes it, and the message on the terminal none of them.
+#[test]
+fn control_characters_in_names_leave_the_svg_well_formed_and_the_terminal_alone() {
+    let dir = TempDir::new("names");
+    let mut project = Project::new(wlsub_studio::Document::example(), Workspace::Curves);
+    let name = "a\u{1b}[31mred\nnew\u{7}\u{0}\u{fffe} <&>";
+    project.document.schemes[0].name = name.to_owned();
+    let path = dir.path("named.json");
+    files::save_project(&path, &project).expect("save");
+    let out = dir.path("named.svg");
+    let message = export_ok(&[s(&path), "--scheme", "0", "-o", s(&out)]);
+    assert_eq!(message.trim_end().lines().count(), 1, "{message:?}");
+    assert!(
+        !message.contains('\u{1b}') && !message.contains('\u{7}'),
+        "{message:?}"
+    );
+    let svg = std::fs::read_to_string(&out).expect("svg");
+    // XML 1.0's Char production: tab, line feed, carriage return, and from U+0020 on, less
+    // U+FFFE and U+FFFF (and the surrogates, which no Rust string holds).
+    let allowed = |c: char| {
+        matches!(c, '\t' | '\n' | '\r') || (c >= ' ' && c != '\u{fffe}' && c != '\u{ffff}')
+    };
+    assert!(svg.chars().all(allowed), "a character XML does not allow");
+    assert!(svg.contains("a [31mred"), "the name is still there");
+    assert!(svg.contains("&lt;&amp;&gt;"));
+}
+
 /// A saved curve project: the built-in example, saved as `my-curves.json`.
 fn saved_curve_project(dir: &TempDir) -> (PathBuf, Project) {
     let project = Project::new(wlsub_studio::Document::example(), Workspace::Curves);
@@ -553,6 +581,16 @@ fn a_screenshot_into_a_missing_folder_is_refused_before_a_window_opens() {
         "{e}"
     );
     assert!(!shot.exists());
+    // A name of another image format would mislabel the PNG.
+    let jpeg = dir.path("shot.jpg");
+    let o = wlsub(&["--preset", "cube", "--screenshot", s(&jpeg)]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--screenshot writes a PNG image: name it .png"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!jpeg.exists());
 }
 
 #[test]

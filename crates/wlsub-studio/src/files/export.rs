@@ -455,8 +455,18 @@ fn obj_name(name: &str, fallback: &str) -> String {
     }
 }
 
+/// `s` as XML character data: markup escaped, and the characters XML 1.0 does not allow (the
+/// control characters but tab, line feed and carriage return, and U+FFFE, U+FFFF) as spaces,
+/// so that a name with any of them still makes a file every XML reader takes.
 fn xml_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
+    let allowed = |c: char| {
+        (!c.is_control() || matches!(c, '\t' | '\n' | '\r'))
+            && !matches!(c, '\u{fffe}' | '\u{ffff}')
+    };
+    s.chars()
+        .map(|c| if allowed(c) { c } else { ' ' })
+        .collect::<String>()
+        .replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
         .replace('"', "&quot;")

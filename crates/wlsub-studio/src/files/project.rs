@@ -243,8 +243,17 @@ impl TryFrom<ProjectFile> for Project {
                 s.name = surface_auto_name(&s.params);
             }
         }
+        // A project of the surface workspace alone, as a preset may be written, gets the
+        // built-in example's curves and schemes for its Curves tab.
+        let (curves, schemes) =
+            if f.curves.is_empty() && schemes.is_empty() && f.workspace == Workspace::Surfaces {
+                let example = Document::example();
+                (example.curves, example.schemes)
+            } else {
+                (f.curves, schemes)
+            };
         let document = Document {
-            curves: f.curves,
+            curves,
             schemes,
             noise: f.noise,
             view: f.view,
