@@ -132,6 +132,41 @@ fn an_svg_path_opens_as_a_curve() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The view opens fitted to the shape of the file, however far from the origin it lies (not to
+/// the built-in example it replaced before the first frame).
+#[test]
+fn an_svg_far_from_the_origin_opens_fitted_to_its_shape() {
+    let dir = temp_dir("start-svg-far");
+    let path = dir.join("far.svg");
+    std::fs::write(
+        &path,
+        r#"<svg xmlns="http://www.w3.org/2000/svg"><path d="M 100 100 L 110 100 L 105 108 Z"/></svg>"#,
+    )
+    .expect("write");
+    let mut h = harness_with(StudioOptions {
+        project: Some(path),
+        ..StudioOptions::default()
+    });
+    h.run();
+    let view = h.state().view_rect(0).expect("a view");
+    let points = h.state().document().curves[0].points.clone();
+    let screen: Vec<egui::Pos2> = points
+        .iter()
+        .map(|&p| h.state().world_to_screen(0, p).expect("on screen"))
+        .collect();
+    for s in &screen {
+        assert!(view.contains(*s), "{s:?} outside {view:?}");
+    }
+    let span = |f: fn(&egui::Pos2) -> f32| {
+        let v: Vec<f32> = screen.iter().map(f).collect();
+        v.iter().copied().fold(f32::MIN, f32::max) - v.iter().copied().fold(f32::MAX, f32::min)
+    };
+    // Fitted: the triangle fills most of the view across or down.
+    let filled = (span(|p| p.x) / view.width()).max(span(|p| p.y) / view.height());
+    assert!(filled > 0.5, "the shape fills {filled} of the view");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// Work started from a file and recovered after a crash keeps the file's name: Save proposes
 /// `points.json`, not `untitled.json`.
 #[test]

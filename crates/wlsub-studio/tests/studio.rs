@@ -1774,7 +1774,7 @@ fn a_non_stationary_analysis_leads_with_its_limit() {
         .get_by_label("The limit curve (the stationary limit the levels approach):")
         .rect();
     let first_level = h
-        .get_by_label("The rules of level k0 = 0 alone, as a stationary scheme:")
+        .get_by_label("The rules of level k₀ = 0 alone, as a stationary scheme:")
         .rect();
     assert!(heading.top() < first_level.top());
     for line in wlsub_studio::widgets::analysis_lines(&want.report) {

@@ -37,7 +37,7 @@ pub fn analysis_ui(ui: &mut Ui, doc: &Document, cache: &RefineCache, scheme: usi
                         });
                     if s.params.is_non_stationary() {
                         ui.label(RichText::new(format!(
-                            "non-stationary: φ of the scheme started at level k0 = {}",
+                            "non-stationary: φ of the scheme started at level k₀ = {}",
                             s.start_level
                         )));
                     }
@@ -63,7 +63,7 @@ pub fn analysis_ui(ui: &mut Ui, doc: &Document, cache: &RefineCache, scheme: usi
             }
             let heading = s.params.is_non_stationary().then(|| {
                 RichText::new(format!(
-                    "The rules of level k0 = {} alone, as a stationary scheme:",
+                    "The rules of level k₀ = {} alone, as a stationary scheme:",
                     s.start_level
                 ))
                 .strong()

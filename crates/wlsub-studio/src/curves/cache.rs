@@ -570,7 +570,7 @@ impl RefineCache {
             let Some(n) = closed_n else {
                 return SchemeReport {
                     error: Some(
-                        "trig:auto takes ω = 2π·b^k0 / N from a closed polygon; close the curve to see its rules"
+                        "trig:auto takes ω = 2π·b^k₀ / N from a closed polygon; close the curve to see its rules"
                             .to_owned(),
                     ),
                     ..SchemeReport::default()

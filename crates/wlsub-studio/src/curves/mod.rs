@@ -188,6 +188,9 @@ impl CurvesWorkspace {
         let linked = document.view.link_cameras || n == 1;
         if self.fit_pending {
             self.fit_pending = false;
+            // Fitted to the curves as they are now: a file opened before the first frame
+            // replaced the points after the cache last looked.
+            self.cache.update(document, false);
             for (i, (schemes, _)) in layout.iter().enumerate() {
                 let shown: Vec<usize> = if linked {
                     layout.iter().flat_map(|(s, _)| s.iter().copied()).collect()

@@ -349,7 +349,7 @@ fn params_ui(
             changed |= r.changed();
         }
         Basis::TrigAuto => {
-            ui.label(RichText::new("ω = 2π·b^k0 / N from the closed polygon of N points").weak());
+            ui.label(RichText::new("ω = 2π·b^k₀ / N from the closed polygon of N points").weak());
         }
     }
     changed |= robust_ui(ui, "robust mode", &mut p.robust, None);
@@ -469,8 +469,8 @@ fn scheme_editor_ui(
             ui.colored_label(WARNING_COLOR, text);
         }
         let mut k0 = s.start_level;
-        let r = labelled(ui, "start level k0", |ui| {
-            ui.add(typed.field("the start level k0", &mut k0, 0..=MAX_START_LEVEL))
+        let r = labelled(ui, "start level k₀", |ui| {
+            ui.add(typed.field("the start level k₀", &mut k0, 0..=MAX_START_LEVEL))
         })
         .on_hover_text("The level of the first step; matters for non-stationary schemes (cosine weight, trig/hyperbolic bases)");
         track_gesture(&r, actions);

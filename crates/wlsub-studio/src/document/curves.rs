@@ -233,7 +233,7 @@ pub(super) fn check_scheme(s: &ComparedScheme) -> Result<(), String> {
     }
     if s.start_level > MAX_START_LEVEL {
         return Err(format!(
-            "the start level k0 must be at most {MAX_START_LEVEL}, got {}",
+            "the start level k₀ must be at most {MAX_START_LEVEL}, got {}",
             s.start_level
         ));
     }

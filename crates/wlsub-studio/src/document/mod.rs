@@ -330,7 +330,7 @@ impl Document {
             } => {
                 if start_level > MAX_START_LEVEL {
                     return Err(CommandError::Refused(format!(
-                        "the start level k0 must be at most {MAX_START_LEVEL}, got {start_level}"
+                        "the start level k₀ must be at most {MAX_START_LEVEL}, got {start_level}"
                     )));
                 }
                 self.scheme_mut(scheme)?.start_level = start_level;

@@ -246,7 +246,7 @@ pub fn check_surface_scheme(s: &ComparedSurfaceScheme, mesh: bool) -> Result<(),
     }
     if s.start_level > MAX_START_LEVEL {
         refused.push(format!(
-            "the start level k0 must be at most {MAX_START_LEVEL}, got {}",
+            "the start level k₀ must be at most {MAX_START_LEVEL}, got {}",
             s.start_level
         ));
     }

@@ -539,8 +539,8 @@ fn surface_params_ui(
         "0 to {MAX_SURFACE_LEVELS} levels; each makes 4 times the points"
     ));
     track_gesture(&r, actions);
-    let r = labelled(ui, "surface start level k0", |ui| {
-        ui.add(typed.field("the start level k0", &mut s.start_level, 0..=u32::MAX))
+    let r = labelled(ui, "surface start level k₀", |ui| {
+        ui.add(typed.field("the start level k₀", &mut s.start_level, 0..=u32::MAX))
     })
     .on_hover_text(format!(
         "The level of the first step, 0 to {MAX_START_LEVEL}; matters for non-stationary weights \
