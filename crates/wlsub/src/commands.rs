@@ -530,6 +530,27 @@ pub fn check_not_input(input: &Path, output: &Path) -> Result<()> {
 }
 
 /// A path for a message: quoted, control characters escaped, long names cut.
+/// A polygon too short for the window, said of the input file it came from, and with the
+/// window that takes it: the even window of 2 points (`ν = 1`) for 2, a smaller `ν` for more.
+fn too_few_points(e: anyhow::Error, input: &Path) -> anyhow::Error {
+    match e.downcast_ref::<wlsub_core::SchemeError>() {
+        Some(wlsub_core::SchemeError::TooFewPoints { have, .. }) => {
+            let hint = match *have {
+                2 => "; the even window of ν = 1 (--window even --nu 1) takes 2".to_owned(),
+                3.. => "; a smaller --nu takes them".to_owned(),
+                _ => String::new(),
+            };
+            let from = if is_stdio(input) {
+                "standard input".to_owned()
+            } else {
+                shown(input)
+            };
+            anyhow!("{from}: {e}{hint}")
+        }
+        _ => e,
+    }
+}
+
 fn shown(path: &Path) -> String {
     quote_limited(&path.display().to_string(), 200)
 }
@@ -747,14 +768,15 @@ pub fn refine(args: &RefineArgs) -> Result<()> {
             curvature: args.curvature,
         };
         memory::curve_need(&shape).check(&budget)?;
-        if table.dimension == 2 {
+        let written = if table.dimension == 2 {
             // The 2D points replace the table (which holds z = 0 for them).
             let points: Vec<[f64; 2]> = table.points.iter().map(|p| [p[0], p[1]]).collect();
             drop(table);
-            refine_curve_output(args, &scheme, &points, &opts, format)?;
+            refine_curve_output(args, &scheme, &points, &opts, format)
         } else {
-            refine_curve_output(args, &scheme, &table.points, &opts, format)?;
-        }
+            refine_curve_output(args, &scheme, &table.points, &opts, format)
+        };
+        written.map_err(|e| too_few_points(e, &args.input))?;
         print_rule_warnings(&scheme, opts.start_level, opts.levels, !args.closed);
         let (windows, fallbacks) = scheme.robust_stats().take();
         if let Some(w) = wlsub_core::robust::fallback_warning(windows, fallbacks) {

@@ -562,9 +562,21 @@ fn bad_input_gets_one_clear_line_and_no_output() {
     let short = dir.file("short.csv", "0,0\n1,1\n2,0\n3,1\n");
     fails(
         &["refine", s(&short), "-o", o, "--nu", "2"],
-        "has 4 points, but the 5-point window (ν = 2, odd) needs at least 5",
+        "short.csv': the polygon has 4 points, but the 5-point window (ν = 2, odd) needs at \
+         least 5; a smaller --nu takes them",
         &out,
     );
+    // Two points: the file named, and the window that takes them, which does.
+    let two = dir.file("two.csv", "0,0\n1,1\n");
+    fails(
+        &["refine", s(&two), "-o", o],
+        "two.csv': the polygon has 2 points, but the 3-point window (ν = 1, odd) needs at least \
+         3; the even window of ν = 1 (--window even --nu 1) takes 2",
+        &out,
+    );
+    let w = wlsub(&["refine", s(&two), "-o", o, "--window", "even", "--nu", "1"]);
+    assert!(w.status.success(), "{}", stderr(&w));
+    std::fs::remove_file(&out).expect("the even window's output");
     let ok = dir.file("ok.csv", "0,0\n1,1\n2,0\n3,1\n4,0\n");
     fails(
         &["refine", s(&ok), "-o", o, "--degree", "4"],
