@@ -492,11 +492,26 @@ fn output_format(path: &Path, format: Option<&str>) -> Result<OutputFormat> {
         Some("csv") => Ok(OutputFormat::Csv),
         Some("obj") => Ok(OutputFormat::Obj),
         Some("json") => Ok(OutputFormat::Json),
-        _ => bail!(
-            "cannot tell the output format of {}: use a .csv, .obj or .json file name, or give \
-             --format csv, obj or json",
-            shown(path)
-        ),
+        _ => {
+            // `-o .csv`: a name of a dot and an extension is a hidden file without one.
+            let dotted = path
+                .file_name()
+                .and_then(|n| n.to_str())
+                .and_then(|n| n.strip_prefix('.'))
+                .filter(|e| ["csv", "obj", "json"].contains(&e.to_ascii_lowercase().as_str()));
+            if let Some(ext) = dotted {
+                bail!(
+                    "cannot tell the output format of {}: a name that starts with a dot has no \
+                     extension; name the file, e.g. out.{ext}",
+                    shown(path)
+                );
+            }
+            bail!(
+                "cannot tell the output format of {}: use a .csv, .obj or .json file name, or \
+                 give --format csv, obj or json",
+                shown(path)
+            )
+        }
     }
 }
 

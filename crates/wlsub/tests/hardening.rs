@@ -321,6 +321,18 @@ fn usage_errors_name_what_is_wrong_and_the_subcommand_help() {
         &out,
     );
     fails(&["mask", "--bogus"], "see 'wlsub mask --help'", &out);
+    // A hidden name is no extension, and the message says so (and writes nothing).
+    let hidden = PathBuf::from(".csv");
+    fails(
+        &["refine", input, "-o", ".csv"],
+        "a name that starts with a dot has no extension; name the file, e.g. out.csv",
+        &hidden,
+    );
+    fails(
+        &["refine", input, "-o", "x.txt"],
+        "use a .csv, .obj or .json file name",
+        &PathBuf::from("x.txt"),
+    );
     // Options of curves are refused for a mesh, as --closed is.
     let cube = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/meshes/cube.obj");
     let obj = PathBuf::from("never-written.obj");
