@@ -50,6 +50,21 @@ impl BareXFocus {
                 i.pointer.hover_pos().is_some(),
             )
         });
+        // Taken, but the window has lost the focus since: a window that covered this one took
+        // it and, closed, left it to `PointerRoot` (a covered window draws no frames to see
+        // it covered and give the focus back). Taken again below if it is free.
+        #[cfg(target_os = "linux")]
+        if self.taken
+            && unfocused
+            && self.last_try.is_none_or(|t| t.elapsed() >= RETRY)
+            && self
+                .x
+                .as_ref()
+                .is_some_and(|x| x.holds_focus().is_ok_and(|held| !held))
+        {
+            self.taken = false;
+            self.last_try = None;
+        }
         #[cfg(target_os = "linux")]
         if self.taken {
             // Given back when the pointer has left, or when another window covers this one
@@ -169,14 +184,19 @@ mod linux {
         /// the focus, or (no window manager running) another window has it: without a window
         /// manager the keys follow the pointer, as X's `PointerRoot` has them, and an editor
         /// covered by this one must not keep them (Ctrl+A and Delete went to it unseen).
-        /// `Ok(true)` if it took it.
+        /// `Ok(true)` if it took it, or holds it already without a window manager.
         pub(super) fn take_if_unowned(&self) -> Result<bool, Box<dyn std::error::Error>> {
             let focus = self.conn.get_input_focus()?.reply()?.focus;
             if !self.pointer_is_over()? {
                 return Ok(false);
             }
+            if focus == self.window {
+                // Held already (set by another client): held as taken without a window
+                // manager, to give back when the pointer leaves.
+                return Ok(!self.managed);
+            }
             let free = focus == x11rb::NONE || focus == POINTER_ROOT;
-            if !free && (focus == self.window || self.managed) {
+            if !free && self.managed {
                 return Ok(false);
             }
             self.conn
@@ -184,6 +204,11 @@ mod linux {
                 .check()?;
             self.conn.flush()?;
             Ok(true)
+        }
+
+        /// Whether the X focus is this window.
+        pub(super) fn holds_focus(&self) -> Result<bool, Box<dyn std::error::Error>> {
+            Ok(self.conn.get_input_focus()?.reply()?.focus == self.window)
         }
 
         /// Returns the focus to `PointerRoot` if the window still has it (nobody else took it).
