@@ -69,6 +69,26 @@ pub fn short_number(v: f64) -> String {
     }
 }
 
+/// `v` in exponent form with as many digits as `fits` takes (down to one), trailing zeros
+/// dropped: what a field too narrow for [`short_number`] shows until it is clicked, so that
+/// `-1.8369701987210297e-16` reads `-1.83697e-16`, not `-1.8369701` cut before its exponent.
+pub fn fitting_number(v: f64, fits: impl Fn(&str) -> bool) -> String {
+    let form = |digits: usize| {
+        let t = format!("{v:.digits$e}");
+        match t.split_once('e') {
+            Some((m, e)) if m.contains('.') => {
+                format!("{}e{e}", m.trim_end_matches('0').trim_end_matches('.'))
+            }
+            _ => t,
+        }
+    };
+    (1..16)
+        .rev()
+        .map(form)
+        .find(|t| fits(t))
+        .unwrap_or_else(|| form(0))
+}
+
 /// The widest field of a plane coordinate (two side by side), of a space one (one per line),
 /// and the width of the label before plane fields.
 const PLANE_FIELD: f32 = 112.0;
@@ -163,13 +183,29 @@ pub fn coordinate_fields<const N: usize>(
         if fresh || !editing && draft.point.is_some() && draft.error.is_none() {
             draft.text[axis] = short_number(p[axis]);
         }
-        let r = ui
-            .add(
-                egui::TextEdit::singleline(&mut draft.text[axis])
-                    .id(id)
-                    .desired_width(width),
-            )
+        // A number wider than the field is shown rounded to what fits, exponent kept, until
+        // the field is clicked (its text then is the number's, whole).
+        let font = egui::TextStyle::Body.resolve(ui.style());
+        let room = width - 2.0 * ui.spacing().button_padding.x;
+        let fits = |t: &str| {
+            ui.painter()
+                .layout_no_wrap(t.to_owned(), font.clone(), egui::Color32::WHITE)
+                .size()
+                .x
+                <= room
+        };
+        let shown_whole = editing || draft.error.is_some() || fits(&draft.text[axis]);
+        let mut rounded = (!shown_whole).then(|| fitting_number(p[axis], fits));
+        let text = match rounded.as_mut() {
+            Some(t) => t,
+            None => &mut draft.text[axis],
+        };
+        let mut r = ui
+            .add(egui::TextEdit::singleline(text).id(id).desired_width(width))
             .labelled_by(name);
+        if !shown_whole {
+            r = r.on_hover_text(draft.text[axis].clone());
+        }
         if r.lost_focus() {
             commit = true;
         }
@@ -242,6 +278,23 @@ mod tests {
         }
         proptest::proptest!(|(v in -1e15f64..1e15)| {
             proptest::prop_assert_eq!(short_number(v).parse::<f64>(), Ok(v));
+        });
+    }
+
+    /// Rounded to the most digits that fit, trailing zeros dropped, the exponent always kept;
+    /// within the rounding of those digits of the number.
+    #[test]
+    fn numbers_too_wide_round_to_what_fits_with_their_exponent() {
+        let v = -1.8369701987210297e-16;
+        assert_eq!(fitting_number(v, |t| t.len() <= 12), "-1.83697e-16");
+        assert_eq!(fitting_number(v, |t| t.len() <= 11), "-1.837e-16");
+        assert_eq!(fitting_number(v, |_| false), "-2e-16");
+        assert_eq!(fitting_number(1.5e14, |t| t.len() <= 8), "1.5e14");
+        proptest::proptest!(|(v in -1e15f64..1e15, width in 4usize..24)| {
+            let t = fitting_number(v, |t| t.len() <= width);
+            let back: f64 = t.parse().map_err(|_| proptest::test_runner::TestCaseError::fail(t.clone()))?;
+            proptest::prop_assert!(t.contains('e'));
+            proptest::prop_assert!((back - v).abs() <= 0.5 * v.abs().max(f64::MIN_POSITIVE), "{t} for {v}");
         });
     }
 

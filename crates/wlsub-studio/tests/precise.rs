@@ -613,6 +613,55 @@ fn a_point_typed_at_1e15_shows_as_typed_and_fits_in_the_view() {
     }
 }
 
+/// A coordinate too long for its field (numerical noise such as `-1.8369701987210297e-16`, as
+/// the conics preset has) shows rounded with its exponent, not cut before it; clicked, the
+/// field holds the number whole, and leaving it changes nothing.
+#[test]
+fn a_tiny_coordinate_shows_its_exponent_and_is_kept_whole() {
+    let mut h = harness();
+    let p = h.state().document().curves[0].points[2];
+    let at = h.state().world_to_screen(0, p).expect("on screen");
+    click_at(&mut h, at);
+    let tiny = -1.8369701987210297e-16;
+    h.get_by_role_and_label(Role::TextInput, "x").focus();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.get_by_role_and_label(Role::TextInput, "x")
+        .type_text("-1.8369701987210297e-16");
+    h.run();
+    h.key_press(Key::Enter);
+    h.run();
+    h.run();
+    assert_eq!(h.state().document().curves[0].points[2], [tiny, p[1]]);
+    let shown = h
+        .get_by_role_and_label(Role::TextInput, "x")
+        .value()
+        .unwrap_or_default();
+    // Rounded to fit (the whole text is wider than the field), exponent kept.
+    assert!(
+        shown.starts_with("-1.83") && shown.ends_with("e-16") && shown.len() < 23,
+        "the field shows {shown:?}"
+    );
+    assert_eq!(
+        shown.parse::<f64>().map(|v| (v / tiny - 1.0).abs() < 1e-3),
+        Ok(true)
+    );
+    // Clicked: the whole number, to edit; left untouched: the point as it was, bit for bit.
+    h.get_by_role_and_label(Role::TextInput, "x").focus();
+    h.run();
+    h.run();
+    assert_eq!(
+        h.get_by_role_and_label(Role::TextInput, "x")
+            .value()
+            .as_deref(),
+        Some("-1.8369701987210297e-16")
+    );
+    h.key_press(Key::Tab);
+    h.run();
+    h.run();
+    assert_eq!(h.state().document().curves[0].points[2], [tiny, p[1]]);
+}
+
 /// A count typed at a person's pace, a digit per frame, is read whole on Return: "20" levels
 /// never passes through 2 levels, and is refused as 20; "3" then "0" levels of a surface
 /// likewise.
