@@ -899,6 +899,48 @@ fn switching_the_surface_scheme_changes_the_vertex_counts() {
     assert!(h.query_by_label_contains("Not applied: ").is_none());
 }
 
+/// The shape question of a CSV net from the keyboard: Escape cancels, Return imports the
+/// proposed shape, and rows typed then Return import that shape.
+#[test]
+fn the_net_shape_question_answers_the_keyboard() {
+    let dir = temp_dir("net-keys");
+    let csv = dir.join("net-4x9.csv");
+    let lines: Vec<String> = (0..36)
+        .map(|i| format!("{},{},{}", i % 9, i / 9, (i % 3) as f64 * 0.1))
+        .collect();
+    std::fs::write(&csv, lines.join("\n")).expect("write");
+    let mut h = harness();
+    let before = h.state().document().surfaces.net.clone();
+    assert!(!h.state_mut().import_net_csv(&csv, None));
+    h.run();
+    h.key_press(Key::Escape);
+    h.run();
+    assert!(h.query_by_label("Shape of the control net").is_none());
+    assert_eq!(h.state().document().surfaces.net, before);
+    assert!(!h.state_mut().import_net_csv(&csv, None));
+    h.run();
+    h.key_press(Key::Enter);
+    h.run();
+    h.run();
+    let net = &h.state().document().surfaces.net;
+    assert_eq!((net.rows, net.cols), (4, 9));
+    // Another shape typed into the rows field, entered with Return.
+    assert!(!h.state_mut().import_net_csv(&csv, None));
+    h.run();
+    h.get_by_role_and_label(Role::SpinButton, "rows").focus();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.get_by_role_and_label(Role::SpinButton, "rows")
+        .type_text("6");
+    h.run();
+    h.key_press(Key::Enter);
+    h.run();
+    h.run();
+    let net = &h.state().document().surfaces.net;
+    assert_eq!((net.rows, net.cols), (6, 6));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn surface_export_obj_reads_back_with_unit_normals_and_no_degenerate_faces() {
     let dir = temp_dir("surface");
@@ -1022,6 +1064,65 @@ fn an_autosave_is_offered_by_one_editor_at_a_time() {
     third.run();
     assert!(third.state().recovery_offered());
     drop((first, third));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The recovery question from the keyboard alone: Return takes the choice that changes nothing
+/// (Later), Tab steps to Recover, Escape leaves the discard question and then keeps the work
+/// for later.
+#[test]
+fn the_recovery_question_answers_the_keyboard() {
+    let dir = temp_dir("autosave-keys");
+    let autosaves = dir.join("state");
+    std::fs::create_dir_all(&autosaves).expect("folder");
+    let mut work = Document::example();
+    work.schemes[0].params.nu = 3;
+    let project =
+        wlsub_studio::files::Project::new(work.clone(), wlsub_studio::document::Workspace::Curves);
+    let orphan = autosaves.join("untitled-999999998.json");
+    let cfg = AppConfig {
+        autosave_dir: Some(autosaves.clone()),
+        offer_recovery: true,
+        ..config()
+    };
+    // Return: Later.
+    wlsub_studio::files::write_autosave(&orphan, &project, None).expect("autosave");
+    let mut h = harness_with_config(cfg.clone());
+    h.run();
+    assert!(h.state().recovery_offered());
+    h.key_press(egui::Key::Enter);
+    h.run();
+    h.run();
+    assert!(!h.state().recovery_offered());
+    assert!(orphan.exists(), "Later keeps the autosave");
+    assert_ne!(h.state().document(), &work);
+    drop(h);
+    // Discard…, then Escape: back to the question; Escape again: Later.
+    let mut h = harness_with_config(cfg.clone());
+    h.run();
+    h.get_by_label("Discard…").click();
+    h.run();
+    assert!(h.query_by_label("Discard it").is_some());
+    h.key_press(egui::Key::Escape);
+    h.run();
+    assert!(h.query_by_label("Discard it").is_none() && h.state().recovery_offered());
+    h.key_press(egui::Key::Escape);
+    h.run();
+    h.run();
+    assert!(!h.state().recovery_offered());
+    assert!(orphan.exists(), "Escape keeps the autosave");
+    drop(h);
+    // Shift+Tab from Later: Recover, and Return recovers the work.
+    let mut h = harness_with_config(cfg);
+    h.run();
+    h.key_press_modifiers(egui::Modifiers::SHIFT, egui::Key::Tab);
+    h.run();
+    h.run();
+    h.key_press(egui::Key::Enter);
+    h.run();
+    h.run();
+    assert_eq!(h.state().document(), &work, "Return on Recover recovers");
+    drop(h);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -291,6 +291,7 @@ impl StudioApp {
         let what = holds(&autosave.document.document);
         let mut choice = None;
         let discarding = self.recovery_discard;
+        let tabs = widgets::take_tabs(ctx);
         egui::Modal::new(egui::Id::unique("recover autosave")).show(ctx, |ui| {
             ui.heading(if count > 1 {
                 format!("Recover unsaved work? (1 of {count})")
@@ -308,32 +309,49 @@ impl StudioApp {
             ));
             if discarding {
                 ui.label("Discard this work for good? It cannot be recovered afterwards.");
-                ui.horizontal(|ui| {
-                    if ui.button("Discard it").clicked() {
-                        choice = Some(Recovery::Discard);
-                    }
-                    if ui.button("Back").clicked() {
-                        choice = Some(Recovery::Back);
-                    }
-                });
-            } else {
-                ui.horizontal(|ui| {
-                    if ui.button("Recover").clicked() {
-                        choice = Some(Recovery::Recover);
-                    }
-                    if ui
-                        .button("Later")
-                        .on_hover_text("Keep it, and offer it again when the editor next starts")
-                        .clicked()
-                    {
-                        choice = Some(Recovery::Later);
-                    }
-                    if ui.button("Discard…").clicked() {
-                        choice = Some(Recovery::AskDiscard);
-                    }
-                });
             }
+            // The keyboard starts on the choice that changes nothing (Later, or Back from the
+            // discard question): Return takes it, Tab steps through the others.
+            ui.horizontal(|ui| {
+                let buttons: Vec<(egui::Response, Recovery)> = if discarding {
+                    vec![
+                        (ui.button("Discard it"), Recovery::Discard),
+                        (ui.button("Back"), Recovery::Back),
+                    ]
+                } else {
+                    vec![
+                        (ui.button("Recover"), Recovery::Recover),
+                        (
+                            ui.button("Later").on_hover_text(
+                                "Keep it, and offer it again when the editor next starts",
+                            ),
+                            Recovery::Later,
+                        ),
+                        (ui.button("Discard…"), Recovery::AskDiscard),
+                    ]
+                };
+                widgets::keep_focus_in(
+                    ui,
+                    &buttons.iter().map(|(r, _)| r).collect::<Vec<_>>(),
+                    1,
+                    tabs,
+                );
+                for (r, c) in buttons {
+                    if r.clicked() {
+                        choice = Some(c);
+                    }
+                }
+            });
         });
+        // Escape keeps the work for later, or leaves the discard question: nothing is lost (a
+        // click beside the question does nothing, as before).
+        if choice.is_none() && ctx.input(|i| i.key_pressed(egui::Key::Escape)) {
+            choice = Some(if discarding {
+                Recovery::Back
+            } else {
+                Recovery::Later
+            });
+        }
         match choice {
             // Recovering replaces the document: unsaved work in it (another recovered one) is
             // asked about first.

@@ -438,17 +438,33 @@ impl SurfacesWorkspace {
             if let Some(m) = &self.net_csv_refused {
                 ui.colored_label(ERROR_COLOR, format!("Not taken: {m}"));
             }
+            let whole = n % (*rows).max(1) == 0;
             ui.horizontal(|ui| {
-                if ui
-                    .add_enabled(n % (*rows).max(1) == 0, egui::Button::new("Import"))
-                    .clicked()
-                {
+                if ui.add_enabled(whole, egui::Button::new("Import")).clicked() {
                     choice = Some(true);
                 }
                 if ui.button("Cancel").clicked() {
                     choice = Some(false);
                 }
             });
+            // From the keyboard: Return imports the shape shown (rows typed and entered with
+            // it), Escape cancels.
+            let (enter, escape) = ctx.input(|i| {
+                (
+                    i.key_pressed(egui::Key::Enter),
+                    i.key_pressed(egui::Key::Escape),
+                )
+            });
+            if choice.is_none() && escape {
+                choice = Some(false);
+            } else if choice.is_none()
+                && enter
+                && whole
+                && self.net_csv_refused.is_none()
+                && !ctx.egui_wants_keyboard_input()
+            {
+                choice = Some(true);
+            }
         });
         let choice = choice?;
         self.net_csv_refused = None;
