@@ -73,6 +73,36 @@ fn save_reopen_and_export_through_the_in_app_dialog() {
     click_button(&mut h, "Keep it");
     click_button(&mut h, "Cancel");
     assert_eq!(std::fs::read_to_string(&obj).expect("read"), "kept");
+    // From the keyboard: Return first means Keep it, Escape too, back to the names each time;
+    // Shift+Tab, Return replaces.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::E);
+    h.run();
+    for key in [Key::Enter, Key::Escape] {
+        click_button(&mut h, "Save");
+        assert!(h.query_by_label_contains("already exists").is_some());
+        h.key_press(key);
+        h.run();
+        h.run();
+        assert!(
+            h.query_by_label_contains("already exists").is_none(),
+            "{key:?}"
+        );
+        assert!(h.state().file_dialog_open(), "{key:?} left the dialog open");
+        assert_eq!(std::fs::read_to_string(&obj).expect("read"), "kept");
+    }
+    click_button(&mut h, "Save");
+    h.key_press_modifiers(Modifiers::SHIFT, Key::Tab);
+    h.run();
+    h.run();
+    h.key_press(Key::Enter);
+    h.run();
+    h.run();
+    assert!(!h.state().file_dialog_open());
+    assert_ne!(
+        std::fs::read_to_string(&obj).expect("read"),
+        "kept",
+        "replaced"
+    );
 
     // The dialog's filters are buttons: "All files" keeps a typed name as it is, and can be
     // chosen again after the dialog was used (a drop-down's list opened behind the dialog).

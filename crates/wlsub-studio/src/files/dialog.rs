@@ -333,6 +333,13 @@ impl FileDialog {
             (screen.width() - 40.0).clamp(200.0, 640.0),
             (screen.height() - 80.0).clamp(160.0, 420.0),
         );
+        // The Replace question's keys: Tab among its two buttons, Return on Keep it first.
+        let tabs = if self.confirm_replace.is_some() {
+            crate::widgets::take_tabs(ctx)
+        } else {
+            0
+        };
+        let asking = self.confirm_replace.is_some();
         egui::Modal::new(id).show(ctx, |ui| {
             ui.set_width(size.x);
             ui.heading(&self.request.title);
@@ -340,11 +347,14 @@ impl FileDialog {
                 ui.label(format!("{} already exists.", super::shown_path(&path)));
                 ui.label("Replace it? Its contents will be lost.");
                 ui.horizontal(|ui| {
-                    if ui.button("Replace").clicked() {
+                    let replace = ui.button("Replace");
+                    let keep = ui.button("Keep it");
+                    crate::widgets::keep_focus_in(ui, &[&replace, &keep], 1, tabs);
+                    if replace.clicked() {
                         self.confirm_replace = None;
                         outcome = DialogOutcome::Chosen(path.clone());
                     }
-                    if ui.button("Keep it").clicked() {
+                    if keep.clicked() {
                         self.confirm_replace = None;
                     }
                 });
@@ -356,7 +366,12 @@ impl FileDialog {
             self.name_row_ui(ui, &mut outcome);
         });
         if outcome == DialogOutcome::Open && ctx.input(|i| i.key_pressed(Key::Escape)) {
-            outcome = DialogOutcome::Cancelled;
+            if asking {
+                // Escape on the Replace question is Keep it, as its button: back to the names.
+                self.confirm_replace = None;
+            } else {
+                outcome = DialogOutcome::Cancelled;
+            }
         }
         outcome
     }
