@@ -548,6 +548,26 @@ pub fn keep_focus_in(ui: &egui::Ui, buttons: &[&egui::Response], safe: usize, ta
     }
 }
 
+/// The choice of a question's `buttons` (each with what it chooses) that was clicked, or
+/// pressed with Return, the keyboard kept among them as [`keep_focus_in`] keeps it (starting
+/// on button `safe`).
+pub fn chosen<T>(
+    ui: &egui::Ui,
+    buttons: Vec<(egui::Response, T)>,
+    safe: usize,
+    tabs: i32,
+) -> Option<T> {
+    keep_focus_in(
+        ui,
+        &buttons.iter().map(|(r, _)| r).collect::<Vec<_>>(),
+        safe,
+        tabs,
+    );
+    buttons
+        .into_iter()
+        .find_map(|(r, c)| r.clicked().then_some(c))
+}
+
 /// The question asked before unsaved work of `name` is replaced by `what` ("quitting").
 pub fn save_discard_cancel_ui(ctx: &egui::Context, name: &str, what: &str) -> Option<SaveChoice> {
     let mut choice = None;
@@ -564,17 +584,7 @@ pub fn save_discard_cancel_ui(ctx: &egui::Context, name: &str, what: &str) -> Op
             .into_iter()
             .map(|(label, c)| (ui.button(label), c))
             .collect();
-            keep_focus_in(
-                ui,
-                &buttons.iter().map(|(r, _)| r).collect::<Vec<_>>(),
-                2,
-                tabs,
-            );
-            for (r, c) in buttons {
-                if r.clicked() {
-                    choice = Some(c);
-                }
-            }
+            choice = chosen(ui, buttons, 2, tabs);
         });
     });
     // Escape (or a click beside the question) is Cancel: it keeps everything as it is.

@@ -330,17 +330,7 @@ impl StudioApp {
                         (ui.button("Discard…"), Recovery::AskDiscard),
                     ]
                 };
-                widgets::keep_focus_in(
-                    ui,
-                    &buttons.iter().map(|(r, _)| r).collect::<Vec<_>>(),
-                    1,
-                    tabs,
-                );
-                for (r, c) in buttons {
-                    if r.clicked() {
-                        choice = Some(c);
-                    }
-                }
+                choice = widgets::chosen(ui, buttons, 1, tabs);
             });
         });
         // Escape keeps the work for later, or leaves the discard question: nothing is lost (a
