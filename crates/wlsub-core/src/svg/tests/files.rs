@@ -382,9 +382,13 @@ proptest! {
 
     #[test]
     fn any_bytes_give_a_polygon_or_one_line(bytes in proptest::collection::vec(any::<u8>(), 0..300)) {
-        if let Err(e) = parse_svg_bytes(&bytes) {
-            let m = e.to_string();
-            prop_assert!(!m.is_empty() && !m.contains('\n'), "{m:?}");
+        match parse_svg_bytes(&bytes) {
+            Err(e) => {
+                let m = e.to_string();
+                prop_assert!(!m.is_empty() && !m.contains('\n'), "{m:?}");
+            }
+            // What was read is counted among the file's shapes.
+            Ok(_) => prop_assert!(drawn_shapes_in_bytes(&bytes) >= 1),
         }
     }
 
@@ -487,7 +491,11 @@ proptest! {
             attrs = format!(" points=\"{points}\"");
         }
         let svg = format!("<svg><g transform=\"{group}\"><{shape}{attrs}/></g></svg>");
-        polygon_or_one_line(parse_svg_bytes(svg.as_bytes()))?;
+        let read = parse_svg_bytes(svg.as_bytes());
+        if read.is_ok() {
+            prop_assert_eq!(drawn_shapes_in_bytes(svg.as_bytes()), 1);
+        }
+        polygon_or_one_line(read)?;
     }
 }
 
