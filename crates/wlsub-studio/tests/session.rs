@@ -1688,3 +1688,59 @@ fn a_two_line_message_leaves_the_drawing_in_place() {
     assert!((after - before).length() < 0.01, "{before:?} -> {after:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A project whose file is read-only: Ctrl+S says why and opens Save as, and the work is saved
+/// under the name given there; the read-only file stays as it was. Quit › Save does the same,
+/// then quits.
+#[cfg(unix)]
+#[test]
+fn saving_a_read_only_project_asks_for_another_name() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = temp_dir("read-only");
+    let mut h = harness();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::S);
+    h.run();
+    let locked = dir.join("locked.json");
+    type_file_name(&mut h, &locked.display().to_string());
+    click_button(&mut h, "Save");
+    let before = std::fs::read(&locked).expect("saved");
+    std::fs::set_permissions(&locked, std::fs::Permissions::from_mode(0o444)).expect("chmod");
+    edit_nu(&mut h, 2.0);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::S);
+    h.run();
+    h.run();
+    assert!(
+        h.state().file_dialog_open(),
+        "no Save as for a read-only file"
+    );
+    let (status, error) = h
+        .state()
+        .status()
+        .map(|(t, e)| (t.to_owned(), e))
+        .expect("status");
+    assert!(error && status.contains("read-only"), "{status}");
+    let copy = dir.join("copy.json");
+    type_file_name(&mut h, &copy.display().to_string());
+    click_button(&mut h, "Save");
+    assert!(copy.is_file());
+    assert_eq!(h.state().project_path(), Some(copy.as_path()));
+    assert!(!h.state().editor().is_modified());
+    assert_eq!(std::fs::read(&locked).expect("read"), before);
+    // Quit with unsaved work in a read-only project: Save asks for a name, then quits.
+    std::fs::set_permissions(&copy, std::fs::Permissions::from_mode(0o444)).expect("chmod");
+    edit_nu(&mut h, 3.0);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Q);
+    h.run();
+    click_button(&mut h, "Save");
+    h.run();
+    assert!(h.state().file_dialog_open(), "no Save as on quitting");
+    let last = dir.join("last.json");
+    type_file_name(&mut h, &last.display().to_string());
+    click_button(&mut h, "Save");
+    assert!(last.is_file());
+    assert!(!h.state().editor().is_modified());
+    for f in [&locked, &copy] {
+        let _ = std::fs::set_permissions(f, std::fs::Permissions::from_mode(0o644));
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

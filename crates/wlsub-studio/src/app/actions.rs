@@ -80,7 +80,10 @@ impl StudioApp {
             MenuAction::ClearRecent => self.clear_recent(),
             MenuAction::Save => match self.project_path.clone() {
                 Some(path) => {
-                    self.save_to(&path);
+                    // A read-only project is saved under another name: the dialog asks it.
+                    if !self.save_to(&path) && super::file_actions::read_only(&path) {
+                        self.ask_save_as(ctx, None);
+                    }
                 }
                 None => self.ask_save_as(ctx, None),
             },

@@ -174,6 +174,9 @@ impl StudioApp {
                         } else if let Some((_, follow)) = &mut self.disk_conflict {
                             // Asked what to do about the changed file; the action waits.
                             *follow = Some(action);
+                        } else if super::file_actions::read_only(&path) {
+                            // Read-only: saved under another name, then the action goes on.
+                            self.ask_save_as(ctx, Some(action));
                         }
                     }
                     None => self.ask_save_as(ctx, Some(action)),

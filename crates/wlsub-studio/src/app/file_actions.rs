@@ -450,3 +450,9 @@ impl StudioApp {
         done
     }
 }
+
+/// Whether `path` is a file marked read-only (a save to it is refused; Save offers another
+/// name instead).
+pub(super) fn read_only(path: &Path) -> bool {
+    std::fs::metadata(path).is_ok_and(|m| m.is_file() && m.permissions().readonly())
+}
