@@ -544,16 +544,15 @@ pub fn check_not_input(input: &Path, output: &Path) -> Result<()> {
     Ok(())
 }
 
-/// A path for a message: quoted, control characters escaped, long names cut.
 /// A polygon too short for the window, said of the input file it came from, and with the
 /// window that takes it: the even window of 2 points (`ν = 1`) for 2, a smaller `ν` for more.
 fn too_few_points(e: anyhow::Error, input: &Path) -> anyhow::Error {
     match e.downcast_ref::<wlsub_core::SchemeError>() {
         Some(wlsub_core::SchemeError::TooFewPoints { have, .. }) => {
             let hint = match *have {
-                2 => "; the even window of ν = 1 (--window even --nu 1) takes 2".to_owned(),
-                3.. => "; a smaller --nu takes them".to_owned(),
-                _ => String::new(),
+                2 => "; the even window of ν = 1 (--window even --nu 1) takes 2",
+                3.. => "; a smaller --nu takes them",
+                _ => "",
             };
             let from = if is_stdio(input) {
                 "standard input".to_owned()
@@ -566,6 +565,7 @@ fn too_few_points(e: anyhow::Error, input: &Path) -> anyhow::Error {
     }
 }
 
+/// A path for a message: quoted, control characters escaped, long names cut.
 fn shown(path: &Path) -> String {
     quote_limited(&path.display().to_string(), 200)
 }

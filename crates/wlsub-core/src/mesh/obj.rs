@@ -799,14 +799,7 @@ pub fn folded_faces(mesh: &PolyMesh, normals: &[[f64; 3]]) -> usize {
                 .flat_map(|&v| p[v as usize])
                 .fold(0.0f64, |m, x| m.max(x.abs()));
             let unit = crate::fit::power_of_two_floor(scale);
-            let at = |k: usize| p[face[k] as usize].map(|c| c / unit);
-            let (o, mut a) = (at(0), [0.0; 3]);
-            for k in 1..face.len() - 1 {
-                let t = cross(sub(at(k), o), sub(at(k + 1), o));
-                for d in 0..3 {
-                    a[d] += t[d];
-                }
-            }
+            let a = fan_area(face.len(), |k| p[face[k] as usize].map(|c| c / unit));
             face.iter().any(|&v| dot(a, normals[v as usize]) < 0.0)
         })
         .count()
@@ -1021,10 +1014,16 @@ fn rescaled_normal(mesh: &PolyMesh, faces: &[u32]) -> Option<[f64; 3]> {
 
 /// The area vector of a face, from the fan of triangles about its first corner.
 fn face_area_vector(p: &[[f64; 3]], face: &[u32]) -> [f64; 3] {
+    fan_area(face.len(), |k| p[face[k] as usize])
+}
+
+/// The area vector of the polygon of `corners` points `at(0)`, `at(1)`, …: the sum of the fan
+/// of triangles about its first.
+fn fan_area(corners: usize, at: impl Fn(usize) -> [f64; 3]) -> [f64; 3] {
     let mut n = [0.0; 3];
-    let o = p[face[0] as usize];
-    for k in 1..face.len() - 1 {
-        let t = cross(sub(p[face[k] as usize], o), sub(p[face[k + 1] as usize], o));
+    let o = at(0);
+    for k in 1..corners - 1 {
+        let t = cross(sub(at(k), o), sub(at(k + 1), o));
         for d in 0..3 {
             n[d] += 0.5 * t[d];
         }
