@@ -13,7 +13,9 @@ use wlsub_studio::curves::curvature::comb_teeth;
 use wlsub_studio::curves::view::grid_step;
 use wlsub_studio::{StudioApp, StudioOptions};
 
-use common::{click_at, drag, drag_holding, harness, harness_with, temp_dir, type_into_number};
+use common::{
+    click_at, drag, drag_holding, harness, harness_with, temp_dir, type_and_enter, type_into_number,
+};
 
 /// Opens the panel's "View" section (the menu bar has a "View" too).
 fn open_view_section(h: &mut Harness<'_, StudioApp>) {
@@ -623,15 +625,7 @@ fn a_tiny_coordinate_shows_its_exponent_and_is_kept_whole() {
     let at = h.state().world_to_screen(0, p).expect("on screen");
     click_at(&mut h, at);
     let tiny = -1.8369701987210297e-16;
-    h.get_by_role_and_label(Role::TextInput, "x").focus();
-    h.run();
-    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
-    h.get_by_role_and_label(Role::TextInput, "x")
-        .type_text("-1.8369701987210297e-16");
-    h.run();
-    h.key_press(Key::Enter);
-    h.run();
-    h.run();
+    type_and_enter(&mut h, "x", "-1.8369701987210297e-16");
     assert_eq!(h.state().document().curves[0].points[2], [tiny, p[1]]);
     let shown = h
         .get_by_role_and_label(Role::TextInput, "x")

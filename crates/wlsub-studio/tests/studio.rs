@@ -14,7 +14,8 @@ use wlsub_studio::{AppConfig, Document, StudioApp, StudioOptions};
 mod common;
 
 use common::{
-    config, drag, drag_holding, harness, harness_with, harness_with_config, press, settle, temp_dir,
+    config, drag, drag_holding, harness, harness_with, harness_with_config, press, settle,
+    temp_dir, type_into_number,
 };
 
 fn finest_len(h: &Harness<'_, StudioApp>, scheme: usize) -> usize {
@@ -927,15 +928,7 @@ fn the_net_shape_question_answers_the_keyboard() {
     // Another shape typed into the rows field, entered with Return.
     assert!(!h.state_mut().import_net_csv(&csv, None));
     h.run();
-    h.get_by_role_and_label(Role::SpinButton, "rows").focus();
-    h.run();
-    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
-    h.get_by_role_and_label(Role::SpinButton, "rows")
-        .type_text("6");
-    h.run();
-    h.key_press(Key::Enter);
-    h.run();
-    h.run();
+    type_into_number(&mut h, "rows", "6");
     let net = &h.state().document().surfaces.net;
     assert_eq!((net.rows, net.cols), (6, 6));
     let _ = std::fs::remove_dir_all(&dir);
