@@ -6,9 +6,10 @@
 mod common;
 
 use egui::{Key, Modifiers};
+use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
-use wlsub_studio::StudioOptions;
 use wlsub_studio::document::Workspace;
+use wlsub_studio::{StudioApp, StudioOptions};
 
 use common::{harness_with, temp_dir};
 
@@ -111,19 +112,24 @@ fn csv_points_open_as_a_curve_and_three_columns_as_a_net() {
     );
 }
 
+/// The editor started on an SVG file of one path with data `d`, written in `dir`.
+fn opened_on_svg(dir: &std::path::Path, d: &str) -> Harness<'static, StudioApp> {
+    let path = dir.join("shape.svg");
+    std::fs::write(
+        &path,
+        format!(r#"<svg xmlns="http://www.w3.org/2000/svg"><path d="{d}"/></svg>"#),
+    )
+    .expect("write");
+    harness_with(StudioOptions {
+        project: Some(path),
+        ..StudioOptions::default()
+    })
+}
+
 #[test]
 fn an_svg_path_opens_as_a_curve() {
     let dir = temp_dir("start-svg");
-    let path = dir.join("triangle.svg");
-    std::fs::write(
-        &path,
-        r#"<svg xmlns="http://www.w3.org/2000/svg"><path d="M 0 0 L 10 0 L 5 8 Z"/></svg>"#,
-    )
-    .expect("write");
-    let h = harness_with(StudioOptions {
-        project: Some(path),
-        ..StudioOptions::default()
-    });
+    let h = opened_on_svg(&dir, "M 0 0 L 10 0 L 5 8 Z");
     assert_eq!(h.state().workspace(), Workspace::Curves);
     let curve = &h.state().document().curves[0];
     assert_eq!(curve.points.len(), 3, "{:?}", curve.points);
@@ -137,16 +143,7 @@ fn an_svg_path_opens_as_a_curve() {
 #[test]
 fn an_svg_far_from_the_origin_opens_fitted_to_its_shape() {
     let dir = temp_dir("start-svg-far");
-    let path = dir.join("far.svg");
-    std::fs::write(
-        &path,
-        r#"<svg xmlns="http://www.w3.org/2000/svg"><path d="M 100 100 L 110 100 L 105 108 Z"/></svg>"#,
-    )
-    .expect("write");
-    let mut h = harness_with(StudioOptions {
-        project: Some(path),
-        ..StudioOptions::default()
-    });
+    let mut h = opened_on_svg(&dir, "M 100 100 L 110 100 L 105 108 Z");
     h.run();
     let view = h.state().view_rect(0).expect("a view");
     let points = h.state().document().curves[0].points.clone();
